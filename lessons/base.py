@@ -17,7 +17,7 @@ import time
 from collections import deque
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
-from typing import Any, ClassVar, Literal
+from typing import Any, ClassVar
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -25,226 +25,31 @@ from numpy.typing import ArrayLike, NDArray
 from lessons.analysis import Analysis, analyze, ellipse_points
 from lessons.errors import InputError
 from lessons.robots import Robot, load
+from lessons.view import (  # noqa: F401  (re-exported: lessons use lessons.base)
+    ArmView,
+    Arrow,
+    Button,
+    Check,
+    Choice,
+    Control,
+    Ellipsoid,
+    Image,
+    Message,
+    Overlay,
+    Plot,
+    Points,
+    Polyline,
+    Readout,
+    Series,
+    Slider,
+    TargetSpec,
+    TextField,
+    Toggle,
+    View,
+)
 
 Array = NDArray[np.float64]
 Color = tuple[float, float, float]
-
-# -- controls a lesson declares ----------------------------------------------------------
-
-
-@dataclass(frozen=True)
-class Slider:
-    """A number in ``[min, max]``; ``unit`` is shown next to it ("deg", "m", "1/s", …)."""
-
-    name: str
-    label: str
-    min: float
-    max: float
-    step: float
-    value: float
-    unit: str = ""
-    group: str = ""
-    hint: str = ""
-
-
-@dataclass(frozen=True)
-class Toggle:
-    """An on/off switch."""
-
-    name: str
-    label: str
-    value: bool
-    group: str = ""
-    hint: str = ""
-
-
-@dataclass(frozen=True)
-class Choice:
-    """One of several strings."""
-
-    name: str
-    label: str
-    options: tuple[str, ...]
-    value: str
-    group: str = ""
-    hint: str = ""
-
-
-@dataclass(frozen=True)
-class Button:
-    """A push button: :meth:`Lesson.press` is called with its name."""
-
-    name: str
-    label: str
-    group: str = ""
-    hint: str = ""
-
-
-@dataclass(frozen=True)
-class TextField:
-    """A line of text the student types (an answer); its value arrives as a string."""
-
-    name: str
-    label: str
-    value: str = ""
-    placeholder: str = ""
-    group: str = ""
-    hint: str = ""
-
-
-Control = Slider | Toggle | Choice | Button | TextField
-
-
-@dataclass(frozen=True)
-class TargetSpec:
-    """A draggable end-effector target. ``planar``: translation only, locked to z = 0."""
-
-    planar: bool
-    scale: float = 0.2
-
-
-# -- what a lesson returns ---------------------------------------------------------------
-
-
-@dataclass(frozen=True)
-class ArmView:
-    """One arm to draw at ``q``. ``name == "robot"`` is the student's arm (sliders follow it);
-    any other name is a ghost (drawn with ``color`` and ``opacity``)."""
-
-    name: str
-    q: Array
-    color: Color | None = None
-    opacity: float = 1.0
-
-
-@dataclass(frozen=True)
-class Arrow:
-    """An arrow from ``origin`` along ``vector`` (world, metres)."""
-
-    name: str
-    origin: Array
-    vector: Array
-    color: Color = (0.9, 0.2, 0.2)
-    label: str = ""
-
-
-@dataclass(frozen=True)
-class Ellipsoid:
-    """An ellipsoid at ``center`` with semi-axes the columns of ``axes`` (3, 3); a zero
-    column makes it flat (an ellipse, or a segment at a singularity)."""
-
-    name: str
-    center: Array
-    axes: Array
-    color: Color = (0.2, 0.5, 0.9)
-    opacity: float = 0.5
-
-
-@dataclass(frozen=True)
-class Polyline:
-    """A line through ``points`` (k, 3)."""
-
-    name: str
-    points: Array
-    color: Color = (0.2, 0.2, 0.2)
-    width: float = 2.0
-
-
-@dataclass(frozen=True)
-class Points:
-    """Dots at ``points`` (k, 3)."""
-
-    name: str
-    points: Array
-    color: Color = (0.1, 0.1, 0.1)
-    size: float = 0.03
-
-
-@dataclass(frozen=True)
-class Image:
-    """An RGB image (h, w, 3) uint8 lying in the xy-plane centred at ``center`` with size
-    ``(width, height)`` in metres (e.g. a heat map over joint space)."""
-
-    name: str
-    rgb: NDArray[np.uint8]
-    center: Array
-    size: tuple[float, float]
-
-
-Overlay = Arrow | Ellipsoid | Polyline | Points | Image
-
-
-@dataclass(frozen=True)
-class Readout:
-    """A labelled value in the panel; ``text`` is already formatted for a person."""
-
-    name: str
-    label: str
-    value: float
-    text: str
-
-
-@dataclass(frozen=True)
-class Series:
-    """One curve of a plot."""
-
-    label: str
-    y: Array
-    color: Color = (0.2, 0.4, 0.8)
-
-
-@dataclass(frozen=True)
-class Plot:
-    """A line plot: shared numeric ``x`` (not time of day) and one or more series."""
-
-    name: str
-    title: str
-    x_label: str
-    x: Array
-    series: tuple[Series, ...]
-
-
-@dataclass(frozen=True)
-class Message:
-    """A note for the student: ``level`` is info, success, warning or error."""
-
-    level: Literal["info", "success", "warning", "error"]
-    text: str
-
-
-@dataclass(frozen=True)
-class Check:
-    """One exercise check and whether this student has passed it."""
-
-    name: str
-    label: str
-    passed: bool
-    feedback: str = ""
-
-
-@dataclass(frozen=True)
-class View:
-    """Everything the app draws for one student, as plain data."""
-
-    arms: tuple[ArmView, ...]
-    overlays: tuple[Overlay, ...] = ()
-    readouts: tuple[Readout, ...] = ()
-    plots: tuple[Plot, ...] = ()
-    messages: tuple[Message, ...] = ()
-    checks: tuple[Check, ...] = ()
-    target: Array | None = None  # T_world_target (4, 4), where the gizmo should be
-
-    @property
-    def q(self) -> Array:
-        """The student's arm configuration."""
-        return next(a.q for a in self.arms if a.name == "robot")
-
-    def progress_text(self) -> str:
-        """E.g. ``"2 of 3 checks passed"``, or "" when the lesson has no checks."""
-        if not self.checks:
-            return ""
-        return f"{sum(c.passed for c in self.checks)} of {len(self.checks)} checks passed"
-
 
 # -- helpers every lesson uses -----------------------------------------------------------
 
@@ -304,9 +109,9 @@ def as_float(name: str, value: Any, lo: float, hi: float) -> float:
     return v
 
 
-def standard_panel(robot: Robot, q: Array, a: Analysis | None = None) -> tuple[
-    Ellipsoid, tuple[Readout, ...]
-]:
+def standard_panel(
+    robot: Robot, q: Array, a: Analysis | None = None
+) -> tuple[Ellipsoid, tuple[Readout, ...]]:
     """The panel every lesson shows: the velocity ellipse/ellipsoid at the end effector (of
     the translational Jacobian) and readouts of det J, μ, κ, σ and rank.
 

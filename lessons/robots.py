@@ -223,7 +223,9 @@ def _planar_model(lengths: tuple[float, ...], name: str) -> RobotModel:
         # A cylinder along the link (coal's cylinders run along z: rotate z onto x).
         R_y = pin.utils.rotate("y", np.pi / 2)
         link = pin.GeometryObject(
-            f"link{i}", joint, pin.SE3(R_y, np.array([length / 2, 0.0, 0.0])),
+            f"link{i}",
+            joint,
+            pin.SE3(R_y, np.array([length / 2, 0.0, 0.0])),
             coal.Cylinder(radius * 0.6, length),
         )
         link.meshColor = np.array([0.85, 0.55, 0.2, 1.0])
