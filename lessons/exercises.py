@@ -8,6 +8,7 @@ equivalent spelling (expanded, factored, with ``^`` or ``θ1``) is accepted.
 from __future__ import annotations
 
 import math
+import numbers
 import re
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -84,8 +85,10 @@ def _fmt(expected: float, given: float) -> tuple[str, str]:
 
 def _shape_ok(entries: Any) -> bool:
     rows = entries if isinstance(entries, list | tuple) else None
-    return rows is not None and len(rows) == 2 and all(
-        isinstance(r, list | tuple) and len(r) == 2 for r in rows
+    return (
+        rows is not None
+        and len(rows) == 2
+        and all(isinstance(r, list | tuple) and len(r) == 2 for r in rows)
     )
 
 
@@ -112,10 +115,11 @@ def check_jacobian_answer(
         ValueError: ``l1``, ``l2`` or ``trials`` is not valid (a programming error).
     """
     for name, value in (("l1", l1), ("l2", l2)):
-        if isinstance(value, bool) or not isinstance(value, int | float | np.floating):
+        if isinstance(value, bool) or not isinstance(value, numbers.Real):
             raise ValueError(f"{name} must be a number, got {value!r}")
         if not (math.isfinite(value) and value > 0):
             raise ValueError(f"{name} must be positive and finite, got {value!r}")
+    l1, l2 = float(l1), float(l2)
     if isinstance(trials, bool) or not isinstance(trials, int) or trials < 1:
         raise ValueError(f"trials must be a positive integer, got {trials!r}")
     if not _shape_ok(entries):
@@ -127,7 +131,12 @@ def check_jacobian_answer(
     q_deg = np.round(rng.uniform(-180.0, 180.0, size=(trials, 2)), 1)
     q = np.deg2rad(q_deg)
     reference = planar2.jacobian(q, l1, l2)
-    env = {"theta1": q[:, 0], "theta2": q[:, 1], "l1": float(l1), "l2": float(l2)}
+    env: dict[str, NDArray[np.float64] | float] = {
+        "theta1": q[:, 0],
+        "theta2": q[:, 1],
+        "l1": l1,
+        "l2": l2,
+    }
     verdicts: list[list[EntryVerdict]] = [[], []]
     counterexample: Counterexample | None = None
     hint: str | None = None
@@ -137,13 +146,19 @@ def check_jacobian_answer(
             try:
                 expression = parse(text)
             except ExpressionError as err:
-                verdicts[row].append(EntryVerdict(row, col, "invalid", f"{_label(row, col)}: {err}"))
+                verdicts[row].append(
+                    EntryVerdict(row, col, "invalid", f"{_label(row, col)}: {err}")
+                )
                 continue
             given = np.broadcast_to(expression.evaluate(env), (trials,))
             expected = reference[:, row, col]
-            ok = np.isfinite(given) & (np.abs(given - expected) <= ATOL * (l1 + l2) + RTOL * np.abs(expected))
+            ok = np.isfinite(given) & (
+                np.abs(given - expected) <= ATOL * (l1 + l2) + RTOL * np.abs(expected)
+            )
             if ok.all():
-                verdicts[row].append(EntryVerdict(row, col, "correct", f"{_label(row, col)} is right"))
+                verdicts[row].append(
+                    EntryVerdict(row, col, "correct", f"{_label(row, col)} is right")
+                )
                 continue
             verdicts[row].append(EntryVerdict(row, col, "wrong", f"{_label(row, col)} is wrong"))
             if counterexample is None:
@@ -203,7 +218,7 @@ def _read_angles(text: str) -> list[tuple[float, str | None]]:
         item = item.rsplit("=", 1)[-1].strip()  # "θ2 = 0" -> "0"
         if not item:
             continue
-        signs = (1.0,)
+        signs: tuple[float, ...] = (1.0,)
         for pm in ("±", "+/-", "+-"):
             if item.startswith(pm):
                 item, signs = item[len(pm) :].strip(), (1.0, -1.0)
@@ -260,26 +275,38 @@ def check_angle_answer(
         return AnswerFeedback(False, f"Please enter at least one angle. {usage}")
     tol = math.radians(tol_deg)
     expected = [float(e) for e in expected_rad]
-    units = [u for _, u in values if u]
-    plain_deg = "deg" in units or not units and any(abs(v) > 2 * math.pi * 1.01 for v, _ in values)
-    guesses = ["deg", "rad"] if plain_deg or not units else ["rad", "deg"]
+    # Unmarked numbers: try both units; the first one is used to explain a wrong answer.
+    units = {u for _, u in values if u}
+    plain = [v for v, u in values if not u]
+    looks_rad = all(abs(v) <= 2 * math.pi * 1.01 for v in plain) and any(v % 1 for v in plain)
+    guesses = ["rad", "deg"] if units == {"rad"} or not units and looks_rad else ["deg", "rad"]
     reports = []
     for guess in guesses:
         rad = [v if (u or guess) == "rad" else math.radians(v) for v, u in values]
-        extra = [v for v, r in zip(values, rad, strict=True) if min(_angle_gap(r, e) for e in expected) > tol]
+        extra = [
+            v
+            for v, r in zip(values, rad, strict=True)
+            if min(_angle_gap(r, e) for e in expected) > tol
+        ]
         missing = sum(all(_angle_gap(r, e) > tol for r in rad) for e in _unique(expected, tol))
         if not extra and not missing:
-            shown = ", ".join(f"{math.degrees(math.remainder(r, 2 * math.pi)):g}°" for r in rad)
-            return AnswerFeedback(True, f"Correct: {shown} (angles are the same modulo 360°).")
+            shown = [
+                f"{math.degrees(math.remainder(r, 2 * math.pi)):g}°" for r in _unique(rad, tol)
+            ]
+            listed = " and ".join([", ".join(shown[:-1]), shown[-1]] if len(shown) > 1 else shown)
+            return AnswerFeedback(True, f"Correct: {listed} (angles count modulo 360°).")
         reports.append((extra, missing))
     extra, missing = reports[0]
     parts = ["Not quite."]
     if extra:
-        listed = ", ".join(f"{v:g}{'°' if (u or guesses[0]) == 'deg' else ' rad'}" for v, u in extra)
+        listed = ", ".join(
+            f"{v:g}{'°' if (u or guesses[0]) == 'deg' else ' rad'}" for v, u in extra
+        )
         parts.append(f"{listed} {'is' if len(extra) == 1 else 'are'} not a solution.")
     if missing:
         n = len(_unique(expected, tol))
-        parts.append(f"{missing} of the {n} solutions in (-180°, 180°] {'is' if missing == 1 else 'are'} missing.")
+        found = "none" if missing == n else f"only {n - missing}"
+        parts.append(f"There are {n} solutions in (-180°, 180°]; you listed {found}.")
     return AnswerFeedback(False, " ".join(parts))
 
 

@@ -195,7 +195,9 @@ def _validate(node: ast.AST, variables: Mapping[str, str], names: set[str], dept
                 raise ExpressionError(f"an exponent is too large (at most {MAX_EXPONENT:g})")
     elif isinstance(node, ast.Call):
         if not isinstance(node.func, ast.Name):
-            raise ExpressionError("only functions called by name are allowed, e.g. sin(theta1)")
+            raise ExpressionError(
+                "this call is not allowed; call functions by name, e.g. sin(theta1)"
+            )
         if node.func.id not in FUNCTIONS:
             known = ", ".join(FUNCTIONS)
             raise ExpressionError(f"unknown function '{node.func.id}'; use {known}")
