@@ -59,7 +59,8 @@ def inverse_rates(J: ArrayLike, v: ArrayLike, min_sigma: float = INVERSE_MIN_SIG
             sigma_min=float(s[-1]),
             direction=U[:, -1].copy(),
         )
-    return np.linalg.solve(J, v)
+    qdot: Array = np.linalg.solve(J, v)
+    return qdot
 
 
 def pinv_rates(J: ArrayLike, v: ArrayLike, secondary: ArrayLike | None = None) -> Array:

@@ -241,7 +241,7 @@ def _planar_model(lengths: tuple[float, ...], name: str) -> RobotModel:
     return RobotModel(name, model, visual, "ee", home, True, lengths)
 
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def _erd_model(name: str) -> RobotModel:
     import example_robot_data
 
