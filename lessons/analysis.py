@@ -11,6 +11,7 @@ absolute floor ``ATOL``), or below the ``tol`` passed in.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -20,6 +21,7 @@ Array = NDArray[np.float64]
 
 ATOL = 1e-9
 """Absolute floor below which a singular value is treated as zero."""
+_EPS = float(np.finfo(float).eps)
 
 
 @dataclass(frozen=True)
@@ -77,30 +79,35 @@ def analyze(J: ArrayLike, tol: float | None = None) -> Analysis:
     J = np.asarray(J, dtype=float)
     if J.ndim != 2 or J.shape[0] == 0 or J.shape[1] == 0:
         raise ValueError(f"J must be a non-empty 2-D matrix, got shape {J.shape}")
-    if not np.all(np.isfinite(J)):
-        raise ValueError("J must be finite")
     m, n = J.shape
-    U, s, Vt = np.linalg.svd(J)  # U (m, m), s (k,), Vt (n, n)
-    s_max = float(s[0])
+    try:
+        U, s, Vt = np.linalg.svd(J)  # U (m, m), s (k,), Vt (n, n)
+    except np.linalg.LinAlgError as exc:  # NaN in J: LAPACK does not converge
+        raise ValueError("J must be finite") from exc
+    # Scalars in plain Python: for a 6x7 J, numpy's per-call overhead would dominate.
+    s_list = s.tolist()
+    s_max = s_list[0]
+    if not math.isfinite(s_max):  # inf in J gives NaN singular values
+        raise ValueError("J must be finite")
     if tol is None:
-        tol = max(ATOL, max(m, n) * np.finfo(float).eps * s_max)
-    rank = int(np.count_nonzero(s > tol))
-    k = s.size
-    sigma_task = np.zeros(m)
-    sigma_task[:k] = s
+        tol = max(ATOL, max(m, n) * _EPS * s_max)
+    rank = sum(1 for x in s_list if x > tol)
+    k = len(s_list)
     if rank == m:
-        manipulability = float(np.prod(s[:m]))
-        condition_number = s_max / float(s[m - 1])
+        manipulability = math.prod(s_list[:m])
+        condition_number = s_max / s_list[m - 1]
     else:
         manipulability = 0.0
-        condition_number = float("inf")
+        condition_number = math.inf
+    sigma_task = s if k == m else np.concatenate([s, np.zeros(m - k)])
+    # σ is descending, so the lost directions are the trailing columns of U.
     return Analysis(
         singular_values=s,
         manipulability=manipulability,
         condition_number=condition_number,
         rank=rank,
         ellipsoid_axes=U * sigma_task,
-        lost_directions=U[:, sigma_task <= tol],
+        lost_directions=U[:, rank:],
         U=U,
         Vt=Vt,
         tol=float(tol),

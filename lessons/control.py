@@ -10,6 +10,7 @@ paired with :meth:`Robot.local_jacobian` (same frame, same order).
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable
 from typing import Literal
 
@@ -17,7 +18,7 @@ import numpy as np
 import pinocchio as pin
 from numpy.typing import ArrayLike, NDArray
 
-from lessons.analysis import ATOL
+from lessons.analysis import ATOL, Analysis
 from lessons.errors import SingularJacobianError
 from lessons.robots import Robot
 
@@ -36,7 +37,7 @@ def _check(J: ArrayLike, v: ArrayLike) -> tuple[Array, Array]:
         raise ValueError(f"J must be 2-D, got shape {J.shape}")
     if v.shape != (J.shape[0],):
         raise ValueError(f"v must have shape ({J.shape[0]},) to match J {J.shape}, got {v.shape}")
-    if not (np.all(np.isfinite(J)) and np.all(np.isfinite(v))):
+    if not (np.isfinite(J).all() and np.isfinite(v).all()):
         raise ValueError("J and v must be finite")
     return J, v
 
@@ -59,8 +60,7 @@ def inverse_rates(J: ArrayLike, v: ArrayLike, min_sigma: float = INVERSE_MIN_SIG
             sigma_min=float(s[-1]),
             direction=U[:, -1].copy(),
         )
-    qdot: Array = np.linalg.solve(J, v)
-    return qdot
+    return np.asarray(np.linalg.solve(J, v), dtype=np.float64)
 
 
 def pinv_rates(J: ArrayLike, v: ArrayLike, secondary: ArrayLike | None = None) -> Array:
@@ -89,7 +89,9 @@ def _pinv(J: Array) -> Array:
     return (Vt.T * s_inv) @ U.T
 
 
-def dls_rates(J: ArrayLike, v: ArrayLike, damping: float) -> Array:
+def dls_rates(
+    J: ArrayLike, v: ArrayLike, damping: float, analysis: Analysis | None = None
+) -> Array:
     r"""Damped least squares: bounded rates even at a singularity.
 
     .. math:: \dot\theta = J^T (J J^T + \lambda^2 I)^{-1} v
@@ -100,10 +102,23 @@ def dls_rates(J: ArrayLike, v: ArrayLike, damping: float) -> Array:
 
     Args:
         damping: λ >= 0. With λ = 0 this is the pseudoinverse.
+        analysis: ``analyze(J)`` if already computed: its SVD is reused (one SVD serves
+            both the analysis and the solve).
     """
-    J, v = _check(J, v)
-    if not (np.isfinite(damping) and damping >= 0):
+    if not (math.isfinite(damping) and damping >= 0):
         raise ValueError(f"damping must be a finite number >= 0, got {damping!r}")
+    if analysis is not None:  # J was checked by analyze(); only v is new
+        v = np.asarray(v, dtype=float)
+        if v.shape != (analysis.U.shape[0],) or not np.isfinite(v).all():
+            raise ValueError(f"v must be finite with shape ({analysis.U.shape[0]},)")
+        s = analysis.singular_values
+        k = s.shape[0]
+        if damping == 0.0:
+            gain = np.where(s > analysis.tol, 1.0 / np.where(s > analysis.tol, s, 1.0), 0.0)
+        else:
+            gain = s / (s * s + damping * damping)
+        return analysis.Vt[:k].T @ (gain * (analysis.U[:, :k].T @ v))
+    J, v = _check(J, v)
     if damping == 0.0:
         return _pinv(J) @ v
     m = J.shape[0]

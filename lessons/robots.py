@@ -98,7 +98,7 @@ class Robot:
             raise ValueError(f"q must be {self.nq} numbers, got {q!r}") from exc
         if q_arr.shape != (self.nq,):
             raise ValueError(f"q must have shape ({self.nq},) for {self.name}, got {q_arr.shape}")
-        if not np.all(np.isfinite(q_arr)):
+        if not np.isfinite(q_arr).all():
             raise ValueError(f"q must be finite, got {q_arr}")
         return q_arr
 

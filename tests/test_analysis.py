@@ -97,7 +97,7 @@ def test_condition_number_worked_example():
     assert analyze(J).condition_number ** 2 == pytest.approx((3 + 5**0.5) / (3 - 5**0.5))
 
 
-@pytest.mark.parametrize("bad", [np.zeros(3), np.zeros((0, 2)), [[np.nan, 0.0]]])
+@pytest.mark.parametrize("bad", [np.zeros(3), np.zeros((0, 2)), [[np.nan, 0.0]], [[np.inf, 1.0]]])
 def test_bad_jacobian_rejected(bad):
     """analyze needs a finite non-empty 2-D matrix."""
     with pytest.raises(ValueError):

@@ -225,3 +225,14 @@ def test_unknown_method():
     arm = load("planar2")
     with pytest.raises(ValueError, match="inverse, pinv, dls, transpose"):
         task_space_step(arm, arm.neutral(), np.eye(4), 1.0, 0.1, method="magic")
+
+
+@given(seeds, st.floats(0.0, 1.0))
+def test_dls_reusing_analysis_matches_direct(seed, lam):
+    """dls_rates with a precomputed analyze(J) gives the same rates as the direct solve."""
+    from lessons.analysis import analyze
+
+    rng = np.random.default_rng(seed)
+    J, v = rng.normal(size=(6, 7)), rng.normal(size=6)
+    direct = dls_rates(J, v, lam) if lam > 0 else pinv_rates(J, v)
+    np.testing.assert_allclose(dls_rates(J, v, lam, analyze(J)), direct, atol=1e-9)

@@ -133,3 +133,25 @@ def test_planar_arm_rejects_bad_lengths(bad):
     """planar_arm needs >= 1 positive finite link lengths."""
     with pytest.raises(ValueError, match="lengths"):
         planar_arm(bad)
+
+
+def test_screw_jacobians_match_modern_robotics():
+    """space/body Jacobians equal modern_robotics' JacobianSpace/JacobianBody from the
+    screw axes at q = 0 (the book's product-of-exponentials construction)."""
+    mr = pytest.importorskip("modern_robotics", reason="modern-robotics is in the test extra")
+    for name in ("ur5", "panda", "planar3"):
+        robot = load(name)
+        zero = np.clip(np.zeros(robot.nq), robot.lower, robot.upper)
+        S_list = robot.space_jacobian(zero)  # screw axes in space at the home of the PoE
+        M = robot.fk(zero)
+        B_list = mr.Adjoint(mr.TransInv(M)) @ S_list
+        rng = np.random.default_rng(5)
+        for _ in range(5):
+            q = robot.random_configuration(rng)
+            dq = q - zero
+            np.testing.assert_allclose(
+                robot.space_jacobian(q), mr.JacobianSpace(S_list, dq), atol=1e-9
+            )
+            np.testing.assert_allclose(
+                robot.body_jacobian(q), mr.JacobianBody(B_list, dq), atol=1e-9
+            )
