@@ -1,0 +1,155 @@
+"""Students' progress in SQLite (standard library), written as it happens.
+
+One row per attempt: (student, lesson, exercise, passed, time). A student is identified by
+(display name, class code) and gets a random token the browser may keep; a returning student
+— same name and code, or the same token — gets their progress back, across page reloads and
+server restarts. Several tutor processes may share one database file (WAL mode, short
+transactions, a busy timeout).
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import secrets
+import sqlite3
+import threading
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+SCHEMA = """
+CREATE TABLE IF NOT EXISTS students (
+    token TEXT PRIMARY KEY,
+    name TEXT NOT NULL,
+    class_code TEXT NOT NULL,
+    created REAL NOT NULL,
+    UNIQUE (name, class_code)
+);
+CREATE TABLE IF NOT EXISTS attempts (
+    id INTEGER PRIMARY KEY AUTOINCREMENT,
+    token TEXT NOT NULL REFERENCES students(token),
+    lesson TEXT NOT NULL,
+    exercise TEXT NOT NULL,
+    passed INTEGER NOT NULL,
+    time REAL NOT NULL
+);
+CREATE INDEX IF NOT EXISTS attempts_by_student ON attempts (token, lesson);
+"""
+
+MAX_NAME = 40
+
+
+@dataclass(frozen=True)
+class Student:
+    """A student known to the store."""
+
+    token: str
+    name: str
+    class_code: str
+
+
+class ProgressStore:
+    """Thread-safe access to the progress database at ``path`` (``":memory:"`` for tests)."""
+
+    def __init__(self, path: str | Path) -> None:
+        self.path = str(path)
+        self._lock = threading.Lock()
+        self._db = sqlite3.connect(self.path, check_same_thread=False, timeout=10.0)
+        self._db.execute("PRAGMA journal_mode=WAL")
+        self._db.execute("PRAGMA foreign_keys=ON")
+        with self._db:
+            self._db.executescript(SCHEMA)
+
+    def close(self) -> None:
+        with self._lock:
+            self._db.close()
+
+    @staticmethod
+    def clean_name(name: object) -> str:
+        """A display name: stripped, printable, 1..40 characters; ``ValueError`` otherwise."""
+        if not isinstance(name, str):
+            raise ValueError("the name must be text")
+        cleaned = " ".join(name.split())
+        if not cleaned or len(cleaned) > MAX_NAME or not cleaned.isprintable():
+            raise ValueError(f"enter a name of 1 to {MAX_NAME} printable characters")
+        return cleaned
+
+    def student(self, name: str, class_code: str, token: str | None = None) -> Student:
+        """The student with this token, or with this name in this class (created if new)."""
+        with self._lock, self._db:
+            if token:
+                row = self._db.execute(
+                    "SELECT token, name, class_code FROM students"
+                    " WHERE token = ? AND class_code = ?",
+                    (token, class_code),
+                ).fetchone()
+                if row:
+                    return Student(*row)
+            cleaned = self.clean_name(name)
+            row = self._db.execute(
+                "SELECT token, name, class_code FROM students WHERE name = ? AND class_code = ?",
+                (cleaned, class_code),
+            ).fetchone()
+            if row:
+                return Student(*row)
+            new = Student(secrets.token_urlsafe(16), cleaned, class_code)
+            self._db.execute(
+                "INSERT INTO students (token, name, class_code, created) VALUES (?, ?, ?, ?)",
+                (new.token, new.name, new.class_code, time.time()),
+            )
+            return new
+
+    def record(self, token: str, lesson: str, exercise: str, passed: bool) -> None:
+        """Store one attempt now."""
+        with self._lock, self._db:
+            self._db.execute(
+                "INSERT INTO attempts (token, lesson, exercise, passed, time)"
+                " VALUES (?, ?, ?, ?, ?)",
+                (token, lesson, exercise, int(bool(passed)), time.time()),
+            )
+
+    def passed(self, token: str, lesson: str | None = None) -> set[tuple[str, str]]:
+        """``(lesson, exercise)`` pairs this student has passed at least once."""
+        query = "SELECT DISTINCT lesson, exercise FROM attempts WHERE token = ? AND passed = 1"
+        args: tuple[str, ...] = (token,)
+        if lesson is not None:
+            query += " AND lesson = ?"
+            args = (token, lesson)
+        with self._lock:
+            return {(str(a), str(b)) for a, b in self._db.execute(query, args)}
+
+    def summary(self, class_code: str) -> list[tuple[str, int, int]]:
+        """Per student of a class: (name, exercises passed, attempts), by name."""
+        with self._lock:
+            rows = self._db.execute(
+                """SELECT s.name,
+                          COUNT(DISTINCT CASE WHEN a.passed = 1
+                                THEN a.lesson || '/' || a.exercise END),
+                          COUNT(a.id)
+                   FROM students s LEFT JOIN attempts a ON a.token = s.token
+                   WHERE s.class_code = ? GROUP BY s.token ORDER BY s.name""",
+                (class_code,),
+            ).fetchall()
+        return [(str(n), int(p), int(c)) for n, p, c in rows]
+
+    def export_csv(self, class_code: str | None = None) -> str:
+        """Every attempt as CSV: name, class_code, lesson, exercise, passed, time (ISO 8601)."""
+        query = """SELECT s.name, s.class_code, a.lesson, a.exercise, a.passed, a.time
+                   FROM attempts a JOIN students s ON s.token = a.token"""
+        args: tuple[str, ...] = ()
+        if class_code is not None:
+            query += " WHERE s.class_code = ?"
+            args = (class_code,)
+        query += " ORDER BY a.time, a.id"
+        with self._lock:
+            rows = self._db.execute(query, args).fetchall()
+        out = io.StringIO()
+        writer = csv.writer(out)
+        writer.writerow(["name", "class_code", "lesson", "exercise", "passed", "time"])
+        for name, code, lesson, exercise, passed, t in rows:
+            stamp = (
+                time.strftime("%Y-%m-%dT%H:%M:%S", time.gmtime(t)) + f".{int(t % 1 * 1000):03d}Z"
+            )
+            writer.writerow([name, code, lesson, exercise, bool(passed), stamp])
+        return out.getvalue()
