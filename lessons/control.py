@@ -175,19 +175,24 @@ def task_space_rates(
 ) -> tuple[Array, Array]:
     r"""Joint rates of the closed-loop law :math:`\nu = K_p e`, :math:`\dot\theta = J^{\#}\nu`.
 
-    For planar robots only the (x, y) position rows are controlled.
+    For planar robots only the (x, y) position is controlled, with ``ν = K_p (p_d − p)`` in
+    world axes and the (vx, vy) rows of :meth:`Robot.jacobian`.
 
     Returns:
         ``(qdot, e)``: joint rates (nq,) and the pose error (6,) of :func:`pose_error`.
     """
     q = robot.check_q(q)
-    e = pose_error(robot.fk(q), T_desired)
-    J = robot.local_jacobian(q)  # (6, nq), [v; ω] in the end-effector frame
-    nu = kp * e
+    T = robot.fk(q)
+    Td = np.asarray(T_desired, dtype=float)
+    e = pose_error(T, Td)
     if robot.planar:
-        # Position-only, in world axes: rotate the local position error and Jacobian.
-        R = robot.fk(q)[:3, :3]
-        J, nu = (R @ J[:3])[:2], (R @ nu[:3])[:2]
+        # Position only, in world axes: ν = Kp (p_d − p) for the (x, y) rows. (The translation
+        # part of log(T⁻¹T_d) is not the position error when the orientations differ.)
+        J = robot.jacobian(q)[:2]  # (2, nq)
+        nu = kp * (Td[:2, 3] - T[:2, 3])
+    else:
+        J = robot.local_jacobian(q)  # (6, nq), [v; ω] in the end-effector frame
+        nu = kp * e
     solvers: dict[str, Callable[[], Array]] = {
         "inverse": lambda: inverse_rates(J, nu),
         "pinv": lambda: pinv_rates(J, nu, secondary),

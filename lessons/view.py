@@ -148,7 +148,11 @@ class Points:
 @dataclass(frozen=True)
 class Image:
     """An RGB image (h, w, 3) uint8 lying in the xy-plane centred at ``center`` with size
-    ``(width, height)`` in metres (e.g. a heat map over joint space)."""
+    ``(width, height)`` in metres (e.g. a heat map over joint space).
+
+    Seen from +z like a picture: row 0 is the top edge (largest y), column 0 the left edge
+    (smallest x); pixel ``rgb[i, j]`` covers the cell centred at
+    ``center + ((j + 0.5) / w - 0.5) * width * x̂ + (0.5 - (i + 0.5) / h) * height * ŷ``."""
 
     name: str
     rgb: NDArray[np.uint8]

@@ -236,3 +236,14 @@ def test_dls_reusing_analysis_matches_direct(seed, lam):
     J, v = rng.normal(size=(6, 7)), rng.normal(size=6)
     direct = dls_rates(J, v, lam) if lam > 0 else pinv_rates(J, v)
     np.testing.assert_allclose(dls_rates(J, v, lam, analyze(J)), direct, atol=1e-9)
+
+
+def test_planar_rates_point_at_target_even_with_rotated_target():
+    """Planar arms: J θ̇ = Kp (p_d − p) in world axes, whatever the target's orientation."""
+    from lessons.control import task_space_rates
+
+    arm = load("planar2")
+    q = arm.neutral()
+    Td = pin.SE3(pin.utils.rotate("z", 1.0), arm.fk(q)[:3, 3] + [0.1, 0.0, 0.0]).homogeneous
+    qdot, _ = task_space_rates(arm, q, Td, kp=1.0, method="pinv")
+    np.testing.assert_allclose(arm.jacobian(q)[:2] @ qdot, [0.1, 0.0], atol=1e-12)

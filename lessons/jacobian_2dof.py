@@ -1,0 +1,288 @@
+r"""Lesson ``jacobian-2dof``: derive the 2-DOF Jacobian by hand, then watch it predict motion.
+
+The student differentiates the forward kinematics
+
+.. math:: x = l_1 c_1 + l_2 c_{12}, \quad y = l_1 s_1 + l_2 s_{12}
+
+types the four entries of :math:`J = \partial(x, y)/\partial(\theta_1, \theta_2)`, and checks
+:math:`v = J\dot\theta` against the tip velocity *measured* by differencing the arm's forward
+kinematics (pinocchio's, an implementation independent of :mod:`lessons.planar2`).
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Callable
+from typing import Any, Literal
+
+import numpy as np
+from numpy.typing import NDArray
+
+from lessons import planar2
+from lessons.base import (
+    Arrow,
+    Button,
+    Choice,
+    Control,
+    Lesson,
+    Message,
+    Overlay,
+    Readout,
+    Slider,
+    TextField,
+    Toggle,
+    as_float,
+    control_value,
+    fmt,
+)
+from lessons.errors import InputError
+from lessons.exercises import check_jacobian_answer
+from lessons.expr import Expression, parse
+from lessons.robots import planar_arm
+
+Array = NDArray[np.float64]
+FIELDS = ("j11", "j12", "j21", "j22")  # row-major: J[0, 0], J[0, 1], J[1, 0], J[1, 1]
+MEANING = ("∂x/∂θ1", "∂x/∂θ2", "∂y/∂θ1", "∂y/∂θ2")
+COLUMN_MODES = ("off", "columns of J (per 1 rad/s)", "θ̇ⱼ × column j (they add up to J·θ̇)")
+LENGTH_RANGE = (0.2, 1.5)  # m
+RATE_MAX_DEG = 90.0  # deg/s, each joint
+MATCH_RTOL, MATCH_ATOL = 0.01, 1e-3  # ‖J θ̇ − v_measured‖ <= RTOL ‖v‖ + ATOL  (m/s)
+MIN_RATE = math.radians(5.0)  # rad/s: below this a "match" proves little
+CENTRAL_H = 1e-5  # s: step of the central difference when paused
+
+
+def _wrap(q: Array) -> Array:
+    """Angles wrapped to [-π, π) (the arm turns freely; its sliders stay in range)."""
+    return np.asarray((q + np.pi) % (2 * np.pi) - np.pi, dtype=float)
+
+
+class Jacobian2Dof(Lesson):
+    """Type J by hand; compare J·θ̇ with the measured tip velocity; see each column of J."""
+
+    id = "jacobian-2dof"
+    title = "Derive the 2-DOF Jacobian by hand"
+    goal = "Differentiate the forward kinematics, type J, and see J·θ̇ predict the tip velocity."
+    robots = ("planar2",)
+    text = r"""
+The tip of the two-link arm (θ1 at the base, θ2 at the elbow, links l1, l2) is at
+
+    x = l1 cos θ1 + l2 cos(θ1 + θ2)
+    y = l1 sin θ1 + l2 sin(θ1 + θ2)
+
+**Do.** Differentiate x and y with respect to θ1 and θ2 and type the four entries of
+J = ∂(x, y)/∂(θ1, θ2): row 1 is x, row 2 is y; column j is θj (write `sin`, `cos`, `θ1` or
+`t1`, `l1`, `*`, `^`). Press **Check my Jacobian**. Then set the joint rates θ̇1, θ̇2 and
+switch on **Play**.
+
+**Notice.**
+- *J = ∂f/∂θ, one column per joint.* The column arrows at the tip are ∂p/∂θ1 and ∂p/∂θ2:
+  the tip velocity from that joint alone at 1 rad/s. Each is perpendicular to the line
+  from its joint to the tip. Set one rate to 0 and the tip moves along the other column.
+- *v = J·θ̇.* The green arrow is J·θ̇ (the reference J, or yours once it is right); the
+  orange one is the velocity measured by differencing the arm's forward kinematics over
+  the last frame (while paused: a central difference at θ ± θ̇·h). They coincide: the
+  readout ‖J·θ̇ − v‖ stays near zero. Arrows are drawn 1 m per m/s.
+- Change l1 and l2: the numbers in J change, your formula in l1, l2 stays right.
+"""
+
+    def __init__(self, robot: str | None = None, clock: Callable[[], float] = time.monotonic):
+        super().__init__(robot, clock)
+        self.l1, self.l2 = self.robot.link_lengths
+        self.qdot = np.radians([30.0, 45.0])  # (2,) rad/s
+        self.playing = False
+        self.column_mode = COLUMN_MODES[1]
+        self.answers = dict.fromkeys(FIELDS, "")
+        self.student_J: tuple[Expression, ...] | None = None  # set once the answer is right
+        self.last_step: tuple[Array, float] | None = None  # (q before, dt) of the last tick
+        self.columns_seen: set[int] = set()
+
+    # -- declarations ---------------------------------------------------------------------
+    def controls(self) -> tuple[Control, ...]:
+        deg = np.degrees(self.qdot)
+        placeholder = "an expression in θ1, θ2, l1, l2"
+        g, r = "Joint rates", RATE_MAX_DEG
+        return (
+            Slider("l1", "Link 1 length l1", *LENGTH_RANGE, 0.05, self.l1, "m", "Arm"),
+            Slider("l2", "Link 2 length l2", *LENGTH_RANGE, 0.05, self.l2, "m", "Arm"),
+            Slider("qdot1", "θ̇1", -r, r, 1.0, float(deg[0]), "deg/s", g),
+            Slider("qdot2", "θ̇2", -r, r, 1.0, float(deg[1]), "deg/s", g),
+            Toggle("play", "Play (move the arm at θ̇)", self.playing, "Joint rates"),
+            Choice("columns", "Column arrows", COLUMN_MODES, self.column_mode, "Joint rates"),
+            *(
+                TextField(f, f"J[{f[1]},{f[2]}] = {m}", self.answers[f], placeholder, "Your J")
+                for f, m in zip(FIELDS, MEANING, strict=True)
+            ),
+            Button("check", "Check my Jacobian", "Your J"),
+        )
+
+    def check_names(self) -> tuple[tuple[str, str], ...]:
+        return (
+            ("jacobian", "Jacobian entries correct"),
+            ("match", "Saw J·θ̇ match the measured velocity"),
+            ("columns", "Saw each column of J as the velocity of one joint alone"),
+        )
+
+    # -- inputs ---------------------------------------------------------------------------
+    def set_control(self, name: str, value: Any) -> None:
+        v = control_value(self.controls(), name, value)
+        if name in ("l1", "l2"):
+            lengths = (float(v), self.l2) if name == "l1" else (self.l1, float(v))
+            self.robot = planar_arm(lengths, "planar2")
+            self.l1, self.l2 = lengths
+            self.last_step = None
+            self._record()
+        elif name in ("qdot1", "qdot2"):
+            self.qdot[int(name[-1]) - 1] = math.radians(float(v))
+            self.last_step = None
+        elif name == "play":
+            self.playing = bool(v)
+            self.last_step = None
+        elif name == "columns":
+            self.column_mode = str(v)
+        else:
+            self.answers[name] = str(v)
+
+    def press(self, name: str) -> None:
+        if name != "check":
+            raise InputError(f"unknown button {name!r}")
+        a = self.answers
+        entries = [[a["j11"], a["j12"]], [a["j21"], a["j22"]]]
+        fb = check_jacobian_answer(entries, self.l1, self.l2, trials=20, seed=0)
+        self.pass_check(
+            "jacobian", fb.correct, fb.message + (f" Hint: {fb.hint}" if fb.hint else "")
+        )
+        level: dict[str, Literal["success", "error", "warning"]] = {
+            "correct": "success",
+            "wrong": "error",
+            "invalid": "warning",
+        }
+        self.messages = [Message(level[e.status], e.message) for row in fb.entries for e in row]
+        self.messages.append(Message("success" if fb.correct else "info", fb.message))
+        self.student_J = tuple(parse(self.answers[f]) for f in FIELDS) if fb.correct else None
+        if fb.correct:
+            self.messages.append(Message("info", "The green arrow J·θ̇ now uses your J."))
+
+    def set_joints(self, q: Any) -> None:
+        super().set_joints(q)
+        self.last_step = None
+
+    def animating(self) -> bool:
+        return self.playing
+
+    def tick(self, dt: float) -> bool:
+        dt = as_float("dt", dt, 0.0, 1.0)
+        if not self.playing or dt == 0.0:
+            return False
+        q_before = self.q.copy()
+        self.q = self.robot.clamp(_wrap(q_before + self.qdot * dt))
+        self.last_step = (q_before, dt)
+        self._record()
+        self._update_checks()
+        return True
+
+    # -- the computation ------------------------------------------------------------------
+    def jacobian(self, q: Array) -> tuple[Array, str]:
+        """``(J, whose)``: J (2, 2) at ``q``, the student's once right (if finite there)."""
+        J_ref = planar2.jacobian(q, self.l1, self.l2)  # (2, 2)
+        if self.student_J is None:
+            return J_ref, "the reference J"
+        env = {"theta1": float(q[0]), "theta2": float(q[1]), "l1": self.l1, "l2": self.l2}
+        J = np.array([float(e.evaluate(env)) for e in self.student_J]).reshape(2, 2)
+        return (J, "your J") if np.all(np.isfinite(J)) else (J_ref, "the reference J")
+
+    def velocities(self) -> tuple[Array, Array, str]:
+        r"""``(v_pred, v_meas, how)``, both (2,) m/s.
+
+        Playing: :math:`v = (p(q_k) - p(q_{k-1}))/\Delta t`, compared with J at the middle
+        of the step (the chord's slope equals the midpoint derivative to O(Δt²)). Paused:
+        :math:`v = (p(q + \dot\theta h) - p(q - \dot\theta h)) / 2h`.
+        """
+        if self.last_step is not None:
+            q_before, dt = self.last_step
+            v_meas = (self._p(self.q) - self._p(q_before)) / dt  # what the arm did
+            q_eval, how = q_before + self.qdot * dt / 2, "over the last frame"
+        else:
+            h = CENTRAL_H
+            v_meas = (self._p(self.q + self.qdot * h) - self._p(self.q - self.qdot * h)) / (2 * h)
+            q_eval, how = self.q, "central difference"
+        J, _ = self.jacobian(q_eval)
+        return J @ self.qdot, v_meas, how
+
+    def _p(self, q: Array) -> Array:
+        """Tip (x, y) from the arm's own forward kinematics (pinocchio), any real angles."""
+        return self.robot.task_point(_wrap(q))[:2]
+
+    def _update_checks(self) -> None:
+        v_pred, v_meas, _ = self.velocities()
+        gap = float(np.linalg.norm(v_pred - v_meas))
+        ok = gap <= MATCH_RTOL * float(np.linalg.norm(v_meas)) + MATCH_ATOL
+        moving = float(np.linalg.norm(self.qdot)) >= MIN_RATE
+        if moving and ok:
+            _, whose = self.jacobian(self.q)
+            self.pass_check("match", True, f"J·θ̇ ({whose}) matched v within {fmt(gap)} m/s.")
+        elif not self.passed.get("match"):
+            why = "Set a joint rate of at least 5 deg/s." if not moving else f"Gap {fmt(gap)} m/s."
+            self.pass_check("match", False, why)
+        alone = [j for j in range(2) if self.qdot[1 - j] == 0.0 and abs(self.qdot[j]) >= MIN_RATE]
+        if ok and alone:
+            self.columns_seen.add(alone[0])
+        seen = sorted(j + 1 for j in self.columns_seen)
+        missing = [j for j in (1, 2) if j not in seen]
+        text = (
+            "Both columns seen: v = θ̇1·J₁ + θ̇2·J₂."
+            if not missing
+            else f"Play with only θ̇{missing[0]} nonzero (the other rate at 0)."
+        )
+        self.pass_check("columns", not missing, text)
+
+    # -- output ---------------------------------------------------------------------------
+    def overlays(self) -> tuple[Overlay, ...]:
+        tip = self.robot.task_point(self.q)  # (3,)
+        v_pred, v_meas, _ = self.velocities()
+        J, _ = self.jacobian(self.q)
+        arrows = [
+            Arrow("v_pred", tip, _xyz(v_pred), (0.1, 0.7, 0.2), "J·θ̇ (predicted)"),
+            Arrow("v_meas", tip, _xyz(v_meas), (1.0, 0.55, 0.0), "v (measured)"),
+        ]
+        blue, purple = (0.3, 0.3, 0.9), (0.6, 0.2, 0.8)
+        if self.column_mode == COLUMN_MODES[1]:  # ∂p/∂θj, per 1 rad/s
+            arrows += [
+                Arrow("col1", tip, _xyz(J[:, 0]), blue, "∂p/∂θ1"),
+                Arrow("col2", tip, _xyz(J[:, 1]), purple, "∂p/∂θ2"),
+            ]
+        elif self.column_mode == COLUMN_MODES[2]:  # tip to tail: θ̇1 J₁ + θ̇2 J₂ = J θ̇
+            first = _xyz(self.qdot[0] * J[:, 0])
+            arrows += [
+                Arrow("col1", tip, first, blue, "θ̇1·∂p/∂θ1"),
+                Arrow("col2", tip + first, _xyz(self.qdot[1] * J[:, 1]), purple, "θ̇2·∂p/∂θ2"),
+            ]
+        return tuple(a for a in arrows if float(np.linalg.norm(a.vector)) > 1e-9)
+
+    def readouts(self) -> tuple[Readout, ...]:
+        v_pred, v_meas, how = self.velocities()
+        J, whose = self.jacobian(self.q)
+        gap = float(np.linalg.norm(v_pred - v_meas))
+        speed_pred, speed_meas = float(np.linalg.norm(v_pred)), float(np.linalg.norm(v_meas))
+        return (
+            Readout("J", f"J at θ ({whose})", float(np.linalg.det(J)), _matrix(J)),
+            Readout("v_pred", "J·θ̇ [m/s]", speed_pred, _vector(v_pred)),
+            Readout("v_meas", f"v measured, {how} [m/s]", speed_meas, _vector(v_meas)),
+            Readout("gap", "‖J·θ̇ − v‖ [m/s]", gap, fmt(gap)),
+        )
+
+
+def _xyz(v: Array) -> Array:
+    """A planar vector (2,) as a world vector (3,) at z = 0."""
+    return np.array([float(v[0]), float(v[1]), 0.0])
+
+
+def _vector(v: Array) -> str:
+    return "(" + ", ".join(fmt(float(x)) for x in v) + ")"
+
+
+def _matrix(M: Array) -> str:
+    return "[" + "; ".join(" ".join(f"{float(x):+.3f}" for x in row) for row in M) + "]"
+
+
+LESSON = Jacobian2Dof

@@ -1,0 +1,333 @@
+r"""Lesson 5: singular values and the ellipse (Modern Robotics, Part 4 §4 and §6).
+
+``J = U Σ Vᵀ`` maps the unit circle (sphere) of joint rates ``‖θ̇‖ = 1`` onto the velocity
+ellipse (ellipsoid) with semi-axes ``σᵢ uᵢ``: joint rates along ``vᵢ`` move the end effector
+along ``uᵢ`` at ``σᵢ`` times the rate. Two numbers summarise it:
+
+.. math:: \mu = \sqrt{\det(J J^T)} = \prod_i \sigma_i, \qquad \kappa = \sigma_{max}/\sigma_{min}
+
+The force ellipsoid ``{f : ‖Jᵀf‖ ≤ 1}`` is its dual, with semi-axes ``uᵢ / σᵢ``.
+"""
+
+from __future__ import annotations
+
+import functools
+import math
+import time
+from collections.abc import Callable
+from dataclasses import replace
+from typing import Any
+
+import numpy as np
+
+from lessons.analysis import Analysis, analyze, ellipse_points, force_ellipsoid_axes
+from lessons.base import (
+    Array,
+    Arrow,
+    Button,
+    Choice,
+    Control,
+    Ellipsoid,
+    History,
+    Lesson,
+    Overlay,
+    Plot,
+    Polyline,
+    Readout,
+    Slider,
+    Toggle,
+    View,
+    control_value,
+    fmt,
+)
+from lessons.errors import InputError
+
+PARTS = ("translational (v)", "rotational (ω)")
+PART_SCALE = {PARTS[0]: 1.0, PARTS[1]: 0.2}  # metres drawn per m/s, per rad/s
+JOINT_SCALE = 0.5  # metres drawn per rad/s in the joint-rate picture
+FORCE_FLOOR = 0.25  # the force ellipsoid's 1/σ is capped at 1/FORCE_FLOOR = 4
+KAPPA_CAP = 100.0  # κ above this is plotted at the cap
+SPATIAL_KAPPA_TARGET = 1.5  # for J_v of the Panda / UR5 (best reachable ≈ 1.12 / 1.08)
+MU_FRACTION = 0.98
+# Start postures where an exercise is not already solved (Planar3's home is near μ_max).
+START = {"planar3": (0.4, 0.6, 0.4)}
+BLUE, ORANGE, GREEN, GREY = (0.2, 0.45, 0.9), (0.95, 0.5, 0.1), (0.1, 0.6, 0.3), (0.4, 0.4, 0.4)
+
+
+def planar_sigmas(thetas: Array, lengths: tuple[float, ...]) -> tuple[Array, Array]:
+    r"""σ₁ ≥ σ₂ (each (N,)) of the (2, n) Jacobians of a planar arm at ``thetas`` (N, n).
+
+    With :math:`\varphi_i = \theta_1 + \dots + \theta_i`,
+    :math:`J_{:,j} = \sum_{i \ge j} l_i (-\sin\varphi_i, \cos\varphi_i)`; the σ² are the
+    eigenvalues of the 2×2 matrix ``J Jᵀ``.
+    """
+    phi = np.cumsum(thetas, axis=1)  # (N, n)
+    L = np.asarray(lengths)
+    Jx = np.cumsum((-L * np.sin(phi))[:, ::-1], axis=1)[:, ::-1]  # (N, n)
+    Jy = np.cumsum((L * np.cos(phi))[:, ::-1], axis=1)[:, ::-1]
+    a, b, c = (Jx * Jx).sum(1), (Jx * Jy).sum(1), (Jy * Jy).sum(1)
+    half, d = (a + c) / 2, np.hypot((a - c) / 2, b)
+    return np.sqrt(half + d), np.sqrt(np.maximum(half - d, 0.0))
+
+
+@functools.lru_cache(maxsize=8)
+def planar_extremes(lengths: tuple[float, ...]) -> tuple[float, Array, float, Array]:
+    """``(κ_min, q_κ, μ_max, q_μ)`` of a planar arm's (2, n) Jacobian, n = 2 or 3.
+
+    θ1 turns the whole arm rigidly, so σ depends on θ2..θn only: a grid search over those,
+    refined three times around the best point (error well below 1e-6).
+    """
+    n = len(lengths)
+    if n not in (2, 3):
+        raise ValueError(f"planar_extremes handles 2 or 3 links, got {n}")
+    score: dict[str, Callable[[Array, Array], Array]] = {
+        "kappa": lambda s1, s2: s2 / s1,  # maximise 1/κ
+        "mu": lambda s1, s2: s1 * s2,
+    }
+    best: dict[str, Array] = {}
+    for key, f in score.items():
+        center, half, points = np.zeros(n - 1), math.pi, 721 if n == 2 else 121
+        for _ in range(4):
+            axes = [np.linspace(c - half, c + half, points) for c in center]
+            grid = np.stack(np.meshgrid(*axes, indexing="ij"), -1).reshape(-1, n - 1)
+            thetas = np.hstack([np.zeros((len(grid), 1)), grid])  # (N, n)
+            center = grid[int(np.argmax(f(*planar_sigmas(thetas, lengths))))]
+            half, points = 4 * half / (points - 1), 41
+        best[key] = np.concatenate([[0.0], np.remainder(center + math.pi, 2 * math.pi) - math.pi])
+    s1, s2 = planar_sigmas(np.stack([best["kappa"], best["mu"]]), lengths)
+    return float(s1[0] / s2[0]), best["kappa"], float(s1[1] * s2[1]), best["mu"]
+
+
+def _angles(q: Array) -> str:
+    """``"θ2 = 90.0°, θ3 = …"``: the shape-setting angles of a planar posture."""
+    return ", ".join(f"θ{i + 2} = {math.degrees(t):.1f}°" for i, t in enumerate(q[1:]))
+
+
+def _pad3(x: Array) -> Array:
+    """A 2- or 3-vector as a 3-vector (z = 0 for planar vectors)."""
+    return np.concatenate([x, np.zeros(3 - x.size)])
+
+
+def _pad33(A: Array) -> Array:
+    """A (k, k) matrix, k ≤ 3, in the top-left corner of a (3, 3) zero matrix."""
+    out = np.zeros((3, 3))
+    out[: A.shape[0], : A.shape[1]] = A
+    return out
+
+
+class Manipulability(Lesson):
+    """The SVD made visible: joint-rate circle → velocity ellipse, μ, κ, force ellipsoid."""
+
+    id = "manipulability"
+    title = "Singular values and the ellipse"
+    goal = "See J = UΣVᵀ map the circle of joint rates onto the velocity ellipse; read μ and κ."
+    robots = ("planar2", "planar3", "panda", "ur5")
+    text = """
+**Do:** move the joints and watch the unit circle of joint rates (left of the arm, drawn
+0.5 m per rad/s) and its image, the velocity ellipse at the end effector. Turn the probe φ:
+the joint rate θ̇ on the circle and its image Jθ̇ on the ellipse move together; put θ̇ on
+**v1** and Jθ̇ lands on **σ1u1**, θ̇ = v2 lands on σ2u2 (J = UΣVᵀ). On the Planar3 arm,
+v3 spans the null space: Jv3 = 0.
+
+**Notice:** μ = √det(JJᵀ) = σ1σ2⋯ is proportional to the ellipse's area (the ellipsoid's
+volume); κ = σmax/σmin is how stretched it is, 1 for a circle and ∞ when it flattens into
+a segment at a singularity. Toggle the **force ellipsoid** (semi-axes uᵢ/σᵢ, capped at 4):
+it is long exactly where the velocity ellipse is short — where the arm moves slowly it
+resists large forces. The exercises: make κ small, then μ maximal.
+
+**Spatial arms:** choose the translational part J_v = J[:3] (m/s) or the rotational part
+J_ω = J[3:] (rad/s, drawn 0.2 m per rad/s). The full 6×n J mixes m/s with rad/s, so its μ
+and κ depend on the length unit: compare the readouts with v in m/s and in mm/s.
+"""
+
+    def __init__(self, robot: str | None = None, clock: Callable[[], float] = time.monotonic):
+        super().__init__(robot, clock)
+        self.part, self.show_force, self.phi_deg = PARTS[0], False, 0.0  # φ: the probe's angle
+        self.mu_history = History(["μ"])
+        self.kappa_history = History([f"κ (capped at {KAPPA_CAP:g})"])
+        if self.robot.name in START:
+            self.q = self.robot.clamp(START[self.robot.name])
+            self.sigma_history.clear()
+            self._record()
+        self.joint_center = np.array([-(sum(self.robot.link_lengths) + 1.0), 0.0, 0.0])
+        if self.robot.planar:
+            self.kappa_min, self.q_kappa, self.mu_max, self.q_mu = planar_extremes(
+                self.robot.link_lengths
+            )
+            self.kappa_target = math.ceil(100 * 1.025 * self.kappa_min) / 100
+        else:
+            self.kappa_target = SPATIAL_KAPPA_TARGET
+        self._record_part()
+
+    # -- declarations ---------------------------------------------------------------------
+    def controls(self) -> tuple[Control, ...]:
+        """Probe φ (planar), part (spatial), the force toggle and the check buttons."""
+        force = Toggle("force", "force ellipsoid (dual)", self.show_force)
+        kappa = Button("check_kappa", "Check κ", group="exercises")
+        if not self.robot.planar:
+            return Choice("part", "ellipsoid of", PARTS, self.part), force, kappa
+        phi = Slider("phi", "probe θ̇ direction φ", 0.0, 360.0, 1.0, self.phi_deg, "deg")
+        return phi, force, kappa, Button("check_mu", "Check μ", group="exercises")
+
+    def check_names(self) -> tuple[tuple[str, str], ...]:
+        """κ below the target; on planar arms also μ at its maximum."""
+        which = "κ" if self.robot.planar else "κ of J_v"
+        checks = [("kappa", f"{which} < {self.kappa_target:.2f}")]
+        if self.robot.planar:
+            checks.append(("mu", f"μ at its maximum (≥ {MU_FRACTION:.0%})"))
+        return tuple(checks)
+
+    # -- inputs ---------------------------------------------------------------------------
+    def set_control(self, name: str, value: Any) -> None:
+        """Set ``phi`` (deg), ``part`` or ``force``; :class:`InputError` and no change else."""
+        value = control_value(self.controls(), name, value)
+        if name == "phi":
+            self.phi_deg = float(value)
+        elif name == "part":
+            self.part = str(value)
+            self._record_part()
+        else:
+            self.show_force = bool(value)
+
+    def set_joints(self, q: Any) -> None:
+        """Set the arm and add a sample to the μ and κ plots."""
+        super().set_joints(q)
+        self._record_part()
+
+    def reset(self) -> None:
+        """Back to the lesson's start posture."""
+        self.set_joints(START.get(self.robot.name, self.robot.neutral()))
+
+    def press(self, name: str) -> None:
+        """``check_kappa`` or ``check_mu``: check the current posture."""
+        if name == "check_kappa":
+            self._check_kappa()
+        elif name == "check_mu" and self.robot.planar:
+            self._check_mu()
+        else:
+            raise InputError(f"unknown button {name!r}")
+
+    # -- math -----------------------------------------------------------------------------
+    def part_jacobian(self) -> Array:
+        """The Jacobian drawn: (2, n) for planar arms, else J_v = J[:3] or J_ω = J[3:] (3, n)
+        of ``robot.jacobian`` (rows [v; ω], world axes)."""
+        J = self.robot.task_jacobian(self.q)
+        if self.robot.planar:
+            return J
+        return J[:3] if self.part == PARTS[0] else J[3:]
+
+    def _record_part(self) -> None:
+        a = analyze(self.part_jacobian())
+        t = self.now()
+        self.mu_history.add(t, {"μ": a.manipulability})
+        self.kappa_history.add(
+            t, {self.kappa_history.labels[0]: min(a.condition_number, KAPPA_CAP)}
+        )
+
+    def _check_kappa(self) -> None:
+        J = self.robot.task_jacobian(self.q)
+        kappa = analyze(J if self.robot.planar else J[:3]).condition_number
+        target = self.kappa_target
+        if kappa < target:
+            msg = f"κ = {kappa:.3f} < {target:.2f}: the ellipse is nearly a circle."
+            if self.robot.planar:
+                msg += f" The best is κ = {self.kappa_min:.3f} at {_angles(self.q_kappa)}."
+        else:
+            gap = "∞" if math.isinf(kappa) else f"{kappa - target:.2f}"
+            msg = (
+                f"κ = {fmt(kappa)} is {gap} above the target {target:.2f}. Make the ellipse "
+                "rounder: which joints change its shape, and which only turn it?"
+            )
+        self.pass_check("kappa", kappa < target, msg)
+
+    def _check_mu(self) -> None:
+        mu = analyze(self.robot.task_jacobian(self.q)).manipulability
+        ok = mu >= MU_FRACTION * self.mu_max
+        if ok:
+            where = _angles(self.q_mu)
+            msg = f"μ = {mu:.3f} ≥ {MU_FRACTION:.0%} of μ_max = {self.mu_max:.3f} (at {where}"
+            if self.robot.nq == 2:
+                msg += " or its mirror: μ = l1·l2·|sin θ2| is largest at θ2 = ±90°, μ_max = l1·l2"
+            msg += ")."
+        else:
+            msg = (
+                f"μ = {mu:.3f} is {mu / self.mu_max:.0%} of the largest μ this arm can reach; "
+                f"get to {MU_FRACTION:.0%}. Make the ellipse as big in area as you can."
+            )
+        self.pass_check("mu", ok, msg)
+
+    # -- output ---------------------------------------------------------------------------
+    def overlays(self) -> tuple[Overlay, ...]:
+        """Velocity ellipse(oid) with σᵢuᵢ, optional force ellipsoid, planar joint circle."""
+        a = analyze(self.part_jacobian())
+        p = self.robot.task_point(self.q)  # (3,)
+        s = 1.0 if self.robot.planar else PART_SCALE[self.part]
+        m = a.U.shape[0]
+        out: list[Overlay] = [Ellipsoid("velocity_ellipsoid", p, s * _pad33(a.ellipsoid_axes))]
+        for i in range(m):
+            axis, k = s * _pad3(a.ellipsoid_axes[:, i]), i + 1
+            out.append(Arrow(f"sigma{k}_u{k}", p, axis, BLUE, f"σ{k}u{k}"))
+        if self.show_force:
+            F = s * force_ellipsoid_axes(a, FORCE_FLOOR)  # (m, m), columns uᵢ/σᵢ
+            out.append(Ellipsoid("force_ellipsoid", p, _pad33(F), ORANGE, 0.3))
+            if self.robot.planar:
+                out.append(Polyline("force_ellipse", ellipse_points(F, p), ORANGE))
+        if self.robot.planar:
+            out += self._joint_space(a, p)
+        return tuple(out)
+
+    def _joint_space(self, a: Analysis, p: Array) -> list[Overlay]:
+        """The unit circle (sphere) of joint rates with v1..vn, and the probe θ̇ ↦ Jθ̇."""
+        n, c, r = self.robot.nq, self.joint_center, JOINT_SCALE
+        out: list[Overlay] = [
+            Polyline("velocity_ellipse", ellipse_points(a.ellipsoid_axes, p), BLUE)
+        ]
+        if n == 2:
+            out.append(Polyline("joint_circle", ellipse_points(r * np.eye(2), c), GREY))
+        else:
+            out.append(Ellipsoid("joint_sphere", c, r * np.eye(3), GREY, 0.15))
+        V = a.Vt.T  # (n, n), columns vᵢ
+        out += [Arrow(f"v{i + 1}", c, r * _pad3(V[:, i]), GREEN, f"v{i + 1}") for i in range(n)]
+        qdot = self.probe()
+        out.append(Arrow("probe_qdot", c, r * _pad3(qdot), ORANGE, "θ̇"))
+        out.append(Arrow("probe_v", p, _pad3(self.part_jacobian() @ qdot), ORANGE, "Jθ̇"))
+        return out
+
+    def probe(self) -> Array:
+        """The probe joint rate θ̇ = (cos φ, sin φ, 0, …) (n,), ‖θ̇‖ = 1 rad/s."""
+        qdot = np.zeros(self.robot.nq)
+        qdot[:2] = math.cos(math.radians(self.phi_deg)), math.sin(math.radians(self.phi_deg))
+        return qdot
+
+    def readouts(self) -> tuple[Readout, ...]:
+        """Probe speed (planar); μ, κ of the part and of the full J in mm/s (spatial)."""
+        if self.robot.planar:
+            speed = float(np.linalg.norm(self.part_jacobian() @ self.probe()))
+            return (Readout("probe", "‖Jθ̇‖ of the probe (‖θ̇‖ = 1)", speed, f"{fmt(speed)} m/s"),)
+        J_m = self.robot.task_jacobian(self.q)  # (6, n), rows [v; ω], v in m/s
+        J_mm = J_m * np.array([1e3] * 3 + [1.0] * 3)[:, None]  # v rows in mm/s
+        sym = "J_v" if self.part == PARTS[0] else "J_ω"
+        out: list[Readout] = []
+        parts = {"part": (f"of {sym}", self.part_jacobian()), "m": ("of J, v in m/s", J_m),
+                 "mm": ("of J, v in mm/s", J_mm)}  # fmt: skip
+        for key, (what, J) in parts.items():
+            a = analyze(J)
+            mu, kappa = a.manipulability, a.condition_number
+            out += [Readout(f"mu_{key}", f"μ {what}", mu, fmt(mu)),
+                    Readout(f"kappa_{key}", f"κ {what}", kappa, fmt(kappa))]  # fmt: skip
+        return tuple(out)
+
+    def plots(self) -> tuple[Plot, ...]:
+        """μ and κ of the drawn Jacobian over time."""
+        return (
+            self.mu_history.plot("mu", "μ = √det(JJᵀ)", "t [s]", [BLUE]),
+            self.kappa_history.plot("kappa", "κ = σmax/σmin", "t [s]", [ORANGE]),
+        )
+
+    def view(self) -> View:
+        """The base view with its translational ellipsoid replaced by the one of this lesson."""
+        v = super().view()
+        return replace(v, overlays=tuple(o for o in v.overlays if o.name != "ellipsoid"))
+
+
+LESSON = Manipulability

@@ -1,0 +1,398 @@
+r"""Lesson ``nullspace``: redundancy, and motion that the end effector does not feel.
+
+With more joints than task rows, :math:`\dot\theta = J^{+}\nu + (I - J^{+}J)\,\dot\theta_0`
+(:func:`lessons.control.pinv_rates`) tracks the task with :math:`J^{+}\nu` while the
+projected preference :math:`N\dot\theta_0`, :math:`N = I - J^{+}J`, moves the rest of the
+arm: :math:`JN = 0`, so it adds no end-effector velocity. Tasks: the tip position (x, y)
+of the 3-link planar arm (J is 2×3), the full pose of the Panda (J is 6×7).
+"""
+
+from __future__ import annotations
+
+import math
+import re
+import time
+from collections.abc import Callable
+from typing import Any
+
+import numpy as np
+import pinocchio as pin
+from numpy.typing import ArrayLike, NDArray
+
+from lessons.analysis import analyze
+from lessons.base import (
+    Button,
+    Choice,
+    Control,
+    History,
+    Lesson,
+    Overlay,
+    Plot,
+    Points,
+    Polyline,
+    Readout,
+    Slider,
+    TargetSpec,
+    TextField,
+    as_float,
+    as_transform,
+    control_value,
+    fmt,
+)
+from lessons.control import nullspace_projector, pinv_rates, pose_error, task_space_rates
+from lessons.errors import InputError
+
+Array = NDArray[np.float64]
+OBJECTIVES = (
+    "none",
+    "joint-limit avoidance",
+    "maximize manipulability",
+    "keep elbow away from obstacle",
+)
+# What the plot and readout show for each objective (with "none": μ, not optimized).
+OBJECTIVE_LABELS = (
+    "μ (not optimized)",
+    "Σ((q − q_mid)/range)²",
+    "μ = √det(JJᵀ)",
+    "elbow–obstacle distance [m]",
+)
+WHY = (
+    "(choose one)",
+    "because θ̇₀ is projected onto the null space of J, so J(I−J⁺J)θ̇₀ = 0",
+    "because the joint-speed limit is too low to move the tip",
+    "because J⁺ is the exact inverse of J, so J⁺J = I",
+    "because the secondary objective is already at its optimum",
+)
+WHY_FEEDBACK = (
+    "Pick an answer first.",
+    "Right: N = I − J⁺J maps any θ̇₀ into the null space, and JN = J − JJ⁺J = 0.",
+    "No: nothing is limited; ‖J N θ̇₀‖ stays ~1e-16 whatever the jog speed.",
+    "No: J is not square and J⁺J ≠ I; were it I, N would be 0 and nothing would move.",
+    "No: the objective keeps changing (see its plot), and the jog needs no objective.",
+)
+ELBOW = {"planar3": 1, "panda": 3}  # index in joint_poses of the elbow joint
+OBSTACLE = {"planar3": (1.1, 0.1, 0.0), "panda": (-0.2, 0.15, 0.7)}  # default, m (off symmetry)
+SUBSTEP = 0.01  # s
+MAX_SECONDARY = 2.0  # rad/s: ‖θ̇₀‖ is clipped to this
+POLISH_RADIUS, POLISH_ITERS = 1e-2, 3  # Newton re-projection after each step (see step)
+EX_SEED = 2024
+NUMBER = re.compile(r"[+-]?(?:\d+(?:\.\d*)?|\.\d+)(?:[eE][+-]?\d+)?")
+
+
+def planar_pose(p: Array) -> Array:
+    """A planar target (4, 4): identity rotation at (x, y, 0)."""
+    T = np.eye(4)
+    T[:2, 3] = p
+    return T
+
+
+def parse_vector(text: str, n: int) -> Array:
+    """Read ``n`` plain numbers separated by commas, semicolons or spaces (brackets allowed).
+
+    Every token must match :data:`NUMBER` in full; nothing is evaluated.
+
+    Raises:
+        InputError: With a plain-language reason.
+    """
+    if not isinstance(text, str) or len(text) > 500:
+        raise InputError("type the numbers as text (at most 500 characters)")
+    cleaned = text.replace("−", "-").strip().strip("[]()")
+    tokens = [t for t in re.split(r"[,;\s]+", cleaned) if t]
+    bad = [t for t in tokens if not NUMBER.fullmatch(t)]
+    if bad:
+        raise InputError(f"'{bad[0]}' is not a plain number (write e.g. -0.25 or 1e-3)")
+    if len(tokens) != n:
+        raise InputError(f"expected {n} numbers, got {len(tokens)}")
+    v = np.array([float(t) for t in tokens])
+    if not np.all(np.isfinite(v)):
+        raise InputError("the numbers must be finite")
+    return v
+
+
+class Nullspace(Lesson):
+    """Hold the target with J⁺ν; move the rest of the arm with N θ̇₀."""
+
+    id = "nullspace"
+    title = "Redundancy and null-space motion"
+    goal = (
+        "Move a redundant arm without moving its end effector, and use that for a secondary goal."
+    )
+    robots = ("planar3", "panda")
+    text = r"""
+The arm has more joints than its task needs (3 joints for the tip's x, y; the Panda has 7
+for a 6-D pose), so many joint motions leave the end effector still: the **null space**
+of J. Each tick the arm runs **θ̇ = J⁺ ν + (I − J⁺J) θ̇₀** with ν = Kp e, where
+J⁺ = Jᵀ(JJᵀ)⁻¹ for a full-row-rank J and θ̇₀ is any preferred joint motion.
+
+**Do.**
+1. Move the **null-space jog** slider: θ̇₀ = jog · n, n the null direction of J. The arm
+   folds and swings, the end effector stays on the target. Readout ‖J N θ̇₀‖ ≈ 0.
+2. Pick a **secondary objective**: θ̇₀ = k ∇φ climbs its gradient (joint-limit avoidance
+   lowers Σ((q − q_mid)/range)², manipulability raises μ = √det(JJᵀ), the obstacle option
+   pushes the elbow away). Watch its plot change while the tip does not.
+3. Drag the target: the task part J⁺ν follows it, the null part keeps working.
+
+A finite step bends off the curved set of postures that hold the target (J N = 0 only to
+first order), so after each step the tutor re-projects with a Newton step
+q ← q + J⁺e; the drift readout stays below 1e-6.
+
+**Exercise.** Press **New exercise**: it freezes J (rounded) at the current pose and a
+θ̇₀. Compute N θ̇₀ = θ̇₀ − J⁺(J θ̇₀) (a calculator or numpy is fine; for a 2×3 J,
+N θ̇₀ = n (nᵀθ̇₀) with n = r1 × r2 / ‖r1 × r2‖, r1, r2 the rows of J) and type it.
+"""
+
+    def __init__(self, robot: str | None = None, clock: Callable[[], float] = time.monotonic):
+        super().__init__(robot, clock)
+        self.kp, self.jog, self.gain = 5.0, 0.0, 5.0
+        self.objective = OBJECTIVES[0]
+        self.obstacle = np.array(OBSTACLE[self.robot.name])  # (3,)
+        self.n_prev = np.zeros(self.robot.nq)
+        self.why_answer, self.vector_answer = WHY[0], ""
+        self.t_sim, self.drift, self.moved = 0.0, 0.0, 0.0
+        self.history = History([self.label])
+        self.T_target = self._hold_pose(self.q)
+        self.exercises = 0
+        self.new_exercise()
+
+    # -- declarations ---------------------------------------------------------------------
+    def controls(self) -> tuple[Control, ...]:
+        g, e = "Null space", "Exercise"
+        out: list[Control] = [
+            Slider("jog", "Null-space jog (rate along n)", -1.0, 1.0, 0.01, self.jog, "rad/s", g),
+            Choice("objective", "Secondary objective", OBJECTIVES, self.objective, g),
+            Slider("gain", "Objective gain k", 0.0, 20.0, 0.1, self.gain, "", g),
+            Slider("kp", "Task gain Kp", 0.5, 20.0, 0.1, self.kp, "1/s", g),
+        ]
+        lim = (-2.4, 2.4) if self.robot.planar else (-0.8, 0.8)
+        for i, axis in enumerate("xy" if self.robot.planar else "xyz"):
+            lo, hi = (0.0, 1.2) if axis == "z" else lim
+            value = float(self.obstacle[i])
+            out.append(
+                Slider(f"obstacle_{axis}", f"Obstacle {axis}", lo, hi, 0.01, value, "m", "Obstacle")
+            )
+        out += [
+            Choice("why", "Why does the tip not move?", WHY, self.why_answer, e),
+            Button("check_why", "Check the reason", e),
+            Button("new_exercise", "New exercise (J at this pose)", e),
+            TextField("projection", "N θ̇₀", self.vector_answer, f"{self.robot.nq} numbers", e),
+            Button("check_projection", "Check N θ̇₀", e),
+        ]
+        return tuple(out)
+
+    def target_spec(self) -> TargetSpec:
+        return TargetSpec(planar=self.robot.planar, scale=0.2 if self.robot.planar else 0.15)
+
+    def check_names(self) -> tuple[tuple[str, str], ...]:
+        return (
+            ("held", "Moved the arm while the end effector stayed put"),
+            ("why", "Explained why the tip does not move"),
+            ("projection", "Projected θ̇₀ onto the null space by hand"),
+        )
+
+    # -- inputs ---------------------------------------------------------------------------
+    def set_control(self, name: str, value: Any) -> None:
+        v = control_value(self.controls(), name, value)
+        if name in ("jog", "gain", "kp"):
+            setattr(self, name, float(v))
+        elif name == "objective":
+            self.objective = str(v)
+            self.history = History([self.label])
+        elif name.startswith("obstacle_"):
+            self.obstacle["xyz".index(name[-1])] = float(v)
+        elif name == "why":
+            self.why_answer = str(v)
+        else:
+            self.vector_answer = str(v)
+
+    def press(self, name: str) -> None:
+        if name == "check_why":
+            i = WHY.index(self.why_answer)
+            self.pass_check("why", i == 1, WHY_FEEDBACK[i])
+        elif name == "new_exercise":
+            self.new_exercise()
+        elif name == "check_projection":
+            try:
+                given = parse_vector(self.vector_answer, self.robot.nq)
+            except InputError as err:
+                self.pass_check("projection", False, f"Could not read the answer: {err}.")
+                return
+            gap = float(np.max(np.abs(given - self.ex_answer)))
+            ok = gap <= 0.01 + 0.01 * float(np.max(np.abs(self.ex_answer)))
+            shown = ", ".join(f"{x:.3f}" for x in self.ex_answer)
+            why = f"Right: N θ̇₀ = ({shown})." if ok else f"Off by up to {gap:.3g}: check J⁺."
+            self.pass_check("projection", ok, why)
+        else:
+            raise InputError(f"unknown button {name!r}")
+
+    def new_exercise(self) -> None:
+        """Freeze a rounded J at the current pose and a seeded integer θ̇₀ (never all zero)."""
+        self.exercises += 1
+        rng = np.random.default_rng(EX_SEED + self.exercises)
+        self.ex_J = np.round(self.robot.task_jacobian(self.q), 2)  # (m, n)
+        self.ex_qdot0 = rng.integers(-3, 4, self.robot.nq).astype(float)  # (n,)
+        if not np.any(self.ex_qdot0):
+            self.ex_qdot0[0] = 1.0
+        self.ex_answer = nullspace_projector(self.ex_J) @ self.ex_qdot0  # (n,)
+
+    def set_target(self, T_world_target: ArrayLike) -> None:
+        """Move the target: planar arms use its x, y; the Panda its full pose."""
+        limit = 3 * sum(self.robot.link_lengths) if self.robot.planar else 2.0
+        T = as_transform("target", T_world_target, limit)
+        self.T_target = planar_pose(T[:2, 3]) if self.robot.planar else T
+        self.moved = 0.0
+
+    def target(self) -> Array:
+        return self.T_target.copy()
+
+    def set_joints(self, q: ArrayLike) -> None:
+        super().set_joints(q)
+        self.T_target = self._hold_pose(self.q)
+        self.moved = 0.0
+
+    def animating(self) -> bool:
+        return self.jog != 0.0 or self.objective != OBJECTIVES[0] or self.task_error() > 1e-9
+
+    # -- the computation ------------------------------------------------------------------
+    def _hold_pose(self, q: Array) -> Array:
+        """The target that ``q`` satisfies exactly (planar: tip position, identity rotation)."""
+        if self.robot.planar:
+            return planar_pose(self.robot.task_point(q)[:2])
+        return self.robot.fk(q)
+
+    def task(self, q: Array, T_goal: Array | None = None) -> tuple[Array, Array]:
+        """``(J, e)`` toward ``T_goal`` (default the target), in the frames of
+        :func:`task_space_rates`: planar (2, n) world x, y rows and the position error (2,);
+        Panda (6, n) ``[v; ω]`` in the end-effector frame and ``pose_error`` (6,)."""
+        T_goal = self.T_target if T_goal is None else T_goal
+        if self.robot.planar:
+            e = T_goal[:2, 3] - self.robot.task_point(q)[:2]
+            return self.robot.task_jacobian(q), e
+        return self.robot.local_jacobian(q), pose_error(self.robot.fk(q), T_goal)
+
+    def task_error(self) -> float:
+        return float(np.linalg.norm(self.task(self.q)[1]))
+
+    def null_direction(self, J: Array) -> Array:
+        """Unit n (n,) with J n = 0: the last right singular vector, sign kept continuous."""
+        n = np.linalg.svd(J)[2][-1]
+        ref = self.n_prev if np.any(self.n_prev) else np.sign(n[np.argmax(np.abs(n))]) * n
+        return n if float(n @ ref) >= 0 else -n
+
+    @property
+    def label(self) -> str:
+        """What the objective readout and plot show."""
+        return OBJECTIVE_LABELS[OBJECTIVES.index(self.objective)]
+
+    def objective_value(self, q: Array) -> float:
+        """φ(q) of the chosen objective (the joint-limit cost; μ; the elbow's distance)."""
+        r = self.robot
+        if self.objective == OBJECTIVES[1]:
+            return float(np.sum(((q - (r.lower + r.upper) / 2) / (r.upper - r.lower)) ** 2))
+        if self.objective == OBJECTIVES[3]:
+            elbow = r.joint_poses(q)[ELBOW[r.name]][:3, 3]
+            return float(np.linalg.norm(elbow - self.obstacle))
+        return analyze(r.task_jacobian(q)).manipulability
+
+    def secondary(self, q: Array, J: Array) -> Array:
+        r"""θ̇₀ (n,): jog · n plus k times the ascent direction of the objective (central
+        differences, h = 1e-6), clipped to ``MAX_SECONDARY``."""
+        qdot0 = self.jog * self.null_direction(J)
+        if self.objective != OBJECTIVES[0]:
+            h, eye = 1e-6, np.eye(self.robot.nq)
+            phi = self.objective_value
+            grad = np.array([phi(q + h * d) - phi(q - h * d) for d in eye]) / (2 * h)  # (n,)
+            sign = -1.0 if self.objective == OBJECTIVES[1] else 1.0  # lower cost, else higher
+            qdot0 = qdot0 + sign * self.gain * grad
+        size = float(np.linalg.norm(qdot0))
+        return qdot0 * (MAX_SECONDARY / size) if size > MAX_SECONDARY else qdot0
+
+    def tick(self, dt: float) -> bool:
+        dt = as_float("dt", dt, 0.0, 1.0)
+        if dt == 0.0 or not self.animating():
+            return False
+        T_before, q = self.robot.fk(self.q), self.q.copy()
+        n_sub = max(1, math.ceil(dt / SUBSTEP - 1e-9))
+        for _ in range(n_sub):
+            q = self.step(q, dt / n_sub)
+        self.moved += float(np.linalg.norm(q - self.q))
+        self.q = q
+        T_after = self.robot.fk(q)
+        self.drift = float(np.linalg.norm(T_after[:3, 3] - T_before[:3, 3]))
+        if not self.robot.planar:  # plus the turn (rad): the Panda's task is the whole pose
+            self.drift += float(np.linalg.norm(pose_error(T_before, T_after)[3:]))
+        self.t_sim += dt
+        self.history.add(self.t_sim, {self.label: self.objective_value(q)})
+        self._record()
+        if self.moved > 0.3 and self.drift < 1e-6:
+            self.pass_check("held", True, f"Joints moved {self.moved:.2f} rad, tip still.")
+        return True
+
+    def step(self, q: Array, h: float) -> Array:
+        r"""One step :math:`q \oplus \dot\theta h`, :math:`\dot\theta = J^{+}K_p e + N\dot\theta_0`,
+        then Newton re-projection :math:`q \leftarrow q + J^{+}(x_{goal} - x(q))` onto the
+        end-effector pose the step predicts, :math:`x_{goal} = x(q) + J\dot\theta h` (planar) or
+        :math:`T\exp([J\dot\theta h])` (Panda): this removes the second-order drift of the
+        null motion; the minimum-norm J⁺ correction adds no null motion of its own."""
+        J, e = self.task(q)
+        self.n_prev = self.null_direction(J)
+        qdot0 = self.secondary(q, J)
+        if self.robot.planar:  # ν = Kp (p_target − p) in world x, y
+            qdot = pinv_rates(J, self.kp * e, secondary=qdot0)
+        else:  # ν = Kp log(T⁻¹ T_target), the 6-D pose error
+            qdot, _ = task_space_rates(
+                self.robot, q, self.T_target, self.kp, "pinv", secondary=qdot0
+            )
+        twist = J @ qdot * h  # (m,) the end-effector motion this step should make
+        if self.robot.planar:
+            T_goal = planar_pose(self.robot.task_point(q)[:2] + twist)
+        else:
+            T_goal = self.robot.fk(q) @ pin.exp6(pin.Motion(twist)).homogeneous
+        q = self.robot.clamp(self.robot.integrate(q, qdot, h))
+        for _ in range(POLISH_ITERS):
+            J, e = self.task(q, T_goal)
+            size = float(np.linalg.norm(e))
+            if size > POLISH_RADIUS or size < 1e-14:
+                break
+            q = self.robot.clamp(self.robot.integrate(q, pinv_rates(J, e), 1.0))
+        return q
+
+    # -- output ---------------------------------------------------------------------------
+    def overlays(self) -> tuple[Overlay, ...]:
+        if self.objective != OBJECTIVES[3]:
+            return ()
+        elbow = self.robot.joint_poses(self.q)[ELBOW[self.robot.name]][:3, 3]
+        return (
+            Points("obstacle", self.obstacle[None, :].copy(), (0.85, 0.1, 0.1), 0.08),
+            Polyline("elbow_to_obstacle", np.stack([elbow, self.obstacle]), (0.85, 0.1, 0.1)),
+        )
+
+    def readouts(self) -> tuple[Readout, ...]:
+        J, _ = self.task(self.q)
+        qdot0 = self.secondary(self.q, J)
+        N = nullspace_projector(J)  # (n, n)
+        tip = float(np.linalg.norm(J @ N @ qdot0))
+        null_rate, phi = float(np.linalg.norm(N @ qdot0)), self.objective_value(self.q)
+        err = self.task_error()
+        ex_J = "[" + "; ".join(_vec(row) for row in self.ex_J) + "]"
+        return (
+            Readout("null_direction", "null direction n", 0.0, _vec(self.null_direction(J))),
+            Readout("qdot0", "θ̇₀ [rad/s]", float(np.linalg.norm(qdot0)), _vec(qdot0)),
+            Readout("null_rate", "‖N θ̇₀‖ [rad/s]", null_rate, fmt(null_rate)),
+            Readout("tip_from_null", "‖J N θ̇₀‖ (tip velocity from it)", tip, fmt(tip)),
+            Readout("objective", self.label, phi, fmt(phi)),
+            Readout("drift", "end-effector drift, last step", self.drift, fmt(self.drift)),
+            Readout("task_error", "task error ‖e‖", err, fmt(err)),
+            Readout("ex_J", "exercise J", 0.0, ex_J),
+            Readout("ex_qdot0", "exercise θ̇₀", 0.0, _vec(self.ex_qdot0)),
+        )
+
+    def plots(self) -> tuple[Plot, ...]:
+        return (self.history.plot("objective", f"Secondary objective: {self.label}", "t [s]"),)
+
+
+def _vec(v: Array) -> str:
+    """``(0.214, -0.554, 0.804)``: three decimals, no ``-0.000``."""
+    return "(" + ", ".join(f"{float(x) + 0.0:.3f}".replace("-0.000", "0.000") for x in v) + ")"
+
+
+LESSON = Nullspace

@@ -1,0 +1,303 @@
+r"""Lesson 7: the columns of J are screw axes (Modern Robotics, Part 4 §7).
+
+Column i of the space Jacobian ``J_s`` (rows ``[ω; v]``, world frame) is the screw axis of
+joint i at ``q``. For a revolute joint ``‖ω‖ = 1`` and ``v = −ω × r`` for any point r on the
+axis, so the axis is the line through
+
+.. math:: r_0 = \frac{\omega \times v}{\|\omega\|^2} \quad \text{(its point closest to the
+          origin)} \quad \text{along } \omega.
+
+The body Jacobian ``J_b`` holds the same axes in the end-effector frame:
+:math:`J_s = \mathrm{Ad}_{T_{world\_ee}} J_b`. The axes become linearly dependent exactly
+where ``J_s`` loses rank.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable
+from dataclasses import replace
+from typing import Any
+
+import numpy as np
+
+from lessons.analysis import analyze
+from lessons.base import (
+    Array,
+    Arrow,
+    Button,
+    Choice,
+    Control,
+    Lesson,
+    Message,
+    Overlay,
+    Points,
+    Polyline,
+    Readout,
+    TextField,
+    View,
+    control_value,
+    fmt,
+)
+from lessons.errors import InputError
+from lessons.expr import ExpressionError, parse
+
+FRAMES = ("space J_s", "body J_b")
+PICK = "choose…"
+PANDA_ELBOW_Q4 = -0.46700242365301164  # q4 where Panda's joints 2, 4, 6 lie in one line
+BLUE, RED, BLACK = np.array([0.2, 0.45, 0.9]), np.array([0.9, 0.1, 0.1]), (0.1, 0.1, 0.1)
+# robot: (question, options, answer, why)
+QUIZ: dict[str, tuple[str, tuple[str, ...], str, str]] = {
+    "ur5": (
+        "At the wrist singularity (q5 = 0), which joints' axes become parallel?",
+        (PICK, "1 and 5", "4 and 6", "5 and 6", "1 and 4"),
+        "4 and 6",
+        "axis 6 swings parallel to axis 4 (and so to 2 and 3, always parallel to 4). Parallel "
+        "axes share ω, so together they span at most 3 twist directions: rank J_s = 5.",
+    ),
+    "panda": (
+        "In the elbow singularity, which joints' axes are parallel and in one plane?",
+        (PICK, "1 and 3", "2, 4 and 6", "5 and 7", "1, 3 and 5"),
+        "2, 4 and 6",
+        "with q3 = q5 = 0 axes 2, 4 and 6 are parallel; at q4 ≈ -26.8° shoulder, elbow and "
+        "wrist line up and the three axes lie in one plane: they span only 2 twist directions.",
+    ),
+    "planar3": (
+        "Stretched (q2 = q3 = 0), why does J_s lose rank?",
+        (PICK, "two axes intersect", "the parallel axes lie in one plane", "an axis is vertical"),
+        "the parallel axes lie in one plane",
+        "the three (always parallel) axes pass through collinear points, so they lie in one "
+        "plane and span only 2 twist directions: rank J_s = 2.",
+    ),
+}
+
+
+def adjoint(T: Array) -> Array:
+    r"""``Ad_T`` (6, 6) acting on twists ``[ω; v]`` (Modern Robotics' order).
+
+    .. math:: \mathrm{Ad}_T = \begin{bmatrix} R & 0 \\ [p] R & R \end{bmatrix}
+    """
+    R, p = T[:3, :3], T[:3, 3]
+    p_hat = np.array([[0, -p[2], p[1]], [p[2], 0, -p[0]], [-p[1], p[0], 0]])
+    return np.block([[R, np.zeros((3, 3))], [p_hat @ R, R]])
+
+
+def screw_axis_line(S: Array) -> tuple[Array, Array]:
+    r"""The line of a screw ``S = [ω; v]`` (6,): ``(r_0, ω̂)``, r_0 = ω × v / ‖ω‖².
+
+    r_0 is the axis point closest to the origin (``v = −ω × r + hω``: the pitch term drops out
+    of ω × v). A pure translation (ω = 0) gives the line through the origin along v̂.
+    """
+    w, v = S[:3], S[3:]
+    ww = float(w @ w)
+    if ww < 1e-18:
+        return np.zeros(3), v / max(float(np.linalg.norm(v)), 1e-12)
+    return np.cross(w, v) / ww, w / np.sqrt(ww)
+
+
+def weakest_combination(J: Array) -> Array:
+    """The joint-rate combination v_min (n,) that J (m, n) maps to the least motion.
+
+    Full rank: the right singular vector of σ_k, k = min(m, n). Rank-deficient: the sparsest
+    unit vector (least 1-norm, scanned on a circle when the deficient space is 2-D, e.g. the
+    Panda's self-motion plus its singular direction) in the span of the right singular
+    vectors beyond the rank: the fewest joints whose axes are linearly dependent.
+    """
+    a = analyze(J)
+    k = min(J.shape)
+    B = a.Vt[a.rank :] if a.rank < k else a.Vt[k - 1 : k]  # (d, n), orthonormal rows
+    if B.shape[0] == 2:
+        t = np.linspace(0.0, np.pi, 721)
+        X = np.outer(np.cos(t), B[0]) + np.outer(np.sin(t), B[1])  # (721, n), unit rows
+        return X[int(np.argmin(np.abs(X).sum(1)))]
+    return B[-1]
+
+
+def _vector(x: Array) -> str:
+    """``"(+0.12, -0.50, …)"``."""
+    return "(" + ", ".join(f"{v:+.2f}" for v in x) + ")"
+
+
+def _table(J: Array, rows: tuple[str, ...], title: str) -> str:
+    """A markdown table of J (6, n) with the given row labels."""
+    head = "| | " + " | ".join(f"θ{j + 1}" for j in range(J.shape[1])) + " |"
+    sep = "|---" * (J.shape[1] + 1) + "|"
+    body = [f"| {r} | " + " | ".join(f"{x:+.3f}" for x in J[i]) + " |" for i, r in enumerate(rows)]
+    return "\n".join([title, "", head, sep, *body])
+
+
+class ScrewAxes(Lesson):
+    """Each column of J_s drawn as the joint's axis; rank and σ_min as the axes align."""
+
+    id = "screw-axes"
+    title = "The columns of J are screw axes"
+    goal = "See each Jacobian column as a joint axis in space, and rank loss as aligned axes."
+    robots = ("ur5", "panda", "planar3")
+    text = """
+**Do:** move the joints. Each column S_i = [ω; v] of the space Jacobian J_s is drawn as a
+line through r = ω × v / ‖ω‖² along ω (arrow **S_i**): it runs through joint i (black dot)
+along its axis. Press **go to a singular posture**.
+
+**Notice:** the axes are coloured by their weight in v_min, the joint-rate combination of
+the smallest singular value: red axes are the ones that become linearly dependent, and
+σ_min and the rank drop. Switch to the **body** Jacobian J_b: its numbers change (they are
+the axes seen from the end-effector frame, drawn back in world with T_world_ee), the lines
+do not: J_s = Ad_T J_b. The rank is the same; σ differ, because Ad_T mixes ω into v.
+
+**Row order:** J_s here is Modern Robotics' [ω; v]. Pinocchio's `robot.jacobian` is
+[v; ω] (LOCAL_WORLD_ALIGNED, at the end effector: v = v_s + ω × p_ee); pinocchio's WORLD
+Jacobian is J_s with its two 3-row blocks swapped. Compare the two tables.
+"""
+
+    def __init__(self, robot: str | None = None, clock: Callable[[], float] = time.monotonic):
+        super().__init__(robot, clock)
+        self.frame = FRAMES[0]
+        self.quiz_answer, self.rank_answer = PICK, ""
+
+    # -- declarations ---------------------------------------------------------------------
+    def controls(self) -> tuple[Control, ...]:
+        """Space/body choice, the singular-posture button, and the two exercises."""
+        question, options, _, _ = QUIZ[self.robot.name]
+        return (
+            Choice("frame", "Jacobian", FRAMES, self.frame),
+            Button("singular", "go to a singular posture"),
+            Choice("quiz", question, options, self.quiz_answer, group="exercises"),
+            Button("check_quiz", "Check", group="exercises"),
+            TextField(
+                "rank_answer", "rank of J_s here?", self.rank_answer, "an integer", "exercises"
+            ),
+            Button("check_rank", "Check rank", group="exercises"),
+        )
+
+    def check_names(self) -> tuple[tuple[str, str], ...]:
+        """Which axes align; the rank of J_s."""
+        return (("quiz", "which axes align"), ("rank", "rank of J_s"))
+
+    # -- inputs ---------------------------------------------------------------------------
+    def set_control(self, name: str, value: Any) -> None:
+        """Set ``frame``, ``quiz`` or ``rank_answer`` (a submitted rank is checked at once);
+        :class:`InputError` and no change on a bad value."""
+        value = control_value(self.controls(), name, value)
+        attribute = {"frame": "frame", "quiz": "quiz_answer", "rank_answer": "rank_answer"}
+        setattr(self, attribute[name], str(value))
+        if name == "rank_answer":
+            self._check_rank()
+
+    def press(self, name: str) -> None:
+        """``singular``, ``check_quiz`` or ``check_rank``."""
+        if name == "singular":
+            self.set_joints(self.singular_posture())
+        elif name == "check_quiz":
+            _, _, answer, why = QUIZ[self.robot.name]
+            if self.quiz_answer == PICK:
+                self.pass_check("quiz", False, "Choose an answer first.")
+            elif self.quiz_answer == answer:
+                self.pass_check("quiz", True, f"Right: {why}")
+            else:
+                self.pass_check("quiz", False, "Not those. Go to the singular posture and look "
+                                "at the red axes: which are parallel?")  # fmt: skip
+        elif name == "check_rank":
+            self._check_rank()
+        else:
+            raise InputError(f"unknown button {name!r}")
+
+    def singular_posture(self) -> Array:
+        """The current q moved to a singularity: UR5 q5 = 0 (wrist); Panda q3 = q5 = 0,
+        q4 = PANDA_ELBOW_Q4 (elbow); Planar3 q2 = q3 = 0 (stretched)."""
+        q = self.q.copy()
+        if self.robot.name == "ur5":
+            q[4] = 0.0
+        elif self.robot.name == "panda":
+            q[2], q[3], q[4] = 0.0, PANDA_ELBOW_Q4, 0.0
+        else:
+            q[1:] = 0.0
+        return q
+
+    def _check_rank(self) -> None:
+        a = analyze(self.robot.space_jacobian(self.q))
+        try:
+            value = float(parse(self.rank_answer, variables={}).evaluate({}))
+        except ExpressionError as exc:
+            self.pass_check("rank", False, f"Could not read your answer: {exc}.")
+            return
+        sigma = ", ".join(fmt(s) for s in a.singular_values)
+        if value == a.rank:
+            lost = 6 - a.rank
+            msg = f"Yes: rank J_s = {a.rank} (independent axes); {lost} of 6 twist directions lost."
+        elif not value.is_integer():
+            msg = "A rank is a whole number: the number of independent columns."
+        else:
+            msg = (f"Not {value:g}. The singular values of J_s are {sigma}; count those above "
+                   f"the tolerance {a.tol:.0e} (or the independent axes).")  # fmt: skip
+        self.pass_check("rank", value == a.rank, msg)
+
+    # -- output ---------------------------------------------------------------------------
+    def screws_world(self) -> Array:
+        """The drawn screws (6, n) in world, ``[ω; v]``: J_s, or Ad_T_world_ee · J_b."""
+        if self.frame == FRAMES[0]:
+            return self.robot.space_jacobian(self.q)
+        return adjoint(self.robot.fk(self.q)) @ self.robot.body_jacobian(self.q)
+
+    def _selected(self) -> Array:
+        """The chosen Jacobian (6, n), ``[ω; v]``: J_s, or J_b with its numbers in the EE frame."""
+        if self.frame == FRAMES[0]:
+            return self.robot.space_jacobian(self.q)
+        return self.robot.body_jacobian(self.q)
+
+    def weights(self) -> Array:
+        """|v_min| (n,) scaled to max 1: each joint's share in the weakest combination."""
+        v_min = np.abs(weakest_combination(self._selected()))
+        return v_min / max(float(v_min.max()), 1e-12)
+
+    def overlays(self) -> tuple[Overlay, ...]:
+        """Per joint: the axis line and the ω arrow S_i; joint origins; the EE frame (body)."""
+        half = 1.0 if self.robot.planar else 1.2
+        arrow = 0.3 if self.robot.planar else 0.15
+        out: list[Overlay] = []
+        for i, (S, w) in enumerate(zip(self.screws_world().T, self.weights(), strict=True)):
+            r0, w_hat = screw_axis_line(S)
+            c = (1 - w) * BLUE + w * RED
+            color = (float(c[0]), float(c[1]), float(c[2]))
+            line = np.stack([r0 - half * w_hat, r0 + half * w_hat])  # (2, 3)
+            out.append(Polyline(f"axis{i + 1}", line, color))
+            out.append(Arrow(f"S{i + 1}", r0, arrow * w_hat, color, f"S{i + 1}"))
+        origins = np.array([T[:3, 3] for T in self.robot.joint_poses(self.q)])  # (n, 3)
+        out.append(Points("joint_origins", origins, BLACK))
+        if self.frame == FRAMES[1]:
+            T = self.robot.fk(self.q)
+            for k, axis in enumerate("xyz"):
+                rgb = (float(k == 0), float(k == 1), float(k == 2))
+                out.append(Arrow(f"ee_{axis}", T[:3, 3], 0.1 * T[:3, k], rgb, f"{axis}_ee"))
+        return tuple(out)
+
+    def readouts(self) -> tuple[Readout, ...]:
+        """Rank, σ_min and v_min of the chosen Jacobian, and the two conversion checks."""
+        J = self._selected()
+        sym = "J_s" if self.frame == FRAMES[0] else "J_b"
+        a = analyze(J)
+        v_min, sigma_min = weakest_combination(J), float(a.singular_values[-1])
+        J_s, T = self.robot.space_jacobian(self.q), self.robot.fk(self.q)
+        ad = float(np.abs(adjoint(T) @ self.robot.body_jacobian(self.q) - J_s).max())
+        J_pin = self.robot.jacobian(self.q)  # (6, n), [v; ω] at p_ee, world axes
+        v_ee = J_s[3:] + np.cross(J_s[:3].T, T[:3, 3]).T  # v_s + ω × p_ee, (3, n)
+        lwa = float(np.abs(J_pin - np.vstack([v_ee, J_s[:3]])).max())
+        return (
+            Readout("rank_sel", f"rank {sym}", float(a.rank), f"{a.rank} of {min(J.shape)}"),
+            Readout("sigma_min_sel", f"σ_min({sym})", sigma_min, fmt(sigma_min)),
+            Readout("v_min", "v_min (weakest joint combination)", 0.0, _vector(v_min)),
+            Readout("ad_check", "max |Ad_T J_b − J_s|", ad, f"{ad:.1e}"),
+            Readout("lwa_check", "max |J_pin − [v_s + ω×p_ee; ω]|", lwa, f"{lwa:.1e}"),
+        )
+
+    def view(self) -> View:
+        """The base view with the two Jacobian tables (MR's [ω; v], pinocchio's [v; ω])."""
+        mr = ("ω_x", "ω_y", "ω_z", "v_x", "v_y", "v_z")
+        sym = "J_s (world)" if self.frame == FRAMES[0] else "J_b (end-effector frame)"
+        ours = _table(self._selected(), mr, f"**{sym}**, Modern Robotics [ω; v]")
+        theirs = _table(self.robot.jacobian(self.q), (*mr[3:], *mr[:3]),
+                        "**robot.jacobian**, pinocchio [v; ω] at p_ee")  # fmt: skip
+        tables = (Message("info", ours), Message("info", theirs))
+        return replace(super().view(), messages=tables)
+
+
+LESSON = ScrewAxes

@@ -1,0 +1,354 @@
+r"""Lesson ``singularity-lock``: where does the 2-DOF arm lock?
+
+The fact under study is :math:`\det J = l_1 l_2 \sin\theta_2` (:func:`planar2.det_jacobian`):
+zero when the arm is stretched (θ2 = 0) or folded (θ2 = ±180°), for any θ1 and link lengths.
+A heat map of det J over joint space shows the zero lines; driving the tip at a constant
+velocity with :math:`\dot\theta = J^{-1} v` shows the joint rates blow up on the way there.
+"""
+
+from __future__ import annotations
+
+import functools
+import math
+import time
+from collections import deque
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from lessons import planar2
+from lessons.analysis import analyze
+from lessons.base import (
+    Arrow,
+    Button,
+    Choice,
+    Control,
+    History,
+    Image,
+    Lesson,
+    Message,
+    Overlay,
+    Plot,
+    Points,
+    Polyline,
+    Readout,
+    Slider,
+    TextField,
+    Toggle,
+    as_float,
+    control_value,
+    fmt,
+)
+from lessons.control import inverse_rates
+from lessons.errors import InputError, SingularJacobianError
+from lessons.exercises import check_angle_answer
+from lessons.robots import planar_arm
+
+Array = NDArray[np.float64]
+DIRECTIONS = ("straight out (radial)", "straight in (toward the base)", "+x", "+y")
+STRETCHED = (
+    "(choose one)",
+    "only perpendicular to the arm (tangential)",
+    "only along the arm (radial)",
+    "any direction",
+    "none",
+)
+STRETCHED_FEEDBACK = {
+    STRETCHED[1]: "Right: at θ2 = 0 both columns of J, ∂p/∂θ1 = ẑ×p and ∂p/∂θ2 = ẑ×(p − p_elbow), "
+    "are perpendicular to the straight arm, so the range of J is the tangential line.",
+    STRETCHED[2]: "No: along the arm is the direction that is lost. Drive 'straight out' and look "
+    "at the red arrow u_min.",
+    STRETCHED[3]: "No: det J = 0 there, so rank J = 1: the tip can move along one line only.",
+    STRETCHED[4]: "No: rank J = 1, not 0: turning θ1 still swings the tip sideways.",
+}
+Q = "Questions"  # control group of the exercises
+LENGTH_RANGE = (0.2, 1.5)  # m
+RATE_LIMIT = 50.0  # rad/s: stop when J⁻¹ asks for more
+SIGMA_STOP = 1e-3  # stop when σ_min(J) falls below this
+MAX_JOINT_STEP = 0.005  # rad per integration substep (small steps near the singularity)
+MAX_SUBSTEPS = 4000
+HEAT_N = 128  # heat-map pixels per side
+DET_SCALE = 1.0  # m²: |det J| at which the colours saturate (fixed, so lengths change them)
+COLD = np.array([0.23, 0.3, 0.75])  # det J < 0
+MID = np.array([0.92, 0.92, 0.92])  # det J ≈ 0 (the zero lines themselves are black)
+HOT = np.array([0.7, 0.02, 0.15])  # det J > 0
+
+
+@functools.lru_cache(maxsize=32)
+def det_heat_map(l1: float, l2: float, n: int = HEAT_N) -> NDArray[np.uint8]:
+    r"""RGB (n, n, 3) image of :math:`\det J(\theta_1, \theta_2)` over [−π, π)².
+
+    Columns run along θ1 (left → right), rows along θ2 (top = +π, as
+    :class:`lessons.view.Image` is drawn). Blue < 0 < red on a fixed scale ``DET_SCALE``;
+    pixels within half a pixel of det J = 0 are black. Read-only (cached).
+    """
+    theta = -np.pi + (np.arange(n) + 0.5) * 2 * np.pi / n  # (n,) pixel centres
+    t1, t2 = np.meshgrid(theta, theta[::-1])  # (n, n): row 0 is θ2 ≈ +π
+    det = planar2.det_jacobian(np.stack([t1, t2], -1), l1, l2)  # (n, n)
+    s = np.clip(det / DET_SCALE, -1.0, 1.0)[..., None]
+    rgb = np.where(s < 0, MID + (COLD - MID) * -s, MID + (HOT - MID) * s)
+    rgb[np.abs(det) <= l1 * l2 * math.sin(1.01 * np.pi / n)] = 0.0
+    out = np.round(rgb * 255).astype(np.uint8)
+    out.flags.writeable = False
+    return out
+
+
+@dataclass(frozen=True)
+class Stop:
+    """Why and where driving stopped: the lost direction u_min and the one left, u_max."""
+
+    reason: str
+    u_min: Array  # (2,) unit, oriented along the commanded velocity
+    u_max: Array  # (2,) unit
+
+
+class SingularityLock(Lesson):
+    """Heat map of det J, a drive with J⁻¹ into the singularity, and two exercises."""
+
+    id = "singularity-lock"
+    title = "Where does the arm lock?"
+    goal = "Find the configurations with det J = 0 and watch J⁻¹ demand infinite joint rates there."
+    robots = ("planar2",)
+    text = r"""
+For the two-link arm **det J = l1 l2 sin θ2**.
+
+**The map** beside the arm is det J over joint space: θ1 runs left → right and θ2 bottom →
+top, each from −180° to 180°; red is det J > 0, blue < 0, black lines are det J = 0. The
+dot is the arm's configuration now. The circles around the arm are the workspace boundary:
+radius l1 + l2 (stretched) and |l1 − l2| (folded).
+
+**Do.**
+1. Choose a direction and switch on **Drive**: the tip is commanded a constant velocity
+   v and the joints get θ̇ = J⁻¹ v. Watch the plots as the arm approaches the boundary:
+   ‖θ̇‖ grows without bound while det J → 0 (the condition number κ = σmax/σmin in the
+   panel explodes too). The tutor stops when ‖θ̇‖ would exceed 50 rad/s or σmin < 0.001
+   and draws the **lost direction** u_min (red) and the one still possible (green).
+2. Move θ2 with its slider: the dot crosses the black lines exactly where the arm is
+   straight or folded, whatever θ1 and the lengths are. Answer the two questions.
+
+**Notice.** Changing l1, l2 pales or deepens the colours but never moves the black lines.
+"""
+
+    def __init__(self, robot: str | None = None, clock: Callable[[], float] = time.monotonic):
+        super().__init__(robot, clock)
+        self.l1, self.l2 = self.robot.link_lengths
+        self.driving = False
+        self.direction = DIRECTIONS[0]
+        self.speed = 0.2  # m/s
+        self.stop: Stop | None = None
+        self.qdot = np.zeros(2)  # (2,) last commanded joint rates
+        self.t_sim = 0.0
+        self.rates = History(["‖θ̇‖", "θ̇1", "θ̇2"])
+        self.dets = History(["det J", "σ_min"])
+        self.trail: deque[tuple[float, float]] = deque(maxlen=400)
+        self.det_answer = ""
+        self.stretched_answer = STRETCHED[0]
+
+    # -- declarations ---------------------------------------------------------------------
+    def controls(self) -> tuple[Control, ...]:
+        return (
+            Slider("l1", "Link 1 length l1", *LENGTH_RANGE, 0.05, self.l1, "m", "Arm"),
+            Slider("l2", "Link 2 length l2", *LENGTH_RANGE, 0.05, self.l2, "m", "Arm"),
+            Choice("direction", "Tip direction", DIRECTIONS, self.direction, "Drive"),
+            Slider("speed", "Tip speed ‖v‖", 0.05, 0.5, 0.01, self.speed, "m/s", "Drive"),
+            Toggle("drive", "Drive (θ̇ = J⁻¹ v)", self.driving, "Drive"),
+            TextField(
+                "det_zero", "For which θ2 is det J = 0?", self.det_answer, "e.g. 45°, pi/4", Q
+            ),
+            Button("check_det", "Check the angles", Q),
+            Choice(
+                "stretched", "Stretched, the tip can move…", STRETCHED, self.stretched_answer, Q
+            ),
+            Button("check_stretched", "Check the directions", Q),
+        )
+
+    def check_names(self) -> tuple[tuple[str, str], ...]:
+        return (
+            ("locked", "Drove into a singularity and saw J⁻¹ fail"),
+            ("det_zero", "det J = 0: named every θ2"),
+            ("stretched", "Named the directions left when stretched"),
+        )
+
+    # -- inputs ---------------------------------------------------------------------------
+    def set_control(self, name: str, value: Any) -> None:
+        v = control_value(self.controls(), name, value)
+        if name in ("l1", "l2"):
+            self.l1, self.l2 = (float(v), self.l2) if name == "l1" else (self.l1, float(v))
+            self.robot = planar_arm((self.l1, self.l2), "planar2")
+            self._clear()
+        elif name == "direction":
+            self.direction = str(v)
+            self._clear()
+        elif name == "speed":
+            self.speed = float(v)
+        elif name == "drive":
+            self._clear()
+            self.driving = bool(v)
+        elif name == "det_zero":
+            self.det_answer = str(v)
+        elif name == "stretched":
+            self.stretched_answer = str(v)
+
+    def press(self, name: str) -> None:
+        if name == "check_det":
+            fb = check_angle_answer(self.det_answer, [0.0, math.pi], tol_deg=1.0)
+            why = " det J = l1 l2 sin θ2 vanishes exactly when sin θ2 = 0."
+            text = fb.message + (why if fb.correct else "")
+            self.pass_check("det_zero", fb.correct, text)
+        elif name == "check_stretched":
+            if self.stretched_answer == STRETCHED[0]:
+                self.pass_check("stretched", False, "Pick an answer first.")
+                return
+            ok = self.stretched_answer == STRETCHED[1]
+            self.pass_check("stretched", ok, STRETCHED_FEEDBACK[self.stretched_answer])
+        else:
+            raise InputError(f"unknown button {name!r}")
+
+    def set_joints(self, q: Any) -> None:
+        super().set_joints(q)
+        self._clear()
+
+    def _clear(self) -> None:
+        """Forget the last stop (its arrows and message) and the trail on the map."""
+        self.driving, self.stop = False, None
+        self.messages = []
+        self.trail.clear()
+
+    def animating(self) -> bool:
+        return self.driving
+
+    # -- the drive ------------------------------------------------------------------------
+    def command(self, q: Array) -> Array | None:
+        """The commanded tip velocity v (2,) m/s at ``q``; None if undefined (tip at base)."""
+        if self.direction in ("+x", "+y"):
+            return self.speed * np.array([1.0, 0.0] if self.direction == "+x" else [0.0, 1.0])
+        p = planar2.fk(q, self.l1, self.l2)  # (2,)
+        r = float(np.linalg.norm(p))
+        if r < 1e-3:
+            return None
+        sign = 1.0 if self.direction == DIRECTIONS[0] else -1.0
+        return sign * self.speed * p / r
+
+    def tick(self, dt: float) -> bool:
+        """Integrate θ̇ = J⁻¹ v in substeps of at most ``MAX_JOINT_STEP`` rad; stop at the
+        singularity (``RATE_LIMIT``, ``SIGMA_STOP``, or a step that would cross det J = 0)."""
+        dt = as_float("dt", dt, 0.0, 1.0)
+        if not self.driving or dt == 0.0:
+            return False
+        remaining, q = dt, self.q.copy()
+        for _ in range(MAX_SUBSTEPS):
+            if remaining <= 1e-12:
+                break
+            v = self.command(q)
+            if v is None:
+                self.driving = False
+                self.messages = [Message("info", "The tip reached the base: no radial direction.")]
+                break
+            J = planar2.jacobian(q, self.l1, self.l2)  # (2, 2)
+            try:
+                qdot = inverse_rates(J, v, min_sigma=SIGMA_STOP)
+            except SingularJacobianError as err:
+                self._halt(q, v, f"σ_min = {err.sigma_min:.1e} < {SIGMA_STOP:g}")
+                break
+            self.qdot = qdot
+            rate = float(np.linalg.norm(qdot))
+            if rate > RATE_LIMIT:
+                self._halt(q, v, f"J⁻¹ v needs ‖θ̇‖ = {rate:.0f} rad/s > {RATE_LIMIT:g} rad/s")
+                break
+            h = min(remaining, MAX_JOINT_STEP / max(rate, 1e-12))
+            q_next = q + qdot * h
+            if np.sign(math.sin(q_next[1])) * np.sign(math.sin(q[1])) < 0:
+                self._halt(q, v, "the next step would cross det J = 0")
+                break
+            q, remaining, self.t_sim = q_next, remaining - h, self.t_sim + h
+        self.q = self.robot.clamp((q + np.pi) % (2 * np.pi) - np.pi)
+        self._sample()
+        return True
+
+    def _halt(self, q: Array, v: Array, reason: str) -> None:
+        a = analyze(planar2.jacobian(q, self.l1, self.l2))
+        u_min, u_max = a.U[:, -1].copy(), a.U[:, 0].copy()
+        if float(u_min @ v) < 0:
+            u_min = -u_min
+        self.driving = False
+        self.stop = Stop(reason, u_min, u_max)
+        self.pass_check("locked", True, f"Stopped: {reason}.")
+        det = float(planar2.det_jacobian(q, self.l1, self.l2))
+        text = (
+            f"Singular: this direction is lost. Stopped because {reason} at "
+            f"θ2 = {math.degrees(q[1]):.2f}° (det J = {fmt(det)}). Red: the lost direction "
+            "u_min, no joint rates move the tip along it; green: u_max, still possible."
+        )
+        self.messages = [Message("error", text)]
+
+    def _sample(self) -> None:
+        self._record()
+        a = analyze(planar2.jacobian(self.q, self.l1, self.l2))
+        det = float(planar2.det_jacobian(self.q, self.l1, self.l2))
+        qd1, qd2 = float(self.qdot[0]), float(self.qdot[1])
+        self.rates.add(self.t_sim, {"‖θ̇‖": math.hypot(qd1, qd2), "θ̇1": qd1, "θ̇2": qd2})
+        self.dets.add(self.t_sim, {"det J": det, "σ_min": a.sigma_min})
+        if self.trail and abs(self.trail[-1][0] - self.q[0]) > np.pi:
+            self.trail.clear()  # wrapped around the map's edge
+        self.trail.append((float(self.q[0]), float(self.q[1])))
+
+    # -- output ---------------------------------------------------------------------------
+    def map_frame(self) -> tuple[Array, float]:
+        """``(center (3,), size)`` of the heat map: a square beside the workspace."""
+        reach = self.l1 + self.l2
+        return np.array([1.5 * reach + 0.3, 0.0, 0.0]), reach
+
+    def on_map(self, theta: Array) -> Array:
+        """Scene points (k, 3) of joint-space points ``theta`` (k, 2), just above the map."""
+        center, size = self.map_frame()
+        xy = center[:2] + np.asarray(theta, dtype=float) / (2 * np.pi) * size
+        return np.column_stack([xy, np.full(len(xy), 0.01)])
+
+    def overlays(self) -> tuple[Overlay, ...]:
+        center, size = self.map_frame()
+        t = np.linspace(0.0, 2 * np.pi, 97)
+        circle = np.column_stack([np.cos(t), np.sin(t), np.zeros_like(t)])
+        out: list[Overlay] = [
+            Image("det_map", det_heat_map(self.l1, self.l2), center, (size, size)),
+            Points("cursor", self.on_map(self.q[None, :]), (1.0, 0.85, 0.0), 0.06),
+            Polyline("reach_outer", (self.l1 + self.l2) * circle, (0.4, 0.4, 0.4), 1.5),
+        ]
+        if abs(self.l1 - self.l2) > 1e-9:
+            out.append(Polyline("reach_inner", abs(self.l1 - self.l2) * circle, (0.4, 0.4, 0.4)))
+        if len(self.trail) > 1:
+            out.append(Polyline("trail", self.on_map(np.array(self.trail)), (1.0, 0.85, 0.0)))
+        if self.stop is not None:
+            tip = self.robot.task_point(self.q)
+            length = 0.3 * (self.l1 + self.l2)
+            u_min, u_max = (length * np.append(u, 0.0) for u in (self.stop.u_min, self.stop.u_max))
+            out.append(Arrow("lost_direction", tip, u_min, (0.9, 0.1, 0.1), "u_min: lost"))
+            out.append(
+                Arrow("kept_direction", tip, u_max, (0.1, 0.7, 0.2), "u_max: still possible")
+            )
+        return tuple(out)
+
+    def readouts(self) -> tuple[Readout, ...]:
+        det = float(planar2.det_jacobian(self.q, self.l1, self.l2))
+        t1, t2 = math.degrees(self.q[0]), math.degrees(self.q[1])
+        det_text = f"{fmt(det)} = {self.l1:g}·{self.l2:g}·sin({t2:.1f}°)"
+        rate = float(np.linalg.norm(self.qdot))
+        v = self.command(self.q)
+        v_text = "—" if v is None else f"({v[0]:+.3f}, {v[1]:+.3f}) m/s"
+        return (
+            Readout("det_formula", "det J = l1 l2 sin θ2", det, det_text),
+            Readout("map_cursor", "on the map (θ1, θ2)", t2, f"({t1:.1f}°, {t2:.1f}°)"),
+            Readout("command", "commanded tip velocity v", self.speed, v_text),
+            Readout("qdot_norm", "‖θ̇‖ = ‖J⁻¹ v‖ [rad/s]", rate, fmt(rate)),
+        )
+
+    def plots(self) -> tuple[Plot, ...]:
+        return (
+            self.rates.plot("rates", "Joint rates θ̇ = J⁻¹ v [rad/s]", "t [s]"),
+            self.dets.plot("det", "det J and σ_min", "t [s]"),
+        )
+
+
+LESSON = SingularityLock

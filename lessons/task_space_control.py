@@ -1,0 +1,325 @@
+r"""Lesson 6: closed-loop control to a pose (Modern Robotics, Part 4 §8).
+
+Each simulated step of length Δt applies the proportional law to the SE(3) pose error:
+
+.. math:: e = \log(T_{world\_ee}^{-1} T_{world\_target})^\vee, \quad \nu = K_p e, \quad
+          \dot\theta = J^{+}\nu + (I - J^{+}J)\dot\theta_0, \quad
+          \theta_{k+1} = \theta_k + \dot\theta\,\Delta t
+
+Near the goal (full row rank, pinv) :math:`e_{k+1} \approx (1 - K_p\Delta t)\,e_k`: the loop
+converges like :math:`e^{-K_p t}` for small :math:`K_p\Delta t` and diverges iff
+:math:`|1 - K_p\Delta t| > 1`, i.e. :math:`K_p\Delta t > 2`.
+"""
+
+from __future__ import annotations
+
+import math
+import re
+import time
+from collections.abc import Callable
+from dataclasses import replace
+from typing import Any, Literal
+
+import numpy as np
+import pinocchio as pin
+
+from lessons.base import (
+    Array,
+    Button,
+    Choice,
+    Control,
+    History,
+    Lesson,
+    Message,
+    Plot,
+    Readout,
+    Slider,
+    TargetSpec,
+    TextField,
+    Toggle,
+    View,
+    as_float,
+    control_value,
+    fmt,
+)
+from lessons.control import Method, pose_error, task_space_step
+from lessons.errors import InputError
+from lessons.expr import ExpressionError, parse
+from lessons.robots import Robot
+
+Level = Literal["info", "success", "warning", "error"]
+METHODS: tuple[Method, ...] = ("pinv", "dls")
+TOL = 1e-4  # ‖e‖ below this counts as converged
+MAX_STEPS_PER_TICK = 8
+DIVERGED = 2.0  # diverged when ‖e‖ > DIVERGED·‖e₀‖ + 0.05
+DT_EXERCISE = 0.05  # s: the Δt of the "largest stable Kp" exercise (answer 2/Δt = 40 1/s)
+ATTRIBUTES = {"kp": "kp", "dt": "dt_sim", "damping": "damping", "k_null": "k_null",
+              "nullspace": "nullspace", "run": "running"}  # fmt: skip
+_UNIT = re.compile(r"\s*(1/s|/s|s\^-1|s\*\*-1|s-1|s⁻¹|hz)\s*$", re.IGNORECASE)
+
+
+def simulated_factor(
+    robot: Robot, q: Array, kp: float, dt: float, steps: int = 3, offset: float = 1e-4
+) -> float:
+    """Measured per-step error factor ``(‖e_N‖/‖e_0‖)^(1/N)`` from ``q`` toward a target
+    ``offset`` metres (and radians) away, pinv, no null-space term (the linear regime)."""
+    T_target = robot.fk(q) @ pin.exp6(pin.Motion(np.full(6, offset / math.sqrt(6)))).homogeneous
+    e0 = e = float(np.linalg.norm(pose_error(robot.fk(q), T_target)))
+    for _ in range(steps):
+        q = task_space_step(robot, q, T_target, kp, dt, "pinv")
+        e = float(np.linalg.norm(pose_error(robot.fk(q), T_target)))
+    return (e / e0) ** (1.0 / steps)
+
+
+class TaskSpaceControl(Lesson):
+    """ν = Kp·e, θ̇ = J⁺ν stepped with the lesson's own Δt, against e^(−Kp t)."""
+
+    id = "task-space-control"
+    title = "Closed-loop control to a pose"
+    goal = "Drive the hand to a target pose with ν = Kp·e, θ̇ = J⁺ν, and see when it diverges."
+    robots = ("panda", "ur5")
+    text = f"""
+**Do:** drag the target (position and orientation) and switch on **Run**. Every simulated
+step of Δt computes the pose error e = log(T_world_ee⁻¹ T_world_target) (a twist [v; ω] in
+the hand frame), commands ν = Kp·e and θ̇ = J⁺ν, and integrates θ += θ̇Δt.
+
+**Notice:** the plot of ‖e‖ against simulated time follows the ideal e^(−Kp t)·‖e₀‖ when
+Kp·Δt is small. Near the goal each step multiplies the error by (1 − Kp·Δt): for
+1 < Kp·Δt < 2 it overshoots and oscillates but still shrinks; for Kp·Δt > 2 it grows —
+the loop diverges (joint limits stop the arm). DLS (damping λ) and the null-space term
+(Panda only: the UR5's 6×6 J has no null space) pull joints toward home without moving
+the hand. Exercise: the largest stable Kp for Δt = {DT_EXERCISE:g} s.
+"""
+
+    def __init__(self, robot: str | None = None, clock: Callable[[], float] = time.monotonic):
+        super().__init__(robot, clock)
+        self.q_home = self.robot.neutral()
+        T_world_ee = self.robot.fk(self.q_home)
+        self.T_world_target = T_world_ee.copy()
+        self.T_world_target[:3, :3] = T_world_ee[:3, :3] @ pin.exp3(np.array([0.0, 0.3, 0.4]))
+        self.T_world_target[:3, 3] += (0.1, -0.1, -0.1)
+        self.kp, self.dt_sim, self.damping = 5.0, 0.02, 0.05
+        self.method: Method = "pinv"
+        self.nullspace, self.k_null, self.running = False, 1.0, False
+        self.answer = ""
+        self.history = History(
+            ["‖e‖ simulated", "e^(−Kp t)·‖e₀‖", "|1 − Kp·Δt|^k·‖e₀‖"], maxlen=300
+        )
+        self._restart()
+
+    # -- declarations ---------------------------------------------------------------------
+    def controls(self) -> tuple[Control, ...]:
+        """Gains, Δt, method, null-space toggle, Run / Step once, and the exercise."""
+        return (
+            Slider("kp", "Kp", 0.1, 60.0, 0.1, self.kp, "1/s"),
+            Slider("dt", "Δt (simulated step)", 0.005, 0.2, 0.005, self.dt_sim, "s"),
+            Choice("method", "θ̇ from ν", METHODS, self.method),
+            Slider("damping", "λ (dls)", 0.0, 0.5, 0.005, self.damping),
+            Toggle("nullspace", "null-space: stay near home posture", self.nullspace),
+            Slider("k_null", "k (θ̇₀ = −k(q − q_home))", 0.0, 5.0, 0.1, self.k_null, "1/s"),
+            Toggle("run", "Run", self.running),
+            Button("step", "Step once"),
+            TextField("kp_answer", "largest stable Kp", self.answer, "in 1/s", "exercises"),
+            Button("check_kp", "Check", "exercises"),
+        )
+
+    def target_spec(self) -> TargetSpec:
+        """A full-pose target (position and orientation)."""
+        return TargetSpec(planar=False)
+
+    def check_names(self) -> tuple[tuple[str, str], ...]:
+        """The one exercise."""
+        return (("kp_max", f"largest stable Kp for Δt = {DT_EXERCISE:g} s"),)
+
+    # -- inputs ---------------------------------------------------------------------------
+    def set_control(self, name: str, value: Any) -> None:
+        """Set one control; :class:`InputError` and no change on a bad value. A change of
+        gain, Δt, method or Run restarts the plot from the current state; a submitted answer
+        is checked at once."""
+        value = control_value(self.controls(), name, value)
+        if name == "kp_answer":
+            self.answer = str(value)
+            self._check_kp()
+            return
+        if name == "method":
+            self.method = METHODS[METHODS.index(str(value))]
+        else:
+            setattr(self, ATTRIBUTES[name], value)
+        self._restart()
+
+    def set_target(self, T_world_target: Any) -> None:
+        """Move the target ``T_world_target`` (4, 4); restarts the plot."""
+        try:
+            T = np.array(T_world_target, dtype=float)
+        except (TypeError, ValueError) as exc:
+            raise InputError(f"target must be a 4×4 matrix of numbers: {exc}") from exc
+        if T.shape != (4, 4) or not np.all(np.isfinite(T)):
+            raise InputError(f"target must be a finite 4×4 matrix, got shape {T.shape}")
+        R = T[:3, :3]
+        if not np.allclose(T[3], (0, 0, 0, 1)) or not np.allclose(R.T @ R, np.eye(3), atol=1e-6):
+            raise InputError("target must be a rigid transform (orthonormal R, last row 0 0 0 1)")
+        if np.linalg.det(R) < 0 or np.linalg.norm(T[:3, 3]) > 3.0:
+            raise InputError("target must be a proper rotation within 3 m of the base")
+        U, _, Vt = np.linalg.svd(R)
+        T[:3, :3] = U @ Vt  # exactly orthonormal
+        self.T_world_target = T
+        self._restart()
+
+    def set_joints(self, q: Any) -> None:
+        """Set the arm (sliders, reset); restarts the plot from there."""
+        super().set_joints(q)
+        self._restart()
+
+    def press(self, name: str) -> None:
+        """``step``: one simulated step; ``check_kp``: check the typed answer."""
+        if name == "step":
+            self._step()
+        elif name == "check_kp":
+            self._check_kp()
+        else:
+            raise InputError(f"unknown button {name!r}")
+
+    # -- simulation -----------------------------------------------------------------------
+    def error(self) -> Array:
+        """The pose error e (6,), rows [v; ω] in the hand frame (control.pose_error)."""
+        return pose_error(self.robot.fk(self.q), self.T_world_target)
+
+    def _restart(self) -> None:
+        """Start a new run of the plot from the current state: t = 0, ‖e₀‖ = ‖e‖ now."""
+        self.e0 = float(np.linalg.norm(self.error()))
+        self.t_sim, self.steps, self.acc, self.stalled = 0.0, 0, 0.0, 0
+        self.ideal = self.discrete = self.e_norm = self.e0
+        self.status = "converged" if self.e0 < TOL else ""
+        self.history.clear()
+        self.history.add(0.0, dict(zip(self.history.labels, [self.e0] * 3, strict=True)))
+
+    def _step(self) -> None:
+        """One step of Δt: q ← clamp(q ⊕ J⁺(Kp e)Δt) (control.task_space_step)."""
+        secondary = -self.k_null * (self.q - self.q_home) if self.nullspace else None
+        self.q = task_space_step(
+            self.robot, self.q, self.T_world_target, self.kp, self.dt_sim,
+            self.method, self.damping, secondary,
+        )  # fmt: skip
+        e_prev, self.e_norm = self.e_norm, float(np.linalg.norm(self.error()))
+        self.t_sim += self.dt_sim
+        self.steps += 1
+        self.ideal *= math.exp(-self.kp * self.dt_sim)
+        self.discrete = min(self.discrete * abs(1 - self.kp * self.dt_sim), 1e6)
+        values = [self.e_norm, self.ideal, self.discrete]
+        self.history.add(self.t_sim, dict(zip(self.history.labels, values, strict=True)))
+        self.stalled = self.stalled + 1 if abs(e_prev - self.e_norm) < 1e-6 * self.e_norm else 0
+        if self.e_norm < TOL:
+            self.status = "converged"
+        elif self.e_norm > DIVERGED * self.e0 + 0.05:
+            self.status = "diverged"
+        elif self.stalled >= 25:
+            self.status = "stuck"
+        self._record()
+
+    def animating(self) -> bool:
+        """Running, and neither converged, diverged nor stuck."""
+        return self.running and not self.status
+
+    def tick(self, dt: float) -> bool:
+        """Advance wall-clock ``dt`` s: as many steps of Δt as fit, at most a few per tick."""
+        dt = as_float("dt", dt, 0.0, 10.0)
+        if not self.animating():
+            return False
+        self.acc += dt
+        n = int(self.acc / self.dt_sim + 1e-9)
+        self.acc = 0.0 if n > MAX_STEPS_PER_TICK else self.acc - n * self.dt_sim
+        for _ in range(min(n, MAX_STEPS_PER_TICK)):
+            if not self.animating():
+                break
+            self._step()
+        return n > 0
+
+    def _check_kp(self) -> None:
+        """Check the typed Kp against 2/Δt (±10 %), explaining with a simulation."""
+        text = _UNIT.sub("", self.answer).strip()
+        answer = 2.0 / DT_EXERCISE
+        try:
+            kp = float(parse(text, variables={"dt": "dt"}).evaluate({"dt": DT_EXERCISE}))
+        except ExpressionError as exc:
+            self.pass_check("kp_max", False, f"Could not read your answer: {exc}.")
+            return
+        if not (math.isfinite(kp) and 0 < kp <= 1e4):
+            self.pass_check("kp_max", False, "Kp must be a positive number (in 1/s).")
+            return
+        ok = abs(kp - answer) <= 0.1 * answer
+        factor = abs(1 - kp * DT_EXERCISE)
+        measured = simulated_factor(self.robot, self.robot.neutral(), kp, DT_EXERCISE)
+        why = (
+            f"at Kp = {kp:.3g} 1/s, Kp·Δt = {kp * DT_EXERCISE:.2f}: near the goal each step "
+            f"multiplies the error by |1 − Kp·Δt| = {factor:.2f} (simulated: {measured:.2f})"
+        )
+        if ok:
+            msg = (
+                f"Right: {why}. e_(k+1) = (1 − Kp·Δt)·e_k shrinks iff |1 − Kp·Δt| < 1, i.e. "
+                f"0 < Kp < 2/Δt = {answer:g} 1/s. Try it: Δt = {DT_EXERCISE:g} s, run with "
+                f"Kp = {0.95 * answer:g} and {1.05 * answer:g}."
+            )
+        elif factor >= 1:
+            msg = f"Too large: {why} ≥ 1, so the error grows. Look for the Kp where it is 1."
+        else:
+            msg = f"Still stable: {why} < 1. You can go higher before it reaches 1."
+        self.pass_check("kp_max", ok, msg)
+
+    # -- output ---------------------------------------------------------------------------
+    def target(self) -> Array:
+        """``T_world_target`` (4, 4)."""
+        return self.T_world_target.copy()
+
+    def readouts(self) -> tuple[Readout, ...]:
+        """‖e‖, its position and rotation parts, Kp·Δt, the per-step factor, simulated t."""
+        e = self.error()  # (6,), [v; ω]
+        e_norm, rot = float(np.linalg.norm(e)), math.degrees(float(np.linalg.norm(e[3:])))
+        p_err = float(np.linalg.norm(self.T_world_target[:3, 3] - self.robot.task_point(self.q)))
+        kdt, t = self.kp * self.dt_sim, self.t_sim
+        home = float(np.linalg.norm(self.q - self.q_home))
+        return (
+            Readout("err", "‖e‖ (twist: m and rad mixed)", e_norm, fmt(e_norm)),
+            Readout("err_pos", "position error", p_err, f"{fmt(p_err)} m"),
+            Readout("err_rot", "rotation error", rot, f"{rot:.2f}°"),
+            Readout("kp_dt", "Kp·Δt", kdt, f"{kdt:.3f}"),
+            Readout("factor", "|1 − Kp·Δt| per step", abs(1 - kdt), f"{abs(1 - kdt):.3f}"),
+            Readout("t_sim", "simulated time", t, f"{t:.3f} s ({self.steps} steps)"),
+            Readout("home_dist", "‖q − q_home‖", home, f"{fmt(home)} rad"),
+        )
+
+    def plots(self) -> tuple[Plot, ...]:
+        """‖e‖ against simulated time, with the continuous and discrete predictions."""
+        colors = [(0.12, 0.47, 0.71), (0.17, 0.63, 0.17), (0.6, 0.6, 0.6)]
+        return (self.history.plot("error", "‖e‖ vs simulated time", "t [s]", colors),)
+
+    def _messages(self) -> list[Message]:
+        """The Kp·Δt regime, the run's outcome, and the UR5's empty null space."""
+        kdt, e0, e, k = self.kp * self.dt_sim, fmt(self.e0), fmt(self.e_norm), self.steps
+        notes: list[tuple[Level, str]] = []
+        if kdt > 2:
+            notes.append(("warning", f"Kp·Δt = {kdt:.2f} > 2: each step overshoots: the error "
+                          f"is multiplied by |1 − Kp·Δt| = {kdt - 1:.2f} > 1."))  # fmt: skip
+        elif kdt > 1:
+            notes.append(("info", f"Kp·Δt = {kdt:.2f} > 1: each step overshoots the goal, but "
+                          f"|1 − Kp·Δt| = {kdt - 1:.2f} < 1: it oscillates down."))  # fmt: skip
+        outcome: dict[str, tuple[Level, str]] = {
+            "diverged": ("error", f"diverged: ‖e‖ grew from {e0} to {e} in {k} steps. "
+                         "Lower Kp or Δt, then reset or move the target."),
+            "converged": ("success", f"converged: ‖e‖ < {TOL:g} after {k} steps "
+                          f"({self.t_sim:.2f} s simulated)."),
+            "stuck": ("warning", "no progress: a joint limit, an unreachable target, or "
+                      "Kp·Δt = 2 (the error flips sign and keeps its size)."),
+        }  # fmt: skip
+        if self.status:
+            notes.append(outcome[self.status])
+        if self.nullspace and self.robot.nq <= 6:
+            notes.append(("info", f"{self.robot.name}: J is 6×{self.robot.nq}, its null space "
+                          "is empty, so the null-space term does nothing."))  # fmt: skip
+        return [Message(level, text) for level, text in notes]
+
+    def view(self) -> View:
+        """The base view with this lesson's messages."""
+        return replace(super().view(), messages=tuple(self._messages()))
+
+
+LESSON = TaskSpaceControl

@@ -1,0 +1,374 @@
+r"""Lesson ``velocity-control``: inverse vs pseudoinverse vs damped least squares vs transpose.
+
+Every arm runs :math:`\nu = K_p (p_{target} - p)`, :math:`\dot\theta = J^{\#}\nu` with its own
+:math:`J^{\#}`: :math:`J^{-1}`, :math:`J^{+} = J^T (J J^T)^{-1}`, :math:`J^T`, or damped least
+squares :math:`J^T (J J^T + \lambda^2 I)^{-1}` (the student's arm). Along a direction of
+singular value σ these apply 1/σ (inverse, pinv) and σ/(σ² + λ²) ≤ 1/(2λ) (DLS).
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from lessons import planar2
+from lessons.analysis import analyze
+from lessons.base import (
+    ArmView,
+    Button,
+    Control,
+    History,
+    Lesson,
+    Message,
+    Plot,
+    Readout,
+    Series,
+    Slider,
+    TargetSpec,
+    Toggle,
+    as_float,
+    as_transform,
+    control_value,
+    fmt,
+)
+from lessons.control import dls_gain, dls_rates, inverse_rates, pinv_rates, transpose_rates
+from lessons.errors import InputError, SingularJacobianError
+
+Array = NDArray[np.float64]
+COLORS = {
+    "dls": (0.85, 0.55, 0.2),
+    "inverse": (0.85, 0.15, 0.15),
+    "pinv": (0.55, 0.3, 0.8),
+    "transpose": (0.45, 0.45, 0.45),
+}
+METHODS = ("dls", "inverse", "pinv", "transpose")  # "dls" is the student's arm
+FREEZE_SIGMA = 0.02  # the inverse ghost gives up (SingularJacobianError) below this σ_min
+SUBSTEP = 0.01  # s: integration step inside one tick
+SIGMA_GRID = np.linspace(0.05, 2.0, 120)  # x axis of the gain plot
+# The test: planar2 (1.0, 0.8 m); the target slides at 0.2 m/s along a ray from r = 1.2 m
+# out to 1.9 m (0.1 m outside the workspace) and back; Kp = 3/s plus feed-forward.
+TRIAL_DT, TRIAL_KP, TRIAL_LIMIT = 0.01, 3.0, 4.0  # s, 1/s, rad/s
+TRIAL_ERR, TRIAL_FINAL_ERR, TRIAL_MARGIN = 0.08, 0.01, 0.3  # m
+
+
+@dataclass(frozen=True)
+class TrialResult:
+    """The headless test of DLS with damping λ: samples and the verdict."""
+
+    t: Array  # (k,) s
+    rate: Array  # (k,) commanded ‖θ̇‖, rad/s
+    error: Array  # (k,) ‖p_target − p‖, m
+    max_rate: float
+    max_error: float  # while the target is TRIAL_MARGIN inside the workspace
+    final_error: float
+    fast_ok: bool
+    track_ok: bool
+
+
+def dls_trial(damping: float) -> TrialResult:
+    r"""Drive the 2-link arm with DLS through the stretched singularity and back.
+
+    :math:`\dot\theta = J^T(JJ^T + \lambda^2 I)^{-1}(\dot p_d + K_p(p_d - p))`, Euler steps of
+    ``TRIAL_DT``; deterministic. Passes if max ‖θ̇‖ ≤ ``TRIAL_LIMIT`` and the error stays
+    ≤ ``TRIAL_ERR`` while the target is ``TRIAL_MARGIN`` inside, ≤ ``TRIAL_FINAL_ERR`` at the end.
+    """
+    l1, l2, phi, r0, r1, speed = 1.0, 0.8, 0.6, 1.2, 1.9, 0.2
+    u = np.array([math.cos(phi), math.sin(phi)])  # (2,) direction of the ray
+    t_out = (r1 - r0) / speed
+    t = np.arange(0.0, 1.0 + 2 * t_out + 1.5, TRIAL_DT)  # hold 1 s, out, back, hold 1.5 s
+    s = np.clip(t - 1.0, 0.0, 2 * t_out)
+    r = r0 + speed * np.minimum(s, 2 * t_out - s)  # (k,) target radius
+    r_dot = speed * np.where((t > 1.0) & (s < t_out), 1.0, 0.0)
+    r_dot -= speed * np.where((s >= t_out) & (s < 2 * t_out), 1.0, 0.0)
+    c2 = (r0**2 - l1**2 - l2**2) / (2 * l1 * l2)
+    q = np.array([phi - math.atan2(l2 * math.sqrt(1 - c2**2), l1 + l2 * c2), math.acos(c2)])
+    rate, error = np.zeros(t.size), np.zeros(t.size)
+    for k in range(t.size):
+        e = r[k] * u - planar2.fk(q, l1, l2)  # (2,)
+        qdot = dls_rates(planar2.jacobian(q, l1, l2), r_dot[k] * u + TRIAL_KP * e, damping)
+        rate[k], error[k] = np.linalg.norm(qdot), np.linalg.norm(e)
+        q = q + qdot * TRIAL_DT
+    inside = r <= l1 + l2 - TRIAL_MARGIN
+    max_error = float(error[inside].max())
+    final = float(error[-1])
+    fast_ok = bool(rate.max() <= TRIAL_LIMIT)
+    track_ok = max_error <= TRIAL_ERR and final <= TRIAL_FINAL_ERR
+    return TrialResult(t, rate, error, float(rate.max()), max_error, final, fast_ok, track_ok)
+
+
+def trial_feedback(res: TrialResult, damping: float) -> str:
+    """Plain-language verdict on a :class:`TrialResult`: which criterion failed, and why."""
+    parts = [f"Passed with λ = {damping:g}." if res.fast_ok and res.track_ok else "Failed."]
+    if not res.fast_ok:
+        peak = 1 / (2 * damping) if damping > 0 else math.inf
+        parts.append(f"Too fast: too little damping; σ/(σ²+λ²) peaks at 1/(2λ) = {peak:.3g}.")
+        parts.append("Increase λ.")
+    if not res.track_ok:
+        parts.append("Too slow: too much damping; σ/(σ²+λ²) ≪ 1/σ, the arm lags; decrease λ.")
+    parts.append(
+        f"Max ‖θ̇‖ {res.max_rate:.3g} rad/s (limit {TRIAL_LIMIT:g}); max lag "
+        f"{100 * res.max_error:.1f} cm (limit {100 * TRIAL_ERR:g}); final error "
+        f"{100 * res.final_error:.2f} cm (limit {100 * TRIAL_FINAL_ERR:g})."
+    )
+    return " ".join(parts)
+
+
+class VelocityControl(Lesson):
+    """Ghost arms, one per method, chase one target; the student's arm runs DLS."""
+
+    id = "velocity-control"
+    title = "Inverse vs pseudoinverse vs damped least squares"
+    goal = "See J⁻¹ and J⁺ blow up near a singularity while damped least squares stays bounded."
+    robots = ("planar2", "planar3")
+    text = r"""
+Every arm runs the same closed loop toward the target: **ν = Kp (p_target − p)** and
+**θ̇ = J# ν**, with J# = J⁻¹ (red ghost, square J only), J⁺ = Jᵀ(JJᵀ)⁻¹ (purple), Jᵀ
+(grey) or damped least squares **Jᵀ(JJᵀ + λ²I)⁻¹** (your arm).
+
+**Do.** Drag the target around, then out of the reachable circle. Watch the ‖θ̇‖ plot:
+the inverse and the pseudoinverse ask for huge rates as the arm stretches (the red ghost
+gives up, frozen, when σmin < 0.02); DLS stays bounded by ‖ν‖/(2λ) and stops at the rim.
+The plots show the *commanded* ‖θ̇‖ (never clipped). With **Saturate** on, each arm is moved
+at most at the speed limit, as real actuators are: the direction of θ̇ is kept, its size
+clipped, so a saturated arm falls behind instead of moving wildly.
+
+The gain plot shows what each method applies along a direction with singular value σ:
+1/σ for the inverse, σ/(σ²+λ²) for DLS; the spike is your arm's σmin now. Try λ.
+
+**Test.** Pick λ and press **Run the test**: a 2-link arm follows a target that slides
+out through the stretched singularity (10 cm beyond reach) and back. It passes if ‖θ̇‖
+never exceeds 4 rad/s and the tip stays within 8 cm of the target while the target is at
+least 30 cm inside, ending within 1 cm. Too little λ is too fast; too much is too slow.
+"""
+
+    def __init__(self, robot: str | None = None, clock: Callable[[], float] = time.monotonic):
+        super().__init__(robot, clock)
+        # The student's arm runs DLS; the inverse exists only for a square J.
+        square = self.robot.nq == 2
+        self.methods = METHODS if square else tuple(m for m in METHODS if m != "inverse")
+        self.kp, self.damping, self.qdot_max = 3.0, 0.1, 4.0
+        self.saturate, self.running = True, True
+        self.shown = {m: True for m in self.methods}
+        self.p_target = self.robot.task_point(self.q)[:2].copy()  # (2,)
+        self.t_sim = 0.0
+        self.rate_hist = History(self.methods)
+        self.err_hist = History(self.methods)
+        self.trial: TrialResult | None = None
+        self._restart()
+
+    def _restart(self) -> None:
+        """Every ghost back at the student's arm; nothing frozen."""
+        self.qs = {m: self.q.copy() for m in self.methods}
+        self.cmd = {m: np.zeros(self.robot.nq) for m in self.methods}
+        self.frozen: dict[str, str] = {}
+
+    # -- declarations ---------------------------------------------------------------------
+    def controls(self) -> tuple[Control, ...]:
+        g = "Control"
+        out: list[Control] = [
+            Slider("kp", "Gain Kp", 0.5, 10.0, 0.1, self.kp, "1/s", g),
+            Slider("damping", "Damping λ", 0.0, 2.0, 0.001, self.damping, "m", g),
+            Slider("qdot_max", "Joint speed limit ‖θ̇‖", 0.5, 20.0, 0.1, self.qdot_max, "rad/s", g),
+            Toggle("saturate", "Saturate: clip ‖θ̇‖ at the limit", self.saturate, g),
+            Toggle("run", "Run the controllers", self.running, g),
+        ]
+        out += [Toggle(f"show_{m}", f"Show {m}", self.shown[m], "Ghosts") for m in self.methods[1:]]
+        out.append(Button("run_test", "Run the test", "Test"))
+        return tuple(out)
+
+    def target_spec(self) -> TargetSpec:
+        return TargetSpec(planar=True, scale=0.2)
+
+    def check_names(self) -> tuple[tuple[str, str], ...]:
+        return (
+            ("bounded", "Saw DLS stay bounded where the inverse failed"),
+            ("test", "Chose a λ that passes the test"),
+        )
+
+    # -- inputs ---------------------------------------------------------------------------
+    def set_control(self, name: str, value: Any) -> None:
+        v = control_value(self.controls(), name, value)
+        if name in ("kp", "damping", "qdot_max"):
+            setattr(self, name, float(v))
+        elif name == "saturate":
+            self.saturate = bool(v)
+        elif name == "run":
+            self.running = bool(v)
+        else:
+            self.shown[name.removeprefix("show_")] = bool(v)
+
+    def press(self, name: str) -> None:
+        if name != "run_test":
+            raise InputError(f"unknown button {name!r}")
+        self.trial = dls_trial(self.damping)
+        ok = self.trial.fast_ok and self.trial.track_ok
+        self.pass_check("test", ok, trial_feedback(self.trial, self.damping))
+
+    def set_target(self, T_world_target: ArrayLike) -> None:
+        """Move the target (only its x, y count); up to 3× the reach from the base."""
+        T = as_transform("target", T_world_target, 3 * sum(self.robot.link_lengths))
+        self.p_target = T[:2, 3].copy()
+        self.frozen = {}  # every ghost tries again
+        self._notes()
+
+    def target(self) -> Array:
+        T = np.eye(4)
+        T[:2, 3] = self.p_target
+        return T
+
+    def set_joints(self, q: ArrayLike) -> None:
+        super().set_joints(q)
+        self._restart()
+        self._notes()
+
+    def reset(self) -> None:
+        super().reset()
+        self.p_target = self.robot.task_point(self.q)[:2].copy()
+
+    def animating(self) -> bool:
+        if not self.running:
+            return False
+        return any(
+            m not in self.frozen
+            and (float(np.linalg.norm(self.cmd[m])) > 1e-4 or self.error(m) > 1e-4)
+            for m in self.methods
+        )
+
+    # -- the controllers ------------------------------------------------------------------
+    def error(self, method: str) -> float:
+        """Tracking error ‖p_target − p‖ (m) of one arm."""
+        return float(np.linalg.norm(self.p_target - self.robot.task_point(self.qs[method])[:2]))
+
+    def rates(self, method: str, J: Array, nu: Array) -> Array:
+        """θ̇ (n,) of one method for ν (2,); the inverse raises :class:`SingularJacobianError`
+        when σ_min < ``FREEZE_SIGMA``."""
+        if method == "inverse":
+            return inverse_rates(J, nu, min_sigma=FREEZE_SIGMA)
+        if method == "dls":
+            return dls_rates(J, nu, self.damping)
+        return pinv_rates(J, nu) if method == "pinv" else transpose_rates(J, nu)
+
+    def tick(self, dt: float) -> bool:
+        dt = as_float("dt", dt, 0.0, 1.0)
+        if not self.running or dt == 0.0:
+            return False
+        n_sub = max(1, math.ceil(dt / SUBSTEP - 1e-9))
+        for _ in range(n_sub):
+            for m in self.methods:
+                if m not in self.frozen:
+                    self._step(m, dt / n_sub)
+        self.q = self.qs["dls"].copy()
+        self.t_sim += dt
+        self._record()
+        self.rate_hist.add(
+            self.t_sim, {m: float(np.linalg.norm(self.cmd[m])) for m in self.methods}
+        )
+        self.err_hist.add(self.t_sim, {m: self.error(m) for m in self.methods})
+        self._notes()
+        return True
+
+    def _notes(self) -> None:
+        """Messages and the "bounded" check, from the state."""
+        self.messages = [
+            Message("warning", f"{m} ghost frozen: {why}. Move the target or press Reset.")
+            for m, why in self.frozen.items()
+        ]
+        if float(np.linalg.norm(self.p_target)) > sum(self.robot.link_lengths):
+            text = "The target is outside the workspace: DLS stops at the rim, rates bounded."
+            self.messages.append(Message("info", text))
+        rate = float(np.linalg.norm(self.cmd["dls"]))
+        if "inverse" in self.frozen:
+            ok = rate <= self.qdot_max
+            verdict = "within" if ok else "over: increase λ"
+            text = f"J⁻¹ failed while DLS asks ‖θ̇‖ = {fmt(rate)} rad/s ({verdict} the limit)."
+            self.pass_check("bounded", ok, text)
+
+    def _step(self, m: str, h: float) -> None:
+        q = self.qs[m]
+        J = self.robot.task_jacobian(q)  # (2, n)
+        nu = self.kp * (self.p_target - self.robot.task_point(q)[:2])  # (2,)
+        try:
+            qdot = self.rates(m, J, nu)
+        except SingularJacobianError as err:
+            self.frozen[m] = f"J⁻¹ fails: σ_min = {err.sigma_min:.3f} < {FREEZE_SIGMA:g}"
+            return
+        self.cmd[m] = qdot
+        speed = float(np.linalg.norm(qdot))
+        if self.saturate and speed > self.qdot_max:
+            qdot = qdot * (self.qdot_max / speed)
+        q_next = self.robot.clamp(self.robot.integrate(q, qdot, h))
+        if (
+            m == "inverse"
+            and np.linalg.det(self.robot.task_jacobian(q_next)) * np.linalg.det(J) < 0
+        ):
+            self.frozen[m] = "J⁻¹ fails: the next step would cross det J = 0"
+            return
+        self.qs[m] = q_next
+
+    # -- output ---------------------------------------------------------------------------
+    def arms(self) -> tuple[ArmView, ...]:
+        shown = [m for m in self.methods[1:] if self.shown[m]]
+        ghosts = [ArmView(m, self.qs[m].copy(), COLORS[m], 0.5) for m in shown]
+        return (ArmView("robot", self.q.copy()), *ghosts)
+
+    def readouts(self) -> tuple[Readout, ...]:
+        s_min = analyze(self.robot.task_jacobian(self.q)).sigma_min
+        g_inv = 1 / s_min if s_min > 0 else math.inf
+        g_dls = float(dls_gain(s_min, self.damping)) if s_min + self.damping > 0 else 0.0
+        gains = f"{fmt(g_inv)} | {fmt(g_dls)} (σ_min = {fmt(s_min)})"
+        out = [Readout("gain_now", "gain along u_min: 1/σ | DLS", g_dls, gains)]
+        for m in self.methods:
+            rate = float(np.linalg.norm(self.cmd[m]))
+            note = " (frozen)" if m in self.frozen else " (over the limit)" * (rate > self.qdot_max)
+            out.append(Readout(f"rate_{m}", f"‖θ̇‖ {m} [rad/s]", rate, fmt(rate) + note))
+            out.append(Readout(f"error_{m}", f"error {m} [m]", self.error(m), fmt(self.error(m))))
+        return tuple(out)
+
+    def plots(self) -> tuple[Plot, ...]:
+        out = [
+            self._filtered(self.rate_hist, "rates", "Commanded ‖θ̇‖ [rad/s]"),
+            self._filtered(self.err_hist, "errors", "Tracking error ‖p_target − p‖ [m]"),
+            self._gain_plot(),
+        ]
+        if self.trial is not None:
+            tr, k = self.trial, slice(None, None, 5)  # 1 in 5 samples: < 200 points
+            series = (
+                Series("‖θ̇‖ [rad/s]", tr.rate[k], COLORS["dls"]),
+                Series("speed limit", np.full(tr.t[k].size, TRIAL_LIMIT), (0.8, 0.2, 0.2)),
+                Series("error [cm]", 100 * tr.error[k], (0.2, 0.4, 0.8)),
+            )
+            out.append(Plot("test", "Last test run", "t [s]", tr.t[k], series))
+        return tuple(out)
+
+    def _filtered(self, hist: History, name: str, title: str) -> Plot:
+        """A history plot with the shown arms only (DLS, the student's arm, always)."""
+        shown = [m for m in self.methods if m == "dls" or self.shown[m]]
+        label = {m: "dls (your arm)" if m == "dls" else m for m in shown}
+        series = tuple(Series(label[m], np.array(hist.y[m]), COLORS[m]) for m in shown)
+        return Plot(name, title, "t [s]", np.array(hist.x), series)
+
+    def _gain_plot(self) -> Plot:
+        """1/σ and σ/(σ²+λ²) over σ; a vertical spike (three equal x) marks σ_min now."""
+        s_min = analyze(self.robot.task_jacobian(self.q)).sigma_min
+        s_mark = float(np.clip(s_min, SIGMA_GRID[0], SIGMA_GRID[-1]))
+        i = int(np.searchsorted(SIGMA_GRID, s_mark))
+        x = np.concatenate([SIGMA_GRID[:i], [s_mark] * 3, SIGMA_GRID[i:]])
+        mark = np.zeros(x.size)
+        mark[i + 1] = 1 / SIGMA_GRID[0]
+        series = (
+            Series("1/σ (inverse, pinv)", 1 / x, COLORS["inverse"]),
+            Series(
+                f"σ/(σ²+λ²) (DLS, λ = {self.damping:g})", dls_gain(x, self.damping), COLORS["dls"]
+            ),
+            Series("σ_min of your arm now", mark, (0.2, 0.2, 0.2)),
+        )
+        return Plot("gain", "Gain along a direction of singular value σ", "σ", x, series)
+
+
+LESSON = VelocityControl

@@ -1,0 +1,583 @@
+"""Headless tests of lessons 1–4 (jacobian-2dof, singularity-lock, velocity-control,
+nullspace), driven the way the browser drives them: declared controls in, a plain-data view
+out."""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from collections.abc import Iterator
+from typing import Any
+
+import numpy as np
+import pytest
+
+from lessons import catalog, planar2
+from lessons.analysis import analyze
+from lessons.base import Button, Choice, Lesson, Slider, TextField, Toggle, View
+from lessons.control import inverse_rates, nullspace_projector
+from lessons.errors import InputError, SingularJacobianError
+from lessons.nullspace import OBJECTIVES, WHY, parse_vector
+from lessons.singularity_lock import DIRECTIONS, RATE_LIMIT, SIGMA_STOP, STRETCHED, det_heat_map
+from lessons.velocity_control import FREEZE_SIGMA, TRIAL_LIMIT, dls_trial
+
+MINE = ("jacobian-2dof", "singularity-lock", "velocity-control", "nullspace")
+PAIRS = [(i, r) for i in MINE for r in catalog.lesson_class(i).robots]
+RIGHT_J = {
+    "j11": "-l1*sin(θ1) - l2*sin(θ1+θ2)",
+    "j12": "-l2*sin(θ1+θ2)",
+    "j21": "l1*cos(θ1) + l2*cos(θ1+θ2)",
+    "j22": "l2*cos(θ1+θ2)",
+}
+
+
+def make(lesson_id: str, robot: str | None = None) -> Any:
+    """A lesson with a frozen clock, so two views of the same state are equal."""
+    return catalog.create(lesson_id, robot, clock=lambda: 0.0)
+
+
+def arrays(obj: Any) -> Iterator[np.ndarray]:
+    """Every numpy array (and float, as a 0-d array) inside a view, recursively."""
+    if isinstance(obj, np.ndarray):
+        yield obj
+    elif isinstance(obj, float):
+        yield np.array(obj)
+    elif dataclasses.is_dataclass(obj) and not isinstance(obj, type):
+        for f in dataclasses.fields(obj):
+            yield from arrays(getattr(obj, f.name))
+    elif isinstance(obj, list | tuple):
+        for x in obj:
+            yield from arrays(x)
+
+
+def assert_finite(view: View) -> None:
+    """No NaN/inf in any array of the view; readout values never NaN (κ may be ∞)."""
+    for a in arrays(dataclasses.replace(view, readouts=())):
+        assert a.dtype.kind not in "fc" or np.all(np.isfinite(a)), a
+    assert all(not math.isnan(r.value) for r in view.readouts)
+
+
+def same(a: Any, b: Any) -> bool:
+    """Deep equality of two views (arrays compared exactly)."""
+    if isinstance(a, np.ndarray) or isinstance(b, np.ndarray):
+        return isinstance(a, np.ndarray) and isinstance(b, np.ndarray) and np.array_equal(a, b)
+    if dataclasses.is_dataclass(a) and not isinstance(a, type):
+        return type(a) is type(b) and all(
+            same(getattr(a, f.name), getattr(b, f.name)) for f in dataclasses.fields(a)
+        )
+    if isinstance(a, list | tuple):
+        return len(a) == len(b) and all(same(x, y) for x, y in zip(a, b, strict=True))
+    return bool(a == b)
+
+
+def find(items: tuple[Any, ...], name: str) -> Any:
+    return next(x for x in items if x.name == name)
+
+
+def passed(lesson: Lesson, name: str) -> bool:
+    return find(lesson.view().checks, name).passed
+
+
+def feedback(lesson: Lesson, name: str) -> str:
+    return str(find(lesson.view().checks, name).feedback)
+
+
+def run(lesson: Lesson, seconds: float, dt: float = 1 / 30) -> None:
+    for _ in range(round(seconds / dt)):
+        lesson.tick(dt)
+
+
+def planar_target(x: float, y: float) -> np.ndarray:
+    T = np.eye(4)
+    T[:2, 3] = x, y
+    return T
+
+
+# -- every lesson, every robot -----------------------------------------------------------
+
+
+@pytest.mark.parametrize(("lesson_id", "robot"), PAIRS)
+def test_smoke_every_robot(lesson_id: str, robot: str) -> None:
+    """Each lesson, with each robot it offers, takes every control and button, ticks and resets."""
+    lesson = make(lesson_id, robot)
+    assert isinstance(lesson, Lesson) and lesson.id == lesson_id and lesson.title
+    info = next(i for i in catalog.infos() if i.id == lesson_id)
+    assert lesson.text.strip() and lesson.goal and robot in info.robots
+    assert_finite(lesson.view())
+    for c in lesson.controls():
+        if isinstance(c, Slider):
+            for v in (c.min, c.max, c.value):
+                lesson.set_control(c.name, v)
+        elif isinstance(c, Toggle):
+            lesson.set_control(c.name, not c.value)
+            lesson.set_control(c.name, c.value)
+        elif isinstance(c, Choice):
+            for option in c.options:
+                lesson.set_control(c.name, option)
+        elif isinstance(c, TextField):
+            lesson.set_control(c.name, "3")
+        assert_finite(lesson.view())
+    for c in lesson.controls():
+        if isinstance(c, Button):
+            lesson.press(c.name)
+            assert_finite(lesson.view())
+    for _ in range(5):
+        lesson.tick(0.05)
+        assert_finite(lesson.view())
+    lesson.reset()
+    assert_finite(lesson.view())
+
+
+@pytest.mark.parametrize(("lesson_id", "robot"), PAIRS)
+def test_random_inputs_never_put_nan_in_a_view(lesson_id: str, robot: str) -> None:
+    """Seeded random valid inputs (controls, postures, targets, ticks) never put NaN into a view."""
+    lesson = make(lesson_id, robot)
+    rng = np.random.default_rng(11)
+    reach = sum(lesson.robot.link_lengths) if lesson.robot.planar else 0.8
+    controls = [c for c in lesson.controls() if not isinstance(c, Button | TextField)]
+    for step in range(40):
+        c = controls[int(rng.integers(len(controls)))]
+        if isinstance(c, Slider):
+            lesson.set_control(c.name, float(rng.uniform(c.min, c.max)))
+        elif isinstance(c, Toggle):
+            lesson.set_control(c.name, bool(rng.integers(2)))
+        elif isinstance(c, Choice):
+            lesson.set_control(c.name, c.options[int(rng.integers(len(c.options)))])
+        if step % 7 == 0:
+            bounds = [lesson.robot.lower, lesson.robot.upper]
+            lesson.set_joints(bounds[step % 2] if step % 14 == 0 else rng.uniform(*bounds))
+        if lesson.target_spec() is not None and step % 5 == 0:
+            T = lesson.target()
+            T[:3, 3] = rng.uniform(-1.5 * reach, 1.5 * reach, 3) * (
+                [1, 1, 0] if robot != "panda" else 1
+            )
+            lesson.set_target(T)
+        lesson.tick(1 / 30)
+        assert_finite(lesson.view())
+
+
+BAD_VALUES = [float("nan"), float("inf"), -float("inf"), "abc", None, [1.0], {"a": 1}]
+
+
+@pytest.mark.parametrize(("lesson_id", "robot"), PAIRS)
+def test_bad_inputs_raise_and_change_nothing(lesson_id: str, robot: str) -> None:
+    """NaN, inf, strings, out-of-range values and unknown names raise InputError, view unchanged."""
+    lesson = make(lesson_id, robot)
+    lesson.tick(0.05)
+    before = lesson.view()
+    attempts: list[tuple[str, tuple[Any, ...]]] = []
+    for c in lesson.controls():
+        if isinstance(c, Slider):
+            bad = [*BAD_VALUES, c.min - 1.0, c.max + 1.0, True]
+        elif isinstance(c, Toggle):
+            bad = [*BAD_VALUES, 1, "on"]
+        elif isinstance(c, Choice):
+            bad = [*BAD_VALUES, "no such option", 0]
+        elif isinstance(c, TextField):
+            bad = [None, 3.0, ["3"], "9" * 5000]
+        else:
+            bad = [True, 1.0]  # a button takes no value
+        attempts += [("set_control", (c.name, v)) for v in bad]
+    attempts += [
+        ("set_control", ("no_such_control", 1.0)),
+        ("set_control", (3, 1.0)),
+        ("press", ("no_such_button",)),
+        ("press", (None,)),
+        ("set_joint", (0, float("nan"))),
+        ("set_joint", (0, "1.0")),
+        ("set_joint", (99, 0.0)),
+        ("set_joints", (np.full(lesson.robot.nq, np.nan),)),
+        ("set_joints", (np.zeros(lesson.robot.nq + 1),)),
+        ("set_joints", ("abc",)),
+        ("tick", (float("nan"),)),
+        ("tick", (-1.0,)),
+        ("tick", ("0.1",)),
+        ("set_target", (np.full((4, 4), np.nan),)),
+        ("set_target", (np.eye(3),)),
+        ("set_target", ("abc",)),
+        ("set_target", (planar_target(50.0, 0.0),)),  # far outside any workspace
+        ("set_target", (np.diag([2.0, 1.0, 1.0, 1.0]),)),  # not a rotation
+        ("set_target", (np.diag([-1.0, -1.0, -1.0, 1.0]),)),  # a reflection
+    ]
+    for method, args in attempts:
+        with pytest.raises(InputError):
+            getattr(lesson, method)(*args)
+        assert same(lesson.view(), before), (method, args)
+
+
+# -- 1. jacobian-2dof --------------------------------------------------------------------
+
+
+def type_answer(lesson: Lesson, answer: dict[str, str]) -> None:
+    for name, text in answer.items():
+        lesson.set_control(name, text)
+    lesson.press("check")
+
+
+def test_right_jacobian_passes_and_drives_the_prediction() -> None:
+    """The right J (any spelling) passes with four 'right' verdicts, and J·θ̇ then uses it."""
+    lesson = make("jacobian-2dof")
+    type_answer(lesson, {**RIGHT_J, "j11": "-(l1*sin(t1) + l2*sin(t1 + t2))"})
+    view = lesson.view()
+    assert find(view.checks, "jacobian").passed
+    assert sum(m.level == "success" and "is right" in m.text for m in view.messages) == 4
+    assert "your J" in find(view.readouts, "J").label
+    J = planar2.jacobian(lesson.q, 1.0, 0.8)
+    assert np.allclose(find(view.overlays, "col1").vector[:2], J[:, 0])
+
+
+@pytest.mark.parametrize(
+    ("field", "wrong"),
+    [("j11", "l1*sin(t1) + l2*sin(t1+t2)"), ("j12", "-l1*sin(t1+t2)"),
+     ("j21", "l2*cos(t1+t2)"), ("j22", "l2*cos(t2)")],
+)  # fmt: skip
+def test_wrong_entry_fails_with_a_counterexample(field: str, wrong: str) -> None:
+    """One wrong entry fails, is the entry marked wrong, and the feedback gives a counterexample."""
+    lesson = make("jacobian-2dof")
+    type_answer(lesson, {**RIGHT_J, field: wrong})
+    view = lesson.view()
+    assert not find(view.checks, "jacobian").passed
+    label = f"J[{field[1]},{field[2]}]"
+    assert [m.level for m in view.messages if m.text.startswith(label)] == ["error"]
+    assert "should be" in feedback(lesson, "jacobian") and "θ1 =" in feedback(lesson, "jacobian")
+    assert "reference" in find(view.readouts, "J").label
+
+
+def test_hostile_or_empty_answers_are_reported_not_run() -> None:
+    """Unreadable entries (code, empty) are reported as invalid; nothing is evaluated."""
+    lesson = make("jacobian-2dof")
+    type_answer(lesson, {**RIGHT_J, "j11": "__import__('os').system('true')", "j22": ""})
+    view = lesson.view()
+    assert not find(view.checks, "jacobian").passed
+    assert sum(m.level == "warning" for m in view.messages) == 2
+
+
+def test_j_qdot_matches_the_measured_velocity() -> None:
+    """J·θ̇ equals the measured tip velocity, paused and playing; the match and column checks pass."""
+    lesson = make("jacobian-2dof")
+    lesson.set_control("l1", 1.2)
+    assert lesson.robot.link_lengths == (1.2, 0.8)
+    assert find(lesson.view().readouts, "gap").value < 1e-6  # paused
+    assert not passed(lesson, "match")
+    lesson.set_control("play", True)
+    run(lesson, 0.5)
+    view = lesson.view()
+    gap, speed = find(view.readouts, "gap").value, find(view.readouts, "v_meas").value
+    assert speed > 0.3 and gap < 1e-3 * speed
+    assert passed(lesson, "match") and not passed(lesson, "columns")
+    lesson.set_control("qdot2", 0.0)
+    run(lesson, 0.2)
+    v_meas = find(lesson.view().overlays, "v_meas").vector[:2]
+    q_mid = lesson.last_step[0] + lesson.qdot * lesson.last_step[1] / 2
+    column = planar2.jacobian(q_mid, 1.2, 0.8)[:, 0]  # the velocity of joint 1 alone
+    assert np.allclose(v_meas, lesson.qdot[0] * column, rtol=1e-4, atol=1e-9)
+    lesson.set_control("qdot2", 20.0)
+    lesson.set_control("qdot1", 0.0)
+    run(lesson, 0.2)
+    assert passed(lesson, "columns")
+
+
+def test_no_match_without_motion() -> None:
+    """Playing with zero joint rates does not earn the match check."""
+    lesson = make("jacobian-2dof")
+    lesson.set_control("qdot1", 0.0)
+    lesson.set_control("qdot2", 0.0)
+    lesson.set_control("play", True)
+    run(lesson, 0.3)
+    names = {o.name for o in lesson.view().overlays}
+    assert not passed(lesson, "match") and not names & {"v_pred", "v_meas"}
+
+
+def test_scaled_columns_add_up_to_j_qdot() -> None:
+    """In the 'θ̇ⱼ × column' mode the two column arrows, tip to tail, end where J·θ̇ ends."""
+    lesson = make("jacobian-2dof")
+    lesson.set_control("columns", "θ̇ⱼ × column j (they add up to J·θ̇)")
+    view = lesson.view()
+    col1, col2, pred = (find(view.overlays, n) for n in ("col1", "col2", "v_pred"))
+    assert np.allclose(col2.origin + col2.vector, pred.origin + pred.vector)
+    assert np.allclose(col1.origin + col1.vector, col2.origin)
+
+
+# -- 2. singularity-lock -----------------------------------------------------------------
+
+
+def test_heat_map_shows_det_sign_and_zero_lines() -> None:
+    """The det J map: (128, 128, 3) uint8, red for θ2 > 0, blue below, black rows at θ2 = 0, ±180°."""
+    for l1, l2 in [(1.0, 0.8), (0.3, 1.5)]:
+        rgb = det_heat_map(l1, l2)
+        assert rgb.shape == (128, 128, 3) and rgb.dtype == np.uint8
+        black = np.flatnonzero(np.all(rgb == 0, axis=-1).all(axis=1))
+        assert list(black) == [0, 63, 64, 127]
+        assert rgb[32, 10, 0] > rgb[32, 10, 2] and rgb[96, 10, 2] > rgb[96, 10, 0]
+
+
+def test_cursor_sits_on_the_map_at_the_configuration() -> None:
+    """The cursor dot is at the heat-map pixel of (θ1, θ2) (column θ1, row θ2, top = +π)."""
+    lesson = make("singularity-lock")
+    lesson.set_joints([1.0, -2.0])
+    view = lesson.view()
+    image, cursor = find(view.overlays, "det_map"), find(view.overlays, "cursor").points[0]
+    w, h = image.size
+    j = (cursor[0] - image.center[0] + w / 2) / w * 128 - 0.5
+    i = (image.center[1] + h / 2 - cursor[1]) / h * 128 - 0.5
+    assert j == pytest.approx((1.0 + math.pi) / (2 * math.pi) * 128 - 0.5)
+    assert i == pytest.approx((math.pi - -2.0) / (2 * math.pi) * 128 - 0.5)
+    assert w == pytest.approx(1.8) and image.center[0] - w / 2 > 1.8  # beside the workspace
+
+
+def drive(lesson: Lesson, direction: str, max_seconds: float = 30.0) -> None:
+    lesson.set_control("direction", direction)
+    lesson.set_control("drive", True)
+    for _ in range(round(max_seconds * 30)):
+        if not lesson.animating():
+            return
+        lesson.tick(1 / 30)
+    raise AssertionError("the drive never stopped")
+
+
+def test_driving_straight_out_stops_at_the_singularity() -> None:
+    """Driving straight out stops near θ2 = 0: 'singular', rates past the limit, u_min along the arm."""
+    lesson = make("singularity-lock")
+    drive(lesson, DIRECTIONS[0])
+    view = lesson.view()
+    assert abs(lesson.q[1]) < math.radians(2.0)
+    assert any(m.level == "error" and "singular" in m.text.lower() for m in view.messages)
+    rates = find(view.plots, "rates").series[0].y
+    sigma_min = find(view.plots, "det").series[1].y
+    assert rates[-1] > RATE_LIMIT or sigma_min[-1] < SIGMA_STOP
+    assert rates[-1] > 10 * rates[0]  # ‖θ̇‖ blew up on the way
+    lost = find(view.overlays, "lost_direction").vector
+    tip = lesson.robot.task_point(lesson.q)
+    radial = tip / np.linalg.norm(tip)
+    u_min = analyze(planar2.jacobian(lesson.q, 1.0, 0.8)).U[:, -1]
+    assert abs(float(lost[:2] @ u_min)) / np.linalg.norm(lost) == pytest.approx(1.0, abs=1e-9)
+    assert float(lost @ radial) / np.linalg.norm(lost) > 0.999  # outward, as commanded
+    kept = find(view.overlays, "kept_direction").vector
+    assert abs(float(kept @ radial)) / np.linalg.norm(kept) < 0.05  # tangential
+    assert passed(lesson, "locked") and not lesson.animating()
+
+
+def test_driving_straight_in_stops_folded() -> None:
+    """Driving radially in stops with the arm folded (|θ2| near 180°)."""
+    lesson = make("singularity-lock")
+    drive(lesson, DIRECTIONS[1])
+    assert abs(abs(lesson.q[1]) - math.pi) < math.radians(2.0)
+    assert find(lesson.view().overlays, "lost_direction")
+
+
+@pytest.mark.parametrize("direction", DIRECTIONS[2:])
+def test_driving_along_an_axis_stops_at_the_rim(direction: str) -> None:
+    """Driving along +x or +y also ends at the stretched singularity, not anywhere else."""
+    lesson = make("singularity-lock")
+    drive(lesson, direction)
+    assert abs(math.sin(lesson.q[1])) < 0.05
+    assert np.linalg.norm(lesson.robot.task_point(lesson.q)) == pytest.approx(1.8, abs=1e-3)
+
+
+@pytest.mark.parametrize(
+    ("answer", "ok"),
+    [("0, 180", True), ("0 and pi", True), ("0°, ±180°", True), ("180, 0", True),
+     ("0", False), ("90", False), ("0, 90, 180", False), ("abc", False), ("", False),
+     ("__import__('os')", False)],
+)  # fmt: skip
+def test_det_zero_angles_exercise(answer: str, ok: bool) -> None:
+    """'For which θ2 is det J = 0?' accepts 0 and ±180° in degrees or radians, nothing else."""
+    lesson = make("singularity-lock")
+    lesson.set_control("det_zero", answer)
+    lesson.press("check_det")
+    assert passed(lesson, "det_zero") is ok
+    assert feedback(lesson, "det_zero")
+
+
+@pytest.mark.parametrize("answer", STRETCHED)
+def test_stretched_directions_exercise(answer: str) -> None:
+    """Only 'perpendicular to the arm (tangential)' passes the stretched-arm question."""
+    lesson = make("singularity-lock")
+    lesson.set_control("stretched", answer)
+    lesson.press("check_stretched")
+    assert passed(lesson, "stretched") is (answer == STRETCHED[1])
+    assert feedback(lesson, "stretched")
+
+
+def test_the_stretched_range_of_j_is_tangential() -> None:
+    """The fact behind the exercise: at θ2 = 0 both columns of J are perpendicular to the arm."""
+    for theta1 in np.linspace(-3, 3, 7):
+        J = planar2.jacobian([theta1, 0.0], 1.0, 0.8)
+        arm = np.array([math.cos(theta1), math.sin(theta1)])
+        assert np.allclose(arm @ J, 0.0)
+
+
+# -- 3. velocity-control -----------------------------------------------------------------
+
+
+def test_inverse_freezes_where_dls_stays_bounded() -> None:
+    """Target out of reach: the inverse ghost raises SingularJacobianError, DLS stays ≤ ‖ν‖/(2λ)."""
+    lesson = make("velocity-control")
+    lesson.set_control("damping", 0.1)
+    lesson.set_target(planar_target(2.3, 1.0))
+    bound = lesson.kp * (np.hypot(2.3, 1.0) + 1.8) / (2 * 0.1)  # Kp‖e‖max / (2λ)
+    dls_rates = []
+    for _ in range(150):
+        lesson.tick(1 / 20)
+        dls_rates.append(float(np.linalg.norm(lesson.cmd["dls"])))
+    assert "inverse" in lesson.frozen and "σ_min" in lesson.frozen["inverse"]
+    with pytest.raises(SingularJacobianError):
+        inverse_rates(lesson.robot.task_jacobian(lesson.qs["inverse"]), [1.0, 0.0], FREEZE_SIGMA)
+    assert max(dls_rates) < bound and all(math.isfinite(r) for r in dls_rates)
+    assert any("inverse ghost frozen" in m.text for m in lesson.view().messages)
+    rim = np.linalg.norm(lesson.robot.task_point(lesson.q)[:2])
+    assert rim == pytest.approx(1.8, abs=5e-3)
+    assert passed(lesson, "bounded")
+
+
+def test_saturation_clips_motion_not_the_plotted_rate() -> None:
+    """Saturate clips the motion to the speed limit, not the plotted commanded ‖θ̇‖."""
+    lesson = make("velocity-control")
+    lesson.set_control("qdot_max", 1.0)
+    lesson.set_target(planar_target(0.3, 0.3))
+    before = lesson.qs["pinv"].copy()
+    lesson.tick(0.05)
+    assert np.linalg.norm(lesson.cmd["pinv"]) > 1.0
+    assert np.linalg.norm(lesson.qs["pinv"] - before) <= 1.0 * 0.05 + 1e-12
+    assert find(lesson.view().plots, "rates").series[0].y[-1] > 1.0
+
+
+@pytest.mark.parametrize("damping", [0.05, 0.1, 0.2, 0.3])
+def test_test_run_passes_for_moderate_damping(damping: float) -> None:
+    """Run the test: λ in [0.05, 0.3] keeps ‖θ̇‖ under the limit and tracks the target."""
+    lesson = make("velocity-control")
+    lesson.set_control("damping", damping)
+    lesson.press("run_test")
+    assert passed(lesson, "test"), feedback(lesson, "test")
+    assert find(lesson.view().plots, "test").series[0].y.max() <= TRIAL_LIMIT
+
+
+def test_test_run_fails_too_fast_and_too_slow() -> None:
+    """λ = 0.001 fails on speed only; λ = 2 fails on tracking only; feedback says which."""
+    fast, slow = dls_trial(0.001), dls_trial(2.0)
+    assert not fast.fast_ok and fast.track_ok
+    assert slow.fast_ok and not slow.track_ok
+    lesson = make("velocity-control")
+    for damping, word in [(0.001, "Too fast"), (2.0, "Too slow")]:
+        lesson.set_control("damping", damping)
+        lesson.press("run_test")
+        assert not passed(lesson, "test") and word in feedback(lesson, "test")
+
+
+def test_gain_plot_is_one_over_sigma_and_dls_gain() -> None:
+    """The gain plot's series are 1/σ and σ/(σ²+λ²), with a vertical spike at σ_min."""
+    lesson = make("velocity-control")
+    lesson.set_control("damping", 0.3)
+    plot = find(lesson.view().plots, "gain")
+    x = plot.x
+    inverse, dls, mark = (s.y for s in plot.series)
+    assert np.allclose(inverse, 1 / x) and np.allclose(dls, x / (x**2 + 0.09))
+    i = int(np.argmax(mark))
+    s_min = analyze(lesson.robot.task_jacobian(lesson.q)).sigma_min
+    assert x[i - 1] == x[i] == x[i + 1] == pytest.approx(s_min)
+    assert np.all(np.diff(x) >= 0)
+
+
+def test_redundant_arm_has_no_inverse_ghost() -> None:
+    """With the 3-link arm (J is 2×3) there is no inverse ghost; the others still track."""
+    lesson = make("velocity-control", "planar3")
+    assert "inverse" not in lesson.methods
+    assert {a.name for a in lesson.view().arms} == {"robot", "pinv", "transpose"}
+    lesson.set_target(planar_target(1.0, 1.0))
+    run(lesson, 3.0)
+    assert lesson.error("dls") < 1e-3 and lesson.error("pinv") < 1e-3
+
+
+# -- 4. nullspace ------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("robot", ["planar3", "panda"])
+def test_null_space_jog_leaves_the_end_effector_still(robot: str) -> None:
+    """The null-space jog moves the joints while the end effector moves < 1e-6 per step."""
+    lesson = make("nullspace", robot)
+    T0, q0 = lesson.robot.fk(lesson.q), lesson.q.copy()
+    lesson.set_control("jog", 0.8)
+    for _ in range(20):
+        p_before = lesson.robot.fk(lesson.q)
+        lesson.tick(1 / 30)
+        T = lesson.robot.fk(lesson.q)
+        assert np.linalg.norm(T[:3, 3] - p_before[:3, 3]) < 1e-6
+        if robot == "panda":
+            assert np.linalg.norm(T[:3, :3] - p_before[:3, :3]) < 1e-6
+        assert lesson.drift < 1e-6
+    assert np.linalg.norm(lesson.q - q0) > 0.3
+    assert np.linalg.norm(lesson.robot.fk(lesson.q)[:3, 3] - T0[:3, 3]) < 1e-6
+    assert passed(lesson, "held")
+
+
+@pytest.mark.parametrize("robot", ["planar3", "panda"])
+@pytest.mark.parametrize("objective", OBJECTIVES[1:])
+def test_secondary_objectives_improve_while_the_tip_holds(robot: str, objective: str) -> None:
+    """Each secondary objective improves while the end effector holds and ‖J N θ̇₀‖ ≈ 0."""
+    lesson = make("nullspace", robot)
+    lesson.set_control("objective", objective)
+    start = lesson.objective_value(lesson.q)
+    tip = lesson.robot.task_point(lesson.q)
+    run(lesson, 1.0)
+    end = lesson.objective_value(lesson.q)
+    assert (end < start) if objective == OBJECTIVES[1] else (end > start)
+    assert np.linalg.norm(lesson.robot.task_point(lesson.q) - tip) < 1e-6
+    view = lesson.view()
+    assert find(view.readouts, "tip_from_null").value < 1e-12
+    assert find(view.readouts, "qdot0").value > 0
+    assert len(find(view.plots, "objective").series[0].y) == 30
+
+
+@pytest.mark.parametrize("robot", ["planar3", "panda"])
+def test_dragged_target_is_tracked(robot: str) -> None:
+    """The task part J⁺ν follows a moved target while an objective keeps working."""
+    lesson = make("nullspace", robot)
+    lesson.set_control("objective", OBJECTIVES[3])
+    T = lesson.target()
+    T[0, 3] += 0.05
+    lesson.set_target(T)
+    run(lesson, 2.0)
+    assert lesson.task_error() < 1e-4
+
+
+@pytest.mark.parametrize("answer", WHY)
+def test_why_exercise(answer: str) -> None:
+    """Only 'projected onto the null space, so J(I−J⁺J)θ̇₀ = 0' passes the why question."""
+    lesson = make("nullspace")
+    lesson.set_control("why", answer)
+    lesson.press("check_why")
+    assert passed(lesson, "why") is (answer == WHY[1]) and feedback(lesson, "why")
+
+
+@pytest.mark.parametrize("robot", ["planar3", "panda"])
+def test_projection_exercise(robot: str) -> None:
+    """N θ̇₀ from the shown J and θ̇₀ passes; wrong or unreadable vectors fail; the exercise is seeded."""
+    lesson = make("nullspace", robot)
+    J, qdot0 = lesson.ex_J, lesson.ex_qdot0
+    assert np.array_equal(J, make("nullspace", robot).ex_J)  # seeded: the same for everyone
+    expected = nullspace_projector(J) @ qdot0
+    assert np.allclose(J @ expected, 0.0, atol=1e-12) and np.linalg.norm(expected) > 0.1
+    for text in ["1, 2", "1, 2, x", "__import__('os')", ", ".join(["nan"] * lesson.robot.nq)]:
+        lesson.set_control("projection", text)
+        lesson.press("check_projection")
+        assert not passed(lesson, "projection")
+        assert "Could not read" in feedback(lesson, "projection")
+    lesson.set_control("projection", ", ".join(f"{x:.3f}" for x in qdot0))  # not projected
+    lesson.press("check_projection")
+    assert not passed(lesson, "projection")
+    lesson.set_control("projection", "[" + ", ".join(f"{x:.3f}" for x in expected) + "]")
+    lesson.press("check_projection")
+    assert passed(lesson, "projection"), feedback(lesson, "projection")
+    shown = find(lesson.view().readouts, "ex_qdot0").text
+    lesson.press("new_exercise")
+    assert find(lesson.view().readouts, "ex_qdot0").text != shown
+
+
+def test_parse_vector_reads_plain_numbers_only() -> None:
+    """parse_vector accepts plain numbers in brackets, commas or spaces, and nothing else."""
+    assert np.allclose(parse_vector("[0.1, -2e-3, 3]", 3), [0.1, -0.002, 3])
+    assert np.allclose(parse_vector("0.1 -0.2  .3", 3), [0.1, -0.2, 0.3])
+    assert np.allclose(parse_vector("−0.5; 1; 2.", 3), [-0.5, 1, 2])
+    for bad in ["1+1, 2, 3", "nan, 1, 2", "1e999, 1, 2", "0x10, 1, 2", "1, 2", "a, b, c", 3]:
+        with pytest.raises(InputError):
+            parse_vector(bad, 3)  # type: ignore[arg-type]
