@@ -7,7 +7,10 @@ Public entry points:
 - :mod:`lessons.analysis` — ``analyze(J)``: σ, μ, κ, rank, ellipsoid axes, lost directions.
 - :mod:`lessons.control` — inverse / pinv / DLS / transpose rates, null space, pose error,
   closed-loop step.
-- :mod:`lessons.exercises` — safe checking of a student's typed answers.
+- :mod:`lessons.expr` — safe reading of typed math (``parse``) and plain numbers
+  (``parse_vector``); :mod:`lessons.exercises` — checking a student's typed answers.
+- :mod:`lessons.base` — the :class:`~lessons.base.Lesson` base class (the seam);
+  :mod:`lessons.inputs` validates what the browser sends.
 - :mod:`lessons.catalog` — every interactive lesson, by id.
 """
 

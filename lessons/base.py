@@ -4,7 +4,8 @@ A lesson never draws. It declares its controls (:data:`Control`), takes inputs
 (:meth:`Lesson.set_control`, :meth:`Lesson.press`, :meth:`Lesson.set_joints`,
 :meth:`Lesson.set_target`, :meth:`Lesson.tick`) and returns a :class:`View`. The app turns
 declarations into GUI elements and views into scene updates; tests drive a lesson exactly
-as the browser does, without a browser.
+as the browser does, without a browser. Values from the browser are validated by
+:mod:`lessons.inputs` (its helpers are re-exported here).
 
 Units: radians and metres inside; a :class:`Slider` with ``unit="deg"`` is shown and set in
 degrees by the app, but :meth:`Lesson.set_control` always receives the displayed value.
@@ -14,8 +15,7 @@ from __future__ import annotations
 
 import math
 import time
-from collections import deque
-from collections.abc import Callable, Sequence
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any, ClassVar
 
@@ -24,6 +24,13 @@ from numpy.typing import ArrayLike, NDArray
 
 from lessons.analysis import Analysis, analyze, ellipse_points
 from lessons.errors import InputError
+from lessons.history import History  # (re-exported: lessons use lessons.base)
+from lessons.inputs import (  # noqa: F401  (re-exported: lessons use lessons.base)
+    TEXT_MAX_LENGTH,
+    as_float,
+    as_transform,
+    control_value,
+)
 from lessons.robots import Robot, load
 from lessons.view import (  # noqa: F401  (re-exported: lessons use lessons.base)
     ArmView,
@@ -54,38 +61,6 @@ Color = tuple[float, float, float]
 # -- helpers every lesson uses -----------------------------------------------------------
 
 
-class History:
-    """A rolling window of samples ``(x, {label: value})`` for live plots (pure data)."""
-
-    def __init__(self, labels: Sequence[str], maxlen: int = 200) -> None:
-        self.labels = tuple(labels)
-        self.x: deque[float] = deque(maxlen=maxlen)
-        self.y: dict[str, deque[float]] = {k: deque(maxlen=maxlen) for k in self.labels}
-
-    def add(self, x: float, values: dict[str, float]) -> None:
-        """Append one sample; non-finite values are stored as 0.0 (never NaN on a plot)."""
-        self.x.append(float(x))
-        for k in self.labels:
-            v = float(values.get(k, 0.0))
-            self.y[k].append(v if math.isfinite(v) else 0.0)
-
-    def clear(self) -> None:
-        self.x.clear()
-        for d in self.y.values():
-            d.clear()
-
-    def plot(self, name: str, title: str, x_label: str, colors: Sequence[Color] = ()) -> Plot:
-        palette = list(colors) or [
-            (0.12, 0.47, 0.71), (1.0, 0.5, 0.05), (0.17, 0.63, 0.17),
-            (0.84, 0.15, 0.16), (0.58, 0.4, 0.74), (0.55, 0.34, 0.29), (0.5, 0.5, 0.5),
-        ]  # fmt: skip
-        series = tuple(
-            Series(k, np.array(self.y[k]), palette[i % len(palette)])
-            for i, k in enumerate(self.labels)
-        )
-        return Plot(name, title, x_label, np.array(self.x), series)
-
-
 def fmt(value: float, digits: int = 3) -> str:
     """A number for a person: ``∞`` for inf, fixed or scientific as fits."""
     if math.isinf(value):
@@ -97,88 +72,11 @@ def fmt(value: float, digits: int = 3) -> str:
     return f"{value:.{digits}f}"
 
 
-def as_float(name: str, value: Any, lo: float, hi: float) -> float:
-    """Validate a control value from the browser: a finite number in ``[lo, hi]``."""
-    if isinstance(value, bool) or not isinstance(value, int | float | np.floating | np.integer):
-        raise InputError(f"{name}: expected a number, got {type(value).__name__}")
-    v = float(value)
-    if not math.isfinite(v):
-        raise InputError(f"{name}: expected a finite number, got {value!r}")
-    if not lo <= v <= hi:
-        raise InputError(f"{name}: {v:g} is outside [{lo:g}, {hi:g}]")
-    return v
-
-
-def as_transform(name: str, value: Any, max_distance: float) -> Array:
-    """Validate a pose from the browser (a dragged target): a finite (4, 4) rigid transform.
-
-    The rotation must be orthonormal with det +1 (to 1e-6) and the last row ``0 0 0 1``; the
-    origin within ``max_distance`` metres of the world origin.
-
-    Returns:
-        A new (4, 4) array with the rotation re-orthonormalised (``R = U Vᵀ`` of its SVD).
-
-    Raises:
-        InputError: Anything else.
-    """
-    try:
-        T = np.array(value, dtype=float)
-    except (TypeError, ValueError) as exc:
-        raise InputError(f"{name}: expected a 4×4 matrix of numbers ({exc})") from exc
-    if T.shape != (4, 4) or not np.all(np.isfinite(T)):
-        raise InputError(f"{name}: expected a finite 4×4 matrix, got shape {T.shape}")
-    R = T[:3, :3]
-    if not np.allclose(T[3], (0, 0, 0, 1)) or not np.allclose(R.T @ R, np.eye(3), atol=1e-6):
-        raise InputError(f"{name}: not a rigid transform (orthonormal R, last row 0 0 0 1)")
-    if np.linalg.det(R) < 0:
-        raise InputError(f"{name}: the rotation is a reflection (det R < 0)")
-    if not float(np.linalg.norm(T[:3, 3])) <= max_distance:
-        raise InputError(f"{name}: more than {max_distance:g} m from the base")
-    U, _, Vt = np.linalg.svd(R)
-    T[:3, :3] = U @ Vt
+def planar_pose(p: ArrayLike) -> Array:
+    """``T_world_target`` (4, 4) of a planar target at ``p`` = (x, y): identity rotation, z = 0."""
+    T = np.eye(4)
+    T[:2, 3] = p
     return T
-
-
-TEXT_MAX_LENGTH = 1000
-"""Longest text a :class:`TextField` accepts (longer input is rejected, not truncated)."""
-
-
-def control_value(controls: Sequence[Control], name: Any, value: Any) -> float | bool | str:
-    """Validate ``value`` for the declared control called ``name``; nothing is changed.
-
-    A :class:`Slider` takes a finite number in ``[min, max]`` (see :func:`as_float`), a
-    :class:`Toggle` a bool, a :class:`Choice` one of its options, a :class:`TextField` a str
-    of at most :data:`TEXT_MAX_LENGTH` characters. A :class:`Button` takes no value (use
-    :meth:`Lesson.press`).
-
-    Returns:
-        The validated value (``float`` for sliders).
-
-    Raises:
-        InputError: ``name`` is not a declared control, or ``value`` does not fit it.
-    """
-    control = next((c for c in controls if isinstance(name, str) and c.name == name), None)
-    if control is None:
-        raise InputError(f"unknown control {name!r}")
-    if isinstance(control, Slider):
-        return as_float(control.label or name, value, control.min, control.max)
-    if isinstance(control, Toggle):
-        if not isinstance(value, bool | np.bool_):
-            raise InputError(f"{control.label}: expected on/off, got {value!r}")
-        return bool(value)
-    if isinstance(control, Choice):
-        if not isinstance(value, str) or value not in control.options:
-            raise InputError(
-                f"{control.label}: {value!r} is not one of: {', '.join(control.options)}"
-            )
-        return value
-    if isinstance(control, TextField):
-        if not isinstance(value, str):
-            raise InputError(f"{control.label}: expected text, got {type(value).__name__}")
-        if len(value) > TEXT_MAX_LENGTH:
-            raise InputError(f"{control.label}: too long (over {TEXT_MAX_LENGTH} characters)")
-        return value
-    raise InputError(f"{name!r} is a button: press it instead of setting a value")
 
 
 def standard_panel(

@@ -231,3 +231,21 @@ def task_space_step(
         raise ValueError(f"kp must be finite and dt > 0, got kp={kp!r}, dt={dt!r}")
     qdot, _ = task_space_rates(robot, q, T_desired, kp, method, damping, secondary)
     return robot.clamp(robot.integrate(q, qdot, dt))
+
+
+def simulated_factor(
+    robot: Robot, q: Array, kp: float, dt: float, steps: int = 3, offset: float = 1e-4
+) -> float:
+    r"""The per-step error factor of :func:`task_space_step`, measured.
+
+    .. math:: \left(\lVert e_N \rVert / \lVert e_0 \rVert\right)^{1/N}
+
+    over ``N = steps`` steps from ``q`` toward a target ``offset`` metres (and radians) away,
+    pinv, no null-space term: the linear regime, where it is about :math:`|1 - K_p\Delta t|`.
+    """
+    T_target = robot.fk(q) @ pin.exp6(pin.Motion(np.full(6, offset / math.sqrt(6)))).homogeneous
+    e0 = e = float(np.linalg.norm(pose_error(robot.fk(q), T_target)))
+    for _ in range(steps):
+        q = task_space_step(robot, q, T_target, kp, dt, "pinv")
+        e = float(np.linalg.norm(pose_error(robot.fk(q), T_target)))
+    return (e / e0) ** (1.0 / steps)

@@ -4,11 +4,15 @@ The text is untrusted. It is never given to ``eval``/``exec``/``compile`` or sym
 parsed by :func:`ast.parse` (after cheap textual limits on length and bracket depth) and the
 tree is walked with a strict whitelist of numbers, names, ``+ - * / **`` and a few functions
 called by bare name. Evaluation uses numpy float64 only, so no giant integers are ever built.
+
+Where an answer is a list of plain numbers (a computed vector), :func:`parse_vector` reads
+it without any expression at all.
 """
 
 from __future__ import annotations
 
 import ast
+import re
 from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any
@@ -23,6 +27,8 @@ MAX_NODES = 200
 MAX_DEPTH = 40
 MAX_BRACKET_DEPTH = 20
 MAX_EXPONENT = 10.0
+NUMBER = re.compile(r"[+-]?(?:\d+(?:\.\d*)?|\.\d+)(?:[eE][+-]?\d+)?")
+"""A plain decimal number, e.g. ``-0.25``, ``.5``, ``1e-3`` (no ``inf``, ``nan`` or hex)."""
 
 FUNCTIONS: dict[str, Any] = {
     "sin": np.sin,
@@ -224,3 +230,29 @@ def _evaluate(node: ast.AST, env: Mapping[str, Any]) -> Any:
     if isinstance(node, ast.Call) and isinstance(node.func, ast.Name):
         return FUNCTIONS[node.func.id](_evaluate(node.args[0], env))
     raise TypeError(f"unvalidated node {type(node).__name__}")  # unreachable after parse()
+
+
+def parse_vector(text: str, n: int) -> NDArray[np.float64]:
+    """Read ``n`` plain numbers separated by commas, semicolons or spaces (brackets allowed).
+
+    Every token must match :data:`NUMBER` in full; nothing is evaluated.
+
+    Returns:
+        The numbers, shape ``(n,)``.
+
+    Raises:
+        InputError: With a plain-language reason.
+    """
+    if not isinstance(text, str) or len(text) > MAX_LENGTH:
+        raise InputError(f"type the numbers as text (at most {MAX_LENGTH} characters)")
+    cleaned = text.replace("−", "-").strip().strip("[]()")
+    tokens = [t for t in re.split(r"[,;\s]+", cleaned) if t]
+    bad = [t for t in tokens if not NUMBER.fullmatch(t)]
+    if bad:
+        raise InputError(f"'{bad[0]}' is not a plain number (write e.g. -0.25 or 1e-3)")
+    if len(tokens) != n:
+        raise InputError(f"expected {n} numbers, got {len(tokens)}")
+    v = np.array([float(t) for t in tokens])  # (n,)
+    if not np.all(np.isfinite(v)):
+        raise InputError("the numbers must be finite")
+    return v

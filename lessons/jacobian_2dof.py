@@ -52,11 +52,6 @@ MIN_RATE = math.radians(5.0)  # rad/s: below this a "match" proves little
 CENTRAL_H = 1e-5  # s: step of the central difference when paused
 
 
-def _wrap(q: Array) -> Array:
-    """Angles wrapped to [-π, π) (the arm turns freely; its sliders stay in range)."""
-    return np.asarray((q + np.pi) % (2 * np.pi) - np.pi, dtype=float)
-
-
 class Jacobian2Dof(Lesson):
     """Type J by hand; compare J·θ̇ with the measured tip velocity; see each column of J."""
 
@@ -175,7 +170,7 @@ switch on **Play**.
         if not self.playing or dt == 0.0:
             return False
         q_before = self.q.copy()
-        self.q = self.robot.clamp(_wrap(q_before + self.qdot * dt))
+        self.q = self.robot.clamp(planar2.wrap(q_before + self.qdot * dt))
         self.last_step = (q_before, dt)
         self._record()
         self._update_checks()
@@ -211,7 +206,7 @@ switch on **Play**.
 
     def _p(self, q: Array) -> Array:
         """Tip (x, y) from the arm's own forward kinematics (pinocchio), any real angles."""
-        return self.robot.task_point(_wrap(q))[:2]
+        return self.robot.task_point(planar2.wrap(q))[:2]
 
     def _update_checks(self) -> None:
         v_pred, v_meas, _ = self.velocities()

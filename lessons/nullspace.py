@@ -10,13 +10,11 @@ of the 3-link planar arm (J is 2×3), the full pose of the Panda (J is 6×7).
 from __future__ import annotations
 
 import math
-import re
 import time
 from collections.abc import Callable
 from typing import Any
 
 import numpy as np
-import pinocchio as pin
 from numpy.typing import ArrayLike, NDArray
 
 from lessons.analysis import analyze
@@ -38,9 +36,21 @@ from lessons.base import (
     as_transform,
     control_value,
     fmt,
+    planar_pose,
 )
-from lessons.control import nullspace_projector, pinv_rates, pose_error, task_space_rates
+from lessons.control import nullspace_projector, pinv_rates, pose_error
 from lessons.errors import InputError
+from lessons.expr import parse_vector
+from lessons.redundancy import (
+    central_gradient,
+    elbow_distance,
+    elbow_position,
+    hold_pose,
+    joint_limit_cost,
+    null_direction,
+    step_on_task,
+    task,
+)
 
 Array = NDArray[np.float64]
 OBJECTIVES = (
@@ -70,43 +80,10 @@ WHY_FEEDBACK = (
     "No: J is not square and J⁺J ≠ I; were it I, N would be 0 and nothing would move.",
     "No: the objective keeps changing (see its plot), and the jog needs no objective.",
 )
-ELBOW = {"planar3": 1, "panda": 3}  # index in joint_poses of the elbow joint
 OBSTACLE = {"planar3": (1.1, 0.1, 0.0), "panda": (-0.2, 0.15, 0.7)}  # default, m (off symmetry)
 SUBSTEP = 0.01  # s
 MAX_SECONDARY = 2.0  # rad/s: ‖θ̇₀‖ is clipped to this
-POLISH_RADIUS, POLISH_ITERS = 1e-2, 3  # Newton re-projection after each step (see step)
 EX_SEED = 2024
-NUMBER = re.compile(r"[+-]?(?:\d+(?:\.\d*)?|\.\d+)(?:[eE][+-]?\d+)?")
-
-
-def planar_pose(p: Array) -> Array:
-    """A planar target (4, 4): identity rotation at (x, y, 0)."""
-    T = np.eye(4)
-    T[:2, 3] = p
-    return T
-
-
-def parse_vector(text: str, n: int) -> Array:
-    """Read ``n`` plain numbers separated by commas, semicolons or spaces (brackets allowed).
-
-    Every token must match :data:`NUMBER` in full; nothing is evaluated.
-
-    Raises:
-        InputError: With a plain-language reason.
-    """
-    if not isinstance(text, str) or len(text) > 500:
-        raise InputError("type the numbers as text (at most 500 characters)")
-    cleaned = text.replace("−", "-").strip().strip("[]()")
-    tokens = [t for t in re.split(r"[,;\s]+", cleaned) if t]
-    bad = [t for t in tokens if not NUMBER.fullmatch(t)]
-    if bad:
-        raise InputError(f"'{bad[0]}' is not a plain number (write e.g. -0.25 or 1e-3)")
-    if len(tokens) != n:
-        raise InputError(f"expected {n} numbers, got {len(tokens)}")
-    v = np.array([float(t) for t in tokens])
-    if not np.all(np.isfinite(v)):
-        raise InputError("the numbers must be finite")
-    return v
 
 
 class Nullspace(Lesson):
@@ -150,7 +127,7 @@ N θ̇₀ = n (nᵀθ̇₀) with n = r1 × r2 / ‖r1 × r2‖, r1, r2 the rows 
         self.why_answer, self.vector_answer = WHY[0], ""
         self.t_sim, self.drift, self.moved = 0.0, 0.0, 0.0
         self.history = History([self.label])
-        self.T_target = self._hold_pose(self.q)
+        self.T_target = hold_pose(self.robot, self.q)
         self.exercises = 0
         self.new_exercise()
 
@@ -246,37 +223,16 @@ N θ̇₀ = n (nᵀθ̇₀) with n = r1 × r2 / ‖r1 × r2‖, r1, r2 the rows 
 
     def set_joints(self, q: ArrayLike) -> None:
         super().set_joints(q)
-        self.T_target = self._hold_pose(self.q)
+        self.T_target = hold_pose(self.robot, self.q)
         self.moved = 0.0
 
     def animating(self) -> bool:
         return self.jog != 0.0 or self.objective != OBJECTIVES[0] or self.task_error() > 1e-9
 
     # -- the computation ------------------------------------------------------------------
-    def _hold_pose(self, q: Array) -> Array:
-        """The target that ``q`` satisfies exactly (planar: tip position, identity rotation)."""
-        if self.robot.planar:
-            return planar_pose(self.robot.task_point(q)[:2])
-        return self.robot.fk(q)
-
-    def task(self, q: Array, T_goal: Array | None = None) -> tuple[Array, Array]:
-        """``(J, e)`` toward ``T_goal`` (default the target), in the frames of
-        :func:`task_space_rates`: planar (2, n) world x, y rows and the position error (2,);
-        Panda (6, n) ``[v; ω]`` in the end-effector frame and ``pose_error`` (6,)."""
-        T_goal = self.T_target if T_goal is None else T_goal
-        if self.robot.planar:
-            e = T_goal[:2, 3] - self.robot.task_point(q)[:2]
-            return self.robot.task_jacobian(q), e
-        return self.robot.local_jacobian(q), pose_error(self.robot.fk(q), T_goal)
-
     def task_error(self) -> float:
-        return float(np.linalg.norm(self.task(self.q)[1]))
-
-    def null_direction(self, J: Array) -> Array:
-        """Unit n (n,) with J n = 0: the last right singular vector, sign kept continuous."""
-        n = np.linalg.svd(J)[2][-1]
-        ref = self.n_prev if np.any(self.n_prev) else np.sign(n[np.argmax(np.abs(n))]) * n
-        return n if float(n @ ref) >= 0 else -n
+        """‖e‖ of the task toward the target (m; on the Panda a twist, m and rad mixed)."""
+        return float(np.linalg.norm(task(self.robot, self.q, self.T_target)[1]))
 
     @property
     def label(self) -> str:
@@ -285,22 +241,18 @@ N θ̇₀ = n (nᵀθ̇₀) with n = r1 × r2 / ‖r1 × r2‖, r1, r2 the rows 
 
     def objective_value(self, q: Array) -> float:
         """φ(q) of the chosen objective (the joint-limit cost; μ; the elbow's distance)."""
-        r = self.robot
         if self.objective == OBJECTIVES[1]:
-            return float(np.sum(((q - (r.lower + r.upper) / 2) / (r.upper - r.lower)) ** 2))
+            return joint_limit_cost(self.robot, q)
         if self.objective == OBJECTIVES[3]:
-            elbow = r.joint_poses(q)[ELBOW[r.name]][:3, 3]
-            return float(np.linalg.norm(elbow - self.obstacle))
-        return analyze(r.task_jacobian(q)).manipulability
+            return elbow_distance(self.robot, q, self.obstacle)
+        return analyze(self.robot.task_jacobian(q)).manipulability
 
     def secondary(self, q: Array, J: Array) -> Array:
         r"""θ̇₀ (n,): jog · n plus k times the ascent direction of the objective (central
         differences, h = 1e-6), clipped to ``MAX_SECONDARY``."""
-        qdot0 = self.jog * self.null_direction(J)
+        qdot0 = self.jog * null_direction(J, self.n_prev)
         if self.objective != OBJECTIVES[0]:
-            h, eye = 1e-6, np.eye(self.robot.nq)
-            phi = self.objective_value
-            grad = np.array([phi(q + h * d) - phi(q - h * d) for d in eye]) / (2 * h)  # (n,)
+            grad = central_gradient(self.objective_value, q, h=1e-6)  # (n,)
             sign = -1.0 if self.objective == OBJECTIVES[1] else 1.0  # lower cost, else higher
             qdot0 = qdot0 + sign * self.gain * grad
         size = float(np.linalg.norm(qdot0))
@@ -328,54 +280,35 @@ N θ̇₀ = n (nᵀθ̇₀) with n = r1 × r2 / ‖r1 × r2‖, r1, r2 the rows 
         return True
 
     def step(self, q: Array, h: float) -> Array:
-        r"""One step :math:`q \oplus \dot\theta h`, :math:`\dot\theta = J^{+}K_p e + N\dot\theta_0`,
-        then Newton re-projection :math:`q \leftarrow q + J^{+}(x_{goal} - x(q))` onto the
-        end-effector pose the step predicts, :math:`x_{goal} = x(q) + J\dot\theta h` (planar) or
-        :math:`T\exp([J\dot\theta h])` (Panda): this removes the second-order drift of the
-        null motion; the minimum-norm J⁺ correction adds no null motion of its own."""
-        J, e = self.task(q)
-        self.n_prev = self.null_direction(J)
+        r"""One step of length ``h``: :math:`\dot\theta = J^{+}K_p e + N\dot\theta_0`, then
+        re-projection onto the task (:func:`lessons.redundancy.step_on_task`)."""
+        J, e = task(self.robot, q, self.T_target)
+        self.n_prev = null_direction(J, self.n_prev)
         qdot0 = self.secondary(q, J)
-        if self.robot.planar:  # ν = Kp (p_target − p) in world x, y
-            qdot = pinv_rates(J, self.kp * e, secondary=qdot0)
-        else:  # ν = Kp log(T⁻¹ T_target), the 6-D pose error
-            qdot, _ = task_space_rates(
-                self.robot, q, self.T_target, self.kp, "pinv", secondary=qdot0
-            )
-        twist = J @ qdot * h  # (m,) the end-effector motion this step should make
-        if self.robot.planar:
-            T_goal = planar_pose(self.robot.task_point(q)[:2] + twist)
-        else:
-            T_goal = self.robot.fk(q) @ pin.exp6(pin.Motion(twist)).homogeneous
-        q = self.robot.clamp(self.robot.integrate(q, qdot, h))
-        for _ in range(POLISH_ITERS):
-            J, e = self.task(q, T_goal)
-            size = float(np.linalg.norm(e))
-            if size > POLISH_RADIUS or size < 1e-14:
-                break
-            q = self.robot.clamp(self.robot.integrate(q, pinv_rates(J, e), 1.0))
-        return q
+        # ν = Kp e: planar, Kp (p_target − p) in world x, y; Panda, Kp log(T⁻¹ T_target)
+        qdot = pinv_rates(J, self.kp * e, secondary=qdot0)
+        return step_on_task(self.robot, q, J, qdot, h)
 
     # -- output ---------------------------------------------------------------------------
     def overlays(self) -> tuple[Overlay, ...]:
         if self.objective != OBJECTIVES[3]:
             return ()
-        elbow = self.robot.joint_poses(self.q)[ELBOW[self.robot.name]][:3, 3]
+        elbow = elbow_position(self.robot, self.q)
         return (
             Points("obstacle", self.obstacle[None, :].copy(), (0.85, 0.1, 0.1), 0.08),
             Polyline("elbow_to_obstacle", np.stack([elbow, self.obstacle]), (0.85, 0.1, 0.1)),
         )
 
     def readouts(self) -> tuple[Readout, ...]:
-        J, _ = self.task(self.q)
+        J, _ = task(self.robot, self.q, self.T_target)
         qdot0 = self.secondary(self.q, J)
         N = nullspace_projector(J)  # (n, n)
         tip = float(np.linalg.norm(J @ N @ qdot0))
         null_rate, phi = float(np.linalg.norm(N @ qdot0)), self.objective_value(self.q)
-        err = self.task_error()
+        err, n = self.task_error(), null_direction(J, self.n_prev)
         ex_J = "[" + "; ".join(_vec(row) for row in self.ex_J) + "]"
         return (
-            Readout("null_direction", "null direction n", 0.0, _vec(self.null_direction(J))),
+            Readout("null_direction", "null direction n", 0.0, _vec(n)),
             Readout("qdot0", "θ̇₀ [rad/s]", float(np.linalg.norm(qdot0)), _vec(qdot0)),
             Readout("null_rate", "‖N θ̇₀‖ [rad/s]", null_rate, fmt(null_rate)),
             Readout("tip_from_null", "‖J N θ̇₀‖ (tip velocity from it)", tip, fmt(tip)),

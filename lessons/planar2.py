@@ -17,6 +17,11 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 
+def wrap(q: ArrayLike) -> NDArray[np.float64]:
+    """Joint angles wrapped to [−π, π), any shape (both joints of the arm turn freely)."""
+    return (np.asarray(q, dtype=float) + np.pi) % (2 * np.pi) - np.pi
+
+
 def _split(q: ArrayLike) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     q = np.asarray(q, dtype=float)
     if q.ndim == 0 or q.shape[-1] != 2:

@@ -8,7 +8,6 @@ velocity with :math:`\dot\theta = J^{-1} v` shows the joint rates blow up on the
 
 from __future__ import annotations
 
-import functools
 import math
 import time
 from collections import deque
@@ -21,6 +20,7 @@ from numpy.typing import NDArray
 
 from lessons import planar2
 from lessons.analysis import analyze
+from lessons.angle_answer import check_angle_answer
 from lessons.base import (
     Arrow,
     Button,
@@ -44,7 +44,7 @@ from lessons.base import (
 )
 from lessons.control import inverse_rates
 from lessons.errors import InputError, SingularJacobianError
-from lessons.exercises import check_angle_answer
+from lessons.heatmap import det_heat_map
 from lessons.robots import planar_arm
 
 Array = NDArray[np.float64]
@@ -70,30 +70,6 @@ RATE_LIMIT = 50.0  # rad/s: stop when J⁻¹ asks for more
 SIGMA_STOP = 1e-3  # stop when σ_min(J) falls below this
 MAX_JOINT_STEP = 0.005  # rad per integration substep (small steps near the singularity)
 MAX_SUBSTEPS = 4000
-HEAT_N = 128  # heat-map pixels per side
-DET_SCALE = 1.0  # m²: |det J| at which the colours saturate (fixed, so lengths change them)
-COLD = np.array([0.23, 0.3, 0.75])  # det J < 0
-MID = np.array([0.92, 0.92, 0.92])  # det J ≈ 0 (the zero lines themselves are black)
-HOT = np.array([0.7, 0.02, 0.15])  # det J > 0
-
-
-@functools.lru_cache(maxsize=32)
-def det_heat_map(l1: float, l2: float, n: int = HEAT_N) -> NDArray[np.uint8]:
-    r"""RGB (n, n, 3) image of :math:`\det J(\theta_1, \theta_2)` over [−π, π)².
-
-    Columns run along θ1 (left → right), rows along θ2 (top = +π, as
-    :class:`lessons.view.Image` is drawn). Blue < 0 < red on a fixed scale ``DET_SCALE``;
-    pixels within half a pixel of det J = 0 are black. Read-only (cached).
-    """
-    theta = -np.pi + (np.arange(n) + 0.5) * 2 * np.pi / n  # (n,) pixel centres
-    t1, t2 = np.meshgrid(theta, theta[::-1])  # (n, n): row 0 is θ2 ≈ +π
-    det = planar2.det_jacobian(np.stack([t1, t2], -1), l1, l2)  # (n, n)
-    s = np.clip(det / DET_SCALE, -1.0, 1.0)[..., None]
-    rgb = np.where(s < 0, MID + (COLD - MID) * -s, MID + (HOT - MID) * s)
-    rgb[np.abs(det) <= l1 * l2 * math.sin(1.01 * np.pi / n)] = 0.0
-    out = np.round(rgb * 255).astype(np.uint8)
-    out.flags.writeable = False
-    return out
 
 
 @dataclass(frozen=True)
@@ -264,7 +240,7 @@ radius l1 + l2 (stretched) and |l1 − l2| (folded).
                 self._halt(q, v, "the next step would cross det J = 0")
                 break
             q, remaining, self.t_sim = q_next, remaining - h, self.t_sim + h
-        self.q = self.robot.clamp((q + np.pi) % (2 * np.pi) - np.pi)
+        self.q = self.robot.clamp(planar2.wrap(q))
         self._sample()
         return True
 

@@ -39,13 +39,13 @@ from lessons.base import (
     Toggle,
     View,
     as_float,
+    as_transform,
     control_value,
     fmt,
 )
-from lessons.control import Method, pose_error, task_space_step
+from lessons.control import Method, pose_error, simulated_factor, task_space_step
 from lessons.errors import InputError
 from lessons.expr import ExpressionError, parse
-from lessons.robots import Robot
 
 Level = Literal["info", "success", "warning", "error"]
 METHODS: tuple[Method, ...] = ("pinv", "dls")
@@ -56,19 +56,6 @@ DT_EXERCISE = 0.05  # s: the Δt of the "largest stable Kp" exercise (answer 2/�
 ATTRIBUTES = {"kp": "kp", "dt": "dt_sim", "damping": "damping", "k_null": "k_null",
               "nullspace": "nullspace", "run": "running"}  # fmt: skip
 _UNIT = re.compile(r"\s*(1/s|/s|s\^-1|s\*\*-1|s-1|s⁻¹|hz)\s*$", re.IGNORECASE)
-
-
-def simulated_factor(
-    robot: Robot, q: Array, kp: float, dt: float, steps: int = 3, offset: float = 1e-4
-) -> float:
-    """Measured per-step error factor ``(‖e_N‖/‖e_0‖)^(1/N)`` from ``q`` toward a target
-    ``offset`` metres (and radians) away, pinv, no null-space term (the linear regime)."""
-    T_target = robot.fk(q) @ pin.exp6(pin.Motion(np.full(6, offset / math.sqrt(6)))).homogeneous
-    e0 = e = float(np.linalg.norm(pose_error(robot.fk(q), T_target)))
-    for _ in range(steps):
-        q = task_space_step(robot, q, T_target, kp, dt, "pinv")
-        e = float(np.linalg.norm(pose_error(robot.fk(q), T_target)))
-    return (e / e0) ** (1.0 / steps)
 
 
 class TaskSpaceControl(Lesson):
@@ -148,21 +135,9 @@ the hand. Exercise: the largest stable Kp for Δt = {DT_EXERCISE:g} s.
         self._restart()
 
     def set_target(self, T_world_target: Any) -> None:
-        """Move the target ``T_world_target`` (4, 4); restarts the plot."""
-        try:
-            T = np.array(T_world_target, dtype=float)
-        except (TypeError, ValueError) as exc:
-            raise InputError(f"target must be a 4×4 matrix of numbers: {exc}") from exc
-        if T.shape != (4, 4) or not np.all(np.isfinite(T)):
-            raise InputError(f"target must be a finite 4×4 matrix, got shape {T.shape}")
-        R = T[:3, :3]
-        if not np.allclose(T[3], (0, 0, 0, 1)) or not np.allclose(R.T @ R, np.eye(3), atol=1e-6):
-            raise InputError("target must be a rigid transform (orthonormal R, last row 0 0 0 1)")
-        if np.linalg.det(R) < 0 or np.linalg.norm(T[:3, 3]) > 3.0:
-            raise InputError("target must be a proper rotation within 3 m of the base")
-        U, _, Vt = np.linalg.svd(R)
-        T[:3, :3] = U @ Vt  # exactly orthonormal
-        self.T_world_target = T
+        """Move the target ``T_world_target`` (4, 4), a rigid transform within 3 m of the base
+        (:func:`lessons.inputs.as_transform`); restarts the plot."""
+        self.T_world_target = as_transform("target", T_world_target, 3.0)
         self._restart()
 
     def set_joints(self, q: Any) -> None:

@@ -16,10 +16,13 @@ from lessons import catalog, planar2
 from lessons.analysis import analyze
 from lessons.base import Button, Choice, Lesson, Slider, TextField, Toggle, View
 from lessons.control import inverse_rates, nullspace_projector
+from lessons.dls_trial import TRIAL_LIMIT, dls_trial
 from lessons.errors import InputError, SingularJacobianError
-from lessons.nullspace import OBJECTIVES, WHY, parse_vector
-from lessons.singularity_lock import DIRECTIONS, RATE_LIMIT, SIGMA_STOP, STRETCHED, det_heat_map
-from lessons.velocity_control import FREEZE_SIGMA, TRIAL_LIMIT, dls_trial
+from lessons.expr import parse_vector
+from lessons.heatmap import det_heat_map
+from lessons.nullspace import OBJECTIVES, WHY
+from lessons.singularity_lock import DIRECTIONS, RATE_LIMIT, SIGMA_STOP, STRETCHED
+from lessons.velocity_control import FREEZE_SIGMA
 
 MINE = ("jacobian-2dof", "singularity-lock", "velocity-control", "nullspace")
 PAIRS = [(i, r) for i in MINE for r in catalog.lesson_class(i).robots]

@@ -14,10 +14,12 @@ import pytest
 from lessons import catalog
 from lessons.analysis import analyze
 from lessons.base import Button, Choice, Lesson, Slider, TextField, Toggle, View
+from lessons.control import simulated_factor
 from lessons.errors import InputError
-from lessons.manipulability import JOINT_SCALE, planar_extremes
+from lessons.manipulability import JOINT_SCALE
+from lessons.planar_extremes import planar_extremes
 from lessons.screw_axes import FRAMES, PICK, QUIZ, adjoint, screw_axis_line
-from lessons.task_space_control import DT_EXERCISE, MAX_STEPS_PER_TICK, simulated_factor
+from lessons.task_space_control import DT_EXERCISE, MAX_STEPS_PER_TICK
 
 MINE = ("manipulability", "task-space-control", "screw-axes")
 PAIRS = [(i, r) for i in MINE for r in catalog.lesson_class(i).robots]

@@ -60,3 +60,12 @@ def test_bad_shape_raises():
     """q without a trailing axis of 2 is rejected."""
     with pytest.raises(ValueError, match=r"\(\.\.\., 2\)"):
         planar2.fk(np.zeros(3), 1, 1)
+
+
+@given(st.floats(-50.0, 50.0))
+def test_wrap_lands_in_minus_pi_to_pi_on_the_same_angle(t):
+    """wrap(θ) is in [−π, π) and differs from θ by a whole number of turns."""
+    w = planar2.wrap(np.array([t, -t]))
+    assert np.all((-np.pi <= w) & (w < np.pi))
+    turns = (np.array([t, -t]) - w) / (2 * np.pi)
+    np.testing.assert_allclose(turns, np.round(turns), atol=1e-9)

@@ -1,0 +1,45 @@
+"""A rolling window of samples for the live plots a lesson shows (pure data, no drawing)."""
+
+from __future__ import annotations
+
+import math
+from collections import deque
+from collections.abc import Sequence
+
+import numpy as np
+
+from lessons.view import Color, Plot, Series
+
+
+class History:
+    """A rolling window of samples ``(x, {label: value})`` for live plots (pure data)."""
+
+    def __init__(self, labels: Sequence[str], maxlen: int = 200) -> None:
+        self.labels = tuple(labels)
+        self.x: deque[float] = deque(maxlen=maxlen)
+        self.y: dict[str, deque[float]] = {k: deque(maxlen=maxlen) for k in self.labels}
+
+    def add(self, x: float, values: dict[str, float]) -> None:
+        """Append one sample; non-finite values are stored as 0.0 (never NaN on a plot)."""
+        self.x.append(float(x))
+        for k in self.labels:
+            v = float(values.get(k, 0.0))
+            self.y[k].append(v if math.isfinite(v) else 0.0)
+
+    def clear(self) -> None:
+        """Forget every sample (the labels stay)."""
+        self.x.clear()
+        for d in self.y.values():
+            d.clear()
+
+    def plot(self, name: str, title: str, x_label: str, colors: Sequence[Color] = ()) -> Plot:
+        """The samples as a :class:`Plot`, one series a label (``colors`` or a default palette)."""
+        palette = list(colors) or [
+            (0.12, 0.47, 0.71), (1.0, 0.5, 0.05), (0.17, 0.63, 0.17),
+            (0.84, 0.15, 0.16), (0.58, 0.4, 0.74), (0.55, 0.34, 0.29), (0.5, 0.5, 0.5),
+        ]  # fmt: skip
+        series = tuple(
+            Series(k, np.array(self.y[k]), palette[i % len(palette)])
+            for i, k in enumerate(self.labels)
+        )
+        return Plot(name, title, x_label, np.array(self.x), series)

@@ -1,0 +1,108 @@
+r"""Redundancy resolution: hold the end-effector task, move the rest of the arm.
+
+With more joints than task rows, :math:`\dot\theta = J^{+}\nu + N\dot\theta_0`,
+:math:`N = I - J^{+}J`, tracks the task while :math:`N\dot\theta_0` adds no end-effector
+velocity (:math:`JN = 0`). The task (:func:`task`): on a planar arm the tip position (x, y)
+in world axes, J (2, n); on a spatial arm the full pose, J (6, n) ``[v; ω]`` in the
+end-effector frame. Pure functions of the robot and ``q``; :mod:`lessons.nullspace` is the
+lesson built on them.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+import numpy as np
+import pinocchio as pin
+from numpy.typing import NDArray
+
+from lessons.base import planar_pose
+from lessons.control import pinv_rates, pose_error
+from lessons.robots import Robot
+
+Array = NDArray[np.float64]
+ELBOW = {"planar3": 1, "panda": 3}  # index in joint_poses of the elbow joint
+POLISH_RADIUS, POLISH_ITERS = 1e-2, 3  # Newton re-projection after each step (see step_on_task)
+
+
+def hold_pose(robot: Robot, q: Array) -> Array:
+    """The target (4, 4) that ``q`` satisfies exactly (planar: tip position, identity rotation)."""
+    if robot.planar:
+        return planar_pose(robot.task_point(q)[:2])
+    return robot.fk(q)
+
+
+def task(robot: Robot, q: Array, T_goal: Array) -> tuple[Array, Array]:
+    """``(J, e)`` toward ``T_goal``, in the frames of :func:`lessons.control.task_space_rates`.
+
+    Planar: J (2, n), the world x, y rows, and the position error e (2,). Spatial: J (6, n),
+    ``[v; ω]`` in the end-effector frame, and e = ``pose_error`` (6,).
+    """
+    if robot.planar:
+        e = T_goal[:2, 3] - robot.task_point(q)[:2]
+        return robot.task_jacobian(q), e
+    return robot.local_jacobian(q), pose_error(robot.fk(q), T_goal)
+
+
+def null_direction(J: Array, ref: Array) -> Array:
+    """Unit n (n,) with J n = 0: the last right singular vector of J (m, n), m < n.
+
+    Its sign is chosen so that ``n · ref ≥ 0`` (continuous along a motion); with ``ref`` all
+    zero, so that the largest component of n is positive.
+    """
+    n = np.linalg.svd(J)[2][-1]
+    ref = ref if np.any(ref) else np.sign(n[np.argmax(np.abs(n))]) * n
+    return n if float(n @ ref) >= 0 else -n
+
+
+def step_on_task(robot: Robot, q: Array, J: Array, qdot: Array, h: float) -> Array:
+    r"""Integrate ``qdot`` (n,) for ``h`` seconds from ``q``, then re-project onto the task.
+
+    The step is :math:`q \oplus \dot\theta h`, then up to ``POLISH_ITERS`` Newton steps
+    :math:`q \leftarrow q + J^{+}(x_{goal} - x(q))` onto the end-effector pose the step
+    predicts, :math:`x_{goal} = x(q) + J\dot\theta h` (planar) or
+    :math:`T\exp([J\dot\theta h])` (spatial), with ``J`` (m, n) the task Jacobian at ``q``.
+    This removes the second-order drift of null motion (JN = 0 only to first order); the
+    minimum-norm J⁺ correction adds no null motion of its own.
+
+    Returns:
+        ``q_next`` (n,), clamped to the joint limits.
+    """
+    twist = J @ qdot * h  # (m,) the end-effector motion this step should make
+    if robot.planar:
+        T_goal = planar_pose(robot.task_point(q)[:2] + twist)
+    else:
+        T_goal = robot.fk(q) @ pin.exp6(pin.Motion(twist)).homogeneous
+    q = robot.clamp(robot.integrate(q, qdot, h))
+    for _ in range(POLISH_ITERS):
+        J, e = task(robot, q, T_goal)
+        size = float(np.linalg.norm(e))
+        if size > POLISH_RADIUS or size < 1e-14:
+            break
+        q = robot.clamp(robot.integrate(q, pinv_rates(J, e), 1.0))
+    return q
+
+
+def joint_limit_cost(robot: Robot, q: Array) -> float:
+    r"""How far ``q`` is from the middle of its joint ranges.
+
+    .. math:: \varphi(q) = \sum_i \left(\frac{q_i - \bar q_i}{q^{max}_i - q^{min}_i}\right)^2,
+              \quad \bar q = (q^{min} + q^{max}) / 2
+    """
+    return float(np.sum(((q - (robot.lower + robot.upper) / 2) / (robot.upper - robot.lower)) ** 2))
+
+
+def elbow_position(robot: Robot, q: Array) -> Array:
+    """World position (3,) of the elbow joint (``ELBOW``) of a planar3 or Panda arm."""
+    return robot.joint_poses(q)[ELBOW[robot.name]][:3, 3]
+
+
+def elbow_distance(robot: Robot, q: Array, obstacle: Array) -> float:
+    """Distance (m) from the elbow joint to the point ``obstacle`` (3,)."""
+    return float(np.linalg.norm(elbow_position(robot, q) - obstacle))
+
+
+def central_gradient(phi: Callable[[Array], float], q: Array, h: float = 1e-6) -> Array:
+    r"""∇φ(q) (n,) by central differences, :math:`(\varphi(q + h e_i) - \varphi(q - h e_i))/2h`."""
+    eye = np.eye(q.size)
+    return np.array([phi(q + h * d) - phi(q - h * d) for d in eye]) / (2 * h)  # (n,)

@@ -1,0 +1,37 @@
+"""The rolling window of plot samples (lessons.history.History)."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from lessons.history import History
+
+
+def test_history_keeps_the_last_maxlen_samples() -> None:
+    """Older samples roll out once maxlen is reached; x and every label stay aligned."""
+    h = History(["a", "b"], maxlen=3)
+    for i in range(5):
+        h.add(i, {"a": 10.0 * i, "b": -i})
+    assert list(h.x) == [2.0, 3.0, 4.0]
+    assert list(h.y["a"]) == [20.0, 30.0, 40.0] and list(h.y["b"]) == [-2.0, -3.0, -4.0]
+
+
+def test_history_stores_non_finite_and_missing_values_as_zero() -> None:
+    """NaN, ±inf and a missing label are stored as 0.0, never NaN on a plot."""
+    h = History(["a", "b", "c"])
+    h.add(0.0, {"a": math.nan, "b": math.inf})
+    assert [h.y[k][0] for k in "abc"] == [0.0, 0.0, 0.0]
+
+
+def test_history_plot_and_clear() -> None:
+    """plot() has one series per label in order with the given colours; clear() empties all."""
+    h = History(["a", "b"])
+    h.add(0.5, {"a": 1.0, "b": 2.0})
+    plot = h.plot("p", "title", "t [s]", [(1.0, 0.0, 0.0), (0.0, 1.0, 0.0)])
+    assert [s.label for s in plot.series] == ["a", "b"]
+    assert plot.series[1].color == (0.0, 1.0, 0.0)
+    np.testing.assert_array_equal(plot.x, [0.5])
+    h.clear()
+    assert len(h.x) == 0 and all(len(d) == 0 for d in h.y.values()) and h.labels == ("a", "b")
