@@ -79,6 +79,15 @@ def planar_pose(p: ArrayLike) -> Array:
     return T
 
 
+def ellipsoid_scale(robot: Robot) -> float:
+    """Drawing scale of the velocity ellipsoid (metres drawn per m/s at ‖θ̇‖ = 1 rad/s).
+
+    1 for planar arms (the ellipse is in the arm's own units); 0.25 for spatial arms, whose
+    σ of 1–2 m/s would otherwise hide the robot.
+    """
+    return 1.0 if robot.planar else 0.25
+
+
 def standard_panel(
     robot: Robot, q: Array, a: Analysis | None = None
 ) -> tuple[Ellipsoid, tuple[Readout, ...]]:
@@ -93,9 +102,13 @@ def standard_panel(
     a_v = analyze(J_v)
     a_full = a if a is not None else (a_v if robot.planar else analyze(J))
     axes = np.zeros((3, 3))
-    axes[: J_v.shape[0], : J_v.shape[0]] = a_v.ellipsoid_axes
+    scale = ellipsoid_scale(robot)
+    axes[: J_v.shape[0], : J_v.shape[0]] = scale * a_v.ellipsoid_axes
     ellipsoid = Ellipsoid("ellipsoid", robot.task_point(q), axes)
     readouts = []
+    if scale != 1.0:
+        text = f"1 m/s drawn as {scale:g} m"
+        readouts.append(Readout("ellipsoid_scale", "ellipsoid scale", scale, text))
     if J.shape[0] == J.shape[1]:
         det = float(np.linalg.det(J))
         readouts.append(Readout("det", "det J", det, fmt(det)))
