@@ -1,0 +1,236 @@
+"""Declared controls → one client's GUI inputs, and inputs → the student's session.
+
+Every callback here only forwards the new value to an :class:`InputSink` (the session,
+which records it). Values the server assigns (sliders following the arm) fire viser's
+callbacks with ``client_id is None``; those are ignored, which is what breaks the
+slider → lesson → slider feedback loop.
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+from collections.abc import Callable, Container, Sequence
+from typing import Any, Protocol
+
+import numpy as np
+import viser
+
+from lessons.robots import Robot
+from lessons.view import Button, Choice, Control, Slider, TextField, Toggle
+
+log = logging.getLogger(__name__)
+
+TOL = 1e-6  # display units: a slider value closer than this to the target is left alone
+
+
+class InputSink(Protocol):
+    """Where the GUI and the gizmo deliver a student's inputs (the session records them)."""
+
+    def joint(self, index: int, value: float) -> None: ...
+    def control(self, name: str, value: Any) -> None: ...
+    def press(self, name: str) -> None: ...
+    def reset(self) -> None: ...
+    def pick_lesson(self, lesson_id: str) -> None: ...
+    def pick_robot(self, robot: str) -> None: ...
+    def target(self, T_world_target: np.ndarray) -> None: ...
+
+
+def from_student(fn: Callable[[Any], None]) -> Callable[[Any], None]:
+    """Wrap a viser callback to run only for events a browser sent (not server writes)."""
+
+    def callback(event: Any) -> None:
+        if event.client_id is not None:
+            fn(event)
+
+    return callback
+
+
+def is_revolute(robot: Robot, index: int) -> bool:
+    """Whether joint ``index`` (0-based, in ``q`` order) is revolute (shown in degrees)."""
+    return str(robot.model.joints[index + 1].shortname()).startswith("JointModelR")
+
+
+def _close(a: Any, b: float) -> bool:
+    try:
+        return abs(float(a) - b) <= TOL
+    except (TypeError, ValueError):
+        return False
+
+
+class JointSliders:
+    """One slider per joint (degrees for revolute joints, radians inside) and a reset button."""
+
+    def __init__(self, gui: viser.GuiApi, robot: Robot, q: np.ndarray, sink: InputSink) -> None:
+        self.revolute = [is_revolute(robot, i) for i in range(robot.nq)]
+        self.sliders: list[Any] = []
+        for i in range(robot.nq):
+            lo, hi = self._limits(robot, i)
+            unit = "°" if self.revolute[i] else "m"
+            slider = gui.add_slider(
+                f"q{i + 1} [{unit}]",
+                min=lo,
+                max=hi,
+                step=0.1 if self.revolute[i] else 0.001,
+                initial_value=float(np.clip(self.display(i, q[i]), lo, hi)),
+                hint=robot.joint_names[i],
+            )
+            slider.on_update(from_student(self._forward(sink, i)))
+            self.sliders.append(slider)
+        self.gui_reset = gui.add_button("Reset", hint="Back to the home posture")
+        self.gui_reset.on_click(from_student(lambda _: sink.reset()))
+
+    def _limits(self, robot: Robot, i: int) -> tuple[float, float]:
+        lo, hi = float(robot.lower[i]), float(robot.upper[i])
+        fallback = math.pi if self.revolute[i] else 1.0
+        lo = lo if math.isfinite(lo) else -fallback
+        hi = hi if math.isfinite(hi) else fallback
+        return round(self.display(i, lo), 3), round(self.display(i, hi), 3)
+
+    def display(self, i: int, value: float) -> float:
+        """A joint value (radians or metres) as shown on its slider."""
+        return math.degrees(value) if self.revolute[i] else float(value)
+
+    def _forward(self, sink: InputSink, i: int) -> Callable[[Any], None]:
+        def forward(event: Any) -> None:
+            v = event.target.value
+            sink.joint(i, math.radians(v) if self.revolute[i] else v)
+
+        return forward
+
+    def follow(self, q: np.ndarray, skip: Container[int] = ()) -> int:
+        """Move the sliders to ``q`` (not those with an unprocessed student input).
+
+        Returns:
+            How many sliders were moved.
+        """
+        moved = 0
+        for i, slider in enumerate(self.sliders):
+            if i in skip or i >= len(q) or not math.isfinite(q[i]):
+                continue
+            v = min(max(self.display(i, q[i]), slider.min), slider.max)
+            if not _close(slider.value, v):
+                slider.value = v
+                moved += 1
+        return moved
+
+
+def signature(controls: Sequence[Control]) -> tuple:
+    """What a control set looks like, values excluded: a change means rebuilding."""
+    out = []
+    for c in controls:
+        extra: tuple = ()
+        if isinstance(c, Slider):
+            extra = (c.min, c.max, c.step, c.unit)
+        elif isinstance(c, Choice):
+            extra = tuple(c.options)
+        out.append((type(c).__name__, c.name, c.label, c.group, c.hint, extra))
+    return tuple(out)
+
+
+def _send_value(sink: InputSink, name: str) -> Callable[[Any], None]:
+    def send(event: Any) -> None:
+        sink.control(name, event.target.value)
+
+    return send
+
+
+def _send_press(sink: InputSink, name: str) -> Callable[[Any], None]:
+    def send(event: Any) -> None:
+        sink.press(name)
+
+    return send
+
+
+def _send_text(sink: InputSink, name: str, text: Any) -> Callable[[Any], None]:
+    def send(event: Any) -> None:
+        sink.control(name, text.value)
+
+    return send
+
+
+def _value(c: Control) -> Any:
+    return None if isinstance(c, Button) else c.value
+
+
+class ControlWidgets:
+    """The lesson's declared controls as GUI inputs, one folder per ``group``."""
+
+    def __init__(
+        self, gui: viser.GuiApi, controls: Sequence[Control], sink: InputSink, order: float
+    ) -> None:
+        self.signature = signature(controls)
+        self.handles: dict[str, Any] = {}
+        self.declared: dict[str, Any] = {c.name: _value(c) for c in controls}
+        self.folders: list[Any] = []
+        groups: dict[str, list[Control]] = {}
+        for c in controls:
+            groups.setdefault(c.group or "Controls", []).append(c)
+        for k, (group, members) in enumerate(groups.items()):
+            folder = gui.add_folder(group, order=order + k / 100)
+            self.folders.append(folder)
+            with folder:
+                for c in members:
+                    self._add(gui, c, sink)
+
+    def _add(self, gui: viser.GuiApi, c: Control, sink: InputSink) -> None:
+        hint = c.hint or None
+        if isinstance(c, Slider):
+            lo, hi, step = float(c.min), float(c.max), float(c.step)
+            if not (math.isfinite(lo) and math.isfinite(hi) and hi >= lo and step > 0):
+                log.warning("skipping slider %r with a bad range or step", c.name)
+                return
+            label = f"{c.label} [{c.unit}]" if c.unit else c.label
+            value = float(np.clip(c.value, lo, hi)) if math.isfinite(c.value) else lo
+            h: Any = gui.add_slider(
+                label, min=lo, max=hi, step=step, initial_value=value, hint=hint
+            )
+            h.on_update(from_student(_send_value(sink, c.name)))
+        elif isinstance(c, Toggle):
+            h = gui.add_checkbox(c.label, initial_value=bool(c.value), hint=hint)
+            h.on_update(from_student(_send_value(sink, c.name)))
+        elif isinstance(c, Choice):
+            options = tuple(str(o) for o in c.options) or ("—",)
+            choice = c.value if c.value in options else options[0]
+            h = gui.add_dropdown(c.label, options, initial_value=choice, hint=hint)
+            h.on_update(from_student(_send_value(sink, c.name)))
+        elif isinstance(c, Button):
+            h = gui.add_button(c.label, hint=hint)
+            h.on_click(from_student(_send_press(sink, c.name)))
+        elif isinstance(c, TextField):
+            h = gui.add_text(
+                c.label, initial_value=str(c.value), hint=hint or c.placeholder or None
+            )
+            submit = gui.add_button(f"Check: {c.label}", hint="Submit this answer")
+            submit.on_click(from_student(_send_text(sink, c.name, h)))
+        else:
+            log.warning("skipping control of unknown type %r", c)
+            return
+        self.handles[c.name] = h
+
+    def sync(self, controls: Sequence[Control], skip: Container[str] = ()) -> None:
+        """Show values the lesson changed itself (not the student's own unprocessed edits)."""
+        for c in controls:
+            value = _value(c)
+            if c.name in skip or value == self.declared.get(c.name):
+                continue
+            self.declared[c.name] = value
+            handle = self.handles.get(c.name)
+            if handle is None or value is None:
+                continue
+            if isinstance(c, Slider):
+                if math.isfinite(c.value):
+                    handle.value = float(np.clip(c.value, handle.min, handle.max))
+            elif isinstance(c, Choice):
+                if value in handle.options:
+                    handle.value = value
+            elif isinstance(c, Toggle):
+                handle.value = bool(value)
+            else:
+                handle.value = str(value)
+
+    def remove(self) -> None:
+        for folder in self.folders:
+            folder.remove()
+        self.folders.clear()
+        self.handles.clear()

@@ -1,0 +1,171 @@
+"""One client's panel: the lesson picker, then the current lesson's text, joint sliders,
+controls, readouts, plots and exercise progress — all built from what the lesson declares
+and returns, never from lesson-specific code.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Container, Sequence
+from typing import Any
+
+import viser
+
+from app.controls import ControlWidgets, InputSink, JointSliders, from_student, signature
+from app.plots import PlotDrawer
+from app.registry import Registry
+from lessons.base import Lesson
+from lessons.view import Check, Control, Message, Readout, View
+
+# Top-level order of the panel's sections (viser sorts siblings by order).
+ORDER_PICKER, ORDER_HEADER, ORDER_TEXT, ORDER_MESSAGES = 0.0, 1.0, 2.0, 3.0
+ORDER_JOINTS, ORDER_CONTROLS, ORDER_READOUTS, ORDER_PLOTS, ORDER_CHECKS = 4.0, 5.0, 6.0, 7.0, 8.0
+
+# Plain symbols (in common fonts), not emoji: they render in every browser.
+_ICONS = {"info": "ℹ", "success": "✓", "warning": "⚠", "error": "✗"}
+
+
+def readouts_markdown(readouts: Sequence[Readout]) -> str:
+    """Readouts as a two-column markdown table."""
+    if not readouts:
+        return ""
+    rows = "\n".join(f"| {r.label} | {r.text} |" for r in readouts)
+    return "| quantity | value |\n|:--|--:|\n" + rows
+
+
+def checks_markdown(view: View) -> str:
+    """Exercise progress ("2 of 3 checks passed") and one line per check."""
+    if not view.checks:
+        return ""
+    lines = [f"**{view.progress_text()}**", ""]
+    lines += [_check_line(c) for c in view.checks]
+    return "\n".join(lines)
+
+
+def _check_line(check: Check) -> str:
+    mark = "✓" if check.passed else "○"
+    feedback = f" — {check.feedback}" if check.feedback else ""
+    return f"- {mark} {check.label}{feedback}"
+
+
+def messages_markdown(messages: Sequence[Message]) -> str:
+    """The lesson's notes for the student, one line each."""
+    return "\n\n".join(f"{_ICONS.get(m.level, '•')} {m.text}" for m in messages)
+
+
+def catalog_markdown(registry: Registry) -> str:
+    """Every lesson offered: id, title and one-line goal."""
+    lines = [f"- **{e.id}** — {e.title}: {e.goal}" for e in registry.entries.values()]
+    if registry.broken:
+        lines.append(f"- _{len(registry.broken)} lesson(s) failed to load (see the server log)_")
+    return "\n".join(lines)
+
+
+class Picker:
+    """Lesson and robot dropdowns plus the catalog (built once per client)."""
+
+    def __init__(self, gui: viser.GuiApi, registry: Registry, sink: InputSink) -> None:
+        self.registry = registry
+        entries = list(registry.entries.values())
+        self.id_from_label = {e.label: e.id for e in entries}
+        self.gui_lesson: Any
+        self.gui_robot: Any
+        with gui.add_folder("Lessons", order=ORDER_PICKER) as self.folder:
+            self.gui_lesson = gui.add_dropdown(
+                "Lesson", [e.label for e in entries], hint="Switching starts the lesson afresh"
+            )
+            self.gui_robot = gui.add_dropdown("Robot", ["—"])
+            with gui.add_folder("All lessons", expand_by_default=False):
+                self.gui_catalog = gui.add_markdown(catalog_markdown(registry))
+        self.gui_lesson.on_update(from_student(self._on_lesson(sink)))
+        self.gui_robot.on_update(from_student(lambda e: sink.pick_robot(e.target.value)))
+
+    def _on_lesson(self, sink: InputSink) -> Any:
+        def on_lesson(event: Any) -> None:
+            label = event.target.value
+            sink.pick_lesson(self.id_from_label.get(label, label))
+
+        return on_lesson
+
+    def show(self, lesson_id: str, robot: str) -> None:
+        """Show the current lesson and robot (server writes: no input loop)."""
+        entry = self.registry.get(lesson_id)
+        self.gui_robot.options = entry.robots
+        self.gui_robot.value = robot
+        self.gui_lesson.value = entry.label
+
+
+class LessonPanel:
+    """The current lesson's part of the panel; rebuilt when the lesson or robot changes."""
+
+    def __init__(self, gui: viser.GuiApi, lesson: Lesson, sink: InputSink) -> None:
+        self.gui = gui
+        self.sink = sink
+        self.gui_header = gui.add_markdown(f"## {lesson.title}\n{lesson.goal}", order=ORDER_HEADER)
+        with gui.add_folder("What to do", order=ORDER_TEXT) as self.gui_text_folder:
+            gui.add_markdown(lesson.text or "_(no instructions)_")
+        self.gui_messages = gui.add_markdown("", order=ORDER_MESSAGES, visible=False)
+        with gui.add_folder("Joints", order=ORDER_JOINTS) as self.gui_joints_folder:
+            self.joints = JointSliders(gui, lesson.robot, lesson.q, sink)
+        self.controls = ControlWidgets(gui, lesson.controls(), sink, ORDER_CONTROLS)
+        # Readouts and plots get their own panel, docked left, so they stay in view while
+        # the student scrolls the lesson panel or drags the target.
+        self.gui_live = gui.add_panel(order=ORDER_READOUTS)
+        self.gui_live.dock_left()
+        self.gui_live.set_width(330)
+        with self.gui_live.add_tab("Live readouts and plots") as self.gui_live_tab:
+            self.gui_readouts = gui.add_markdown("")
+            self.plots = PlotDrawer(gui)
+        with gui.add_folder("Exercises", order=ORDER_CHECKS, visible=False) as self.gui_checks:
+            self.gui_progress = gui.add_markdown("")
+        self._text: dict[str, str] = {}
+
+    def draw(
+        self,
+        view: View,
+        controls: Sequence[Control],
+        now: float,
+        skip_joints: Container[int] = (),
+        skip_controls: Container[str] = (),
+    ) -> float | None:
+        """Update the panel from a view; send only what changed.
+
+        Returns:
+            When the throttled plots want a :meth:`flush`, or None.
+        """
+        self.joints.follow(view.q, skip_joints)
+        if signature(controls) != self.controls.signature:
+            self.controls.remove()
+            self.controls = ControlWidgets(self.gui, controls, self.sink, ORDER_CONTROLS)
+        else:
+            self.controls.sync(controls, skip_controls)
+        self._markdown("readouts", self.gui_readouts, readouts_markdown(view.readouts))
+        messages = messages_markdown(view.messages)
+        self._markdown("messages", self.gui_messages, messages)
+        self.gui_messages.visible = bool(messages)
+        checks = checks_markdown(view)
+        self._markdown("checks", self.gui_progress, checks)
+        self.gui_checks.visible = bool(checks)
+        with self.gui_live_tab:
+            return self.plots.draw(view.plots, now)
+
+    def _markdown(self, key: str, handle: Any, text: str) -> None:
+        if self._text.get(key) != text:
+            handle.content = text
+            self._text[key] = text
+
+    def flush(self, now: float) -> float | None:
+        """Send throttled plot data that is now due."""
+        return self.plots.flush(now)
+
+    def remove(self) -> None:
+        """Remove every element of this lesson's panel from the client."""
+        self.controls.remove()
+        for handle in (
+            self.gui_header,
+            self.gui_text_folder,
+            self.gui_messages,
+            self.gui_joints_folder,
+            self.gui_live,
+            self.gui_checks,
+        ):
+            handle.remove()

@@ -1,0 +1,277 @@
+"""Per-student overlays: arrows, ellipsoids, polylines, points and images under ``/overlays``.
+
+:class:`OverlayDrawer` keeps what this client already has and sends only what changed;
+every value goes through :mod:`app.sanitize` first, so a non-finite overlay is hidden,
+never sent.
+"""
+
+from __future__ import annotations
+
+import logging
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+import viser
+
+from app import sanitize
+from app.meshes import unit_sphere
+from lessons.view import Arrow, Ellipsoid, Image, Overlay, Points, Polyline
+
+log = logging.getLogger(__name__)
+
+
+@dataclass
+class _Drawn:
+    """One overlay node this client has: its kind, handle and last-sent values."""
+
+    kind: type
+    handle: Any
+    sent: dict[str, Any] = field(default_factory=dict)
+    label: Any = None
+
+
+def _same(a: Any, b: Any) -> bool:
+    if isinstance(a, np.ndarray) or isinstance(b, np.ndarray):
+        return (
+            isinstance(a, np.ndarray)
+            and isinstance(b, np.ndarray)
+            and a.shape == b.shape
+            and bool(np.array_equal(a, b))
+        )
+    return bool(a == b)
+
+
+IMAGE_LIFT = 1e-3  # metres above z = 0, so an image in the plane never z-fights the grid
+
+
+def _image_in_plane(image: Image) -> tuple[Any, Any, Any]:
+    """``(rgb, center, size)`` of an image overlay as viser draws it (each None if invalid).
+
+    The seam's image is seen from +z like a picture (row 0 at the largest y); viser puts
+    row 0 at the smallest local y, so rows are flipped.
+    """
+    rgb = sanitize.image_rgb(image.rgb)
+    center = sanitize.vector(image.center, 3)
+    size = sanitize.vector(image.size, 2)
+    if rgb is not None:
+        rgb = np.ascontiguousarray(rgb[::-1])
+    if center is not None:
+        center = center + (0.0, 0.0, IMAGE_LIFT)
+    return rgb, center, size
+
+
+def _colors(rgb: tuple[int, int, int]) -> np.ndarray:
+    """One colour for a whole arrow/line/point set, as the (3,) uint8 array viser keeps."""
+    return np.array(rgb, dtype=np.uint8)
+
+
+def node_name(name: str) -> str:
+    """The scene path of an overlay: ``/overlays/<name>`` (slashes in names flattened)."""
+    return "/overlays/" + (str(name).replace("/", "_") or "_")
+
+
+class OverlayDrawer:
+    """Draws a view's overlays into one client's scene, diffing against what it has.
+
+    Args:
+        scene: The client's scene API (``client.scene``).
+        size: A length scale of the robot (metres), for arrow heads and flat ellipsoids.
+    """
+
+    def __init__(self, scene: viser.SceneApi, size: float) -> None:
+        self.scene = scene
+        self.size = size
+        self.drawn: dict[str, _Drawn] = {}
+        self._sphere = unit_sphere()
+        self._draw_fns: dict[type, Callable[[str, Any], None]] = {
+            Arrow: self.draw_arrow,
+            Ellipsoid: self.draw_ellipsoid,
+            Polyline: self.draw_polyline,
+            Points: self.draw_points,
+            Image: self.draw_image,
+        }
+
+    def draw(self, overlays: Sequence[Overlay]) -> None:
+        """Make the client's overlays match ``overlays`` (add, update, hide, remove)."""
+        seen: set[str] = set()
+        for overlay in overlays:
+            draw_fn = self._draw_fns.get(type(overlay))
+            path = node_name(getattr(overlay, "name", ""))
+            if draw_fn is None or path in seen:
+                log.warning("skipping overlay %r (unknown type or duplicate name)", overlay)
+                continue
+            seen.add(path)
+            drawn = self.drawn.get(path)
+            if drawn is not None and drawn.kind is not type(overlay):
+                self.remove(path)
+            draw_fn(path, overlay)
+        for path in [p for p in self.drawn if p not in seen]:
+            self.remove(path)
+
+    def remove(self, path: str) -> None:
+        """Remove one overlay node from the client."""
+        drawn = self.drawn.pop(path, None)
+        if drawn is not None:
+            drawn.handle.remove()
+
+    def clear(self) -> None:
+        """Remove every overlay."""
+        for path in list(self.drawn):
+            self.remove(path)
+
+    # -- one function per overlay kind ----------------------------------------------------
+    def draw_arrow(self, path: str, arrow: Arrow) -> None:
+        points = sanitize.arrow(arrow.origin, arrow.vector)
+        color = _colors(sanitize.rgb8(arrow.color))
+        drawn = self.drawn.get(path)
+        if drawn is None:
+            if points is None:
+                return
+            handle = self.scene.add_arrows(
+                path,
+                points,
+                color,
+                shaft_radius=self.size / 120,
+                head_radius=self.size / 45,
+                head_length=self.size / 16,
+            )
+            drawn = self.drawn[path] = _Drawn(Arrow, handle, {"points": points, "colors": color})
+        elif points is not None:
+            self._update(drawn, points=points, colors=color)
+        drawn.handle.visible = points is not None
+        self._draw_label(path, drawn, arrow.label if points is not None else "", points)
+
+    def _draw_label(self, path: str, drawn: _Drawn, text: str, points: Any) -> None:
+        if not text:
+            if drawn.label is not None:
+                drawn.label.visible = False
+            return
+        tip = points[0, 1]
+        if drawn.label is None:
+            drawn.label = self.scene.add_label(path + "/label", text, position=tip)
+            drawn.sent.update(label_text=text, label_tip=tip)
+            return
+        drawn.label.visible = True
+        if drawn.sent.get("label_text") != text:
+            drawn.label.text = text
+            drawn.sent["label_text"] = text
+        if not _same(drawn.sent.get("label_tip"), tip):
+            drawn.label.position = tip
+            drawn.sent["label_tip"] = tip
+
+    def draw_ellipsoid(self, path: str, ellipsoid: Ellipsoid) -> None:
+        center = sanitize.vector(ellipsoid.center, 3)
+        shape = sanitize.ellipsoid_pose(ellipsoid.axes, floor=self.size * 1e-3)
+        ok = center is not None and shape is not None
+        color = sanitize.rgb8(ellipsoid.color)
+        opacity = sanitize.unit_interval(ellipsoid.opacity, 0.5)
+        drawn = self.drawn.get(path)
+        if drawn is None:
+            if not ok:
+                return
+            assert center is not None and shape is not None
+            vertices, faces = self._sphere
+            handle = self.scene.add_mesh_simple(
+                path,
+                vertices,
+                faces,
+                color=color,
+                opacity=opacity,
+                side="double",
+                scale=shape[1],
+                wxyz=shape[0],
+                position=center,
+                cast_shadow=False,
+                receive_shadow=False,
+            )
+            sent = {"scale": shape[1], "color": color, "opacity": opacity}
+            self.drawn[path] = _Drawn(
+                Ellipsoid, handle, {**sent, "wxyz": shape[0], "position": center}
+            )
+        elif ok:
+            assert center is not None and shape is not None
+            self._update(drawn, scale=shape[1], color=color, opacity=opacity)
+            self._pose(drawn, shape[0], center)
+            drawn.handle.visible = True
+        else:
+            drawn.handle.visible = False
+
+    def draw_polyline(self, path: str, line: Polyline) -> None:
+        points = sanitize.segments(line.points)
+        color = _colors(sanitize.rgb8(line.color))
+        width = float(line.width) if np.isfinite(line.width) and line.width > 0 else 2.0
+        drawn = self.drawn.get(path)
+        if drawn is None:
+            if points is None:
+                return
+            handle = self.scene.add_line_segments(
+                path, points, color, thickness=width, thickness_units="screen"
+            )
+            sent = {"points": points, "colors": color, "thickness": width}
+            self.drawn[path] = _Drawn(Polyline, handle, sent)
+            return
+        if points is not None:
+            self._update(drawn, points=points, colors=color, thickness=width)
+        drawn.handle.visible = points is not None
+
+    def draw_points(self, path: str, dots: Points) -> None:
+        points = sanitize.points3(dots.points)
+        color = _colors(sanitize.rgb8(dots.color))
+        size = float(dots.size) if np.isfinite(dots.size) and dots.size > 0 else 0.03
+        drawn = self.drawn.get(path)
+        if drawn is None:
+            if points is None:
+                return
+            handle = self.scene.add_point_cloud(
+                path, points, color, point_size=size, point_shape="circle", precision="float32"
+            )
+            sent = {"points": points, "colors": color, "point_size": size}
+            self.drawn[path] = _Drawn(Points, handle, sent)
+            return
+        if points is not None:
+            self._update(drawn, points=points, colors=color, point_size=size)
+        drawn.handle.visible = points is not None
+
+    def draw_image(self, path: str, image: Image) -> None:
+        rgb, center, size = _image_in_plane(image)
+        ok = rgb is not None and center is not None and size is not None and np.all(size > 0)
+        drawn = self.drawn.get(path)
+        if drawn is None:
+            if not ok:
+                return
+            assert rgb is not None and size is not None and center is not None
+            handle = self.scene.add_image(
+                path, rgb, float(size[0]), float(size[1]), format="png", position=center
+            )
+            sent: dict[str, Any] = {"image": rgb, "position": center}
+            sent.update(render_width=float(size[0]), render_height=float(size[1]))
+            self.drawn[path] = _Drawn(Image, handle, sent)
+            return
+        if ok:
+            assert rgb is not None and size is not None
+            if not _same(drawn.sent.get("image"), rgb):
+                drawn.handle.image = rgb
+                drawn.sent["image"] = rgb
+            self._update(drawn, render_width=float(size[0]), render_height=float(size[1]))
+            self._pose(drawn, None, center)
+        drawn.handle.visible = bool(ok)
+
+    # -- diffing helpers ------------------------------------------------------------------
+    @staticmethod
+    def _update(drawn: _Drawn, **values: Any) -> None:
+        """Assign each prop whose value differs from what was last sent."""
+        for prop, value in values.items():
+            if prop not in drawn.sent or not _same(drawn.sent[prop], value):
+                setattr(drawn.handle, prop, value)
+                drawn.sent[prop] = value
+
+    @staticmethod
+    def _pose(drawn: _Drawn, wxyz: Any, position: Any) -> None:
+        if wxyz is not None and not _same(drawn.sent.get("wxyz"), wxyz):
+            drawn.handle.wxyz = wxyz
+            drawn.sent["wxyz"] = wxyz
+        if position is not None and not _same(drawn.sent.get("position"), position):
+            drawn.handle.position = position
+            drawn.sent["position"] = position

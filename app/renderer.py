@@ -1,0 +1,118 @@
+"""The one generic renderer: a lesson's declarations and views → one client's GUI and scene.
+
+It knows the seam's data types (controls, views, overlays), never a particular lesson.
+Every render is one ``client.atomic()`` batch containing only what changed since the last
+one; diffing lives in the parts (:mod:`app.gui`, :mod:`app.scene`).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Collection, Hashable
+from typing import Any, Protocol
+
+import numpy as np
+
+from app.controls import InputSink
+from app.gui import LessonPanel
+from app.scene import SceneRenderer, robot_size
+from lessons.base import Lesson
+from lessons.view import View
+
+
+class ClientLike(Protocol):
+    """The part of ``viser.ClientHandle`` the renderer uses (tests pass a fake)."""
+
+    scene: Any
+    gui: Any
+    camera: Any
+
+    def atomic(self) -> Any: ...
+    def flush(self) -> None: ...
+    def add_notification(self, title: str, body: str, **kwargs: Any) -> Any: ...
+
+
+def camera_for(lesson: Lesson) -> tuple[np.ndarray, np.ndarray]:
+    """``(position, look_at)`` of a good first view of the lesson's robot.
+
+    Planar arms: from above (+z) onto the xy-plane, the whole reach in view. Spatial arms:
+    a 3/4 view from the front right, looking at the middle of the arm.
+    """
+    robot = lesson.robot
+    size = robot_size(robot)
+    if robot.planar:
+        look_at = np.array([0.2 * size, 0.1 * size, 0.0])
+        return look_at + size * np.array([0.0, -0.2, 2.1]), look_at
+    ee = robot.fk(robot.neutral())[:3, 3]
+    look_at = np.array([0.5 * ee[0], 0.5 * ee[1], 0.5 * max(ee[2], 0.4)])
+    return look_at + size * np.array([2.3, -1.9, 1.1]), look_at
+
+
+def pending_joints(pending: Collection[Hashable]) -> set[int]:
+    """Joint indices with an unprocessed slider input (their sliders are not moved)."""
+    return {k[1] for k in pending if isinstance(k, tuple) and k[:1] == ("joint",)}
+
+
+def pending_controls(pending: Collection[Hashable]) -> set[str]:
+    """Control names with an unprocessed input (their widgets are not overwritten)."""
+    return {k[1] for k in pending if isinstance(k, tuple) and k[:1] == ("control",)}
+
+
+class Renderer:
+    """Draws one lesson for one client; build a new one when the lesson or robot changes.
+
+    Args:
+        client: The viser client (or a fake with ``scene``, ``gui``, ``camera``, ``atomic``).
+        lesson: The student's lesson (its declarations are read once here).
+        sink: Where the new GUI elements and the gizmo deliver inputs.
+        set_camera: Move the client's camera to :func:`camera_for` the lesson's robot.
+    """
+
+    def __init__(
+        self, client: ClientLike, lesson: Lesson, sink: InputSink, set_camera: bool = True
+    ) -> None:
+        self.client = client
+        with client.atomic():
+            self.panel = LessonPanel(client.gui, lesson, sink)
+            self.scene = SceneRenderer(
+                client.scene, lesson.robot.name, lesson.target_spec(), sink.target
+            )
+            if set_camera:
+                position, look_at = camera_for(lesson)
+                client.camera.position = position
+                client.camera.look_at = look_at
+
+    def render(
+        self, view: View, controls: Any, now: float, pending: Collection[Hashable] = ()
+    ) -> float | None:
+        """Send what changed in ``view`` (and in the declared controls' values).
+
+        Args:
+            view: The lesson's view.
+            controls: ``lesson.controls()`` now (values may have changed).
+            now: Monotonic seconds (for the plot throttle).
+            pending: Keys of inputs recorded but not yet applied; their widgets are left
+                as the student set them.
+
+        Returns:
+            When throttled plot data wants a :meth:`flush`, or None.
+        """
+        with self.client.atomic():
+            self.scene.draw(view, target_pending=("target",) in pending)
+            return self.panel.draw(
+                view,
+                controls,
+                now,
+                skip_joints=pending_joints(pending),
+                skip_controls=pending_controls(pending),
+            )
+
+    def flush(self, now: float) -> float | None:
+        """Send throttled plot data that is due (no lesson code runs)."""
+        with self.client.atomic():
+            return self.panel.flush(now)
+
+    def remove(self) -> None:
+        """Remove this lesson's GUI and scene nodes from the client."""
+        with self.client.atomic():
+            self.scene.remove()
+            self.panel.remove()

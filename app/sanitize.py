@@ -1,0 +1,162 @@
+"""Turn lesson data into values that are safe to send to a browser.
+
+Nothing non-finite ever leaves the server: every function here returns either clean
+arrays (float32 points, uint8 colours, unit quaternions) or ``None`` meaning "hide it".
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+import pinocchio as pin
+from numpy.typing import NDArray
+
+F32 = NDArray[np.float32]
+
+RGB8 = tuple[int, int, int]
+
+
+def wxyz(R: NDArray[np.float64]) -> NDArray[np.float64]:
+    """The unit quaternion ``(w, x, y, z)`` of a rotation matrix (pinocchio, ~1 µs)."""
+    x, y, z, w = pin.Quaternion(np.asarray(R, dtype=float)).coeffs()
+    q = np.array([w, x, y, z])
+    return q / np.linalg.norm(q)
+
+
+def rgb8(color: Any, default: RGB8 = (128, 128, 128)) -> RGB8:
+    """An RGB colour with channels in [0, 1] as a uint8 triple (clamped; junk → ``default``)."""
+    try:
+        c = np.asarray(color, dtype=float).reshape(-1)[:3]
+    except (TypeError, ValueError):
+        return default
+    if c.shape != (3,) or not np.all(np.isfinite(c)):
+        return default
+    c = np.clip(c, 0.0, 1.0)
+    return (int(round(c[0] * 255)), int(round(c[1] * 255)), int(round(c[2] * 255)))
+
+
+def unit_interval(value: Any, default: float = 1.0) -> float:
+    """A float clamped to [0, 1]; non-numbers and non-finite values give ``default``."""
+    try:
+        v = float(value)
+    except (TypeError, ValueError):
+        return default
+    return min(max(v, 0.0), 1.0) if math.isfinite(v) else default
+
+
+def vector(value: Any, n: int) -> NDArray[np.float64] | None:
+    """A finite float vector of length ``n``, or None."""
+    try:
+        v = np.asarray(value, dtype=float).reshape(-1)
+    except (TypeError, ValueError):
+        return None
+    if v.shape != (n,) or not np.all(np.isfinite(v)):
+        return None
+    return v
+
+
+def points3(value: Any) -> F32 | None:
+    """Finite rows of a (k, 3) (or (k, 2), padded with z = 0) array as float32, or None.
+
+    Rows with a non-finite entry are dropped; None when no row is left.
+    """
+    try:
+        p = np.asarray(value, dtype=float)
+    except (TypeError, ValueError):
+        return None
+    if p.ndim != 2 or p.shape[1] not in (2, 3) or p.shape[0] == 0:
+        return None
+    if p.shape[1] == 2:
+        p = np.hstack([p, np.zeros((p.shape[0], 1))])
+    p = p[np.all(np.isfinite(p), axis=1)]
+    return np.ascontiguousarray(p, dtype=np.float32) if len(p) else None
+
+
+def segments(value: Any) -> F32 | None:
+    """A polyline (k, 3) as line segments (m, 2, 3), skipping segments with a non-finite end."""
+    try:
+        p = np.asarray(value, dtype=float)
+    except (TypeError, ValueError):
+        return None
+    if p.ndim != 2 or p.shape[1] not in (2, 3) or p.shape[0] < 2:
+        return None
+    if p.shape[1] == 2:
+        p = np.hstack([p, np.zeros((p.shape[0], 1))])
+    seg = np.stack([p[:-1], p[1:]], axis=1)  # (k-1, 2, 3)
+    seg = seg[np.all(np.isfinite(seg), axis=(1, 2))]
+    return np.ascontiguousarray(seg, dtype=np.float32) if len(seg) else None
+
+
+def arrow(origin: Any, vec: Any, min_length: float = 1e-9) -> F32 | None:
+    """Start and end of an arrow as (1, 2, 3) float32, or None (non-finite or zero length)."""
+    o, v = vector(origin, 3), vector(vec, 3)
+    if o is None or v is None or float(np.linalg.norm(v)) < min_length:
+        return None
+    return np.array([[o, o + v]], dtype=np.float32)
+
+
+def ellipsoid_pose(
+    axes: Any, floor: float
+) -> tuple[NDArray[np.float64], tuple[float, float, float]] | None:
+    r"""Orientation and per-axis scale of the ellipsoid ``{A u : ‖u‖ = 1}`` for ``A = axes``.
+
+    With the SVD :math:`A = U \Sigma V^T`, :math:`\{A u\} = \{U \Sigma w : \|w\| = 1\}`: a unit
+    sphere scaled by σ and rotated by U (made proper). Semi-axes below ``floor`` are drawn
+    ``floor`` thick, so a singular (flat) ellipsoid is still visible.
+
+    Returns:
+        ``(wxyz, (sx, sy, sz))`` or None when ``axes`` is not a finite (3, 3) matrix.
+    """
+    try:
+        A = np.asarray(axes, dtype=float)
+    except (TypeError, ValueError):
+        return None
+    if A.shape != (3, 3) or not np.all(np.isfinite(A)):
+        return None
+    U, s, _ = np.linalg.svd(A)
+    if np.linalg.det(U) < 0:
+        U[:, 2] *= -1.0
+    sx, sy, sz = (float(max(x, floor)) for x in s)
+    return wxyz(U), (sx, sy, sz)
+
+
+def pose(T: Any) -> tuple[NDArray[np.float64], NDArray[np.float64]] | None:
+    """``(wxyz, position)`` of a finite (4, 4) homogeneous matrix, or None."""
+    try:
+        M = np.asarray(T, dtype=float)
+    except (TypeError, ValueError):
+        return None
+    if M.shape != (4, 4) or not np.all(np.isfinite(M)):
+        return None
+    return wxyz(M[:3, :3]), M[:3, 3].copy()
+
+
+def image_rgb(value: Any) -> NDArray[np.uint8] | None:
+    """An (h, w, 3) uint8 image (floats in [0, 1] are scaled; NaN → 0), or None."""
+    try:
+        img = np.asarray(value)
+    except (TypeError, ValueError):
+        return None
+    if img.ndim != 3 or img.shape[2] != 3 or img.shape[0] == 0 or img.shape[1] == 0:
+        return None
+    if img.dtype == np.uint8:
+        return np.ascontiguousarray(img)
+    f = np.nan_to_num(img.astype(float), nan=0.0, posinf=1.0, neginf=0.0)
+    if f.max(initial=0.0) <= 1.0:
+        f = f * 255.0
+    return np.ascontiguousarray(np.clip(f, 0, 255).astype(np.uint8))
+
+
+def finite_series(y: Any, n: int) -> NDArray[np.float64]:
+    """A plot series as n float64 values: non-finite entries become 0.0 (never NaN)."""
+    try:
+        a = np.asarray(y, dtype=float).reshape(-1)
+    except (TypeError, ValueError):
+        a = np.zeros(0)
+    out = np.zeros(n)
+    m = min(n, a.size)
+    out[:m] = a[:m]
+    out[~np.isfinite(out)] = 0.0
+    return out

@@ -1,0 +1,131 @@
+"""The tutor's web server: one viser server, one :class:`~app.session.Session` per browser.
+
+Shared (``server.scene``): the floor grid and every robot's meshes (loaded once). Per client
+(``client.scene`` / ``client.gui``): that student's joint poses, overlays, target and panel.
+The share-link tunnel is off: its button is hidden and its request handlers removed.
+"""
+
+from __future__ import annotations
+
+import logging
+import threading
+
+import viser
+from viser import _messages
+
+from app.arms import SharedRobots
+from app.registry import Registry
+from app.scheduler import Scheduler
+from app.session import Session
+from lessons.errors import InputError
+
+log = logging.getLogger(__name__)
+
+
+def disable_share_tunnel(server: viser.ViserServer) -> None:
+    """Hide the share button and stop serving share-tunnel requests from any client."""
+    server.gui.configure_theme(show_share_button=False, control_width="large")
+    server.gui.main_panel.dock_right()
+    websock = server._websock_server
+    for message in (_messages.ShareUrlRequest, _messages.ShareUrlDisconnect):
+        if message in websock._incoming_handlers:
+            websock.unregister_handler(message)
+
+
+class TutorServer:
+    """The classroom server.
+
+    Args:
+        host: Interface to bind (127.0.0.1: this machine only).
+        port: TCP port; 0 picks a free one (read :attr:`port` after :meth:`start`).
+        lesson_id: Lesson every new student starts in (default: the first offered).
+        robot: Robot to start with (default: the lesson's first).
+        registry: Lessons offered (default: the catalog's importable lessons).
+        workers: Scheduler worker threads.
+
+    Raises:
+        InputError: No lesson could be loaded, or ``lesson_id`` / ``robot`` is unknown.
+    """
+
+    def __init__(
+        self,
+        host: str = "127.0.0.1",
+        port: int = 0,
+        lesson_id: str | None = None,
+        robot: str | None = None,
+        registry: Registry | None = None,
+        workers: int = 2,
+    ) -> None:
+        self.registry = registry if registry is not None else Registry()
+        if not self.registry.entries:
+            broken = "; ".join(f"{k}: {v}" for k, v in self.registry.broken.items())
+            raise InputError(f"no lesson could be loaded ({broken or 'the catalog is empty'})")
+        self.lesson_id = lesson_id if lesson_id is not None else self.registry.ids()[0]
+        self.robot = self.registry.check_robot(self.lesson_id, robot)
+        self.host, self._port = host, port
+        self.scheduler = Scheduler(workers=workers)
+        self.sessions: dict[int, Session] = {}
+        self._lock = threading.Lock()
+        self.server: viser.ViserServer | None = None
+        self.shared: SharedRobots | None = None
+
+    @property
+    def port(self) -> int:
+        """The port actually bound (viser moves on silently when one is taken)."""
+        assert self.server is not None, "start() first"
+        return self.server.get_port()
+
+    @property
+    def url(self) -> str:
+        """The page's URL (on this machine when listening on every interface)."""
+        host = "127.0.0.1" if self.host in ("", "0.0.0.0", "::") else self.host
+        return f"http://{host}:{self.port}/"
+
+    def start(self) -> None:
+        """Start serving; robots of the start lesson are preloaded in the background."""
+        server = viser.ViserServer(host=self.host, port=self._port, verbose=False)
+        self.server = server
+        disable_share_tunnel(server)
+        server.scene.add_grid(
+            "/grid", width=6.0, height=6.0, cell_size=0.1, section_size=0.5, plane="xy"
+        )
+        self.shared = SharedRobots(server.scene)
+        self.scheduler.start()
+        server.on_client_connect(self._connect)
+        server.on_client_disconnect(self._disconnect)
+        threading.Thread(target=self._preload, name="tutor-preload", daemon=True).start()
+
+    def _preload(self) -> None:
+        assert self.shared is not None
+        for robot in [self.robot, *self.registry.get(self.lesson_id).robots]:
+            self.shared.ensure(robot)
+
+    async def _connect(self, client: viser.ClientHandle) -> None:
+        assert self.shared is not None
+        session = Session(
+            client, self.registry, self.shared, self.scheduler, self.lesson_id, self.robot
+        )
+        with self._lock:
+            self.sessions[client.client_id] = session
+        log.info("student %d connected (%d sessions)", client.client_id, len(self.sessions))
+
+    async def _disconnect(self, client: viser.ClientHandle) -> None:
+        with self._lock:
+            session = self.sessions.pop(client.client_id, None)
+        if session is not None:
+            session.close()
+        log.info("student %d left (%d sessions)", client.client_id, len(self.sessions))
+
+    def session_count(self) -> int:
+        """Number of connected students."""
+        with self._lock:
+            return len(self.sessions)
+
+    def stop(self) -> None:
+        """Stop the scheduler and the viser server."""
+        self.scheduler.stop()
+        for session in list(self.sessions.values()):
+            session.close()
+        self.sessions.clear()
+        if self.server is not None:
+            self.server.stop()

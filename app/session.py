@@ -1,0 +1,230 @@
+"""One student (one browser connection): their own lesson, panel, scene and inputs.
+
+viser callbacks call the :class:`~app.controls.InputSink` methods, which only record the
+latest value per input (a burst of slider events keeps the last) and wake the scheduler.
+:meth:`Session.step` then runs on a scheduler worker: apply the inputs to the lesson, tick
+it while it animates, take its view and render what changed. Lesson code runs only there.
+"""
+
+from __future__ import annotations
+
+import itertools
+import logging
+import threading
+import time
+from collections.abc import Hashable
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from app.arms import SharedRobots
+from app.gui import Picker
+from app.registry import Registry
+from app.renderer import ClientLike, Renderer
+from lessons.base import Lesson
+from lessons.errors import InputError
+
+if TYPE_CHECKING:
+    from app.scheduler import Scheduler
+
+log = logging.getLogger(__name__)
+
+TICK_INTERVAL = 1.0 / 30.0  # an animating lesson is ticked at ~30 Hz
+MAX_DT = 0.1  # a late tick never advances a lesson by more than this
+NOTIFY_REPEAT = 3.0  # seconds before the same notification is shown again
+
+
+class Session:
+    """A student's state on the server; freed when their browser disconnects.
+
+    Args:
+        client: The viser client handle (or a fake, in tests).
+        registry: The lessons offered.
+        shared: The shared robot meshes.
+        scheduler: Runs :meth:`step`.
+        lesson_id: Lesson to start with.
+        robot: Robot to start with (None: the lesson's default).
+    """
+
+    def __init__(
+        self,
+        client: ClientLike,
+        registry: Registry,
+        shared: SharedRobots,
+        scheduler: Scheduler,
+        lesson_id: str,
+        robot: str | None = None,
+    ) -> None:
+        self.client = client
+        self.registry = registry
+        self.shared = shared
+        self.scheduler = scheduler
+        self.closed = False
+        self.lesson: Lesson | None = None
+        self.lesson_id = lesson_id
+        self.robot_name = robot
+        self.renderer: Renderer | None = None
+        self.picker: Picker | None = None
+        self._lock = threading.Lock()
+        self._pending: dict[Hashable, Any] = {("lesson",): lesson_id, ("robot",): robot}
+        self._presses = itertools.count()
+        self._last_tick: float | None = None
+        self._notified: dict[tuple[str, str], float] = {}
+        self.steps = 0
+        scheduler.wake(self)
+
+    # -- InputSink: called from viser's threads; record only -----------------------------
+    def _record(self, key: Hashable, value: Any = None) -> None:
+        with self._lock:
+            self._pending.pop(key, None)  # re-insert: inputs apply in arrival order
+            self._pending[key] = value
+        self.scheduler.wake(self)
+
+    def joint(self, index: int, value: float) -> None:
+        self._record(("joint", index), value)
+
+    def control(self, name: str, value: Any) -> None:
+        self._record(("control", name), value)
+
+    def press(self, name: str) -> None:
+        self._record(("press", name, next(self._presses)))
+
+    def reset(self) -> None:
+        self._record(("reset",))
+
+    def target(self, T_world_target: np.ndarray) -> None:
+        self._record(("target",), T_world_target)
+
+    def pick_lesson(self, lesson_id: str) -> None:
+        self._record(("lesson",), lesson_id)
+
+    def pick_robot(self, robot: str) -> None:
+        self._record(("robot",), robot)
+
+    def pending_keys(self) -> set[Hashable]:
+        """Keys of inputs recorded and not yet applied."""
+        with self._lock:
+            return set(self._pending)
+
+    # -- the worker side -----------------------------------------------------------------
+    def step(self, now: float) -> float | None:
+        """Apply pending inputs, tick, render; return when to run again (or None: idle)."""
+        with self._lock:
+            inputs, self._pending = self._pending, {}
+        if self.closed:
+            return None
+        self.steps += 1
+        switched = self._switch(inputs)
+        lesson, renderer = self.lesson, self.renderer
+        if lesson is None or renderer is None:
+            return None
+        for key, value in inputs.items():
+            if not switched:  # inputs recorded before a switch belong to the old panel
+                self._apply(lesson, key, value)
+        ticked = self._tick(lesson, now)
+        if self.closed:  # the browser left while the lesson computed
+            return None
+        if inputs or ticked:
+            view = lesson.view()
+            due = renderer.render(view, lesson.controls(), now, self.pending_keys())
+        else:
+            due = renderer.flush(now)
+        again = now + TICK_INTERVAL if lesson.animating() else None
+        wanted = [t for t in (again, due) if t is not None]
+        return min(wanted) if wanted else None
+
+    def _switch(self, inputs: dict[Hashable, Any]) -> bool:
+        """Build the requested lesson/robot if the inputs ask for one; True if they did."""
+        if ("lesson",) not in inputs and ("robot",) not in inputs:
+            return False
+        lesson_id = inputs.pop(("lesson",), self.lesson_id)
+        robot = inputs.pop(("robot",), None)
+        try:
+            self._build(lesson_id, robot)
+        except InputError as exc:
+            self.notify("Not available", str(exc), "yellow")
+        finally:
+            if self.picker is not None and self.lesson is not None:
+                assert self.robot_name is not None
+                self.picker.show(self.lesson_id, self.robot_name)
+        return True
+
+    def _build(self, lesson_id: str, robot: str | None) -> None:
+        if self.picker is None:
+            self.picker = Picker(self.client.gui, self.registry, self)
+        entry = self.registry.get(lesson_id)
+        if robot is None:  # a new lesson starts with its own robot; a new robot keeps it
+            same = lesson_id == self.lesson_id and self.robot_name in entry.robots
+            robot = self.robot_name if same else entry.robots[0]
+        robot = self.registry.check_robot(lesson_id, robot)
+        self._ensure_meshes(robot)
+        lesson = self.registry.create(lesson_id, robot)
+        if self.renderer is not None:
+            self.renderer.remove()
+            self.renderer = None
+        new_robot = robot != self.robot_name or self.lesson is None
+        self.lesson, self.lesson_id, self.robot_name = lesson, lesson_id, robot
+        self._last_tick = None
+        self.renderer = Renderer(self.client, lesson, self, set_camera=new_robot)
+        self.renderer.render(lesson.view(), lesson.controls(), time.monotonic())
+
+    def _ensure_meshes(self, robot: str) -> None:
+        """Load the robot's shared meshes, showing progress while that takes time."""
+        if self.shared.installed(robot):
+            return
+        note = self.client.add_notification(
+            f"Loading {robot}", "Loading the robot's meshes…", loading=True, with_close_button=False
+        )
+        self.client.flush()
+        try:
+            self.shared.ensure(robot)
+        finally:
+            note.remove()
+
+    def _apply(self, lesson: Lesson, key: Hashable, value: Any) -> None:
+        """Give one input to the lesson; a rejected input is shown to the student."""
+        assert isinstance(key, tuple)
+        try:
+            if key[0] == "joint":
+                lesson.set_joint(key[1], value)
+            elif key[0] == "control":
+                lesson.set_control(key[1], value)
+            elif key[0] == "press":
+                lesson.press(key[1])
+            elif key[0] == "reset":
+                lesson.reset()
+            elif key[0] == "target":
+                lesson.set_target(value)
+        except InputError as exc:
+            self.notify("Input rejected", str(exc), "yellow")
+
+    def _tick(self, lesson: Lesson, now: float) -> bool:
+        if not lesson.animating():
+            self._last_tick = None
+            return False
+        last = self._last_tick
+        dt = TICK_INTERVAL if last is None else min(max(now - last, 0.0), MAX_DT)
+        self._last_tick = now
+        return bool(lesson.tick(dt))
+
+    def step_failed(self, exc: Exception) -> None:
+        """Show a lesson's exception to this student (the scheduler has logged it)."""
+        self.notify("Lesson error", f"{type(exc).__name__}: {exc}", "red")
+        if self.picker is not None and self.lesson is not None and self.robot_name is not None:
+            self.picker.show(self.lesson_id, self.robot_name)
+
+    def notify(self, title: str, body: str, color: str) -> None:
+        """A notification for this student (the same one at most every few seconds)."""
+        now = time.monotonic()
+        if now - self._notified.get((title, body), -1e9) < NOTIFY_REPEAT:
+            return
+        self._notified[(title, body)] = now
+        self.client.add_notification(title, body, auto_close_seconds=6.0, color=color)
+
+    def close(self) -> None:
+        """Free the student's state (the browser disconnected)."""
+        self.closed = True
+        self.scheduler.forget(self)
+        self.lesson = None
+        self.renderer = None
+        self.picker = None

@@ -1,0 +1,152 @@
+"""The app in a real browser: Debian's Chromium, headless, driven by Playwright.
+
+Skipped (with the reason) when ``/usr/bin/chromium`` or Playwright is missing, unless the
+environment variable ``CI`` is set: then a missing browser fails the run.
+"""
+
+from __future__ import annotations
+
+import importlib.util
+import io
+import os
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+pytestmark = [pytest.mark.browser, pytest.mark.timeout(240)]
+
+
+def _load_screenshots():
+    spec = importlib.util.spec_from_file_location(
+        "screenshots", ROOT / "scripts" / "screenshots.py"
+    )
+    assert spec is not None and spec.loader is not None
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+shots = _load_screenshots()
+
+
+def _require_browser() -> None:
+    reason = None
+    if not Path(shots.CHROMIUM).exists():
+        reason = f"{shots.CHROMIUM} not found (apt-get install chromium)"
+    elif importlib.util.find_spec("playwright") is None:
+        reason = "playwright is not installed (pip install -e '.[test]')"
+    if reason is not None:
+        if os.environ.get("CI"):
+            pytest.fail(f"browser tests need a browser under CI: {reason}")
+        pytest.skip(reason)
+
+
+@pytest.fixture(scope="module")
+def server():
+    _require_browser()
+    proc, port = shots.start_server()
+    yield port
+    shots.stop_server(proc)
+
+
+@pytest.fixture(scope="module")
+def browser(server):
+    from playwright.sync_api import sync_playwright
+
+    with sync_playwright() as p:
+        b = shots.launch(p)
+        yield b
+        b.close()
+
+
+@pytest.fixture(scope="module")
+def page(browser, server):
+    """One page shared by the tests below (opening a page costs seconds of rendering)."""
+    p = shots.open_page(browser, server)
+    yield p
+    p.close()
+
+
+def canvas_rgb(page) -> np.ndarray:
+    """The rendered 3-D canvas, once it stopped changing, as an (h, w, 3) array."""
+    from PIL import Image
+
+    png = shots.settle(page)
+    return np.asarray(Image.open(io.BytesIO(png)).convert("RGB"), dtype=np.int16)
+
+
+def link_pixels(rgb: np.ndarray) -> np.ndarray:
+    """(k, 2) pixel coordinates (x, y) of the planar arm's orange links."""
+    r, g, b = rgb[..., 0], rgb[..., 1], rgb[..., 2]
+    mask = (r > 170) & (g > 90) & (g < 185) & (b < 120) & (r - b > 90)
+    ys, xs = np.nonzero(mask)
+    return np.stack([xs, ys], axis=1)
+
+
+def move_first_joint(page, key: str) -> None:
+    """Press ``key`` (End: max, Home: min) on the first joint slider."""
+    slider = page.get_by_role("slider").first
+    slider.focus()
+    slider.press(key)
+
+
+def test_page_connects_and_lists_every_lesson(page):
+    """The page shows "Connected", and its picker lists every lesson of the catalog."""
+    from lessons.catalog import lesson_ids
+
+    assert page.get_by_text("Connected").first.is_visible()
+    page.get_by_text("All lessons").first.click()
+    text = page.inner_text("body")
+    offered = [e.id for e in shots.lesson_entries()]
+    assert offered == lesson_ids()  # every catalog lesson imports and is offered
+    for lesson_id in offered:
+        assert lesson_id in text
+    page.get_by_role("combobox").first.click()
+    options = page.get_by_role("option").all_inner_texts()
+    assert len(options) == len(offered)
+    page.keyboard.press("Escape")
+    page.get_by_text("All lessons").first.click()  # collapse it again (screenshots)
+
+
+def test_moving_a_joint_slider_changes_the_picture(page):
+    """Moving q1 to its limit changes the rendered arm."""
+    before = canvas_rgb(page)
+    move_first_joint(page, "End")
+    after = canvas_rgb(page)
+    changed = np.any(np.abs(after - before) > 30, axis=2).mean()
+    assert changed > 0.005, f"only {changed:.2%} of the canvas changed"
+
+
+def test_each_student_sees_their_own_arm(browser, server, page):
+    """Shared meshes under per-client joint frames: two pages, two arms.
+
+    The links are shared mesh nodes; each page overrides only the joint frames. Page A at
+    q1 = 180° and a fresh page B at home must show different arms, and moving B's slider
+    must move B's links only.
+    """
+    a = page
+    move_first_joint(a, "End")  # q1 = 180°: the first link points along -x
+    b = shots.open_page(browser, server)  # home: q1 = 22.9°, the first link along +x
+    try:
+        a0, b0 = link_pixels(canvas_rgb(a)), link_pixels(canvas_rgb(b))
+        assert len(a0) > 200 and len(b0) > 200, "the arm's links are not visible"
+        assert a0[:, 0].mean() < b0[:, 0].mean() - 40, "both pages show the same arm"
+        move_first_joint(b, "Home")  # B: q1 = -180°
+        b1, a1 = link_pixels(canvas_rgb(b)), link_pixels(canvas_rgb(a))
+    finally:
+        b.close()
+    assert b1[:, 0].mean() < b0[:, 0].mean() - 40, "page B's links did not move"
+    assert abs(a1[:, 0].mean() - a0[:, 0].mean()) < 3, "page A's links moved with B's slider"
+
+
+def test_screenshots_of_every_lesson_and_the_panda(page):
+    """scripts/screenshots.py's capture writes one screenshot per lesson and the Panda."""
+    out = ROOT / "docs" / "screenshots"
+    page.get_by_role("button", name="Reset").first.click()  # the first lesson as it starts
+    shots.capture(page, out, shots.lesson_entries())
+    for entry in shots.lesson_entries():
+        path = out / f"{entry.id}.png"
+        assert path.stat().st_size > 20_000, path
+    assert (out / "panda.png").stat().st_size > 20_000

@@ -1,0 +1,426 @@
+"""The renderer without a browser: declarations → GUI calls, views → scene messages, diffs.
+
+A real ``viser.ViserServer`` without clients stands in for one client (its ``scene`` and
+``gui`` have the client API); every message it queues is recorded.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from types import SimpleNamespace
+from typing import Any
+
+import numpy as np
+import pytest
+import viser
+from app_fixtures import BrokenLesson, FixtureLesson, NanLesson
+
+from app import sanitize
+from app.arms import SharedRobots
+from app.plots import PlotDrawer
+from app.registry import Registry
+from app.renderer import Renderer
+from app.scheduler import Scheduler
+from app.session import Session
+from lessons.view import Plot, Series
+
+pytestmark = pytest.mark.timeout(60)
+
+
+class FakeClient:
+    """A client handle made of a client-less viser server; records every queued message."""
+
+    def __init__(self) -> None:
+        self.server = viser.ViserServer(host="127.0.0.1", port=0, verbose=False)
+        self.scene = self.server.scene
+        self.gui = self.server.gui
+        self.camera = SimpleNamespace(position=None, look_at=None)
+        self.notifications: list[tuple[str, str]] = []
+        self.messages: list[Any] = []
+        websock = self.server._websock_server
+        queue = websock.queue_message
+
+        def record(message: Any) -> None:
+            self.messages.append(message)
+            queue(message)
+
+        websock.queue_message = record  # type: ignore[method-assign]
+
+    def atomic(self) -> Any:
+        return self.server.atomic()
+
+    def flush(self) -> None:
+        pass
+
+    def add_notification(self, title: str, body: str, **kwargs: Any) -> Any:
+        self.notifications.append((title, body))
+        return SimpleNamespace(remove=lambda: None)
+
+    def take(self) -> list[Any]:
+        """Messages queued since the last call."""
+        out, self.messages = self.messages, []
+        return out
+
+
+class Sink:
+    """Records inputs delivered by the GUI."""
+
+    def __init__(self) -> None:
+        self.calls: list[tuple[str, tuple]] = []
+
+    def __getattr__(self, name: str) -> Any:
+        return lambda *args: self.calls.append((name, args))
+
+
+@pytest.fixture
+def client():
+    c = FakeClient()
+    yield c
+    c.server.stop()
+
+
+@pytest.fixture
+def shared():
+    server = viser.ViserServer(host="127.0.0.1", port=0, verbose=False)
+    robots = SharedRobots(server.scene)
+    yield robots
+    server.stop()
+
+
+def kinds(messages: list[Any]) -> list[str]:
+    return [type(m).__name__ for m in messages]
+
+
+def labels(client: FakeClient) -> list[str]:
+    return [
+        m.props.label
+        for m in client.messages
+        if hasattr(m, "props") and hasattr(m.props, "label") and hasattr(m, "uuid")
+    ]
+
+
+def render(renderer: Renderer, lesson: Any, now: float = 0.0) -> None:
+    renderer.render(lesson.view(), lesson.controls(), now)
+
+
+def test_declared_controls_become_gui_elements(client):
+    """Every declared control and every joint gets its GUI element, grouped in folders."""
+    lesson = FixtureLesson("planar2")
+    Renderer(client, lesson, Sink())
+    have = labels(client)
+    for label in ["q1 [°]", "q2 [°]", "Reset", "gain Kp [1/s]", "show error arrow"]:
+        assert label in have
+    assert "target to home" in have and "rank of J at home" in have
+    assert "Check: rank of J at home" in have  # a text answer is submitted with a button
+    assert "Controller" in have and "Controls" in have  # one folder per group
+    kinds_ = kinds(client.messages)
+    assert "GuiSliderMessage" in kinds_ and "GuiCheckboxMessage" in kinds_
+    assert "GuiTextMessage" in kinds_ and "GuiButtonMessage" in kinds_
+
+
+def test_joint_sliders_show_degrees_within_limits(client):
+    """Revolute joint sliders are in degrees, limited to the joint limits; radians inside."""
+    lesson = FixtureLesson("panda")
+    renderer = Renderer(client, lesson, Sink())
+    sliders = renderer.panel.joints.sliders
+    assert len(sliders) == 7
+    for i, s in enumerate(sliders):
+        assert s.min == pytest.approx(math.degrees(lesson.robot.lower[i]), abs=1e-3)
+        assert s.max == pytest.approx(math.degrees(lesson.robot.upper[i]), abs=1e-3)
+        assert s.value == pytest.approx(math.degrees(lesson.q[i]))
+
+
+def fire(handle: Any, value: Any = None, client_id: int | None = 7) -> None:
+    """Run a GUI handle's callbacks as viser does for an event from a browser."""
+    event = SimpleNamespace(client_id=client_id, target=SimpleNamespace(value=value))
+    for cb in handle._impl.update_cb:
+        cb(event)
+
+
+def test_slider_events_reach_the_sink_in_radians_and_server_writes_do_not(client):
+    """A browser slider event arrives in radians; a server-side write fires nothing."""
+    sink = Sink()
+    renderer = Renderer(client, FixtureLesson("planar2"), sink)
+    q1 = renderer.panel.joints.sliders[0]
+    fire(q1, 90.0)
+    assert sink.calls == [("joint", (0, pytest.approx(math.pi / 2)))]
+    sink.calls.clear()
+    q1.value = 10.0  # server write (client_id None): no feedback loop
+    assert sink.calls == []
+
+
+def test_unchanged_view_sends_nothing(client):
+    """Rendering the same view twice sends no message the second time."""
+    lesson = FixtureLesson("planar2")
+    renderer = Renderer(client, lesson, Sink())
+    render(renderer, lesson)
+    client.take()
+    render(renderer, lesson, now=1.0)
+    assert client.take() == []
+
+
+def test_one_joint_change_sends_only_that_joint_pose(client):
+    """Moving the elbow sends one pose message (the elbow frame's), not the whole arm."""
+    lesson = FixtureLesson("planar2")
+    renderer = Renderer(client, lesson, Sink())
+    render(renderer, lesson)
+    client.take()
+    lesson.set_joint(1, 0.3)
+    render(renderer, lesson, now=1.0)
+    sent = client.take()
+    poses = [m for m in sent if type(m).__name__ in ("SetOrientationMessage", "SetPositionMessage")]
+    assert [(type(m).__name__, m.name) for m in poses if m.name.startswith("/robots")] == [
+        ("SetOrientationMessage", "/robots/planar2/j1/j2")
+    ]
+    slider_updates = [m for m in sent if type(m).__name__ == "GuiUpdateMessage"]
+    q2 = renderer.panel.joints.sliders[1]
+    assert any(m.uuid == q2._impl.uuid for m in slider_updates)  # the slider follows the arm
+    assert q2.value == pytest.approx(math.degrees(0.3))
+
+
+def _finite(obj: Any) -> bool:
+    if isinstance(obj, float):
+        return math.isfinite(obj)
+    if isinstance(obj, np.ndarray):
+        return not np.issubdtype(obj.dtype, np.floating) or bool(np.all(np.isfinite(obj)))
+    if isinstance(obj, dict):
+        return all(_finite(v) for v in obj.values())
+    if isinstance(obj, list | tuple):
+        return all(_finite(v) for v in obj)
+    return True
+
+
+def test_non_finite_overlays_are_never_sent(client):
+    """NaN/inf overlays are skipped or trimmed: no message carries a non-finite number."""
+    lesson = NanLesson("planar2")
+    renderer = Renderer(client, lesson, Sink())
+    render(renderer, lesson)
+    for m in client.messages:
+        assert _finite(m.as_serializable_dict()), type(m).__name__
+    drawn = renderer.scene.overlays.drawn
+    assert "/overlays/bad_arrow" not in drawn  # nothing finite to draw
+    assert drawn["/overlays/bad_points"].sent["points"].shape == (1, 3)  # inf row dropped
+    assert "/overlays/bad_line" not in drawn  # both segments touch a NaN point
+
+
+def test_ellipsoid_is_still_drawn_flat_at_a_singularity():
+    """A rank-deficient axes matrix gives a flat ellipsoid (floored scale), not nothing."""
+    axes = np.diag([0.5, 0.0, 0.0])
+    wxyz, scale = sanitize.ellipsoid_pose(axes, floor=1e-3)
+    assert scale == pytest.approx((0.5, 1e-3, 1e-3))
+    assert np.linalg.norm(wxyz) == pytest.approx(1.0)
+    assert sanitize.ellipsoid_pose(np.full((3, 3), np.nan), floor=1e-3) is None
+
+
+def test_ellipsoid_pose_reproduces_the_axes():
+    """Rotation and scale of the drawn sphere map the unit sphere onto {A u : |u| = 1}."""
+    rng = np.random.default_rng(3)
+    A = rng.normal(size=(3, 3))
+    wxyz, scale = sanitize.ellipsoid_pose(A, floor=0.0)
+    from app.scene import pose_matrix
+
+    M = pose_matrix(wxyz, np.zeros(3))[:3, :3] @ np.diag(scale)
+    np.testing.assert_allclose(M @ M.T, A @ A.T, atol=1e-9)  # same ellipsoid
+
+
+def test_sanitize_clamps_colors_and_drops_bad_rows():
+    """Colours are clamped to [0, 255]; non-finite rows of point arrays are dropped."""
+    assert sanitize.rgb8((2.0, -1.0, 0.5)) == (255, 0, 128)
+    assert sanitize.rgb8((math.nan, 0, 0)) == (128, 128, 128)
+    pts = sanitize.points3([[0, 0, 0], [math.nan, 1, 1], [1, 2, 3]])
+    assert pts is not None and pts.shape == (2, 3)
+    assert sanitize.points3([[math.inf, 0, 0]]) is None
+    assert sanitize.arrow((0, 0, 0), (0, 0, 0)) is None
+
+
+def test_planar_target_is_translation_only_in_the_plane(client):
+    """The planar target gizmo has rotations off and only x, y active."""
+    Renderer(client, FixtureLesson("planar2"), Sink())
+    gizmo = [m for m in client.messages if type(m).__name__ == "TransformControlsMessage"]
+    assert len(gizmo) == 1
+    assert gizmo[0].props.disable_rotations is True
+    assert tuple(gizmo[0].props.active_axes) == (True, True, False)
+
+
+def test_spatial_target_is_a_full_pose(client):
+    """The Panda's target gizmo allows rotations on every axis."""
+    Renderer(client, FixtureLesson("panda"), Sink())
+    (gizmo,) = [m for m in client.messages if type(m).__name__ == "TransformControlsMessage"]
+    assert gizmo.props.disable_rotations is False
+    assert tuple(gizmo.props.active_axes) == (True, True, True)
+
+
+def test_plots_are_throttled_to_ten_hertz(client):
+    """A plot changing every frame is resent at most every 0.1 s; the last value is flushed."""
+    drawer = PlotDrawer(client.gui, min_interval=0.1)
+
+    def plot(n: int) -> Plot:
+        x = np.arange(n, dtype=float)
+        return Plot("p", "P", "t [s]", x, (Series("y", x**2),))
+
+    assert drawer.draw([plot(1)], now=0.0) is None  # created at once
+    for k in range(2, 7):  # five changes within 50 ms
+        due = drawer.draw([plot(k)], now=0.01 * k)
+    assert drawer.sends == 0 and due == pytest.approx(0.1)
+    assert drawer.flush(now=0.1) is None
+    assert drawer.sends == 1
+    assert drawer.charts["p"].data[0].size == 6  # the latest data, not an older one
+
+
+def test_plot_x_axis_is_numeric(client):
+    """uPlot charts use a numeric (non-time) x scale."""
+    lesson = FixtureLesson("planar2")
+    renderer = Renderer(client, lesson, Sink())
+    render(renderer, lesson)
+    (chart,) = [m for m in client.messages if type(m).__name__ == "GuiUplotMessage"][:1]
+    assert chart.props.scales["x"]["time"] is False
+
+
+class ManualScheduler:
+    """Runs steps when told (no threads): the scheduler's contract, synchronously."""
+
+    def __init__(self) -> None:
+        self.woken = 0
+        self.inner = Scheduler(workers=0, min_interval=0.0)
+
+    def wake(self, session: Any, at: float | None = None) -> None:
+        self.woken += 1
+
+    def forget(self, session: Any) -> None:
+        pass
+
+    def run(self, session: Any) -> Any:
+        return self.inner._run(session)
+
+
+def make_session(client, shared, lesson_cls=FixtureLesson, robot="planar2"):
+    registry = Registry(extra_classes=[lesson_cls])
+    scheduler = ManualScheduler()
+    session = Session(client, registry, shared, scheduler, lesson_cls.id, robot)
+    scheduler.run(session)  # builds the picker, the lesson and the first render
+    return session, scheduler
+
+
+def test_lesson_exception_is_reported_to_the_student_only(client, shared):
+    """A bug in lesson code is logged and notified; the step returns, nothing propagates."""
+    session, scheduler = make_session(client, shared, BrokenLesson)
+    session.press("home")
+    scheduler.run(session)  # must not raise
+    assert any(
+        title == "Lesson error" and "RuntimeError" in body for title, body in client.notifications
+    )
+    session.control("kp", 0.0)  # the session still works afterwards
+    session.joint(0, 0.5)
+    scheduler.run(session)
+    assert session.lesson.q[0] == pytest.approx(0.5)
+
+
+def test_input_error_is_shown_and_changes_nothing(client, shared):
+    """A rejected input (NaN gain, NaN joint) is shown to the student; the state is unchanged."""
+    session, scheduler = make_session(client, shared)
+    kp, q = session.lesson.kp, session.lesson.q.copy()
+    session.control("kp", math.nan)
+    session.joint(0, math.inf)
+    scheduler.run(session)
+    assert session.lesson.kp == kp
+    np.testing.assert_array_equal(session.lesson.q, q)
+    assert [t for t, _ in client.notifications].count("Input rejected") == 2
+
+
+def test_a_burst_of_inputs_is_one_step(client, shared):
+    """Fifty slider events before a step are applied as one (the last value wins)."""
+    session, scheduler = make_session(client, shared)
+    session.lesson.kp = 0.0  # no controller pulling the arm back to the target
+    for k in range(50):
+        session.joint(0, 0.01 * k)
+    before = session.steps
+    scheduler.run(session)
+    assert session.steps == before + 1
+    assert session.lesson.q[0] == pytest.approx(0.49)
+
+
+def test_idle_session_computes_nothing(client, shared, monkeypatch):
+    """A step without inputs (and not animating) never calls the lesson's view()."""
+    session, scheduler = make_session(client, shared)
+    calls = []
+    monkeypatch.setattr(session.lesson, "view", lambda: calls.append(1))
+    assert scheduler.run(session) is None
+    assert calls == []
+
+
+def test_switching_lesson_rebuilds_the_panel(client, shared):
+    """Picking another robot removes the old panel and arm, and builds new ones."""
+    session, scheduler = make_session(client, shared)
+    old = session.renderer
+    client.take()
+    session.pick_robot("panda")
+    scheduler.run(session)
+    assert session.robot_name == "panda" and session.renderer is not old
+    sent = client.take()
+    assert "GuiRemoveMessage" in kinds(sent) and "RemoveSceneNodeMessage" in kinds(sent)
+    assert len(session.renderer.panel.joints.sliders) == 7
+
+
+def test_scheduler_coalesces_and_survives_exceptions():
+    """Wakes while queued coalesce into one step; an exception in one step stops nothing."""
+
+    class Stub:
+        closed = False
+
+        def __init__(self, fail: bool = False) -> None:
+            self.fail, self.steps, self.failed = fail, 0, 0
+
+        def step(self, now: float) -> None:
+            self.steps += 1
+            if self.fail:
+                raise RuntimeError("boom")
+
+        def step_failed(self, exc: Exception) -> None:
+            self.failed += 1
+
+    scheduler = Scheduler(workers=1, min_interval=0.05)
+    bad, good = Stub(fail=True), Stub()
+    scheduler.start()
+    try:
+        for _ in range(20):
+            scheduler.wake(good)
+        scheduler.wake(bad)
+        deadline = time.monotonic() + 2
+        while (good.steps < 1 or bad.failed < 1) and time.monotonic() < deadline:
+            time.sleep(0.01)
+        scheduler.wake(good)
+        time.sleep(0.2)
+    finally:
+        scheduler.stop()
+    assert bad.failed == 1
+    assert good.steps == 2  # 20 wakes → 1 step; the later wake → 1 more
+
+
+def test_overlay_colour_and_shape_changes_are_sent(client):
+    """A changed colour, point count or width updates the existing node (no re-create)."""
+    from app.overlays import OverlayDrawer
+    from lessons.view import Arrow, Points, Polyline
+
+    drawer = OverlayDrawer(client.scene, size=1.0)
+    line = np.array([[0.0, 0, 0], [1, 0, 0], [1, 1, 0]])
+    drawer.draw([Arrow("a", np.zeros(3), np.ones(3)), Polyline("l", line), Points("p", line)])
+    client.take()
+    drawer.draw(
+        [
+            Arrow("a", np.zeros(3), np.ones(3), color=(0.0, 1.0, 0.0)),
+            Polyline("l", line[:2], color=(1.0, 0.0, 0.0), width=4.0),
+            Points("p", line[:1], color=(0.0, 0.0, 1.0)),
+        ]
+    )
+    sent = client.take()
+    assert "ArrowMessage" not in kinds(sent) and "SceneNodeUpdateMessage" in kinds(sent)
+    updated: dict[str, set[str]] = {}
+    for m in sent:
+        if type(m).__name__ == "SceneNodeUpdateMessage":
+            updated.setdefault(m.name, set()).update(m.updates)
+    assert updated["/overlays/a"] == {"colors"}
+    assert {"points", "colors", "thickness"} <= updated["/overlays/l"]
+    assert {"points", "colors"} <= updated["/overlays/p"]
+    drawer.draw([])
+    assert kinds(client.take()).count("RemoveSceneNodeMessage") >= 3
