@@ -1,20 +1,28 @@
-"""Command line: ``jacobian-tutor [--host H] [--port P] [--no-browser] [--lesson ID]
-[--robot NAME] [--list]``.
+"""Command line: ``jacobian-tutor [serve] [--host H] [--port P] [--no-browser] [--lesson ID]
+[--robot NAME] [--list] [--code C | --no-code] [--instructor-code C] [--db PATH]``.
 
-Starts the server on 127.0.0.1 (a free port by default), prints the URL and opens the
-browser. Bad flags or names print one line and exit with code 2.
+Without ``serve``: a tutor for one person on 127.0.0.1 (a free port by default); it prints
+the URL and opens the browser. With ``serve``: a classroom server (default 0.0.0.0:8080, no
+browser) that prints the URL, a class access code every student must type with their name,
+and an instructor code that opens the dashboard. Progress goes to an SQLite file (``--db``).
+Bad flags or names print one line and exit with code 2.
 """
 
 from __future__ import annotations
 
 import argparse
 import logging
+import os
 import signal
+import sqlite3
 import sys
 import threading
 import webbrowser
 from collections.abc import Sequence
+from pathlib import Path
 
+from app.classroom import ClassConfig, new_code
+from app.progress import ProgressStore
 from app.registry import Registry
 from app.server import TutorServer
 from lessons.errors import InputError
@@ -46,8 +54,48 @@ def parser() -> argparse.ArgumentParser:
         default=[],
         help="also offer the lesson(s) of this importable module (LESSON or LESSONS)",
     )
+    p.add_argument("--code", metavar="CODE", help="class access code (serve: default random)")
+    p.add_argument(
+        "--no-code", action="store_true", help="classroom without an access code (trusted LAN)"
+    )
+    p.add_argument(
+        "--instructor-code", metavar="CODE", help="code that opens the dashboard (serve: random)"
+    )
+    p.add_argument(
+        "--db",
+        metavar="PATH",
+        default=None,
+        help=f"progress database (default {default_db()})",
+    )
     p.add_argument("-v", "--verbose", action="store_true", help="log more")
     return p
+
+
+def default_db() -> Path:
+    """``$XDG_DATA_HOME/jacobian-tutor/progress.sqlite3`` (``~/.local/share`` by default)."""
+    base = os.environ.get("XDG_DATA_HOME") or str(Path.home() / ".local" / "share")
+    return Path(base) / "jacobian-tutor" / "progress.sqlite3"
+
+
+def class_config(args: argparse.Namespace, serve: bool) -> ClassConfig:
+    """The class from the flags: codes (generated when serving) and the progress store."""
+    if args.code is not None and args.no_code:
+        raise InputError("--code and --no-code exclude each other")
+    for flag, value in (("--code", args.code), ("--instructor-code", args.instructor_code)):
+        if value is not None and not (value.isalnum() and 4 <= len(value) <= 32):
+            raise InputError(f"{flag} must be 4 to 32 letters or digits")
+    classroom = serve or args.code is not None or args.no_code or bool(args.instructor_code)
+    class_code = None if args.no_code else (args.code or (new_code() if serve else None))
+    instructor = args.instructor_code or (new_code(8) if classroom else None)
+    if class_code and instructor and class_code.upper() == instructor.upper():
+        raise InputError("the class code and the instructor code must differ")
+    path = Path(args.db) if args.db else default_db()
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        store = ProgressStore(path)
+    except (OSError, sqlite3.Error) as exc:
+        raise InputError(f"--db {path}: {exc}") from exc
+    return ClassConfig(store, class_code, instructor, ask_name=classroom)
 
 
 def list_lessons(registry: Registry) -> str:
@@ -66,7 +114,16 @@ def list_lessons(registry: Registry) -> str:
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the tutor; returns the process exit code."""
+    argv = list(sys.argv[1:] if argv is None else argv)
+    serve = bool(argv) and argv[0] == "serve"
+    if serve:
+        argv = argv[1:]
+        defaults = {"--host": "0.0.0.0", "--port": "8080"}
+        given = {a.split("=")[0] for a in argv}
+        argv = [x for k, v in defaults.items() if k not in given for x in (k, v)] + argv
     args = parser().parse_args(argv)
+    if serve:
+        args.no_browser = True
     logging.basicConfig(
         level=logging.INFO if args.verbose else logging.WARNING,
         format="%(asctime)s %(levelname)s %(name)s: %(message)s",
@@ -83,7 +140,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         print(list_lessons(registry))
         return 0
     try:
-        tutor = TutorServer(args.host, args.port, args.lesson, args.robot, registry)
+        config = class_config(args, serve)
+        tutor = TutorServer(args.host, args.port, args.lesson, args.robot, registry, config=config)
     except InputError as exc:
         return _fail(str(exc))
     try:
@@ -95,6 +153,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     if args.host in ("", "0.0.0.0", "::"):
         print(f"{PROG}: listening on every interface (no authentication!)", flush=True)
     print(f"{PROG}: serving at {tutor.url} (Ctrl-C to stop)", flush=True)
+    if config.ask_name:
+        code = config.class_code or "none (--no-code)"
+        print(f"{PROG}: class code: {code}   instructor code: {config.instructor_code}")
+        print(f"{PROG}: progress in {config.store.path if config.store else '(not kept)'}")
     print(tutor.url, flush=True)
     if not args.no_browser:
         webbrowser.open(tutor.url)

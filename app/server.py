@@ -14,6 +14,7 @@ import viser
 from viser import _messages
 
 from app.arms import SharedRobots
+from app.classroom import ClassConfig
 from app.registry import Registry
 from app.scheduler import Scheduler
 from app.session import Session
@@ -42,6 +43,8 @@ class TutorServer:
         robot: Robot to start with (default: the lesson's first).
         registry: Lessons offered (default: the catalog's importable lessons).
         workers: Scheduler worker threads.
+        config: Class code, instructor code and progress store (default: a local tutor
+            for one person, no code, progress not kept).
 
     Raises:
         InputError: No lesson could be loaded, or ``lesson_id`` / ``robot`` is unknown.
@@ -55,6 +58,7 @@ class TutorServer:
         robot: str | None = None,
         registry: Registry | None = None,
         workers: int = 2,
+        config: ClassConfig | None = None,
     ) -> None:
         self.registry = registry if registry is not None else Registry()
         if not self.registry.entries:
@@ -63,6 +67,7 @@ class TutorServer:
         self.lesson_id = lesson_id if lesson_id is not None else self.registry.ids()[0]
         self.robot = self.registry.check_robot(self.lesson_id, robot)
         self.host, self._port = host, port
+        self.config = config if config is not None else ClassConfig()
         self.scheduler = Scheduler(workers=workers)
         self.sessions: dict[int, Session] = {}
         self._lock = threading.Lock()
@@ -103,7 +108,14 @@ class TutorServer:
     async def _connect(self, client: viser.ClientHandle) -> None:
         assert self.shared is not None
         session = Session(
-            client, self.registry, self.shared, self.scheduler, self.lesson_id, self.robot
+            client,
+            self.registry,
+            self.shared,
+            self.scheduler,
+            self.lesson_id,
+            self.robot,
+            config=self.config,
+            roster=self.students,
         )
         with self._lock:
             self.sessions[client.client_id] = session
@@ -115,6 +127,11 @@ class TutorServer:
         if session is not None:
             session.close()
         log.info("student %d left (%d sessions)", client.client_id, len(self.sessions))
+
+    def students(self) -> list[Session]:
+        """Sessions of students who have joined (not the instructor's, not the join form's)."""
+        with self._lock:
+            return [s for s in self.sessions.values() if s.admitted and s.dashboard is None]
 
     def session_count(self) -> int:
         """Number of connected students."""

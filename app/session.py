@@ -12,13 +12,15 @@ import itertools
 import logging
 import threading
 import time
-from collections.abc import Hashable
+from collections.abc import Callable, Hashable, Sequence
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from app.arms import SharedRobots
+from app.classroom import LOCAL_STUDENT, ClassConfig, Dashboard, JoinForm, ProgressRecorder
 from app.gui import Picker
+from app.progress import Student
 from app.registry import Registry
 from app.renderer import ClientLike, Renderer
 from lessons.base import Lesson
@@ -54,6 +56,8 @@ class Session:
         scheduler: Scheduler,
         lesson_id: str,
         robot: str | None = None,
+        config: ClassConfig | None = None,
+        roster: Callable[[], Sequence[Session]] | None = None,
     ) -> None:
         self.client = client
         self.registry = registry
@@ -71,7 +75,40 @@ class Session:
         self._last_tick: float | None = None
         self._notified: dict[tuple[str, str], float] = {}
         self.steps = 0
-        scheduler.wake(self)
+        self.config = config if config is not None else ClassConfig()
+        self.display_name = LOCAL_STUDENT[0]
+        self.progress = ProgressRecorder(None, None)
+        self.dashboard: Dashboard | None = None
+        self.admitted = False
+        if self.config.ask_name:
+            # A classroom: nothing is built for this connection until code and name pass.
+            self._pending.clear()
+            self.join_form: JoinForm | None = JoinForm(
+                client.gui, self.config, self._admit, lambda: self._open_dashboard(roster)
+            )
+        else:
+            self.join_form = None
+            store = self.config.store
+            local = store.student(*LOCAL_STUDENT) if store is not None else None
+            self._admit(local, LOCAL_STUDENT[0])
+
+    # -- joining ---------------------------------------------------------------------------
+    def _admit(self, student: Student | None, name: str) -> None:
+        """Let the student in: their progress is kept, their first lesson gets built."""
+        self.display_name = name
+        self.progress = ProgressRecorder(self.config.store, student)
+        self.admitted = True
+        self._record(("lesson",), self.lesson_id)
+
+    def _open_dashboard(self, roster: Callable[[], Sequence[Session]] | None) -> None:
+        """This connection is the instructor's: show the dashboard instead of a lesson."""
+        self.dashboard = Dashboard(
+            self.client,
+            self.registry,
+            self.config,
+            roster or (lambda: ()),  # type: ignore[arg-type]
+        )
+        self.scheduler.wake(self.dashboard)
 
     # -- InputSink: called from viser's threads; record only -----------------------------
     def _record(self, key: Hashable, value: Any = None) -> None:
@@ -127,6 +164,7 @@ class Session:
         if inputs or ticked:
             view = lesson.view()
             due = renderer.render(view, lesson.controls(), now, self.pending_keys())
+            self.progress.record(self.lesson_id, view)
         else:
             due = renderer.flush(now)
         again = now + TICK_INTERVAL if lesson.animating() else None
@@ -159,6 +197,7 @@ class Session:
         robot = self.registry.check_robot(lesson_id, robot)
         self._ensure_meshes(robot)
         lesson = self.registry.create(lesson_id, robot)
+        self.progress.restore(lesson_id, lesson)
         if self.renderer is not None:
             self.renderer.remove()
             self.renderer = None
@@ -225,6 +264,9 @@ class Session:
         """Free the student's state (the browser disconnected)."""
         self.closed = True
         self.scheduler.forget(self)
+        if self.dashboard is not None:
+            self.dashboard.closed = True
+            self.scheduler.forget(self.dashboard)
         self.lesson = None
         self.renderer = None
         self.picker = None

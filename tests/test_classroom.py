@@ -1,0 +1,179 @@
+"""A class on one server: access code, names, instructor dashboard, progress across restarts."""
+
+from __future__ import annotations
+
+import asyncio
+import csv
+import io
+
+import pytest
+from wsclient import TutorClient
+
+from app.classroom import ClassConfig, same_code
+from app.cli import class_config, parser
+from app.progress import ProgressStore
+from app.server import TutorServer
+from lessons.errors import InputError
+
+pytestmark = pytest.mark.timeout(120)
+
+CODE, TEACHER = "K7Q2MX", "TEACH2026"
+ANSWER = {
+    "J[1,1] = ∂x/∂θ1": "-l1*sin(t1) - l2*sin(t1+t2)",
+    "J[1,2] = ∂x/∂θ2": "-l2*sin(t1+t2)",
+    "J[2,1] = ∂y/∂θ1": "l1*cos(t1) + l2*cos(t1+t2)",
+    "J[2,2] = ∂y/∂θ2": "l2*cos(t1+t2)",
+}
+
+
+def start(db, code: str | None = CODE) -> TutorServer:
+    config = ClassConfig(ProgressStore(db), code, TEACHER, ask_name=True)
+    server = TutorServer("127.0.0.1", 0, "jacobian-2dof", "planar2", config=config)
+    server.start()
+    return server
+
+
+@pytest.fixture
+def classroom(tmp_path):
+    server = start(tmp_path / "progress.sqlite3")
+    yield server
+    server.stop()
+
+
+async def join(port: int, code: str, name: str) -> TutorClient:
+    """A client that fills in the join form."""
+    client = await TutorClient.connect(port)
+    await client.wait_for(lambda c: c.find_gui("Join") is not None)
+    if c := client.find_gui("Class code"):
+        await client.set_value(c.label, code)  # type: ignore[arg-type]
+    await client.set_value("Your name", name)
+    await client.click("Join")
+    return client
+
+
+def has_lesson(c: TutorClient) -> bool:
+    return c.find_gui("q1 [°]") is not None
+
+
+async def pass_jacobian(client: TutorClient) -> None:
+    """Type the right Jacobian, submit each entry and press the lesson's check."""
+    await client.wait_for(lambda c: c.find_gui("Check my Jacobian") is not None, timeout=30)
+    for label, text in ANSWER.items():
+        await client.set_value(label, text)
+        await client.click(f"Check: {label}")
+    await client.click("Check my Jacobian")
+    await client.wait_for(lambda c: "1 of 3 checks passed" in c.markdown(), timeout=10)
+
+
+def test_wrong_code_builds_nothing(classroom):
+    """A wrong code gets a clear message and no lesson is built for that connection."""
+
+    async def scenario():
+        client = await join(classroom.port, "WRONG1", "Eve")
+        await client.wait_for(lambda c: "not right" in c.markdown())
+        await asyncio.sleep(0.5)
+        assert not has_lesson(client)
+        (session,) = classroom.sessions.values()
+        assert session.lesson is None and not session.admitted
+        await client.close()
+
+    asyncio.run(scenario())
+
+
+def test_right_code_and_name_join(classroom):
+    """The right code (any case) and a name build the lesson; a blank name is refused."""
+
+    async def scenario():
+        nameless = await join(classroom.port, CODE, "   ")
+        await nameless.wait_for(lambda c: "name" in c.markdown() and "✗" in c.markdown())
+        assert not has_lesson(nameless)
+        client = await join(classroom.port, CODE.lower(), "Ada")
+        await client.wait_for(has_lesson, timeout=30)
+        assert [s.display_name for s in classroom.students()] == ["Ada"]
+        await client.close()
+        await nameless.close()
+
+    asyncio.run(scenario())
+
+
+def test_progress_survives_restart(tmp_path):
+    """A check passed before a server restart is passed again when the student rejoins."""
+    db = tmp_path / "progress.sqlite3"
+
+    async def first(port: int) -> None:
+        client = await join(port, CODE, "Ada")
+        await pass_jacobian(client)
+        await client.close()
+
+    async def second(port: int) -> str:
+        client = await join(port, CODE, "Ada")
+        await client.wait_for(lambda c: "1 of 3 checks passed" in c.markdown(), timeout=30)
+        text = client.markdown()
+        await client.close()
+        return text
+
+    server = start(db)
+    try:
+        asyncio.run(first(server.port))
+    finally:
+        server.stop()
+    rows = list(csv.DictReader(io.StringIO(ProgressStore(db).export_csv(CODE))))
+    assert {
+        "name": "Ada",
+        "lesson": "jacobian-2dof",
+        "exercise": "jacobian",
+        "passed": "True",
+    }.items() <= rows[-1].items()
+    server = start(db)  # a new process would open the same file the same way
+    try:
+        assert "passed on an earlier visit" in asyncio.run(second(server.port))
+    finally:
+        server.stop()
+
+
+def test_instructor_dashboard(classroom):
+    """The instructor code opens the dashboard: it lists students and sends them to a lesson."""
+
+    async def scenario():
+        ada = await join(classroom.port, CODE, "Ada")
+        await ada.wait_for(has_lesson, timeout=30)
+        teacher = await join(classroom.port, TEACHER, "")
+        await teacher.wait_for(lambda c: "Ada" in c.markdown() and "jacobian-2dof" in c.markdown())
+        assert not has_lesson(teacher)
+        assert classroom.students() == [
+            s for s in classroom.sessions.values() if s.display_name == "Ada"
+        ]
+        await teacher.set_value("Lesson", "manipulability")
+        await teacher.click("Send everyone to this lesson")
+        await ada.wait_for(lambda c: "Singular values and the ellipse" in c.markdown(), timeout=30)
+        await teacher.wait_for(lambda c: "manipulability" in c.markdown(), timeout=10)
+        await ada.close()
+        await teacher.close()
+
+    asyncio.run(scenario())
+
+
+def test_codes_compare_safely():
+    """Codes match ignoring case and spaces; non-text and huge input never match."""
+    assert same_code(" k7q2 mx ", CODE)
+    assert not same_code("K7Q2M", CODE)
+    assert not same_code(None, CODE) and not same_code("K" * 10_000, CODE)
+
+
+def test_cli_class_flags(tmp_path):
+    """serve generates codes; --no-code and --code exclude each other; bad codes are refused."""
+    db = str(tmp_path / "p.sqlite3")
+    cfg = class_config(parser().parse_args(["--db", db]), serve=True)
+    assert (
+        cfg.ask_name
+        and cfg.class_code
+        and cfg.instructor_code
+        and cfg.class_code != cfg.instructor_code
+    )
+    local = class_config(parser().parse_args(["--db", db]), serve=False)
+    assert not local.ask_name and local.class_code is None and local.instructor_code is None
+    open_class = class_config(parser().parse_args(["--db", db, "--no-code"]), serve=True)
+    assert open_class.ask_name and open_class.class_code is None
+    for bad in (["--code", "AB"], ["--code", "AB CD"], ["--code", "ABCD", "--no-code"]):
+        with pytest.raises(InputError):
+            class_config(parser().parse_args(["--db", db, *bad]), serve=True)
