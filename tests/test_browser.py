@@ -150,3 +150,61 @@ def test_screenshots_of_every_lesson_and_the_panda(page):
         path = out / f"{entry.id}.png"
         assert path.stat().st_size > 20_000, path
     assert (out / "panda.png").stat().st_size > 20_000
+
+
+def _start_classroom(db: Path):
+    """``jacobian-tutor serve`` on 127.0.0.1 with known codes; returns (process, port)."""
+    import re
+    import subprocess
+    import sys
+    import time
+
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "app", "serve", "--host", "127.0.0.1", "--port", "0",
+         "--code", "K7Q2MX", "--instructor-code", "TEACH2026", "--db", str(db)],
+        cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
+    )  # fmt: skip
+    assert proc.stdout is not None
+    deadline = time.monotonic() + 60
+    for line in proc.stdout:
+        match = re.search(r"serving at http://127\.0\.0\.1:(\d+)/", line)
+        if match:
+            return proc, int(match.group(1))
+        if time.monotonic() > deadline:
+            break
+    proc.kill()
+    raise RuntimeError("the classroom server did not print its URL")
+
+
+def _join(browser, port: int, code: str, name: str):
+    page = browser.new_page(viewport=shots.VIEWPORT)
+    page.goto(f"http://127.0.0.1:{port}/")
+    page.get_by_text("Connected").first.wait_for(timeout=60_000)
+    page.get_by_role("button", name="Join").wait_for(timeout=60_000)
+    boxes = page.get_by_role("textbox")
+    boxes.nth(0).fill(code)
+    boxes.nth(1).fill(name)
+    page.get_by_role("button", name="Join").click()
+    return page
+
+
+def test_access_code_and_instructor_dashboard(browser, tmp_path):
+    """In Chromium: a wrong code is refused, the right one opens the lesson, and the
+    instructor code shows a dashboard listing the student."""
+    proc, port = _start_classroom(tmp_path / "progress.sqlite3")
+    try:
+        wrong = _join(browser, port, "NOPE00", "Eve")
+        wrong.get_by_text("That class code is not right").wait_for(timeout=30_000)
+        assert wrong.get_by_role("slider").count() == 0  # no lesson was built
+        wrong.close()
+        student = _join(browser, port, "k7q2mx", "Ada Lovelace")
+        student.get_by_role("slider").first.wait_for(timeout=60_000)
+        teacher = _join(browser, port, "TEACH2026", "")
+        teacher.get_by_text("Instructor dashboard").first.wait_for(timeout=30_000)
+        teacher.get_by_text("Ada Lovelace").first.wait_for(timeout=30_000)
+        assert "1 student(s) connected" in teacher.inner_text("body")
+        teacher.screenshot(path=str(ROOT / "docs" / "screenshots" / "dashboard.png"))
+        student.close()
+        teacher.close()
+    finally:
+        shots.stop_server(proc)
