@@ -1,0 +1,564 @@
+"""Several tutor processes behind nginx (``deploy/``): sticky routing, isolated students,
+one shared progress database.
+
+Two backends are started as an instructor would (``python -m app serve``, one class code,
+one ``--db`` file), each in a different lesson so a client can tell from its panel which
+backend it reached; nginx is started from ``deploy/nginx.conf.template`` in ``tmp_path``. Clients connect through nginx
+from different loopback source addresses (127.0.0.2, 127.0.0.3, …: Linux routes all of
+127.0.0.0/8 to ``lo``), which is what students on different laptops look like to nginx.
+
+Needs Debian's ``nginx`` (``apt-get install -y nginx``); without it these tests skip with
+the reason, and fail when the environment variable ``CI`` is set.
+"""
+
+from __future__ import annotations
+
+import asyncio
+import contextlib
+import http.client
+import importlib.util
+import os
+import queue
+import re
+import shutil
+import socket
+import subprocess
+import sys
+import threading
+import time
+from collections.abc import Iterator
+from dataclasses import dataclass
+from pathlib import Path
+
+import pytest
+import viser
+import websockets
+from websockets.typing import Subprotocol
+from wsclient import CAMERA, TutorClient
+
+from app.progress import ProgressStore
+from lessons.catalog import lesson_class
+
+pytestmark = [pytest.mark.timeout(240), pytest.mark.slow]
+
+ROOT = Path(__file__).resolve().parents[1]
+ARM = "/robots/planar2"
+LESSONS = ("jacobian-2dof", "manipulability")  # backend A, backend B
+TITLES = {lesson: lesson_class(lesson).title for lesson in LESSONS}
+SOURCES = [f"127.0.0.{k}" for k in range(2, 40)]  # stand-ins for the lab's laptops
+CLASS_CODE, INSTRUCTOR_CODE = "TESTCLASS", "TESTTEACH"
+SHARED_DB = "shared.sqlite3"
+EXERCISES = {  # lesson -> (answers typed, button pressed): a pass and a fail
+    "jacobian-2dof": (
+        {
+            "J[1,1] = ∂x/∂θ1": "-l1*sin(t1) - l2*sin(t1+t2)",
+            "J[1,2] = ∂x/∂θ2": "-l2*sin(t1+t2)",
+            "J[2,1] = ∂y/∂θ1": "l1*cos(t1) + l2*cos(t1+t2)",
+            "J[2,2] = ∂y/∂θ2": "l2*cos(t1+t2)",
+        },
+        "Check my Jacobian",
+    ),
+    "manipulability": ({}, "Check κ"),
+}
+
+
+def _load_renderer():
+    spec = importlib.util.spec_from_file_location(
+        "render_nginx_conf", ROOT / "deploy" / "render_nginx_conf.py"
+    )
+    assert spec is not None and spec.loader is not None
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+render_nginx_conf = _load_renderer()
+
+
+def nginx_binary() -> str:
+    """The nginx executable, or skip (fail under ``CI``) with the reason."""
+    found = shutil.which("nginx") or next(
+        (p for p in ("/usr/sbin/nginx", "/usr/local/sbin/nginx") if os.access(p, os.X_OK)), None
+    )
+    if found is None:
+        reason = "nginx is not installed (apt-get install -y nginx)"
+        if os.environ.get("CI"):
+            pytest.fail(f"the nginx tests need nginx under CI: {reason}")
+        pytest.skip(reason)
+    return found
+
+
+def free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return int(s.getsockname()[1])
+
+
+# -- processes -------------------------------------------------------------------------
+
+
+@dataclass
+class Backend:
+    lesson: str
+    proc: subprocess.Popen[str]
+    port: int
+    output: list[str]
+
+
+def _drain(proc: subprocess.Popen[str], lines: queue.Queue[str], keep: list[str]) -> None:
+    assert proc.stdout is not None
+    for line in proc.stdout:  # keep reading so a chatty backend never blocks on its pipe
+        keep.append(line)
+        lines.put(line)
+
+
+def start_backend(lesson: str, db: Path, timeout: float = 90.0) -> Backend:
+    """``python -m app serve --host 127.0.0.1 --port 0 --lesson LESSON --db DB`` (the
+    classroom mode, with the class code), as ``deploy/run_class.sh`` starts each backend;
+    waits for its URL line."""
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "app", "serve", "--host", "127.0.0.1", "--port", "0"]
+        + ["--lesson", lesson, "--robot", "planar2", "--db", str(db)]
+        + ["--code", CLASS_CODE, "--instructor-code", INSTRUCTOR_CODE],
+        cwd=ROOT,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.STDOUT,
+        text=True,
+    )
+    lines: queue.Queue[str] = queue.Queue()
+    keep: list[str] = []
+    threading.Thread(target=_drain, args=(proc, lines, keep), daemon=True).start()
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        try:
+            line = lines.get(timeout=0.5)
+        except queue.Empty:
+            if proc.poll() is not None:
+                break
+            continue
+        match = re.search(r"serving at http://127\.0\.0\.1:(\d+)/", line)
+        if match:
+            return Backend(lesson, proc, int(match.group(1)), keep)
+    stop(proc)
+    raise AssertionError(f"backend {lesson} did not print its URL:\n{''.join(keep)}")
+
+
+def stop(proc: subprocess.Popen[str], timeout: float = 15.0) -> None:
+    if proc.poll() is None:
+        proc.terminate()
+        try:
+            proc.wait(timeout=timeout)
+        except subprocess.TimeoutExpired:
+            proc.kill()
+            proc.wait(timeout=timeout)
+
+
+@dataclass
+class Nginx:
+    proc: subprocess.Popen[str]
+    port: int
+    prefix: Path
+
+    def access_log(self) -> list[tuple[str, str, str]]:
+        """``(remote address, request line, upstream address)`` of each logged request."""
+        path = self.prefix / "access.log"
+        text = path.read_text(encoding="utf-8") if path.exists() else ""
+        pattern = r'^(\S+) \[[^\]]*\] "([^"]*)" \d+ upstream=(\S+)'
+        return [(m[1], m[2], m[3]) for m in re.finditer(pattern, text, re.M)]
+
+
+STICKY = "hash $remote_addr consistent;"
+
+
+def start_nginx(binary: str, prefix: Path, backends: list[Backend], balance: str = STICKY) -> Nginx:
+    """nginx in the foreground with the rendered template, listening on 127.0.0.1
+    (``balance`` replaces the template's balancing directive, for comparisons)."""
+    error_log = prefix / "error.log"
+    for _ in range(3):  # the free port may be taken between probing and binding
+        port = free_port()
+        conf = prefix / "nginx.conf"
+        text = render_nginx_conf.render(
+            f"127.0.0.1:{port}", [f"127.0.0.1:{b.port}" for b in backends]
+        )
+        assert STICKY in text
+        conf.write_text(text.replace(STICKY, balance), encoding="utf-8")
+        proc = subprocess.Popen(
+            [binary, "-c", str(conf), "-p", f"{prefix}/", "-e", str(error_log)]
+            + ["-g", "daemon off;"],
+            stdout=subprocess.PIPE,
+            stderr=subprocess.STDOUT,
+            text=True,
+        )
+        deadline = time.monotonic() + 15
+        while time.monotonic() < deadline and proc.poll() is None:
+            with contextlib.suppress(OSError), socket.create_connection(("127.0.0.1", port), 0.5):
+                return Nginx(proc, port, prefix)
+            time.sleep(0.05)
+        stop(proc)
+    log = error_log.read_text(encoding="utf-8") if error_log.exists() else ""
+    out = proc.stdout.read() if proc.stdout is not None else ""
+    raise AssertionError(f"nginx did not start:\n{out}\n{log}")
+
+
+@pytest.fixture
+def nginx_binary_path() -> str:
+    return nginx_binary()
+
+
+@pytest.fixture
+def classroom(
+    request: pytest.FixtureRequest, tmp_path: Path, nginx_binary_path: str
+) -> Iterator[tuple[Nginx, list[Backend]]]:
+    """Two backends sharing one progress database, nginx in front; all stopped after.
+    Parametrize indirectly with another balancing directive to compare."""
+    balance = getattr(request, "param", STICKY)
+    backends: list[Backend] = []
+    nginx: Nginx | None = None
+    try:
+        for lesson in LESSONS:
+            backends.append(start_backend(lesson, tmp_path / SHARED_DB))
+        nginx = start_nginx(nginx_binary_path, tmp_path, backends, balance)
+        yield nginx, backends
+    finally:
+        if nginx is not None:
+            stop(nginx.proc)
+        for b in backends:
+            stop(b.proc)
+
+
+# -- clients ---------------------------------------------------------------------------
+
+
+async def connect_from(source: str, port: int) -> TutorClient:
+    """A raw viser client whose TCP connection comes from ``source`` (a 127.x address)."""
+    ws = await websockets.connect(
+        f"ws://127.0.0.1:{port}",
+        subprotocols=[Subprotocol(f"viser-v{viser.__version__}")],
+        max_size=None,
+        open_timeout=10,
+        local_addr=(source, 0),  # passed on to loop.create_connection
+    )
+    client = TutorClient(ws)
+    await client.send(CAMERA)
+    return client
+
+
+def lesson_of(client: TutorClient) -> str | None:
+    """Which backend the client reached: the lesson whose header its panel shows."""
+    text = client.markdown()
+    found = [lesson for lesson, title in TITLES.items() if f"## {title}" in text]
+    return found[0] if len(found) == 1 else None
+
+
+def arm_poses(client: TutorClient) -> dict[str, tuple[tuple[float, ...], tuple[float, ...]]]:
+    return {k: v for k, v in client.poses(ARM).items() if k.count("/") <= 4}
+
+
+def _ready(c: TutorClient) -> bool:
+    node = c.node(f"{ARM}/j1/j2")
+    return (
+        lesson_of(c) is not None
+        and c.find_gui("q1 [°]") is not None
+        and node is not None
+        and node.owner != ""
+    )
+
+
+def student_name(source: str) -> str:
+    return "student " + source.rsplit(".", 1)[1]
+
+
+async def land(source: str, port: int) -> tuple[TutorClient, str]:
+    """Connect from ``source`` and join the class (code + name, as a student does);
+    returns the client once its lesson panel and arm arrived, and the lesson."""
+    client = await connect_from(source, port)
+    try:
+        await client.wait_for(lambda c: c.find_gui("Join") is not None, timeout=30)
+        await client.set_value("Class code", CLASS_CODE)
+        await client.set_value("Your name", student_name(source))
+        await client.click("Join")
+        await client.wait_for(_ready, timeout=30)
+    except (TimeoutError, asyncio.TimeoutError, ConnectionError) as exc:
+        await client.close()
+        raise AssertionError(
+            f"{source}: no lesson panel and arm after joining (close code"
+            f" {client.close_code}, {client.stats.frames} frames,"
+            f" markdown {client.markdown()[:300]!r})"
+        ) from exc
+    lesson = lesson_of(client)
+    assert lesson is not None
+    return client, lesson
+
+
+def get_page(source: str, port: int) -> tuple[int, bytes]:
+    """``GET /`` through nginx from ``source``: (status, body)."""
+    conn = http.client.HTTPConnection("127.0.0.1", port, timeout=10, source_address=(source, 0))
+    try:
+        conn.request("GET", "/")
+        response = conn.getresponse()
+        return response.status, response.read()
+    finally:
+        conn.close()
+
+
+# -- tests -----------------------------------------------------------------------------
+
+
+def test_render_fills_every_placeholder_and_checks_addresses():
+    """The template renders to a config with the listen address and one line per backend."""
+    text = render_nginx_conf.render("0.0.0.0:8080", ["127.0.0.1:8101", "127.0.0.1:8102"])
+    assert "{{" not in text and "listen 0.0.0.0:8080;" in text
+    assert "server 127.0.0.1:8101;" in text and "server 127.0.0.1:8102;" in text
+    assert "hash $remote_addr consistent;" in text and "ip_hash" not in text.split("#")[0]
+    assert "proxy_set_header Connection $connection_upgrade;" in text
+    assert "proxy_buffering off;" in text and "proxy_read_timeout 1h;" in text
+    for bad in ("8080", "127.0.0.1:0", "127.0.0.1:70000", "host:port", "a b:80"):
+        with pytest.raises(ValueError):
+            render_nginx_conf.render(bad, ["127.0.0.1:8101"])
+        with pytest.raises(ValueError):
+            render_nginx_conf.render("127.0.0.1:8080", [bad])
+    with pytest.raises(ValueError):
+        render_nginx_conf.render("127.0.0.1:8080", [])
+
+
+def test_rendered_config_passes_nginx_t(tmp_path, nginx_binary_path):
+    """``nginx -t`` accepts the rendered config without any file from /etc/nginx."""
+    conf = tmp_path / "nginx.conf"
+    assert render_nginx_conf.main(["--backend", "127.0.0.1:8101", "-o", str(conf)]) == 0
+    out = subprocess.run(
+        [nginx_binary_path, "-t", "-c", str(conf), "-p", f"{tmp_path}/"]
+        + ["-e", str(tmp_path / "error.log")],
+        capture_output=True,
+        text=True,
+        timeout=30,
+    )
+    assert out.returncode == 0, out.stderr
+    assert "test is successful" in out.stderr
+
+
+def test_two_backends_behind_nginx_sticky_and_isolated(classroom):
+    """Students from different addresses land on both backends; each address always
+    reaches the same backend (page, websocket, reconnects); each student's arm keeps
+    its own state."""
+    nginx, backends = classroom
+    port = nginx.port
+    upstream_lesson = {f"127.0.0.1:{b.port}": b.lesson for b in backends}
+
+    async def scenario() -> tuple[dict[str, str], tuple[str, str]]:
+        seen: dict[str, str] = {}  # source address -> lesson (= backend) it reached
+        first: dict[str, tuple[str, TutorClient]] = {}  # lesson -> (source, open client)
+        for source in SOURCES:
+            client, lesson = await land(source, port)
+            seen[source] = lesson
+            if lesson in first:
+                await client.close()
+            else:
+                first[lesson] = (source, client)
+            if len(first) == len(LESSONS):
+                break
+        assert len(first) == len(LESSONS), f"every address landed on one backend: {seen}"
+        (src_a, a), (src_b, b) = first[LESSONS[0]], first[LESSONS[1]]
+
+        # Each student moves their own arm; the other's does not move.
+        a0, b0 = arm_poses(a), arm_poses(b)
+        await a.set_slider("q1 [°]", 80.0)
+        await a.wait_for(lambda c: arm_poses(c)[f"{ARM}/j1"] != a0[f"{ARM}/j1"])
+        await asyncio.sleep(0.8)
+        a1 = arm_poses(a)
+        assert arm_poses(b) == b0
+        await b.set_slider("q2 [°]", -45.0)
+        await b.wait_for(lambda c: arm_poses(c)[f"{ARM}/j1/j2"] != b0[f"{ARM}/j1/j2"])
+        await asyncio.sleep(0.8)
+        b1 = arm_poses(b)
+        assert arm_poses(a) == a1 and a1 != a0 and b1 != b0
+        assert b1[f"{ARM}/j1"] == b0[f"{ARM}/j1"]  # B moved q2 only
+
+        # Each tries their lesson's exercise: attempts on both backends, for one database.
+        for client, lesson in ((a, LESSONS[0]), (b, LESSONS[1])):
+            answers, button = EXERCISES[lesson]
+            for label, answer in answers.items():
+                await client.set_value(label, answer)
+                await client.click(f"Check: {label}")  # each answer field has its submit
+            await client.click(button)
+
+        # Sticky: every address, on reconnecting, reaches the backend it reached before
+        # (twice for the two students, once for the others), while A and B stay open.
+        for source, lesson in [*seen.items(), (src_a, LESSONS[0]), (src_b, LESSONS[1])]:
+            again, lesson_again = await land(source, port)
+            await again.close()
+            assert lesson_again == lesson, f"{source} moved from {lesson} to {lesson_again}"
+
+        # A and B kept their state through the other connections to their backends.
+        await asyncio.sleep(0.5)
+        assert arm_poses(a) == a1 and arm_poses(b) == b1
+        assert not a.closed.is_set() and not b.closed.is_set()
+        await a.close()
+        await b.close()
+        print(f"addresses tried until both backends were reached: {seen}")
+        return seen, (src_a, src_b)
+
+    seen, students = asyncio.run(scenario())
+
+    # The page itself (plain HTTP) is served through nginx, by the same backend.
+    for source in seen:
+        status, body = get_page(source, port)
+        assert status == 200 and b"<html" in body.lower()
+
+    # nginx's own record: one upstream per client address, the one its panel showed.
+    deadline = time.monotonic() + 10  # websocket lines are written when they close
+    while time.monotonic() < deadline:
+        log = nginx.access_log()
+        # per address: its first websocket, a reconnect, the page; A and B reconnected twice
+        if sum(1 for _, request, _ in log if request.startswith("GET / ")) >= 3 * len(seen) + 2:
+            break
+        time.sleep(0.1)
+    by_source: dict[str, set[str]] = {}
+    for remote, _, upstream in log:
+        by_source.setdefault(remote, set()).add(upstream)
+    assert set(by_source) == set(seen), log
+    for source, lesson in seen.items():
+        (upstream,) = by_source[source]
+        assert upstream_lesson[upstream] == lesson, (source, upstream, lesson)
+
+    # One progress file for the class: everyone who joined, on either backend, is in it,
+    # with the attempts made on both backends — the export needs no merge.
+    store = ProgressStore(nginx.prefix / SHARED_DB)
+    try:
+        name_a, name_b = (student_name(s) for s in students)
+        deadline = time.monotonic() + 10
+        while True:
+            summary = {name: (passed, n) for name, passed, n in store.summary(CLASS_CODE)}
+            done = summary.get(name_a, (0, 0))[0] >= 1 and summary.get(name_b, (0, 0))[1] >= 1
+            if done or time.monotonic() > deadline:
+                break
+            time.sleep(0.1)
+        assert set(summary) == {student_name(s) for s in seen}
+        assert summary[name_a][0] >= 1, summary  # the right Jacobian passed, on backend A
+        assert summary[name_b] == (0, 1), summary  # κ checked (too high), on backend B
+        rows = store.export_csv(CLASS_CODE).splitlines()[1:]
+        assert {row.split(",")[2] for row in rows} == set(LESSONS)
+    finally:
+        store.close()
+
+
+@pytest.mark.parametrize("classroom", ["ip_hash;"], indirect=True)
+def test_ip_hash_would_put_a_whole_subnet_on_one_backend(classroom):
+    """Why the template does not use ``ip_hash``: it keys on the first three octets of an
+    IPv4 address, so every laptop of one /24 lab network reaches the same backend."""
+    nginx, _ = classroom
+
+    async def scenario() -> dict[str, str]:
+        reached: dict[str, str] = {}
+        for source in SOURCES[:8]:
+            client, reached[source] = await land(source, nginx.port)
+            await client.close()
+        return reached
+
+    reached = asyncio.run(scenario())
+    assert len(set(reached.values())) == 1, reached
+
+
+def test_run_class_script_serves_a_class_and_stops_cleanly(tmp_path, nginx_binary_path):
+    """``deploy/run_class.sh`` as documented: two backends and nginx come up, a student
+    joins through nginx, progress lands in the class directory's database, and SIGTERM
+    (Ctrl-C) stops nginx and every backend."""
+    import psutil
+
+    port = free_port()
+    env = {
+        **os.environ,
+        "BACKENDS": "2",
+        "LISTEN": f"127.0.0.1:{port}",
+        "CLASS_DIR": str(tmp_path / "class"),
+        "CLASS_CODE": CLASS_CODE,
+        "INSTRUCTOR_CODE": INSTRUCTOR_CODE,
+        "TUTOR": f"{sys.executable} -m app",
+        "PYTHON": sys.executable,
+        "NGINX": nginx_binary_path,
+    }
+    script = subprocess.Popen(
+        ["bash", str(ROOT / "deploy" / "run_class.sh"), "--"]
+        + ["--lesson", LESSONS[1], "--robot", "planar2"],
+        cwd=ROOT,
+        env=env,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.STDOUT,
+        text=True,
+    )
+    lines: queue.Queue[str] = queue.Queue()
+    keep: list[str] = []
+    threading.Thread(target=_drain, args=(script, lines, keep), daemon=True).start()
+    children: list[psutil.Process] = []
+    try:
+        deadline = time.monotonic() + 90
+        while not any("students open" in line for line in keep):
+            assert time.monotonic() < deadline and script.poll() is None, "".join(keep)
+            time.sleep(0.1)
+        children = psutil.Process(script.pid).children(recursive=True)
+        assert len(children) >= 3, children  # two backends and nginx (master + worker)
+        assert f"class code: {CLASS_CODE}" in "".join(keep)
+
+        async def scenario() -> str:
+            client, lesson = await land(SOURCES[0], port)
+            await client.click("Check κ")
+            feedback = re.compile(r"κ = \S+ (is \S+ above the target|< \S+: the ellipse)")
+            await client.wait_for(lambda c: feedback.search(c.markdown()) is not None)
+            await client.close()
+            return lesson
+
+        assert asyncio.run(scenario()) == LESSONS[1]
+        assert get_page(SOURCES[1], port)[0] == 200
+        store = ProgressStore(tmp_path / "class" / "progress.sqlite3")
+        try:
+            expected = [(student_name(SOURCES[0]), 0, 1)]
+            deadline = time.monotonic() + 10
+            while store.summary(CLASS_CODE) != expected and time.monotonic() < deadline:
+                time.sleep(0.1)
+            assert store.summary(CLASS_CODE) == expected
+        finally:
+            store.close()
+    finally:
+        script.terminate()  # what Ctrl-C does: the script's trap stops its processes
+        try:
+            script.wait(timeout=30)
+        finally:
+            for child in children:  # only if the trap failed: leave nothing running
+                with contextlib.suppress(psutil.NoSuchProcess):
+                    child.kill()
+    assert not [c for c in children if c.is_running() and c.status() != "zombie"]
+
+
+_WRITER = """
+import sys
+from app.progress import ProgressStore
+path, who, n = sys.argv[1], sys.argv[2], int(sys.argv[3])
+store = ProgressStore(path)
+token = store.student(who, "CLASS").token
+for j in range(n):
+    store.record(token, "manipulability", f"e{j}", j % 2 == 0)
+store.close()
+"""
+
+
+def test_two_processes_share_one_progress_database(tmp_path):
+    """The shared-database choice: two processes (as two backends) write attempts into one
+    SQLite file at the same time; nothing is lost and one export sees everyone."""
+    db = tmp_path / "shared.sqlite3"
+    ProgressStore(db).close()  # create the schema once, as the first backend does
+    n, writers = 200, ("ada", "bob", "cyd", "dan")
+    t0 = time.perf_counter()
+    procs = [
+        subprocess.Popen([sys.executable, "-c", _WRITER, str(db), who, str(n)], cwd=ROOT)
+        for who in writers
+    ]
+    for p in procs:
+        assert p.wait(timeout=120) == 0
+    elapsed = time.perf_counter() - t0
+    store = ProgressStore(db)
+    try:
+        csv_rows = store.export_csv("CLASS").strip().splitlines()
+        assert len(csv_rows) == 1 + n * len(writers)
+        assert store.summary("CLASS") == [(who, n // 2, n) for who in writers]
+    finally:
+        store.close()
+    print(f"{len(writers)} processes x {n} attempts into one SQLite file: {elapsed:.2f} s")
