@@ -8,20 +8,27 @@
   restores a returning student's passes into a new lesson.
 - :class:`Dashboard`: the instructor's panel — connected students, their lesson and passed
   exercises, "send everyone to a lesson", and a CSV export.
+- :class:`ClassSync`: one per process of a class with a store: every :data:`SYNC_PERIOD`
+  seconds, in one transaction, it writes who is connected here (``presence``) and fetches
+  the instructor's new commands, which it applies to its own students. With several
+  backends behind nginx, the dashboard thus sees, and sends, the whole class.
 """
 
 from __future__ import annotations
 
 import hmac
+import logging
+import os
 import secrets
+import threading
 import time
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any
 
 import viser
 
-from app.progress import ProgressStore, Student
+from app.progress import Here, Present, ProgressStore, Student
 from app.registry import Registry
 from lessons.base import Lesson
 from lessons.view import View
@@ -32,6 +39,10 @@ if TYPE_CHECKING:
 CODE_ALPHABET = "ABCDEFGHJKLMNPQRSTUVWXYZ23456789"  # no 0/O, 1/I: easy to read aloud
 LOCAL_STUDENT = ("you", "local")  # the one student of a local, code-less tutor
 DASHBOARD_REFRESH = 2.0  # seconds between refreshes of the instructor's table
+SYNC_PERIOD = 2.0  # seconds between two presence writes / command polls of a backend
+STALE_AFTER = 3 * SYNC_PERIOD  # a presence row older than this: that student is gone
+
+log = logging.getLogger(__name__)
 
 
 def new_code(length: int = 6) -> str:
@@ -56,12 +67,15 @@ class ClassConfig:
         class_code: Code a student must type (None: no code).
         instructor_code: Code that opens the instructor dashboard (None: no dashboard).
         ask_name: Show the join form (False: a local tutor for one person, no form).
+        sync: This process's presence/command job (set by the server of a class with a
+            store; None: the dashboard sees only this process's students).
     """
 
     store: ProgressStore | None = None
     class_code: str | None = None
     instructor_code: str | None = None
     ask_name: bool = False
+    sync: ClassSync | None = field(default=None, repr=False, compare=False)
 
     @property
     def class_key(self) -> str:
@@ -202,10 +216,7 @@ class Dashboard:
 
         @self.gui_send.on_click
         def _(_: Any) -> None:
-            sessions = list(self.students())
-            for session in sessions:
-                session.pick_lesson(self.gui_lesson.value)
-            self.gui_status.content = f"Sent {len(sessions)} student(s) to {self.gui_lesson.value}."
+            self.send(self.gui_lesson.value)
 
         @self.gui_export.on_click
         def _(_: Any) -> None:
@@ -217,8 +228,24 @@ class Dashboard:
             self.client.send_file_download(f"progress-{stamp}.csv", csv_text.encode())
             self.gui_status.content = "Progress exported."
 
+    def send(self, lesson_id: str) -> None:
+        """Send every student of the class to a lesson: through the database to every
+        backend (this one included), or directly to this process's students (no store)."""
+        sync = self.config.sync
+        if sync is not None:
+            sync.send(lesson_id)
+            count = len(sync.present())
+        else:
+            sessions = list(self.students())
+            for session in sessions:
+                session.pick_lesson(lesson_id)
+            count = len(sessions)
+        self.gui_status.content = f"Sent {count} student(s) to {lesson_id}."
+
     def table(self) -> str:
         """Markdown: one row per connected student — name, lesson, exercises passed."""
+        if self.config.sync is not None:
+            return self.shared_table(self.config.sync.present())
         rows = []
         for s in sorted(self.students(), key=lambda s: s.display_name):
             here = s.progress.passed_count(s.lesson_id)
@@ -232,6 +259,30 @@ class Dashboard:
         head = "| student | lesson | passed here | passed in all |\n|:--|:--|--:|--:|\n"
         return f"**{len(rows)} student(s) connected**\n\n" + head + "\n".join(rows)
 
+    @staticmethod
+    def shared_table(present: Sequence[Present]) -> str:
+        """The table from the presence rows of every backend (a backend column if several)."""
+        if not present:
+            return "_no students connected_"
+        several = len({p.backend for p in present}) > 1
+        rows = []
+        for p in present:
+            where = f" {p.backend} |" if several else ""
+            rows.append(
+                f"| {p.name} | {p.lesson} | {p.passed_here} of {p.checks} | {p.passed_all} |"
+                + where
+            )
+        head = "| student | lesson | passed here | passed in all |"
+        rule = "|:--|:--|--:|--:|"
+        if several:
+            head, rule = head + " backend |", rule + ":--|"
+        backends = f" on {len({p.backend for p in present})} backends" if several else ""
+        return (
+            f"**{len(rows)} student(s) connected{backends}**\n\n"
+            + f"{head}\n{rule}\n"
+            + "\n".join(rows)
+        )
+
     def step(self, now: float) -> float | None:
         """Refresh the table; run again in :data:`DASHBOARD_REFRESH` seconds."""
         if self.closed:
@@ -243,3 +294,100 @@ class Dashboard:
 
     def step_failed(self, exc: Exception) -> None:
         self.gui_status.content = f"Dashboard error: {type(exc).__name__}: {exc}"
+
+
+class ClassSync:
+    """A backend's share of one class in the shared database, refreshed every few seconds.
+
+    One daemon thread per process runs :meth:`beat` every ``period`` seconds (and at once
+    after :meth:`wake`): a single short transaction replaces this backend's ``presence``
+    rows with its joined students, and returns the class's commands newer than the last
+    one applied, which are then applied to this backend's students. Commands queued before
+    the process started are never applied. :meth:`stop` removes this backend's rows.
+
+    Args:
+        store: The shared progress database.
+        class_key: The class (:attr:`ClassConfig.class_key`).
+        students: This process's joined student sessions.
+        period: Seconds between two beats.
+    """
+
+    def __init__(
+        self,
+        store: ProgressStore,
+        class_key: str,
+        students: Callable[[], Sequence[Session]],
+        period: float = SYNC_PERIOD,
+    ) -> None:
+        self.store, self.class_key, self.students, self.period = store, class_key, students, period
+        self.backend = f"{secrets.token_hex(4)}-{os.getpid()}"
+        self.last_command = store.last_command_id()
+        self.beats = 0
+        self.beat_seconds = 0.0  # duration of the last beat's transaction
+        self._wake = threading.Event()
+        self._stopping = threading.Event()
+        self._thread: threading.Thread | None = None
+
+    def start(self) -> None:
+        self._thread = threading.Thread(target=self._run, name="class-sync", daemon=True)
+        self._thread.start()
+
+    def stop(self) -> None:
+        """End the thread and remove this backend's presence rows (a clean shutdown)."""
+        self._stopping.set()
+        self._wake.set()
+        if self._thread is not None:
+            self._thread.join(timeout=15.0)
+        try:
+            self.store.leave(self.backend)
+        except Exception:  # the database is gone: the rows go stale on their own
+            log.exception("could not remove this backend's presence rows")
+
+    def wake(self) -> None:
+        """Beat now (a command was just queued here)."""
+        self._wake.set()
+
+    def _run(self) -> None:
+        while not self._stopping.is_set():
+            applied = 0
+            try:
+                applied = self.beat()
+            except Exception:  # a locked or broken database: try again next period
+                log.exception("class sync failed")
+            # After a command, report the students' new lessons soon rather than in a period.
+            self._wake.wait(min(self.period, 0.5) if applied else self.period)
+            self._wake.clear()
+
+    def beat(self, now: float | None = None) -> int:
+        """Write who is here, fetch and apply new commands; returns the commands applied."""
+        sessions = list(self.students())
+        here = []
+        for s in sessions:
+            student, lesson = s.progress.student, s.lesson
+            if student is not None:
+                checks = len(lesson.check_names()) if lesson is not None else 0
+                here.append(Here(student.token, s.display_name, s.lesson_id, checks))
+        t0 = time.perf_counter()
+        commands = self.store.heartbeat(
+            self.backend, self.class_key, here, self.last_command, now, STALE_AFTER
+        )
+        self.beat_seconds = time.perf_counter() - t0
+        self.beats += 1
+        for command in commands:
+            if command.kind == "goto":
+                for s in sessions:
+                    s.pick_lesson(command.lesson)
+            else:
+                log.warning("unknown class command %r ignored", command.kind)
+            self.last_command = max(self.last_command, command.id)
+        return len(commands)
+
+    def present(self) -> list[Present]:
+        """The class's students on every backend (rows refreshed within :data:`STALE_AFTER`)."""
+        return self.store.present(self.class_key, time.time() - STALE_AFTER)
+
+    def send(self, lesson_id: str) -> int:
+        """Queue "go to ``lesson_id``" for every backend of the class; returns its id."""
+        command = self.store.send_command(self.class_key, "goto", lesson_id)
+        self.wake()
+        return command

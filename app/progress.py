@@ -5,6 +5,12 @@ One row per attempt: (student, lesson, exercise, passed, time). A student is ide
 — same name and code, or the same token — gets their progress back, across page reloads and
 server restarts. Several tutor processes may share one database file (WAL mode, short
 transactions, a busy timeout).
+
+For a class served by several processes (backends) the file also carries what one process
+cannot see of the others: ``presence`` (who is connected where, in which lesson: each
+backend rewrites its own rows every couple of seconds, and a row not refreshed for a while
+counts as gone) and ``commands`` (the instructor's "send everyone to this lesson": every
+backend polls for ids above the last one it applied).
 """
 
 from __future__ import annotations
@@ -15,8 +21,10 @@ import secrets
 import sqlite3
 import threading
 import time
+from collections.abc import Iterable
 from dataclasses import dataclass
 from pathlib import Path
+from typing import NamedTuple
 
 SCHEMA = """
 CREATE TABLE IF NOT EXISTS students (
@@ -35,6 +43,24 @@ CREATE TABLE IF NOT EXISTS attempts (
     time REAL NOT NULL
 );
 CREATE INDEX IF NOT EXISTS attempts_by_student ON attempts (token, lesson);
+CREATE TABLE IF NOT EXISTS presence (
+    backend TEXT NOT NULL,
+    token TEXT NOT NULL,
+    name TEXT NOT NULL,
+    class_code TEXT NOT NULL,
+    lesson TEXT NOT NULL,
+    checks INTEGER NOT NULL,
+    last_seen REAL NOT NULL,
+    PRIMARY KEY (backend, token)
+);
+CREATE INDEX IF NOT EXISTS presence_by_class ON presence (class_code, last_seen);
+CREATE TABLE IF NOT EXISTS commands (
+    id INTEGER PRIMARY KEY AUTOINCREMENT,
+    class_code TEXT NOT NULL,
+    kind TEXT NOT NULL,
+    lesson TEXT NOT NULL,
+    time REAL NOT NULL
+);
 """
 
 MAX_NAME = 40
@@ -47,6 +73,36 @@ class Student:
     token: str
     name: str
     class_code: str
+
+
+class Here(NamedTuple):
+    """One connected student, as a backend reports them: who, and in which lesson."""
+
+    token: str
+    name: str
+    lesson: str
+    checks: int  # exercise checks the lesson has
+
+
+class Present(NamedTuple):
+    """A connected student as the dashboard shows them (any backend)."""
+
+    backend: str
+    token: str
+    name: str
+    lesson: str
+    checks: int
+    passed_here: int  # distinct exercises passed in ``lesson``
+    passed_all: int  # distinct exercises passed in every lesson
+    last_seen: float
+
+
+class Command(NamedTuple):
+    """An instructor's command to every backend of a class (``kind`` "goto": a lesson)."""
+
+    id: int
+    kind: str
+    lesson: str
 
 
 class ProgressStore:
@@ -153,3 +209,76 @@ class ProgressStore:
             )
             writer.writerow([name, code, lesson, exercise, bool(passed), stamp])
         return out.getvalue()
+
+    # -- presence and commands: one class over several backends ---------------------------
+    def heartbeat(
+        self,
+        backend: str,
+        class_code: str,
+        here: Iterable[Here],
+        after_command: int,
+        now: float | None = None,
+        stale: float = 6.0,
+    ) -> list[Command]:
+        """One short transaction per backend and period: replace this backend's presence
+        rows with ``here`` (stamped ``now``), drop anyone's rows older than ``stale``
+        seconds (a backend that died), and return the class's commands with an id above
+        ``after_command``, oldest first."""
+        now = time.time() if now is None else now
+        rows = [(backend, h.token, h.name, class_code, h.lesson, h.checks, now) for h in here]
+        with self._lock, self._db:
+            self._db.execute(
+                "DELETE FROM presence WHERE backend = ? OR last_seen < ?", (backend, now - stale)
+            )
+            self._db.executemany(
+                "INSERT OR REPLACE INTO presence"
+                " (backend, token, name, class_code, lesson, checks, last_seen)"
+                " VALUES (?, ?, ?, ?, ?, ?, ?)",
+                rows,
+            )
+            found = self._db.execute(
+                "SELECT id, kind, lesson FROM commands WHERE id > ? AND class_code = ? ORDER BY id",
+                (after_command, class_code),
+            ).fetchall()
+        return [Command(int(i), str(k), str(lesson)) for i, k, lesson in found]
+
+    def leave(self, backend: str) -> None:
+        """Remove this backend's presence rows (it is shutting down)."""
+        with self._lock, self._db:
+            self._db.execute("DELETE FROM presence WHERE backend = ?", (backend,))
+
+    def present(self, class_code: str, fresh_after: float) -> list[Present]:
+        """Students of a class seen on any backend since ``fresh_after`` (``time.time()``
+        seconds), with their passed counts, by name."""
+        with self._lock:
+            rows = self._db.execute(
+                """SELECT p.backend, p.token, p.name, p.lesson, p.checks,
+                          (SELECT COUNT(DISTINCT a.exercise) FROM attempts a
+                           WHERE a.token = p.token AND a.lesson = p.lesson AND a.passed = 1),
+                          (SELECT COUNT(DISTINCT a.lesson || '/' || a.exercise) FROM attempts a
+                           WHERE a.token = p.token AND a.passed = 1),
+                          p.last_seen
+                   FROM presence p WHERE p.class_code = ? AND p.last_seen >= ?
+                   ORDER BY p.name, p.backend""",
+                (class_code, fresh_after),
+            ).fetchall()
+        return [
+            Present(str(b), str(t), str(n), str(lesson), int(c), int(h), int(a), float(s))
+            for b, t, n, lesson, c, h, a, s in rows
+        ]
+
+    def send_command(self, class_code: str, kind: str, lesson: str) -> int:
+        """Queue a command for every backend of the class; returns its id."""
+        with self._lock, self._db:
+            cursor = self._db.execute(
+                "INSERT INTO commands (class_code, kind, lesson, time) VALUES (?, ?, ?, ?)",
+                (class_code, kind, lesson, time.time()),
+            )
+        assert cursor.lastrowid is not None
+        return int(cursor.lastrowid)
+
+    def last_command_id(self) -> int:
+        """The highest command id so far (0: none): a new backend applies only later ones."""
+        with self._lock:
+            (last,) = self._db.execute("SELECT COALESCE(MAX(id), 0) FROM commands").fetchone()
+        return int(last)

@@ -14,7 +14,7 @@ import viser
 from viser import _messages
 
 from app.arms import SharedRobots
-from app.classroom import ClassConfig
+from app.classroom import ClassConfig, ClassSync
 from app.registry import Registry
 from app.scheduler import Scheduler
 from app.session import Session
@@ -96,6 +96,10 @@ class TutorServer:
         )
         self.shared = SharedRobots(server.scene)
         self.scheduler.start()
+        cfg = self.config
+        if cfg.store is not None and cfg.ask_name:  # a class: share presence and commands
+            cfg.sync = ClassSync(cfg.store, cfg.class_key, self.students)
+            cfg.sync.start()
         server.on_client_connect(self._connect)
         server.on_client_disconnect(self._disconnect)
         threading.Thread(target=self._preload, name="tutor-preload", daemon=True).start()
@@ -139,7 +143,10 @@ class TutorServer:
             return len(self.sessions)
 
     def stop(self) -> None:
-        """Stop the scheduler and the viser server."""
+        """Stop the class sync (its presence rows go), the scheduler and the viser server."""
+        if self.config.sync is not None:
+            self.config.sync.stop()
+            self.config.sync = None
         self.scheduler.stop()
         for session in list(self.sessions.values()):
             session.close()

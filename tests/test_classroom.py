@@ -5,13 +5,14 @@ from __future__ import annotations
 import asyncio
 import csv
 import io
+import time
 
 import pytest
 from wsclient import TutorClient
 
-from app.classroom import ClassConfig, same_code
+from app.classroom import ClassConfig, ClassSync, Dashboard, ProgressRecorder, same_code
 from app.cli import class_config, parser
-from app.progress import ProgressStore
+from app.progress import ProgressStore, Student
 from app.server import TutorServer
 from lessons.errors import InputError
 
@@ -177,3 +178,55 @@ def test_cli_class_flags(tmp_path):
     for bad in (["--code", "AB"], ["--code", "AB CD"], ["--code", "ABCD", "--no-code"]):
         with pytest.raises(InputError):
             class_config(parser().parse_args(["--db", db, *bad]), serve=True)
+
+
+class FakeStudent:
+    """What :class:`ClassSync` reads of a session, and the lesson switches it asks for."""
+
+    def __init__(self, student: Student, lesson_id: str) -> None:
+        self.progress = ProgressRecorder(None, student)
+        self.display_name, self.lesson_id, self.lesson = student.name, lesson_id, None
+        self.sent: list[str] = []
+
+    def pick_lesson(self, lesson_id: str) -> None:
+        self.sent.append(lesson_id)
+
+
+def test_class_sync_across_backends(tmp_path):
+    """Two backends on one file: each sees both in ``present``; a command sent from one is
+    applied by both, once; a restarted backend does not replay it; stop removes its rows."""
+    path = tmp_path / "p.sqlite3"
+    store_a, store_b = ProgressStore(path), ProgressStore(path)  # as two processes
+    ada = FakeStudent(store_a.student("Ada", CODE), "jacobian-2dof")
+    bob = FakeStudent(store_b.student("Bob", CODE), "manipulability")
+    a = ClassSync(store_a, CODE, lambda: [ada])
+    b = ClassSync(store_b, CODE, lambda: [bob])
+    assert a.backend != b.backend
+    a.beat(), b.beat()
+    present = a.present()
+    assert [(p.name, p.lesson, p.backend) for p in present] == [
+        ("Ada", "jacobian-2dof", a.backend),
+        ("Bob", "manipulability", b.backend),
+    ]
+    table = Dashboard.shared_table(present)
+    assert "on 2 backends" in table and "| backend |" in table and b.backend in table
+    assert "backend" not in Dashboard.shared_table(present[:1])
+
+    a.send("nullspace")
+    assert (a.beat(), b.beat()) == (1, 1)
+    assert ada.sent == bob.sent == ["nullspace"]
+    assert (a.beat(), b.beat()) == (0, 0)  # applied once
+    restarted = ClassSync(ProgressStore(path), CODE, lambda: [bob])
+    assert restarted.beat() == 0 and bob.sent == ["nullspace"]
+    restarted.stop()  # never started: only removes its rows
+
+    a.start()  # the thread: beats at once, and again when woken by a send
+    try:
+        b.send("screw-axes")
+        deadline = time.monotonic() + 5
+        while ada.sent[-1:] != ["screw-axes"] and time.monotonic() < deadline:
+            time.sleep(0.02)
+        assert ada.sent == ["nullspace", "screw-axes"]
+    finally:
+        a.stop()
+    assert [p.name for p in b.present()] == ["Bob"]  # A left cleanly: its rows are gone

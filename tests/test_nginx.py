@@ -36,6 +36,7 @@ import websockets
 from websockets.typing import Subprotocol
 from wsclient import CAMERA, TutorClient
 
+from app.classroom import STALE_AFTER
 from app.progress import ProgressStore
 from lessons.catalog import lesson_class
 
@@ -441,6 +442,96 @@ def test_two_backends_behind_nginx_sticky_and_isolated(classroom):
         store.close()
 
 
+GOTO = "nullspace"  # where the instructor sends the class: neither backend's start lesson
+
+
+def test_dashboard_sees_and_sends_students_on_every_backend(classroom):
+    """The instructor's dashboard, on whichever backend nginx gave it, lists the students
+    of both backends (through the shared database's presence rows), and "Send everyone to
+    this lesson" moves the students of both backends, the other one included."""
+    nginx, backends = classroom
+    port = nginx.port
+
+    async def scenario() -> tuple[str, str, str]:
+        first: dict[str, tuple[str, TutorClient]] = {}  # lesson -> (source, open client)
+        sources = iter(SOURCES)
+        for source in sources:
+            client, lesson = await land(source, port)
+            if lesson in first:
+                await client.close()
+            else:
+                first[lesson] = (source, client)
+            if len(first) == len(LESSONS):
+                break
+        assert len(first) == len(LESSONS), "every address landed on one backend"
+        (src_a, a), (src_b, b) = first[LESSONS[0]], first[LESSONS[1]]
+        name_a, name_b = student_name(src_a), student_name(src_b)
+
+        teacher_source = next(sources)  # a laptop of its own: it lands on either backend
+        teacher = await connect_from(teacher_source, port)
+        await teacher.wait_for(lambda c: c.find_gui("Join") is not None, timeout=30)
+        await teacher.set_value("Class code", INSTRUCTOR_CODE)
+        await teacher.click("Join")
+
+        def both_listed(c: TutorClient) -> bool:
+            text = c.markdown()
+            return (
+                f"| {name_a} | {LESSONS[0]} |" in text
+                and f"| {name_b} | {LESSONS[1]} |" in text
+                and "on 2 backends" in text
+            )
+
+        t0 = time.monotonic()
+        await teacher.wait_for(both_listed, timeout=15)
+        seen_after = time.monotonic() - t0
+        table = teacher.markdown()
+
+        await teacher.set_value("Lesson", GOTO)
+        t0 = time.monotonic()
+        await teacher.click("Send everyone to this lesson")
+        title = f"## {lesson_class(GOTO).title}"
+        await a.wait_for(lambda c: title in c.markdown(), timeout=20)
+        await b.wait_for(lambda c: title in c.markdown(), timeout=20)
+        moved_after = time.monotonic() - t0
+        await teacher.wait_for(
+            lambda c: (
+                f"| {name_a} | {GOTO} |" in c.markdown()
+                and f"| {name_b} | {GOTO} |" in c.markdown()
+            ),
+            timeout=15,
+        )
+        print(
+            f"dashboard listed both backends' students after {seen_after:.1f} s;"
+            f" both moved {moved_after:.2f} s after the click\n{table}"
+        )
+
+        # A student who leaves drops out at their backend's next heartbeat; a backend
+        # stopped cleanly (SIGTERM, as run_class.sh does) removes its rows at once.
+        await a.close()
+        await teacher.close()
+        store = ProgressStore(nginx.prefix / SHARED_DB)
+        try:
+            deadline = time.monotonic() + 10
+            while [p.name for p in store.present(CLASS_CODE, 0)] != [name_b]:
+                assert time.monotonic() < deadline, store.present(CLASS_CODE, 0)
+                await asyncio.sleep(0.1)
+            (row,) = store.present(CLASS_CODE, 0)
+            # B's backend (started in LESSONS[1]); in a thread: b must answer the close.
+            await asyncio.to_thread(stop, backends[1].proc)
+            assert store.present(CLASS_CODE, 0) == []
+            assert time.time() - row.last_seen < STALE_AFTER  # removed, not gone stale
+        finally:
+            store.close()
+        await b.close()
+        return teacher_source, name_a, table
+
+    teacher_source, name_a, table = asyncio.run(scenario())
+    rows = [line for line in table.splitlines() if line.startswith(f"| {name_a} ")]
+    assert len(rows) == 1 and rows[0].count("|") == 6, table  # with the backend column
+    upstreams = {up for remote, _, up in nginx.access_log() if remote == teacher_source}
+    print(f"the instructor's connection reached {upstreams}")
+
+
 @pytest.mark.parametrize("classroom", ["ip_hash;"], indirect=True)
 def test_ip_hash_would_put_a_whole_subnet_on_one_backend(classroom):
     """Why the template does not use ``ip_hash``: it keys on the first three octets of an
@@ -530,6 +621,7 @@ def test_run_class_script_serves_a_class_and_stops_cleanly(tmp_path, nginx_binar
 
 _WRITER = """
 import sys
+from app.classroom import STALE_AFTER
 from app.progress import ProgressStore
 path, who, n = sys.argv[1], sys.argv[2], int(sys.argv[3])
 store = ProgressStore(path)

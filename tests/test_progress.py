@@ -5,10 +5,11 @@ from __future__ import annotations
 import csv
 import io
 import threading
+import time
 
 import pytest
 
-from app.progress import ProgressStore
+from app.progress import Command, Here, Present, ProgressStore
 
 
 def test_progress_survives_restart(tmp_path):
@@ -72,3 +73,82 @@ def test_concurrent_writes(tmp_path):
     for t in threads:
         t.join()
     assert all(len(store.passed(t)) == 25 for t in tokens)
+
+
+def test_presence_fresh_stale_and_replaced(tmp_path):
+    """Each backend's heartbeat replaces its own rows; rows not refreshed count as gone,
+    and a later heartbeat (of any backend) deletes them; ``leave`` removes a backend's."""
+    store = ProgressStore(tmp_path / "p.sqlite3")
+    ada, bob, cyd = (store.student(n, "C") for n in ("Ada", "Bob", "Cyd"))
+    store.record(ada.token, "nullspace", "why", True)
+    store.record(ada.token, "nullspace", "held", False)
+    store.record(ada.token, "manipulability", "kappa", True)
+    t = 1000.0
+    store.heartbeat("A", "C", [Here(ada.token, "Ada", "nullspace", 3)], 0, now=t)
+    store.heartbeat("B", "C", [Here(bob.token, "Bob", "manipulability", 2)], 0, now=t + 1)
+    store.heartbeat("X", "OTHER", [Here(cyd.token, "Cyd", "nullspace", 3)], 0, now=t + 1)
+    assert store.present("C", fresh_after=t - 6) == [
+        Present("A", ada.token, "Ada", "nullspace", 3, 1, 2, t),
+        Present("B", bob.token, "Bob", "manipulability", 2, 0, 0, t + 1),
+    ]
+    assert [p.name for p in store.present("C", fresh_after=t + 0.5)] == ["Bob"]  # A is stale
+    # A's next heartbeat without Ada (she left): her row is gone at once.
+    store.heartbeat("A", "C", [], 0, now=t + 2)
+    assert [p.name for p in store.present("C", fresh_after=0)] == ["Bob"]
+    # B died (no more heartbeats): once older than ``stale``, anyone's heartbeat drops it.
+    store.heartbeat("A", "C", [Here(ada.token, "Ada", "manipulability", 2)], 0, now=t + 8)
+    assert [(p.backend, p.name) for p in store.present("C", fresh_after=0)] == [("A", "Ada")]
+    # The same student twice on one backend (two tabs) is one row.
+    twice = [Here(ada.token, "Ada", "nullspace", 3), Here(ada.token, "Ada", "nullspace", 3)]
+    store.heartbeat("A", "C", twice, 0, now=t + 9)
+    assert len(store.present("C", fresh_after=0)) == 1
+    store.leave("A")
+    assert store.present("C", fresh_after=0) == []
+
+
+def test_commands_are_polled_once_and_not_replayed_after_restart(tmp_path):
+    """Heartbeats return the class's commands above the id given; a new process starts
+    from the highest id so far, so commands sent before it started are never applied."""
+    path = tmp_path / "p.sqlite3"
+    store = ProgressStore(path)
+    assert store.last_command_id() == 0
+    first = store.send_command("C", "goto", "nullspace")
+    store.send_command("OTHER", "goto", "screw-axes")  # another class sharing the file
+    second = store.send_command("C", "goto", "manipulability")
+    assert store.heartbeat("A", "C", [], 0) == [
+        Command(first, "goto", "nullspace"),
+        Command(second, "goto", "manipulability"),
+    ]
+    assert store.heartbeat("A", "C", [], second) == []
+    store.close()
+    again = ProgressStore(path)  # a backend (re)started now
+    start = again.last_command_id()
+    assert start >= second
+    assert again.heartbeat("B", "C", [], start) == []
+    third = again.send_command("C", "goto", "jacobian-2dof")
+    assert again.heartbeat("B", "C", [], start) == [Command(third, "goto", "jacobian-2dof")]
+
+
+def test_heartbeat_of_100_students_is_one_short_transaction(tmp_path):
+    """The periodic job's cost per backend: one transaction for 100 students, and the
+    dashboard's read of the class (presence joined with passed counts)."""
+    store = ProgressStore(tmp_path / "p.sqlite3")
+    here = []
+    for i in range(100):
+        s = store.student(f"s{i:03d}", "C")
+        for j in range(10):
+            store.record(s.token, "nullspace", f"e{j % 3}", j % 2 == 0)
+        here.append(Here(s.token, s.name, "nullspace", 3))
+    beats, reads = [], []
+    for _ in range(20):
+        t0 = time.perf_counter()
+        store.heartbeat("A", "C", here, 0)
+        t1 = time.perf_counter()
+        present = store.present("C", fresh_after=time.time() - 6)
+        t2 = time.perf_counter()
+        beats.append(t1 - t0)
+        reads.append(t2 - t1)
+    assert len(present) == 100 and all(p.passed_here == 3 for p in present)
+    beat, read = sorted(beats)[10], sorted(reads)[10]
+    print(f"100 students: heartbeat {beat * 1e3:.2f} ms, dashboard read {read * 1e3:.2f} ms")
+    assert beat < 0.5 and read < 0.5  # generous: a slow disk, a busy CI machine
