@@ -25,14 +25,15 @@ import viser
 
 from app.meshes import MeshPart, joint_paths, robot_parts
 from app.sanitize import rgb8, unit_interval, wxyz
+from app.wire import set_position, set_wxyz
 from lessons.robots import Robot, load
 
 log = logging.getLogger(__name__)
 
 
-def _near(a: np.ndarray, b: np.ndarray, atol: float = 1e-9) -> bool:
-    """Equal within ``atol`` (10x cheaper than ``np.allclose`` for 3- and 4-vectors)."""
-    return float(np.max(np.abs(a - b))) <= atol
+def _near(a: tuple[float, ...], b: tuple[float, ...], atol: float = 1e-9) -> bool:
+    """Equal within ``atol`` (plain floats: far cheaper than numpy for 3- and 4-vectors)."""
+    return all(abs(x - y) <= atol for x, y in zip(a, b, strict=True))
 
 
 def robot_root(name: str) -> str:
@@ -102,7 +103,9 @@ class ArmDrawer:
         self.paths = joint_paths(robot, root)
         self.root = scene.add_frame(root, show_axes=False, visible=True)
         self.frames = [scene.add_frame(p, show_axes=False) for p in self.paths[1:]]
-        self.sent: list[tuple[np.ndarray, np.ndarray] | None] = [None] * len(self.frames)
+        self.sent: list[tuple[tuple[float, ...], tuple[float, ...]] | None] = [None] * len(
+            self.frames
+        )
         for part in meshes or ():
             scene.add_mesh_simple(
                 f"{self.paths[part.joint]}/{part.name}",
@@ -126,13 +129,13 @@ class ArmDrawer:
             return 0
         sent = 0
         for i, T in enumerate(poses):
-            quat, position = wxyz(T[:3, :3]), T[:3, 3]
+            quat, position = tuple(wxyz(T[:3, :3]).tolist()), tuple(T[:3, 3].tolist())
             last = self.sent[i]
             if last is None or not _near(last[0], quat):
-                self.frames[i].wxyz = quat
+                set_wxyz(self.frames[i], quat)
                 sent += 1
             if last is None or not _near(last[1], position):
-                self.frames[i].position = position
+                set_position(self.frames[i], position)
                 sent += 1
             self.sent[i] = (quat, position)
         return sent

@@ -5,6 +5,7 @@ and returns, never from lesson-specific code.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Container, Sequence
 from typing import Any
 
@@ -20,8 +21,14 @@ from lessons.view import Check, Control, Message, Readout, View
 ORDER_PICKER, ORDER_HEADER, ORDER_TEXT, ORDER_MESSAGES = 0.0, 1.0, 2.0, 3.0
 ORDER_JOINTS, ORDER_CONTROLS, ORDER_READOUTS, ORDER_PLOTS, ORDER_CHECKS = 4.0, 5.0, 6.0, 7.0, 8.0
 
+PANEL_INTERVAL = 0.1  # s: sliders following the arm and the texts are sent at most at 10 Hz
+
 # Plain symbols (in common fonts), not emoji: they render in every browser.
 _ICONS = {"info": "ℹ", "success": "✓", "warning": "⚠", "error": "✗"}
+
+
+def _earliest(a: float | None, b: float | None) -> float | None:
+    return b if a is None else a if b is None else min(a, b)
 
 
 def readouts_markdown(readouts: Sequence[Readout]) -> str:
@@ -118,6 +125,9 @@ class LessonPanel:
         with gui.add_folder("Exercises", order=ORDER_CHECKS, visible=False) as self.gui_checks:
             self.gui_progress = gui.add_markdown("")
         self._text: dict[str, str] = {}
+        self.panel_interval = PANEL_INTERVAL
+        self._view: View | None = None  # the latest view, until its texts are sent
+        self._text_at = -math.inf  # when the texts were last sent
 
     def draw(
         self,
@@ -129,15 +139,33 @@ class LessonPanel:
     ) -> float | None:
         """Update the panel from a view; send only what changed.
 
+        The declared controls follow at once. Sliders following the arm, readouts, notes
+        and exercise progress are sent at most every ``PANEL_INTERVAL`` (the latest view
+        is kept and sent by :meth:`flush` when due), the plots at their own 10 Hz.
+
         Returns:
-            When the throttled plots want a :meth:`flush`, or None.
+            When :meth:`flush` is due, or None.
         """
-        self.joints.follow(view.q, skip_joints)
         if signature(controls) != self.controls.signature:
             self.controls.remove()
             self.controls = ControlWidgets(self.gui, controls, self.sink, ORDER_CONTROLS)
         else:
             self.controls.sync(controls, skip_controls)
+        self._view = view
+        due = self._draw_text(now, skip_joints)
+        with self.gui_live_tab:
+            plots_due = self.plots.draw(view.plots, now)
+        return _earliest(due, plots_due)
+
+    def _draw_text(self, now: float, skip_joints: Container[int]) -> float | None:
+        """Send the kept view's sliders and texts if due; else return when they are."""
+        view = self._view
+        if view is None:
+            return None
+        if now < self._text_at + self.panel_interval:
+            return self._text_at + self.panel_interval
+        self._view, self._text_at = None, now
+        self.joints.follow(view.q, skip_joints)
         self._markdown("readouts", self.gui_readouts, readouts_markdown(view.readouts))
         messages = messages_markdown(view.messages)
         self._markdown("messages", self.gui_messages, messages)
@@ -145,17 +173,16 @@ class LessonPanel:
         checks = checks_markdown(view)
         self._markdown("checks", self.gui_progress, checks)
         self.gui_checks.visible = bool(checks)
-        with self.gui_live_tab:
-            return self.plots.draw(view.plots, now)
+        return None
 
     def _markdown(self, key: str, handle: Any, text: str) -> None:
         if self._text.get(key) != text:
             handle.content = text
             self._text[key] = text
 
-    def flush(self, now: float) -> float | None:
-        """Send throttled plot data that is now due."""
-        return self.plots.flush(now)
+    def flush(self, now: float, skip_joints: Container[int] = ()) -> float | None:
+        """Send the kept panel texts and throttled plot data that are now due."""
+        return _earliest(self._draw_text(now, skip_joints), self.plots.flush(now))
 
     def remove(self) -> None:
         """Remove every element of this lesson's panel from the client."""

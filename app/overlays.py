@@ -7,6 +7,7 @@ never sent.
 
 from __future__ import annotations
 
+import functools
 import logging
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
@@ -17,6 +18,7 @@ import viser
 
 from app import sanitize
 from app.meshes import unit_sphere
+from app.wire import set_position, set_prop, set_wxyz
 from lessons.view import Arrow, Ellipsoid, Image, Overlay, Points, Polyline
 
 log = logging.getLogger(__name__)
@@ -67,6 +69,15 @@ def _colors(rgb: tuple[int, int, int]) -> np.ndarray:
     return np.array(rgb, dtype=np.uint8)
 
 
+@functools.cache
+def _shared_sphere() -> tuple[np.ndarray, np.ndarray]:
+    """One read-only unit sphere for every client's ellipsoids (viser copies it per node)."""
+    vertices, faces = unit_sphere()
+    vertices.flags.writeable = False
+    faces.flags.writeable = False
+    return vertices, faces
+
+
 def node_name(name: str) -> str:
     """The scene path of an overlay: ``/overlays/<name>`` (slashes in names flattened)."""
     return "/overlays/" + (str(name).replace("/", "_") or "_")
@@ -84,7 +95,7 @@ class OverlayDrawer:
         self.scene = scene
         self.size = size
         self.drawn: dict[str, _Drawn] = {}
-        self._sphere = unit_sphere()
+        self._sphere = _shared_sphere()
         self._draw_fns: dict[type, Callable[[str, Any], None]] = {
             Arrow: self.draw_arrow,
             Ellipsoid: self.draw_ellipsoid,
@@ -264,14 +275,14 @@ class OverlayDrawer:
         """Assign each prop whose value differs from what was last sent."""
         for prop, value in values.items():
             if prop not in drawn.sent or not _same(drawn.sent[prop], value):
-                setattr(drawn.handle, prop, value)
+                set_prop(drawn.handle, prop, value)
                 drawn.sent[prop] = value
 
     @staticmethod
     def _pose(drawn: _Drawn, wxyz: Any, position: Any) -> None:
         if wxyz is not None and not _same(drawn.sent.get("wxyz"), wxyz):
-            drawn.handle.wxyz = wxyz
+            set_wxyz(drawn.handle, tuple(np.asarray(wxyz, dtype=float).tolist()))
             drawn.sent["wxyz"] = wxyz
         if position is not None and not _same(drawn.sent.get("position"), position):
-            drawn.handle.position = position
+            set_position(drawn.handle, tuple(np.asarray(position, dtype=float).tolist()))
             drawn.sent["position"] = position

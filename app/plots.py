@@ -16,6 +16,7 @@ import numpy as np
 import viser
 
 from app.sanitize import finite_series, rgb8
+from app.wire import set_prop
 from lessons.view import Plot
 
 
@@ -47,7 +48,7 @@ class _Chart:
     layout: tuple  # title, x label and series labels: a change means a new chart
     data: tuple[np.ndarray, ...]
     sent_at: float
-    pending: tuple[np.ndarray, ...] | None = None
+    pending: Plot | None = None  # the latest plot, turned into data only when it is due
 
 
 def _same_data(a: tuple[np.ndarray, ...], b: tuple[np.ndarray, ...]) -> bool:
@@ -66,20 +67,24 @@ class PlotDrawer:
         self.sends = 0  # data assignments made (for tests)
 
     def draw(self, plots: Sequence[Plot], now: float) -> float | None:
-        """Create, update (throttled) or remove charts; return when :meth:`flush` is due."""
+        """Create, update (throttled) or remove charts; return when :meth:`flush` is due.
+
+        A chart's new data is only converted and compared when it is due to be sent (at
+        most every ``min_interval``): views arrive at up to 60 Hz, plots leave at 10 Hz.
+        """
         seen = set()
         for plot in plots:
             seen.add(plot.name)
             layout = (plot.title, plot.x_label, tuple(s.label for s in plot.series))
-            data = plot_data(plot)
             chart = self.charts.get(plot.name)
             if chart is not None and chart.layout != layout:
                 chart.handle.remove()
                 chart = None
             if chart is None:
+                data = plot_data(plot)
                 self.charts[plot.name] = _Chart(self._add(plot, data), layout, data, now)
-            elif not _same_data(chart.data, data):
-                chart.pending = data
+            else:
+                chart.pending = plot
         for name in [n for n in self.charts if n not in seen]:
             self.charts.pop(name).handle.remove()
         return self.flush(now)
@@ -101,12 +106,14 @@ class PlotDrawer:
             if chart.pending is None:
                 continue
             at = chart.sent_at + self.min_interval
-            if now >= at:
-                chart.handle.data = chart.pending
-                chart.data, chart.pending, chart.sent_at = chart.pending, None, now
-                self.sends += 1
-            else:
+            if now < at:
                 due = at if due is None else min(due, at)
+                continue
+            data, chart.pending = plot_data(chart.pending), None
+            if not _same_data(chart.data, data):
+                set_prop(chart.handle, "data", data)
+                chart.data, chart.sent_at = data, now
+                self.sends += 1
         return due
 
     def remove(self) -> None:

@@ -74,7 +74,7 @@ class Renderer:
         with client.atomic():
             self.panel = LessonPanel(client.gui, lesson, sink)
             self.scene = SceneRenderer(
-                client.scene, lesson.robot.name, lesson.target_spec(), sink.target
+                client.scene, lesson.robot.name, lesson.target_spec(), sink.target, lesson.robot
             )
             if set_camera:
                 position, look_at = camera_for(lesson)
@@ -94,7 +94,7 @@ class Renderer:
                 as the student set them.
 
         Returns:
-            When throttled plot data wants a :meth:`flush`, or None.
+            When throttled panel texts or plot data want a :meth:`flush`, or None.
         """
         with self.client.atomic():
             self.scene.draw(view, target_pending=("target",) in pending)
@@ -106,10 +106,11 @@ class Renderer:
                 skip_controls=pending_controls(pending),
             )
 
-    def flush(self, now: float) -> float | None:
-        """Send throttled plot data that is due (no lesson code runs)."""
+    def flush(self, now: float, pending: Collection[Hashable] = ()) -> float | None:
+        """Send throttled panel texts and plot data that are due (no lesson code runs);
+        sliders with an unprocessed input (``pending``) are left alone."""
         with self.client.atomic():
-            return self.panel.flush(now)
+            return self.panel.flush(now, skip_joints=pending_joints(pending))
 
     def remove(self) -> None:
         """Remove this lesson's GUI and scene nodes from the client."""

@@ -57,6 +57,18 @@ def vector(value: Any, n: int) -> NDArray[np.float64] | None:
     return v
 
 
+def floats(value: Any, n: int) -> tuple[float, ...] | None:
+    """``n`` finite plain floats, or None (pure Python: cheap for the 3 or 4 of a pose)."""
+    try:
+        items = value.tolist() if isinstance(value, np.ndarray) else list(value)
+        out = tuple(float(v) for v in items)
+    except (TypeError, ValueError):
+        return None
+    if len(out) != n or not all(math.isfinite(v) for v in out):
+        return None
+    return out
+
+
 def points3(value: Any) -> F32 | None:
     """Finite rows of a (k, 3) (or (k, 2), padded with z = 0) array as float32, or None.
 

@@ -3,8 +3,9 @@
 from __future__ import annotations
 
 import logging
+import math
 import threading
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 
 import numpy as np
 import viser
@@ -12,6 +13,7 @@ import viser
 from app import sanitize
 from app.arms import ArmDrawer, ghost_drawer, robot_root
 from app.overlays import OverlayDrawer
+from app.wire import set_position, set_wxyz
 from lessons.robots import Robot, load
 from lessons.view import ArmView, TargetSpec, View
 
@@ -53,21 +55,31 @@ class TargetGizmo:
         self._lock = threading.Lock()
         self.known: tuple[np.ndarray, np.ndarray] | None = None  # pose the browser shows
         self.handle.on_update(self._on_update(on_drag))
+        # A client-scoped gizmo has no other viewer: viser's echo of every drag event to
+        # "the other clients" would only queue two messages that are then filtered out.
+        aux = getattr(self.handle, "_impl_aux", None)
+        if aux is not None and getattr(scene, "_owner_id", "") != "":
+            aux.sync_cb = None
 
     def _on_update(self, on_drag: Callable[[np.ndarray], None]) -> Callable:
-        def on_update(event: viser.TransformControlsEvent) -> None:
+        # async: viser awaits it on its event loop instead of handing every drag event to
+        # its thread pool (32 threads contending for the GIL under a class's drags); it only
+        # records the pose, so it never blocks the loop.
+        async def on_update(event: viser.TransformControlsEvent) -> None:
             if event.client_id is None:
                 return
-            quat = sanitize.vector(self.handle.wxyz, 4)
-            position = sanitize.vector(self.handle.position, 3)
-            if quat is None or position is None or np.linalg.norm(quat) < 1e-6:
+            quat = sanitize.floats(self.handle.wxyz, 4)
+            position = sanitize.floats(self.handle.position, 3)
+            size = math.sqrt(sum(v * v for v in quat)) if quat is not None else 0.0
+            if quat is None or position is None or size < 1e-6:
                 log.warning("ignoring a non-finite target pose from client %s", event.client_id)
                 return
-            quat = quat / np.linalg.norm(quat)
             if self.planar:
-                quat, position = np.array([1.0, 0.0, 0.0, 0.0]), position * (1, 1, 0)
+                quat, position = (1.0, 0.0, 0.0, 0.0), (position[0], position[1], 0.0)
+            else:
+                quat = tuple(v / size for v in quat)
             with self._lock:
-                self.known = (quat, position)
+                self.known = (np.array(quat), np.array(position))
             on_drag(pose_matrix(quat, position))
 
         return on_update
@@ -85,30 +97,33 @@ class TargetGizmo:
             if known is not None and _close(known[0], quat) and _close(known[1], position):
                 return
             self.known = (quat, position)
-        self.handle.wxyz = quat
-        self.handle.position = position
+        set_wxyz(self.handle, tuple(quat.tolist()))
+        set_position(self.handle, tuple(position.tolist()))
 
     def remove(self) -> None:
         self.handle.remove()
 
 
-def _close(a: np.ndarray, b: np.ndarray) -> bool:
-    return bool(np.allclose(a, b, rtol=0.0, atol=1e-6)) or (
-        a.shape == (4,) and bool(np.allclose(a, -b, rtol=0.0, atol=1e-6))
-    )
+def _close(a: np.ndarray, b: np.ndarray, atol: float = 1e-6) -> bool:
+    """Equal within ``atol`` (a quaternion also when negated: the same rotation)."""
+    x, y = a.tolist(), b.tolist()
+    if all(abs(u - v) <= atol for u, v in zip(x, y, strict=True)):
+        return True
+    return len(x) == 4 and all(abs(u + v) <= atol for u, v in zip(x, y, strict=True))
 
 
-def pose_matrix(wxyz: np.ndarray, position: np.ndarray) -> np.ndarray:
+def pose_matrix(wxyz: Sequence[float], position: Sequence[float]) -> np.ndarray:
     """(4, 4) homogeneous matrix of a unit quaternion ``(w, x, y, z)`` and a position."""
-    w, x, y, z = wxyz
-    T = np.eye(4)
-    T[:3, :3] = [
-        [1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
-        [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
-        [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)],
-    ]
-    T[:3, 3] = position
-    return T
+    w, x, y, z = (float(v) for v in wxyz)
+    px, py, pz = (float(v) for v in position)
+    return np.array(
+        [
+            [1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y), px],
+            [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x), py],
+            [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y), pz],
+            [0.0, 0.0, 0.0, 1.0],
+        ]
+    )
 
 
 class SceneRenderer:
@@ -120,9 +135,13 @@ class SceneRenderer:
         robot_name: str,
         target_spec: TargetSpec | None,
         on_target: Callable[[np.ndarray], None],
+        robot: Robot | None = None,
     ) -> None:
         self.scene = scene
-        self.robot = load(robot_name)  # own scratch data: the lesson's robot stays the lesson's
+        # The kinematics scratch (pinocchio Data, ~80 kB for the Panda): the lesson's robot
+        # when given (its session draws right after the lesson steps, on the same worker,
+        # never at the same time, and every Robot call recomputes from q), else our own.
+        self.robot = robot if robot is not None and robot.name == robot_name else load(robot_name)
         self.size = robot_size(self.robot)
         self.arm = ArmDrawer(scene, self.robot, robot_root(robot_name))
         self.ghosts: dict[str, tuple[ArmView, ArmDrawer]] = {}
@@ -148,9 +167,7 @@ class SceneRenderer:
                 have[1].remove()
                 have = None
             if have is None:
-                drawer = ghost_drawer(
-                    self.scene, load(self.robot.name), arm.name, arm.color, arm.opacity
-                )
+                drawer = ghost_drawer(self.scene, self.robot, arm.name, arm.color, arm.opacity)
                 have = self.ghosts[arm.name] = (arm, drawer)
             have[1].draw(arm.q)
         for name in [n for n in self.ghosts if n not in seen]:

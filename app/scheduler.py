@@ -6,6 +6,13 @@ once per ``min_interval`` (a burst of slider or gizmo events becomes one lesson 
 render), a session never on two workers at once, an idle session never. A step returns when
 it wants to run again (an animating lesson at ``tick_interval``, a throttled plot), which is
 how ticking and the 10 Hz plot limit are driven without a timer per session.
+
+Under load the interval adapts: the work is bound by the GIL (about one core), so when due
+sessions wait for a worker (their lag grows past ``target_lag``) every session's interval
+is raised, up to ``max_interval``, and lowered again as the lag clears. A step costs about
+the same whatever it coalesces, so a class then gets a steady ~15 updates per second each
+(all inputs still applied, the latest of each kept) instead of a few students getting 60
+and the rest waiting behind them. Due sessions run in due order, so nobody is starved.
 """
 
 from __future__ import annotations
@@ -43,6 +50,9 @@ class Scheduler:
         min_interval: Minimum seconds between two steps of one session (1/60: one per
             browser frame).
         clock: Monotonic clock (injectable for tests).
+        max_interval: The interval under load never exceeds this (1/15 s: 15 Hz each);
+            None or ``<= min_interval``: a fixed interval.
+        target_lag: Mean lateness of due steps (seconds) above which the interval grows.
     """
 
     def __init__(
@@ -50,9 +60,15 @@ class Scheduler:
         workers: int = 2,
         min_interval: float = 1.0 / 60.0,
         clock: Callable[[], float] = time.monotonic,
+        max_interval: float | None = 1.0 / 15.0,
+        target_lag: float = 0.01,
     ) -> None:
         self.workers = workers
         self.min_interval = min_interval
+        self.max_interval = max(min_interval, max_interval or min_interval)
+        self.target_lag = target_lag
+        self.interval = min_interval  # the interval now (adapted to the load)
+        self.lag = 0.0  # moving average of how late due steps start (seconds)
         self.clock = clock
         self._cond = threading.Condition()
         self._heap: list[tuple[float, int, Steppable]] = []
@@ -85,7 +101,8 @@ class Scheduler:
         """Ask for ``session`` to step at ``at`` (default: as soon as allowed).
 
         Coalescing: a session is queued at most once; waking a queued session moves it
-        earlier only. The step never runs sooner than ``min_interval`` after the last one.
+        earlier only. The step never runs sooner than :attr:`interval` (``min_interval``,
+        more under load) after the last one.
         """
         key = id(session)
         with self._cond:
@@ -110,7 +127,7 @@ class Scheduler:
         when = now if at is None else at
         last = self._last.get(key)
         if last is not None:
-            when = max(when, last + self.min_interval)
+            when = max(when, last + self.interval)
         return when
 
     def _push(self, session: Steppable, when: float) -> None:
@@ -139,9 +156,20 @@ class Scheduler:
                 heapq.heappop(self._heap)
                 del self._due[key]
                 self._running.add(key)
-                self._last[key] = self.clock()
+                self._last[key] = now = self.clock()
+                self._adapt(now - when)
                 return session
             return None
+
+    def _adapt(self, late: float) -> None:
+        """Follow the load (called with the lock held, once per step started ``late``
+        seconds after it was due): a lagging queue raises the interval, a prompt one lowers
+        it. Multiplicative steps: from 1/60 to 1/15 s in about 70 late steps."""
+        self.lag += 0.05 * (late - self.lag)
+        if self.lag > self.target_lag:
+            self.interval = min(self.max_interval, self.interval * 1.02)
+        elif self.lag < self.target_lag / 2:
+            self.interval = max(self.min_interval, self.interval / 1.01)
 
     def _work(self) -> None:
         while (session := self._next()) is not None:

@@ -166,7 +166,7 @@ class Session:
             due = renderer.render(view, lesson.controls(), now, self.pending_keys())
             self.progress.record(self.lesson_id, view)
         else:
-            due = renderer.flush(now)
+            due = renderer.flush(now, self.pending_keys())
         again = now + TICK_INTERVAL if lesson.animating() else None
         wanted = [t for t in (again, due) if t is not None]
         return min(wanted) if wanted else None

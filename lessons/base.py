@@ -159,6 +159,7 @@ class Lesson:
         self.feedback: dict[str, str] = {}
         self.messages: list[Message] = []
         self.sigma_history = History(["σ_min", "σ_max", "μ"])
+        self._analysis_cache: tuple[Robot, Array, Analysis] | None = None  # robot, q, analysis
         self._record()
 
     # -- declarations ---------------------------------------------------------------------
@@ -222,8 +223,18 @@ class Lesson:
         """Seconds since the lesson started, from its clock."""
         return self.clock() - self.t0
 
-    def _record(self) -> None:
+    def current_analysis(self) -> Analysis:
+        """``analyze(robot.task_jacobian(q))`` at the current ``q``, computed once per ``q``
+        (the σ/μ history and the standard panel of the next view share it)."""
+        cached = getattr(self, "_analysis_cache", None)
+        if cached is not None and cached[0] is self.robot and np.array_equal(cached[1], self.q):
+            return cached[2]
         a = analyze(self.robot.task_jacobian(self.q))
+        self._analysis_cache = (self.robot, np.array(self.q, dtype=float), a)
+        return a
+
+    def _record(self) -> None:
+        a = self.current_analysis()
         sigma = a.singular_values
         self.sigma_history.add(
             self.now(),
@@ -257,7 +268,7 @@ class Lesson:
 
     def view(self) -> View:
         """Everything to draw now: the standard panel plus the lesson's own."""
-        ellipsoid, std = standard_panel(self.robot, self.q)
+        ellipsoid, std = standard_panel(self.robot, self.q, self.current_analysis())
         std_plot = self.sigma_history.plot("sigma", "Singular values and μ", "t [s]")
         checks = tuple(
             Check(n, label, self.passed.get(n, False), self.feedback.get(n, ""))

@@ -1,0 +1,462 @@
+"""Classroom capacity: K raw-websocket students dragging their targets at once (127.0.0.1).
+
+For each K (default 1, 10, 50, 100, 200) a fresh server is started as a subprocess::
+
+    python -m app --no-browser --port 0 --lesson task-space-control --robot panda
+
+and K students (``tests/wsclient.py``, no browser) connect, staggered, each waiting until it
+has its own Panda joint poses and its target gizmo. In ``task-space-control`` each switches
+its **Run** toggle on (so the closed loop drives the arm to wherever the target is) and
+waits for the arm to settle. Then every student drags its target at 20 Hz for ``--seconds``
+(one drag start, a small circle around the target's initial position, one drag end), the
+browser's own gizmo rate. Measured per K:
+
+- input-to-update latency p50 / p99: from sending a drag update to receiving that
+  student's next frame with new joint poses of its robot (each student keeps its unanswered
+  send times; a frame with joint poses answers all of them, latency = now − oldest);
+- delivered pose updates per student per second (frames with joint poses; min / median);
+- students that received no update at all;
+- server CPU (``cpu_times`` delta / wall, % of one core) and RSS; the client processes'
+  CPU (this machine has 2 cores: client load steals from the server).
+
+A last run connects ``--idle`` students (default 200) that do nothing: server CPU while
+idle, and memory per connected student ((RSS with K) − (RSS with 1)) / (K − 1).
+
+Clients run in ``--procs`` worker processes (default 1). The first ``--warmup`` seconds of
+each drag run are not counted. Prints a markdown table and saves it to
+``bench/classroom-latest.md``.
+
+Run: ``python bench/classroom.py [--ks 1,10,50,100,200] [--idle 200] [--seconds 9]``;
+``--profile DIR`` also samples the server with py-spy (who holds the GIL, all threads).
+``TUTOR_ROOT=/other/checkout`` benchmarks another tree (before/after comparisons). This
+machine is shared: the "other CPU" column says how much the rest of it took meanwhile.
+"""
+
+from __future__ import annotations
+
+import argparse
+import asyncio
+import contextlib
+import math
+import multiprocessing as mp
+import os
+import re
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import psutil
+import zstandard
+
+ROOT = Path(os.environ.get("TUTOR_ROOT", Path(__file__).resolve().parents[1]))
+sys.path.insert(0, str(ROOT / "tests"))
+
+from wsclient import TutorClient, decode_frame  # noqa: E402
+
+PYTHON = sys.executable
+ROBOT = "panda"
+ARM = f"/robots/{ROBOT}"
+JOINT_MARK = f"{ARM}/j".encode()  # joint node names in a frame's (decompressed) msgpack
+RATE = 20.0  # Hz: a browser sends gizmo drags at most every 50 ms
+RADIUS = 0.04  # m: the circle each student drags its target around
+PERIOD = 2.0  # s: one turn of the circle
+READY_TIMEOUT = 180.0
+LATEST = ROOT / "bench" / "classroom-latest.md"
+
+
+# -- the server ---------------------------------------------------------------------------
+def start_server(lesson: str, log: Path) -> tuple[subprocess.Popen, int]:
+    """Start the app on a free port of 127.0.0.1; return the process and its port.
+
+    Its progress database is a temporary file (the benchmark's students are not kept).
+    """
+    out = log.open("w")
+    proc = subprocess.Popen(
+        [PYTHON, "-m", "app", "--no-browser", "--port", "0", "--lesson", lesson]
+        + ["--robot", ROBOT, "--db", str(log.with_name("progress.sqlite3"))],
+        cwd=ROOT,
+        stdout=out,
+        stderr=subprocess.STDOUT,
+        text=True,
+    )
+    deadline = time.monotonic() + 120
+    while time.monotonic() < deadline:
+        match = re.search(r"serving at http://127\.0\.0\.1:(\d+)/", log.read_text())
+        if match:
+            return proc, int(match.group(1))
+        if proc.poll() is not None:
+            break
+        time.sleep(0.05)
+    proc.kill()
+    raise RuntimeError(f"the app did not print its URL:\n{log.read_text()[-2000:]}")
+
+
+def stop_server(proc: subprocess.Popen) -> None:
+    proc.terminate()
+    try:
+        proc.wait(timeout=15)
+    except subprocess.TimeoutExpired:
+        proc.kill()
+        proc.wait(timeout=5)
+
+
+# -- one student --------------------------------------------------------------------------
+class Student(TutorClient):
+    """A raw client that, in lean mode, only looks for its robot's joint poses in frames.
+
+    Before the drag it keeps the whole client state (``TutorClient``); during it, it
+    decompresses each frame and looks for joint node names (no msgpack decode, so one
+    client process can carry a whole class).
+    """
+
+    def __init__(self, websocket: Any) -> None:
+        self.lean = False
+        self.unanswered: list[float] = []
+        self.latencies: list[tuple[float, float]] = []  # (send time, latency)
+        self.update_times: list[float] = []
+        self._zstd = zstandard.ZstdDecompressor()
+        super().__init__(websocket)
+
+    async def _read(self) -> None:
+        try:
+            async for frame in self.ws:
+                if isinstance(frame, str):
+                    continue
+                if self.lean:
+                    self._lean_frame(frame)
+                    continue
+                self.stats.frames += 1
+                self.stats.bytes += len(frame)
+                for message in decode_frame(frame):
+                    self._apply(message)
+                async with self._changed:
+                    self._changed.notify_all()
+        except Exception:  # noqa: BLE001 -- a dropped student is counted, not fatal
+            pass
+        finally:
+            self.close_code = self.ws.close_code
+            self.closed.set()
+            async with self._changed:
+                self._changed.notify_all()
+
+    def _lean_frame(self, frame: bytes) -> None:
+        now = time.perf_counter()
+        inner_len = int.from_bytes(frame[0:8], "little")
+        n = int.from_bytes(frame[8:16], "little")
+        inner = self._zstd.decompress(frame[16 : 16 + n], max_output_size=inner_len)
+        self.stats.frames += 1
+        if JOINT_MARK in inner:
+            self.update_times.append(now)
+            if self.unanswered:
+                self.latencies.append((self.unanswered[0], now - self.unanswered[0]))
+                self.unanswered.clear()
+
+    def ready(self) -> bool:
+        """Its own Panda joint poses and its target have arrived."""
+        joint, target = self.node(f"{ARM}/j1"), self.node("/target")
+        return joint is not None and joint.owner != "" and target is not None
+
+    async def drag(self, t_start: float, t_end: float, phase: float) -> None:
+        """Drag the target around a small circle at ``RATE`` from ``t_start`` to ``t_end``."""
+        target = self.node("/target")
+        assert target is not None
+        owner, center, wxyz = target.owner, tuple(target.position), tuple(target.wxyz)
+        await asyncio.sleep(max(0.0, t_start + phase / RATE - time.perf_counter()))
+        name = "/target"
+        await self.send({"type": "TransformControlsDragStartMessage", "name": name, "owner": owner})
+        k = 0
+        while True:
+            t = t_start + (k + phase) / RATE
+            if t >= t_end:
+                break
+            delay = t - time.perf_counter()
+            if delay > 0:
+                await asyncio.sleep(delay)
+            angle = 2 * math.pi * (t - t_start) / PERIOD + 2 * math.pi * phase
+            position = (
+                center[0] + RADIUS * (math.cos(angle) - math.cos(2 * math.pi * phase)),
+                center[1] + RADIUS * (math.sin(angle) - math.sin(2 * math.pi * phase)),
+                center[2],
+            )
+            self.unanswered.append(time.perf_counter())
+            await self.send(
+                {
+                    "type": "TransformControlsUpdateMessage",
+                    "name": name,
+                    "wxyz": wxyz,
+                    "position": position,
+                    "owner": owner,
+                }
+            )
+            k += 1
+        await self.send({"type": "TransformControlsDragEndMessage", "name": name, "owner": owner})
+
+
+async def connect_student(port: int, lesson: str, run: bool) -> Student:
+    """A student whose arm and target have arrived; ``run``: switch the closed loop on."""
+    student = await Student.connect(port)
+    assert isinstance(student, Student)
+    await student.wait_for(Student.ready, timeout=READY_TIMEOUT)
+    if run and lesson == "task-space-control":
+        await student.wait_for(lambda c: c.find_gui("Run") is not None, timeout=READY_TIMEOUT)
+        await student.set_value("Run", True)
+    return student
+
+
+# -- a worker process of students ---------------------------------------------------------
+@dataclass
+class Result:
+    """What one worker measured (times in seconds, perf_counter)."""
+
+    latencies: list[float] = field(default_factory=list)
+    updates: list[int] = field(default_factory=list)  # per student, in the window
+    dropped: int = 0  # students whose connection closed
+    cpu: float = 0.0  # this worker's CPU seconds during the window
+
+
+def worker(conn: Any, port: int, n: int, first: bool, lesson: str, batch: int, run: bool) -> None:
+    """Connect ``n`` students, then follow the orders that arrive on ``conn``."""
+    asyncio.run(_worker(conn, port, n, first, lesson, batch, run))
+
+
+async def _worker(
+    conn: Any, port: int, n: int, first: bool, lesson: str, batch: int, run: bool
+) -> None:
+    loop = asyncio.get_running_loop()
+
+    async def order() -> Any:
+        return await loop.run_in_executor(None, conn.recv)
+
+    students: list[Student] = []
+    try:
+        if first:  # one student alone: the RSS baseline
+            students.append(await connect_student(port, lesson, run))
+            conn.send(("first", 1))
+            await order()
+        while len(students) < n:
+            k = min(batch, n - len(students))
+            students += await asyncio.gather(
+                *[connect_student(port, lesson, run) for _ in range(k)]
+            )
+            await asyncio.sleep(0.05)
+        conn.send(("ready", len(students)))
+        mode, t_start, t_end, t_count = await order()
+        me = psutil.Process()
+        for s in students:
+            s.lean = True
+        cpu0 = await _cpu_at(me, t_count)
+        if mode == "drag":
+            m = len(students)
+            await asyncio.gather(
+                *[s.drag(t_start, t_end, (i + 0.5) / m) for i, s in enumerate(students)]
+            )
+        await asyncio.sleep(max(0.0, t_end - time.perf_counter()))
+        cpu1 = sum(me.cpu_times()[:2])
+        await asyncio.sleep(0.5)
+        result = Result(cpu=cpu1 - cpu0)
+        for s in students:
+            result.updates.append(sum(1 for t in s.update_times if t_count <= t <= t_end))
+            result.latencies += [lat for sent, lat in s.latencies if sent >= t_count]
+            result.dropped += s.closed.is_set()
+        conn.send(("result", result))
+        await order()
+    finally:
+        for s in students:
+            with contextlib.suppress(Exception):
+                await asyncio.wait_for(s.close(), 5)
+
+
+async def _cpu_at(proc: psutil.Process, t: float) -> float:
+    await asyncio.sleep(max(0.0, t - time.perf_counter()))
+    return sum(proc.cpu_times()[:2])
+
+
+# -- one run ------------------------------------------------------------------------------
+@dataclass
+class Row:
+    label: str
+    k: int
+    lat_p50: float = math.nan
+    lat_p99: float = math.nan
+    ups_min: float = math.nan
+    ups_median: float = math.nan
+    none: int = 0
+    dropped: int = 0
+    server_cpu: float = math.nan
+    client_cpu: float = math.nan
+    other_cpu: float = math.nan  # everything else on the machine (other users' jobs)
+    rss: float = math.nan
+    per_student: float = math.nan
+
+
+def percentile(values: list[float], p: float) -> float:
+    if not values:
+        return math.nan
+    v = sorted(values)
+    return v[min(len(v) - 1, max(0, math.ceil(p / 100 * len(v)) - 1))]
+
+
+def run(k: int, mode: str, args: argparse.Namespace) -> Row:
+    """Start a server, connect ``k`` students, drag (or idle), measure, stop."""
+    with tempfile.TemporaryDirectory() as tmp:
+        proc, port = start_server(args.lesson, Path(tmp) / "server.log")
+        try:
+            return _measure(proc, port, k, mode, args)
+        finally:
+            stop_server(proc)
+
+
+def _measure(proc: subprocess.Popen, port: int, k: int, mode: str, a: argparse.Namespace) -> Row:
+    server = psutil.Process(proc.pid)
+    procs = max(1, min(a.procs, k))
+    shares = [k // procs + (1 if i < k % procs else 0) for i in range(procs)]
+    ctx = mp.get_context("spawn")
+    pipes, workers = [], []
+    for i, n in enumerate(shares):
+        mine, theirs = ctx.Pipe()
+        job = (theirs, port, n, i == 0, a.lesson, a.batch, mode == "drag")
+        w = ctx.Process(target=worker, args=job)
+        w.start()
+        pipes.append(mine)
+        workers.append(w)
+    try:
+        t0 = time.perf_counter()
+        assert _expect(pipes[0], "first", workers) == 1
+        time.sleep(a.settle)
+        rss1 = server.memory_info().rss
+        pipes[0].send("go")
+        connected = sum(_expect(p, "ready", workers) for p in pipes)
+        t_connect = time.perf_counter() - t0
+        time.sleep(a.settle)  # connection traffic drains; Run toggles settle the arms
+        t_start = time.perf_counter() + 0.5
+        t_count = t_start + (a.warmup if mode == "drag" else 0.0)
+        t_end = t_start + a.seconds
+        for p in pipes:
+            p.send((mode, t_start, t_end, t_count))
+        time.sleep(max(0.0, t_count - time.perf_counter()))
+        cpu0, w0, all0 = sum(server.cpu_times()[:2]), time.perf_counter(), _busy()
+        spy = _profile(proc.pid, t_end - t_count, a.profile, f"{mode}-{k}") if a.profile else None
+        time.sleep(max(0.0, t_end - time.perf_counter()))
+        cpu1, w1, all1 = sum(server.cpu_times()[:2]), time.perf_counter(), _busy()
+        rss = server.memory_info().rss
+        if spy is not None:
+            spy.wait(30)
+        results: list[Result] = [_expect(p, "result", workers) for p in pipes]
+        for p in pipes:
+            p.send("close")
+    finally:
+        for w in workers:
+            w.join(30)
+            if w.is_alive():
+                w.kill()
+    window = t_end - t_count
+    updates = [u / window for r in results for u in r.updates]
+    latencies = [x for r in results for x in r.latencies]
+    row = Row(
+        label=f"{k} dragging" if mode == "drag" else f"{k} idle",
+        k=connected,
+        none=sum(1 for r in results for u in r.updates if u == 0) if mode == "drag" else 0,
+        dropped=sum(r.dropped for r in results),
+        server_cpu=100 * (cpu1 - cpu0) / (w1 - w0),
+        client_cpu=100 * sum(r.cpu for r in results) / window,
+        other_cpu=100 * ((all1 - all0) - (cpu1 - cpu0) - sum(r.cpu for r in results)) / (w1 - w0),
+        rss=rss / 2**20,
+        per_student=(rss - rss1) / 2**20 / (connected - 1) if connected > 1 else math.nan,
+    )
+    if mode == "drag":
+        row.lat_p50, row.lat_p99 = 1e3 * percentile(latencies, 50), 1e3 * percentile(latencies, 99)
+        row.ups_min, row.ups_median = min(updates), statistics.median(updates)
+    print(f"  {row.label}: connected in {t_connect:.1f} s", file=sys.stderr, flush=True)
+    return row
+
+
+def _busy() -> float:
+    """CPU seconds the whole machine has been busy (all cores)."""
+    t = psutil.cpu_times()
+    return float(t.user + t.nice + t.system + getattr(t, "irq", 0.0) + getattr(t, "softirq", 0.0))
+
+
+def _profile(pid: int, seconds: float, folder: str, name: str) -> subprocess.Popen:
+    """Sample the server with py-spy (collapsed stacks, all threads) for ``seconds``."""
+    Path(folder).mkdir(parents=True, exist_ok=True)
+    out = Path(folder) / f"{name}.txt"
+    command = ["py-spy", "record", "-p", str(pid), "-d", str(max(1, int(seconds)))]
+    command += ["-r", "200", "-f", "raw", "-o", str(out), "-t", "--gil"]
+    spy = Path(PYTHON).with_name("py-spy")
+    command[0] = str(spy) if spy.exists() else "py-spy"
+    return subprocess.Popen(command, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+
+
+def _expect(pipe: Any, kind: str, workers: list) -> Any:
+    while not pipe.poll(1.0):
+        if not all(w.is_alive() for w in workers):
+            raise RuntimeError(f"a client worker died before {kind!r}")
+    got, value = pipe.recv()
+    if got != kind:
+        raise RuntimeError(f"expected {kind!r} from a worker, got {got!r}")
+    return value
+
+
+# -- the table ----------------------------------------------------------------------------
+def table(rows: list[Row], args: argparse.Namespace) -> str:
+    def f(x: float, digits: int = 0) -> str:
+        return "—" if math.isnan(x) else f"{x:.{digits}f}"
+
+    head = (
+        "| students | p50 latency [ms] | p99 latency [ms] | updates/s min | updates/s median "
+        "| got none | server CPU [%] | server RSS [MiB] | MiB / student | client CPU [%] "
+        "| other CPU [%] |\n|:--|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|"
+    )
+    lines = [
+        f"Lesson `{args.lesson}`, robot `{ROBOT}`; drags at {RATE:g} Hz for {args.seconds:g} s "
+        f"({args.warmup:g} s warm-up not counted); {os.cpu_count()} cores, "
+        f"{args.procs} client process(es). CPU in % of one core; other CPU: the rest of "
+        "the machine during the run (other jobs steal from the server).",
+        "",
+        head,
+    ]
+    for r in rows:
+        got_none = f"{r.none}" + (f" ({r.dropped} dropped)" if r.dropped else "")
+        lines.append(
+            f"| {r.label} | {f(r.lat_p50)} | {f(r.lat_p99)} | {f(r.ups_min, 1)} "
+            f"| {f(r.ups_median, 1)} | {got_none} | {f(r.server_cpu)} | {f(r.rss)} "
+            f"| {f(r.per_student, 2)} | {f(r.client_cpu)} | {f(r.other_cpu)} |"
+        )
+    return "\n".join(lines)
+
+
+def main() -> int:
+    p = argparse.ArgumentParser(description="Classroom capacity of the tutor (127.0.0.1 only).")
+    p.add_argument("--ks", default="1,10,50,100,200", help="students dragging, comma-separated")
+    p.add_argument("--idle", type=int, default=200, help="students in the idle run (0: none)")
+    p.add_argument("--lesson", default="task-space-control", help="lesson (with a target)")
+    p.add_argument("--seconds", type=float, default=9.0, help="length of each run")
+    p.add_argument("--warmup", type=float, default=1.0, help="first seconds not counted")
+    p.add_argument("--settle", type=float, default=2.0, help="pause after connecting")
+    p.add_argument("--procs", type=int, default=1, help="client worker processes")
+    p.add_argument("--batch", type=int, default=10, help="students connecting at once")
+    p.add_argument("--profile", default="", help="folder for py-spy profiles of the server")
+    p.add_argument("--out", default=str(LATEST), help="where to save the table ('' = nowhere)")
+    args = p.parse_args()
+    rows = []
+    for k in [int(x) for x in args.ks.split(",") if x.strip()]:
+        print(f"{k} students dragging…", file=sys.stderr, flush=True)
+        rows.append(run(k, "drag", args))
+        print(table(rows[-1:], args).splitlines()[-1], file=sys.stderr, flush=True)
+    if args.idle:
+        print(f"{args.idle} students idle…", file=sys.stderr, flush=True)
+        rows.append(run(args.idle, "idle", args))
+    text = table(rows, args)
+    print(text)
+    if args.out:
+        Path(args.out).write_text(text + "\n")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
