@@ -28,6 +28,7 @@ from typing import TYPE_CHECKING, Any
 
 import viser
 
+from app.gui import cell
 from app.progress import Here, Present, ProgressStore, Student
 from app.registry import Registry
 from lessons.base import Lesson
@@ -251,7 +252,7 @@ class Dashboard:
             here = s.progress.passed_count(s.lesson_id)
             total = len(s.lesson.check_names()) if s.lesson is not None else 0
             rows.append(
-                f"| {s.display_name} | {s.lesson_id} | {here} of {total} | "
+                f"| {cell(s.display_name)} | {s.lesson_id} | {here} of {total} | "
                 f"{s.progress.passed_count()} |"
             )
         if not rows:
@@ -269,7 +270,7 @@ class Dashboard:
         for p in present:
             where = f" {p.backend} |" if several else ""
             rows.append(
-                f"| {p.name} | {p.lesson} | {p.passed_here} of {p.checks} | {p.passed_all} |"
+                f"| {cell(p.name)} | {p.lesson} | {p.passed_here} of {p.checks} | {p.passed_all} |"
                 + where
             )
         head = "| student | lesson | passed here | passed in all |"

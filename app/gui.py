@@ -35,8 +35,13 @@ def readouts_markdown(readouts: Sequence[Readout]) -> str:
     """Readouts as a two-column markdown table."""
     if not readouts:
         return ""
-    rows = "\n".join(f"| {r.label} | {r.text} |" for r in readouts)
+    rows = "\n".join(f"| {cell(r.label)} | {cell(r.text)} |" for r in readouts)
     return "| quantity | value |\n|:--|--:|\n" + rows
+
+
+def cell(text: str) -> str:
+    """Text safe inside a markdown table cell: ``|`` escaped, no line breaks."""
+    return str(text).replace("\\", "\\\\").replace("|", "\\|").replace("\n", " ")
 
 
 def checks_markdown(view: View) -> str:

@@ -16,7 +16,7 @@ from app.controls import InputSink
 from app.gui import LessonPanel
 from app.scene import SceneRenderer, robot_size
 from lessons.base import Lesson
-from lessons.view import View
+from lessons.view import Image, View
 
 
 class ClientLike(Protocol):
@@ -34,14 +34,23 @@ class ClientLike(Protocol):
 def camera_for(lesson: Lesson) -> tuple[np.ndarray, np.ndarray]:
     """``(position, look_at)`` of a good first view of the lesson's robot.
 
-    Planar arms: from above (+z) onto the xy-plane, the whole reach in view. Spatial arms:
-    a 3/4 view from the front right, looking at the middle of the arm.
+    Planar arms: from above (+z) onto the xy-plane, the whole reach in view — and any image
+    the lesson lays beside the arm (a heat map). Spatial arms: a 3/4 view from the front
+    right, looking at the middle of the arm.
     """
     robot = lesson.robot
     size = robot_size(robot)
     if robot.planar:
-        look_at = np.array([0.2 * size, 0.1 * size, 0.0])
-        return look_at + size * np.array([0.0, -0.2, 2.1]), look_at
+        lo, hi = np.array([-size, -size]), np.array([size, size])
+        for overlay in lesson.view().overlays:
+            if isinstance(overlay, Image):
+                half = 0.5 * np.asarray(overlay.size, dtype=float)
+                lo = np.minimum(lo, np.asarray(overlay.center, dtype=float)[:2] - half)
+                hi = np.maximum(hi, np.asarray(overlay.center, dtype=float)[:2] + half)
+        extent = float(np.max(hi - lo)) / 2.0
+        look_at = np.array([*(0.5 * (lo + hi)), 0.0])
+        look_at[:2] += np.array([0.2, 0.1]) * size  # a little off-centre, clear of the panels
+        return look_at + extent * np.array([0.0, -0.2, 2.1]), look_at
     ee = robot.fk(robot.neutral())[:3, 3]
     look_at = np.array([0.5 * ee[0], 0.5 * ee[1], 0.5 * max(ee[2], 0.4)])
     return look_at + size * np.array([2.3, -1.9, 1.1]), look_at

@@ -201,10 +201,11 @@ class Session:
         if self.renderer is not None:
             self.renderer.remove()
             self.renderer = None
-        new_robot = robot != self.robot_name or self.lesson is None
+        # A new robot or lesson gets its own first view (a lesson may lay a map beside the arm).
+        new_view = robot != self.robot_name or lesson_id != self.lesson_id or self.lesson is None
         self.lesson, self.lesson_id, self.robot_name = lesson, lesson_id, robot
         self._last_tick = None
-        self.renderer = Renderer(self.client, lesson, self, set_camera=new_robot)
+        self.renderer = Renderer(self.client, lesson, self, set_camera=new_view)
         self.renderer.render(lesson.view(), lesson.controls(), time.monotonic())
 
     def _ensure_meshes(self, robot: str) -> None:
