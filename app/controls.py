@@ -77,6 +77,11 @@ class JointSliders:
             )
             slider.on_update(from_student(self._forward(sink, i)))
             self.sliders.append(slider)
+        # What each slider showed after the last write by either side. viser stores a
+        # student's new value on the handle *before* it calls our callback; a slider whose
+        # value differs from this has a student edit in flight and must not be overwritten
+        # (else the callback would read the server's value and the edit would be lost).
+        self.shown: list[float] = [float(s.value) for s in self.sliders]
         self.gui_reset = gui.add_button("Reset", hint="Back to the home posture")
         self.gui_reset.on_click(from_student(lambda _: sink.reset()))
 
@@ -94,6 +99,7 @@ class JointSliders:
     def _forward(self, sink: InputSink, i: int) -> Callable[[Any], None]:
         def forward(event: Any) -> None:
             v = event.target.value
+            self.shown[i] = float(v)
             sink.joint(i, math.radians(v) if self.revolute[i] else v)
 
         return forward
@@ -108,9 +114,12 @@ class JointSliders:
         for i, slider in enumerate(self.sliders):
             if i in skip or i >= len(q) or not math.isfinite(q[i]):
                 continue
+            if not _close(slider.value, self.shown[i]):
+                continue  # a student edit is in flight: its callback will report it
             v = min(max(self.display(i, q[i]), slider.min), slider.max)
             if not _close(slider.value, v):
                 slider.value = v
+                self.shown[i] = float(slider.value)
                 moved += 1
         return moved
 

@@ -290,9 +290,15 @@ def test_an_idle_student_is_sent_nothing(tutor):
     run(scenario())
 
 
-def test_picking_the_panda_loads_it_with_progress_and_its_target_drives_it(tutor):
-    """Switching to the Panda shows a loading notification, then a full-pose target drag
-    moves the Panda's joints (and its seven sliders follow)."""
+def test_picking_the_panda_loads_it_with_progress_and_its_target_drives_it(monkeypatch):
+    """Switching to a Panda not loaded yet shows a loading notification, then a full-pose
+    target drag moves the Panda's joints (and its seven sliders follow)."""
+    # Preload only the start robot, so the Panda is surely not installed when picked.
+    monkeypatch.setattr(TutorServer, "_preload", lambda self: self.shared.ensure(self.robot))
+    tutor = TutorServer(
+        "127.0.0.1", 0, "app-fixture", "planar2", Registry(extra_classes=[FixtureLesson])
+    )
+    tutor.start()
 
     async def scenario():
         a = await ready(tutor.port)
@@ -312,4 +318,29 @@ def test_picking_the_panda_loads_it_with_progress_and_its_target_drives_it(tutor
         await a.wait_for(lambda c: c.gui_by_label("q7 [°]").value != q7, timeout=10)
         await a.close()
 
-    run(scenario())
+    try:
+        run(scenario())
+    finally:
+        tutor.stop()
+
+
+def test_every_slider_move_reaches_the_arm(tutor):
+    """Each of many quick slider moves moves the arm: the sliders-follow-the-arm write never
+    swallows a student's edit that is in flight (viser stores it before our callback runs)."""
+
+    async def scenario():
+        a = await ready(tutor.port)
+        await settle()
+        missed = []
+        for k in range(60):
+            value = -60.0 + 1.5 * k
+            before = a.pose(f"{ARM}/j1")
+            await a.set_slider("q1 [°]", value)
+            try:
+                await a.wait_for(lambda c, b=before: c.pose(f"{ARM}/j1") != b, timeout=3)
+            except asyncio.TimeoutError:
+                missed.append(value)
+        await a.close()
+        return missed
+
+    assert run(scenario()) == []
