@@ -3,13 +3,12 @@ way the browser drives them: declared controls in, a plain-data view out."""
 
 from __future__ import annotations
 
-import dataclasses
 import math
-from collections.abc import Iterator
 from typing import Any
 
 import numpy as np
 import pytest
+from lesson_checks import assert_finite, make, same
 
 from lessons import catalog
 from lessons.analysis import analyze
@@ -23,45 +22,6 @@ from lessons.task_space_control import DT_EXERCISE, MAX_STEPS_PER_TICK
 
 MINE = ("manipulability", "task-space-control", "screw-axes")
 PAIRS = [(i, r) for i in MINE for r in catalog.lesson_class(i).robots]
-
-
-def make(lesson_id: str, robot: str | None = None) -> Any:
-    """A lesson with a frozen clock, so two views of the same state are equal."""
-    return catalog.create(lesson_id, robot, clock=lambda: 0.0)
-
-
-def arrays(obj: Any) -> Iterator[np.ndarray]:
-    """Every numpy array (and float, as a 0-d array) inside a view, recursively."""
-    if isinstance(obj, np.ndarray):
-        yield obj
-    elif isinstance(obj, float):
-        yield np.array(obj)
-    elif dataclasses.is_dataclass(obj) and not isinstance(obj, type):
-        for f in dataclasses.fields(obj):
-            yield from arrays(getattr(obj, f.name))
-    elif isinstance(obj, list | tuple):
-        for x in obj:
-            yield from arrays(x)
-
-
-def assert_finite(view: View) -> None:
-    """No NaN/inf in any array of the view; readout values never NaN (κ may be ∞)."""
-    for a in arrays(dataclasses.replace(view, readouts=())):
-        assert a.dtype.kind not in "fc" or np.all(np.isfinite(a)), a
-    assert all(not math.isnan(r.value) for r in view.readouts)
-
-
-def same(a: Any, b: Any) -> bool:
-    """Deep equality of two views (arrays compared exactly)."""
-    if isinstance(a, np.ndarray) or isinstance(b, np.ndarray):
-        return isinstance(a, np.ndarray) and isinstance(b, np.ndarray) and np.array_equal(a, b)
-    if dataclasses.is_dataclass(a) and not isinstance(a, type):
-        return type(a) is type(b) and all(
-            same(getattr(a, f.name), getattr(b, f.name)) for f in dataclasses.fields(a)
-        )
-    if isinstance(a, list | tuple):
-        return len(a) == len(b) and all(same(x, y) for x, y in zip(a, b, strict=True))
-    return bool(a == b)
 
 
 def overlay(view: View, name: str) -> Any:
