@@ -10,7 +10,7 @@ from typing import Any
 import numpy as np
 
 from lessons import catalog
-from lessons.view import View
+from lessons.view import Button, Choice, Slider, TextField, Toggle, View
 
 
 def make(lesson_id: str, robot: str | None = None) -> Any:
@@ -50,3 +50,25 @@ def same(a: Any, b: Any) -> bool:
     if isinstance(a, list | tuple):
         return len(a) == len(b) and all(same(x, y) for x, y in zip(a, b, strict=True))
     return bool(a == b)
+
+
+def exercise_every_control(lesson: Any) -> None:
+    """Set every declared control to its extremes and options, press every button; the view
+    stays finite after each input."""
+    for c in lesson.controls():
+        if isinstance(c, Slider):
+            for v in (c.min, c.max, c.value):
+                lesson.set_control(c.name, v)
+        elif isinstance(c, Toggle):
+            lesson.set_control(c.name, not c.value)
+            lesson.set_control(c.name, c.value)
+        elif isinstance(c, Choice):
+            for option in c.options:
+                lesson.set_control(c.name, option)
+        elif isinstance(c, TextField):
+            lesson.set_control(c.name, "3")
+        assert_finite(lesson.view())
+    for c in lesson.controls():
+        if isinstance(c, Button):
+            lesson.press(c.name)
+            assert_finite(lesson.view())

@@ -9,7 +9,7 @@ from typing import Any
 
 import numpy as np
 import pytest
-from lesson_checks import assert_finite, make, same
+from lesson_checks import assert_finite, exercise_every_control, make, same
 
 from lessons import catalog, planar2
 from lessons.analysis import analyze
@@ -67,23 +67,7 @@ def test_smoke_every_robot(lesson_id: str, robot: str) -> None:
     info = next(i for i in catalog.infos() if i.id == lesson_id)
     assert lesson.text.strip() and lesson.goal and robot in info.robots
     assert_finite(lesson.view())
-    for c in lesson.controls():
-        if isinstance(c, Slider):
-            for v in (c.min, c.max, c.value):
-                lesson.set_control(c.name, v)
-        elif isinstance(c, Toggle):
-            lesson.set_control(c.name, not c.value)
-            lesson.set_control(c.name, c.value)
-        elif isinstance(c, Choice):
-            for option in c.options:
-                lesson.set_control(c.name, option)
-        elif isinstance(c, TextField):
-            lesson.set_control(c.name, "3")
-        assert_finite(lesson.view())
-    for c in lesson.controls():
-        if isinstance(c, Button):
-            lesson.press(c.name)
-            assert_finite(lesson.view())
+    exercise_every_control(lesson)
     for _ in range(5):
         lesson.tick(0.05)
         assert_finite(lesson.view())

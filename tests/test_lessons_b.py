@@ -8,11 +8,11 @@ from typing import Any
 
 import numpy as np
 import pytest
-from lesson_checks import assert_finite, make, same
+from lesson_checks import assert_finite, exercise_every_control, make, same
 
 from lessons import catalog
 from lessons.analysis import analyze
-from lessons.base import Button, Choice, Lesson, Slider, TextField, Toggle, View
+from lessons.base import Choice, Lesson, Slider, TextField, Toggle, View
 from lessons.control import simulated_factor
 from lessons.errors import InputError
 from lessons.manipulability import JOINT_SCALE
@@ -46,23 +46,7 @@ def test_smoke_every_robot(lesson_id: str, robot: str) -> None:
     lesson = make(lesson_id, robot)
     assert isinstance(lesson, Lesson) and lesson.id == lesson_id and lesson.title
     assert_finite(lesson.view())
-    for c in lesson.controls():
-        if isinstance(c, Slider):
-            for v in (c.min, c.max, c.value):
-                lesson.set_control(c.name, v)
-        elif isinstance(c, Toggle):
-            lesson.set_control(c.name, not c.value)
-            lesson.set_control(c.name, c.value)
-        elif isinstance(c, Choice):
-            for option in c.options:
-                lesson.set_control(c.name, option)
-        elif isinstance(c, TextField):
-            lesson.set_control(c.name, "3")
-        assert_finite(lesson.view())
-    for c in lesson.controls():
-        if isinstance(c, Button):
-            lesson.press(c.name)
-            assert_finite(lesson.view())
+    exercise_every_control(lesson)
     if lesson_id == "task-space-control":
         lesson.set_control("run", True)
     for _ in range(5):
