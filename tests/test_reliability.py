@@ -65,7 +65,9 @@ def test_500_connect_disconnect_cycles_free_their_state(server):
             client = await ready(port)
             await client.close()
 
-    asyncio.run(cycles(20))  # warm up: caches, first lesson build, thread pools
+    # Warm up: caches, the first lesson build, viser's thread pool and malloc arenas. Measured:
+    # +11.7 MB over the first 100 cycles, then about +0.4 MB per further 100 (no per-student leak).
+    asyncio.run(cycles(100))
     time.sleep(1.0)
     before = rss_mb(proc)
     asyncio.run(cycles(500))
