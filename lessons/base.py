@@ -99,8 +99,11 @@ def standard_panel(
     """
     J = robot.task_jacobian(q)
     J_v = J[:2] if robot.planar else J[:3]
-    a_v = analyze(J_v)
-    a_full = a if a is not None else (a_v if robot.planar else analyze(J))
+    if robot.planar:  # the task Jacobian is already the (vx, vy) rows: one SVD serves both
+        a_v = a_full = a if a is not None else analyze(J_v)
+    else:
+        a_v = analyze(J_v)
+        a_full = a if a is not None else analyze(J)
     axes = np.zeros((3, 3))
     scale = ellipsoid_scale(robot)
     axes[: J_v.shape[0], : J_v.shape[0]] = scale * a_v.ellipsoid_axes

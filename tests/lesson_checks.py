@@ -72,3 +72,24 @@ def exercise_every_control(lesson: Any) -> None:
         if isinstance(c, Button):
             lesson.press(c.name)
             assert_finite(lesson.view())
+
+
+BAD_VALUES = [float("nan"), float("inf"), -float("inf"), "abc", None, [1.0], {"a": 1}]
+
+
+def bad_control_values(lesson: Any) -> list[tuple[str, tuple[Any, ...]]]:
+    """``("set_control", (name, value))`` attempts that every declared control must refuse."""
+    attempts: list[tuple[str, tuple[Any, ...]]] = []
+    for c in lesson.controls():
+        if isinstance(c, Slider):
+            bad = [*BAD_VALUES, c.min - 1.0, c.max + 1.0, True]
+        elif isinstance(c, Toggle):
+            bad = [*BAD_VALUES, 1, "on"]
+        elif isinstance(c, Choice):
+            bad = [*BAD_VALUES, "no such option", 0]
+        elif isinstance(c, TextField):
+            bad = [None, 3.0, ["3"], "9" * 5000]
+        else:
+            bad = [True, 1.0]  # a button takes no value
+        attempts += [("set_control", (c.name, v)) for v in bad]
+    return attempts

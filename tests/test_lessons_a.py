@@ -9,7 +9,7 @@ from typing import Any
 
 import numpy as np
 import pytest
-from lesson_checks import assert_finite, exercise_every_control, make, same
+from lesson_checks import assert_finite, bad_control_values, exercise_every_control, make, same
 
 from lessons import catalog, planar2
 from lessons.analysis import analyze
@@ -103,28 +103,13 @@ def test_random_inputs_never_put_nan_in_a_view(lesson_id: str, robot: str) -> No
         assert_finite(lesson.view())
 
 
-BAD_VALUES = [float("nan"), float("inf"), -float("inf"), "abc", None, [1.0], {"a": 1}]
-
-
 @pytest.mark.parametrize(("lesson_id", "robot"), PAIRS)
 def test_bad_inputs_raise_and_change_nothing(lesson_id: str, robot: str) -> None:
     """NaN, inf, strings, out-of-range values and unknown names raise InputError, view unchanged."""
     lesson = make(lesson_id, robot)
     lesson.tick(0.05)
     before = lesson.view()
-    attempts: list[tuple[str, tuple[Any, ...]]] = []
-    for c in lesson.controls():
-        if isinstance(c, Slider):
-            bad = [*BAD_VALUES, c.min - 1.0, c.max + 1.0, True]
-        elif isinstance(c, Toggle):
-            bad = [*BAD_VALUES, 1, "on"]
-        elif isinstance(c, Choice):
-            bad = [*BAD_VALUES, "no such option", 0]
-        elif isinstance(c, TextField):
-            bad = [None, 3.0, ["3"], "9" * 5000]
-        else:
-            bad = [True, 1.0]  # a button takes no value
-        attempts += [("set_control", (c.name, v)) for v in bad]
+    attempts = bad_control_values(lesson)
     attempts += [
         ("set_control", ("no_such_control", 1.0)),
         ("set_control", (3, 1.0)),

@@ -8,11 +8,11 @@ from typing import Any
 
 import numpy as np
 import pytest
-from lesson_checks import assert_finite, exercise_every_control, make, same
+from lesson_checks import assert_finite, bad_control_values, exercise_every_control, make, same
 
 from lessons import catalog
 from lessons.analysis import analyze
-from lessons.base import Choice, Lesson, Slider, TextField, Toggle, View
+from lessons.base import Lesson, View
 from lessons.control import simulated_factor
 from lessons.errors import InputError
 from lessons.manipulability import JOINT_SCALE
@@ -68,28 +68,13 @@ def test_random_postures_finite(lesson_id: str, robot: str) -> None:
         assert_finite(lesson.view())
 
 
-BAD_VALUES = [float("nan"), float("inf"), -float("inf"), "abc", None, [1.0], {"a": 1}]
-
-
 @pytest.mark.parametrize(("lesson_id", "robot"), PAIRS)
 def test_bad_inputs_raise_and_change_nothing(lesson_id: str, robot: str) -> None:
     """NaN, inf, strings, out-of-range values and unknown names raise InputError and leave
     the view exactly as it was."""
     lesson = make(lesson_id, robot)
     before = lesson.view()
-    attempts: list[tuple[str, tuple[Any, ...]]] = []
-    for c in lesson.controls():
-        if isinstance(c, Slider):
-            bad = [*BAD_VALUES, c.min - 1.0, c.max + 1.0, True]
-        elif isinstance(c, Toggle):
-            bad = [*BAD_VALUES, 1, "on"]
-        elif isinstance(c, Choice):
-            bad = [*BAD_VALUES, "no such option", 0]
-        elif isinstance(c, TextField):
-            bad = [None, 3.0, ["3"], "9" * 5000]
-        else:
-            bad = [True, 1.0]  # a button takes no value
-        attempts += [("set_control", (c.name, v)) for v in bad]
+    attempts = bad_control_values(lesson)
     attempts += [
         ("set_control", ("no_such_control", 1.0)),
         ("set_control", (3, 1.0)),
