@@ -37,10 +37,14 @@ VIEWPORT = {"width": 1400, "height": 900}
 SETTLE = 8.0  # at most this many seconds for the software renderer to settle
 
 
-def start_server(*args: str, timeout: float = 60.0) -> tuple[subprocess.Popen, int]:
-    """Start the tutor in a subprocess; return it and the port it printed."""
+def start_server(
+    *args: str,
+    timeout: float = 60.0,
+    base: Sequence[str] = ("--no-browser", "--port", "0"),
+) -> tuple[subprocess.Popen, int]:
+    """Start ``python -m app <base> <args>`` in a subprocess; return it and the port it printed."""
     proc = subprocess.Popen(
-        [sys.executable, "-m", "app", "--no-browser", "--port", "0", *args],
+        [sys.executable, "-m", "app", *base, *args],
         cwd=ROOT,
         stdout=subprocess.PIPE,
         stderr=subprocess.STDOUT,

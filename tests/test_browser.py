@@ -154,26 +154,10 @@ def test_screenshots_of_every_lesson_and_the_panda(page):
 
 def _start_classroom(db: Path):
     """``jacobian-tutor serve`` on 127.0.0.1 with known codes; returns (process, port)."""
-    import re
-    import subprocess
-    import sys
-    import time
-
-    proc = subprocess.Popen(
-        [sys.executable, "-m", "app", "serve", "--host", "127.0.0.1", "--port", "0",
-         "--code", "K7Q2MX", "--instructor-code", "TEACH2026", "--db", str(db)],
-        cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
+    return shots.start_server(
+        "--code", "K7Q2MX", "--instructor-code", "TEACH2026", "--db", str(db),
+        base=("serve", "--host", "127.0.0.1", "--port", "0"),
     )  # fmt: skip
-    assert proc.stdout is not None
-    deadline = time.monotonic() + 60
-    for line in proc.stdout:
-        match = re.search(r"serving at http://127\.0\.0\.1:(\d+)/", line)
-        if match:
-            return proc, int(match.group(1))
-        if time.monotonic() > deadline:
-            break
-    proc.kill()
-    raise RuntimeError("the classroom server did not print its URL")
 
 
 def _join(browser, port: int, code: str, name: str):
