@@ -1,0 +1,162 @@
+"""``app/wire.py`` writes through viser's private attributes; these tests pin that it sends
+exactly what viser's public setters send, for every kind of value the renderer writes.
+
+Each case makes two identical nodes (or GUI elements), assigns the same new value to one
+through the public setter and to the other through the fast path, and compares the queued
+messages byte for byte (names/uuids aside) and the values the handles then report. Should a
+viser release change its internals, these fail (and ``pyproject.toml`` pins ``viser<1.2``).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from typing import Any
+
+import msgspec
+import numpy as np
+import pytest
+import viser
+
+from app import sanitize, wire
+from app.overlays import _colors
+from app.plots import plot_data, plot_series
+from lessons.view import Plot, Series
+
+pytestmark = pytest.mark.timeout(60)
+
+
+@pytest.fixture(scope="module")
+def server() -> Any:
+    s = viser.ViserServer(host="127.0.0.1", port=0, verbose=False)
+    yield s
+    s.stop()
+
+
+def recorded(server: Any, write: Callable[[], None]) -> list[Any]:
+    """The messages ``write`` queues on ``server`` (scene and GUI alike)."""
+    websock = server._websock_server
+    queue = websock.queue_message
+    got: list[Any] = []
+
+    def record(message: Any) -> None:
+        got.append(message)
+        queue(message)
+
+    websock.queue_message = record
+    try:
+        write()
+    finally:
+        del websock.queue_message  # back to the class's method
+    return got
+
+
+def wire_bytes(messages: list[Any], rename: dict[str, str]) -> list[bytes]:
+    """Each message as it goes over the wire, with the second node's name/uuid renamed."""
+    out = []
+    for m in messages:
+        d = m.as_serializable_dict()
+        for key in ("name", "uuid"):
+            if d.get(key) in rename:
+                d[key] = rename[d[key]]
+        out.append(msgspec.msgpack.encode(d))
+    return out
+
+
+def same_messages(
+    server: Any, public: Callable[[], None], fast: Callable[[], None], a: Any, b: Any
+) -> None:
+    """``public`` (on ``a``) and ``fast`` (on ``b``) queue the same messages."""
+    key = "name" if hasattr(a._impl, "name") else "uuid"  # scene nodes / GUI elements
+    key_a, key_b = getattr(a._impl, key), getattr(b._impl, key)
+    sent_public = recorded(server, public)
+    sent_fast = recorded(server, fast)
+    assert sent_public, "the public setter queued nothing: the case tests nothing"
+    assert [type(m) for m in sent_fast] == [type(m) for m in sent_public]
+    assert wire_bytes(sent_fast, {key_b: key_a}) == wire_bytes(sent_public, {})
+
+
+def test_pose_fast_path_sends_what_the_public_setters_send(server: Any) -> None:
+    a = server.scene.add_frame("/wire/pose_a", show_axes=False)
+    b = server.scene.add_frame("/wire/pose_b", show_axes=False)
+    R = np.array([[0.0, -1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, 1.0]])
+    quat = tuple(sanitize.wxyz(R).tolist())
+    position = (0.1, -0.2, 0.3)
+
+    def public() -> None:
+        a.wxyz = quat
+        a.position = position
+
+    def fast() -> None:
+        wire.set_wxyz(b, quat)
+        wire.set_position(b, position)
+
+    same_messages(server, public, fast, a, b)
+    np.testing.assert_array_equal(b.wxyz, a.wxyz)
+    np.testing.assert_array_equal(b.position, a.position)
+
+
+@pytest.mark.parametrize("kind", ["arrows", "segments", "points", "mesh"])
+def test_scene_prop_fast_path_sends_what_the_public_setter_sends(server: Any, kind: str) -> None:
+    """The props the overlays write, in the types the renderer passes."""
+    seg = sanitize.segments(np.array([[0.0, 0.0, 0.0], [0.5, 0.2, 0.0], [0.7, 0.4, 0.1]]))
+    arrow = sanitize.arrow([0.0, 0.0, 0.0], [0.3, 0.1, 0.2])
+    cloud = sanitize.points3(np.array([[0.1, 0.2, 0.3], [0.4, 0.5, 0.6]]))
+    assert seg is not None and arrow is not None and cloud is not None
+    green = _colors(sanitize.rgb8((0, 200, 0)))
+    make: dict[str, Callable[[str], Any]] = {
+        "arrows": lambda p: server.scene.add_arrows(p, arrow * 0.5, _colors((9, 9, 9))),
+        "segments": lambda p: server.scene.add_line_segments(p, seg * 0.5, _colors((9, 9, 9))),
+        "points": lambda p: server.scene.add_point_cloud(
+            p, cloud * 0.5, _colors((9, 9, 9)), point_size=0.01, precision="float32"
+        ),
+        "mesh": lambda p: server.scene.add_mesh_simple(
+            p, np.eye(3), np.array([[0, 1, 2]]), color=(9, 9, 9), opacity=0.5
+        ),
+    }
+    values: dict[str, dict[str, Any]] = {
+        "arrows": {"points": arrow, "colors": green},
+        "segments": {"points": seg, "colors": green, "thickness": 3.0},
+        "points": {"points": cloud, "colors": green, "point_size": 0.04},
+        "mesh": {"scale": (0.2, 0.1, 0.05), "color": (0, 200, 0), "opacity": 0.3},
+    }[kind]
+    a, b = make[kind](f"/wire/{kind}_a"), make[kind](f"/wire/{kind}_b")
+
+    def public() -> None:
+        for prop, value in values.items():
+            setattr(a, prop, value)
+
+    def fast() -> None:
+        for prop, value in values.items():
+            wire.set_prop(b, prop, value)
+
+    same_messages(server, public, fast, a, b)
+    for prop in values:
+        np.testing.assert_array_equal(np.asarray(getattr(b, prop)), np.asarray(getattr(a, prop)))
+
+
+def test_plot_data_fast_path_sends_what_the_public_setter_sends(server: Any) -> None:
+    def plot(n: int) -> Plot:
+        return Plot("sigma", "σ", "t", np.arange(n) * 0.1, (Series("s1", np.arange(n) + 1.0),))
+
+    first, later = plot_data(plot(2)), plot_data(plot(3))
+    series = plot_series(plot(2))
+    a, b = server.gui.add_uplot(first, series), server.gui.add_uplot(first, series)
+
+    def public() -> None:
+        a.data = later
+
+    def fast() -> None:
+        wire.set_prop(b, "data", later)
+
+    same_messages(server, public, fast, a, b)
+    for xa, xb in zip(a.data, b.data, strict=True):
+        np.testing.assert_array_equal(xb, xa)
+
+
+def test_fast_path_on_a_removed_node_raises_like_the_public_setter(server: Any) -> None:
+    node = server.scene.add_frame("/wire/gone", show_axes=False)
+    node.remove()
+    with pytest.raises(Exception) as public:
+        node.position = (1.0, 2.0, 3.0)
+    with pytest.raises(type(public.value)):
+        wire.set_position(node, (1.0, 2.0, 3.0))
