@@ -16,9 +16,11 @@ from __future__ import annotations
 
 import argparse
 import asyncio
+import os
 import re
 import subprocess
 import sys
+import tempfile
 import time
 import urllib.request
 from pathlib import Path
@@ -41,6 +43,7 @@ def start(lesson: str) -> tuple[subprocess.Popen, int, float, float]:
     proc = subprocess.Popen(
         [sys.executable, "-m", "app", "--no-browser", "--port", "0", "--lesson", lesson],
         cwd=ROOT,
+        env={**os.environ, "XDG_DATA_HOME": tempfile.mkdtemp(prefix="jacobian-tutor-data-")},
         stdout=subprocess.PIPE,
         stderr=subprocess.STDOUT,
         text=True,

@@ -13,9 +13,11 @@ The helpers (``start_server``, ``launch``, ``open_page``, ``pick``) are reused b
 from __future__ import annotations
 
 import argparse
+import os
 import re
 import subprocess
 import sys
+import tempfile
 import time
 from collections.abc import Sequence
 from pathlib import Path
@@ -42,10 +44,15 @@ def start_server(
     timeout: float = 60.0,
     base: Sequence[str] = ("--no-browser", "--port", "0"),
 ) -> tuple[subprocess.Popen, int]:
-    """Start ``python -m app <base> <args>`` in a subprocess; return it and the port it printed."""
+    """Start ``python -m app <base> <args>`` in a subprocess; return it and the port it printed.
+
+    Its default progress database is in a fresh temporary data directory (never the user's).
+    """
+    data_home = tempfile.mkdtemp(prefix="jacobian-tutor-data-")
     proc = subprocess.Popen(
         [sys.executable, "-m", "app", *base, *args],
         cwd=ROOT,
+        env={**os.environ, "XDG_DATA_HOME": data_home},
         stdout=subprocess.PIPE,
         stderr=subprocess.STDOUT,
         text=True,

@@ -1,14 +1,49 @@
-"""Shared test settings: a deterministic hypothesis profile and robot fixtures."""
+"""Shared test settings: a deterministic hypothesis profile, robot fixtures, and a private
+data directory (no test, and no server a test starts, writes into the user's real one)."""
 
 from __future__ import annotations
 
 import os
 import sys
+import tempfile
+from pathlib import Path
 
 import pytest
 from hypothesis import HealthCheck, settings
 
 sys.path.insert(0, os.path.dirname(__file__))  # tests/ helpers (jacobian_check, wsclient)
+
+
+def _snapshot(folder: Path) -> dict[str, tuple[int, int]]:
+    """(size, mtime) of every file below ``folder`` (empty if it does not exist)."""
+    if not folder.is_dir():
+        return {}
+    return {
+        str(f): (f.stat().st_size, f.stat().st_mtime_ns) for f in folder.rglob("*") if f.is_file()
+    }
+
+
+# The user's real data directory, as app.cli.default_db() would find it without this file.
+REAL_DATA_DIR = (
+    Path(os.environ.get("XDG_DATA_HOME") or Path.home() / ".local" / "share") / "jacobian-tutor"
+)
+_REAL_BEFORE = _snapshot(REAL_DATA_DIR)
+# Every store, server and subprocess of this test run defaults to a temporary data
+# directory instead (subprocesses inherit the environment).
+TEST_DATA_HOME = Path(tempfile.mkdtemp(prefix="jacobian-tutor-test-data-"))
+os.environ["XDG_DATA_HOME"] = str(TEST_DATA_HOME)
+
+
+def pytest_sessionfinish(session: pytest.Session, exitstatus: int) -> None:
+    """Fail the run if anything wrote into the user's real data directory."""
+    after = _snapshot(REAL_DATA_DIR)
+    if after != _REAL_BEFORE:
+        changed = sorted(
+            k for k in after.keys() | _REAL_BEFORE.keys() if after.get(k) != _REAL_BEFORE.get(k)
+        )
+        print(f"\ntests wrote into the real data directory {REAL_DATA_DIR}: {changed}")
+        session.exitstatus = pytest.ExitCode.TESTS_FAILED
+
 
 settings.register_profile(
     "tutor", max_examples=60, deadline=None, derandomize=True,

@@ -230,3 +230,25 @@ def test_class_sync_across_backends(tmp_path):
     finally:
         a.stop()
     assert [p.name for p in b.present()] == ["Bob"]  # A left cleanly: its rows are gone
+
+
+def test_tests_use_a_temporary_data_directory():
+    """Every store and server this test run starts defaults to a temporary data directory,
+    in this process and in the subprocesses it spawns; the real one is never the default."""
+    import subprocess
+    import sys
+
+    from conftest import REAL_DATA_DIR, TEST_DATA_HOME
+
+    from app.cli import default_db
+
+    assert default_db().is_relative_to(TEST_DATA_HOME)
+    assert not default_db().is_relative_to(REAL_DATA_DIR)
+    spawned = subprocess.run(
+        [sys.executable, "-c", "from app.cli import default_db; print(default_db())"],
+        capture_output=True,
+        text=True,
+        check=True,
+        timeout=60,
+    ).stdout.strip()
+    assert spawned == str(default_db())
