@@ -106,7 +106,7 @@ class Session:
             self.client,
             self.registry,
             self.config,
-            roster or (lambda: ()),  # type: ignore[arg-type]
+            roster or (lambda: ()),
         )
         self.scheduler.wake(self.dashboard)
 

@@ -252,3 +252,20 @@ def test_tests_use_a_temporary_data_directory():
         timeout=60,
     ).stdout.strip()
     assert spawned == str(default_db())
+
+
+def test_classroom_never_imports_the_session():
+    """``app.classroom`` sees a session only through its :class:`Member` protocol: no module
+    of the package imports ``app.session`` (which imports the classroom)."""
+    import ast
+    from pathlib import Path
+
+    folder = Path(__file__).resolve().parents[1] / "app" / "classroom"
+    modules = sorted(folder.glob("*.py"))
+    assert len(modules) >= 6  # config, join, recorder, dashboard, sync, member (+ __init__)
+    for path in modules:
+        for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+            if isinstance(node, ast.ImportFrom):
+                assert node.module != "app.session", path.name
+            elif isinstance(node, ast.Import):
+                assert all(a.name != "app.session" for a in node.names), path.name

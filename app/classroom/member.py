@@ -1,0 +1,22 @@
+"""What the classroom reads of a student's session (a :class:`Member`), so that it never
+imports :mod:`app.session` (which imports the classroom)."""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING, Protocol
+
+if TYPE_CHECKING:
+    from app.classroom.recorder import ProgressRecorder
+    from lessons.base import Lesson
+
+
+class Member(Protocol):
+    """A joined student's session as the dashboard and the class sync see it."""
+
+    display_name: str
+    lesson_id: str
+    lesson: Lesson | None
+    progress: ProgressRecorder
+
+    def pick_lesson(self, lesson_id: str) -> None:
+        """Switch this student to a lesson (applied by their own worker)."""

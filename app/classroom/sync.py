@@ -1,0 +1,115 @@
+"""One class over several backends: presence and instructor commands through the store."""
+
+from __future__ import annotations
+
+import logging
+import os
+import secrets
+import threading
+import time
+from collections.abc import Callable, Sequence
+
+from app.classroom.member import Member
+from app.progress import Here, Present, ProgressStore
+
+SYNC_PERIOD = 2.0  # seconds between two presence writes / command polls of a backend
+STALE_AFTER = 3 * SYNC_PERIOD  # a presence row older than this: that student is gone
+
+log = logging.getLogger(__name__)
+
+
+class ClassSync:
+    """A backend's share of one class in the shared database, refreshed every few seconds.
+
+    One daemon thread per process runs :meth:`beat` every ``period`` seconds (and at once
+    after :meth:`wake`): a single short transaction replaces this backend's ``presence``
+    rows with its joined students, and returns the class's commands newer than the last
+    one applied, which are then applied to this backend's students. Commands queued before
+    the process started are never applied. :meth:`stop` removes this backend's rows.
+
+    Args:
+        store: The shared progress database.
+        class_key: The class (:attr:`ClassConfig.class_key`).
+        students: This process's joined student sessions.
+        period: Seconds between two beats.
+    """
+
+    def __init__(
+        self,
+        store: ProgressStore,
+        class_key: str,
+        students: Callable[[], Sequence[Member]],
+        period: float = SYNC_PERIOD,
+    ) -> None:
+        self.store, self.class_key, self.students, self.period = store, class_key, students, period
+        self.backend = f"{secrets.token_hex(4)}-{os.getpid()}"
+        self.last_command = store.last_command_id()
+        self.beats = 0
+        self.beat_seconds = 0.0  # duration of the last beat's transaction
+        self._wake = threading.Event()
+        self._stopping = threading.Event()
+        self._thread: threading.Thread | None = None
+
+    def start(self) -> None:
+        self._thread = threading.Thread(target=self._run, name="class-sync", daemon=True)
+        self._thread.start()
+
+    def stop(self) -> None:
+        """End the thread and remove this backend's presence rows (a clean shutdown)."""
+        self._stopping.set()
+        self._wake.set()
+        if self._thread is not None:
+            self._thread.join(timeout=15.0)
+        try:
+            self.store.leave(self.backend)
+        except Exception:  # the database is gone: the rows go stale on their own
+            log.exception("could not remove this backend's presence rows")
+
+    def wake(self) -> None:
+        """Beat now (a command was just queued here)."""
+        self._wake.set()
+
+    def _run(self) -> None:
+        while not self._stopping.is_set():
+            applied = 0
+            try:
+                applied = self.beat()
+            except Exception:  # a locked or broken database: try again next period
+                log.exception("class sync failed")
+            # After a command, report the students' new lessons soon rather than in a period.
+            self._wake.wait(min(self.period, 0.5) if applied else self.period)
+            self._wake.clear()
+
+    def beat(self, now: float | None = None) -> int:
+        """Write who is here, fetch and apply new commands; returns the commands applied."""
+        sessions = list(self.students())
+        here = []
+        for s in sessions:
+            student, lesson = s.progress.student, s.lesson
+            if student is not None:
+                checks = len(lesson.check_names()) if lesson is not None else 0
+                here.append(Here(student.token, s.display_name, s.lesson_id, checks))
+        t0 = time.perf_counter()
+        commands = self.store.heartbeat(
+            self.backend, self.class_key, here, self.last_command, now, STALE_AFTER
+        )
+        self.beat_seconds = time.perf_counter() - t0
+        self.beats += 1
+        for command in commands:
+            if command.kind == "goto":
+                for s in sessions:
+                    s.pick_lesson(command.lesson)
+            else:
+                log.warning("unknown class command %r ignored", command.kind)
+            self.last_command = max(self.last_command, command.id)
+        return len(commands)
+
+    def present(self) -> list[Present]:
+        """The class's students on every backend (rows refreshed within :data:`STALE_AFTER`)."""
+        return self.store.present(self.class_key, time.time() - STALE_AFTER)
+
+    def send(self, lesson_id: str) -> int:
+        """Queue "go to ``lesson_id``" for every backend of the class; returns its id."""
+        command = self.store.send_command(self.class_key, "goto", lesson_id)
+        self.wake()
+        return command
