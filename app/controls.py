@@ -16,8 +16,8 @@ from typing import Any, Protocol
 import numpy as np
 import viser
 
+from lessons.framework.view import Button, Choice, Control, Slider, TextField, Toggle
 from lessons.robots import Robot
-from lessons.view import Button, Choice, Control, Slider, TextField, Toggle
 
 log = logging.getLogger(__name__)
 

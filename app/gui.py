@@ -14,8 +14,8 @@ import viser
 from app.controls import ControlWidgets, InputSink, JointSliders, from_student, signature
 from app.plots import PlotDrawer
 from app.registry import Registry
-from lessons.base import Lesson
-from lessons.view import Check, Control, Message, Readout, View
+from lessons.framework import Lesson
+from lessons.framework.view import Check, Control, Message, Readout, View
 
 # Top-level order of the panel's sections (viser sorts siblings by order).
 ORDER_PICKER, ORDER_HEADER, ORDER_TEXT, ORDER_MESSAGES = 0.0, 1.0, 2.0, 3.0

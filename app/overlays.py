@@ -19,7 +19,7 @@ import viser
 from app import sanitize
 from app.meshes import unit_sphere
 from app.wire import set_position, set_prop, set_wxyz
-from lessons.view import Arrow, Ellipsoid, Image, Overlay, Points, Polyline
+from lessons.framework.view import Arrow, Ellipsoid, Image, Overlay, Points, Polyline
 
 log = logging.getLogger(__name__)
 

@@ -17,7 +17,7 @@ import viser
 
 from app.sanitize import finite_series, rgb8
 from app.wire import set_prop
-from lessons.view import Plot
+from lessons.framework.view import Plot
 
 
 def _css(color: Any) -> str:

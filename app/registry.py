@@ -13,8 +13,8 @@ from collections.abc import Iterable
 from dataclasses import dataclass
 
 from lessons import catalog
-from lessons.base import Lesson
 from lessons.errors import InputError
+from lessons.framework import Lesson
 from lessons.robots import available
 
 log = logging.getLogger(__name__)

@@ -15,8 +15,8 @@ import numpy as np
 from app.controls import InputSink
 from app.gui import LessonPanel
 from app.scene import SceneRenderer, robot_size
-from lessons.base import Lesson
-from lessons.view import Image, View
+from lessons.framework import Lesson
+from lessons.framework.view import Image, View
 
 
 class ClientLike(Protocol):

@@ -14,8 +14,8 @@ from app import sanitize
 from app.arms import ArmDrawer, ghost_drawer, robot_root
 from app.overlays import OverlayDrawer
 from app.wire import set_position, set_wxyz
+from lessons.framework.view import ArmView, TargetSpec, View
 from lessons.robots import Robot, load
-from lessons.view import ArmView, TargetSpec, View
 
 log = logging.getLogger(__name__)
 

@@ -23,8 +23,8 @@ from app.gui import Picker
 from app.progress import Student
 from app.registry import Registry
 from app.renderer import ClientLike, Renderer
-from lessons.base import Lesson
 from lessons.errors import InputError
+from lessons.framework import Lesson
 
 if TYPE_CHECKING:
     from app.scheduler import Scheduler

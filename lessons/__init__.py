@@ -9,8 +9,9 @@ Public entry points:
   closed-loop step.
 - :mod:`lessons.expr` — safe reading of typed math (``parse``) and plain numbers
   (``parse_vector``); :mod:`lessons.exercises` — checking a student's typed answers.
-- :mod:`lessons.base` — the :class:`~lessons.base.Lesson` base class (the seam);
-  :mod:`lessons.inputs` validates what the browser sends.
+- :mod:`lessons.framework` — the seam: the :class:`~lessons.framework.base.Lesson` base class,
+  the plain-data view, input validation, the standard panel.
+- :mod:`lessons.topics` — the lessons, one module or package each.
 - :mod:`lessons.catalog` — every interactive lesson, by id.
 """
 

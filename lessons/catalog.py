@@ -1,6 +1,6 @@
 """Every interactive lesson, by id, in syllabus order.
 
-Each lesson module defines ``LESSON``, a :class:`lessons.base.Lesson` subclass.
+Each lesson module defines ``LESSON``, a :class:`lessons.framework.base.Lesson` subclass.
 """
 
 from __future__ import annotations
@@ -8,17 +8,17 @@ from __future__ import annotations
 import importlib
 from collections.abc import Callable
 
-from lessons.base import Lesson, LessonInfo
 from lessons.errors import InputError
+from lessons.framework import Lesson, LessonInfo
 
 _MODULES: dict[str, str] = {
-    "jacobian-2dof": "lessons.jacobian_2dof",
-    "singularity-lock": "lessons.singularity_lock",
-    "velocity-control": "lessons.velocity_control",
-    "nullspace": "lessons.nullspace",
-    "manipulability": "lessons.manipulability",
-    "task-space-control": "lessons.task_space_control",
-    "screw-axes": "lessons.screw_axes",
+    "jacobian-2dof": "lessons.topics.jacobian_2dof",
+    "singularity-lock": "lessons.topics.singularity_lock",
+    "velocity-control": "lessons.topics.velocity_control",
+    "nullspace": "lessons.topics.nullspace",
+    "manipulability": "lessons.topics.manipulability",
+    "task-space-control": "lessons.topics.task_space_control",
+    "screw-axes": "lessons.topics.screw_axes",
 }
 
 

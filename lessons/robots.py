@@ -275,3 +275,10 @@ def load(name: str) -> Robot:
     if name in _PLANAR:
         return planar_arm(_PLANAR[name], name)
     return Robot(_erd_model(name))
+
+
+def planar_pose(p: ArrayLike) -> Array:
+    """``T_world_target`` (4, 4) of a planar target at ``p`` = (x, y): identity rotation, z = 0."""
+    T = np.eye(4)
+    T[:2, 3] = p
+    return T

@@ -14,7 +14,8 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from lessons import control
-from lessons.base import (
+from lessons.errors import InputError
+from lessons.framework import (
     Arrow,
     Button,
     History,
@@ -27,7 +28,6 @@ from lessons.base import (
     Toggle,
     as_float,
 )
-from lessons.errors import InputError
 
 
 class FixtureLesson(Lesson):

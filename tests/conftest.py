@@ -45,9 +45,12 @@ def pytest_sessionfinish(session: pytest.Session, exitstatus: int) -> None:
         session.exitstatus = pytest.ExitCode.TESTS_FAILED
 
 
+# Derandomized with no example database: the same draws on every run and machine, nothing
+# written into the checkout; hypothesis is pinned to a minor release in pyproject.toml, since
+# a new release may change what a derandomized run draws.
 settings.register_profile(
-    "tutor", max_examples=60, deadline=None, derandomize=True,
-    suppress_health_check=[HealthCheck.too_slow],
+    "tutor", max_examples=60, deadline=None, derandomize=True, database=None,
+    print_blob=True, suppress_health_check=[HealthCheck.too_slow],
 )  # fmt: skip
 settings.load_profile("tutor")
 

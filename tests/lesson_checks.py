@@ -10,7 +10,7 @@ from typing import Any
 import numpy as np
 
 from lessons import catalog
-from lessons.view import Button, Choice, Slider, TextField, Toggle, View
+from lessons.framework.view import Button, Choice, Slider, TextField, Toggle, View
 
 
 def make(lesson_id: str, robot: str | None = None) -> Any:

@@ -47,9 +47,26 @@ def test_manipulability_is_product_of_singular_values(J):
 
 @given(matrices(3, 3))
 def test_manipulability_is_abs_det_for_square(J):
-    """For square J, μ = |det J|."""
+    """For square J of full rank at the analysis tolerance, μ = |det J|; below it μ is exactly
+    0 and |det J| is at most σ_max^(m-1) · tol (the product with the smallest σ below tol)."""
     a = analyze(J)
-    assert a.manipulability == pytest.approx(abs(np.linalg.det(J)), abs=1e-9)
+    det = abs(np.linalg.det(J))
+    if a.rank == J.shape[0]:
+        assert a.manipulability == pytest.approx(det, rel=1e-9, abs=1e-12)
+    else:
+        assert a.manipulability == 0.0
+        s_max = float(a.singular_values[0])
+        assert det <= s_max ** (J.shape[0] - 1) * a.tol * (1 + 1e-9) + 1e-300
+
+
+def test_manipulability_at_the_tolerance_edge():
+    """The draw that once failed: σ_min = 9.7e-10 is below tol, so μ = 0 while det J ≈ 3.9e-9."""
+    U, _ = np.linalg.qr(np.random.default_rng(0).normal(size=(3, 3)))
+    V, _ = np.linalg.qr(np.random.default_rng(1).normal(size=(3, 3)))
+    J = U @ np.diag([2.0, 2.0, 9.7e-10]) @ V.T
+    a = analyze(J)
+    assert a.rank == 2 and a.manipulability == 0.0
+    assert abs(np.linalg.det(J)) == pytest.approx(3.88e-9, rel=1e-3)
 
 
 @pytest.mark.parametrize("theta2", [0.0, np.pi, -np.pi])

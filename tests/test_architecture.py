@@ -1,4 +1,4 @@
-"""The seam: lesson backends never import viser."""
+"""The seam: lesson backends never import viser, and the layers of lessons/ stay in order."""
 
 from __future__ import annotations
 
@@ -9,34 +9,77 @@ import sys
 import lessons
 from lessons.catalog import _MODULES
 
+ALL_MODULES = sorted(m.name for m in pkgutil.walk_packages(lessons.__path__, "lessons."))
+# The public math and answer-checking contract: never imports the seam or the lessons.
+CONTRACT = (
+    "lessons.errors",
+    "lessons.types",
+    "lessons.robots",
+    "lessons.planar2",
+    "lessons.analysis",
+    "lessons.control",
+    "lessons.expr",
+    "lessons.exercises",
+)
+
+
+def _run(code: str) -> subprocess.CompletedProcess[str]:
+    return subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+
 
 def test_lessons_never_import_viser():
-    """Importing lessons and every lesson module leaves viser out of sys.modules."""
-    helpers = [f"lessons.{m.name}" for m in pkgutil.iter_modules(lessons.__path__)]
-    mods = ["lessons", *sorted(helpers), *_MODULES.values()]
+    """Importing every module under lessons/ and creating every lesson leaves viser out."""
     code = (
         "import sys, importlib\n"
-        f"for m in {mods!r}: importlib.import_module(m)\n"
+        f"for m in {ALL_MODULES!r}: importlib.import_module(m)\n"
         "import lessons.catalog as c\n"
         "for i in c.lesson_ids(): c.create(i)\n"
         "bad = [m for m in sys.modules if m == 'viser' or m.startswith('viser.')]\n"
         "assert not bad, bad\n"
         "print('ok')\n"
     )
-    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    out = _run(code)
     assert out.returncode == 0 and out.stdout.strip() == "ok", out.stderr
 
 
-def test_moved_names_stay_importable_from_their_old_modules():
-    """Helpers split out of lessons.base and lessons.exercises are the same objects there."""
-    import lessons.angle_answer
-    import lessons.base
+def test_layout_has_the_three_layers():
+    """lessons/ holds the contract, the seam (framework) and the lessons (topics)."""
+    assert "lessons.framework" in ALL_MODULES and "lessons.topics" in ALL_MODULES
+    for module in _MODULES.values():
+        assert module.startswith("lessons.topics."), module
+    for module in CONTRACT:
+        assert module in ALL_MODULES, module
+
+
+def test_contract_never_imports_the_seam_or_a_lesson():
+    """The math contract imports neither lessons.framework nor lessons.topics."""
+    code = (
+        "import sys, importlib\n"
+        f"for m in {list(CONTRACT)!r}: importlib.import_module(m)\n"
+        "bad = [m for m in sys.modules if m.startswith(('lessons.framework', 'lessons.topics'))]\n"
+        "assert not bad, bad\n"
+        "print('ok')\n"
+    )
+    out = _run(code)
+    assert out.returncode == 0 and out.stdout.strip() == "ok", out.stderr
+
+
+def test_framework_face_exports_the_submodules_objects():
+    """Names importable from lessons.framework are the very objects of its submodules."""
     import lessons.exercises
-    import lessons.history
-    import lessons.inputs
+    import lessons.exercises.angles
+    import lessons.framework as fw
+    import lessons.framework.base
+    import lessons.framework.history
+    import lessons.framework.inputs
+    import lessons.framework.view
 
     for name in ("as_float", "as_transform", "control_value", "TEXT_MAX_LENGTH"):
-        assert getattr(lessons.base, name) is getattr(lessons.inputs, name)
-    assert lessons.base.History is lessons.history.History
+        assert getattr(fw, name) is getattr(lessons.framework.inputs, name)
+    assert fw.History is lessons.framework.history.History
+    assert fw.Lesson is lessons.framework.base.Lesson
+    assert fw.View is lessons.framework.view.View
+    for name in fw.__all__:
+        assert hasattr(fw, name), name
     for name in ("check_angle_answer", "AnswerFeedback"):
-        assert getattr(lessons.exercises, name) is getattr(lessons.angle_answer, name)
+        assert getattr(lessons.exercises, name) is getattr(lessons.exercises.angles, name)

@@ -1,10 +1,15 @@
-"""The headless λ test of lesson velocity-control (lessons.dls_trial)."""
+"""The headless λ test of lesson velocity-control (lessons.topics.velocity_control.dls_trial)."""
 
 from __future__ import annotations
 
 import numpy as np
 
-from lessons.dls_trial import TRIAL_DT, TRIAL_LIMIT, dls_trial, trial_feedback
+from lessons.topics.velocity_control.dls_trial import (
+    TRIAL_DT,
+    TRIAL_LIMIT,
+    dls_trial,
+    trial_feedback,
+)
 
 
 def test_trial_is_deterministic_and_sampled_every_dt() -> None:

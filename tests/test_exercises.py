@@ -13,8 +13,8 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from lessons import planar2
-from lessons.angle_answer import check_angle_answer
 from lessons.exercises import check_jacobian_answer
+from lessons.exercises.angles import check_angle_answer
 from lessons.expr import ExpressionError, parse
 
 L1, L2 = 1.0, 0.8

@@ -1,11 +1,11 @@
-"""The det J heat map of the 2-DOF arm (lessons.heatmap): colours, zero lines, layout."""
+"""The det J heat map of the 2-DOF arm (lessons.topics.singularity_lock.heatmap): colours, zero lines, layout."""
 
 from __future__ import annotations
 
 import numpy as np
 import pytest
 
-from lessons.heatmap import COLD, HOT, MID, det_heat_map, diverging
+from lessons.topics.singularity_lock.heatmap import COLD, HOT, MID, det_heat_map, diverging
 
 
 def test_diverging_colormap_endpoints_and_clipping() -> None:

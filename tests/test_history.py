@@ -1,4 +1,4 @@
-"""The rolling window of plot samples (lessons.history.History)."""
+"""The rolling window of plot samples (lessons.framework.history.History)."""
 
 from __future__ import annotations
 
@@ -6,7 +6,7 @@ import math
 
 import numpy as np
 
-from lessons.history import History
+from lessons.framework.history import History
 
 
 def test_history_keeps_the_last_maxlen_samples() -> None:

@@ -1,4 +1,4 @@
-"""Validation of what the browser sends (lessons.inputs): clean values or InputError."""
+"""Validation of what the browser sends (lessons.framework.inputs): clean values or InputError."""
 
 from __future__ import annotations
 
@@ -8,8 +8,8 @@ import numpy as np
 import pytest
 
 from lessons.errors import InputError
-from lessons.inputs import TEXT_MAX_LENGTH, as_float, as_transform, control_value
-from lessons.view import Button, Choice, Slider, TextField, Toggle
+from lessons.framework.inputs import TEXT_MAX_LENGTH, as_float, as_transform, control_value
+from lessons.framework.view import Button, Choice, Slider, TextField, Toggle
 
 CONTROLS = (
     Slider("kp", "Gain", 0.0, 10.0, 0.1, 1.0),

@@ -13,15 +13,15 @@ from lesson_checks import assert_finite, bad_control_values, exercise_every_cont
 
 from lessons import catalog, planar2
 from lessons.analysis import analyze
-from lessons.base import Button, Choice, Lesson, Slider, TextField, Toggle
 from lessons.control import inverse_rates, nullspace_projector
-from lessons.dls_trial import TRIAL_LIMIT, dls_trial
 from lessons.errors import InputError, SingularJacobianError
 from lessons.expr import parse_vector
-from lessons.heatmap import det_heat_map
-from lessons.nullspace import OBJECTIVES, WHY
-from lessons.singularity_lock import DIRECTIONS, RATE_LIMIT, SIGMA_STOP, STRETCHED
-from lessons.velocity_control import FREEZE_SIGMA
+from lessons.framework import Button, Choice, Lesson, Slider, TextField, Toggle
+from lessons.topics.nullspace.lesson import OBJECTIVES, WHY
+from lessons.topics.singularity_lock.heatmap import det_heat_map
+from lessons.topics.singularity_lock.lesson import DIRECTIONS, RATE_LIMIT, SIGMA_STOP, STRETCHED
+from lessons.topics.velocity_control.dls_trial import TRIAL_LIMIT, dls_trial
+from lessons.topics.velocity_control.lesson import FREEZE_SIGMA
 
 MINE = ("jacobian-2dof", "singularity-lock", "velocity-control", "nullspace")
 PAIRS = [(i, r) for i in MINE for r in catalog.lesson_class(i).robots]

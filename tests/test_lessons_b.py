@@ -12,13 +12,13 @@ from lesson_checks import assert_finite, bad_control_values, exercise_every_cont
 
 from lessons import catalog
 from lessons.analysis import analyze
-from lessons.base import Lesson, View
 from lessons.control import simulated_factor
 from lessons.errors import InputError
-from lessons.manipulability import JOINT_SCALE
-from lessons.planar_extremes import planar_extremes
-from lessons.screw_axes import FRAMES, PICK, QUIZ, adjoint, screw_axis_line
-from lessons.task_space_control import DT_EXERCISE, MAX_STEPS_PER_TICK
+from lessons.framework import Lesson, View
+from lessons.topics.manipulability.lesson import JOINT_SCALE
+from lessons.topics.manipulability.planar_extremes import planar_extremes
+from lessons.topics.screw_axes import FRAMES, PICK, QUIZ, adjoint, screw_axis_line
+from lessons.topics.task_space_control import DT_EXERCISE, MAX_STEPS_PER_TICK
 
 MINE = ("manipulability", "task-space-control", "screw-axes")
 PAIRS = [(i, r) for i in MINE for r in catalog.lesson_class(i).robots]
@@ -569,11 +569,15 @@ def test_lessons_b_import_no_viser() -> None:
     """The three lesson modules contain no viser import."""
     import inspect
 
-    import lessons.manipulability
-    import lessons.screw_axes
-    import lessons.task_space_control
+    import lessons.topics.manipulability.lesson
+    import lessons.topics.screw_axes
+    import lessons.topics.task_space_control
 
-    for module in (lessons.manipulability, lessons.screw_axes, lessons.task_space_control):
+    for module in (
+        lessons.topics.manipulability.lesson,
+        lessons.topics.screw_axes,
+        lessons.topics.task_space_control,
+    ):
         assert "import viser" not in inspect.getsource(module)
         assert "from viser" not in inspect.getsource(module)
 

@@ -1,12 +1,12 @@
-"""Closed-form σ of planar arms (lessons.planar_extremes.planar_sigmas), batched."""
+"""Closed-form σ of planar arms (lessons.topics.manipulability.planar_extremes.planar_sigmas), batched."""
 
 from __future__ import annotations
 
 import numpy as np
 
 from lessons import planar2
-from lessons.planar_extremes import planar_sigmas
 from lessons.robots import planar_arm
+from lessons.topics.manipulability.planar_extremes import planar_sigmas
 
 
 def test_planar_sigmas_match_the_svd() -> None:

@@ -1,4 +1,4 @@
-"""Redundancy resolution (lessons.redundancy): the task, its null direction, a held step."""
+"""Redundancy resolution (lessons.topics.nullspace.redundancy): the task, its null direction, a held step."""
 
 from __future__ import annotations
 
@@ -9,7 +9,8 @@ import numpy as np
 import pytest
 
 from lessons.control import nullspace_projector
-from lessons.redundancy import (
+from lessons.robots import load
+from lessons.topics.nullspace.redundancy import (
     central_gradient,
     elbow_distance,
     elbow_position,
@@ -19,7 +20,6 @@ from lessons.redundancy import (
     step_on_task,
     task,
 )
-from lessons.robots import load
 
 Q3 = np.array([0.3, 0.5, -0.2])
 

@@ -23,7 +23,7 @@ from app.registry import Registry
 from app.renderer import Renderer
 from app.scheduler import Scheduler
 from app.session import Session
-from lessons.view import Plot, Series
+from lessons.framework.view import Plot, Series
 
 pytestmark = pytest.mark.timeout(60)
 
@@ -400,7 +400,7 @@ def test_scheduler_coalesces_and_survives_exceptions():
 def test_overlay_colour_and_shape_changes_are_sent(client):
     """A changed colour, point count or width updates the existing node (no re-create)."""
     from app.overlays import OverlayDrawer
-    from lessons.view import Arrow, Points, Polyline
+    from lessons.framework.view import Arrow, Points, Polyline
 
     drawer = OverlayDrawer(client.scene, size=1.0)
     line = np.array([[0.0, 0, 0], [1, 0, 0], [1, 1, 0]])

@@ -7,7 +7,7 @@ from typing import TYPE_CHECKING, Protocol
 
 if TYPE_CHECKING:
     from app.classroom.recorder import ProgressRecorder
-    from lessons.base import Lesson
+    from lessons.framework import Lesson
 
 
 class Member(Protocol):

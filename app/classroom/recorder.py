@@ -3,8 +3,8 @@
 from __future__ import annotations
 
 from app.progress import ProgressStore, Student
-from lessons.base import Lesson
-from lessons.view import View
+from lessons.framework import Lesson
+from lessons.framework.view import View
 
 
 class ProgressRecorder:

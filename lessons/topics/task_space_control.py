@@ -23,7 +23,10 @@ from typing import Any, Literal
 import numpy as np
 import pinocchio as pin
 
-from lessons.base import (
+from lessons.control import Method, pose_error, simulated_factor, task_space_step
+from lessons.errors import InputError
+from lessons.expr import ExpressionError, parse
+from lessons.framework import (
     Array,
     Button,
     Choice,
@@ -43,9 +46,6 @@ from lessons.base import (
     control_value,
     fmt,
 )
-from lessons.control import Method, pose_error, simulated_factor, task_space_step
-from lessons.errors import InputError
-from lessons.expr import ExpressionError, parse
 
 Level = Literal["info", "success", "warning", "error"]
 METHODS: tuple[Method, ...] = ("pinv", "dls")
@@ -136,7 +136,7 @@ the hand. Exercise: the largest stable Kp for Δt = {DT_EXERCISE:g} s.
 
     def set_target(self, T_world_target: Any) -> None:
         """Move the target ``T_world_target`` (4, 4), a rigid transform within 3 m of the base
-        (:func:`lessons.inputs.as_transform`); restarts the plot."""
+        (:func:`lessons.framework.inputs.as_transform`); restarts the plot."""
         self.T_world_target = as_transform("target", T_world_target, 3.0)
         self._restart()
 

@@ -15,7 +15,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from lessons.errors import InputError
-from lessons.view import Choice, Control, Slider, TextField, Toggle
+from lessons.framework.view import Choice, Control, Slider, TextField, Toggle
 
 TEXT_MAX_LENGTH = 1000
 """Longest text a :class:`TextField` accepts (longer input is rejected, not truncated)."""
@@ -69,7 +69,7 @@ def control_value(controls: Sequence[Control], name: Any, value: Any) -> float |
     A :class:`Slider` takes a finite number in ``[min, max]`` (see :func:`as_float`), a
     :class:`Toggle` a bool, a :class:`Choice` one of its options, a :class:`TextField` a str
     of at most :data:`TEXT_MAX_LENGTH` characters. A :class:`Button` takes no value (use
-    :meth:`lessons.base.Lesson.press`).
+    :meth:`lessons.framework.base.Lesson.press`).
 
     Returns:
         The validated value (``float`` for sliders).

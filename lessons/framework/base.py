@@ -5,7 +5,7 @@ A lesson never draws. It declares its controls (:data:`Control`), takes inputs
 :meth:`Lesson.set_target`, :meth:`Lesson.tick`) and returns a :class:`View`. The app turns
 declarations into GUI elements and views into scene updates; tests drive a lesson exactly
 as the browser does, without a browser. Values from the browser are validated by
-:mod:`lessons.inputs` (its helpers are re-exported here).
+:mod:`lessons.framework.inputs` (its helpers are re-exported here).
 
 Units: radians and metres inside; a :class:`Slider` with ``unit="deg"`` is shown and set in
 degrees by the app, but :meth:`Lesson.set_control` always receives the displayed value.
@@ -13,121 +13,32 @@ degrees by the app, but :meth:`Lesson.set_control` always receives the displayed
 
 from __future__ import annotations
 
-import math
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any, ClassVar
 
 import numpy as np
-from numpy.typing import ArrayLike, NDArray
+from numpy.typing import ArrayLike
 
-from lessons.analysis import Analysis, analyze, ellipse_points
+from lessons.analysis import Analysis, analyze
 from lessons.errors import InputError
-from lessons.history import History  # (re-exported: lessons use lessons.base)
-from lessons.inputs import (  # noqa: F401  (re-exported: lessons use lessons.base)
-    TEXT_MAX_LENGTH,
-    as_float,
-    as_transform,
-    control_value,
-)
-from lessons.robots import Robot, load
-from lessons.view import (  # noqa: F401  (re-exported: lessons use lessons.base)
+from lessons.framework.history import History
+from lessons.framework.inputs import as_float
+from lessons.framework.panel import standard_panel
+from lessons.framework.view import (
     ArmView,
-    Arrow,
-    Button,
     Check,
-    Choice,
     Control,
-    Ellipsoid,
-    Image,
     Message,
     Overlay,
     Plot,
-    Points,
-    Polyline,
     Readout,
-    Series,
-    Slider,
     TargetSpec,
-    TextField,
-    Toggle,
     View,
 )
-
-Array = NDArray[np.float64]
-Color = tuple[float, float, float]
-
-# -- helpers every lesson uses -----------------------------------------------------------
-
-
-def fmt(value: float, digits: int = 3) -> str:
-    """A number for a person: ``∞`` for inf, fixed or scientific as fits."""
-    if math.isinf(value):
-        return "∞"
-    if math.isnan(value):
-        return "—"
-    if value != 0 and (abs(value) < 10 ** (-digits) or abs(value) >= 1e5):
-        return f"{value:.{digits - 1}e}"
-    return f"{value:.{digits}f}"
-
-
-def planar_pose(p: ArrayLike) -> Array:
-    """``T_world_target`` (4, 4) of a planar target at ``p`` = (x, y): identity rotation, z = 0."""
-    T = np.eye(4)
-    T[:2, 3] = p
-    return T
-
-
-def ellipsoid_scale(robot: Robot) -> float:
-    """Drawing scale of the velocity ellipsoid (metres drawn per m/s at ‖θ̇‖ = 1 rad/s).
-
-    1 for planar arms (the ellipse is in the arm's own units); 0.25 for spatial arms, whose
-    σ of 1–2 m/s would otherwise hide the robot.
-    """
-    return 1.0 if robot.planar else 0.25
-
-
-def standard_panel(
-    robot: Robot, q: Array, a: Analysis | None = None
-) -> tuple[Ellipsoid, tuple[Readout, ...]]:
-    """The panel every lesson shows: the velocity ellipse/ellipsoid at the end effector (of
-    the translational Jacobian) and readouts of det J, μ, κ, σ and rank.
-
-    Returns:
-        ``(ellipsoid, readouts)``.
-    """
-    J = robot.task_jacobian(q)
-    J_v = J[:2] if robot.planar else J[:3]
-    if robot.planar:  # the task Jacobian is already the (vx, vy) rows: one SVD serves both
-        a_v = a_full = a if a is not None else analyze(J_v)
-    else:
-        a_v = analyze(J_v)
-        a_full = a if a is not None else analyze(J)
-    axes = np.zeros((3, 3))
-    scale = ellipsoid_scale(robot)
-    axes[: J_v.shape[0], : J_v.shape[0]] = scale * a_v.ellipsoid_axes
-    ellipsoid = Ellipsoid("ellipsoid", robot.task_point(q), axes)
-    readouts = []
-    if scale != 1.0:
-        text = f"1 m/s drawn as {scale:g} m"
-        readouts.append(Readout("ellipsoid_scale", "ellipsoid scale", scale, text))
-    if J.shape[0] == J.shape[1]:
-        det = float(np.linalg.det(J))
-        readouts.append(Readout("det", "det J", det, fmt(det)))
-    readouts += [
-        Readout("mu", "μ = √det(JJᵀ)", a_full.manipulability, fmt(a_full.manipulability)),
-        Readout("kappa", "κ = σmax/σmin", a_full.condition_number, fmt(a_full.condition_number)),
-        Readout(
-            "sigma",
-            "σ",
-            float(a_full.singular_values[-1]),
-            ", ".join(fmt(s) for s in a_full.singular_values),
-        ),
-        Readout("rank", "rank J", float(a_full.rank), f"{a_full.rank} of {J.shape[0]}"),
-    ]
-    return ellipsoid, tuple(readouts)
-
+from lessons.robots import Robot, load
+from lessons.types import Array
 
 # -- the base class ----------------------------------------------------------------------
 
@@ -286,11 +197,6 @@ class Lesson:
             checks=checks,
             target=self.target(),
         )
-
-
-def ellipse_polyline(name: str, axes: Array, center: Array, color: Color) -> Polyline:
-    """An ellipse outline as a polyline (for 2-D ellipses drawn as curves)."""
-    return Polyline(name, ellipse_points(axes, center), color)
 
 
 @dataclass

@@ -18,7 +18,10 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from lessons.analysis import analyze
-from lessons.base import (
+from lessons.control import nullspace_projector, pinv_rates, pose_error
+from lessons.errors import InputError
+from lessons.expr import parse_vector
+from lessons.framework import (
     Button,
     Choice,
     Control,
@@ -36,12 +39,9 @@ from lessons.base import (
     as_transform,
     control_value,
     fmt,
-    planar_pose,
 )
-from lessons.control import nullspace_projector, pinv_rates, pose_error
-from lessons.errors import InputError
-from lessons.expr import parse_vector
-from lessons.redundancy import (
+from lessons.robots import planar_pose
+from lessons.topics.nullspace.redundancy import (
     central_gradient,
     elbow_distance,
     elbow_position,
@@ -281,7 +281,7 @@ N θ̇₀ = n (nᵀθ̇₀) with n = r1 × r2 / ‖r1 × r2‖, r1, r2 the rows 
 
     def step(self, q: Array, h: float) -> Array:
         r"""One step of length ``h``: :math:`\dot\theta = J^{+}K_p e + N\dot\theta_0`, then
-        re-projection onto the task (:func:`lessons.redundancy.step_on_task`)."""
+        re-projection onto the task (:func:`lessons.topics.nullspace.redundancy.step_on_task`)."""
         J, e = task(self.robot, q, self.T_target)
         self.n_prev = null_direction(J, self.n_prev)
         qdot0 = self.secondary(q, J)

@@ -22,7 +22,9 @@ from typing import Any
 import numpy as np
 
 from lessons.analysis import analyze
-from lessons.base import (
+from lessons.errors import InputError
+from lessons.expr import ExpressionError, parse
+from lessons.framework import (
     Array,
     Arrow,
     Button,
@@ -39,8 +41,6 @@ from lessons.base import (
     control_value,
     fmt,
 )
-from lessons.errors import InputError
-from lessons.expr import ExpressionError, parse
 
 FRAMES = ("space J_s", "body J_b")
 PICK = "choose…"

@@ -4,8 +4,8 @@ With more joints than task rows, :math:`\dot\theta = J^{+}\nu + N\dot\theta_0`,
 :math:`N = I - J^{+}J`, tracks the task while :math:`N\dot\theta_0` adds no end-effector
 velocity (:math:`JN = 0`). The task (:func:`task`): on a planar arm the tip position (x, y)
 in world axes, J (2, n); on a spatial arm the full pose, J (6, n) ``[v; ω]`` in the
-end-effector frame. Pure functions of the robot and ``q``; :mod:`lessons.nullspace` is the
-lesson built on them.
+end-effector frame. Pure functions of the robot and ``q``;
+:mod:`lessons.topics.nullspace.lesson` is the lesson built on them.
 """
 
 from __future__ import annotations
@@ -16,9 +16,8 @@ import numpy as np
 import pinocchio as pin
 from numpy.typing import NDArray
 
-from lessons.base import planar_pose
 from lessons.control import pinv_rates, pose_error
-from lessons.robots import Robot
+from lessons.robots import Robot, planar_pose
 
 Array = NDArray[np.float64]
 ELBOW = {"planar3": 1, "panda": 3}  # index in joint_poses of the elbow joint

@@ -1,9 +1,8 @@
-"""Checking a student's typed answers: the 2-DOF Jacobian (and, re-exported, angles).
+"""Checking a student's typed 2-DOF Jacobian.
 
 A typed Jacobian is read by :mod:`lessons.expr` (never ``eval``) and compared numerically
 with the closed-form reference of :mod:`lessons.planar2` at random configurations, so any
-equivalent spelling (expanded, factored, with ``^`` or ``θ1``) is accepted. Typed lists of
-angles are checked by :func:`lessons.angle_answer.check_angle_answer`.
+equivalent spelling (expanded, factored, with ``^`` or ``θ1``) is accepted.
 """
 
 from __future__ import annotations
@@ -18,10 +17,6 @@ import numpy as np
 from numpy.typing import NDArray
 
 from lessons import planar2
-from lessons.angle_answer import (  # noqa: F401  (re-exported: lessons.exercises checks answers)
-    AnswerFeedback,
-    check_angle_answer,
-)
 from lessons.expr import ExpressionError, parse
 
 Status = Literal["correct", "wrong", "invalid"]

@@ -17,7 +17,9 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from lessons.analysis import analyze
-from lessons.base import (
+from lessons.control import dls_gain, dls_rates, inverse_rates, pinv_rates, transpose_rates
+from lessons.errors import InputError, SingularJacobianError
+from lessons.framework import (
     ArmView,
     Button,
     Control,
@@ -34,11 +36,14 @@ from lessons.base import (
     as_transform,
     control_value,
     fmt,
-    planar_pose,
 )
-from lessons.control import dls_gain, dls_rates, inverse_rates, pinv_rates, transpose_rates
-from lessons.dls_trial import TRIAL_LIMIT, TrialResult, dls_trial, trial_feedback
-from lessons.errors import InputError, SingularJacobianError
+from lessons.robots import planar_pose
+from lessons.topics.velocity_control.dls_trial import (
+    TRIAL_LIMIT,
+    TrialResult,
+    dls_trial,
+    trial_feedback,
+)
 
 Array = NDArray[np.float64]
 COLORS = {

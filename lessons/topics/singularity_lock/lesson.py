@@ -20,8 +20,10 @@ from numpy.typing import NDArray
 
 from lessons import planar2
 from lessons.analysis import analyze
-from lessons.angle_answer import check_angle_answer
-from lessons.base import (
+from lessons.control import inverse_rates
+from lessons.errors import InputError, SingularJacobianError
+from lessons.exercises.angles import check_angle_answer
+from lessons.framework import (
     Arrow,
     Button,
     Choice,
@@ -42,10 +44,8 @@ from lessons.base import (
     control_value,
     fmt,
 )
-from lessons.control import inverse_rates
-from lessons.errors import InputError, SingularJacobianError
-from lessons.heatmap import det_heat_map
 from lessons.robots import planar_arm
+from lessons.topics.singularity_lock.heatmap import det_heat_map
 
 Array = NDArray[np.float64]
 DIRECTIONS = ("straight out (radial)", "straight in (toward the base)", "+x", "+y")

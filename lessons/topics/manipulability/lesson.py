@@ -20,7 +20,8 @@ from typing import Any
 import numpy as np
 
 from lessons.analysis import Analysis, analyze, ellipse_points, force_ellipsoid_axes
-from lessons.base import (
+from lessons.errors import InputError
+from lessons.framework import (
     Array,
     Arrow,
     Button,
@@ -39,8 +40,7 @@ from lessons.base import (
     control_value,
     fmt,
 )
-from lessons.errors import InputError
-from lessons.planar_extremes import planar_extremes
+from lessons.topics.manipulability.planar_extremes import planar_extremes
 
 PARTS = ("translational (v)", "rotational (ω)")
 PART_SCALE = {PARTS[0]: 1.0, PARTS[1]: 0.2}  # metres drawn per m/s, per rad/s

@@ -20,7 +20,10 @@ import numpy as np
 from numpy.typing import NDArray
 
 from lessons import planar2
-from lessons.base import (
+from lessons.errors import InputError
+from lessons.exercises import check_jacobian_answer
+from lessons.expr import Expression, parse
+from lessons.framework import (
     Arrow,
     Button,
     Choice,
@@ -36,9 +39,6 @@ from lessons.base import (
     control_value,
     fmt,
 )
-from lessons.errors import InputError
-from lessons.exercises import check_jacobian_answer
-from lessons.expr import Expression, parse
 from lessons.robots import planar_arm
 
 Array = NDArray[np.float64]

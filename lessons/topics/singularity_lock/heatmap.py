@@ -36,7 +36,7 @@ def det_heat_map(l1: float, l2: float, n: int = HEAT_N) -> NDArray[np.uint8]:
     r"""RGB (n, n, 3) image of :math:`\det J(\theta_1, \theta_2)` over [−π, π)².
 
     Columns run along θ1 (left → right), rows along θ2 (top = +π, as
-    :class:`lessons.view.Image` is drawn). Blue < 0 < red (:func:`diverging`) on a fixed
+    :class:`lessons.framework.view.Image` is drawn). Blue < 0 < red (:func:`diverging`) on a fixed
     scale ``DET_SCALE``; pixels within half a pixel of det J = 0 are black. Read-only (cached).
     """
     theta = -np.pi + (np.arange(n) + 0.5) * 2 * np.pi / n  # (n,) pixel centres

@@ -8,7 +8,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from lessons.view import Color, Plot, Series
+from lessons.framework.view import Color, Plot, Series
 
 
 class History:

@@ -1,6 +1,6 @@
 """Plain data exchanged across the seam: controls a lesson declares and the view it returns.
 
-Nothing here computes; :mod:`lessons.base` builds these, the app draws them.
+Nothing here computes; :mod:`lessons.framework.base` builds these, the app draws them.
 """
 
 from __future__ import annotations

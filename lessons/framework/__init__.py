@@ -1,0 +1,77 @@
+"""The seam between lessons and the app (never viser).
+
+- :mod:`lessons.framework.base` — :class:`Lesson`, the base class every lesson extends.
+- :mod:`lessons.framework.view` — the plain data a lesson declares (controls) and returns
+  (the :class:`View`: arms, overlays, readouts, plots, messages, checks).
+- :mod:`lessons.framework.inputs` — validation of what the browser sends.
+- :mod:`lessons.framework.history` — rolling time series for live plots.
+- :mod:`lessons.framework.panel` — the standard panel (velocity ellipse, det J, μ, κ, σ).
+- :mod:`lessons.framework.formatting` — numbers for a person.
+
+The names a lesson author needs are importable from here.
+"""
+
+from lessons.framework.base import Lesson, LessonInfo
+from lessons.framework.formatting import fmt
+from lessons.framework.history import History
+from lessons.framework.inputs import TEXT_MAX_LENGTH, as_float, as_transform, control_value
+from lessons.framework.panel import ellipse_polyline, ellipsoid_scale, standard_panel
+from lessons.framework.view import (
+    ArmView,
+    Arrow,
+    Button,
+    Check,
+    Choice,
+    Control,
+    Ellipsoid,
+    Image,
+    Message,
+    Overlay,
+    Plot,
+    Points,
+    Polyline,
+    Readout,
+    Series,
+    Slider,
+    TargetSpec,
+    TextField,
+    Toggle,
+    View,
+)
+from lessons.types import Array, Color
+
+__all__ = [
+    "ArmView",
+    "Array",
+    "Arrow",
+    "Button",
+    "Check",
+    "Choice",
+    "Color",
+    "Control",
+    "Ellipsoid",
+    "History",
+    "Image",
+    "Lesson",
+    "LessonInfo",
+    "Message",
+    "Overlay",
+    "Plot",
+    "Points",
+    "Polyline",
+    "Readout",
+    "Series",
+    "Slider",
+    "TEXT_MAX_LENGTH",
+    "TargetSpec",
+    "TextField",
+    "Toggle",
+    "View",
+    "as_float",
+    "as_transform",
+    "control_value",
+    "ellipse_polyline",
+    "ellipsoid_scale",
+    "fmt",
+    "standard_panel",
+]

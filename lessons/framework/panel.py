@@ -1,0 +1,67 @@
+"""The standard panel every lesson shows: the velocity ellipse/ellipsoid at the end effector
+and readouts of det J, μ, κ, σ and rank."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from lessons.analysis import Analysis, analyze, ellipse_points
+from lessons.framework.formatting import fmt
+from lessons.framework.view import Ellipsoid, Polyline, Readout
+from lessons.robots import Robot
+from lessons.types import Array, Color
+
+
+def ellipsoid_scale(robot: Robot) -> float:
+    """Drawing scale of the velocity ellipsoid (metres drawn per m/s at ‖θ̇‖ = 1 rad/s).
+
+    1 for planar arms (the ellipse is in the arm's own units); 0.25 for spatial arms, whose
+    σ of 1–2 m/s would otherwise hide the robot.
+    """
+    return 1.0 if robot.planar else 0.25
+
+
+def standard_panel(
+    robot: Robot, q: Array, a: Analysis | None = None
+) -> tuple[Ellipsoid, tuple[Readout, ...]]:
+    """The panel every lesson shows: the velocity ellipse/ellipsoid at the end effector (of
+    the translational Jacobian) and readouts of det J, μ, κ, σ and rank.
+
+    Returns:
+        ``(ellipsoid, readouts)``.
+    """
+    J = robot.task_jacobian(q)
+    J_v = J[:2] if robot.planar else J[:3]
+    if robot.planar:  # the task Jacobian is already the (vx, vy) rows: one SVD serves both
+        a_v = a_full = a if a is not None else analyze(J_v)
+    else:
+        a_v = analyze(J_v)
+        a_full = a if a is not None else analyze(J)
+    axes = np.zeros((3, 3))
+    scale = ellipsoid_scale(robot)
+    axes[: J_v.shape[0], : J_v.shape[0]] = scale * a_v.ellipsoid_axes
+    ellipsoid = Ellipsoid("ellipsoid", robot.task_point(q), axes)
+    readouts = []
+    if scale != 1.0:
+        text = f"1 m/s drawn as {scale:g} m"
+        readouts.append(Readout("ellipsoid_scale", "ellipsoid scale", scale, text))
+    if J.shape[0] == J.shape[1]:
+        det = float(np.linalg.det(J))
+        readouts.append(Readout("det", "det J", det, fmt(det)))
+    readouts += [
+        Readout("mu", "μ = √det(JJᵀ)", a_full.manipulability, fmt(a_full.manipulability)),
+        Readout("kappa", "κ = σmax/σmin", a_full.condition_number, fmt(a_full.condition_number)),
+        Readout(
+            "sigma",
+            "σ",
+            float(a_full.singular_values[-1]),
+            ", ".join(fmt(s) for s in a_full.singular_values),
+        ),
+        Readout("rank", "rank J", float(a_full.rank), f"{a_full.rank} of {J.shape[0]}"),
+    ]
+    return ellipsoid, tuple(readouts)
+
+
+def ellipse_polyline(name: str, axes: Array, center: Array, color: Color) -> Polyline:
+    """An ellipse outline as a polyline (for 2-D ellipses drawn as curves)."""
+    return Polyline(name, ellipse_points(axes, center), color)
