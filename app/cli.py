@@ -1,10 +1,13 @@
 """Command line: ``jacobian-tutor [serve] [--host H] [--port P] [--no-browser] [--lesson ID]
-[--robot NAME] [--list] [--code C | --no-code] [--instructor-code C] [--db PATH]``.
+[--robot NAME] [--list] [--code C | --no-code] [--instructor-code C] [--db PATH]
+[--workers N]``.
 
 Without ``serve``: a tutor for one person on 127.0.0.1 (a free port by default); it prints
 the URL and opens the browser. With ``serve``: a classroom server (default 0.0.0.0:8080, no
 browser) that prints the URL, a class access code every student must type with their name,
 and an instructor code that opens the dashboard. Progress goes to an SQLite file (``--db``).
+``serve`` runs ``--workers`` tutor processes on the one port (default: one per core,
+:mod:`app.workers`), one class across all of them.
 Bad flags or names print one line and exit with code 2.
 """
 
@@ -25,6 +28,7 @@ from app.classroom import ClassConfig, new_code
 from app.progress import ProgressStore
 from app.registry import Registry
 from app.server import TutorServer
+from app.workers import WorkerPool, WorkerSettings, default_workers, reuse_port_supported
 from lessons.errors import InputError
 from lessons.robots import available
 
@@ -66,6 +70,13 @@ def parser() -> argparse.ArgumentParser:
         metavar="PATH",
         default=None,
         help=f"progress database (default {default_db()})",
+    )
+    p.add_argument(
+        "--workers",
+        type=int,
+        default=None,
+        metavar="N",
+        help=f"serve: tutor processes on the one port (default: one per core, {default_workers()})",
     )
     p.add_argument("-v", "--verbose", action="store_true", help="log more")
     return p
@@ -139,8 +150,21 @@ def main(argv: Sequence[str] | None = None) -> int:
     if args.list:
         print(list_lessons(registry))
         return 0
+    workers = 1
+    if args.workers is not None:
+        if not serve:
+            return _fail("--workers is for serve (a class); the local tutor is one process")
+        if not 1 <= args.workers <= 256:
+            return _fail(f"--workers must be in 1..256, got {args.workers}")
+    if serve:
+        workers = args.workers if args.workers is not None else default_workers()
+        if workers > 1 and not reuse_port_supported():
+            print(f"{PROG}: this system cannot share a port (SO_REUSEPORT): one worker")
+            workers = 1
     try:
         config = class_config(args, serve)
+        if workers > 1:
+            return _serve_workers(args, config, workers)
         tutor = TutorServer(args.host, args.port, args.lesson, args.robot, registry, config=config)
     except InputError as exc:
         return _fail(str(exc))
@@ -153,10 +177,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     if args.host in ("", "0.0.0.0", "::"):
         print(f"{PROG}: listening on every interface (no authentication!)", flush=True)
     print(f"{PROG}: serving at {tutor.url} (Ctrl-C to stop)", flush=True)
-    if config.ask_name:
-        code = config.class_code or "none (--no-code)"
-        print(f"{PROG}: class code: {code}   instructor code: {config.instructor_code}")
-        print(f"{PROG}: progress in {config.store.path if config.store else '(not kept)'}")
+    _print_class(config)
     print(tutor.url, flush=True)
     if not args.no_browser:
         webbrowser.open(tutor.url)
@@ -168,6 +189,57 @@ def main(argv: Sequence[str] | None = None) -> int:
     finally:
         tutor.stop()
     return 0
+
+
+def _print_class(config: ClassConfig) -> None:
+    if config.ask_name:
+        code = config.class_code or "none (--no-code)"
+        print(f"{PROG}: class code: {code}   instructor code: {config.instructor_code}")
+        print(f"{PROG}: progress in {config.store.path if config.store else '(not kept)'}")
+
+
+def _serve_workers(args: argparse.Namespace, config: ClassConfig, workers: int) -> int:
+    """``serve`` with several worker processes on one port (:mod:`app.workers`)."""
+    assert config.store is not None
+    settings = WorkerSettings(
+        host=args.host,
+        port=args.port,
+        lesson=args.lesson,
+        robot=args.robot,
+        lesson_modules=tuple(args.lesson_module),
+        class_code=config.class_code,
+        instructor_code=config.instructor_code,
+        db=config.store.path,
+        verbose=args.verbose,
+    )
+    config.store.close()  # each worker opens the file itself
+    try:
+        pool = WorkerPool(settings, workers)
+    except OSError as exc:
+        return _fail(f"cannot serve on {args.host}:{args.port}: {exc}")
+    stop = threading.Event()
+    signal.signal(signal.SIGTERM, _interrupt)
+    try:
+        try:
+            pool.start()
+        except RuntimeError as exc:
+            return _fail(str(exc))
+        host = "127.0.0.1" if args.host in ("", "0.0.0.0", "::") else args.host
+        url = f"http://{host}:{pool.port}/"
+        if args.host in ("", "0.0.0.0", "::"):
+            print(f"{PROG}: listening on every interface (no authentication!)", flush=True)
+        print(f"{PROG}: {workers} worker processes share the port", flush=True)
+        print(f"{PROG}: serving at {url} (Ctrl-C to stop)", flush=True)
+        _print_class(config)
+        print(url, flush=True)
+        pool.watch(stop)
+        return _fail("every worker process has stopped")
+    except KeyboardInterrupt:
+        print(f"\n{PROG}: stopping", flush=True)
+        return 0
+    finally:
+        stop.set()
+        pool.stop()
 
 
 def _interrupt(signum: int, frame: object) -> None:

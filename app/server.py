@@ -18,6 +18,7 @@ from app.classroom import ClassConfig, ClassSync
 from app.registry import Registry
 from app.scheduler import Scheduler
 from app.session import Session
+from app.workers import reuse_port_while_starting
 from lessons.errors import InputError
 
 log = logging.getLogger(__name__)
@@ -45,6 +46,8 @@ class TutorServer:
         workers: Scheduler worker threads.
         config: Class code, instructor code and progress store (default: a local tutor
             for one person, no code, progress not kept).
+        reuse_port: Listen with ``SO_REUSEPORT`` (several worker processes on one port,
+            :mod:`app.workers`); the port must then be free to share, never moved on from.
 
     Raises:
         InputError: No lesson could be loaded, or ``lesson_id`` / ``robot`` is unknown.
@@ -59,6 +62,7 @@ class TutorServer:
         registry: Registry | None = None,
         workers: int = 2,
         config: ClassConfig | None = None,
+        reuse_port: bool = False,
     ) -> None:
         self.registry = registry if registry is not None else Registry()
         if not self.registry.entries:
@@ -67,6 +71,7 @@ class TutorServer:
         self.lesson_id = lesson_id if lesson_id is not None else self.registry.ids()[0]
         self.robot = self.registry.check_robot(self.lesson_id, robot)
         self.host, self._port = host, port
+        self.reuse_port = reuse_port
         self.config = config if config is not None else ClassConfig()
         self.scheduler = Scheduler(workers=workers)
         self.sessions: dict[int, Session] = {}
@@ -88,7 +93,15 @@ class TutorServer:
 
     def start(self) -> None:
         """Start serving; robots of the start lesson are preloaded in the background."""
-        server = viser.ViserServer(host=self.host, port=self._port, verbose=False)
+        if self.reuse_port:
+            with reuse_port_while_starting():
+                server = viser.ViserServer(host=self.host, port=self._port, verbose=False)
+            if server.get_port() != self._port:  # viser moved on: the port is not shareable
+                bound = server.get_port()
+                server.stop()
+                raise OSError(f"port {self._port} cannot be shared (viser bound {bound})")
+        else:
+            server = viser.ViserServer(host=self.host, port=self._port, verbose=False)
         self.server = server
         disable_share_tunnel(server)
         server.scene.add_grid(

@@ -81,7 +81,7 @@ backends=()
 addresses=()
 for i in $(seq 1 "$BACKENDS"); do
   log="$CLASS_DIR/backend-$i.log"
-  "${tutor[@]}" serve --host 127.0.0.1 --port 0 --db "$db" \
+  "${tutor[@]}" serve --workers 1 --host 127.0.0.1 --port 0 --db "$db" \
     "${code_flags[@]}" --instructor-code "$INSTRUCTOR_CODE" "${extra[@]}" >"$log" 2>&1 &
   pids+=($!)
 done

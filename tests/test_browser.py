@@ -156,7 +156,7 @@ def _start_classroom(db: Path):
     """``jacobian-tutor serve`` on 127.0.0.1 with known codes; returns (process, port)."""
     return shots.start_server(
         "--code", "K7Q2MX", "--instructor-code", "TEACH2026", "--db", str(db),
-        base=("serve", "--host", "127.0.0.1", "--port", "0"),
+        base=("serve", "--workers", "1", "--host", "127.0.0.1", "--port", "0"),
     )  # fmt: skip
 
 

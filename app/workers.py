@@ -1,0 +1,233 @@
+"""``jacobian-tutor serve --workers N``: one class served by N full tutor processes on one port.
+
+One process holds one GIL, so it uses about one core. ``serve`` therefore starts N worker
+processes (default: one per core), each a complete :class:`~app.server.TutorServer` (its
+own viser server, scheduler and sessions), all listening on the same port with
+``SO_REUSEPORT``: the kernel hands each new connection (page or websocket) to one of them.
+No proxy process sits between the students and the workers (nginx in front measured the
+same capacity and costs its own CPU per frame; see ``bench/RESULTS.md``).
+
+The class stays one class: every worker gets the same codes and the same SQLite file, so
+the shared presence rows and commands of :class:`~app.classroom.ClassSync` make the
+instructor's dashboard list everyone and "send everyone to a lesson" reach every worker,
+and a student who reconnects to another worker gets their progress back from the file.
+
+The parent process only reserves the port (a bound, never-listening ``SO_REUSEPORT``
+socket: with ``--port 0`` this is how all workers agree on one port), starts the workers,
+restarts one that dies, and stops them all on Ctrl-C / SIGTERM.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import logging
+import multiprocessing as mp
+import os
+import queue
+import signal
+import socket
+import threading
+import time
+from collections.abc import Iterator
+from dataclasses import dataclass
+from typing import Any
+
+log = logging.getLogger(__name__)
+
+RESTART_LIMIT = 5  # a worker that died this many times within RESTART_WINDOW is not restarted
+RESTART_WINDOW = 60.0
+
+
+def default_workers() -> int:
+    """The number of cores this process may run on (at least 1)."""
+    try:
+        return max(1, len(os.sched_getaffinity(0)))
+    except AttributeError:  # not Linux
+        return max(1, os.cpu_count() or 1)
+
+
+def reuse_port_supported() -> bool:
+    return hasattr(socket, "SO_REUSEPORT")
+
+
+def reserve_port(host: str, port: int) -> socket.socket:
+    """Bind (never listen) a ``SO_REUSEPORT`` socket to ``host:port``; port 0 picks one.
+
+    While it is open no other program can take the port, yet the workers can listen on it.
+
+    Raises:
+        OSError: The port is taken (by something that does not share it).
+    """
+    family = socket.AF_INET6 if ":" in host else socket.AF_INET
+    sock = socket.socket(family, socket.SOCK_STREAM)
+    try:
+        sock.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
+        sock.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEPORT, 1)
+        sock.bind((host, port))
+    except OSError:
+        sock.close()
+        raise
+    return sock
+
+
+@contextlib.contextmanager
+def reuse_port_while_starting() -> Iterator[None]:
+    """While viser binds its server, bind with ``SO_REUSEPORT`` (viser has no option for it).
+
+    viser 1.1 calls ``websockets.asyncio.server.serve(handler, host, port, ...)``, whose
+    extra keywords go to ``loop.create_server``; ``reuse_port=True`` is added to that call.
+    ``tests/test_workers.py`` checks two servers then share one port.
+    """
+    import websockets.asyncio.server as ws_server
+
+    serve = ws_server.serve
+
+    def serve_shared(*args: Any, **kwargs: Any) -> Any:
+        return serve(*args, reuse_port=True, **kwargs)
+
+    ws_server.serve = serve_shared  # type: ignore[assignment,misc]
+    try:
+        yield
+    finally:
+        ws_server.serve = serve  # type: ignore[misc]
+
+
+@dataclass(frozen=True)
+class WorkerSettings:
+    """Everything a worker needs to build its server (sent to it by the parent)."""
+
+    host: str
+    port: int
+    lesson: str | None
+    robot: str | None
+    lesson_modules: tuple[str, ...]
+    class_code: str | None
+    instructor_code: str | None
+    db: str
+    verbose: bool
+
+
+def worker_main(settings: WorkerSettings, index: int, ready: Any) -> None:
+    """A worker process: serve until SIGTERM / SIGINT; report ``(index, port)`` on ``ready``."""
+    from app.classroom import ClassConfig
+    from app.progress import ProgressStore
+    from app.registry import Registry
+    from app.server import TutorServer
+
+    logging.basicConfig(
+        level=logging.INFO if settings.verbose else logging.WARNING,
+        format=f"%(asctime)s %(levelname)s worker-{index} %(name)s: %(message)s",
+    )
+    stop = threading.Event()
+    signal.signal(signal.SIGTERM, lambda *_: stop.set())
+    signal.signal(signal.SIGINT, lambda *_: stop.set())
+    store = ProgressStore(settings.db)
+    config = ClassConfig(store, settings.class_code, settings.instructor_code, ask_name=True)
+    tutor = TutorServer(
+        settings.host,
+        settings.port,
+        settings.lesson,
+        settings.robot,
+        Registry(extra_modules=list(settings.lesson_modules)),
+        config=config,
+        reuse_port=True,
+    )
+    try:
+        tutor.start()
+        ready.put((index, tutor.port))
+        while not stop.wait(1.0):
+            pass
+    finally:
+        tutor.stop()
+
+
+class WorkerPool:
+    """N worker processes serving one class on one port (see the module docstring).
+
+    Args:
+        settings: What every worker builds (``settings.port`` may be 0).
+        count: Number of worker processes.
+    """
+
+    def __init__(self, settings: WorkerSettings, count: int) -> None:
+        self.count = count
+        self._reservation = reserve_port(settings.host, settings.port)
+        self.port: int = self._reservation.getsockname()[1]
+        self.settings = WorkerSettings(**{**settings.__dict__, "port": self.port})
+        self._ctx = mp.get_context("spawn")  # a fresh interpreter: no threads, no sockets
+        self._ready = self._ctx.Queue()
+        self.procs: list[Any] = [None] * count
+        self._deaths: list[list[float]] = [[] for _ in range(count)]
+
+    def _spawn(self, index: int) -> None:
+        proc = self._ctx.Process(
+            target=worker_main,
+            args=(self.settings, index, self._ready),
+            name=f"tutor-worker-{index}",
+            daemon=False,
+        )
+        proc.start()
+        self.procs[index] = proc
+
+    def start(self, timeout: float = 180.0) -> None:
+        """Start every worker and wait until each listens on :attr:`port`.
+
+        Raises:
+            RuntimeError: A worker died while starting, bound another port, or timed out.
+        """
+        for i in range(self.count):
+            self._spawn(i)
+        waiting = set(range(self.count))
+        deadline = time.monotonic() + timeout
+        while waiting:
+            try:
+                index, port = self._ready.get(timeout=0.5)
+            except queue.Empty:
+                dead = [i for i in waiting if not self.procs[i].is_alive()]
+                if dead or time.monotonic() > deadline:
+                    self.stop()
+                    what = "died while starting" if dead else "did not start in time"
+                    raise RuntimeError(
+                        f"tutor worker {(dead or sorted(waiting))[0]} {what}"
+                    ) from None
+                continue
+            if port != self.port:
+                self.stop()
+                raise RuntimeError(f"worker {index} listens on {port}, not {self.port}")
+            waiting.discard(index)
+
+    def watch(self, stop: threading.Event, poll: float = 1.0) -> None:
+        """Until ``stop`` is set: restart a worker that died (unless it keeps dying)."""
+        while not stop.wait(poll):
+            for i, proc in enumerate(self.procs):
+                if proc is None or proc.is_alive():
+                    continue
+                now = time.monotonic()
+                recent = [t for t in self._deaths[i] if now - t < RESTART_WINDOW] + [now]
+                self._deaths[i] = recent
+                if len(recent) >= RESTART_LIMIT:
+                    log.error("worker %d keeps dying (exit %s); not restarted", i, proc.exitcode)
+                    self.procs[i] = None
+                    continue
+                log.warning("worker %d exited with %s; restarting it", i, proc.exitcode)
+                self._spawn(i)
+            if all(p is None for p in self.procs):
+                return
+
+    def alive(self) -> int:
+        return sum(1 for p in self.procs if p is not None and p.is_alive())
+
+    def stop(self, timeout: float = 15.0) -> None:
+        """Stop every worker (SIGTERM, then SIGKILL after ``timeout``); free the port."""
+        procs = [p for p in self.procs if p is not None]
+        for p in procs:
+            if p.is_alive():
+                p.terminate()
+        deadline = time.monotonic() + timeout
+        for p in procs:
+            p.join(max(0.1, deadline - time.monotonic()))
+            if p.is_alive():
+                p.kill()
+                p.join(5)
+        self.procs = [None] * self.count
+        self._reservation.close()

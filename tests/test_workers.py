@@ -1,0 +1,157 @@
+"""``serve --workers N``: several tutor processes on one port (SO_REUSEPORT), one class.
+
+The smoke test starts ``python -m app serve --workers 2`` as an instructor would, lets
+students join until two of them are on different workers (the shared database's presence
+rows say which worker holds whom), then checks the instructor's dashboard lists both and
+"Send everyone to this lesson" moves both. No timing assertions.
+"""
+
+from __future__ import annotations
+
+import asyncio
+import re
+import socket
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+from wsclient import TutorClient
+
+from app.progress import ProgressStore
+from app.server import TutorServer
+from app.workers import reserve_port
+from lessons.catalog import lesson_class
+
+pytestmark = pytest.mark.timeout(240)
+
+ROOT = Path(__file__).resolve().parents[1]
+CODE, TEACHER = "W0RKRS", "TEACHW2"
+GOTO = "manipulability"
+
+
+def test_two_servers_share_one_port_and_a_taken_port_is_refused():
+    """The reuse-port start of :class:`TutorServer`: two servers listen on one port
+    (both answer the page); a port held without SO_REUSEPORT is an error, never another
+    port chosen silently."""
+    reservation = reserve_port("127.0.0.1", 0)
+    port = reservation.getsockname()[1]
+    servers = [TutorServer("127.0.0.1", port, "jacobian-2dof", reuse_port=True) for _ in "ab"]
+    try:
+        for s in servers:
+            s.start()
+        assert [s.port for s in servers] == [port, port]
+    finally:
+        for s in servers:
+            s.stop()
+        reservation.close()
+    plain = socket.socket()
+    plain.bind(("127.0.0.1", 0))
+    plain.listen()
+    try:
+        taken = TutorServer("127.0.0.1", plain.getsockname()[1], "jacobian-2dof", reuse_port=True)
+        with pytest.raises(OSError, match="cannot be shared"):
+            taken.start()
+        with pytest.raises(OSError):
+            reserve_port("127.0.0.1", plain.getsockname()[1])
+    finally:
+        plain.close()
+
+
+def test_workers_flag_is_checked():
+    for argv, message in (
+        (["--workers", "2"], "--workers is for serve"),
+        (["serve", "--workers", "0"], "--workers must be in 1..256"),
+    ):
+        out = subprocess.run(
+            [sys.executable, "-m", "app", *argv, "--host", "127.0.0.1", "--port", "0"],
+            cwd=ROOT,
+            capture_output=True,
+            text=True,
+            timeout=60,
+        )
+        assert out.returncode == 2 and message in out.stderr, out.stderr
+
+
+async def join(port: int, code: str, name: str) -> TutorClient:
+    client = await TutorClient.connect(port)
+    await client.wait_for(lambda c: c.find_gui("Join") is not None, timeout=60)
+    if c := client.find_gui("Class code"):
+        await client.set_value(c.label, code)  # type: ignore[arg-type]
+    if name:
+        await client.set_value("Your name", name)
+    await client.click("Join")
+    return client
+
+
+def test_serve_with_two_workers_is_one_class(tmp_path):
+    db = tmp_path / "class.sqlite3"
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "app", "serve", "--host", "127.0.0.1", "--port", "0"]
+        + ["--workers", "2", "--lesson", "jacobian-2dof", "--db", str(db)]
+        + ["--code", CODE, "--instructor-code", TEACHER],
+        cwd=ROOT,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.STDOUT,
+        text=True,
+    )
+    output: list[str] = []
+    try:
+        assert proc.stdout is not None
+        port = None
+        for line in proc.stdout:
+            output.append(line)
+            if match := re.search(r"serving at http://127\.0\.0\.1:(\d+)/", line):
+                port = int(match.group(1))
+                break
+        assert port is not None, "".join(output)
+        assert any("2 worker processes" in line for line in output), "".join(output)
+        asyncio.run(_class_over_two_workers(port, db))
+    finally:
+        proc.terminate()
+        try:
+            proc.wait(timeout=30)
+        except subprocess.TimeoutExpired:
+            proc.kill()
+            proc.wait(timeout=10)
+    assert proc.returncode == 0, "".join(output) + (proc.stdout.read() if proc.stdout else "")
+
+
+async def _class_over_two_workers(port: int, db: Path) -> None:
+    store = ProgressStore(db)
+    students: dict[str, TutorClient] = {}
+    worker_of: dict[str, str] = {}  # student name -> backend id (one per worker process)
+    try:
+        for k in range(16):  # each connection lands on either worker: 2 differ soon
+            name = f"student{k}"
+            students[name] = await join(port, CODE, name)
+            deadline = time.monotonic() + 30
+            while name not in worker_of:
+                assert time.monotonic() < deadline, f"{name} never appeared in presence"
+                await asyncio.sleep(0.2)
+                worker_of.update({p.name: p.backend for p in store.present(CODE, 0)})
+            if len(set(worker_of.values())) == 2:
+                break
+        assert len(set(worker_of.values())) == 2, f"every student on one worker: {worker_of}"
+        a = next(iter(worker_of))
+        b = next(n for n in worker_of if worker_of[n] != worker_of[a])
+
+        teacher = await join(port, TEACHER, "")
+        every = set(worker_of)
+
+        def lists_everyone(c: TutorClient) -> bool:
+            text = c.markdown()
+            return "on 2 backends" in text and all(f"| {n} |" in text for n in every)
+
+        await teacher.wait_for(lists_everyone, timeout=30)
+        await teacher.set_value("Lesson", GOTO)
+        await teacher.click("Send everyone to this lesson")
+        title = f"## {lesson_class(GOTO).title}"
+        for name in (a, b):
+            await students[name].wait_for(lambda c: title in c.markdown(), timeout=30)
+        await teacher.close()
+    finally:
+        for client in students.values():
+            await client.close()
+        store.close()
