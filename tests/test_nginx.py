@@ -118,7 +118,8 @@ def start_backend(lesson: str, db: Path, timeout: float = 90.0) -> Backend:
     classroom mode, with the class code), as ``deploy/run_class.sh`` starts each backend;
     waits for its URL line."""
     proc = subprocess.Popen(
-        [sys.executable, "-m", "app", "serve", "--workers", "1", "--host", "127.0.0.1", "--port", "0"]
+        [sys.executable, "-m", "app", "serve", "--workers", "1"]
+        + ["--host", "127.0.0.1", "--port", "0"]
         + ["--lesson", lesson, "--robot", "planar2", "--db", str(db)]
         + ["--code", CLASS_CODE, "--instructor-code", INSTRUCTOR_CODE],
         cwd=ROOT,

@@ -16,11 +16,11 @@ import msgspec
 import numpy as np
 import pytest
 import viser
-from lessons.framework.view import Plot, Series
 
 from app import sanitize, wire
 from app.overlays import _colors
 from app.plots import plot_data, plot_series
+from lessons.framework.view import Plot, Series
 
 pytestmark = pytest.mark.timeout(60)
 
