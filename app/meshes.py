@@ -25,10 +25,10 @@ import trimesh
 from numpy.typing import NDArray
 
 from lessons.robots import Robot, load
+from lessons.types import Color
 
 log = logging.getLogger(__name__)
 
-Color = tuple[float, float, float]
 
 # Files whose materials carry colours (used instead of the URDF's default meshColor).
 _COLORED_SUFFIXES = (".dae", ".glb", ".gltf", ".obj")

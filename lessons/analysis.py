@@ -15,9 +15,9 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from numpy.typing import ArrayLike, NDArray
+from numpy.typing import ArrayLike
 
-Array = NDArray[np.float64]
+from lessons.types import Array
 
 ATOL = 1e-9
 """Absolute floor below which a singular value is treated as zero."""

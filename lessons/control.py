@@ -16,13 +16,13 @@ from typing import Literal
 
 import numpy as np
 import pinocchio as pin
-from numpy.typing import ArrayLike, NDArray
+from numpy.typing import ArrayLike
 
 from lessons.analysis import ATOL, Analysis
 from lessons.errors import SingularJacobianError
 from lessons.robots import Robot
+from lessons.types import Array
 
-Array = NDArray[np.float64]
 Method = Literal["inverse", "pinv", "dls", "transpose"]
 METHODS: tuple[Method, ...] = ("inverse", "pinv", "dls", "transpose")
 

@@ -18,9 +18,9 @@ from dataclasses import dataclass
 
 import numpy as np
 import pinocchio as pin
-from numpy.typing import ArrayLike, NDArray
+from numpy.typing import ArrayLike
 
-Array = NDArray[np.float64]
+from lessons.types import Array
 
 # Arm postures used as ``neutral()``: inside the joint limits and away from singularities.
 # Panda's is its SRDF "default" posture (pinocchio's neutral has q4 = 0 > -0.07, outside).

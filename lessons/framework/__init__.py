@@ -6,16 +6,18 @@
 - :mod:`lessons.framework.inputs` — validation of what the browser sends.
 - :mod:`lessons.framework.history` — rolling time series for live plots.
 - :mod:`lessons.framework.panel` — the standard panel (velocity ellipse, det J, μ, κ, σ).
-- :mod:`lessons.framework.formatting` — numbers for a person.
+- :mod:`lessons.framework.formatting` — numbers, vectors and matrices for a person.
+- :mod:`lessons.framework.links` — link-length sliders of a planar arm and its rebuild.
 
 The names a lesson author needs are importable from here.
 """
 
 from lessons.framework.base import Lesson, LessonInfo
-from lessons.framework.formatting import fmt
+from lessons.framework.formatting import fmt, fmt_matrix, fmt_number, fmt_vector
 from lessons.framework.history import History
 from lessons.framework.inputs import TEXT_MAX_LENGTH, as_float, as_transform, control_value
-from lessons.framework.panel import ellipse_polyline, ellipsoid_scale, standard_panel
+from lessons.framework.links import LENGTH_RANGE, LinkLengthsLesson
+from lessons.framework.panel import ellipse_polyline, ellipsoid_scale, pad3, pad33, standard_panel
 from lessons.framework.view import (
     ArmView,
     Arrow,
@@ -52,8 +54,10 @@ __all__ = [
     "Ellipsoid",
     "History",
     "Image",
+    "LENGTH_RANGE",
     "Lesson",
     "LessonInfo",
+    "LinkLengthsLesson",
     "Message",
     "Overlay",
     "Plot",
@@ -73,5 +77,10 @@ __all__ = [
     "ellipse_polyline",
     "ellipsoid_scale",
     "fmt",
+    "fmt_matrix",
+    "fmt_number",
+    "fmt_vector",
+    "pad3",
+    "pad33",
     "standard_panel",
 ]

@@ -1,5 +1,6 @@
 """The standard panel every lesson shows: the velocity ellipse/ellipsoid at the end effector
-and readouts of det J, μ, κ, σ and rank."""
+and readouts of det J, μ, κ, σ and rank; and the small drawing helpers it uses (the scene is
+3-D: planar vectors and matrices are drawn at z = 0)."""
 
 from __future__ import annotations
 
@@ -37,10 +38,8 @@ def standard_panel(
     else:
         a_v = analyze(J_v)
         a_full = a if a is not None else analyze(J)
-    axes = np.zeros((3, 3))
     scale = ellipsoid_scale(robot)
-    axes[: J_v.shape[0], : J_v.shape[0]] = scale * a_v.ellipsoid_axes
-    ellipsoid = Ellipsoid("ellipsoid", robot.task_point(q), axes)
+    ellipsoid = Ellipsoid("ellipsoid", robot.task_point(q), pad33(scale * a_v.ellipsoid_axes))
     readouts = []
     if scale != 1.0:
         text = f"1 m/s drawn as {scale:g} m"
@@ -65,3 +64,16 @@ def standard_panel(
 def ellipse_polyline(name: str, axes: Array, center: Array, color: Color) -> Polyline:
     """An ellipse outline as a polyline (for 2-D ellipses drawn as curves)."""
     return Polyline(name, ellipse_points(axes, center), color)
+
+
+def pad3(x: Array) -> Array:
+    """A 2- or 3-vector as a world 3-vector (a planar vector (2,) at z = 0)."""
+    x = np.asarray(x, dtype=float).ravel()
+    return np.concatenate([x, np.zeros(3 - x.size)])
+
+
+def pad33(A: Array) -> Array:
+    """A (k, k) matrix, k ≤ 3, in the top-left corner of a (3, 3) zero matrix."""
+    out = np.zeros((3, 3))
+    out[: A.shape[0], : A.shape[1]] = A
+    return out

@@ -11,8 +11,7 @@ from typing import Literal
 import numpy as np
 from numpy.typing import NDArray
 
-Array = NDArray[np.float64]
-Color = tuple[float, float, float]
+from lessons.types import Array, Color
 
 # -- controls a lesson declares ----------------------------------------------------------
 

@@ -17,18 +17,18 @@ from collections.abc import Callable
 from typing import Any, Literal
 
 import numpy as np
-from numpy.typing import NDArray
 
 from lessons import planar2
 from lessons.errors import InputError
 from lessons.exercises import check_jacobian_answer
 from lessons.expr import Expression, parse
 from lessons.framework import (
+    Array,
     Arrow,
     Button,
     Choice,
     Control,
-    Lesson,
+    LinkLengthsLesson,
     Message,
     Overlay,
     Readout,
@@ -38,21 +38,21 @@ from lessons.framework import (
     as_float,
     control_value,
     fmt,
+    fmt_matrix,
+    fmt_vector,
+    pad3,
 )
-from lessons.robots import planar_arm
 
-Array = NDArray[np.float64]
 FIELDS = ("j11", "j12", "j21", "j22")  # row-major: J[0, 0], J[0, 1], J[1, 0], J[1, 1]
 MEANING = ("∂x/∂θ1", "∂x/∂θ2", "∂y/∂θ1", "∂y/∂θ2")
 COLUMN_MODES = ("off", "columns of J (per 1 rad/s)", "θ̇ⱼ × column j (they add up to J·θ̇)")
-LENGTH_RANGE = (0.2, 1.5)  # m
 RATE_MAX_DEG = 90.0  # deg/s, each joint
 MATCH_RTOL, MATCH_ATOL = 0.01, 1e-3  # ‖J θ̇ − v_measured‖ <= RTOL ‖v‖ + ATOL  (m/s)
 MIN_RATE = math.radians(5.0)  # rad/s: below this a "match" proves little
 CENTRAL_H = 1e-5  # s: step of the central difference when paused
 
 
-class Jacobian2Dof(Lesson):
+class Jacobian2Dof(LinkLengthsLesson):
     """Type J by hand; compare J·θ̇ with the measured tip velocity; see each column of J."""
 
     id = "jacobian-2dof"
@@ -83,7 +83,6 @@ switch on **Play**.
 
     def __init__(self, robot: str | None = None, clock: Callable[[], float] = time.monotonic):
         super().__init__(robot, clock)
-        self.l1, self.l2 = self.robot.link_lengths
         self.qdot = np.radians([30.0, 45.0])  # (2,) rad/s
         self.playing = False
         self.column_mode = COLUMN_MODES[1]
@@ -98,8 +97,7 @@ switch on **Play**.
         placeholder = "an expression in θ1, θ2, l1, l2"
         g, r = "Joint rates", RATE_MAX_DEG
         return (
-            Slider("l1", "Link 1 length l1", *LENGTH_RANGE, 0.05, self.l1, "m", "Arm"),
-            Slider("l2", "Link 2 length l2", *LENGTH_RANGE, 0.05, self.l2, "m", "Arm"),
+            *self.length_sliders(),
             Slider("qdot1", "θ̇1", -r, r, 1.0, float(deg[0]), "deg/s", g),
             Slider("qdot2", "θ̇2", -r, r, 1.0, float(deg[1]), "deg/s", g),
             Toggle("play", "Play (move the arm at θ̇)", self.playing, "Joint rates"),
@@ -122,11 +120,8 @@ switch on **Play**.
     def set_control(self, name: str, value: Any) -> None:
         v = control_value(self.controls(), name, value)
         if name in ("l1", "l2"):
-            lengths = (float(v), self.l2) if name == "l1" else (self.l1, float(v))
-            self.robot = planar_arm(lengths, "planar2")
-            self.l1, self.l2 = lengths
+            self.set_link_length(name, float(v))
             self.last_step = None
-            self._record()
         elif name in ("qdot1", "qdot2"):
             self.qdot[int(name[-1]) - 1] = math.radians(float(v))
             self.last_step = None
@@ -237,20 +232,20 @@ switch on **Play**.
         v_pred, v_meas, _ = self.velocities()
         J, _ = self.jacobian(self.q)
         arrows = [
-            Arrow("v_pred", tip, _xyz(v_pred), (0.1, 0.7, 0.2), "J·θ̇ (predicted)"),
-            Arrow("v_meas", tip, _xyz(v_meas), (1.0, 0.55, 0.0), "v (measured)"),
+            Arrow("v_pred", tip, pad3(v_pred), (0.1, 0.7, 0.2), "J·θ̇ (predicted)"),
+            Arrow("v_meas", tip, pad3(v_meas), (1.0, 0.55, 0.0), "v (measured)"),
         ]
         blue, purple = (0.3, 0.3, 0.9), (0.6, 0.2, 0.8)
         if self.column_mode == COLUMN_MODES[1]:  # ∂p/∂θj, per 1 rad/s
             arrows += [
-                Arrow("col1", tip, _xyz(J[:, 0]), blue, "∂p/∂θ1"),
-                Arrow("col2", tip, _xyz(J[:, 1]), purple, "∂p/∂θ2"),
+                Arrow("col1", tip, pad3(J[:, 0]), blue, "∂p/∂θ1"),
+                Arrow("col2", tip, pad3(J[:, 1]), purple, "∂p/∂θ2"),
             ]
         elif self.column_mode == COLUMN_MODES[2]:  # tip to tail: θ̇1 J₁ + θ̇2 J₂ = J θ̇
-            first = _xyz(self.qdot[0] * J[:, 0])
+            first = pad3(self.qdot[0] * J[:, 0])
             arrows += [
                 Arrow("col1", tip, first, blue, "θ̇1·∂p/∂θ1"),
-                Arrow("col2", tip + first, _xyz(self.qdot[1] * J[:, 1]), purple, "θ̇2·∂p/∂θ2"),
+                Arrow("col2", tip + first, pad3(self.qdot[1] * J[:, 1]), purple, "θ̇2·∂p/∂θ2"),
             ]
         return tuple(a for a in arrows if float(np.linalg.norm(a.vector)) > 1e-9)
 
@@ -260,24 +255,11 @@ switch on **Play**.
         gap = float(np.linalg.norm(v_pred - v_meas))
         speed_pred, speed_meas = float(np.linalg.norm(v_pred)), float(np.linalg.norm(v_meas))
         return (
-            Readout("J", f"J at θ ({whose})", float(np.linalg.det(J)), _matrix(J)),
-            Readout("v_pred", "J·θ̇ [m/s]", speed_pred, _vector(v_pred)),
-            Readout("v_meas", f"v measured, {how} [m/s]", speed_meas, _vector(v_meas)),
+            Readout("J", f"J at θ ({whose})", float(np.linalg.det(J)), fmt_matrix(J)),
+            Readout("v_pred", "J·θ̇ [m/s]", speed_pred, fmt_vector(v_pred)),
+            Readout("v_meas", f"v measured, {how} [m/s]", speed_meas, fmt_vector(v_meas)),
             Readout("gap", "‖J·θ̇ − v‖ [m/s]", gap, fmt(gap)),
         )
-
-
-def _xyz(v: Array) -> Array:
-    """A planar vector (2,) as a world vector (3,) at z = 0."""
-    return np.array([float(v[0]), float(v[1]), 0.0])
-
-
-def _vector(v: Array) -> str:
-    return "(" + ", ".join(fmt(float(x)) for x in v) + ")"
-
-
-def _matrix(M: Array) -> str:
-    return "[" + "; ".join(" ".join(f"{float(x):+.3f}" for x in row) for row in M) + "]"
 
 
 LESSON = Jacobian2Dof

@@ -40,6 +40,7 @@ from lessons.framework import (
     View,
     control_value,
     fmt,
+    fmt_vector,
 )
 
 FRAMES = ("space J_s", "body J_b")
@@ -111,11 +112,6 @@ def weakest_combination(J: Array) -> Array:
         X = np.outer(np.cos(t), B[0]) + np.outer(np.sin(t), B[1])  # (721, n), unit rows
         return X[int(np.argmin(np.abs(X).sum(1)))]
     return B[-1]
-
-
-def _vector(x: Array) -> str:
-    """``"(+0.12, -0.50, …)"``."""
-    return "(" + ", ".join(f"{v:+.2f}" for v in x) + ")"
 
 
 def _table(J: Array, rows: tuple[str, ...], title: str) -> str:
@@ -284,7 +280,7 @@ Jacobian is J_s with its two 3-row blocks swapped. Compare the two tables.
         return (
             Readout("rank_sel", f"rank {sym}", float(a.rank), f"{a.rank} of {min(J.shape)}"),
             Readout("sigma_min_sel", f"σ_min({sym})", sigma_min, fmt(sigma_min)),
-            Readout("v_min", "v_min (weakest joint combination)", 0.0, _vector(v_min)),
+            Readout("v_min", "v_min (weakest joint combination)", 0.0, fmt_vector(v_min, "+.2f")),
             Readout("ad_check", "max |Ad_T J_b − J_s|", ad, f"{ad:.1e}"),
             Readout("lwa_check", "max |J_pin − [v_s + ω×p_ee; ω]|", lwa, f"{lwa:.1e}"),
         )

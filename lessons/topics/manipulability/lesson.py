@@ -39,6 +39,8 @@ from lessons.framework import (
     View,
     control_value,
     fmt,
+    pad3,
+    pad33,
 )
 from lessons.topics.manipulability.planar_extremes import planar_extremes
 
@@ -57,18 +59,6 @@ BLUE, ORANGE, GREEN, GREY = (0.2, 0.45, 0.9), (0.95, 0.5, 0.1), (0.1, 0.6, 0.3),
 def _angles(q: Array) -> str:
     """``"θ2 = 90.0°, θ3 = …"``: the shape-setting angles of a planar posture."""
     return ", ".join(f"θ{i + 2} = {math.degrees(t):.1f}°" for i, t in enumerate(q[1:]))
-
-
-def _pad3(x: Array) -> Array:
-    """A 2- or 3-vector as a 3-vector (z = 0 for planar vectors)."""
-    return np.concatenate([x, np.zeros(3 - x.size)])
-
-
-def _pad33(A: Array) -> Array:
-    """A (k, k) matrix, k ≤ 3, in the top-left corner of a (3, 3) zero matrix."""
-    out = np.zeros((3, 3))
-    out[: A.shape[0], : A.shape[1]] = A
-    return out
 
 
 class Manipulability(Lesson):
@@ -219,13 +209,13 @@ and κ depend on the length unit: compare the readouts with v in m/s and in mm/s
         p = self.robot.task_point(self.q)  # (3,)
         s = 1.0 if self.robot.planar else PART_SCALE[self.part]
         m = a.U.shape[0]
-        out: list[Overlay] = [Ellipsoid("velocity_ellipsoid", p, s * _pad33(a.ellipsoid_axes))]
+        out: list[Overlay] = [Ellipsoid("velocity_ellipsoid", p, s * pad33(a.ellipsoid_axes))]
         for i in range(m):
-            axis, k = s * _pad3(a.ellipsoid_axes[:, i]), i + 1
+            axis, k = s * pad3(a.ellipsoid_axes[:, i]), i + 1
             out.append(Arrow(f"sigma{k}_u{k}", p, axis, BLUE, f"σ{k}u{k}"))
         if self.show_force:
             F = s * force_ellipsoid_axes(a, FORCE_FLOOR)  # (m, m), columns uᵢ/σᵢ
-            out.append(Ellipsoid("force_ellipsoid", p, _pad33(F), ORANGE, 0.3))
+            out.append(Ellipsoid("force_ellipsoid", p, pad33(F), ORANGE, 0.3))
             if self.robot.planar:
                 out.append(Polyline("force_ellipse", ellipse_points(F, p), ORANGE))
         if self.robot.planar:
@@ -243,10 +233,10 @@ and κ depend on the length unit: compare the readouts with v in m/s and in mm/s
         else:
             out.append(Ellipsoid("joint_sphere", c, r * np.eye(3), GREY, 0.15))
         V = a.Vt.T  # (n, n), columns vᵢ
-        out += [Arrow(f"v{i + 1}", c, r * _pad3(V[:, i]), GREEN, f"v{i + 1}") for i in range(n)]
+        out += [Arrow(f"v{i + 1}", c, r * pad3(V[:, i]), GREEN, f"v{i + 1}") for i in range(n)]
         qdot = self.probe()
-        out.append(Arrow("probe_qdot", c, r * _pad3(qdot), ORANGE, "θ̇"))
-        out.append(Arrow("probe_v", p, _pad3(self.part_jacobian() @ qdot), ORANGE, "Jθ̇"))
+        out.append(Arrow("probe_qdot", c, r * pad3(qdot), ORANGE, "θ̇"))
+        out.append(Arrow("probe_v", p, pad3(self.part_jacobian() @ qdot), ORANGE, "Jθ̇"))
         return out
 
     def probe(self) -> Array:

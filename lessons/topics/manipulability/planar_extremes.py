@@ -12,9 +12,8 @@ import math
 from collections.abc import Callable
 
 import numpy as np
-from numpy.typing import NDArray
 
-Array = NDArray[np.float64]
+from lessons.types import Array
 
 
 def planar_sigmas(thetas: Array, lengths: tuple[float, ...]) -> tuple[Array, Array]:

@@ -15,13 +15,14 @@ from collections.abc import Callable
 from typing import Any
 
 import numpy as np
-from numpy.typing import ArrayLike, NDArray
+from numpy.typing import ArrayLike
 
 from lessons.analysis import analyze
 from lessons.control import nullspace_projector, pinv_rates, pose_error
 from lessons.errors import InputError
 from lessons.expr import parse_vector
 from lessons.framework import (
+    Array,
     Button,
     Choice,
     Control,
@@ -39,6 +40,7 @@ from lessons.framework import (
     as_transform,
     control_value,
     fmt,
+    fmt_vector,
 )
 from lessons.robots import planar_pose
 from lessons.topics.nullspace.redundancy import (
@@ -52,7 +54,6 @@ from lessons.topics.nullspace.redundancy import (
     task,
 )
 
-Array = NDArray[np.float64]
 OBJECTIVES = (
     "none",
     "joint-limit avoidance",
@@ -195,8 +196,8 @@ N θ̇₀ = n (nᵀθ̇₀) with n = r1 × r2 / ‖r1 × r2‖, r1, r2 the rows 
                 return
             gap = float(np.max(np.abs(given - self.ex_answer)))
             ok = gap <= 0.01 + 0.01 * float(np.max(np.abs(self.ex_answer)))
-            shown = ", ".join(f"{x:.3f}" for x in self.ex_answer)
-            why = f"Right: N θ̇₀ = ({shown})." if ok else f"Off by up to {gap:.3g}: check J⁺."
+            shown = fmt_vector(self.ex_answer, ".3f")
+            why = f"Right: N θ̇₀ = {shown}." if ok else f"Off by up to {gap:.3g}: check J⁺."
             self.pass_check("projection", ok, why)
         else:
             raise InputError(f"unknown button {name!r}")
@@ -306,26 +307,21 @@ N θ̇₀ = n (nᵀθ̇₀) with n = r1 × r2 / ‖r1 × r2‖, r1, r2 the rows 
         tip = float(np.linalg.norm(J @ N @ qdot0))
         null_rate, phi = float(np.linalg.norm(N @ qdot0)), self.objective_value(self.q)
         err, n = self.task_error(), null_direction(J, self.n_prev)
-        ex_J = "[" + "; ".join(_vec(row) for row in self.ex_J) + "]"
+        ex_J = "[" + "; ".join(fmt_vector(row, ".3f") for row in self.ex_J) + "]"
         return (
-            Readout("null_direction", "null direction n", 0.0, _vec(n)),
-            Readout("qdot0", "θ̇₀ [rad/s]", float(np.linalg.norm(qdot0)), _vec(qdot0)),
+            Readout("null_direction", "null direction n", 0.0, fmt_vector(n, ".3f")),
+            Readout("qdot0", "θ̇₀ [rad/s]", float(np.linalg.norm(qdot0)), fmt_vector(qdot0, ".3f")),
             Readout("null_rate", "‖N θ̇₀‖ [rad/s]", null_rate, fmt(null_rate)),
             Readout("tip_from_null", "‖J N θ̇₀‖ (tip velocity from it)", tip, fmt(tip)),
             Readout("objective", self.label, phi, fmt(phi)),
             Readout("drift", "end-effector drift, last step", self.drift, fmt(self.drift)),
             Readout("task_error", "task error ‖e‖", err, fmt(err)),
             Readout("ex_J", "exercise J", 0.0, ex_J),
-            Readout("ex_qdot0", "exercise θ̇₀", 0.0, _vec(self.ex_qdot0)),
+            Readout("ex_qdot0", "exercise θ̇₀", 0.0, fmt_vector(self.ex_qdot0, ".3f")),
         )
 
     def plots(self) -> tuple[Plot, ...]:
         return (self.history.plot("objective", f"Secondary objective: {self.label}", "t [s]"),)
-
-
-def _vec(v: Array) -> str:
-    """``(0.214, -0.554, 0.804)``: three decimals, no ``-0.000``."""
-    return "(" + ", ".join(f"{float(x) + 0.0:.3f}".replace("-0.000", "0.000") for x in v) + ")"
 
 
 LESSON = Nullspace

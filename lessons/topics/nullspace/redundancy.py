@@ -14,12 +14,11 @@ from collections.abc import Callable
 
 import numpy as np
 import pinocchio as pin
-from numpy.typing import NDArray
 
 from lessons.control import pinv_rates, pose_error
 from lessons.robots import Robot, planar_pose
+from lessons.types import Array
 
-Array = NDArray[np.float64]
 ELBOW = {"planar3": 1, "panda": 3}  # index in joint_poses of the elbow joint
 POLISH_RADIUS, POLISH_ITERS = 1e-2, 3  # Newton re-projection after each step (see step_on_task)
 

@@ -16,7 +16,6 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
-from numpy.typing import NDArray
 
 from lessons import planar2
 from lessons.analysis import analyze
@@ -24,13 +23,14 @@ from lessons.control import inverse_rates
 from lessons.errors import InputError, SingularJacobianError
 from lessons.exercises.angles import check_angle_answer
 from lessons.framework import (
+    Array,
     Arrow,
     Button,
     Choice,
     Control,
     History,
     Image,
-    Lesson,
+    LinkLengthsLesson,
     Message,
     Overlay,
     Plot,
@@ -43,11 +43,11 @@ from lessons.framework import (
     as_float,
     control_value,
     fmt,
+    fmt_vector,
+    pad3,
 )
-from lessons.robots import planar_arm
 from lessons.topics.singularity_lock.heatmap import det_heat_map
 
-Array = NDArray[np.float64]
 DIRECTIONS = ("straight out (radial)", "straight in (toward the base)", "+x", "+y")
 STRETCHED = (
     "(choose one)",
@@ -65,7 +65,6 @@ STRETCHED_FEEDBACK = {
     STRETCHED[4]: "No: rank J = 1, not 0: turning θ1 still swings the tip sideways.",
 }
 Q = "Questions"  # control group of the exercises
-LENGTH_RANGE = (0.2, 1.5)  # m
 RATE_LIMIT = 50.0  # rad/s: stop when J⁻¹ asks for more
 SIGMA_STOP = 1e-3  # stop when σ_min(J) falls below this
 MAX_JOINT_STEP = 0.005  # rad per integration substep (small steps near the singularity)
@@ -81,7 +80,7 @@ class Stop:
     u_max: Array  # (2,) unit
 
 
-class SingularityLock(Lesson):
+class SingularityLock(LinkLengthsLesson):
     """Heat map of det J, a drive with J⁻¹ into the singularity, and two exercises."""
 
     id = "singularity-lock"
@@ -110,7 +109,6 @@ radius l1 + l2 (stretched) and |l1 − l2| (folded).
 
     def __init__(self, robot: str | None = None, clock: Callable[[], float] = time.monotonic):
         super().__init__(robot, clock)
-        self.l1, self.l2 = self.robot.link_lengths
         self.driving = False
         self.direction = DIRECTIONS[0]
         self.speed = 0.2  # m/s
@@ -126,8 +124,7 @@ radius l1 + l2 (stretched) and |l1 − l2| (folded).
     # -- declarations ---------------------------------------------------------------------
     def controls(self) -> tuple[Control, ...]:
         return (
-            Slider("l1", "Link 1 length l1", *LENGTH_RANGE, 0.05, self.l1, "m", "Arm"),
-            Slider("l2", "Link 2 length l2", *LENGTH_RANGE, 0.05, self.l2, "m", "Arm"),
+            *self.length_sliders(),
             Choice("direction", "Tip direction", DIRECTIONS, self.direction, "Drive"),
             Slider("speed", "Tip speed ‖v‖", 0.05, 0.5, 0.01, self.speed, "m/s", "Drive"),
             Toggle("drive", "Drive (θ̇ = J⁻¹ v)", self.driving, "Drive"),
@@ -152,8 +149,7 @@ radius l1 + l2 (stretched) and |l1 − l2| (folded).
     def set_control(self, name: str, value: Any) -> None:
         v = control_value(self.controls(), name, value)
         if name in ("l1", "l2"):
-            self.l1, self.l2 = (float(v), self.l2) if name == "l1" else (self.l1, float(v))
-            self.robot = planar_arm((self.l1, self.l2), "planar2")
+            self.set_link_length(name, float(v))
             self._clear()
         elif name == "direction":
             self.direction = str(v)
@@ -299,7 +295,7 @@ radius l1 + l2 (stretched) and |l1 − l2| (folded).
         if self.stop is not None:
             tip = self.robot.task_point(self.q)
             length = 0.3 * (self.l1 + self.l2)
-            u_min, u_max = (length * np.append(u, 0.0) for u in (self.stop.u_min, self.stop.u_max))
+            u_min, u_max = (length * pad3(u) for u in (self.stop.u_min, self.stop.u_max))
             out.append(Arrow("lost_direction", tip, u_min, (0.9, 0.1, 0.1), "u_min: lost"))
             out.append(
                 Arrow("kept_direction", tip, u_max, (0.1, 0.7, 0.2), "u_max: still possible")
@@ -312,7 +308,7 @@ radius l1 + l2 (stretched) and |l1 − l2| (folded).
         det_text = f"{fmt(det)} = {self.l1:g}·{self.l2:g}·sin({t2:.1f}°)"
         rate = float(np.linalg.norm(self.qdot))
         v = self.command(self.q)
-        v_text = "—" if v is None else f"({v[0]:+.3f}, {v[1]:+.3f}) m/s"
+        v_text = "—" if v is None else f"{fmt_vector(v, '+.3f')} m/s"
         return (
             Readout("det_formula", "det J = l1 l2 sin θ2", det, det_text),
             Readout("map_cursor", "on the map (θ1, θ2)", t2, f"({t1:.1f}°, {t2:.1f}°)"),

@@ -12,12 +12,11 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from numpy.typing import NDArray
 
 from lessons import planar2
 from lessons.control import dls_rates
+from lessons.types import Array
 
-Array = NDArray[np.float64]
 # The test: planar2 (1.0, 0.8 m); the target slides at 0.2 m/s along a ray from r = 1.2 m
 # out to 1.9 m (0.1 m outside the workspace) and back; Kp = 3/s plus feed-forward.
 TRIAL_DT, TRIAL_KP, TRIAL_LIMIT = 0.01, 3.0, 4.0  # s, 1/s, rad/s

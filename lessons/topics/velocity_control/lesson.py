@@ -14,13 +14,14 @@ from collections.abc import Callable
 from typing import Any
 
 import numpy as np
-from numpy.typing import ArrayLike, NDArray
+from numpy.typing import ArrayLike
 
 from lessons.analysis import analyze
 from lessons.control import dls_gain, dls_rates, inverse_rates, pinv_rates, transpose_rates
 from lessons.errors import InputError, SingularJacobianError
 from lessons.framework import (
     ArmView,
+    Array,
     Button,
     Control,
     History,
@@ -45,7 +46,6 @@ from lessons.topics.velocity_control.dls_trial import (
     trial_feedback,
 )
 
-Array = NDArray[np.float64]
 COLORS = {
     "dls": (0.85, 0.55, 0.2),
     "inverse": (0.85, 0.15, 0.15),

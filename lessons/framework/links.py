@@ -1,0 +1,52 @@
+"""Link lengths the student sets: the ``l1``, ``l2``, … sliders of a planar arm, and the
+rebuild of ``lesson.robot`` they cause (one place for every lesson that offers them)."""
+
+from __future__ import annotations
+
+from lessons.errors import InputError
+from lessons.framework.base import Lesson
+from lessons.framework.view import Slider
+from lessons.robots import planar_arm
+
+LENGTH_RANGE = (0.2, 1.5)  # m, each link
+LENGTH_STEP = 0.05  # m
+
+
+class LinkLengthsLesson(Lesson):
+    """A lesson on a planar arm whose link lengths are controls (``l1``, ``l2``, …).
+
+    :meth:`set_link_length` *replaces* ``lesson.robot`` with ``planar_arm(lengths, name)``
+    (same name, new lengths; its model is cached per lengths): the app draws the arm from
+    ``lesson.robot``, never from ``load(name)``.
+    """
+
+    @property
+    def l1(self) -> float:
+        """Length of link 1 (m)."""
+        return float(self.robot.link_lengths[0])
+
+    @property
+    def l2(self) -> float:
+        """Length of link 2 (m)."""
+        return float(self.robot.link_lengths[1])
+
+    def length_sliders(self, group: str = "Arm") -> tuple[Slider, ...]:
+        """One slider per link, ``l1``, ``l2``, …, in ``LENGTH_RANGE`` metres."""
+        lo, hi = LENGTH_RANGE
+        return tuple(
+            Slider(
+                f"l{i}", f"Link {i} length l{i}", lo, hi, LENGTH_STEP, float(x), "m", group=group
+            )
+            for i, x in enumerate(self.robot.link_lengths, start=1)
+        )
+
+    def set_link_length(self, name: str, value: float) -> None:
+        """Rebuild the arm with link ``name`` (``"l1"``, …) at ``value`` m, already validated
+        against its slider; samples the σ/μ history at the new arm."""
+        lengths = list(self.robot.link_lengths)
+        index = int(name[1:]) - 1 if name[:1] == "l" and name[1:].isdigit() else -1
+        if not 0 <= index < len(lengths):
+            raise InputError(f"unknown link length {name!r}")
+        lengths[index] = float(value)
+        self.robot = planar_arm(lengths, self.robot.name)
+        self._record()
