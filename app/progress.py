@@ -26,6 +26,8 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import NamedTuple
 
+from app.names import clean_name, csv_cell
+
 SCHEMA = """
 CREATE TABLE IF NOT EXISTS students (
     token TEXT PRIMARY KEY,
@@ -62,8 +64,6 @@ CREATE TABLE IF NOT EXISTS commands (
     time REAL NOT NULL
 );
 """
-
-MAX_NAME = 40
 
 
 @dataclass(frozen=True)
@@ -123,13 +123,8 @@ class ProgressStore:
 
     @staticmethod
     def clean_name(name: object) -> str:
-        """A display name: stripped, printable, 1..40 characters; ``ValueError`` otherwise."""
-        if not isinstance(name, str):
-            raise ValueError("the name must be text")
-        cleaned = " ".join(name.split())
-        if not cleaned or len(cleaned) > MAX_NAME or not cleaned.isprintable():
-            raise ValueError(f"enter a name of 1 to {MAX_NAME} printable characters")
-        return cleaned
+        """A display name (:func:`app.names.clean_name`); ``ValueError`` otherwise."""
+        return clean_name(name)
 
     def student(self, name: str, class_code: str, token: str | None = None) -> Student:
         """The student with this token, or with this name in this class (created if new)."""
@@ -207,7 +202,8 @@ class ProgressStore:
             stamp = (
                 time.strftime("%Y-%m-%dT%H:%M:%S", time.gmtime(t)) + f".{int(t % 1 * 1000):03d}Z"
             )
-            writer.writerow([name, code, lesson, exercise, bool(passed), stamp])
+            row = [name, code, lesson, exercise, bool(passed), stamp]
+            writer.writerow([csv_cell(value) for value in row])
         return out.getvalue()
 
     # -- presence and commands: one class over several backends ---------------------------

@@ -8,7 +8,7 @@ from typing import Any
 
 from app.classroom.config import ClassConfig
 from app.classroom.member import Member
-from app.gui import cell
+from app.names import markdown_text as text
 from app.progress import Present
 from app.registry import Registry
 
@@ -82,7 +82,7 @@ class Dashboard:
             here = s.progress.passed_count(s.lesson_id)
             total = len(s.lesson.check_names()) if s.lesson is not None else 0
             rows.append(
-                f"| {cell(s.display_name)} | {s.lesson_id} | {here} of {total} | "
+                f"| {text(s.display_name)} | {text(s.lesson_id)} | {here} of {total} | "
                 f"{s.progress.passed_count()} |"
             )
         if not rows:
@@ -98,10 +98,10 @@ class Dashboard:
         several = len({p.backend for p in present}) > 1
         rows = []
         for p in present:
-            where = f" {p.backend} |" if several else ""
+            where = f" {text(p.backend)} |" if several else ""
             rows.append(
-                f"| {cell(p.name)} | {p.lesson} | {p.passed_here} of {p.checks} | {p.passed_all} |"
-                + where
+                f"| {text(p.name)} | {text(p.lesson)} | {p.passed_here} of {p.checks} |"
+                f" {p.passed_all} |" + where
             )
         head = "| student | lesson | passed here | passed in all |"
         rule = "|:--|:--|--:|--:|"

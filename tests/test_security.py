@@ -1,0 +1,188 @@
+"""Attacks on a class server (issue 12), each a bounded regression test on 127.0.0.1.
+
+Every test here was run against the code before its fix and failed there.
+"""
+
+from __future__ import annotations
+
+import asyncio
+import csv
+import html
+import io
+import re
+import sqlite3
+
+import pytest
+from test_classroom import CODE, has_lesson, join, start
+
+from app.classroom import Dashboard
+from app.progress import Present, ProgressStore
+
+clean_name = ProgressStore.clean_name  # the store's check is the boundary's
+
+pytestmark = pytest.mark.timeout(120)
+
+# Names that ran script in, blanked, or made the dashboard fetch outside URLs (attack 1),
+# formula names (attack 2) and look-alike / invisible names (attack 7).
+HOSTILE_NAMES = (
+    '<iframe srcdoc="<svg onload=top.X=1>">',
+    "<style>*{display:none}</style>",
+    "![x](http://203.0.113.9/x.png)",
+    "[click](javascript:alert(1))",
+    '=HYPERLINK("http://203.0.113.9")',
+    "+1+2",
+    "-2+3",
+    "@SUM(A1)",
+    "Аda",  # Cyrillic А, Latin da
+    "\u3164",  # Hangul filler: looks blank
+    "Ada\u200b",  # zero-width space
+    "A\u202eadA",  # right-to-left override
+    "x" * 41,
+)
+MARKUP = re.compile(r"[<>\[\]()!*_`|{}\\=+@]")
+
+
+@pytest.fixture
+def classroom(tmp_path):
+    server = start(tmp_path / "progress.sqlite3")
+    yield server
+    server.stop()
+
+
+@pytest.mark.parametrize("name", HOSTILE_NAMES, ids=range(len(HOSTILE_NAMES)))
+def test_hostile_names_are_refused(name):
+    with pytest.raises(ValueError):
+        clean_name(name)
+
+
+def test_real_names_are_kept():
+    """Accents, other alphabets, apostrophes and hyphens are names, kept as typed (NFKC)."""
+    for name in ("Ada", "José María", "Nguyễn Thị", "李小龙", "山田 たろう", "김민준", "O'Brien"):
+        assert clean_name(name) == name
+    assert clean_name("  Ｍａｘ   Planck ") == "Max Planck"  # fullwidth folded, spaces collapsed
+    assert clean_name("Anne-Marie") == "Anne-Marie"
+
+
+def test_a_huge_name_is_refused_before_any_processing():
+    """The length is checked first: an 8 MB name is refused without being split or normalised."""
+    with pytest.raises(ValueError):
+        clean_name("a " * 4_000_000)
+    with pytest.raises(ValueError):
+        clean_name(None)
+
+
+def test_the_join_form_refuses_a_script_name(classroom):
+    """Attack 1 over the websocket: the iframe name gets a message and no seat in the class."""
+
+    async def scenario():
+        client = await join(classroom.port, CODE, HOSTILE_NAMES[0])
+        await client.wait_for(lambda c: "✗" in c.markdown())
+        assert not has_lesson(client)
+        assert classroom.students() == []
+        await client.close()
+
+    asyncio.run(scenario())
+
+
+def _cells(table: str) -> list[str]:
+    return [c for line in table.splitlines() for c in line.split("|")[1:-1]]
+
+
+def test_the_dashboard_escapes_every_name():
+    """Names stored before the rules (or from any backend) render as plain text: no tag,
+    link, image or cell boundary survives in the dashboard's markdown."""
+    present = [
+        Present(f"b{k % 2}", f"t{k}", name, "jacobian-2dof", 3, 1, 1, 0.0)
+        for k, name in enumerate(HOSTILE_NAMES)
+    ]
+    table = Dashboard.shared_table(present)
+    rows = table.splitlines()[4:]
+    assert len(rows) == len(HOSTILE_NAMES)
+    for row in rows:
+        assert row.count("|") == 6  # name, lesson, two counts, backend: no extra cell
+        shown = re.sub(r"&#\d+;", "", row.split("|")[1])
+        assert not MARKUP.search(shown), row
+    from app.names import markdown_text
+
+    for name in HOSTILE_NAMES:  # shown as typed (line breaks aside), just never as markup
+        shown = html.unescape(markdown_text(name)).replace("\u200b", "")
+        assert shown == " ".join(name.split()).replace("\u200b", "")
+
+
+def test_csv_export_neutralises_formulas(tmp_path):
+    """Attack 2: a name that starts like a formula (stored by an older version) is exported
+    with a leading apostrophe, so a spreadsheet shows it as text."""
+    path = tmp_path / "p.sqlite3"
+    store = ProgressStore(path)
+    with sqlite3.connect(path) as db:  # as rows written before names were checked
+        for k, name in enumerate(("=1+1", "+1", "-1", "@A1", "\t=1")):
+            db.execute("INSERT INTO students VALUES (?, ?, ?, 0)", (f"t{k}", name, CODE))
+            db.execute(
+                "INSERT INTO attempts (token, lesson, exercise, passed, time)"
+                " VALUES (?, 'jacobian-2dof', 'jacobian', 1, 0)",
+                (f"t{k}",),
+            )
+    rows = list(csv.DictReader(io.StringIO(store.export_csv(CODE))))
+    assert [r["name"] for r in rows] == ["'=1+1", "'+1", "'-1", "'@A1", "'\t=1"]
+    assert all(r["lesson"] == "jacobian-2dof" for r in rows)
+
+
+def test_in_chromium_hostile_names_stay_text(tmp_path):
+    """Attack 1 in a real browser: presence rows with script, style, image and link names
+    (as another backend or an older version could write) render as literal text in the
+    instructor's dashboard: no script runs, nothing is hidden or fetched, nothing links."""
+    import threading
+    import time
+
+    from test_browser import _require_browser, shots
+
+    _require_browser()
+    from playwright.sync_api import sync_playwright
+
+    db = tmp_path / "progress.sqlite3"
+    proc, port = shots.start_server(
+        "--code", CODE, "--instructor-code", "TEACH2026", "--db", str(db),
+        base=("serve", "--host", "127.0.0.1", "--port", "0"),
+    )  # fmt: skip
+    names = ['<img src=x onerror="top.PWNED=1">', "<style>*{display:none}</style>",
+             "![x](http://203.0.113.9/x.png)", "www.example.com"]  # fmt: skip
+    done = threading.Event()
+
+    def rows_from_another_backend() -> None:
+        with sqlite3.connect(db, timeout=10) as con:
+            while not done.is_set():
+                with con:
+                    for k, name in enumerate(names):
+                        con.execute(
+                            "INSERT OR REPLACE INTO presence VALUES"
+                            " ('other', ?, ?, ?, 'jacobian-2dof', 3, ?)",
+                            (f"t{k}", name, CODE, time.time()),
+                        )
+                done.wait(0.5)
+
+    writer = threading.Thread(target=rows_from_another_backend, daemon=True)
+    writer.start()
+    try:
+        with sync_playwright() as p:
+            browser = shots.launch(p)
+            page = browser.new_page(viewport=shots.VIEWPORT)
+            urls: list[str] = []
+            page.on("request", lambda r: urls.append(r.url))
+            page.goto(f"http://127.0.0.1:{port}/")
+            page.get_by_role("button", name="Join").wait_for(timeout=60_000)
+            page.get_by_role("textbox").nth(0).fill("TEACH2026")
+            page.get_by_role("button", name="Join").click()
+            page.get_by_text(f"{len(names)} student(s) connected").first.wait_for(timeout=30_000)
+            body = page.inner_text("body").replace("\u200b", "")
+            for name in names:
+                assert name in body
+            assert page.evaluate("window.PWNED") is None
+            assert page.locator("iframe, img[src='x'], a[href*='example']").count() == 0
+            assert page.get_by_text("Export progress (CSV)").is_visible()
+            here = (f"http://127.0.0.1:{port}", f"blob:http://127.0.0.1:{port}")
+            assert all(u.startswith(here) for u in urls), urls
+            browser.close()
+    finally:
+        done.set()
+        writer.join(timeout=5)
+        shots.stop_server(proc)
