@@ -11,7 +11,10 @@ A client-scoped node with the same name as a shared one overrides it for that cl
 the shared meshes hang from whichever variant of their parent is effective, so each student
 sees the shared meshes at their own joint angles; a joint change is one small pose message
 per moved joint. Ghost arms (other colours or opacity) are drawn with per-client meshes
-under ``/ghosts/<name>`` (the mesh arrays are still the shared ones).
+under ``/ghosts/<name>`` (the mesh arrays are still the shared ones). A student's arm whose
+link lengths differ from the robot's own (a length slider) gets per-client meshes of the
+same names over the shared ones (:meth:`ArmDrawer.reshape`); removing them shows the
+shared ones again.
 """
 
 from __future__ import annotations
@@ -23,7 +26,7 @@ from collections.abc import Callable
 import numpy as np
 import viser
 
-from app.meshes import MeshPart, joint_paths, robot_parts
+from app.meshes import MeshPart, geometry_parts, joint_paths, robot_parts
 from app.sanitize import rgb8, unit_interval, wxyz
 from app.wire import set_position, set_wxyz
 from lessons.robots import Robot, load
@@ -106,8 +109,17 @@ class ArmDrawer:
         self.sent: list[tuple[tuple[float, ...], tuple[float, ...]] | None] = [None] * len(
             self.frames
         )
+        self.meshes: list[viser.MeshHandle] = []
+        self._add_meshes(meshes, color, opacity)
+
+    def _add_meshes(
+        self,
+        meshes: tuple[MeshPart, ...] | None,
+        color: tuple[float, float, float] | None,
+        opacity: float,
+    ) -> None:
         for part in meshes or ():
-            scene.add_mesh_simple(
+            handle = self.scene.add_mesh_simple(
                 f"{self.paths[part.joint]}/{part.name}",
                 part.vertices,
                 part.faces,
@@ -115,6 +127,19 @@ class ArmDrawer:
                 opacity=None if opacity >= 1.0 else unit_interval(opacity),
                 cast_shadow=False,
             )
+            self.meshes.append(handle)
+
+    def reshape(self, robot: Robot, meshes: tuple[MeshPart, ...] | None) -> None:
+        """Draw this arm as ``robot`` from now on (same joint tree, other link lengths):
+        its kinematics for the joint poses, and ``meshes`` added per client over the shared
+        ones of the same names (None: back to the shared meshes)."""
+        if robot.model.njoints != len(self.paths):
+            raise ValueError(f"{robot!r} does not fit the joint tree of {self.robot!r}")
+        self.robot = robot
+        for handle in self.meshes:
+            handle.remove()
+        self.meshes = []
+        self._add_meshes(meshes, None, 1.0)
 
     def draw(self, q: np.ndarray) -> int:
         """Pose the arm at ``q``; send only the joint poses that changed.
@@ -154,7 +179,7 @@ def ghost_drawer(
     name: str,
     color: tuple[float, float, float] | None,
     opacity: float,
-    load_parts: Callable[[str], tuple[MeshPart, ...]] = robot_parts,
+    load_parts: Callable[[str, tuple[float, ...]], tuple[MeshPart, ...]] = geometry_parts,
 ) -> ArmDrawer:
     """A ghost arm ``name``: per-client copies of the robot's meshes, recoloured."""
     safe = str(name).replace("/", "_") or "_"
@@ -162,7 +187,7 @@ def ghost_drawer(
         scene,
         robot,
         f"/ghosts/{safe}",
-        meshes=load_parts(robot.name),
+        meshes=load_parts(robot.name, robot.link_lengths),
         color=color if color is not None else (0.6, 0.7, 0.9),
         opacity=opacity,
     )

@@ -7,8 +7,8 @@ placement and ``meshScale`` are baked in), one part per colour. Files are read w
 and boxes in their ``meshColor``.
 
 :func:`robot_parts` caches per robot name, so the second student to pick the Panda costs
-nothing here; the arrays are never copied per client (viser keeps a reference to float32
-arrays it is given).
+nothing here; :func:`geometry_parts` caches a planar arm per link lengths. The arrays are
+never copied per client (viser keeps a reference to float32 arrays it is given).
 """
 
 from __future__ import annotations
@@ -24,7 +24,7 @@ import pinocchio as pin
 import trimesh
 from numpy.typing import NDArray
 
-from lessons.robots import Robot, load
+from lessons.robots import Robot, from_geometry, load
 from lessons.types import Color
 
 log = logging.getLogger(__name__)
@@ -70,15 +70,38 @@ def is_loaded(name: str) -> bool:
     return name in _loaded_names
 
 
+def geometry_parts(name: str, link_lengths: tuple[float, ...] = ()) -> tuple[MeshPart, ...]:
+    """The meshes of robot ``name`` with ``link_lengths`` (a planar arm whose student changed
+    a length; ``()``: the robot's own), cached per geometry (thread-safe).
+
+    Raises:
+        ValueError: The geometry is not a robot (:func:`lessons.robots.from_geometry`).
+    """
+    lengths = tuple(float(x) for x in link_lengths)
+    with _lock:
+        if not lengths or lengths == load(name).link_lengths:
+            return _robot_parts(name)
+        return _planar_parts(name, lengths)
+
+
 @functools.cache
 def _robot_parts(name: str) -> tuple[MeshPart, ...]:
-    robot = load(name)
-    parts: list[MeshPart] = []
-    for geom in robot.visual_model.geometryObjects:
-        parts.extend(_geometry_parts(geom))
+    parts = _parts(load(name))
     _loaded_names.add(name)
     n_vertices = sum(len(p.vertices) for p in parts)
     log.info("loaded %d meshes (%d vertices) for %s", len(parts), n_vertices, name)
+    return parts
+
+
+@functools.lru_cache(maxsize=64)  # ~20 kB each: a class trying lengths on the sliders
+def _planar_parts(name: str, lengths: tuple[float, ...]) -> tuple[MeshPart, ...]:
+    return _parts(from_geometry(name, lengths))
+
+
+def _parts(robot: Robot) -> tuple[MeshPart, ...]:
+    parts: list[MeshPart] = []
+    for geom in robot.visual_model.geometryObjects:
+        parts.extend(_geometry_parts(geom))
     return tuple(parts)
 
 

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import functools
 import logging
 import math
 import threading
@@ -12,10 +13,11 @@ import viser
 
 from app import sanitize
 from app.arms import ArmDrawer, ghost_drawer, robot_root
+from app.meshes import geometry_parts
 from app.overlays import OverlayDrawer
 from app.wire import set_position, set_wxyz
 from lessons.framework.view import ArmView, TargetSpec, View
-from lessons.robots import Robot, load
+from lessons.robots import Robot, from_geometry, load
 
 log = logging.getLogger(__name__)
 
@@ -126,8 +128,23 @@ def pose_matrix(wxyz: Sequence[float], position: Sequence[float]) -> np.ndarray:
     )
 
 
+Geometry = tuple[str, tuple[float, ...]]  # ArmView.geometry: (robot, link lengths)
+
+
+@functools.cache
+def own_geometry(name: str) -> Geometry:
+    """The geometry of robot ``name`` as loaded (what the shared meshes show)."""
+    return (name, load(name).link_lengths)
+
+
 class SceneRenderer:
-    """Draws views into one client's scene; the robot's meshes must already be shared."""
+    """Draws views into one client's scene; the robot's meshes must already be shared.
+
+    The student's arm is drawn with the geometry its :class:`ArmView` carries: when a
+    lesson changes a link length, this client's arm gets that robot's kinematics and
+    meshes (per client, over the shared ones); back at the robot's own lengths it shows the
+    shared meshes again.
+    """
 
     def __init__(
         self,
@@ -141,10 +158,12 @@ class SceneRenderer:
         # The kinematics scratch (pinocchio Data, ~80 kB for the Panda): the lesson's robot
         # when given (its session draws right after the lesson steps, on the same worker,
         # never at the same time, and every Robot call recomputes from q), else our own.
-        self.robot = robot if robot is not None and robot.name == robot_name else load(robot_name)
+        self.geometry = own_geometry(robot_name)  # what the student's arm is drawn as
+        fits = robot is not None and (robot.name, robot.link_lengths) == self.geometry
+        self.robot = robot if robot is not None and fits else load(robot_name)
         self.size = robot_size(self.robot)
         self.arm = ArmDrawer(scene, self.robot, robot_root(robot_name))
-        self.ghosts: dict[str, tuple[ArmView, ArmDrawer]] = {}
+        self.ghosts: dict[str, tuple[tuple, ArmDrawer]] = {}  # name -> (look, drawer)
         self.overlays = OverlayDrawer(scene, self.size)
         self.target = TargetGizmo(scene, target_spec, on_target) if target_spec else None
 
@@ -152,23 +171,59 @@ class SceneRenderer:
         """Make the client's scene match ``view``, sending only what changed."""
         for arm in view.arms:
             if arm.name == "robot":
+                self.fit_arm(arm)
                 self.arm.draw(arm.q)
         self.draw_ghosts([a for a in view.arms if a.name != "robot"])
         self.overlays.draw(view.overlays)
         if self.target is not None:
             self.target.draw(view.target, target_pending)
 
+    def _geometry(self, arm: ArmView) -> Geometry:
+        """The arm's geometry (an arm that names none is the lesson's current robot)."""
+        return arm.geometry if arm.robot else self.geometry
+
+    def _robot(self, geometry: Geometry) -> Robot | None:
+        """A robot with ``geometry`` (ours when it is the drawn one); None if there is none."""
+        if geometry == self.geometry:
+            return self.robot
+        try:
+            return from_geometry(*geometry)
+        except ValueError as exc:
+            log.warning("not redrawing an arm with geometry %r: %s", geometry, exc)
+            return None
+
+    def fit_arm(self, arm: ArmView) -> None:
+        """Give the student's arm the geometry ``arm`` carries, if it changed."""
+        geometry = self._geometry(arm)
+        if geometry == self.geometry:
+            return
+        if geometry[0] != self.geometry[0]:  # another robot is another session build
+            log.warning("arm of robot %r drawn in a %r scene; ignored", geometry[0], self.robot)
+            return
+        robot = self._robot(geometry)
+        if robot is None:
+            return
+        own = geometry == own_geometry(geometry[0])
+        self.arm.reshape(robot, None if own else geometry_parts(*geometry))
+        self.robot, self.geometry = robot, geometry
+
     def draw_ghosts(self, ghosts: list[ArmView]) -> None:
         seen = set()
         for arm in ghosts:
             seen.add(arm.name)
+            geometry = self._geometry(arm)
+            look = (arm.color, arm.opacity, geometry)
             have = self.ghosts.get(arm.name)
-            if have is not None and (have[0].color, have[0].opacity) != (arm.color, arm.opacity):
+            if have is not None and have[0] != look:
                 have[1].remove()
+                del self.ghosts[arm.name]
                 have = None
             if have is None:
-                drawer = ghost_drawer(self.scene, self.robot, arm.name, arm.color, arm.opacity)
-                have = self.ghosts[arm.name] = (arm, drawer)
+                robot = self._robot(geometry)
+                if robot is None:
+                    continue
+                drawer = ghost_drawer(self.scene, robot, arm.name, arm.color, arm.opacity)
+                have = self.ghosts[arm.name] = (look, drawer)
             have[1].draw(arm.q)
         for name in [n for n in self.ghosts if n not in seen]:
             self.ghosts.pop(name)[1].remove()

@@ -277,6 +277,24 @@ def load(name: str) -> Robot:
     return Robot(_erd_model(name))
 
 
+def from_geometry(name: str, link_lengths: Sequence[float] = ()) -> Robot:
+    """The robot with geometry ``(name, link_lengths)``, the key ``(robot.name,
+    robot.link_lengths)`` of any robot made here: a planar arm with those lengths (``()``:
+    its own), or an example-robot-data arm (``link_lengths`` must be ``()``).
+
+    Raises:
+        ValueError: Unknown ``name``, or lengths that do not fit it.
+    """
+    lengths = tuple(link_lengths)
+    if not lengths:
+        return load(name)
+    if name not in _PLANAR:
+        raise ValueError(f"robot {name!r} has no adjustable link lengths, got {lengths!r}")
+    if len(lengths) != len(_PLANAR[name]):
+        raise ValueError(f"{name} has {len(_PLANAR[name])} links, got lengths {lengths!r}")
+    return planar_arm(lengths, name)
+
+
 def planar_pose(p: ArrayLike) -> Array:
     """``T_world_target`` (4, 4) of a planar target at ``p`` = (x, y): identity rotation, z = 0."""
     T = np.eye(4)

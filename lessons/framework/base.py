@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import time
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any, ClassVar
 
 import numpy as np
@@ -188,8 +188,12 @@ class Lesson:
             Check(n, label, self.passed.get(n, False), self.feedback.get(n, ""))
             for n, label in self.check_names()
         )
+        robot, lengths = self.robot.name, self.robot.link_lengths
         return View(
-            arms=self.arms(),
+            arms=tuple(
+                a if a.robot else replace(a, robot=robot, link_lengths=lengths)
+                for a in self.arms()
+            ),
             overlays=(ellipsoid, *self.overlays()),
             readouts=(*std, *self.readouts()),
             plots=(std_plot, *self.plots()),

@@ -93,12 +93,23 @@ class TargetSpec:
 @dataclass(frozen=True)
 class ArmView:
     """One arm to draw at ``q``. ``name == "robot"`` is the student's arm (sliders follow it);
-    any other name is a ghost (drawn with ``color`` and ``opacity``)."""
+    any other name is a ghost (drawn with ``color`` and ``opacity``).
+
+    ``robot`` and ``link_lengths`` are the arm's geometry (``"planar2"``, ``(1.5, 0.8)``;
+    ``()`` for an arm from example-robot-data): the app draws exactly this arm and redraws
+    it when they change. Left empty, :meth:`Lesson.view` fills in the lesson's robot."""
 
     name: str
     q: Array
     color: Color | None = None
     opacity: float = 1.0
+    robot: str = ""
+    link_lengths: tuple[float, ...] = ()
+
+    @property
+    def geometry(self) -> tuple[str, tuple[float, ...]]:
+        """``(robot, link_lengths)``: a hashable key of what the arm looks like."""
+        return (self.robot, tuple(self.link_lengths))
 
 
 @dataclass(frozen=True)
