@@ -191,8 +191,7 @@ class Lesson:
         robot, lengths = self.robot.name, self.robot.link_lengths
         return View(
             arms=tuple(
-                a if a.robot else replace(a, robot=robot, link_lengths=lengths)
-                for a in self.arms()
+                a if a.robot else replace(a, robot=robot, link_lengths=lengths) for a in self.arms()
             ),
             overlays=(ellipsoid, *self.overlays()),
             readouts=(*std, *self.readouts()),

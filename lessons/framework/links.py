@@ -16,8 +16,8 @@ class LinkLengthsLesson(Lesson):
     """A lesson on a planar arm whose link lengths are controls (``l1``, ``l2``, …).
 
     :meth:`set_link_length` *replaces* ``lesson.robot`` with ``planar_arm(lengths, name)``
-    (same name, new lengths; its model is cached per lengths): the app draws the arm from
-    ``lesson.robot``, never from ``load(name)``.
+    (same name, new lengths; its model is cached per lengths): the view's ``ArmView``
+    carries the new geometry and the app redraws the arm from it.
     """
 
     @property
