@@ -110,7 +110,8 @@ def class_config(args: argparse.Namespace, serve: bool) -> ClassConfig:
 
 
 def list_lessons(registry: Registry) -> str:
-    """The text of ``--list``: lessons (id, title, goal, robots), then robots."""
+    """The text of ``--list``: lessons (id, title, goal, robots), then each robot some lesson
+    offers with the lessons that offer it."""
     lines = ["Lessons:"]
     for e in registry.entries.values():
         lines.append(f"  {e.id:20s} {e.title}")
@@ -118,8 +119,9 @@ def list_lessons(registry: Registry) -> str:
         lines.append(f"  {'':20s} robots: {', '.join(e.robots)}")
     for lesson_id, error in registry.broken.items():
         lines.append(f"  {lesson_id:20s} (failed to load: {error})")
-    lines.append("Robots:")
-    lines.append("  " + ", ".join(available()))
+    lines.append("Robots (and the lessons that offer them):")
+    for robot in registry.robots():
+        lines.append(f"  {robot:20s} {', '.join(registry.offering(robot))}")
     return "\n".join(lines)
 
 
@@ -171,14 +173,11 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         tutor.start()
     except OSError as exc:
-        return _fail(f"cannot serve on {args.host}:{args.port}: {exc}")
-    if args.port and tutor.port != args.port:
-        print(f"{PROG}: port {args.port} is taken; using {tutor.port}", flush=True)
+        return _fail(f"cannot serve on {args.host}:{args.port}: {exc.strerror or exc}")
     if args.host in ("", "0.0.0.0", "::"):
         print(f"{PROG}: listening on every interface (no authentication!)", flush=True)
     print(f"{PROG}: serving at {tutor.url} (Ctrl-C to stop)", flush=True)
     _print_class(config)
-    print(tutor.url, flush=True)
     if not args.no_browser:
         webbrowser.open(tutor.url)
     signal.signal(signal.SIGTERM, _interrupt)
@@ -231,7 +230,6 @@ def _serve_workers(args: argparse.Namespace, config: ClassConfig, workers: int) 
         print(f"{PROG}: {workers} worker processes share the port", flush=True)
         print(f"{PROG}: serving at {url} (Ctrl-C to stop)", flush=True)
         _print_class(config)
-        print(url, flush=True)
         pool.watch(stop)
         return _fail("every worker process has stopped")
     except KeyboardInterrupt:

@@ -95,6 +95,33 @@ class Registry:
             )
         return self.entries[lesson_id]
 
+    def offering(self, robot: str) -> list[str]:
+        """Ids of the lessons that offer ``robot``, in order."""
+        return [e.id for e in self.entries.values() if robot in e.robots]
+
+    def robots(self) -> list[str]:
+        """Every robot some lesson offers, in the order the lessons first name them."""
+        return list(dict.fromkeys(r for e in self.entries.values() for r in e.robots))
+
+    def start_lesson(self, lesson_id: str | None, robot: str | None) -> str:
+        """The lesson to start in: ``lesson_id``, else the first that offers ``robot``, else
+        the first lesson.
+
+        Raises:
+            InputError: ``lesson_id`` is unknown, or no lesson offers ``robot``.
+        """
+        if lesson_id is not None:
+            self.get(lesson_id)
+            return lesson_id
+        if robot is None:
+            return self.ids()[0]
+        offering = self.offering(robot)
+        if not offering:
+            raise InputError(
+                f"no lesson offers robot {robot!r}; robots offered: {', '.join(self.robots())}"
+            )
+        return offering[0]
+
     def check_robot(self, lesson_id: str, robot: str | None) -> str:
         """The robot to use for ``lesson_id`` (its default when ``robot`` is None).
 
@@ -105,8 +132,10 @@ class Registry:
         if robot is None:
             return entry.robots[0]
         if robot not in entry.robots:
+            others = ", ".join(self.offering(robot)) or "none"
             raise InputError(
                 f"lesson {lesson_id!r} offers robots {', '.join(entry.robots)}, not {robot!r}"
+                f" (lessons offering {robot!r}: {others})"
             )
         return robot
 

@@ -7,6 +7,8 @@ The share-link tunnel is off: its button is hidden and its request handlers remo
 
 from __future__ import annotations
 
+import contextlib
+import io
 import logging
 import threading
 
@@ -40,7 +42,8 @@ class TutorServer:
     Args:
         host: Interface to bind (127.0.0.1: this machine only).
         port: TCP port; 0 picks a free one (read :attr:`port` after :meth:`start`).
-        lesson_id: Lesson every new student starts in (default: the first offered).
+        lesson_id: Lesson every new student starts in (default: the first that offers
+            ``robot``, or the first offered).
         robot: Robot to start with (default: the lesson's first).
         registry: Lessons offered (default: the catalog's importable lessons).
         workers: Scheduler worker threads.
@@ -51,6 +54,7 @@ class TutorServer:
 
     Raises:
         InputError: No lesson could be loaded, or ``lesson_id`` / ``robot`` is unknown.
+        OSError: (from :meth:`start`) a nonzero ``port`` is taken.
     """
 
     def __init__(
@@ -68,7 +72,7 @@ class TutorServer:
         if not self.registry.entries:
             broken = "; ".join(f"{k}: {v}" for k, v in self.registry.broken.items())
             raise InputError(f"no lesson could be loaded ({broken or 'the catalog is empty'})")
-        self.lesson_id = lesson_id if lesson_id is not None else self.registry.ids()[0]
+        self.lesson_id = self.registry.start_lesson(lesson_id, robot)
         self.robot = self.registry.check_robot(self.lesson_id, robot)
         self.host, self._port = host, port
         self.reuse_port = reuse_port
@@ -81,7 +85,7 @@ class TutorServer:
 
     @property
     def port(self) -> int:
-        """The port actually bound (viser moves on silently when one is taken)."""
+        """The port actually bound (the one asked for, or a free one for port 0)."""
         assert self.server is not None, "start() first"
         return self.server.get_port()
 
@@ -93,15 +97,16 @@ class TutorServer:
 
     def start(self) -> None:
         """Start serving; robots of the start lesson are preloaded in the background."""
-        if self.reuse_port:
-            with reuse_port_while_starting():
-                server = viser.ViserServer(host=self.host, port=self._port, verbose=False)
-            if server.get_port() != self._port:  # viser moved on: the port is not shareable
-                bound = server.get_port()
-                server.stop()
-                raise OSError(f"port {self._port} cannot be shared (viser bound {bound})")
-        else:
+        quiet = contextlib.redirect_stdout(io.StringIO())  # viser's banner: we print the URL
+        with quiet, reuse_port_while_starting() if self.reuse_port else contextlib.nullcontext():
             server = viser.ViserServer(host=self.host, port=self._port, verbose=False)
+        if self._port and server.get_port() != self._port:  # viser moved on silently
+            bound = server.get_port()
+            with contextlib.redirect_stdout(io.StringIO()):
+                server.stop()
+            if self.reuse_port:
+                raise OSError(f"port {self._port} cannot be shared (viser bound {bound})")
+            raise OSError(f"port {self._port} is already in use")
         self.server = server
         disable_share_tunnel(server)
         server.scene.add_grid(
@@ -165,4 +170,5 @@ class TutorServer:
             session.close()
         self.sessions.clear()
         if self.server is not None:
-            self.server.stop()
+            with contextlib.redirect_stdout(io.StringIO()):  # viser's "Server stopped"
+                self.server.stop()

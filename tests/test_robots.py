@@ -155,3 +155,25 @@ def test_screw_jacobians_match_modern_robotics():
             np.testing.assert_allclose(
                 robot.body_jacobian(q), mr.JacobianBody(B_list, dq), atol=1e-9
             )
+
+
+def test_robot_data_requirement_matches_the_loaders_pin() -> None:
+    """pyproject asks for exactly the example-robot-data the loaders pin, so pip resolves
+    without fetching another release first (one download of the robot data)."""
+    import importlib.metadata
+    from pathlib import Path
+
+    import tomllib
+    from packaging.requirements import Requirement
+
+    pyproject = Path(__file__).resolve().parents[1] / "pyproject.toml"
+    deps = tomllib.loads(pyproject.read_text())["project"]["dependencies"]
+    ours = {r.name: r.specifier for r in map(Requirement, deps)}
+    pinned = next(
+        Requirement(r).specifier
+        for r in importlib.metadata.requires("example-robot-data-loaders") or []
+        if Requirement(r).name == "example-robot-data" and not Requirement(r).marker
+    )
+    loaders = importlib.metadata.version("example-robot-data-loaders")
+    assert ours["example-robot-data-loaders"].contains(loaders)
+    assert ours["example-robot-data"] == pinned, (ours["example-robot-data"], pinned)

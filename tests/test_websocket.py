@@ -235,20 +235,56 @@ def test_bad_flags_and_names_give_one_line_and_exit_code_2(args):
 
 
 def test_list_prints_lessons_and_robots():
-    """--list names every lesson (id, title, goal, robots) and every robot."""
+    """--list names every lesson (id, title, goal, robots) and, per robot, the lessons that
+    offer it; a robot no lesson offers is not listed."""
     from lessons.catalog import lesson_class, lesson_ids
-    from lessons.robots import available
 
     out = _app("--list")
     assert out.returncode == 0, out.stderr
     for lesson_id in lesson_ids():
         cls = lesson_class(lesson_id)
         assert lesson_id in out.stdout and cls.title in out.stdout and cls.goal in out.stdout
-    assert "Robots:" in out.stdout and all(r in out.stdout for r in available())
+    robots = out.stdout.split("Robots (and the lessons that offer them):\n")[1].splitlines()
+    registry = Registry()
+    assert [line.split()[0] for line in robots] == registry.robots()
+    for line in robots:
+        robot, offering = line.split(maxsplit=1)
+        assert offering.split(", ") == registry.offering(robot)
+
+
+def test_robot_alone_starts_in_the_first_lesson_that_offers_it():
+    """``--robot panda`` without ``--lesson`` starts in the first lesson offering the Panda;
+    a robot no lesson offers is refused with the robots that are offered."""
+    from lessons.errors import InputError
+
+    registry = Registry()
+    first = next(e.id for e in registry.entries.values() if "panda" in e.robots)
+    assert TutorServer(robot="panda", registry=registry).lesson_id == first
+    assert TutorServer(registry=registry).lesson_id == registry.ids()[0]
+    with pytest.raises(InputError, match="robots offered: .*panda"):
+        registry.start_lesson(None, "no-such-robot")
+
+
+def test_a_busy_port_is_a_clear_error_not_a_silent_move():
+    """Asking for a port that is taken exits with code 2 and says so (viser alone would
+    move to the next port)."""
+    import socket
+
+    with socket.socket() as busy:
+        busy.bind(("127.0.0.1", 0))
+        busy.listen()
+        port = busy.getsockname()[1]
+        out = _app("--port", str(port))
+    assert out.returncode == 2, (out.stdout, out.stderr)
+    assert out.stderr.strip() == (
+        f"jacobian-tutor: error: cannot serve on 127.0.0.1:{port}: port {port} is already in use"
+    )
+    assert "http://" not in out.stdout
 
 
 def test_the_command_prints_its_url_and_serves_the_page():
-    """``python -m app --no-browser --port 0`` prints a 127.0.0.1 URL that serves the page."""
+    """``python -m app --no-browser --port 0`` prints a 127.0.0.1 URL, once, that serves the
+    page."""
     proc = subprocess.Popen(
         [sys.executable, "-m", "app", "--no-browser", "--port", "0"],
         cwd=ROOT,
@@ -258,8 +294,9 @@ def test_the_command_prints_its_url_and_serves_the_page():
     )
     try:
         assert proc.stdout is not None
-        url = None
+        url, printed = None, ""
         for line in proc.stdout:
+            printed += line
             match = re.search(r"serving at (http://127\.0\.0\.1:\d+/)", line)
             if match:
                 url = match.group(1)
@@ -271,6 +308,9 @@ def test_the_command_prints_its_url_and_serves_the_page():
     finally:
         proc.terminate()
         assert proc.wait(timeout=15) == 0  # Ctrl-C / SIGTERM stops it cleanly
+    printed += proc.stdout.read()
+    port = url.rsplit(":", 1)[1].strip("/")
+    assert printed.count(f":{port}") == 1, printed
 
 
 def test_an_idle_student_is_sent_nothing(tutor):
