@@ -26,7 +26,6 @@ from lessons.framework import (
     TargetSpec,
     TextField,
     Toggle,
-    as_float,
 )
 
 
@@ -68,24 +67,22 @@ class FixtureLesson(Lesson):
             raise InputError("target must be a finite 4x4 pose")
         self.T_target = T.copy()
 
-    def set_control(self, name: str, value: Any) -> None:
-        if name == "kp":
-            self.kp = as_float("gain Kp", value, 0.0, 10.0)
-        elif name == "show_error":
-            if not isinstance(value, bool):
-                raise InputError("show error arrow: expected true or false")
-            self.show_error = value
-        elif name == "answer":
-            self.answer = str(value)
-            expected = np.linalg.matrix_rank(self.robot.task_jacobian(self.robot.neutral()))
-            ok = self.answer.strip() == str(expected)
-            self.pass_check("rank", ok, "correct" if ok else f"not {self.answer!r}")
-        else:
-            raise InputError(f"unknown control {name!r}")
+    def setters(self):
+        return {
+            "kp": self.assign("kp"),
+            "show_error": self.assign("show_error"),
+            "answer": self.assign("answer", then=self._check_rank),
+        }
 
-    def press(self, name: str) -> None:
-        if name != "home":
-            raise InputError(f"unknown button {name!r}")
+    def actions(self):
+        return {"home": self._home}
+
+    def _check_rank(self) -> None:
+        expected = np.linalg.matrix_rank(self.robot.task_jacobian(self.robot.neutral()))
+        ok = self.answer.strip() == str(expected)
+        self.pass_check("rank", ok, "correct" if ok else f"not {self.answer!r}")
+
+    def _home(self) -> None:
         self.T_target = self.robot.fk(self.robot.neutral())
 
     def reset(self) -> None:
@@ -129,8 +126,11 @@ class BrokenLesson(FixtureLesson):
     title = "Broken test lesson"
     goal = "Raises when its button is pressed."
 
-    def press(self, name: str) -> None:
-        raise RuntimeError(f"bug in lesson code ({name})")
+    def actions(self):
+        return {"home": self._bug}
+
+    def _bug(self) -> None:
+        raise RuntimeError("bug in lesson code (home)")
 
 
 class NanLesson(FixtureLesson):

@@ -21,8 +21,7 @@ class ProgressRecorder:
         names = {name for name, _ in lesson.check_names()}
         for done_lesson, exercise in self.store.passed(self.student.token, lesson_id):
             if done_lesson == lesson_id and exercise in names:
-                lesson.passed[exercise] = True
-                lesson.feedback.setdefault(exercise, "passed on an earlier visit")
+                lesson.restore_passed(exercise)
         for check in lesson.view().checks:
             self._seen[(lesson_id, check.name)] = (check.passed, check.feedback)
 

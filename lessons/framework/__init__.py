@@ -1,23 +1,32 @@
 """The seam between lessons and the app (never viser).
 
-- :mod:`lessons.framework.base` — :class:`Lesson`, the base class every lesson extends.
+- :mod:`lessons.framework.base` — :class:`Lesson`, the base class every lesson extends (the
+  abstract contract: controls, setters, actions, check_names).
 - :mod:`lessons.framework.view` — the plain data a lesson declares (controls) and returns
   (the :class:`View`: arms, overlays, readouts, plots, messages, checks).
 - :mod:`lessons.framework.inputs` — validation of what the browser sends.
 - :mod:`lessons.framework.history` — rolling time series for live plots.
-- :mod:`lessons.framework.panel` — the standard panel (velocity ellipse, det J, μ, κ, σ).
+- :mod:`lessons.framework.panel` — the standard panel (velocity ellipse, det J, μ, κ, σ),
+  :class:`Panel`, what the overridable ``Lesson.panel()`` hook returns.
 - :mod:`lessons.framework.formatting` — numbers, vectors and matrices for a person.
 - :mod:`lessons.framework.links` — link-length sliders of a planar arm and its rebuild.
 
 The names a lesson author needs are importable from here.
 """
 
-from lessons.framework.base import Lesson, LessonInfo
+from lessons.framework.base import Action, Lesson, LessonInfo, Setter
 from lessons.framework.formatting import fmt, fmt_matrix, fmt_number, fmt_vector
 from lessons.framework.history import History
 from lessons.framework.inputs import TEXT_MAX_LENGTH, as_float, as_transform, control_value
 from lessons.framework.links import LENGTH_RANGE, LinkLengthsLesson
-from lessons.framework.panel import ellipse_polyline, ellipsoid_scale, pad3, pad33, standard_panel
+from lessons.framework.panel import (
+    Panel,
+    ellipse_polyline,
+    ellipsoid_scale,
+    pad3,
+    pad33,
+    standard_panel,
+)
 from lessons.framework.view import (
     ArmView,
     Arrow,
@@ -43,6 +52,7 @@ from lessons.framework.view import (
 from lessons.types import Array, Color
 
 __all__ = [
+    "Action",
     "ArmView",
     "Array",
     "Arrow",
@@ -60,11 +70,13 @@ __all__ = [
     "LinkLengthsLesson",
     "Message",
     "Overlay",
+    "Panel",
     "Plot",
     "Points",
     "Polyline",
     "Readout",
     "Series",
+    "Setter",
     "Slider",
     "TEXT_MAX_LENGTH",
     "TargetSpec",

@@ -2,7 +2,18 @@
 
 A lesson never draws. It declares its controls (:data:`Control`), takes inputs
 (:meth:`Lesson.set_control`, :meth:`Lesson.press`, :meth:`Lesson.set_joints`,
-:meth:`Lesson.set_target`, :meth:`Lesson.tick`) and returns a :class:`View`. The app turns
+:meth:`Lesson.set_target`, :meth:`Lesson.tick`) and returns a :class:`View`.
+
+The contract, small and explicit: every lesson defines the four abstract methods
+:meth:`Lesson.controls`, :meth:`Lesson.setters`, :meth:`Lesson.actions` and
+:meth:`Lesson.check_names`. ``setters()`` maps each value control's name to what it does with
+the validated value and ``actions()`` each button's name to what it does: the base's
+:meth:`Lesson.set_control` and :meth:`Lesson.press` validate against the declarations and
+dispatch (lessons do not override them). Everything else has a default: the overlays,
+readouts and plots a lesson adds, its :meth:`Lesson.panel` (the standard panel, overridable)
+and :meth:`Lesson.current_messages`. The app reads a lesson only through these methods and
+:meth:`Lesson.view`, and changes it only through the input methods and
+:meth:`Lesson.restore_passed`. The app turns
 declarations into GUI elements and views into scene updates; tests drive a lesson exactly
 as the browser does, without a browser. Values from the browser are validated by
 :mod:`lessons.framework.inputs` (its helpers are re-exported here).
@@ -13,10 +24,11 @@ degrees by the app, but :meth:`Lesson.set_control` always receives the displayed
 
 from __future__ import annotations
 
+import abc
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field, replace
-from typing import Any, ClassVar
+from typing import Any, ClassVar, final
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -24,10 +36,11 @@ from numpy.typing import ArrayLike
 from lessons.analysis import Analysis, analyze
 from lessons.errors import InputError
 from lessons.framework.history import History
-from lessons.framework.inputs import as_float
-from lessons.framework.panel import standard_panel
+from lessons.framework.inputs import as_float, control_value
+from lessons.framework.panel import Panel, standard_panel
 from lessons.framework.view import (
     ArmView,
+    Button,
     Check,
     Control,
     Message,
@@ -43,14 +56,21 @@ from lessons.types import Array
 # -- the base class ----------------------------------------------------------------------
 
 
-class Lesson:
-    """Base class of an interactive lesson (override what the lesson needs).
+Setter = Callable[[Any], None]
+"""What a value control does with its validated value (float, bool or str)."""
+Action = Callable[[], None]
+"""What a button does."""
+
+
+class Lesson(abc.ABC):
+    """Base class of an interactive lesson: define the four abstract methods, override the
+    rest as the lesson needs.
 
     Class attributes: ``id``, ``title``, ``goal`` (one line), ``robots`` (names it offers;
     the first is the default), ``text`` (markdown: what to do, what to notice).
 
     The base keeps the student's arm ``q``, the joint sliders, an optional target, the
-    standard σ/μ plot, and the checks passed; subclasses add controls and overlays.
+    standard panel and σ/μ plot, and the checks passed; subclasses add controls and overlays.
     """
 
     id: ClassVar[str] = ""
@@ -76,18 +96,30 @@ class Lesson:
         self._analysis_cache: tuple[Robot, Array, Analysis] | None = None  # robot, q, analysis
         self._record()
 
-    # -- declarations ---------------------------------------------------------------------
+    # -- the contract: every lesson defines these -----------------------------------------
+    @abc.abstractmethod
     def controls(self) -> tuple[Control, ...]:
-        """The lesson's own controls (joint sliders and the target are the app's)."""
-        return ()
+        """The lesson's own controls (joint sliders and the target are the app's), each with
+        ``group=`` as a keyword when it has one."""
+
+    @abc.abstractmethod
+    def setters(self) -> Mapping[str, Setter]:
+        """``{name: setter}`` for every declared slider, toggle, choice and text field: what
+        :meth:`set_control` does with the validated value."""
+
+    @abc.abstractmethod
+    def actions(self) -> Mapping[str, Action]:
+        """``{name: action}`` for every declared button: what :meth:`press` does."""
+
+    @abc.abstractmethod
+    def check_names(self) -> tuple[tuple[str, str], ...]:
+        """``(name, label)`` of each exercise check, in order."""
+
+    # -- declarations ---------------------------------------------------------------------
 
     def target_spec(self) -> TargetSpec | None:
         """A draggable target, or None."""
         return None
-
-    def check_names(self) -> tuple[tuple[str, str], ...]:
-        """``(name, label)`` of each exercise check, in order."""
-        return ()
 
     # -- inputs ---------------------------------------------------------------------------
     def set_joints(self, q: ArrayLike) -> None:
@@ -111,14 +143,39 @@ class Lesson:
         """Move the target (from the gizmo). Lessons with a target override this."""
         raise InputError(f"lesson {self.id!r} has no target")
 
-    def set_control(self, name: str, value: Any) -> None:
-        """Change one declared control. Raises :class:`InputError` and changes nothing on a
-        bad value."""
-        raise InputError(f"unknown control {name!r}")
+    def assign(self, attribute: str, then: Action | None = None) -> Setter:
+        """A setter (for :meth:`setters`) that stores the value in ``self.<attribute>``, then
+        calls ``then`` if given: ``{"kp": self.assign("kp", then=self._restart)}``."""
+        if not hasattr(self, attribute):
+            raise AttributeError(f"{type(self).__name__} has no attribute {attribute!r}")
 
+        def setter(value: Any) -> None:
+            setattr(self, attribute, value)
+            if then is not None:
+                then()
+
+        return setter
+
+    @final
+    def set_control(self, name: str, value: Any) -> None:
+        """Change one declared control: validate ``value`` against its declaration
+        (:func:`~lessons.framework.inputs.control_value`), then call its setter. Raises
+        :class:`InputError` and changes nothing on an unknown name or a bad value."""
+        checked = control_value(self.controls(), name, value)
+        setter = self.setters().get(name)
+        if setter is None:
+            raise InputError(f"unknown control {name!r}")
+        setter(checked)
+
+    @final
     def press(self, name: str) -> None:
-        """Press a declared button."""
-        raise InputError(f"unknown button {name!r}")
+        """Press a declared button: call its action. Raises :class:`InputError` on a name that
+        is not a button declared now."""
+        buttons = {c.name for c in self.controls() if isinstance(c, Button)}
+        action = self.actions().get(name) if isinstance(name, str) and name in buttons else None
+        if action is None:
+            raise InputError(f"unknown button {name!r}")
+        action()
 
     def reset(self) -> None:
         """Back to the home posture (the app's "reset" button)."""
@@ -160,6 +217,14 @@ class Lesson:
         self.passed[name] = self.passed.get(name, False) or ok
         self.feedback[name] = feedback
 
+    def restore_passed(self, name: str, feedback: str = "passed on an earlier visit") -> None:
+        """Mark check ``name`` passed from a stored result (the app's progress store), keeping
+        any feedback it already has. Raises :class:`InputError` for a check it does not have."""
+        if name not in {n for n, _ in self.check_names()}:
+            raise InputError(f"lesson {self.id!r} has no check {name!r}")
+        self.passed[name] = True
+        self.feedback.setdefault(name, feedback)
+
     def overlays(self) -> tuple[Overlay, ...]:
         """The lesson's own overlays."""
         return ()
@@ -180,10 +245,23 @@ class Lesson:
         """``T_world_target`` (4, 4) when the lesson has a target."""
         return None
 
+    def panel(self) -> Panel:
+        """The standard panel: the velocity ellipse(oid), readouts of det J, μ, κ, σ, rank and
+        the σ/μ plot, shown before the lesson's own. Override to change or drop parts, e.g.
+        ``replace(super().panel(), overlays=())`` for a lesson that draws its own ellipse."""
+        ellipsoid, readouts = standard_panel(self.robot, self.q, self.current_analysis())
+        plot = self.sigma_history.plot("sigma", "Singular values and μ", "t [s]")
+        return Panel(overlays=(ellipsoid,), readouts=readouts, plots=(plot,))
+
+    def current_messages(self) -> tuple[Message, ...]:
+        """The messages to show now: by default those the lesson posted in ``self.messages``;
+        override to compute them from the state."""
+        return tuple(self.messages)
+
+    @final
     def view(self) -> View:
-        """Everything to draw now: the standard panel plus the lesson's own."""
-        ellipsoid, std = standard_panel(self.robot, self.q, self.current_analysis())
-        std_plot = self.sigma_history.plot("sigma", "Singular values and μ", "t [s]")
+        """Everything to draw now: the panel, then the lesson's own."""
+        panel = self.panel()
         checks = tuple(
             Check(n, label, self.passed.get(n, False), self.feedback.get(n, ""))
             for n, label in self.check_names()
@@ -193,10 +271,10 @@ class Lesson:
             arms=tuple(
                 a if a.robot else replace(a, robot=robot, link_lengths=lengths) for a in self.arms()
             ),
-            overlays=(ellipsoid, *self.overlays()),
-            readouts=(*std, *self.readouts()),
-            plots=(std_plot, *self.plots()),
-            messages=tuple(self.messages),
+            overlays=(*panel.overlays, *self.overlays()),
+            readouts=(*panel.readouts, *self.readouts()),
+            plots=(*panel.plots, *self.plots()),
+            messages=self.current_messages(),
             checks=checks,
             target=self.target(),
         )

@@ -4,13 +4,25 @@ and readouts of det J, μ, κ, σ and rank; and the small drawing helpers it use
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 
 from lessons.analysis import Analysis, analyze, ellipse_points
 from lessons.framework.formatting import fmt
-from lessons.framework.view import Ellipsoid, Polyline, Readout
+from lessons.framework.view import Ellipsoid, Overlay, Plot, Polyline, Readout
 from lessons.robots import Robot
 from lessons.types import Array, Color
+
+
+@dataclass(frozen=True)
+class Panel:
+    """What :meth:`lessons.framework.base.Lesson.panel` adds to every view, before the
+    lesson's own overlays, readouts and plots."""
+
+    overlays: tuple[Overlay, ...] = ()
+    readouts: tuple[Readout, ...] = ()
+    plots: tuple[Plot, ...] = ()
 
 
 def ellipsoid_scale(robot: Robot) -> float:

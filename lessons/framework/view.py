@@ -5,7 +5,7 @@ Nothing here computes; :mod:`lessons.framework.base` builds these, the app draws
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Literal
 
 import numpy as np
@@ -14,66 +14,58 @@ from numpy.typing import NDArray
 from lessons.types import Array, Color
 
 # -- controls a lesson declares ----------------------------------------------------------
+# House style: ``group=`` and ``hint=`` are keywords (enforced: they are keyword-only).
 
 
 @dataclass(frozen=True)
-class Slider:
-    """A number in ``[min, max]``; ``unit`` is shown next to it ("deg", "m", "1/s", …)."""
+class _Declared:
+    """What every control has: a ``name`` (the key of :meth:`Lesson.set_control` or
+    :meth:`Lesson.press`), a ``label``, and, as keywords, a ``group`` (a folder in the GUI)
+    and a ``hint`` (shown on hover)."""
 
     name: str
     label: str
+    group: str = field(default="", kw_only=True)
+    hint: str = field(default="", kw_only=True)
+
+
+@dataclass(frozen=True)
+class Slider(_Declared):
+    """A number in ``[min, max]``; ``unit`` is shown next to it ("deg", "m", "1/s", …)."""
+
     min: float
     max: float
     step: float
     value: float
     unit: str = ""
-    group: str = ""
-    hint: str = ""
 
 
 @dataclass(frozen=True)
-class Toggle:
+class Toggle(_Declared):
     """An on/off switch."""
 
-    name: str
-    label: str
     value: bool
-    group: str = ""
-    hint: str = ""
 
 
 @dataclass(frozen=True)
-class Choice:
+class Choice(_Declared):
     """One of several strings."""
 
-    name: str
-    label: str
     options: tuple[str, ...]
     value: str
-    group: str = ""
-    hint: str = ""
 
 
 @dataclass(frozen=True)
-class Button:
+class Button(_Declared):
     """A push button: :meth:`Lesson.press` is called with its name."""
 
-    name: str
-    label: str
-    group: str = ""
-    hint: str = ""
-
 
 @dataclass(frozen=True)
-class TextField:
+class TextField(_Declared):
     """A line of text the student types (an answer); its value arrives as a string."""
 
-    name: str
-    label: str
     value: str = ""
     placeholder: str = ""
-    group: str = ""
-    hint: str = ""
 
 
 Control = Slider | Toggle | Choice | Button | TextField

@@ -13,16 +13,17 @@ from __future__ import annotations
 
 import math
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
+from functools import partial
 from typing import Any, Literal
 
 import numpy as np
 
 from lessons import planar2
-from lessons.errors import InputError
 from lessons.exercises import check_jacobian_answer
 from lessons.expr import Expression, parse
 from lessons.framework import (
+    Action,
     Array,
     Arrow,
     Button,
@@ -32,11 +33,11 @@ from lessons.framework import (
     Message,
     Overlay,
     Readout,
+    Setter,
     Slider,
     TextField,
     Toggle,
     as_float,
-    control_value,
     fmt,
     fmt_matrix,
     fmt_vector,
@@ -95,19 +96,33 @@ switch on **Play**.
     def controls(self) -> tuple[Control, ...]:
         deg = np.degrees(self.qdot)
         placeholder = "an expression in θ1, θ2, l1, l2"
-        g, r = "Joint rates", RATE_MAX_DEG
+        g, y, r = "Joint rates", "Your J", RATE_MAX_DEG
         return (
             *self.length_sliders(),
-            Slider("qdot1", "θ̇1", -r, r, 1.0, float(deg[0]), "deg/s", g),
-            Slider("qdot2", "θ̇2", -r, r, 1.0, float(deg[1]), "deg/s", g),
-            Toggle("play", "Play (move the arm at θ̇)", self.playing, "Joint rates"),
-            Choice("columns", "Column arrows", COLUMN_MODES, self.column_mode, "Joint rates"),
+            Slider("qdot1", "θ̇1", -r, r, 1.0, float(deg[0]), "deg/s", group=g),
+            Slider("qdot2", "θ̇2", -r, r, 1.0, float(deg[1]), "deg/s", group=g),
+            Toggle("play", "Play (move the arm at θ̇)", self.playing, group=g),
+            Choice("columns", "Column arrows", COLUMN_MODES, self.column_mode, group=g),
             *(
-                TextField(f, f"J[{f[1]},{f[2]}] = {m}", self.answers[f], placeholder, "Your J")
+                TextField(f, f"J[{f[1]},{f[2]}] = {m}", self.answers[f], placeholder, group=y)
                 for f, m in zip(FIELDS, MEANING, strict=True)
             ),
-            Button("check", "Check my Jacobian", "Your J"),
+            Button("check", "Check my Jacobian", group=y),
         )
+
+    def setters(self) -> Mapping[str, Setter]:
+        return {
+            "l1": lambda v: self._set_length("l1", v),
+            "l2": lambda v: self._set_length("l2", v),
+            "qdot1": lambda v: self._set_rate(0, v),
+            "qdot2": lambda v: self._set_rate(1, v),
+            "play": self.assign("playing", then=self._forget_step),
+            "columns": self.assign("column_mode"),
+            **{f: partial(self._set_answer, f) for f in FIELDS},
+        }
+
+    def actions(self) -> Mapping[str, Action]:
+        return {"check": self._check}
 
     def check_names(self) -> tuple[tuple[str, str], ...]:
         return (
@@ -117,25 +132,22 @@ switch on **Play**.
         )
 
     # -- inputs ---------------------------------------------------------------------------
-    def set_control(self, name: str, value: Any) -> None:
-        v = control_value(self.controls(), name, value)
-        if name in ("l1", "l2"):
-            self.set_link_length(name, float(v))
-            self.last_step = None
-        elif name in ("qdot1", "qdot2"):
-            self.qdot[int(name[-1]) - 1] = math.radians(float(v))
-            self.last_step = None
-        elif name == "play":
-            self.playing = bool(v)
-            self.last_step = None
-        elif name == "columns":
-            self.column_mode = str(v)
-        else:
-            self.answers[name] = str(v)
+    def _set_length(self, name: str, metres: float) -> None:
+        self.set_link_length(name, metres)
+        self._forget_step()
 
-    def press(self, name: str) -> None:
-        if name != "check":
-            raise InputError(f"unknown button {name!r}")
+    def _set_rate(self, joint: int, deg_per_s: float) -> None:
+        self.qdot[joint] = math.radians(deg_per_s)
+        self._forget_step()
+
+    def _forget_step(self) -> None:
+        """The next measured velocity is a central difference (the last frame is stale)."""
+        self.last_step = None
+
+    def _set_answer(self, field: str, text: str) -> None:
+        self.answers[field] = text
+
+    def _check(self) -> None:
         a = self.answers
         entries = [[a["j11"], a["j12"]], [a["j21"], a["j22"]]]
         fb = check_jacobian_answer(entries, self.l1, self.l2, trials=20, seed=0)

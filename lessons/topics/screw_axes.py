@@ -15,16 +15,14 @@ where ``J_s`` loses rank.
 from __future__ import annotations
 
 import time
-from collections.abc import Callable
-from dataclasses import replace
-from typing import Any
+from collections.abc import Callable, Mapping
 
 import numpy as np
 
 from lessons.analysis import analyze
-from lessons.errors import InputError
 from lessons.expr import ExpressionError, parse
 from lessons.framework import (
+    Action,
     Array,
     Arrow,
     Button,
@@ -36,9 +34,8 @@ from lessons.framework import (
     Points,
     Polyline,
     Readout,
+    Setter,
     TextField,
-    View,
-    control_value,
     fmt,
     fmt_vector,
 )
@@ -160,42 +157,45 @@ Jacobian is J_s with its two 3-row blocks swapped. Compare the two tables.
             Choice("quiz", question, options, self.quiz_answer, group="exercises"),
             Button("check_quiz", "Check", group="exercises"),
             TextField(
-                "rank_answer", "rank of J_s here?", self.rank_answer, "an integer", "exercises"
+                "rank_answer",
+                "rank of J_s here?",
+                self.rank_answer,
+                "an integer",
+                group="exercises",
             ),
             Button("check_rank", "Check rank", group="exercises"),
         )
+
+    def setters(self) -> Mapping[str, Setter]:
+        """``frame``, ``quiz``, and ``rank_answer`` (a submitted rank is checked at once)."""
+        return {
+            "frame": self.assign("frame"),
+            "quiz": self.assign("quiz_answer"),
+            "rank_answer": self.assign("rank_answer", then=self._check_rank),
+        }
+
+    def actions(self) -> Mapping[str, Action]:
+        """``singular``, ``check_quiz``, ``check_rank``."""
+        return {
+            "singular": lambda: self.set_joints(self.singular_posture()),
+            "check_quiz": self._check_quiz,
+            "check_rank": self._check_rank,
+        }
 
     def check_names(self) -> tuple[tuple[str, str], ...]:
         """Which axes align; the rank of J_s."""
         return (("quiz", "which axes align"), ("rank", "rank of J_s"))
 
     # -- inputs ---------------------------------------------------------------------------
-    def set_control(self, name: str, value: Any) -> None:
-        """Set ``frame``, ``quiz`` or ``rank_answer`` (a submitted rank is checked at once);
-        :class:`InputError` and no change on a bad value."""
-        value = control_value(self.controls(), name, value)
-        attribute = {"frame": "frame", "quiz": "quiz_answer", "rank_answer": "rank_answer"}
-        setattr(self, attribute[name], str(value))
-        if name == "rank_answer":
-            self._check_rank()
-
-    def press(self, name: str) -> None:
-        """``singular``, ``check_quiz`` or ``check_rank``."""
-        if name == "singular":
-            self.set_joints(self.singular_posture())
-        elif name == "check_quiz":
-            _, _, answer, why = QUIZ[self.robot.name]
-            if self.quiz_answer == PICK:
-                self.pass_check("quiz", False, "Choose an answer first.")
-            elif self.quiz_answer == answer:
-                self.pass_check("quiz", True, f"Right: {why}")
-            else:
-                self.pass_check("quiz", False, "Not those. Go to the singular posture and look "
-                                "at the red axes: which are parallel?")  # fmt: skip
-        elif name == "check_rank":
-            self._check_rank()
+    def _check_quiz(self) -> None:
+        _, _, answer, why = QUIZ[self.robot.name]
+        if self.quiz_answer == PICK:
+            self.pass_check("quiz", False, "Choose an answer first.")
+        elif self.quiz_answer == answer:
+            self.pass_check("quiz", True, f"Right: {why}")
         else:
-            raise InputError(f"unknown button {name!r}")
+            self.pass_check("quiz", False, "Not those. Go to the singular posture and look "
+                            "at the red axes: which are parallel?")  # fmt: skip
 
     def singular_posture(self) -> Array:
         """The current q moved to a singularity: UR5 q5 = 0 (wrist); Panda q3 = q5 = 0,
@@ -285,15 +285,14 @@ Jacobian is J_s with its two 3-row blocks swapped. Compare the two tables.
             Readout("lwa_check", "max |J_pin − [v_s + ω×p_ee; ω]|", lwa, f"{lwa:.1e}"),
         )
 
-    def view(self) -> View:
-        """The base view with the two Jacobian tables (MR's [ω; v], pinocchio's [v; ω])."""
+    def current_messages(self) -> tuple[Message, ...]:
+        """The two Jacobian tables (MR's [ω; v], pinocchio's [v; ω])."""
         mr = ("ω_x", "ω_y", "ω_z", "v_x", "v_y", "v_z")
         sym = "J_s (world)" if self.frame == FRAMES[0] else "J_b (end-effector frame)"
         ours = _table(self._selected(), mr, f"**{sym}**, Modern Robotics [ω; v]")
         theirs = _table(self.robot.jacobian(self.q), (*mr[3:], *mr[:3]),
                         "**robot.jacobian**, pinocchio [v; ω] at p_ee")  # fmt: skip
-        tables = (Message("info", ours), Message("info", theirs))
-        return replace(super().view(), messages=tables)
+        return (Message("info", ours), Message("info", theirs))
 
 
 LESSON = ScrewAxes

@@ -16,17 +16,16 @@ from __future__ import annotations
 import math
 import re
 import time
-from collections.abc import Callable
-from dataclasses import replace
+from collections.abc import Callable, Mapping
 from typing import Any, Literal
 
 import numpy as np
 import pinocchio as pin
 
 from lessons.control import Method, pose_error, simulated_factor, task_space_step
-from lessons.errors import InputError
 from lessons.expr import ExpressionError, parse
 from lessons.framework import (
+    Action,
     Array,
     Button,
     Choice,
@@ -36,14 +35,13 @@ from lessons.framework import (
     Message,
     Plot,
     Readout,
+    Setter,
     Slider,
     TargetSpec,
     TextField,
     Toggle,
-    View,
     as_float,
     as_transform,
-    control_value,
     fmt,
 )
 
@@ -53,8 +51,6 @@ TOL = 1e-4  # ‖e‖ below this counts as converged
 MAX_STEPS_PER_TICK = 8
 DIVERGED = 2.0  # diverged when ‖e‖ > DIVERGED·‖e₀‖ + 0.05
 DT_EXERCISE = 0.05  # s: the Δt of the "largest stable Kp" exercise (answer 2/Δt = 40 1/s)
-ATTRIBUTES = {"kp": "kp", "dt": "dt_sim", "damping": "damping", "k_null": "k_null",
-              "nullspace": "nullspace", "run": "running"}  # fmt: skip
 _UNIT = re.compile(r"\s*(1/s|/s|s\^-1|s\*\*-1|s-1|s⁻¹|hz)\s*$", re.IGNORECASE)
 
 
@@ -106,9 +102,28 @@ the hand. Exercise: the largest stable Kp for Δt = {DT_EXERCISE:g} s.
             Slider("k_null", "k (θ̇₀ = −k(q − q_home))", 0.0, 5.0, 0.1, self.k_null, "1/s"),
             Toggle("run", "Run", self.running),
             Button("step", "Step once"),
-            TextField("kp_answer", "largest stable Kp", self.answer, "in 1/s", "exercises"),
-            Button("check_kp", "Check", "exercises"),
+            TextField("kp_answer", "largest stable Kp", self.answer, "in 1/s", group="exercises"),
+            Button("check_kp", "Check", group="exercises"),
         )
+
+    def setters(self) -> Mapping[str, Setter]:
+        """A change of gain, Δt, method or Run restarts the plot from the current state; a
+        submitted answer is checked at once."""
+        restart = self._restart
+        return {
+            "kp": self.assign("kp", then=restart),
+            "dt": self.assign("dt_sim", then=restart),
+            "method": self.assign("method", then=restart),
+            "damping": self.assign("damping", then=restart),
+            "nullspace": self.assign("nullspace", then=restart),
+            "k_null": self.assign("k_null", then=restart),
+            "run": self.assign("running", then=restart),
+            "kp_answer": self.assign("answer", then=self._check_kp),
+        }
+
+    def actions(self) -> Mapping[str, Action]:
+        """``step``: one simulated step; ``check_kp``: check the typed answer."""
+        return {"step": self._step, "check_kp": self._check_kp}
 
     def target_spec(self) -> TargetSpec:
         """A full-pose target (position and orientation)."""
@@ -119,21 +134,6 @@ the hand. Exercise: the largest stable Kp for Δt = {DT_EXERCISE:g} s.
         return (("kp_max", f"largest stable Kp for Δt = {DT_EXERCISE:g} s"),)
 
     # -- inputs ---------------------------------------------------------------------------
-    def set_control(self, name: str, value: Any) -> None:
-        """Set one control; :class:`InputError` and no change on a bad value. A change of
-        gain, Δt, method or Run restarts the plot from the current state; a submitted answer
-        is checked at once."""
-        value = control_value(self.controls(), name, value)
-        if name == "kp_answer":
-            self.answer = str(value)
-            self._check_kp()
-            return
-        if name == "method":
-            self.method = METHODS[METHODS.index(str(value))]
-        else:
-            setattr(self, ATTRIBUTES[name], value)
-        self._restart()
-
     def set_target(self, T_world_target: Any) -> None:
         """Move the target ``T_world_target`` (4, 4), a rigid transform within 3 m of the base
         (:func:`lessons.framework.inputs.as_transform`); restarts the plot."""
@@ -144,15 +144,6 @@ the hand. Exercise: the largest stable Kp for Δt = {DT_EXERCISE:g} s.
         """Set the arm (sliders, reset); restarts the plot from there."""
         super().set_joints(q)
         self._restart()
-
-    def press(self, name: str) -> None:
-        """``step``: one simulated step; ``check_kp``: check the typed answer."""
-        if name == "step":
-            self._step()
-        elif name == "check_kp":
-            self._check_kp()
-        else:
-            raise InputError(f"unknown button {name!r}")
 
     # -- simulation -----------------------------------------------------------------------
     def error(self) -> Array:
@@ -267,7 +258,7 @@ the hand. Exercise: the largest stable Kp for Δt = {DT_EXERCISE:g} s.
         colors = [(0.12, 0.47, 0.71), (0.17, 0.63, 0.17), (0.6, 0.6, 0.6)]
         return (self.history.plot("error", "‖e‖ vs simulated time", "t [s]", colors),)
 
-    def _messages(self) -> list[Message]:
+    def current_messages(self) -> tuple[Message, ...]:
         """The Kp·Δt regime, the run's outcome, and the UR5's empty null space."""
         kdt, e0, e, k = self.kp * self.dt_sim, fmt(self.e0), fmt(self.e_norm), self.steps
         notes: list[tuple[Level, str]] = []
@@ -290,11 +281,7 @@ the hand. Exercise: the largest stable Kp for Δt = {DT_EXERCISE:g} s.
         if self.nullspace and self.robot.nq <= 6:
             notes.append(("info", f"{self.robot.name}: J is 6×{self.robot.nq}, its null space "
                           "is empty, so the null-space term does nothing."))  # fmt: skip
-        return [Message(level, text) for level, text in notes]
-
-    def view(self) -> View:
-        """The base view with this lesson's messages."""
-        return replace(super().view(), messages=tuple(self._messages()))
+        return tuple(Message(level, text) for level, text in notes)
 
 
 LESSON = TaskSpaceControl

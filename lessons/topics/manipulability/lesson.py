@@ -13,15 +13,15 @@ from __future__ import annotations
 
 import math
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from dataclasses import replace
 from typing import Any
 
 import numpy as np
 
 from lessons.analysis import Analysis, analyze, ellipse_points, force_ellipsoid_axes
-from lessons.errors import InputError
 from lessons.framework import (
+    Action,
     Array,
     Arrow,
     Button,
@@ -31,13 +31,13 @@ from lessons.framework import (
     History,
     Lesson,
     Overlay,
+    Panel,
     Plot,
     Polyline,
     Readout,
+    Setter,
     Slider,
     Toggle,
-    View,
-    control_value,
     fmt,
     pad3,
     pad33,
@@ -123,17 +123,19 @@ and κ depend on the length unit: compare the readouts with v in m/s and in mm/s
             checks.append(("mu", f"μ at its maximum (≥ {MU_FRACTION:.0%})"))
         return tuple(checks)
 
+    def setters(self) -> Mapping[str, Setter]:
+        """``phi`` (deg, planar), ``part`` (spatial), ``force``."""
+        return {
+            "phi": self.assign("phi_deg"),
+            "part": self.assign("part", then=self._record_part),
+            "force": self.assign("show_force"),
+        }
+
+    def actions(self) -> Mapping[str, Action]:
+        """``check_kappa``; ``check_mu`` (planar): check the current posture."""
+        return {"check_kappa": self._check_kappa, "check_mu": self._check_mu}
+
     # -- inputs ---------------------------------------------------------------------------
-    def set_control(self, name: str, value: Any) -> None:
-        """Set ``phi`` (deg), ``part`` or ``force``; :class:`InputError` and no change else."""
-        value = control_value(self.controls(), name, value)
-        if name == "phi":
-            self.phi_deg = float(value)
-        elif name == "part":
-            self.part = str(value)
-            self._record_part()
-        else:
-            self.show_force = bool(value)
 
     def set_joints(self, q: Any) -> None:
         """Set the arm and add a sample to the μ and κ plots."""
@@ -143,15 +145,6 @@ and κ depend on the length unit: compare the readouts with v in m/s and in mm/s
     def reset(self) -> None:
         """Back to the lesson's start posture."""
         self.set_joints(START.get(self.robot.name, self.robot.neutral()))
-
-    def press(self, name: str) -> None:
-        """``check_kappa`` or ``check_mu``: check the current posture."""
-        if name == "check_kappa":
-            self._check_kappa()
-        elif name == "check_mu" and self.robot.planar:
-            self._check_mu()
-        else:
-            raise InputError(f"unknown button {name!r}")
 
     # -- math -----------------------------------------------------------------------------
     def part_jacobian(self) -> Array:
@@ -270,10 +263,9 @@ and κ depend on the length unit: compare the readouts with v in m/s and in mm/s
             self.kappa_history.plot("kappa", "κ = σmax/σmin", "t [s]", [ORANGE]),
         )
 
-    def view(self) -> View:
-        """The base view with its translational ellipsoid replaced by the one of this lesson."""
-        v = super().view()
-        return replace(v, overlays=tuple(o for o in v.overlays if o.name != "ellipsoid"))
+    def panel(self) -> Panel:
+        """The standard readouts and plot; this lesson draws its own ellipse(oid)."""
+        return replace(super().panel(), overlays=())
 
 
 LESSON = Manipulability

@@ -11,8 +11,8 @@ from __future__ import annotations
 
 import math
 import time
-from collections.abc import Callable
-from typing import Any
+from collections.abc import Callable, Mapping
+from functools import partial
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -22,6 +22,7 @@ from lessons.control import nullspace_projector, pinv_rates, pose_error
 from lessons.errors import InputError
 from lessons.expr import parse_vector
 from lessons.framework import (
+    Action,
     Array,
     Button,
     Choice,
@@ -33,12 +34,12 @@ from lessons.framework import (
     Points,
     Polyline,
     Readout,
+    Setter,
     Slider,
     TargetSpec,
     TextField,
     as_float,
     as_transform,
-    control_value,
     fmt,
     fmt_vector,
 )
@@ -136,26 +137,52 @@ N θ̇₀ = n (nᵀθ̇₀) with n = r1 × r2 / ‖r1 × r2‖, r1, r2 the rows 
     def controls(self) -> tuple[Control, ...]:
         g, e = "Null space", "Exercise"
         out: list[Control] = [
-            Slider("jog", "Null-space jog (rate along n)", -1.0, 1.0, 0.01, self.jog, "rad/s", g),
-            Choice("objective", "Secondary objective", OBJECTIVES, self.objective, g),
-            Slider("gain", "Objective gain k", 0.0, 20.0, 0.1, self.gain, "", g),
-            Slider("kp", "Task gain Kp", 0.5, 20.0, 0.1, self.kp, "1/s", g),
+            Slider(
+                "jog", "Null-space jog (rate along n)", -1.0, 1.0, 0.01, self.jog, "rad/s", group=g
+            ),
+            Choice("objective", "Secondary objective", OBJECTIVES, self.objective, group=g),
+            Slider("gain", "Objective gain k", 0.0, 20.0, 0.1, self.gain, group=g),
+            Slider("kp", "Task gain Kp", 0.5, 20.0, 0.1, self.kp, "1/s", group=g),
         ]
         lim = (-2.4, 2.4) if self.robot.planar else (-0.8, 0.8)
-        for i, axis in enumerate("xy" if self.robot.planar else "xyz"):
+        for i, axis in enumerate(self._obstacle_axes()):
             lo, hi = (0.0, 1.2) if axis == "z" else lim
             value = float(self.obstacle[i])
-            out.append(
-                Slider(f"obstacle_{axis}", f"Obstacle {axis}", lo, hi, 0.01, value, "m", "Obstacle")
-            )
+            name, label = f"obstacle_{axis}", f"Obstacle {axis}"
+            out.append(Slider(name, label, lo, hi, 0.01, value, "m", group="Obstacle"))
         out += [
-            Choice("why", "Why does the tip not move?", WHY, self.why_answer, e),
-            Button("check_why", "Check the reason", e),
-            Button("new_exercise", "New exercise (J at this pose)", e),
-            TextField("projection", "N θ̇₀", self.vector_answer, f"{self.robot.nq} numbers", e),
-            Button("check_projection", "Check N θ̇₀", e),
+            Choice("why", "Why does the tip not move?", WHY, self.why_answer, group=e),
+            Button("check_why", "Check the reason", group=e),
+            Button("new_exercise", "New exercise (J at this pose)", group=e),
+            TextField(
+                "projection", "N θ̇₀", self.vector_answer, f"{self.robot.nq} numbers", group=e
+            ),
+            Button("check_projection", "Check N θ̇₀", group=e),
         ]
         return tuple(out)
+
+    def setters(self) -> Mapping[str, Setter]:
+        axes = enumerate(self._obstacle_axes())
+        obstacle = {f"obstacle_{a}": partial(self._move_obstacle, i) for i, a in axes}
+        return {
+            "jog": self.assign("jog"),
+            "objective": self._set_objective,
+            "gain": self.assign("gain"),
+            "kp": self.assign("kp"),
+            **obstacle,
+            "why": self.assign("why_answer"),
+            "projection": self.assign("vector_answer"),
+        }
+
+    def actions(self) -> Mapping[str, Action]:
+        return {
+            "check_why": self._check_why,
+            "new_exercise": self.new_exercise,
+            "check_projection": self._check_projection,
+        }
+
+    def _obstacle_axes(self) -> str:
+        return "xy" if self.robot.planar else "xyz"
 
     def target_spec(self) -> TargetSpec:
         return TargetSpec(planar=self.robot.planar, scale=0.2 if self.robot.planar else 0.15)
@@ -168,39 +195,28 @@ N θ̇₀ = n (nᵀθ̇₀) with n = r1 × r2 / ‖r1 × r2‖, r1, r2 the rows 
         )
 
     # -- inputs ---------------------------------------------------------------------------
-    def set_control(self, name: str, value: Any) -> None:
-        v = control_value(self.controls(), name, value)
-        if name in ("jog", "gain", "kp"):
-            setattr(self, name, float(v))
-        elif name == "objective":
-            self.objective = str(v)
-            self.history = History([self.label])
-        elif name.startswith("obstacle_"):
-            self.obstacle["xyz".index(name[-1])] = float(v)
-        elif name == "why":
-            self.why_answer = str(v)
-        else:
-            self.vector_answer = str(v)
+    def _set_objective(self, objective: str) -> None:
+        self.objective = objective
+        self.history = History([self.label])
 
-    def press(self, name: str) -> None:
-        if name == "check_why":
-            i = WHY.index(self.why_answer)
-            self.pass_check("why", i == 1, WHY_FEEDBACK[i])
-        elif name == "new_exercise":
-            self.new_exercise()
-        elif name == "check_projection":
-            try:
-                given = parse_vector(self.vector_answer, self.robot.nq)
-            except InputError as err:
-                self.pass_check("projection", False, f"Could not read the answer: {err}.")
-                return
-            gap = float(np.max(np.abs(given - self.ex_answer)))
-            ok = gap <= 0.01 + 0.01 * float(np.max(np.abs(self.ex_answer)))
-            shown = fmt_vector(self.ex_answer, ".3f")
-            why = f"Right: N θ̇₀ = {shown}." if ok else f"Off by up to {gap:.3g}: check J⁺."
-            self.pass_check("projection", ok, why)
-        else:
-            raise InputError(f"unknown button {name!r}")
+    def _move_obstacle(self, axis: int, metres: float) -> None:
+        self.obstacle[axis] = metres
+
+    def _check_why(self) -> None:
+        i = WHY.index(self.why_answer)
+        self.pass_check("why", i == 1, WHY_FEEDBACK[i])
+
+    def _check_projection(self) -> None:
+        try:
+            given = parse_vector(self.vector_answer, self.robot.nq)
+        except InputError as err:
+            self.pass_check("projection", False, f"Could not read the answer: {err}.")
+            return
+        gap = float(np.max(np.abs(given - self.ex_answer)))
+        ok = gap <= 0.01 + 0.01 * float(np.max(np.abs(self.ex_answer)))
+        shown = fmt_vector(self.ex_answer, ".3f")
+        why = f"Right: N θ̇₀ = {shown}." if ok else f"Off by up to {gap:.3g}: check J⁺."
+        self.pass_check("projection", ok, why)
 
     def new_exercise(self) -> None:
         """Freeze a rounded J at the current pose and a seeded integer θ̇₀ (never all zero)."""

@@ -11,7 +11,7 @@ from __future__ import annotations
 import math
 import time
 from collections import deque
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from typing import Any
 
@@ -20,9 +20,10 @@ import numpy as np
 from lessons import planar2
 from lessons.analysis import analyze
 from lessons.control import inverse_rates
-from lessons.errors import InputError, SingularJacobianError
+from lessons.errors import SingularJacobianError
 from lessons.exercises.angles import check_angle_answer
 from lessons.framework import (
+    Action,
     Array,
     Arrow,
     Button,
@@ -37,11 +38,11 @@ from lessons.framework import (
     Points,
     Polyline,
     Readout,
+    Setter,
     Slider,
     TextField,
     Toggle,
     as_float,
-    control_value,
     fmt,
     fmt_vector,
     pad3,
@@ -64,7 +65,7 @@ STRETCHED_FEEDBACK = {
     STRETCHED[3]: "No: det J = 0 there, so rank J = 1: the tip can move along one line only.",
     STRETCHED[4]: "No: rank J = 1, not 0: turning θ1 still swings the tip sideways.",
 }
-Q = "Questions"  # control group of the exercises
+D, Q = "Drive", "Questions"  # control groups: the drive, the exercises
 RATE_LIMIT = 50.0  # rad/s: stop when J⁻¹ asks for more
 SIGMA_STOP = 1e-3  # stop when σ_min(J) falls below this
 MAX_JOINT_STEP = 0.005  # rad per integration substep (small steps near the singularity)
@@ -125,18 +126,36 @@ radius l1 + l2 (stretched) and |l1 − l2| (folded).
     def controls(self) -> tuple[Control, ...]:
         return (
             *self.length_sliders(),
-            Choice("direction", "Tip direction", DIRECTIONS, self.direction, "Drive"),
-            Slider("speed", "Tip speed ‖v‖", 0.05, 0.5, 0.01, self.speed, "m/s", "Drive"),
-            Toggle("drive", "Drive (θ̇ = J⁻¹ v)", self.driving, "Drive"),
+            Choice("direction", "Tip direction", DIRECTIONS, self.direction, group=D),
+            Slider("speed", "Tip speed ‖v‖", 0.05, 0.5, 0.01, self.speed, "m/s", group=D),
+            Toggle("drive", "Drive (θ̇ = J⁻¹ v)", self.driving, group=D),
             TextField(
-                "det_zero", "For which θ2 is det J = 0?", self.det_answer, "e.g. 45°, pi/4", Q
+                "det_zero", "For which θ2 is det J = 0?", self.det_answer, "e.g. 45°, pi/4", group=Q
             ),
-            Button("check_det", "Check the angles", Q),
+            Button("check_det", "Check the angles", group=Q),
             Choice(
-                "stretched", "Stretched, the tip can move…", STRETCHED, self.stretched_answer, Q
+                "stretched",
+                "Stretched, the tip can move…",
+                STRETCHED,
+                self.stretched_answer,
+                group=Q,
             ),
-            Button("check_stretched", "Check the directions", Q),
+            Button("check_stretched", "Check the directions", group=Q),
         )
+
+    def setters(self) -> Mapping[str, Setter]:
+        return {
+            "l1": lambda v: self._set_length("l1", v),
+            "l2": lambda v: self._set_length("l2", v),
+            "direction": self.assign("direction", then=self._clear),
+            "speed": self.assign("speed"),
+            "drive": self._set_driving,
+            "det_zero": self.assign("det_answer"),
+            "stretched": self.assign("stretched_answer"),
+        }
+
+    def actions(self) -> Mapping[str, Action]:
+        return {"check_det": self._check_det, "check_stretched": self._check_stretched}
 
     def check_names(self) -> tuple[tuple[str, str], ...]:
         return (
@@ -146,38 +165,26 @@ radius l1 + l2 (stretched) and |l1 − l2| (folded).
         )
 
     # -- inputs ---------------------------------------------------------------------------
-    def set_control(self, name: str, value: Any) -> None:
-        v = control_value(self.controls(), name, value)
-        if name in ("l1", "l2"):
-            self.set_link_length(name, float(v))
-            self._clear()
-        elif name == "direction":
-            self.direction = str(v)
-            self._clear()
-        elif name == "speed":
-            self.speed = float(v)
-        elif name == "drive":
-            self._clear()
-            self.driving = bool(v)
-        elif name == "det_zero":
-            self.det_answer = str(v)
-        elif name == "stretched":
-            self.stretched_answer = str(v)
+    def _set_length(self, name: str, metres: float) -> None:
+        self.set_link_length(name, metres)
+        self._clear()
 
-    def press(self, name: str) -> None:
-        if name == "check_det":
-            fb = check_angle_answer(self.det_answer, [0.0, math.pi], tol_deg=1.0)
-            why = " det J = l1 l2 sin θ2 vanishes exactly when sin θ2 = 0."
-            text = fb.message + (why if fb.correct else "")
-            self.pass_check("det_zero", fb.correct, text)
-        elif name == "check_stretched":
-            if self.stretched_answer == STRETCHED[0]:
-                self.pass_check("stretched", False, "Pick an answer first.")
-                return
-            ok = self.stretched_answer == STRETCHED[1]
-            self.pass_check("stretched", ok, STRETCHED_FEEDBACK[self.stretched_answer])
-        else:
-            raise InputError(f"unknown button {name!r}")
+    def _set_driving(self, on: bool) -> None:
+        self._clear()
+        self.driving = on
+
+    def _check_det(self) -> None:
+        fb = check_angle_answer(self.det_answer, [0.0, math.pi], tol_deg=1.0)
+        why = " det J = l1 l2 sin θ2 vanishes exactly when sin θ2 = 0."
+        text = fb.message + (why if fb.correct else "")
+        self.pass_check("det_zero", fb.correct, text)
+
+    def _check_stretched(self) -> None:
+        if self.stretched_answer == STRETCHED[0]:
+            self.pass_check("stretched", False, "Pick an answer first.")
+            return
+        ok = self.stretched_answer == STRETCHED[1]
+        self.pass_check("stretched", ok, STRETCHED_FEEDBACK[self.stretched_answer])
 
     def set_joints(self, q: Any) -> None:
         super().set_joints(q)

@@ -10,16 +10,17 @@ from __future__ import annotations
 
 import math
 import time
-from collections.abc import Callable
-from typing import Any
+from collections.abc import Callable, Mapping
+from functools import partial
 
 import numpy as np
 from numpy.typing import ArrayLike
 
 from lessons.analysis import analyze
 from lessons.control import dls_gain, dls_rates, inverse_rates, pinv_rates, transpose_rates
-from lessons.errors import InputError, SingularJacobianError
+from lessons.errors import SingularJacobianError
 from lessons.framework import (
+    Action,
     ArmView,
     Array,
     Button,
@@ -30,12 +31,12 @@ from lessons.framework import (
     Plot,
     Readout,
     Series,
+    Setter,
     Slider,
     TargetSpec,
     Toggle,
     as_float,
     as_transform,
-    control_value,
     fmt,
 )
 from lessons.robots import planar_pose
@@ -111,15 +112,33 @@ least 30 cm inside, ending within 1 cm. Too little λ is too fast; too much is t
     def controls(self) -> tuple[Control, ...]:
         g = "Control"
         out: list[Control] = [
-            Slider("kp", "Gain Kp", 0.5, 10.0, 0.1, self.kp, "1/s", g),
-            Slider("damping", "Damping λ", 0.0, 2.0, 0.001, self.damping, "m", g),
-            Slider("qdot_max", "Joint speed limit ‖θ̇‖", 0.5, 20.0, 0.1, self.qdot_max, "rad/s", g),
-            Toggle("saturate", "Saturate: clip ‖θ̇‖ at the limit", self.saturate, g),
-            Toggle("run", "Run the controllers", self.running, g),
+            Slider("kp", "Gain Kp", 0.5, 10.0, 0.1, self.kp, "1/s", group=g),
+            Slider("damping", "Damping λ", 0.0, 2.0, 0.001, self.damping, "m", group=g),
+            Slider(
+                "qdot_max", "Joint speed limit ‖θ̇‖", 0.5, 20.0, 0.1, self.qdot_max, "rad/s", group=g
+            ),
+            Toggle("saturate", "Saturate: clip ‖θ̇‖ at the limit", self.saturate, group=g),
+            Toggle("run", "Run the controllers", self.running, group=g),
         ]
-        out += [Toggle(f"show_{m}", f"Show {m}", self.shown[m], "Ghosts") for m in self.methods[1:]]
-        out.append(Button("run_test", "Run the test", "Test"))
+        out += [
+            Toggle(f"show_{m}", f"Show {m}", self.shown[m], group="Ghosts")
+            for m in self.methods[1:]
+        ]
+        out.append(Button("run_test", "Run the test", group="Test"))
         return tuple(out)
+
+    def setters(self) -> Mapping[str, Setter]:
+        return {
+            "kp": self.assign("kp"),
+            "damping": self.assign("damping"),
+            "qdot_max": self.assign("qdot_max"),
+            "saturate": self.assign("saturate"),
+            "run": self.assign("running"),
+            **{f"show_{m}": partial(self._show, m) for m in self.methods[1:]},
+        }
+
+    def actions(self) -> Mapping[str, Action]:
+        return {"run_test": self._run_test}
 
     def target_spec(self) -> TargetSpec:
         return TargetSpec(planar=True, scale=0.2)
@@ -131,20 +150,10 @@ least 30 cm inside, ending within 1 cm. Too little λ is too fast; too much is t
         )
 
     # -- inputs ---------------------------------------------------------------------------
-    def set_control(self, name: str, value: Any) -> None:
-        v = control_value(self.controls(), name, value)
-        if name in ("kp", "damping", "qdot_max"):
-            setattr(self, name, float(v))
-        elif name == "saturate":
-            self.saturate = bool(v)
-        elif name == "run":
-            self.running = bool(v)
-        else:
-            self.shown[name.removeprefix("show_")] = bool(v)
+    def _show(self, method: str, on: bool) -> None:
+        self.shown[method] = on
 
-    def press(self, name: str) -> None:
-        if name != "run_test":
-            raise InputError(f"unknown button {name!r}")
+    def _run_test(self) -> None:
         self.trial = dls_trial(self.damping)
         ok = self.trial.fast_ok and self.trial.track_ok
         self.pass_check("test", ok, trial_feedback(self.trial, self.damping))

@@ -1,0 +1,190 @@
+"""The lesson contract (lessons.framework.base): a few abstract methods, declarative dispatch
+of controls and buttons, the standard panel as an overridable hook, one house style for
+controls, and an app that changes a lesson only through its methods."""
+
+from __future__ import annotations
+
+import ast
+import pathlib
+from typing import Any
+
+import pytest
+
+from lessons.catalog import create, lesson_class, lesson_ids
+from lessons.errors import InputError
+from lessons.framework import Button, Lesson, Panel, Slider, TextField, Toggle
+
+CASES = [(i, r) for i in lesson_ids() for r in lesson_class(i).robots]
+APP = pathlib.Path(__file__).resolve().parents[1] / "app"
+
+
+@pytest.mark.parametrize(("lesson_id", "robot"), CASES)
+def test_every_declared_control_has_a_handler(lesson_id: str, robot: str) -> None:
+    """Each declared value control has a setter and each button an action; the base's
+    set_control, press and view are the ones every lesson uses (none overrides them)."""
+    lesson = create(lesson_id, robot)
+    setters, actions = lesson.setters(), lesson.actions()
+    for c in lesson.controls():
+        if isinstance(c, Button):
+            assert callable(actions.get(c.name)), (lesson_id, c.name)
+        else:
+            assert callable(setters.get(c.name)), (lesson_id, c.name)
+    for method in ("set_control", "press", "view"):
+        assert getattr(type(lesson), method) is getattr(Lesson, method), (lesson_id, method)
+
+
+@pytest.mark.parametrize(("lesson_id", "robot"), CASES)
+def test_undeclared_names_are_refused_before_any_handler_runs(lesson_id: str, robot: str) -> None:
+    """A button name passed as a value, a value control pressed, or an action the lesson has
+    but does not declare now (manipulability's check_mu on a spatial arm) is an InputError."""
+    lesson = create(lesson_id, robot)
+    declared = {c.name for c in lesson.controls()}
+    buttons = {c.name for c in lesson.controls() if isinstance(c, Button)}
+    for name in buttons:
+        with pytest.raises(InputError):
+            lesson.set_control(name, True)
+    for name in declared - buttons:
+        with pytest.raises(InputError, match="unknown button"):
+            lesson.press(name)
+    for name in set(lesson.actions()) - buttons:
+        with pytest.raises(InputError, match="unknown button"):
+            lesson.press(name)
+
+
+def test_a_lesson_must_define_the_contract() -> None:
+    """Leaving out an abstract method is a TypeError at creation, naming it."""
+
+    class Incomplete(Lesson):
+        id = "incomplete"
+
+        def controls(self) -> tuple[Any, ...]:
+            return ()
+
+        def check_names(self) -> tuple[tuple[str, str], ...]:
+            return ()
+
+    with pytest.raises(TypeError, match="actions|setters"):
+        Incomplete()  # type: ignore[abstract]
+
+
+class Toy(Lesson):
+    """A minimal lesson: one slider, one toggle, one button, no standard ellipse."""
+
+    id = "toy"
+
+    def __init__(self, robot: str | None = None, **kwargs: Any) -> None:
+        super().__init__(robot, **kwargs)
+        self.gain, self.on, self.presses, self.restarts = 1.0, False, 0, 0
+
+    def controls(self) -> tuple[Any, ...]:
+        return (
+            Slider("gain", "gain", 0.0, 2.0, 0.1, self.gain, group="G"),
+            Toggle("on", "on", self.on, group="G"),
+            Button("go", "go"),
+        )
+
+    def setters(self) -> dict[str, Any]:
+        return {"gain": self.assign("gain", then=self._restart), "on": self.assign("on")}
+
+    def actions(self) -> dict[str, Any]:
+        return {"go": self._go}
+
+    def check_names(self) -> tuple[tuple[str, str], ...]:
+        return (("went", "pressed go"),)
+
+    def _restart(self) -> None:
+        self.restarts += 1
+
+    def _go(self) -> None:
+        self.presses += 1
+        self.pass_check("went", True, "went")
+
+    def panel(self) -> Panel:
+        p = super().panel()
+        return Panel(overlays=(), readouts=p.readouts[-1:], plots=())
+
+
+def test_dispatch_validates_then_calls_the_handler() -> None:
+    toy = Toy()
+    toy.set_control("gain", 1.5)
+    assert (toy.gain, toy.restarts) == (1.5, 1)
+    for bad in (float("nan"), 3.0, "1", True):
+        with pytest.raises(InputError):
+            toy.set_control("gain", bad)
+    assert (toy.gain, toy.restarts) == (1.5, 1)  # nothing changed, no restart
+    with pytest.raises(InputError, match="unknown control"):
+        toy.set_control("nope", 1.0)
+    toy.press("go")
+    assert toy.presses == 1 and toy.view().checks[0].passed
+    with pytest.raises(AttributeError):
+        toy.assign("no_such_attribute")
+
+
+def test_the_panel_hook_replaces_the_name_filter() -> None:
+    """A lesson's panel() decides what of the standard panel its view shows."""
+    toy = Toy()
+    view = toy.view()
+    assert view.overlays == () and view.plots == ()
+    assert [r.name for r in view.readouts] == ["rank"]
+    manip = create("manipulability")
+    names = {o.name for o in manip.view().overlays}
+    assert "ellipsoid" not in names and "velocity_ellipsoid" in names
+    assert {"mu", "kappa", "sigma"} <= {r.name for r in manip.view().readouts}
+    assert "ellipsoid" in {o.name for o in create("nullspace").view().overlays}
+
+
+def test_messages_hook_in_the_view() -> None:
+    """Lessons that compute their messages override current_messages, not view."""
+    screw = create("screw-axes")
+    assert len(screw.view().messages) == 2 and "Modern Robotics" in screw.view().messages[0].text
+    task = create("task-space-control")
+    task.set_control("kp", 60.0)
+    task.set_control("dt", 0.05)  # Kp·Δt = 3
+    assert any("> 2" in m.text for m in task.view().messages)
+
+
+def test_groups_and_hints_are_keywords() -> None:
+    """One house style: ``group=`` is a keyword (a positional group is a TypeError)."""
+    with pytest.raises(TypeError):
+        Slider("a", "a", 0.0, 1.0, 0.1, 0.5, "m", "Group")  # type: ignore[misc]
+    with pytest.raises(TypeError):
+        TextField("a", "a", "", "placeholder", "Group")  # type: ignore[misc]
+    assert Button("b", "b", group="G").group == "G"
+
+
+def test_restore_passed_is_the_way_in_for_stored_results() -> None:
+    lesson = create("jacobian-2dof")
+    lesson.restore_passed("match")
+    check = {c.name: c for c in lesson.view().checks}["match"]
+    assert check.passed and check.feedback == "passed on an earlier visit"
+    with pytest.raises(InputError):
+        lesson.restore_passed("no-such-check")
+
+
+def test_the_app_never_writes_lesson_internals() -> None:
+    """No assignment to ``lesson.<x>`` / ``lesson.<x>[…]`` and no mutating call on
+    ``lesson.<x>`` anywhere in app/: the app goes through the lesson's methods."""
+    mutators = {"append", "clear", "extend", "pop", "setdefault", "update", "add", "remove"}
+    offences = []
+    for path in APP.rglob("*.py"):
+        for node in ast.walk(ast.parse(path.read_text())):
+            targets: list[ast.expr] = []
+            if isinstance(node, ast.Assign):
+                targets = list(node.targets)
+            elif isinstance(node, ast.AugAssign | ast.AnnAssign):
+                targets = [node.target]
+            elif isinstance(node, ast.Call) and isinstance(node.func, ast.Attribute):
+                if node.func.attr in mutators:
+                    targets = [node.func.value]
+            for t in targets:
+                while isinstance(t, ast.Subscript | ast.Attribute) and not (
+                    isinstance(t, ast.Attribute) and isinstance(t.value, ast.Name)
+                ):
+                    t = t.value
+                if (
+                    isinstance(t, ast.Attribute)
+                    and isinstance(t.value, ast.Name)
+                    and t.value.id == "lesson"
+                ):
+                    offences.append(f"{path.name}:{node.lineno}")
+    assert not offences, offences
