@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable
+from typing import Any
+
 import numpy as np
 from numpy.typing import NDArray
 
@@ -10,3 +13,9 @@ Array = NDArray[np.float64]
 
 Color = tuple[float, float, float]
 """An RGB colour, each channel in [0, 1]."""
+
+Setter = Callable[[Any], None]
+"""What a lesson's value control does with its validated value (float, bool or str)."""
+
+Action = Callable[[], None]
+"""What a lesson's button does."""

@@ -14,7 +14,7 @@
 The names a lesson author needs are importable from here.
 """
 
-from lessons.framework.base import Action, Lesson, LessonInfo, Setter
+from lessons.framework.base import Lesson, LessonInfo
 from lessons.framework.formatting import fmt, fmt_matrix, fmt_number, fmt_vector
 from lessons.framework.history import History
 from lessons.framework.inputs import TEXT_MAX_LENGTH, as_float, as_transform, control_value
@@ -49,7 +49,7 @@ from lessons.framework.view import (
     Toggle,
     View,
 )
-from lessons.types import Array, Color
+from lessons.types import Action, Array, Color, Setter
 
 __all__ = [
     "Action",

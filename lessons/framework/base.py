@@ -51,15 +51,9 @@ from lessons.framework.view import (
     View,
 )
 from lessons.robots import Robot, load
-from lessons.types import Array
+from lessons.types import Action, Array, Setter
 
 # -- the base class ----------------------------------------------------------------------
-
-
-Setter = Callable[[Any], None]
-"""What a value control does with its validated value (float, bool or str)."""
-Action = Callable[[], None]
-"""What a button does."""
 
 
 class Lesson(abc.ABC):

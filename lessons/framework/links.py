@@ -3,10 +3,14 @@ rebuild of ``lesson.robot`` they cause (one place for every lesson that offers t
 
 from __future__ import annotations
 
+from collections.abc import Mapping
+from functools import partial
+
 from lessons.errors import InputError
 from lessons.framework.base import Lesson
 from lessons.framework.view import Slider
 from lessons.robots import planar_arm
+from lessons.types import Setter
 
 LENGTH_RANGE = (0.2, 1.5)  # m, each link
 LENGTH_STEP = 0.05  # m
@@ -40,9 +44,20 @@ class LinkLengthsLesson(Lesson):
             for i, x in enumerate(self.robot.link_lengths, start=1)
         )
 
+    def length_setters(self) -> Mapping[str, Setter]:
+        """The setters of :meth:`length_sliders` (for :meth:`Lesson.setters`): each calls
+        :meth:`set_link_length`."""
+        names = (f"l{i}" for i in range(1, len(self.robot.link_lengths) + 1))
+        return {name: partial(self.set_link_length, name) for name in names}
+
+    def lengths_changed(self) -> None:
+        """Called after the arm was rebuilt with new link lengths: forget what the old arm
+        left (override; the default does nothing)."""
+
     def set_link_length(self, name: str, value: float) -> None:
         """Rebuild the arm with link ``name`` (``"l1"``, …) at ``value`` m, already validated
-        against its slider; samples the σ/μ history at the new arm."""
+        against its slider; samples the σ/μ history at the new arm, then calls
+        :meth:`lengths_changed`."""
         lengths = list(self.robot.link_lengths)
         index = int(name[1:]) - 1 if name[:1] == "l" and name[1:].isdigit() else -1
         if not 0 <= index < len(lengths):
@@ -50,3 +65,4 @@ class LinkLengthsLesson(Lesson):
         lengths[index] = float(value)
         self.robot = planar_arm(lengths, self.robot.name)
         self._record()
+        self.lengths_changed()

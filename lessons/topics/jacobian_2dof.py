@@ -23,8 +23,6 @@ from lessons import planar2
 from lessons.exercises import check_jacobian_answer
 from lessons.expr import Expression, parse
 from lessons.framework import (
-    Action,
-    Array,
     Arrow,
     Button,
     Choice,
@@ -33,7 +31,6 @@ from lessons.framework import (
     Message,
     Overlay,
     Readout,
-    Setter,
     Slider,
     TextField,
     Toggle,
@@ -43,6 +40,7 @@ from lessons.framework import (
     fmt_vector,
     pad3,
 )
+from lessons.types import Action, Array, Setter
 
 FIELDS = ("j11", "j12", "j21", "j22")  # row-major: J[0, 0], J[0, 1], J[1, 0], J[1, 1]
 MEANING = ("∂x/∂θ1", "∂x/∂θ2", "∂y/∂θ1", "∂y/∂θ2")
@@ -112,8 +110,7 @@ switch on **Play**.
 
     def setters(self) -> Mapping[str, Setter]:
         return {
-            "l1": lambda v: self._set_length("l1", v),
-            "l2": lambda v: self._set_length("l2", v),
+            **self.length_setters(),
             "qdot1": lambda v: self._set_rate(0, v),
             "qdot2": lambda v: self._set_rate(1, v),
             "play": self.assign("playing", then=self._forget_step),
@@ -132,10 +129,6 @@ switch on **Play**.
         )
 
     # -- inputs ---------------------------------------------------------------------------
-    def _set_length(self, name: str, metres: float) -> None:
-        self.set_link_length(name, metres)
-        self._forget_step()
-
     def _set_rate(self, joint: int, deg_per_s: float) -> None:
         self.qdot[joint] = math.radians(deg_per_s)
         self._forget_step()
@@ -143,6 +136,9 @@ switch on **Play**.
     def _forget_step(self) -> None:
         """The next measured velocity is a central difference (the last frame is stale)."""
         self.last_step = None
+
+    def lengths_changed(self) -> None:
+        self._forget_step()
 
     def _set_answer(self, field: str, text: str) -> None:
         self.answers[field] = text

@@ -22,8 +22,6 @@ import numpy as np
 from lessons.analysis import analyze
 from lessons.expr import ExpressionError, parse
 from lessons.framework import (
-    Action,
-    Array,
     Arrow,
     Button,
     Choice,
@@ -34,11 +32,11 @@ from lessons.framework import (
     Points,
     Polyline,
     Readout,
-    Setter,
     TextField,
     fmt,
     fmt_vector,
 )
+from lessons.types import Action, Array, Setter
 
 FRAMES = ("space J_s", "body J_b")
 PICK = "choose…"

@@ -25,8 +25,6 @@ import pinocchio as pin
 from lessons.control import Method, pose_error, simulated_factor, task_space_step
 from lessons.expr import ExpressionError, parse
 from lessons.framework import (
-    Action,
-    Array,
     Button,
     Choice,
     Control,
@@ -35,7 +33,6 @@ from lessons.framework import (
     Message,
     Plot,
     Readout,
-    Setter,
     Slider,
     TargetSpec,
     TextField,
@@ -44,6 +41,7 @@ from lessons.framework import (
     as_transform,
     fmt,
 )
+from lessons.types import Action, Array, Setter
 
 Level = Literal["info", "success", "warning", "error"]
 METHODS: tuple[Method, ...] = ("pinv", "dls")

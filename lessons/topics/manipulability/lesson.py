@@ -21,8 +21,6 @@ import numpy as np
 
 from lessons.analysis import Analysis, analyze, ellipse_points, force_ellipsoid_axes
 from lessons.framework import (
-    Action,
-    Array,
     Arrow,
     Button,
     Choice,
@@ -35,7 +33,6 @@ from lessons.framework import (
     Plot,
     Polyline,
     Readout,
-    Setter,
     Slider,
     Toggle,
     fmt,
@@ -43,6 +40,7 @@ from lessons.framework import (
     pad33,
 )
 from lessons.topics.manipulability.planar_extremes import planar_extremes
+from lessons.types import Action, Array, Setter
 
 PARTS = ("translational (v)", "rotational (ω)")
 PART_SCALE = {PARTS[0]: 1.0, PARTS[1]: 0.2}  # metres drawn per m/s, per rad/s

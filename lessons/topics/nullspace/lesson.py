@@ -22,8 +22,6 @@ from lessons.control import nullspace_projector, pinv_rates, pose_error
 from lessons.errors import InputError
 from lessons.expr import parse_vector
 from lessons.framework import (
-    Action,
-    Array,
     Button,
     Choice,
     Control,
@@ -34,7 +32,6 @@ from lessons.framework import (
     Points,
     Polyline,
     Readout,
-    Setter,
     Slider,
     TargetSpec,
     TextField,
@@ -54,6 +51,7 @@ from lessons.topics.nullspace.redundancy import (
     step_on_task,
     task,
 )
+from lessons.types import Action, Array, Setter
 
 OBJECTIVES = (
     "none",

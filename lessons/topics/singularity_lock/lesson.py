@@ -23,8 +23,6 @@ from lessons.control import inverse_rates
 from lessons.errors import SingularJacobianError
 from lessons.exercises.angles import check_angle_answer
 from lessons.framework import (
-    Action,
-    Array,
     Arrow,
     Button,
     Choice,
@@ -38,7 +36,6 @@ from lessons.framework import (
     Points,
     Polyline,
     Readout,
-    Setter,
     Slider,
     TextField,
     Toggle,
@@ -48,6 +45,7 @@ from lessons.framework import (
     pad3,
 )
 from lessons.topics.singularity_lock.heatmap import det_heat_map
+from lessons.types import Action, Array, Setter
 
 DIRECTIONS = ("straight out (radial)", "straight in (toward the base)", "+x", "+y")
 STRETCHED = (
@@ -145,8 +143,7 @@ radius l1 + l2 (stretched) and |l1 − l2| (folded).
 
     def setters(self) -> Mapping[str, Setter]:
         return {
-            "l1": lambda v: self._set_length("l1", v),
-            "l2": lambda v: self._set_length("l2", v),
+            **self.length_setters(),
             "direction": self.assign("direction", then=self._clear),
             "speed": self.assign("speed"),
             "drive": self._set_driving,
@@ -165,10 +162,6 @@ radius l1 + l2 (stretched) and |l1 − l2| (folded).
         )
 
     # -- inputs ---------------------------------------------------------------------------
-    def _set_length(self, name: str, metres: float) -> None:
-        self.set_link_length(name, metres)
-        self._clear()
-
     def _set_driving(self, on: bool) -> None:
         self._clear()
         self.driving = on
@@ -188,6 +181,9 @@ radius l1 + l2 (stretched) and |l1 − l2| (folded).
 
     def set_joints(self, q: Any) -> None:
         super().set_joints(q)
+        self._clear()
+
+    def lengths_changed(self) -> None:
         self._clear()
 
     def _clear(self) -> None:

@@ -20,9 +20,7 @@ from lessons.analysis import analyze
 from lessons.control import dls_gain, dls_rates, inverse_rates, pinv_rates, transpose_rates
 from lessons.errors import SingularJacobianError
 from lessons.framework import (
-    Action,
     ArmView,
-    Array,
     Button,
     Control,
     History,
@@ -31,7 +29,6 @@ from lessons.framework import (
     Plot,
     Readout,
     Series,
-    Setter,
     Slider,
     TargetSpec,
     Toggle,
@@ -46,6 +43,7 @@ from lessons.topics.velocity_control.dls_trial import (
     dls_trial,
     trial_feedback,
 )
+from lessons.types import Action, Array, Setter
 
 COLORS = {
     "dls": (0.85, 0.55, 0.2),
