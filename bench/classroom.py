@@ -1,23 +1,32 @@
 """Classroom capacity: K raw-websocket students dragging their targets at once (127.0.0.1).
 
-For each K (default 1, 10, 50, 100, 200) a fresh server is started as a subprocess::
+For each case (``--cases``: ``lesson:robot`` pairs, default every lesson with a target
+and every robot it offers, plus ``mixed``) and each K (``--ks``) a fresh server is
+started as a subprocess, either one process (``--workers 0``, the default)::
 
-    python -m app --no-browser --port 0 --lesson task-space-control --robot panda
+    python -m app --no-browser --port 0 --lesson LESSON --robot ROBOT
+
+or a class over N worker processes on one port (``--workers N``; students then join with a
+name, no code)::
+
+    python -m app serve --workers N --no-code --host 127.0.0.1 --port 0 --lesson ...
 
 and K students (``tests/wsclient.py``, no browser) connect, staggered, each waiting until it
-has its own Panda joint poses and its target gizmo. In ``task-space-control`` each switches
-its **Run** toggle on (so the closed loop drives the arm to wherever the target is) and
-waits for the arm to settle. Then every student drags its target at 20 Hz for ``--seconds``
-(one drag start, a small circle around the target's initial position, one drag end), the
-browser's own gizmo rate. Measured per K:
+has its own robot's joint poses and its target gizmo. In ``mixed`` student i picks the
+i-th of the single cases (round robin) with the Lesson and Robot dropdowns first. In
+``task-space-control`` each switches its **Run** toggle on (so the closed loop drives the
+arm to wherever the target is) and waits for the arm to settle. Then every student drags
+its target at 20 Hz for ``--seconds`` (one drag start, a small circle around the target's
+initial position, one drag end), the browser's own gizmo rate. Measured per K:
 
 - input-to-update latency p50 / p99: from sending a drag update to receiving that
   student's next frame with new joint poses of its robot (each student keeps its unanswered
   send times; a frame with joint poses answers all of them, latency = now − oldest);
 - delivered pose updates per student per second (frames with joint poses; min / median);
 - students that received no update at all;
-- server CPU (``cpu_times`` delta / wall, % of one core) and RSS; the client processes'
-  CPU (this machine has 2 cores: client load steals from the server).
+- server CPU (``cpu_times`` delta / wall, % of one core; with workers, summed over them)
+  and RSS; the client processes' CPU (this machine has 2 cores: client load steals from
+  the server).
 
 A last run connects ``--idle`` students (default 200) that do nothing: server CPU while
 idle, and memory per connected student ((RSS with K) − (RSS with 1)) / (K − 1).
@@ -26,8 +35,9 @@ Clients run in ``--procs`` worker processes (default 1). The first ``--warmup`` 
 each drag run are not counted. Prints a markdown table and saves it to
 ``bench/classroom-latest.md``.
 
-Run: ``python bench/classroom.py [--ks 1,10,50,100,200] [--idle 200] [--seconds 9]``;
-``--profile DIR`` also samples the server with py-spy (who holds the GIL, all threads).
+Run: ``python bench/classroom.py [--cases velocity-control:planar2,mixed] [--ks 1,10,50]
+[--workers 2] [--idle 200] [--seconds 9]``; ``--profile DIR`` also records a cProfile of
+every thread of the server with yappi (``bench/profiled_app.py``).
 ``TUTOR_ROOT=/other/checkout`` benchmarks another tree (before/after comparisons). This
 machine is shared: the "other CPU" column says how much the rest of it took meanwhile.
 """
@@ -41,6 +51,7 @@ import math
 import multiprocessing as mp
 import os
 import re
+import signal
 import statistics
 import subprocess
 import sys
@@ -59,9 +70,19 @@ sys.path.insert(0, str(ROOT / "tests"))
 from wsclient import TutorClient, decode_frame  # noqa: E402
 
 PYTHON = sys.executable
-ROBOT = "panda"
-ARM = f"/robots/{ROBOT}"
-JOINT_MARK = f"{ARM}/j".encode()  # joint node names in a frame's (decompressed) msgpack
+CASES = (  # every lesson with a target, every robot it offers
+    "velocity-control:planar2",
+    "velocity-control:planar3",
+    "nullspace:planar3",
+    "nullspace:panda",
+    "task-space-control:panda",
+    "task-space-control:ur5",
+)
+LABELS = {  # the Lesson dropdown's labels (mixed class)
+    "velocity-control": "velocity-control — Inverse vs pseudoinverse vs damped least squares",
+    "nullspace": "nullspace — Redundancy and null-space motion",
+    "task-space-control": "task-space-control — Closed-loop control to a pose",
+}
 RATE = 20.0  # Hz: a browser sends gizmo drags at most every 50 ms
 RADIUS = 0.04  # m: the circle each student drags its target around
 PERIOD = 2.0  # s: one turn of the circle
@@ -70,16 +91,32 @@ LATEST = ROOT / "bench" / "classroom-latest.md"
 
 
 # -- the server ---------------------------------------------------------------------------
-def start_server(lesson: str, log: Path) -> tuple[subprocess.Popen, int]:
+def start_server(
+    lesson: str, robot: str, log: Path, workers: int = 0, profile: str = ""
+) -> tuple[subprocess.Popen, int]:
     """Start the app on a free port of 127.0.0.1; return the process and its port.
 
-    Its progress database is a temporary file (the benchmark's students are not kept).
+    ``workers`` 0: one process, no class; N: ``serve --workers N --no-code``. Its progress
+    database is a temporary file (the benchmark's students are not kept).
     """
     out = log.open("w")
+    db = ["--db", str(log.with_name("progress.sqlite3"))]
+    where = ["--lesson", lesson, "--robot", robot]
+    if workers:
+        command = ["serve", "--workers", str(workers), "--no-code", "--host", "127.0.0.1"]
+    else:
+        command = ["--no-browser"]
+    env = dict(os.environ)
+    app = ["-m", "app"]
+    if profile:
+        Path(profile).parent.mkdir(parents=True, exist_ok=True)
+        env["TUTOR_PROFILE"] = profile
+        env["PYTHONPATH"] = os.pathsep.join([str(ROOT), env.get("PYTHONPATH", "")])
+        app = [str(ROOT / "bench" / "profiled_app.py")]
     proc = subprocess.Popen(
-        [PYTHON, "-m", "app", "--no-browser", "--port", "0", "--lesson", lesson]
-        + ["--robot", ROBOT, "--db", str(log.with_name("progress.sqlite3"))],
+        [PYTHON, *app, *command, "--port", "0", *where, *db],
         cwd=ROOT,
+        env=env,
         stdout=out,
         stderr=subprocess.STDOUT,
         text=True,
@@ -115,6 +152,8 @@ class Student(TutorClient):
     """
 
     def __init__(self, websocket: Any) -> None:
+        self.robot = ""
+        self.mark = b""  # joint node names in a frame's (decompressed) msgpack
         self.lean = False
         self.unanswered: list[float] = []
         self.latencies: list[tuple[float, float]] = []  # (send time, latency)
@@ -150,15 +189,19 @@ class Student(TutorClient):
         n = int.from_bytes(frame[8:16], "little")
         inner = self._zstd.decompress(frame[16 : 16 + n], max_output_size=inner_len)
         self.stats.frames += 1
-        if JOINT_MARK in inner:
+        if self.mark in inner:
             self.update_times.append(now)
             if self.unanswered:
                 self.latencies.append((self.unanswered[0], now - self.unanswered[0]))
                 self.unanswered.clear()
 
+    def for_robot(self, robot: str) -> None:
+        self.robot = robot
+        self.mark = f"/robots/{robot}/j".encode()
+
     def ready(self) -> bool:
-        """Its own Panda joint poses and its target have arrived."""
-        joint, target = self.node(f"{ARM}/j1"), self.node("/target")
+        """Its own robot's joint poses and its target have arrived."""
+        joint, target = self.node(f"/robots/{self.robot}/j1"), self.node("/target")
         return joint is not None and joint.owner != "" and target is not None
 
     async def drag(self, t_start: float, t_end: float, phase: float) -> None:
@@ -197,10 +240,33 @@ class Student(TutorClient):
         await self.send({"type": "TransformControlsDragEndMessage", "name": name, "owner": owner})
 
 
-async def connect_student(port: int, lesson: str, run: bool) -> Student:
-    """A student whose arm and target have arrived; ``run``: switch the closed loop on."""
+async def connect_student(
+    port: int, case: str, run: bool, join: bool, index: int, switch: bool
+) -> Student:
+    """A student whose arm and target have arrived; ``run``: switch the closed loop on.
+
+    ``join``: type a name in the join form first (a class); ``switch``: pick the case's
+    lesson and robot with the dropdowns (a mixed class).
+    """
+    lesson, robot = case.split(":")
     student = await Student.connect(port)
     assert isinstance(student, Student)
+    student.for_robot(robot)
+    if join:
+        await student.wait_for(lambda c: c.find_gui("Join") is not None, timeout=READY_TIMEOUT)
+        await student.set_value("Your name", f"student{index}")
+        await student.click("Join")
+    if switch:
+        await student.wait_for(lambda c: c.find_gui("Lesson") is not None, timeout=READY_TIMEOUT)
+        if student.gui_by_label("Lesson").value != LABELS[lesson]:
+            await student.set_value("Lesson", LABELS[lesson])
+            await student.wait_for(
+                lambda c: f"{LABELS[lesson].split(' — ')[1]}" in c.markdown(),
+                timeout=READY_TIMEOUT,
+            )
+        await student.wait_for(lambda c: c.find_gui("Robot") is not None, timeout=READY_TIMEOUT)
+        if student.gui_by_label("Robot").value != robot:
+            await student.set_value("Robot", robot)
     await student.wait_for(Student.ready, timeout=READY_TIMEOUT)
     if run and lesson == "task-space-control":
         await student.wait_for(lambda c: c.find_gui("Run") is not None, timeout=READY_TIMEOUT)
@@ -219,14 +285,33 @@ class Result:
     cpu: float = 0.0  # this worker's CPU seconds during the window
 
 
-def worker(conn: Any, port: int, n: int, first: bool, lesson: str, batch: int, run: bool) -> None:
-    """Connect ``n`` students, then follow the orders that arrive on ``conn``."""
-    asyncio.run(_worker(conn, port, n, first, lesson, batch, run))
+@dataclass(frozen=True)
+class Job:
+    """What one client worker process does: ``cases[i]`` is its i-th student's case."""
+
+    port: int
+    cases: tuple[str, ...]
+    first: bool
+    batch: int
+    run: bool
+    join: bool
+    switch: bool
+    offset: int  # index of its first student in the class (names)
 
 
-async def _worker(
-    conn: Any, port: int, n: int, first: bool, lesson: str, batch: int, run: bool
-) -> None:
+def worker(conn: Any, job: Job) -> None:
+    """Connect the job's students, then follow the orders that arrive on ``conn``."""
+    asyncio.run(_worker(conn, job))
+
+
+async def _worker(conn: Any, job: Job) -> None:
+    n = len(job.cases)
+
+    def connect(i: int) -> Any:
+        return connect_student(
+            job.port, job.cases[i], job.run, job.join, job.offset + i, job.switch
+        )
+
     loop = asyncio.get_running_loop()
 
     async def order() -> Any:
@@ -234,15 +319,13 @@ async def _worker(
 
     students: list[Student] = []
     try:
-        if first:  # one student alone: the RSS baseline
-            students.append(await connect_student(port, lesson, run))
+        if job.first:  # one student alone: the RSS baseline
+            students.append(await connect(0))
             conn.send(("first", 1))
             await order()
         while len(students) < n:
-            k = min(batch, n - len(students))
-            students += await asyncio.gather(
-                *[connect_student(port, lesson, run) for _ in range(k)]
-            )
+            k = min(job.batch, n - len(students))
+            students += await asyncio.gather(*[connect(len(students) + j) for j in range(k)])
             await asyncio.sleep(0.05)
         conn.send(("ready", len(students)))
         mode, t_start, t_end, t_count = await order()
@@ -279,6 +362,7 @@ async def _cpu_at(proc: psutil.Process, t: float) -> float:
 # -- one run ------------------------------------------------------------------------------
 @dataclass
 class Row:
+    case: str
     label: str
     k: int
     lat_p50: float = math.nan
@@ -301,26 +385,62 @@ def percentile(values: list[float], p: float) -> float:
     return v[min(len(v) - 1, max(0, math.ceil(p / 100 * len(v)) - 1))]
 
 
-def run(k: int, mode: str, args: argparse.Namespace) -> Row:
+def run(case: str, k: int, mode: str, args: argparse.Namespace) -> Row:
     """Start a server, connect ``k`` students, drag (or idle), measure, stop."""
+    first = CASES[0] if case == "mixed" else case
+    lesson, robot = first.split(":")
     with tempfile.TemporaryDirectory() as tmp:
-        proc, port = start_server(args.lesson, Path(tmp) / "server.log")
+        profile = str(Path(args.profile).resolve() / f"{case}-{k}") if args.profile else ""
+        proc, port = start_server(lesson, robot, Path(tmp) / "server.log", args.workers, profile)
         try:
-            return _measure(proc, port, k, mode, args)
+            return _measure(proc, port, case, k, mode, args)
         finally:
             stop_server(proc)
 
 
-def _measure(proc: subprocess.Popen, port: int, k: int, mode: str, a: argparse.Namespace) -> Row:
-    server = psutil.Process(proc.pid)
+class _Server:
+    """The server's processes (one, or the parent and its workers): CPU and memory."""
+
+    def __init__(self, pid: int) -> None:
+        self.root = psutil.Process(pid)
+
+    def procs(self) -> list[psutil.Process]:
+        return [self.root, *self.root.children(recursive=True)]
+
+    def cpu(self) -> float:
+        total = 0.0
+        for p in self.procs():
+            with contextlib.suppress(psutil.Error):
+                total += sum(p.cpu_times()[:2])
+        return total
+
+    def rss(self) -> float:
+        total = 0.0
+        for p in self.procs():
+            with contextlib.suppress(psutil.Error):
+                total += p.memory_info().rss
+        return total
+
+
+def _measure(
+    proc: subprocess.Popen, port: int, case: str, k: int, mode: str, a: argparse.Namespace
+) -> Row:
+    server = _Server(proc.pid)
     procs = max(1, min(a.procs, k))
     shares = [k // procs + (1 if i < k % procs else 0) for i in range(procs)]
     ctx = mp.get_context("spawn")
     pipes, workers = [], []
+    offset = 0
     for i, n in enumerate(shares):
         mine, theirs = ctx.Pipe()
-        job = (theirs, port, n, i == 0, a.lesson, a.batch, mode == "drag")
-        w = ctx.Process(target=worker, args=job)
+        cases = tuple(
+            CASES[(offset + j) % len(CASES)] if case == "mixed" else case for j in range(n)
+        )
+        job = Job(
+            port, cases, i == 0, a.batch, mode == "drag", a.workers > 0, case == "mixed", offset
+        )
+        offset += n
+        w = ctx.Process(target=worker, args=(theirs, job))
         w.start()
         pipes.append(mine)
         workers.append(w)
@@ -328,7 +448,7 @@ def _measure(proc: subprocess.Popen, port: int, k: int, mode: str, a: argparse.N
         t0 = time.perf_counter()
         assert _expect(pipes[0], "first", workers) == 1
         time.sleep(a.settle)
-        rss1 = server.memory_info().rss
+        rss1 = server.rss()
         pipes[0].send("go")
         connected = sum(_expect(p, "ready", workers) for p in pipes)
         t_connect = time.perf_counter() - t0
@@ -339,13 +459,14 @@ def _measure(proc: subprocess.Popen, port: int, k: int, mode: str, a: argparse.N
         for p in pipes:
             p.send((mode, t_start, t_end, t_count))
         time.sleep(max(0.0, t_count - time.perf_counter()))
-        cpu0, w0, all0 = sum(server.cpu_times()[:2]), time.perf_counter(), _busy()
-        spy = _profile(proc.pid, t_end - t_count, a.profile, f"{mode}-{k}") if a.profile else None
+        cpu0, w0, all0 = server.cpu(), time.perf_counter(), _busy()
+        if a.profile:
+            os.kill(proc.pid, signal.SIGUSR1)
         time.sleep(max(0.0, t_end - time.perf_counter()))
-        cpu1, w1, all1 = sum(server.cpu_times()[:2]), time.perf_counter(), _busy()
-        rss = server.memory_info().rss
-        if spy is not None:
-            spy.wait(30)
+        cpu1, w1, all1 = server.cpu(), time.perf_counter(), _busy()
+        if a.profile:
+            os.kill(proc.pid, signal.SIGUSR2)
+        rss = server.rss()
         results: list[Result] = [_expect(p, "result", workers) for p in pipes]
         for p in pipes:
             p.send("close")
@@ -358,6 +479,7 @@ def _measure(proc: subprocess.Popen, port: int, k: int, mode: str, a: argparse.N
     updates = [u / window for r in results for u in r.updates]
     latencies = [x for r in results for x in r.latencies]
     row = Row(
+        case=case,
         label=f"{k} dragging" if mode == "drag" else f"{k} idle",
         k=connected,
         none=sum(1 for r in results for u in r.updates if u == 0) if mode == "drag" else 0,
@@ -381,17 +503,6 @@ def _busy() -> float:
     return float(t.user + t.nice + t.system + getattr(t, "irq", 0.0) + getattr(t, "softirq", 0.0))
 
 
-def _profile(pid: int, seconds: float, folder: str, name: str) -> subprocess.Popen:
-    """Sample the server with py-spy (collapsed stacks, all threads) for ``seconds``."""
-    Path(folder).mkdir(parents=True, exist_ok=True)
-    out = Path(folder) / f"{name}.txt"
-    command = ["py-spy", "record", "-p", str(pid), "-d", str(max(1, int(seconds)))]
-    command += ["-r", "200", "-f", "raw", "-o", str(out), "-t", "--gil"]
-    spy = Path(PYTHON).with_name("py-spy")
-    command[0] = str(spy) if spy.exists() else "py-spy"
-    return subprocess.Popen(command, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-
-
 def _expect(pipe: Any, kind: str, workers: list) -> Any:
     while not pipe.poll(1.0):
         if not all(w.is_alive() for w in workers):
@@ -408,12 +519,15 @@ def table(rows: list[Row], args: argparse.Namespace) -> str:
         return "—" if math.isnan(x) else f"{x:.{digits}f}"
 
     head = (
-        "| students | p50 latency [ms] | p99 latency [ms] | updates/s min | updates/s median "
-        "| got none | server CPU [%] | server RSS [MiB] | MiB / student | client CPU [%] "
-        "| other CPU [%] |\n|:--|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|"
+        "| case | students | p50 latency [ms] | p99 latency [ms] | updates/s min "
+        "| updates/s median | got none | server CPU [%] | server RSS [MiB] | MiB / student "
+        "| client CPU [%] "
+        "| other CPU [%] |\n|:--|:--|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|"
     )
+    served = f"`serve --workers {args.workers}`" if args.workers else "one process"
     lines = [
-        f"Lesson `{args.lesson}`, robot `{ROBOT}`; drags at {RATE:g} Hz for {args.seconds:g} s "
+        f"{time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())}; server: {served}; "
+        f"drags at {RATE:g} Hz for {args.seconds:g} s "
         f"({args.warmup:g} s warm-up not counted); {os.cpu_count()} cores, "
         f"{args.procs} client process(es). CPU in % of one core; other CPU: the rest of "
         "the machine during the run (other jobs steal from the server).",
@@ -423,7 +537,7 @@ def table(rows: list[Row], args: argparse.Namespace) -> str:
     for r in rows:
         got_none = f"{r.none}" + (f" ({r.dropped} dropped)" if r.dropped else "")
         lines.append(
-            f"| {r.label} | {f(r.lat_p50)} | {f(r.lat_p99)} | {f(r.ups_min, 1)} "
+            f"| {r.case} | {r.label} | {f(r.lat_p50)} | {f(r.lat_p99)} | {f(r.ups_min, 1)} "
             f"| {f(r.ups_median, 1)} | {got_none} | {f(r.server_cpu)} | {f(r.rss)} "
             f"| {f(r.per_student, 2)} | {f(r.client_cpu)} | {f(r.other_cpu)} |"
         )
@@ -434,23 +548,33 @@ def main() -> int:
     p = argparse.ArgumentParser(description="Classroom capacity of the tutor (127.0.0.1 only).")
     p.add_argument("--ks", default="1,10,50,100,200", help="students dragging, comma-separated")
     p.add_argument("--idle", type=int, default=200, help="students in the idle run (0: none)")
-    p.add_argument("--lesson", default="task-space-control", help="lesson (with a target)")
+    p.add_argument(
+        "--cases",
+        default=",".join([*CASES, "mixed"]),
+        help="lesson:robot pairs (lessons with a target) and/or 'mixed', comma-separated",
+    )
+    p.add_argument("--workers", type=int, default=0, help="0: one process; N: serve --workers N")
     p.add_argument("--seconds", type=float, default=9.0, help="length of each run")
     p.add_argument("--warmup", type=float, default=1.0, help="first seconds not counted")
     p.add_argument("--settle", type=float, default=2.0, help="pause after connecting")
     p.add_argument("--procs", type=int, default=1, help="client worker processes")
     p.add_argument("--batch", type=int, default=10, help="students connecting at once")
-    p.add_argument("--profile", default="", help="folder for py-spy profiles of the server")
+    p.add_argument("--profile", default="", help="folder for yappi profiles of the server")
     p.add_argument("--out", default=str(LATEST), help="where to save the table ('' = nowhere)")
     args = p.parse_args()
+    cases = [c.strip() for c in args.cases.split(",") if c.strip()]
+    for c in cases:
+        if c != "mixed" and c not in CASES:
+            p.error(f"unknown case {c!r}; choose from {', '.join(CASES)}, mixed")
     rows = []
-    for k in [int(x) for x in args.ks.split(",") if x.strip()]:
-        print(f"{k} students dragging…", file=sys.stderr, flush=True)
-        rows.append(run(k, "drag", args))
-        print(table(rows[-1:], args).splitlines()[-1], file=sys.stderr, flush=True)
+    for case in cases:
+        for k in [int(x) for x in args.ks.split(",") if x.strip()]:
+            print(f"{case}: {k} students dragging…", file=sys.stderr, flush=True)
+            rows.append(run(case, k, "drag", args))
+            print(table(rows[-1:], args).splitlines()[-1], file=sys.stderr, flush=True)
     if args.idle:
         print(f"{args.idle} students idle…", file=sys.stderr, flush=True)
-        rows.append(run(args.idle, "idle", args))
+        rows.append(run(cases[0], args.idle, "idle", args))
     text = table(rows, args)
     print(text)
     if args.out:
