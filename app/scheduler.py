@@ -81,6 +81,13 @@ class Scheduler:
         self._stopping = False
         self.steps = 0  # total steps run (for tests and benchmarks)
 
+    @property
+    def load(self) -> float:
+        """How loaded the workers are, 0 (steps start on time) to 1 (the interval is at
+        ``max_interval``): lessons spend less simulation per frame as it grows."""
+        span = self.max_interval - self.min_interval
+        return 0.0 if span <= 0 else min(1.0, max(0.0, (self.interval - self.min_interval) / span))
+
     def start(self) -> None:
         """Start the worker threads."""
         for k in range(self.workers):

@@ -33,6 +33,12 @@ log = logging.getLogger(__name__)
 
 TICK_INTERVAL = 1.0 / 30.0  # an animating lesson is ticked at ~30 Hz
 MAX_DT = 0.1  # a late tick never advances a lesson by more than this
+# Simulation is paid per rendered frame: a tick may spend this much CPU (seconds), from
+# SIM_BUDGET[0] when the scheduler keeps up to SIM_BUDGET[1] when it is fully loaded
+# (Scheduler.load). A lesson whose simulated time costs more than that advances less
+# than the wall time per frame (slow motion) instead of every student's frames stalling.
+SIM_BUDGET = (0.004, 0.0003)
+MIN_SIM_DT = 1.0 / 120.0  # a tick always advances a lesson by at least this (or the wall dt)
 NOTIFY_REPEAT = 3.0  # seconds before the same notification is shown again
 
 
@@ -73,6 +79,7 @@ class Session:
         self._pending: dict[Hashable, Any] = {("lesson",): lesson_id, ("robot",): robot}
         self._presses = itertools.count()
         self._last_tick: float | None = None
+        self._sim_cost = 0.0  # CPU seconds per simulated second of this lesson (moving avg)
         self._notified: dict[tuple[str, str], float] = {}
         self.steps = 0
         self.config = config if config is not None else ClassConfig()
@@ -205,6 +212,7 @@ class Session:
         new_view = robot != self.robot_name or lesson_id != self.lesson_id or self.lesson is None
         self.lesson, self.lesson_id, self.robot_name = lesson, lesson_id, robot
         self._last_tick = None
+        self._sim_cost = 0.0
         self.renderer = Renderer(self.client, lesson, self, set_camera=new_view)
         self.renderer.render(lesson.view(), lesson.controls(), time.monotonic())
 
@@ -245,7 +253,23 @@ class Session:
         last = self._last_tick
         dt = TICK_INTERVAL if last is None else min(max(now - last, 0.0), MAX_DT)
         self._last_tick = now
-        return bool(lesson.tick(dt))
+        dt = min(dt, self.sim_dt_limit())
+        t0 = time.thread_time()
+        ticked = bool(lesson.tick(dt))
+        if dt > 0:
+            rate = (time.thread_time() - t0) / dt
+            self._sim_cost = rate if self._sim_cost == 0.0 else 0.8 * self._sim_cost + 0.2 * rate
+        return ticked
+
+    def sim_dt_limit(self) -> float:
+        """The most simulated time one tick may advance now: what the frame's CPU budget
+        (:data:`SIM_BUDGET`, by the scheduler's load) buys at this lesson's measured cost."""
+        if self._sim_cost <= 0.0:
+            return MAX_DT
+        idle, loaded = SIM_BUDGET
+        load = float(getattr(self.scheduler, "load", 0.0))
+        budget = idle * (loaded / idle) ** load  # geometric: 4 → 1.1 → 0.3 ms
+        return min(MAX_DT, max(MIN_SIM_DT, budget / self._sim_cost))
 
     def step_failed(self, exc: Exception) -> None:
         """Show a lesson's exception to this student (the scheduler has logged it)."""

@@ -1,0 +1,111 @@
+"""Simulation is paid per rendered frame: under load a tick advances a lesson by what its
+CPU budget buys (slow motion), never by more than the wall time since the last tick.
+
+Deterministic: the measured cost per simulated second is set, not timed.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+import pytest
+import viser
+from app_fixtures import FixtureLesson
+from test_renderer import FakeClient
+
+from app.arms import SharedRobots
+from app.registry import Registry
+from app.scheduler import Scheduler
+from app.session import MAX_DT, MIN_SIM_DT, SIM_BUDGET, Session
+
+pytestmark = pytest.mark.timeout(60)
+
+
+class TimedLesson(FixtureLesson):
+    """Records each ``dt`` it was ticked with."""
+
+    id = "app-timed"
+
+    def __init__(self, robot: str | None = None, **kwargs: Any) -> None:
+        super().__init__(robot, **kwargs)
+        self.dts: list[float] = []
+
+    def tick(self, dt: float) -> bool:
+        self.dts.append(dt)
+        return super().tick(dt)
+
+
+class LoadedScheduler:
+    """Steps run when told; ``load`` is whatever the test sets."""
+
+    def __init__(self) -> None:
+        self.load = 0.0
+        self.inner = Scheduler(workers=0, min_interval=0.0)
+
+    def wake(self, session: Any, at: float | None = None) -> None:
+        pass
+
+    def forget(self, session: Any) -> None:
+        pass
+
+
+@pytest.fixture
+def session():
+    client = FakeClient()
+    server = viser.ViserServer(host="127.0.0.1", port=0, verbose=False)
+    scheduler = LoadedScheduler()
+    s = Session(
+        client,
+        Registry(extra_classes=[TimedLesson]),
+        SharedRobots(server.scene),
+        scheduler,  # type: ignore[arg-type]
+        TimedLesson.id,
+        "planar2",
+    )
+    scheduler.inner._run(s)  # builds the lesson
+    yield s, scheduler
+    client.server.stop()
+    server.stop()
+
+
+def test_scheduler_load_follows_its_interval():
+    s = Scheduler(workers=0, min_interval=1 / 60, max_interval=1 / 15)
+    assert s.load == 0.0
+    s.interval = 1 / 15
+    assert s.load == 1.0
+    s.interval = (1 / 60 + 1 / 15) / 2
+    assert s.load == pytest.approx(0.5)
+    assert Scheduler(workers=0, min_interval=0.1, max_interval=None).load == 0.0
+
+
+def test_budget_buys_less_simulated_time_as_the_load_grows(session):
+    s, scheduler = session
+    assert s.sim_dt_limit() == MAX_DT  # nothing measured yet: no limit
+    s._sim_cost = 0.01  # 10 ms of CPU per simulated second
+    scheduler.load = 0.0
+    assert s.sim_dt_limit() == MAX_DT  # 4 ms buys 0.4 s: capped at MAX_DT
+    scheduler.load = 1.0
+    assert s.sim_dt_limit() == pytest.approx(SIM_BUDGET[1] / 0.01)  # 0.3 ms buys 30 ms
+    scheduler.load = 0.5
+    middle = s.sim_dt_limit()
+    assert SIM_BUDGET[1] / 0.01 < middle <= MAX_DT
+    s._sim_cost = 10.0  # absurdly slow: the floor
+    assert s.sim_dt_limit() == MIN_SIM_DT
+
+
+def test_a_loaded_tick_advances_by_the_budget_not_the_wall_time(session):
+    s, scheduler = session
+    lesson = s.lesson
+    lesson.set_target(lesson.robot.fk(np.array([0.9, 0.4])))  # far: it animates
+    assert lesson.animating()
+    s._last_tick = 100.0
+    s._sim_cost = 0.02  # 20 ms per simulated second
+    scheduler.load = 1.0
+    s.step(100.1)  # 0.1 s of wall time since the last tick
+    assert lesson.dts[-1] == pytest.approx(SIM_BUDGET[1] / 0.02)  # 15 ms, not 100
+    assert s._sim_cost > 0.0  # measured again
+    scheduler.load = 0.0
+    s._last_tick, s._sim_cost = 200.0, 0.02
+    s.step(200.02)  # unloaded: the wall time, as before
+    assert lesson.dts[-1] == pytest.approx(0.02)
