@@ -16,7 +16,7 @@ from typing import Any, Protocol
 import numpy as np
 import viser
 
-from lessons.framework.view import Button, Choice, Control, Slider, TextField, Toggle
+from lessons.framework.view import Button, Check, Choice, Control, Slider, TextField, Toggle
 from lessons.robots import Robot
 
 log = logging.getLogger(__name__)
@@ -151,11 +151,28 @@ def _send_press(sink: InputSink, name: str) -> Callable[[Any], None]:
     return send
 
 
-def _send_text(sink: InputSink, name: str, text: Any) -> Callable[[Any], None]:
+def _send_text(sink: InputSink, name: str, widgets: ControlWidgets) -> Callable[[Any], None]:
+    """A text field's edit: the typed text goes to the lesson at once (viser sends the
+    field's value as the student types), and counts as what the field shows, so the
+    lesson's echo of it is never written back over newer keystrokes."""
+
     def send(event: Any) -> None:
-        sink.control(name, text.value)
+        value = event.target.value
+        widgets.declared[name] = value
+        sink.control(name, value)
 
     return send
+
+
+def verdict_markdown(check: Check | None) -> str:
+    """An exercise's verdict as shown below its Check button ("" before any attempt)."""
+    if check is None or not check.feedback:
+        return ""
+    if check.last is None:  # restored from an earlier visit: no attempt here yet
+        mark = "✓ **Passed.**" if check.passed else "○"
+    else:
+        mark = "✓ **Right.**" if check.last else "✗ **Not yet.**"
+    return f"{mark} {check.feedback}"
 
 
 def _value(c: Control) -> Any:
@@ -172,6 +189,8 @@ class ControlWidgets:
         self.handles: dict[str, Any] = {}
         self.declared: dict[str, Any] = {c.name: _value(c) for c in controls}
         self.folders: list[Any] = []
+        self.verdicts: dict[str, Any] = {}  # check name -> markdown below its button
+        self._verdict_text: dict[str, str] = {}
         groups: dict[str, list[Control]] = {}
         for c in controls:
             groups.setdefault(c.group or "Controls", []).append(c)
@@ -206,12 +225,13 @@ class ControlWidgets:
         elif isinstance(c, Button):
             h = gui.add_button(c.label, hint=hint)
             h.on_click(from_student(_send_press(sink, c.name)))
+            if c.check and c.check not in self.verdicts:
+                self.verdicts[c.check] = gui.add_markdown("", visible=False)
         elif isinstance(c, TextField):
             h = gui.add_text(
                 c.label, initial_value=str(c.value), hint=hint or c.placeholder or None
             )
-            submit = gui.add_button(f"Check: {c.label}", hint="Submit this answer")
-            submit.on_click(from_student(_send_text(sink, c.name, h)))
+            h.on_update(from_student(_send_text(sink, c.name, self)))
         else:
             log.warning("skipping control of unknown type %r", c)
             return
@@ -238,7 +258,19 @@ class ControlWidgets:
             else:
                 handle.value = str(value)
 
+    def show_verdicts(self, checks: Sequence[Check]) -> None:
+        """Each placed check's verdict below its button (only what changed is sent)."""
+        by_name = {c.name: c for c in checks}
+        for name, handle in self.verdicts.items():
+            text = verdict_markdown(by_name.get(name))
+            if self._verdict_text.get(name) != text:
+                handle.content = text
+                handle.visible = bool(text)
+                self._verdict_text[name] = text
+
     def remove(self) -> None:
+        self.verdicts.clear()
+        self._verdict_text.clear()
         for folder in self.folders:
             folder.remove()
         self.folders.clear()

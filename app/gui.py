@@ -44,18 +44,19 @@ def cell(text: str) -> str:
     return str(text).replace("\\", "\\\\").replace("|", "\\|").replace("\n", " ")
 
 
-def checks_markdown(view: View) -> str:
-    """Exercise progress ("2 of 3 checks passed") and one line per check."""
+def checks_markdown(view: View, placed: Container[str] = ()) -> str:
+    """Exercise progress ("2 of 3 checks passed") and one line per check; the feedback of
+    checks in ``placed`` is shown below their own Check button instead."""
     if not view.checks:
         return ""
     lines = [f"**{view.progress_text()}**", ""]
-    lines += [_check_line(c) for c in view.checks]
+    lines += [_check_line(c, c.name in placed) for c in view.checks]
     return "\n".join(lines)
 
 
-def _check_line(check: Check) -> str:
+def _check_line(check: Check, placed: bool = False) -> str:
     mark = "✓" if check.passed else "○"
-    feedback = f" — {check.feedback}" if check.feedback else ""
+    feedback = f" — {check.feedback}" if check.feedback and not placed else ""
     return f"- {mark} {check.label}{feedback}"
 
 
@@ -175,7 +176,8 @@ class LessonPanel:
         messages = messages_markdown(view.messages)
         self._markdown("messages", self.gui_messages, messages)
         self.gui_messages.visible = bool(messages)
-        checks = checks_markdown(view)
+        self.controls.show_verdicts(view.checks)
+        checks = checks_markdown(view, self.controls.verdicts)
         self._markdown("checks", self.gui_progress, checks)
         self.gui_checks.visible = bool(checks)
         return None

@@ -53,6 +53,7 @@ class FixtureLesson(Lesson):
             Toggle("show_error", "show error arrow", self.show_error, group="Controller"),
             Button("home", "target to home", group="Controller"),
             TextField("answer", "rank of J at home", self.answer, placeholder="a number"),
+            Button("check_rank", "Check my rank", check="rank"),
         )
 
     def target_spec(self) -> TargetSpec:
@@ -71,11 +72,11 @@ class FixtureLesson(Lesson):
         return {
             "kp": self.assign("kp"),
             "show_error": self.assign("show_error"),
-            "answer": self.assign("answer", then=self._check_rank),
+            "answer": self.assign("answer"),
         }
 
     def actions(self):
-        return {"home": self._home}
+        return {"home": self._home, "check_rank": self._check_rank}
 
     def _check_rank(self) -> None:
         expected = np.linalg.matrix_rank(self.robot.task_jacobian(self.robot.neutral()))

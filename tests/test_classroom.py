@@ -57,11 +57,10 @@ def has_lesson(c: TutorClient) -> bool:
 
 
 async def pass_jacobian(client: TutorClient) -> None:
-    """Type the right Jacobian, submit each entry and press the lesson's check."""
+    """Type the right Jacobian (each edit reaches the lesson) and press the lesson's check."""
     await client.wait_for(lambda c: c.find_gui("Check my Jacobian") is not None, timeout=30)
     for label, text in ANSWER.items():
         await client.set_value(label, text)
-        await client.click(f"Check: {label}")
     await client.click("Check my Jacobian")
     await client.wait_for(lambda c: "1 of 3 checks passed" in c.markdown(), timeout=10)
 

@@ -152,7 +152,7 @@ def test_right_jacobian_passes_and_drives_the_prediction() -> None:
     type_answer(lesson, {**RIGHT_J, "j11": "-(l1*sin(t1) + l2*sin(t1 + t2))"})
     view = lesson.view()
     assert find(view.checks, "jacobian").passed
-    assert sum(m.level == "success" and "is right" in m.text for m in view.messages) == 4
+    assert feedback(lesson, "jacobian").count(" is right") == 4  # a verdict per entry
     assert "your J" in find(view.readouts, "J").label
     J = planar2.jacobian(lesson.q, 1.0, 0.8)
     assert np.allclose(find(view.overlays, "col1").vector[:2], J[:, 0])
@@ -170,7 +170,8 @@ def test_wrong_entry_fails_with_a_counterexample(field: str, wrong: str) -> None
     view = lesson.view()
     assert not find(view.checks, "jacobian").passed
     label = f"J[{field[1]},{field[2]}]"
-    assert [m.level for m in view.messages if m.text.startswith(label)] == ["error"]
+    assert f"✗ {label}" in feedback(lesson, "jacobian")
+    assert feedback(lesson, "jacobian").count("✗ J[") == 1
     assert "should be" in feedback(lesson, "jacobian") and "θ1 =" in feedback(lesson, "jacobian")
     assert "reference" in find(view.readouts, "J").label
 
@@ -181,12 +182,13 @@ def test_hostile_or_empty_answers_are_reported_not_run() -> None:
     type_answer(lesson, {**RIGHT_J, "j11": "__import__('os').system('true')", "j22": ""})
     view = lesson.view()
     assert not find(view.checks, "jacobian").passed
-    assert sum(m.level == "warning" for m in view.messages) == 2
+    assert feedback(lesson, "jacobian").count("⚠ J[") == 2
 
 
 def test_j_qdot_matches_the_measured_velocity() -> None:
     """J·θ̇ equals the measured tip velocity, paused and playing; the match and column checks pass."""
     lesson = make("jacobian-2dof")
+    type_answer(lesson, RIGHT_J)  # the match check compares the student's own J
     lesson.set_control("l1", 1.2)
     assert lesson.robot.link_lengths == (1.2, 0.8)
     assert find(lesson.view().readouts, "gap").value < 1e-6  # paused

@@ -316,7 +316,7 @@ def test_diverges_for_large_gain() -> None:
     lesson.set_control("kp", 50.0)
     lesson.set_target(offset_target(lesson, 0.01))
     view = lesson.view()
-    assert any(m.level == "warning" and "|1 − Kp·Δt| = 1.50 > 1" in m.text for m in view.messages)
+    assert any(m.level == "warning" and "|1 − Kp·Δt| = 1.500 > 1" in m.text for m in view.messages)
     lesson.set_control("run", True)
     run(lesson)
     view = lesson.view()
@@ -379,23 +379,84 @@ def test_nullspace_term_keeps_hand_and_nears_home() -> None:
 
 @pytest.mark.parametrize(
     ("answer", "ok"),
-    [("40", True), ("2/dt", True), ("2/0.05", True), ("41 1/s", True), ("37", True),
+    [("40", True), ("2/dt", True), ("2/0.05", True), ("40 1/s", True), ("39.5", True),
+     ("44", False), ("41", False), ("40.5", False), ("37", False), ("36", False),
      ("20", False), ("50", False), ("45", False), ("-40", False), ("abc", False),
      ("", False), ("__import__('os')", False), ("1e400", False)],
 )  # fmt: skip
 def test_largest_stable_kp_exercise(answer: str, ok: bool) -> None:
-    """The typed Kp passes within ±10 % of 2/Δt; wrong answers fail with an explanation.
-    Submitting the field checks it; the Check button checks the stored text again."""
+    """Right only from 2 % below 2/Δt up to 2/Δt: Kp = 44 (factor 1.20) was marked Right
+    inside a ±10 % window while its own message said the factor was 1.20; 36 is stable but
+    not the largest. Typing alone gives no verdict; the Check button does."""
     lesson = make("task-space-control", "panda")
     lesson.set_control("kp_answer", answer)
-    c = check(lesson.view(), "kp_max")
-    assert c.passed is ok and c.feedback
-    lesson.passed.clear()
+    assert not check(lesson.view(), "kp_max").feedback  # no verdict while typing
     lesson.press("check_kp")
-    assert check(lesson.view(), "kp_max") == c
+    c = check(lesson.view(), "kp_max")
+    assert c.passed is ok and c.last is ok and c.feedback
     assert DT_EXERCISE == 0.05
-    if answer in ("20", "50"):
-        assert ("grows" if answer == "50" else "stable") in c.feedback
+    if answer in ("44", "41", "40.5", "50", "45"):
+        assert "Too large" in c.feedback and "grows" in c.feedback
+        factor = abs(1 - float(answer) * DT_EXERCISE)
+        assert f"|1 − Kp·Δt| = {factor:.3f}" in c.feedback
+    if answer in ("36", "37", "20"):
+        assert "not the largest" in c.feedback
+
+
+def test_kp_dt_2_is_not_called_oscillating_down() -> None:
+    """At Kp·Δt = 2 the note said "|1 − Kp·Δt| = 1.00 < 1: it oscillates down"."""
+    lesson = make("task-space-control", "panda")
+    lesson.set_control("dt", 0.05)
+    lesson.set_control("kp", 40.0)
+    texts = [m.text for m in lesson.view().messages]
+    assert not any("< 1" in t for t in texts), texts
+    assert any("Kp·Δt = 2: |1 − Kp·Δt| = 1" in t for t in texts), texts
+
+
+@pytest.mark.parametrize("robot", ["panda", "ur5"])
+def test_the_suggested_kp_experiment_does_what_the_feedback_says(robot: str) -> None:
+    """ "Try it: run with Kp = 38" diverged on the Panda from the default target: the linear
+    analysis holds near the goal only. The feedback now says so and suggests a target a few
+    cm away, where 0.9·2/Δt settles and 1.1·2/Δt diverges (simulated here)."""
+    lesson = make("task-space-control", robot)
+    lesson.set_control("kp_answer", "40")
+    lesson.press("check_kp")
+    fb = check(lesson.view(), "kp_max").feedback
+    assert "near the goal" in fb and "Kp = 36 settles, 44 diverges" in fb
+    for kp, status in ((36.0, "converged"), (44.0, "diverged")):
+        trial = make("task-space-control", robot)
+        T = trial.robot.fk(trial.q).copy()
+        T[:3, 3] += (0.03, -0.03, 0.03)
+        trial.set_target(T)
+        trial.set_control("dt", DT_EXERCISE)
+        trial.set_control("kp", kp)
+        trial.set_control("run", True)
+        for _ in range(3000):
+            if not trial.animating():
+                break
+            trial._step()
+        assert trial.status == status, (robot, kp, trial.status)
+
+
+def test_nullspace_toggle_says_why_it_does_nothing_from_home_and_matters_elsewhere() -> None:
+    """From home the null-space toggle changed nothing and the lesson said nothing. Now a
+    note says why and what to try; after moving q3 the toggle ends closer to home."""
+    lesson = make("task-space-control", "panda")
+    lesson.set_control("nullspace", True)
+    assert any("minimum-norm" in m.text for m in lesson.view().messages)
+    finals = []
+    for on in (False, True):
+        trial = make("task-space-control", "panda")
+        q = trial.q.copy()
+        q[2] += math.radians(45.0)
+        trial.set_joints(q)
+        trial.set_control("nullspace", on)
+        assert not any("minimum-norm" in m.text for m in trial.view().messages)
+        trial.set_control("run", True)
+        run(trial, 2000)
+        assert trial.status == "converged"
+        finals.append(float(np.linalg.norm(trial.q - trial.q_home)))
+    assert finals[1] < finals[0] - 0.05, finals
 
 
 def test_set_target_accepts_rigid_transforms() -> None:

@@ -379,8 +379,7 @@ def test_two_backends_behind_nginx_sticky_and_isolated(classroom):
         for client, lesson in ((a, LESSONS[0]), (b, LESSONS[1])):
             answers, button = EXERCISES[lesson]
             for label, answer in answers.items():
-                await client.set_value(label, answer)
-                await client.click(f"Check: {label}")  # each answer field has its submit
+                await client.set_value(label, answer)  # each edit reaches the lesson
             await client.click(button)
 
         # Sticky: every address, on reconnecting, reaches the backend it reached before

@@ -112,7 +112,8 @@ def test_declared_controls_become_gui_elements(client):
     for label in ["q1 [°]", "q2 [°]", "Reset", "gain Kp [1/s]", "show error arrow"]:
         assert label in have
     assert "target to home" in have and "rank of J at home" in have
-    assert "Check: rank of J at home" in have  # a text answer is submitted with a button
+    assert "Check my rank" in have  # the exercise's one Check button, no per-field submit
+    assert not any(label.startswith("Check: ") for label in have)
     assert "Controller" in have and "Controls" in have  # one folder per group
     kinds_ = kinds(client.messages)
     assert "GuiSliderMessage" in kinds_ and "GuiCheckboxMessage" in kinds_

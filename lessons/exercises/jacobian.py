@@ -163,6 +163,9 @@ def check_jacobian_answer(
     flat = [v for r in grid for v in r]
     n_right = sum(v.status == "correct" for v in flat)
     if n_right == 4:
+        fixed = _lengths_frozen(entries, rng, trials)
+        if fixed is not None:
+            return Feedback(False, grid, None, fixed, "Keep l1 and l2 as letters.")
         return Feedback(True, grid, None, "All 4 entries are right: that is the Jacobian.")
     parts = [f"{n_right} of 4 entries are right."]
     parts += [f"{v.message}." for v in flat if v.status == "invalid"]
@@ -180,6 +183,33 @@ def check_jacobian_answer(
         if others:
             parts.append(f"Also wrong: {', '.join(others)}.")
     return Feedback(False, grid, counterexample, " ".join(parts), hint)
+
+
+def _lengths_frozen(
+    entries: Sequence[Sequence[str]], rng: np.random.Generator, trials: int
+) -> str | None:
+    """Why entries right at today's lengths are not J: they fail at other link lengths
+    (e.g. ``0.8`` typed for ``l2``); None when they hold for every length tried."""
+    q = np.deg2rad(np.round(rng.uniform(-180.0, 180.0, size=(trials, 2)), 1))
+    lengths = np.round(rng.uniform(0.2, 2.0, size=(trials, 2)), 2)
+    reference = np.stack([planar2.jacobian(qi, *li) for qi, li in zip(q, lengths, strict=True)])
+    env = {"theta1": q[:, 0], "theta2": q[:, 1], "l1": lengths[:, 0], "l2": lengths[:, 1]}
+    for row in range(2):
+        for col in range(2):
+            expected = reference[:, row, col]
+            given = np.broadcast_to(parse(entries[row][col]).evaluate(env), (trials,))
+            tol = ATOL * lengths.sum(axis=1) + RTOL * np.abs(expected)
+            bad = ~(np.isfinite(given) & (np.abs(given - expected) <= tol))
+            if bad.any():
+                i = int(np.argmax(bad))
+                expected_s, given_s = _fmt(float(expected[i]), float(given[i]))
+                return (
+                    f"{_label(row, col)} is right only for today's link lengths: with "
+                    f"l1 = {lengths[i, 0]:g}, l2 = {lengths[i, 1]:g} it should be {expected_s} "
+                    f"but gives {given_s}. J must hold for any lengths: write l1 and l2, "
+                    "not their current values."
+                )
+    return None
 
 
 def _hint(

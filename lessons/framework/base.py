@@ -85,6 +85,7 @@ class Lesson(abc.ABC):
         self.t0 = clock()
         self.passed: dict[str, bool] = {}
         self.feedback: dict[str, str] = {}
+        self.last_verdict: dict[str, bool] = {}
         self.messages: list[Message] = []
         self.sigma_history = History(["σ_min", "σ_max", "μ"])
         self._analysis_cache: tuple[Robot, Array, Analysis] | None = None  # robot, q, analysis
@@ -207,9 +208,12 @@ class Lesson(abc.ABC):
         )
 
     def pass_check(self, name: str, ok: bool, feedback: str) -> None:
-        """Record one check's result (a pass is kept once earned)."""
-        self.passed[name] = self.passed.get(name, False) or ok
-        self.feedback[name] = feedback
+        """Record one check's result (a pass is kept once earned; ``feedback`` explains
+        this attempt, and a failed attempt after a pass says so)."""
+        earlier = self.passed.get(name, False)
+        self.passed[name] = earlier or ok
+        self.last_verdict[name] = bool(ok)
+        self.feedback[name] = feedback if ok or not earlier else f"(Passed earlier.) {feedback}"
 
     def restore_passed(self, name: str, feedback: str = "passed on an earlier visit") -> None:
         """Mark check ``name`` passed from a stored result (the app's progress store), keeping
@@ -257,7 +261,13 @@ class Lesson(abc.ABC):
         """Everything to draw now: the panel, then the lesson's own."""
         panel = self.panel()
         checks = tuple(
-            Check(n, label, self.passed.get(n, False), self.feedback.get(n, ""))
+            Check(
+                n,
+                label,
+                self.passed.get(n, False),
+                self.feedback.get(n, ""),
+                self.last_verdict.get(n),
+            )
             for n, label in self.check_names()
         )
         robot, lengths = self.robot.name, self.robot.link_lengths

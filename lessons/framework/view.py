@@ -57,7 +57,15 @@ class Choice(_Declared):
 
 @dataclass(frozen=True)
 class Button(_Declared):
-    """A push button: :meth:`Lesson.press` is called with its name."""
+    """A push button: :meth:`Lesson.press` is called with its name.
+
+    ``check`` (keyword): the exercise check this button submits (a name from
+    :meth:`Lesson.check_names`); the app shows that check's verdict and explanation right
+    below the button, inside its group. One such button per exercise: every field of the
+    group reaches the lesson as it is typed, so the one button sees them all.
+    """
+
+    check: str = field(default="", kw_only=True)
 
 
 @dataclass(frozen=True)
@@ -205,12 +213,15 @@ class Message:
 
 @dataclass(frozen=True)
 class Check:
-    """One exercise check and whether this student has passed it."""
+    """One exercise check: whether this student has passed it (at least once, for this
+    lesson and robot), the explanation of the latest attempt, and that attempt's verdict
+    (``last``: None before any attempt)."""
 
     name: str
     label: str
     passed: bool
     feedback: str = ""
+    last: bool | None = None
 
 
 @dataclass(frozen=True)

@@ -15,7 +15,7 @@ import math
 import time
 from collections.abc import Callable, Mapping
 from functools import partial
-from typing import Any, Literal
+from typing import Any
 
 import numpy as np
 
@@ -105,7 +105,7 @@ switch on **Play**.
                 TextField(f, f"J[{f[1]},{f[2]}] = {m}", self.answers[f], placeholder, group=y)
                 for f, m in zip(FIELDS, MEANING, strict=True)
             ),
-            Button("check", "Check my Jacobian", group=y),
+            Button("check", "Check my Jacobian", group=y, check="jacobian"),
         )
 
     def setters(self) -> Mapping[str, Setter]:
@@ -147,19 +147,14 @@ switch on **Play**.
         a = self.answers
         entries = [[a["j11"], a["j12"]], [a["j21"], a["j22"]]]
         fb = check_jacobian_answer(entries, self.l1, self.l2, trials=20, seed=0)
-        self.pass_check(
-            "jacobian", fb.correct, fb.message + (f" Hint: {fb.hint}" if fb.hint else "")
-        )
-        level: dict[str, Literal["success", "error", "warning"]] = {
-            "correct": "success",
-            "wrong": "error",
-            "invalid": "warning",
-        }
-        self.messages = [Message(level[e.status], e.message) for row in fb.entries for e in row]
-        self.messages.append(Message("success" if fb.correct else "info", fb.message))
+        mark = {"correct": "✓", "wrong": "✗", "invalid": "⚠"}
+        per_entry = "; ".join(f"{mark[e.status]} {e.message}" for row in fb.entries for e in row)
+        hint = f" Hint: {fb.hint}" if fb.hint else ""
+        self.pass_check("jacobian", fb.correct, f"{fb.message}{hint}\n\n{per_entry}.")
         self.student_J = tuple(parse(self.answers[f]) for f in FIELDS) if fb.correct else None
-        if fb.correct:
-            self.messages.append(Message("info", "The green arrow J·θ̇ now uses your J."))
+        self.messages = (
+            [Message("info", "The green arrow J·θ̇ now uses your J.")] if fb.correct else []
+        )
 
     def set_joints(self, q: Any) -> None:
         super().set_joints(q)
@@ -216,11 +211,15 @@ switch on **Play**.
         gap = float(np.linalg.norm(v_pred - v_meas))
         ok = gap <= MATCH_RTOL * float(np.linalg.norm(v_meas)) + MATCH_ATOL
         moving = float(np.linalg.norm(self.qdot)) >= MIN_RATE
-        if moving and ok:
-            _, whose = self.jacobian(self.q)
-            self.pass_check("match", True, f"J·θ̇ ({whose}) matched v within {fmt(gap)} m/s.")
+        if moving and ok and self.student_J is not None:
+            self.pass_check("match", True, f"J·θ̇ (your J) matched v within {fmt(gap)} m/s.")
         elif not self.passed.get("match"):
-            why = "Set a joint rate of at least 5 deg/s." if not moving else f"Gap {fmt(gap)} m/s."
+            if self.student_J is None:
+                why = "First get your J right (Check my Jacobian): this compares *your* J·θ̇."
+            elif not moving:
+                why = "Set a joint rate of at least 5 deg/s."
+            else:
+                why = f"Gap {fmt(gap)} m/s."
             self.pass_check("match", False, why)
         alone = [j for j in range(2) if self.qdot[1 - j] == 0.0 and abs(self.qdot[j]) >= MIN_RATE]
         if ok and alone:

@@ -153,7 +153,7 @@ Jacobian is J_s with its two 3-row blocks swapped. Compare the two tables.
             Choice("frame", "Jacobian", FRAMES, self.frame),
             Button("singular", "go to a singular posture"),
             Choice("quiz", question, options, self.quiz_answer, group="exercises"),
-            Button("check_quiz", "Check", group="exercises"),
+            Button("check_quiz", "Check", group="exercises", check="quiz"),
             TextField(
                 "rank_answer",
                 "rank of J_s here?",
@@ -161,15 +161,15 @@ Jacobian is J_s with its two 3-row blocks swapped. Compare the two tables.
                 "an integer",
                 group="exercises",
             ),
-            Button("check_rank", "Check rank", group="exercises"),
+            Button("check_rank", "Check rank", group="exercises", check="rank"),
         )
 
     def setters(self) -> Mapping[str, Setter]:
-        """``frame``, ``quiz``, and ``rank_answer`` (a submitted rank is checked at once)."""
+        """``frame``, ``quiz``, and ``rank_answer`` (checked by its Check button)."""
         return {
             "frame": self.assign("frame"),
             "quiz": self.assign("quiz_answer"),
-            "rank_answer": self.assign("rank_answer", then=self._check_rank),
+            "rank_answer": self.assign("rank_answer"),  # checked by its Check button
         }
 
     def actions(self) -> Mapping[str, Action]:

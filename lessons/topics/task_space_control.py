@@ -49,6 +49,7 @@ TOL = 1e-4  # ‖e‖ below this counts as converged
 MAX_STEPS_PER_TICK = 8
 DIVERGED = 2.0  # diverged when ‖e‖ > DIVERGED·‖e₀‖ + 0.05
 DT_EXERCISE = 0.05  # s: the Δt of the "largest stable Kp" exercise (answer 2/Δt = 40 1/s)
+KP_BELOW = 0.02  # a Kp up to 2 % below 2/Δt is accepted (rounded reading); above it is not
 _UNIT = re.compile(r"\s*(1/s|/s|s\^-1|s\*\*-1|s-1|s⁻¹|hz)\s*$", re.IGNORECASE)
 
 
@@ -101,7 +102,7 @@ the hand. Exercise: the largest stable Kp for Δt = {DT_EXERCISE:g} s.
             Toggle("run", "Run", self.running),
             Button("step", "Step once"),
             TextField("kp_answer", "largest stable Kp", self.answer, "in 1/s", group="exercises"),
-            Button("check_kp", "Check", group="exercises"),
+            Button("check_kp", "Check", group="exercises", check="kp_max"),
         )
 
     def setters(self) -> Mapping[str, Setter]:
@@ -116,7 +117,7 @@ the hand. Exercise: the largest stable Kp for Δt = {DT_EXERCISE:g} s.
             "nullspace": self.assign("nullspace", then=restart),
             "k_null": self.assign("k_null", then=restart),
             "run": self.assign("running", then=restart),
-            "kp_answer": self.assign("answer", then=self._check_kp),
+            "kp_answer": self.assign("answer"),  # checked by its Check button
         }
 
     def actions(self) -> Mapping[str, Action]:
@@ -199,7 +200,8 @@ the hand. Exercise: the largest stable Kp for Δt = {DT_EXERCISE:g} s.
         return n > 0
 
     def _check_kp(self) -> None:
-        """Check the typed Kp against 2/Δt (±10 %), explaining with a simulation."""
+        """Check the typed Kp: right from 2 % below 2/Δt up to 2/Δt itself (the bound; any
+        larger Kp makes |1 − Kp·Δt| > 1), explained with a simulation near the goal."""
         text = _UNIT.sub("", self.answer).strip()
         answer = 2.0 / DT_EXERCISE
         try:
@@ -210,23 +212,32 @@ the hand. Exercise: the largest stable Kp for Δt = {DT_EXERCISE:g} s.
         if not (math.isfinite(kp) and 0 < kp <= 1e4):
             self.pass_check("kp_max", False, "Kp must be a positive number (in 1/s).")
             return
-        ok = abs(kp - answer) <= 0.1 * answer
-        factor = abs(1 - kp * DT_EXERCISE)
+        kdt = kp * DT_EXERCISE
+        ok = (1 - KP_BELOW) * answer <= kp <= answer * (1 + 1e-9)
+        factor = abs(1 - kdt)
         measured = simulated_factor(self.robot, self.robot.neutral(), kp, DT_EXERCISE)
         why = (
-            f"at Kp = {kp:.3g} 1/s, Kp·Δt = {kp * DT_EXERCISE:.2f}: near the goal each step "
-            f"multiplies the error by |1 − Kp·Δt| = {factor:.2f} (simulated: {measured:.2f})"
+            f"at Kp = {kp:.4g} 1/s, Kp·Δt = {kdt:.3f}: near the goal each step multiplies the "
+            f"error by |1 − Kp·Δt| = {factor:.3f} (simulated: {measured:.3f})"
         )
         if ok:
             msg = (
                 f"Right: {why}. e_(k+1) = (1 − Kp·Δt)·e_k shrinks iff |1 − Kp·Δt| < 1, i.e. "
-                f"0 < Kp < 2/Δt = {answer:g} 1/s. Try it: Δt = {DT_EXERCISE:g} s, run with "
-                f"Kp = {0.95 * answer:g} and {1.05 * answer:g}."
+                f"0 < Kp < 2/Δt = {answer:g} 1/s. This is the linear analysis: it holds near "
+                "the goal; far from it one step is not small and a smaller Kp can diverge. "
+                f"Try it with the target a few cm from the hand, Δt = {DT_EXERCISE:g} s: "
+                f"Kp = {0.9 * answer:g} settles, {1.1 * answer:g} diverges."
             )
-        elif factor >= 1:
-            msg = f"Too large: {why} ≥ 1, so the error grows. Look for the Kp where it is 1."
+        elif kp > answer:
+            msg = (
+                f"Too large: {why} > 1, so the error grows by that factor every step. "
+                f"Look for the Kp where it is exactly 1."
+            )
         else:
-            msg = f"Still stable: {why} < 1. You can go higher before it reaches 1."
+            msg = (
+                f"Still stable: {why} < 1. That Kp is stable, but not the largest: "
+                "you can go higher before the factor reaches 1."
+            )
         self.pass_check("kp_max", ok, msg)
 
     # -- output ---------------------------------------------------------------------------
@@ -260,12 +271,17 @@ the hand. Exercise: the largest stable Kp for Δt = {DT_EXERCISE:g} s.
         """The Kp·Δt regime, the run's outcome, and the UR5's empty null space."""
         kdt, e0, e, k = self.kp * self.dt_sim, fmt(self.e0), fmt(self.e_norm), self.steps
         notes: list[tuple[Level, str]] = []
-        if kdt > 2:
-            notes.append(("warning", f"Kp·Δt = {kdt:.2f} > 2: each step overshoots: the error "
-                          f"is multiplied by |1 − Kp·Δt| = {kdt - 1:.2f} > 1."))  # fmt: skip
+        if abs(kdt - 2) <= 1e-9:
+            notes.append(("warning", "Kp·Δt = 2: |1 − Kp·Δt| = 1: near the goal the error "
+                          "flips sign every step and keeps its size (the stability edge); "
+                          "away from the goal the nonlinear terms make it grow."))  # fmt: skip
+        elif kdt > 2:
+            notes.append(("warning", f"Kp·Δt = {kdt:.3f} > 2: each step overshoots: the error "
+                          f"is multiplied by |1 − Kp·Δt| = {kdt - 1:.3f} > 1."))  # fmt: skip
         elif kdt > 1:
-            notes.append(("info", f"Kp·Δt = {kdt:.2f} > 1: each step overshoots the goal, but "
-                          f"|1 − Kp·Δt| = {kdt - 1:.2f} < 1: it oscillates down."))  # fmt: skip
+            notes.append(("info", f"Kp·Δt = {kdt:.3f} > 1: each step overshoots the goal, but "
+                          f"|1 − Kp·Δt| = {kdt - 1:.3f} < 1: near the goal it oscillates "
+                          "down (far from it, a large step can still diverge)."))  # fmt: skip
         outcome: dict[str, tuple[Level, str]] = {
             "diverged": ("error", f"diverged: ‖e‖ grew from {e0} to {e} in {k} steps. "
                          "Lower Kp or Δt, then reset or move the target."),
@@ -276,6 +292,12 @@ the hand. Exercise: the largest stable Kp for Δt = {DT_EXERCISE:g} s.
         }  # fmt: skip
         if self.status:
             notes.append(outcome[self.status])
+        at_home = float(np.linalg.norm(self.q - self.q_home)) < 1e-6
+        if self.nullspace and self.robot.nq > 6 and at_home and not self.steps:
+            notes.append(("info", "From home the pinv step is already the minimum-norm one: "
+                          "the null-space term has (almost) nothing to pull back. Move a joint "
+                          "first (e.g. q3 by 45°), then run with the toggle off and on: "
+                          "‖q − q_home‖ ends lower with it on."))  # fmt: skip
         if self.nullspace and self.robot.nq <= 6:
             notes.append(("info", f"{self.robot.name}: J is 6×{self.robot.nq}, its null space "
                           "is empty, so the null-space term does nothing."))  # fmt: skip

@@ -107,11 +107,11 @@ and κ depend on the length unit: compare the readouts with v in m/s and in mm/s
     def controls(self) -> tuple[Control, ...]:
         """Probe φ (planar), part (spatial), the force toggle and the check buttons."""
         force = Toggle("force", "force ellipsoid (dual)", self.show_force)
-        kappa = Button("check_kappa", "Check κ", group="exercises")
+        kappa = Button("check_kappa", "Check κ", group="exercises", check="kappa")
         if not self.robot.planar:
             return Choice("part", "ellipsoid of", PARTS, self.part), force, kappa
         phi = Slider("phi", "probe θ̇ direction φ", 0.0, 360.0, 1.0, self.phi_deg, "deg")
-        return phi, force, kappa, Button("check_mu", "Check μ", group="exercises")
+        return phi, force, kappa, Button("check_mu", "Check μ", group="exercises", check="mu")
 
     def check_names(self) -> tuple[tuple[str, str], ...]:
         """κ below the target; on planar arms also μ at its maximum."""

@@ -150,12 +150,12 @@ N θ̇₀ = n (nᵀθ̇₀) with n = r1 × r2 / ‖r1 × r2‖, r1, r2 the rows 
             out.append(Slider(name, label, lo, hi, 0.01, value, "m", group="Obstacle"))
         out += [
             Choice("why", "Why does the tip not move?", WHY, self.why_answer, group=e),
-            Button("check_why", "Check the reason", group=e),
+            Button("check_why", "Check the reason", group=e, check="why"),
             Button("new_exercise", "New exercise (J at this pose)", group=e),
             TextField(
                 "projection", "N θ̇₀", self.vector_answer, f"{self.robot.nq} numbers", group=e
             ),
-            Button("check_projection", "Check N θ̇₀", group=e),
+            Button("check_projection", "Check N θ̇₀", group=e, check="projection"),
         ]
         return tuple(out)
 

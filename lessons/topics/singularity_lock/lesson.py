@@ -130,7 +130,7 @@ radius l1 + l2 (stretched) and |l1 − l2| (folded).
             TextField(
                 "det_zero", "For which θ2 is det J = 0?", self.det_answer, "e.g. 45°, pi/4", group=Q
             ),
-            Button("check_det", "Check the angles", group=Q),
+            Button("check_det", "Check the angles", group=Q, check="det_zero"),
             Choice(
                 "stretched",
                 "Stretched, the tip can move…",
@@ -138,7 +138,7 @@ radius l1 + l2 (stretched) and |l1 − l2| (folded).
                 self.stretched_answer,
                 group=Q,
             ),
-            Button("check_stretched", "Check the directions", group=Q),
+            Button("check_stretched", "Check the directions", group=Q, check="stretched"),
         )
 
     def setters(self) -> Mapping[str, Setter]:

@@ -122,7 +122,7 @@ least 30 cm inside, ending within 1 cm. Too little λ is too fast; too much is t
             Toggle(f"show_{m}", f"Show {m}", self.shown[m], group="Ghosts")
             for m in self.methods[1:]
         ]
-        out.append(Button("run_test", "Run the test", group="Test"))
+        out.append(Button("run_test", "Run the test", group="Test", check="test"))
         return tuple(out)
 
     def setters(self) -> Mapping[str, Setter]:
