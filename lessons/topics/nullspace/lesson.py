@@ -27,6 +27,7 @@ from lessons.framework import (
     Control,
     History,
     Lesson,
+    Message,
     Overlay,
     Plot,
     Points,
@@ -126,6 +127,7 @@ N θ̇₀ = n (nᵀθ̇₀) with n = r1 × r2 / ‖r1 × r2‖, r1, r2 the rows 
         self.n_prev = np.zeros(self.robot.nq)
         self.why_answer, self.vector_answer = WHY[0], ""
         self.t_sim, self.drift, self.moved = 0.0, 0.0, 0.0
+        self.at_limit: list[int] = []  # joints at a limit after the last tick
         self.history = History([self.label])
         self.T_target = hold_pose(self.robot, self.q)
         self.exercises = 0
@@ -210,10 +212,7 @@ N θ̇₀ = n (nᵀθ̇₀) with n = r1 × r2 / ‖r1 × r2‖, r1, r2 the rows 
         except InputError as err:
             self.pass_check("projection", False, f"Could not read the answer: {err}.")
             return
-        gap = float(np.max(np.abs(given - self.ex_answer)))
-        ok = gap <= 0.01 + 0.01 * float(np.max(np.abs(self.ex_answer)))
-        shown = fmt_vector(self.ex_answer, ".3f")
-        why = f"Right: N θ̇₀ = {shown}." if ok else f"Off by up to {gap:.3g}: check J⁺."
+        ok, why = projection_feedback(self.ex_J, self.ex_qdot0, self.ex_answer, given)
         self.pass_check("projection", ok, why)
 
     def new_exercise(self) -> None:
@@ -288,11 +287,33 @@ N θ̇₀ = n (nᵀθ̇₀) with n = r1 × r2 / ‖r1 × r2‖, r1, r2 the rows 
         if not self.robot.planar:  # plus the turn (rad): the Panda's task is the whole pose
             self.drift += float(np.linalg.norm(pose_error(T_before, T_after)[3:]))
         self.t_sim += dt
+        self.at_limit = self.joints_at_limit(q)
+        warning = self.limit_warning()
+        self.messages = [Message("warning", warning)] if warning else []
         self.history.add(self.t_sim, {self.label: self.objective_value(q)})
         self._record()
         if self.moved > 0.3 and self.drift < 1e-6:
             self.pass_check("held", True, f"Joints moved {self.moved:.2f} rad, tip still.")
         return True
+
+    def joints_at_limit(self, q: Array) -> list[int]:
+        """Joints (0-based) within 1e-6 of a limit: there the clamp cuts the step."""
+        lo, hi = self.robot.lower, self.robot.upper
+        return [i for i in range(self.robot.nq) if q[i] <= lo[i] + 1e-6 or q[i] >= hi[i] - 1e-6]
+
+    def limit_warning(self) -> str:
+        """Why the tip drifts when a joint sits at its limit ("" when none does)."""
+        at = self.at_limit
+        if not at:
+            return ""
+        names = ", ".join(f"q{i + 1}" for i in at)
+        its = "its" if len(at) == 1 else "their"
+        return (
+            f"{names} at {its} joint limit: the clamp cuts the null-space step, so J·(the "
+            f"step taken) ≠ 0 and the hand drifts (last step {fmt(self.drift)}, task error "
+            f"{fmt(self.task_error())}; < 1e-6 holds only away from the limits). Reverse or "
+            "lower the jog, or choose joint-limit avoidance."
+        )
 
     def step(self, q: Array, h: float) -> Array:
         r"""One step of length ``h``: :math:`\dot\theta = J^{+}K_p e + N\dot\theta_0`, then
@@ -336,6 +357,39 @@ N θ̇₀ = n (nᵀθ̇₀) with n = r1 × r2 / ‖r1 × r2‖, r1, r2 the rows 
 
     def plots(self) -> tuple[Plot, ...]:
         return (self.history.plot("objective", f"Secondary objective: {self.label}", "t [s]"),)
+
+
+def projection_feedback(J: Array, qdot0: Array, answer: Array, given: Array) -> tuple[bool, str]:
+    """Verdict on a typed N θ̇₀ (to 0.01 + 1 %): which entries are off, whether J·(answer)
+    is 0 (in the null space), and the usual slips (θ̇₀ itself, the sign, J⁺J θ̇₀)."""
+    tol = 0.01 + 0.01 * float(np.max(np.abs(answer)))
+    shown = fmt_vector(answer, ".3f")
+    off = [i for i in range(len(answer)) if abs(given[i] - answer[i]) > tol]
+    if not off:
+        return True, f"Right: N θ̇₀ = {shown}; J·(your answer) ≈ 0."
+
+    def near(v: Array) -> bool:
+        return bool(np.all(np.abs(given - v) <= tol))
+
+    Jg = J @ given
+    entries = ", ".join(str(i + 1) for i in off)
+    where = (
+        f"entr{'y' if len(off) == 1 else 'ies'} {entries} {'is' if len(off) == 1 else 'are'} off"
+    )
+    in_null = float(np.max(np.abs(Jg))) <= tol * max(1.0, float(np.max(np.abs(J))))
+    null_text = (
+        "J·(your answer) ≈ 0, so it is in the null space, but it is not N θ̇₀"
+        if in_null
+        else f"J·(your answer) = {fmt_vector(Jg, '.3f')} ≠ 0, so it is not in the null space"
+    )
+    slip = ""
+    if near(qdot0):
+        slip = " That is θ̇₀ itself: project it, N θ̇₀ = θ̇₀ − J⁺(J θ̇₀)."
+    elif near(-answer):
+        slip = " The sign is flipped: N = I − J⁺J, not J⁺J − I."
+    elif near(qdot0 - answer):
+        slip = " That is J⁺J θ̇₀, the part that moves the tip: N θ̇₀ is θ̇₀ minus it."
+    return False, f"Not yet: {null_text}; {where}.{slip}"
 
 
 LESSON = Nullspace
