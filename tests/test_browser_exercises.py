@@ -1,0 +1,138 @@
+"""Exercises typed like a student in headless Chromium: click the field, type with the
+keyboard, press the exercise's one Check button, read the verdict in the page right below
+that button. One server and one browser for the module; one page switching lessons.
+
+Skipped (with the reason) without Chromium or Playwright, unless ``CI`` is set (then it
+fails). Screenshots go to a temporary directory (``JT_SHOTS`` to keep them elsewhere).
+"""
+
+from __future__ import annotations
+
+import os
+import re
+import tempfile
+from pathlib import Path
+from typing import Any
+
+import pytest
+from test_browser import _require_browser, shots
+
+pytestmark = [pytest.mark.browser, pytest.mark.timeout(300)]
+
+SHOTS = Path(os.environ.get("JT_SHOTS") or tempfile.mkdtemp(prefix="jt-exercise-shots-"))
+
+
+@pytest.fixture(scope="module")
+def server():
+    _require_browser()
+    proc, port = shots.start_server()
+    yield port
+    shots.stop_server(proc)
+
+
+@pytest.fixture(scope="module")
+def page(server):
+    from playwright.sync_api import sync_playwright
+
+    with sync_playwright() as p:
+        browser = shots.launch(p)
+        pg = shots.open_page(browser, server)
+        yield pg
+        browser.close()
+
+
+def open_lesson(page: Any, lesson_id: str, robot: str | None = None) -> None:
+    """Pick the lesson (and robot) in the page's own picker, as a student does."""
+    entry = next(e for e in shots.lesson_entries() if e.id == lesson_id)
+    shots.pick(page, 0, entry.label)
+    page.get_by_role("heading", name=entry.title).first.wait_for(timeout=30_000)
+    if robot is not None:
+        shots.pick(page, 1, robot)
+        page.wait_for_timeout(1500)
+    shots.dismiss_notifications(page)
+
+
+def field(page: Any, label: str) -> Any:
+    """The text input whose label reads ``label`` (viser puts the label beside it)."""
+    xpath = (
+        f'//label[normalize-space(.)="{label}"]'
+        '/ancestor::div[contains(@class, "mantine-Flex-root")][1]//input'
+    )
+    return page.locator(f"xpath={xpath}").first
+
+
+def type_into(page: Any, label: str, text: str) -> None:
+    """Click the field, select what is there, and type ``text`` key by key."""
+    box = field(page, label)
+    box.scroll_into_view_if_needed()
+    box.click()
+    page.keyboard.press("Control+A")
+    page.keyboard.press("Backspace")
+    page.keyboard.type(text, delay=15)
+
+
+def press_check(page: Any, label: str) -> Any:
+    """Click the exercise's Check button; return its locator."""
+    button = page.get_by_role("button", name=label, exact=True).first
+    button.scroll_into_view_if_needed()
+    button.click()
+    return button
+
+
+def verdict_below(page: Any, button: Any, expect: str, timeout: float = 15.0) -> str:
+    """The verdict paragraph right below ``button`` once it reads ``expect`` (e.g.
+    "Right."): it must start below the button, within a few lines of it, and lie inside
+    the viewport (visible without scrolling). Returns its text."""
+    import time
+
+    deadline = time.monotonic() + timeout
+    b = button.bounding_box()
+    bottom = b["y"] + b["height"]
+    while True:
+        boxes = []
+        for p in page.locator("p", has_text=re.compile(r"^\s*[✓✗]")).all():
+            box = p.bounding_box()
+            if box is not None and box["y"] >= bottom - 1:
+                boxes.append((box["y"], box, p))
+        if boxes:
+            top, box, p = min(boxes, key=lambda t: t[0])
+            text = p.inner_text()
+            if expect in text:
+                assert top - bottom < 60, f"the verdict is {top - bottom:.0f} px below its button"
+                assert box["y"] + box["height"] <= page.viewport_size["height"], "off-screen"
+                return text
+        if time.monotonic() > deadline:
+            found = [p.inner_text()[:80] for _, _, p in boxes]
+            raise AssertionError(f"no verdict {expect!r} below the button; saw {found}")
+        page.wait_for_timeout(200)
+
+
+def test_jacobian_typed_entry_by_entry_reaches_the_one_check(page):
+    """The issue: four typed entries, one press, "the expression is empty" for three of
+    them. Now a wrong entry is named, and the right J passes — all below the button."""
+    open_lesson(page, "jacobian-2dof")
+    assert page.get_by_role("button", name=re.compile(r"^Check: ")).count() == 0
+    answer = {
+        "J[1,1] = ∂x/∂θ1": "-l1*sin(t1) - l2*sin(t1+t2)",
+        "J[1,2] = ∂x/∂θ2": "-l2*sin(t1+t2)",
+        "J[2,1] = ∂y/∂θ1": "l1*cos(t1) + l2*cos(t1+t2)",
+        "J[2,2] = ∂y/∂θ2": "l2*cos(t2)",  # wrong: the angle of link 2 is θ1 + θ2
+    }
+    for label, text in answer.items():
+        type_into(page, label, text)
+    button = press_check(page, "Check my Jacobian")
+    text = verdict_below(page, button, "Not yet")
+    assert "3 of 4 entries are right" in text and "empty" not in text
+    assert "J[2,2]" in text
+    page.screenshot(path=str(SHOTS / "jacobian-wrong.png"))
+    type_into(page, "J[2,2] = ∂y/∂θ2", "l2*cos(t1+t2)")
+    button = press_check(page, "Check my Jacobian")
+    text = verdict_below(page, button, "Right.")
+    assert "All 4 entries are right" in text
+    page.screenshot(path=str(SHOTS / "jacobian-right.png"))
+    assert "1 of 3 checks passed" in page.inner_text("body")
+
+
+def test_screenshots_are_kept(page):
+    """The screenshots the tests above took exist (to look at them: ``JT_SHOTS=dir``)."""
+    assert (SHOTS / "jacobian-right.png").stat().st_size > 10_000
