@@ -17,6 +17,7 @@ from viser import _messages
 
 from app.arms import SharedRobots
 from app.classroom import ClassConfig, ClassSync
+from app.guard import Guard, restrict
 from app.registry import Registry
 from app.scheduler import Scheduler
 from app.session import Session
@@ -82,6 +83,7 @@ class TutorServer:
         self._lock = threading.Lock()
         self.server: viser.ViserServer | None = None
         self.shared: SharedRobots | None = None
+        self.guard: Guard | None = None
 
     @property
     def port(self) -> int:
@@ -97,9 +99,11 @@ class TutorServer:
 
     def start(self) -> None:
         """Start serving; robots of the start lesson are preloaded in the background."""
+        self.guard = guard = Guard(self._admitted, self.config.budget)
         quiet = contextlib.redirect_stdout(io.StringIO())  # viser's banner: we print the URL
         with quiet, reuse_port_while_starting() if self.reuse_port else contextlib.nullcontext():
-            server = viser.ViserServer(host=self.host, port=self._port, verbose=False)
+            with guard.serve():  # frame limit, Origin check, budget before joining
+                server = viser.ViserServer(host=self.host, port=self._port, verbose=False)
         if self._port and server.get_port() != self._port:  # viser moved on silently
             bound = server.get_port()
             with contextlib.redirect_stdout(io.StringIO()):
@@ -107,8 +111,10 @@ class TutorServer:
             if self.reuse_port:
                 raise OSError(f"port {self._port} cannot be shared (viser bound {bound})")
             raise OSError(f"port {self._port} is already in use")
+        guard.check(server)  # viser started its websockets through the patch point
         self.server = server
         disable_share_tunnel(server)
+        restrict(server._websock_server)  # only the messages the tutor uses
         server.scene.add_grid(
             "/grid", width=6.0, height=6.0, cell_size=0.1, section_size=0.5, plane="xy"
         )
@@ -129,6 +135,7 @@ class TutorServer:
 
     async def _connect(self, client: viser.ClientHandle) -> None:
         assert self.shared is not None
+        restrict(client._websock_connection)
         session = Session(
             client,
             self.registry,
@@ -149,6 +156,11 @@ class TutorServer:
         if session is not None:
             session.close()
         log.info("student %d left (%d sessions)", client.client_id, len(self.sessions))
+
+    def _admitted(self, client_id: int) -> bool:
+        """Whether this connection has joined the class (or opened the dashboard)."""
+        session = self.sessions.get(client_id)
+        return session is not None and (session.admitted or session.dashboard is not None)
 
     def students(self) -> list[Session]:
         """Sessions of students who have joined (not the instructor's, not the join form's)."""

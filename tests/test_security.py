@@ -13,10 +13,12 @@ import re
 import sqlite3
 
 import pytest
-from test_classroom import CODE, has_lesson, join, start
+from test_classroom import CODE, TEACHER, has_lesson, join, start
+from wsclient import TutorClient
 
-from app.classroom import Dashboard
+from app.classroom import ClassConfig, Dashboard
 from app.progress import Present, ProgressStore
+from app.server import TutorServer
 
 clean_name = ProgressStore.clean_name  # the store's check is the boundary's
 
@@ -186,3 +188,196 @@ def test_in_chromium_hostile_names_stay_text(tmp_path):
         done.set()
         writer.join(timeout=5)
         shots.stop_server(proc)
+
+
+# -- attacks 3 and 4: what a connection may send, and how much before it joins ----------------
+async def _stranger(port: int) -> TutorClient:
+    """A connection that shows the join form and never joins."""
+    client = await TutorClient.connect(port)
+    await client.wait_for(lambda c: c.find_gui("Your name") is not None, timeout=30)
+    return client
+
+
+async def _alive(student: TutorClient, value: float) -> None:
+    """The student's slider still answers (their session is unaffected)."""
+    await student.set_slider("q1 [°]", value)
+    await student.wait_for(
+        lambda c: abs(float(c.gui_by_label("q1 [°]").value) - value) < 1e-6, timeout=10
+    )
+
+
+def test_only_the_messages_the_tutor_uses_are_handled(classroom):
+    """viser's handlers for form dirty/submit, file upload, button hold, command trigger and
+    scene click/drag/pointer are removed, server-wide and per client."""
+    from app.guard import ALLOWED
+
+    async def scenario():
+        client = await _stranger(classroom.port)
+        handled = set(classroom.server._websock_server._incoming_handlers)
+        for handle in classroom.server.get_clients().values():
+            handled |= set(handle._websock_connection._incoming_handlers)
+        assert handled == ALLOWED
+        assert {m.__name__ for m in ALLOWED} == {
+            "ViewerCameraMessage",
+            "GuiUpdateMessage",
+            "TransformControlsUpdateMessage",
+            "TransformControlsDragStartMessage",
+            "TransformControlsDragEndMessage",
+        }
+        await client.close()
+
+    asyncio.run(scenario())
+
+
+def test_a_stranger_cannot_broadcast_or_park_an_upload(classroom):
+    """Attack 3: 505 form-dirty messages from a client that never joined reach no student;
+    attack 4: a file upload into the name field buffers nothing."""
+
+    async def scenario():
+        ada = await join(classroom.port, CODE, "Ada")
+        await ada.wait_for(has_lesson, timeout=30)
+        eve = await _stranger(classroom.port)
+        name_field = eve.gui_by_label("Your name").uuid
+        for k in range(505):
+            await eve.send({"type": "GuiFormDirtyMessage", "uuid": f"x{k}"})
+        await eve.send(
+            {
+                "type": "FileTransferStartUpload",
+                "source_component_uuid": name_field,
+                "transfer_uuid": "t1",
+                "filename": "a.bin",
+                "mime_type": "application/octet-stream",
+                "part_count": 100,
+                "size_bytes": 100 * 60_000,
+            }
+        )
+        for k in range(10):
+            await eve.send(
+                {
+                    "type": "FileTransferPart",
+                    "source_component_uuid": name_field,
+                    "transfer_uuid": "t1",
+                    "part_index": k,
+                    "content": b"\0" * 60_000,
+                }
+            )
+        await _alive(ada, 20.0)
+        await asyncio.sleep(0.5)
+        assert ada.stats.by_type.get("GuiFormDirtyMessage", 0) == 0
+        later = await _stranger(classroom.port)  # nothing is replayed to a later visitor
+        await asyncio.sleep(0.5)
+        assert later.stats.by_type.get("GuiFormDirtyMessage", 0) == 0
+        for handle in classroom.server.get_clients().values():
+            assert not handle.gui._current_file_upload_states
+        assert not classroom.server.gui._current_file_upload_states
+        for c in (ada, eve, later):
+            await c.close()
+
+    asyncio.run(scenario())
+
+
+def test_a_big_frame_closes_only_its_sender(classroom):
+    """Attack 4: a 1 MB name (or camera message) is refused at the frame limit (64 KiB):
+    the sender is closed with 1009 before anything is parsed; another student goes on."""
+
+    async def scenario():
+        ada = await join(classroom.port, CODE, "Ada")
+        await ada.wait_for(has_lesson, timeout=30)
+        eve = await _stranger(classroom.port)
+        await eve.set_value("Your name", "x" * 1_000_000)
+        await asyncio.wait_for(eve.closed.wait(), 10)
+        assert eve.close_code == 1009
+        mallory = await _stranger(classroom.port)
+        camera = {"type": "ViewerCameraMessage", "wxyz": (1.0, 0.0, 0.0, 0.0)}
+        await mallory.send({**camera, "position": [0.0] * 200_000})
+        await asyncio.wait_for(mallory.closed.wait(), 10)
+        assert mallory.close_code == 1009
+        await _alive(ada, 25.0)
+        await ada.close()
+
+    asyncio.run(scenario())
+
+
+def test_a_stranger_is_closed_beyond_its_budget(classroom):
+    """Attack 4: a client that never joins is closed (1008) after its message budget; one
+    that joined may send far more."""
+    from app.guard import Budget
+
+    budget = Budget()
+
+    async def scenario():
+        eve = await _stranger(classroom.port)
+        field = eve.gui_by_label("Your name").uuid
+        for _ in range(budget.messages + 10):
+            if eve.closed.is_set():
+                break
+            await eve.send({"type": "GuiUpdateMessage", "uuid": field, "updates": {"value": "E"}})
+        await asyncio.wait_for(eve.closed.wait(), 10)
+        assert eve.close_code == 1008
+        ada = await join(classroom.port, CODE, "Ada")
+        await ada.wait_for(has_lesson, timeout=30)
+        for k in range(budget.messages + 10):
+            await ada.set_slider("q1 [°]", float(k % 90))
+        await _alive(ada, 30.0)
+        await ada.close()
+
+    asyncio.run(scenario())
+
+
+def test_a_stranger_is_closed_after_its_time(tmp_path):
+    """Attack 4: a connection that has not joined after the budget's seconds is closed;
+    a student who joined in time stays."""
+    from app.guard import Budget
+
+    config = ClassConfig(ProgressStore(tmp_path / "p.sqlite3"), CODE, TEACHER, ask_name=True)
+    config.budget = Budget(seconds=3.0)
+    server = TutorServer("127.0.0.1", 0, "jacobian-2dof", "planar2", config=config)
+    server.start()
+
+    async def scenario():
+        eve = await _stranger(server.port)
+        ada = await join(server.port, CODE, "Ada")
+        await ada.wait_for(has_lesson, timeout=30)
+        await asyncio.wait_for(eve.closed.wait(), 30)
+        assert eve.close_code == 1008
+        await asyncio.sleep(1.0)
+        assert not ada.closed.is_set()
+        await _alive(ada, 10.0)
+        await ada.close()
+
+    try:
+        asyncio.run(scenario())
+    finally:
+        server.stop()
+
+
+def test_websockets_from_another_origin_are_refused(classroom):
+    """Attack 8 (in the app): a page of another site cannot open a socket to the class."""
+    import viser
+    import websockets
+
+    protocol = [f"viser-v{viser.__version__}"]
+    url = f"ws://127.0.0.1:{classroom.port}"
+
+    async def scenario():
+        with pytest.raises(websockets.exceptions.InvalidStatus) as refused:
+            await websockets.connect(url, subprotocols=protocol, origin="http://203.0.113.9")
+        assert refused.value.response.status_code == 403
+        same = await websockets.connect(
+            url, subprotocols=protocol, origin=f"http://127.0.0.1:{classroom.port}"
+        )
+        await same.close()
+
+    asyncio.run(scenario())
+
+
+def test_the_patch_point_fails_loudly_if_viser_changes(monkeypatch):
+    """If viser stops starting its websockets server the way app/guard.py wraps, the tutor
+    refuses to start instead of serving without its frame limit."""
+    import app.guard
+
+    monkeypatch.setattr(app.guard, "_server_of", lambda handler: None)
+    server = TutorServer("127.0.0.1", 0, "jacobian-2dof", "planar2")
+    with pytest.raises(RuntimeError, match="did not start its websocket server"):
+        server.start()
+    assert server.server is None  # and the viser server it started was stopped

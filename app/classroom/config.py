@@ -7,6 +7,7 @@ import secrets
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING
 
+from app.guard import Budget
 from app.progress import ProgressStore
 
 if TYPE_CHECKING:
@@ -38,6 +39,7 @@ class ClassConfig:
         class_code: Code a student must type (None: no code).
         instructor_code: Code that opens the instructor dashboard (None: no dashboard).
         ask_name: Show the join form (False: a local tutor for one person, no form).
+        budget: What a connection may send before it has joined (then it is closed).
         sync: This process's presence/command job (set by the server of a class with a
             store; None: the dashboard sees only this process's students).
     """
@@ -46,6 +48,7 @@ class ClassConfig:
     class_code: str | None = None
     instructor_code: str | None = None
     ask_name: bool = False
+    budget: Budget = field(default_factory=Budget)
     sync: ClassSync | None = field(default=None, repr=False, compare=False)
 
     @property

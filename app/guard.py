@@ -1,0 +1,291 @@
+"""What a browser connection may send the tutor, and how much before it has joined.
+
+viser accepts any client's frames up to 50 MB and registers server-wide handlers the tutor
+never uses (form dirty/submit — re-broadcast to every client —, file uploads, button hold,
+command trigger, scene click/drag/pointer). A class server is reachable by anyone on the
+network, so the tutor
+
+- keeps only the handlers it uses (:data:`ALLOWED`): :func:`restrict`;
+- caps every inbound frame at :data:`MAX_FRAME` bytes, refuses websockets whose ``Origin``
+  names another host, and gives a connection that has not joined the class a small
+  :class:`Budget` (messages, bytes, seconds), closing it beyond that: :class:`Guard`.
+
+viser has no option for the frame limit or the Origin check: both go through one patch
+point, :func:`_serve`, which wraps the ``websockets`` ``serve`` call viser's server thread
+makes (viser 1.1.x, ``viser.infra._infra``). :meth:`Guard.check` verifies that the wrap took
+effect and raises otherwise, so a viser release that starts its server differently fails
+loudly at start, not silently (``tests/test_security.py`` covers it).
+"""
+
+from __future__ import annotations
+
+import asyncio
+import ipaddress
+import logging
+import threading
+import types
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
+from dataclasses import dataclass
+from typing import Any
+from urllib.parse import urlsplit
+
+import viser.infra._infra as _infra
+import websockets
+import websockets.asyncio.server
+from viser import _messages
+
+log = logging.getLogger(__name__)
+
+MAX_FRAME = 64 * 1024  # bytes of one inbound websocket message (viser's own: 50 MB)
+# Inbound messages the tutor handles; viser's handlers for every other type are removed.
+ALLOWED: frozenset[type[_messages.Message]] = frozenset(
+    {
+        _messages.ViewerCameraMessage,  # the first message of every client
+        _messages.GuiUpdateMessage,  # sliders, text fields, buttons, dropdowns
+        _messages.TransformControlsUpdateMessage,  # the draggable target
+        _messages.TransformControlsDragStartMessage,
+        _messages.TransformControlsDragEndMessage,
+    }
+)
+CLOSE_POLICY = 1008  # websocket close code "policy violation"
+
+
+@dataclass(frozen=True)
+class Budget:
+    """What a connection that has not joined the class may send before it is closed.
+
+    A student types a code and a name (a message per edit) and may turn the camera (a
+    message per frame while dragging): a few hundred small messages in a few minutes.
+    """
+
+    messages: int = 2000
+    bytes: int = 1024 * 1024
+    seconds: float = 900.0
+
+
+def restrict(handlers: Any) -> list[str]:
+    """Remove every handler but :data:`ALLOWED` from a viser message handler (the server's
+    ``_websock_server`` or a client's ``_websock_connection``); returns the removed types."""
+    removed = []
+    for message_cls in list(handlers._incoming_handlers):
+        if message_cls not in ALLOWED:
+            handlers.unregister_handler(message_cls)
+            removed.append(message_cls.__name__)
+    return removed
+
+
+def client_address(connection: Any) -> str:
+    """The address a connection comes from: the peer, or — when the peer is this machine
+    (nginx in front) — the last ``X-Forwarded-For`` hop, which nginx appends."""
+    peer = str((connection.remote_address or ("?",))[0])
+    try:
+        loopback = ipaddress.ip_address(peer).is_loopback
+    except ValueError:
+        loopback = False
+    request = getattr(connection, "request", None)
+    forwarded = request.headers.get("X-Forwarded-For") if request is not None else None
+    if loopback and forwarded:
+        return forwarded.split(",")[-1].strip() or peer
+    return peer
+
+
+def origin_allowed(origin: str | None, host: str | None) -> bool:
+    """Whether a websocket's ``Origin`` names the host the browser asked for (``Host``).
+
+    No ``Origin`` (not a browser) passes: the check protects browsers from pages of other
+    sites opening a socket to the class; the class code protects against the rest.
+    """
+    if origin is None:
+        return True
+    origin_host = urlsplit(origin).hostname
+    asked = urlsplit(f"//{host}").hostname if host else None
+    return origin_host is not None and asked is not None and origin_host == asked
+
+
+class _Connection:
+    """Counters of one websocket connection."""
+
+    def __init__(self, address: str) -> None:
+        self.address = address
+        self.messages = 0
+        self.bytes = 0
+        self.client_id: int | None = None
+        self.admitted = False
+
+
+class Guard:
+    """The frame limit, the Origin check and the budget of one tutor server.
+
+    Args:
+        admitted: Whether the client with this id has joined (or is the instructor).
+        budget: What a connection may send before that.
+        max_frame: Largest inbound message in bytes.
+    """
+
+    def __init__(
+        self,
+        admitted: Callable[[int], bool],
+        budget: Budget | None = None,
+        max_frame: int = MAX_FRAME,
+    ) -> None:
+        self.admitted, self.budget, self.max_frame = admitted, budget or Budget(), max_frame
+        self.installed = False
+        self.closed_over_budget = 0
+        self.refused_origins = 0
+        self._live: Any = None  # viser's client id -> connection map, once serving
+        self._connections: dict[Any, _Connection] = {}
+        self._closing: set[asyncio.Future[None]] = set()  # close tasks (kept referenced)
+
+    @contextmanager
+    def serve(self) -> Iterator[None]:
+        """Around the construction of the ``ViserServer``: its websockets server is
+        started with this guard (then call :meth:`check`)."""
+        with _install_lock:
+            _patch()
+            global _pending
+            _pending = self
+            try:
+                yield
+            finally:
+                _pending = None
+
+    def check(self, server: Any) -> None:
+        """Stop ``server`` and raise ``RuntimeError`` if viser did not start its websocket
+        server through the patch point (a viser release that starts it differently)."""
+        if not self.installed:
+            server.stop()
+            raise RuntimeError(
+                "viser did not start its websocket server through the patched serve(): "
+                "the tutor cannot limit frames (see app/guard.py; tested with viser 1.1)"
+            )
+
+    def address(self, client_id: int) -> str | None:
+        """Where the client with this id connects from (None: not connected)."""
+        for state in list(self._connections.values()):
+            if state.client_id == client_id:
+                return state.address
+        return None
+
+    # -- the two hooks given to websockets' serve() ---------------------------------------
+    def wrap_request(self, inner: Callable[..., Any] | None) -> Callable[..., Any]:
+        def process_request(connection: Any, request: Any) -> Any:
+            headers = request.headers
+            if headers.get("Upgrade", "").lower() == "websocket" and not origin_allowed(
+                headers.get("Origin"), headers.get("Host")
+            ):
+                self.refused_origins += 1
+                return connection.respond(403, "This page's origin may not connect.\n")
+            return inner(connection, request) if inner is not None else None
+
+        return process_request
+
+    def wrap_handler(self, handler: Callable[[Any], Any], live: Any) -> Callable[[Any], Any]:
+        self._live = live
+
+        async def guarded(connection: Any) -> None:
+            state = _Connection(client_address(connection))
+            self._connections[connection] = state
+            receive = connection.recv
+
+            async def recv(*args: Any, **kwargs: Any) -> Any:
+                data = await receive(*args, **kwargs)
+                if not state.admitted:
+                    state.messages += 1
+                    state.bytes += len(data)
+                    if not self._check(connection, state) and (
+                        state.messages > self.budget.messages or state.bytes > self.budget.bytes
+                    ):
+                        why = "too much before joining the class"
+                        self._closing.add(asyncio.ensure_future(self._close(connection, why)))
+                        # Drop what is still queued: reading on lets the peer's close
+                        # reply in (a full queue pauses reading); ends in ConnectionClosed.
+                        while True:
+                            await receive(*args, **kwargs)
+                return data
+
+            connection.recv = recv
+            timer = asyncio.get_running_loop().call_later(
+                self.budget.seconds, self._expire, connection, state
+            )
+            try:
+                await handler(connection)
+            finally:
+                timer.cancel()
+                self._connections.pop(connection, None)
+
+        return guarded
+
+    # -- internals --------------------------------------------------------------------------
+    def _check(self, connection: Any, state: _Connection) -> bool:
+        """Whether the connection has joined (its client id found in viser's map first)."""
+        if state.client_id is None and self._live is not None:
+            for client_id, live in list(self._live.items()):
+                if live is connection:
+                    state.client_id = int(client_id)
+                    break
+        if state.client_id is not None and self.admitted(state.client_id):
+            state.admitted = True
+        return state.admitted
+
+    def _expire(self, connection: Any, state: _Connection) -> None:
+        if not self._check(connection, state):
+            self._closing.add(asyncio.ensure_future(self._close(connection, "join in time")))
+
+    async def _close(self, connection: Any, why: str) -> None:
+        self._closing = {t for t in self._closing if not t.done()}
+        self.closed_over_budget += 1
+        log.info("closing %s: %s", self._connections.get(connection, _Connection("?")).address, why)
+        await connection.close(CLOSE_POLICY, why)
+
+
+# -- the patch point ------------------------------------------------------------------------
+_install_lock = threading.Lock()
+_pending: Guard | None = None
+
+
+def _serve(handler: Any, *args: Any, **kwargs: Any) -> Any:
+    """viser's call to ``websockets.asyncio.server.serve``, with the pending guard's frame
+    limit, Origin check and budget (unchanged when no tutor server is starting). It calls
+    the package's ``serve`` as it is now (``app.workers`` may wrap it too, for a shared
+    port)."""
+    guard = _pending
+    if guard is None:
+        return websockets.asyncio.server.serve(handler, *args, **kwargs)
+    if "max_size" not in kwargs:  # viser changed how it calls serve(): do not guess
+        return websockets.asyncio.server.serve(handler, *args, **kwargs)
+    kwargs["max_size"] = guard.max_frame
+    kwargs["process_request"] = guard.wrap_request(kwargs.get("process_request"))
+    live = _server_of(handler)
+    guard.installed = live is not None
+    return websockets.asyncio.server.serve(guard.wrap_handler(handler, live), *args, **kwargs)
+
+
+def _server_of(handler: Any) -> Any:
+    """viser's ``client id -> connection`` map, from the server whose handler this is."""
+    for cell in getattr(handler, "__closure__", None) or ():
+        owner = cell.cell_contents
+        if isinstance(owner, _infra.WebsockServer):
+            return owner._live_connections
+    return None
+
+
+def _patch() -> None:
+    """Point ``viser.infra._infra``'s ``websockets`` at a view whose ``asyncio.server.serve``
+    is :func:`_serve` (only that module's name: the real package is untouched)."""
+    if isinstance(_infra.websockets, _View):
+        return
+    real = websockets.asyncio.server
+    server = _View(real, serve=_serve)
+    _infra.websockets = _View(websockets, asyncio=_View(websockets.asyncio, server=server))  # type: ignore[assignment]
+
+
+class _View:
+    """A module as one other module sees it: the real attributes, a few replaced."""
+
+    def __init__(self, real: types.ModuleType, **replaced: Any) -> None:
+        self._real = real
+        self.__dict__.update(replaced)
+
+    def __getattr__(self, name: str) -> Any:
+        return getattr(self._real, name)
