@@ -15,6 +15,7 @@ from app.controls import ControlWidgets, InputSink, JointSliders, from_student, 
 from app.plots import PlotDrawer
 from app.registry import Registry
 from lessons.framework import Lesson
+from lessons.framework.hand import GOAL_HINT
 from lessons.framework.view import Check, Control, Message, Readout, View
 
 # Top-level order of the panel's sections (viser sorts siblings by order).
@@ -118,6 +119,9 @@ class LessonPanel:
             gui.add_markdown(lesson.text or "_(no instructions)_")
         self.gui_messages = gui.add_markdown("", order=ORDER_MESSAGES, visible=False)
         with gui.add_folder("Joints", order=ORDER_JOINTS) as self.gui_joints_folder:
+            spec = lesson.target_spec()
+            if spec is not None:  # what dragging the gizmo does, right above the sliders
+                self.gui_drag_hint = gui.add_markdown(spec.hint or GOAL_HINT)
             self.joints = JointSliders(gui, lesson.robot, lesson.q, sink)
         self.controls = ControlWidgets(gui, lesson.controls(), sink, ORDER_CONTROLS)
         # Readouts and plots get their own panel, docked left, so they stay in view while

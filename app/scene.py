@@ -34,15 +34,25 @@ def robot_size(robot: Robot) -> float:
 class TargetGizmo:
     """The draggable end-effector target of one client.
 
-    Planar: translation in the xy-plane only. Spatial: full pose. ``on_drag`` receives
-    ``T_world_target`` (4, 4) for every browser drag event of this client only.
+    Planar: translation in the xy-plane only. Spatial: full pose, or translation only when
+    the spec has no rotations. ``on_drag`` receives ``T_world_target`` (4, 4) for every
+    browser drag event of this client only. The gizmo is at least ``MIN_GIZMO`` of the
+    robot's size, so it is big enough to grab at the default view.
     """
 
+    MIN_GIZMO = 0.22
+
     def __init__(
-        self, scene: viser.SceneApi, spec: TargetSpec, on_drag: Callable[[np.ndarray], None]
+        self,
+        scene: viser.SceneApi,
+        spec: TargetSpec,
+        on_drag: Callable[[np.ndarray], None],
+        size: float = 1.0,
     ) -> None:
         self.planar = spec.planar
+        self.translate_only = spec.planar or not spec.rotations
         scale = float(spec.scale) if np.isfinite(spec.scale) and spec.scale > 0 else 0.2
+        scale = max(scale, self.MIN_GIZMO * size)
         if spec.planar:
             self.handle = scene.add_transform_controls(
                 TARGET,
@@ -53,7 +63,9 @@ class TargetGizmo:
                 depth_test=False,
             )
         else:
-            self.handle = scene.add_transform_controls(TARGET, scale=scale, depth_test=False)
+            self.handle = scene.add_transform_controls(
+                TARGET, scale=scale, disable_rotations=not spec.rotations, depth_test=False
+            )
         self._lock = threading.Lock()
         self.known: tuple[np.ndarray, np.ndarray] | None = None  # pose the browser shows
         self.handle.on_update(self._on_update(on_drag))
@@ -78,6 +90,8 @@ class TargetGizmo:
                 return
             if self.planar:
                 quat, position = (1.0, 0.0, 0.0, 0.0), (position[0], position[1], 0.0)
+            elif self.translate_only:
+                quat = (1.0, 0.0, 0.0, 0.0)
             else:
                 quat = tuple(v / size for v in quat)
             with self._lock:
@@ -165,7 +179,7 @@ class SceneRenderer:
         self.arm = ArmDrawer(scene, self.robot, robot_root(robot_name))
         self.ghosts: dict[str, tuple[tuple, ArmDrawer]] = {}  # name -> (look, drawer)
         self.overlays = OverlayDrawer(scene, self.size)
-        self.target = TargetGizmo(scene, target_spec, on_target) if target_spec else None
+        self.target = TargetGizmo(scene, target_spec, on_target, self.size) if target_spec else None
 
     def draw(self, view: View, target_pending: bool = False) -> None:
         """Make the client's scene match ``view``, sending only what changed."""

@@ -35,8 +35,9 @@ from numpy.typing import ArrayLike
 
 from lessons.analysis import Analysis, analyze
 from lessons.errors import InputError
+from lessons.framework.hand import follow_hand, hand_point, hand_pose, hand_reach, hand_spec
 from lessons.framework.history import History
-from lessons.framework.inputs import as_float, control_value
+from lessons.framework.inputs import as_float, as_transform, control_value
 from lessons.framework.panel import Panel, standard_panel
 from lessons.framework.view import (
     ArmView,
@@ -65,6 +66,11 @@ class Lesson(abc.ABC):
 
     The base keeps the student's arm ``q``, the joint sliders, an optional target, the
     standard panel and σ/μ plot, and the checks passed; subclasses add controls and overlays.
+
+    ``hand = True`` declares the "pose by dragging the hand" target: a gizmo on the end
+    effector that moves the arm (:func:`~lessons.framework.hand.follow_hand`); the sliders,
+    readouts and plots follow. A lesson whose target is something else (a controller's
+    goal) overrides :meth:`target_spec`, :meth:`set_target` and :meth:`target` instead.
     """
 
     id: ClassVar[str] = ""
@@ -72,6 +78,7 @@ class Lesson(abc.ABC):
     goal: ClassVar[str] = ""
     text: ClassVar[str] = ""
     robots: ClassVar[tuple[str, ...]] = ("planar2",)
+    hand: ClassVar[bool] = False  # pose the arm by dragging its hand
 
     def __init__(self, robot: str | None = None, clock: Callable[[], float] = time.monotonic):
         name = robot or self.robots[0]
@@ -89,6 +96,7 @@ class Lesson(abc.ABC):
         self.messages: list[Message] = []
         self.sigma_history = History(["σ_min", "σ_max", "μ"])
         self._analysis_cache: tuple[Robot, Array, Analysis] | None = None  # robot, q, analysis
+        self._hand_goal: tuple[Array, Array] | None = None  # (goal, the q it produced)
         self._record()
 
     # -- the contract: every lesson defines these -----------------------------------------
@@ -113,8 +121,8 @@ class Lesson(abc.ABC):
     # -- declarations ---------------------------------------------------------------------
 
     def target_spec(self) -> TargetSpec | None:
-        """A draggable target, or None."""
-        return None
+        """A draggable target, or None (the hand gizmo when ``hand`` is declared)."""
+        return hand_spec(self.robot) if self.hand else None
 
     # -- inputs ---------------------------------------------------------------------------
     def set_joints(self, q: ArrayLike) -> None:
@@ -135,8 +143,14 @@ class Lesson(abc.ABC):
         self.set_joints(q)
 
     def set_target(self, T_world_target: ArrayLike) -> None:
-        """Move the target (from the gizmo). Lessons with a target override this."""
-        raise InputError(f"lesson {self.id!r} has no target")
+        """Move the target (from the gizmo): with ``hand``, the arm follows the dragged hand
+        (through :meth:`set_joints`). Lessons with another kind of target override this."""
+        if not self.hand:
+            raise InputError(f"lesson {self.id!r} has no target")
+        T = as_transform("target", T_world_target, 3.0 * hand_reach(self.robot))
+        goal = T[:2, 3] if self.robot.planar else T[:3, 3]
+        self.set_joints(follow_hand(self.robot, self.q, goal))
+        self._hand_goal = (goal, self.q.copy())
 
     def assign(self, attribute: str, then: Action | None = None) -> Setter:
         """A setter (for :meth:`setters`) that stores the value in ``self.<attribute>``, then
@@ -240,8 +254,15 @@ class Lesson(abc.ABC):
         return (ArmView("robot", self.q.copy()),)
 
     def target(self) -> Array | None:
-        """``T_world_target`` (4, 4) when the lesson has a target."""
-        return None
+        """``T_world_target`` (4, 4) when the lesson has a target. With ``hand``: the hand,
+        or where the student left the gizmo while the arm has not moved since (a goal out
+        of reach keeps the gizmo where it was dropped)."""
+        if not self.hand:
+            return None
+        goal = self._hand_goal
+        if goal is not None and np.array_equal(goal[1], self.q):
+            return hand_pose(self.robot, goal[0])
+        return hand_pose(self.robot, hand_point(self.robot, self.q))
 
     def panel(self) -> Panel:
         """The standard panel: the velocity ellipse(oid), readouts of det J, μ, κ, σ, rank and

@@ -81,10 +81,14 @@ Control = Slider | Toggle | Choice | Button | TextField
 
 @dataclass(frozen=True)
 class TargetSpec:
-    """A draggable end-effector target. ``planar``: translation only, locked to z = 0."""
+    """A draggable end-effector target. ``planar``: translation only, locked to z = 0;
+    ``rotations``: a spatial gizmo also rotates; ``hint``: one line beside the joints saying
+    what dragging does ("" for the app's default)."""
 
     planar: bool
     scale: float = 0.2
+    rotations: bool = True
+    hint: str = ""
 
 
 # -- what a lesson returns ---------------------------------------------------------------

@@ -124,6 +124,7 @@ class ScrewAxes(Lesson):
     title = "The columns of J are screw axes"
     goal = "See each Jacobian column as a joint axis in space, and rank loss as aligned axes."
     robots = ("ur5", "panda", "planar3")
+    hand = True  # pose the arm by dragging its hand
     text = """
 **Do:** move the joints. Each column S_i = [ω; v] of the space Jacobian J_s is drawn as a
 line through r = ω × v / ‖ω‖² along ω (arrow **S_i**): it runs through joint i (black dot)

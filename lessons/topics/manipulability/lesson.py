@@ -66,6 +66,7 @@ class Manipulability(Lesson):
     title = "Singular values and the ellipse"
     goal = "See J = UΣVᵀ map the circle of joint rates onto the velocity ellipse; read μ and κ."
     robots = ("planar2", "planar3", "panda", "ur5")
+    hand = True  # pose the arm by dragging its hand
     text = """
 **Do:** move the joints and watch the unit circle of joint rates (left of the arm, drawn
 0.5 m per rad/s) and its image, the velocity ellipse at the end effector. Turn the probe φ:

@@ -86,6 +86,7 @@ class SingularityLock(LinkLengthsLesson):
     title = "Where does the arm lock?"
     goal = "Find the configurations with det J = 0 and watch J⁻¹ demand infinite joint rates there."
     robots = ("planar2",)
+    hand = True  # pose the arm by dragging its hand
     text = r"""
 For the two-link arm **det J = l1 l2 sin θ2**.
 
