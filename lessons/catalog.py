@@ -1,15 +1,29 @@
-"""Every interactive lesson, by id, in syllabus order.
+"""Every interactive lesson, by id, in syllabus order: the one registry.
 
-Each lesson module defines ``LESSON``, a :class:`lessons.framework.base.Lesson` subclass.
+Adding a lesson is one module defining ``LESSON`` (a
+:class:`lessons.framework.base.Lesson` subclass) plus one line in ``_MODULES`` below; the
+app's picker and the generic lesson tests (``tests/test_lesson_properties.py``: bad input
+changes nothing, no NaN on a random walk, every control exercised, for every robot the
+lesson offers) then pick it up with no other edit.
+
+:func:`entries` is the catalog as :class:`Entry` values; :class:`Registry` is what a
+server offers: the catalog minus lessons that fail to import (logged and left out, the
+server starts anyway), plus lesson modules named on the command line
+(``--lesson-module``) or classes given by a test.
 """
 
 from __future__ import annotations
 
 import importlib
-from collections.abc import Callable
+import logging
+from collections.abc import Callable, Iterable
+from dataclasses import dataclass
 
 from lessons.errors import InputError
-from lessons.framework import Lesson, LessonInfo
+from lessons.framework import Lesson
+from lessons.robots import available
+
+log = logging.getLogger(__name__)
 
 _MODULES: dict[str, str] = {
     "jacobian-2dof": "lessons.topics.jacobian_2dof",
@@ -22,17 +36,58 @@ _MODULES: dict[str, str] = {
 }
 
 
+@dataclass(frozen=True)
+class Entry:
+    """One lesson: its id, title, goal, the robots it offers (first: the default), class."""
+
+    id: str
+    title: str
+    goal: str
+    robots: tuple[str, ...]
+    cls: type[Lesson]
+
+    @property
+    def label(self) -> str:
+        """The picker's text for this lesson."""
+        return f"{self.id} — {self.title}" if self.title else self.id
+
+    @classmethod
+    def of(cls, lesson: type[Lesson]) -> Entry:
+        """The entry of a lesson class (its robots limited to those :func:`available`).
+
+        Raises:
+            ValueError: The class has no id or offers no known robot.
+        """
+        robots = tuple(r for r in lesson.robots if r in available())
+        if not lesson.id or not robots:
+            raise ValueError(f"lesson class {lesson.__name__} has no id or no known robot")
+        return cls(lesson.id, lesson.title, lesson.goal, robots, lesson)
+
+
 def lesson_ids() -> list[str]:
     """Lesson ids in syllabus order."""
     return list(_MODULES)
 
 
 def lesson_class(lesson_id: str) -> type[Lesson]:
-    """The lesson class for ``lesson_id``; :class:`InputError` listing the ids otherwise."""
+    """The lesson class for ``lesson_id``; :class:`InputError` listing the ids otherwise.
+
+    Raises:
+        ImportError: The module does not define ``LESSON`` as a lesson class with that id
+            (or fails to import).
+    """
     if not isinstance(lesson_id, str) or lesson_id not in _MODULES:
         raise InputError(f"unknown lesson {lesson_id!r}; choose one of: {', '.join(_MODULES)}")
-    cls: type[Lesson] = importlib.import_module(_MODULES[lesson_id]).LESSON
+    module = _MODULES[lesson_id]
+    cls = getattr(importlib.import_module(module), "LESSON", None)
+    if not (isinstance(cls, type) and issubclass(cls, Lesson)) or cls.id != lesson_id:
+        raise ImportError(f"module {module!r} defines no LESSON with id {lesson_id!r}")
     return cls
+
+
+def entries() -> list[Entry]:
+    """Every catalog lesson as an :class:`Entry`, in order (an import error propagates)."""
+    return [Entry.of(lesson_class(lesson_id)) for lesson_id in _MODULES]
 
 
 def create(lesson_id: str, robot: str | None = None, **kwargs: Callable[[], float]) -> Lesson:
@@ -40,10 +95,111 @@ def create(lesson_id: str, robot: str | None = None, **kwargs: Callable[[], floa
     return lesson_class(lesson_id)(robot, **kwargs)
 
 
-def infos() -> list[LessonInfo]:
-    """Picker entries for every lesson."""
-    out = []
-    for lesson_id in _MODULES:
-        cls = lesson_class(lesson_id)
-        out.append(LessonInfo(cls.id, cls.title, cls.goal, cls.robots))
-    return out
+class Registry:
+    """The lessons a server offers, by id, in syllabus order (catalog first, then extras).
+
+    Args:
+        extra_modules: Importable module names, each defining ``LESSON`` (a lesson class)
+            or ``LESSONS`` (a sequence of them); an ImportError propagates (a bad command
+            line).
+        extra_classes: Lesson classes to offer as well (tests, embedding).
+
+    Attributes:
+        entries: Offered lessons by id.
+        broken: Lessons left out, by id (or class name), with the reason.
+    """
+
+    def __init__(
+        self, extra_modules: Iterable[str] = (), extra_classes: Iterable[type[Lesson]] = ()
+    ) -> None:
+        self.entries: dict[str, Entry] = {}
+        self.broken: dict[str, str] = {}
+        for lesson_id in lesson_ids():
+            try:
+                cls = lesson_class(lesson_id)
+            except Exception as exc:  # noqa: BLE001 -- lesson code: a broken module is skipped
+                log.exception("lesson %r failed to import; leaving it out of the picker", lesson_id)
+                self.broken[lesson_id] = f"{type(exc).__name__}: {exc}"
+                continue
+            self._add(cls)
+        for module in extra_modules:
+            self._add_module(module)
+        for cls in extra_classes:
+            self._add(cls)
+
+    def _add_module(self, name: str) -> None:
+        module = importlib.import_module(name)
+        classes = getattr(module, "LESSONS", None) or [getattr(module, "LESSON", None)]
+        for cls in classes:
+            if not (isinstance(cls, type) and issubclass(cls, Lesson)):
+                raise ImportError(f"module {name!r} defines no LESSON (a Lesson subclass)")
+            self._add(cls)
+
+    def _add(self, cls: type[Lesson]) -> None:
+        try:
+            entry = Entry.of(cls)
+        except ValueError as exc:
+            log.error("%s; skipped", exc)
+            self.broken[cls.id or cls.__name__] = "no id or no known robot"
+            return
+        self.entries[entry.id] = entry
+
+    def ids(self) -> list[str]:
+        """Lesson ids offered, in order."""
+        return list(self.entries)
+
+    def get(self, lesson_id: str) -> Entry:
+        """The entry for ``lesson_id``; :class:`InputError` naming the valid ids otherwise."""
+        if not isinstance(lesson_id, str) or lesson_id not in self.entries:
+            raise InputError(
+                f"unknown lesson {lesson_id!r}; choose one of: {', '.join(self.entries)}"
+            )
+        return self.entries[lesson_id]
+
+    def offering(self, robot: str) -> list[str]:
+        """Ids of the lessons that offer ``robot``, in order."""
+        return [e.id for e in self.entries.values() if robot in e.robots]
+
+    def robots(self) -> list[str]:
+        """Every robot some lesson offers, in the order the lessons first name them."""
+        return list(dict.fromkeys(r for e in self.entries.values() for r in e.robots))
+
+    def start_lesson(self, lesson_id: str | None, robot: str | None) -> str:
+        """The lesson to start in: ``lesson_id``, else the first that offers ``robot``, else
+        the first lesson.
+
+        Raises:
+            InputError: ``lesson_id`` is unknown, or no lesson offers ``robot``.
+        """
+        if lesson_id is not None:
+            self.get(lesson_id)
+            return lesson_id
+        if robot is None:
+            return self.ids()[0]
+        offering = self.offering(robot)
+        if not offering:
+            raise InputError(
+                f"no lesson offers robot {robot!r}; robots offered: {', '.join(self.robots())}"
+            )
+        return offering[0]
+
+    def check_robot(self, lesson_id: str, robot: str | None) -> str:
+        """The robot to use for ``lesson_id`` (its default when ``robot`` is None).
+
+        Raises:
+            InputError: The lesson does not offer ``robot``.
+        """
+        entry = self.get(lesson_id)
+        if robot is None:
+            return entry.robots[0]
+        if robot not in entry.robots:
+            others = ", ".join(self.offering(robot)) or "none"
+            raise InputError(
+                f"lesson {lesson_id!r} offers robots {', '.join(entry.robots)}, not {robot!r}"
+                f" (lessons offering {robot!r}: {others})"
+            )
+        return robot
+
+    def create(self, lesson_id: str, robot: str | None = None) -> Lesson:
+        """A new lesson instance (one per student)."""
+        return self.get(lesson_id).cls(self.check_robot(lesson_id, robot))

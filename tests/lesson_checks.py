@@ -93,3 +93,155 @@ def bad_control_values(lesson: Any) -> list[tuple[str, tuple[Any, ...]]]:
             bad = [True, 1.0]  # a button takes no value
         attempts += [("set_control", (c.name, v)) for v in bad]
     return attempts
+
+
+# -- the generic lesson properties, for any catalog lesson and robot ----------------------
+# tests/test_lesson_properties.py runs each of PROPERTIES over catalog_pairs(): every catalog
+# id × every robot the lesson offers, picked up from lessons.catalog with no other edit.
+
+
+def catalog_pairs() -> list[tuple[str, str]]:
+    """``(lesson id, robot)`` for every catalog lesson and every robot it offers."""
+    return [(e.id, robot) for e in catalog.entries() for robot in e.robots]
+
+
+def planar_target(x: float, y: float) -> np.ndarray:
+    T = np.eye(4)
+    T[:2, 3] = x, y
+    return T
+
+
+def every_control_and_tick(lesson_id: str, robot: str) -> None:
+    """The lesson opens with the robot, has its catalog text, takes every declared control
+    and button (sliders at both ends, every option), ticks with every toggle on, resets;
+    every view stays finite."""
+    lesson = make(lesson_id, robot)
+    assert lesson.id == lesson_id and lesson.title and lesson.goal and lesson.text.strip()
+    assert robot in lesson.robots and lesson.robot.name == robot
+    assert_finite(lesson.view())
+    exercise_every_control(lesson)
+    for _ in range(5):
+        lesson.tick(0.05)
+        assert_finite(lesson.view())
+    for c in lesson.controls():
+        if isinstance(c, Toggle):
+            lesson.set_control(c.name, True)
+    for _ in range(5):
+        lesson.tick(0.05)
+        assert_finite(lesson.view())
+    lesson.reset()
+    assert_finite(lesson.view())
+
+
+def nan_walk(lesson_id: str, robot: str, steps: int = 40) -> None:
+    """Seeded random valid inputs (controls, postures incl. the joint limits, targets,
+    ticks) never put NaN or inf into a view."""
+    lesson = make(lesson_id, robot)
+    rng = np.random.default_rng(11)
+    reach = sum(lesson.robot.link_lengths) if lesson.robot.planar else 0.8
+    controls = [c for c in lesson.controls() if not isinstance(c, Button | TextField)]
+    for step in range(steps):
+        if controls:
+            c = controls[int(rng.integers(len(controls)))]
+            if isinstance(c, Slider):
+                lesson.set_control(c.name, float(rng.uniform(c.min, c.max)))
+            elif isinstance(c, Toggle):
+                lesson.set_control(c.name, bool(rng.integers(2)))
+            elif isinstance(c, Choice):
+                lesson.set_control(c.name, c.options[int(rng.integers(len(c.options)))])
+        if step % 7 == 0:
+            bounds = [lesson.robot.lower, lesson.robot.upper]
+            lesson.set_joints(bounds[step % 2] if step % 14 == 0 else rng.uniform(*bounds))
+        spec = lesson.target_spec()
+        if spec is not None and step % 5 == 0:
+            T = np.array(lesson.target(), dtype=float)
+            T[:3, 3] = rng.uniform(-1.5 * reach, 1.5 * reach, 3) * ([1, 1, 0] if spec.planar else 1)
+            lesson.set_target(T)
+        lesson.tick(1 / 30)
+        assert_finite(lesson.view())
+
+
+def random_postures(lesson_id: str, robot: str) -> None:
+    """Views at the joint limits and at random postures contain no NaN or inf."""
+    lesson = make(lesson_id, robot)
+    rng = np.random.default_rng(7)
+    for q in [lesson.robot.lower, lesson.robot.upper] + [
+        lesson.robot.random_configuration(rng) for _ in range(5)
+    ]:
+        lesson.set_joints(q)
+        assert_finite(lesson.view())
+
+
+def bad_input_changes_nothing(lesson_id: str, robot: str) -> None:
+    """NaN, inf, strings, out-of-range values, unknown names and non-rigid targets raise
+    InputError and leave the view exactly as it was; a bad ``tick`` (the app's call, never
+    the student's) raises InputError or changes nothing."""
+    from lessons.errors import InputError
+
+    lesson = make(lesson_id, robot)
+    lesson.tick(0.05)
+    before = lesson.view()
+    nq = lesson.robot.nq
+    attempts = bad_control_values(lesson)
+    attempts += [
+        ("set_control", ("no_such_control", 1.0)),
+        ("set_control", (3, 1.0)),
+        ("press", ("no_such_button",)),
+        ("press", (None,)),
+        ("set_joint", (0, float("nan"))),
+        ("set_joint", (0, "1.0")),
+        ("set_joint", (99, 0.0)),
+        ("set_joint", (-1, 0.0)),
+        ("set_joints", (np.full(nq, np.nan),)),
+        ("set_joints", (np.zeros(nq + 1),)),
+        ("set_joints", ("abc",)),
+        ("set_target", (np.full((4, 4), np.nan),)),
+        ("set_target", (np.eye(3),)),
+        ("set_target", ("abc",)),
+        ("set_target", (np.diag([2.0, 1.0, 1.0, 1.0]),)),  # not a rotation
+        ("set_target", (np.diag([-1.0, -1.0, -1.0, 1.0]),)),  # a reflection
+    ]
+    for method, args in attempts:
+        try:
+            getattr(lesson, method)(*args)
+        except InputError as exc:
+            assert str(exc), (method, args)  # a message for the student
+        else:
+            raise AssertionError(f"{lesson_id}/{robot}: {method}{args!r} was accepted")
+        assert same(lesson.view(), before), (method, args)
+    for dt in (float("nan"), float("inf"), -1.0, "0.1"):
+        try:
+            lesson.tick(dt)  # type: ignore[arg-type]
+        except InputError:
+            pass
+        assert same(lesson.view(), before), ("tick", dt)
+
+
+def arms_carry_the_robot(lesson_id: str, robot: str) -> None:
+    """The view's arms name a geometry the app can rebuild; the student's arm is the
+    lesson's robot (same tip), also after every slider has moved."""
+    from lessons.robots import from_geometry
+
+    lesson = make(lesson_id, robot)
+    for step in range(2):
+        if step:
+            exercise_every_control(lesson)
+        view = lesson.view()
+        names = [a.name for a in view.arms]
+        assert names.count("robot") == 1 and len(set(names)) == len(names), names
+        for arm in view.arms:
+            drawn = from_geometry(*arm.geometry)
+            assert drawn.nq == len(arm.q)
+        (mine,) = [a for a in view.arms if a.name == "robot"]
+        assert mine.geometry == (lesson.robot.name, lesson.robot.link_lengths)
+        tip = from_geometry(*mine.geometry).fk(mine.q)
+        assert np.allclose(tip, lesson.robot.fk(lesson.q), atol=1e-9)
+
+
+PROPERTIES = (
+    every_control_and_tick,
+    nan_walk,
+    random_postures,
+    bad_input_changes_nothing,
+    arms_carry_the_robot,
+)

@@ -9,22 +9,20 @@ from typing import Any
 
 import numpy as np
 import pytest
-from lesson_checks import assert_finite, bad_control_values, exercise_every_control, make, same
+from lesson_checks import make
 
-from lessons import catalog, planar2
+from lessons import planar2
 from lessons.analysis import analyze
 from lessons.control import inverse_rates, nullspace_projector
 from lessons.errors import InputError, SingularJacobianError
 from lessons.expr import parse_vector
-from lessons.framework import Button, Choice, Lesson, Slider, TextField, Toggle
+from lessons.framework import Lesson
 from lessons.topics.nullspace.lesson import OBJECTIVES, WHY
 from lessons.topics.singularity_lock.heatmap import det_heat_map
 from lessons.topics.singularity_lock.lesson import DIRECTIONS, RATE_LIMIT, SIGMA_STOP, STRETCHED
 from lessons.topics.velocity_control.dls_trial import TRIAL_LIMIT, dls_trial
 from lessons.topics.velocity_control.lesson import FREEZE_SIGMA
 
-MINE = ("jacobian-2dof", "singularity-lock", "velocity-control", "nullspace")
-PAIRS = [(i, r) for i in MINE for r in catalog.lesson_class(i).robots]
 RIGHT_J = {
     "j11": "-l1*sin(θ1) - l2*sin(θ1+θ2)",
     "j12": "-l2*sin(θ1+θ2)",
@@ -56,85 +54,8 @@ def planar_target(x: float, y: float) -> np.ndarray:
     return T
 
 
-# -- every lesson, every robot -----------------------------------------------------------
-
-
-@pytest.mark.parametrize(("lesson_id", "robot"), PAIRS)
-def test_smoke_every_robot(lesson_id: str, robot: str) -> None:
-    """Each lesson, with each robot it offers, takes every control and button, ticks and resets."""
-    lesson = make(lesson_id, robot)
-    assert isinstance(lesson, Lesson) and lesson.id == lesson_id and lesson.title
-    info = next(i for i in catalog.infos() if i.id == lesson_id)
-    assert lesson.text.strip() and lesson.goal and robot in info.robots
-    assert_finite(lesson.view())
-    exercise_every_control(lesson)
-    for _ in range(5):
-        lesson.tick(0.05)
-        assert_finite(lesson.view())
-    lesson.reset()
-    assert_finite(lesson.view())
-
-
-@pytest.mark.parametrize(("lesson_id", "robot"), PAIRS)
-def test_random_inputs_never_put_nan_in_a_view(lesson_id: str, robot: str) -> None:
-    """Seeded random valid inputs (controls, postures, targets, ticks) never put NaN into a view."""
-    lesson = make(lesson_id, robot)
-    rng = np.random.default_rng(11)
-    reach = sum(lesson.robot.link_lengths) if lesson.robot.planar else 0.8
-    controls = [c for c in lesson.controls() if not isinstance(c, Button | TextField)]
-    for step in range(40):
-        c = controls[int(rng.integers(len(controls)))]
-        if isinstance(c, Slider):
-            lesson.set_control(c.name, float(rng.uniform(c.min, c.max)))
-        elif isinstance(c, Toggle):
-            lesson.set_control(c.name, bool(rng.integers(2)))
-        elif isinstance(c, Choice):
-            lesson.set_control(c.name, c.options[int(rng.integers(len(c.options)))])
-        if step % 7 == 0:
-            bounds = [lesson.robot.lower, lesson.robot.upper]
-            lesson.set_joints(bounds[step % 2] if step % 14 == 0 else rng.uniform(*bounds))
-        if lesson.target_spec() is not None and step % 5 == 0:
-            T = lesson.target()
-            T[:3, 3] = rng.uniform(-1.5 * reach, 1.5 * reach, 3) * (
-                [1, 1, 0] if robot != "panda" else 1
-            )
-            lesson.set_target(T)
-        lesson.tick(1 / 30)
-        assert_finite(lesson.view())
-
-
-@pytest.mark.parametrize(("lesson_id", "robot"), PAIRS)
-def test_bad_inputs_raise_and_change_nothing(lesson_id: str, robot: str) -> None:
-    """NaN, inf, strings, out-of-range values and unknown names raise InputError, view unchanged."""
-    lesson = make(lesson_id, robot)
-    lesson.tick(0.05)
-    before = lesson.view()
-    attempts = bad_control_values(lesson)
-    attempts += [
-        ("set_control", ("no_such_control", 1.0)),
-        ("set_control", (3, 1.0)),
-        ("press", ("no_such_button",)),
-        ("press", (None,)),
-        ("set_joint", (0, float("nan"))),
-        ("set_joint", (0, "1.0")),
-        ("set_joint", (99, 0.0)),
-        ("set_joints", (np.full(lesson.robot.nq, np.nan),)),
-        ("set_joints", (np.zeros(lesson.robot.nq + 1),)),
-        ("set_joints", ("abc",)),
-        ("tick", (float("nan"),)),
-        ("tick", (-1.0,)),
-        ("tick", ("0.1",)),
-        ("set_target", (np.full((4, 4), np.nan),)),
-        ("set_target", (np.eye(3),)),
-        ("set_target", ("abc",)),
-        ("set_target", (planar_target(50.0, 0.0),)),  # far outside any workspace
-        ("set_target", (np.diag([2.0, 1.0, 1.0, 1.0]),)),  # not a rotation
-        ("set_target", (np.diag([-1.0, -1.0, -1.0, 1.0]),)),  # a reflection
-    ]
-    for method, args in attempts:
-        with pytest.raises(InputError):
-            getattr(lesson, method)(*args)
-        assert same(lesson.view(), before), (method, args)
+# The generic properties (every control, NaN walk, bad input changes nothing) run over
+# every catalog lesson × robot in tests/test_lesson_properties.py.
 
 
 # -- 1. jacobian-2dof --------------------------------------------------------------------

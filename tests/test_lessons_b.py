@@ -8,20 +8,16 @@ from typing import Any
 
 import numpy as np
 import pytest
-from lesson_checks import assert_finite, bad_control_values, exercise_every_control, make, same
+from lesson_checks import assert_finite, make
 
-from lessons import catalog
 from lessons.analysis import analyze
 from lessons.control import simulated_factor
 from lessons.errors import InputError
-from lessons.framework import Lesson, View
+from lessons.framework import View
 from lessons.topics.manipulability.lesson import JOINT_SCALE
 from lessons.topics.manipulability.planar_extremes import planar_extremes
 from lessons.topics.screw_axes import FRAMES, PICK, QUIZ, adjoint, screw_axis_line
 from lessons.topics.task_space_control import DT_EXERCISE, MAX_STEPS_PER_TICK
-
-MINE = ("manipulability", "task-space-control", "screw-axes")
-PAIRS = [(i, r) for i in MINE for r in catalog.lesson_class(i).robots]
 
 
 def overlay(view: View, name: str) -> Any:
@@ -36,69 +32,8 @@ def check(view: View, name: str) -> Any:
     return next(c for c in view.checks if c.name == name)
 
 
-# -- every lesson, every robot -----------------------------------------------------------
-
-
-@pytest.mark.parametrize(("lesson_id", "robot"), PAIRS)
-def test_smoke_every_robot(lesson_id: str, robot: str) -> None:
-    """Each lesson opens with each robot it offers, takes every declared control and button,
-    ticks, and every view stays finite."""
-    lesson = make(lesson_id, robot)
-    assert isinstance(lesson, Lesson) and lesson.id == lesson_id and lesson.title
-    assert_finite(lesson.view())
-    exercise_every_control(lesson)
-    if lesson_id == "task-space-control":
-        lesson.set_control("run", True)
-    for _ in range(5):
-        lesson.tick(0.05)
-        assert_finite(lesson.view())
-    lesson.reset()
-    assert_finite(lesson.view())
-
-
-@pytest.mark.parametrize(("lesson_id", "robot"), PAIRS)
-def test_random_postures_finite(lesson_id: str, robot: str) -> None:
-    """Views at random postures (and at the joint limits) contain no NaN or inf."""
-    lesson = make(lesson_id, robot)
-    rng = np.random.default_rng(7)
-    for q in [lesson.robot.lower, lesson.robot.upper] + [
-        lesson.robot.random_configuration(rng) for _ in range(5)
-    ]:
-        lesson.set_joints(q)
-        assert_finite(lesson.view())
-
-
-@pytest.mark.parametrize(("lesson_id", "robot"), PAIRS)
-def test_bad_inputs_raise_and_change_nothing(lesson_id: str, robot: str) -> None:
-    """NaN, inf, strings, out-of-range values and unknown names raise InputError and leave
-    the view exactly as it was."""
-    lesson = make(lesson_id, robot)
-    before = lesson.view()
-    attempts = bad_control_values(lesson)
-    attempts += [
-        ("set_control", ("no_such_control", 1.0)),
-        ("set_control", (3, 1.0)),
-        ("press", ("no_such_button",)),
-        ("set_joint", (0, float("nan"))),
-        ("set_joint", (0, "1.0")),
-        ("set_joint", (99, 0.0)),
-        ("set_joints", (np.full(lesson.robot.nq, np.nan),)),
-        ("set_joints", (np.zeros(lesson.robot.nq + 1),)),
-        ("set_joints", ("abc",)),
-        ("tick", (float("nan"),)),
-        ("tick", (-1.0,)),
-        ("set_target", (np.full((4, 4), np.nan),)),
-        ("set_target", (np.eye(3),)),
-        ("set_target", ("abc",)),
-        ("set_target", (np.diag([2.0, 1.0, 1.0, 1.0]),)),  # not a rotation
-        ("set_target", (np.diag([-1.0, -1.0, -1.0, 1.0]),)),  # a reflection
-    ]
-    for method, args in attempts:
-        if method == "tick" and lesson_id != "task-space-control":
-            continue  # the base tick ignores its argument and changes nothing
-        with pytest.raises(InputError):
-            getattr(lesson, method)(*args)
-        assert same(lesson.view(), before), (method, args)
+# The generic properties (every control, NaN walk, bad input changes nothing) run over
+# every catalog lesson × robot in tests/test_lesson_properties.py.
 
 
 # -- 5. manipulability -------------------------------------------------------------------
@@ -641,10 +576,3 @@ def test_lessons_b_import_no_viser() -> None:
     ):
         assert "import viser" not in inspect.getsource(module)
         assert "from viser" not in inspect.getsource(module)
-
-
-def test_catalog_ids_and_text() -> None:
-    """Each lesson is registered under its id with a title, goal and markdown text."""
-    for lesson_id, robot in PAIRS:
-        cls = catalog.lesson_class(lesson_id)
-        assert cls.id == lesson_id and cls.goal and len(cls.text) > 200 and robot in cls.robots

@@ -14,7 +14,7 @@
 The names a lesson author needs are importable from here.
 """
 
-from lessons.framework.base import Lesson, LessonInfo
+from lessons.framework.base import Lesson
 from lessons.framework.formatting import fmt, fmt_matrix, fmt_number, fmt_vector
 from lessons.framework.history import History
 from lessons.framework.inputs import TEXT_MAX_LENGTH, as_float, as_transform, control_value
@@ -66,7 +66,6 @@ __all__ = [
     "Image",
     "LENGTH_RANGE",
     "Lesson",
-    "LessonInfo",
     "LinkLengthsLesson",
     "Message",
     "Overlay",

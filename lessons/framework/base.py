@@ -27,7 +27,7 @@ from __future__ import annotations
 import abc
 import time
 from collections.abc import Callable, Mapping
-from dataclasses import dataclass, field, replace
+from dataclasses import replace
 from typing import Any, ClassVar, final
 
 import numpy as np
@@ -303,13 +303,3 @@ class Lesson(abc.ABC):
             checks=checks,
             target=self.target(),
         )
-
-
-@dataclass
-class LessonInfo:
-    """Picker entry: id, title, goal, robots offered."""
-
-    id: str
-    title: str
-    goal: str
-    robots: tuple[str, ...] = field(default_factory=tuple)
