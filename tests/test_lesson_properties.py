@@ -17,7 +17,7 @@ from lesson_checks import PROPERTIES, catalog_pairs, planar_target
 from lessons import catalog
 from lessons.errors import InputError
 from lessons.framework import Arrow, Button, Choice, Lesson, Slider, TargetSpec, Toggle
-from lessons.framework.inputs import as_transform, control_value
+from lessons.framework.inputs import as_transform
 
 PAIRS = catalog_pairs()
 
@@ -76,13 +76,16 @@ class ToyLesson(Lesson):
             Button("home", "target home"),
         )
 
-    def set_control(self, name: str, value: Any) -> None:
-        v = control_value(self.controls(), name, value)
-        setattr(self, name, v)
+    def setters(self):
+        return {name: self.assign(name) for name in ("scale", "show", "color")}
 
-    def press(self, name: str) -> None:
-        if name != "home":
-            raise InputError(f"unknown button {name!r}")
+    def actions(self):
+        return {"home": self.home}
+
+    def check_names(self):
+        return ()
+
+    def home(self) -> None:
         self.T_target = self.robot.fk(self.robot.neutral())
 
     def target_spec(self) -> TargetSpec:
@@ -103,15 +106,12 @@ class ToyLesson(Lesson):
 
 
 class SloppyToy(ToyLesson):
-    """Takes any number for its slider: the generic properties must catch it."""
+    """Takes any target, unchecked: the generic properties must catch it."""
 
     id = "sloppy-toy"
 
-    def set_control(self, name: str, value: Any) -> None:
-        if name == "scale":
-            self.scale = float(value) if isinstance(value, int | float) else self.scale
-            return
-        super().set_control(name, value)
+    def set_target(self, T_world_target: Any) -> None:
+        self.T_target = np.array(T_world_target, dtype=float).reshape(4, 4)
 
 
 def _register(monkeypatch: pytest.MonkeyPatch, cls: type[Lesson]) -> None:
