@@ -110,6 +110,7 @@ class ArmDrawer:
             self.frames
         )
         self.meshes: list[viser.MeshHandle] = []
+        self._drawn_q: bytes | None = None  # the q whose poses were sent last
         self._add_meshes(meshes, color, opacity)
 
     def _add_meshes(
@@ -136,6 +137,7 @@ class ArmDrawer:
         if robot.model.njoints != len(self.paths):
             raise ValueError(f"{robot!r} does not fit the joint tree of {self.robot!r}")
         self.robot = robot
+        self._drawn_q = None
         for handle in self.meshes:
             handle.remove()
         self.meshes = []
@@ -147,11 +149,15 @@ class ArmDrawer:
         Returns:
             The number of pose messages sent (0 when nothing moved, or ``q`` is invalid).
         """
+        key = np.asarray(q, dtype=float).tobytes()
+        if key == self._drawn_q:  # the same q as last time: no kinematics, nothing to send
+            return 0
         try:
             poses = self.robot.joint_local_poses(q)
         except ValueError as exc:
             log.warning("not drawing arm at an invalid q: %s", exc)
             return 0
+        self._drawn_q = key
         sent = 0
         for i, T in enumerate(poses):
             quat, position = tuple(wxyz(T[:3, :3]).tolist()), tuple(T[:3, 3].tolist())

@@ -51,7 +51,9 @@ import math
 import multiprocessing as mp
 import os
 import re
+import shutil
 import signal
+import socket
 import statistics
 import subprocess
 import sys
@@ -67,7 +69,9 @@ import zstandard
 ROOT = Path(os.environ.get("TUTOR_ROOT", Path(__file__).resolve().parents[1]))
 sys.path.insert(0, str(ROOT / "tests"))
 
-from wsclient import TutorClient, decode_frame  # noqa: E402
+import viser  # noqa: E402
+import websockets  # noqa: E402
+from wsclient import CAMERA, TutorClient, decode_frame  # noqa: E402
 
 PYTHON = sys.executable
 CASES = (  # every lesson with a target, every robot it offers
@@ -131,6 +135,63 @@ def start_server(
         time.sleep(0.05)
     proc.kill()
     raise RuntimeError(f"the app did not print its URL:\n{log.read_text()[-2000:]}")
+
+
+def free_port() -> int:
+    with socket.socket() as sock:
+        sock.bind(("127.0.0.1", 0))
+        return int(sock.getsockname()[1])
+
+
+def start_nginx_class(
+    lesson: str, robot: str, tmp: Path, backends: int
+) -> tuple[list[subprocess.Popen], int, subprocess.Popen]:
+    """``backends`` × ``serve --workers 1`` on one database, nginx in front (the tested
+    ``deploy/`` template, sticky by client address); returns (backends, port, nginx)."""
+    sys.path.insert(0, str(ROOT / "deploy"))
+    import render_nginx_conf  # noqa: PLC0415
+
+    procs, ports = [], []
+    for i in range(backends):
+        log = tmp / f"backend-{i}.log"
+        out = log.open("w")
+        procs.append(
+            subprocess.Popen(
+                [PYTHON, "-m", "app", "serve", "--workers", "1", "--no-code"]
+                + ["--host", "127.0.0.1", "--port", "0", "--lesson", lesson, "--robot", robot]
+                + ["--db", str(tmp / "progress.sqlite3")],
+                cwd=ROOT,
+                stdout=out,
+                stderr=subprocess.STDOUT,
+                text=True,
+            )
+        )
+        deadline = time.monotonic() + 120
+        while not (m := re.search(r"serving at http://127\.0\.0\.1:(\d+)/", log.read_text())):
+            if time.monotonic() > deadline or procs[-1].poll() is not None:
+                raise RuntimeError(f"backend {i} did not start:\n{log.read_text()[-2000:]}")
+            time.sleep(0.05)
+        ports.append(int(m.group(1)))
+    port = free_port()
+    conf = tmp / "nginx.conf"
+    conf.write_text(
+        render_nginx_conf.render(f"127.0.0.1:{port}", [f"127.0.0.1:{p}" for p in ports])
+    )
+    nginx = shutil.which("nginx") or "/usr/sbin/nginx"
+    proxy = subprocess.Popen(
+        [nginx, "-c", str(conf), "-p", f"{tmp}/", "-e", str(tmp / "error.log")]
+        + ["-g", "daemon off;"],
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.STDOUT,
+    )
+    deadline = time.monotonic() + 15
+    while True:
+        with contextlib.suppress(OSError), socket.create_connection(("127.0.0.1", port), 0.5):
+            break
+        if time.monotonic() > deadline or proxy.poll() is not None:
+            raise RuntimeError("nginx did not start")
+        time.sleep(0.05)
+    return procs, port, proxy
 
 
 def stop_server(proc: subprocess.Popen) -> None:
@@ -241,7 +302,7 @@ class Student(TutorClient):
 
 
 async def connect_student(
-    port: int, case: str, run: bool, join: bool, index: int, switch: bool
+    port: int, case: str, run: bool, join: bool, index: int, switch: bool, source: str = ""
 ) -> Student:
     """A student whose arm and target have arrived; ``run``: switch the closed loop on.
 
@@ -249,7 +310,17 @@ async def connect_student(
     lesson and robot with the dropdowns (a mixed class).
     """
     lesson, robot = case.split(":")
-    student = await Student.connect(port)
+    if source:  # its own 127.x address (nginx routes by client address)
+        ws = await websockets.connect(
+            f"ws://127.0.0.1:{port}",
+            subprotocols=[f"viser-v{viser.__version__}"],  # type: ignore[list-item]
+            max_size=None,
+            local_addr=(source, 0),
+        )
+        student = Student(ws)
+        await student.send(CAMERA)
+    else:
+        student = await Student.connect(port)
     assert isinstance(student, Student)
     student.for_robot(robot)
     if join:
@@ -297,6 +368,7 @@ class Job:
     join: bool
     switch: bool
     offset: int  # index of its first student in the class (names)
+    sources: bool = False  # each student from its own 127.x address
 
 
 def worker(conn: Any, job: Job) -> None:
@@ -308,9 +380,9 @@ async def _worker(conn: Any, job: Job) -> None:
     n = len(job.cases)
 
     def connect(i: int) -> Any:
-        return connect_student(
-            job.port, job.cases[i], job.run, job.join, job.offset + i, job.switch
-        )
+        k = job.offset + i
+        source = f"127.0.{1 + k // 250}.{1 + k % 250}" if job.sources else ""
+        return connect_student(job.port, job.cases[i], job.run, job.join, k, job.switch, source)
 
     loop = asyncio.get_running_loop()
 
@@ -376,6 +448,7 @@ class Row:
     other_cpu: float = math.nan  # everything else on the machine (other users' jobs)
     rss: float = math.nan
     per_student: float = math.nan
+    proxy_cpu: float = math.nan  # nginx (with --nginx)
 
 
 def percentile(values: list[float], p: float) -> float:
@@ -390,10 +463,17 @@ def run(case: str, k: int, mode: str, args: argparse.Namespace) -> Row:
     first = CASES[0] if case == "mixed" else case
     lesson, robot = first.split(":")
     with tempfile.TemporaryDirectory() as tmp:
+        if args.nginx:
+            procs, port, proxy = start_nginx_class(lesson, robot, Path(tmp), args.nginx)
+            try:
+                return _measure(procs, port, case, k, mode, args, proxy)
+            finally:
+                for p in [proxy, *procs]:
+                    stop_server(p)
         profile = str(Path(args.profile).resolve() / f"{case}-{k}") if args.profile else ""
         proc, port = start_server(lesson, robot, Path(tmp) / "server.log", args.workers, profile)
         try:
-            return _measure(proc, port, case, k, mode, args)
+            return _measure([proc], port, case, k, mode, args)
         finally:
             stop_server(proc)
 
@@ -401,11 +481,11 @@ def run(case: str, k: int, mode: str, args: argparse.Namespace) -> Row:
 class _Server:
     """The server's processes (one, or the parent and its workers): CPU and memory."""
 
-    def __init__(self, pid: int) -> None:
-        self.root = psutil.Process(pid)
+    def __init__(self, pids: list[int]) -> None:
+        self.roots = [psutil.Process(pid) for pid in pids]
 
     def procs(self) -> list[psutil.Process]:
-        return [self.root, *self.root.children(recursive=True)]
+        return [p for r in self.roots for p in (r, *r.children(recursive=True))]
 
     def cpu(self) -> float:
         total = 0.0
@@ -423,9 +503,17 @@ class _Server:
 
 
 def _measure(
-    proc: subprocess.Popen, port: int, case: str, k: int, mode: str, a: argparse.Namespace
+    servers: list[subprocess.Popen],
+    port: int,
+    case: str,
+    k: int,
+    mode: str,
+    a: argparse.Namespace,
+    proxy: subprocess.Popen | None = None,
 ) -> Row:
-    server = _Server(proc.pid)
+    proc = servers[0]
+    server = _Server([p.pid for p in servers])
+    nginx = _Server([proxy.pid] if proxy is not None else [])
     procs = max(1, min(a.procs, k))
     shares = [k // procs + (1 if i < k % procs else 0) for i in range(procs)]
     ctx = mp.get_context("spawn")
@@ -436,9 +524,9 @@ def _measure(
         cases = tuple(
             CASES[(offset + j) % len(CASES)] if case == "mixed" else case for j in range(n)
         )
-        job = Job(
-            port, cases, i == 0, a.batch, mode == "drag", a.workers > 0, case == "mixed", offset
-        )
+        join = a.workers > 0 or a.nginx > 0
+        drag, mixed = mode == "drag", case == "mixed"
+        job = Job(port, cases, i == 0, a.batch, drag, join, mixed, offset, a.nginx > 0)
         offset += n
         w = ctx.Process(target=worker, args=(theirs, job))
         w.start()
@@ -459,11 +547,11 @@ def _measure(
         for p in pipes:
             p.send((mode, t_start, t_end, t_count))
         time.sleep(max(0.0, t_count - time.perf_counter()))
-        cpu0, w0, all0 = server.cpu(), time.perf_counter(), _busy()
+        cpu0, w0, all0, proxy0 = server.cpu(), time.perf_counter(), _busy(), nginx.cpu()
         if a.profile:
             os.kill(proc.pid, signal.SIGUSR1)
         time.sleep(max(0.0, t_end - time.perf_counter()))
-        cpu1, w1, all1 = server.cpu(), time.perf_counter(), _busy()
+        cpu1, w1, all1, proxy1 = server.cpu(), time.perf_counter(), _busy(), nginx.cpu()
         if a.profile:
             os.kill(proc.pid, signal.SIGUSR2)
         rss = server.rss()
@@ -486,7 +574,10 @@ def _measure(
         dropped=sum(r.dropped for r in results),
         server_cpu=100 * (cpu1 - cpu0) / (w1 - w0),
         client_cpu=100 * sum(r.cpu for r in results) / window,
-        other_cpu=100 * ((all1 - all0) - (cpu1 - cpu0) - sum(r.cpu for r in results)) / (w1 - w0),
+        other_cpu=100
+        * ((all1 - all0) - (cpu1 - cpu0) - (proxy1 - proxy0) - sum(r.cpu for r in results))
+        / (w1 - w0),
+        proxy_cpu=100 * (proxy1 - proxy0) / (w1 - w0) if proxy is not None else math.nan,
         rss=rss / 2**20,
         per_student=(rss - rss1) / 2**20 / (connected - 1) if connected > 1 else math.nan,
     )
@@ -521,10 +612,12 @@ def table(rows: list[Row], args: argparse.Namespace) -> str:
     head = (
         "| case | students | p50 latency [ms] | p99 latency [ms] | updates/s min "
         "| updates/s median | got none | server CPU [%] | server RSS [MiB] | MiB / student "
-        "| client CPU [%] "
-        "| other CPU [%] |\n|:--|:--|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|"
+        "| client CPU [%] | nginx CPU [%] "
+        "| other CPU [%] |\n|:--|:--|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|"
     )
     served = f"`serve --workers {args.workers}`" if args.workers else "one process"
+    if args.nginx:
+        served = f"nginx in front of {args.nginx} × `serve --workers 1`"
     lines = [
         f"{time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())}; server: {served}; "
         f"drags at {RATE:g} Hz for {args.seconds:g} s "
@@ -539,7 +632,8 @@ def table(rows: list[Row], args: argparse.Namespace) -> str:
         lines.append(
             f"| {r.case} | {r.label} | {f(r.lat_p50)} | {f(r.lat_p99)} | {f(r.ups_min, 1)} "
             f"| {f(r.ups_median, 1)} | {got_none} | {f(r.server_cpu)} | {f(r.rss)} "
-            f"| {f(r.per_student, 2)} | {f(r.client_cpu)} | {f(r.other_cpu)} |"
+            f"| {f(r.per_student, 2)} | {f(r.client_cpu)} | {f(r.proxy_cpu)} "
+            f"| {f(r.other_cpu)} |"
         )
     return "\n".join(lines)
 
@@ -554,6 +648,9 @@ def main() -> int:
         help="lesson:robot pairs (lessons with a target) and/or 'mixed', comma-separated",
     )
     p.add_argument("--workers", type=int, default=0, help="0: one process; N: serve --workers N")
+    p.add_argument(
+        "--nginx", type=int, default=0, help="N: nginx (deploy/) in front of N serve backends"
+    )
     p.add_argument("--seconds", type=float, default=9.0, help="length of each run")
     p.add_argument("--warmup", type=float, default=1.0, help="first seconds not counted")
     p.add_argument("--settle", type=float, default=2.0, help="pause after connecting")

@@ -9,9 +9,10 @@ panel diffing, viser handle writes) — and viser's serialisation of what was qu
 (``Message.as_serializable_dict`` + msgpack, as its sender does per frame). CPU time of
 this thread only, so other jobs on the machine barely change it.
 
-Run: ``python bench/step_cost.py [--steps 300] [--dt 0.0667] [--load 0,1]``; ``--load``
-sets the scheduler load the session sees (1: a full class, the smallest simulation
-budget per frame).
+Run: ``python bench/step_cost.py [--steps 300] [--dt 0.0667] [--load 0,1] [--repeat 3]``;
+``--load`` sets the scheduler load the session sees (1: a full class, the smallest
+simulation budget per frame); each number is the minimum over ``--repeat`` runs (the
+machine's other jobs only ever add time).
 """
 
 from __future__ import annotations
@@ -151,6 +152,7 @@ def main() -> int:
     p.add_argument("--steps", type=int, default=300)
     p.add_argument("--dt", type=float, default=1 / 15, help="wall seconds between frames")
     p.add_argument("--load", default="0,1", help="scheduler loads to measure at")
+    p.add_argument("--repeat", type=int, default=3, help="runs per number (the minimum)")
     a = p.parse_args()
     shared_server = viser.ViserServer(host="127.0.0.1", port=0, verbose=False)
     shared = SharedRobots(shared_server.scene)
@@ -160,16 +162,17 @@ def main() -> int:
         f"budget {getattr(session_mod, 'SIM_BUDGET', '(none)')}\n"
     )
     print(
-        "| case | load | input+tick | view | render | serialise | total | sim s/frame |\n"
-        "|:--|--:|--:|--:|--:|--:|--:|--:|"
+        "| case | load | input+tick | view | render | serialise | total | sim s/frame "
+        "| frames moving the arm |\n|:--|--:|--:|--:|--:|--:|--:|--:|--:|"
     )
     for case in a.cases.split(","):
         for load in [float(x) for x in a.load.split(",")]:
-            r = measure(case, a.steps, a.dt, load, shared)
+            runs = [measure(case, a.steps, a.dt, load, shared) for _ in range(a.repeat)]
+            r = {k: min(x[k] for x in runs) for k in runs[0]}
             print(
                 f"| {case} | {load:g} | {r['input+tick']:.2f} | {r['view']:.2f} "
                 f"| {r['render']:.2f} | {r['serialise']:.2f} | {r['total']:.2f} "
-                f"| {r['sim per frame']:.3f} |",
+                f"| {r['sim per frame']:.3f} | {100 * r['frames with poses']:.0f} % |",
                 flush=True,
             )
     shared_server.stop()
