@@ -33,6 +33,7 @@ _MODULES: dict[str, str] = {
     "manipulability": "lessons.topics.manipulability",
     "task-space-control": "lessons.topics.task_space_control",
     "screw-axes": "lessons.topics.screw_axes",
+    "minimum-norm": "lessons.topics.minimum_norm",
 }
 
 

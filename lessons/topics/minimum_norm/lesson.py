@@ -1,0 +1,338 @@
+r"""Lesson ``minimum-norm``: the pseudoinverse's two promises, tested by the student.
+
+Seed 001 §2: :math:`\dot\theta = J^{+}\nu_d` is the minimum-norm solution of the
+least-squares problem :math:`\min \lVert\dot\theta\rVert^2` subject to
+:math:`J\dot\theta \approx \nu_d`. On the 3-link planar arm (J is 2×3) the student tries
+other joint rates :math:`J^{+}\nu + N\dot\theta_0` (same tip velocity) and finds none
+shorter; stretched (rank 1), no θ̇ at all reaches ν and :math:`J^{+}\nu` leaves the smallest
+error :math:`\lVert(I - JJ^{+})\nu\rVert`.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable
+from dataclasses import replace
+from typing import Any
+
+import numpy as np
+
+from lessons.control import pinv_rates
+from lessons.errors import InputError
+from lessons.expr import parse_vector
+from lessons.framework import (
+    Array,
+    Arrow,
+    Button,
+    Choice,
+    Control,
+    Lesson,
+    Message,
+    Overlay,
+    Plot,
+    Readout,
+    Series,
+    Slider,
+    TextField,
+    View,
+    control_value,
+    fmt,
+)
+from lessons.topics.minimum_norm.least_squares import (
+    best_residual,
+    family_norm,
+    null_direction,
+    projected_rates,
+    residual,
+)
+from lessons.topics.minimum_norm.predictions import diagnose_norm, diagnose_residual
+from lessons.topics.typed_number import read_number
+
+S_PREDICT = 0.5  # rad/s: the null-space amount whose ‖θ̇‖ the student predicts
+TRY_MODES = ("θ̇₀, projected: θ̇ = J⁺ν + Nθ̇₀", "θ̇ itself, as typed")
+MAX_TRIES = 12
+UNITS = r"rad/s|m/s"
+S_GRID = np.linspace(-1.0, 1.0, 81)
+ARROW_SCALE = 2.0  # m drawn per m/s
+
+
+class MinimumNorm(Lesson):
+    """Try joint rates that give the same tip velocity; none is shorter than J⁺ν."""
+
+    id = "minimum-norm"
+    title = "Minimum norm and least squares"
+    goal = "Find out for yourself that J⁺ν is the smallest θ̇ giving ν, and the best one when ν is out of reach."  # noqa: E501
+    robots = ("planar3",)
+    text = r"""
+The tip is commanded a velocity **ν** (green arrow; the ν sliders). The 3-link arm has one
+joint more than the tip's (x, y) needs, so infinitely many joint rates give the same ν:
+**θ̇ = J⁺ν + N θ̇₀**, N = I − J⁺J, θ̇₀ anything. The orange arrow is Jθ̇ for the θ̇ you pick.
+
+**Do.**
+1. Move **s**: θ̇ = J⁺ν + s·n (n the unit null direction of J). The orange arrow stays on
+   the green one; ‖θ̇‖ (readout, and the curve in the plot) is smallest at s = 0.
+2. Type a θ̇₀ of your own (3 numbers, rad/s) and submit it (**Check: try joint rates**):
+   the tutor builds J⁺ν + Nθ̇₀ and compares its length with ‖J⁺ν‖. Try at least three.
+   Can you beat J⁺ν?
+   Switch the mode to "θ̇ itself" to try any θ̇ at all: then Jθ̇ misses ν, or is longer.
+3. Press **stretch the arm**: now J has rank 1 and the tip cannot move along the arm.
+   No θ̇ reaches ν any more; J⁺ν still gives the *least-squares* best,
+   the smallest ‖Jθ̇ − ν‖.
+
+**Predict, then verify.** Before you move s: with ‖J⁺ν‖ from the panel, what will
+‖J⁺ν + 0.5·n‖ be? Stretched: what is the smallest tip-velocity error any θ̇ can reach?
+"""
+
+    def __init__(self, robot: str | None = None, clock: Callable[[], float] = time.monotonic):
+        super().__init__(robot, clock)
+        self.nu = np.array([0.3, 0.1])  # (2,) commanded tip velocity, m/s
+        self.s = 0.0
+        self.try_mode = TRY_MODES[0]
+        self.try_text = self.norm_answer = self.residual_answer = ""
+        self.tries: list[tuple[float, float, float, float]] = []  # ‖θ̇‖, ‖J⁺ν‖, err, best err
+        self.last_try: Array | None = None  # (3,) θ̇ of the last try
+        self.revealed: set[str] = set()  # predictions made: their answers are now shown
+
+    # -- declarations ---------------------------------------------------------------------
+    def controls(self) -> tuple[Control, ...]:
+        """ν, s, the try field, the stretch button and the two predictions."""
+        return (
+            Slider("vx", "ν_x", -0.5, 0.5, 0.01, float(self.nu[0]), "m/s", "command ν"),
+            Slider("vy", "ν_y", -0.5, 0.5, 0.01, float(self.nu[1]), "m/s", "command ν"),
+            Slider("s", "s: θ̇ = J⁺ν + s·n", -1.0, 1.0, 0.01, self.s, "rad/s", "command ν"),
+            Button("stretch", "stretch the arm (singular)", "command ν"),
+            Choice("try_mode", "your numbers are", TRY_MODES, self.try_mode, "try"),
+            TextField("try", "try joint rates", self.try_text, "e.g. 0.2, -0.1, 0.3", "try"),
+            TextField(
+                "predict_norm",
+                f"predict ‖J⁺ν + {S_PREDICT:g}·n‖",
+                self.norm_answer,
+                "rad/s",
+                "exercises",
+            ),
+            TextField(
+                "predict_residual",
+                "stretched: smallest ‖Jθ̇ − ν‖",
+                self.residual_answer,
+                "m/s",
+                "exercises",
+            ),
+        )
+
+    def check_names(self) -> tuple[tuple[str, str], ...]:
+        """The activity and the two predictions."""
+        return (
+            ("tries", "tried three null-space motions: none shorter than J⁺ν"),
+            ("predict_norm", f"predicted ‖J⁺ν + {S_PREDICT:g}·n‖"),
+            ("predict_residual", "predicted the least-squares error when stretched"),
+        )
+
+    # -- inputs ---------------------------------------------------------------------------
+    def set_control(self, name: str, value: Any) -> None:
+        """Set one control; :class:`InputError` and no change on a bad value. Submitted text
+        is tried (``try``) or checked (the predictions) at once."""
+        value = control_value(self.controls(), name, value)
+        if name in ("vx", "vy"):
+            self.nu[0 if name == "vx" else 1] = float(value)
+        elif name == "s":
+            self.s = float(value)
+        elif name == "try_mode":
+            self.try_mode = str(value)
+        elif name == "try":
+            self.try_text = str(value)
+            self._try()
+        elif name == "predict_norm":
+            self.norm_answer = str(value)
+            self._check_norm()
+        else:
+            self.residual_answer = str(value)
+            self._check_residual()
+
+    def press(self, name: str) -> None:
+        """``stretch``: θ2 = θ3 = 0, the arm straight (J has rank 1)."""
+        if name != "stretch":
+            raise InputError(f"unknown button {name!r}")
+        self.set_joints([self.q[0], 0.0, 0.0])
+
+    # -- the math at the current posture ------------------------------------------------
+    def jacobian(self) -> Array:
+        """J (2, 3): the tip's (vx, vy) rows."""
+        return self.robot.task_jacobian(self.q)
+
+    def qdot(self) -> Array:
+        """θ̇ = J⁺ν + s·n (3,) for the slider s."""
+        J = self.jacobian()
+        n = null_direction(J)
+        return pinv_rates(J, self.nu) + (self.s * n if n is not None else 0.0)
+
+    # -- the activity and the exercises ---------------------------------------------------
+    def _try(self) -> None:
+        J = self.jacobian()
+        try:
+            numbers = parse_vector(self.try_text, self.robot.nq)
+        except InputError as exc:
+            self.pass_check("tries", False, f"Could not read your joint rates: {exc}.")
+            return
+        projected = self.try_mode == TRY_MODES[0]
+        qdot, null_part = projected_rates(J, self.nu, numbers) if projected else (numbers, None)
+        norm, norm_pinv = float(np.linalg.norm(qdot)), float(np.linalg.norm(pinv_rates(J, self.nu)))
+        err, best = residual(J, qdot, self.nu), best_residual(J, self.nu)
+        self.tries = [*self.tries, (norm, norm_pinv, err, best)][-MAX_TRIES:]
+        self.last_try = qdot
+        if projected:
+            extra = float(np.linalg.norm(null_part)) if null_part is not None else 0.0
+            verdict = (
+                f"θ̇ = J⁺ν + Nθ̇₀ = ({', '.join(fmt(x) for x in qdot)}) rad/s gives the same tip "
+                f"velocity (error {_small(err)} m/s). ‖θ̇‖ = {fmt(norm)} ≥ ‖J⁺ν‖ = "
+                f"{fmt(norm_pinv)}: √({fmt(norm_pinv)}² + ‖Nθ̇₀‖²), ‖Nθ̇₀‖ = {fmt(extra)}."
+            )
+        elif err > best + 1e-9:
+            verdict = (
+                f"Your θ̇ misses ν: ‖Jθ̇ − ν‖ = {fmt(err)} m/s, J⁺ν's error is {fmt(best)}. "
+                "J⁺ν is the least-squares solution: no θ̇ gets closer."
+            )
+        else:
+            verdict = (
+                f"Your θ̇ hits ν as well as J⁺ν does (error {_small(err)}), and ‖θ̇‖ = {fmt(norm)} "
+                f"≥ ‖J⁺ν‖ = {fmt(norm_pinv)}: the difference is null-space motion."
+            )
+        shown = [t for t in self.tries if t[0] > t[1] * (1 + 1e-6) and t[2] <= t[3] + 1e-9]
+        ok = len(shown) >= 3
+        if ok:
+            verdict += (
+                f" {len(shown)} tries with the same tip velocity, none shorter than J⁺ν: "
+                "it is the minimum-norm solution."
+            )
+        else:
+            verdict += f" ({len(shown)} of 3 tries that hit ν and differ from J⁺ν so far.)"
+        self.pass_check("tries", ok, verdict)
+
+    def _check_norm(self) -> None:
+        """The prediction ‖J⁺ν + s·n‖ for s = S_PREDICT (:func:`.predictions.diagnose_norm`)."""
+        try:
+            value = read_number(self.norm_answer, UNITS)
+        except InputError as exc:
+            self.pass_check("predict_norm", False, f"{exc}.")
+            return
+        self.revealed.add("norm")
+        a = float(np.linalg.norm(pinv_rates(self.jacobian(), self.nu)))
+        self.pass_check("predict_norm", *diagnose_norm(value, a, S_PREDICT))
+
+    def _check_residual(self) -> None:
+        """The prediction min ‖Jθ̇ − ν‖ at a singular posture (:func:`.diagnose_residual`)."""
+        J = self.jacobian()
+        a = self.current_analysis()
+        if a.rank == J.shape[0]:
+            self.pass_check(
+                "predict_residual",
+                False,
+                "Press 'stretch the arm' first: here J has full rank, every ν is reachable "
+                "and the smallest error is 0.",
+            )
+            return
+        try:
+            value = read_number(self.residual_answer, UNITS)
+        except InputError as exc:
+            self.pass_check("predict_residual", False, f"{exc}.")
+            return
+        self.revealed.add("residual")
+        u_lost = a.lost_directions[:, 0]  # (2,) along the arm
+        lost = abs(float(u_lost @ self.nu))
+        kept = float(np.linalg.norm(self.nu - (u_lost @ self.nu) * u_lost))
+        self.pass_check("predict_residual", *diagnose_residual(value, lost, kept))
+
+    # -- output ---------------------------------------------------------------------------
+    def overlays(self) -> tuple[Overlay, ...]:
+        """ν (green), Jθ̇ for the slider's θ̇ (orange), and Jθ̇ of the last try (purple)."""
+        tip = self.robot.task_point(self.q)
+        J = self.jacobian()
+        j_qdot = J @ self.qdot()  # (2,): equals ν unless the arm is singular
+        label = "Jθ̇" if np.linalg.norm(j_qdot - self.nu) > 1e-6 else ""
+        out: list[Overlay] = [
+            Arrow("nu", tip, ARROW_SCALE * np.array([*self.nu, 0.0]), (0.1, 0.6, 0.2), "ν"),
+            Arrow("j_qdot", tip, ARROW_SCALE * np.array([*j_qdot, 0.0]), (0.95, 0.55, 0.1), label),
+        ]
+        if self.last_try is not None:
+            v = ARROW_SCALE * np.array([*(J @ self.last_try), 0.0])
+            out.append(Arrow("j_try", tip, v, (0.55, 0.3, 0.75), "J·(your try)"))
+        return tuple(out)
+
+    def readouts(self) -> tuple[Readout, ...]:
+        """‖J⁺ν‖ and the tries; once predicted, θ̇ and ‖θ̇‖ for the slider s and the errors."""
+        J = self.jacobian()
+        a = float(np.linalg.norm(pinv_rates(J, self.nu)))
+        lengths = ", ".join(fmt(t[0]) for t in self.tries[-5:]) or "none yet"
+        out = [
+            Readout("pinv_norm", "‖J⁺ν‖", a, f"{fmt(a)} rad/s"),
+            Readout("arrow_scale", "arrows", ARROW_SCALE, f"1 m/s drawn as {ARROW_SCALE:g} m"),
+            Readout("tries", "your tries: ‖θ̇‖", float(len(self.tries)), lengths),
+        ]
+        if "norm" in self.revealed:
+            qdot = self.qdot()
+            norm, err = float(np.linalg.norm(qdot)), residual(J, qdot, self.nu)
+            text = ", ".join(fmt(x) for x in qdot) + " rad/s"
+            out += [
+                Readout("qdot", "θ̇ = J⁺ν + s·n", norm, text),
+                Readout("qdot_norm", "‖θ̇‖ at this s", norm, f"{fmt(norm)} rad/s"),
+                Readout("tip_error", "‖Jθ̇ − ν‖ at this s", err, f"{_small(err)} m/s"),
+            ]
+        if "residual" in self.revealed:
+            best = best_residual(J, self.nu)
+            out.append(
+                Readout("best_error", "smallest ‖Jθ̇ − ν‖ of any θ̇", best, f"{_small(best)} m/s")
+            )
+        return tuple(out)
+
+    def messages_now(self) -> tuple[Message, ...]:
+        """What to predict next (the answers appear once a prediction is made)."""
+        if "norm" not in self.revealed:
+            return (Message("info", f"Predict ‖J⁺ν + {S_PREDICT:g}·n‖ first (exercises): the "
+                            "‖θ̇‖ readout and its plot appear once you have."),)  # fmt: skip
+        if "residual" not in self.revealed and self.current_analysis().rank < 2:
+            return (Message("info", "Stretched: predict the smallest ‖Jθ̇ − ν‖ before the "
+                            "tutor shows it."),)  # fmt: skip
+        return ()
+
+    def view(self) -> View:
+        """The base view with this lesson's prompt."""
+        return replace(super().view(), messages=self.messages_now())
+
+    def plots(self) -> tuple[Plot, ...]:
+        """‖J⁺ν + s·n‖ over s, and each try against J⁺ν."""
+        a = float(np.linalg.norm(pinv_rates(self.jacobian(), self.nu)))
+        family = Plot(
+            "family",
+            "‖θ̇‖ of θ̇ = J⁺ν + s·n: all give the same tip velocity",
+            "s [rad/s]",
+            S_GRID.copy(),
+            (
+                Series("‖J⁺ν + s·n‖", family_norm(a, S_GRID), (0.95, 0.55, 0.1)),
+                Series("‖J⁺ν‖", np.full(S_GRID.size, a), (0.1, 0.6, 0.2)),
+            ),
+        )
+        shown = (family,) if "norm" in self.revealed else ()
+        if not self.tries:
+            return shown
+        t = np.array(self.tries)  # (k, 4)
+        x = np.arange(1.0, len(self.tries) + 1.0)
+        tries = Plot(
+            "tries",
+            "your tries against J⁺ν",
+            "try",
+            x,
+            (
+                Series("‖θ̇‖ yours", t[:, 0], (0.55, 0.3, 0.75)),
+                Series("‖J⁺ν‖", t[:, 1], (0.1, 0.6, 0.2)),
+                Series("‖Jθ̇ − ν‖ yours", t[:, 2], (0.8, 0.2, 0.2)),
+                Series("‖JJ⁺ν − ν‖", t[:, 3], (0.5, 0.5, 0.5)),
+            ),
+        )
+        return (*shown, tries)
+
+
+def _small(x: float) -> str:
+    """A residual for a person: round-off below 1e-9 shown as 0."""
+    return fmt(x) if x > 1e-9 else "0 (< 1e-9)"
+
+
+LESSON = MinimumNorm

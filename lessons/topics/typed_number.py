@@ -1,0 +1,50 @@
+"""Reading one typed number (a prediction) for the activity lessons, never evaluating code.
+
+A prediction may be written as a plain number or as arithmetic (``sqrt(0.3^2 + 0.5^2)``,
+``2/3``, ``pi/4``), with an optional trailing unit; :func:`lessons.expr.parse` validates it.
+"""
+
+from __future__ import annotations
+
+import math
+import re
+
+from lessons.errors import InputError
+from lessons.expr import ExpressionError, parse
+
+
+def read_number(text: str, units: str = "") -> float:
+    """The value of a typed number or arithmetic expression.
+
+    Args:
+        text: What the student typed (untrusted).
+        units: A regular expression of unit spellings to strip from the end (e.g.
+            ``r"rad/s|1/s"``); matched case-insensitively.
+
+    Returns:
+        A finite float.
+
+    Raises:
+        InputError: With a plain-language reason (empty, not arithmetic, not finite).
+    """
+    if not isinstance(text, str):
+        raise InputError(f"type a number, got {type(text).__name__}")
+    cleaned = text.strip()
+    if units:
+        cleaned = re.sub(rf"\s*({units})\s*$", "", cleaned, flags=re.IGNORECASE).strip()
+    if not cleaned:
+        raise InputError("type a number first")
+    try:
+        value = float(parse(cleaned, variables={}).evaluate({}))
+    except ExpressionError as exc:
+        raise InputError(f"could not read your answer: {exc}") from exc
+    except KeyError as exc:  # unreachable: no variables are allowed
+        raise InputError("use numbers only") from exc
+    if not math.isfinite(value):
+        raise InputError("the answer must be a finite number")
+    return value
+
+
+def close(value: float, expected: float, rtol: float, atol: float = 0.0) -> bool:
+    """Whether ``value`` is within ``max(rtol·|expected|, atol)`` of ``expected`` (inclusive)."""
+    return abs(value - expected) <= max(rtol * abs(expected), atol)

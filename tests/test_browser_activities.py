@@ -1,0 +1,82 @@
+"""The activity lessons in a real browser: type a prediction with the keyboard, press its
+Check button, read the verdict. One server, browser and page for the whole module.
+
+Skipped (with the reason) without Chromium or Playwright, unless ``CI`` is set.
+"""
+
+from __future__ import annotations
+
+import time
+from pathlib import Path
+
+import pytest
+from test_browser import _require_browser, shots
+
+pytestmark = [pytest.mark.browser, pytest.mark.timeout(300)]
+SHOTS = Path("/tmp") / "jacobian-tutor-activities"
+
+
+@pytest.fixture(scope="module")
+def page():
+    """One tutor, one Chromium, one page for every test below."""
+    _require_browser()
+    from playwright.sync_api import sync_playwright
+
+    proc, port = shots.start_server()
+    try:
+        with sync_playwright() as p:
+            browser = shots.launch(p)
+            yield shots.open_page(browser, port)
+            browser.close()
+    finally:
+        shots.stop_server(proc)
+
+
+def open_lesson(page, lesson_id: str) -> None:
+    """Pick the lesson in the page's own picker and wait for its heading."""
+    entry = next(e for e in shots.lesson_entries() if e.id == lesson_id)
+    shots.pick(page, 0, entry.label)
+    page.get_by_role("heading", name=entry.title).first.wait_for(timeout=30_000)
+    shots.dismiss_notifications(page)
+
+
+def submit(page, label: str, text: str, expect: str, timeout: float = 30.0) -> str:
+    """Click the text field ``label``, type ``text``, press its Check button; return the page
+    text once ``expect`` appears in it."""
+    button = page.get_by_role("button", name=f"Check: {label}", exact=True)
+    field = button.locator("xpath=preceding::input[1]")
+    field.click()
+    page.keyboard.press("Control+A")
+    page.keyboard.type(text)
+    button.click()
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        body = page.inner_text("body")
+        if expect in body:
+            return body
+        time.sleep(0.2)
+    raise AssertionError(f"{expect!r} never appeared after typing {text!r} into {label!r}")
+
+
+def screenshot(page, name: str) -> Path:
+    SHOTS.mkdir(parents=True, exist_ok=True)
+    shots.settle(page)
+    path = SHOTS / f"{name}.png"
+    page.screenshot(path=str(path))
+    return path
+
+
+def test_minimum_norm_prediction_and_tries(page):
+    """minimum-norm: a parallel-lengths guess is diagnosed, Pythagoras passes, and three
+    typed null-space tries pass the activity."""
+    open_lesson(page, "minimum-norm")
+    label = "predict ‖J⁺ν + 0.5·n‖"
+    body = submit(page, label, "0.693", "You added the lengths")
+    assert "0 of 3 checks passed" in body
+    body = submit(page, label, "sqrt(0.19348^2 + 0.5^2)", "Right: √(0.193² + 0.5²)")
+    assert "1 of 3 checks passed" in body
+    for k, rates in enumerate(["1, 0, 0", "0.2 -0.4 0.3", "-1, 2, 0.5"]):
+        body = submit(page, "try joint rates", rates, f"{k + 1} of 3 tries" if k < 2 else
+                      "none shorter than J⁺ν: it is the minimum-norm")  # fmt: skip
+    assert "2 of 3 checks passed" in body
+    assert screenshot(page, "minimum-norm").stat().st_size > 20_000

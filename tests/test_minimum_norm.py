@@ -1,0 +1,255 @@
+"""Lesson ``minimum-norm``: the math of J⁺ν (minimum norm, least squares) and the verdicts of
+its activity and predictions, driven as the browser drives them."""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from jacobian_check import assert_jacobian_close, numerical_jacobian
+from lesson_checks import assert_finite, bad_control_values, exercise_every_control, make, same
+
+from lessons.errors import InputError
+from lessons.robots import load
+from lessons.topics.minimum_norm.least_squares import (
+    best_residual,
+    family_norm,
+    null_direction,
+    projected_rates,
+    residual,
+)
+from lessons.topics.minimum_norm.lesson import S_PREDICT
+from lessons.topics.minimum_norm.predictions import diagnose_norm, diagnose_residual
+
+ARM = load("planar3")
+angles = st.floats(-math.pi, math.pi, allow_nan=False)
+speeds = st.floats(-1.0, 1.0, allow_nan=False)
+
+
+def readout(lesson: Any, name: str) -> Any:
+    return next((r for r in lesson.view().readouts if r.name == name), None)
+
+
+def pinv_norm(lesson: Any) -> float:
+    return float(np.linalg.norm(np.linalg.pinv(lesson.jacobian()) @ lesson.nu))
+
+
+# -- the math ----------------------------------------------------------------------------
+
+
+def test_jacobian_matches_finite_differences() -> None:
+    """The (vx, vy) Jacobian the lesson uses is ∂p/∂θ of the planar arm's tip."""
+    rng = np.random.default_rng(3)
+    for _ in range(5):
+        q = ARM.random_configuration(rng)
+        J_num = numerical_jacobian(lambda x: ARM.task_point(x)[:2], q)
+        assert_jacobian_close(ARM.task_jacobian(q), J_num)
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.tuples(angles, angles, angles), st.tuples(speeds, speeds), st.tuples(*[speeds] * 3))
+def test_null_space_rates_never_beat_the_pseudoinverse(q: Any, nu: Any, qdot0: Any) -> None:
+    """Every J⁺ν + Nθ̇₀ gives the same Jθ̇ and ‖θ̇‖² = ‖J⁺ν‖² + ‖Nθ̇₀‖² ≥ ‖J⁺ν‖²."""
+    J = ARM.task_jacobian(np.array(q))
+    qdot, null_part = projected_rates(J, nu, qdot0)
+    base = np.linalg.pinv(J) @ np.array(nu)
+    assert np.allclose(J @ qdot, J @ base, atol=1e-9)
+    assert math.isclose(qdot @ qdot, base @ base + null_part @ null_part, abs_tol=1e-9)
+    assert np.linalg.norm(qdot) >= np.linalg.norm(base) - 1e-12
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.tuples(angles, angles, angles), st.tuples(speeds, speeds), st.tuples(*[speeds] * 3))
+def test_pseudoinverse_is_the_least_squares_solution(q: Any, nu: Any, other: Any) -> None:
+    """No θ̇ has a smaller ‖Jθ̇ − ν‖ than J⁺ν (numpy's lstsq agrees); an equal one is longer."""
+    J = ARM.task_jacobian(np.array(q))
+    best = best_residual(J, nu)
+    x_ls = np.linalg.lstsq(J, np.array(nu), rcond=None)[0]
+    assert math.isclose(best, residual(J, x_ls, nu), abs_tol=1e-9)
+    assert residual(J, other, nu) >= best - 1e-9
+
+
+def test_stretched_worked_example() -> None:
+    """Stretched along x (lengths 1, 0.8, 0.6), ν = (0.3, 0.1): J = [[0, 0, 0], [2.4, 1.4,
+    0.6]], J⁺ν = (2.4, 1.4, 0.6)·0.1/8.08 and the least-squares error is the x part, 0.3."""
+    J = ARM.task_jacobian(np.zeros(3))
+    assert np.allclose(J, [[0, 0, 0], [2.4, 1.4, 0.6]], atol=1e-12)
+    nu = np.array([0.3, 0.1])
+    x = np.array([2.4, 1.4, 0.6]) * 0.1 / 8.08
+    assert np.allclose(np.linalg.pinv(J) @ nu, x)
+    assert math.isclose(best_residual(J, nu), 0.3, rel_tol=1e-9)
+
+
+def test_null_direction_and_family_norm() -> None:
+    """n is a unit vector with J n = 0; ‖J⁺ν + s n‖ equals √(‖J⁺ν‖² + s²) measured."""
+    J = ARM.task_jacobian(ARM.neutral())
+    n = null_direction(J)
+    assert n is not None and math.isclose(np.linalg.norm(n), 1.0) and np.allclose(J @ n, 0)
+    base = np.linalg.pinv(J) @ np.array([0.3, 0.1])
+    for s in (-0.7, 0.0, 0.5):
+        measured = float(np.linalg.norm(base + s * n))
+        assert math.isclose(measured, float(family_norm(np.linalg.norm(base), s)))
+    assert null_direction(np.eye(2)) is None
+
+
+# -- the lesson, every control -----------------------------------------------------------
+
+
+def test_every_control_keeps_the_view_finite() -> None:
+    """Every slider extreme, choice, text and button gives a finite view, stretched too."""
+    lesson = make("minimum-norm")
+    exercise_every_control(lesson)
+    lesson.press("stretch")
+    exercise_every_control(lesson)
+    assert_finite(lesson.view())
+
+
+def test_bad_inputs_raise_and_change_nothing() -> None:
+    """Every bad control value raises InputError and leaves the view unchanged."""
+    lesson = make("minimum-norm")
+    before = lesson.view()
+    for method, args in [*bad_control_values(lesson), ("press", ("nope",))]:
+        with pytest.raises(InputError):
+            getattr(lesson, method)(*args)
+        assert same(lesson.view(), before), (method, args)
+
+
+# -- the activity: tries -----------------------------------------------------------------
+
+
+def test_three_null_space_tries_pass_and_none_is_shorter() -> None:
+    """Three projected tries: each reports ‖θ̇‖ ≥ ‖J⁺ν‖ and the same tip velocity; the third
+    passes the check. A zero θ̇₀ (θ̇ = J⁺ν itself) does not count."""
+    lesson = make("minimum-norm")
+    lesson.set_control("try", "0, 0, 0")
+    assert "0 of 3" in lesson.feedback["tries"]
+    for text in ("1, 0, 0", "0.2; -0.4; 0.3", "[-1 2 0.5]"):
+        lesson.set_control("try", text)
+    assert lesson.passed["tries"], lesson.feedback["tries"]
+    assert "none shorter than J⁺ν" in lesson.feedback["tries"]
+    norms = [t[0] for t in lesson.tries]
+    assert all(n >= pinv_norm(lesson) - 1e-12 for n in norms)
+    plot = next(p for p in lesson.view().plots if p.name == "tries")
+    assert plot.x.size == 4
+
+
+def test_typed_rates_that_miss_are_called_least_squares() -> None:
+    """In "θ̇ itself" mode a θ̇ that misses ν is told its error and J⁺ν's (smaller)."""
+    lesson = make("minimum-norm")
+    lesson.set_control("try_mode", "θ̇ itself, as typed")
+    lesson.set_control("try", "0.5, 0.5, 0.5")
+    assert "misses ν" in lesson.feedback["tries"] and not lesson.passed["tries"]
+
+
+@pytest.mark.parametrize("text", ["", "1, 2", "a, b, c", "import os", "1, 2, inf"])
+def test_unreadable_tries_are_reported(text: str) -> None:
+    """A try that is not three plain numbers is refused with a reason and records nothing."""
+    lesson = make("minimum-norm")
+    lesson.set_control("try", text)
+    assert lesson.feedback["tries"].startswith("Could not read") and not lesson.tries
+
+
+# -- prediction 1: ‖J⁺ν + 0.5 n‖ ----------------------------------------------------------
+
+
+def predict(lesson: Any, field: str, text: str) -> tuple[bool, str]:
+    lesson.set_control(field, text)
+    return lesson.passed.get(field, False), lesson.feedback[field]
+
+
+def test_norm_readouts_are_hidden_until_predicted() -> None:
+    """Before a prediction the ‖θ̇‖ readout and the family plot are hidden; after, shown."""
+    lesson = make("minimum-norm")
+    assert readout(lesson, "qdot_norm") is None
+    assert not [p for p in lesson.view().plots if p.name == "family"]
+    predict(lesson, "predict_norm", "1")
+    lesson.set_control("s", S_PREDICT)
+    shown = readout(lesson, "qdot_norm")
+    assert shown is not None and math.isclose(shown.value, math.hypot(pinv_norm(lesson), 0.5))
+
+
+@pytest.mark.parametrize(
+    "spelling", ["{r}", "{r} rad/s", "sqrt({a}^2 + 0.5^2)", "({a}**2+0.25)**0.5", "{r:.3f}"]
+)
+def test_right_norm_in_equivalent_spellings(spelling: str) -> None:
+    """√(‖J⁺ν‖² + 0.5²) passes written as a number, with a unit, or as arithmetic."""
+    lesson = make("minimum-norm")
+    a = pinv_norm(lesson)
+    ok, msg = predict(lesson, "predict_norm", spelling.format(a=a, r=math.hypot(a, 0.5)))
+    assert ok and msg.startswith("Right"), msg
+
+
+@pytest.mark.parametrize(
+    ("wrong", "diagnosis"),
+    [
+        (lambda a: a + 0.5, "You added the lengths"),
+        (lambda a: a, "the joints do move"),
+        (lambda a: abs(a - 0.5), "cannot shorten"),
+        (lambda a: math.sqrt(a * a + 0.5), "Square s"),
+        (lambda a: 3.0, "Not quite"),
+    ],
+)
+def test_typical_wrong_norms_are_diagnosed(wrong: Any, diagnosis: str) -> None:
+    """Each usual mistake fails with its own explanation and the way to verify."""
+    lesson = make("minimum-norm")
+    ok, msg = predict(lesson, "predict_norm", repr(wrong(pinv_norm(lesson))))
+    assert not ok and diagnosis in msg and "Verify" in msg, msg
+
+
+def test_norm_tolerance_boundary() -> None:
+    """Right within 1 % (inclusive), wrong just outside it."""
+    a, s = 0.4, 0.5
+    r = math.hypot(a, s)
+    assert diagnose_norm(r * 1.0099, a, s)[0] and diagnose_norm(r * 0.9901, a, s)[0]
+    assert not diagnose_norm(r * 1.0101, a, s)[0] and not diagnose_norm(r * 0.9899, a, s)[0]
+
+
+@pytest.mark.parametrize("text", ["", "abc", "__import__('os')", "1/0", "[1, 2]"])
+def test_unreadable_norm_predictions_are_refused(text: str) -> None:
+    """Empty, non-numeric, hostile or infinite text fails with a reason, revealing nothing."""
+    lesson = make("minimum-norm")
+    ok, msg = predict(lesson, "predict_norm", text)
+    assert not ok and msg and "Right" not in msg
+    assert readout(lesson, "qdot_norm") is None
+
+
+# -- prediction 2: the least-squares error when stretched --------------------------------
+
+
+def test_residual_prediction_needs_a_singular_posture() -> None:
+    """At a regular posture the tutor asks to stretch the arm first (every ν is reachable)."""
+    lesson = make("minimum-norm")
+    ok, msg = predict(lesson, "predict_residual", "0")
+    assert not ok and "stretch the arm" in msg
+
+
+@pytest.mark.parametrize(
+    ("text", "ok", "diagnosis"),
+    [
+        ("0.3", True, "Right"),
+        ("0.3 m/s", True, "Right"),
+        ("3/10", True, "Right"),
+        ("0", False, "range of J"),
+        ("sqrt(0.3^2+0.1^2)", False, "Not all of ν"),
+        ("0.1", False, "can still produce"),
+        ("0.25", False, "Not quite"),
+    ],
+)
+def test_stretched_residual_verdicts(text: str, ok: bool, diagnosis: str) -> None:
+    """Stretched along x with ν = (0.3, 0.1): the smallest ‖Jθ̇ − ν‖ is 0.3 (the x part)."""
+    lesson = make("minimum-norm")
+    lesson.set_joints([0.0, 0.0, 0.0])
+    got, msg = predict(lesson, "predict_residual", text)
+    assert got is ok and diagnosis in msg, msg
+    best = readout(lesson, "best_error")
+    assert best is not None and math.isclose(best.value, 0.3, rel_tol=1e-9)
+
+
+def test_residual_tolerance_boundary() -> None:
+    """Right within 1 % of |u_minᵀν| (or 0.002 near zero), wrong outside."""
+    assert diagnose_residual(0.30299, 0.3, 0.1)[0] and not diagnose_residual(0.30301, 0.3, 0.1)[0]
+    assert diagnose_residual(0.002, 0.0, 0.2)[0] and not diagnose_residual(0.0021, 0.0, 0.2)[0]
