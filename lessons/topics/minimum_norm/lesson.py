@@ -11,9 +11,7 @@ error :math:`\lVert(I - JJ^{+})\nu\rVert`.
 from __future__ import annotations
 
 import time
-from collections.abc import Callable
-from dataclasses import replace
-from typing import Any
+from collections.abc import Callable, Mapping
 
 import numpy as np
 
@@ -34,8 +32,6 @@ from lessons.framework import (
     Series,
     Slider,
     TextField,
-    View,
-    control_value,
     fmt,
 )
 from lessons.topics.minimum_norm.least_squares import (
@@ -47,6 +43,7 @@ from lessons.topics.minimum_norm.least_squares import (
 )
 from lessons.topics.minimum_norm.predictions import diagnose_norm, diagnose_residual
 from lessons.topics.typed_number import read_number
+from lessons.types import Action, Setter
 
 S_PREDICT = 0.5  # rad/s: the null-space amount whose ‖θ̇‖ the student predicts
 TRY_MODES = ("θ̇₀, projected: θ̇ = J⁺ν + Nθ̇₀", "θ̇ itself, as typed")
@@ -97,25 +94,25 @@ joint more than the tip's (x, y) needs, so infinitely many joint rates give the 
     def controls(self) -> tuple[Control, ...]:
         """ν, s, the try field, the stretch button and the two predictions."""
         return (
-            Slider("vx", "ν_x", -0.5, 0.5, 0.01, float(self.nu[0]), "m/s", "command ν"),
-            Slider("vy", "ν_y", -0.5, 0.5, 0.01, float(self.nu[1]), "m/s", "command ν"),
-            Slider("s", "s: θ̇ = J⁺ν + s·n", -1.0, 1.0, 0.01, self.s, "rad/s", "command ν"),
-            Button("stretch", "stretch the arm (singular)", "command ν"),
-            Choice("try_mode", "your numbers are", TRY_MODES, self.try_mode, "try"),
-            TextField("try", "try joint rates", self.try_text, "e.g. 0.2, -0.1, 0.3", "try"),
+            Slider("vx", "ν_x", -0.5, 0.5, 0.01, float(self.nu[0]), "m/s", group="command ν"),
+            Slider("vy", "ν_y", -0.5, 0.5, 0.01, float(self.nu[1]), "m/s", group="command ν"),
+            Slider("s", "s: θ̇ = J⁺ν + s·n", -1.0, 1.0, 0.01, self.s, "rad/s", group="command ν"),
+            Button("stretch", "stretch the arm (singular)", group="command ν"),
+            Choice("try_mode", "your numbers are", TRY_MODES, self.try_mode, group="try"),
+            TextField("try", "try joint rates", self.try_text, "e.g. 0.2, -0.1, 0.3", group="try"),
             TextField(
                 "predict_norm",
                 f"predict ‖J⁺ν + {S_PREDICT:g}·n‖",
                 self.norm_answer,
                 "rad/s",
-                "exercises",
+                group="exercises",
             ),
             TextField(
                 "predict_residual",
                 "stretched: smallest ‖Jθ̇ − ν‖",
                 self.residual_answer,
                 "m/s",
-                "exercises",
+                group="exercises",
             ),
         )
 
@@ -128,31 +125,25 @@ joint more than the tip's (x, y) needs, so infinitely many joint rates give the 
         )
 
     # -- inputs ---------------------------------------------------------------------------
-    def set_control(self, name: str, value: Any) -> None:
-        """Set one control; :class:`InputError` and no change on a bad value. Submitted text
-        is tried (``try``) or checked (the predictions) at once."""
-        value = control_value(self.controls(), name, value)
-        if name in ("vx", "vy"):
-            self.nu[0 if name == "vx" else 1] = float(value)
-        elif name == "s":
-            self.s = float(value)
-        elif name == "try_mode":
-            self.try_mode = str(value)
-        elif name == "try":
-            self.try_text = str(value)
-            self._try()
-        elif name == "predict_norm":
-            self.norm_answer = str(value)
-            self._check_norm()
-        else:
-            self.residual_answer = str(value)
-            self._check_residual()
+    def setters(self) -> Mapping[str, Setter]:
+        """ν and s are stored; submitted text is tried (``try``) or checked (the
+        predictions) at once."""
+        return {
+            "vx": lambda v: self._set_nu(0, v),
+            "vy": lambda v: self._set_nu(1, v),
+            "s": self.assign("s"),
+            "try_mode": self.assign("try_mode"),
+            "try": self.assign("try_text", then=self._try),
+            "predict_norm": self.assign("norm_answer", then=self._check_norm),
+            "predict_residual": self.assign("residual_answer", then=self._check_residual),
+        }
 
-    def press(self, name: str) -> None:
+    def actions(self) -> Mapping[str, Action]:
         """``stretch``: θ2 = θ3 = 0, the arm straight (J has rank 1)."""
-        if name != "stretch":
-            raise InputError(f"unknown button {name!r}")
-        self.set_joints([self.q[0], 0.0, 0.0])
+        return {"stretch": lambda: self.set_joints([self.q[0], 0.0, 0.0])}
+
+    def _set_nu(self, i: int, value: float) -> None:
+        self.nu[i] = float(value)
 
     # -- the math at the current posture ------------------------------------------------
     def jacobian(self) -> Array:
@@ -283,7 +274,7 @@ joint more than the tip's (x, y) needs, so infinitely many joint rates give the 
             )
         return tuple(out)
 
-    def messages_now(self) -> tuple[Message, ...]:
+    def current_messages(self) -> tuple[Message, ...]:
         """What to predict next (the answers appear once a prediction is made)."""
         if "norm" not in self.revealed:
             return (Message("info", f"Predict ‖J⁺ν + {S_PREDICT:g}·n‖ first (exercises): the "
@@ -292,10 +283,6 @@ joint more than the tip's (x, y) needs, so infinitely many joint rates give the 
             return (Message("info", "Stretched: predict the smallest ‖Jθ̇ − ν‖ before the "
                             "tutor shows it."),)  # fmt: skip
         return ()
-
-    def view(self) -> View:
-        """The base view with this lesson's prompt."""
-        return replace(super().view(), messages=self.messages_now())
 
     def plots(self) -> tuple[Plot, ...]:
         """‖J⁺ν + s·n‖ over s, and each try against J⁺ν."""
