@@ -62,7 +62,9 @@ class Lesson(abc.ABC):
     rest as the lesson needs.
 
     Class attributes: ``id``, ``title``, ``goal`` (one line), ``robots`` (names it offers;
-    the first is the default), ``text`` (markdown: what to do, what to notice).
+    the first is the default), ``text`` (markdown: what to do, what to notice),
+    ``shared_checks`` (checks whose question is the same on every robot: kept once per
+    lesson; every other check of a lesson offering several robots is kept per robot).
 
     The base keeps the student's arm ``q``, the joint sliders, an optional target, the
     standard panel and σ/μ plot, and the checks passed; subclasses add controls and overlays.
@@ -79,6 +81,7 @@ class Lesson(abc.ABC):
     text: ClassVar[str] = ""
     robots: ClassVar[tuple[str, ...]] = ("planar2",)
     hand: ClassVar[bool] = False  # pose the arm by dragging its hand
+    shared_checks: ClassVar[frozenset[str]] = frozenset()
 
     def __init__(self, robot: str | None = None, clock: Callable[[], float] = time.monotonic):
         name = robot or self.robots[0]
@@ -229,6 +232,14 @@ class Lesson(abc.ABC):
         self.last_verdict[name] = bool(ok)
         self.feedback[name] = feedback if ok or not earlier else f"(Passed earlier.) {feedback}"
 
+    def progress_key(self, name: str) -> str:
+        """The key check ``name`` is kept under in a student's progress: ``name@robot``
+        when the lesson offers several robots and the question differs by robot (not in
+        ``shared_checks``), else ``name`` (what every key was before robots counted)."""
+        if len(self.robots) > 1 and name not in self.shared_checks:
+            return f"{name}@{self.robot.name}"
+        return name
+
     def restore_passed(self, name: str, feedback: str = "passed on an earlier visit") -> None:
         """Mark check ``name`` passed from a stored result (the app's progress store), keeping
         any feedback it already has. Raises :class:`InputError` for a check it does not have."""
@@ -288,6 +299,7 @@ class Lesson(abc.ABC):
                 self.passed.get(n, False),
                 self.feedback.get(n, ""),
                 self.last_verdict.get(n),
+                self.progress_key(n),
             )
             for n, label in self.check_names()
         )

@@ -219,13 +219,15 @@ class Message:
 class Check:
     """One exercise check: whether this student has passed it (at least once, for this
     lesson and robot), the explanation of the latest attempt, and that attempt's verdict
-    (``last``: None before any attempt)."""
+    (``last``: None before any attempt). ``key``: what the progress store keeps it under
+    (see :meth:`lessons.framework.base.Lesson.progress_key`; "" means ``name``)."""
 
     name: str
     label: str
     passed: bool
     feedback: str = ""
     last: bool | None = None
+    key: str = ""
 
 
 @dataclass(frozen=True)

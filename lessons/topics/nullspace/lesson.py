@@ -96,6 +96,7 @@ class Nullspace(Lesson):
         "Move a redundant arm without moving its end effector, and use that for a secondary goal."
     )
     robots = ("planar3", "panda")
+    shared_checks = frozenset({"why"})  # the reason is the same on both arms
     text = r"""
 The arm has more joints than its task needs (3 joints for the tip's x, y; the Panda has 7
 for a 6-D pose), so many joint motions leave the end effector still: the **null space**
