@@ -41,10 +41,13 @@ def open_lesson(page, lesson_id: str) -> None:
 
 
 def submit(page, label: str, text: str, expect: str, timeout: float = 30.0) -> str:
-    """Click the text field ``label``, type ``text``, press its Check button; return the page
+    """Click the text field ``label``, type ``text``, press the Check button below it; return the page
     text once ``expect`` appears in it."""
-    button = page.get_by_role("button", name=f"Check: {label}", exact=True)
-    field = button.locator("xpath=preceding::input[1]")
+    field = page.locator(
+        f'xpath=//label[normalize-space(.)="{label}"]'
+        '/ancestor::div[contains(@class, "mantine-Flex-root")][1]//input'
+    ).first
+    button = field.locator("xpath=following::button[1]")  # the exercise's one Check
     field.click()
     page.keyboard.press("Control+A")
     page.keyboard.type(text)

@@ -118,6 +118,15 @@ def test_bad_inputs_raise_and_change_nothing() -> None:
         assert same(lesson.view(), before), (method, args)
 
 
+CHECK_BUTTON = {"predict_norm": "check_norm", "predict_residual": "check_residual"}
+
+
+def try_rates(lesson: Any, text: str) -> None:
+    """Type joint rates into the try field and press "Try these rates"."""
+    lesson.set_control("try", text)
+    lesson.press("check_try")
+
+
 # -- the activity: tries -----------------------------------------------------------------
 
 
@@ -125,10 +134,10 @@ def test_three_null_space_tries_pass_and_none_is_shorter() -> None:
     """Three projected tries: each reports ‖θ̇‖ ≥ ‖J⁺ν‖ and the same tip velocity; the third
     passes the check. A zero θ̇₀ (θ̇ = J⁺ν itself) does not count."""
     lesson = make("minimum-norm")
-    lesson.set_control("try", "0, 0, 0")
+    try_rates(lesson, "0, 0, 0")
     assert "0 of 3" in lesson.feedback["tries"]
     for text in ("1, 0, 0", "0.2; -0.4; 0.3", "[-1 2 0.5]"):
-        lesson.set_control("try", text)
+        try_rates(lesson, text)
     assert lesson.passed["tries"], lesson.feedback["tries"]
     assert "none shorter than J⁺ν" in lesson.feedback["tries"]
     norms = [t[0] for t in lesson.tries]
@@ -141,7 +150,7 @@ def test_typed_rates_that_miss_are_called_least_squares() -> None:
     """In "θ̇ itself" mode a θ̇ that misses ν is told its error and J⁺ν's (smaller)."""
     lesson = make("minimum-norm")
     lesson.set_control("try_mode", "θ̇ itself, as typed")
-    lesson.set_control("try", "0.5, 0.5, 0.5")
+    try_rates(lesson, "0.5, 0.5, 0.5")
     assert "misses ν" in lesson.feedback["tries"] and not lesson.passed["tries"]
 
 
@@ -149,7 +158,7 @@ def test_typed_rates_that_miss_are_called_least_squares() -> None:
 def test_unreadable_tries_are_reported(text: str) -> None:
     """A try that is not three plain numbers is refused with a reason and records nothing."""
     lesson = make("minimum-norm")
-    lesson.set_control("try", text)
+    try_rates(lesson, text)
     assert lesson.feedback["tries"].startswith("Could not read") and not lesson.tries
 
 
@@ -158,6 +167,7 @@ def test_unreadable_tries_are_reported(text: str) -> None:
 
 def predict(lesson: Any, field: str, text: str) -> tuple[bool, str]:
     lesson.set_control(field, text)
+    lesson.press(CHECK_BUTTON[field])
     return lesson.passed.get(field, False), lesson.feedback[field]
 
 

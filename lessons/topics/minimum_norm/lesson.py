@@ -100,6 +100,7 @@ joint more than the tip's (x, y) needs, so infinitely many joint rates give the 
             Button("stretch", "stretch the arm (singular)", group="command ν"),
             Choice("try_mode", "your numbers are", TRY_MODES, self.try_mode, group="try"),
             TextField("try", "try joint rates", self.try_text, "e.g. 0.2, -0.1, 0.3", group="try"),
+            Button("check_try", "Try these rates", group="try", check="tries"),
             TextField(
                 "predict_norm",
                 f"predict ‖J⁺ν + {S_PREDICT:g}·n‖",
@@ -107,12 +108,16 @@ joint more than the tip's (x, y) needs, so infinitely many joint rates give the 
                 "rad/s",
                 group="exercises",
             ),
+            Button("check_norm", "Check the norm", group="exercises", check="predict_norm"),
             TextField(
                 "predict_residual",
                 "stretched: smallest ‖Jθ̇ − ν‖",
                 self.residual_answer,
                 "m/s",
                 group="exercises",
+            ),
+            Button(
+                "check_residual", "Check the error", group="exercises", check="predict_residual"
             ),
         )
 
@@ -126,21 +131,25 @@ joint more than the tip's (x, y) needs, so infinitely many joint rates give the 
 
     # -- inputs ---------------------------------------------------------------------------
     def setters(self) -> Mapping[str, Setter]:
-        """ν and s are stored; submitted text is tried (``try``) or checked (the
-        predictions) at once."""
+        """ν, s and the typed text are stored; the text is tried or checked by its button."""
         return {
             "vx": lambda v: self._set_nu(0, v),
             "vy": lambda v: self._set_nu(1, v),
             "s": self.assign("s"),
             "try_mode": self.assign("try_mode"),
-            "try": self.assign("try_text", then=self._try),
-            "predict_norm": self.assign("norm_answer", then=self._check_norm),
-            "predict_residual": self.assign("residual_answer", then=self._check_residual),
+            "try": self.assign("try_text"),
+            "predict_norm": self.assign("norm_answer"),
+            "predict_residual": self.assign("residual_answer"),
         }
 
     def actions(self) -> Mapping[str, Action]:
-        """``stretch``: θ2 = θ3 = 0, the arm straight (J has rank 1)."""
-        return {"stretch": lambda: self.set_joints([self.q[0], 0.0, 0.0])}
+        """``stretch``: θ2 = θ3 = 0, the arm straight (J has rank 1); the Check buttons."""
+        return {
+            "stretch": lambda: self.set_joints([self.q[0], 0.0, 0.0]),
+            "check_try": self._try,
+            "check_norm": self._check_norm,
+            "check_residual": self._check_residual,
+        }
 
     def _set_nu(self, i: int, value: float) -> None:
         self.nu[i] = float(value)
