@@ -2,8 +2,10 @@
 
 - :mod:`lessons.framework.base` — :class:`Lesson`, the base class every lesson extends (the
   abstract contract: controls, setters, actions, check_names).
-- :mod:`lessons.framework.view` — the plain data a lesson declares (controls) and returns
-  (the :class:`View`: arms, overlays, readouts, plots, messages, checks).
+- :mod:`lessons.framework.controls` — the controls a lesson declares (sliders, toggles,
+  choices, buttons, text fields; ``group=`` is a keyword) and its draggable target.
+- :mod:`lessons.framework.view` — the plain data a lesson returns (the :class:`View`: arms,
+  overlays, readouts, plots, messages, checks).
 - :mod:`lessons.framework.inputs` — validation of what the browser sends.
 - :mod:`lessons.framework.history` — rolling time series for live plots.
 - :mod:`lessons.framework.panel` — the standard panel (velocity ellipse, det J, μ, κ, σ),
@@ -11,10 +13,21 @@
 - :mod:`lessons.framework.formatting` — numbers, vectors and matrices for a person.
 - :mod:`lessons.framework.links` — link-length sliders of a planar arm and its rebuild.
 
-The names a lesson author needs are importable from here.
+The names a lesson author needs are importable from here; a lesson usually imports three
+short lines: the base and helpers from here, its controls from ``controls``, what it draws
+from ``view``.
 """
 
 from lessons.framework.base import Lesson
+from lessons.framework.controls import (
+    Button,
+    Choice,
+    Control,
+    Slider,
+    TargetSpec,
+    TextField,
+    Toggle,
+)
 from lessons.framework.formatting import fmt, fmt_matrix, fmt_number, fmt_vector
 from lessons.framework.history import History
 from lessons.framework.inputs import TEXT_MAX_LENGTH, as_float, as_transform, control_value
@@ -30,10 +43,7 @@ from lessons.framework.panel import (
 from lessons.framework.view import (
     ArmView,
     Arrow,
-    Button,
     Check,
-    Choice,
-    Control,
     Ellipsoid,
     Image,
     Message,
@@ -43,10 +53,6 @@ from lessons.framework.view import (
     Polyline,
     Readout,
     Series,
-    Slider,
-    TargetSpec,
-    TextField,
-    Toggle,
     View,
 )
 from lessons.types import Action, Array, Color, Setter

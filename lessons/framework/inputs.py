@@ -15,7 +15,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from lessons.errors import InputError
-from lessons.framework.view import Choice, Control, Slider, TextField, Toggle
+from lessons.framework.controls import Choice, Control, Slider, TextField, Toggle
 
 TEXT_MAX_LENGTH = 1000
 """Longest text a :class:`TextField` accepts (longer input is rejected, not truncated)."""

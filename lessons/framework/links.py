@@ -8,7 +8,7 @@ from functools import partial
 
 from lessons.errors import InputError
 from lessons.framework.base import Lesson
-from lessons.framework.view import Slider
+from lessons.framework.controls import Slider
 from lessons.robots import planar_arm
 from lessons.types import Setter
 

@@ -1,95 +1,25 @@
-"""Plain data exchanged across the seam: controls a lesson declares and the view it returns.
+"""Plain data a lesson returns across the seam: the :class:`View` and what it holds.
 
-Nothing here computes; :mod:`lessons.framework.base` builds these, the app draws them.
+Nothing here computes; :mod:`lessons.framework.base` builds these, the app draws them. The
+controls a lesson declares are in :mod:`lessons.framework.controls` (importable from here too).
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Literal
 
 import numpy as np
 from numpy.typing import NDArray
 
+from lessons.framework.controls import Button as Button  # the controls, importable from here too
+from lessons.framework.controls import Choice as Choice
+from lessons.framework.controls import Control as Control
+from lessons.framework.controls import Slider as Slider
+from lessons.framework.controls import TargetSpec as TargetSpec
+from lessons.framework.controls import TextField as TextField
+from lessons.framework.controls import Toggle as Toggle
 from lessons.types import Array, Color
-
-# -- controls a lesson declares ----------------------------------------------------------
-# House style: ``group=`` and ``hint=`` are keywords (enforced: they are keyword-only).
-
-
-@dataclass(frozen=True)
-class _Declared:
-    """What every control has: a ``name`` (the key of :meth:`Lesson.set_control` or
-    :meth:`Lesson.press`), a ``label``, and, as keywords, a ``group`` (a folder in the GUI)
-    and a ``hint`` (shown on hover)."""
-
-    name: str
-    label: str
-    group: str = field(default="", kw_only=True)
-    hint: str = field(default="", kw_only=True)
-
-
-@dataclass(frozen=True)
-class Slider(_Declared):
-    """A number in ``[min, max]``; ``unit`` is shown next to it ("deg", "m", "1/s", …)."""
-
-    min: float
-    max: float
-    step: float
-    value: float
-    unit: str = ""
-
-
-@dataclass(frozen=True)
-class Toggle(_Declared):
-    """An on/off switch."""
-
-    value: bool
-
-
-@dataclass(frozen=True)
-class Choice(_Declared):
-    """One of several strings."""
-
-    options: tuple[str, ...]
-    value: str
-
-
-@dataclass(frozen=True)
-class Button(_Declared):
-    """A push button: :meth:`Lesson.press` is called with its name.
-
-    ``check`` (keyword): the exercise check this button submits (a name from
-    :meth:`Lesson.check_names`); the app shows that check's verdict and explanation right
-    below the button, inside its group. One such button per exercise: every field of the
-    group reaches the lesson as it is typed, so the one button sees them all.
-    """
-
-    check: str = field(default="", kw_only=True)
-
-
-@dataclass(frozen=True)
-class TextField(_Declared):
-    """A line of text the student types (an answer); its value arrives as a string."""
-
-    value: str = ""
-    placeholder: str = ""
-
-
-Control = Slider | Toggle | Choice | Button | TextField
-
-
-@dataclass(frozen=True)
-class TargetSpec:
-    """A draggable end-effector target. ``planar``: translation only, locked to z = 0;
-    ``rotations``: a spatial gizmo also rotates; ``hint``: one line beside the joints saying
-    what dragging does ("" for the app's default)."""
-
-    planar: bool
-    scale: float = 0.2
-    rotations: bool = True
-    hint: str = ""
-
 
 # -- what a lesson returns ---------------------------------------------------------------
 

@@ -22,24 +22,9 @@ import numpy as np
 from lessons import planar2
 from lessons.exercises import check_jacobian_answer
 from lessons.expr import Expression, parse
-from lessons.framework import (
-    Arrow,
-    Button,
-    Choice,
-    Control,
-    LinkLengthsLesson,
-    Message,
-    Overlay,
-    Readout,
-    Slider,
-    TextField,
-    Toggle,
-    as_float,
-    fmt,
-    fmt_matrix,
-    fmt_vector,
-    pad3,
-)
+from lessons.framework import LinkLengthsLesson, as_float, fmt, fmt_matrix, fmt_vector, pad3
+from lessons.framework.controls import Button, Choice, Control, Slider, TextField, Toggle
+from lessons.framework.view import Arrow, Message, Overlay, Readout
 from lessons.types import Action, Array, Setter
 
 FIELDS = ("j11", "j12", "j21", "j22")  # row-major: J[0, 0], J[0, 1], J[1, 0], J[1, 1]

@@ -21,21 +21,9 @@ import numpy as np
 
 from lessons.analysis import analyze
 from lessons.expr import ExpressionError, parse
-from lessons.framework import (
-    Arrow,
-    Button,
-    Choice,
-    Control,
-    Lesson,
-    Message,
-    Overlay,
-    Points,
-    Polyline,
-    Readout,
-    TextField,
-    fmt,
-    fmt_vector,
-)
+from lessons.framework import Lesson, fmt, fmt_vector
+from lessons.framework.controls import Button, Choice, Control, TextField
+from lessons.framework.view import Arrow, Message, Overlay, Points, Polyline, Readout
 from lessons.types import Action, Array, Setter
 
 FRAMES = ("space J_s", "body J_b")

@@ -24,23 +24,17 @@ import pinocchio as pin
 
 from lessons.control import Method, pose_error, simulated_factor, task_space_step
 from lessons.expr import ExpressionError, parse
-from lessons.framework import (
+from lessons.framework import History, Lesson, as_float, as_transform, fmt
+from lessons.framework.controls import (
     Button,
     Choice,
     Control,
-    History,
-    Lesson,
-    Message,
-    Plot,
-    Readout,
     Slider,
     TargetSpec,
     TextField,
     Toggle,
-    as_float,
-    as_transform,
-    fmt,
 )
+from lessons.framework.view import Message, Plot, Readout
 from lessons.types import Action, Array, Setter
 
 Level = Literal["info", "success", "warning", "error"]

@@ -20,25 +20,9 @@ from typing import Any
 import numpy as np
 
 from lessons.analysis import Analysis, analyze, ellipse_points, force_ellipsoid_axes
-from lessons.framework import (
-    Arrow,
-    Button,
-    Choice,
-    Control,
-    Ellipsoid,
-    History,
-    Lesson,
-    Overlay,
-    Panel,
-    Plot,
-    Polyline,
-    Readout,
-    Slider,
-    Toggle,
-    fmt,
-    pad3,
-    pad33,
-)
+from lessons.framework import History, Lesson, Panel, fmt, pad3, pad33
+from lessons.framework.controls import Button, Choice, Control, Slider, Toggle
+from lessons.framework.view import Arrow, Ellipsoid, Overlay, Plot, Polyline, Readout
 from lessons.topics.manipulability.planar_extremes import planar_extremes
 from lessons.types import Action, Array, Setter
 

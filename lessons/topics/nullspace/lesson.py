@@ -21,26 +21,9 @@ from lessons.analysis import analyze
 from lessons.control import nullspace_projector, pinv_rates, pose_error
 from lessons.errors import InputError
 from lessons.expr import parse_vector
-from lessons.framework import (
-    Button,
-    Choice,
-    Control,
-    History,
-    Lesson,
-    Message,
-    Overlay,
-    Plot,
-    Points,
-    Polyline,
-    Readout,
-    Slider,
-    TargetSpec,
-    TextField,
-    as_float,
-    as_transform,
-    fmt,
-    fmt_vector,
-)
+from lessons.framework import History, Lesson, as_float, as_transform, fmt, fmt_vector
+from lessons.framework.controls import Button, Choice, Control, Slider, TargetSpec, TextField
+from lessons.framework.view import Message, Overlay, Plot, Points, Polyline, Readout
 from lessons.robots import planar_pose
 from lessons.topics.nullspace.redundancy import (
     central_gradient,

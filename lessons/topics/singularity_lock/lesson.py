@@ -22,28 +22,9 @@ from lessons.analysis import analyze
 from lessons.control import inverse_rates
 from lessons.errors import SingularJacobianError
 from lessons.exercises.angles import check_angle_answer
-from lessons.framework import (
-    Arrow,
-    Button,
-    Choice,
-    Control,
-    History,
-    Image,
-    LinkLengthsLesson,
-    Message,
-    Overlay,
-    Plot,
-    Points,
-    Polyline,
-    Readout,
-    Slider,
-    TextField,
-    Toggle,
-    as_float,
-    fmt,
-    fmt_vector,
-    pad3,
-)
+from lessons.framework import History, LinkLengthsLesson, as_float, fmt, fmt_vector, pad3
+from lessons.framework.controls import Button, Choice, Control, Slider, TextField, Toggle
+from lessons.framework.view import Arrow, Image, Message, Overlay, Plot, Points, Polyline, Readout
 from lessons.topics.singularity_lock.heatmap import det_heat_map
 from lessons.types import Action, Array, Setter
 

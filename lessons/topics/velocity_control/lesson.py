@@ -19,23 +19,9 @@ from numpy.typing import ArrayLike
 from lessons.analysis import analyze
 from lessons.control import dls_gain, dls_rates, inverse_rates, pinv_rates, transpose_rates
 from lessons.errors import SingularJacobianError
-from lessons.framework import (
-    ArmView,
-    Button,
-    Control,
-    History,
-    Lesson,
-    Message,
-    Plot,
-    Readout,
-    Series,
-    Slider,
-    TargetSpec,
-    Toggle,
-    as_float,
-    as_transform,
-    fmt,
-)
+from lessons.framework import History, Lesson, as_float, as_transform, fmt
+from lessons.framework.controls import Button, Control, Slider, TargetSpec, Toggle
+from lessons.framework.view import ArmView, Message, Plot, Readout, Series
 from lessons.robots import planar_pose
 from lessons.topics.velocity_control.dls_trial import (
     TRIAL_LIMIT,
