@@ -282,7 +282,8 @@ def test_inverse_freezes_where_dls_stays_bounded() -> None:
     assert any("inverse ghost frozen" in m.text for m in lesson.view().messages)
     rim = np.linalg.norm(lesson.robot.task_point(lesson.q)[:2])
     assert rim == pytest.approx(1.8, abs=5e-3)
-    assert passed(lesson, "bounded")
+    # DLS peaked over the 4 rad/s limit on the way out: not "bounded" (tests/test_verdicts.py)
+    assert max(dls_rates) > lesson.qdot_max and not passed(lesson, "bounded")
 
 
 def test_saturation_clips_motion_not_the_plotted_rate() -> None:

@@ -89,3 +89,122 @@ def test_jog_into_a_joint_limit_on_the_panda_warns_about_the_drift() -> None:
     for _ in range(20):
         lesson.tick(0.05)
     assert not lesson.at_limit and not lesson.view().messages
+
+
+# -- velocity-control --------------------------------------------------------------------
+
+
+def drive_out(lesson: Any, damping: float, ticks: int = 200) -> None:
+    """λ, then one jump of the target to 1.3× the reach, then run."""
+    from lessons.robots import planar_pose
+
+    lesson.set_control("damping", damping)
+    reach = sum(lesson.robot.link_lengths)
+    lesson.set_target(planar_pose(np.array([1.3 * reach, 0.3])))
+    for _ in range(ticks):
+        lesson.tick(0.05)
+
+
+def test_bounded_needs_the_dls_peak_within_the_limit_not_the_settled_rate() -> None:
+    """On planar2 "bounded" passed once DLS had settled although DLS had peaked over the
+    4 rad/s limit; the message read "(over: increase λ the limit)"."""
+    lesson = make("velocity-control", "planar2")
+    drive_out(lesson, 0.1)
+    c = check(lesson, "bounded")
+    assert "inverse" in lesson.frozen and lesson.peak["dls"] > lesson.qdot_max
+    assert not c.passed, c.feedback
+    assert "peaked at" in c.feedback and "over the 4.000 rad/s limit: increase λ" in c.feedback
+    assert "increase λ the limit" not in c.feedback
+    drive_out(lesson, 0.6)  # more damping, target moved out again: bounded
+    c = check(lesson, "bounded")
+    assert c.passed and lesson.peak["dls"] <= lesson.qdot_max, c.feedback
+
+
+def test_bounded_is_reachable_on_planar3_without_an_inverse_ghost() -> None:
+    """On planar3 (no inverse ghost) "bounded" could never pass. Now J⁺'s blow-up counts
+    as the failure; it passes with enough damping and fails with too little."""
+    lesson = make("velocity-control", "planar3")
+    assert "inverse" not in lesson.methods
+    drive_out(lesson, 0.1)
+    c = check(lesson, "bounded")
+    assert not c.passed and "J⁺ asked for up to" in c.feedback, c.feedback
+    drive_out(lesson, 1.0)
+    c = check(lesson, "bounded")
+    assert c.passed, c.feedback
+
+
+def test_bounded_does_not_pass_without_a_failure() -> None:
+    """Untouched, or with the target inside the workspace, nothing failed: no verdict."""
+    for robot in ("planar2", "planar3"):
+        lesson = make("velocity-control", robot)
+        for _ in range(40):
+            lesson.tick(0.05)
+        assert not check(lesson, "bounded").passed
+
+
+# -- jacobian-2dof -----------------------------------------------------------------------
+
+RIGHT_J = {
+    "j11": "-l1*sin(t1) - l2*sin(t1+t2)",
+    "j12": "-l2*sin(t1+t2)",
+    "j21": "l1*cos(t1) + l2*cos(t1+t2)",
+    "j22": "l2*cos(t1+t2)",
+}
+
+
+def type_j(lesson: Any, answer: dict[str, str]) -> Any:
+    for name, text in answer.items():
+        lesson.set_control(name, text)
+    lesson.press("check")
+    return check(lesson, "jacobian")
+
+
+def test_a_j_typed_with_todays_lengths_as_numbers_does_not_pass() -> None:
+    """`-sin(t1)-0.8*sin(t1+t2)`, … passed; change l1 and "your J" missed the measured
+    velocity by 0.2 m/s while the check stayed passed."""
+    lesson = make("jacobian-2dof")
+    frozen = {
+        "j11": "-sin(t1)-0.8*sin(t1+t2)",
+        "j12": "-0.8*sin(t1+t2)",
+        "j21": "cos(t1)+0.8*cos(t1+t2)",
+        "j22": "0.8*cos(t1+t2)",
+    }
+    c = type_j(lesson, frozen)
+    assert not c.passed and c.last is False
+    assert "only for today's link lengths" in c.feedback and "write l1 and l2" in c.feedback
+    assert "your J" not in next(r for r in lesson.view().readouts if r.name == "J").label
+    spellings = [RIGHT_J, {**RIGHT_J, "j11": "-(l1*sin(θ1) + l2*sin(θ1 + θ2))"},
+                 {**RIGHT_J, "j22": "l2*(cos(t1)*cos(t2) - sin(t1)*sin(t2))"}]  # fmt: skip
+    for answer in spellings:
+        fresh = make("jacobian-2dof")
+        assert type_j(fresh, answer).passed
+    wrong = [{**RIGHT_J, "j12": "l2*sin(t1+t2)"},  # wrong sign
+             {**RIGHT_J, "j21": "1.1*(l1*cos(t1) + l2*cos(t1+t2))"},  # off by 10 %
+             {**RIGHT_J, "j22": "l2*cos(t2)"}]  # fmt: skip
+    for answer in wrong:
+        fresh = make("jacobian-2dof")
+        c = type_j(fresh, answer)
+        assert not c.passed and "should be" in c.feedback, c.feedback
+    sign = make("jacobian-2dof")
+    assert "sign" in type_j(sign, {**RIGHT_J, "j12": "l2*sin(t1+t2)"}).feedback
+    # A right J stays right after l1 changes: the measured velocity still matches it.
+    right = make("jacobian-2dof")
+    type_j(right, RIGHT_J)
+    right.set_control("l1", 1.3)
+    gap = next(r for r in right.view().readouts if r.name == "gap").value
+    assert gap < 1e-6
+
+
+def test_match_needs_the_students_own_j() -> None:
+    """ "Saw J·θ̇ match" passed with the tutor's own J before the student's J was right."""
+    lesson = make("jacobian-2dof")
+    lesson.set_control("play", True)
+    for _ in range(20):
+        lesson.tick(0.05)
+    c = check(lesson, "match")
+    assert not c.passed and "First get your J right" in c.feedback
+    type_j(lesson, RIGHT_J)
+    for _ in range(5):
+        lesson.tick(0.05)
+    c = check(lesson, "match")
+    assert c.passed and "your J" in c.feedback

@@ -43,6 +43,9 @@ SUBSTEP = 0.01  # s: integration step inside one tick
 SIGMA_GRID = np.linspace(0.05, 2.0, 120)  # x axis of the gain plot
 
 
+PINV_BLOWUP = 10.0  # J⁺ "fails" (no inverse ghost) when it asks for 10× the speed limit
+
+
 class VelocityControl(Lesson):
     """Ghost arms, one per method, chase one target; the student's arm runs DLS."""
 
@@ -92,6 +95,7 @@ least 30 cm inside, ending within 1 cm. Too little λ is too fast; too much is t
         self.qs = {m: self.q.copy() for m in self.methods}
         self.cmd = {m: np.zeros(self.robot.nq) for m in self.methods}
         self.frozen: dict[str, str] = {}
+        self.peak = dict.fromkeys(self.methods, 0.0)  # largest commanded ‖θ̇‖ since then
 
     # -- declarations ---------------------------------------------------------------------
     def controls(self) -> tuple[Control, ...]:
@@ -130,7 +134,7 @@ least 30 cm inside, ending within 1 cm. Too little λ is too fast; too much is t
 
     def check_names(self) -> tuple[tuple[str, str], ...]:
         return (
-            ("bounded", "Saw DLS stay bounded where the inverse failed"),
+            ("bounded", "Saw DLS stay bounded where the inverse (or J⁺) failed"),
             ("test", "Chose a λ that passes the test"),
         )
 
@@ -148,6 +152,7 @@ least 30 cm inside, ending within 1 cm. Too little λ is too fast; too much is t
         T = as_transform("target", T_world_target, 3 * sum(self.robot.link_lengths))
         self.p_target = T[:2, 3].copy()
         self.frozen = {}  # every ghost tries again
+        self.peak = dict.fromkeys(self.methods, 0.0)
         self._notes()
 
     def target(self) -> Array:
@@ -213,11 +218,25 @@ least 30 cm inside, ending within 1 cm. Too little λ is too fast; too much is t
         if float(np.linalg.norm(self.p_target)) > sum(self.robot.link_lengths):
             text = "The target is outside the workspace: DLS stops at the rim, rates bounded."
             self.messages.append(Message("info", text))
-        rate = float(np.linalg.norm(self.cmd["dls"]))
-        if "inverse" in self.frozen:
-            ok = rate <= self.qdot_max
-            verdict = "within" if ok else "over: increase λ"
-            text = f"J⁻¹ failed while DLS asks ‖θ̇‖ = {fmt(rate)} rad/s ({verdict} the limit)."
+        # "Failed": the inverse ghost froze; without an inverse (J not square) the
+        # pseudoinverse asked for more than PINV_BLOWUP times the speed limit.
+        if "inverse" in self.methods:
+            failed, who = "inverse" in self.frozen, "J⁻¹ failed"
+        else:
+            pinv = self.peak["pinv"]
+            failed = pinv > PINV_BLOWUP * self.qdot_max
+            who = f"J⁺ asked for up to {fmt(pinv)} rad/s"
+        if failed:
+            dls, limit = self.peak["dls"], fmt(self.qdot_max)
+            ok = dls <= self.qdot_max
+            if ok:
+                text = f"{who} while DLS never asked more than {fmt(dls)} rad/s (limit {limit})."
+            else:
+                text = (
+                    f"{who}, but DLS also peaked at {fmt(dls)} rad/s, over the {limit} rad/s "
+                    "limit: increase λ (DLS asks at most ‖ν‖/(2λ)) or lower Kp, then move "
+                    "the target out again."
+                )
             self.pass_check("bounded", ok, text)
 
     def _step(self, m: str, h: float) -> None:
@@ -231,6 +250,7 @@ least 30 cm inside, ending within 1 cm. Too little λ is too fast; too much is t
             return
         self.cmd[m] = qdot
         speed = float(np.linalg.norm(qdot))
+        self.peak[m] = max(self.peak[m], speed)
         if self.saturate and speed > self.qdot_max:
             qdot = qdot * (self.qdot_max / speed)
         q_next = self.robot.clamp(self.robot.integrate(q, qdot, h))
