@@ -208,3 +208,58 @@ def test_match_needs_the_students_own_j() -> None:
         lesson.tick(0.05)
     c = check(lesson, "match")
     assert c.passed and "your J" in c.feedback
+
+
+# -- singularity-lock --------------------------------------------------------------------
+
+
+def drive_to_lock(lesson: Any) -> None:
+    lesson.set_control("drive", True)
+    for _ in range(400):
+        if not lesson.animating():
+            break
+        lesson.tick(0.05)
+
+
+def test_the_lock_message_never_says_50_above_50() -> None:
+    """ "‖θ̇‖ = 50 rad/s > 50 rad/s": the rate was rounded to the limit."""
+    from lessons.topics.singularity_lock.lesson import RATE_LIMIT, _apart
+
+    assert _apart(50.3, 50.0) == "50.3" and _apart(50.004, 50.0) == "50.004"
+    assert _apart(59.32, 50.0) == "59"
+    lesson = make("singularity-lock")
+    lesson.set_control("speed", 0.42)  # stops just above the limit (50.1 rad/s)
+    drive_to_lock(lesson)
+    fb = check(lesson, "locked").feedback
+    assert "rad/s >" in fb, fb
+    shown = fb.split("‖θ̇‖ = ")[1].split(" rad/s")[0]
+    assert float(shown) > RATE_LIMIT, fb
+
+
+def test_drive_again_at_the_lock_says_why_nothing_moves_and_earns_nothing() -> None:
+    """Ticking Drive again after a lock did nothing and said nothing."""
+    lesson = make("singularity-lock")
+    drive_to_lock(lesson)
+    assert check(lesson, "locked").passed
+    q = lesson.q.copy()
+    lesson.set_control("drive", True)
+    lesson.tick(0.05)
+    assert np.allclose(lesson.q, q) and not lesson.driving
+    texts = [m.text for m in lesson.view().messages]
+    assert any(t.startswith("Still locked") and "another tip direction" in t for t in texts)
+    fresh = make("singularity-lock")  # a drive that cannot start is no "drove into"
+    fresh.set_joints(q)
+    fresh.set_control("drive", True)
+    fresh.tick(0.05)
+    assert not check(fresh, "locked").passed
+
+
+def test_reset_clears_the_rate_readout() -> None:
+    """Reset left the old ‖θ̇‖ readout of the locked drive."""
+    lesson = make("singularity-lock")
+    drive_to_lock(lesson)
+    rate = next(r for r in lesson.view().readouts if r.name == "qdot_norm")
+    assert rate.value > 1.0
+    lesson.reset()
+    rate = next(r for r in lesson.view().readouts if r.name == "qdot_norm")
+    assert rate.value == 0.0

@@ -90,7 +90,7 @@ radius l1 + l2 (stretched) and |l1 − l2| (folded).
 
     def __init__(self, robot: str | None = None, clock: Callable[[], float] = time.monotonic):
         super().__init__(robot, clock)
-        self.driving = False
+        self.driving, self.drive_steps = False, 0
         self.direction = DIRECTIONS[0]
         self.speed = 0.2  # m/s
         self.stop: Stop | None = None
@@ -147,6 +147,7 @@ radius l1 + l2 (stretched) and |l1 − l2| (folded).
     def _set_driving(self, on: bool) -> None:
         self._clear()
         self.driving = on
+        self.drive_steps = 0  # steps taken since Drive was switched on
 
     def _check_det(self) -> None:
         fb = check_angle_answer(self.det_answer, [0.0, math.pi], tol_deg=1.0)
@@ -173,6 +174,7 @@ radius l1 + l2 (stretched) and |l1 − l2| (folded).
         self.driving, self.stop = False, None
         self.messages = []
         self.trail.clear()
+        self.qdot = np.zeros(2)  # no drive: no commanded rates (the readout says 0)
 
     def animating(self) -> bool:
         return self.driving
@@ -213,7 +215,8 @@ radius l1 + l2 (stretched) and |l1 − l2| (folded).
             self.qdot = qdot
             rate = float(np.linalg.norm(qdot))
             if rate > RATE_LIMIT:
-                self._halt(q, v, f"J⁻¹ v needs ‖θ̇‖ = {rate:.0f} rad/s > {RATE_LIMIT:g} rad/s")
+                shown = _apart(rate, RATE_LIMIT)
+                self._halt(q, v, f"J⁻¹ v needs ‖θ̇‖ = {shown} rad/s > {RATE_LIMIT:g} rad/s")
                 break
             h = min(remaining, MAX_JOINT_STEP / max(rate, 1e-12))
             q_next = q + qdot * h
@@ -221,6 +224,7 @@ radius l1 + l2 (stretched) and |l1 − l2| (folded).
                 self._halt(q, v, "the next step would cross det J = 0")
                 break
             q, remaining, self.t_sim = q_next, remaining - h, self.t_sim + h
+            self.drive_steps += 1
         self.q = self.robot.clamp(planar2.wrap(q))
         self._sample()
         return True
@@ -232,8 +236,16 @@ radius l1 + l2 (stretched) and |l1 − l2| (folded).
             u_min = -u_min
         self.driving = False
         self.stop = Stop(reason, u_min, u_max)
-        self.pass_check("locked", True, f"Stopped: {reason}.")
         det = float(planar2.det_jacobian(q, self.l1, self.l2))
+        if self.drive_steps == 0:  # Drive switched on at the lock: nothing moved
+            text = (
+                f"Still locked: the drive cannot start here, {reason} at "
+                f"θ2 = {math.degrees(q[1]):.2f}° (det J = {fmt(det)}). Pick another tip "
+                "direction (e.g. straight in), move θ2 with its slider, or press Reset."
+            )
+            self.messages = [Message("warning", text)]
+            return
+        self.pass_check("locked", True, f"Stopped: {reason}.")
         text = (
             f"Singular: this direction is lost. Stopped because {reason} at "
             f"θ2 = {math.degrees(q[1]):.2f}° (det J = {fmt(det)}). Red: the lost direction "
@@ -306,6 +318,16 @@ radius l1 + l2 (stretched) and |l1 − l2| (folded).
             self.rates.plot("rates", "Joint rates θ̇ = J⁻¹ v [rad/s]", "t [s]"),
             self.dets.plot("det", "det J and σ_min", "t [s]"),
         )
+
+
+def _apart(value: float, limit: float) -> str:
+    """``value`` with just enough decimals to differ from ``limit`` as printed ("50.3", not
+    "50", beside a limit of 50)."""
+    for digits in range(7):
+        text = f"{value:.{digits}f}"
+        if text != f"{limit:.{digits}f}":
+            return text
+    return f"{value:.7g}"
 
 
 LESSON = SingularityLock
