@@ -188,3 +188,20 @@ def test_the_app_never_writes_lesson_internals() -> None:
                 ):
                     offences.append(f"{path.name}:{node.lineno}")
     assert not offences, offences
+
+
+def test_read_answer_fails_the_check_with_the_reason() -> None:
+    """An unreadable typed answer fails its check with the parser's reason; a readable one
+    is returned and leaves the check alone."""
+    from lessons.expr import parse_vector
+
+    toy = Toy()
+    assert toy.read_answer("went", lambda: parse_vector("1, 2", 2)).tolist() == [1.0, 2.0]
+    assert "went" not in toy.feedback
+    assert toy.read_answer("went", lambda: parse_vector("1, x", 2)) is None
+    check = toy.view().checks[0]
+    assert not check.passed and check.feedback.startswith("Could not read your answer: ")
+    screw = create("screw-axes")
+    screw.set_control("rank_answer", "five")
+    screw.press("check_rank")
+    assert {c.name: c for c in screw.view().checks}["rank"].feedback.startswith("Could not read")

@@ -28,7 +28,7 @@ import abc
 import time
 from collections.abc import Callable, Mapping
 from dataclasses import replace
-from typing import Any, ClassVar, final
+from typing import Any, ClassVar, TypeVar, final
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -55,6 +55,9 @@ from lessons.robots import Robot, load
 from lessons.types import Action, Array, Setter
 
 # -- the base class ----------------------------------------------------------------------
+
+
+T = TypeVar("T")
 
 
 class Lesson(abc.ABC):
@@ -239,6 +242,18 @@ class Lesson(abc.ABC):
         if len(self.robots) > 1 and name not in self.shared_checks:
             return f"{name}@{self.robot.name}"
         return name
+
+    def read_answer(
+        self, check: str, read: Callable[[], T], prefix: str = "Could not read your answer: "
+    ) -> T | None:
+        """``read()`` a typed answer (e.g. ``lambda: parse_vector(self.text, 3)``). If it
+        cannot be read (:class:`InputError`, which includes ``ExpressionError``), fail
+        ``check`` with ``prefix + reason + "."`` and return None; otherwise return the value."""
+        try:
+            return read()
+        except InputError as exc:
+            self.pass_check(check, False, f"{prefix}{exc}.")
+            return None
 
     def restore_passed(self, name: str, feedback: str = "passed on an earlier visit") -> None:
         """Mark check ``name`` passed from a stored result (the app's progress store), keeping

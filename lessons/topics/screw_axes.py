@@ -20,7 +20,7 @@ from collections.abc import Callable, Mapping
 import numpy as np
 
 from lessons.analysis import analyze
-from lessons.expr import ExpressionError, parse
+from lessons.expr import parse
 from lessons.framework import Lesson, fmt, fmt_vector
 from lessons.framework.controls import Button, Choice, Control, TextField
 from lessons.framework.view import Arrow, Message, Overlay, Points, Polyline, Readout
@@ -198,10 +198,10 @@ Jacobian is J_s with its two 3-row blocks swapped. Compare the two tables.
 
     def _check_rank(self) -> None:
         a = analyze(self.robot.space_jacobian(self.q))
-        try:
-            value = float(parse(self.rank_answer, variables={}).evaluate({}))
-        except ExpressionError as exc:
-            self.pass_check("rank", False, f"Could not read your answer: {exc}.")
+        value = self.read_answer(
+            "rank", lambda: float(parse(self.rank_answer, variables={}).evaluate({}))
+        )
+        if value is None:
             return
         sigma = ", ".join(fmt(s) for s in a.singular_values)
         if value == a.rank:

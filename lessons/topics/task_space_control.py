@@ -23,7 +23,7 @@ import numpy as np
 import pinocchio as pin
 
 from lessons.control import Method, pose_error, simulated_factor, task_space_step
-from lessons.expr import ExpressionError, parse
+from lessons.expr import parse
 from lessons.framework import History, Lesson, as_float, as_transform, fmt
 from lessons.framework.controls import (
     Button,
@@ -199,10 +199,11 @@ the hand. Exercise: the largest stable Kp for Δt = {DT_EXERCISE:g} s.
         larger Kp makes |1 − Kp·Δt| > 1), explained with a simulation near the goal."""
         text = _UNIT.sub("", self.answer).strip()
         answer = 2.0 / DT_EXERCISE
-        try:
-            kp = float(parse(text, variables={"dt": "dt"}).evaluate({"dt": DT_EXERCISE}))
-        except ExpressionError as exc:
-            self.pass_check("kp_max", False, f"Could not read your answer: {exc}.")
+        kp = self.read_answer(
+            "kp_max",
+            lambda: float(parse(text, variables={"dt": "dt"}).evaluate({"dt": DT_EXERCISE})),
+        )
+        if kp is None:
             return
         if not (math.isfinite(kp) and 0 < kp <= 1e4):
             self.pass_check("kp_max", False, "Kp must be a positive number (in 1/s).")

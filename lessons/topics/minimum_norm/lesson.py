@@ -16,7 +16,6 @@ from collections.abc import Callable, Mapping
 import numpy as np
 
 from lessons.control import pinv_rates
-from lessons.errors import InputError
 from lessons.expr import parse_vector
 from lessons.framework import (
     Array,
@@ -169,10 +168,12 @@ joint more than the tip's (x, y) needs, so infinitely many joint rates give the 
     # -- the activity and the exercises ---------------------------------------------------
     def _try(self) -> None:
         J = self.jacobian()
-        try:
-            numbers = parse_vector(self.try_text, self.robot.nq)
-        except InputError as exc:
-            self.pass_check("tries", False, f"Could not read your joint rates: {exc}.")
+        numbers = self.read_answer(
+            "tries",
+            lambda: parse_vector(self.try_text, self.robot.nq),
+            "Could not read your joint rates: ",
+        )
+        if numbers is None:
             return
         projected = self.try_mode == TRY_MODES[0]
         qdot, null_part = projected_rates(J, self.nu, numbers) if projected else (numbers, None)
@@ -210,10 +211,8 @@ joint more than the tip's (x, y) needs, so infinitely many joint rates give the 
 
     def _check_norm(self) -> None:
         """The prediction ‖J⁺ν + s·n‖ for s = S_PREDICT (:func:`.predictions.diagnose_norm`)."""
-        try:
-            value = read_number(self.norm_answer, UNITS)
-        except InputError as exc:
-            self.pass_check("predict_norm", False, f"{exc}.")
+        value = self.read_answer("predict_norm", lambda: read_number(self.norm_answer, UNITS), "")
+        if value is None:
             return
         self.revealed.add("norm")
         a = float(np.linalg.norm(pinv_rates(self.jacobian(), self.nu)))
@@ -231,10 +230,10 @@ joint more than the tip's (x, y) needs, so infinitely many joint rates give the 
                 "and the smallest error is 0.",
             )
             return
-        try:
-            value = read_number(self.residual_answer, UNITS)
-        except InputError as exc:
-            self.pass_check("predict_residual", False, f"{exc}.")
+        value = self.read_answer(
+            "predict_residual", lambda: read_number(self.residual_answer, UNITS), ""
+        )
+        if value is None:
             return
         self.revealed.add("residual")
         u_lost = a.lost_directions[:, 0]  # (2,) along the arm

@@ -19,7 +19,6 @@ from numpy.typing import ArrayLike
 
 from lessons.analysis import analyze
 from lessons.control import nullspace_projector, pinv_rates, pose_error
-from lessons.errors import InputError
 from lessons.expr import parse_vector
 from lessons.framework import History, Lesson, as_float, as_transform, fmt, fmt_vector
 from lessons.framework.controls import Button, Choice, Control, Slider, TargetSpec, TextField
@@ -191,10 +190,12 @@ N θ̇₀ = n (nᵀθ̇₀) with n = r1 × r2 / ‖r1 × r2‖, r1, r2 the rows 
         self.pass_check("why", i == 1, WHY_FEEDBACK[i])
 
     def _check_projection(self) -> None:
-        try:
-            given = parse_vector(self.vector_answer, self.robot.nq)
-        except InputError as err:
-            self.pass_check("projection", False, f"Could not read the answer: {err}.")
+        given = self.read_answer(
+            "projection",
+            lambda: parse_vector(self.vector_answer, self.robot.nq),
+            "Could not read the answer: ",
+        )
+        if given is None:
             return
         ok, why = projection_feedback(self.ex_J, self.ex_qdot0, self.ex_answer, given)
         self.pass_check("projection", ok, why)
