@@ -263,3 +263,94 @@ def test_reset_clears_the_rate_readout() -> None:
     lesson.reset()
     rate = next(r for r in lesson.view().readouts if r.name == "qdot_norm")
     assert rate.value == 0.0
+
+
+# -- screw-axes --------------------------------------------------------------------------
+
+
+def test_planar3_rank_feedback_counts_lost_directions_against_what_the_arm_can_span() -> None:
+    """On planar3 a right rank answer got "4 of 6 twist directions lost" (three were
+    never available to its parallel axes)."""
+    from lessons.analysis import analyze
+
+    lesson = make("screw-axes", "planar3")
+    lesson.press("singular")
+    rank = analyze(lesson.robot.space_jacobian(lesson.q)).rank
+    assert rank == 2
+    lesson.set_control("rank_answer", "2")
+    lesson.press("check_rank")
+    c = check(lesson, "rank")
+    assert c.passed and "at most 3 of the 6" in c.feedback and "1 of them lost" in c.feedback
+    assert "4 of 6" not in c.feedback
+
+
+@pytest.mark.parametrize("robot", ["ur5", "panda", "planar3"])
+def test_the_quiz_feedback_does_not_give_the_rank_away(robot: str) -> None:
+    """ "Which axes align" feedback said "rank J_s = 5" (UR5) / "= 2" (planar3): the answer
+    of the rank exercise."""
+    from lessons.analysis import analyze
+    from lessons.topics.screw_axes import QUIZ
+
+    lesson = make("screw-axes", robot)
+    lesson.press("singular")
+    rank = analyze(lesson.robot.space_jacobian(lesson.q)).rank
+    _, options, answer, _ = QUIZ[robot]
+    for option in options[1:]:
+        lesson.set_control("quiz", option)
+        lesson.press("check_quiz")
+        fb = check(lesson, "quiz").feedback
+        assert f"rank J_s = {rank}" not in fb and "rank J_s =" not in fb, fb
+    assert check(lesson, "quiz").passed  # the right option was among them
+    assert not check(lesson, "rank").passed  # and the rank is still to be found
+
+
+def test_screw_axes_quiz_pass_on_one_robot_is_not_shown_on_another(tmp_path) -> None:
+    """Different robots' questions shared one check mark."""
+    from app.classroom.recorder import ProgressRecorder
+    from app.progress import ProgressStore
+    from lessons.topics.screw_axes import QUIZ
+
+    store = ProgressStore(tmp_path / "p.sqlite3")
+    rec = ProgressRecorder(store, store.student("Di", "C1"))
+    ur5 = make("screw-axes", "ur5")
+    rec.restore("screw-axes", ur5)
+    ur5.set_control("quiz", QUIZ["ur5"][2])
+    ur5.press("check_quiz")
+    rec.record("screw-axes", ur5.view())
+    for robot in ("panda", "planar3"):
+        other = make("screw-axes", robot)
+        rec.restore("screw-axes", other)
+        assert not check(other, "quiz").passed
+    again = make("screw-axes", "ur5")
+    rec.restore("screw-axes", again)
+    assert check(again, "quiz").passed
+    store.close()
+
+
+# -- manipulability ----------------------------------------------------------------------
+
+
+def test_planar3_probe_reaches_v1_and_v2_as_the_text_says() -> None:
+    """On planar3 the probe θ̇ = (cos φ, sin φ, 0) could reach neither v1 nor v2, yet the
+    text told the student to put θ̇ on them. Now φ = 0° is v1 and 90° is v2 (and J maps
+    them onto σ1u1, σ2u2); on planar2 the probe still sweeps the whole circle."""
+    from lessons.analysis import analyze
+
+    lesson = make("manipulability", "planar3")
+    a = analyze(lesson.part_jacobian())
+    V, U, sigma = a.Vt.T, a.U, a.singular_values
+    J = lesson.part_jacobian()
+    for phi, i in ((0.0, 0), (90.0, 1)):
+        lesson.set_control("phi", phi)
+        qdot = lesson.probe()
+        assert np.allclose(qdot, V[:, i], atol=1e-9)
+        assert np.allclose(J @ qdot, sigma[i] * U[:, i], atol=1e-9)
+    best = max(
+        abs(float(np.array([np.cos(t), np.sin(t), 0.0]) @ V[:, 0]))
+        for t in np.radians(np.arange(0.0, 360.0, 1.0))
+    )
+    assert best < 0.999  # the old probe really could not reach v1 here
+    assert "great circle through v1 and v2" in lesson.text
+    planar2 = make("manipulability", "planar2")
+    planar2.set_control("phi", 30.0)
+    assert np.allclose(planar2.probe(), [np.cos(np.radians(30)), np.sin(np.radians(30))])

@@ -37,7 +37,8 @@ QUIZ: dict[str, tuple[str, tuple[str, ...], str, str]] = {
         (PICK, "1 and 5", "4 and 6", "5 and 6", "1 and 4"),
         "4 and 6",
         "axis 6 swings parallel to axis 4 (and so to 2 and 3, always parallel to 4). Parallel "
-        "axes share ω, so together they span at most 3 twist directions: rank J_s = 5.",
+        "axes share ω, so together they span fewer twist directions than there are of them "
+        "(the rank exercise asks how many J_s has left).",
     ),
     "panda": (
         "In the elbow singularity, which joints' axes are parallel and in one plane?",
@@ -51,7 +52,8 @@ QUIZ: dict[str, tuple[str, tuple[str, ...], str, str]] = {
         (PICK, "two axes intersect", "the parallel axes lie in one plane", "an axis is vertical"),
         "the parallel axes lie in one plane",
         "the three (always parallel) axes pass through collinear points, so they lie in one "
-        "plane and span only 2 twist directions: rank J_s = 2.",
+        "plane: one of them is a combination of the other two (the rank exercise asks what "
+        "that leaves).",
     ),
 }
 
@@ -205,14 +207,31 @@ Jacobian is J_s with its two 3-row blocks swapped. Compare the two tables.
             return
         sigma = ", ".join(fmt(s) for s in a.singular_values)
         if value == a.rank:
-            lost = 6 - a.rank
-            msg = f"Yes: rank J_s = {a.rank} (independent axes); {lost} of 6 twist directions lost."
+            full = self.generic_rank()
+            lost = full - a.rank
+            reach = f"this arm's axes span at most {full} of the 6 twist directions" + (
+                " (parallel axes: ω_z, v_x, v_y only)" if self.robot.planar else ""
+            )
+            here = "none of them is lost here" if lost <= 0 else f"{lost} of them lost here"
+            msg = f"Yes: rank J_s = {a.rank} independent axes; {reach}, {here}."
         elif not value.is_integer():
             msg = "A rank is a whole number: the number of independent columns."
         else:
             msg = (f"Not {value:g}. The singular values of J_s are {sigma}; count those above "
                    f"the tolerance {a.tol:.0e} (or the independent axes).")  # fmt: skip
         self.pass_check("rank", value == a.rank, msg)
+
+    def generic_rank(self) -> int:
+        """The largest rank of J_s over postures (at seeded random ones): what this arm's
+        axes can span at all (6 for the UR5 and Panda, 3 for the planar arm)."""
+        rng = np.random.default_rng(0)
+        lo, hi = (
+            np.nan_to_num(self.robot.lower, nan=-np.pi),
+            np.nan_to_num(self.robot.upper, nan=np.pi),
+        )
+        lo, hi = np.clip(lo, -np.pi, np.pi), np.clip(hi, -np.pi, np.pi)
+        qs = rng.uniform(lo, hi, size=(5, self.robot.nq))
+        return max(analyze(self.robot.space_jacobian(q)).rank for q in qs)
 
     # -- output ---------------------------------------------------------------------------
     def screws_world(self) -> Array:

@@ -55,8 +55,9 @@ class Manipulability(Lesson):
 **Do:** move the joints and watch the unit circle of joint rates (left of the arm, drawn
 0.5 m per rad/s) and its image, the velocity ellipse at the end effector. Turn the probe φ:
 the joint rate θ̇ on the circle and its image Jθ̇ on the ellipse move together; put θ̇ on
-**v1** and Jθ̇ lands on **σ1u1**, θ̇ = v2 lands on σ2u2 (J = UΣVᵀ). On the Planar3 arm,
-v3 spans the null space: Jv3 = 0.
+**v1** and Jθ̇ lands on **σ1u1**, θ̇ = v2 lands on σ2u2 (J = UΣVᵀ). On the Planar3 arm the
+probe turns on the great circle through v1 and v2 (θ̇ = cos φ·v1 + sin φ·v2: φ = 0° is v1,
+90° is v2), and v3 spans the null space: Jv3 = 0.
 
 **Notice:** μ = √det(JJᵀ) = σ1σ2⋯ is proportional to the ellipse's area (the ellipsoid's
 volume); κ = σmax/σmin is how stretched it is, 1 for a circle and ∞ when it flattens into
@@ -216,10 +217,14 @@ and κ depend on the length unit: compare the readouts with v in m/s and in mm/s
         return out
 
     def probe(self) -> Array:
-        """The probe joint rate θ̇ = (cos φ, sin φ, 0, …) (n,), ‖θ̇‖ = 1 rad/s."""
-        qdot = np.zeros(self.robot.nq)
-        qdot[:2] = math.cos(math.radians(self.phi_deg)), math.sin(math.radians(self.phi_deg))
-        return qdot
+        """The probe joint rate (n,), ‖θ̇‖ = 1 rad/s: θ̇ = (cos φ, sin φ) on a 2-joint arm;
+        with more joints θ̇ = cos φ·v1 + sin φ·v2, on the circle through the right singular
+        vectors of the two nonzero σ (a fixed (cos φ, sin φ, 0) could reach neither)."""
+        c, s = math.cos(math.radians(self.phi_deg)), math.sin(math.radians(self.phi_deg))
+        if self.robot.nq == 2:
+            return np.array([c, s])
+        V = analyze(self.part_jacobian()).Vt.T  # (n, n), columns vᵢ
+        return c * V[:, 0] + s * V[:, 1]
 
     def readouts(self) -> tuple[Readout, ...]:
         """Probe speed (planar); μ, κ of the part and of the full J in mm/s (spatial)."""
