@@ -80,7 +80,8 @@ least 30 cm inside, ending within 1 cm. Too little λ is too fast; too much is t
         # The student's arm runs DLS; the inverse exists only for a square J.
         square = self.robot.nq == 2
         self.methods = METHODS if square else tuple(m for m in METHODS if m != "inverse")
-        self.kp, self.damping, self.qdot_max = 3.0, 0.1, 4.0
+        # λ starts at 0.01, which fails the test ("too fast"): the student chooses λ.
+        self.kp, self.damping, self.qdot_max = 3.0, 0.01, 4.0
         self.saturate, self.running = True, True
         self.shown = {m: True for m in self.methods}
         self.p_target = self.robot.task_point(self.q)[:2].copy()  # (2,)

@@ -1,0 +1,221 @@
+"""Every check is reachable, none is free.
+
+A scripted student drives every (lesson, robot) through its checks the way the panel lets
+a student: typing into fields, choosing, pressing the one Check button, moving joints and
+sliders, dragging the target, ticking time. Each check must end passed. And no check passes
+on an untouched lesson, after time alone, or by pressing every button without doing what
+the check names.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from typing import Any
+
+import numpy as np
+import pytest
+from lesson_checks import make
+
+from lessons.analysis import analyze
+from lessons.catalog import lesson_class, lesson_ids
+from lessons.framework.view import Button, Choice
+from lessons.robots import planar_pose
+
+pytestmark = pytest.mark.timeout(300)
+
+
+def check(lesson: Any, name: str) -> Any:
+    return next(c for c in lesson.view().checks if c.name == name)
+
+
+def run(lesson: Any, seconds: float, dt: float = 0.05, until: Callable[[], bool] | None = None):
+    for _ in range(int(seconds / dt)):
+        if until is not None and until():
+            return
+        lesson.tick(dt)
+
+
+def choose(lesson: Any, name: str, option: str) -> None:
+    control = next(c for c in lesson.controls() if c.name == name)
+    assert isinstance(control, Choice) and option in control.options, (name, option)
+    lesson.set_control(name, option)
+
+
+def vec(v: np.ndarray) -> str:
+    return ", ".join(f"{x:.4f}" for x in v)
+
+
+# -- one script per lesson: what a student does to pass each check ----------------------
+
+
+def jacobian_2dof(lesson: Any) -> None:
+    for name, text in {
+        "j11": "-l1*sin(θ1) - l2*sin(θ1 + θ2)",
+        "j12": "-l2*sin(θ1 + θ2)",
+        "j21": "l1*cos(θ1) + l2*cos(θ1 + θ2)",
+        "j22": "l2*cos(θ1 + θ2)",
+    }.items():
+        lesson.set_control(name, text)
+    lesson.press("check")
+    lesson.set_control("play", True)
+    run(lesson, 0.5)  # match: J·θ̇ (the student's J) equals the measured velocity
+    lesson.set_control("qdot2", 0.0)
+    run(lesson, 0.3)  # column 1 alone
+    lesson.set_control("qdot1", 0.0)
+    lesson.set_control("qdot2", 30.0)
+    run(lesson, 0.3)  # column 2 alone
+
+
+def singularity_lock(lesson: Any) -> None:
+    from lessons.topics.singularity_lock.lesson import STRETCHED
+
+    lesson.set_control("drive", True)
+    run(lesson, 20.0, until=lambda: not lesson.animating())
+    lesson.set_control("det_zero", "0°, 180°")
+    lesson.press("check_det")
+    choose(lesson, "stretched", STRETCHED[1])
+    lesson.press("check_stretched")
+
+
+def velocity_control(lesson: Any) -> None:
+    lesson.set_control("damping", 0.2)
+    lesson.press("run_test")  # λ = 0.2 lies in the passing band
+    lesson.set_control("damping", 1.0)
+    reach = sum(lesson.robot.link_lengths)
+    lesson.set_target(planar_pose(np.array([1.3 * reach, 0.3])))  # out of reach at once
+    run(lesson, 10.0)
+
+
+def nullspace(lesson: Any) -> None:
+    from lessons.topics.nullspace.lesson import WHY
+
+    choose(lesson, "why", WHY[1])
+    lesson.press("check_why")
+    lesson.set_control("projection", vec(lesson.ex_answer))  # computed from J and θ̇₀ shown
+    lesson.press("check_projection")
+    lesson.set_control("jog", 0.3)
+    run(lesson, 4.0, until=lambda: check(lesson, "held").passed)
+
+
+def descend_kappa(lesson: Any, target: float) -> np.ndarray:
+    """Coordinate descent on κ of the drawn Jacobian over q, from the current posture: what
+    a student does with the sliders while watching κ."""
+    q, robot = lesson.q.copy(), lesson.robot
+
+    def kappa(x: np.ndarray) -> float:
+        lesson.set_joints(x)
+        return float(analyze(lesson.part_jacobian()).condition_number)
+
+    best, step = kappa(q), 0.4
+    while step > 1e-3 and best >= target:
+        improved = False
+        for i in range(robot.nq):
+            for sign in (1.0, -1.0):
+                x = q.copy()
+                x[i] = float(np.clip(x[i] + sign * step, robot.lower[i], robot.upper[i]))
+                k = kappa(x)
+                if k < best:
+                    q, best, improved = x, k, True
+        if not improved:
+            step /= 2
+    lesson.set_joints(q)
+    return q
+
+
+def manipulability(lesson: Any) -> None:
+    if lesson.robot.planar:
+        lesson.set_joints(lesson.q_kappa)
+        lesson.press("check_kappa")
+        lesson.set_joints(lesson.q_mu)
+        lesson.press("check_mu")
+    else:
+        descend_kappa(lesson, lesson.kappa_target)
+        lesson.press("check_kappa")
+
+
+def task_space_control(lesson: Any) -> None:
+    lesson.set_control("kp_answer", "2/dt")
+    lesson.press("check_kp")
+
+
+def screw_axes(lesson: Any) -> None:
+    from lessons.topics.screw_axes import QUIZ
+
+    lesson.press("singular")
+    choose(lesson, "quiz", QUIZ[lesson.robot.name][2])
+    lesson.press("check_quiz")
+    lesson.set_control("rank_answer", str(analyze(lesson.robot.space_jacobian(lesson.q)).rank))
+    lesson.press("check_rank")
+
+
+def minimum_norm(lesson: Any) -> None:
+    for rates in ("1, 0, 0", "0.2, -0.4, 0.3", "-1, 2, 0.5"):
+        lesson.set_control("try", rates)
+        lesson.press("check_try")
+    from lessons.topics.minimum_norm.lesson import S_PREDICT
+
+    a = float(np.linalg.norm(np.linalg.pinv(lesson.jacobian()) @ lesson.nu))
+    lesson.set_control("predict_norm", f"{math.hypot(a, S_PREDICT):.5f}")
+    lesson.press("check_norm")
+    lesson.press("stretch")
+    J, nu = lesson.jacobian(), lesson.nu
+    residual = float(np.linalg.norm(J @ np.linalg.pinv(J) @ nu - nu))
+    lesson.set_control("predict_residual", f"{residual:.5f}")
+    lesson.press("check_residual")
+
+
+STUDENT: dict[str, Callable[[Any], None]] = {
+    "jacobian-2dof": jacobian_2dof,
+    "singularity-lock": singularity_lock,
+    "velocity-control": velocity_control,
+    "nullspace": nullspace,
+    "manipulability": manipulability,
+    "task-space-control": task_space_control,
+    "screw-axes": screw_axes,
+    "minimum-norm": minimum_norm,
+}
+
+PAIRS = [(i, r) for i in lesson_ids() for r in lesson_class(i).robots]
+SCRIPTED = [(i, r) for i, r in PAIRS if i in STUDENT]
+
+
+def test_every_lesson_of_the_issue_has_a_script():
+    """The lessons of issue 9 are all scripted (a lesson added later is covered by the
+    "none is free" tests below; give it a script here)."""
+    ids = {i for i, _ in PAIRS}
+    for lesson_id in ("jacobian-2dof", "singularity-lock", "velocity-control", "nullspace",
+                      "manipulability", "task-space-control", "screw-axes"):  # fmt: skip
+        assert lesson_id in ids and lesson_id in STUDENT
+
+
+@pytest.mark.parametrize(("lesson_id", "robot"), SCRIPTED)
+def test_a_scripted_student_passes_every_check(lesson_id: str, robot: str) -> None:
+    lesson = make(lesson_id, robot)
+    STUDENT[lesson_id](lesson)
+    failed = {c.name: c.feedback for c in lesson.view().checks if not c.passed}
+    assert not failed, failed
+    assert all(c.feedback for c in lesson.view().checks)  # each says why it passed
+
+
+@pytest.mark.parametrize(("lesson_id", "robot"), PAIRS)
+def test_no_check_passes_untouched_or_by_time(lesson_id: str, robot: str) -> None:
+    lesson = make(lesson_id, robot)
+    assert not any(c.passed for c in lesson.view().checks)
+    run(lesson, 3.0)
+    passed = [c.name for c in lesson.view().checks if c.passed]
+    assert not passed, passed
+
+
+@pytest.mark.parametrize(("lesson_id", "robot"), PAIRS)
+def test_no_check_passes_by_pressing_buttons_alone(lesson_id: str, robot: str) -> None:
+    """Every button, twice, in declared order and reversed, with time between: nothing
+    typed, chosen, moved or dragged; no check may pass."""
+    lesson = make(lesson_id, robot)
+    buttons = [c.name for c in lesson.controls() if isinstance(c, Button)]
+    for order in (buttons, buttons[::-1], buttons):
+        for name in order:
+            lesson.press(name)
+            run(lesson, 0.3)
+    passed = {c.name: c.feedback for c in lesson.view().checks if c.passed}
+    assert not passed, passed
