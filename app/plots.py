@@ -4,10 +4,18 @@ A plot's data is resent whole on every assignment (viser's uPlot has no append),
 lesson keeps a rolling window and this module throttles: a changed plot is sent at once if
 the last send was more than ``min_interval`` ago, else remembered and sent by
 :meth:`PlotDrawer.flush` when due.
+
+Axes are fitted here, not left to uPlot's autoscale: :func:`axis_range` picks "nice" bounds
+(1, 2, 5 × 10^k steps) around the data from the first sample on (never a placeholder 0–100
+or a one-tick axis), a log scale where the positive values span more than two decades, and
+only the series with ``fit`` (reference curves may leave the chart). The plots of one panel
+that share an x label (time) share one x window. Bounds only change when the data leaves
+them, so the chart options are resent rarely.
 """
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any
@@ -42,12 +50,108 @@ def plot_series(plot: Plot) -> tuple[dict[str, Any], ...]:
     return (first, *lines)
 
 
+LOG_DECADES = 2.0  # positive values spanning more than this many decades: log scale
+MIN_X_SPAN = 1.0  # an x window (time) is at least this wide
+Scales = tuple[tuple[float, float], tuple[float, float], bool]  # x range, y range, y log
+
+
+def nice_step(span: float) -> float:
+    """A tick step of 1, 2 or 5 × 10^k giving about four steps over ``span`` (> 0)."""
+    raw = span / 4.0
+    base = 10.0 ** math.floor(math.log10(raw))
+    return next(m * base for m in (1.0, 2.0, 5.0, 10.0) if m * base >= raw * 0.999)
+
+
+def axis_range(values: np.ndarray, min_span: float = 0.0) -> tuple[float, float, bool]:
+    """``(lo, hi, log)``: nice bounds around the finite ``values`` (at least ``min_span``
+    wide, at least one tick step), on a log scale when they are positive and span more than
+    :data:`LOG_DECADES` decades. Values within 1e-9 of the largest magnitude count as 0
+    (round-off is not a decade)."""
+    v = values[np.isfinite(values)]
+    if v.size == 0:
+        return 0.0, 1.0, False
+    top = float(np.max(np.abs(v)))
+    v = np.where(np.abs(v) <= 1e-9 * top, 0.0, v)
+    lo, hi = float(v.min()), float(v.max())
+    positive = v[v > 0]
+    if positive.size and lo >= 0 and hi / positive.min() > 10.0**LOG_DECADES:
+        low = 10.0 ** math.floor(math.log10(positive.min()))
+        return low, 10.0 ** math.ceil(math.log10(hi)), True
+    span = hi - lo
+    if span < max(min_span, 1e-3 * top) or span == 0.0:
+        span = max(min_span, 0.2 * top) if top > 0 else max(min_span, 1.0)
+        if min_span or top == 0.0:
+            hi = lo + span
+        else:
+            lo, hi = lo - span / 2.0, hi + span / 2.0
+    step = nice_step(span)
+    digits = max(0, 1 - math.floor(math.log10(step)))
+    start = round(math.floor(lo / step + 1e-9) * step, digits)
+    end = round(math.ceil(hi / step - 1e-9) * step, digits)
+    if float(v.min()) >= 0.0 and start < 0.0:
+        start = 0.0  # a quantity that is never negative starts at 0
+    return start + 0.0, end + 0.0, False  # + 0.0: no -0.0 on the axis
+
+
+def on_scale(data: tuple[np.ndarray, ...], scales: Scales) -> tuple[np.ndarray, ...]:
+    """The data as drawn: on a log axis, values below its floor (zeros) sit on the floor."""
+    (_, _), (y0, _), log = scales
+    if not log:
+        return data
+    return (data[0], *[np.maximum(y, y0) for y in data[1:]])
+
+
+def fit_scales(plot: Plot, x_range: tuple[float, float]) -> Scales:
+    """The chart's ranges: the shared x window, and y from the series that fit."""
+    fitted = [np.asarray(s.y, dtype=float).ravel() for s in plot.series if s.fit]
+    if not fitted:
+        fitted = [np.asarray(s.y, dtype=float).ravel() for s in plot.series]
+    ys = np.concatenate(fitted) if fitted else np.zeros(1)
+    lo, hi, log = axis_range(ys)
+    return x_range, (lo, hi), log
+
+
+def x_windows(plots: Sequence[Plot]) -> dict[str, tuple[float, float]]:
+    """One x window per x label over the panel's plots (time: every plot the same window)."""
+    out: dict[str, tuple[float, float]] = {}
+    for label in {p.x_label for p in plots}:
+        xs = [np.asarray(p.x, dtype=float).ravel() for p in plots if p.x_label == label]
+        x = np.concatenate(xs) if xs else np.zeros(1)
+        lo, hi, _ = axis_range(x, MIN_X_SPAN if label.startswith("t ") else 0.0)
+        out[label] = (lo, hi)
+    return out
+
+
+def _tick_chars(lo: float, hi: float, log: bool) -> int:
+    """Characters of the widest y tick label uPlot will write (its default formatting)."""
+    if log:
+        return max(len(f"{lo:,g}"), len(f"{hi:,.0f}") if hi >= 1 else len(f"{lo:g}"))
+    step = nice_step(hi - lo) / 2.0
+    decimals = max(0, -math.floor(math.log10(step))) if step > 0 else 0
+    return max(len(f"{v:,.{decimals}f}") for v in (lo, hi))
+
+
+def scale_options(scales: Scales) -> tuple[dict[str, Any], tuple[dict[str, Any], ...]]:
+    """uPlot ``scales`` and ``axes`` for ranges: static bounds, log y when asked, and a y axis
+    wide enough for its tick labels (no clipped "10,000")."""
+    (x0, x1), (y0, y1), log = scales
+    y: dict[str, Any] = {"auto": False, "range": [y0, y1]}
+    if log:
+        y.update(distr=3, log=10)
+    size = 16 + 7 * _tick_chars(y0, y1, log)
+    return (
+        {"x": {"time": False, "auto": False, "range": [x0, x1]}, "y": y},
+        ({}, {"size": size}),
+    )
+
+
 @dataclass
 class _Chart:
     handle: Any
     layout: tuple  # title, x label and series labels: a change means a new chart
     data: tuple[np.ndarray, ...]
     sent_at: float
+    scales: Scales
     pending: Plot | None = None  # the latest plot, turned into data only when it is due
 
 
@@ -64,6 +168,7 @@ class PlotDrawer:
         self.gui = gui
         self.min_interval = min_interval
         self.charts: dict[str, _Chart] = {}
+        self.windows: dict[str, tuple[float, float]] = {}  # x window per x label, this view
         self.sends = 0  # data assignments made (for tests)
 
     def draw(self, plots: Sequence[Plot], now: float) -> float | None:
@@ -73,6 +178,7 @@ class PlotDrawer:
         most every ``min_interval``): views arrive at up to 60 Hz, plots leave at 10 Hz.
         """
         seen = set()
+        self.windows = x_windows(plots)
         for plot in plots:
             seen.add(plot.name)
             layout = (plot.title, plot.x_label, tuple(s.label for s in plot.series))
@@ -81,22 +187,26 @@ class PlotDrawer:
                 chart.handle.remove()
                 chart = None
             if chart is None:
-                data = plot_data(plot)
-                self.charts[plot.name] = _Chart(self._add(plot, data), layout, data, now)
+                scales = fit_scales(plot, self.windows[plot.x_label])
+                data = on_scale(plot_data(plot), scales)
+                handle = self._add(plot, data, scales)
+                self.charts[plot.name] = _Chart(handle, layout, data, now, scales)
             else:
                 chart.pending = plot
         for name in [n for n in self.charts if n not in seen]:
             self.charts.pop(name).handle.remove()
         return self.flush(now)
 
-    def _add(self, plot: Plot, data: tuple[np.ndarray, ...]) -> Any:
+    def _add(self, plot: Plot, data: tuple[np.ndarray, ...], scales: Scales) -> Any:
+        options, axes = scale_options(scales)
         return self.gui.add_uplot(
             data,
             plot_series(plot),  # type: ignore[arg-type]
             title=plot.title,
-            scales={"x": {"time": False, "auto": True}, "y": {"auto": True}},
-            axes=({"label": plot.x_label}, {}),  # type: ignore[typeddict-item]
+            scales=options,  # type: ignore[arg-type]
+            axes=({"label": plot.x_label}, axes[1]),  # type: ignore[typeddict-item,arg-type]
             aspect=2.0,
+            padding=(12, 24, 0, 0),  # room above the top tick label (viser's default is 0)
         )
 
     def flush(self, now: float) -> float | None:
@@ -109,8 +219,15 @@ class PlotDrawer:
             if now < at:
                 due = at if due is None else min(due, at)
                 continue
-            data, chart.pending = plot_data(chart.pending), None
+            plot, chart.pending = chart.pending, None
+            scales = fit_scales(plot, self.windows.get(plot.x_label, (0.0, 1.0)))
+            data = on_scale(plot_data(plot), scales)
             if not _same_data(chart.data, data):
+                if scales != chart.scales:  # the data left the bounds: new ranges first
+                    options, axes = scale_options(scales)
+                    chart.handle.scales = options
+                    chart.handle.axes = ({"label": plot.x_label}, axes[1])
+                    chart.scales = scales
                 set_prop(chart.handle, "data", data)
                 chart.data, chart.sent_at = data, now
                 self.sends += 1

@@ -96,8 +96,7 @@ def open_page(browser: Any, port: int) -> Any:
 def settle(page: Any, timeout: float = SETTLE, pause: float = 0.25) -> bytes:
     """Wait until two canvas screenshots in a row are identical; return the last one."""
     time.sleep(pause)
-    canvas = page.locator("canvas").first
-    box = canvas.bounding_box()
+    box = scene_canvas(page).bounding_box()
     last = page.screenshot(clip=box)
     deadline = time.monotonic() + timeout
     while time.monotonic() < deadline:
@@ -107,6 +106,16 @@ def settle(page: Any, timeout: float = SETTLE, pause: float = 0.25) -> bytes:
             return shot
         last = shot
     return last
+
+
+def scene_canvas(page: Any) -> Any:
+    """The 3-D scene's canvas: the largest one (plots and widgets have small canvases)."""
+    largest = """() => { const cs = Array.from(document.querySelectorAll('canvas'));
+        const area = (c) => c.getBoundingClientRect().width * c.getBoundingClientRect().height;
+        const i = cs.reduce((best, c, i) => area(c) > area(cs[best]) ? i : best, 0);
+        return cs.length && area(cs[i]) > 40000 ? i : -1; }"""
+    page.wait_for_function(f"({largest})() >= 0", timeout=60_000)
+    return page.locator("canvas").nth(page.evaluate(largest))
 
 
 def dismiss_notifications(page: Any) -> None:

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import math
 from collections import deque
-from collections.abc import Sequence
+from collections.abc import Collection, Sequence
 
 import numpy as np
 
@@ -32,14 +32,22 @@ class History:
         for d in self.y.values():
             d.clear()
 
-    def plot(self, name: str, title: str, x_label: str, colors: Sequence[Color] = ()) -> Plot:
-        """The samples as a :class:`Plot`, one series a label (``colors`` or a default palette)."""
+    def plot(
+        self,
+        name: str,
+        title: str,
+        x_label: str,
+        colors: Sequence[Color] = (),
+        reference: Collection[str] = (),
+    ) -> Plot:
+        """The samples as a :class:`Plot`, one series a label (``colors`` or a default palette);
+        the labels in ``reference`` are reference curves (theory) that do not set the axes."""
         palette = list(colors) or [
             (0.12, 0.47, 0.71), (1.0, 0.5, 0.05), (0.17, 0.63, 0.17),
             (0.84, 0.15, 0.16), (0.58, 0.4, 0.74), (0.55, 0.34, 0.29), (0.5, 0.5, 0.5),
         ]  # fmt: skip
         series = tuple(
-            Series(k, np.array(self.y[k]), palette[i % len(palette)])
+            Series(k, np.array(self.y[k]), palette[i % len(palette)], fit=k not in reference)
             for i, k in enumerate(self.labels)
         )
         return Plot(name, title, x_label, np.array(self.x), series)

@@ -119,11 +119,13 @@ class Readout:
 
 @dataclass(frozen=True)
 class Series:
-    """One curve of a plot."""
+    """One curve of a plot. ``fit=False``: a reference curve (a theory, a limit) that does
+    not set the axis range, so it never squeezes the measured curves."""
 
     label: str
     y: Array
     color: Color = (0.2, 0.4, 0.8)
+    fit: bool = True
 
 
 @dataclass(frozen=True)

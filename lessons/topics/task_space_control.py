@@ -261,7 +261,9 @@ the hand. Exercise: the largest stable Kp for Δt = {DT_EXERCISE:g} s.
     def plots(self) -> tuple[Plot, ...]:
         """‖e‖ against simulated time, with the continuous and discrete predictions."""
         colors = [(0.12, 0.47, 0.71), (0.17, 0.63, 0.17), (0.6, 0.6, 0.6)]
-        return (self.history.plot("error", "‖e‖ vs simulated time", "t [s]", colors),)
+        theory = self.history.labels[1:]  # the curves the run is compared with
+        plot = self.history.plot("error", "‖e‖ vs simulated time", "t [s]", colors, theory)
+        return (plot,)
 
     def current_messages(self) -> tuple[Message, ...]:
         """The Kp·Δt regime, the run's outcome, and the UR5's empty null space."""

@@ -245,10 +245,11 @@ and κ depend on the length unit: compare the readouts with v in m/s and in mm/s
         return tuple(out)
 
     def plots(self) -> tuple[Plot, ...]:
-        """μ and κ of the drawn Jacobian over time."""
+        """μ and κ of the drawn Jacobian over time (the title names it, as the readouts do)."""
+        sym = "J" if self.robot.planar else "J_v" if self.part == PARTS[0] else "J_ω"
         return (
-            self.mu_history.plot("mu", "μ = √det(JJᵀ)", "t [s]", [BLUE]),
-            self.kappa_history.plot("kappa", "κ = σmax/σmin", "t [s]", [ORANGE]),
+            self.mu_history.plot("mu", f"μ of {sym} = √det(JJᵀ)", "t [s]", [BLUE]),
+            self.kappa_history.plot("kappa", f"κ of {sym} = σmax/σmin", "t [s]", [ORANGE]),
         )
 
     def panel(self) -> Panel:

@@ -292,7 +292,9 @@ least 30 cm inside, ending within 1 cm. Too little λ is too fast; too much is t
             tr, k = self.trial, slice(None, None, 5)  # 1 in 5 samples: < 200 points
             series = (
                 Series("‖θ̇‖ [rad/s]", tr.rate[k], COLORS["dls"]),
-                Series("speed limit", np.full(tr.t[k].size, TRIAL_LIMIT), (0.8, 0.2, 0.2)),
+                Series(
+                    "speed limit", np.full(tr.t[k].size, TRIAL_LIMIT), (0.8, 0.2, 0.2), fit=False
+                ),
                 Series("error [cm]", 100 * tr.error[k], (0.2, 0.4, 0.8)),
             )
             out.append(Plot("test", "Last test run", "t [s]", tr.t[k], series))
@@ -314,11 +316,11 @@ least 30 cm inside, ending within 1 cm. Too little λ is too fast; too much is t
         mark = np.zeros(x.size)
         mark[i + 1] = 1 / SIGMA_GRID[0]
         series = (
-            Series("1/σ (inverse, pinv)", 1 / x, COLORS["inverse"]),
+            Series("1/σ (inverse, pinv)", 1 / x, COLORS["inverse"], fit=False),
             Series(
                 f"σ/(σ²+λ²) (DLS, λ = {self.damping:g})", dls_gain(x, self.damping), COLORS["dls"]
             ),
-            Series("σ_min of your arm now", mark, (0.2, 0.2, 0.2)),
+            Series("σ_min of your arm now", mark, (0.2, 0.2, 0.2), fit=False),
         )
         return Plot("gain", "Gain along a direction of singular value σ", "σ", x, series)
 

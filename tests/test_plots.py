@@ -1,0 +1,116 @@
+"""Plot axes (app/plots.py): fitted from the first sample, nice, log where values span
+decades, one time window per panel, reference curves never set the scale."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+import viser
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from app.plots import PlotDrawer, axis_range, nice_step, scale_options
+from lessons.catalog import create
+from lessons.framework.view import Plot, Series
+
+pytestmark = pytest.mark.timeout(60)
+
+finite = st.floats(-1e6, 1e6, allow_nan=False)
+
+
+@settings(max_examples=200, deadline=None)
+@given(st.lists(finite, min_size=1, max_size=30))
+def test_axis_range_holds_the_data_with_at_least_one_tick_step(values):
+    """The bounds hold every value, are ordered, and span at least one nice tick step."""
+    v = np.array(values)
+    lo, hi, log = axis_range(v)
+    assert lo < hi
+    top = np.max(np.abs(v))
+    significant = v[np.abs(v) > 1e-9 * top] if top > 0 else v
+    if log:
+        positive = significant[significant > 0]
+        assert lo <= positive.min() and hi >= positive.max()
+        assert math.log10(hi / lo) > 2
+    else:
+        assert lo <= significant.min() + 1e-9 * (1 + top) and hi >= significant.max() - 1e-9 * (
+            1 + top
+        )
+        assert (hi - lo) >= nice_step(hi - lo) * 0.999
+
+
+def test_worked_examples_of_axis_ranges():
+    """The measured defects: one sample, a tiny span, decades, round-off, a constant 0."""
+    assert axis_range(np.array([0.746])) == (0.65, 0.85, False)  # one sample: two ticks+
+    assert axis_range(np.array([0.0, 0.001]), 1.0) == (0.0, 1.0, False)  # t: at least 1 s
+    assert axis_range(np.array([1.0, 2000.0, 4000.0])) == (1.0, 10000.0, True)  # decades
+    assert axis_range(np.array([1e-16, 0.3])) == (0.0, 0.3, False)  # 1e-16 is 0
+    assert axis_range(np.array([0.0])) == (0.0, 1.0, False)
+    assert axis_range(np.array([-0.2, 3.1])) == (-1.0, 4.0, False)
+
+
+def test_y_axis_is_wide_enough_for_its_labels():
+    """A log axis up to 10,000 gets room for six characters (not clipped to "0,000")."""
+    _, axes = scale_options(((0.0, 1.0), (1.0, 10000.0), True))
+    assert axes[1]["size"] >= 16 + 7 * len("10,000")
+
+
+class FakeGui:
+    """Just enough of viser's GUI API: a client-less server's."""
+
+    def __init__(self) -> None:
+        self.server = viser.ViserServer(host="127.0.0.1", port=0, verbose=False)
+
+    def __enter__(self):
+        return self.server.gui
+
+    def __exit__(self, *exc):
+        self.server.stop()
+
+
+def _plot(name, x, *series):
+    return Plot(name, name, "t [s]", np.asarray(x, float), tuple(series))
+
+
+def test_one_time_window_per_panel_and_reference_curves_do_not_set_the_scale():
+    """Two time plots of different lengths share one x window; a diverging theory curve
+    (fit=False) leaves the y range to the measured one."""
+    with FakeGui() as gui:
+        drawer = PlotDrawer(gui)
+        short = _plot("a", [4.0, 5.0], Series("m", np.array([1.0, 2.0])))
+        t = np.linspace(0.0, 5.0, 20)
+        measured = Series("‖e‖", np.exp(-t))
+        theory = Series("theory", np.exp(3 * t), fit=False)
+        long = _plot("b", t, measured, theory)
+        drawer.draw([short, long], now=0.0)
+        a, b = drawer.charts["a"], drawer.charts["b"]
+        assert a.scales[0] == b.scales[0]
+        assert a.scales[0][0] <= 0.0 and a.scales[0][1] >= 5.0
+        assert b.scales[1][1] <= 1.0  # the measured ‖e‖ <= 1 sets the top, not e^(3t)
+        props = b.handle._impl.props
+        assert (
+            props.scales["x"]["range"] == list(b.scales[0]) and props.scales["x"]["time"] is False
+        )
+
+
+def test_the_range_follows_the_data_when_it_leaves_the_bounds():
+    """A joint rate that blows up through decades turns the axis logarithmic."""
+    with FakeGui() as gui:
+        drawer = PlotDrawer(gui, min_interval=0.0)
+        drawer.draw([_plot("r", [0.0, 0.1], Series("‖θ̇‖", np.array([0.5, 0.6])))], now=0.0)
+        assert drawer.charts["r"].scales[2] is False
+        rates = np.array([0.5, 0.6, 5.0, 400.0])
+        drawer.draw([_plot("r", [0.0, 0.1, 0.2, 0.3], Series("‖θ̇‖", rates))], now=1.0)
+        chart = drawer.charts["r"]
+        assert chart.scales[2] is True and chart.scales[1] == (0.1, 1000.0)
+        assert chart.handle._impl.props.scales["y"]["distr"] == 3
+
+
+def test_manipulability_plots_name_the_jacobian_of_the_readout():
+    """On a spatial arm the μ plot says which Jacobian it shows, as its readout does."""
+    lesson = create("manipulability", "ur5")
+    view = lesson.view()
+    titles = {p.name: p.title for p in view.plots}
+    labels = [r.label for r in view.readouts]
+    assert "J_v" in titles["mu"] and any("μ of J_v" in label for label in labels)
