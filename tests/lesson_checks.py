@@ -155,6 +155,8 @@ def nan_walk(lesson_id: str, robot: str, steps: int = 40) -> None:
         spec = lesson.target_spec()
         if spec is not None and step % 5 == 0:
             T = np.array(lesson.target(), dtype=float)
+            if lesson.robot.planar:  # the link lengths may have changed since
+                reach = sum(lesson.robot.link_lengths)
             T[:3, 3] = rng.uniform(-1.5 * reach, 1.5 * reach, 3) * ([1, 1, 0] if spec.planar else 1)
             lesson.set_target(T)
         lesson.tick(1 / 30)

@@ -19,7 +19,7 @@ from lessons.expr import parse_vector
 from lessons.framework import Lesson
 from lessons.topics.nullspace.lesson import OBJECTIVES, WHY
 from lessons.topics.singularity_lock.heatmap import det_heat_map
-from lessons.topics.singularity_lock.lesson import DIRECTIONS, RATE_LIMIT, SIGMA_STOP, STRETCHED
+from lessons.topics.singularity_lock.lesson import DIRECTIONS, RATE_LIMIT, SIGMA_STOP
 from lessons.topics.velocity_control.dls_trial import TRIAL_LIMIT, dls_trial
 from lessons.topics.velocity_control.lesson import FREEZE_SIGMA
 
@@ -169,6 +169,7 @@ def test_heat_map_shows_det_sign_and_zero_lines() -> None:
 def test_cursor_sits_on_the_map_at_the_configuration() -> None:
     """The cursor dot is at the heat-map pixel of (θ1, θ2) (column θ1, row θ2, top = +π)."""
     lesson = make("singularity-lock")
+    lesson.map_shown = True  # shown once the det J prediction is committed
     lesson.set_joints([1.0, -2.0])
     view = lesson.view()
     image, cursor = find(view.overlays, "det_map"), find(view.overlays, "cursor").points[0]
@@ -238,20 +239,10 @@ def test_driving_along_an_axis_stops_at_the_rim(direction: str) -> None:
 def test_det_zero_angles_exercise(answer: str, ok: bool) -> None:
     """'For which θ2 is det J = 0?' accepts 0 and ±180° in degrees or radians, nothing else."""
     lesson = make("singularity-lock")
-    lesson.set_control("det_zero", answer)
-    lesson.press("check_det")
+    lesson.set_control("det_zero_answer", answer)
+    lesson.press("check_det_zero")
     assert passed(lesson, "det_zero") is ok
     assert feedback(lesson, "det_zero")
-
-
-@pytest.mark.parametrize("answer", STRETCHED)
-def test_stretched_directions_exercise(answer: str) -> None:
-    """Only 'perpendicular to the arm (tangential)' passes the stretched-arm question."""
-    lesson = make("singularity-lock")
-    lesson.set_control("stretched", answer)
-    lesson.press("check_stretched")
-    assert passed(lesson, "stretched") is (answer == STRETCHED[1])
-    assert feedback(lesson, "stretched")
 
 
 def test_the_stretched_range_of_j_is_tangential() -> None:
@@ -323,6 +314,9 @@ def test_test_run_fails_too_fast_and_too_slow() -> None:
 def test_gain_plot_is_one_over_sigma_and_dls_gain() -> None:
     """The gain plot's series are 1/σ and σ/(σ²+λ²), with a vertical spike at σ_min."""
     lesson = make("velocity-control")
+    assert "gain" not in {p.name for p in lesson.view().plots}  # hidden until predicted
+    lesson.set_control("dls_peak_answer", "1, 1")
+    lesson.press("check_dls_peak")
     lesson.set_control("damping", 0.3)
     plot = find(lesson.view().plots, "gain")
     x = plot.x

@@ -58,6 +58,9 @@ def test_force_ellipsoid_axes_are_u_over_sigma() -> None:
     long where the velocity ellipse is short."""
     lesson = make("manipulability", "planar2")
     lesson.set_control("force", True)
+    assert "force_ellipsoid" not in {o.name for o in lesson.view().overlays}  # not predicted
+    lesson.set_control("force_axis_answer", "1")
+    lesson.press("check_force_axis")  # commits (wrong), which shows the ellipsoid
     rng = np.random.default_rng(1)
     for _ in range(10):
         q = np.array([rng.uniform(-3, 3), rng.uniform(0.8, 2.3)])  # σ2 > the drawing cap
@@ -153,7 +156,7 @@ def test_planar3_checks_reachable() -> None:
     lesson.press("check_kappa")
     lesson.set_joints(lesson.q_mu)
     lesson.press("check_mu")
-    assert all(c.passed for c in lesson.view().checks)
+    assert all(c.passed for c in lesson.view().checks if c.name in ("kappa", "mu"))
 
 
 # Postures where κ(J_v) < 1.5, found offline by minimising κ (1.08 and 1.12).

@@ -46,10 +46,21 @@ def vec(v: np.ndarray) -> str:
     return ", ".join(f"{x:.4f}" for x in v)
 
 
+def predict(lesson: Any, name: str, text: str) -> None:
+    """Type a prediction into ``<name>_answer`` and press its Check (``check_<name>``)."""
+    lesson.set_control(f"{name}_answer", text)
+    lesson.press(f"check_{name}")
+
+
 # -- one script per lesson: what a student does to pass each check ----------------------
 
 
 def jacobian_2dof(lesson: Any) -> None:
+    from lessons import planar2
+
+    theta, rates = lesson.predict_case()  # ẋ, ẏ = J(θ)·θ̇ by hand, θ̇ in rad/s
+    v = planar2.jacobian(np.radians(theta), lesson.l1, lesson.l2) @ np.radians(rates)
+    predict(lesson, "predict_v", vec(v))
     for name, text in {
         "j11": "-l1*sin(θ1) - l2*sin(θ1 + θ2)",
         "j12": "-l2*sin(θ1 + θ2)",
@@ -68,17 +79,22 @@ def jacobian_2dof(lesson: Any) -> None:
 
 
 def singularity_lock(lesson: Any) -> None:
-    from lessons.topics.singularity_lock.lesson import STRETCHED
+    from lessons import planar2
 
     lesson.set_control("drive", True)
     run(lesson, 20.0, until=lambda: not lesson.animating())
-    lesson.set_control("det_zero", "0°, 180°")
-    lesson.press("check_det")
-    choose(lesson, "stretched", STRETCHED[1])
-    lesson.press("check_stretched")
+    predict(lesson, "det_zero", "0°, 180°")
+    J = planar2.jacobian(np.radians(lesson.rate_case()), lesson.l1, lesson.l2)
+    predict(lesson, "rates", vec(np.linalg.solve(J, [0.1, 0.0])))
+    t1 = math.radians(lesson.lost_theta1())  # along the arm, stretched and folded
+    lesson.set_control("lost_stretched", f"{math.cos(t1)}, {math.sin(t1)}")
+    lesson.set_control("lost_folded", f"{-math.cos(t1)}, {-math.sin(t1)}")
+    lesson.press("check_lost")
 
 
 def velocity_control(lesson: Any) -> None:
+    lam = lesson.peak_lambda()
+    predict(lesson, "dls_peak", f"{lam}, 1/(2*{lam})")  # the peak of σ/(σ² + λ²)
     lesson.set_control("damping", 0.2)
     lesson.press("run_test")  # λ = 0.2 lies in the passing band
     lesson.set_control("damping", 1.0)
@@ -94,6 +110,8 @@ def nullspace(lesson: Any) -> None:
     lesson.press("check_why")
     lesson.set_control("projection", vec(lesson.ex_answer))  # computed from J and θ̇₀ shown
     lesson.press("check_projection")
+    J = lesson.null_case()
+    predict(lesson, "null_direction", vec(np.cross(J[0], J[1])))
     lesson.set_control("jog", 0.3)
     run(lesson, 4.0, until=lambda: check(lesson, "held").passed)
 
@@ -124,6 +142,8 @@ def descend_kappa(lesson: Any, target: float) -> np.ndarray:
 
 
 def manipulability(lesson: Any) -> None:
+    sigma = analyze(lesson.part_jacobian()).singular_values
+    predict(lesson, "force_axis", f"1/{sigma[-1]:.6f}")  # the force ellipsoid's long axis
     if lesson.robot.planar:
         lesson.set_joints(lesson.q_kappa)
         lesson.press("check_kappa")
@@ -137,6 +157,8 @@ def manipulability(lesson: Any) -> None:
 def task_space_control(lesson: Any) -> None:
     lesson.set_control("kp_answer", "2/dt")
     lesson.press("check_kp")
+    kp, dt = lesson.factor_case()
+    predict(lesson, "step_factor", f"1 - {kp}*{dt}")
 
 
 def screw_axes(lesson: Any) -> None:
@@ -147,6 +169,8 @@ def screw_axes(lesson: Any) -> None:
     lesson.press("check_quiz")
     lesson.set_control("rank_answer", str(analyze(lesson.robot.space_jacobian(lesson.q)).rank))
     lesson.press("check_rank")
+    _, _, S_i = lesson.screw_case()  # (ω; −ω × q) from the ω and q it shows
+    predict(lesson, "screw", vec(S_i))
 
 
 def minimum_norm(lesson: Any) -> None:

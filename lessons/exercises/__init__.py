@@ -2,6 +2,8 @@
 
 - :mod:`lessons.exercises.jacobian` — a typed 2-DOF Jacobian, entry by entry.
 - :mod:`lessons.exercises.angles` — a typed list of angles (degrees or radians, modulo 360°).
+- :mod:`lessons.exercises.predict` — a typed prediction (numbers, a direction, a null-space
+  vector) with the usual mistake diagnosed.
 """
 
 from lessons.exercises.angles import AnswerFeedback, check_angle_answer
@@ -11,12 +13,26 @@ from lessons.exercises.jacobian import (
     Feedback,
     check_jacobian_answer,
 )
+from lessons.exercises.predict import (
+    Mistake,
+    Verdict,
+    check_direction,
+    check_null_vector,
+    check_numbers,
+    read_numbers,
+)
 
 __all__ = [
     "AnswerFeedback",
     "Counterexample",
     "EntryVerdict",
     "Feedback",
+    "Mistake",
+    "Verdict",
     "check_angle_answer",
+    "check_direction",
     "check_jacobian_answer",
+    "check_null_vector",
+    "check_numbers",
+    "read_numbers",
 ]

@@ -12,6 +12,7 @@
   :class:`Panel`, what the overridable ``Lesson.panel()`` hook returns.
 - :mod:`lessons.framework.formatting` — numbers, vectors and matrices for a person.
 - :mod:`lessons.framework.links` — link-length sliders of a planar arm and its rebuild.
+- :mod:`lessons.framework.predict` — the state of a predict-then-verify exercise.
 
 The names a lesson author needs are importable from here; a lesson usually imports three
 short lines: the base and helpers from here, its controls from ``controls``, what it draws
@@ -40,6 +41,7 @@ from lessons.framework.panel import (
     pad33,
     standard_panel,
 )
+from lessons.framework.predict import HIDDEN, Prediction
 from lessons.framework.view import (
     ArmView,
     Arrow,
@@ -68,6 +70,7 @@ __all__ = [
     "Color",
     "Control",
     "Ellipsoid",
+    "HIDDEN",
     "History",
     "Image",
     "LENGTH_RANGE",
@@ -79,6 +82,7 @@ __all__ = [
     "Plot",
     "Points",
     "Polyline",
+    "Prediction",
     "Readout",
     "Series",
     "Setter",

@@ -20,9 +20,18 @@ from typing import Any
 import numpy as np
 
 from lessons import planar2
-from lessons.exercises import check_jacobian_answer
+from lessons.exercises import Mistake, check_jacobian_answer, check_numbers
 from lessons.expr import Expression, parse
-from lessons.framework import LinkLengthsLesson, as_float, fmt, fmt_matrix, fmt_vector, pad3
+from lessons.framework import (
+    HIDDEN,
+    LinkLengthsLesson,
+    Prediction,
+    as_float,
+    fmt,
+    fmt_matrix,
+    fmt_vector,
+    pad3,
+)
 from lessons.framework.controls import Button, Choice, Control, Slider, TextField, Toggle
 from lessons.framework.view import Arrow, Message, Overlay, Readout
 from lessons.types import Action, Array, Setter
@@ -34,6 +43,8 @@ RATE_MAX_DEG = 90.0  # deg/s, each joint
 MATCH_RTOL, MATCH_ATOL = 0.01, 1e-3  # ‖J θ̇ − v_measured‖ <= RTOL ‖v‖ + ATOL  (m/s)
 MIN_RATE = math.radians(5.0)  # rad/s: below this a "match" proves little
 CENTRAL_H = 1e-5  # s: step of the central difference when paused
+PREDICT_SEED = 110
+PREDICT_ATOL, PREDICT_RTOL = 0.005, 0.02  # m/s, and relative to each of ẋ, ẏ
 
 
 class Jacobian2Dof(LinkLengthsLesson):
@@ -49,6 +60,10 @@ The tip of the two-link arm (θ1 at the base, θ2 at the elbow, links l1, l2) is
 
     x = l1 cos θ1 + l2 cos(θ1 + θ2)
     y = l1 sin θ1 + l2 sin(θ1 + θ2)
+
+**Predict first.** Under **Predict ẋ, ẏ** the tutor gives a pose θ and joint rates θ̇.
+Work out the tip velocity (ẋ, ẏ) = J·θ̇ there by hand and commit it: only then does the
+tutor move the arm there and show the measured velocity (mind the units: J is per rad).
 
 **Do.** Differentiate x and y with respect to θ1 and θ2 and type the four entries of
 J = ∂(x, y)/∂(θ1, θ2): row 1 is x, row 2 is y; column j is θj (write `sin`, `cos`, `θ1` or
@@ -75,6 +90,7 @@ switch on **Play**.
         self.student_J: tuple[Expression, ...] | None = None  # set once the answer is right
         self.last_step: tuple[Array, float] | None = None  # (q before, dt) of the last tick
         self.columns_seen: set[int] = set()
+        self.prediction = Prediction("predict_v", PREDICT_SEED)
 
     # -- declarations ---------------------------------------------------------------------
     def controls(self) -> tuple[Control, ...]:
@@ -92,6 +108,11 @@ switch on **Play**.
                 for f, m in zip(FIELDS, MEANING, strict=True)
             ),
             Button("check", "Check my Jacobian", group=y, check="jacobian"),
+            *self.prediction.controls(
+                f"(ẋ, ẏ) in m/s at {self.predict_task()}",
+                "two numbers, e.g. -0.12, 0.3",
+                "Predict ẋ, ẏ",
+            ),
         )
 
     def setters(self) -> Mapping[str, Setter]:
@@ -102,16 +123,18 @@ switch on **Play**.
             "play": self.assign("playing", then=self._forget_step),
             "columns": self.assign("column_mode"),
             **{f: partial(self._set_answer, f) for f in FIELDS},
+            **self.prediction.setters(),
         }
 
     def actions(self) -> Mapping[str, Action]:
-        return {"check": self._check}
+        return {"check": self._check, **self.prediction.actions(self._check_prediction)}
 
     def check_names(self) -> tuple[tuple[str, str], ...]:
         return (
             ("jacobian", "Jacobian entries correct"),
             ("match", "Saw J·θ̇ match the measured velocity"),
             ("columns", "Saw each column of J as the velocity of one joint alone"),
+            ("predict_v", "Predicted ẋ, ẏ from J and θ̇ before seeing them"),
         )
 
     # -- inputs ---------------------------------------------------------------------------
@@ -145,6 +168,58 @@ switch on **Play**.
     def set_joints(self, q: Any) -> None:
         super().set_joints(q)
         self.last_step = None
+
+    # -- predict, then verify -------------------------------------------------------------
+    def predict_case(self) -> tuple[Array, Array]:
+        """This round's ``(θ, θ̇)``: angles (2,) in degrees and rates (2,) in deg/s."""
+        rng = self.prediction.rng()
+        theta = np.array([rng.choice([-45, -30, 0, 30, 45, 60]), rng.choice([30, 45, 60, 90])])
+        rates = rng.choice([-30, -20, -10, 10, 20, 30], size=2)
+        return theta.astype(float), rates.astype(float)
+
+    def predict_task(self) -> str:
+        """The question: ``θ = (30°, 60°), θ̇ = (20, -10) deg/s, l1 = 1 m, l2 = 0.8 m``."""
+        theta, rates = self.predict_case()
+        return (
+            f"θ = ({theta[0]:g}°, {theta[1]:g}°), θ̇ = ({rates[0]:g}, {rates[1]:g}) deg/s, "
+            f"l1 = {self.l1:g} m, l2 = {self.l2:g} m"
+        )
+
+    def predict_mistakes(self, J: Array, rates_deg: Array) -> tuple[Mistake, ...]:
+        """What the usual slips give for ẋ, ẏ (J at the pose, θ̇ in deg/s)."""
+        w = np.radians(rates_deg)
+        v = J @ w
+        return (
+            Mistake(J @ rates_deg, "Your numbers are 57.3× too large: J is per radian, so "
+                    "convert θ̇ to rad/s first (× π/180)."),
+            Mistake(J.T @ w, "That is Jᵀ·θ̇. ẋ is row 1 of J times θ̇: "
+                    "∂x/∂θ1·θ̇1 + ∂x/∂θ2·θ̇2."),
+            Mistake(J @ w[::-1], "You paired θ̇1 with column 2: column j of J multiplies θ̇j."),
+            Mistake(-v, "Both signs are flipped: d/dθ cos θ = −sin θ, so ∂x/∂θ1 = "
+                    "−l1 sin θ1 − l2 sin(θ1+θ2)."),
+            Mistake(v[::-1], "ẋ and ẏ are swapped: type ẋ first."),
+        )  # fmt: skip
+
+    def _check_prediction(self) -> None:
+        """Check the typed (ẋ, ẏ); on commit move the arm to the case and show the answer."""
+        theta, rates = self.predict_case()
+        q = np.radians(theta)
+        J = planar2.jacobian(q, self.l1, self.l2)  # (2, 2)
+        v = J @ np.radians(rates)  # (2,) m/s
+        verdict = check_numbers(
+            self.prediction.answer, v, atol=PREDICT_ATOL, rtol=PREDICT_RTOL,
+            mistakes=self.predict_mistakes(J, rates),
+        )  # fmt: skip
+        ok, text, revealed = self.prediction.commit(verdict)
+        if revealed:
+            super().set_joints(q)
+            self.qdot = np.radians(rates)
+            self.playing, self.last_step = False, None
+            text += (
+                f" J·θ̇ = {fmt_vector(v, '.3g')} m/s. The arm is now at θ = ({theta[0]:g}°, "
+                f"{theta[1]:g}°) with those rates: the green and orange arrows show it."
+            )
+        self.pass_check("predict_v", ok, text)
 
     def animating(self) -> bool:
         return self.playing
@@ -247,10 +322,13 @@ switch on **Play**.
         J, whose = self.jacobian(self.q)
         gap = float(np.linalg.norm(v_pred - v_meas))
         speed_pred, speed_meas = float(np.linalg.norm(v_pred)), float(np.linalg.norm(v_meas))
+        pred, meas = (
+            fmt_vector(v) if self.prediction.revealed else HIDDEN for v in (v_pred, v_meas)
+        )
         return (
             Readout("J", f"J at θ ({whose})", float(np.linalg.det(J)), fmt_matrix(J)),
-            Readout("v_pred", "J·θ̇ [m/s]", speed_pred, fmt_vector(v_pred)),
-            Readout("v_meas", f"v measured, {how} [m/s]", speed_meas, fmt_vector(v_meas)),
+            Readout("v_pred", "J·θ̇ [m/s]", speed_pred, pred),
+            Readout("v_meas", f"v measured, {how} [m/s]", speed_meas, meas),
             Readout("gap", "‖J·θ̇ − v‖ [m/s]", gap, fmt(gap)),
         )
 

@@ -20,8 +20,9 @@ from collections.abc import Callable, Mapping
 import numpy as np
 
 from lessons.analysis import analyze
+from lessons.exercises import Mistake, check_numbers
 from lessons.expr import parse
-from lessons.framework import Lesson, fmt, fmt_vector
+from lessons.framework import Lesson, Prediction, fmt, fmt_vector
 from lessons.framework.controls import Button, Choice, Control, TextField
 from lessons.framework.view import Arrow, Message, Overlay, Points, Polyline, Readout
 from lessons.types import Action, Array, Setter
@@ -29,6 +30,7 @@ from lessons.types import Action, Array, Setter
 FRAMES = ("space J_s", "body J_b")
 PICK = "choose…"
 PANDA_ELBOW_Q4 = -0.46700242365301164  # q4 where Panda's joints 2, 4, 6 lie in one line
+SCREW_JOINTS = {"ur5": (2, 4, 5, 6, 3), "panda": (2, 4, 5, 7, 3), "planar3": (2, 3)}  # 1-based
 BLUE, RED, BLACK = np.array([0.2, 0.45, 0.9]), np.array([0.9, 0.1, 0.1]), (0.1, 0.1, 0.1)
 # robot: (question, options, answer, why)
 QUIZ: dict[str, tuple[str, tuple[str, ...], str, str]] = {
@@ -99,11 +101,13 @@ def weakest_combination(J: Array) -> Array:
     return B[-1]
 
 
-def _table(J: Array, rows: tuple[str, ...], title: str) -> str:
-    """A markdown table of J (6, n) with the given row labels."""
+def _table(J: Array, rows: tuple[str, ...], title: str, hide: int | None = None) -> str:
+    """A markdown table of J (6, n) with the given row labels; column ``hide`` (0-based)
+    shown as ``?``."""
     head = "| | " + " | ".join(f"θ{j + 1}" for j in range(J.shape[1])) + " |"
     sep = "|---" * (J.shape[1] + 1) + "|"
-    body = [f"| {r} | " + " | ".join(f"{x:+.3f}" for x in J[i]) + " |" for i, r in enumerate(rows)]
+    cells = [["?" if j == hide else f"{x:+.3f}" for j, x in enumerate(row)] for row in J]
+    body = [f"| {r} | " + " | ".join(cells[i]) + " |" for i, r in enumerate(rows)]
     return "\n".join([title, "", head, sep, *body])
 
 
@@ -116,6 +120,12 @@ class ScrewAxes(Lesson):
     robots = ("ur5", "panda", "planar3")
     hand = True  # pose the arm by dragging its hand
     text = """
+**Predict first:** under **Predict a screw axis** the tutor names a joint at the home
+posture, its axis direction ω and a point q on the axis. Build its screw axis
+S_i = (ω; v) with v = −ω × q and type the six numbers (Modern Robotics' order, ω first).
+Column i of the Jacobian tables shows `?` until you commit; then the arm goes home and
+column i of J_s is your S_i.
+
 **Do:** move the joints. Each column S_i = [ω; v] of the space Jacobian J_s is drawn as a
 line through r = ω × v / ‖ω‖² along ω (arrow **S_i**): it runs through joint i (black dot)
 along its axis. Press **go to a singular posture**.
@@ -135,6 +145,7 @@ Jacobian is J_s with its two 3-row blocks swapped. Compare the two tables.
         super().__init__(robot, clock)
         self.frame = FRAMES[0]
         self.quiz_answer, self.rank_answer = PICK, ""
+        self.screw = Prediction("screw", 0)
 
     # -- declarations ---------------------------------------------------------------------
     def controls(self) -> tuple[Control, ...]:
@@ -153,6 +164,12 @@ Jacobian is J_s with its two 3-row blocks swapped. Compare the two tables.
                 group="exercises",
             ),
             Button("check_rank", "Check rank", group="exercises", check="rank"),
+            *self.screw.controls(
+                f"S_{self.screw_joint()} at home = (ω; v), {self.screw_task()}",
+                "6 numbers: ω_x, ω_y, ω_z, v_x, v_y, v_z",
+                "Predict a screw axis",
+                new_label="New joint",
+            ),
         )
 
     def setters(self) -> Mapping[str, Setter]:
@@ -161,6 +178,7 @@ Jacobian is J_s with its two 3-row blocks swapped. Compare the two tables.
             "frame": self.assign("frame"),
             "quiz": self.assign("quiz_answer"),
             "rank_answer": self.assign("rank_answer"),  # checked by its Check button
+            **self.screw.setters(),
         }
 
     def actions(self) -> Mapping[str, Action]:
@@ -169,11 +187,16 @@ Jacobian is J_s with its two 3-row blocks swapped. Compare the two tables.
             "singular": lambda: self.set_joints(self.singular_posture()),
             "check_quiz": self._check_quiz,
             "check_rank": self._check_rank,
+            **self.screw.actions(self._check_screw),
         }
 
     def check_names(self) -> tuple[tuple[str, str], ...]:
         """Which axes align; the rank of J_s."""
-        return (("quiz", "which axes align"), ("rank", "rank of J_s"))
+        return (
+            ("quiz", "which axes align"),
+            ("rank", "rank of J_s"),
+            ("screw", "built a screw axis S_i = (ω; −ω × q) by hand"),
+        )
 
     # -- inputs ---------------------------------------------------------------------------
     def _check_quiz(self) -> None:
@@ -197,6 +220,46 @@ Jacobian is J_s with its two 3-row blocks swapped. Compare the two tables.
         else:
             q[1:] = 0.0
         return q
+
+    def screw_joint(self) -> int:
+        """This round's joint (1-based)."""
+        joints = SCREW_JOINTS[self.robot.name]
+        return joints[self.screw.round % len(joints)]
+
+    def screw_case(self) -> tuple[Array, Array, Array]:
+        """``(ω, q, S)`` of this round's joint at home: ω (3,) and q (3,) rounded as shown,
+        S = (ω; −ω × q) (6,) from them."""
+        i = self.screw_joint() - 1
+        home = self.robot.neutral()
+        w = np.round(self.robot.space_jacobian(home)[:3, i], 3) + 0.0  # (3,)
+        q = np.round(self.robot.joint_poses(home)[i][:3, 3], 3) + 0.0  # (3,) joint origin
+        return w, q, np.concatenate([w, -np.cross(w, q)])
+
+    def screw_task(self) -> str:
+        """``ω = (0, 1, 0), q = (0.392, 0.016, 0.514) m``."""
+        w, q, _ = self.screw_case()
+        return f"ω = {fmt_vector(w, '.3g')}, q = {fmt_vector(q, '.3g')} m"
+
+    def _check_screw(self) -> None:
+        """The typed S_i against (ω; −ω × q); committing shows the tables at home."""
+        w, q, S_i = self.screw_case()
+        mistakes = (
+            Mistake(np.concatenate([w, np.cross(w, q)]), "The sign of v: v = −ω × q (= q × ω), "
+                    "the velocity of the point at the origin when the joint turns at 1 rad/s."),
+            Mistake(np.concatenate([S_i[3:], w]), "Rows swapped: Modern Robotics' S is "
+                    "(ω; v), ω first; pinocchio's Jacobians put v first."),
+            Mistake(np.concatenate([w, q]), "v is not the point q: v = −ω × q."),
+        )  # fmt: skip
+        verdict = check_numbers(self.screw.answer, S_i, atol=0.003, mistakes=mistakes)
+        ok, text, revealed = self.screw.commit(verdict)
+        if revealed:
+            self.set_joints(self.robot.neutral())
+            text += (
+                f" S_{self.screw_joint()} = {fmt_vector(S_i, '.3g')}: the arm is at home and the "
+                f"tables are shown; column {self.screw_joint()} of J_s is this S_i (within "
+                "the rounding of ω and q)."
+            )
+        self.pass_check("screw", ok, text)
 
     def _check_rank(self) -> None:
         a = analyze(self.robot.space_jacobian(self.q))
@@ -295,9 +358,10 @@ Jacobian is J_s with its two 3-row blocks swapped. Compare the two tables.
         """The two Jacobian tables (MR's [ω; v], pinocchio's [v; ω])."""
         mr = ("ω_x", "ω_y", "ω_z", "v_x", "v_y", "v_z")
         sym = "J_s (world)" if self.frame == FRAMES[0] else "J_b (end-effector frame)"
-        ours = _table(self._selected(), mr, f"**{sym}**, Modern Robotics [ω; v]")
+        hide = None if self.screw.revealed else self.screw_joint() - 1  # the predicted S_i
+        ours = _table(self._selected(), mr, f"**{sym}**, Modern Robotics [ω; v]", hide)
         theirs = _table(self.robot.jacobian(self.q), (*mr[3:], *mr[:3]),
-                        "**robot.jacobian**, pinocchio [v; ω] at p_ee")  # fmt: skip
+                        "**robot.jacobian**, pinocchio [v; ω] at p_ee", hide)  # fmt: skip
         return (Message("info", ours), Message("info", theirs))
 
 

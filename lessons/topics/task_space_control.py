@@ -23,8 +23,9 @@ import numpy as np
 import pinocchio as pin
 
 from lessons.control import Method, pose_error, simulated_factor, task_space_step
+from lessons.exercises import Mistake, check_numbers
 from lessons.expr import parse
-from lessons.framework import History, Lesson, as_float, as_transform, fmt
+from lessons.framework import HIDDEN, History, Lesson, Prediction, as_float, as_transform, fmt
 from lessons.framework.controls import (
     Button,
     Choice,
@@ -44,6 +45,7 @@ MAX_STEPS_PER_TICK = 8
 DIVERGED = 2.0  # diverged when ‖e‖ > DIVERGED·‖e₀‖ + 0.05
 DT_EXERCISE = 0.05  # s: the Δt of the "largest stable Kp" exercise (answer 2/Δt = 40 1/s)
 KP_BELOW = 0.02  # a Kp up to 2 % below 2/Δt is accepted (rounded reading); above it is not
+FACTOR_CASES = ((10.0, 0.05), (30.0, 0.05), (50.0, 0.05), (5.0, 0.02), (60.0, 0.02))  # Kp, Δt
 _UNIT = re.compile(r"\s*(1/s|/s|s\^-1|s\*\*-1|s-1|s⁻¹|hz)\s*$", re.IGNORECASE)
 
 
@@ -60,12 +62,16 @@ class TaskSpaceControl(Lesson):
 step of Δt computes the pose error e = log(T_world_ee⁻¹ T_world_target) (a twist [v; ω] in
 the hand frame), commands ν = Kp·e and θ̇ = J⁺ν, and integrates θ += θ̇Δt.
 
+**Predict first:** near the goal, one step of θ += J⁺(Kp·e)Δt multiplies the error e by a
+fixed number. Under **Predict one step**, for the Kp and Δt given, type that number (with
+its sign) and commit: the tutor then sets Kp and Δt, shows the per-step factor, and you
+can run it.
+
 **Notice:** the plot of ‖e‖ against simulated time follows the ideal e^(−Kp t)·‖e₀‖ when
-Kp·Δt is small. Near the goal each step multiplies the error by (1 − Kp·Δt): for
-1 < Kp·Δt < 2 it overshoots and oscillates but still shrinks; for Kp·Δt > 2 it grows —
-the loop diverges (joint limits stop the arm). DLS (damping λ) and the null-space term
-(Panda only: the UR5's 6×6 J has no null space) pull joints toward home without moving
-the hand. Exercise: the largest stable Kp for Δt = {DT_EXERCISE:g} s.
+Kp·Δt is small. When each step overshoots the goal the error flips sign; when the factor's
+size exceeds 1 the loop diverges (joint limits stop the arm). DLS (damping λ) and the
+null-space term (Panda only: the UR5's 6×6 J has no null space) pull joints toward home
+without moving the hand. Exercise: the largest stable Kp for Δt = {DT_EXERCISE:g} s.
 """
 
     def __init__(self, robot: str | None = None, clock: Callable[[], float] = time.monotonic):
@@ -79,6 +85,7 @@ the hand. Exercise: the largest stable Kp for Δt = {DT_EXERCISE:g} s.
         self.method: Method = "pinv"
         self.nullspace, self.k_null, self.running = False, 1.0, False
         self.answer = ""
+        self.factor_prediction = Prediction("step_factor", 0)
         self.history = History(
             ["‖e‖ simulated", "e^(−Kp t)·‖e₀‖", "|1 − Kp·Δt|^k·‖e₀‖"], maxlen=300
         )
@@ -98,6 +105,11 @@ the hand. Exercise: the largest stable Kp for Δt = {DT_EXERCISE:g} s.
             Button("step", "Step once"),
             TextField("kp_answer", "largest stable Kp", self.answer, "in 1/s", group="exercises"),
             Button("check_kp", "Check", group="exercises", check="kp_max"),
+            *self.factor_prediction.controls(
+                f"e_(k+1) = (?)·e_k at {self.factor_task()}",
+                "one number, with its sign",
+                "Predict one step",
+            ),
         )
 
     def setters(self) -> Mapping[str, Setter]:
@@ -113,11 +125,16 @@ the hand. Exercise: the largest stable Kp for Δt = {DT_EXERCISE:g} s.
             "k_null": self.assign("k_null", then=restart),
             "run": self.assign("running", then=restart),
             "kp_answer": self.assign("answer"),  # checked by its Check button
+            **self.factor_prediction.setters(),
         }
 
     def actions(self) -> Mapping[str, Action]:
         """``step``: one simulated step; ``check_kp``: check the typed answer."""
-        return {"step": self._step, "check_kp": self._check_kp}
+        return {
+            "step": self._step,
+            "check_kp": self._check_kp,
+            **self.factor_prediction.actions(self._check_factor),
+        }
 
     def target_spec(self) -> TargetSpec:
         """A full-pose target (position and orientation)."""
@@ -125,7 +142,10 @@ the hand. Exercise: the largest stable Kp for Δt = {DT_EXERCISE:g} s.
 
     def check_names(self) -> tuple[tuple[str, str], ...]:
         """The one exercise."""
-        return (("kp_max", f"largest stable Kp for Δt = {DT_EXERCISE:g} s"),)
+        return (
+            ("kp_max", f"largest stable Kp for Δt = {DT_EXERCISE:g} s"),
+            ("step_factor", "Predicted the per-step error factor, sign included"),
+        )
 
     # -- inputs ---------------------------------------------------------------------------
     def set_target(self, T_world_target: Any) -> None:
@@ -194,6 +214,51 @@ the hand. Exercise: the largest stable Kp for Δt = {DT_EXERCISE:g} s.
             self._step()
         return n > 0
 
+    def factor_case(self) -> tuple[float, float]:
+        """This round's ``(Kp, Δt)``."""
+        return FACTOR_CASES[self.factor_prediction.round % len(FACTOR_CASES)]
+
+    def factor_task(self) -> str:
+        """``Kp = 30 1/s, Δt = 0.05 s``."""
+        kp, dt = self.factor_case()
+        return f"Kp = {kp:g} 1/s, Δt = {dt:g} s"
+
+    def _check_factor(self) -> None:
+        """The signed factor 1 − Kp·Δt; committing sets Kp, Δt and shows it simulated."""
+        kp, dt = self.factor_case()
+        factor = 1 - kp * dt
+        sign = (
+            "Mind the sign: Kp·Δt < 1 here, so the step stops short of the goal and e keeps its "
+            "sign." if factor > 0 else "Mind the sign: 1 − Kp·Δt < 0 here, so each step "
+            "overshoots the goal and the error flips sign."
+        )  # fmt: skip
+        mistakes = (
+            Mistake(-factor, sign),
+            Mistake(abs(factor), "Mind the sign: 1 − Kp·Δt < 0 here, so each step overshoots "
+                    "the goal and the error flips sign."),
+            Mistake(math.exp(-kp * dt), "e^(−Kp·Δt) is the continuous loop's decay over Δt; "
+                    "the sampled step e ← e − Kp·e·Δt multiplies e by 1 − Kp·Δt."),
+            Mistake(kp * dt, "Kp·Δt is how much of the error one step removes; what is left "
+                    "is e − Kp·Δt·e = (1 − Kp·Δt)·e."),
+            Mistake(1 + kp * dt, "The step goes toward the goal: e ← e − Kp·Δt·e."),
+        )  # fmt: skip
+        verdict = check_numbers(self.factor_prediction.answer, factor, atol=0.01, mistakes=mistakes)
+        ok, text, revealed = self.factor_prediction.commit(verdict)
+        if revealed:
+            self.kp, self.dt_sim = kp, dt
+            self._restart()
+            measured = simulated_factor(self.robot, self.robot.neutral(), kp, dt)
+            fate = (
+                "it shrinks monotonically" if 0 <= factor < 1 else
+                "it flips sign each step but shrinks" if -1 < factor < 0 else
+                "it grows: the loop diverges"
+            )  # fmt: skip
+            text += (
+                f" e_(k+1) = (1 − Kp·Δt)·e_k = {factor:.3g}·e_k (simulated on this arm near "
+                f"the goal: |factor| = {measured:.3g}): {fate}. Kp and Δt are set: press Run."
+            )
+        self.pass_check("step_factor", ok, text)
+
     def _check_kp(self) -> None:
         """Check the typed Kp: right from 2 % below 2/Δt up to 2/Δt itself (the bound; any
         larger Kp makes |1 − Kp·Δt| > 1), explained with a simulation near the goal."""
@@ -248,12 +313,13 @@ the hand. Exercise: the largest stable Kp for Δt = {DT_EXERCISE:g} s.
         p_err = float(np.linalg.norm(self.T_world_target[:3, 3] - self.robot.task_point(self.q)))
         kdt, t = self.kp * self.dt_sim, self.t_sim
         home = float(np.linalg.norm(self.q - self.q_home))
+        factor_text = f"{abs(1 - kdt):.3f}" if self.factor_prediction.revealed else HIDDEN
         return (
             Readout("err", "‖e‖ (twist: m and rad mixed)", e_norm, fmt(e_norm)),
             Readout("err_pos", "position error", p_err, f"{fmt(p_err)} m"),
             Readout("err_rot", "rotation error", rot, f"{rot:.2f}°"),
             Readout("kp_dt", "Kp·Δt", kdt, f"{kdt:.3f}"),
-            Readout("factor", "|1 − Kp·Δt| per step", abs(1 - kdt), f"{abs(1 - kdt):.3f}"),
+            Readout("factor", "|1 − Kp·Δt| per step", abs(1 - kdt), factor_text),
             Readout("t_sim", "simulated time", t, f"{t:.3f} s ({self.steps} steps)"),
             Readout("home_dist", "‖q − q_home‖", home, f"{fmt(home)} rad"),
         )

@@ -20,7 +20,8 @@ from typing import Any
 import numpy as np
 
 from lessons.analysis import Analysis, analyze, ellipse_points, force_ellipsoid_axes
-from lessons.framework import History, Lesson, Panel, fmt, pad3, pad33
+from lessons.exercises import Mistake, Verdict, check_numbers
+from lessons.framework import History, Lesson, Panel, Prediction, fmt, pad3, pad33
 from lessons.framework.controls import Button, Choice, Control, Slider, Toggle
 from lessons.framework.view import Arrow, Ellipsoid, Overlay, Plot, Polyline, Readout
 from lessons.topics.manipulability.planar_extremes import planar_extremes
@@ -61,9 +62,14 @@ probe turns on the great circle through v1 and v2 (θ̇ = cos φ·v1 + sin φ·v
 
 **Notice:** μ = √det(JJᵀ) = σ1σ2⋯ is proportional to the ellipse's area (the ellipsoid's
 volume); κ = σmax/σmin is how stretched it is, 1 for a circle and ∞ when it flattens into
-a segment at a singularity. Toggle the **force ellipsoid** (semi-axes uᵢ/σᵢ, capped at 4):
-it is long exactly where the velocity ellipse is short — where the arm moves slowly it
-resists large forces. The exercises: make κ small, then μ maximal.
+a segment at a singularity.
+
+**Predict first:** the **force ellipsoid** is the set of hand forces f the joints hold with
+‖Jᵀf‖ ≤ 1 (unit joint torque). From the σ readout, predict the length of its longest
+half-axis at the posture you are in, and commit (under **Predict the force ellipse**);
+then the toggle shows it (semi-axes uᵢ/σᵢ, capped at 4): long exactly where the velocity
+ellipse is short — where the arm moves slowly it resists large forces. The exercises:
+make κ small, then μ maximal.
 
 **Spatial arms:** choose the translational part J_v = J[:3] (m/s) or the rotational part
 J_ω = J[3:] (rad/s, drawn 0.2 m per rad/s). The full 6×n J mixes m/s with rad/s, so its μ
@@ -87,17 +93,31 @@ and κ depend on the length unit: compare the readouts with v in m/s and in mm/s
             self.kappa_target = math.ceil(100 * 1.025 * self.kappa_min) / 100
         else:
             self.kappa_target = SPATIAL_KAPPA_TARGET
+        self.force_prediction = Prediction("force_axis", 0)
+        self.force_q: Array | None = None  # the posture of the last committed prediction
         self._record_part()
 
     # -- declarations ---------------------------------------------------------------------
     def controls(self) -> tuple[Control, ...]:
         """Probe φ (planar), part (spatial), the force toggle and the check buttons."""
-        force = Toggle("force", "force ellipsoid (dual)", self.show_force)
+        force = Toggle("force", "force ellipsoid (dual, after your prediction)", self.show_force)
         kappa = Button("check_kappa", "Check κ", group="exercises", check="kappa")
+        predict = self.force_prediction.controls(
+            "longest half-axis of the force ellipsoid here",
+            "a number (N per unit joint torque)",
+            "Predict the force ellipse",
+            new_label="Predict again (after moving)",
+        )
         if not self.robot.planar:
-            return Choice("part", "ellipsoid of", PARTS, self.part), force, kappa
+            return Choice("part", "ellipsoid of", PARTS, self.part), force, kappa, *predict
         phi = Slider("phi", "probe θ̇ direction φ", 0.0, 360.0, 1.0, self.phi_deg, "deg")
-        return phi, force, kappa, Button("check_mu", "Check μ", group="exercises", check="mu")
+        return (
+            phi,
+            force,
+            kappa,
+            Button("check_mu", "Check μ", group="exercises", check="mu"),
+            *predict,
+        )
 
     def check_names(self) -> tuple[tuple[str, str], ...]:
         """κ below the target; on planar arms also μ at its maximum."""
@@ -105,6 +125,7 @@ and κ depend on the length unit: compare the readouts with v in m/s and in mm/s
         checks = [("kappa", f"{which} < {self.kappa_target:.2f}")]
         if self.robot.planar:
             checks.append(("mu", f"μ at its maximum (≥ {MU_FRACTION:.0%})"))
+        checks.append(("force_axis", "Predicted the force ellipsoid's longest half-axis"))
         return tuple(checks)
 
     def setters(self) -> Mapping[str, Setter]:
@@ -113,11 +134,16 @@ and κ depend on the length unit: compare the readouts with v in m/s and in mm/s
             "phi": self.assign("phi_deg"),
             "part": self.assign("part", then=self._record_part),
             "force": self.assign("show_force"),
+            **self.force_prediction.setters(),
         }
 
     def actions(self) -> Mapping[str, Action]:
         """``check_kappa``; ``check_mu`` (planar): check the current posture."""
-        return {"check_kappa": self._check_kappa, "check_mu": self._check_mu}
+        return {
+            "check_kappa": self._check_kappa,
+            "check_mu": self._check_mu,
+            **self.force_prediction.actions(self._check_force),
+        }
 
     # -- inputs ---------------------------------------------------------------------------
 
@@ -163,6 +189,37 @@ and κ depend on the length unit: compare the readouts with v in m/s and in mm/s
             )
         self.pass_check("kappa", kappa < target, msg)
 
+    def _check_force(self) -> None:
+        """The longest force half-axis 1/σ_min of the drawn J; committing shows the ellipsoid."""
+        sigma = analyze(self.part_jacobian()).singular_values
+        s_min, s_max = float(sigma[-1]), float(sigma[0])
+        moved = self.force_q is None or not np.allclose(self.force_q, self.q, atol=1e-3)
+        if not moved:
+            verdict = Verdict("invalid", "You saw the answer at this posture: move the arm first.")
+        elif s_min < 1e-6:
+            verdict = Verdict("invalid", "At a singularity σmin = 0: the force ellipsoid is "
+                              "infinitely long along u_min. Move off it first.")  # fmt: skip
+        else:
+            mistakes = (
+                Mistake(s_max, "σmax is the velocity ellipse's longest half-axis; the force "
+                        "ellipsoid's half-axes are uᵢ/σᵢ: the inverse."),
+                Mistake(s_min, "σmin is the velocity ellipse's shortest half-axis; the force "
+                        "ellipsoid is long where that one is short: 1/σmin."),
+                Mistake(1 / s_max, "1/σmax is the force ellipsoid's shortest half-axis (along "
+                        "u_max, where the arm moves fast)."),
+            )  # fmt: skip
+            answer = self.force_prediction.answer
+            verdict = check_numbers(answer, 1 / s_min, atol=0.005, rtol=0.03, mistakes=mistakes)
+        ok, text, revealed = self.force_prediction.commit(verdict)
+        if revealed:
+            self.show_force, self.force_q = True, self.q.copy()
+            text += (
+                f" 1/σmin = 1/{s_min:.3g} = {1 / s_min:.3g}, along u_min: the force ellipsoid "
+                "is now drawn (orange). ‖Jᵀf‖ = 1 on it: a force along u_min needs the least "
+                "torque. Move the arm and press Predict again."
+            )
+        self.pass_check("force_axis", ok, text)
+
     def _check_mu(self) -> None:
         mu = analyze(self.robot.task_jacobian(self.q)).manipulability
         ok = mu >= MU_FRACTION * self.mu_max
@@ -190,7 +247,7 @@ and κ depend on the length unit: compare the readouts with v in m/s and in mm/s
         for i in range(m):
             axis, k = s * pad3(a.ellipsoid_axes[:, i]), i + 1
             out.append(Arrow(f"sigma{k}_u{k}", p, axis, BLUE, f"σ{k}u{k}"))
-        if self.show_force:
+        if self.show_force and self.force_prediction.revealed:
             F = s * force_ellipsoid_axes(a, FORCE_FLOOR)  # (m, m), columns uᵢ/σᵢ
             out.append(Ellipsoid("force_ellipsoid", p, pad33(F), ORANGE, 0.3))
             if self.robot.planar:
@@ -228,13 +285,17 @@ and κ depend on the length unit: compare the readouts with v in m/s and in mm/s
 
     def readouts(self) -> tuple[Readout, ...]:
         """Probe speed (planar); μ, κ of the part and of the full J in mm/s (spatial)."""
+        sigma = analyze(self.part_jacobian()).singular_values
+        sym = "J" if self.robot.planar else "J_v" if self.part == PARTS[0] else "J_ω"
+        sigma_text = ", ".join(fmt(float(x)) for x in sigma)
+        drawn = Readout("sigma_part", f"σ of {sym} (drawn)", float(sigma[-1]), sigma_text)
         if self.robot.planar:
             speed = float(np.linalg.norm(self.part_jacobian() @ self.probe()))
-            return (Readout("probe", "‖Jθ̇‖ of the probe (‖θ̇‖ = 1)", speed, f"{fmt(speed)} m/s"),)
+            probe = Readout("probe", "‖Jθ̇‖ of the probe (‖θ̇‖ = 1)", speed, f"{fmt(speed)} m/s")
+            return probe, drawn
         J_m = self.robot.task_jacobian(self.q)  # (6, n), rows [v; ω], v in m/s
         J_mm = J_m * np.array([1e3] * 3 + [1.0] * 3)[:, None]  # v rows in mm/s
-        sym = "J_v" if self.part == PARTS[0] else "J_ω"
-        out: list[Readout] = []
+        out: list[Readout] = [drawn]
         parts = {"part": (f"of {sym}", self.part_jacobian()), "m": ("of J, v in m/s", J_m),
                  "mm": ("of J, v in mm/s", J_mm)}  # fmt: skip
         for key, (what, J) in parts.items():

@@ -19,8 +19,18 @@ from numpy.typing import ArrayLike
 
 from lessons.analysis import analyze
 from lessons.control import nullspace_projector, pinv_rates, pose_error
+from lessons.exercises import Mistake, check_null_vector
 from lessons.expr import parse_vector
-from lessons.framework import History, Lesson, as_float, as_transform, fmt, fmt_vector
+from lessons.framework import (
+    HIDDEN,
+    History,
+    Lesson,
+    Prediction,
+    as_float,
+    as_transform,
+    fmt,
+    fmt_vector,
+)
 from lessons.framework.controls import Button, Choice, Control, Slider, TargetSpec, TextField
 from lessons.framework.view import Message, Overlay, Plot, Points, Polyline, Readout
 from lessons.robots import planar_pose
@@ -67,6 +77,14 @@ OBSTACLE = {"planar3": (1.1, 0.1, 0.0), "panda": (-0.2, 0.15, 0.7)}  # default, 
 SUBSTEP = 0.01  # s
 MAX_SECONDARY = 2.0  # rad/s: ‖θ̇₀‖ is clipped to this
 EX_SEED = 2024
+# The 2×3 Jacobians of the null-direction prediction (rows r1, r2; n ∥ r1 × r2).
+NULL_CASES = (
+    ((1.0, 0.0, 1.0), (0.0, 1.0, 1.0)),
+    ((1.0, 2.0, 1.0), (0.0, 1.0, 1.0)),
+    ((2.0, 1.0, 0.0), (1.0, 1.0, 1.0)),
+    ((1.0, 1.0, 0.0), (0.0, 1.0, 2.0)),
+    ((-1.0, 2.0, 1.0), (1.0, 0.0, 1.0)),
+)
 
 
 class Nullspace(Lesson):
@@ -97,6 +115,11 @@ A finite step bends off the curved set of postures that hold the target (J N = 0
 first order), so after each step the tutor re-projects with a Newton step
 q ← q + J⁺e; the drift readout stays below 1e-6.
 
+**Predict first.** Under **Predict the null direction** a 2×3 J is given (the planar
+arm's tip J has this shape). Find a joint-rate direction n that moves no tip coordinate,
+J n = 0, and type it (any nonzero multiple counts): n is perpendicular to both rows of J.
+The tutor says what J·(your answer) is, then shows the exercise's null direction.
+
 **Exercise.** Press **New exercise**: it freezes J (rounded) at the current pose and a
 θ̇₀. Compute N θ̇₀ = θ̇₀ − J⁺(J θ̇₀) (a calculator or numpy is fine; for a 2×3 J,
 N θ̇₀ = n (nᵀθ̇₀) with n = r1 × r2 / ‖r1 × r2‖, r1, r2 the rows of J) and type it.
@@ -115,6 +138,7 @@ N θ̇₀ = n (nᵀθ̇₀) with n = r1 × r2 / ‖r1 × r2‖, r1, r2 the rows 
         self.T_target = hold_pose(self.robot, self.q)
         self.exercises = 0
         self.new_exercise()
+        self.null_prediction = Prediction("null_direction", 0)
 
     # -- declarations ---------------------------------------------------------------------
     def controls(self) -> tuple[Control, ...]:
@@ -141,6 +165,11 @@ N θ̇₀ = n (nᵀθ̇₀) with n = r1 × r2 / ‖r1 × r2‖, r1, r2 the rows 
                 "projection", "N θ̇₀", self.vector_answer, f"{self.robot.nq} numbers", group=e
             ),
             Button("check_projection", "Check N θ̇₀", group=e, check="projection"),
+            *self.null_prediction.controls(
+                f"a direction n with J n = 0, J = {self.null_case_text()}",
+                "3 numbers",
+                "Predict the null direction",
+            ),
         ]
         return tuple(out)
 
@@ -155,6 +184,7 @@ N θ̇₀ = n (nᵀθ̇₀) with n = r1 × r2 / ‖r1 × r2‖, r1, r2 the rows 
             **obstacle,
             "why": self.assign("why_answer"),
             "projection": self.assign("vector_answer"),
+            **self.null_prediction.setters(),
         }
 
     def actions(self) -> Mapping[str, Action]:
@@ -162,6 +192,7 @@ N θ̇₀ = n (nᵀθ̇₀) with n = r1 × r2 / ‖r1 × r2‖, r1, r2 the rows 
             "check_why": self._check_why,
             "new_exercise": self.new_exercise,
             "check_projection": self._check_projection,
+            **self.null_prediction.actions(self._check_null),
         }
 
     def _obstacle_axes(self) -> str:
@@ -175,6 +206,7 @@ N θ̇₀ = n (nᵀθ̇₀) with n = r1 × r2 / ‖r1 × r2‖, r1, r2 the rows 
             ("held", "Moved the arm while the end effector stayed put"),
             ("why", "Explained why the tip does not move"),
             ("projection", "Projected θ̇₀ onto the null space by hand"),
+            ("null_direction", "Predicted the null-space direction of a 2×3 J"),
         )
 
     # -- inputs ---------------------------------------------------------------------------
@@ -209,6 +241,36 @@ N θ̇₀ = n (nᵀθ̇₀) with n = r1 × r2 / ‖r1 × r2‖, r1, r2 the rows 
         if not np.any(self.ex_qdot0):
             self.ex_qdot0[0] = 1.0
         self.ex_answer = nullspace_projector(self.ex_J) @ self.ex_qdot0  # (n,)
+
+    def null_case(self) -> Array:
+        """This round's 2×3 J of the null-direction prediction."""
+        return np.array(NULL_CASES[self.null_prediction.round % len(NULL_CASES)])  # (2, 3)
+
+    def null_case_text(self) -> str:
+        """``[1 0 1; 0 1 1]``."""
+        J = self.null_case()
+        return "[" + "; ".join(" ".join(f"{x:g}" for x in row) for row in J) + "]"
+
+    def _check_null(self) -> None:
+        """A typed n with J n = 0; when wrong the tutor says what J·n is."""
+        J = self.null_case()
+        r1, r2 = J
+        n = np.cross(r1, r2)  # (3,)
+        slip = n * np.array([1.0, -1.0, 1.0])  # the middle component's sign forgotten
+        mistakes = (
+            Mistake(r1, "That is row 1 of J, the direction J measures: n must be "
+                    "perpendicular to both rows (try r1 × r2)."),
+            Mistake(r2, "That is row 2 of J: n must be perpendicular to both rows (r1 × r2)."),
+            Mistake(slip, "Check the middle component of r1 × r2: it is a3·b1 − a1·b3."),
+        )  # fmt: skip
+        verdict = check_null_vector(self.null_prediction.answer, J, mistakes=mistakes)
+        ok, text, revealed = self.null_prediction.commit(verdict)
+        if revealed:
+            text += (
+                f" n ∥ r1 × r2 = {fmt_vector(n, '.3g')}: J n = 0, so θ̇ = J⁺ν + s·n gives the "
+                "same tip velocity for every s — the null-space jog moves the arm along such an n."
+            )
+        self.pass_check("null_direction", ok, text)
 
     def set_target(self, T_world_target: ArrayLike) -> None:
         """Move the target: planar arms use its x, y; the Panda its full pose."""
@@ -327,6 +389,8 @@ N θ̇₀ = n (nᵀθ̇₀) with n = r1 × r2 / ‖r1 × r2‖, r1, r2 the rows 
         tip = float(np.linalg.norm(J @ N @ qdot0))
         null_rate, phi = float(np.linalg.norm(N @ qdot0)), self.objective_value(self.q)
         err, n = self.task_error(), null_direction(J, self.n_prev)
+        n_case = np.cross(*self.null_case())
+        n_text = fmt_vector(n_case) if self.null_prediction.revealed else HIDDEN
         ex_J = "[" + "; ".join(fmt_vector(row, ".3f") for row in self.ex_J) + "]"
         return (
             Readout("null_direction", "null direction n", 0.0, fmt_vector(n, ".3f")),
@@ -338,6 +402,8 @@ N θ̇₀ = n (nᵀθ̇₀) with n = r1 × r2 / ‖r1 × r2‖, r1, r2 the rows 
             Readout("task_error", "task error ‖e‖", err, fmt(err)),
             Readout("ex_J", "exercise J", 0.0, ex_J),
             Readout("ex_qdot0", "exercise θ̇₀", 0.0, fmt_vector(self.ex_qdot0, ".3f")),
+            Readout("null_J", "prediction J", 0.0, self.null_case_text()),
+            Readout("ex_null", "prediction: n ∥ r1 × r2", 0.0, n_text),
         )
 
     def plots(self) -> tuple[Plot, ...]:

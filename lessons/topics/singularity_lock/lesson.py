@@ -13,6 +13,7 @@ import time
 from collections import deque
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
+from functools import partial
 from typing import Any
 
 import numpy as np
@@ -21,34 +22,47 @@ from lessons import planar2
 from lessons.analysis import analyze
 from lessons.control import inverse_rates
 from lessons.errors import SingularJacobianError
+from lessons.exercises import Mistake, Verdict, check_direction, check_numbers
 from lessons.exercises.angles import check_angle_answer
-from lessons.framework import History, LinkLengthsLesson, as_float, fmt, fmt_vector, pad3
+from lessons.exercises.predict import Status
+from lessons.framework import (
+    HIDDEN,
+    History,
+    LinkLengthsLesson,
+    Prediction,
+    as_float,
+    fmt,
+    fmt_vector,
+    pad3,
+)
 from lessons.framework.controls import Button, Choice, Control, Slider, TextField, Toggle
 from lessons.framework.view import Arrow, Image, Message, Overlay, Plot, Points, Polyline, Readout
 from lessons.topics.singularity_lock.heatmap import det_heat_map
 from lessons.types import Action, Array, Setter
 
 DIRECTIONS = ("straight out (radial)", "straight in (toward the base)", "+x", "+y")
-STRETCHED = (
-    "(choose one)",
-    "only perpendicular to the arm (tangential)",
-    "only along the arm (radial)",
-    "any direction",
-    "none",
-)
-STRETCHED_FEEDBACK = {
-    STRETCHED[1]: "Right: at θ2 = 0 both columns of J, ∂p/∂θ1 = ẑ×p and ∂p/∂θ2 = ẑ×(p − p_elbow), "
-    "are perpendicular to the straight arm, so the range of J is the tangential line.",
-    STRETCHED[2]: "No: along the arm is the direction that is lost. Drive 'straight out' and look "
-    "at the red arrow u_min.",
-    STRETCHED[3]: "No: det J = 0 there, so rank J = 1: the tip can move along one line only.",
-    STRETCHED[4]: "No: rank J = 1, not 0: turning θ1 still swings the tip sideways.",
-}
 D, Q = "Drive", "Questions"  # control groups: the drive, the exercises
 RATE_LIMIT = 50.0  # rad/s: stop when J⁻¹ asks for more
 SIGMA_STOP = 1e-3  # stop when σ_min(J) falls below this
 MAX_JOINT_STEP = 0.005  # rad per integration substep (small steps near the singularity)
 MAX_SUBSTEPS = 4000
+L = "The lost direction"
+# The det J question of each round: (question, θ2 answers in rad, the usual wrong answer
+# in rad and what it means).
+SIN_ZERO = "At 0 and 180° det J = 0: the arm is stretched or folded."
+DET_QUESTIONS: tuple[tuple[str, tuple[float, ...], tuple[float, ...], str], ...] = (
+    ("For which θ2 is det J = 0?", (0.0, math.pi), (math.pi / 2, -math.pi / 2),
+     "At ±90° |det J| is largest (sin θ2 = ±1), the arm at a right angle; det J = "
+     "l1 l2 sin θ2 vanishes where sin θ2 = 0."),
+    ("For which θ2 is |det J| largest?", (math.pi / 2, -math.pi / 2), (0.0, math.pi),
+     f"{SIN_ZERO} |det J| = l1 l2 |sin θ2| is largest where |sin θ2| = 1."),
+    ("For which θ2 is det J = l1·l2/2?", (math.pi / 6, 5 * math.pi / 6),
+     (math.pi / 3, -math.pi / 3), "Those make cos θ2 = 1/2: det J = l1 l2 sin θ2, so you "
+     "need sin θ2 = 1/2 (two angles)."),
+)  # fmt: skip
+RATE_CASES = (90.0, 30.0, 10.0, 5.0)  # θ2 (deg) of the θ̇ = J⁻¹v rounds, θ1 = 0
+RATE_V = np.array([0.1, 0.0])  # m/s, the commanded tip velocity of those rounds
+LOST_THETA1 = (0.0, 30.0, 45.0, 60.0, 120.0, -45.0)  # deg
 
 
 @dataclass(frozen=True)
@@ -69,12 +83,24 @@ class SingularityLock(LinkLengthsLesson):
     robots = ("planar2",)
     hand = True  # pose the arm by dragging its hand
     text = r"""
-For the two-link arm **det J = l1 l2 sin θ2**.
+**Predict first.** Each question under **Questions** hides what it asks about until you
+commit an answer: the heat map of det J and its formula, the joint rates θ̇ = J⁻¹v, the
+lost direction. A wrong answer shows the right one; press **New numbers** to try again.
+Work from the J you derived in the first lesson.
 
-**The map** beside the arm is det J over joint space: θ1 runs left → right and θ2 bottom →
-top, each from −180° to 180°; red is det J > 0, blue < 0, black lines are det J = 0. The
-dot is the arm's configuration now. The circles around the arm are the workspace boundary:
-radius l1 + l2 (stretched) and |l1 − l2| (folded).
+**Singular values, in one paragraph.** Any 2×2 J sends the circle of joint rates
+‖θ̇‖ = 1 to an ellipse of tip velocities (drawn at the tip). Its half-axes are σmax·u_max
+and σmin·u_min: the **singular values** σ say how fast the tip can go along the
+**directions** u (J = UΣVᵀ, the SVD; the lesson on manipulability takes it apart).
+|det J| = σmax·σmin, so det J = 0 exactly when σmin = 0: the ellipse flattens to a
+segment and the tip cannot move along u_min at all. **κ = σmax/σmin** says how flat it
+is (1 for a circle, ∞ flat).
+
+**The map** (shown once you answer the first question) is det J over joint space: θ1
+runs left → right and θ2 bottom → top, each from −180° to 180°; red is det J > 0, blue
+< 0, black lines are det J = 0. The dot is the arm's configuration now. The circles
+around the arm are the workspace boundary: radius l1 + l2 (stretched) and |l1 − l2|
+(folded).
 
 **Do.**
 1. Choose a direction and switch on **Drive**: the tip is commanded a constant velocity
@@ -83,7 +109,7 @@ radius l1 + l2 (stretched) and |l1 − l2| (folded).
    panel explodes too). The tutor stops when ‖θ̇‖ would exceed 50 rad/s or σmin < 0.001
    and draws the **lost direction** u_min (red) and the one still possible (green).
 2. Move θ2 with its slider: the dot crosses the black lines exactly where the arm is
-   straight or folded, whatever θ1 and the lengths are. Answer the two questions.
+   straight or folded, whatever θ1 and the lengths are.
 
 **Notice.** Changing l1, l2 pales or deepens the colours but never moves the black lines.
 """
@@ -99,8 +125,11 @@ radius l1 + l2 (stretched) and |l1 − l2| (folded).
         self.rates = History(["‖θ̇‖", "θ̇1", "θ̇2"])
         self.dets = History(["det J", "σ_min"])
         self.trail: deque[tuple[float, float]] = deque(maxlen=400)
-        self.det_answer = ""
-        self.stretched_answer = STRETCHED[0]
+        self.det_prediction = Prediction("det_zero", 0)
+        self.rate_prediction = Prediction("rates", 0)
+        self.lost_prediction = Prediction("lost", 20)
+        self.lost_answers = {"lost_stretched": "", "lost_folded": ""}
+        self.map_shown = False  # the heat map appears once det J was predicted
 
     # -- declarations ---------------------------------------------------------------------
     def controls(self) -> tuple[Control, ...]:
@@ -109,18 +138,34 @@ radius l1 + l2 (stretched) and |l1 − l2| (folded).
             Choice("direction", "Tip direction", DIRECTIONS, self.direction, group=D),
             Slider("speed", "Tip speed ‖v‖", 0.05, 0.5, 0.01, self.speed, "m/s", group=D),
             Toggle("drive", "Drive (θ̇ = J⁻¹ v)", self.driving, group=D),
-            TextField(
-                "det_zero", "For which θ2 is det J = 0?", self.det_answer, "e.g. 45°, pi/4", group=Q
+            *self.det_prediction.controls(
+                DET_QUESTIONS[self.det_prediction.round % len(DET_QUESTIONS)][0],
+                "e.g. 45°, pi/4",
+                Q,
+                new_label="New question",
+                check_label="Check the angles",
             ),
-            Button("check_det", "Check the angles", group=Q, check="det_zero"),
-            Choice(
-                "stretched",
-                "Stretched, the tip can move…",
-                STRETCHED,
-                self.stretched_answer,
-                group=Q,
+            *self.rate_prediction.controls(
+                f"θ̇ = J⁻¹v [rad/s] at {self.rate_task()}",
+                "θ̇1, θ̇2",
+                "θ̇ = J⁻¹v by hand",
+                check_label="Check θ̇",
             ),
-            Button("check_stretched", "Check the directions", group=Q, check="stretched"),
+            *(
+                TextField(
+                    name,
+                    f"{how} at θ1 = {self.lost_theta1():g}°: lost direction (x, y)",
+                    self.lost_answers[name],
+                    "x, y",
+                    group=L,
+                )
+                for name, how in (
+                    ("lost_stretched", "stretched (θ2 = 0)"),
+                    ("lost_folded", "folded (θ2 = 180°)"),
+                )
+            ),  # fmt: skip
+            Button("check_lost", "Check both directions", group=L, check="lost"),
+            Button("new_lost", "New numbers", group=L),
         )
 
     def setters(self) -> Mapping[str, Setter]:
@@ -129,18 +174,25 @@ radius l1 + l2 (stretched) and |l1 − l2| (folded).
             "direction": self.assign("direction", then=self._clear),
             "speed": self.assign("speed"),
             "drive": self._set_driving,
-            "det_zero": self.assign("det_answer"),
-            "stretched": self.assign("stretched_answer"),
+            **self.det_prediction.setters(),
+            **self.rate_prediction.setters(),
+            **{name: partial(self.lost_answers.__setitem__, name) for name in self.lost_answers},
         }
 
     def actions(self) -> Mapping[str, Action]:
-        return {"check_det": self._check_det, "check_stretched": self._check_stretched}
+        return {
+            **self.det_prediction.actions(self._check_det),
+            **self.rate_prediction.actions(self._check_rates),
+            "check_lost": self._check_lost,
+            "new_lost": self._new_lost,
+        }
 
     def check_names(self) -> tuple[tuple[str, str], ...]:
         return (
             ("locked", "Drove into a singularity and saw J⁻¹ fail"),
-            ("det_zero", "det J = 0: named every θ2"),
-            ("stretched", "Named the directions left when stretched"),
+            ("det_zero", "Predicted the θ2 asked about before seeing the map"),
+            ("rates", "Predicted θ̇ = J⁻¹v by hand"),
+            ("lost", "Predicted the lost direction, stretched and folded"),
         )
 
     # -- inputs ---------------------------------------------------------------------------
@@ -150,17 +202,119 @@ radius l1 + l2 (stretched) and |l1 − l2| (folded).
         self.drive_steps = 0  # steps taken since Drive was switched on
 
     def _check_det(self) -> None:
-        fb = check_angle_answer(self.det_answer, [0.0, math.pi], tol_deg=1.0)
-        why = " det J = l1 l2 sin θ2 vanishes exactly when sin θ2 = 0."
-        text = fb.message + (why if fb.correct else "")
-        self.pass_check("det_zero", fb.correct, text)
+        """The θ2 question of this round; committing shows the heat map and the formula."""
+        k = self.det_prediction.round % len(DET_QUESTIONS)
+        _, expected, usual, why = DET_QUESTIONS[k]
+        answer = self.det_prediction.answer
+        fb = check_angle_answer(answer, expected, tol_deg=1.0)
+        wrong = fb.message.startswith("Not quite")  # else unreadable: nothing committed
+        status: Status = "correct" if fb.correct else "wrong" if wrong else "invalid"
+        message = fb.message
+        near = check_angle_answer(answer, usual, tol_deg=1.0)  # only usual-mistake angles?
+        if status == "wrong" and (near.correct or "not a solution" not in near.message):
+            message = f"{fb.message} {why}"
+        ok, text, revealed = self.det_prediction.commit(Verdict(status, message))
+        if revealed:
+            self.map_shown = True
+            text += (
+                " det J = l1 l2 sin θ2: the map beside the arm is now shown, its black lines "
+                "are det J = 0 (θ2 = 0 and ±180°, for every θ1)."
+            )
+        self.pass_check("det_zero", ok, text)
 
-    def _check_stretched(self) -> None:
-        if self.stretched_answer == STRETCHED[0]:
-            self.pass_check("stretched", False, "Pick an answer first.")
-            return
-        ok = self.stretched_answer == STRETCHED[1]
-        self.pass_check("stretched", ok, STRETCHED_FEEDBACK[self.stretched_answer])
+    def rate_case(self) -> tuple[float, float]:
+        """This round's pose ``(θ1, θ2)`` in degrees (θ1 = 0)."""
+        return 0.0, RATE_CASES[self.rate_prediction.round % len(RATE_CASES)]
+
+    def rate_task(self) -> str:
+        """The question's numbers."""
+        t1, t2 = self.rate_case()
+        return (
+            f"θ = ({t1:g}°, {t2:g}°), v = ({RATE_V[0]:g}, {RATE_V[1]:g}) m/s, "
+            f"l1 = {self.l1:g}, l2 = {self.l2:g}"
+        )
+
+    def _check_rates(self) -> None:
+        """θ̇ = J⁻¹v at this round's pose; committing moves the arm there and shows θ̇."""
+        q = np.radians(self.rate_case())
+        J = planar2.jacobian(q, self.l1, self.l2)  # (2, 2)
+        det = float(np.linalg.det(J))
+        adj = np.array([[J[1, 1], -J[0, 1]], [-J[1, 0], J[0, 0]]])  # adj J, J⁻¹ = adj J / det
+        qdot = adj @ RATE_V / det  # (2,) rad/s
+        mistakes = (
+            Mistake(J @ RATE_V, "That is J·v: θ̇ needs the inverse, θ̇ = J⁻¹v."),
+            Mistake(adj @ RATE_V, f"You forgot to divide by det J = {det:.3g}: "
+                    "J⁻¹ = adj(J)/det J."),
+            Mistake(J.T @ RATE_V / det, "Jᵀ/det J is not J⁻¹: for [[a, b], [c, d]] the "
+                    "inverse is [[d, −b], [−c, a]]/(ad − bc): swap the diagonal, negate the rest."),
+            Mistake(np.degrees(qdot), "Those are deg/s: type rad/s."),
+            Mistake(-qdot, "Both signs are flipped: check the sign of det J."),
+        )  # fmt: skip
+        verdict = check_numbers(
+            self.rate_prediction.answer, qdot, atol=0.005, rtol=0.02, mistakes=mistakes
+        )
+        ok, text, revealed = self.rate_prediction.commit(verdict)
+        if revealed:
+            q90 = np.array([0.0, math.pi / 2])
+            base = float(np.linalg.norm(np.linalg.solve(planar2.jacobian(q90, self.l1, self.l2),
+                                                        RATE_V)))  # fmt: skip
+            now = float(np.linalg.norm(qdot))
+            text += (
+                f" θ̇ = {fmt_vector(qdot, '.3g')} rad/s, ‖θ̇‖ = {now:.3g}; at θ2 = 90° the same v "
+                f"needs {base:.3g} rad/s. det J = l1 l2 sin θ2 = {det:.3g} divides: as det J "
+                "→ 0 the rates grow like 1/sin θ2. The arm is at that pose now; try a New "
+                "numbers round closer to θ2 = 0."
+            )
+            self._clear()
+            super().set_joints(q)
+            self.direction, self.speed, self.qdot = "+x", float(RATE_V[0]), qdot
+        self.pass_check("rates", ok, text)
+
+    def lost_theta1(self) -> float:
+        """This round's θ1 (deg) of the lost-direction question."""
+        return LOST_THETA1[self.lost_prediction.round % len(LOST_THETA1)]
+
+    def _new_lost(self) -> None:
+        self.lost_prediction.renew()
+        self.lost_answers = dict.fromkeys(self.lost_answers, "")
+
+    def _check_lost(self) -> None:
+        """The lost direction stretched and folded; committing draws u_min and u_max."""
+        t1 = math.radians(self.lost_theta1())
+        verdicts = []
+        for name, t2 in (("lost_stretched", 0.0), ("lost_folded", math.pi)):
+            a = analyze(planar2.jacobian([t1, t2], self.l1, self.l2))
+            u_min, u_max = a.U[:, -1], a.U[:, 0]
+            why = (
+                "That direction is still possible (u_max): the tip swings sideways. Both "
+                "columns of J are ẑ × (tip − joint), perpendicular to the arm, so motion "
+                "along the arm is lost."
+            )
+            answer = self.lost_answers[name]
+            verdicts.append(
+                check_direction(answer, u_min, tol_deg=5.0, mistakes=(Mistake(u_max, why),))
+            )
+        which = ("Stretched", "Folded")
+        if any(v.status == "invalid" for v in verdicts):
+            bad = next(i for i, v in enumerate(verdicts) if v.status == "invalid")
+            verdict = Verdict("invalid", f"{which[bad]}: {verdicts[bad].message}")
+        else:
+            status: Status = "correct" if all(v.correct for v in verdicts) else "wrong"
+            text = " ".join(f"{w}: {v.message}" for w, v in zip(which, verdicts, strict=True))
+            verdict = Verdict(status, text)
+        ok, text, revealed = self.lost_prediction.commit(verdict)
+        if revealed:
+            radial = np.array([math.cos(t1), math.sin(t1)])
+            text += (
+                f" Both times it is along the arm, ±{fmt_vector(radial, '.3g')}: the arm is now "
+                "stretched with u_min (red, lost) and u_max (green, still possible) drawn."
+            )
+            q = np.array([t1, 0.0])
+            self._clear()
+            super().set_joints(q)
+            a = analyze(planar2.jacobian(q, self.l1, self.l2))
+            self.stop = Stop("predicted", a.U[:, -1].copy(), a.U[:, 0].copy())
+        self.pass_check("lost", ok, text)
 
     def set_joints(self, q: Any) -> None:
         super().set_joints(q)
@@ -281,13 +435,16 @@ radius l1 + l2 (stretched) and |l1 − l2| (folded).
         t = np.linspace(0.0, 2 * np.pi, 97)
         circle = np.column_stack([np.cos(t), np.sin(t), np.zeros_like(t)])
         out: list[Overlay] = [
-            Image("det_map", det_heat_map(self.l1, self.l2), center, (size, size)),
-            Points("cursor", self.on_map(self.q[None, :]), (1.0, 0.85, 0.0), 0.06),
             Polyline("reach_outer", (self.l1 + self.l2) * circle, (0.4, 0.4, 0.4), 1.5),
         ]
+        if self.map_shown:
+            out += [
+                Image("det_map", det_heat_map(self.l1, self.l2), center, (size, size)),
+                Points("cursor", self.on_map(self.q[None, :]), (1.0, 0.85, 0.0), 0.06),
+            ]
         if abs(self.l1 - self.l2) > 1e-9:
             out.append(Polyline("reach_inner", abs(self.l1 - self.l2) * circle, (0.4, 0.4, 0.4)))
-        if len(self.trail) > 1:
+        if len(self.trail) > 1 and self.map_shown:
             out.append(Polyline("trail", self.on_map(np.array(self.trail)), (1.0, 0.85, 0.0)))
         if self.stop is not None:
             tip = self.robot.task_point(self.q)
@@ -303,11 +460,13 @@ radius l1 + l2 (stretched) and |l1 − l2| (folded).
         det = float(planar2.det_jacobian(self.q, self.l1, self.l2))
         t1, t2 = math.degrees(self.q[0]), math.degrees(self.q[1])
         det_text = f"{fmt(det)} = {self.l1:g}·{self.l2:g}·sin({t2:.1f}°)"
+        if not self.map_shown:
+            det_text = HIDDEN
         rate = float(np.linalg.norm(self.qdot))
         v = self.command(self.q)
         v_text = "—" if v is None else f"{fmt_vector(v, '+.3f')} m/s"
         return (
-            Readout("det_formula", "det J = l1 l2 sin θ2", det, det_text),
+            Readout("det_formula", "det J" + " = l1 l2 sin θ2" * self.map_shown, det, det_text),
             Readout("map_cursor", "on the map (θ1, θ2)", t2, f"({t1:.1f}°, {t2:.1f}°)"),
             Readout("command", "commanded tip velocity v", self.speed, v_text),
             Readout("qdot_norm", "‖θ̇‖ = ‖J⁻¹ v‖ [rad/s]", rate, fmt(rate)),

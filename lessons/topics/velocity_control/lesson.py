@@ -19,7 +19,8 @@ from numpy.typing import ArrayLike
 from lessons.analysis import analyze
 from lessons.control import dls_gain, dls_rates, inverse_rates, pinv_rates, transpose_rates
 from lessons.errors import SingularJacobianError
-from lessons.framework import History, Lesson, as_float, as_transform, fmt
+from lessons.exercises import Mistake, Verdict, check_numbers
+from lessons.framework import History, Lesson, Prediction, as_float, as_transform, fmt
 from lessons.framework.controls import Button, Control, Slider, TargetSpec, Toggle
 from lessons.framework.view import ArmView, Message, Plot, Readout, Series
 from lessons.robots import planar_pose
@@ -41,6 +42,8 @@ METHODS = ("dls", "inverse", "pinv", "transpose")  # "dls" is the student's arm
 FREEZE_SIGMA = 0.02  # the inverse ghost gives up (SingularJacobianError) below this σ_min
 SUBSTEP = 0.01  # s: integration step inside one tick
 SIGMA_GRID = np.linspace(0.05, 2.0, 120)  # x axis of the gain plot
+PEAK_LAMBDAS = (0.1, 0.25, 0.05, 0.5, 0.2)  # λ (m) of the rounds of the DLS-peak prediction
+_UNBOUNDED = ("inf", "∞", "infinite", "infinity", "unbounded")
 
 
 PINV_BLOWUP = 10.0  # J⁺ "fails" (no inverse ghost) when it asks for 10× the speed limit
@@ -66,8 +69,10 @@ The plots show the *commanded* ‖θ̇‖ (never clipped). With **Saturate** on,
 at most at the speed limit, as real actuators are: the direction of θ̇ is kept, its size
 clipped, so a saturated arm falls behind instead of moving wildly.
 
-The gain plot shows what each method applies along a direction with singular value σ:
-1/σ for the inverse, σ/(σ²+λ²) for DLS; the spike is your arm's σmin now. Try λ.
+**Predict first.** Along a direction of singular value σ the inverse applies 1/σ (huge
+as σ → 0); DLS applies σ/(σ² + λ²). Under **Predict the DLS peak**: for the λ given, at
+which σ is the DLS gain largest, and how large is it (rad/s per m/s)? Commit, and the gain
+plot appears: 1/σ for the inverse, σ/(σ²+λ²) for DLS; the spike is your arm's σmin now.
 
 **Test.** Pick λ and press **Run the test**: a 2-link arm follows a target that slides
 out through the stretched singularity (10 cm beyond reach) and back. It passes if ‖θ̇‖
@@ -89,6 +94,7 @@ least 30 cm inside, ending within 1 cm. Too little λ is too fast; too much is t
         self.rate_hist = History(self.methods)
         self.err_hist = History(self.methods)
         self.trial: TrialResult | None = None
+        self.peak_prediction = Prediction("dls_peak", 0)
         self._restart()
 
     def _restart(self) -> None:
@@ -115,6 +121,11 @@ least 30 cm inside, ending within 1 cm. Too little λ is too fast; too much is t
             for m in self.methods[1:]
         ]
         out.append(Button("run_test", "Run the test", group="Test", check="test"))
+        out += self.peak_prediction.controls(
+            f"λ = {self.peak_lambda():g} m: σ of the largest DLS gain, and that gain",
+            "σ, gain (two numbers)",
+            "Predict the DLS peak",
+        )
         return tuple(out)
 
     def setters(self) -> Mapping[str, Setter]:
@@ -125,10 +136,11 @@ least 30 cm inside, ending within 1 cm. Too little λ is too fast; too much is t
             "saturate": self.assign("saturate"),
             "run": self.assign("running"),
             **{f"show_{m}": partial(self._show, m) for m in self.methods[1:]},
+            **self.peak_prediction.setters(),
         }
 
     def actions(self) -> Mapping[str, Action]:
-        return {"run_test": self._run_test}
+        return {"run_test": self._run_test, **self.peak_prediction.actions(self._check_peak)}
 
     def target_spec(self) -> TargetSpec:
         return TargetSpec(planar=True, scale=0.2)
@@ -137,6 +149,7 @@ least 30 cm inside, ending within 1 cm. Too little λ is too fast; too much is t
         return (
             ("bounded", "Saw DLS stay bounded where the inverse (or J⁺) failed"),
             ("test", "Chose a λ that passes the test"),
+            ("dls_peak", "Predicted where DLS's gain peaks, and its size"),
         )
 
     # -- inputs ---------------------------------------------------------------------------
@@ -147,6 +160,45 @@ least 30 cm inside, ending within 1 cm. Too little λ is too fast; too much is t
         self.trial = dls_trial(self.damping)
         ok = self.trial.fast_ok and self.trial.track_ok
         self.pass_check("test", ok, trial_feedback(self.trial, self.damping))
+
+    def peak_lambda(self) -> float:
+        """This round's λ (m)."""
+        return PEAK_LAMBDAS[self.peak_prediction.round % len(PEAK_LAMBDAS)]
+
+    def _check_peak(self) -> None:
+        r"""The peak of σ/(σ² + λ²): at σ = λ, gain 1/(2λ); committing shows the gain plot."""
+        lam = self.peak_lambda()
+        text = self.peak_prediction.answer.strip().lower()
+        if any(word in text for word in _UNBOUNDED):
+            verdict = Verdict("wrong", "DLS is bounded: the inverse's 1/σ is unbounded as σ → "
+                              "0, but σ/(σ² + λ²) → 0 there.")  # fmt: skip
+        else:
+            mistakes = (
+                Mistake((lam, 1 / lam), "The peak is at σ = λ, right, but there "
+                        "σ/(σ² + λ²) = λ/(2λ²) = 1/(2λ), half of the inverse's 1/λ."),
+                Mistake((0.0, 1 / lam), "At σ = 0 DLS gives 0, not 1/λ: σ/(σ² + λ²) vanishes "
+                        "there, which is why it stops instead of exploding."),
+                Mistake((lam, 1 / lam**2), "At σ = λ the gain is λ/(λ² + λ²) = 1/(2λ)."),
+                Mistake((lam, lam / 2), "Upside down: the gain at σ = λ is 1/(2λ)."),
+                Mistake((0.0, 1 / (2 * lam)), "That size is right, but it is reached at σ = λ: "
+                        "at σ = 0 DLS gives 0."),
+            )  # fmt: skip
+            verdict = check_numbers(
+                self.peak_prediction.answer,
+                (lam, 1 / (2 * lam)),
+                atol=0.002,
+                rtol=0.02,
+                mistakes=mistakes,
+            )
+        ok, feedback, revealed = self.peak_prediction.commit(verdict)
+        if revealed:
+            self.damping = lam
+            feedback += (
+                f" d/dσ [σ/(σ² + λ²)] = (λ² − σ²)/(σ² + λ²)² = 0 at σ = λ = {lam:g}: the gain "
+                f"there is 1/(2λ) = {1 / (2 * lam):.3g}, so ‖θ̇‖ ≤ ‖ν‖/(2λ). λ is set to "
+                f"{lam:g}: the gain plot shows the peak."
+            )
+        self.pass_check("dls_peak", ok, feedback)
 
     def set_target(self, T_world_target: ArrayLike) -> None:
         """Move the target (only its x, y count); up to 3× the reach from the base."""
@@ -286,8 +338,9 @@ least 30 cm inside, ending within 1 cm. Too little λ is too fast; too much is t
         out = [
             self._filtered(self.rate_hist, "rates", "Commanded ‖θ̇‖ [rad/s]"),
             self._filtered(self.err_hist, "errors", "Tracking error ‖p_target − p‖ [m]"),
-            self._gain_plot(),
         ]
+        if self.peak_prediction.revealed or self.passed.get("dls_peak"):
+            out.append(self._gain_plot())
         if self.trial is not None:
             tr, k = self.trial, slice(None, None, 5)  # 1 in 5 samples: < 200 points
             series = (

@@ -1,0 +1,234 @@
+r"""Checking a typed prediction — a few numbers or a direction — and diagnosing the usual
+mistake.
+
+A prediction is typed before the tutor shows the answer. Each item is read by
+:mod:`lessons.expr` (never ``eval``), so ``0.5, -sqrt(3)/2``, ``(0.5; -0.866)`` and
+``[1 2 3]`` are all fine. A wrong answer is compared with the values the usual mistakes
+give (:class:`Mistake`), and the first one it matches names the mistake.
+
+- :func:`check_numbers` — numbers, within an absolute plus relative tolerance.
+- :func:`check_direction` — a direction: any nonzero multiple, either sign, counts.
+- :func:`check_null_vector` — a nonzero x with :math:`Jx = 0`; when wrong, says what
+  :math:`Jx` is.
+"""
+
+from __future__ import annotations
+
+import math
+import re
+from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import Literal
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+from lessons.errors import InputError
+from lessons.expr import MAX_LENGTH, ExpressionError, parse
+from lessons.types import Array
+
+Status = Literal["correct", "wrong", "invalid"]
+_ITEM_SPLIT = re.compile(r"[,;]")
+_BRACKETS = "()[]{}"
+
+
+@dataclass(frozen=True)
+class Mistake:
+    """A usual mistake: the ``value`` it gives and the ``message`` that explains it."""
+
+    value: ArrayLike
+    message: str
+
+
+@dataclass(frozen=True)
+class Verdict:
+    """The verdict on one prediction. ``given`` is what was read (None if unreadable)."""
+
+    status: Status
+    message: str
+    given: Array | None = None
+
+    @property
+    def correct(self) -> bool:
+        """Whether the prediction is right."""
+        return self.status == "correct"
+
+
+def vector_text(v: ArrayLike, digits: int = 3) -> str:
+    """``(0.5, -0.866)``: a vector for a person, no ``-0``."""
+    x = np.atleast_1d(np.asarray(v, dtype=float))
+    x = np.where(np.abs(x) < 1e-9 * max(1.0, float(np.max(np.abs(x)))), 0.0, x)
+    return "(" + ", ".join(f"{float(a) + 0.0:.{digits}g}" for a in x) + ")"
+
+
+def read_numbers(text: str, n: int) -> Array:
+    """Read ``n`` numbers from typed text, e.g. ``"0.5, -sqrt(3)/2"`` or ``"[1 2 3]"``.
+
+    Items are separated by commas or semicolons (or, if there is neither and ``n > 1``, by
+    spaces); each is a number or an expression without variables (``pi``, ``sqrt``, ``sin``
+    … allowed).
+
+    Returns:
+        The numbers, shape ``(n,)``.
+
+    Raises:
+        InputError: With a plain-language reason.
+    """
+    if not isinstance(text, str) or len(text) > MAX_LENGTH:
+        raise InputError(f"type the numbers as text (at most {MAX_LENGTH} characters)")
+    body = text.replace("−", "-").strip()
+    while body and body[0] in _BRACKETS and body[-1] in _BRACKETS:
+        body = body[1:-1].strip()
+    if _ITEM_SPLIT.search(body):
+        items = _ITEM_SPLIT.split(body)
+    else:  # one expression, or numbers separated by spaces
+        items = [body] if n == 1 else body.split()
+    items = [i.strip() for i in items]
+    if not any(items):
+        raise InputError(f"type {n} number{'s' * (n > 1)}")
+    if "" in items:
+        raise InputError("an item between two commas is empty")
+    if len(items) != n:
+        raise InputError(f"expected {n} numbers, got {len(items)}")
+    values = []
+    for item in items:
+        try:
+            value = float(parse(item, variables={}).evaluate({}))
+        except ExpressionError as err:
+            raise InputError(f"could not read '{item}': {err}") from None
+        if not math.isfinite(value):
+            raise InputError(f"'{item}' is not a finite number")
+        values.append(value)
+    return np.array(values)
+
+
+def _read(text: str, n: int) -> tuple[Array | None, Verdict | None]:
+    try:
+        return read_numbers(text, n), None
+    except InputError as err:
+        reason = str(err)
+        return None, Verdict("invalid", f"Could not read your answer: {reason}.")
+
+
+def check_numbers(
+    text: str,
+    expected: ArrayLike,
+    *,
+    atol: float,
+    rtol: float = 0.0,
+    mistakes: Sequence[Mistake] = (),
+) -> Verdict:
+    r"""Check typed numbers against ``expected``: right if every
+    :math:`|g_i - e_i| \le atol + rtol\,|e_i|`.
+
+    Args:
+        text: The typed answer (untrusted).
+        expected: The right values, shape ``(n,)``.
+        atol: Absolute tolerance (the answer's unit).
+        rtol: Relative tolerance, of each expected value.
+        mistakes: Usual mistakes; a wrong answer within the same tolerance of one of them
+            gets its message (a mistake that gives the right value is never reported).
+
+    Returns:
+        The :class:`Verdict`.
+    """
+    e = np.atleast_1d(np.asarray(expected, dtype=float))  # (n,)
+    g, bad = _read(text, e.size)
+    if g is None:
+        assert bad is not None
+        return bad
+
+    def near(a: Array, b: Array) -> bool:
+        return bool(np.all(np.abs(a - b) <= atol + rtol * np.abs(b)))
+
+    if near(g, e):
+        return Verdict("correct", "Right.", g)
+    for m in mistakes:
+        w = np.atleast_1d(np.asarray(m.value, dtype=float))
+        if w.shape == e.shape and np.all(np.isfinite(w)) and not near(w, e) and near(g, w):
+            return Verdict("wrong", m.message, g)
+    gap = float(np.max(np.abs(g - e)))
+    return Verdict("wrong", f"Not that: off by up to {gap:.3g}.", g)
+
+
+def _angle_deg(a: Array, b: Array) -> float:
+    """The angle between two lines (directions of either sign), degrees in [0, 90]."""
+    c = abs(float(a @ b)) / (float(np.linalg.norm(a)) * float(np.linalg.norm(b)))
+    return math.degrees(math.acos(min(1.0, c)))
+
+
+def check_direction(
+    text: str,
+    expected: ArrayLike,
+    *,
+    tol_deg: float,
+    mistakes: Sequence[Mistake] = (),
+) -> Verdict:
+    """Check a typed direction: any nonzero multiple of ``expected``, of either sign, within
+    ``tol_deg`` degrees, is right.
+
+    Args:
+        text: The typed answer (untrusted), ``n`` numbers.
+        expected: A nonzero vector along the right direction, shape ``(n,)``.
+        tol_deg: Angular tolerance, degrees.
+        mistakes: Directions the usual mistakes give, checked with the same tolerance.
+
+    Returns:
+        The :class:`Verdict`.
+    """
+    e = np.atleast_1d(np.asarray(expected, dtype=float))
+    if float(np.linalg.norm(e)) == 0.0:
+        raise ValueError("expected direction must be nonzero")
+    g, bad = _read(text, e.size)
+    if g is None:
+        assert bad is not None
+        return bad
+    if float(np.linalg.norm(g)) < 1e-12:
+        return Verdict("invalid", "The zero vector has no direction: type a nonzero vector.", g)
+    angle = _angle_deg(g, e)
+    if angle <= tol_deg:
+        return Verdict("correct", f"Right (within {angle:.1f}°).", g)
+    for m in mistakes:
+        w = np.atleast_1d(np.asarray(m.value, dtype=float))
+        ok = w.shape == e.shape and float(np.linalg.norm(w)) > 0
+        if ok and _angle_deg(w, e) > tol_deg and _angle_deg(g, w) <= tol_deg:
+            return Verdict("wrong", m.message, g)
+    return Verdict("wrong", f"Not that direction: {angle:.0f}° off.", g)
+
+
+def check_null_vector(
+    text: str, J: ArrayLike, *, rtol: float = 0.02, mistakes: Sequence[Mistake] = ()
+) -> Verdict:
+    r"""Check a typed null-space vector of ``J`` (m, n): right if x ≠ 0 and
+    :math:`\|Jx\| \le rtol\,\|J\|_2\,\|x\|` (scale-free: any nonzero multiple counts).
+
+    A wrong answer is told :math:`J x`, so the student sees what their vector does.
+
+    Args:
+        text: The typed answer (untrusted), n numbers.
+        J: The matrix, shape (m, n).
+        rtol: Relative tolerance.
+        mistakes: Usual wrong vectors (matched as directions within 2°).
+
+    Returns:
+        The :class:`Verdict`.
+    """
+    J = np.asarray(J, dtype=float)  # (m, n)
+    g, bad = _read(text, J.shape[1])
+    if g is None:
+        assert bad is not None
+        return bad
+    size = float(np.linalg.norm(g))
+    if size < 1e-12:
+        return Verdict(
+            "invalid", "J·0 = 0, but the zero vector moves no joint: type a nonzero vector.", g
+        )
+    Jx = J @ g  # (m,)
+    if float(np.linalg.norm(Jx)) <= rtol * float(np.linalg.norm(J, 2)) * size:
+        return Verdict("correct", f"Right: J·{vector_text(g)} = {vector_text(Jx)} ≈ 0.", g)
+    said = f"J·{vector_text(g)} = {vector_text(Jx)}, not 0"
+    for m in mistakes:
+        w = np.atleast_1d(np.asarray(m.value, dtype=float))
+        if w.shape == g.shape and float(np.linalg.norm(w)) > 0 and _angle_deg(g, w) <= 2.0:
+            return Verdict("wrong", f"{said}. {m.message}", g)
+    return Verdict("wrong", f"{said}: the tip would move.", g)

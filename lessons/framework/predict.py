@@ -1,0 +1,96 @@
+"""Predict, then verify: the state of one prediction exercise.
+
+The student types a prediction for a numbered *round* (its numbers come from a seeded
+generator); what the tutor would show is hidden until the prediction is committed
+(:attr:`Prediction.revealed`). Only the first readable commit of a round counts: once the
+answer is shown, a right answer typed afterwards proves nothing, so the student asks for
+new numbers (:meth:`Prediction.renew`) and predicts again.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from lessons.exercises.predict import Verdict
+from lessons.framework.controls import Button, Control, TextField
+from lessons.types import Action, Setter
+
+HIDDEN = "hidden until you commit your prediction"
+
+
+@dataclass
+class Prediction:
+    """One predict-then-verify exercise: its check ``name``, round and reveal state.
+
+    Its controls are a text field ``<name>_answer`` and the buttons ``check_<name>`` and
+    ``new_<name>`` (:meth:`controls`, :meth:`setters`, :meth:`actions`).
+    """
+
+    name: str
+    seed: int
+    round: int = 0
+    revealed: bool = False
+    answer: str = ""
+    history: list[bool] = field(default_factory=list)  # verdict of each committed round
+
+    @property
+    def field(self) -> str:
+        """The answer field's control name."""
+        return f"{self.name}_answer"
+
+    def controls(
+        self,
+        label: str,
+        placeholder: str,
+        group: str,
+        new_label: str = "New numbers",
+        check_label: str = "Check my prediction",
+    ) -> tuple[Control, ...]:
+        """The answer field, its Check button and the New-numbers button."""
+        return (
+            TextField(self.field, label, self.answer, placeholder, group=group),
+            Button(f"check_{self.name}", check_label, group=group, check=self.name),
+            Button(f"new_{self.name}", new_label, group=group),
+        )
+
+    def setters(self) -> Mapping[str, Setter]:
+        """The answer field's setter (for :meth:`Lesson.setters`)."""
+        return {self.field: self._set_answer}
+
+    def actions(self, check: Action) -> Mapping[str, Action]:
+        """``check`` on Check, :meth:`renew` on New numbers (for :meth:`Lesson.actions`)."""
+        return {f"check_{self.name}": check, f"new_{self.name}": self.renew}
+
+    def _set_answer(self, text: str) -> None:
+        self.answer = str(text)
+
+    def rng(self) -> np.random.Generator:
+        """The generator of this round's numbers (the same numbers for the same round)."""
+        return np.random.default_rng(self.seed + self.round)
+
+    def commit(self, verdict: Verdict) -> tuple[bool, str, bool]:
+        """Commit a verdict: ``(ok, feedback, newly_revealed)``.
+
+        An unreadable answer reveals nothing and counts for nothing; a readable one
+        reveals the answer and counts (right or wrong) once per round.
+        """
+        if self.revealed:
+            return (
+                False,
+                "This round's answer is already shown: press New numbers and predict again.",
+                False,
+            )
+        if verdict.status == "invalid":
+            return False, verdict.message, False
+        self.revealed = True
+        self.history.append(verdict.correct)
+        return verdict.correct, verdict.message, True
+
+    def renew(self) -> None:
+        """New numbers: the next round, hidden again, the answer field cleared."""
+        self.round += 1
+        self.revealed = False
+        self.answer = ""
