@@ -3,7 +3,7 @@
 One row per attempt: (student, lesson, exercise, passed, time). A student is identified by
 (display name, class code) and gets a random token the browser may keep; a returning student
 — same name and code, or the same token — gets their progress back, across page reloads and
-server restarts. Several tutor processes may share one database file (WAL mode, short
+server restarts. Several tutor processes may share one database file (a rollback journal, short
 transactions, a busy timeout).
 
 For a class served by several processes (backends) the file also carries what one process
@@ -15,18 +15,28 @@ backend polls for ids above the last one it applied).
 
 from __future__ import annotations
 
+import contextlib
 import csv
 import io
+import logging
 import secrets
 import sqlite3
 import threading
 import time
-from collections.abc import Iterable
+from collections import deque
+from collections.abc import Callable, Iterable, Iterator, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import NamedTuple
 
 from app.names import clean_name, csv_cell
+
+BUSY_TIMEOUT = 5.0  # seconds a statement waits for another process's lock, then fails
+JOURNAL_MODE = "TRUNCATE"  # a rollback journal: no -wal/-shm files (see ProgressStore)
+RETRY_FIRST, RETRY_MAX = 0.05, 2.0  # the writer's back-off between two tries, seconds
+LAG_NOTICE = 2.0  # seconds an attempt waits before its student hears that saving lags
+
+log = logging.getLogger(__name__)
 
 SCHEMA = """
 CREATE TABLE IF NOT EXISTS students (
@@ -105,21 +115,99 @@ class Command(NamedTuple):
     lesson: str
 
 
-class ProgressStore:
-    """Thread-safe access to the progress database at ``path`` (``":memory:"`` for tests)."""
+class Attempt(NamedTuple):
+    """One exercise check to store; ``notice`` hears when its write lags (False) and when
+    it is stored after lagging (True)."""
 
-    def __init__(self, path: str | Path) -> None:
-        self.path = str(path)
-        self._lock = threading.Lock()
-        self._db = sqlite3.connect(self.path, check_same_thread=False, timeout=10.0)
-        self._db.execute("PRAGMA journal_mode=WAL")
-        self._db.execute("PRAGMA foreign_keys=ON")
-        with self._db:
-            self._db.executescript(SCHEMA)
+    token: str
+    lesson: str
+    exercise: str
+    passed: bool
+    time: float
+    notice: Callable[[bool], None] | None = None
+
+
+class ProgressStore:
+    """Access to the progress database at ``path`` (``":memory:"`` for tests).
+
+    Every thread has its own connection and no Python lock is held while SQLite waits for
+    a file lock, so one slow statement never holds up another thread. Attempts go through
+    :attr:`writer` (one thread, a queue, retries). The file uses a rollback journal, not
+    WAL: WAL maps a ``-shm`` file into memory, and a truncated ``-shm`` kills the process
+    with SIGBUS; a rollback journal has no mapping, and a lost or unwritable journal only
+    fails a write, which the writer retries.
+    """
+
+    def __init__(self, path: str | Path, timeout: float = BUSY_TIMEOUT) -> None:
+        self.path, self.timeout = str(path), timeout
+        self._local = threading.local()
+        self._connections: list[sqlite3.Connection] = []
+        self._connections_lock = threading.Lock()
+        # ":memory:" is one database per connection: share one, behind a lock.
+        self._lock: threading.RLock | contextlib.nullcontext[None] = (
+            threading.RLock() if self.path == ":memory:" else contextlib.nullcontext()
+        )
+        self._shared: sqlite3.Connection | None = None
+        db = self._connection()
+        db.execute(f"PRAGMA journal_mode={JOURNAL_MODE}")
+        with db:
+            db.executescript(SCHEMA)
+        self.writer = ProgressWriter(self)
+
+    def _connection(self) -> sqlite3.Connection:
+        """This thread's connection (opened on first use)."""
+        if self.path == ":memory:":
+            if self._shared is None:
+                self._shared = sqlite3.connect(self.path, check_same_thread=False)
+                self._shared.execute("PRAGMA foreign_keys=ON")
+            return self._shared
+        db: sqlite3.Connection | None = getattr(self._local, "db", None)
+        if db is None:
+            # IMMEDIATE: a write transaction takes the write lock first (waiting up to the
+            # busy timeout), never upgrades a read lock (which fails at once when contended).
+            db = sqlite3.connect(
+                self.path,
+                timeout=self.timeout,
+                check_same_thread=False,
+                isolation_level="IMMEDIATE",
+            )
+            db.execute("PRAGMA foreign_keys=ON")
+            self._local.db = db
+            with self._connections_lock:
+                self._connections.append(db)
+        return db
+
+    @contextlib.contextmanager
+    def _tx(self) -> Iterator[sqlite3.Connection]:
+        """A transaction on this thread's connection (committed, or rolled back on error)."""
+        with self._lock:
+            db = self._connection()
+            with db:
+                yield db
+
+    @contextlib.contextmanager
+    def _read(self) -> Iterator[sqlite3.Connection]:
+        """This thread's connection, for a query."""
+        with self._lock:
+            yield self._connection()
+
+    def submit(self, attempt: Attempt) -> None:
+        """Queue an attempt for the writer thread (returns at once)."""
+        self.writer.submit(attempt)
+
+    def flush(self, timeout: float = 5.0) -> bool:
+        """Wait until every queued attempt is stored; False if some are still waiting."""
+        return self.writer.flush(timeout)
 
     def close(self) -> None:
-        with self._lock:
-            self._db.close()
+        """Store what is queued (a few seconds at most), then close every connection."""
+        self.writer.stop()
+        with self._connections_lock:
+            for db in self._connections:
+                db.close()
+            self._connections.clear()
+        if self._shared is not None:
+            self._shared.close()
 
     @staticmethod
     def clean_name(name: object) -> str:
@@ -128,9 +216,9 @@ class ProgressStore:
 
     def student(self, name: str, class_code: str, token: str | None = None) -> Student:
         """The student with this token, or with this name in this class (created if new)."""
-        with self._lock, self._db:
+        with self._tx() as db:
             if token:
-                row = self._db.execute(
+                row = db.execute(
                     "SELECT token, name, class_code FROM students"
                     " WHERE token = ? AND class_code = ?",
                     (token, class_code),
@@ -138,26 +226,38 @@ class ProgressStore:
                 if row:
                     return Student(*row)
             cleaned = self.clean_name(name)
-            row = self._db.execute(
+            row = db.execute(
                 "SELECT token, name, class_code FROM students WHERE name = ? AND class_code = ?",
                 (cleaned, class_code),
             ).fetchone()
             if row:
                 return Student(*row)
             new = Student(secrets.token_urlsafe(16), cleaned, class_code)
-            self._db.execute(
+            db.execute(
                 "INSERT INTO students (token, name, class_code, created) VALUES (?, ?, ?, ?)",
                 (new.token, new.name, new.class_code, time.time()),
             )
             return new
 
-    def record(self, token: str, lesson: str, exercise: str, passed: bool) -> None:
-        """Store one attempt now."""
-        with self._lock, self._db:
-            self._db.execute(
+    def record(
+        self, token: str, lesson: str, exercise: str, passed: bool, timeout: float = 60.0
+    ) -> None:
+        """Store one attempt before returning (through the writer, which retries while the
+        file is locked); ``sqlite3.OperationalError`` if it is still not stored after
+        ``timeout`` seconds. The app queues attempts instead: :meth:`submit`."""
+        self.submit(Attempt(token, lesson, exercise, bool(passed), time.time()))
+        if not self.flush(timeout):
+            raise sqlite3.OperationalError(
+                f"attempt not stored within {timeout:g} s ({self.writer.last_error})"
+            )
+
+    def record_many(self, attempts: Sequence[Attempt]) -> None:
+        """Store attempts in one transaction (all or none)."""
+        with self._tx() as db:
+            db.executemany(
                 "INSERT INTO attempts (token, lesson, exercise, passed, time)"
                 " VALUES (?, ?, ?, ?, ?)",
-                (token, lesson, exercise, int(bool(passed)), time.time()),
+                [(a.token, a.lesson, a.exercise, int(bool(a.passed)), a.time) for a in attempts],
             )
 
     def passed(self, token: str, lesson: str | None = None) -> set[tuple[str, str]]:
@@ -167,13 +267,13 @@ class ProgressStore:
         if lesson is not None:
             query += " AND lesson = ?"
             args = (token, lesson)
-        with self._lock:
-            return {(str(a), str(b)) for a, b in self._db.execute(query, args)}
+        with self._read() as db:
+            return {(str(a), str(b)) for a, b in db.execute(query, args)}
 
     def summary(self, class_code: str) -> list[tuple[str, int, int]]:
         """Per student of a class: (name, exercises passed, attempts), by name."""
-        with self._lock:
-            rows = self._db.execute(
+        with self._read() as db:
+            rows = db.execute(
                 """SELECT s.name,
                           COUNT(DISTINCT CASE WHEN a.passed = 1
                                 THEN a.lesson || '/' || a.exercise END),
@@ -193,8 +293,8 @@ class ProgressStore:
             query += " WHERE s.class_code = ?"
             args = (class_code,)
         query += " ORDER BY a.time, a.id"
-        with self._lock:
-            rows = self._db.execute(query, args).fetchall()
+        with self._read() as db:
+            rows = db.execute(query, args).fetchall()
         out = io.StringIO()
         writer = csv.writer(out)
         writer.writerow(["name", "class_code", "lesson", "exercise", "passed", "time"])
@@ -222,17 +322,17 @@ class ProgressStore:
         ``after_command``, oldest first."""
         now = time.time() if now is None else now
         rows = [(backend, h.token, h.name, class_code, h.lesson, h.checks, now) for h in here]
-        with self._lock, self._db:
-            self._db.execute(
+        with self._tx() as db:
+            db.execute(
                 "DELETE FROM presence WHERE backend = ? OR last_seen < ?", (backend, now - stale)
             )
-            self._db.executemany(
+            db.executemany(
                 "INSERT OR REPLACE INTO presence"
                 " (backend, token, name, class_code, lesson, checks, last_seen)"
                 " VALUES (?, ?, ?, ?, ?, ?, ?)",
                 rows,
             )
-            found = self._db.execute(
+            found = db.execute(
                 "SELECT id, kind, lesson FROM commands WHERE id > ? AND class_code = ? ORDER BY id",
                 (after_command, class_code),
             ).fetchall()
@@ -240,14 +340,14 @@ class ProgressStore:
 
     def leave(self, backend: str) -> None:
         """Remove this backend's presence rows (it is shutting down)."""
-        with self._lock, self._db:
-            self._db.execute("DELETE FROM presence WHERE backend = ?", (backend,))
+        with self._tx() as db:
+            db.execute("DELETE FROM presence WHERE backend = ?", (backend,))
 
     def present(self, class_code: str, fresh_after: float) -> list[Present]:
         """Students of a class seen on any backend since ``fresh_after`` (``time.time()``
         seconds), with their passed counts, by name."""
-        with self._lock:
-            rows = self._db.execute(
+        with self._read() as db:
+            rows = db.execute(
                 """SELECT p.backend, p.token, p.name, p.lesson, p.checks,
                           (SELECT COUNT(DISTINCT a.exercise) FROM attempts a
                            WHERE a.token = p.token AND a.lesson = p.lesson AND a.passed = 1),
@@ -265,8 +365,8 @@ class ProgressStore:
 
     def send_command(self, class_code: str, kind: str, lesson: str) -> int:
         """Queue a command for every backend of the class; returns its id."""
-        with self._lock, self._db:
-            cursor = self._db.execute(
+        with self._tx() as db:
+            cursor = db.execute(
                 "INSERT INTO commands (class_code, kind, lesson, time) VALUES (?, ?, ?, ?)",
                 (class_code, kind, lesson, time.time()),
             )
@@ -275,6 +375,133 @@ class ProgressStore:
 
     def last_command_id(self) -> int:
         """The highest command id so far (0: none): a new backend applies only later ones."""
-        with self._lock:
-            (last,) = self._db.execute("SELECT COALESCE(MAX(id), 0) FROM commands").fetchone()
+        with self._read() as db:
+            (last,) = db.execute("SELECT COALESCE(MAX(id), 0) FROM commands").fetchone()
         return int(last)
+
+
+class ProgressWriter:
+    """The one thread that stores attempts: a queue, and retries with back-off.
+
+    An attempt leaves the queue only once its transaction has committed, so nothing is
+    counted as stored before it is and nothing is lost while the database is locked or
+    unwritable: the writer keeps trying (every :data:`RETRY_MAX` seconds at most). When
+    an attempt has waited :data:`LAG_NOTICE` seconds its ``notice(False)`` is called once,
+    and ``notice(True)`` once it is stored. Errors are logged, never raised to callers.
+    """
+
+    def __init__(self, store: ProgressStore) -> None:
+        self.store = store
+        self.stored = 0  # attempts committed
+        self.failures = 0  # failed tries
+        self.last_error: str | None = None
+        self._queue: deque[Attempt] = deque()
+        self._lagging: set[int] = set()  # id() of queued attempts told they lag
+        self._cv = threading.Condition()
+        self._stopping = False
+        self._thread: threading.Thread | None = None
+
+    def submit(self, attempt: Attempt) -> None:
+        with self._cv:
+            self._queue.append(attempt)
+            if self._thread is None or not self._thread.is_alive():
+                self._stopping = False
+                self._thread = threading.Thread(
+                    target=self._run, name="progress-writer", daemon=True
+                )
+                self._thread.start()
+            self._cv.notify_all()
+
+    def pending(self, token: str | None = None) -> list[Attempt]:
+        """Attempts not stored yet (of one student, or all), oldest first."""
+        with self._cv:
+            return [a for a in self._queue if token is None or a.token == token]
+
+    def lag(self, now: float | None = None) -> float:
+        """Seconds the oldest queued attempt has waited (0: none waiting)."""
+        with self._cv:
+            if not self._queue:
+                return 0.0
+            return max(0.0, (time.time() if now is None else now) - self._queue[0].time)
+
+    def flush(self, timeout: float = 5.0) -> bool:
+        deadline = time.monotonic() + timeout
+        with self._cv:
+            while self._queue:
+                left = deadline - time.monotonic()
+                if left <= 0:
+                    return False
+                self._cv.wait(left)
+        return True
+
+    def stop(self, timeout: float = 5.0) -> list[Attempt]:
+        """Store what is queued within ``timeout``, end the thread; returns (and logs) the
+        attempts that could not be stored."""
+        self.flush(timeout)
+        with self._cv:
+            self._stopping = True
+            self._cv.notify_all()
+            left = list(self._queue)
+        if self._thread is not None:
+            self._thread.join(timeout=RETRY_MAX + 1.0)
+        for a in left:
+            log.error(
+                "progress NOT stored (database: %s): token=%s lesson=%s exercise=%s passed=%s"
+                " time=%.3f",
+                self.last_error, a.token, a.lesson, a.exercise, a.passed, a.time,
+            )  # fmt: skip
+        return left
+
+    def _run(self) -> None:
+        delay = RETRY_FIRST
+        while True:
+            with self._cv:
+                while not self._queue and not self._stopping:
+                    self._cv.wait()
+                if not self._queue:
+                    return
+                batch = list(self._queue)
+            try:
+                self.store.record_many(batch)
+            except (sqlite3.Error, OSError) as exc:
+                self.failures += 1
+                if self.last_error is None:
+                    log.warning("cannot store progress yet (will retry): %s", exc)
+                self.last_error = f"{type(exc).__name__}: {exc}"
+                self._tell_lagging()
+                with self._cv:
+                    if self._stopping:
+                        return
+                    self._cv.wait(delay)
+                delay = min(delay * 2, RETRY_MAX)
+                continue
+            if self.last_error is not None:
+                log.warning("progress stored again after %d failed tries", self.failures)
+            self.last_error, delay = None, RETRY_FIRST
+            with self._cv:
+                for _ in batch:
+                    self._queue.popleft()
+                self.stored += len(batch)
+                told = [a for a in batch if id(a) in self._lagging]
+                self._lagging -= {id(a) for a in batch}
+                self._cv.notify_all()
+            for a in told:
+                _call(a.notice, True)
+
+    def _tell_lagging(self) -> None:
+        now = time.time()
+        with self._cv:
+            late = [
+                a for a in self._queue if now - a.time >= LAG_NOTICE and id(a) not in self._lagging
+            ]
+            self._lagging |= {id(a) for a in late}
+        for a in late:
+            _call(a.notice, False)
+
+
+def _call(notice: Callable[[bool], None] | None, saved: bool) -> None:
+    if notice is not None:
+        try:
+            notice(saved)
+        except Exception:  # a student's page went away: their notice does not matter
+            log.exception("progress notice failed")

@@ -178,6 +178,8 @@ class TutorServer:
             self.config.sync.stop()
             self.config.sync = None
         self.scheduler.stop()
+        if self.config.store is not None:  # store what is queued (logged if it cannot)
+            self.config.store.writer.stop()
         for session in list(self.sessions.values()):
             session.close()
         self.sessions.clear()

@@ -103,7 +103,7 @@ class Session:
     def _admit(self, student: Student | None, name: str) -> None:
         """Let the student in: their progress is kept, their first lesson gets built."""
         self.display_name = name
-        self.progress = ProgressRecorder(self.config.store, student)
+        self.progress = ProgressRecorder(self.config.store, student, self.notify)
         self.admitted = True
         self._record(("lesson",), self.lesson_id)
 

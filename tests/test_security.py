@@ -381,3 +381,124 @@ def test_the_patch_point_fails_loudly_if_viser_changes(monkeypatch):
     with pytest.raises(RuntimeError, match="did not start its websocket server"):
         server.start()
     assert server.server is None  # and the viser server it started was stopped
+
+
+# -- attack 5: a pass is never lost, a stuck write never freezes anyone ----------------------
+def _raw_errors(client: TutorClient) -> list[str]:
+    return [
+        str(n.get("body", "")) + str(n.get("title", ""))
+        for n in client.all_notifications
+        if "Error" in str(n.get("body", "")) + str(n.get("title", ""))
+    ]
+
+
+def test_a_locked_database_loses_no_pass_and_freezes_no_one(tmp_path):
+    """Attack 5: another process holds the class database locked for longer than SQLite's
+    busy timeout. Ada's pass shows and she is told saving is delayed (no raw error); Bob's
+    slider answers while the lock is held; once it is released the pass is stored, Ada is
+    told, and after rejoining she still has it."""
+    from app.progress import BUSY_TIMEOUT
+
+    db = tmp_path / "progress.sqlite3"
+    server = start(db)
+    locker = sqlite3.connect(db, timeout=1.0, check_same_thread=False)
+
+    async def scenario():
+        ada = await join(server.port, CODE, "Ada")
+        bob = await join(server.port, CODE, "Bob")
+        await bob.wait_for(has_lesson, timeout=30)
+        await ada.wait_for(has_lesson, timeout=30)
+        locker.execute("BEGIN EXCLUSIVE")  # every other connection now waits, then fails
+        try:
+            from test_classroom import pass_jacobian
+
+            await pass_jacobian(ada)  # the pass shows at once
+            await _alive(bob, 33.0)  # Bob is not frozen by Ada's stuck write
+            await ada.wait_for(
+                lambda c: any("delayed" in str(n.get("title")) for n in c.all_notifications),
+                timeout=BUSY_TIMEOUT + 10,
+            )
+            await _alive(bob, 34.0)
+            assert not _raw_errors(ada) and not _raw_errors(bob)
+        finally:
+            locker.rollback()
+        await ada.wait_for(
+            lambda c: any("saved" in str(n.get("title")) for n in c.all_notifications),
+            timeout=15,
+        )
+        await ada.close()
+        again = await join(server.port, CODE, "Ada")
+        await again.wait_for(lambda c: "1 of 3 checks passed" in c.markdown(), timeout=30)
+        await again.close()
+        await bob.close()
+
+    try:
+        asyncio.run(scenario())
+    finally:
+        server.stop()
+        locker.close()
+    rows = list(csv.DictReader(io.StringIO(ProgressStore(db).export_csv(CODE))))
+    assert any(
+        r["name"] == "Ada" and r["exercise"] == "jacobian" and r["passed"] == "True" for r in rows
+    )
+
+
+SHM_ATTACK = """
+import sys
+from app.progress import ProgressStore
+path = sys.argv[1]
+store = ProgressStore(path)
+ada = store.student("Ada", "K7Q2MX")
+store.record(ada.token, "jacobian-2dof", "jacobian", True)
+open(path + "-shm", "w").close()  # the -shm file lost (truncated) under a running server
+store.record(ada.token, "jacobian-2dof", "entries", True)
+print(sorted(e for _, e in store.passed(ada.token)))
+"""
+
+
+def test_a_lost_shm_file_does_not_kill_the_server(tmp_path):
+    """Attack 5: truncating ``-shm`` under a WAL database kills the process (SIGBUS); the
+    store has no ``-shm`` to lose (rollback journal), so both passes are stored."""
+    import subprocess
+    import sys
+
+    done = subprocess.run(
+        [sys.executable, "-c", SHM_ATTACK, str(tmp_path / "p.sqlite3")],
+        capture_output=True,
+        text=True,
+        timeout=60,
+    )
+    assert done.returncode == 0, (done.returncode, done.stderr[-500:])
+    assert done.stdout.split("\n")[-2] == "['entries', 'jacobian']"
+
+
+def test_an_unwritable_journal_delays_a_pass_but_never_loses_it(tmp_path):
+    """Attack 5: while the journal cannot be created the writer keeps the attempt queued
+    (the student still sees it passed) and retries; it is stored once the file system
+    lets it, and only then counted as stored."""
+    import os
+    import time
+
+    from app.classroom import ProgressRecorder
+    from app.progress import Attempt
+
+    path = tmp_path / "p.sqlite3"
+    store = ProgressStore(path)
+    ada = store.student("Ada", CODE)
+    recorder = ProgressRecorder(store, ada)
+    journal = f"{path}-journal"
+    if os.path.exists(journal):
+        os.remove(journal)
+    os.mkdir(journal)  # the journal lost, and it cannot be created again: writes fail
+    try:
+        store.submit(Attempt(ada.token, "jacobian-2dof", "jacobian", True, time.time()))
+        deadline = time.monotonic() + 10
+        while store.writer.failures == 0 and time.monotonic() < deadline:
+            time.sleep(0.02)
+        assert store.writer.failures > 0 and store.writer.stored == 0
+        assert recorder.passed() == {("jacobian-2dof", "jacobian")}  # kept, not yet stored
+    finally:
+        os.rmdir(journal)
+    assert store.flush(timeout=10)
+    assert store.writer.stored == 1
+    assert ProgressStore(path).passed(ada.token) == {("jacobian-2dof", "jacobian")}

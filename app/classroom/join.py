@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import logging
+import sqlite3
 from collections.abc import Callable
 from typing import Any
 
@@ -9,6 +11,8 @@ import viser
 
 from app.classroom.config import ClassConfig, same_code
 from app.progress import ProgressStore, Student
+
+log = logging.getLogger(__name__)
 
 
 class JoinForm:
@@ -66,6 +70,10 @@ class JoinForm:
             student = cfg.store.student(name, cfg.class_key) if cfg.store is not None else None
         except ValueError as exc:
             self.gui_status.content = f"✗ {exc}"
+            return
+        except sqlite3.Error as exc:  # locked or unwritable: say so plainly, log the rest
+            log.warning("join failed on the database: %s", exc)
+            self.gui_status.content = "✗ The class database is busy: press Join again."
             return
         self._close()
         self._on_student(student, name)

@@ -1,18 +1,49 @@
-"""One student's exercise results, written to the store as they happen and restored."""
+"""One student's exercise results, queued for the store as they happen, and restored."""
 
 from __future__ import annotations
 
-from app.progress import ProgressStore, Student
+import logging
+import sqlite3
+import time
+from collections.abc import Callable
+
+from app.progress import Attempt, ProgressStore, Student
 from lessons.framework import Lesson
 from lessons.framework.view import View
 
+log = logging.getLogger(__name__)
+
+Notify = Callable[[str, str, str], None]  # (title, body, color): a note for the student
+LAGGING = (
+    "Saving is delayed",
+    "Your answers are kept here and will be saved as soon as the class database answers. "
+    "Keep this page open.",
+    "yellow",
+)
+SAVED = ("Progress saved", "Your answers are saved.", "green")
+UNREADABLE = (
+    "Earlier progress not shown yet",
+    "The class database is busy: your earlier answers are safe and will show when you "
+    "open this lesson again in a moment.",
+    "yellow",
+)
+
 
 class ProgressRecorder:
-    """Keeps one student's exercise results in the store, as they happen."""
+    """Keeps one student's exercise results in the store, as they happen.
 
-    def __init__(self, store: ProgressStore | None, student: Student | None) -> None:
-        self.store, self.student = store, student
+    Each changed check is queued for the store's writer thread (never written on the
+    student's worker); the student is told when saving lags and when it caught up. What
+    this process knows of the student's passes (read, queued or stored) stays known even
+    while the database cannot be read. Database errors are logged, never shown raw.
+    """
+
+    def __init__(
+        self, store: ProgressStore | None, student: Student | None, notify: Notify | None = None
+    ) -> None:
+        self.store, self.student, self.notify = store, student, notify
         self._seen: dict[tuple[str, str], tuple[bool, str]] = {}
+        self._known: set[tuple[str, str]] = set()  # (lesson, exercise) passes known here
 
     def restore(self, lesson_id: str, lesson: Lesson) -> None:
         """Mark the checks this student passed before (another visit, a restart) as passed,
@@ -24,8 +55,7 @@ class ProgressRecorder:
         loss and without crediting the other robots' different questions."""
         if self.store is None or self.student is None:
             return
-        stored = {ex for done, ex in self.store.passed(self.student.token, lesson_id)
-                  if done == lesson_id}  # fmt: skip
+        stored = {ex for done, ex in self.passed(lesson_id) if done == lesson_id}
         legacy_robot = lesson.robot.name == lesson.robots[0]
         for name, _ in lesson.check_names():
             key = lesson.progress_key(name)
@@ -35,7 +65,7 @@ class ProgressRecorder:
             self._seen[(lesson_id, check.key or check.name)] = (check.passed, check.feedback)
 
     def record(self, lesson_id: str, view: View) -> None:
-        """Store every check whose result or feedback changed since last time (an attempt)."""
+        """Queue every check whose result or feedback changed since last time (an attempt)."""
         if self.store is None or self.student is None:
             return
         for check in view.checks:
@@ -44,10 +74,42 @@ class ProgressRecorder:
             if self._seen.get(key) != state:
                 self._seen[key] = state
                 if check.feedback or check.passed:
-                    self.store.record(self.student.token, lesson_id, exercise, check.passed)
+                    if check.passed:
+                        self._known.add(key)
+                    self.store.submit(
+                        Attempt(
+                            self.student.token,
+                            lesson_id,
+                            exercise,
+                            check.passed,
+                            time.time(),
+                            self._notice,
+                        )
+                    )
+
+    def passed(self, lesson_id: str | None = None) -> set[tuple[str, str]]:
+        """``(lesson, exercise)`` pairs this student has passed: stored, queued, or known
+        here (the store alone when it can be read; what is known here when it cannot)."""
+        if self.store is None or self.student is None:
+            return set()
+        token = self.student.token
+        found = {(a.lesson, a.exercise) for a in self.store.writer.pending(token) if a.passed}
+        try:
+            stored = self.store.passed(token, lesson_id)
+        except sqlite3.Error as exc:
+            log.warning("cannot read %s's progress now: %s", self.student.name, exc)
+            self._say(UNREADABLE)
+            stored = set()
+        self._known |= stored | found
+        return {k for k in self._known if lesson_id is None or k[0] == lesson_id}
 
     def passed_count(self, lesson_id: str | None = None) -> int:
         """Distinct exercises this student has passed (in one lesson, or in all)."""
-        if self.store is None or self.student is None:
-            return 0
-        return len(self.store.passed(self.student.token, lesson_id))
+        return len(self.passed(lesson_id))
+
+    def _notice(self, saved: bool) -> None:
+        self._say(SAVED if saved else LAGGING)
+
+    def _say(self, note: tuple[str, str, str]) -> None:
+        if self.notify is not None:
+            self.notify(*note)
