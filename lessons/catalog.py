@@ -34,6 +34,7 @@ _MODULES: dict[str, str] = {
     "task-space-control": "lessons.topics.task_space_control",
     "screw-axes": "lessons.topics.screw_axes",
     "minimum-norm": "lessons.topics.minimum_norm",
+    "error-amplification": "lessons.topics.error_amplification",
 }
 
 

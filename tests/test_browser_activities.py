@@ -76,10 +76,22 @@ def test_minimum_norm_prediction_and_tries(page):
     label = "predict ‖J⁺ν + 0.5·n‖"
     body = submit(page, label, "0.693", "You added the lengths")
     assert "0 of 3 checks passed" in body
-    body = submit(page, label, "sqrt(0.19348^2 + 0.5^2)", "Right: √(0.193² + 0.5²)")
+    body = submit(page, label, "sqrt(0.19348^2 + 0.5^2)", "√(0.193² + 0.5²) = 0.536")
     assert "1 of 3 checks passed" in body
     for k, rates in enumerate(["1, 0, 0", "0.2 -0.4 0.3", "-1, 2, 0.5"]):
         body = submit(page, "try joint rates", rates, f"{k + 1} of 3 tries" if k < 2 else
                       "none shorter than J⁺ν: it is the minimum-norm")  # fmt: skip
     assert "2 of 3 checks passed" in body
     assert screenshot(page, "minimum-norm").stat().st_size > 20_000
+
+
+def test_error_amplification_prediction(page):
+    """error-amplification: "1 %" is diagnosed as no amplification, κ·ε passes, and the
+    measured worst case and the plot against κ appear."""
+    open_lesson(page, "error-amplification")
+    label = "predict the worst ‖δθ̇‖/‖θ̇‖"
+    assert "worst case, ν ∥ u_max" not in page.inner_text("body")
+    submit(page, label, "1 %", "That is the noise itself")
+    body = submit(page, label, "1.628/0.458", "κ·ε = 3.554·1 %")
+    assert "worst case, ν ∥ u_max" in body and "relative joint-rate error vs κ" in body
+    assert screenshot(page, "error-amplification").stat().st_size > 20_000

@@ -190,7 +190,7 @@ def test_right_norm_in_equivalent_spellings(spelling: str) -> None:
     lesson = make("minimum-norm")
     a = pinv_norm(lesson)
     ok, msg = predict(lesson, "predict_norm", spelling.format(a=a, r=math.hypot(a, 0.5)))
-    assert ok and msg.startswith("Right"), msg
+    assert ok and "orthogonal" in msg, msg
 
 
 @pytest.mark.parametrize(
@@ -223,7 +223,7 @@ def test_unreadable_norm_predictions_are_refused(text: str) -> None:
     """Empty, non-numeric, hostile or infinite text fails with a reason, revealing nothing."""
     lesson = make("minimum-norm")
     ok, msg = predict(lesson, "predict_norm", text)
-    assert not ok and msg and "Right" not in msg
+    assert not ok and msg and "orthogonal" not in msg
     assert readout(lesson, "qdot_norm") is None
 
 
@@ -240,9 +240,9 @@ def test_residual_prediction_needs_a_singular_posture() -> None:
 @pytest.mark.parametrize(
     ("text", "ok", "diagnosis"),
     [
-        ("0.3", True, "Right"),
-        ("0.3 m/s", True, "Right"),
-        ("3/10", True, "Right"),
+        ("0.3", True, "no joint motion"),
+        ("0.3 m/s", True, "no joint motion"),
+        ("3/10", True, "no joint motion"),
         ("0", False, "range of J"),
         ("sqrt(0.3^2+0.1^2)", False, "Not all of ν"),
         ("0.1", False, "can still produce"),

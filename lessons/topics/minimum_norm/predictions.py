@@ -23,7 +23,7 @@ def diagnose_norm(value: float, a: float, s: float) -> tuple[bool, str]:
     verify = f"Verify: set s = {s:g} and read ‖θ̇‖ = {fmt(right)} rad/s in the panel."
     if close(value, right, RTOL, ATOL):
         return True, (
-            f"Right: √({fmt(a)}² + {s:g}²) = {fmt(right)}. J⁺ν = Jᵀ(JJᵀ)⁻¹ν lies in the row "
+            f"√({fmt(a)}² + {s:g}²) = {fmt(right)}. J⁺ν = Jᵀ(JJᵀ)⁻¹ν lies in the row "
             "space of J, n in its null space: they are orthogonal, so the lengths add like the "
             f"sides of a right triangle, and s = 0 is the shortest. {verify}"
         )
@@ -58,7 +58,7 @@ def diagnose_residual(value: float, lost: float, kept: float) -> tuple[bool, str
     )
     if close(value, lost, RTOL, ATOL):
         return True, (
-            f"Right: {fmt(lost)} m/s, the part of ν along the arm (|u_minᵀν|), which no joint "
+            f"{fmt(lost)} m/s: the part of ν along the arm (|u_minᵀν|), which no joint "
             f"motion can produce; J⁺ν delivers the rest exactly. {verify}"
         )
     if close(value, 0.0, 0.0, ATOL):

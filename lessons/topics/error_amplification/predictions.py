@@ -1,0 +1,70 @@
+"""Verdicts on the two predictions of ``error-amplification``, diagnosing the usual mistakes.
+
+Each returns ``(right, feedback)``.
+"""
+
+from __future__ import annotations
+
+from lessons.framework import fmt
+from lessons.topics.typed_number import close
+
+RTOL = 0.02  # a predicted error within 2 % (relative) of κ·ε is right
+DIRECTION_OPTIONS = (
+    "(choose one)",
+    "along u_min",
+    "along u_max",
+    "along ν",
+    "every direction the same",
+)
+_DIRECTION_FEEDBACK = (
+    "Pick an answer first.",
+    "J⁺δν = Σ (u_iᵀδν / σ_i) v_i divides each part of δν by its σ_i, so the part "
+    "along u_min, divided by the smallest σ, grows the most. Verify: the red cloud is "
+    "longest along v_min, the joint motion that makes u_min.",
+    "No: along u_max J⁺ divides by the largest σ, the gentlest direction. Verify: the red "
+    "cloud is short across v_min.",
+    "No: ‖J⁺δν‖ does not depend on ν at all, only on how δν lines up with the u_i. Verify: "
+    "switch ν between u_max and u_min; the cloud keeps its shape.",
+    "Only for κ = 1 (a round ellipse). Verify: fold the elbow, and the red cloud becomes a "
+    "long ellipse.",
+)
+
+
+def diagnose_error(value: float, eps: float, s_max: float, s_min: float) -> tuple[bool, str]:
+    """``value`` (%) against the worst relative joint-rate error κ·ε (%), ν along u_max.
+
+    Usual mistakes: ε (no amplification), ε/κ (inverted), ε/σ_min (the absolute gain), κ²·ε
+    (the condition number of JᵀJ).
+    """
+    kappa = s_max / s_min
+    right = kappa * eps
+    verify = (
+        f"Verify: the readout 'worst case' is {right:.3g} %, and the worst of the random "
+        "draws comes close below it."
+    )
+    if close(value, right, RTOL):
+        return True, (
+            f"κ·ε = {fmt(kappa)}·{eps:.3g} % = {right:.3g} %. ‖θ̇‖ = ‖ν‖/σmax "
+            f"(ν along u_max) while ‖δθ̇‖ can reach ‖δν‖/σmin: the ratio is σmax/σmin = κ. "
+            f"{verify}"
+        )
+    if close(value, eps, RTOL):
+        why = "That is the noise itself: J⁻¹ passes it through unchanged only when κ = 1."
+    elif close(value, eps / kappa, RTOL):
+        why = "Inverted: κ ≥ 1 multiplies the relative error; it never shrinks it."
+    elif close(value, eps / s_min, RTOL):
+        why = (
+            "1/σmin is the gain of the absolute error, ‖δθ̇‖/‖δν‖. The relative error also "
+            "divides by ‖θ̇‖ = ‖ν‖/σmax, which brings in σmax: σmax/σmin = κ."
+        )
+    elif close(value, kappa * kappa * eps, RTOL):
+        why = "κ² is the condition number of JᵀJ (the normal equations); J⁻¹ itself gives κ."
+    else:
+        why = f"Not quite ({value:.3g} %). Which σ sets ‖θ̇‖, and which sets ‖δθ̇‖?"
+    return False, f"{why} {verify}"
+
+
+def diagnose_direction(answer: str) -> tuple[bool, str]:
+    """The chosen option against "along u_min" (an unknown option is refused earlier)."""
+    i = DIRECTION_OPTIONS.index(answer)
+    return i == 1, _DIRECTION_FEEDBACK[i]
