@@ -141,6 +141,30 @@ def test_each_student_sees_their_own_arm(browser, server, page):
     assert abs(a1[:, 0].mean() - a0[:, 0].mean()) < 3, "page A's links moved with B's slider"
 
 
+def test_a_longer_link_is_drawn_longer(page):
+    """jacobian-2dof's l1 slider (keyboard: End = 1.5 m, then 10 × ArrowLeft = 1.0 m)
+    redraws the arm: more orange link pixels reaching further out, and back at 1.0 m the
+    same picture of the shared meshes as before (tests/test_arm_geometry.py checks the
+    numbers on the wire)."""
+    lengths = [
+        s for s in page.get_by_role("slider").all() if s.get_attribute("aria-valuemax") == "1.5"
+    ]
+    assert len(lengths) == 2, "no l1, l2 sliders (0.2 … 1.5 m)"
+    l1 = lengths[0]
+    before = link_pixels(canvas_rgb(page))
+    l1.focus()
+    l1.press("End")
+    longer = link_pixels(canvas_rgb(page))
+    for _ in range(10):
+        l1.press("ArrowLeft")
+    back = link_pixels(canvas_rgb(page))
+    assert l1.get_attribute("aria-valuenow") == "1"
+    assert len(longer) > 1.2 * len(before), (len(before), len(longer))
+    span = lambda px: float(np.ptp(px[:, 0]) + np.ptp(px[:, 1]))  # noqa: E731
+    assert span(longer) > span(before) + 20, "the drawn arm did not get longer"
+    assert abs(len(back) - len(before)) < 0.05 * len(before), (len(before), len(back))
+
+
 def test_screenshots_of_every_lesson_and_the_panda(page):
     """scripts/screenshots.py's capture writes one screenshot per lesson and the Panda."""
     out = ROOT / "docs" / "screenshots"
