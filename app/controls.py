@@ -16,6 +16,7 @@ from typing import Any, Protocol
 import numpy as np
 import viser
 
+from lessons.framework.controls import LessonLink
 from lessons.framework.view import Button, Check, Choice, Control, Slider, TextField, Toggle
 from lessons.robots import Robot
 
@@ -144,6 +145,13 @@ def _send_value(sink: InputSink, name: str) -> Callable[[Any], None]:
     return send
 
 
+def _send_lesson(sink: InputSink, lesson_id: str) -> Callable[[Any], None]:
+    def send(event: Any) -> None:
+        sink.pick_lesson(lesson_id)
+
+    return send
+
+
 def _send_press(sink: InputSink, name: str) -> Callable[[Any], None]:
     def send(event: Any) -> None:
         sink.press(name)
@@ -222,6 +230,9 @@ class ControlWidgets:
             choice = c.value if c.value in options else options[0]
             h = gui.add_dropdown(c.label, options, initial_value=choice, hint=hint)
             h.on_update(from_student(_send_value(sink, c.name)))
+        elif isinstance(c, LessonLink):  # the guided path: switch lessons as the picker does
+            h = gui.add_button(c.label, hint=hint)
+            h.on_click(from_student(_send_lesson(sink, c.lesson)))
         elif isinstance(c, Button):
             h = gui.add_button(c.label, hint=hint)
             h.on_click(from_student(_send_press(sink, c.name)))

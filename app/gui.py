@@ -14,6 +14,7 @@ import viser
 from app.controls import ControlWidgets, InputSink, JointSliders, from_student, signature
 from app.plots import PlotDrawer
 from app.registry import Registry
+from lessons.catalog import PathStep
 from lessons.framework import Lesson
 from lessons.framework.hand import GOAL_HINT
 from lessons.framework.view import Check, Control, Message, Readout, View
@@ -21,6 +22,7 @@ from lessons.framework.view import Check, Control, Message, Readout, View
 # Top-level order of the panel's sections (viser sorts siblings by order).
 ORDER_PICKER, ORDER_HEADER, ORDER_TEXT, ORDER_MESSAGES = 0.0, 1.0, 2.0, 3.0
 ORDER_JOINTS, ORDER_CONTROLS, ORDER_READOUTS, ORDER_PLOTS, ORDER_CHECKS = 4.0, 5.0, 6.0, 7.0, 8.0
+ORDER_PATH = 9.0  # the guided path's "Next lesson" step, at the end of the lesson
 
 PANEL_INTERVAL = 0.1  # s: sliders following the arm and the texts are sent at most at 10 Hz
 
@@ -67,8 +69,11 @@ def messages_markdown(messages: Sequence[Message]) -> str:
 
 
 def catalog_markdown(registry: Registry) -> str:
-    """Every lesson offered: id, title and one-line goal."""
-    lines = [f"- **{e.id}** — {e.title}: {e.goal}" for e in registry.entries.values()]
+    """Every lesson offered, numbered in the guided path's order: id, title, one-line goal."""
+    lines = [  # in the guided path's order
+        f"{k}. **{e.id}** — {e.title}: {e.goal}"
+        for k, e in enumerate(registry.entries.values(), start=1)
+    ]
     if registry.broken:
         lines.append(f"- _{len(registry.broken)} lesson(s) failed to load (see the server log)_")
     return "\n".join(lines)
@@ -111,10 +116,17 @@ class Picker:
 class LessonPanel:
     """The current lesson's part of the panel; rebuilt when the lesson or robot changes."""
 
-    def __init__(self, gui: viser.GuiApi, lesson: Lesson, sink: InputSink) -> None:
+    def __init__(
+        self, gui: viser.GuiApi, lesson: Lesson, sink: InputSink, path: PathStep | None = None
+    ) -> None:
         self.gui = gui
         self.sink = sink
-        self.gui_header = gui.add_markdown(f"## {lesson.title}\n{lesson.goal}", order=ORDER_HEADER)
+        note = f"\n\n{path.note}" if path is not None else ""
+        self.gui_header = gui.add_markdown(
+            f"## {lesson.title}\n{lesson.goal}{note}", order=ORDER_HEADER
+        )
+        links = path.controls() if path is not None else ()
+        self.path = ControlWidgets(gui, links, sink, ORDER_PATH)
         with gui.add_folder("What to do", order=ORDER_TEXT) as self.gui_text_folder:
             gui.add_markdown(lesson.text or "_(no instructions)_")
         self.gui_messages = gui.add_markdown("", order=ORDER_MESSAGES, visible=False)
@@ -198,6 +210,7 @@ class LessonPanel:
     def remove(self) -> None:
         """Remove every element of this lesson's panel from the client."""
         self.controls.remove()
+        self.path.remove()
         for handle in (
             self.gui_header,
             self.gui_text_folder,

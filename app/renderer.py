@@ -15,6 +15,7 @@ import numpy as np
 from app.controls import InputSink
 from app.gui import LessonPanel
 from app.scene import SceneRenderer, robot_size
+from lessons.catalog import PathStep
 from lessons.framework import Lesson
 from lessons.framework.view import Image, View
 
@@ -74,14 +75,20 @@ class Renderer:
         lesson: The student's lesson (its declarations are read once here).
         sink: Where the new GUI elements and the gizmo deliver inputs.
         set_camera: Move the client's camera to :func:`camera_for` the lesson's robot.
+        path: The lesson's place on the guided path (its note and "Next lesson" step).
     """
 
     def __init__(
-        self, client: ClientLike, lesson: Lesson, sink: InputSink, set_camera: bool = True
+        self,
+        client: ClientLike,
+        lesson: Lesson,
+        sink: InputSink,
+        set_camera: bool = True,
+        path: PathStep | None = None,
     ) -> None:
         self.client = client
         with client.atomic():
-            self.panel = LessonPanel(client.gui, lesson, sink)
+            self.panel = LessonPanel(client.gui, lesson, sink, path)
             self.scene = SceneRenderer(
                 client.scene, lesson.robot.name, lesson.target_spec(), sink.target, lesson.robot
             )

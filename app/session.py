@@ -213,7 +213,8 @@ class Session:
         self.lesson, self.lesson_id, self.robot_name = lesson, lesson_id, robot
         self._last_tick = None
         self._sim_cost = 0.0
-        self.renderer = Renderer(self.client, lesson, self, set_camera=new_view)
+        path = self.registry.path(lesson_id)
+        self.renderer = Renderer(self.client, lesson, self, set_camera=new_view, path=path)
         self.renderer.render(lesson.view(), lesson.controls(), time.monotonic())
 
     def _ensure_meshes(self, robot: str) -> None:

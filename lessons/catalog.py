@@ -21,20 +21,23 @@ from dataclasses import dataclass
 
 from lessons.errors import InputError
 from lessons.framework import Lesson
+from lessons.framework.controls import LessonLink
 from lessons.robots import available
 
 log = logging.getLogger(__name__)
 
+# The order is the guided path: each lesson's prerequisites come before it, and its "Next
+# lesson" step leads to the one below it (Registry.path).
 _MODULES: dict[str, str] = {
     "jacobian-2dof": "lessons.topics.jacobian_2dof",
     "singularity-lock": "lessons.topics.singularity_lock",
     "velocity-control": "lessons.topics.velocity_control",
     "nullspace": "lessons.topics.nullspace",
+    "minimum-norm": "lessons.topics.minimum_norm",
     "manipulability": "lessons.topics.manipulability",
+    "error-amplification": "lessons.topics.error_amplification",
     "task-space-control": "lessons.topics.task_space_control",
     "screw-axes": "lessons.topics.screw_axes",
-    "minimum-norm": "lessons.topics.minimum_norm",
-    "error-amplification": "lessons.topics.error_amplification",
 }
 
 
@@ -64,6 +67,32 @@ class Entry:
         if not lesson.id or not robots:
             raise ValueError(f"lesson class {lesson.__name__} has no id or no known robot")
         return cls(lesson.id, lesson.title, lesson.goal, robots, lesson)
+
+
+@dataclass(frozen=True)
+class PathStep:
+    """Where a lesson sits on the guided path: step ``step`` of ``total``, the lessons to do
+    first, the next one, the page's note and the "Next lesson" control."""
+
+    step: int
+    total: int
+    prerequisites: tuple[Entry, ...]
+    next: Entry | None
+
+    @property
+    def note(self) -> str:
+        """One markdown line for the lesson's header."""
+        first = ", ".join(f"**{e.title}** (`{e.id}`)" for e in self.prerequisites)
+        before = f"Builds on: {first}." if first else "Start here: it needs nothing before it."
+        return f"_Guided path, lesson {self.step} of {self.total}._ {before}"
+
+    def controls(self) -> tuple[LessonLink, ...]:
+        """The "Next lesson" button (none after the last lesson)."""
+        if self.next is None:
+            return ()
+        label = f"Next lesson: {self.next.title} →"
+        hint = f"Go on to {self.next.id} (your progress here is kept)"
+        return (LessonLink("next_lesson", label, lesson=self.next.id, group="Next", hint=hint),)
 
 
 def lesson_ids() -> list[str]:
@@ -157,6 +186,22 @@ class Registry:
                 f"unknown lesson {lesson_id!r}; choose one of: {', '.join(self.entries)}"
             )
         return self.entries[lesson_id]
+
+    def path(self, lesson_id: str) -> PathStep:
+        """The guided path at ``lesson_id``: its place in the order offered, its prerequisites
+        (declared by the lesson; by default the lesson before it) and the next lesson.
+
+        Raises:
+            InputError: ``lesson_id`` is not offered.
+        """
+        self.get(lesson_id)
+        ids = self.ids()
+        i = ids.index(lesson_id)
+        declared = self.entries[lesson_id].cls.prerequisites
+        before = tuple(ids[i - 1 : i]) if declared is None else declared
+        prerequisites = tuple(self.entries[p] for p in before if p in self.entries)
+        after = self.entries[ids[i + 1]] if i + 1 < len(ids) else None
+        return PathStep(i + 1, len(ids), prerequisites, after)
 
     def offering(self, robot: str) -> list[str]:
         """Ids of the lessons that offer ``robot``, in order."""

@@ -38,7 +38,7 @@ from lessons.errors import InputError
 from lessons.framework.hand import follow_hand, hand_point, hand_pose, hand_reach, hand_spec
 from lessons.framework.history import History
 from lessons.framework.inputs import as_float, as_transform, control_value
-from lessons.framework.panel import Panel, standard_panel
+from lessons.framework.panel import PANEL_QUANTITIES, Panel, introduced, standard_panel
 from lessons.framework.view import (
     ArmView,
     Button,
@@ -83,6 +83,12 @@ class Lesson(abc.ABC):
     goal: ClassVar[str] = ""
     text: ClassVar[str] = ""
     robots: ClassVar[tuple[str, ...]] = ("planar2",)
+    #: Lessons (ids) to do first; ``None``: the lesson before this one on the guided path
+    #: (:meth:`lessons.catalog.Registry.path`).
+    prerequisites: ClassVar[tuple[str, ...] | None] = None
+    #: The standard-panel quantities this lesson has introduced by now (names from
+    #: :data:`~lessons.framework.panel.PANEL_QUANTITIES`); the panel shows only these.
+    panel_shows: ClassVar[tuple[str, ...]] = PANEL_QUANTITIES
     hand: ClassVar[bool] = False  # pose the arm by dragging its hand
     shared_checks: ClassVar[frozenset[str]] = frozenset()
 
@@ -296,7 +302,13 @@ class Lesson(abc.ABC):
         ``replace(super().panel(), overlays=())`` for a lesson that draws its own ellipse."""
         ellipsoid, readouts = standard_panel(self.robot, self.q, self.current_analysis())
         plot = self.sigma_history.plot("sigma", "Singular values and μ", "t [s]")
-        return Panel(overlays=(ellipsoid,), readouts=readouts, plots=(plot,))
+        panel = Panel(overlays=(ellipsoid,), readouts=readouts, plots=(plot,))
+        return introduced(panel, self.introduced_quantities())
+
+    def introduced_quantities(self) -> tuple[str, ...]:
+        """What the standard panel shows now: :attr:`panel_shows` (override to show a
+        quantity only once the student has predicted it)."""
+        return self.panel_shows
 
     def current_messages(self) -> tuple[Message, ...]:
         """The messages to show now: by default those the lesson posted in ``self.messages``;

@@ -64,6 +64,15 @@ class Button(_Declared):
 
 
 @dataclass(frozen=True)
+class LessonLink(Button):
+    """A button that takes the student to another lesson, ``lesson`` (its id): the guided
+    path's "Next lesson" step (:meth:`lessons.catalog.Registry.path`). The app switches the
+    student's lesson as the picker does; :meth:`Lesson.press` is never called with it."""
+
+    lesson: str = field(default="", kw_only=True)
+
+
+@dataclass(frozen=True)
 class TextField(_Declared):
     """A line of text the student types (an answer); its value arrives as a string."""
 

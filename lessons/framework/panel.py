@@ -4,7 +4,7 @@ and readouts of det J, μ, κ, σ and rank; and the small drawing helpers it use
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -23,6 +23,31 @@ class Panel:
     overlays: tuple[Overlay, ...] = ()
     readouts: tuple[Readout, ...] = ()
     plots: tuple[Plot, ...] = ()
+
+
+PANEL_QUANTITIES = ("ellipse", "det", "mu", "kappa", "sigma", "rank")
+"""What the standard panel can show: the velocity ellipse(oid) and the readouts of det J, μ,
+κ, σ and rank (the σ/μ plot goes with ``sigma``, its μ curve with ``mu``)."""
+
+
+def introduced(panel: Panel, shows: tuple[str, ...]) -> Panel:
+    """``panel`` with only the quantities in ``shows`` (names from :data:`PANEL_QUANTITIES`):
+    the guided path shows a quantity only once a lesson has introduced it."""
+    unknown = set(shows) - set(PANEL_QUANTITIES)
+    if unknown:
+        raise ValueError(f"unknown panel quantities {sorted(unknown)}; use {PANEL_QUANTITIES}")
+    keep = set(shows) | ({"ellipsoid_scale"} if "ellipse" in shows else set())
+    overlays = tuple(o for o in panel.overlays if o.name != "ellipsoid" or "ellipse" in shows)
+    plots = []
+    for plot in panel.plots:
+        if plot.name != "sigma":
+            plots.append(plot)
+        elif "sigma" in shows:
+            series = tuple(s for s in plot.series if s.label != "μ" or "mu" in shows)
+            title = plot.title if "mu" in shows else "Singular values"
+            plots.append(replace(plot, series=series, title=title))
+    readouts = tuple(r for r in panel.readouts if r.name in keep)
+    return Panel(overlays=overlays, readouts=readouts, plots=tuple(plots))
 
 
 def ellipsoid_scale(robot: Robot) -> float:

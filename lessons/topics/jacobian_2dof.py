@@ -54,6 +54,8 @@ class Jacobian2Dof(LinkLengthsLesson):
     title = "Derive the 2-DOF Jacobian by hand"
     goal = "Differentiate the forward kinematics, type J, and see J·θ̇ predict the tip velocity."
     robots = ("planar2",)
+    prerequisites = ()  # the start of the guided path
+    panel_shows = ()  # det J, σ, κ, μ come later: only J and J·θ̇ here
     hand = True  # pose the arm by dragging its hand
     text = r"""
 The tip of the two-link arm (θ1 at the base, θ2 at the elbow, links l1, l2) is at

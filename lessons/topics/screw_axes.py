@@ -118,6 +118,7 @@ class ScrewAxes(Lesson):
     title = "The columns of J are screw axes"
     goal = "See each Jacobian column as a joint axis in space, and rank loss as aligned axes."
     robots = ("ur5", "panda", "planar3")
+    prerequisites = ("manipulability",)
     hand = True  # pose the arm by dragging its hand
     text = """
 **Predict first:** under **Predict a screw axis** the tutor names a joint at the home

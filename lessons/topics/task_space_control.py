@@ -56,6 +56,7 @@ class TaskSpaceControl(Lesson):
     title = "Closed-loop control to a pose"
     goal = "Drive the hand to a target pose with ν = Kp·e, θ̇ = J⁺ν, and see when it diverges."
     robots = ("panda", "ur5")
+    prerequisites = ("velocity-control", "nullspace")
     shared_checks = frozenset({"kp_max"})  # 2/Δt whatever the arm
     text = f"""
 **Do:** drag the target (position and orientation) and switch on **Run**. Every simulated

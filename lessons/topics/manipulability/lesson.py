@@ -51,6 +51,7 @@ class Manipulability(Lesson):
     title = "Singular values and the ellipse"
     goal = "See J = UΣVᵀ map the circle of joint rates onto the velocity ellipse; read μ and κ."
     robots = ("planar2", "planar3", "panda", "ur5")
+    prerequisites = ("singularity-lock",)
     hand = True  # pose the arm by dragging its hand
     text = """
 **Do:** move the joints and watch the unit circle of joint rates (left of the arm, drawn

@@ -96,6 +96,8 @@ class Nullspace(Lesson):
         "Move a redundant arm without moving its end effector, and use that for a secondary goal."
     )
     robots = ("planar3", "panda")
+    prerequisites = ("velocity-control",)
+    panel_shows = ("ellipse", "sigma", "kappa", "rank", "mu")  # μ: defined in its text
     shared_checks = frozenset({"why"})  # the reason is the same on both arms
     text = r"""
 The arm has more joints than its task needs (3 joints for the tip's x, y; the Panda has 7

@@ -81,6 +81,8 @@ class SingularityLock(LinkLengthsLesson):
     title = "Where does the arm lock?"
     goal = "Find the configurations with det J = 0 and watch J⁻¹ demand infinite joint rates there."
     robots = ("planar2",)
+    prerequisites = ("jacobian-2dof",)
+    panel_shows = ("ellipse", "det", "sigma", "kappa", "rank")  # σ, κ: its SVD paragraph
     hand = True  # pose the arm by dragging its hand
     text = r"""
 **Predict first.** Each question under **Questions** hides what it asks about until you
@@ -94,7 +96,8 @@ and σmin·u_min: the **singular values** σ say how fast the tip can go along t
 **directions** u (J = UΣVᵀ, the SVD; the lesson on manipulability takes it apart).
 |det J| = σmax·σmin, so det J = 0 exactly when σmin = 0: the ellipse flattens to a
 segment and the tip cannot move along u_min at all. **κ = σmax/σmin** says how flat it
-is (1 for a circle, ∞ flat).
+is (1 for a circle, ∞ flat), and **rank J** counts the σ that are not zero (2, or 1 at a
+singularity). The panel shows det J once you have answered the first question.
 
 **The map** (shown once you answer the first question) is det J over joint space: θ1
 runs left → right and θ2 bottom → top, each from −180° to 180°; red is det J > 0, blue
@@ -329,6 +332,10 @@ around the arm are the workspace boundary: radius l1 + l2 (stretched) and |l1 �
         self.messages = []
         self.trail.clear()
         self.qdot = np.zeros(2)  # no drive: no commanded rates (the readout says 0)
+
+    def introduced_quantities(self) -> tuple[str, ...]:
+        """det J joins the panel once the student has predicted where it vanishes."""
+        return tuple(x for x in self.panel_shows if x != "det" or self.map_shown)
 
     def animating(self) -> bool:
         return self.driving
