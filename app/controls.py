@@ -178,8 +178,10 @@ def verdict_markdown(check: Check | None) -> str:
         return ""
     if check.last is None:  # restored from an earlier visit: no attempt here yet
         mark = "✓ **Passed.**" if check.passed else "○"
+    elif check.last:  # "✓ Right." unless the explanation already starts so
+        mark = "✓" if check.feedback.startswith(("Right", "Yes")) else "✓ **Right.**"
     else:
-        mark = "✓ **Right.**" if check.last else "✗ **Not yet.**"
+        mark = "✗ **Not yet.**"
     return f"{mark} {check.feedback}"
 
 

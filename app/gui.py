@@ -24,6 +24,7 @@ ORDER_PICKER, ORDER_HEADER, ORDER_TEXT, ORDER_MESSAGES = 0.0, 1.0, 2.0, 3.0
 ORDER_JOINTS, ORDER_CONTROLS, ORDER_READOUTS, ORDER_PLOTS, ORDER_CHECKS = 4.0, 5.0, 6.0, 7.0, 8.0
 ORDER_PATH = 9.0  # the guided path's "Next lesson" step, at the end of the lesson
 
+ROOM_BELOW = "\n\n".join(["&nbsp;"] * 12)  # about 12 lines of empty panel at the end
 PANEL_INTERVAL = 0.1  # s: sliders following the arm and the texts are sent at most at 10 Hz
 
 # Plain symbols (in common fonts), not emoji: they render in every browser.
@@ -146,6 +147,9 @@ class LessonPanel:
             self.plots = PlotDrawer(gui)
         with gui.add_folder("Exercises", order=ORDER_CHECKS, visible=False) as self.gui_checks:
             self.gui_progress = gui.add_markdown("")
+        # Room below the last group, so the panel scrolls far enough that a verdict shown
+        # under the last exercise's Check button is in view, not below the window's edge.
+        self.gui_room = gui.add_markdown(ROOM_BELOW, order=ORDER_CHECKS + 1)
         self._text: dict[str, str] = {}
         self.panel_interval = PANEL_INTERVAL
         self._view: View | None = None  # the latest view, until its texts are sent
@@ -218,5 +222,6 @@ class LessonPanel:
             self.gui_joints_folder,
             self.gui_live,
             self.gui_checks,
+            self.gui_room,
         ):
             handle.remove()

@@ -14,6 +14,7 @@ import tempfile
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 import pytest
 from test_browser import _require_browser, shots
 
@@ -74,7 +75,7 @@ def type_into(page: Any, label: str, text: str) -> None:
 def press_check(page: Any, label: str) -> Any:
     """Click the exercise's Check button; return its locator."""
     button = page.get_by_role("button", name=label, exact=True).first
-    button.scroll_into_view_if_needed()
+    button.scroll_into_view_if_needed()  # already in view below its field: no scroll
     button.click()
     return button
 
@@ -99,9 +100,12 @@ def verdict_below(page: Any, button: Any, expect: str, timeout: float = 15.0) ->
             text = p.inner_text()
             if expect in text:
                 assert top - bottom < 60, f"the verdict is {top - bottom:.0f} px below its button"
-                assert box["y"] + box["height"] <= page.viewport_size["height"], "off-screen"
+                if box["y"] + box["height"] > page.viewport_size["height"]:
+                    page.screenshot(path=str(SHOTS / "failed-verdict.png"))
+                    raise AssertionError(f"the verdict is off-screen: {box}")
                 return text
         if time.monotonic() > deadline:
+            page.screenshot(path=str(SHOTS / "failed-verdict.png"))
             found = [p.inner_text()[:80] for _, _, p in boxes]
             raise AssertionError(f"no verdict {expect!r} below the button; saw {found}")
         page.wait_for_timeout(200)
@@ -127,7 +131,7 @@ def test_jacobian_typed_entry_by_entry_reaches_the_one_check(page):
     page.screenshot(path=str(SHOTS / "jacobian-wrong.png"))
     type_into(page, "J[2,2] = ∂y/∂θ2", "l2*cos(t1+t2)")
     button = press_check(page, "Check my Jacobian")
-    text = verdict_below(page, button, "Right.")
+    text = verdict_below(page, button, "Right")
     assert "All 4 entries are right" in text
     page.screenshot(path=str(SHOTS / "jacobian-right.png"))
     assert "1 of 4 checks passed" in page.inner_text("body")
@@ -136,3 +140,75 @@ def test_jacobian_typed_entry_by_entry_reaches_the_one_check(page):
 def test_screenshots_are_kept(page):
     """The screenshots the tests above took exist (to look at them: ``JT_SHOTS=dir``)."""
     assert (SHOTS / "jacobian-right.png").stat().st_size > 10_000
+
+
+def readout_numbers(page: Any, label: str) -> list[float]:
+    """The numbers of the readout row labelled ``label`` in the live panel, as a student
+    reads them."""
+    row = page.locator("tr", has=page.locator("td", has_text=label)).first
+    row.wait_for(timeout=30_000)
+    value = row.locator("td").nth(1).inner_text()
+    return [
+        float(x) for x in re.findall(r"[-−+]?\d+(?:\.\d+)?(?:e[-+]?\d+)?", value.replace("−", "-"))
+    ]
+
+
+def test_singularity_lock_angles_typed(page):
+    """det J = 0: a half answer is told what is missing; "0°, 180°" passes."""
+    open_lesson(page, "singularity-lock")
+    type_into(page, "For which θ2 is det J = 0?", "0")
+    button = press_check(page, "Check the angles")
+    verdict_below(page, button, "Not yet")
+    type_into(page, "For which θ2 is det J = 0?", "0°, 180°")
+    button = press_check(page, "Check the angles")
+    text = verdict_below(page, button, "Right")
+    assert "sin θ2 = 0" in text
+    page.screenshot(path=str(SHOTS / "singularity-lock.png"))
+
+
+def test_task_space_largest_stable_kp_typed(page):
+    """Kp = 44 (factor 1.20) is "Too large"; 2/dt is right."""
+    open_lesson(page, "task-space-control")
+    type_into(page, "largest stable Kp", "44")
+    button = press_check(page, "Check")
+    text = verdict_below(page, button, "Too large")
+    assert "1.200" in text
+    type_into(page, "largest stable Kp", "2/dt")
+    button = press_check(page, "Check")
+    text = verdict_below(page, button, "Right")
+    assert "near the goal" in text
+    page.screenshot(path=str(SHOTS / "task-space-control.png"))
+
+
+def test_nullspace_projection_computed_from_the_page_and_typed(page):
+    """The student reads the exercise's J and θ̇₀ from the panel, computes N θ̇₀ and types
+    it; θ̇₀ itself is told to be projected first."""
+    open_lesson(page, "nullspace")
+    J = np.array(readout_numbers(page, "exercise J"))
+    qdot0 = np.array(readout_numbers(page, "exercise θ̇₀"))
+    n = qdot0.size
+    J = J.reshape(-1, n)
+    answer = (np.eye(n) - np.linalg.pinv(J) @ J) @ qdot0
+    type_into(page, "N θ̇₀", ", ".join(f"{x:g}" for x in qdot0))
+    button = press_check(page, "Check N θ̇₀")
+    text = verdict_below(page, button, "Not yet")
+    assert "θ̇₀ itself" in text
+    type_into(page, "N θ̇₀", ", ".join(f"{x:.4f}" for x in answer))
+    button = press_check(page, "Check N θ̇₀")
+    verdict_below(page, button, "Right")
+    page.screenshot(path=str(SHOTS / "nullspace.png"))
+
+
+def test_screw_axes_rank_typed(page):
+    """The rank of J_s at the UR5's wrist singularity: 6 is wrong there, 5 is right."""
+    open_lesson(page, "screw-axes")
+    page.get_by_role("button", name="go to a singular posture").first.click()
+    page.wait_for_timeout(500)
+    type_into(page, "rank of J_s here?", "6")
+    button = press_check(page, "Check rank")
+    verdict_below(page, button, "Not yet")
+    type_into(page, "rank of J_s here?", "5")
+    button = press_check(page, "Check rank")
+    text = verdict_below(page, button, "Right")
+    assert "1 of them lost" in text
+    page.screenshot(path=str(SHOTS / "screw-axes.png"))
