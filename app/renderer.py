@@ -7,17 +7,25 @@ one; diffing lives in the parts (:mod:`app.gui`, :mod:`app.scene`).
 
 from __future__ import annotations
 
+import math
 from collections.abc import Collection, Hashable
 from typing import Any, Protocol
 
 import numpy as np
 
 from app.controls import InputSink
+from app.framing import (
+    PLANAR_DIRECTION,
+    SPATIAL_DIRECTION,
+    camera_for_view,
+    fit_camera,
+    view_points,
+)
 from app.gui import LessonPanel
-from app.scene import SceneRenderer, robot_size
+from app.scene import SceneRenderer
 from lessons.catalog import PathStep
 from lessons.framework import Lesson
-from lessons.framework.view import Image, View
+from lessons.framework.view import View
 
 
 class ClientLike(Protocol):
@@ -32,29 +40,24 @@ class ClientLike(Protocol):
     def add_notification(self, title: str, body: str, **kwargs: Any) -> Any: ...
 
 
-def camera_for(lesson: Lesson) -> tuple[np.ndarray, np.ndarray]:
-    """``(position, look_at)`` of a good first view of the lesson's robot.
+def lens(camera: Any) -> tuple[float, float]:
+    """``(fov, aspect)`` the client reported; a 75° field of view and a 3:4 canvas when it has
+    not said (or a test's fake camera)."""
+    try:
+        fov, aspect = float(camera.fov), float(camera.aspect)
+    except (AttributeError, AssertionError, TypeError, ValueError, ZeroDivisionError):
+        return math.radians(75.0), 0.75
+    if not (math.isfinite(fov) and 0.1 < fov < 3.0 and math.isfinite(aspect) and aspect > 0.1):
+        return math.radians(75.0), 0.75
+    return fov, aspect
 
-    Planar arms: from above (+z) onto the xy-plane, the whole reach in view — and any image
-    the lesson lays beside the arm (a heat map). Spatial arms: a 3/4 view from the front
-    right, looking at the middle of the arm.
-    """
-    robot = lesson.robot
-    size = robot_size(robot)
-    if robot.planar:
-        lo, hi = np.array([-size, -size]), np.array([size, size])
-        for overlay in lesson.view().overlays:
-            if isinstance(overlay, Image):
-                half = 0.5 * np.asarray(overlay.size, dtype=float)
-                lo = np.minimum(lo, np.asarray(overlay.center, dtype=float)[:2] - half)
-                hi = np.maximum(hi, np.asarray(overlay.center, dtype=float)[:2] + half)
-        extent = float(np.max(hi - lo)) / 2.0
-        look_at = np.array([*(0.5 * (lo + hi)), 0.0])
-        look_at[:2] += np.array([0.2, 0.1]) * size  # a little off-centre, clear of the panels
-        return look_at + extent * np.array([0.0, -0.2, 2.1]), look_at
-    ee = robot.fk(robot.neutral())[:3, 3]
-    look_at = np.array([0.5 * ee[0], 0.5 * ee[1], 0.5 * max(ee[2], 0.4)])
-    return look_at + size * np.array([2.3, -1.9, 1.1]), look_at
+
+def camera_for(lesson: Lesson, camera: Any = None) -> tuple[np.ndarray, np.ndarray]:
+    """``(position, look_at)`` of the first view of the lesson: everything its view draws
+    (arm, target, overlays, the heat map or the unit circle) fitted into the client's canvas
+    (:mod:`app.framing`)."""
+    fov, aspect = lens(camera)
+    return camera_for_view(lesson.view(), lesson.robot, fov, aspect)
 
 
 def pending_joints(pending: Collection[Hashable]) -> set[int]:
@@ -92,10 +95,35 @@ class Renderer:
             self.scene = SceneRenderer(
                 client.scene, lesson.robot.name, lesson.target_spec(), sink.target, lesson.robot
             )
+            # What the first view must show, kept to refit when the canvas changes size
+            # (the panels dock after the first camera message) until the student moves it.
+            self._frame: tuple[np.ndarray, Any, tuple[Any, float]] | None = None
             if set_camera:
-                position, look_at = camera_for(lesson)
-                client.camera.position = position
-                client.camera.look_at = look_at
+                gizmo = self.scene.target.scale if self.scene.target is not None else 0.0
+                points = view_points(lesson.view(), lesson.robot, gizmo)
+                self._frame = (points, lesson.robot, (None, 0.0))
+                self.refit(client.camera, force=True)
+
+    def refit(self, camera: Any, force: bool = False) -> None:
+        """Fit the camera to the first view's content again if the canvas changed size and
+        the camera is still where the last fit put it (the student has not moved it)."""
+        frame = self._frame
+        if frame is None:
+            return
+        points, robot, placed = frame
+        fov, aspect = lens(camera)
+        if not force:
+            try:
+                moved = not np.allclose(camera.position, placed[0], atol=1e-4)
+            except (AttributeError, AssertionError, TypeError, ValueError):
+                return
+            if moved or math.isclose(aspect, placed[1], rel_tol=1e-3):
+                return
+        direction = PLANAR_DIRECTION if robot.planar else SPATIAL_DIRECTION
+        position, look_at = fit_camera(points, direction, fov, aspect)
+        camera.position = position
+        camera.look_at = look_at
+        self._frame = (points, robot, (position, aspect))
 
     def render(
         self, view: View, controls: Any, now: float, pending: Collection[Hashable] = ()
@@ -130,6 +158,7 @@ class Renderer:
 
     def remove(self) -> None:
         """Remove this lesson's GUI and scene nodes from the client."""
+        self._frame = None
         with self.client.atomic():
             self.scene.remove()
             self.panel.remove()

@@ -53,6 +53,7 @@ class TargetGizmo:
         self.translate_only = spec.planar or not spec.rotations
         scale = float(spec.scale) if np.isfinite(spec.scale) and spec.scale > 0 else 0.2
         scale = max(scale, self.MIN_GIZMO * size)
+        self.scale = scale
         if spec.planar:
             self.handle = scene.add_transform_controls(
                 TARGET,

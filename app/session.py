@@ -74,6 +74,8 @@ class Session:
         self.lesson_id = lesson_id
         self.robot_name = robot
         self.renderer: Renderer | None = None
+        if hasattr(client.camera, "on_update"):  # refit the first view as the canvas settles
+            client.camera.on_update(self._on_camera)
         self.picker: Picker | None = None
         self._lock = threading.Lock()
         self._pending: dict[Hashable, Any] = {("lesson",): lesson_id, ("robot",): robot}
@@ -216,6 +218,11 @@ class Session:
         path = self.registry.path(lesson_id)
         self.renderer = Renderer(self.client, lesson, self, set_camera=new_view, path=path)
         self.renderer.render(lesson.view(), lesson.controls(), time.monotonic())
+
+    def _on_camera(self, camera: Any) -> None:
+        renderer = self.renderer
+        if renderer is not None:
+            renderer.refit(camera)
 
     def _ensure_meshes(self, robot: str) -> None:
         """Load the robot's shared meshes, showing progress while that takes time."""

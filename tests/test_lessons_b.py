@@ -177,12 +177,16 @@ def test_spatial_kappa_check_and_parts(robot: str) -> None:
         lesson.press("check_mu")
     view = lesson.view()
     J = lesson.robot.jacobian(lesson.q)
-    assert np.allclose(overlay(view, "velocity_ellipsoid").axes, analyze(J[:3]).ellipsoid_axes)
+    scale = lesson.part_scale()  # round, stated in the panel, < 1 so it never hides the arm
+    assert scale < 1.0 and readout(view, "part_scale").text == f"1 m/s drawn as {scale:g} m"
+    assert np.allclose(
+        overlay(view, "velocity_ellipsoid").axes, scale * analyze(J[:3]).ellipsoid_axes
+    )
     assert readout(view, "kappa_m").value != pytest.approx(readout(view, "kappa_mm").value)
     assert readout(view, "mu_m").value != pytest.approx(readout(view, "mu_mm").value)
     lesson.set_control("part", "rotational (ω)")
     axes = overlay(lesson.view(), "velocity_ellipsoid").axes
-    assert np.allclose(axes, 0.2 * analyze(J[3:]).ellipsoid_axes)
+    assert np.allclose(axes, lesson.part_scale() * analyze(J[3:]).ellipsoid_axes)
     lesson.set_joints(SPATIAL_GOOD[robot])
     lesson.press("check_kappa")
     assert check(lesson.view(), "kappa").passed

@@ -114,3 +114,43 @@ def test_manipulability_plots_name_the_jacobian_of_the_readout():
     titles = {p.name: p.title for p in view.plots}
     labels = [r.label for r in view.readouts]
     assert "J_v" in titles["mu"] and any("μ of J_v" in label for label in labels)
+
+
+# -- the first view (app/framing.py) ------------------------------------------------------
+
+
+@pytest.mark.parametrize(
+    ("lesson_id", "robot"),
+    [("singularity-lock", "planar2"), ("manipulability", "ur5"), ("screw-axes", "panda")],
+)
+def test_the_first_view_frames_everything_the_view_draws(lesson_id, robot):
+    """Every point the view must show (arm, target, overlays, the heat map) projects inside
+    the canvas, and the content fills a good part of it (not a speck)."""
+    from app.framing import camera_for_view, project, view_points
+
+    lesson = create(lesson_id, robot)
+    fov, aspect = math.radians(75.0), 678 / 900
+    position, look_at = camera_for_view(lesson.view(), lesson.robot, fov, aspect)
+    uv = project(view_points(lesson.view(), lesson.robot), position, look_at, fov, aspect)
+    assert np.all(np.abs(uv) <= 0.9), (uv.min(axis=0), uv.max(axis=0))
+    assert np.max(uv.max(axis=0) - uv.min(axis=0)) >= 1.4
+
+
+def test_spatial_ellipsoids_are_drawn_at_a_scale_that_never_hides_the_robot():
+    """At the home posture the velocity ellipsoid's largest semi-axis is at most 0.2 of the
+    reach, and the panel states the round scale it is drawn at."""
+    from lessons.framework.panel import ellipsoid_scale
+
+    for robot in ("panda", "ur5"):
+        lesson = create("manipulability", robot)
+        r = lesson.robot
+        ellipsoid = next(o for o in lesson.view().overlays if o.name == "velocity_ellipsoid")
+        q0 = r.neutral()
+        reach = float(np.linalg.norm(r.fk(q0)[:3, 3]))
+        s = ellipsoid_scale(r)
+        sigma = np.linalg.svd(r.task_jacobian(q0)[:3], compute_uv=False)[0]
+        assert s * sigma <= 0.2 * reach + 1e-12
+        assert f"{s:g}".lstrip("0.").strip("0") in {"1", "2", "5"}
+        texts = [x.text for x in lesson.view().readouts]
+        assert any(f"drawn as {s:g} m" in t for t in texts), texts
+        assert np.max(np.linalg.norm(ellipsoid.axes, axis=0)) < reach

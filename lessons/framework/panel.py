@@ -4,6 +4,7 @@ and readouts of det J, μ, κ, σ and rank; and the small drawing helpers it use
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, replace
 
 import numpy as np
@@ -23,6 +24,8 @@ class Panel:
     overlays: tuple[Overlay, ...] = ()
     readouts: tuple[Readout, ...] = ()
     plots: tuple[Plot, ...] = ()
+
+
 
 
 PANEL_QUANTITIES = ("ellipse", "det", "mu", "kappa", "sigma", "rank")
@@ -50,13 +53,33 @@ def introduced(panel: Panel, shows: tuple[str, ...]) -> Panel:
     return Panel(overlays=overlays, readouts=readouts, plots=tuple(plots))
 
 
+def nice_floor(x: float) -> float:
+    """The largest 1, 2 or 5 × 10^k not above ``x`` (> 0): a scale a person can read."""
+    base = 10.0 ** math.floor(math.log10(x))
+    return next(m * base for m in (5.0, 2.0, 1.0) if m * base <= x * 1.000001)
+
+
+def fit_scale(robot: Robot, sigma_max: float, share: float = 0.2) -> float:
+    """Metres drawn per unit of a spatial arm's ellipsoid: a round number that makes a
+    semi-axis of ``sigma_max`` at most ``share`` of the arm's reach, so the ellipsoid never
+    hides the robot (1 for planar arms: the ellipse is in the arm's own units)."""
+    if robot.planar or not (math.isfinite(sigma_max) and sigma_max > 0):
+        return 1.0
+    reach = max(0.4, float(np.linalg.norm(robot.fk(robot.neutral())[:3, 3])))
+    return min(1.0, nice_floor(share * reach / sigma_max))
+
+
 def ellipsoid_scale(robot: Robot) -> float:
     """Drawing scale of the velocity ellipsoid (metres drawn per m/s at ‖θ̇‖ = 1 rad/s).
 
-    1 for planar arms (the ellipse is in the arm's own units); 0.25 for spatial arms, whose
-    σ of 1–2 m/s would otherwise hide the robot.
+    1 for planar arms (the ellipse is in the arm's own units); for spatial arms the
+    :func:`fit_scale` of σ_max of J_v at the home posture (the UR5 and the Panda: 0.1),
+    stated in the panel ("1 m/s drawn as 0.1 m").
     """
-    return 1.0 if robot.planar else 0.25
+    if robot.planar:
+        return 1.0
+    J_v = robot.task_jacobian(robot.neutral())[:3]
+    return fit_scale(robot, float(np.linalg.svd(J_v, compute_uv=False)[0]))
 
 
 def standard_panel(

@@ -21,14 +21,13 @@ import numpy as np
 
 from lessons.analysis import Analysis, analyze, ellipse_points, force_ellipsoid_axes
 from lessons.exercises import Mistake, Verdict, check_numbers
-from lessons.framework import History, Lesson, Panel, Prediction, fmt, pad3, pad33
+from lessons.framework import History, Lesson, Panel, Prediction, fit_scale, fmt, pad3, pad33
 from lessons.framework.controls import Button, Choice, Control, Slider, Toggle
 from lessons.framework.view import Arrow, Ellipsoid, Overlay, Plot, Polyline, Readout
 from lessons.topics.manipulability.planar_extremes import planar_extremes
 from lessons.types import Action, Array, Setter
 
 PARTS = ("translational (v)", "rotational (ω)")
-PART_SCALE = {PARTS[0]: 1.0, PARTS[1]: 0.2}  # metres drawn per m/s, per rad/s
 JOINT_SCALE = 0.5  # metres drawn per rad/s in the joint-rate picture
 FORCE_FLOOR = 0.25  # the force ellipsoid's 1/σ is capped at 1/FORCE_FLOOR = 4
 KAPPA_CAP = 100.0  # κ above this is plotted at the cap
@@ -73,7 +72,8 @@ ellipse is short — where the arm moves slowly it resists large forces. The exe
 make κ small, then μ maximal.
 
 **Spatial arms:** choose the translational part J_v = J[:3] (m/s) or the rotational part
-J_ω = J[3:] (rad/s, drawn 0.2 m per rad/s). The full 6×n J mixes m/s with rad/s, so its μ
+J_ω = J[3:] (rad/s); the readout "ellipsoid scale" says how many metres are drawn per
+unit, chosen so the ellipsoid never hides the robot. The full 6×n J mixes m/s with rad/s, so its μ
 and κ depend on the length unit: compare the readouts with v in m/s and in mm/s.
 """
 
@@ -166,6 +166,15 @@ and κ depend on the length unit: compare the readouts with v in m/s and in mm/s
             return J
         return J[:3] if self.part == PARTS[0] else J[3:]
 
+    def part_scale(self) -> float:
+        """Metres drawn per m/s (J_v) or per rad/s (J_ω): a round scale that keeps the
+        ellipsoid of the home posture within 0.2 of the arm's reach (1 on planar arms)."""
+        if self.robot.planar:
+            return 1.0
+        J = self.robot.task_jacobian(self.robot.neutral())
+        J_part = J[:3] if self.part == PARTS[0] else J[3:]
+        return fit_scale(self.robot, float(np.linalg.svd(J_part, compute_uv=False)[0]))
+
     def _record_part(self) -> None:
         a = analyze(self.part_jacobian())
         t = self.now()
@@ -242,7 +251,7 @@ and κ depend on the length unit: compare the readouts with v in m/s and in mm/s
         """Velocity ellipse(oid) with σᵢuᵢ, optional force ellipsoid, planar joint circle."""
         a = analyze(self.part_jacobian())
         p = self.robot.task_point(self.q)  # (3,)
-        s = 1.0 if self.robot.planar else PART_SCALE[self.part]
+        s = self.part_scale()
         m = a.U.shape[0]
         out: list[Overlay] = [Ellipsoid("velocity_ellipsoid", p, s * pad33(a.ellipsoid_axes))]
         for i in range(m):
@@ -296,7 +305,12 @@ and κ depend on the length unit: compare the readouts with v in m/s and in mm/s
             return probe, drawn
         J_m = self.robot.task_jacobian(self.q)  # (6, n), rows [v; ω], v in m/s
         J_mm = J_m * np.array([1e3] * 3 + [1.0] * 3)[:, None]  # v rows in mm/s
-        out: list[Readout] = [drawn]
+        unit = "1 m/s" if self.part == PARTS[0] else "1 rad/s"
+        scale = self.part_scale()
+        out: list[Readout] = [
+            drawn,
+            Readout("part_scale", f"{sym} ellipsoid scale", scale, f"{unit} drawn as {scale:g} m"),
+        ]
         parts = {"part": (f"of {sym}", self.part_jacobian()), "m": ("of J, v in m/s", J_m),
                  "mm": ("of J, v in mm/s", J_mm)}  # fmt: skip
         for key, (what, J) in parts.items():
@@ -315,8 +329,11 @@ and κ depend on the length unit: compare the readouts with v in m/s and in mm/s
         )
 
     def panel(self) -> Panel:
-        """The standard readouts and plot; this lesson draws its own ellipse(oid)."""
-        return replace(super().panel(), overlays=())
+        """The standard readouts and plot; this lesson draws its own ellipse(oid) (and states
+        its own scale)."""
+        panel = super().panel()
+        readouts = tuple(r for r in panel.readouts if r.name != "ellipsoid_scale")
+        return replace(panel, overlays=(), readouts=readouts)
 
 
 LESSON = Manipulability
