@@ -26,8 +26,6 @@ class Panel:
     plots: tuple[Plot, ...] = ()
 
 
-
-
 PANEL_QUANTITIES = ("ellipse", "det", "mu", "kappa", "sigma", "rank")
 """What the standard panel can show: the velocity ellipse(oid) and the readouts of det J, μ,
 κ, σ and rank (the σ/μ plot goes with ``sigma``, its μ curve with ``mu``)."""
