@@ -34,6 +34,7 @@ _MODULES: dict[str, str] = {
     "velocity-control": "lessons.topics.velocity_control",
     "nullspace": "lessons.topics.nullspace",
     "minimum-norm": "lessons.topics.minimum_norm",
+    "joint-velocity-limits": "lessons.topics.joint_velocity_limits",
     "manipulability": "lessons.topics.manipulability",
     "error-amplification": "lessons.topics.error_amplification",
     "task-space-control": "lessons.topics.task_space_control",

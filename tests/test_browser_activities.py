@@ -95,3 +95,17 @@ def test_error_amplification_prediction(page):
     body = submit(page, label, "1.628/0.458", "κ·ε = 3.554·1 %")
     assert "worst case, ν ∥ u_max" in body and "relative joint-rate error vs κ" in body
     assert screenshot(page, "error-amplification").stat().st_size > 20_000
+
+
+def test_joint_velocity_limits_predictions(page):
+    """joint-velocity-limits: an inverted ratio is diagnosed (and s then shown), and choosing
+    "clip each joint" as the method that leaves the line passes."""
+    open_lesson(page, "joint-velocity-limits")
+    assert "0.596" not in page.inner_text("body")
+    body = submit(page, "predict s (scale)", "0.335/0.2", "Inverted")
+    assert "0.596" in body  # s is shown once predicted
+    page.get_by_role("combobox").last.click()
+    page.get_by_role("option", name="clip each joint", exact=True).click()
+    page.get_by_role("button", name="Check the method").click()
+    page.get_by_text("must not clip").first.wait_for(timeout=30_000)
+    assert screenshot(page, "joint-velocity-limits").stat().st_size > 20_000

@@ -63,6 +63,7 @@ class ErrorAmplification(Lesson):
     title = "κ amplifies errors"
     goal = "See a 1 % error in the commanded velocity become a κ % error in the joint rates."
     robots = ("planar2",)
+    prerequisites = ("manipulability",)
     hand = True  # drag the hand to pose the arm: κ and the red cloud follow the posture
     text = r"""
 A real command is never exact: ν arrives with a small error δν (sensor noise, rounding, a

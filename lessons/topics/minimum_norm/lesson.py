@@ -59,6 +59,8 @@ class MinimumNorm(Lesson):
     title = "Minimum norm and least squares"
     goal = "Find out for yourself that J⁺ν is the smallest θ̇ giving ν, and the best one when ν is out of reach."  # noqa: E501
     robots = ("planar3",)
+    prerequisites = ("nullspace",)
+    panel_shows = ("ellipse", "sigma", "kappa", "rank", "mu")  # as in nullspace
     hand = True  # drag the hand to pose the arm: J, J⁺ν and N change with the posture
     text = r"""
 The tip is commanded a velocity **ν** (green arrow; the ν sliders). The 3-link arm has one

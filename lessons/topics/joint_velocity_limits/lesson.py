@@ -1,0 +1,257 @@
+r"""Lesson ``joint-velocity-limits``: scale the whole θ̇, clip each joint, or solve the QP.
+
+Every actuator has its own speed limit. From the same posture and the same commanded tip
+velocity ν, three arms run open loop for :data:`DURATION` s (:mod:`.limits`): *scale*
+keeps the hand on the commanded line and slows down, *clip* sends it off course, and the
+constrained least-squares problem (MIT 6.4210's differential IK, solved by DAQP) uses the
+third joint's redundancy to follow ν exactly within the limits.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Callable, Mapping
+
+import numpy as np
+
+from lessons.control import pinv_rates
+from lessons.framework import (
+    ArmView,
+    Array,
+    Button,
+    Choice,
+    Control,
+    Lesson,
+    Message,
+    Overlay,
+    Plot,
+    Polyline,
+    Readout,
+    Series,
+    Slider,
+    TextField,
+    fmt,
+)
+from lessons.topics.joint_velocity_limits.limits import METHODS, off_course, run, scale_factor
+from lessons.topics.joint_velocity_limits.predictions import (
+    COURSE_OPTIONS,
+    diagnose_course,
+    diagnose_scale,
+)
+from lessons.topics.typed_number import read_number
+from lessons.types import Action, Setter
+
+DURATION, DT = 1.5, 0.02  # s: each run, and its step
+COLORS = {"scale": (0.2, 0.45, 0.85), "clip": (0.85, 0.2, 0.2), "qp": (0.1, 0.6, 0.2)}
+LABELS = {"scale": "scale θ̇", "clip": "clip each joint", "qp": "QP (DAQP)"}
+
+
+class JointVelocityLimits(Lesson):
+    """The same ν under per-joint speed limits: scale, clip, or constrained least squares."""
+
+    id = "joint-velocity-limits"
+    title = "Joint-velocity limits"
+    goal = "Respect each joint's speed limit: scale θ̇, clip each joint, or solve the QP."
+    robots = ("planar3",)
+    prerequisites = ("velocity-control", "minimum-norm")
+    panel_shows = ("sigma", "kappa", "rank", "mu")  # no ellipse: it would hide the paths
+    hand = True  # drag the hand to pose the arm: the three runs start from there
+    text = rf"""
+The tip is commanded ν (angle and speed); J⁺ν asks joint 1 for more than its limit. From
+the arm's posture three ghosts run for {DURATION:g} s, each respecting the limits its own
+way, along the grey commanded line:
+
+- **scale** (blue): θ̇ = s·J⁺ν, s = min over the joints of limit/|θ̇ᵢ| (≤ 1). Jθ̇ = s·ν: the
+  hand keeps its direction and slows down.
+- **clip** (red): each joint clipped on its own. The joints no longer move in the ratio
+  J⁺ν needs: Jθ̇ points elsewhere, and the hand leaves the line.
+- **QP** (green): min ‖Jθ̇ − ν‖² (+10⁻⁶‖θ̇‖²) subject to |θ̇ᵢ| ≤ limitᵢ, solved by DAQP.
+  The arm has one joint more than the task: within the limits another θ̇ gives ν exactly,
+  and the QP finds it (full speed, on the line). Tighten every limit and even the QP
+  cannot reach ν: it gives the closest tip velocity the box allows.
+
+**Predict, then verify.** Before the tutor shows it: the factor s that *scale* applies
+(from J⁺ν and the limits in the panel), and which method leaves the commanded line.
+"""
+
+    def __init__(self, robot: str | None = None, clock: Callable[[], float] = time.monotonic):
+        super().__init__(robot, clock)
+        self.angle, self.speed = -45.0, 0.42
+        self.limit1, self.limit2, self.limit3 = 0.2, 0.8, 0.8
+        self.scale_answer, self.course_answer = "", COURSE_OPTIONS[0]
+        self.revealed_at: tuple[float, ...] | None = None  # the settings s was shown for
+        self._runs_key: tuple[float, ...] = ()
+        self._runs: dict[str, tuple[Array, Array, Array]] = {}
+
+    # -- declarations ---------------------------------------------------------------------
+    def controls(self) -> tuple[Control, ...]:
+        """ν, the three limits, and the two predictions with their Check buttons."""
+        return (
+            Slider("angle", "ν direction", -180.0, 180.0, 1.0, self.angle, "deg", group="ν"),
+            Slider("speed", "‖ν‖", 0.05, 0.6, 0.01, self.speed, "m/s", group="ν"),
+            *(
+                Slider(
+                    f"limit{i}",
+                    f"joint {i} limit",
+                    0.05,
+                    1.5,
+                    0.01,
+                    getattr(self, f"limit{i}"),
+                    "rad/s",
+                    group="limits",
+                )  # fmt: skip
+                for i in (1, 2, 3)
+            ),
+            TextField(
+                "predict_scale",
+                "predict s (scale)",
+                self.scale_answer,
+                "e.g. 0.5",
+                group="exercises",
+            ),  # fmt: skip
+            Button("check_scale", "Check s", group="exercises", check="predict_scale"),
+            Choice(
+                "predict_course",
+                "which leaves the line?",
+                COURSE_OPTIONS,
+                self.course_answer,
+                group="exercises",
+            ),  # fmt: skip
+            Button("check_course", "Check the method", group="exercises", check="predict_course"),
+        )
+
+    def setters(self) -> Mapping[str, Setter]:
+        """Settings and answers are stored; the Check buttons judge."""
+        return {
+            name: self.assign(attribute)
+            for name, attribute in (
+                ("angle", "angle"),
+                ("speed", "speed"),
+                ("limit1", "limit1"),
+                ("limit2", "limit2"),
+                ("limit3", "limit3"),
+                ("predict_scale", "scale_answer"),
+                ("predict_course", "course_answer"),
+            )  # fmt: skip
+        }
+
+    def actions(self) -> Mapping[str, Action]:
+        """The two Check buttons."""
+        return {"check_scale": self._check_scale, "check_course": self._check_course}
+
+    def check_names(self) -> tuple[tuple[str, str], ...]:
+        """The two predictions."""
+        return (
+            ("predict_scale", "predicted the factor s of scaling"),
+            ("predict_course", "predicted which method leaves the commanded line"),
+        )
+
+    # -- the math -------------------------------------------------------------------------
+    def nu(self) -> Array:
+        """ν (2,) in world axes."""
+        a = math.radians(self.angle)
+        return self.speed * np.array([math.cos(a), math.sin(a)])
+
+    def limits(self) -> Array:
+        """The per-joint limits (3,), rad/s."""
+        return np.array([self.limit1, self.limit2, self.limit3])
+
+    def settings(self) -> tuple[float, ...]:
+        """What s depends on: the posture, ν and the limits."""
+        return (*self.q.tolist(), self.angle, self.speed, *self.limits().tolist())
+
+    def runs(self) -> dict[str, tuple[Array, Array, Array]]:
+        """``{method: (t, tips, q_end)}`` of the three runs from the current settings (cached)."""
+        key = self.settings()
+        if key != self._runs_key:
+            self._runs = {
+                m: run(self.robot, self.q, self.nu(), self.limits(), m, DURATION, DT)
+                for m in METHODS
+            }
+            self._runs_key = key
+        return self._runs
+
+    # -- the predictions ------------------------------------------------------------------
+    def _check_scale(self) -> None:
+        if self.revealed_at == self.settings():
+            self.pass_check("predict_scale", False, "s is already shown for these settings: "
+                            "change ν or a limit (or the posture) and predict again.")  # fmt: skip
+            return
+        value = self.read_answer("predict_scale", lambda: read_number(self.scale_answer), "")
+        if value is None:
+            return
+        self.revealed_at = self.settings()
+        qdot = pinv_rates(self.robot.task_jacobian(self.q), self.nu())
+        self.pass_check("predict_scale", *diagnose_scale(value, qdot, self.limits()))
+
+    def _check_course(self) -> None:
+        self.pass_check("predict_course", *diagnose_course(self.course_answer))
+
+    # -- output ---------------------------------------------------------------------------
+    def arms(self) -> tuple[ArmView, ...]:
+        """The student's arm (the start) and where each run ends."""
+        ends = [ArmView(m, q.copy(), COLORS[m], 0.45) for m, (_, _, q) in self.runs().items()]
+        return (ArmView("robot", self.q.copy()), *ends)
+
+    def overlays(self) -> tuple[Overlay, ...]:
+        """The commanded line and the three tip paths."""
+        p0 = self.robot.task_point(self.q)
+        line = np.array([p0, p0 + DURATION * np.array([*self.nu(), 0.0])])
+        out: list[Overlay] = [Polyline("commanded", line, (0.45, 0.45, 0.45), 3.0)]
+        for m, (_, tips, _) in self.runs().items():
+            pts = np.column_stack([tips, np.zeros(len(tips))])
+            out.append(Polyline(f"path_{m}", pts, COLORS[m], 3.0))
+        return tuple(out)
+
+    def readouts(self) -> tuple[Readout, ...]:
+        """J⁺ν against the limits; s once predicted; each run's end."""
+        J = self.robot.task_jacobian(self.q)
+        qdot = pinv_rates(J, self.nu())
+        over = [i + 1 for i in range(3) if abs(qdot[i]) > self.limits()[i]]
+        out = [
+            Readout("pinv", "J⁺ν", float(np.abs(qdot).max()),
+                    ", ".join(fmt(x) for x in qdot) + " rad/s"),
+            Readout("over", "joints over their limit", float(len(over)),
+                    ", ".join(map(str, over)) or "none"),
+        ]  # fmt: skip
+        if self.revealed_at == self.settings():
+            s = scale_factor(qdot, self.limits())
+            out.append(Readout("scale", "s (scale)", s, f"{s:.3f}"))
+        p0, nu = self.robot.task_point(self.q)[:2], self.nu()
+        for m, (_, tips, _) in self.runs().items():
+            progress = float((tips[-1] - p0) @ nu / np.linalg.norm(nu))
+            off = float(off_course(tips, p0, nu).max())
+            text = f"{fmt(progress)} m along ν, {fmt(off)} m off the line"
+            out.append(Readout(f"end_{m}", LABELS[m], progress, text))
+        return tuple(out)
+
+    def plots(self) -> tuple[Plot, ...]:
+        """Distance from the commanded line and progress along it, against time."""
+        runs = self.runs()
+        t = runs["scale"][0]
+        p0, nu = self.robot.task_point(self.q)[:2], self.nu()
+        u = nu / np.linalg.norm(nu)
+        off = tuple(
+            Series(LABELS[m], off_course(tips, p0, nu), COLORS[m])
+            for m, (_, tips, _) in runs.items()
+        )
+        along = tuple(
+            Series(LABELS[m], (tips - p0) @ u, COLORS[m]) for m, (_, tips, _) in runs.items()
+        )
+        commanded = Series("commanded ‖ν‖t", self.speed * t, (0.45, 0.45, 0.45))
+        return (
+            Plot("off_course", "distance from the commanded line [m]", "t [s]", t, off),
+            Plot("progress", "progress along ν [m]", "t [s]", t, (*along, commanded)),
+        )
+
+    def current_messages(self) -> tuple[Message, ...]:
+        """Whether J⁺ν fits within the limits (then the three agree)."""
+        qdot = pinv_rates(self.robot.task_jacobian(self.q), self.nu())
+        if np.all(np.abs(qdot) <= self.limits()):
+            return (Message("info", "J⁺ν is within every limit here: the three methods "
+                            "agree. Lower a limit below |θ̇ᵢ| to see them part."),)  # fmt: skip
+        return ()
+
+
+LESSON = JointVelocityLimits

@@ -1,0 +1,67 @@
+"""Verdicts on the two predictions of ``joint-velocity-limits``, diagnosing the usual
+mistakes. Each returns ``(right, feedback)``."""
+
+from __future__ import annotations
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+from lessons.topics.joint_velocity_limits.limits import scale_factor
+from lessons.topics.typed_number import close
+
+RTOL, ATOL = 0.01, 0.002
+COURSE_OPTIONS = ("(choose one)", "scale the whole θ̇", "clip each joint", "the QP (DAQP)")
+_COURSE_FEEDBACK = (
+    "Pick an answer first.",
+    "No: scaling multiplies every joint by the same s ≤ 1, so Jθ̇ = s·ν points along ν: the "
+    "blue hand stays on the line, only slower (see 'progress along ν').",
+    "Clipping changes the joints by different factors, so they no longer move in the ratio "
+    "J⁺ν needs, and Jθ̇ points off ν: the red hand leaves the line (see 'distance from the "
+    "commanded line'). This is why a controller must not clip the pseudoinverse's output.",
+    "No: the QP minimises ‖Jθ̇ − ν‖ within the limits; when some θ̇ inside them gives ν "
+    "exactly (here the third joint makes up for joint 1), it finds it: the green hand stays "
+    "on the line at full speed. Only when no θ̇ within the box reaches ν does it fall short.",
+)
+
+
+def diagnose_scale(value: float, qdot: ArrayLike, limits: ArrayLike) -> tuple[bool, str]:
+    """``value`` against s = min(1, minᵢ limitᵢ/|θ̇ᵢ|) for θ̇ = J⁺ν.
+
+    Usual mistakes: the largest ratio (max instead of min), the inverse ratio |θ̇ᵢ|/limitᵢ,
+    a limit over ‖θ̇‖ (the norm instead of each joint), and a ratio above 1 (no cap).
+    """
+    q, lim = np.abs(np.asarray(qdot, dtype=float)), np.asarray(limits, dtype=float)
+    ratios = lim / np.maximum(q, 1e-12)
+    i = int(np.argmin(ratios))
+    right = scale_factor(q, lim)
+    verify = (
+        f"Verify: the readout s (scale) is {right:.3f} and the blue run's progress is "
+        f"{right:.3f} of the commanded."
+    )
+    if close(value, right, RTOL, ATOL):
+        if right >= 1.0:
+            return True, f"s = 1: J⁺ν is within every limit, nothing to slow down. {verify}"
+        return True, (
+            f"s = limit{i + 1}/|θ̇{i + 1}| = {lim[i]:.3g}/{q[i]:.3g} = {right:.3f}: the joint "
+            f"that runs out first sets it, and every joint is slowed by it. {verify}"
+        )
+    if close(value, float(ratios.min()), RTOL, ATOL) and ratios.min() > 1:
+        why = "s never exceeds 1: scaling only slows the arm down, it never speeds it up."
+    elif close(value, float(ratios.max()), RTOL, ATOL):
+        why = (
+            "That is the largest ratio: the joint with the most room. Scaled by it, the "
+            "other joints would still exceed their limits; take the smallest."
+        )
+    elif close(value, float(1.0 / ratios[i]), RTOL, ATOL):
+        why = "Inverted: s = limit/|θ̇ᵢ| (≤ 1 for a joint over its limit), not |θ̇ᵢ|/limit."
+    elif close(value, float(lim[i] / np.linalg.norm(q)), RTOL, ATOL):
+        why = "The limits are per joint: compare each |θ̇ᵢ| with its own limit, not ‖θ̇‖."
+    else:
+        why = f"Not quite ({value:.3g}). Which joint runs out of speed first?"
+    return False, f"{why} {verify}"
+
+
+def diagnose_course(answer: str) -> tuple[bool, str]:
+    """The chosen option against "clip each joint" (an unknown option is refused earlier)."""
+    i = COURSE_OPTIONS.index(answer)
+    return i == 2, _COURSE_FEEDBACK[i]

@@ -1,0 +1,248 @@
+"""Lesson ``joint-velocity-limits``: scale, clip and the constrained least-squares QP (DAQP),
+their runs, and the verdicts on the two predictions."""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from lesson_checks import assert_finite, bad_control_values, exercise_every_control, make, same
+
+from lessons.control import pinv_rates
+from lessons.errors import InputError
+from lessons.robots import load
+from lessons.topics.joint_velocity_limits.lesson import DURATION
+from lessons.topics.joint_velocity_limits.limits import (
+    REGULARIZATION,
+    clip_rates,
+    off_course,
+    qp_rates,
+    run,
+    scale_factor,
+    scale_rates,
+)
+from lessons.topics.joint_velocity_limits.predictions import COURSE_OPTIONS, diagnose_scale
+
+ARM = load("planar3")
+angles = st.floats(-math.pi, math.pi, allow_nan=False)
+speed = st.floats(-0.6, 0.6, allow_nan=False)
+limit = st.floats(0.05, 1.5, allow_nan=False)
+
+
+def readout(lesson: Any, name: str) -> Any:
+    return next((r for r in lesson.view().readouts if r.name == name), None)
+
+
+# -- the math ----------------------------------------------------------------------------
+
+
+def test_worked_example_one_task_row_two_joints() -> None:
+    """J = [1 1], ν = 1, limits (0.2, 1): J⁺ν = (0.5, 0.5); scale gives (0.2, 0.2) (tip 0.4),
+    clip (0.2, 0.5) (tip 0.7), the QP (0.2, 0.8): the tip exactly 1, using the second joint."""
+    J, nu, lim = np.array([[1.0, 1.0]]), np.array([1.0]), np.array([0.2, 1.0])
+    assert np.allclose(scale_rates(J, nu, lim), [0.2, 0.2])
+    assert np.allclose(clip_rates(J, nu, lim), [0.2, 0.5])
+    assert np.allclose(qp_rates(J, nu, lim), [0.2, 0.8], atol=1e-5)
+
+
+def test_worked_example_square_jacobian_qp_is_the_box_projection() -> None:
+    """J = I, ν = (1, 0.5), limits 0.5: scale s = 0.5 → (0.5, 0.25); for J = I the QP is the
+    projection onto the box, i.e. the clip (0.5, 0.5)."""
+    J, nu, lim = np.eye(2), np.array([1.0, 0.5]), np.array([0.5, 0.5])
+    assert math.isclose(scale_factor(pinv_rates(J, nu), lim), 0.5)
+    assert np.allclose(scale_rates(J, nu, lim), [0.5, 0.25])
+    assert np.allclose(qp_rates(J, nu, lim), clip_rates(J, nu, lim), atol=1e-5)
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.tuples(angles, angles, angles), st.tuples(speed, speed), st.tuples(limit, limit, limit))
+def test_qp_solution_satisfies_the_kkt_conditions(q: Any, nu: Any, lim: Any) -> None:
+    """The QP's θ̇ is within the box, its gradient vanishes on free joints and pushes outward
+    on bound ones (KKT), and no random θ̇ in the box has a smaller cost."""
+    J, nu, lim = ARM.task_jacobian(np.array(q)), np.array(nu), np.array(lim)
+    x = qp_rates(J, nu, lim)
+    assert np.all(np.abs(x) <= lim + 1e-9)
+    g = J.T @ (J @ x - nu) + REGULARIZATION * x  # gradient of ½‖Jx − ν‖² + ½ε‖x‖²
+    for i in range(3):
+        if abs(x[i]) < lim[i] - 1e-7:
+            assert abs(g[i]) < 1e-6
+        else:
+            assert g[i] * np.sign(x[i]) <= 1e-6
+    cost = lambda y: 0.5 * np.sum((J @ y - nu) ** 2) + 0.5 * REGULARIZATION * y @ y  # noqa: E731
+    ys = np.random.default_rng(0).uniform(-lim, lim, size=(200, 3))
+    assert cost(x) <= min(cost(y) for y in ys) + 1e-9
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.tuples(angles, angles, angles), st.tuples(speed, speed), st.tuples(limit, limit, limit))
+def test_scale_keeps_the_direction_and_clip_the_limits(q: Any, nu: Any, lim: Any) -> None:
+    """Scale: Jθ̇ = s·ν with 0 < s ≤ 1 and every joint within its limit (one on it when
+    s < 1); clip: within the limits, and equal to J⁺ν when J⁺ν fits."""
+    J, nu, lim = ARM.task_jacobian(np.array(q)), np.array(nu), np.array(lim)
+    if np.linalg.norm(nu) < 1e-6:
+        return
+    qdot = pinv_rates(J, nu)
+    s = scale_factor(qdot, lim)
+    x = scale_rates(J, nu, lim)
+    assert 0 < s <= 1 and np.all(np.abs(x) <= lim * (1 + 1e-12))
+    assert np.allclose(J @ x, s * (J @ qdot), atol=1e-12)
+    if s < 1:
+        assert math.isclose(float(np.max(np.abs(x) / lim)), 1.0)
+    c = clip_rates(J, nu, lim)
+    assert np.all(np.abs(c) <= lim) and (np.any(np.abs(qdot) > lim) or np.allclose(c, qdot))
+
+
+def test_default_runs_scale_slows_clip_leaves_qp_follows() -> None:
+    """From home, ν = 0.42 m/s at −45°, limits (0.2, 0.8, 0.8): scale stays within 2 mm of
+    the line at s·speed, clip goes more than 5 cm off, the QP stays within 5 mm at full speed."""
+    lesson = make("joint-velocity-limits")
+    p0, nu = ARM.task_point(lesson.q)[:2], lesson.nu()
+    s = scale_factor(pinv_rates(ARM.task_jacobian(lesson.q), nu), lesson.limits())
+    end = {}
+    for m in ("scale", "clip", "qp"):
+        t, tips, _ = run(ARM, lesson.q, nu, lesson.limits(), m, DURATION, 0.02)
+        end[m] = (float(off_course(tips, p0, nu).max()), float((tips[-1] - p0) @ nu / 0.42))
+    assert end["scale"][0] < 2e-3 and math.isclose(
+        end["scale"][1], s * 0.42 * DURATION, rel_tol=0.05
+    )
+    assert end["clip"][0] > 0.05
+    assert end["qp"][0] < 5e-3 and math.isclose(end["qp"][1], 0.42 * DURATION, rel_tol=0.02)
+
+
+def test_off_course_worked_example() -> None:
+    """Points (0, 0), (1, 1), (2, 0) against the line along x: distances 0, 1, 0."""
+    assert np.allclose(off_course([[0, 0], [1, 1], [2, 0]], [0, 0], [3, 0]), [0, 1, 0])
+
+
+# -- the lesson, every control -----------------------------------------------------------
+
+
+def test_every_control_keeps_the_view_finite() -> None:
+    """Every slider extreme, choice, text and button gives a finite view."""
+    lesson = make("joint-velocity-limits")
+    exercise_every_control(lesson)
+    assert_finite(lesson.view())
+
+
+def test_bad_inputs_raise_and_change_nothing() -> None:
+    """Every bad control value raises InputError and leaves the view unchanged."""
+    lesson = make("joint-velocity-limits")
+    before = lesson.view()
+    for method, args in [*bad_control_values(lesson), ("press", ("nope",))]:
+        with pytest.raises(InputError):
+            getattr(lesson, method)(*args)
+        assert same(lesson.view(), before), (method, args)
+
+
+def test_the_three_ghosts_end_where_their_runs_end() -> None:
+    """Each ghost arm's tip is the last point of its drawn path."""
+    view = make("joint-velocity-limits").view()
+    for m in ("scale", "clip", "qp"):
+        q = next(a.q for a in view.arms if a.name == m)
+        path = next(o for o in view.overlays if o.name == f"path_{m}").points
+        assert np.allclose(ARM.task_point(q), path[-1], atol=1e-12)
+
+
+# -- prediction 1: s ---------------------------------------------------------------------
+
+
+def check_scale(lesson: Any, text: str) -> tuple[bool, str]:
+    lesson.set_control("predict_scale", text)
+    lesson.press("check_scale")
+    return lesson.passed.get("predict_scale", False), lesson.feedback["predict_scale"]
+
+
+def qdot_and_s(lesson: Any) -> tuple[np.ndarray, float]:
+    qdot = pinv_rates(ARM.task_jacobian(lesson.q), lesson.nu())
+    return qdot, scale_factor(qdot, lesson.limits())
+
+
+@pytest.mark.parametrize("spelling", ["{s}", "{s:.3f}", "0.2/{q1}", "({s}*10)/10"])
+def test_right_scale_in_equivalent_spellings(spelling: str) -> None:
+    """s = limit₁/|θ̇₁| passes as a number, rounded, or as the ratio itself; and is then
+    shown in the panel."""
+    lesson = make("joint-velocity-limits")
+    qdot, s = qdot_and_s(lesson)
+    assert readout(lesson, "scale") is None
+    ok, msg = check_scale(lesson, spelling.format(s=s, q1=abs(qdot[0])))
+    assert ok and "runs out first" in msg, msg
+    assert math.isclose(readout(lesson, "scale").value, s)
+
+
+@pytest.mark.parametrize(
+    ("wrong", "diagnosis"),
+    [
+        (lambda q, lim: float(np.max(lim / np.abs(q))), "largest ratio"),
+        (lambda q, lim: abs(q[0]) / lim[0], "Inverted"),
+        (lambda q, lim: lim[0] / np.linalg.norm(q), "per joint"),
+        (lambda q, lim: 0.9, "Not quite"),
+    ],
+)
+def test_typical_wrong_scales_are_diagnosed(wrong: Any, diagnosis: str) -> None:
+    """Each usual mistake fails with its own explanation and the way to verify."""
+    lesson = make("joint-velocity-limits")
+    qdot, _ = qdot_and_s(lesson)
+    ok, msg = check_scale(lesson, str(float(wrong(qdot, lesson.limits()))))
+    assert not ok and diagnosis in msg and "Verify" in msg, msg
+
+
+def test_scale_above_one_is_diagnosed_when_nothing_is_over() -> None:
+    """With every joint within its limit s = 1; the uncapped ratio is told it never exceeds 1."""
+    qdot, lim = np.array([0.1, 0.2, -0.1]), np.array([0.5, 0.5, 0.5])
+    assert diagnose_scale(1.0, qdot, lim)[0]
+    ok, msg = diagnose_scale(2.5, qdot, lim)
+    assert not ok and "never exceeds 1" in msg
+
+
+def test_scale_tolerance_boundary() -> None:
+    """Right within 1 % (inclusive), wrong just outside."""
+    qdot, lim = np.array([0.5, 0.1, 0.1]), np.array([0.2, 1.0, 1.0])  # s = 0.4
+    assert diagnose_scale(0.40399, qdot, lim)[0] and diagnose_scale(0.39601, qdot, lim)[0]
+    assert not diagnose_scale(0.40401, qdot, lim)[0] and not diagnose_scale(0.39599, qdot, lim)[0]
+
+
+def test_a_shown_answer_cannot_be_copied_until_the_settings_change() -> None:
+    """After a readable prediction s is shown; the same settings cannot be predicted again
+    (a right answer now proves nothing), a new limit opens a new round."""
+    lesson = make("joint-velocity-limits")
+    ok, _ = check_scale(lesson, "0.9")
+    assert not ok and readout(lesson, "scale") is not None
+    _, s = qdot_and_s(lesson)
+    ok, msg = check_scale(lesson, repr(s))
+    assert not ok and "already shown" in msg
+    lesson.set_control("limit1", 0.25)
+    assert readout(lesson, "scale") is None
+    _, s = qdot_and_s(lesson)
+    assert check_scale(lesson, repr(s))[0]
+
+
+@pytest.mark.parametrize("text", ["", "s", "exec('1')", "1/0"])
+def test_unreadable_scales_are_refused(text: str) -> None:
+    """Unreadable text fails with a reason and reveals nothing."""
+    lesson = make("joint-velocity-limits")
+    ok, msg = check_scale(lesson, text)
+    assert not ok and msg and readout(lesson, "scale") is None
+
+
+# -- prediction 2: which method leaves the line -------------------------------------------
+
+
+@pytest.mark.parametrize(
+    ("option", "ok", "diagnosis"),
+    [
+        (COURSE_OPTIONS[0], False, "Pick"),
+        ("scale the whole θ̇", False, "Jθ̇ = s·ν"),
+        ("clip each joint", True, "must not clip"),
+        ("the QP (DAQP)", False, "full speed"),
+    ],
+)
+def test_course_verdicts(option: str, ok: bool, diagnosis: str) -> None:
+    """Clipping is the method that leaves the line; each other option is told why not."""
+    lesson = make("joint-velocity-limits")
+    lesson.set_control("predict_course", option)
+    lesson.press("check_course")
+    assert lesson.passed["predict_course"] is ok and diagnosis in lesson.feedback["predict_course"]
