@@ -66,12 +66,13 @@ def axis_range(values: np.ndarray, min_span: float = 0.0) -> tuple[float, float,
     """``(lo, hi, log)``: nice bounds around the finite ``values`` (at least ``min_span``
     wide, at least one tick step), on a log scale when they are positive and span more than
     :data:`LOG_DECADES` decades. Values within 1e-9 of the largest magnitude count as 0
-    (round-off is not a decade)."""
+    (round-off is not a decade), and so do values below 1e-15."""
     v = values[np.isfinite(values)]
     if v.size == 0:
         return 0.0, 1.0, False
     top = float(np.max(np.abs(v)))
-    v = np.where(np.abs(v) <= 1e-9 * top, 0.0, v)
+    v = np.where(np.abs(v) <= max(1e-9 * top, 1e-15), 0.0, v)  # round-off (and 1e-16) is 0
+    top = float(np.max(np.abs(v)))
     lo, hi = float(v.min()), float(v.max())
     positive = v[v > 0]
     if positive.size and lo >= 0 and hi / positive.min() > 10.0**LOG_DECADES:

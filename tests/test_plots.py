@@ -28,7 +28,8 @@ def test_axis_range_holds_the_data_with_at_least_one_tick_step(values):
     lo, hi, log = axis_range(v)
     assert lo < hi
     top = np.max(np.abs(v))
-    significant = v[np.abs(v) > 1e-9 * top] if top > 0 else v
+    significant = v[np.abs(v) > max(1e-9 * top, 1e-15)]
+    significant = significant if significant.size else np.zeros(1)
     if log:
         positive = significant[significant > 0]
         assert lo <= positive.min() and hi >= positive.max()
