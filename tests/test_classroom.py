@@ -5,6 +5,7 @@ from __future__ import annotations
 import asyncio
 import csv
 import io
+import re
 import time
 
 import pytest
@@ -41,6 +42,9 @@ def classroom(tmp_path):
     server.stop()
 
 
+ONE_PASSED = re.compile(r"\b1 of \d+ checks passed")  # whatever checks the lesson has
+
+
 async def join(port: int, code: str, name: str) -> TutorClient:
     """A client that fills in the join form."""
     client = await TutorClient.connect(port)
@@ -62,7 +66,7 @@ async def pass_jacobian(client: TutorClient) -> None:
     for label, text in ANSWER.items():
         await client.set_value(label, text)
     await client.click("Check my Jacobian")
-    await client.wait_for(lambda c: "1 of 3 checks passed" in c.markdown(), timeout=10)
+    await client.wait_for(lambda c: ONE_PASSED.search(c.markdown()) is not None, timeout=10)
 
 
 def test_wrong_code_builds_nothing(classroom):
@@ -107,7 +111,7 @@ def test_progress_survives_restart(tmp_path):
 
     async def second(port: int) -> str:
         client = await join(port, CODE, "Ada")
-        await client.wait_for(lambda c: "1 of 3 checks passed" in c.markdown(), timeout=30)
+        await client.wait_for(lambda c: ONE_PASSED.search(c.markdown()) is not None, timeout=30)
         text = client.markdown()
         await client.close()
         return text

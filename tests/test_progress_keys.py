@@ -125,3 +125,21 @@ def test_stored_progress_from_before_per_robot_keys_migrates_without_loss(tmp_pa
     store.close()
     after = sqlite3.connect(path).execute("SELECT COUNT(*) FROM attempts").fetchone()[0]
     assert after == before == len(rows)  # nothing rewritten or lost
+
+
+def test_passed_here_counts_this_robot_only(store):
+    """With per-robot keys, "passed here" on the dashboard counts the open lesson's checks
+    on its robot: passing κ on two robots never shows "2 of 1"."""
+    student = store.student("Ed", "C1")
+    rec = ProgressRecorder(store, student)
+    for robot in ("planar2", "planar3"):
+        lesson = create("manipulability", robot)
+        rec.restore("manipulability", lesson)
+        lesson.set_joints(lesson.q_kappa)
+        lesson.press("check_kappa")
+        rec.record("manipulability", lesson.view())
+        assert rec.passed_count("manipulability") == 1
+    ur5 = create("manipulability", "ur5")
+    rec.restore("manipulability", ur5)
+    assert rec.passed_count("manipulability") == 0
+    assert rec.passed_count() >= 2  # all lessons: every robot's pass counts

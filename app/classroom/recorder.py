@@ -44,6 +44,7 @@ class ProgressRecorder:
         self.store, self.student, self.notify = store, student, notify
         self._seen: dict[tuple[str, str], tuple[bool, str]] = {}
         self._known: set[tuple[str, str]] = set()  # (lesson, exercise) passes known here
+        self._current: tuple[str, Lesson] | None = None  # the lesson open now (restore)
 
     def restore(self, lesson_id: str, lesson: Lesson) -> None:
         """Mark the checks this student passed before (another visit, a restart) as passed,
@@ -55,12 +56,9 @@ class ProgressRecorder:
         loss and without crediting the other robots' different questions."""
         if self.store is None or self.student is None:
             return
-        stored = {ex for done, ex in self.passed(lesson_id) if done == lesson_id}
-        legacy_robot = lesson.robot.name == lesson.robots[0]
-        for name, _ in lesson.check_names():
-            key = lesson.progress_key(name)
-            if key in stored or (key != name and name in stored and legacy_robot):
-                lesson.restore_passed(name)
+        self._current = (lesson_id, lesson)
+        for name in self._passed_names(lesson_id, lesson):
+            lesson.restore_passed(name)
         for check in lesson.view().checks:
             self._seen[(lesson_id, check.key or check.name)] = (check.passed, check.feedback)
 
@@ -103,8 +101,24 @@ class ProgressRecorder:
         self._known |= stored | found
         return {k for k in self._known if lesson_id is None or k[0] == lesson_id}
 
+    def _passed_names(self, lesson_id: str, lesson: Lesson) -> list[str]:
+        """The checks of ``lesson`` (this robot) passed before (see :meth:`restore`)."""
+        stored = {ex for done, ex in self.passed(lesson_id) if done == lesson_id}
+        legacy_robot = lesson.robot.name == lesson.robots[0]
+        return [
+            name
+            for name, _ in lesson.check_names()
+            if (key := lesson.progress_key(name)) in stored
+            or (key != name and name in stored and legacy_robot)
+        ]
+
     def passed_count(self, lesson_id: str | None = None) -> int:
-        """Distinct exercises this student has passed (in one lesson, or in all)."""
+        """Distinct exercises this student has passed: in all lessons (every robot's count),
+        or in one lesson — for the lesson open now, its checks passed on this robot (so
+        "passed here" never exceeds the checks it has)."""
+        current = self._current
+        if lesson_id is not None and current is not None and current[0] == lesson_id:
+            return len(self._passed_names(lesson_id, current[1]))
         return len(self.passed(lesson_id))
 
     def _notice(self, saved: bool) -> None:
