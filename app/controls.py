@@ -60,7 +60,16 @@ def _close(a: Any, b: float) -> bool:
 
 
 class JointSliders:
-    """One slider per joint (degrees for revolute joints, radians inside) and a reset button."""
+    """One slider per joint (degrees for revolute joints, radians inside) and a reset button.
+
+    Numbers a person reads: a revolute slider steps 1° (one arrow-key press), its ends are
+    the joint limits rounded inward to whole degrees and its value is shown to a tenth of a
+    degree (viser sizes the box's decimals from the first value, the ends and the step);
+    a prismatic one steps 1 mm.
+    """
+
+    STEP = {True: 1.0, False: 0.001}  # revolute: degrees; prismatic: metres
+    SHOWN = {True: 1, False: 3}  # decimals of the value shown
 
     def __init__(self, gui: viser.GuiApi, robot: Robot, q: np.ndarray, sink: InputSink) -> None:
         self.revolute = [is_revolute(robot, i) for i in range(robot.nq)]
@@ -72,8 +81,8 @@ class JointSliders:
                 f"q{i + 1} [{unit}]",
                 min=lo,
                 max=hi,
-                step=0.1 if self.revolute[i] else 0.001,
-                initial_value=float(np.clip(self.display(i, q[i]), lo, hi)),
+                step=self.STEP[self.revolute[i]],
+                initial_value=self.shown_value(i, q[i], lo, hi),
                 hint=robot.joint_names[i],
             )
             slider.on_update(from_student(self._forward(sink, i)))
@@ -91,7 +100,17 @@ class JointSliders:
         fallback = math.pi if self.revolute[i] else 1.0
         lo = lo if math.isfinite(lo) else -fallback
         hi = hi if math.isfinite(hi) else fallback
-        return round(self.display(i, lo), 3), round(self.display(i, hi), 3)
+        step = self.STEP[self.revolute[i]]
+        lo_shown = math.ceil(round(self.display(i, lo) / step, 6)) * step  # inward: no end
+        hi_shown = math.floor(round(self.display(i, hi) / step, 6)) * step  # past a limit
+        digits = 0 if self.revolute[i] else 3
+        return round(lo_shown, digits) + 0.0, round(hi_shown, digits) + 0.0
+
+    def shown_value(self, i: int, value: float, lo: float, hi: float) -> float:
+        """The joint value as its slider shows it: within the ends, to a tenth of a degree
+        (1 mm), never "-0.0"."""
+        v = round(min(max(self.display(i, value), lo), hi), self.SHOWN[self.revolute[i]])
+        return v + 0.0
 
     def display(self, i: int, value: float) -> float:
         """A joint value (radians or metres) as shown on its slider."""
@@ -117,7 +136,7 @@ class JointSliders:
                 continue
             if not _close(slider.value, self.shown[i]):
                 continue  # a student edit is in flight: its callback will report it
-            v = min(max(self.display(i, q[i]), slider.min), slider.max)
+            v = self.shown_value(i, q[i], slider.min, slider.max)
             if not _close(slider.value, v):
                 slider.value = v
                 self.shown[i] = float(slider.value)

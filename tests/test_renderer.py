@@ -121,15 +121,18 @@ def test_declared_controls_become_gui_elements(client):
 
 
 def test_joint_sliders_show_degrees_within_limits(client):
-    """Revolute joint sliders are in degrees, limited to the joint limits; radians inside."""
+    """Revolute joint sliders are in degrees: ends the joint limits rounded inward to whole
+    degrees (Panda: -166, not -166.003), a 1° step, the value to a tenth of a degree."""
     lesson = FixtureLesson("panda")
     renderer = Renderer(client, lesson, Sink())
     sliders = renderer.panel.joints.sliders
     assert len(sliders) == 7
     for i, s in enumerate(sliders):
-        assert s.min == pytest.approx(math.degrees(lesson.robot.lower[i]), abs=1e-3)
-        assert s.max == pytest.approx(math.degrees(lesson.robot.upper[i]), abs=1e-3)
-        assert s.value == pytest.approx(math.degrees(lesson.q[i]))
+        lo, hi = math.degrees(lesson.robot.lower[i]), math.degrees(lesson.robot.upper[i])
+        assert s.min == math.ceil(lo) and s.max == math.floor(hi) and s.step == 1.0
+        assert s.value == pytest.approx(math.degrees(lesson.q[i]), abs=0.05)
+        assert s.value == round(s.value, 1) and str(s.value) != "-0.0"
+    assert sliders[0].min == -166.0 and sliders[0].max == 166.0
 
 
 def fire(handle: Any, value: Any = None, client_id: int | None = 7) -> None:
@@ -177,7 +180,7 @@ def test_one_joint_change_sends_only_that_joint_pose(client):
     slider_updates = [m for m in sent if type(m).__name__ == "GuiUpdateMessage"]
     q2 = renderer.panel.joints.sliders[1]
     assert any(m.uuid == q2._impl.uuid for m in slider_updates)  # the slider follows the arm
-    assert q2.value == pytest.approx(math.degrees(0.3))
+    assert q2.value == round(math.degrees(0.3), 1)  # shown to a tenth of a degree
 
 
 def _finite(obj: Any) -> bool:
