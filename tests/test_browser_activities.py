@@ -109,3 +109,17 @@ def test_joint_velocity_limits_predictions(page):
     page.get_by_role("button", name="Check the method").click()
     page.get_by_text("must not clip").first.wait_for(timeout=30_000)
     assert screenshot(page, "joint-velocity-limits").stat().st_size > 20_000
+
+
+def test_trajectory_tracking_predictions(page):
+    """trajectory-tracking: "no lag" is diagnosed and the lag is then shown; feedforward
+    taking the lag to zero passes."""
+    open_lesson(page, "trajectory-tracking")
+    assert "settled lag" not in page.inner_text("body")
+    body = submit(page, "predict the lag, feedback only", "0", "needs an error")
+    assert "settled lag" in body
+    page.get_by_role("combobox").last.click()
+    page.get_by_role("option", name="goes to zero (up to the step size)", exact=True).click()
+    page.get_by_role("button", name="Check", exact=True).click()
+    page.get_by_text("e^(−Kp t)").first.wait_for(timeout=30_000)
+    assert screenshot(page, "trajectory-tracking").stat().st_size > 20_000

@@ -1,0 +1,72 @@
+"""Verdicts on the two predictions of ``trajectory-tracking``, diagnosing the usual
+mistakes. Each returns ``(right, feedback)``."""
+
+from __future__ import annotations
+
+import math
+
+from lessons.framework import fmt
+from lessons.topics.typed_number import close
+
+RTOL = 0.06  # rω/k_p (the first-order answer, ω ≪ k_p) passes at the default settings
+FEEDFORWARD_OPTIONS = (
+    "(choose one)",
+    "goes to zero (up to the step size)",
+    "halves",
+    "stays: feedback does all the work",
+    "grows: the two terms fight",
+)
+_FF_FEEDBACK = (
+    "Pick an answer first.",
+    "With ν = ν_d + Kp·e the error obeys ė = −Kp·e: nothing drives it, so it decays as "
+    "e^(−Kp t) and only the step size leaves a trace. Verify: the green curve in the plots "
+    "stays near zero, the red one settles at the lag.",
+    "No: feedforward supplies exactly the velocity the target moves with; what is left for "
+    "feedback is only the error, which then decays to zero, not to half.",
+    "No: feedback alone needs an error to command any velocity; feedforward commands ν_d "
+    "without one. Verify: the green error stays near zero.",
+    "No: the two terms add: ν_d moves the hand with the target, Kp·e removes what is left. "
+    "Verify: the green error is the smaller one throughout.",
+)
+
+
+def diagnose_lag(
+    value: float, radius: float, omega: float, kp: float, settled: float
+) -> tuple[bool, str]:
+    """``value`` (m) against the settled lag rω/√(k_p² + ω²) of feedback alone; ``settled``
+    is what the simulation measured.
+
+    Usual mistakes: 0 (feedback removes every error), rω (the speed, not the lag), r (the
+    radius), rω/k_p² (squared gain).
+    """
+    right = radius * omega / math.hypot(kp, omega)
+    verify = (
+        f"Verify: the red curve settles at {fmt(settled)} m (the readout shows "
+        f"rω/√(k_p² + ω²) = {fmt(right)} m)."
+    )
+    if close(value, right, RTOL):
+        return True, (
+            f"The hand must move at rω = {fmt(radius * omega)} m/s, and feedback alone "
+            f"commands k_p·e: it needs an error of about rω/k_p (exactly rω/√(k_p² + ω²) = "
+            f"{fmt(right)} m, since the error turns with the circle). {verify}"
+        )
+    if close(value, 0.0, 0.0, 1e-3):
+        why = (
+            "Feedback commands k_p·e: with no error it commands no motion, but the target "
+            "keeps moving. A moving target needs an error to be followed at all."
+        )
+    elif close(value, radius * omega, RTOL):
+        why = "That is the speed rω (m/s); the lag is the error that makes k_p·e that fast."
+    elif close(value, radius, RTOL):
+        why = "That is the radius; the lag depends on how fast the target moves and on k_p."
+    elif close(value, radius * omega / kp**2, RTOL):
+        why = "k_p once: the commanded speed is k_p·e, so e ≈ rω/k_p."
+    else:
+        why = f"Not quite ({fmt(value)} m). How large must e be for k_p·e to equal rω?"
+    return False, f"{why} {verify}"
+
+
+def diagnose_feedforward(answer: str) -> tuple[bool, str]:
+    """The chosen option against "goes to zero" (an unknown option is refused earlier)."""
+    i = FEEDFORWARD_OPTIONS.index(answer)
+    return i == 1, _FF_FEEDBACK[i]

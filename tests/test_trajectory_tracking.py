@@ -1,0 +1,223 @@
+"""Lesson ``trajectory-tracking``: the planar pose Jacobian, the circle, the lag of feedback
+alone against rω/√(k_p² + ω²), feedforward's near-zero error, Kp as a matrix, and the
+verdicts on the two predictions."""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+import pytest
+from jacobian_check import assert_jacobian_close, numerical_jacobian
+from lesson_checks import make, planar_target
+
+from lessons.errors import InputError
+from lessons.robots import load
+from lessons.topics.trajectory_tracking.predictions import (
+    FEEDFORWARD_OPTIONS,
+    diagnose_lag,
+)
+from lessons.topics.trajectory_tracking.tracking import (
+    Circle,
+    error,
+    pose,
+    pose_jacobian,
+    run,
+    solve_start,
+    steady_lag,
+    wrap,
+)
+
+ARM = load("planar3")
+
+
+def circle(period: float = 4.0, radius: float = 0.3) -> Circle:
+    return Circle((0.2, 1.2), radius, 2 * math.pi / period, float(pose(ARM, ARM.neutral())[2]))
+
+
+def settle(errs: np.ndarray) -> np.ndarray:
+    return errs[-len(errs) // 4 :]
+
+
+# -- the math ----------------------------------------------------------------------------
+
+
+def test_pose_jacobian_matches_finite_differences() -> None:
+    """∂(x, y, φ)/∂θ of the planar arm equals pinocchio's (vx, vy, ωz) rows."""
+    rng = np.random.default_rng(2)
+    for _ in range(5):
+        q = ARM.random_configuration(rng)
+        J_num = numerical_jacobian(lambda x: pose(ARM, x), q, lambda a, b: wrap(b - a))
+        assert_jacobian_close(pose_jacobian(ARM, q), J_num)
+
+
+def test_circle_velocity_is_the_derivative_of_its_pose() -> None:
+    """ν_d(t) = dT_d/dt by central differences; T_d(0) = (cx + r, cy, φ0)."""
+    c = circle()
+    for t in (0.0, 0.7, 2.3):
+        fd = (c.pose(t + 1e-6) - c.pose(t - 1e-6)) / 2e-6
+        assert np.allclose(c.velocity(t), fd, atol=1e-6)
+    assert np.allclose(c.pose(0.0), [0.5, 1.2, c.phi0])
+
+
+def test_the_start_is_solved_onto_the_circle() -> None:
+    """From the home posture the start posture puts the hand on T_d(0) to 1e-8."""
+    c = circle()
+    q0 = solve_start(ARM, c.pose(0.0), ARM.neutral())
+    assert np.linalg.norm(error(ARM, q0, c.pose(0.0))) < 1e-8
+
+
+@pytest.mark.parametrize(("kp", "period"), [(5.0, 4.0), (2.0, 4.0), (10.0, 3.0), (5.0, 8.0)])
+def test_feedback_alone_lags_by_r_omega_over_sqrt_kp2_omega2(kp: float, period: float) -> None:
+    """Feedback only: the settled position error is rω/√(k_p² + ω²) (within 3 %);
+    feedforward + feedback: below a tenth of it."""
+    c = circle(period)
+    q0 = solve_start(ARM, c.pose(0.0), ARM.neutral())
+    lag = steady_lag(c.radius, c.omega, kp)
+    _, _, fb = run(ARM, c, q0, (kp, kp, kp), False, period, 0.02)
+    _, _, ff = run(ARM, c, q0, (kp, kp, kp), True, period, 0.02)
+    measured = np.linalg.norm(settle(fb)[:, :2], axis=1).mean()
+    assert math.isclose(measured, lag, rel_tol=0.03), (measured, lag)
+    assert np.linalg.norm(settle(ff)[:, :2], axis=1).max() < 0.1 * lag
+
+
+def test_kp_is_a_matrix_position_and_orientation_decoupled() -> None:
+    """Changing k_φ leaves the position lag alone and sets the orientation lag's amplitude to
+    about Aω/√(k_φ² + ω²) (the swing's amplitude A = 30°), over a settled lap."""
+    c = circle()
+    q0 = solve_start(ARM, c.pose(0.0), ARM.neutral())
+    lags = {}
+    for k_phi in (2.0, 10.0):
+        _, _, e = run(ARM, c, q0, (5.0, 5.0, k_phi), False, 12.0, 0.02)  # three laps
+        e = e[-len(e) // 3 :]  # the last lap, settled
+        lags[k_phi] = (np.linalg.norm(e[:, :2], axis=1).mean(), np.abs(e[:, 2]).max())
+        expected = c.swing * c.omega / math.hypot(k_phi, c.omega)
+        assert math.isclose(lags[k_phi][1], expected, rel_tol=0.1)
+    assert math.isclose(lags[2.0][0], lags[10.0][0], rel_tol=0.01)
+
+
+def test_steady_lag_worked_example() -> None:
+    """r = 0.3 m, ω = 4 rad/s, k_p = 3 1/s: 0.3·4/5 = 0.24 m."""
+    assert math.isclose(steady_lag(0.3, 4.0, 3.0), 0.24)
+
+
+# -- the lesson ---------------------------------------------------------------------------
+
+
+def test_play_advances_the_lap_and_the_arm_follows_the_run() -> None:
+    """Play moves the shown time (looping) and the student's arm is the feedforward run's
+    posture then; the ghost is the feedback-only one."""
+    lesson = make("trajectory-tracking")
+    lesson.set_control("play", True)
+    for _ in range(9):
+        lesson.tick(0.5)
+    assert math.isclose(lesson.t_show, 0.5, abs_tol=1e-9)
+    view = lesson.view()
+    ff, fb = lesson.runs()[True][1], lesson.runs()[False][1]
+    assert np.allclose(view.q, ff[25]) and np.allclose(
+        next(a.q for a in view.arms if a.name == "feedback_only"), fb[25]
+    )
+
+
+def test_dragging_the_centre_moves_the_circle_and_far_is_refused() -> None:
+    """The gizmo moves the circle's centre; 50 m away raises InputError and changes nothing."""
+    lesson = make("trajectory-tracking")
+    lesson.set_target(planar_target(0.1, 1.0))
+    assert np.allclose(lesson.center, [0.1, 1.0])
+    ring = next(o for o in lesson.view().overlays if o.name == "desired").points
+    assert np.allclose(ring.mean(axis=0)[:2], [0.1, 1.0], atol=0.01)
+    with pytest.raises(InputError):
+        lesson.set_target(planar_target(50.0, 0.0))
+    assert np.allclose(lesson.center, [0.1, 1.0])
+
+
+def test_unreachable_circle_warns() -> None:
+    """A circle whose start the arm cannot reach is said so, and the view stays finite."""
+    lesson = make("trajectory-tracking")
+    lesson.set_target(planar_target(4.0, 0.0))
+    assert "out of reach" in lesson.view().messages[0].text
+
+
+# -- prediction 1: the lag ----------------------------------------------------------------
+
+
+def check_lag(lesson: Any, text: str) -> tuple[bool, str]:
+    lesson.set_control("predict_lag", text)
+    lesson.press("check_lag")
+    return lesson.passed.get("predict_lag", False), lesson.feedback["predict_lag"]
+
+
+@pytest.mark.parametrize(
+    "text", ["0.0899", "0.09 m", "0.3*2*pi/4/sqrt(25 + (2*pi/4)^2)", "0.3*(2*pi/4)/5"]
+)
+def test_right_lag_in_equivalent_spellings(text: str) -> None:
+    """The exact lag and the first-order rω/k_p (4.8 % off here) both pass, in any spelling."""
+    ok, msg = check_lag(make("trajectory-tracking"), text)
+    assert ok and "Verify" in msg, msg
+
+
+@pytest.mark.parametrize(
+    ("text", "diagnosis"),
+    [
+        ("0", "needs an error"),
+        ("0.471", "the speed"),
+        ("0.3", "the radius"),
+        ("0.3*(2*pi/4)/25", "k_p once"),
+        ("0.2", "Not quite"),
+    ],
+)
+def test_typical_wrong_lags_are_diagnosed(text: str, diagnosis: str) -> None:
+    """Each usual mistake fails with its own explanation, then the lag is shown."""
+    lesson = make("trajectory-tracking")
+    ok, msg = check_lag(lesson, text)
+    assert not ok and diagnosis in msg and "Verify" in msg, msg
+    assert any(r.name == "lag" for r in lesson.view().readouts)
+
+
+def test_lag_tolerance_boundary() -> None:
+    """Right within 6 %, wrong just outside."""
+    right = 0.3 * 4.0 / 5.0  # r = 0.3, ω = 4, k_p = 3
+    assert diagnose_lag(right * 1.0599, 0.3, 4.0, 3.0, right)[0]
+    assert not diagnose_lag(right * 1.0601, 0.3, 4.0, 3.0, right)[0]
+
+
+def test_the_shown_lag_cannot_be_copied() -> None:
+    """After a readable prediction the same r, period and k_p cannot be predicted again; a
+    new k_p opens a new round (and hides the lag again)."""
+    lesson = make("trajectory-tracking")
+    check_lag(lesson, "0.5")
+    ok, msg = check_lag(lesson, "0.0899")
+    assert not ok and "already shown" in msg
+    lesson.set_control("kp", 10.0)
+    assert not any(r.name == "lag" for r in lesson.view().readouts)
+    assert check_lag(lesson, repr(steady_lag(0.3, 2 * math.pi / 4, 10.0)))[0]
+
+
+@pytest.mark.parametrize("text", ["", "lag", "__import__('os')", "1/0"])
+def test_unreadable_lags_are_refused(text: str) -> None:
+    """Unreadable text fails with a reason and reveals nothing."""
+    lesson = make("trajectory-tracking")
+    ok, msg = check_lag(lesson, text)
+    assert not ok and msg and not any(r.name == "lag" for r in lesson.view().readouts)
+
+
+# -- prediction 2: feedforward ------------------------------------------------------------
+
+
+@pytest.mark.parametrize(
+    ("option", "ok", "diagnosis"),
+    [
+        (FEEDFORWARD_OPTIONS[0], False, "Pick"),
+        (FEEDFORWARD_OPTIONS[1], True, "e^(−Kp t)"),
+        (FEEDFORWARD_OPTIONS[2], False, "not to half"),
+        (FEEDFORWARD_OPTIONS[3], False, "without one"),
+        (FEEDFORWARD_OPTIONS[4], False, "the two terms add"),
+    ],
+)
+def test_feedforward_verdicts(option: str, ok: bool, diagnosis: str) -> None:
+    """With feedforward the lag goes to zero; each other option is told why not."""
+    lesson = make("trajectory-tracking")
+    lesson.set_control("predict_ff", option)
+    lesson.press("check_ff")
+    assert lesson.passed["predict_ff"] is ok and diagnosis in lesson.feedback["predict_ff"]
