@@ -25,6 +25,7 @@ from collections.abc import Sequence
 from pathlib import Path
 
 from app.classroom import ClassConfig, new_code
+from app.classroom.config import check_code
 from app.progress import ProgressStore
 from app.registry import Registry
 from app.server import TutorServer
@@ -65,6 +66,10 @@ def parser() -> argparse.ArgumentParser:
     p.add_argument(
         "--instructor-code", metavar="CODE", help="code that opens the dashboard (serve: random)"
     )
+    p.add_argument("--code-file", metavar="PATH", help="read the class code from this file")
+    p.add_argument(
+        "--instructor-code-file", metavar="PATH", help="read the instructor code from this file"
+    )
     p.add_argument(
         "--db",
         metavar="PATH",
@@ -88,16 +93,45 @@ def default_db() -> Path:
     return Path(base) / "jacobian-tutor" / "progress.sqlite3"
 
 
+CODE_ENV, INSTRUCTOR_CODE_ENV = "JACOBIAN_TUTOR_CODE", "JACOBIAN_TUTOR_INSTRUCTOR_CODE"
+
+
+def _code_from(flag: str, value: str | None, file: str | None, env: str) -> str | None:
+    """A code from its flag, else its file (first line), else its environment variable;
+    checked for strength (:func:`app.classroom.config.check_code`)."""
+    source = flag
+    if value is None and file is not None:
+        try:
+            value = Path(file).read_text(encoding="utf-8").strip().splitlines()[0]
+        except (OSError, UnicodeDecodeError, IndexError) as exc:
+            raise InputError(f"{flag}-file {file}: cannot read a code ({exc})") from exc
+        source = f"{flag}-file"
+    if value is None and os.environ.get(env):
+        value, source = os.environ[env].strip(), f"${env}"
+    if value is None:
+        return None
+    try:
+        return check_code(value, source)
+    except ValueError as exc:
+        raise InputError(str(exc)) from exc
+
+
 def class_config(args: argparse.Namespace, serve: bool) -> ClassConfig:
-    """The class from the flags: codes (generated when serving) and the progress store."""
-    if args.code is not None and args.no_code:
+    """The class from the flags: codes (generated when serving) and the progress store.
+
+    A code may come from its flag, a file (``--code-file``) or the environment
+    (``JACOBIAN_TUTOR_CODE``, ``JACOBIAN_TUTOR_INSTRUCTOR_CODE``), which keeps it out of
+    the process list; a weak code is refused.
+    """
+    code = _code_from("--code", args.code, args.code_file, CODE_ENV)
+    if code is not None and args.no_code:
         raise InputError("--code and --no-code exclude each other")
-    for flag, value in (("--code", args.code), ("--instructor-code", args.instructor_code)):
-        if value is not None and not (value.isalnum() and 4 <= len(value) <= 32):
-            raise InputError(f"{flag} must be 4 to 32 letters or digits")
-    classroom = serve or args.code is not None or args.no_code or bool(args.instructor_code)
-    class_code = None if args.no_code else (args.code or (new_code() if serve else None))
-    instructor = args.instructor_code or (new_code(8) if classroom else None)
+    instructor_code = _code_from(
+        "--instructor-code", args.instructor_code, args.instructor_code_file, INSTRUCTOR_CODE_ENV
+    )
+    classroom = serve or code is not None or args.no_code or bool(instructor_code)
+    class_code = None if args.no_code else (code or (new_code() if serve else None))
+    instructor = instructor_code or (new_code(10) if classroom else None)
     if class_code and instructor and class_code.upper() == instructor.upper():
         raise InputError("the class code and the instructor code must differ")
     path = Path(args.db) if args.db else default_db()

@@ -17,6 +17,8 @@ from __future__ import annotations
 
 import contextlib
 import csv
+import hashlib
+import hmac
 import io
 import logging
 import secrets
@@ -44,6 +46,7 @@ CREATE TABLE IF NOT EXISTS students (
     name TEXT NOT NULL,
     class_code TEXT NOT NULL,
     created REAL NOT NULL,
+    pin_hash TEXT,
     UNIQUE (name, class_code)
 );
 CREATE TABLE IF NOT EXISTS attempts (
@@ -63,7 +66,8 @@ CREATE TABLE IF NOT EXISTS presence (
     lesson TEXT NOT NULL,
     checks INTEGER NOT NULL,
     last_seen REAL NOT NULL,
-    PRIMARY KEY (backend, token)
+    session INTEGER NOT NULL DEFAULT 0,
+    PRIMARY KEY (backend, token, session)
 );
 CREATE INDEX IF NOT EXISTS presence_by_class ON presence (class_code, last_seen);
 CREATE TABLE IF NOT EXISTS commands (
@@ -92,6 +96,7 @@ class Here(NamedTuple):
     name: str
     lesson: str
     checks: int  # exercise checks the lesson has
+    session: int = 0  # which of the student's live sessions (two tabs: two rows)
 
 
 class Present(NamedTuple):
@@ -105,6 +110,7 @@ class Present(NamedTuple):
     passed_here: int  # distinct exercises passed in ``lesson``
     passed_all: int  # distinct exercises passed in every lesson
     last_seen: float
+    session: int = 0
 
 
 class Command(NamedTuple):
@@ -151,6 +157,7 @@ class ProgressStore:
         db = self._connection()
         db.execute(f"PRAGMA journal_mode={JOURNAL_MODE}")
         with db:
+            _migrate(db)
             db.executescript(SCHEMA)
         self.writer = ProgressWriter(self)
 
@@ -214,8 +221,17 @@ class ProgressStore:
         """A display name (:func:`app.names.clean_name`); ``ValueError`` otherwise."""
         return clean_name(name)
 
-    def student(self, name: str, class_code: str, token: str | None = None) -> Student:
-        """The student with this token, or with this name in this class (created if new)."""
+    def student(
+        self, name: str, class_code: str, token: str | None = None, pin: str | None = None
+    ) -> Student:
+        """The student with this token, or with this name in this class (created if new).
+
+        With ``pin`` (a class's join form): a new student keeps it (hashed); a returning
+        one must type the same, else :class:`WrongPin`. A student stored before PINs were
+        asked takes the first PIN typed. ``pin=None`` (the local tutor) checks nothing.
+        """
+        if pin is not None:
+            pin = clean_pin(pin)
         with self._tx() as db:
             if token:
                 row = db.execute(
@@ -227,15 +243,33 @@ class ProgressStore:
                     return Student(*row)
             cleaned = self.clean_name(name)
             row = db.execute(
-                "SELECT token, name, class_code FROM students WHERE name = ? AND class_code = ?",
+                "SELECT token, name, class_code, pin_hash FROM students"
+                " WHERE name = ? AND class_code = ?",
                 (cleaned, class_code),
             ).fetchone()
             if row:
-                return Student(*row)
+                if pin is not None:
+                    if row[3] is None:
+                        db.execute(
+                            "UPDATE students SET pin_hash = ? WHERE token = ?",
+                            (hash_pin(pin), row[0]),
+                        )
+                    elif not pin_matches(pin, row[3]):
+                        raise WrongPin(
+                            "that name is taken in this class: type its PIN, or another name"
+                        )
+                return Student(*row[:3])
             new = Student(secrets.token_urlsafe(16), cleaned, class_code)
             db.execute(
-                "INSERT INTO students (token, name, class_code, created) VALUES (?, ?, ?, ?)",
-                (new.token, new.name, new.class_code, time.time()),
+                "INSERT INTO students (token, name, class_code, created, pin_hash)"
+                " VALUES (?, ?, ?, ?, ?)",
+                (
+                    new.token,
+                    new.name,
+                    new.class_code,
+                    time.time(),
+                    None if pin is None else hash_pin(pin),
+                ),
             )
             return new
 
@@ -321,15 +355,17 @@ class ProgressStore:
         seconds (a backend that died), and return the class's commands with an id above
         ``after_command``, oldest first."""
         now = time.time() if now is None else now
-        rows = [(backend, h.token, h.name, class_code, h.lesson, h.checks, now) for h in here]
+        rows = [
+            (backend, h.token, h.name, class_code, h.lesson, h.checks, now, h.session) for h in here
+        ]
         with self._tx() as db:
             db.execute(
                 "DELETE FROM presence WHERE backend = ? OR last_seen < ?", (backend, now - stale)
             )
             db.executemany(
                 "INSERT OR REPLACE INTO presence"
-                " (backend, token, name, class_code, lesson, checks, last_seen)"
-                " VALUES (?, ?, ?, ?, ?, ?, ?)",
+                " (backend, token, name, class_code, lesson, checks, last_seen, session)"
+                " VALUES (?, ?, ?, ?, ?, ?, ?, ?)",
                 rows,
             )
             found = db.execute(
@@ -353,14 +389,14 @@ class ProgressStore:
                            WHERE a.token = p.token AND a.lesson = p.lesson AND a.passed = 1),
                           (SELECT COUNT(DISTINCT a.lesson || '/' || a.exercise) FROM attempts a
                            WHERE a.token = p.token AND a.passed = 1),
-                          p.last_seen
+                          p.last_seen, p.session
                    FROM presence p WHERE p.class_code = ? AND p.last_seen >= ?
                    ORDER BY p.name, p.backend""",
                 (class_code, fresh_after),
             ).fetchall()
         return [
-            Present(str(b), str(t), str(n), str(lesson), int(c), int(h), int(a), float(s))
-            for b, t, n, lesson, c, h, a, s in rows
+            Present(str(b), str(t), str(n), str(lesson), int(c), int(h), int(a), float(s), int(k))
+            for b, t, n, lesson, c, h, a, s, k in rows
         ]
 
     def send_command(self, class_code: str, kind: str, lesson: str) -> int:
@@ -505,3 +541,41 @@ def _call(notice: Callable[[bool], None] | None, saved: bool) -> None:
             notice(saved)
         except Exception:  # a student's page went away: their notice does not matter
             log.exception("progress notice failed")
+
+
+class WrongPin(ValueError):
+    """A returning student's name with another PIN."""
+
+
+PIN_ROUNDS = 20_000  # PBKDF2-SHA256 iterations (a few ms): a stolen file is not a list of PINs
+
+
+def clean_pin(pin: object) -> str:
+    """A PIN: 4 to 8 digits (spaces ignored); ``ValueError`` otherwise."""
+    if not isinstance(pin, str) or len(pin) > 64:
+        raise ValueError("choose a PIN of 4 to 8 digits")
+    digits = "".join(pin.split())
+    if not (digits.isascii() and digits.isdigit() and 4 <= len(digits) <= 8):
+        raise ValueError("choose a PIN of 4 to 8 digits (you will need it to come back)")
+    return digits
+
+
+def hash_pin(pin: str, salt: bytes | None = None) -> str:
+    salt = secrets.token_bytes(16) if salt is None else salt
+    digest = hashlib.pbkdf2_hmac("sha256", pin.encode(), salt, PIN_ROUNDS)
+    return f"{salt.hex()}${digest.hex()}"
+
+
+def pin_matches(pin: str, stored: str) -> bool:
+    salt, _, _ = stored.partition("$")
+    return hmac.compare_digest(hash_pin(pin, bytes.fromhex(salt)), stored)
+
+
+def _migrate(db: sqlite3.Connection) -> None:
+    """Bring a file from an older version up to :data:`SCHEMA` (nothing is lost)."""
+    columns = {r[1] for r in db.execute("PRAGMA table_info(students)")}
+    if columns and "pin_hash" not in columns:
+        db.execute("ALTER TABLE students ADD COLUMN pin_hash TEXT")
+    presence = {r[1] for r in db.execute("PRAGMA table_info(presence)")}
+    if presence and "session" not in presence:  # rows live seconds: rebuild the table
+        db.execute("DROP TABLE presence")

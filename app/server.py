@@ -146,6 +146,8 @@ class TutorServer:
             config=self.config,
             roster=self.students,
         )
+        if session.join_form is not None and self.guard is not None:  # for the code back-off
+            session.join_form.address = self.guard.address(client.client_id)
         with self._lock:
             self.sessions[client.client_id] = session
         log.info("student %d connected (%d sessions)", client.client_id, len(self.sessions))

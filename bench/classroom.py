@@ -326,6 +326,8 @@ async def connect_student(
     if join:
         await student.wait_for(lambda c: c.find_gui("Join") is not None, timeout=READY_TIMEOUT)
         await student.set_value("Your name", f"student{index}")
+        if student.find_gui("PIN (4 to 8 digits)") is not None:  # chosen at first join
+            await student.set_value("PIN (4 to 8 digits)", "2468")
         await student.click("Join")
     if switch:
         await student.wait_for(lambda c: c.find_gui("Lesson") is not None, timeout=READY_TIMEOUT)

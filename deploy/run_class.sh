@@ -35,15 +35,19 @@ extra=("$@")
 code() {  # a random code from the tutor's alphabet (no 0/O, 1/I)
   "$PYTHON" -c "import secrets; print(''.join(secrets.choice('ABCDEFGHJKLMNPQRSTUVWXYZ23456789') for _ in range($1)))"
 }
+# The codes reach the backends through their environment, not their command lines (which
+# every user of the machine can read in the process list).
 if [ -n "${NO_CODE:-}" ]; then
   code_flags=(--no-code)
   shown_code="none (NO_CODE=1)"
 else
   CLASS_CODE="${CLASS_CODE:-$(code 6)}"
-  code_flags=(--code "$CLASS_CODE")
+  export JACOBIAN_TUTOR_CODE="$CLASS_CODE"
+  code_flags=()
   shown_code="$CLASS_CODE"
 fi
-INSTRUCTOR_CODE="${INSTRUCTOR_CODE:-$(code 8)}"
+INSTRUCTOR_CODE="${INSTRUCTOR_CODE:-$(code 10)}"
+export JACOBIAN_TUTOR_INSTRUCTOR_CODE="$INSTRUCTOR_CODE"
 
 if ! [ -x "$NGINX" ] && ! command -v "$NGINX" >/dev/null; then
   echo "run_class: nginx not found (apt-get install -y nginx, or set NGINX=...)" >&2
@@ -82,7 +86,7 @@ addresses=()
 for i in $(seq 1 "$BACKENDS"); do
   log="$CLASS_DIR/backend-$i.log"
   "${tutor[@]}" serve --workers 1 --host 127.0.0.1 --port 0 --db "$db" \
-    "${code_flags[@]}" --instructor-code "$INSTRUCTOR_CODE" "${extra[@]}" >"$log" 2>&1 &
+    ${code_flags[@]+"${code_flags[@]}"} ${extra[@]+"${extra[@]}"} >"$log" 2>&1 &
   pids+=($!)
 done
 for i in $(seq 1 "$BACKENDS"); do

@@ -192,6 +192,8 @@ def _join(browser, port: int, code: str, name: str):
     boxes = page.get_by_role("textbox")
     boxes.nth(0).fill(code)
     boxes.nth(1).fill(name)
+    if name:  # a student chooses a PIN at first join (the instructor needs none)
+        boxes.nth(2).fill("2468")
     page.get_by_role("button", name="Join").click()
     return page
 

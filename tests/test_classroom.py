@@ -20,6 +20,7 @@ from lessons.errors import InputError
 pytestmark = pytest.mark.timeout(120)
 
 CODE, TEACHER = "K7Q2MX", "TEACH2026"
+PIN = "2468"  # every test student's PIN
 ANSWER = {
     "J[1,1] = ∂x/∂θ1": "-l1*sin(t1) - l2*sin(t1+t2)",
     "J[1,2] = ∂x/∂θ2": "-l2*sin(t1+t2)",
@@ -49,11 +50,19 @@ async def join(port: int, code: str, name: str) -> TutorClient:
     """A client that fills in the join form."""
     client = await TutorClient.connect(port)
     await client.wait_for(lambda c: c.find_gui("Join") is not None)
-    if c := client.find_gui("Class code"):
-        await client.set_value(c.label, code)  # type: ignore[arg-type]
+    box = client.find_gui("Class code") or client.find_gui("Instructor code (instructors only)")
+    if box is not None and box.label is not None:
+        await client.set_value(box.label, code)
     await client.set_value("Your name", name)
+    if client.find_gui("PIN (4 to 8 digits)") is not None:  # chosen at first join
+        await client.set_value("PIN (4 to 8 digits)", PIN)
     await client.click("Join")
     return client
+
+
+def one_passed(c: TutorClient) -> bool:
+    """The panel says one check of the lesson is passed (however many it has)."""
+    return ONE_PASSED.search(c.markdown()) is not None
 
 
 def has_lesson(c: TutorClient) -> bool:
@@ -66,7 +75,7 @@ async def pass_jacobian(client: TutorClient) -> None:
     for label, text in ANSWER.items():
         await client.set_value(label, text)
     await client.click("Check my Jacobian")
-    await client.wait_for(lambda c: ONE_PASSED.search(c.markdown()) is not None, timeout=10)
+    await client.wait_for(one_passed, timeout=10)
 
 
 def test_wrong_code_builds_nothing(classroom):
@@ -111,7 +120,7 @@ def test_progress_survives_restart(tmp_path):
 
     async def second(port: int) -> str:
         client = await join(port, CODE, "Ada")
-        await client.wait_for(lambda c: ONE_PASSED.search(c.markdown()) is not None, timeout=30)
+        await client.wait_for(one_passed, timeout=30)
         text = client.markdown()
         await client.close()
         return text

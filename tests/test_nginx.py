@@ -278,6 +278,7 @@ async def land(source: str, port: int) -> tuple[TutorClient, str]:
         await client.wait_for(lambda c: c.find_gui("Join") is not None, timeout=30)
         await client.set_value("Class code", CLASS_CODE)
         await client.set_value("Your name", student_name(source))
+        await client.set_value("PIN (4 to 8 digits)", "2468")
         await client.click("Join")
         await client.wait_for(_ready, timeout=30)
     except (TimeoutError, asyncio.TimeoutError, ConnectionError) as exc:

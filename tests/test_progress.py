@@ -98,10 +98,13 @@ def test_presence_fresh_stale_and_replaced(tmp_path):
     # B died (no more heartbeats): once older than ``stale``, anyone's heartbeat drops it.
     store.heartbeat("A", "C", [Here(ada.token, "Ada", "manipulability", 2)], 0, now=t + 8)
     assert [(p.backend, p.name) for p in store.present("C", fresh_after=0)] == [("A", "Ada")]
-    # The same student twice on one backend (two tabs) is one row.
+    # The same session reported twice is one row; two live sessions (two tabs) are two.
     twice = [Here(ada.token, "Ada", "nullspace", 3), Here(ada.token, "Ada", "nullspace", 3)]
     store.heartbeat("A", "C", twice, 0, now=t + 9)
     assert len(store.present("C", fresh_after=0)) == 1
+    tabs = [Here(ada.token, "Ada", "nullspace", 3, 1), Here(ada.token, "Ada", "nullspace", 3, 2)]
+    store.heartbeat("A", "C", tabs, 0, now=t + 9)
+    assert [p.session for p in store.present("C", fresh_after=0)] == [1, 2]
     store.leave("A")
     assert store.present("C", fresh_after=0) == []
 

@@ -13,7 +13,7 @@ import re
 import sqlite3
 
 import pytest
-from test_classroom import CODE, TEACHER, has_lesson, join, start
+from test_classroom import CODE, TEACHER, has_lesson, join, one_passed, start
 from wsclient import TutorClient
 
 from app.classroom import ClassConfig, Dashboard
@@ -118,7 +118,10 @@ def test_csv_export_neutralises_formulas(tmp_path):
     store = ProgressStore(path)
     with sqlite3.connect(path) as db:  # as rows written before names were checked
         for k, name in enumerate(("=1+1", "+1", "-1", "@A1", "\t=1")):
-            db.execute("INSERT INTO students VALUES (?, ?, ?, 0)", (f"t{k}", name, CODE))
+            db.execute(
+                "INSERT INTO students (token, name, class_code, created) VALUES (?, ?, ?, 0)",
+                (f"t{k}", name, CODE),
+            )
             db.execute(
                 "INSERT INTO attempts (token, lesson, exercise, passed, time)"
                 " VALUES (?, 'jacobian-2dof', 'jacobian', 1, 0)",
@@ -156,8 +159,9 @@ def test_in_chromium_hostile_names_stay_text(tmp_path):
                 with con:
                     for k, name in enumerate(names):
                         con.execute(
-                            "INSERT OR REPLACE INTO presence VALUES"
-                            " ('other', ?, ?, ?, 'jacobian-2dof', 3, ?)",
+                            "INSERT OR REPLACE INTO presence (backend, token, name,"
+                            " class_code, lesson, checks, last_seen)"
+                            " VALUES ('other', ?, ?, ?, 'jacobian-2dof', 3, ?)",
                             (f"t{k}", name, CODE, time.time()),
                         )
                 done.wait(0.5)
@@ -428,7 +432,7 @@ def test_a_locked_database_loses_no_pass_and_freezes_no_one(tmp_path):
         )
         await ada.close()
         again = await join(server.port, CODE, "Ada")
-        await again.wait_for(lambda c: "1 of 3 checks passed" in c.markdown(), timeout=30)
+        await again.wait_for(one_passed, timeout=30)
         await again.close()
         await bob.close()
 
@@ -502,3 +506,136 @@ def test_an_unwritable_journal_delays_a_pass_but_never_loses_it(tmp_path):
     assert store.flush(timeout=10)
     assert store.writer.stored == 1
     assert ProgressStore(path).passed(ada.token) == {("jacobian-2dof", "jacobian")}
+
+
+# -- attack 6: guessing the code ---------------------------------------------------------------
+def test_wrong_codes_make_the_next_try_wait(classroom):
+    """Attack 6: after a few wrong codes a connection's tries are not even checked for a
+    while (the right code too), and a new connection from the same address waits too."""
+    from test_classroom import PIN
+
+    async def scenario():
+        eve = await join(classroom.port, "WRONG0", "Eve")
+        await eve.wait_for(lambda c: "not right" in c.markdown())
+        for k in range(1, 8):
+            await eve.set_value("Class code", f"WRONG{k}")
+            await eve.click("Join")
+        await eve.wait_for(lambda c: "Too many wrong tries" in c.markdown(), timeout=10)
+        await eve.set_value("Class code", CODE)
+        await eve.set_value("PIN (4 to 8 digits)", PIN)
+        await eve.click("Join")
+        await asyncio.sleep(0.5)
+        assert not has_lesson(eve) and "Too many wrong tries" in eve.markdown()
+        again = await join(classroom.port, CODE, "Eve")  # same address, new connection
+        await again.wait_for(lambda c: "Too many wrong tries" in c.markdown(), timeout=10)
+        assert not has_lesson(again) and classroom.students() == []
+        await eve.close()
+        await again.close()
+
+    asyncio.run(scenario())
+
+
+@pytest.mark.parametrize("weak", ["ABCD", "abcdef", "123456", "password1", "AAAAAA", "robot2026"])
+def test_weak_codes_are_refused(tmp_path, weak):
+    """Attack 6: --code and --instructor-code refuse short, run, repeated and word codes."""
+    from app.cli import class_config, parser
+    from lessons.errors import InputError
+
+    db = str(tmp_path / "p.sqlite3")
+    for flag in ("--code", "--instructor-code"):
+        with pytest.raises(InputError, match="letters or digits|easy to guess"):
+            class_config(parser().parse_args(["--db", db, flag, weak]), serve=True)
+
+
+def test_codes_from_a_file_or_the_environment(tmp_path, monkeypatch):
+    """Attack 6: codes need not be on the command line (the process list); generated codes
+    are 6 (class) and 10 (instructor) random characters."""
+    from app.cli import class_config, parser
+
+    db = str(tmp_path / "p.sqlite3")
+    (tmp_path / "teacher.txt").write_text("Q8ZK3WTR7P\n")
+    monkeypatch.setenv("JACOBIAN_TUTOR_CODE", "M4X9KQ")
+    args = ["--db", db, "--instructor-code-file", str(tmp_path / "teacher.txt")]
+    cfg = class_config(parser().parse_args(args), serve=True)
+    assert (cfg.class_code, cfg.instructor_code) == ("M4X9KQ", "Q8ZK3WTR7P")
+    monkeypatch.delenv("JACOBIAN_TUTOR_CODE")
+    cfg = class_config(parser().parse_args(["--db", db]), serve=True)
+    assert cfg.class_code is not None and len(cfg.class_code) >= 6
+    assert cfg.instructor_code is not None and len(cfg.instructor_code) >= 10
+
+
+# -- attack 7: identity ------------------------------------------------------------------------
+def test_a_name_is_not_enough_to_take_a_students_progress(classroom):
+    """Attack 7: a second browser typing Ada's name and the class code, without her PIN,
+    does not get in; Ada herself (the PIN) does, from anywhere."""
+    from test_classroom import PIN, pass_jacobian
+
+    async def scenario():
+        ada = await join(classroom.port, CODE, "Ada")
+        await pass_jacobian(ada)
+        await ada.close()
+        eve = await TutorClient.connect(classroom.port)
+        await eve.wait_for(lambda c: c.find_gui("Join") is not None, timeout=30)
+        await eve.set_value("Class code", CODE)
+        await eve.set_value("Your name", "Ada")
+        await eve.set_value("PIN (4 to 8 digits)", "1357")
+        await eve.click("Join")
+        await eve.wait_for(lambda c: "that name is taken" in c.markdown(), timeout=10)
+        assert not has_lesson(eve) and classroom.students() == []
+        back = await join(classroom.port, CODE, "Ada")  # her PIN
+        await back.wait_for(one_passed, timeout=30)
+        assert PIN not in classroom.config.store.export_csv(CODE)
+        await eve.close()
+        await back.close()
+
+    asyncio.run(scenario())
+
+
+def test_two_live_sessions_with_one_name_are_both_listed(classroom):
+    """Attack 7: Ada on two laptops shows as two rows on the dashboard, not one."""
+
+    async def scenario():
+        one = await join(classroom.port, CODE, "Ada")
+        two = await join(classroom.port, CODE, "Ada")
+        await one.wait_for(has_lesson, timeout=30)
+        await two.wait_for(has_lesson, timeout=30)
+        teacher = await join(classroom.port, TEACHER, "")
+        await teacher.wait_for(lambda c: "2 student(s) connected" in c.markdown(), timeout=15)
+        assert sum(line.startswith("| Ada |") for line in teacher.markdown().splitlines()) == 2
+        for c in (one, two, teacher):
+            await c.close()
+
+    asyncio.run(scenario())
+
+
+def test_an_open_class_is_kept_apart_from_the_local_tutor_and_has_a_dashboard(tmp_path):
+    """Attack 7: in a --no-code class a student named "you" does not share the local
+    single-user's progress in the same database, and the instructor code opens the
+    dashboard (the code field is there for instructors)."""
+    from app.classroom import LOCAL_STUDENT
+
+    db = tmp_path / "progress.sqlite3"
+    store = ProgressStore(db)
+    local = store.student(*LOCAL_STUDENT)
+    store.record(local.token, "jacobian-2dof", "jacobian", True)
+    config = ClassConfig(store, None, TEACHER, ask_name=True)
+    server = TutorServer("127.0.0.1", 0, "jacobian-2dof", "planar2", config=config)
+    server.start()
+
+    async def scenario():
+        you = await join(server.port, "", "you")
+        await you.wait_for(
+            lambda c: re.search(r"\b0 of \d+ checks passed", c.markdown()) is not None, timeout=30
+        )
+        (session,) = server.students()
+        assert session.progress.student is not None
+        assert session.progress.student.token != local.token
+        teacher = await join(server.port, TEACHER, "")
+        await teacher.wait_for(lambda c: "| you |" in c.markdown(), timeout=15)
+        await you.close()
+        await teacher.close()
+
+    try:
+        asyncio.run(scenario())
+    finally:
+        server.stop()

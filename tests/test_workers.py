@@ -81,6 +81,8 @@ async def join(port: int, code: str, name: str) -> TutorClient:
         await client.set_value(c.label, code)  # type: ignore[arg-type]
     if name:
         await client.set_value("Your name", name)
+        if client.find_gui("PIN (4 to 8 digits)") is not None:  # chosen at first join
+            await client.set_value("PIN (4 to 8 digits)", "2468")
     await client.click("Join")
     return client
 

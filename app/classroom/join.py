@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import logging
+import math
 import sqlite3
 from collections.abc import Callable
 from typing import Any
@@ -10,9 +11,11 @@ from typing import Any
 import viser
 
 from app.classroom.config import ClassConfig, same_code
-from app.progress import ProgressStore, Student
+from app.progress import ProgressStore, Student, WrongPin
 
 log = logging.getLogger(__name__)
+
+PIN_LABEL = "PIN (4 to 8 digits)"
 
 
 class JoinForm:
@@ -31,19 +34,29 @@ class JoinForm:
         config: ClassConfig,
         on_student: Callable[[Student | None, str], None],
         on_instructor: Callable[[], None],
+        address: str | None = None,
     ) -> None:
         self.config = config
         self.joined = False
+        self.address = address  # where the connection comes from (set by the server)
         self._folder = gui.add_folder("Join the class", order=-1.0)
         with self._folder:
-            intro = "Type the class code your instructor gave you and your name."
-            if config.class_code is None:
+            if config.class_code is not None:
+                intro = "Type the class code your instructor gave you and your name."
+                code_label = "Class code"
+            else:
                 intro = "Type your name: your progress is kept under it."
+                code_label = "Instructor code (instructors only)"
+            if config.store is not None:
+                intro += " The first time, choose a PIN: you need it to come back."
             self.gui_intro = gui.add_markdown(intro)
             self.gui_code = (
-                gui.add_text("Class code", "") if config.class_code is not None else None
+                gui.add_text(code_label, "")
+                if config.class_code is not None or config.instructor_code is not None
+                else None
             )
             self.gui_name = gui.add_text("Your name", "")
+            self.gui_pin = gui.add_text(PIN_LABEL, "") if config.store is not None else None
             self.gui_join = gui.add_button("Join")
             self.gui_status = gui.add_markdown("")
         self._on_student, self._on_instructor = on_student, on_instructor
@@ -53,21 +66,44 @@ class JoinForm:
             self.submit()
 
     def submit(self) -> None:
-        """Check the code and name typed; join, open the dashboard, or say what is wrong."""
+        """Check the code, name and PIN typed; join, open the dashboard, or say what is
+        wrong. Wrong codes and PINs make the next try wait (per connection and address)."""
         if self.joined:
             return
-        typed = self.gui_code.value if self.gui_code is not None else ""
         cfg = self.config
+        keys = (("connection", id(self)), ("address", self.address))
+        wait = cfg.throttle.wait(*keys)
+        if wait > 0:  # not even checked: a wait cannot be used to guess
+            self.gui_status.content = (
+                f"✗ Too many wrong tries: wait {math.ceil(wait)} s, then press Join again."
+            )
+            return
+        typed = self.gui_code.value if self.gui_code is not None else ""
         if cfg.instructor_code is not None and same_code(typed, cfg.instructor_code):
+            cfg.throttle.succeeded(keys[0])
             self._close()
             self._on_instructor()
             return
         if cfg.class_code is not None and not same_code(typed, cfg.class_code):
+            cfg.throttle.failed(*keys)
             self.gui_status.content = "✗ That class code is not right: ask your instructor."
+            return
+        if cfg.class_code is None and isinstance(typed, str) and typed.strip():
+            cfg.throttle.failed(*keys)
+            self.gui_status.content = (
+                "✗ That instructor code is not right (students: leave it empty)."
+            )
             return
         try:
             name = ProgressStore.clean_name(self.gui_name.value)
-            student = cfg.store.student(name, cfg.class_key) if cfg.store is not None else None
+            pin = self.gui_pin.value if self.gui_pin is not None else None
+            student = (
+                cfg.store.student(name, cfg.class_key, pin=pin) if cfg.store is not None else None
+            )
+        except WrongPin as exc:
+            cfg.throttle.failed(*keys)
+            self.gui_status.content = f"✗ {exc}"
+            return
         except ValueError as exc:
             self.gui_status.content = f"✗ {exc}"
             return
@@ -75,6 +111,7 @@ class JoinForm:
             log.warning("join failed on the database: %s", exc)
             self.gui_status.content = "✗ The class database is busy: press Join again."
             return
+        cfg.throttle.succeeded(keys[0])
         self._close()
         self._on_student(student, name)
 

@@ -88,7 +88,7 @@ class ClassSync:
             student, lesson = s.progress.student, s.lesson
             if student is not None:
                 checks = len(lesson.check_names()) if lesson is not None else 0
-                here.append(Here(student.token, s.display_name, s.lesson_id, checks))
+                here.append(Here(student.token, s.display_name, s.lesson_id, checks, id(s)))
         t0 = time.perf_counter()
         commands = self.store.heartbeat(
             self.backend, self.class_key, here, self.last_command, now, STALE_AFTER
