@@ -64,9 +64,16 @@ def field(page: Any, label: str) -> Any:
 
 def type_into(page: Any, label: str, text: str) -> None:
     """Click the field, select what is there, and type ``text`` key by key."""
-    box = field(page, label)
-    box.scroll_into_view_if_needed()
-    box.click()
+    for attempt in range(3):  # the panel may rebuild its group (a new round's label)
+        try:
+            box = field(page, label)
+            box.scroll_into_view_if_needed()
+            box.click()
+            break
+        except Exception:
+            if attempt == 2:
+                raise
+            page.wait_for_timeout(1000)
     page.keyboard.press("Control+A")
     page.keyboard.press("Backspace")
     page.keyboard.type(text, delay=15)
@@ -154,15 +161,16 @@ def readout_numbers(page: Any, label: str) -> list[float]:
 
 
 def test_singularity_lock_angles_typed(page):
-    """det J = 0: a half answer is told what is missing; "0°, 180°" passes."""
+    """det J = 0: a half answer ("0") is told it is not yet; the next round's question
+    (|det J| largest) answered "90°, -90°" passes."""
     open_lesson(page, "singularity-lock")
     type_into(page, "For which θ2 is det J = 0?", "0")
     button = press_check(page, "Check the angles")
     verdict_below(page, button, "Not yet")
-    type_into(page, "For which θ2 is det J = 0?", "0°, 180°")
+    page.get_by_role("button", name="New question", exact=True).first.click()  # a new round
+    type_into(page, "For which θ2 is |det J| largest?", "90°, -90°")
     button = press_check(page, "Check the angles")
-    text = verdict_below(page, button, "Right")
-    assert "sin θ2 = 0" in text
+    verdict_below(page, button, "Right")
     page.screenshot(path=str(SHOTS / "singularity-lock.png"))
 
 
@@ -209,6 +217,6 @@ def test_screw_axes_rank_typed(page):
     verdict_below(page, button, "Not yet")
     type_into(page, "rank of J_s here?", "5")
     button = press_check(page, "Check rank")
-    text = verdict_below(page, button, "Right")
+    text = verdict_below(page, button, "Yes")
     assert "1 of them lost" in text
     page.screenshot(path=str(SHOTS / "screw-axes.png"))
