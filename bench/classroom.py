@@ -24,6 +24,9 @@ initial position, one drag end), the browser's own gizmo rate. Measured per K:
   send times; a frame with joint poses answers all of them, latency = now − oldest);
 - delivered pose updates per student per second (frames with joint poses; min / median);
 - students that received no update at all;
+- server CPU per delivered update (ms): the cost of one student's update, whatever the
+  machine's other jobs left the server (the capacity of a core at 15 updates/s each is
+  about 1000 / (15 × that) students);
 - server CPU (``cpu_times`` delta / wall, % of one core; with workers, summed over them)
   and RSS; the client processes' CPU (this machine has 2 cores: client load steals from
   the server).
@@ -451,6 +454,7 @@ class Row:
     rss: float = math.nan
     per_student: float = math.nan
     proxy_cpu: float = math.nan  # nginx (with --nginx)
+    ms_per_update: float = math.nan  # server CPU per delivered update (all students)
 
 
 def percentile(values: list[float], p: float) -> float:
@@ -586,6 +590,9 @@ def _measure(
     if mode == "drag":
         row.lat_p50, row.lat_p99 = 1e3 * percentile(latencies, 50), 1e3 * percentile(latencies, 99)
         row.ups_min, row.ups_median = min(updates), statistics.median(updates)
+        delivered = sum(updates)  # updates per second, the whole class
+        if delivered > 0:
+            row.ms_per_update = 1e3 * (cpu1 - cpu0) / (w1 - w0) / delivered
     print(f"  {row.label}: connected in {t_connect:.1f} s", file=sys.stderr, flush=True)
     return row
 
@@ -613,9 +620,10 @@ def table(rows: list[Row], args: argparse.Namespace) -> str:
 
     head = (
         "| case | students | p50 latency [ms] | p99 latency [ms] | updates/s min "
-        "| updates/s median | got none | server CPU [%] | server RSS [MiB] | MiB / student "
+        "| updates/s median | got none | server CPU [%] | CPU ms / update "
+        "| server RSS [MiB] | MiB / student "
         "| client CPU [%] | nginx CPU [%] "
-        "| other CPU [%] |\n|:--|:--|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|"
+        "| other CPU [%] |\n|:--|:--|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|"
     )
     served = f"`serve --workers {args.workers}`" if args.workers else "one process"
     if args.nginx:
@@ -633,7 +641,8 @@ def table(rows: list[Row], args: argparse.Namespace) -> str:
         got_none = f"{r.none}" + (f" ({r.dropped} dropped)" if r.dropped else "")
         lines.append(
             f"| {r.case} | {r.label} | {f(r.lat_p50)} | {f(r.lat_p99)} | {f(r.ups_min, 1)} "
-            f"| {f(r.ups_median, 1)} | {got_none} | {f(r.server_cpu)} | {f(r.rss)} "
+            f"| {f(r.ups_median, 1)} | {got_none} | {f(r.server_cpu)} "
+            f"| {f(r.ms_per_update, 2)} | {f(r.rss)} "
             f"| {f(r.per_student, 2)} | {f(r.client_cpu)} | {f(r.proxy_cpu)} "
             f"| {f(r.other_cpu)} |"
         )

@@ -2,8 +2,10 @@
 
 The smoke test starts ``python -m app serve --workers 2`` as an instructor would, lets
 students join until two of them are on different workers (the shared database's presence
-rows say which worker holds whom), then checks the instructor's dashboard lists both and
-"Send everyone to this lesson" moves both. No timing assertions.
+rows say which worker holds whom); one passes an exercise, leaves, and comes back until
+the kernel hands them to the other worker, where their progress is back; then the
+instructor's dashboard lists everyone and "Send everyone to this lesson" moves students of
+both workers. No timing assertions.
 """
 
 from __future__ import annotations
@@ -17,6 +19,7 @@ import time
 from pathlib import Path
 
 import pytest
+from test_classroom import pass_jacobian
 from wsclient import TutorClient
 
 from app.progress import ProgressStore
@@ -138,6 +141,24 @@ async def _class_over_two_workers(port: int, db: Path) -> None:
         assert len(set(worker_of.values())) == 2, f"every student on one worker: {worker_of}"
         a = next(iter(worker_of))
         b = next(n for n in worker_of if worker_of[n] != worker_of[a])
+
+        # Progress follows a student to the other worker (through the shared file).
+        await pass_jacobian(students[a])
+        first = worker_of[a]
+        for _ in range(16):
+            await students.pop(a).close()
+            while any(p.name == a for p in store.present(CODE, 0)):  # gone at the next beat
+                await asyncio.sleep(0.2)
+            students[a] = await join(port, CODE, a)
+            rows: list = []
+            while not rows:
+                await asyncio.sleep(0.2)
+                rows = [p for p in store.present(CODE, 0) if p.name == a]
+            if rows[0].backend != first:
+                break
+        assert rows[0].backend != first, "16 reconnections all reached the same worker"
+        worker_of[a] = rows[0].backend
+        await students[a].wait_for(lambda c: "1 of 3 checks passed" in c.markdown(), timeout=30)
 
         teacher = await join(port, TEACHER, "")
         every = set(worker_of)
