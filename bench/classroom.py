@@ -93,7 +93,7 @@ LABELS = {  # the Lesson dropdown's labels (mixed class)
 RATE = 20.0  # Hz: a browser sends gizmo drags at most every 50 ms
 RADIUS = 0.04  # m: the circle each student drags its target around
 PERIOD = 2.0  # s: one turn of the circle
-READY_TIMEOUT = 180.0
+READY_TIMEOUT = 600.0  # a starved server builds 100 students' lessons slowly
 LATEST = ROOT / "bench" / "classroom-latest.md"
 
 
@@ -678,7 +678,12 @@ def main() -> int:
     for case in cases:
         for k in [int(x) for x in args.ks.split(",") if x.strip()]:
             print(f"{case}: {k} students dragging…", file=sys.stderr, flush=True)
-            rows.append(run(case, k, "drag", args))
+            try:
+                rows.append(run(case, k, "drag", args))
+            except RuntimeError as exc:  # e.g. students not ready in time: say so, go on
+                print(f"{case}: {k} students: FAILED: {exc}", file=sys.stderr, flush=True)
+                rows.append(Row(case=case, label=f"{k} dragging (failed: {exc})", k=0))
+                continue
             print(table(rows[-1:], args).splitlines()[-1], file=sys.stderr, flush=True)
     if args.idle:
         print(f"{args.idle} students idle…", file=sys.stderr, flush=True)
