@@ -19,7 +19,7 @@ import time
 from pathlib import Path
 
 import pytest
-from test_classroom import pass_jacobian
+from test_classroom import ONE_PASSED, pass_jacobian
 from wsclient import TutorClient
 
 from app.progress import ProgressStore
@@ -142,8 +142,28 @@ async def _class_over_two_workers(port: int, db: Path) -> None:
         a = next(iter(worker_of))
         b = next(n for n in worker_of if worker_of[n] != worker_of[a])
 
-        # Progress follows a student to the other worker (through the shared file).
-        await pass_jacobian(students[a])
+        await pass_jacobian(students[a])  # on a's worker
+
+        teacher = await join(port, TEACHER, "")
+        every = set(worker_of)
+
+        def lists_everyone(c: TutorClient) -> bool:
+            text = c.markdown()
+            return "on 2 backends" in text and all(f"| {n} |" in text for n in every)
+
+        try:
+            await teacher.wait_for(lists_everyone, timeout=30)
+        except TimeoutError:
+            raise AssertionError(f"dashboard: {teacher.markdown()}\nworkers: {worker_of}") from None
+        await teacher.set_value("Lesson", GOTO)
+        await teacher.click("Send everyone to this lesson")
+        title = f"## {lesson_class(GOTO).title}"
+        for name in (a, b):
+            await students[name].wait_for(lambda c: title in c.markdown(), timeout=30)
+        await teacher.close()
+
+        # Progress follows a student to the other worker (through the shared file): a comes
+        # back (into the class's first lesson) until the kernel hands them to b's worker.
         first = worker_of[a]
         for _ in range(16):
             await students.pop(a).close()
@@ -157,23 +177,9 @@ async def _class_over_two_workers(port: int, db: Path) -> None:
             if rows[0].backend != first:
                 break
         assert rows[0].backend != first, "16 reconnections all reached the same worker"
-        worker_of[a] = rows[0].backend
-        await students[a].wait_for(lambda c: "1 of 3 checks passed" in c.markdown(), timeout=30)
-
-        teacher = await join(port, TEACHER, "")
-        every = set(worker_of)
-
-        def lists_everyone(c: TutorClient) -> bool:
-            text = c.markdown()
-            return "on 2 backends" in text and all(f"| {n} |" in text for n in every)
-
-        await teacher.wait_for(lists_everyone, timeout=30)
-        await teacher.set_value("Lesson", GOTO)
-        await teacher.click("Send everyone to this lesson")
-        title = f"## {lesson_class(GOTO).title}"
-        for name in (a, b):
-            await students[name].wait_for(lambda c: title in c.markdown(), timeout=30)
-        await teacher.close()
+        await students[a].wait_for(
+            lambda c: ONE_PASSED.search(c.markdown()) is not None, timeout=30
+        )
     finally:
         for client in students.values():
             await client.close()
