@@ -34,18 +34,22 @@ def render(
     backends: Sequence[str],
     read_timeout: str = "1h",
     template: str | None = None,
+    per_address: int = 16,
 ) -> str:
     """The nginx configuration for students at ``listen`` and these backend addresses."""
     if not backends:
         raise ValueError("at least one backend is needed")
     if not _TIMEOUT.match(read_timeout):
         raise ValueError(f"expected an nginx time such as 3600s or 1h, got {read_timeout!r}")
+    if not (isinstance(per_address, int) and 1 <= per_address <= 10_000):
+        raise ValueError(f"expected 1..10000 connections per address, got {per_address!r}")
     text = template if template is not None else TEMPLATE.read_text(encoding="utf-8")
     servers = "\n".join(f"        server {check_address(b)};" for b in backends)
     for key, value in (
         ("LISTEN", check_address(listen)),
         ("SERVERS", servers),
         ("READ_TIMEOUT", read_timeout),
+        ("PER_ADDRESS", str(per_address)),
     ):
         text = text.replace("{{" + key + "}}", value)
     left = re.findall(r"\{\{\w+\}\}", text)
@@ -65,10 +69,16 @@ def main(argv: Sequence[str] | None = None) -> int:
         help="a tutor backend (repeat for each)",
     )
     p.add_argument("--read-timeout", default="1h", help="idle websocket lifetime (nginx time)")
+    p.add_argument(
+        "--per-address",
+        type=int,
+        default=16,
+        help="connections one address may hold at once (default 16; raise it for a NAT)",
+    )
     p.add_argument("-o", "--output", help="write here instead of standard output")
     args = p.parse_args(argv)
     try:
-        text = render(args.listen, args.backend, args.read_timeout)
+        text = render(args.listen, args.backend, args.read_timeout, per_address=args.per_address)
     except ValueError as exc:
         print(f"render_nginx_conf: error: {exc}", file=sys.stderr)
         return 2

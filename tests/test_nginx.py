@@ -655,3 +655,48 @@ def test_two_processes_share_one_progress_database(tmp_path):
     finally:
         store.close()
     print(f"{len(writers)} processes x {n} attempts into one SQLite file: {elapsed:.2f} s")
+
+
+def test_one_address_cannot_fill_nginx_and_other_origins_are_refused(classroom):
+    """Issue 12, attack 8: 60 idle websockets from one address get at most the template's
+    per-address limit (the rest 503), so a student from another address still joins;
+    a websocket whose Origin is another site is refused (403), one from the class's own
+    page is not. The template sizes worker_connections for a class."""
+    nginx, _ = classroom
+    text = render_nginx_conf.render("127.0.0.1:8080", ["127.0.0.1:8101"])
+    limit = int(re.search(r"limit_conn per_address (\d+);", text)[1])  # type: ignore[index]
+    assert int(re.search(r"worker_connections (\d+);", text)[1]) >= 4096  # type: ignore[index]
+    url = f"ws://127.0.0.1:{nginx.port}"
+    protocol = [Subprotocol(f"viser-v{viser.__version__}")]
+
+    async def scenario() -> None:
+        opened, refused = [], 0
+        for _ in range(60):
+            try:
+                opened.append(
+                    await websockets.connect(
+                        url, subprotocols=protocol, open_timeout=10, local_addr=("127.0.0.40", 0)
+                    )
+                )
+            except websockets.exceptions.InvalidStatus as exc:
+                assert exc.response.status_code == 503
+                refused += 1
+        assert len(opened) <= limit and refused >= 60 - limit
+        client, _lesson = await land(SOURCES[0], nginx.port)  # another laptop joins
+        await client.close()
+        with pytest.raises(websockets.exceptions.InvalidStatus) as other_site:
+            await websockets.connect(
+                url, subprotocols=protocol, origin="http://203.0.113.9", local_addr=(SOURCES[1], 0)
+            )
+        assert other_site.value.response.status_code == 403
+        own = await websockets.connect(
+            url,
+            subprotocols=protocol,
+            origin=f"http://127.0.0.1:{nginx.port}",
+            local_addr=(SOURCES[2], 0),
+        )
+        await own.close()
+        for ws in opened:
+            await ws.close()
+
+    asyncio.run(scenario())
