@@ -142,7 +142,7 @@ def check_numbers(
         return bool(np.all(np.abs(a - b) <= atol + rtol * np.abs(b)))
 
     if near(g, e):
-        return Verdict("correct", "Right.", g)
+        return Verdict("correct", "", g)  # the caller says what it shows
     for m in mistakes:
         w = np.atleast_1d(np.asarray(m.value, dtype=float))
         if w.shape == e.shape and np.all(np.isfinite(w)) and not near(w, e) and near(g, w):
@@ -187,7 +187,7 @@ def check_direction(
         return Verdict("invalid", "The zero vector has no direction: type a nonzero vector.", g)
     angle = _angle_deg(g, e)
     if angle <= tol_deg:
-        return Verdict("correct", f"Right (within {angle:.1f}°).", g)
+        return Verdict("correct", f"Within {angle:.1f}° of the right direction.", g)
     for m in mistakes:
         w = np.atleast_1d(np.asarray(m.value, dtype=float))
         ok = w.shape == e.shape and float(np.linalg.norm(w)) > 0
@@ -225,7 +225,7 @@ def check_null_vector(
         )
     Jx = J @ g  # (m,)
     if float(np.linalg.norm(Jx)) <= rtol * float(np.linalg.norm(J, 2)) * size:
-        return Verdict("correct", f"Right: J·{vector_text(g)} = {vector_text(Jx)} ≈ 0.", g)
+        return Verdict("correct", f"J·{vector_text(g)} = {vector_text(Jx)} ≈ 0.", g)
     said = f"J·{vector_text(g)} = {vector_text(Jx)}, not 0"
     for m in mistakes:
         w = np.atleast_1d(np.asarray(m.value, dtype=float))

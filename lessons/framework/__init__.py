@@ -42,7 +42,7 @@ from lessons.framework.panel import (
     pad33,
     standard_panel,
 )
-from lessons.framework.predict import HIDDEN, Prediction
+from lessons.framework.predict import HIDDEN, Prediction, short
 from lessons.framework.view import (
     ArmView,
     Arrow,
@@ -105,5 +105,6 @@ __all__ = [
     "fmt_vector",
     "pad3",
     "pad33",
+    "short",
     "standard_panel",
 ]

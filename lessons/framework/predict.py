@@ -16,9 +16,15 @@ import numpy as np
 
 from lessons.exercises.predict import Verdict
 from lessons.framework.controls import Button, Control, TextField
+from lessons.framework.formatting import fmt_vector
 from lessons.types import Action, Setter
 
 HIDDEN = "hidden until you commit your prediction"
+
+
+def short(v: np.typing.ArrayLike) -> str:
+    """A revealed vector in a verdict: three significant digits, round-off shown as 0."""
+    return fmt_vector(np.round(np.asarray(v, dtype=float), 9), ".3g")
 
 
 @dataclass

@@ -31,6 +31,7 @@ from lessons.framework import (
     fmt_matrix,
     fmt_vector,
     pad3,
+    short,
 )
 from lessons.framework.controls import Button, Choice, Control, Slider, TextField, Toggle
 from lessons.framework.view import Arrow, Message, Overlay, Readout
@@ -218,10 +219,10 @@ switch on **Play**.
             self.qdot = np.radians(rates)
             self.playing, self.last_step = False, None
             text += (
-                f" J·θ̇ = {fmt_vector(v, '.3g')} m/s. The arm is now at θ = ({theta[0]:g}°, "
+                f" J·θ̇ = {short(v)} m/s. The arm is now at θ = ({theta[0]:g}°, "
                 f"{theta[1]:g}°) with those rates: the green and orange arrows show it."
             )
-        self.pass_check("predict_v", ok, text)
+        self.pass_check("predict_v", ok, text.strip())
 
     def animating(self) -> bool:
         return self.playing

@@ -22,7 +22,7 @@ import numpy as np
 from lessons.analysis import analyze
 from lessons.exercises import Mistake, check_numbers
 from lessons.expr import parse
-from lessons.framework import Lesson, Prediction, fmt, fmt_vector
+from lessons.framework import Lesson, Prediction, fmt, fmt_vector, short
 from lessons.framework.controls import Button, Choice, Control, TextField
 from lessons.framework.view import Arrow, Message, Overlay, Points, Polyline, Readout
 from lessons.types import Action, Array, Setter
@@ -239,7 +239,7 @@ Jacobian is J_s with its two 3-row blocks swapped. Compare the two tables.
     def screw_task(self) -> str:
         """``ω = (0, 1, 0), q = (0.392, 0.016, 0.514) m``."""
         w, q, _ = self.screw_case()
-        return f"ω = {fmt_vector(w, '.3g')}, q = {fmt_vector(q, '.3g')} m"
+        return f"ω = {short(w)}, q = {short(q)} m"
 
     def _check_screw(self) -> None:
         """The typed S_i against (ω; −ω × q); committing shows the tables at home."""
@@ -256,11 +256,11 @@ Jacobian is J_s with its two 3-row blocks swapped. Compare the two tables.
         if revealed:
             self.set_joints(self.robot.neutral())
             text += (
-                f" S_{self.screw_joint()} = {fmt_vector(S_i, '.3g')}: the arm is at home and the "
+                f" S_{self.screw_joint()} = {short(S_i)}: the arm is at home and the "
                 f"tables are shown; column {self.screw_joint()} of J_s is this S_i (within "
                 "the rounding of ω and q)."
             )
-        self.pass_check("screw", ok, text)
+        self.pass_check("screw", ok, text.strip())
 
     def _check_rank(self) -> None:
         a = analyze(self.robot.space_jacobian(self.q))

@@ -258,7 +258,7 @@ without moving the hand. Exercise: the largest stable Kp for Δt = {DT_EXERCISE:
                 f" e_(k+1) = (1 − Kp·Δt)·e_k = {factor:.3g}·e_k (simulated on this arm near "
                 f"the goal: |factor| = {measured:.3g}): {fate}. Kp and Δt are set: press Run."
             )
-        self.pass_check("step_factor", ok, text)
+        self.pass_check("step_factor", ok, text.strip())
 
     def _check_kp(self) -> None:
         """Check the typed Kp: right from 2 % below 2/Δt up to 2/Δt itself (the bound; any

@@ -228,7 +228,7 @@ and κ depend on the length unit: compare the readouts with v in m/s and in mm/s
                 "is now drawn (orange). ‖Jᵀf‖ = 1 on it: a force along u_min needs the least "
                 "torque. Move the arm and press Predict again."
             )
-        self.pass_check("force_axis", ok, text)
+        self.pass_check("force_axis", ok, text.strip())
 
     def _check_mu(self) -> None:
         mu = analyze(self.robot.task_jacobian(self.q)).manipulability

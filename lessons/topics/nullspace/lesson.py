@@ -30,6 +30,7 @@ from lessons.framework import (
     as_transform,
     fmt,
     fmt_vector,
+    short,
 )
 from lessons.framework.controls import Button, Choice, Control, Slider, TargetSpec, TextField
 from lessons.framework.view import Message, Overlay, Plot, Points, Polyline, Readout
@@ -269,10 +270,10 @@ N θ̇₀ = n (nᵀθ̇₀) with n = r1 × r2 / ‖r1 × r2‖, r1, r2 the rows 
         ok, text, revealed = self.null_prediction.commit(verdict)
         if revealed:
             text += (
-                f" n ∥ r1 × r2 = {fmt_vector(n, '.3g')}: J n = 0, so θ̇ = J⁺ν + s·n gives the "
+                f" n ∥ r1 × r2 = {short(n)}: J n = 0, so θ̇ = J⁺ν + s·n gives the "
                 "same tip velocity for every s — the null-space jog moves the arm along such an n."
             )
-        self.pass_check("null_direction", ok, text)
+        self.pass_check("null_direction", ok, text.strip())
 
     def set_target(self, T_world_target: ArrayLike) -> None:
         """Move the target: planar arms use its x, y; the Panda its full pose."""

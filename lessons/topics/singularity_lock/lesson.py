@@ -34,6 +34,7 @@ from lessons.framework import (
     fmt,
     fmt_vector,
     pad3,
+    short,
 )
 from lessons.framework.controls import Button, Choice, Control, Slider, TextField, Toggle
 from lessons.framework.view import Arrow, Image, Message, Overlay, Plot, Points, Polyline, Readout
@@ -223,7 +224,7 @@ around the arm are the workspace boundary: radius l1 + l2 (stretched) and |l1 �
                 " det J = l1 l2 sin θ2: the map beside the arm is now shown, its black lines "
                 "are det J = 0 (θ2 = 0 and ±180°, for every θ1)."
             )
-        self.pass_check("det_zero", ok, text)
+        self.pass_check("det_zero", ok, text.strip())
 
     def rate_case(self) -> tuple[float, float]:
         """This round's pose ``(θ1, θ2)`` in degrees (θ1 = 0)."""
@@ -263,7 +264,7 @@ around the arm are the workspace boundary: radius l1 + l2 (stretched) and |l1 �
                                                         RATE_V)))  # fmt: skip
             now = float(np.linalg.norm(qdot))
             text += (
-                f" θ̇ = {fmt_vector(qdot, '.3g')} rad/s, ‖θ̇‖ = {now:.3g}; at θ2 = 90° the same v "
+                f" θ̇ = {short(qdot)} rad/s, ‖θ̇‖ = {now:.3g}; at θ2 = 90° the same v "
                 f"needs {base:.3g} rad/s. det J = l1 l2 sin θ2 = {det:.3g} divides: as det J "
                 "→ 0 the rates grow like 1/sin θ2. The arm is at that pose now; try a New "
                 "numbers round closer to θ2 = 0."
@@ -271,7 +272,7 @@ around the arm are the workspace boundary: radius l1 + l2 (stretched) and |l1 �
             self._clear()
             super().set_joints(q)
             self.direction, self.speed, self.qdot = "+x", float(RATE_V[0]), qdot
-        self.pass_check("rates", ok, text)
+        self.pass_check("rates", ok, text.strip())
 
     def lost_theta1(self) -> float:
         """This round's θ1 (deg) of the lost-direction question."""
@@ -309,7 +310,7 @@ around the arm are the workspace boundary: radius l1 + l2 (stretched) and |l1 �
         if revealed:
             radial = np.array([math.cos(t1), math.sin(t1)])
             text += (
-                f" Both times it is along the arm, ±{fmt_vector(radial, '.3g')}: the arm is now "
+                f" Both times it is along the arm, ±{short(radial)}: the arm is now "
                 "stretched with u_min (red, lost) and u_max (green, still possible) drawn."
             )
             q = np.array([t1, 0.0])
@@ -317,7 +318,7 @@ around the arm are the workspace boundary: radius l1 + l2 (stretched) and |l1 �
             super().set_joints(q)
             a = analyze(planar2.jacobian(q, self.l1, self.l2))
             self.stop = Stop("predicted", a.U[:, -1].copy(), a.U[:, 0].copy())
-        self.pass_check("lost", ok, text)
+        self.pass_check("lost", ok, text.strip())
 
     def set_joints(self, q: Any) -> None:
         super().set_joints(q)

@@ -200,7 +200,7 @@ least 30 cm inside, ending within 1 cm. Too little λ is too fast; too much is t
                 f"there is 1/(2λ) = {1 / (2 * lam):.3g}, so ‖θ̇‖ ≤ ‖ν‖/(2λ). λ is set to "
                 f"{lam:g}: the gain plot shows the peak."
             )
-        self.pass_check("dls_peak", ok, feedback)
+        self.pass_check("dls_peak", ok, feedback.strip())
 
     def set_target(self, T_world_target: ArrayLike) -> None:
         """Move the target (only its x, y count); up to 3× the reach from the base."""
