@@ -62,6 +62,27 @@ def test_two_servers_share_one_port_and_a_taken_port_is_refused():
         plain.close()
 
 
+def test_serve_workers_on_a_taken_port_is_a_clear_error():
+    plain = socket.socket()
+    plain.bind(("127.0.0.1", 0))
+    plain.listen()
+    try:
+        port = str(plain.getsockname()[1])
+        out = subprocess.run(
+            [sys.executable, "-m", "app", "serve", "--workers", "2"]
+            + ["--host", "127.0.0.1", "--port", port],
+            cwd=ROOT,
+            capture_output=True,
+            text=True,
+            timeout=60,
+        )
+    finally:
+        plain.close()
+    assert out.returncode == 2, out.stdout + out.stderr
+    assert f"cannot serve on 127.0.0.1:{port}" in out.stderr
+    assert "Traceback" not in out.stderr
+
+
 def test_workers_flag_is_checked():
     for argv, message in (
         (["--workers", "2"], "--workers is for serve"),
