@@ -189,7 +189,38 @@ def minimum_norm(lesson: Any) -> None:
     lesson.press("check_residual")
 
 
+def error_amplification(lesson: Any) -> None:
+    s = lesson.current_analysis().singular_values
+    lesson.set_control("predict_error", f"{s[0]:.6f}/{s[-1]:.6f}")  # κ·ε with ε = 1 %
+    lesson.press("check_error")
+    choose(lesson, "predict_direction", "along u_min")  # J⁻¹ amplifies it by 1/σ_min
+    lesson.press("check_direction")
+
+
+def joint_velocity_limits(lesson: Any) -> None:
+    from lessons.control import pinv_rates
+    from lessons.topics.joint_velocity_limits.limits import scale_factor
+
+    qdot = pinv_rates(lesson.robot.task_jacobian(lesson.q), lesson.nu())
+    lesson.set_control("predict_scale", f"{scale_factor(qdot, lesson.limits()):.6f}")
+    lesson.press("check_scale")
+    choose(lesson, "predict_course", "clip each joint")
+    lesson.press("check_course")
+
+
+def trajectory_tracking(lesson: Any) -> None:
+    from lessons.topics.trajectory_tracking.predictions import FEEDFORWARD_OPTIONS
+
+    lesson.set_control("predict_lag", "0.3*2*pi/4/sqrt(25 + (2*pi/4)^2)")  # r ω / √(k² + ω²)
+    lesson.press("check_lag")
+    choose(lesson, "predict_ff", FEEDFORWARD_OPTIONS[1])
+    lesson.press("check_ff")
+
+
 STUDENT: dict[str, Callable[[Any], None]] = {
+    "error-amplification": error_amplification,
+    "joint-velocity-limits": joint_velocity_limits,
+    "trajectory-tracking": trajectory_tracking,
     "jacobian-2dof": jacobian_2dof,
     "singularity-lock": singularity_lock,
     "velocity-control": velocity_control,
@@ -205,11 +236,13 @@ SCRIPTED = [(i, r) for i, r in PAIRS if i in STUDENT]
 
 
 def test_every_lesson_of_the_issue_has_a_script():
-    """The lessons of issue 9 are all scripted (a lesson added later is covered by the
+    """Every lesson offered on 2026-12-16 is scripted (a lesson added later is covered by the
     "none is free" tests below; give it a script here)."""
     ids = {i for i, _ in PAIRS}
     for lesson_id in ("jacobian-2dof", "singularity-lock", "velocity-control", "nullspace",
-                      "manipulability", "task-space-control", "screw-axes"):  # fmt: skip
+                      "manipulability", "task-space-control", "screw-axes", "minimum-norm",
+                      "error-amplification", "joint-velocity-limits",
+                      "trajectory-tracking"):  # fmt: skip
         assert lesson_id in ids and lesson_id in STUDENT
 
 
