@@ -37,6 +37,7 @@ _MODULES: dict[str, str] = {
     "joint-velocity-limits": "lessons.topics.joint_velocity_limits",
     "manipulability": "lessons.topics.manipulability",
     "error-amplification": "lessons.topics.error_amplification",
+    "statics": "lessons.topics.statics",
     "task-space-control": "lessons.topics.task_space_control",
     "trajectory-tracking": "lessons.topics.trajectory_tracking",
     "screw-axes": "lessons.topics.screw_axes",

@@ -123,3 +123,19 @@ def test_trajectory_tracking_predictions(page):
     page.get_by_role("button", name="Check", exact=True).click()
     page.get_by_text("e^(−Kp t)").first.wait_for(timeout=30_000)
     assert screenshot(page, "trajectory-tracking").stat().st_size > 20_000
+
+
+def test_statics_predictions(page):
+    """statics: J·F typed for τ is diagnosed and τ = Jᵀ F then shown; stretched, "along the
+    arm" passes and the zero-torque direction is drawn."""
+    open_lesson(page, "statics")
+    assert "(8.98, -0.234) N·m" not in page.inner_text("body")
+    body = submit(page, "predict τ = (τ1, τ2)", "-8.0, -0.23", "That is J·F")
+    assert "(8.98, -0.234) N·m" in body
+    page.get_by_role("button", name="stretch the arm (singular)").click()
+    page.get_by_text("Stretched (singular)").first.wait_for(timeout=30_000)
+    page.get_by_role("combobox").last.click()
+    page.get_by_role("option", name="along the arm", exact=True).click()
+    page.get_by_role("button", name="Check the direction").click()
+    page.get_by_text("tension or compression").first.wait_for(timeout=30_000)
+    assert screenshot(page, "statics").stat().st_size > 20_000

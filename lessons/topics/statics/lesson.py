@@ -1,0 +1,197 @@
+r"""Lesson ``statics``: τ = Jᵀ F, the force ellipse as the dual of the velocity ellipse, and
+the singular direction in which the arm holds a load with no torque (Modern Robotics §5.4).
+
+The 2-link arm pushes with a force F at its hand (to hold a load); the joint torques are
+:math:`\tau = J^T F` (:mod:`.duality`). The orange force ellipse :math:`\{F : \lVert J^T
+F\rVert \le 1\}` is drawn over the blue velocity ellipse: each long where the other is
+short. Stretched, a force along the arm needs no torque at all.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Callable, Mapping
+
+import numpy as np
+
+from lessons.analysis import ellipse_points
+from lessons.exercises.predict import vector_text
+from lessons.framework import (
+    Array,
+    Arrow,
+    Button,
+    Choice,
+    Control,
+    Lesson,
+    Message,
+    Overlay,
+    Polyline,
+    Readout,
+    Slider,
+    TextField,
+    Toggle,
+    fmt,
+)
+from lessons.topics.statics.duality import force_ellipse_axes, joint_torques, zero_torque_direction
+from lessons.topics.statics.predictions import ZERO_OPTIONS, check_torques, diagnose_zero
+from lessons.types import Action, Setter
+
+FORCE_DRAW = 0.03  # m drawn per N (the force arrow)
+ELLIPSE_DRAW = 0.4  # m drawn per N of the force ellipse (forces from unit torques)
+ELLIPSE_CAP = 4.0  # N: a singular direction's axis is drawn this long
+ORANGE, RED, GREEN = (0.95, 0.55, 0.1), (0.85, 0.2, 0.2), (0.1, 0.6, 0.2)
+
+
+class Statics(Lesson):
+    """τ = Jᵀ F at the current posture; the force ellipse; the zero-torque direction."""
+
+    id = "statics"
+    title = "Statics: τ = Jᵀ F"
+    goal = "Find the joint torques that hold a force at the hand, and the force that needs none."
+    robots = ("planar2",)
+    prerequisites = ("manipulability",)
+    hand = True  # drag the hand to pose the arm: J, τ and the ellipses follow
+    text = r"""
+To hold a load the hand pushes with a force **F** (red arrow: its direction and size are
+sliders; straight up holds a weight). By virtual work, τᵀθ̇ = Fᵀv for every θ̇ with
+v = Jθ̇, so the torques are **τ = Jᵀ F**: the same Jacobian, transposed. Each τᵢ is column
+i of J (the hand's velocity from joint i alone) dotted with F; for F straight up, τᵢ is
+the force times the horizontal distance from joint i to the hand.
+
+The **force ellipse** (orange) holds the forces that torques of size ‖τ‖ ≤ 1 N·m can
+make: semi-axes uᵢ/σᵢ, the velocity ellipse's (blue, σᵢuᵢ) turned inside out. Fold or
+stretch the arm: where the hand moves fast it pushes weakly, and the other way round.
+
+**Predict, then verify.** From J and F in the panel, predict τ (two numbers, N·m) before
+the tutor shows it. Then **stretch the arm**: which force direction needs no torque?
+"""
+
+    def __init__(self, robot: str | None = None, clock: Callable[[], float] = time.monotonic):
+        super().__init__(robot, clock)
+        self.f_angle, self.f_size = 90.0, 10.0
+        self.show_ellipse = True
+        self.tau_answer, self.zero_answer = "", ZERO_OPTIONS[0]
+        self.revealed_at: tuple[float, ...] | None = None
+
+    # -- declarations ---------------------------------------------------------------------
+    def controls(self) -> tuple[Control, ...]:
+        """F, the stretch button, the ellipse toggle and the two predictions."""
+        return (
+            Slider("f_angle", "F direction", -180.0, 180.0, 1.0, self.f_angle, "deg", group="F"),
+            Slider("f_size", "‖F‖", 0.0, 20.0, 0.5, self.f_size, "N", group="F"),
+            Button("stretch", "stretch the arm (singular)", group="F"),
+            Toggle("ellipse", "force ellipse", self.show_ellipse, group="F"),
+            TextField(
+                "predict_tau", "predict τ = (τ1, τ2)", self.tau_answer, "in N·m", group="exercises"
+            ),  # fmt: skip
+            Button("check_tau", "Check τ", group="exercises", check="predict_tau"),
+            Choice(
+                "predict_zero",
+                "stretched: which F needs no torque?",
+                ZERO_OPTIONS,
+                self.zero_answer,
+                group="exercises",
+            ),  # fmt: skip
+            Button("check_zero", "Check the direction", group="exercises", check="predict_zero"),
+        )
+
+    def setters(self) -> Mapping[str, Setter]:
+        """Settings and answers are stored; the Check buttons judge."""
+        return {
+            "f_angle": self.assign("f_angle"),
+            "f_size": self.assign("f_size"),
+            "ellipse": self.assign("show_ellipse"),
+            "predict_tau": self.assign("tau_answer"),
+            "predict_zero": self.assign("zero_answer"),
+        }
+
+    def actions(self) -> Mapping[str, Action]:
+        """Stretch, and the two Check buttons."""
+        return {
+            "stretch": lambda: self.set_joints([self.q[0], 0.0]),
+            "check_tau": self._check_tau,
+            "check_zero": self._check_zero,
+        }
+
+    def check_names(self) -> tuple[tuple[str, str], ...]:
+        """The two predictions."""
+        return (
+            ("predict_tau", "predicted τ = Jᵀ F"),
+            ("predict_zero", "predicted the force that needs no torque"),
+        )
+
+    # -- the math -------------------------------------------------------------------------
+    def force(self) -> Array:
+        """F (2,) in N, world axes."""
+        a = math.radians(self.f_angle)
+        return self.f_size * np.array([math.cos(a), math.sin(a)])
+
+    def jacobian(self) -> Array:
+        """J (2, 2): the hand's (vx, vy) rows."""
+        return self.robot.task_jacobian(self.q)
+
+    def settings(self) -> tuple[float, ...]:
+        """What τ depends on."""
+        return (*self.q.tolist(), self.f_angle, self.f_size)
+
+    # -- the predictions ------------------------------------------------------------------
+    def _check_tau(self) -> None:
+        if self.revealed_at == self.settings():
+            self.pass_check("predict_tau", False, "τ is already shown for this posture and F: "
+                            "move the arm or change F, then predict again.")  # fmt: skip
+            return
+        verdict = check_torques(self.tau_answer, self.jacobian(), self.force())
+        if verdict.status != "invalid":
+            self.revealed_at = self.settings()
+        self.pass_check("predict_tau", verdict.correct, verdict.message)
+
+    def _check_zero(self) -> None:
+        self.pass_check("predict_zero", *diagnose_zero(self.zero_answer))
+
+    # -- output ---------------------------------------------------------------------------
+    def overlays(self) -> tuple[Overlay, ...]:
+        """F at the hand, the force ellipse, and (singular) the zero-torque direction."""
+        tip = self.robot.task_point(self.q)
+        J = self.jacobian()
+        out: list[Overlay] = [
+            Arrow("force", tip, FORCE_DRAW * np.array([*self.force(), 0.0]), RED, "F")
+        ]
+        if self.show_ellipse:
+            axes = ELLIPSE_DRAW * force_ellipse_axes(J, ELLIPSE_CAP)
+            out.append(Polyline("force_ellipse", ellipse_points(axes, tip), ORANGE, 3.0))
+        u = zero_torque_direction(J)
+        if u is not None and self.passed.get("predict_zero"):
+            out.append(Arrow("zero_torque", tip, 0.5 * np.array([*u, 0.0]), GREEN, "τ = 0"))
+        return tuple(out)
+
+    def readouts(self) -> tuple[Readout, ...]:
+        """J and F (to predict from); once predicted, τ and the power balance."""
+        J, F = self.jacobian(), self.force()
+        rows = "; ".join(", ".join(f"{x:.3f}" for x in row) for row in J)
+        out = [
+            Readout("J", "J (rows vx; vy)", float(np.abs(J).max()), f"[{rows}]"),
+            Readout("F", "F", self.f_size, f"{vector_text(F)} N"),
+        ]
+        if self.revealed_at == self.settings():
+            tau = joint_torques(J, F)
+            out.append(Readout("tau", "τ = Jᵀ F", float(np.linalg.norm(tau)),
+                               f"{vector_text(tau)} N·m"))  # fmt: skip
+        a = self.current_analysis()
+        inv = ", ".join(fmt(1 / s) if s > a.tol else "∞" for s in a.singular_values)
+        out.append(Readout("force_axes", "force ellipse semi-axes 1/σᵢ", float(a.rank),
+                           f"{inv} N per N·m"))  # fmt: skip
+        return tuple(out)
+
+    def current_messages(self) -> tuple[Message, ...]:
+        """Singular: predict the free direction first."""
+        if self.current_analysis().rank < 2:
+            text = (
+                "Stretched (singular): σmin = 0, so one axis of the force ellipse is "
+                "infinite. Which direction of F needs no torque?"
+            )
+            return (Message("info", text),)
+        return ()
+
+
+LESSON = Statics

@@ -1,0 +1,63 @@
+"""Verdicts on the two predictions of ``statics``, diagnosing the usual mistakes."""
+
+from __future__ import annotations
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+from lessons.exercises.predict import Mistake, Verdict, check_numbers, vector_text
+
+ATOL = 0.02  # N·m
+ZERO_OPTIONS = (
+    "(choose one)",
+    "along the arm",
+    "across the arm",
+    "none: every force needs some torque",
+    "every direction",
+)
+_ZERO_FEEDBACK = (
+    "Pick an answer first.",
+    "Stretched, both columns of J are across the arm, so Jᵀ F takes only F's component "
+    "across it: a force along the arm gives τ = Jᵀ F = 0. The links carry it in tension or "
+    "compression, like a rope or a pillar. Verify: point F along the arm (the readout of τ "
+    "drops to 0).",
+    "No: across the arm every joint has a lever arm (l1 + l2, then l2): that is the direction "
+    "that needs the most torque. Verify: point F across the arm.",
+    "Not at a singularity: there Jᵀ has a null space, the lost direction u_min, and a force "
+    "along it needs no torque. Verify: point F along the stretched arm.",
+    "No: Jᵀ still has rank 1 stretched; only one direction is free.",
+)
+
+
+def check_torques(text: str, J: ArrayLike, F: ArrayLike) -> Verdict:
+    """Typed τ (2 numbers) against Jᵀ F; usual mistakes J F (no transpose), −Jᵀ F (the
+    torque of the load instead of the push), and swapped joints."""
+    J, F = np.asarray(J, dtype=float), np.asarray(F, dtype=float)
+    tau = J.T @ F
+    mistakes = [
+        Mistake(J @ F, "That is J·F: torques come from Jᵀ (τ = Jᵀ F), the dual of v = Jθ̇."),
+        Mistake(
+            -tau,
+            "The sign: τ = Jᵀ F is what the motors apply to push with F on the "
+            "load; −Jᵀ F is what the load does to the arm.",
+        ),  # fmt: skip
+        Mistake(
+            tau[::-1],
+            "The joints are swapped: τ1 is the first row of Jᵀ F (column 1 of J dotted with F).",
+        ),  # fmt: skip
+    ]
+    verdict = check_numbers(text, tau, atol=ATOL, mistakes=mistakes)
+    if verdict.correct:
+        return Verdict(
+            "correct",
+            f"τ = Jᵀ F = {vector_text(tau)} N·m: each τᵢ is column i of J (the hand's "
+            "velocity from joint i) dotted with F, the power balance τᵀθ̇ = Fᵀv.",
+            verdict.given,
+        )
+    return verdict
+
+
+def diagnose_zero(answer: str) -> tuple[bool, str]:
+    """The chosen option against "along the arm" (an unknown option is refused earlier)."""
+    i = ZERO_OPTIONS.index(answer)
+    return i == 1, _ZERO_FEEDBACK[i]
