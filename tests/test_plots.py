@@ -155,3 +155,28 @@ def test_spatial_ellipsoids_are_drawn_at_a_scale_that_never_hides_the_robot():
         texts = [x.text for x in lesson.view().readouts]
         assert any(f"drawn as {s:g} m" in t for t in texts), texts
         assert np.max(np.linalg.norm(ellipsoid.axes, axis=0)) < reach
+
+
+# -- numbers (lessons/framework/formatting.py) --------------------------------------------
+
+
+def test_round_off_is_zero_and_zero_has_no_sign():
+    """1e-16 noise and -0.0001 at three decimals are shown as 0.000, never -0.000."""
+    from lessons.framework.formatting import fmt, fmt_matrix, fmt_vector
+
+    assert fmt(2.2e-16) == fmt(-4.6e-17) == fmt(-0.0) == "0.000"
+    assert fmt(-0.0004) == "-4.00e-04"  # a real small value keeps its sign
+    assert fmt(-0.00001, digits=2) == "-1.0e-05"
+    assert fmt(-1e-13) == "0.000"
+    assert fmt_vector([1e-17, -0.0, 0.5]) == "(0.000, 0.000, 0.500)"
+    assert "-0.000" not in fmt_matrix([[-1e-17, -0.00004], [1.0, -2.0]])
+
+
+@settings(max_examples=200, deadline=None)
+@given(st.floats(allow_nan=False, allow_infinity=False, min_value=-1e9, max_value=1e9))
+def test_fmt_never_shows_a_negative_zero(x):
+    """Whatever the value, the text is never a minus sign followed by zeros only."""
+    from lessons.framework.formatting import fmt
+
+    text = fmt(x)
+    assert not (text.startswith("-") and set(text[1:].split("e")[0]) <= set("0."))

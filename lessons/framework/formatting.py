@@ -12,22 +12,32 @@ import math
 import numpy as np
 from numpy.typing import ArrayLike
 
+ZERO = 1e-12  # below this magnitude a computed value is round-off: it is shown as 0
 
-def fmt(value: float, digits: int = 3) -> str:
-    """A number for a person: ``∞`` for inf, fixed or scientific as fits."""
+
+def fmt(value: float, digits: int = 3, zero: float = ZERO) -> str:
+    """A number for a person: ``∞`` for inf, fixed or scientific as fits.
+
+    Tolerance-aware: a magnitude below ``zero`` (round-off such as 2.2e-16) is written as
+    ``0.000``, and a value that rounds to zero never shows a minus sign (no ``-0.000``).
+    """
     if math.isinf(value):
         return "∞"
     if math.isnan(value):
         return "—"
+    if abs(value) < zero:
+        value = 0.0
     if value != 0 and (abs(value) < 10 ** (-digits) or abs(value) >= 1e5):
         return f"{value:.{digits - 1}e}"
-    return f"{value:.{digits}f}"
+    text = f"{value:.{digits}f}"
+    return text[1:] if text.startswith("-") and set(text[1:]) <= set("0.") else text
 
 
 def fmt_number(value: float, spec: str | None = None) -> str:
     """One entry of a vector or matrix: :func:`fmt`, or ``format(value, spec)`` (e.g.
     ``"+.2f"``); a value that rounds to zero is written without a minus sign."""
     x = float(value) + 0.0  # -0.0 -> 0.0
+    x = 0.0 if abs(x) < ZERO else x  # round-off is 0
     text = fmt(x) if spec is None else format(x, spec)
     if text.startswith("-") and set(text[1:].split("e")[0]) <= set("0."):
         text = ("+" if "+" in (spec or "") else "") + text[1:]
