@@ -91,10 +91,12 @@ class OverlayDrawer:
         size: A length scale of the robot (metres), for arrow heads and flat ellipsoids.
     """
 
-    def __init__(self, scene: viser.SceneApi, size: float) -> None:
+    def __init__(self, scene: viser.SceneApi, size: float, planar: bool = False) -> None:
         self.scene = scene
         self.size = size
+        self.planar = planar
         self.drawn: dict[str, _Drawn] = {}
+        self._label_at: dict[str, np.ndarray] = {}
         self._sphere = _shared_sphere()
         self._draw_fns: dict[type, Callable[[str, Any], None]] = {
             Arrow: self.draw_arrow,
@@ -104,8 +106,32 @@ class OverlayDrawer:
             Image: self.draw_image,
         }
 
+    def label_positions(self, overlays: Sequence[Overlay]) -> dict[str, np.ndarray]:
+        """Where each arrow's label goes: at its tip, unless an earlier label sits within
+        ``size / 15`` of it; then it is stacked above that one (world +y for a planar scene,
+        +z otherwise), so no two labels are drawn over each other (J·θ̇ and the measured v
+        coincide by design)."""
+        up = np.array([0.0, 1.0, 0.0]) if self.planar else np.array([0.0, 0.0, 1.0])
+        step, near = self.size / 18, self.size / 15
+        placed: list[np.ndarray] = []
+        out: dict[str, np.ndarray] = {}
+        for overlay in overlays:
+            if not isinstance(overlay, Arrow) or not overlay.label:
+                continue
+            points = sanitize.arrow(overlay.origin, overlay.vector)
+            if points is None:
+                continue
+            tip = np.asarray(points[0, 1], dtype=np.float64)
+            spot = tip.copy()
+            while any(float(np.linalg.norm(spot - p)) < near for p in placed):
+                spot = spot + step * up
+            placed.append(spot)
+            out[node_name(overlay.name)] = spot.astype(np.float32)
+        return out
+
     def draw(self, overlays: Sequence[Overlay]) -> None:
         """Make the client's overlays match ``overlays`` (add, update, hide, remove)."""
+        self._label_at = self.label_positions(overlays)
         seen: set[str] = set()
         for overlay in overlays:
             draw_fn = self._draw_fns.get(type(overlay))
@@ -159,7 +185,7 @@ class OverlayDrawer:
             if drawn.label is not None:
                 drawn.label.visible = False
             return
-        tip = points[0, 1]
+        tip = self._label_at.get(path, points[0, 1])
         if drawn.label is None:
             drawn.label = self.scene.add_label(path + "/label", text, position=tip)
             drawn.sent.update(label_text=text, label_tip=tip)

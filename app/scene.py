@@ -179,7 +179,7 @@ class SceneRenderer:
         self.size = robot_size(self.robot)
         self.arm = ArmDrawer(scene, self.robot, robot_root(robot_name))
         self.ghosts: dict[str, tuple[tuple, ArmDrawer]] = {}  # name -> (look, drawer)
-        self.overlays = OverlayDrawer(scene, self.size)
+        self.overlays = OverlayDrawer(scene, self.size, self.robot.planar)
         self.target = TargetGizmo(scene, target_spec, on_target, self.size) if target_spec else None
 
     def draw(self, view: View, target_pending: bool = False) -> None:

@@ -180,3 +180,21 @@ def test_fmt_never_shows_a_negative_zero(x):
 
     text = fmt(x)
     assert not (text.startswith("-") and set(text[1:].split("e")[0]) <= set("0."))
+
+
+# -- labels (app/overlays.py) --------------------------------------------------------------
+
+
+def test_labels_at_the_same_tip_are_stacked_not_drawn_over_each_other():
+    """J·θ̇ and the measured v coincide: their labels are placed apart; every pair of
+    labels of a lesson's arrows is at least size/15 apart."""
+    from app.overlays import OverlayDrawer
+
+    drawer = OverlayDrawer(None, 1.8, True)  # label placement needs no scene
+    lesson = create("jacobian-2dof")
+    spots = drawer.label_positions(lesson.view().overlays)
+    assert len(spots) >= 3
+    pts = list(spots.values())
+    for i in range(len(pts)):
+        for j in range(i):
+            assert np.linalg.norm(pts[i] - pts[j]) >= 1.8 / 15 - 1e-9
