@@ -33,7 +33,8 @@ from typing import NamedTuple
 
 from app.names import clean_name, csv_cell
 
-BUSY_TIMEOUT = 5.0  # seconds a statement waits for another process's lock, then fails
+BUSY_TIMEOUT = 5.0  # seconds a write waits for another process's lock, then fails
+READ_TIMEOUT = 0.25  # seconds a query waits (queries run on students' workers)
 JOURNAL_MODE = "TRUNCATE"  # a rollback journal: no -wal/-shm files (see ProgressStore)
 RETRY_FIRST, RETRY_MAX = 0.05, 2.0  # the writer's back-off between two tries, seconds
 LAG_NOTICE = 2.0  # seconds an attempt waits before its student hears that saving lags
@@ -194,9 +195,15 @@ class ProgressStore:
 
     @contextlib.contextmanager
     def _read(self) -> Iterator[sqlite3.Connection]:
-        """This thread's connection, for a query."""
+        """This thread's connection, for a query: it waits at most :data:`READ_TIMEOUT`
+        for a lock (a reader on a student's worker gives up quickly; callers degrade)."""
         with self._lock:
-            yield self._connection()
+            db = self._connection()
+            db.execute(f"PRAGMA busy_timeout = {int(READ_TIMEOUT * 1000)}")
+            try:
+                yield db
+            finally:
+                db.execute(f"PRAGMA busy_timeout = {int(self.timeout * 1000)}")
 
     def submit(self, attempt: Attempt) -> None:
         """Queue an attempt for the writer thread (returns at once)."""

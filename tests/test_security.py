@@ -410,8 +410,10 @@ def test_a_locked_database_loses_no_pass_and_freezes_no_one(tmp_path):
     async def scenario():
         ada = await join(server.port, CODE, "Ada")
         bob = await join(server.port, CODE, "Bob")
+        teacher = await join(server.port, TEACHER, "")
         await bob.wait_for(has_lesson, timeout=30)
         await ada.wait_for(has_lesson, timeout=30)
+        await teacher.wait_for(lambda c: "| Bob |" in c.markdown(), timeout=15)
         locker.execute("BEGIN EXCLUSIVE")  # every other connection now waits, then fails
         try:
             from test_classroom import pass_jacobian
@@ -424,6 +426,8 @@ def test_a_locked_database_loses_no_pass_and_freezes_no_one(tmp_path):
             )
             await _alive(bob, 34.0)
             assert not _raw_errors(ada) and not _raw_errors(bob)
+            await teacher.wait_for(lambda c: "database is busy" in c.markdown(), timeout=15)
+            assert "Error" not in teacher.markdown()
         finally:
             locker.rollback()
         await ada.wait_for(
@@ -435,6 +439,7 @@ def test_a_locked_database_loses_no_pass_and_freezes_no_one(tmp_path):
         await again.wait_for(one_passed, timeout=30)
         await again.close()
         await bob.close()
+        await teacher.close()
 
     try:
         asyncio.run(scenario())

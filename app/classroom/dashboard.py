@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import logging
+import sqlite3
 import time
 from collections.abc import Callable, Sequence
 from typing import Any
@@ -13,6 +15,9 @@ from app.progress import Present
 from app.registry import Registry
 
 DASHBOARD_REFRESH = 2.0  # seconds between refreshes of the instructor's table
+BUSY = "The class database is busy (another process holds it)."
+
+log = logging.getLogger(__name__)
 
 
 class Dashboard:
@@ -54,7 +59,12 @@ class Dashboard:
             if self.config.store is None:
                 self.gui_status.content = "Progress is not stored (no database)."
                 return
-            csv_text = self.config.store.export_csv(self.config.class_key)
+            try:
+                csv_text = self.config.store.export_csv(self.config.class_key)
+            except sqlite3.Error as exc:
+                log.warning("export failed: %s", exc)
+                self.gui_status.content = BUSY + " Press Export again in a moment."
+                return
             stamp = time.strftime("%Y%m%d-%H%M")
             self.client.send_file_download(f"progress-{stamp}.csv", csv_text.encode())
             self.gui_status.content = "Progress exported."
@@ -62,6 +72,13 @@ class Dashboard:
     def send(self, lesson_id: str) -> None:
         """Send every student of the class to a lesson: through the database to every
         backend (this one included), or directly to this process's students (no store)."""
+        try:
+            self._send(lesson_id)
+        except sqlite3.Error as exc:
+            log.warning("send failed: %s", exc)
+            self.gui_status.content = BUSY + " Press Send again in a moment."
+
+    def _send(self, lesson_id: str) -> None:
         sync = self.config.sync
         if sync is not None:
             sync.send(lesson_id)
@@ -118,7 +135,14 @@ class Dashboard:
         """Refresh the table; run again in :data:`DASHBOARD_REFRESH` seconds."""
         if self.closed:
             return None
-        text = self.table()
+        try:
+            text = self.table()
+        except sqlite3.Error as exc:  # locked by another process: keep the last table
+            log.warning("dashboard refresh failed: %s", exc)
+            self.gui_status.content = BUSY + " The table refreshes when it answers."
+            return now + DASHBOARD_REFRESH
+        if self.gui_status.content.startswith(BUSY):
+            self.gui_status.content = ""
         if text != self.gui_table.content:
             self.gui_table.content = text
         return now + DASHBOARD_REFRESH
