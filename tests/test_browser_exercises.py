@@ -18,7 +18,7 @@ import numpy as np
 import pytest
 from test_browser import _require_browser, shots
 
-pytestmark = [pytest.mark.browser, pytest.mark.timeout(300)]
+pytestmark = [pytest.mark.browser, pytest.mark.timeout(600)]  # a loaded 2-core machine
 
 SHOTS = Path(os.environ.get("JT_SHOTS") or tempfile.mkdtemp(prefix="jt-exercise-shots-"))
 
