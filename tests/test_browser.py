@@ -9,6 +9,7 @@ from __future__ import annotations
 import importlib.util
 import io
 import os
+import time
 from pathlib import Path
 
 import numpy as np
@@ -77,10 +78,15 @@ def canvas_rgb(page) -> np.ndarray:
     return np.asarray(Image.open(io.BytesIO(png)).convert("RGB"), dtype=np.int16)
 
 
+TRIAD_PX = 90  # viser's axes triad in the canvas' bottom-left corner
+
+
 def link_pixels(rgb: np.ndarray) -> np.ndarray:
     """(k, 2) pixel coordinates (x, y) of the planar arm's orange links."""
     r, g, b = rgb[..., 0], rgb[..., 1], rgb[..., 2]
     mask = (r > 170) & (g > 90) & (g < 185) & (b < 120) & (r - b > 90)
+    h = mask.shape[0]
+    mask[h - TRIAD_PX :, :TRIAD_PX] = False  # the axes triad's yellow centre is "orange" too
     ys, xs = np.nonzero(mask)
     return np.stack([xs, ys], axis=1)
 
@@ -151,14 +157,19 @@ def test_a_longer_link_is_drawn_longer(page):
     ]
     assert len(lengths) == 2, "no l1, l2 sliders (0.2 … 1.5 m)"
     l1 = lengths[0]
+    # Earlier tests on this shared page leave q1 at ±180° (the arm half out of the frame).
+    page.get_by_role("button", name="Reset").first.click()
     before = link_pixels(canvas_rgb(page))
     l1.focus()
     l1.press("End")
     longer = link_pixels(canvas_rgb(page))
     for _ in range(10):
         l1.press("ArrowLeft")
-    back = link_pixels(canvas_rgb(page))
     assert l1.get_attribute("aria-valuenow") == "1"
+    deadline = time.monotonic() + 30  # the last key's redraw may still be on its way
+    back = link_pixels(canvas_rgb(page))
+    while abs(len(back) - len(before)) >= 0.05 * len(before) and time.monotonic() < deadline:
+        back = link_pixels(canvas_rgb(page))
     assert len(longer) > 1.2 * len(before), (len(before), len(longer))
     span = lambda px: float(np.ptp(px[:, 0]) + np.ptp(px[:, 1]))  # noqa: E731
     assert span(longer) > span(before) + 20, "the drawn arm did not get longer"
