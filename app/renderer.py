@@ -8,6 +8,7 @@ one; diffing lives in the parts (:mod:`app.gui`, :mod:`app.scene`).
 from __future__ import annotations
 
 import math
+import time
 from collections.abc import Collection, Hashable
 from typing import Any, Protocol
 
@@ -26,6 +27,8 @@ from app.scene import SceneRenderer
 from lessons.catalog import PathStep
 from lessons.framework import Lesson
 from lessons.framework.view import View
+
+REMOVE_DELAY = 0.05  # s: about three browser frames between the last update and a removal
 
 
 class ClientLike(Protocol):
@@ -157,8 +160,15 @@ class Renderer:
             return self.panel.flush(now, skip_joints=pending_joints(pending))
 
     def remove(self) -> None:
-        """Remove this lesson's GUI and scene nodes from the client."""
+        """Remove this lesson's GUI and scene nodes from the client.
+
+        Updates already queued for them are sent first, and the removals a few frames later:
+        viser's browser client applies updates at the end of a frame but removals at once,
+        so an update and a removal of one element in the same frame log "Tried to update
+        non-existent component" (DESIGN.md)."""
         self._frame = None
+        self.client.flush()
+        time.sleep(REMOVE_DELAY)
         with self.client.atomic():
             self.scene.remove()
             self.panel.remove()
