@@ -38,6 +38,7 @@ _MODULES: dict[str, str] = {
     "manipulability": "lessons.topics.manipulability",
     "error-amplification": "lessons.topics.error_amplification",
     "statics": "lessons.topics.statics",
+    "manipulability-measures": "lessons.topics.manipulability_measures",
     "task-space-control": "lessons.topics.task_space_control",
     "trajectory-tracking": "lessons.topics.trajectory_tracking",
     "screw-axes": "lessons.topics.screw_axes",

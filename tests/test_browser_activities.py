@@ -139,3 +139,18 @@ def test_statics_predictions(page):
     page.get_by_role("button", name="Check the direction").click()
     page.get_by_text("tension or compression").first.wait_for(timeout=30_000)
     assert screenshot(page, "statics").stat().st_size > 20_000
+
+
+def test_manipulability_measures_predictions(page):
+    """manipulability-measures (UR5): μ2 typed for μ1 is diagnosed and the measures then
+    shown; the seed's sentence judged wrong passes."""
+    open_lesson(page, "manipulability-measures")
+    assert "μ2 = 5.874" not in page.inner_text("body")
+    body = submit(page, "predict μ1 (linear)", "(0.722/0.298)^2", "That is μ2")
+    assert "μ2 = 5.874" in body
+    page.get_by_role("combobox").last.click()
+    option = "wrong: σᵢ belongs to a combination of joints, vᵢ"
+    page.get_by_role("option", name=option, exact=True).click()
+    page.get_by_role("button", name="Check", exact=True).click()
+    page.get_by_text("Σ σᵢ uᵢ vᵢᵀ").first.wait_for(timeout=30_000)
+    assert screenshot(page, "manipulability-measures").stat().st_size > 20_000

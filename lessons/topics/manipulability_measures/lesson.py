@@ -1,0 +1,174 @@
+r"""Lesson ``manipulability-measures``: μ1, μ2, μ3 and the linear vs angular ellipsoids of a
+spatial arm (Modern Robotics §5.4), and the seed's sentence about singular values, corrected.
+
+The 6×n Jacobian mixes m/s and rad/s, so it is split: J_v (the hand's linear velocity) and
+J_ω (its angular velocity), each with its own ellipsoid and its own three measures
+(:mod:`.measures`).
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable, Mapping
+
+import numpy as np
+
+from lessons.framework import (
+    Button,
+    Choice,
+    Control,
+    Ellipsoid,
+    Lesson,
+    Overlay,
+    Readout,
+    TextField,
+    fmt,
+)
+from lessons.topics.manipulability_measures.measures import (
+    ellipsoid_axes,
+    measures,
+    split,
+    weakest_combination,
+)
+from lessons.topics.manipulability_measures.predictions import (
+    SENTENCE,
+    SENTENCE_OPTIONS,
+    diagnose_mu1,
+    diagnose_sentence,
+)
+from lessons.topics.typed_number import read_number
+from lessons.types import Action, Setter
+
+SHOW = ("linear (J_v, m/s)", "angular (J_ω, rad/s)", "both")
+LINEAR_DRAW, ANGULAR_DRAW = 0.25, 0.1  # m drawn per m/s, per rad/s
+BLUE, PURPLE = (0.2, 0.5, 0.9), (0.6, 0.3, 0.8)
+
+
+class ManipulabilityMeasures(Lesson):
+    """μ1, μ2, μ3 of J_v J_vᵀ and J_ω J_ωᵀ; v_min as a combination of joints."""
+
+    id = "manipulability-measures"
+    title = "μ1, μ2, μ3: linear and angular"
+    goal = "Read three manipulability measures off two ellipsoids, and see what σᵢ belongs to."
+    robots = ("ur5", "panda")
+    prerequisites = ("manipulability",)
+    panel_shows = ("rank",)  # the lesson shows σ, μ and κ per part itself
+    hand = True  # drag the hand to pose the arm: both ellipsoids follow
+    text = rf"""
+A spatial arm's J (6×n) stacks the hand's linear velocity rows J_v (m/s) over its angular
+velocity rows J_ω (rad/s). One ellipsoid for both would mix units, so there are two: the
+**linear** one (blue, {LINEAR_DRAW:g} m per m/s) and the **angular** one (purple,
+{ANGULAR_DRAW:g} m per rad/s), each {{Jθ̇ : ‖θ̇‖ ≤ 1}} for its part.
+
+Modern Robotics measures each with A = J Jᵀ and its eigenvalues λᵢ = σᵢ²:
+**μ1 = √(λmax/λmin)** and **μ2 = λmax/λmin** (1 when the ellipsoid is a ball, large when
+long and thin), and **μ3 = √det A** (proportional to its volume). Drag the hand, or bend
+the elbow and wrist: the two ellipsoids change differently.
+
+**Predict, then verify.** From σ of J_v in the panel, predict μ1 of the linear ellipsoid.
+Then judge the syllabus's sentence: {SENTENCE}
+"""
+
+    def __init__(self, robot: str | None = None, clock: Callable[[], float] = time.monotonic):
+        super().__init__(robot, clock)
+        self.show = SHOW[2]
+        self.mu1_answer, self.sentence_answer = "", SENTENCE_OPTIONS[0]
+        self.revealed_at: tuple[float, ...] | None = None
+
+    # -- declarations ---------------------------------------------------------------------
+    def controls(self) -> tuple[Control, ...]:
+        """Which ellipsoid to show, and the two predictions."""
+        return (
+            Choice("show", "ellipsoid", SHOW, self.show, group="ellipsoids"),
+            TextField(
+                "predict_mu1",
+                "predict μ1 (linear)",
+                self.mu1_answer,
+                "a number ≥ 1",
+                group="exercises",
+            ),  # fmt: skip
+            Button("check_mu1", "Check μ1", group="exercises", check="predict_mu1"),
+            Choice(
+                "predict_sentence",
+                "the sentence is…",
+                SENTENCE_OPTIONS,
+                self.sentence_answer,
+                group="exercises",
+            ),  # fmt: skip
+            Button("check_sentence", "Check", group="exercises", check="predict_sentence"),
+        )
+
+    def setters(self) -> Mapping[str, Setter]:
+        """Stored; the Check buttons judge."""
+        return {
+            "show": self.assign("show"),
+            "predict_mu1": self.assign("mu1_answer"),
+            "predict_sentence": self.assign("sentence_answer"),
+        }
+
+    def actions(self) -> Mapping[str, Action]:
+        """The two Check buttons."""
+        return {"check_mu1": self._check_mu1, "check_sentence": self._check_sentence}
+
+    def check_names(self) -> tuple[tuple[str, str], ...]:
+        """The two predictions."""
+        return (
+            ("predict_mu1", "predicted μ1 of the linear ellipsoid"),
+            ("predict_sentence", "corrected the sentence about singular values"),
+        )
+
+    # -- the predictions ------------------------------------------------------------------
+    def _check_mu1(self) -> None:
+        key = tuple(self.q.tolist())
+        if self.revealed_at == key:
+            self.pass_check("predict_mu1", False, "μ1 is already shown for this posture: move "
+                            "the arm and predict again.")  # fmt: skip
+            return
+        s = measures(split(self.robot.jacobian(self.q))[0]).sigma
+        if s[-1] < 1e-9:
+            self.pass_check("predict_mu1", False, "J_v is singular here (μ1 = ∞): move off it.")
+            return
+        value = self.read_answer("predict_mu1", lambda: read_number(self.mu1_answer), "")
+        if value is None:
+            return
+        self.revealed_at = key
+        self.pass_check("predict_mu1", *diagnose_mu1(value, float(s[0]), float(s[-1])))
+
+    def _check_sentence(self) -> None:
+        self.pass_check("predict_sentence", *diagnose_sentence(self.sentence_answer))
+
+    # -- output ---------------------------------------------------------------------------
+    def overlays(self) -> tuple[Overlay, ...]:
+        """The chosen ellipsoid(s) at the hand."""
+        J_v, J_w = split(self.robot.jacobian(self.q))
+        p = self.robot.task_point(self.q)
+        out: list[Overlay] = []
+        if self.show != SHOW[1]:
+            out.append(Ellipsoid("linear", p, LINEAR_DRAW * ellipsoid_axes(J_v), BLUE, 0.4))
+        if self.show != SHOW[0]:
+            out.append(Ellipsoid("angular", p, ANGULAR_DRAW * ellipsoid_axes(J_w), PURPLE, 0.4))
+        return tuple(out)
+
+    def readouts(self) -> tuple[Readout, ...]:
+        """σ of each part; once predicted, μ1, μ2, μ3 of each; v_min of J_v."""
+        parts = dict(zip(("linear", "angular"), split(self.robot.jacobian(self.q)), strict=True))
+        out = []
+        for name, J_part in parts.items():
+            m = measures(J_part)
+            unit = "m/s" if name == "linear" else "rad/s"
+            label = f"σ of J_{'v' if name == 'linear' else 'ω'}"
+            text = ", ".join(fmt(x) for x in m.sigma) + f" {unit}"
+            out.append(Readout(f"sigma_{name}", label, float(m.sigma[-1]), text))
+        if self.revealed_at == tuple(self.q.tolist()):
+            for name, J_part in parts.items():
+                m = measures(J_part)
+                text = f"μ1 = {fmt(m.mu1)}, μ2 = {fmt(m.mu2)}, μ3 = {fmt(m.mu3)}"
+                out.append(Readout(f"mu_{name}", f"measures, {name}", m.mu1, text))
+        s_min, v_min = weakest_combination(parts["linear"])
+        moving = int(np.sum(np.abs(v_min) > 0.1))
+        text = ", ".join(f"{x:+.2f}" for x in v_min) + f" ({moving} joints move)"
+        out.append(Readout("v_min", "v_min of J_v (the weakest joint motion)", s_min, text))
+        return tuple(out)
+
+
+LESSON = ManipulabilityMeasures
