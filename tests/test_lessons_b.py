@@ -473,6 +473,7 @@ def test_singular_posture_rank_and_highlight(robot: str, dependent: set[int]) ->
     """The singular-posture button drops rank J_s below 6 (UR5 wrist q5 = 0, Panda elbow) and
     reddens the axes that became dependent (UR5: 4 and 6; Panda: 2, 4 and 6)."""
     lesson = make("screw-axes", robot)
+    lesson.restore_passed("rank")  # the rank readout shows once the rank was found
     assert readout(lesson.view(), "rank_sel").value == 6
     lesson.press("singular")
     view = lesson.view()
@@ -497,6 +498,7 @@ def test_singular_posture_rank_and_highlight(robot: str, dependent: set[int]) ->
 def test_planar3_stretched_rank() -> None:
     """Planar3 stretched: J_s (6×3) has rank 2 and the body view has the same rank."""
     lesson = make("screw-axes", "planar3")
+    lesson.restore_passed("rank")  # the rank readout shows once the rank was found
     lesson.press("singular")
     assert readout(lesson.view(), "rank_sel").value == 2
     lesson.set_control("frame", FRAMES[1])

@@ -354,3 +354,20 @@ def test_planar3_probe_reaches_v1_and_v2_as_the_text_says() -> None:
     planar2 = make("manipulability", "planar2")
     planar2.set_control("phi", 30.0)
     assert np.allclose(planar2.probe(), [np.cos(np.radians(30)), np.sin(np.radians(30))])
+
+
+@pytest.mark.parametrize("robot", ["ur5", "panda", "planar3"])
+def test_the_rank_readouts_do_not_answer_the_rank_exercise(robot: str) -> None:
+    """The live panel showed "rank J_s 5 of 6" (and "rank J") beside the question "rank of
+    J_s here?": the answer could be read off. They appear once the rank is found."""
+    from lessons.analysis import analyze
+
+    lesson = make("screw-axes", robot)
+    lesson.press("singular")
+    names = {r.name for r in lesson.view().readouts}
+    assert "rank" not in names and "rank_sel" not in names, names
+    assert "sigma" in names or "sigma_min_sel" in names  # σ stay: counting them is the way
+    lesson.set_control("rank_answer", str(analyze(lesson.robot.space_jacobian(lesson.q)).rank))
+    lesson.press("check_rank")
+    names = {r.name for r in lesson.view().readouts}
+    assert "rank_sel" in names

@@ -347,13 +347,24 @@ Jacobian is J_s with its two 3-row blocks swapped. Compare the two tables.
         J_pin = self.robot.jacobian(self.q)  # (6, n), [v; ω] at p_ee, world axes
         v_ee = J_s[3:] + np.cross(J_s[:3].T, T[:3, 3]).T  # v_s + ω × p_ee, (3, n)
         lwa = float(np.abs(J_pin - np.vstack([v_ee, J_s[:3]])).max())
+        rank = (  # the rank exercise's answer: shown once the student has found it
+            (Readout("rank_sel", f"rank {sym}", float(a.rank), f"{a.rank} of {min(J.shape)}"),)
+            if self.passed.get("rank")
+            else ()
+        )
         return (
-            Readout("rank_sel", f"rank {sym}", float(a.rank), f"{a.rank} of {min(J.shape)}"),
+            *rank,
             Readout("sigma_min_sel", f"σ_min({sym})", sigma_min, fmt(sigma_min)),
             Readout("v_min", "v_min (weakest joint combination)", 0.0, fmt_vector(v_min, "+.2f")),
             Readout("ad_check", "max |Ad_T J_b − J_s|", ad, f"{ad:.1e}"),
             Readout("lwa_check", "max |J_pin − [v_s + ω×p_ee; ω]|", lwa, f"{lwa:.1e}"),
         )
+
+    def introduced_quantities(self) -> tuple[str, ...]:
+        """The panel's rank readout would answer the rank exercise: it joins the panel once
+        the student has found the rank (σ stay: counting those above the tolerance is how)."""
+        shown = super().introduced_quantities()
+        return tuple(x for x in shown if x != "rank" or self.passed.get("rank"))
 
     def current_messages(self) -> tuple[Message, ...]:
         """The two Jacobian tables (MR's [ω; v], pinocchio's [v; ω])."""
