@@ -42,6 +42,7 @@ _MODULES: dict[str, str] = {
     "task-space-control": "lessons.topics.task_space_control",
     "trajectory-tracking": "lessons.topics.trajectory_tracking",
     "screw-axes": "lessons.topics.screw_axes",
+    "analytic-vs-geometric": "lessons.topics.analytic_vs_geometric",
 }
 
 

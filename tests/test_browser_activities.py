@@ -154,3 +154,20 @@ def test_manipulability_measures_predictions(page):
     page.get_by_role("button", name="Check", exact=True).click()
     page.get_by_text("Σ σᵢ uᵢ vᵢᵀ").first.wait_for(timeout=30_000)
     assert screenshot(page, "manipulability-measures").stat().st_size > 20_000
+
+
+def test_analytic_vs_geometric_prediction(page):
+    """analytic-vs-geometric (UR5): "zero" for the loop integral is diagnosed and the loop's
+    numbers then shown; gimbal lock passes."""
+    open_lesson(page, "analytic-vs-geometric")
+    assert "δ²·(ω_a × ω_b)" not in page.inner_text("body").split("Predict, then verify")[-1]
+    page.get_by_role("combobox").nth(2).click()
+    page.get_by_role("option", name="zero: the arm is back where it started", exact=True).click()
+    page.get_by_role("button", name="Check the loop").click()
+    page.get_by_text("is not: about δ²").first.wait_for(timeout=30_000)
+    page.get_by_text("change of (r, p, y) round the loop").first.wait_for(timeout=30_000)
+    page.get_by_role("combobox").last.click()
+    page.get_by_role("option", name="at pitch ±90°, whatever the arm does", exact=True).click()
+    page.get_by_role("button", name="Check", exact=True).click()
+    page.get_by_text("a singularity of the angles").first.wait_for(timeout=30_000)
+    assert screenshot(page, "analytic-vs-geometric").stat().st_size > 20_000

@@ -1,0 +1,192 @@
+r"""Lesson ``analytic-vs-geometric``: a closed loop in joint space shows that the ω rows of
+the geometric Jacobian are not the derivative of any orientation angles.
+
+Seed 000 defines J = ∂f/∂θ "for position and orientation": for the orientation that holds
+only for the *analytic* Jacobian of some angle set, J_a = E⁻¹J_ω; the geometric J_ω (what
+every other lesson uses) is not the derivative of anything (:mod:`.angles`).
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Callable, Mapping
+
+import numpy as np
+
+from lessons.framework import (
+    Arrow,
+    Button,
+    Choice,
+    Control,
+    Lesson,
+    Message,
+    Overlay,
+    Readout,
+    Slider,
+)
+from lessons.topics.analytic_vs_geometric.angles import (
+    analytic_jacobian,
+    angular_jacobian,
+    curl,
+    loop_integral,
+    rate_map,
+    rpy,
+)
+from lessons.topics.analytic_vs_geometric.predictions import (
+    LOCK_OPTIONS,
+    LOOP_OPTIONS,
+    diagnose_lock,
+    diagnose_loop,
+)
+from lessons.types import Action, Setter
+
+ORANGE, PURPLE = (0.95, 0.55, 0.1), (0.6, 0.3, 0.8)
+
+
+class AnalyticVsGeometric(Lesson):
+    """∮ J_ω dθ ≠ 0 round a closed joint loop; J_a = E⁻¹J_ω and gimbal lock."""
+
+    id = "analytic-vs-geometric"
+    title = "Geometric vs analytic Jacobian"
+    goal = "See why the ω rows of J are not the derivative of any angles, and what J_a is."
+    robots = ("ur5", "panda")
+    panel_shows = ("rank",)
+    hand = True  # drag the hand to pose the arm: the loop starts there
+    text = r"""
+For position, J_v = ∂p/∂θ. For orientation, the rows J_ω give the angular velocity
+ω = J_ω θ̇, and it is tempting to read them as the derivative of "the orientation angles".
+They are not, for any angles.
+
+**Do.** Pick two joints a and b and a loop size δ: the loop turns joint a by +δ, then b by
++δ, then a by −δ, then b by −δ. The arm ends exactly where it started, and so do its
+roll-pitch-yaw angles. Integrate J_ω dθ along the way, as you would integrate the
+derivative of an angle: the result is **not** zero but about δ²·(ω_a × ω_b) (the readouts,
+once you predict). No function α(θ) can have J_ω as its Jacobian, since ∮ dα = 0.
+
+Real angles have the **analytic Jacobian** J_a = ∂(r, p, y)/∂θ = E⁻¹J_ω, with ω = E·(ṙ, ṗ,
+ẏ) and det E = cos p. Check the "curl" readouts: zero for J_a, ω_a × ω_b for J_ω.
+
+**Predict, then verify.** What is ∮ J_ω dθ round the loop? Where does J_a blow up?
+"""
+
+    def __init__(self, robot: str | None = None, clock: Callable[[], float] = time.monotonic):
+        super().__init__(robot, clock)
+        self.joint_a, self.joint_b, self.delta = 1.0, 2.0, 10.0
+        self.loop_answer, self.lock_answer = LOOP_OPTIONS[0], LOCK_OPTIONS[0]
+        self.revealed = False
+
+    # -- declarations ---------------------------------------------------------------------
+    def controls(self) -> tuple[Control, ...]:
+        """The two joints and the loop size, and the two predictions."""
+        n = float(self.robot.nq)
+        return (
+            Slider("joint_a", "joint a", 1.0, n, 1.0, self.joint_a, group="loop"),
+            Slider("joint_b", "joint b", 1.0, n, 1.0, self.joint_b, group="loop"),
+            Slider("delta", "loop size δ", 1.0, 30.0, 1.0, self.delta, "deg", group="loop"),
+            Choice(
+                "predict_loop",
+                "∮ J_ω dθ round the loop is…",
+                LOOP_OPTIONS,
+                self.loop_answer,
+                group="exercises",
+            ),  # fmt: skip
+            Button("check_loop", "Check the loop", group="exercises", check="predict_loop"),
+            Choice(
+                "predict_lock",
+                "J_a = E⁻¹J_ω blows up…",
+                LOCK_OPTIONS,
+                self.lock_answer,
+                group="exercises",
+            ),  # fmt: skip
+            Button("check_lock", "Check", group="exercises", check="predict_lock"),
+        )
+
+    def setters(self) -> Mapping[str, Setter]:
+        """Stored; the Check buttons judge."""
+        return {
+            "joint_a": self.assign("joint_a"),
+            "joint_b": self.assign("joint_b"),
+            "delta": self.assign("delta"),
+            "predict_loop": self.assign("loop_answer"),
+            "predict_lock": self.assign("lock_answer"),
+        }
+
+    def actions(self) -> Mapping[str, Action]:
+        """The two Check buttons."""
+        return {"check_loop": self._check_loop, "check_lock": self._check_lock}
+
+    def check_names(self) -> tuple[tuple[str, str], ...]:
+        """The two predictions."""
+        return (
+            ("predict_loop", "predicted ∮ J_ω dθ round a closed loop"),
+            ("predict_lock", "predicted where the analytic Jacobian blows up"),
+        )
+
+    def _check_loop(self) -> None:
+        ok, msg = diagnose_loop(self.loop_answer)
+        if self.loop_answer != LOOP_OPTIONS[0]:
+            self.revealed = True
+        self.pass_check("predict_loop", ok, msg)
+
+    def _check_lock(self) -> None:
+        self.pass_check("predict_lock", *diagnose_lock(self.lock_answer))
+
+    # -- the math -------------------------------------------------------------------------
+    def joints(self) -> tuple[int, int]:
+        """(a, b), 0-based."""
+        return int(round(self.joint_a)) - 1, int(round(self.joint_b)) - 1
+
+    # -- output ---------------------------------------------------------------------------
+    def overlays(self) -> tuple[Overlay, ...]:
+        """ω_a and ω_b (unit joint axes) at the hand."""
+        a, b = self.joints()
+        J_w = angular_jacobian(self.robot, self.q)
+        p = self.robot.task_point(self.q)
+        return (
+            Arrow("omega_a", p, 0.2 * J_w[:, a], ORANGE, "ω_a"),
+            Arrow("omega_b", p, 0.2 * J_w[:, b], PURPLE, "ω_b"),
+        )
+
+    def readouts(self) -> tuple[Readout, ...]:
+        """The hand's (r, p, y) and det E; once predicted, the loop and the two curls."""
+        angles = rpy(self.robot, self.q)
+        det_e = float(np.linalg.det(rate_map(angles)))
+        deg = ", ".join(f"{round(math.degrees(x), 1) + 0.0:.1f}" for x in angles)  # no -0.0
+        out = [
+            Readout("rpy", "(roll, pitch, yaw)", float(angles[1]), f"({deg})°"),
+            Readout("det_e", "det E = cos(pitch)", det_e, f"{det_e:.3f}"),
+        ]
+        a, b = self.joints()
+        if not self.revealed or a == b:
+            return tuple(out)
+        d = math.radians(self.delta)
+        J_w = angular_jacobian(self.robot, self.q)
+        loop = loop_integral(self.robot, self.q, a, b, d)
+        guess = d * d * np.cross(J_w[:, a], J_w[:, b])
+        lo, hi = min(a, b), max(a, b)
+        c_w = curl(angular_jacobian, self.robot, self.q, lo, hi)
+        out += [
+            Readout("loop", "∮ J_ω dθ", float(np.linalg.norm(loop)), _vec(loop) + " rad"),
+            Readout("guess", "δ²·(ω_a × ω_b)", float(np.linalg.norm(guess)), _vec(guess) + " rad"),
+            Readout("rpy_change", "change of (r, p, y) round the loop", 0.0, "0 (same θ)"),
+            Readout("curl_w", "curl of J_ω (joints a<b)", float(np.linalg.norm(c_w)), _vec(c_w)),
+        ]
+        if abs(det_e) > 1e-3:
+            c_a = curl(analytic_jacobian, self.robot, self.q, lo, hi)
+            out.append(Readout("curl_a", "curl of J_a", float(np.linalg.norm(c_a)), _vec(c_a)))
+        return tuple(out)
+
+    def current_messages(self) -> tuple[Message, ...]:
+        """Two different joints are needed for a loop."""
+        a, b = self.joints()
+        if a == b:
+            return (Message("warning", "Pick two different joints a and b for the loop."),)
+        return ()
+
+
+def _vec(v: np.ndarray) -> str:
+    return "(" + ", ".join(f"{x:+.4f}" for x in v) + ")"
+
+
+LESSON = AnalyticVsGeometric
