@@ -157,7 +157,9 @@ def nan_walk(lesson_id: str, robot: str, steps: int = 40) -> None:
             T = np.array(lesson.target(), dtype=float)
             if lesson.robot.planar:  # the link lengths may have changed since
                 reach = sum(lesson.robot.link_lengths)
-            T[:3, 3] = rng.uniform(-1.5 * reach, 1.5 * reach, 3) * ([1, 1, 0] if spec.planar else 1)
+            p = rng.uniform(-1.5 * reach, 1.5 * reach, 3) * ([1, 1, 0] if spec.planar else 1)
+            # a valid target lies within 1.5 reaches of the base (a corner of the cube does not)
+            T[:3, 3] = p * min(1.0, 1.5 * reach / max(float(np.linalg.norm(p)), 1e-12))
             lesson.set_target(T)
         lesson.tick(1 / 30)
         assert_finite(lesson.view())
