@@ -19,7 +19,7 @@ import numpy as np
 import pytest
 from lesson_checks import make
 from test_browser import _require_browser, shots
-from test_browser_exercises import open_lesson, press_check, type_into, verdict_below
+from test_browser_exercises import open_lesson, type_into, verdict_below
 
 from lessons.analysis import analyze
 from lessons.catalog import Registry
@@ -51,6 +51,16 @@ def page(server):
 def label(lesson_id: str, name: str) -> str:
     """The label of control ``name`` of a fresh ``lesson_id`` (what the page shows)."""
     return next(c.label for c in make(lesson_id).controls() if c.name == name)
+
+
+def press_check(page: Any, name: str) -> Any:
+    """Click the exercise's Check button, first scrolled to the middle of the panel so the
+    verdict that appears below it is in view; return its locator."""
+    button = page.get_by_role("button", name=name, exact=True).first
+    button.evaluate("b => b.scrollIntoView({block: 'center'})")
+    page.wait_for_timeout(200)
+    button.click()
+    return button
 
 
 def predict(page: Any, lesson_id: str, name: str, text: str, check: str, expect: str) -> str:
@@ -103,6 +113,13 @@ def test_walk_the_path_and_predict_in_every_lesson(page):
     assert "largest" in text
     text = predict(page, here, "rates", "0, -0.125", "Check θ̇", "Right")
     assert "1/sin θ2" in text
+    lost = make(here)  # the lost direction: along the arm, typed in both fields
+    t1 = np.radians(lost.lost_theta1())
+    along = f"{np.cos(t1):.4f}, {np.sin(t1):.4f}"
+    for name in ("lost_stretched", "lost_folded"):
+        type_into(page, label(here, name), along)
+    text = verdict_below(page, press_check(page, "Check both directions"), "Right")
+    assert "along the arm" in text
     page.screenshot(path=str(SHOTS / "singularity-lock-predict.png"))
     here = walk_to(page, here, "velocity-control")
     # 3. the DLS peak: 1/λ instead of 1/(2λ)
