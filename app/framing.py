@@ -35,6 +35,7 @@ def view_points(view: View, robot: Robot, gizmo: float = 0.0) -> np.ndarray:
         except ValueError:
             continue
         pts += [p + o for p in joints for o in offsets]
+    n_arm = len(pts)
     if view.target is not None:
         p = np.asarray(view.target, dtype=float)[:3, 3]
         pts += [p + 1.3 * gizmo * o for o in np.vstack([np.eye(3), -np.eye(3)])]
@@ -52,7 +53,18 @@ def view_points(view: View, robot: Robot, gizmo: float = 0.0) -> np.ndarray:
             w, h = (float(v) / 2.0 for v in o.size)
             pts += [c + np.array([sx * w, sy * h, 0.0]) for sx in (-1, 1) for sy in (-1, 1)]
     P = np.array([p for p in pts if p.shape == (3,) and np.isfinite(p).all()])
-    return P if P.size else np.zeros((1, 3))
+    if not P.size:
+        return np.zeros((1, 3))
+    # What lies far from the arm (a screw axis is a whole line) is framed only near it:
+    # within 1.5 times the arm's extent of its middle, so the arm never becomes a speck.
+    A = np.array([p for p in pts[:n_arm] if p.shape == (3,) and np.isfinite(p).all()])
+    if not A.size:
+        return P
+    middle = 0.5 * (A.min(axis=0) + A.max(axis=0))
+    extent = max(float(np.max(np.linalg.norm(A - middle, axis=1))), 0.1)
+    d = P - middle
+    r = np.linalg.norm(d, axis=1, keepdims=True)
+    return middle + d * np.minimum(1.0, 1.5 * extent / np.maximum(r, 1e-12))
 
 
 def _basis(direction: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
