@@ -55,10 +55,10 @@ def view_points(view: View, robot: Robot, gizmo: float = 0.0) -> np.ndarray:
     P = np.array([p for p in pts if p.shape == (3,) and np.isfinite(p).all()])
     if not P.size:
         return np.zeros((1, 3))
-    # What lies far from the arm (a screw axis is a whole line) is framed only near it:
+    # Spatial: what lies far from the arm (a screw axis is a whole line) is framed near it:
     # within 1.5 times the arm's extent of its middle, so the arm never becomes a speck.
     A = np.array([p for p in pts[:n_arm] if p.shape == (3,) and np.isfinite(p).all()])
-    if not A.size:
+    if not A.size or robot.planar:  # a planar view frames everything (the heat map too)
         return P
     middle = 0.5 * (A.min(axis=0) + A.max(axis=0))
     extent = max(float(np.max(np.linalg.norm(A - middle, axis=1))), 0.1)
