@@ -29,6 +29,7 @@ from lessons.framework import Lesson
 from lessons.framework.view import View
 
 REMOVE_DELAY = 0.05  # s: about three browser frames between the last update and a removal
+SETTLE_TIME = 3.0  # s: the first view is refitted to the canvas size only this long
 
 
 class ClientLike(Protocol):
@@ -101,6 +102,7 @@ class Renderer:
             # What the first view must show, kept to refit when the canvas changes size
             # (the panels dock after the first camera message) until the student moves it.
             self._frame: tuple[np.ndarray, Any, tuple[Any, float]] | None = None
+            self._built_at = time.monotonic()
             if set_camera:
                 gizmo = self.scene.target.scale if self.scene.target is not None else 0.0
                 points = view_points(lesson.view(), lesson.robot, gizmo)
@@ -109,10 +111,11 @@ class Renderer:
 
     def refit(self, camera: Any, force: bool = False) -> None:
         """Fit the camera to the first view's content again if the canvas changed size and
-        the camera is still where the last fit put it (the student has not moved it)."""
+        the camera is still where the last fit put it (the student has not moved it), in the
+        first ``SETTLE_TIME`` seconds (the panels docking)."""
         frame = self._frame
-        if frame is None:
-            return
+        if frame is None or (not force and time.monotonic() > self._built_at + SETTLE_TIME):
+            return  # only while the page settles: later, the camera is the student's
         points, robot, placed = frame
         fov, aspect = lens(camera)
         if not force:
@@ -120,8 +123,8 @@ class Renderer:
                 moved = not np.allclose(camera.position, placed[0], atol=1e-4)
             except (AttributeError, AssertionError, TypeError, ValueError):
                 return
-            if moved or math.isclose(aspect, placed[1], rel_tol=1e-3):
-                return
+            if moved or math.isclose(aspect, placed[1], rel_tol=0.1):
+                return  # a scrollbar's few pixels are not a new layout
         direction = PLANAR_DIRECTION if robot.planar else SPATIAL_DIRECTION
         position, look_at = fit_camera(points, direction, fov, aspect)
         camera.position = position

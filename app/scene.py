@@ -40,7 +40,7 @@ class TargetGizmo:
     robot's size, so it is big enough to grab at the default view.
     """
 
-    MIN_GIZMO = 0.3
+    MIN_GIZMO = 0.22
 
     def __init__(
         self,

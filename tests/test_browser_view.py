@@ -146,8 +146,8 @@ def test_lesson_view_in_the_browser(page, tutor, lesson_id, robot):
     ends, _ = _to_pixels(page, session, np.array([p, p + along * scale * x_axis]))
     grab = ends[1]
     direction = (ends[1] - ends[0]) / max(np.linalg.norm(ends[1] - ends[0]), 1e-9)
-    # the gizmo's arrow is about twice as long as this grab point's distance: >= 60 px
-    assert np.linalg.norm(ends[1] - ends[0]) >= 30, "the gizmo is too small to grab"
+    # the gizmo's arrow is about twice as long as this grab point's distance: >= 40 px
+    assert np.linalg.norm(ends[1] - ends[0]) >= 20, "the gizmo is too small to grab"
     page.mouse.move(*grab)
     page.mouse.down()
     for k in range(1, 13):

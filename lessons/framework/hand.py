@@ -45,8 +45,8 @@ def hand_reach(robot: Robot) -> float:
 
 
 def hand_scale(robot: Robot) -> float:
-    """Gizmo size (m): 0.3 of the arm's reach, so it is big enough to grab."""
-    return 0.3 * hand_reach(robot)
+    """Gizmo size (m): a quarter of the arm's reach, so it is big enough to grab."""
+    return 0.25 * hand_reach(robot)
 
 
 def hand_spec(robot: Robot) -> TargetSpec:
