@@ -23,10 +23,10 @@ from app.framing import (
     view_points,
 )
 from app.gui import LessonPanel
-from app.scene import SceneRenderer
+from app.scene import SceneRenderer, robot_size
 from lessons.catalog import PathStep
 from lessons.framework import Lesson
-from lessons.framework.view import View
+from lessons.framework.view import Image, View
 
 REMOVE_DELAY = 0.05  # s: about three browser frames between the last update and a removal
 SETTLE_TIME = 3.0  # s: the first view is refitted to the canvas size only this long
@@ -56,10 +56,30 @@ def lens(camera: Any) -> tuple[float, float]:
     return fov, aspect
 
 
+def planar_camera(lesson: Lesson) -> tuple[np.ndarray, np.ndarray]:
+    """``(position, look_at)`` of a planar arm's first view: from above (+z) onto the
+    xy-plane, the whole reach in view (the arm stays in view wherever it is moved), and any
+    image the lesson lays beside the arm (a heat map)."""
+    robot = lesson.robot
+    size = robot_size(robot)
+    lo, hi = np.array([-size, -size]), np.array([size, size])
+    for overlay in lesson.view().overlays:
+        if isinstance(overlay, Image):
+            half = 0.5 * np.asarray(overlay.size, dtype=float)
+            lo = np.minimum(lo, np.asarray(overlay.center, dtype=float)[:2] - half)
+            hi = np.maximum(hi, np.asarray(overlay.center, dtype=float)[:2] + half)
+    extent = float(np.max(hi - lo)) / 2.0
+    look_at = np.array([*(0.5 * (lo + hi)), 0.0])
+    look_at[:2] += np.array([0.2, 0.1]) * size  # a little off-centre
+    return look_at + extent * np.array([0.0, -0.2, 2.1]), look_at
+
+
 def camera_for(lesson: Lesson, camera: Any = None) -> tuple[np.ndarray, np.ndarray]:
     """``(position, look_at)`` of the first view of the lesson: everything its view draws
     (arm, target, overlays, the heat map or the unit circle) fitted into the client's canvas
     (:mod:`app.framing`)."""
+    if lesson.robot.planar:
+        return planar_camera(lesson)
     fov, aspect = lens(camera)
     return camera_for_view(lesson.view(), lesson.robot, fov, aspect)
 
@@ -103,7 +123,11 @@ class Renderer:
             # (the panels dock after the first camera message) until the student moves it.
             self._frame: tuple[np.ndarray, Any, tuple[Any, float]] | None = None
             self._built_at = time.monotonic()
-            if set_camera:
+            if set_camera and lesson.robot.planar:
+                position, look_at = planar_camera(lesson)
+                client.camera.position = position
+                client.camera.look_at = look_at
+            elif set_camera:
                 gizmo = self.scene.target.scale if self.scene.target is not None else 0.0
                 points = view_points(lesson.view(), lesson.robot, gizmo)
                 self._frame = (points, lesson.robot, (None, 0.0))
