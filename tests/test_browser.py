@@ -148,10 +148,11 @@ def test_each_student_sees_their_own_arm(browser, server, page):
 
 
 def test_a_longer_link_is_drawn_longer(page):
-    """jacobian-2dof's l1 slider (keyboard: End = 1.5 m, then 10 × ArrowLeft = 1.0 m)
+    """jacobian-2dof's l1 slider (keyboard: End = 1.5 m; then 1 typed into its number box)
     redraws the arm: more orange link pixels reaching further out, and back at 1.0 m the
     same picture of the shared meshes as before (tests/test_arm_geometry.py checks the
-    numbers on the wire)."""
+    numbers on the wire). The way back is typed, not arrowed: viser's client also turns the
+    camera on arrow keys pressed on a slider."""
     lengths = [
         s for s in page.get_by_role("slider").all() if s.get_attribute("aria-valuemax") == "1.5"
     ]
@@ -162,11 +163,17 @@ def test_a_longer_link_is_drawn_longer(page):
     before = link_pixels(canvas_rgb(page))
     l1.focus()
     l1.press("End")
+    assert l1.get_attribute("aria-valuenow") == "1.5"
     longer = link_pixels(canvas_rgb(page))
-    for _ in range(10):
-        l1.press("ArrowLeft")
+    box = l1.locator("xpath=ancestor::*[4]").locator("input.mantine-NumberInput-input").first
+    box.click()
+    box.press("Control+a")
+    box.type("1")
+    box.press("Enter")
+    deadline = time.monotonic() + 30  # the typed value's redraw may still be on its way
+    while l1.get_attribute("aria-valuenow") != "1" and time.monotonic() < deadline:
+        time.sleep(0.2)
     assert l1.get_attribute("aria-valuenow") == "1"
-    deadline = time.monotonic() + 30  # the last key's redraw may still be on its way
     back = link_pixels(canvas_rgb(page))
     while abs(len(back) - len(before)) >= 0.05 * len(before) and time.monotonic() < deadline:
         back = link_pixels(canvas_rgb(page))
