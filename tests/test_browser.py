@@ -159,12 +159,23 @@ def test_a_longer_link_is_drawn_longer(page):
     assert len(lengths) == 2, "no l1, l2 sliders (0.2 … 1.5 m)"
     l1 = lengths[0]
     # Earlier tests on this shared page leave q1 at ±180° (the arm half out of the frame).
+    q1 = page.get_by_role("slider").first
+    moved = q1.get_attribute("aria-valuenow")
     page.get_by_role("button", name="Reset").first.click()
+    # The slider comes home when the server has reset the lesson; until then a settled
+    # canvas may still be the old arm (seen in CI: 381 link pixels "before", 249 at home).
+    deadline = time.monotonic() + 30
+    while q1.get_attribute("aria-valuenow") == moved and time.monotonic() < deadline:
+        time.sleep(0.2)
+    assert q1.get_attribute("aria-valuenow") != moved, "Reset did not bring q1 home"
     before = link_pixels(canvas_rgb(page))
     l1.focus()
     l1.press("End")
     assert l1.get_attribute("aria-valuenow") == "1.5"
-    longer = link_pixels(canvas_rgb(page))
+    longer = link_pixels(canvas_rgb(page))  # the redraw may still be on its way: retry
+    deadline = time.monotonic() + 30
+    while len(longer) <= 1.2 * len(before) and time.monotonic() < deadline:
+        longer = link_pixels(canvas_rgb(page))
     box = l1.locator("xpath=ancestor::*[4]").locator("input.mantine-NumberInput-input").first
     box.click()
     box.press("Control+a")
@@ -175,6 +186,7 @@ def test_a_longer_link_is_drawn_longer(page):
         time.sleep(0.2)
     assert l1.get_attribute("aria-valuenow") == "1"
     back = link_pixels(canvas_rgb(page))
+    deadline = time.monotonic() + 30
     while abs(len(back) - len(before)) >= 0.05 * len(before) and time.monotonic() < deadline:
         back = link_pixels(canvas_rgb(page))
     assert len(longer) > 1.2 * len(before), (len(before), len(longer))
