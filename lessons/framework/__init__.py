@@ -12,7 +12,8 @@
   :class:`Panel`, what the overridable ``Lesson.panel()`` hook returns.
 - :mod:`lessons.framework.formatting` — numbers, vectors and matrices for a person.
 - :mod:`lessons.framework.links` — link-length sliders of a planar arm and its rebuild.
-- :mod:`lessons.framework.predict` — the state of a predict-then-verify exercise.
+- :mod:`lessons.framework.predict` — the state of a predict-then-verify exercise, and the
+  answer control + Check button of a question (:func:`answer_controls`).
 
 The names a lesson author needs are importable from here; a lesson usually imports three
 short lines: the base and helpers from here, its controls from ``controls``, what it draws
@@ -42,7 +43,7 @@ from lessons.framework.panel import (
     pad33,
     standard_panel,
 )
-from lessons.framework.predict import HIDDEN, Prediction, short
+from lessons.framework.predict import HIDDEN, Prediction, answer_controls, short
 from lessons.framework.view import (
     ArmView,
     Arrow,
@@ -93,6 +94,7 @@ __all__ = [
     "TextField",
     "Toggle",
     "View",
+    "answer_controls",
     "as_float",
     "as_transform",
     "control_value",

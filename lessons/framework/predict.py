@@ -5,6 +5,9 @@ generator); what the tutor would show is hidden until the prediction is committe
 (:attr:`Prediction.revealed`). Only the first readable commit of a round counts: once the
 answer is shown, a right answer typed afterwards proves nothing, so the student asks for
 new numbers (:meth:`Prediction.renew`) and predicts again.
+
+:func:`answer_controls` is the smaller form: one answer control (a typed field or a choice)
+and the Check button that submits it, for a question the lesson judges itself.
 """
 
 from __future__ import annotations
@@ -15,7 +18,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from lessons.exercises.predict import Verdict
-from lessons.framework.controls import Button, Control, TextField
+from lessons.framework.controls import Button, Choice, Control, TextField
 from lessons.framework.formatting import fmt_vector
 from lessons.types import Action, Setter
 
@@ -25,6 +28,40 @@ HIDDEN = "hidden until you commit your prediction"
 def short(v: np.typing.ArrayLike) -> str:
     """A revealed vector in a verdict: three significant digits, round-off shown as 0."""
     return fmt_vector(np.round(np.asarray(v, dtype=float), 9), ".3g")
+
+
+def answer_controls(
+    name: str,
+    label: str,
+    answer: str,
+    check_label: str,
+    *,
+    options: tuple[str, ...] = (),
+    placeholder: str = "",
+    group: str = "exercises",
+    field: str = "",
+    check: str = "",
+) -> tuple[TextField | Choice, Button]:
+    """One question's answer control and the Check button that submits it.
+
+    The answer control is a :class:`Choice` of ``options`` when there are any, else a
+    :class:`TextField` showing ``placeholder``; ``answer`` is its current value and ``label``
+    its label. Names, by default from ``name``: the answer control ``predict_<name>``, the
+    check the button submits (the answer control's name), and the button
+    ``check_<name>``; ``field=`` and ``check=`` name them otherwise.
+
+    Example: ``*answer_controls("tau", "predict τ", self.tau_answer, "Check τ")`` declares
+    ``TextField("predict_tau", …)`` and ``Button("check_tau", "Check τ",
+    check="predict_tau")``, both in the group ``exercises``.
+    """
+    field = field or f"predict_{name}"
+    control: TextField | Choice = (
+        Choice(field, label, options, answer, group=group)
+        if options
+        else TextField(field, label, answer, placeholder, group=group)
+    )
+    button = Button(f"check_{name}", check_label, group=group, check=check or field)
+    return control, button
 
 
 @dataclass

@@ -22,8 +22,8 @@ import numpy as np
 from lessons.analysis import analyze
 from lessons.exercises import Mistake, check_numbers
 from lessons.expr import parse
-from lessons.framework import Lesson, Prediction, fmt, fmt_vector, short
-from lessons.framework.controls import Button, Choice, Control, TextField
+from lessons.framework import Lesson, Prediction, answer_controls, fmt, fmt_vector, short
+from lessons.framework.controls import Button, Choice, Control
 from lessons.framework.view import Arrow, Message, Overlay, Points, Polyline, Readout
 from lessons.types import Action, Array, Setter
 
@@ -155,16 +155,18 @@ Jacobian is J_s with its two 3-row blocks swapped. Compare the two tables.
         return (
             Choice("frame", "Jacobian", FRAMES, self.frame),
             Button("singular", "go to a singular posture"),
-            Choice("quiz", question, options, self.quiz_answer, group="exercises"),
-            Button("check_quiz", "Check", group="exercises", check="quiz"),
-            TextField(
-                "rank_answer",
+            *answer_controls(
+                "quiz", question, self.quiz_answer, "Check", options=options, field="quiz"
+            ),
+            *answer_controls(
+                "rank",
                 "rank of J_s here?",
                 self.rank_answer,
-                "an integer",
-                group="exercises",
+                "Check rank",
+                placeholder="an integer",
+                field="rank_answer",
+                check="rank",
             ),
-            Button("check_rank", "Check rank", group="exercises", check="rank"),
             *self.screw.controls(
                 f"S_{self.screw_joint()} at home = (ω; v), {self.screw_task()}",
                 "6 numbers: ω_x, ω_y, ω_z, v_x, v_y, v_z",

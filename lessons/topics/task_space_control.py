@@ -25,14 +25,22 @@ import pinocchio as pin
 from lessons.control import Method, pose_error, simulated_factor, task_space_step
 from lessons.exercises import Mistake, check_numbers
 from lessons.expr import parse
-from lessons.framework import HIDDEN, History, Lesson, Prediction, as_float, as_transform, fmt
+from lessons.framework import (
+    HIDDEN,
+    History,
+    Lesson,
+    Prediction,
+    answer_controls,
+    as_float,
+    as_transform,
+    fmt,
+)
 from lessons.framework.controls import (
     Button,
     Choice,
     Control,
     Slider,
     TargetSpec,
-    TextField,
     Toggle,
 )
 from lessons.framework.view import Message, Plot, Readout
@@ -104,8 +112,15 @@ without moving the hand. Exercise: the largest stable Kp for Δt = {DT_EXERCISE:
             Slider("k_null", "k (θ̇₀ = −k(q − q_home))", 0.0, 5.0, 0.1, self.k_null, "1/s"),
             Toggle("run", "Run", self.running),
             Button("step", "Step once"),
-            TextField("kp_answer", "largest stable Kp", self.answer, "in 1/s", group="exercises"),
-            Button("check_kp", "Check", group="exercises", check="kp_max"),
+            *answer_controls(
+                "kp",
+                "largest stable Kp",
+                self.answer,
+                "Check",
+                placeholder="in 1/s",
+                field="kp_answer",
+                check="kp_max",
+            ),
             *self.factor_prediction.controls(
                 f"e_(k+1) = (?)·e_k at {self.factor_task()}",
                 "one number, with its sign",

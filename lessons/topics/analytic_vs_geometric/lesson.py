@@ -16,14 +16,13 @@ import numpy as np
 
 from lessons.framework import (
     Arrow,
-    Button,
-    Choice,
     Control,
     Lesson,
     Message,
     Overlay,
     Readout,
     Slider,
+    answer_controls,
 )
 from lessons.topics.analytic_vs_geometric.angles import (
     analytic_jacobian,
@@ -84,22 +83,16 @@ Real angles have the **analytic Jacobian** J_a = ∂(r, p, y)/∂θ = E⁻¹J_ω
             Slider("joint_a", "joint a", 1.0, n, 1.0, self.joint_a, group="loop"),
             Slider("joint_b", "joint b", 1.0, n, 1.0, self.joint_b, group="loop"),
             Slider("delta", "loop size δ", 1.0, 30.0, 1.0, self.delta, "deg", group="loop"),
-            Choice(
-                "predict_loop",
+            *answer_controls(
+                "loop",
                 "∮ J_ω dθ round the loop is…",
-                LOOP_OPTIONS,
                 self.loop_answer,
-                group="exercises",
-            ),  # fmt: skip
-            Button("check_loop", "Check the loop", group="exercises", check="predict_loop"),
-            Choice(
-                "predict_lock",
-                "J_a = E⁻¹J_ω blows up…",
-                LOCK_OPTIONS,
-                self.lock_answer,
-                group="exercises",
-            ),  # fmt: skip
-            Button("check_lock", "Check", group="exercises", check="predict_lock"),
+                "Check the loop",
+                options=LOOP_OPTIONS,
+            ),
+            *answer_controls(
+                "lock", "J_a = E⁻¹J_ω blows up…", self.lock_answer, "Check", options=LOCK_OPTIONS
+            ),
         )
 
     def setters(self) -> Mapping[str, Setter]:

@@ -32,7 +32,7 @@ from lessons.framework import (
     Readout,
     Series,
     Slider,
-    TextField,
+    answer_controls,
     fmt,
 )
 from lessons.topics.error_amplification.amplification import (
@@ -101,26 +101,19 @@ error no longer grows, because θ̇ itself is large there.
             Slider("speed", "‖ν‖", 0.05, 0.5, 0.01, self.speed, "m/s", group="command"),
             Slider("noise", "noise ε", 0.1, 10.0, 0.1, self.noise_percent, "%", group="command"),
             Button("resample", "new noisy commands", group="command"),
-            TextField(
-                "predict_error",
+            *answer_controls(
+                "error",
                 "predict the worst ‖δθ̇‖/‖θ̇‖",
                 self.error_answer,
-                "in % (ν along u_max)",
-                group="exercises",
+                "Check the error",
+                placeholder="in % (ν along u_max)",
             ),
-            Button("check_error", "Check the error", group="exercises", check="predict_error"),
-            Choice(
-                "predict_direction",
+            *answer_controls(
+                "direction",
                 "which δν hurts most?",
-                DIRECTION_OPTIONS,
                 self.direction_answer,
-                group="exercises",
-            ),
-            Button(
-                "check_direction",
                 "Check the direction",
-                group="exercises",
-                check="predict_direction",
+                options=DIRECTION_OPTIONS,
             ),
         )
 

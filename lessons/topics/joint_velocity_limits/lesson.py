@@ -19,8 +19,6 @@ from lessons.control import pinv_rates
 from lessons.framework import (
     ArmView,
     Array,
-    Button,
-    Choice,
     Control,
     Lesson,
     Message,
@@ -30,7 +28,7 @@ from lessons.framework import (
     Readout,
     Series,
     Slider,
-    TextField,
+    answer_controls,
     fmt,
 )
 from lessons.topics.joint_velocity_limits.limits import METHODS, off_course, run, scale_factor
@@ -103,22 +101,16 @@ way, along the grey commanded line:
                 )  # fmt: skip
                 for i in (1, 2, 3)
             ),
-            TextField(
-                "predict_scale",
-                "predict s (scale)",
-                self.scale_answer,
-                "e.g. 0.5",
-                group="exercises",
-            ),  # fmt: skip
-            Button("check_scale", "Check s", group="exercises", check="predict_scale"),
-            Choice(
-                "predict_course",
+            *answer_controls(
+                "scale", "predict s (scale)", self.scale_answer, "Check s", placeholder="e.g. 0.5"
+            ),
+            *answer_controls(
+                "course",
                 "which leaves the line?",
-                COURSE_OPTIONS,
                 self.course_answer,
-                group="exercises",
-            ),  # fmt: skip
-            Button("check_course", "Check the method", group="exercises", check="predict_course"),
+                "Check the method",
+                options=COURSE_OPTIONS,
+            ),
         )
 
     def setters(self) -> Mapping[str, Setter]:

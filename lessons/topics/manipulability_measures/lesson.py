@@ -14,14 +14,13 @@ from collections.abc import Callable, Mapping
 import numpy as np
 
 from lessons.framework import (
-    Button,
     Choice,
     Control,
     Ellipsoid,
     Lesson,
     Overlay,
     Readout,
-    TextField,
+    answer_controls,
     fmt,
 )
 from lessons.topics.manipulability_measures.measures import (
@@ -80,22 +79,20 @@ Then judge the syllabus's sentence: {SENTENCE}
         """Which ellipsoid to show, and the two predictions."""
         return (
             Choice("show", "ellipsoid", SHOW, self.show, group="ellipsoids"),
-            TextField(
-                "predict_mu1",
+            *answer_controls(
+                "mu1",
                 "predict μ1 (linear)",
                 self.mu1_answer,
-                "a number ≥ 1",
-                group="exercises",
-            ),  # fmt: skip
-            Button("check_mu1", "Check μ1", group="exercises", check="predict_mu1"),
-            Choice(
-                "predict_sentence",
+                "Check μ1",
+                placeholder="a number ≥ 1",
+            ),
+            *answer_controls(
+                "sentence",
                 "the sentence is…",
-                SENTENCE_OPTIONS,
                 self.sentence_answer,
-                group="exercises",
-            ),  # fmt: skip
-            Button("check_sentence", "Check", group="exercises", check="predict_sentence"),
+                "Check",
+                options=SENTENCE_OPTIONS,
+            ),
         )
 
     def setters(self) -> Mapping[str, Setter]:

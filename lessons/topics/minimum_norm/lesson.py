@@ -31,6 +31,7 @@ from lessons.framework import (
     Series,
     Slider,
     TextField,
+    answer_controls,
     fmt,
 )
 from lessons.topics.minimum_norm.least_squares import (
@@ -103,23 +104,19 @@ joint more than the tip's (x, y) needs, so infinitely many joint rates give the 
             Choice("try_mode", "your numbers are", TRY_MODES, self.try_mode, group="try"),
             TextField("try", "try joint rates", self.try_text, "e.g. 0.2, -0.1, 0.3", group="try"),
             Button("check_try", "Try these rates", group="try", check="tries"),
-            TextField(
-                "predict_norm",
+            *answer_controls(
+                "norm",
                 f"predict ‖J⁺ν + {S_PREDICT:g}·n‖",
                 self.norm_answer,
-                "rad/s",
-                group="exercises",
+                "Check the norm",
+                placeholder="rad/s",
             ),
-            Button("check_norm", "Check the norm", group="exercises", check="predict_norm"),
-            TextField(
-                "predict_residual",
+            *answer_controls(
+                "residual",
                 "stretched: smallest ‖Jθ̇ − ν‖",
                 self.residual_answer,
-                "m/s",
-                group="exercises",
-            ),
-            Button(
-                "check_residual", "Check the error", group="exercises", check="predict_residual"
+                "Check the error",
+                placeholder="m/s",
             ),
         )
 

@@ -21,7 +21,6 @@ from lessons.framework import (
     Array,
     Arrow,
     Button,
-    Choice,
     Control,
     Lesson,
     Message,
@@ -29,8 +28,8 @@ from lessons.framework import (
     Polyline,
     Readout,
     Slider,
-    TextField,
     Toggle,
+    answer_controls,
     fmt,
 )
 from lessons.topics.statics.duality import force_ellipse_axes, joint_torques, zero_torque_direction
@@ -82,18 +81,16 @@ the tutor shows it. Then **stretch the arm**: which force direction needs no tor
             Slider("f_size", "‖F‖", 0.0, 20.0, 0.5, self.f_size, "N", group="F"),
             Button("stretch", "stretch the arm (singular)", group="F"),
             Toggle("ellipse", "force ellipse", self.show_ellipse, group="F"),
-            TextField(
-                "predict_tau", "predict τ = (τ1, τ2)", self.tau_answer, "in N·m", group="exercises"
-            ),  # fmt: skip
-            Button("check_tau", "Check τ", group="exercises", check="predict_tau"),
-            Choice(
-                "predict_zero",
+            *answer_controls(
+                "tau", "predict τ = (τ1, τ2)", self.tau_answer, "Check τ", placeholder="in N·m"
+            ),
+            *answer_controls(
+                "zero",
                 "stretched: which F needs no torque?",
-                ZERO_OPTIONS,
                 self.zero_answer,
-                group="exercises",
-            ),  # fmt: skip
-            Button("check_zero", "Check the direction", group="exercises", check="predict_zero"),
+                "Check the direction",
+                options=ZERO_OPTIONS,
+            ),
         )
 
     def setters(self) -> Mapping[str, Setter]:

@@ -21,8 +21,6 @@ from lessons.errors import InputError
 from lessons.framework import (
     ArmView,
     Array,
-    Button,
-    Choice,
     Control,
     Lesson,
     Message,
@@ -34,8 +32,8 @@ from lessons.framework import (
     Series,
     Slider,
     TargetSpec,
-    TextField,
     Toggle,
+    answer_controls,
     as_float,
     as_transform,
     fmt,
@@ -113,22 +111,20 @@ period and k_p in the panel? And what does feedforward do to that lag?
                 "%",
                 group="run",
             ),  # fmt: skip
-            TextField(
-                "predict_lag",
+            *answer_controls(
+                "lag",
                 "predict the lag, feedback only",
                 self.lag_answer,
-                "in m",
-                group="exercises",
-            ),  # fmt: skip
-            Button("check_lag", "Check the lag", group="exercises", check="predict_lag"),
-            Choice(
-                "predict_ff",
+                "Check the lag",
+                placeholder="in m",
+            ),
+            *answer_controls(
+                "ff",
                 "with feedforward the lag…",
-                FEEDFORWARD_OPTIONS,
                 self.ff_answer,
-                group="exercises",
-            ),  # fmt: skip
-            Button("check_ff", "Check", group="exercises", check="predict_ff"),
+                "Check",
+                options=FEEDFORWARD_OPTIONS,
+            ),
         )
 
     def setters(self) -> Mapping[str, Setter]:
