@@ -70,6 +70,11 @@ class JointSliders:
 
     STEP = {True: 1.0, False: 0.001}  # revolute: degrees; prismatic: metres
     SHOWN = {True: 1, False: 3}  # decimals of the value shown
+    # viser turns its camera on arrow keys outside text fields (the bar is not one)
+    KEYS = {
+        b: f"↑/↓ in the number box step {u} and keep the view (arrows on the bar turn it)"
+        for b, u in ((True, "1°"), (False, "1 mm"))
+    }
 
     def __init__(self, gui: viser.GuiApi, robot: Robot, q: np.ndarray, sink: InputSink) -> None:
         self.revolute = [is_revolute(robot, i) for i in range(robot.nq)]
@@ -83,7 +88,7 @@ class JointSliders:
                 max=hi,
                 step=self.STEP[self.revolute[i]],
                 initial_value=self.shown_value(i, q[i], lo, hi),
-                hint=robot.joint_names[i],
+                hint=f"{robot.joint_names[i]}: {self.KEYS[self.revolute[i]]}",
             )
             slider.on_update(from_student(self._forward(sink, i)))
             self.sliders.append(slider)

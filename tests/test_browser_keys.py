@@ -1,0 +1,120 @@
+"""Arrow keys on a joint slider, in Chromium: one press moves the joint by one step (1°).
+
+viser 1.1.1 turns its 3-D camera on the arrow keys (and W/A/S/D/Q/E) wherever they are
+pressed, except in a text-entry element (``client/src/CameraControls.tsx``: the key
+listener sits on ``document`` and skips only INPUT/TEXTAREA/SELECT/contentEditable
+targets, ``utils/isFormElement.ts``). The slider's bar is a ``div role="slider"``, so its
+arrow presses also turn the view; the number box beside it is an INPUT, where ↑/↓ step
+the joint and the view stays. viser offers no option to switch the keyboard camera off (no
+server message sets the camera controls' ``enabled``; only pointer gestures take a camera
+lock). The tests pin both facts down: the number box keeps the view, the bar steps 1°.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+
+import numpy as np
+import pytest
+from test_browser import _require_browser, shots
+
+from app.server import TutorServer
+
+pytestmark = [pytest.mark.browser, pytest.mark.timeout(300)]
+
+
+@pytest.fixture(scope="module")
+def tutor():
+    _require_browser()
+    server = TutorServer("127.0.0.1", 0, workers=1)
+    server.start()
+    yield server
+    server.stop()
+
+
+@pytest.fixture(scope="module")
+def page(tutor):
+    from playwright.sync_api import sync_playwright
+
+    with sync_playwright() as p:
+        browser = shots.launch(p)
+        pg = browser.new_page(viewport=shots.VIEWPORT)
+        pg.goto(f"http://127.0.0.1:{tutor.port}/")
+        pg.get_by_text("Connected").first.wait_for(timeout=60_000)
+        pg.get_by_role("slider").first.wait_for(timeout=60_000)
+        shots.dismiss_notifications(pg)
+        yield pg
+        browser.close()
+
+
+def _session(tutor):
+    (session,) = tutor.sessions.values()
+    return session
+
+
+def _camera(session) -> np.ndarray:
+    cam = session.client.camera
+    return np.concatenate([np.asarray(cam.position), np.asarray(cam.look_at)])
+
+
+def _still_camera(session, quiet: float = 1.0, timeout: float = 30.0) -> np.ndarray:
+    """The camera once the browser reported no change for ``quiet`` seconds (the first
+    view is refitted while the page settles)."""
+    last, since = _camera(session), time.monotonic()
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        time.sleep(0.1)
+        now = _camera(session)
+        if not np.allclose(now, last, atol=1e-6):
+            last, since = now, time.monotonic()
+        elif time.monotonic() - since >= quiet:
+            return now
+    raise AssertionError("the camera never settled")
+
+
+def _press_and_wait(page, session, key: str, q_before: float, timeout: float = 15.0) -> float:
+    """Press ``key`` once; the joint 1 value (degrees) the server got from it."""
+    page.keyboard.press(key)
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        q = math.degrees(float(session.lesson.q[0]))
+        if abs(q - q_before) > 1e-6:
+            time.sleep(0.3)  # a second (wrong) update would arrive within this
+            return math.degrees(float(session.lesson.q[0]))
+        time.sleep(0.05)
+    raise AssertionError(f"{key} did not move joint 1")
+
+
+def test_up_arrow_in_the_number_box_steps_one_degree_and_keeps_the_view(page, tutor):
+    session = _session(tutor)
+    thumb = page.get_by_role("slider").first
+    box = thumb.locator(
+        "xpath=ancestor::div[.//input[not(@type='hidden')]][1]//input[not(@type='hidden')]"
+    ).first
+    assert "NumberInput" in (box.get_attribute("class") or "")
+    camera = _still_camera(session)
+    box.focus()
+    for key, sign in (("ArrowUp", 1.0), ("ArrowUp", 1.0), ("ArrowDown", -1.0)):
+        q0 = math.degrees(float(session.lesson.q[0]))
+        q1 = _press_and_wait(page, session, key, q0)
+        # one step from the value the box shows (a tenth of a degree)
+        assert q1 - round(q0, 1) == pytest.approx(sign * 1.0, abs=1e-6), (key, q0, q1)
+    time.sleep(0.5)  # a camera message from the presses would have arrived
+    after = _camera(session)
+    assert np.allclose(after, camera, atol=1e-4), (camera, after)
+
+
+def test_right_arrow_on_the_slider_bar_steps_one_degree(page, tutor):
+    """The bar's step is 1° per press (viser also turns the view here: see the module
+    docstring; the camera movement is printed, not asserted)."""
+    session = _session(tutor)
+    thumb = page.get_by_role("slider").first
+    camera = _still_camera(session)
+    thumb.focus()
+    q0 = math.degrees(float(session.lesson.q[0]))
+    q1 = _press_and_wait(page, session, "ArrowRight", q0)
+    assert q1 - round(q0, 1) == pytest.approx(1.0, abs=1e-6), (q0, q1)
+    time.sleep(0.5)
+    moved = float(np.linalg.norm(_camera(session)[:3] - camera[:3]))
+    print(f"\nArrowRight on the slider bar moved viser's camera by {moved:.3f} m")
