@@ -1,137 +1,30 @@
-"""Students' progress in SQLite (standard library), written as it happens.
+"""The progress database: one SQLite file (standard library) several processes share.
 
-One row per attempt: (student, lesson, exercise, passed, time). A student is identified by
-(display name, class code) and gets a random token the browser may keep; a returning student
-— same name and code, or the same token — gets their progress back, across page reloads and
-server restarts. Several tutor processes may share one database file (a rollback journal, short
-transactions, a busy timeout).
-
-For a class served by several processes (backends) the file also carries what one process
-cannot see of the others: ``presence`` (who is connected where, in which lesson: each
-backend rewrites its own rows every couple of seconds, and a row not refreshed for a while
-counts as gone) and ``commands`` (the instructor's "send everyone to this lesson": every
-backend polls for ids above the last one it applied).
+Each thread has its own connection; attempts are written by :mod:`app.progress.writer`;
+the tables are in :mod:`app.progress.schema` and PINs are hashed by :mod:`app.progress.pins`.
 """
 
 from __future__ import annotations
 
 import contextlib
 import csv
-import hashlib
-import hmac
 import io
-import logging
 import secrets
 import sqlite3
 import threading
 import time
-from collections import deque
-from collections.abc import Callable, Iterable, Iterator, Sequence
-from dataclasses import dataclass
+from collections.abc import Iterable, Iterator, Sequence
 from pathlib import Path
-from typing import NamedTuple
 
 from app.names import clean_name, csv_cell
+from app.progress.pins import WrongPin, clean_pin, hash_pin, pin_matches
+from app.progress.records import Attempt, Command, Here, Present, Student
+from app.progress.schema import SCHEMA, migrate
+from app.progress.writer import ProgressWriter
 
 BUSY_TIMEOUT = 5.0  # seconds a write waits for another process's lock, then fails
 READ_TIMEOUT = 0.25  # seconds a query waits (queries run on students' workers)
 JOURNAL_MODE = "TRUNCATE"  # a rollback journal: no -wal/-shm files (see ProgressStore)
-RETRY_FIRST, RETRY_MAX = 0.05, 2.0  # the writer's back-off between two tries, seconds
-LAG_NOTICE = 2.0  # seconds an attempt waits before its student hears that saving lags
-
-log = logging.getLogger(__name__)
-
-SCHEMA = """
-CREATE TABLE IF NOT EXISTS students (
-    token TEXT PRIMARY KEY,
-    name TEXT NOT NULL,
-    class_code TEXT NOT NULL,
-    created REAL NOT NULL,
-    pin_hash TEXT,
-    UNIQUE (name, class_code)
-);
-CREATE TABLE IF NOT EXISTS attempts (
-    id INTEGER PRIMARY KEY AUTOINCREMENT,
-    token TEXT NOT NULL REFERENCES students(token),
-    lesson TEXT NOT NULL,
-    exercise TEXT NOT NULL,
-    passed INTEGER NOT NULL,
-    time REAL NOT NULL
-);
-CREATE INDEX IF NOT EXISTS attempts_by_student ON attempts (token, lesson);
-CREATE TABLE IF NOT EXISTS presence (
-    backend TEXT NOT NULL,
-    token TEXT NOT NULL,
-    name TEXT NOT NULL,
-    class_code TEXT NOT NULL,
-    lesson TEXT NOT NULL,
-    checks INTEGER NOT NULL,
-    last_seen REAL NOT NULL,
-    session INTEGER NOT NULL DEFAULT 0,
-    PRIMARY KEY (backend, token, session)
-);
-CREATE INDEX IF NOT EXISTS presence_by_class ON presence (class_code, last_seen);
-CREATE TABLE IF NOT EXISTS commands (
-    id INTEGER PRIMARY KEY AUTOINCREMENT,
-    class_code TEXT NOT NULL,
-    kind TEXT NOT NULL,
-    lesson TEXT NOT NULL,
-    time REAL NOT NULL
-);
-"""
-
-
-@dataclass(frozen=True)
-class Student:
-    """A student known to the store."""
-
-    token: str
-    name: str
-    class_code: str
-
-
-class Here(NamedTuple):
-    """One connected student, as a backend reports them: who, and in which lesson."""
-
-    token: str
-    name: str
-    lesson: str
-    checks: int  # exercise checks the lesson has
-    session: int = 0  # which of the student's live sessions (two tabs: two rows)
-
-
-class Present(NamedTuple):
-    """A connected student as the dashboard shows them (any backend)."""
-
-    backend: str
-    token: str
-    name: str
-    lesson: str
-    checks: int
-    passed_here: int  # distinct exercises passed in ``lesson``
-    passed_all: int  # distinct exercises passed in every lesson
-    last_seen: float
-    session: int = 0
-
-
-class Command(NamedTuple):
-    """An instructor's command to every backend of a class (``kind`` "goto": a lesson)."""
-
-    id: int
-    kind: str
-    lesson: str
-
-
-class Attempt(NamedTuple):
-    """One exercise check to store; ``notice`` hears when its write lags (False) and when
-    it is stored after lagging (True)."""
-
-    token: str
-    lesson: str
-    exercise: str
-    passed: bool
-    time: float
-    notice: Callable[[bool], None] | None = None
 
 
 class ProgressStore:
@@ -158,7 +51,7 @@ class ProgressStore:
         db = self._connection()
         db.execute(f"PRAGMA journal_mode={JOURNAL_MODE}")
         with db:
-            _migrate(db)
+            migrate(db)
             db.executescript(SCHEMA)
         self.writer = ProgressWriter(self)
 
@@ -421,168 +314,3 @@ class ProgressStore:
         with self._read() as db:
             (last,) = db.execute("SELECT COALESCE(MAX(id), 0) FROM commands").fetchone()
         return int(last)
-
-
-class ProgressWriter:
-    """The one thread that stores attempts: a queue, and retries with back-off.
-
-    An attempt leaves the queue only once its transaction has committed, so nothing is
-    counted as stored before it is and nothing is lost while the database is locked or
-    unwritable: the writer keeps trying (every :data:`RETRY_MAX` seconds at most). When
-    an attempt has waited :data:`LAG_NOTICE` seconds its ``notice(False)`` is called once,
-    and ``notice(True)`` once it is stored. Errors are logged, never raised to callers.
-    """
-
-    def __init__(self, store: ProgressStore) -> None:
-        self.store = store
-        self.stored = 0  # attempts committed
-        self.failures = 0  # failed tries
-        self.last_error: str | None = None
-        self._queue: deque[Attempt] = deque()
-        self._lagging: set[int] = set()  # id() of queued attempts told they lag
-        self._cv = threading.Condition()
-        self._stopping = False
-        self._thread: threading.Thread | None = None
-
-    def submit(self, attempt: Attempt) -> None:
-        with self._cv:
-            self._queue.append(attempt)
-            if self._thread is None or not self._thread.is_alive():
-                self._stopping = False
-                self._thread = threading.Thread(
-                    target=self._run, name="progress-writer", daemon=True
-                )
-                self._thread.start()
-            self._cv.notify_all()
-
-    def pending(self, token: str | None = None) -> list[Attempt]:
-        """Attempts not stored yet (of one student, or all), oldest first."""
-        with self._cv:
-            return [a for a in self._queue if token is None or a.token == token]
-
-    def lag(self, now: float | None = None) -> float:
-        """Seconds the oldest queued attempt has waited (0: none waiting)."""
-        with self._cv:
-            if not self._queue:
-                return 0.0
-            return max(0.0, (time.time() if now is None else now) - self._queue[0].time)
-
-    def flush(self, timeout: float = 5.0) -> bool:
-        deadline = time.monotonic() + timeout
-        with self._cv:
-            while self._queue:
-                left = deadline - time.monotonic()
-                if left <= 0:
-                    return False
-                self._cv.wait(left)
-        return True
-
-    def stop(self, timeout: float = 5.0) -> list[Attempt]:
-        """Store what is queued within ``timeout``, end the thread; returns (and logs) the
-        attempts that could not be stored."""
-        self.flush(timeout)
-        with self._cv:
-            self._stopping = True
-            self._cv.notify_all()
-            left = list(self._queue)
-        if self._thread is not None:
-            self._thread.join(timeout=RETRY_MAX + 1.0)
-        for a in left:
-            log.error(
-                "progress NOT stored (database: %s): token=%s lesson=%s exercise=%s passed=%s"
-                " time=%.3f",
-                self.last_error, a.token, a.lesson, a.exercise, a.passed, a.time,
-            )  # fmt: skip
-        return left
-
-    def _run(self) -> None:
-        delay = RETRY_FIRST
-        while True:
-            with self._cv:
-                while not self._queue and not self._stopping:
-                    self._cv.wait()
-                if not self._queue:
-                    return
-                batch = list(self._queue)
-            try:
-                self.store.record_many(batch)
-            except (sqlite3.Error, OSError) as exc:
-                self.failures += 1
-                if self.last_error is None:
-                    log.warning("cannot store progress yet (will retry): %s", exc)
-                self.last_error = f"{type(exc).__name__}: {exc}"
-                self._tell_lagging()
-                with self._cv:
-                    if self._stopping:
-                        return
-                    self._cv.wait(delay)
-                delay = min(delay * 2, RETRY_MAX)
-                continue
-            if self.last_error is not None:
-                log.warning("progress stored again after %d failed tries", self.failures)
-            self.last_error, delay = None, RETRY_FIRST
-            with self._cv:
-                for _ in batch:
-                    self._queue.popleft()
-                self.stored += len(batch)
-                told = [a for a in batch if id(a) in self._lagging]
-                self._lagging -= {id(a) for a in batch}
-                self._cv.notify_all()
-            for a in told:
-                _call(a.notice, True)
-
-    def _tell_lagging(self) -> None:
-        now = time.time()
-        with self._cv:
-            late = [
-                a for a in self._queue if now - a.time >= LAG_NOTICE and id(a) not in self._lagging
-            ]
-            self._lagging |= {id(a) for a in late}
-        for a in late:
-            _call(a.notice, False)
-
-
-def _call(notice: Callable[[bool], None] | None, saved: bool) -> None:
-    if notice is not None:
-        try:
-            notice(saved)
-        except Exception:  # a student's page went away: their notice does not matter
-            log.exception("progress notice failed")
-
-
-class WrongPin(ValueError):
-    """A returning student's name with another PIN."""
-
-
-PIN_ROUNDS = 20_000  # PBKDF2-SHA256 iterations (a few ms): a stolen file is not a list of PINs
-
-
-def clean_pin(pin: object) -> str:
-    """A PIN: 4 to 8 digits (spaces ignored); ``ValueError`` otherwise."""
-    if not isinstance(pin, str) or len(pin) > 64:
-        raise ValueError("choose a PIN of 4 to 8 digits")
-    digits = "".join(pin.split())
-    if not (digits.isascii() and digits.isdigit() and 4 <= len(digits) <= 8):
-        raise ValueError("choose a PIN of 4 to 8 digits (you will need it to come back)")
-    return digits
-
-
-def hash_pin(pin: str, salt: bytes | None = None) -> str:
-    salt = secrets.token_bytes(16) if salt is None else salt
-    digest = hashlib.pbkdf2_hmac("sha256", pin.encode(), salt, PIN_ROUNDS)
-    return f"{salt.hex()}${digest.hex()}"
-
-
-def pin_matches(pin: str, stored: str) -> bool:
-    salt, _, _ = stored.partition("$")
-    return hmac.compare_digest(hash_pin(pin, bytes.fromhex(salt)), stored)
-
-
-def _migrate(db: sqlite3.Connection) -> None:
-    """Bring a file from an older version up to :data:`SCHEMA` (nothing is lost)."""
-    columns = {r[1] for r in db.execute("PRAGMA table_info(students)")}
-    if columns and "pin_hash" not in columns:
-        db.execute("ALTER TABLE students ADD COLUMN pin_hash TEXT")
-    presence = {r[1] for r in db.execute("PRAGMA table_info(presence)")}
-    if presence and "session" not in presence:  # rows live seconds: rebuild the table
-        db.execute("DROP TABLE presence")

@@ -1,0 +1,54 @@
+"""Students' progress in SQLite (standard library), written as it happens.
+
+One row per attempt: (student, lesson, exercise, passed, time). A student is identified by
+(display name, class code) and gets a random token the browser may keep; a returning student
+— same name and code, or the same token — gets their progress back, across page reloads and
+server restarts. Several tutor processes may share one database file (a rollback journal, short
+transactions, a busy timeout).
+
+For a class served by several processes (backends) the file also carries what one process
+cannot see of the others: ``presence`` (who is connected where, in which lesson: each
+backend rewrites its own rows every couple of seconds, and a row not refreshed for a while
+counts as gone) and ``commands`` (the instructor's "send everyone to this lesson": every
+backend polls for ids above the last one it applied).
+
+The package, by job (import from ``app.progress``; every name below is re-exported):
+
+- :mod:`app.progress.store`: :class:`ProgressStore`, the database access (connections,
+  students, attempts, summaries, CSV export, presence and commands).
+- :mod:`app.progress.writer`: :class:`ProgressWriter`, the one thread that stores attempts
+  (a queue, retries with back-off, lag notices).
+- :mod:`app.progress.pins`: PIN checking and hashing (:func:`clean_pin`, :func:`hash_pin`,
+  :func:`pin_matches`, :class:`WrongPin`).
+- :mod:`app.progress.records`: the plain records (:class:`Student`, :class:`Attempt`,
+  :class:`Here`, :class:`Present`, :class:`Command`).
+- :mod:`app.progress.schema`: the tables (:data:`SCHEMA`) and the migration of older files.
+"""
+
+from app.progress.pins import PIN_ROUNDS, WrongPin, clean_pin, hash_pin, pin_matches
+from app.progress.records import Attempt, Command, Here, Present, Student
+from app.progress.schema import SCHEMA
+from app.progress.store import BUSY_TIMEOUT, JOURNAL_MODE, READ_TIMEOUT, ProgressStore
+from app.progress.writer import LAG_NOTICE, RETRY_FIRST, RETRY_MAX, ProgressWriter
+
+__all__ = [
+    "BUSY_TIMEOUT",
+    "JOURNAL_MODE",
+    "LAG_NOTICE",
+    "PIN_ROUNDS",
+    "READ_TIMEOUT",
+    "RETRY_FIRST",
+    "RETRY_MAX",
+    "SCHEMA",
+    "Attempt",
+    "Command",
+    "Here",
+    "Present",
+    "ProgressStore",
+    "ProgressWriter",
+    "Student",
+    "WrongPin",
+    "clean_pin",
+    "hash_pin",
+    "pin_matches",
+]

@@ -1,0 +1,60 @@
+"""The plain records the progress store takes and returns (no SQL, no threads)."""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import NamedTuple
+
+
+@dataclass(frozen=True)
+class Student:
+    """A student known to the store."""
+
+    token: str
+    name: str
+    class_code: str
+
+
+class Here(NamedTuple):
+    """One connected student, as a backend reports them: who, and in which lesson."""
+
+    token: str
+    name: str
+    lesson: str
+    checks: int  # exercise checks the lesson has
+    session: int = 0  # which of the student's live sessions (two tabs: two rows)
+
+
+class Present(NamedTuple):
+    """A connected student as the dashboard shows them (any backend)."""
+
+    backend: str
+    token: str
+    name: str
+    lesson: str
+    checks: int
+    passed_here: int  # distinct exercises passed in ``lesson``
+    passed_all: int  # distinct exercises passed in every lesson
+    last_seen: float
+    session: int = 0
+
+
+class Command(NamedTuple):
+    """An instructor's command to every backend of a class (``kind`` "goto": a lesson)."""
+
+    id: int
+    kind: str
+    lesson: str
+
+
+class Attempt(NamedTuple):
+    """One exercise check to store; ``notice`` hears when its write lags (False) and when
+    it is stored after lagging (True)."""
+
+    token: str
+    lesson: str
+    exercise: str
+    passed: bool
+    time: float
+    notice: Callable[[bool], None] | None = None

@@ -1,0 +1,91 @@
+"""The progress package keeps its jobs apart: store, writer, PINs, records, schema.
+
+Everyone imports from ``app.progress``; these tests keep that face and the split honest.
+"""
+
+from __future__ import annotations
+
+import ast
+import subprocess
+import sys
+from pathlib import Path
+
+import app.progress
+from app.progress import pins, records, schema, store, writer
+
+# What app.progress offered as one module, before the split (every name still works).
+PUBLIC = {
+    "BUSY_TIMEOUT": store,
+    "JOURNAL_MODE": store,
+    "READ_TIMEOUT": store,
+    "ProgressStore": store,
+    "LAG_NOTICE": writer,
+    "RETRY_FIRST": writer,
+    "RETRY_MAX": writer,
+    "ProgressWriter": writer,
+    "PIN_ROUNDS": pins,
+    "WrongPin": pins,
+    "clean_pin": pins,
+    "hash_pin": pins,
+    "pin_matches": pins,
+    "Attempt": records,
+    "Command": records,
+    "Here": records,
+    "Present": records,
+    "Student": records,
+    "SCHEMA": schema,
+}
+
+
+def _imported_after(module: str) -> set[str]:
+    code = f"import sys, {module}; print(' '.join(sorted(sys.modules)))"
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert out.returncode == 0, out.stderr
+    return set(out.stdout.split())
+
+
+def test_package_face_is_the_submodules_objects():
+    """Each public name of app.progress is the very object its submodule defines."""
+    assert set(app.progress.__all__) == set(PUBLIC)
+    for name, module in PUBLIC.items():
+        assert getattr(app.progress, name) is getattr(module, name), name
+
+
+def test_progress_needs_no_viser_numpy_or_lessons():
+    """The store runs on the standard library (and app.names): a CLI or script can open a
+    class's database without the 3-D front end."""
+    loaded = _imported_after("app.progress")
+    heavy = {m for m in loaded if m.split(".")[0] in {"viser", "numpy", "pinocchio", "lessons"}}
+    assert not heavy, sorted(heavy)
+    assert {m for m in loaded if m.startswith("app.")} <= {
+        "app.names",
+        "app.progress",
+        *(f"app.progress.{m}" for m in ("pins", "records", "schema", "store", "writer")),
+    }
+
+
+def test_writer_pins_and_records_do_not_import_the_store():
+    """The writer stores through the AttemptSink protocol; PINs and records stand alone."""
+    for module in (writer, pins, records, schema):
+        tree = ast.parse(Path(str(module.__file__)).read_text())
+        imported = {n.module for n in ast.walk(tree) if isinstance(n, ast.ImportFrom)}
+        assert "app.progress.store" not in imported, module.__name__
+        assert not {m for m in imported if m and m.startswith("app.")} - {"app.progress.records"}, (
+            module.__name__
+        )
+
+
+def test_writer_stores_into_any_sink():
+    """ProgressWriter needs only ``record_many``: a list-backed sink receives the attempt."""
+    got: list[records.Attempt] = []
+
+    class Sink:
+        def record_many(self, attempts):
+            got.extend(attempts)
+
+    w = writer.ProgressWriter(Sink())
+    a = records.Attempt("tok", "jacobian-2dof", "J", True, 1.0)
+    w.submit(a)
+    assert w.flush(5.0)
+    assert got == [a] and w.stored == 1 and w.pending() == []
+    assert w.stop() == []
