@@ -14,16 +14,9 @@ from collections.abc import Callable, Mapping
 
 import numpy as np
 
-from lessons.framework import (
-    Arrow,
-    Control,
-    Lesson,
-    Message,
-    Overlay,
-    Readout,
-    Slider,
-    answer_controls,
-)
+from lessons.framework import Lesson, answer_controls
+from lessons.framework.controls import Control, Slider
+from lessons.framework.view import Arrow, Message, Overlay, Readout
 from lessons.topics.analytic_vs_geometric.angles import (
     analytic_jacobian,
     angular_jacobian,

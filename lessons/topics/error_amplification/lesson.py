@@ -17,24 +17,9 @@ import numpy as np
 
 from lessons.analysis import ellipse_points
 from lessons.control import pinv_rates
-from lessons.framework import (
-    Array,
-    Arrow,
-    Button,
-    Choice,
-    Control,
-    Lesson,
-    Message,
-    Overlay,
-    Plot,
-    Points,
-    Polyline,
-    Readout,
-    Series,
-    Slider,
-    answer_controls,
-    fmt,
-)
+from lessons.framework import Lesson, answer_controls, fmt
+from lessons.framework.controls import Button, Choice, Control, Slider
+from lessons.framework.view import Arrow, Message, Overlay, Plot, Points, Polyline, Readout, Series
 from lessons.topics.error_amplification.amplification import (
     noise_samples,
     relative_errors,
@@ -47,7 +32,7 @@ from lessons.topics.error_amplification.predictions import (
     diagnose_error,
 )
 from lessons.topics.typed_number import read_number
-from lessons.types import Action, Setter
+from lessons.types import Action, Array, Setter
 
 DIRECTIONS = ("along u_max (the strong direction)", "along u_min (the weak direction)")
 SAMPLES = 120

@@ -16,21 +16,9 @@ from collections.abc import Callable, Mapping
 import numpy as np
 
 from lessons.control import pinv_rates
-from lessons.framework import (
-    ArmView,
-    Array,
-    Control,
-    Lesson,
-    Message,
-    Overlay,
-    Plot,
-    Polyline,
-    Readout,
-    Series,
-    Slider,
-    answer_controls,
-    fmt,
-)
+from lessons.framework import Lesson, answer_controls, fmt
+from lessons.framework.controls import Control, Slider
+from lessons.framework.view import ArmView, Message, Overlay, Plot, Polyline, Readout, Series
 from lessons.topics.joint_velocity_limits.limits import METHODS, off_course, run, scale_factor
 from lessons.topics.joint_velocity_limits.predictions import (
     COURSE_OPTIONS,
@@ -38,7 +26,7 @@ from lessons.topics.joint_velocity_limits.predictions import (
     diagnose_scale,
 )
 from lessons.topics.typed_number import read_number
-from lessons.types import Action, Setter
+from lessons.types import Action, Array, Setter
 
 DURATION, DT = 1.5, 0.02  # s: each run, and its step
 COLORS = {"scale": (0.2, 0.45, 0.85), "clip": (0.85, 0.2, 0.2), "qp": (0.1, 0.6, 0.2)}

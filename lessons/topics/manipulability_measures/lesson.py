@@ -13,16 +13,9 @@ from collections.abc import Callable, Mapping
 
 import numpy as np
 
-from lessons.framework import (
-    Choice,
-    Control,
-    Ellipsoid,
-    Lesson,
-    Overlay,
-    Readout,
-    answer_controls,
-    fmt,
-)
+from lessons.framework import Lesson, answer_controls, fmt
+from lessons.framework.controls import Choice, Control
+from lessons.framework.view import Ellipsoid, Overlay, Readout
 from lessons.topics.manipulability_measures.measures import (
     ellipsoid_axes,
     measures,

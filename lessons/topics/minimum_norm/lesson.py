@@ -17,23 +17,9 @@ import numpy as np
 
 from lessons.control import pinv_rates
 from lessons.expr import parse_vector
-from lessons.framework import (
-    Array,
-    Arrow,
-    Button,
-    Choice,
-    Control,
-    Lesson,
-    Message,
-    Overlay,
-    Plot,
-    Readout,
-    Series,
-    Slider,
-    TextField,
-    answer_controls,
-    fmt,
-)
+from lessons.framework import Lesson, answer_controls, fmt
+from lessons.framework.controls import Button, Choice, Control, Slider, TextField
+from lessons.framework.view import Arrow, Message, Overlay, Plot, Readout, Series
 from lessons.topics.minimum_norm.least_squares import (
     best_residual,
     family_norm,
@@ -43,7 +29,7 @@ from lessons.topics.minimum_norm.least_squares import (
 )
 from lessons.topics.minimum_norm.predictions import diagnose_norm, diagnose_residual
 from lessons.topics.typed_number import read_number
-from lessons.types import Action, Setter
+from lessons.types import Action, Array, Setter
 
 S_PREDICT = 0.5  # rad/s: the null-space amount whose ‖θ̇‖ the student predicts
 TRY_MODES = ("θ̇₀, projected: θ̇ = J⁺ν + Nθ̇₀", "θ̇ itself, as typed")

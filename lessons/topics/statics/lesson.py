@@ -17,24 +17,12 @@ import numpy as np
 
 from lessons.analysis import ellipse_points
 from lessons.exercises.predict import vector_text
-from lessons.framework import (
-    Array,
-    Arrow,
-    Button,
-    Control,
-    Lesson,
-    Message,
-    Overlay,
-    Polyline,
-    Readout,
-    Slider,
-    Toggle,
-    answer_controls,
-    fmt,
-)
+from lessons.framework import Lesson, answer_controls, fmt
+from lessons.framework.controls import Button, Control, Slider, Toggle
+from lessons.framework.view import Arrow, Message, Overlay, Polyline, Readout
 from lessons.topics.statics.duality import force_ellipse_axes, joint_torques, zero_torque_direction
 from lessons.topics.statics.predictions import ZERO_OPTIONS, check_torques, diagnose_zero
-from lessons.types import Action, Setter
+from lessons.types import Action, Array, Setter
 
 FORCE_DRAW = 0.03  # m drawn per N (the force arrow)
 ELLIPSE_DRAW = 0.4  # m drawn per N of the force ellipse (forces from unit torques)

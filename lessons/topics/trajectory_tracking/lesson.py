@@ -18,11 +18,10 @@ from typing import Any
 import numpy as np
 
 from lessons.errors import InputError
-from lessons.framework import (
+from lessons.framework import Lesson, answer_controls, as_float, as_transform, fmt
+from lessons.framework.controls import Control, Slider, TargetSpec, Toggle
+from lessons.framework.view import (
     ArmView,
-    Array,
-    Control,
-    Lesson,
     Message,
     Overlay,
     Plot,
@@ -30,13 +29,6 @@ from lessons.framework import (
     Polyline,
     Readout,
     Series,
-    Slider,
-    TargetSpec,
-    Toggle,
-    answer_controls,
-    as_float,
-    as_transform,
-    fmt,
 )
 from lessons.topics.trajectory_tracking.predictions import (
     FEEDFORWARD_OPTIONS,
@@ -45,7 +37,7 @@ from lessons.topics.trajectory_tracking.predictions import (
 )
 from lessons.topics.trajectory_tracking.tracking import Circle, pose, run, solve_start, steady_lag
 from lessons.topics.typed_number import read_number
-from lessons.types import Action, Setter
+from lessons.types import Action, Array, Setter
 
 DT = 0.02  # s: simulation step
 GREEN, RED, GREY = (0.1, 0.6, 0.2), (0.85, 0.2, 0.2), (0.45, 0.45, 0.45)
