@@ -25,8 +25,8 @@ from lessons.topics.error_amplification.amplification import (
 )
 from lessons.topics.error_amplification.lesson import DIRECTIONS
 from lessons.topics.error_amplification.predictions import (
+    DIRECTION_CHOICE,
     DIRECTION_OPTIONS,
-    diagnose_direction,
     diagnose_error,
 )
 
@@ -224,7 +224,10 @@ def test_error_prediction_at_a_singularity_is_refused() -> None:
 )
 def test_direction_verdicts(option: str, ok: bool, diagnosis: str) -> None:
     """u_min is the harmful direction; each other option is told why not."""
-    assert diagnose_direction(option)[0] is ok and diagnosis in diagnose_direction(option)[1]
+    assert (
+        DIRECTION_CHOICE.diagnose(option)[0] is ok
+        and diagnosis in DIRECTION_CHOICE.diagnose(option)[1]
+    )
     lesson = make("error-amplification")
     lesson.set_control("predict_direction", option)
     lesson.press("check_direction")

@@ -2,11 +2,13 @@
 
 - :mod:`lessons.exercises.jacobian` — a typed 2-DOF Jacobian, entry by entry.
 - :mod:`lessons.exercises.angles` — a typed list of angles (degrees or radians, modulo 360°).
+- :mod:`lessons.exercises.choice` — a multiple-choice answer, with a feedback per option.
 - :mod:`lessons.exercises.predict` — a typed prediction (numbers, a direction, a null-space
   vector) with the usual mistake diagnosed.
 """
 
 from lessons.exercises.angles import AnswerFeedback, check_angle_answer
+from lessons.exercises.choice import MultipleChoice
 from lessons.exercises.jacobian import (
     Counterexample,
     EntryVerdict,
@@ -28,6 +30,7 @@ __all__ = [
     "EntryVerdict",
     "Feedback",
     "Mistake",
+    "MultipleChoice",
     "Verdict",
     "check_angle_answer",
     "check_direction",

@@ -26,10 +26,10 @@ from lessons.topics.analytic_vs_geometric.angles import (
     rpy,
 )
 from lessons.topics.analytic_vs_geometric.predictions import (
+    LOCK_CHOICE,
     LOCK_OPTIONS,
+    LOOP_CHOICE,
     LOOP_OPTIONS,
-    diagnose_lock,
-    diagnose_loop,
 )
 from lessons.types import Action, Setter
 
@@ -110,13 +110,13 @@ Real angles have the **analytic Jacobian** J_a = ∂(r, p, y)/∂θ = E⁻¹J_ω
         )
 
     def _check_loop(self) -> None:
-        ok, msg = diagnose_loop(self.loop_answer)
+        ok, msg = LOOP_CHOICE.diagnose(self.loop_answer)
         if self.loop_answer != LOOP_OPTIONS[0]:
             self.revealed = True
         self.pass_check("predict_loop", ok, msg)
 
     def _check_lock(self) -> None:
-        self.pass_check("predict_lock", *diagnose_lock(self.lock_answer))
+        self.pass_check("predict_lock", *LOCK_CHOICE.diagnose(self.lock_answer))
 
     # -- the math -------------------------------------------------------------------------
     def joints(self) -> tuple[int, int]:

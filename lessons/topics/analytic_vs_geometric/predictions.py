@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from lessons.exercises import MultipleChoice
+
 LOOP_OPTIONS = (
     "(choose one)",
     "zero: the arm is back where it started",
@@ -38,13 +40,7 @@ _LOCK_FEEDBACK = (
 )
 
 
-def diagnose_loop(answer: str) -> tuple[bool, str]:
-    """The option against "not zero"."""
-    i = LOOP_OPTIONS.index(answer)
-    return i == 2, _LOOP_FEEDBACK[i]
+LOOP_CHOICE = MultipleChoice(LOOP_OPTIONS, _LOOP_FEEDBACK, right=2)  # "not zero"
 
 
-def diagnose_lock(answer: str) -> tuple[bool, str]:
-    """The option against "at pitch ±90°"."""
-    i = LOCK_OPTIONS.index(answer)
-    return i == 1, _LOCK_FEEDBACK[i]
+LOCK_CHOICE = MultipleChoice(LOCK_OPTIONS, _LOCK_FEEDBACK, right=1)  # "at pitch ±90°"

@@ -27,8 +27,8 @@ from lessons.topics.error_amplification.amplification import (
     worst_case,
 )
 from lessons.topics.error_amplification.predictions import (
+    DIRECTION_CHOICE,
     DIRECTION_OPTIONS,
-    diagnose_direction,
     diagnose_error,
 )
 from lessons.topics.typed_number import read_number
@@ -165,7 +165,7 @@ error no longer grows, because θ̇ itself is large there.
         self.pass_check("predict_error", ok, msg)
 
     def _check_direction(self) -> None:
-        ok, msg = diagnose_direction(self.direction_answer)
+        ok, msg = DIRECTION_CHOICE.diagnose(self.direction_answer)
         if self.direction_answer != DIRECTION_OPTIONS[0]:
             self.revealed = True
         self.pass_check("predict_direction", ok, msg)

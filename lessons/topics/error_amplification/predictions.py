@@ -5,6 +5,7 @@ Each returns ``(right, feedback)``.
 
 from __future__ import annotations
 
+from lessons.exercises import MultipleChoice
 from lessons.framework import fmt
 from lessons.topics.typed_number import close
 
@@ -64,7 +65,4 @@ def diagnose_error(value: float, eps: float, s_max: float, s_min: float) -> tupl
     return False, f"{why} {verify}"
 
 
-def diagnose_direction(answer: str) -> tuple[bool, str]:
-    """The chosen option against "along u_min" (an unknown option is refused earlier)."""
-    i = DIRECTION_OPTIONS.index(answer)
-    return i == 1, _DIRECTION_FEEDBACK[i]
+DIRECTION_CHOICE = MultipleChoice(DIRECTION_OPTIONS, _DIRECTION_FEEDBACK, right=1)  # "along u_min"

@@ -21,8 +21,8 @@ from lessons.framework.controls import Control, Slider
 from lessons.framework.view import ArmView, Message, Overlay, Plot, Polyline, Readout, Series
 from lessons.topics.joint_velocity_limits.limits import METHODS, off_course, run, scale_factor
 from lessons.topics.joint_velocity_limits.predictions import (
+    COURSE_CHOICE,
     COURSE_OPTIONS,
-    diagnose_course,
     diagnose_scale,
 )
 from lessons.topics.typed_number import read_number
@@ -166,7 +166,7 @@ way, along the grey commanded line:
         self.pass_check("predict_scale", *diagnose_scale(value, qdot, self.limits()))
 
     def _check_course(self) -> None:
-        self.pass_check("predict_course", *diagnose_course(self.course_answer))
+        self.pass_check("predict_course", *COURSE_CHOICE.diagnose(self.course_answer))
 
     # -- output ---------------------------------------------------------------------------
     def arms(self) -> tuple[ArmView, ...]:

@@ -6,6 +6,7 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import ArrayLike
 
+from lessons.exercises import MultipleChoice
 from lessons.topics.joint_velocity_limits.limits import scale_factor
 from lessons.topics.typed_number import close
 
@@ -61,7 +62,4 @@ def diagnose_scale(value: float, qdot: ArrayLike, limits: ArrayLike) -> tuple[bo
     return False, f"{why} {verify}"
 
 
-def diagnose_course(answer: str) -> tuple[bool, str]:
-    """The chosen option against "clip each joint" (an unknown option is refused earlier)."""
-    i = COURSE_OPTIONS.index(answer)
-    return i == 2, _COURSE_FEEDBACK[i]
+COURSE_CHOICE = MultipleChoice(COURSE_OPTIONS, _COURSE_FEEDBACK, right=2)  # "clip each joint"

@@ -24,9 +24,9 @@ from lessons.topics.manipulability_measures.measures import (
 )
 from lessons.topics.manipulability_measures.predictions import (
     SENTENCE,
+    SENTENCE_CHOICE,
     SENTENCE_OPTIONS,
     diagnose_mu1,
-    diagnose_sentence,
 )
 from lessons.topics.typed_number import read_number
 from lessons.types import Action, Setter
@@ -125,7 +125,7 @@ Then judge the syllabus's sentence: {SENTENCE}
         self.pass_check("predict_mu1", *diagnose_mu1(value, float(s[0]), float(s[-1])))
 
     def _check_sentence(self) -> None:
-        self.pass_check("predict_sentence", *diagnose_sentence(self.sentence_answer))
+        self.pass_check("predict_sentence", *SENTENCE_CHOICE.diagnose(self.sentence_answer))
 
     # -- output ---------------------------------------------------------------------------
     def overlays(self) -> tuple[Overlay, ...]:

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import math
 
+from lessons.exercises import MultipleChoice
 from lessons.framework import fmt
 from lessons.topics.typed_number import close
 
@@ -58,7 +59,5 @@ def diagnose_mu1(value: float, s_max: float, s_min: float) -> tuple[bool, str]:
     return False, f"{why} {verify}"
 
 
-def diagnose_sentence(answer: str) -> tuple[bool, str]:
-    """The chosen option against "wrong: a combination of joints"."""
-    i = SENTENCE_OPTIONS.index(answer)
-    return i == 1, _SENTENCE_FEEDBACK[i]
+# right: "wrong: a combination of joints"
+SENTENCE_CHOICE = MultipleChoice(SENTENCE_OPTIONS, _SENTENCE_FEEDBACK, right=1)

@@ -21,7 +21,7 @@ from lessons.framework import Lesson, answer_controls, fmt
 from lessons.framework.controls import Button, Control, Slider, Toggle
 from lessons.framework.view import Arrow, Message, Overlay, Polyline, Readout
 from lessons.topics.statics.duality import force_ellipse_axes, joint_torques, zero_torque_direction
-from lessons.topics.statics.predictions import ZERO_OPTIONS, check_torques, diagnose_zero
+from lessons.topics.statics.predictions import ZERO_CHOICE, ZERO_OPTIONS, check_torques
 from lessons.types import Action, Array, Setter
 
 FORCE_DRAW = 0.03  # m drawn per N (the force arrow)
@@ -132,7 +132,7 @@ the tutor shows it. Then **stretch the arm**: which force direction needs no tor
         self.pass_check("predict_tau", verdict.correct, verdict.message)
 
     def _check_zero(self) -> None:
-        self.pass_check("predict_zero", *diagnose_zero(self.zero_answer))
+        self.pass_check("predict_zero", *ZERO_CHOICE.diagnose(self.zero_answer))
 
     # -- output ---------------------------------------------------------------------------
     def overlays(self) -> tuple[Overlay, ...]:

@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import ArrayLike
 
+from lessons.exercises import MultipleChoice
 from lessons.exercises.predict import Mistake, Verdict, check_numbers, vector_text
 
 ATOL = 0.02  # N·m
@@ -57,7 +58,4 @@ def check_torques(text: str, J: ArrayLike, F: ArrayLike) -> Verdict:
     return verdict
 
 
-def diagnose_zero(answer: str) -> tuple[bool, str]:
-    """The chosen option against "along the arm" (an unknown option is refused earlier)."""
-    i = ZERO_OPTIONS.index(answer)
-    return i == 1, _ZERO_FEEDBACK[i]
+ZERO_CHOICE = MultipleChoice(ZERO_OPTIONS, _ZERO_FEEDBACK, right=1)  # "along the arm"

@@ -31,8 +31,8 @@ from lessons.framework.view import (
     Series,
 )
 from lessons.topics.trajectory_tracking.predictions import (
+    FEEDFORWARD_CHOICE,
     FEEDFORWARD_OPTIONS,
-    diagnose_feedforward,
     diagnose_lag,
 )
 from lessons.topics.trajectory_tracking.tracking import Circle, pose, run, solve_start, steady_lag
@@ -236,7 +236,7 @@ period and k_p in the panel? And what does feedforward do to that lag?
         self.pass_check("predict_lag", *diagnose_lag(value, self.radius, omega, self.kp, settled))
 
     def _check_ff(self) -> None:
-        self.pass_check("predict_ff", *diagnose_feedforward(self.ff_answer))
+        self.pass_check("predict_ff", *FEEDFORWARD_CHOICE.diagnose(self.ff_answer))
 
     # -- output ---------------------------------------------------------------------------
     def arms(self) -> tuple[ArmView, ...]:

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import math
 
+from lessons.exercises import MultipleChoice
 from lessons.framework import fmt
 from lessons.topics.typed_number import close
 
@@ -66,7 +67,4 @@ def diagnose_lag(
     return False, f"{why} {verify}"
 
 
-def diagnose_feedforward(answer: str) -> tuple[bool, str]:
-    """The chosen option against "goes to zero" (an unknown option is refused earlier)."""
-    i = FEEDFORWARD_OPTIONS.index(answer)
-    return i == 1, _FF_FEEDBACK[i]
+FEEDFORWARD_CHOICE = MultipleChoice(FEEDFORWARD_OPTIONS, _FF_FEEDBACK, right=1)  # "goes to zero"
