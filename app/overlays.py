@@ -69,6 +69,11 @@ def _colors(rgb: tuple[int, int, int]) -> np.ndarray:
     return np.array(rgb, dtype=np.uint8)
 
 
+def _positive(value: Any, default: float) -> float:
+    """A line width or point size: ``value`` if finite and above 0, else ``default``."""
+    return float(value) if np.isfinite(value) and value > 0 else default
+
+
 @functools.cache
 def _shared_sphere() -> tuple[np.ndarray, np.ndarray]:
     """One read-only unit sphere for every client's ellipsoids (viser copies it per node)."""
@@ -236,39 +241,55 @@ class OverlayDrawer:
             drawn.handle.visible = False
 
     def draw_polyline(self, path: str, line: Polyline) -> None:
-        points = sanitize.segments(line.points)
-        color = _colors(sanitize.rgb8(line.color))
-        width = float(line.width) if np.isfinite(line.width) and line.width > 0 else 2.0
-        drawn = self.drawn.get(path)
-        if drawn is None:
-            if points is None:
-                return
-            handle = self.scene.add_line_segments(
-                path, points, color, thickness=width, thickness_units="screen"
-            )
-            sent = {"points": points, "colors": color, "thickness": width}
-            self.drawn[path] = _Drawn(Polyline, handle, sent)
-            return
-        if points is not None:
-            self._update(drawn, points=points, colors=color, thickness=width)
-        drawn.handle.visible = points is not None
+        width = _positive(line.width, 2.0)
+        add = functools.partial(
+            self.scene.add_line_segments, path, thickness=width, thickness_units="screen"
+        )
+        self._draw_set(
+            path, Polyline, sanitize.segments(line.points), line.color, add, thickness=width
+        )
 
     def draw_points(self, path: str, dots: Points) -> None:
-        points = sanitize.points3(dots.points)
-        color = _colors(sanitize.rgb8(dots.color))
-        size = float(dots.size) if np.isfinite(dots.size) and dots.size > 0 else 0.03
+        size = _positive(dots.size, 0.03)
+        add = functools.partial(
+            self.scene.add_point_cloud,
+            path,
+            point_size=size,
+            point_shape="circle",
+            precision="float32",
+        )
+        self._draw_set(
+            path, Points, sanitize.points3(dots.points), dots.color, add, point_size=size
+        )
+
+    def _draw_set(
+        self,
+        path: str,
+        kind: type[Polyline] | type[Points],
+        points: Any,
+        color: Any,
+        add: Callable[..., Any],
+        **size: float,
+    ) -> None:
+        """Draw a set of line segments or points in one colour (a polyline, a point cloud).
+
+        The node is created with ``add(points, colors)`` (the scene's ``add_line_segments``
+        or ``add_point_cloud``, bound to ``path`` and its size) the first time ``points`` is
+        valid; after that only what changed is sent: the points, the colour and ``size``
+        (``thickness=`` of a line, ``point_size=`` of points). While ``points`` is None
+        (nothing finite to draw) the node is hidden, not removed, so it comes back without
+        being sent again.
+        """
+        colors = _colors(sanitize.rgb8(color))
+        props = {"points": points, "colors": colors, **size}
         drawn = self.drawn.get(path)
         if drawn is None:
             if points is None:
                 return
-            handle = self.scene.add_point_cloud(
-                path, points, color, point_size=size, point_shape="circle", precision="float32"
-            )
-            sent = {"points": points, "colors": color, "point_size": size}
-            self.drawn[path] = _Drawn(Points, handle, sent)
+            self.drawn[path] = _Drawn(kind, add(points, colors), props)
             return
         if points is not None:
-            self._update(drawn, points=points, colors=color, point_size=size)
+            self._update(drawn, **props)
         drawn.handle.visible = points is not None
 
     def draw_image(self, path: str, image: Image) -> None:

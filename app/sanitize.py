@@ -57,6 +57,18 @@ def vector(value: Any, n: int) -> NDArray[np.float64] | None:
     return v
 
 
+def finite_array(value: Any, shape: tuple[int, ...]) -> NDArray[np.float64] | None:
+    """``value`` as a float array of exactly ``shape`` with every entry finite, or None
+    (not numbers, another shape, a NaN or an infinity). Not reshaped, unlike :func:`vector`."""
+    try:
+        a = np.asarray(value, dtype=float)
+    except (TypeError, ValueError):
+        return None
+    if a.shape != shape or not np.all(np.isfinite(a)):
+        return None
+    return a
+
+
 def floats(value: Any, n: int) -> tuple[float, ...] | None:
     """``n`` finite plain floats, or None (pure Python: cheap for the 3 or 4 of a pose)."""
     try:
@@ -121,11 +133,8 @@ def ellipsoid_pose(
     Returns:
         ``(wxyz, (sx, sy, sz))`` or None when ``axes`` is not a finite (3, 3) matrix.
     """
-    try:
-        A = np.asarray(axes, dtype=float)
-    except (TypeError, ValueError):
-        return None
-    if A.shape != (3, 3) or not np.all(np.isfinite(A)):
+    A = finite_array(axes, (3, 3))
+    if A is None:
         return None
     U, s, _ = np.linalg.svd(A)
     if np.linalg.det(U) < 0:
@@ -136,11 +145,8 @@ def ellipsoid_pose(
 
 def pose(T: Any) -> tuple[NDArray[np.float64], NDArray[np.float64]] | None:
     """``(wxyz, position)`` of a finite (4, 4) homogeneous matrix, or None."""
-    try:
-        M = np.asarray(T, dtype=float)
-    except (TypeError, ValueError):
-        return None
-    if M.shape != (4, 4) or not np.all(np.isfinite(M)):
+    M = finite_array(T, (4, 4))
+    if M is None:
         return None
     return wxyz(M[:3, :3]), M[:3, 3].copy()
 
