@@ -30,6 +30,7 @@ from dataclasses import dataclass
 from typing import Any
 from urllib.parse import urlsplit
 
+import msgspec
 import viser.infra._infra as _infra
 import websockets
 import websockets.asyncio.server
@@ -49,6 +50,47 @@ ALLOWED: frozenset[type[_messages.Message]] = frozenset(
     }
 )
 CLOSE_POLICY = 1008  # websocket close code "policy violation"
+DRAG_TYPE = "TransformControlsUpdateMessage"
+_DRAG_BYTES = DRAG_TYPE.encode()
+
+# A drag message's parts for the fast path: (name, owner, wxyz, position).
+Drag = tuple[str, str, tuple[float, ...], tuple[float, ...]]
+DragHandler = Callable[[int, Drag], bool]
+
+
+def drag_message(data: Any) -> Drag | None:
+    """The parts of a well-formed ``TransformControlsUpdateMessage`` frame, or None (any
+    other message, or a malformed one: viser then handles it as it always does).
+
+    The browser sends one of these per gizmo move (20 Hz while a student drags), the bulk
+    of a class's inbound messages; decoding it here is a fraction of viser's generic path
+    (typed deserialisation, two event-loop tasks, owner-scoped dispatch, an event object).
+    """
+    if not isinstance(data, bytes) or _DRAG_BYTES not in data:
+        return None
+    try:
+        m = msgspec.msgpack.decode(data)
+    except (msgspec.DecodeError, ValueError):
+        return None
+    if not isinstance(m, dict) or m.get("type") != DRAG_TYPE:
+        return None
+    name, owner, wxyz, position = m.get("name"), m.get("owner"), m.get("wxyz"), m.get("position")
+    if not (isinstance(name, str) and isinstance(owner, str)):
+        return None
+    quat, xyz = _numbers(wxyz, 4), _numbers(position, 3)
+    if quat is None or xyz is None:
+        return None
+    return name, owner, quat, xyz
+
+
+def _numbers(value: Any, n: int) -> tuple[float, ...] | None:
+    """``n`` ints or floats (not bools) as floats, else None (NaN passes: viser's handler
+    stores it too, and the gizmo refuses it)."""
+    if not isinstance(value, list | tuple) or len(value) != n:
+        return None
+    if not all(type(v) is float or type(v) is int for v in value):
+        return None
+    return tuple(float(v) for v in value)
 
 
 @dataclass(frozen=True)
@@ -121,6 +163,9 @@ class Guard:
         admitted: Whether the client with this id has joined (or is the instructor).
         budget: What a connection may send before that.
         max_frame: Largest inbound message in bytes.
+        drag: The fast path for an admitted client's gizmo drags: called with the client
+            id and the :func:`drag_message`; True if it took the message (viser never sees
+            it), False to hand it to viser as usual.
     """
 
     def __init__(
@@ -128,8 +173,11 @@ class Guard:
         admitted: Callable[[int], bool],
         budget: Budget | None = None,
         max_frame: int = MAX_FRAME,
+        drag: DragHandler | None = None,
     ) -> None:
         self.admitted, self.budget, self.max_frame = admitted, budget or Budget(), max_frame
+        self.drag = drag
+        self.fast_drags = 0  # drag messages taken by the fast path (tests, benchmarks)
         self.installed = False
         self.closed_over_budget = 0
         self.refused_origins = 0
@@ -189,20 +237,23 @@ class Guard:
             receive = connection.recv
 
             async def recv(*args: Any, **kwargs: Any) -> Any:
-                data = await receive(*args, **kwargs)
-                if not state.admitted:
-                    state.messages += 1
-                    state.bytes += len(data)
-                    if not self._check(connection, state) and (
-                        state.messages > self.budget.messages or state.bytes > self.budget.bytes
-                    ):
-                        why = "too much before joining the class"
-                        self._closing.add(asyncio.ensure_future(self._close(connection, why)))
-                        # Drop what is still queued: reading on lets the peer's close
-                        # reply in (a full queue pauses reading); ends in ConnectionClosed.
-                        while True:
-                            await receive(*args, **kwargs)
-                return data
+                while True:
+                    data = await receive(*args, **kwargs)
+                    if not state.admitted:
+                        state.messages += 1
+                        state.bytes += len(data)
+                        if not self._check(connection, state) and (
+                            state.messages > self.budget.messages or state.bytes > self.budget.bytes
+                        ):
+                            why = "too much before joining the class"
+                            self._closing.add(asyncio.ensure_future(self._close(connection, why)))
+                            # Drop what is still queued: reading on lets the peer's close
+                            # reply in (a full queue pauses reading); ends in ConnectionClosed.
+                            while True:
+                                await receive(*args, **kwargs)
+                    if state.admitted and self._fast_drag(state, data):
+                        continue  # taken: read the next message
+                    return data
 
             connection.recv = recv
             timer = asyncio.get_running_loop().call_later(
@@ -217,6 +268,23 @@ class Guard:
         return guarded
 
     # -- internals --------------------------------------------------------------------------
+    def _fast_drag(self, state: _Connection, data: Any) -> bool:
+        """Give a drag message to :attr:`drag` (True: taken, viser never sees it)."""
+        if self.drag is None or state.client_id is None:
+            return False
+        drag = drag_message(data)
+        if drag is None:
+            return False
+        try:
+            taken = self.drag(state.client_id, drag)
+        except Exception:  # noqa: BLE001 -- never lose the connection: viser's path instead
+            log.exception("the fast drag path failed; handing the message to viser")
+            return False
+        if not taken:
+            return False
+        self.fast_drags += 1
+        return True
+
     def _check(self, connection: Any, state: _Connection) -> bool:
         """Whether the connection has joined (its client id found in viser's map first)."""
         if state.client_id is None and self._live is not None:

@@ -6,6 +6,7 @@ import functools
 import logging
 import math
 import threading
+import time
 from collections.abc import Callable, Sequence
 
 import numpy as np
@@ -77,29 +78,57 @@ class TargetGizmo:
             aux.sync_cb = None
 
     def _on_update(self, on_drag: Callable[[np.ndarray], None]) -> Callable:
+        self._on_drag = on_drag
+
         # async: viser awaits it on its event loop instead of handing every drag event to
         # its thread pool (32 threads contending for the GIL under a class's drags); it only
         # records the pose, so it never blocks the loop.
         async def on_update(event: viser.TransformControlsEvent) -> None:
             if event.client_id is None:
                 return
-            quat = sanitize.floats(self.handle.wxyz, 4)
-            position = sanitize.floats(self.handle.position, 3)
-            size = math.sqrt(sum(v * v for v in quat)) if quat is not None else 0.0
-            if quat is None or position is None or size < 1e-6:
-                log.warning("ignoring a non-finite target pose from client %s", event.client_id)
-                return
-            if self.planar:
-                quat, position = (1.0, 0.0, 0.0, 0.0), (position[0], position[1], 0.0)
-            elif self.translate_only:
-                quat = (1.0, 0.0, 0.0, 0.0)
-            else:
-                quat = tuple(v / size for v in quat)
-            with self._lock:
-                self.known = (np.array(quat), np.array(position))
-            on_drag(pose_matrix(quat, position))
+            self._accept(self.handle.wxyz, self.handle.position, event.client_id)
 
         return on_update
+
+    def owns(self, name: str, owner: str) -> bool:
+        """Whether a drag message naming ``name`` with viser's ``owner`` stamp is for this
+        gizmo (a client-scoped one, not removed): what viser's owner-scoped handler checks."""
+        impl = getattr(self.handle, "_impl", None)
+        if impl is None or impl.removed or name != impl.name:
+            return False
+        scope = getattr(impl.api, "_owner_id", "")
+        return scope != "" and owner == scope
+
+    def drag(self, wxyz: Sequence[float], position: Sequence[float], client_id: int) -> None:
+        """A browser drag update delivered without viser's dispatch (:mod:`app.guard`'s fast
+        path, for a message :meth:`owns` accepted): store the pose on the handle as viser's
+        own handler does, then record it as :meth:`_on_update` would."""
+        impl = self.handle._impl
+        impl.wxyz = np.array(wxyz, dtype=float)
+        impl.position = np.array(position, dtype=float)
+        aux = getattr(self.handle, "_impl_aux", None)
+        if aux is not None:
+            aux.last_updated = time.time()
+        self._accept(wxyz, position, client_id)
+
+    def _accept(self, wxyz: object, position: object, client_id: int) -> None:
+        """Validate a pose the browser sent and hand it to ``on_drag`` (planar: in the
+        plane; translation-only: no turn; a non-finite or zero quaternion is dropped)."""
+        quat = sanitize.floats(wxyz, 4)
+        xyz = sanitize.floats(position, 3)
+        size = math.sqrt(sum(v * v for v in quat)) if quat is not None else 0.0
+        if quat is None or xyz is None or size < 1e-6:
+            log.warning("ignoring a non-finite target pose from client %s", client_id)
+            return
+        if self.planar:
+            quat, xyz = (1.0, 0.0, 0.0, 0.0), (xyz[0], xyz[1], 0.0)
+        elif self.translate_only:
+            quat = (1.0, 0.0, 0.0, 0.0)
+        else:
+            quat = tuple(v / size for v in quat)
+        with self._lock:
+            self.known = (np.array(quat), np.array(xyz))
+        self._on_drag(pose_matrix(quat, xyz))
 
     def draw(self, T_world_target: np.ndarray | None, pending: bool) -> None:
         """Move the gizmo to the lesson's target unless a drag input is still unprocessed."""

@@ -17,7 +17,7 @@ from viser import _messages
 
 from app.arms import SharedRobots
 from app.classroom import ClassConfig, ClassSync
-from app.guard import Guard, restrict
+from app.guard import Drag, Guard, restrict
 from app.registry import Registry
 from app.scheduler import Scheduler
 from app.session import Session
@@ -99,7 +99,7 @@ class TutorServer:
 
     def start(self) -> None:
         """Start serving; robots of the start lesson are preloaded in the background."""
-        self.guard = guard = Guard(self._admitted, self.config.budget)
+        self.guard = guard = Guard(self._admitted, self.config.budget, drag=self._drag)
         quiet = contextlib.redirect_stdout(io.StringIO())  # viser's banner: we print the URL
         with quiet, reuse_port_while_starting() if self.reuse_port else contextlib.nullcontext():
             with guard.serve():  # frame limit, Origin check, budget before joining
@@ -158,6 +158,11 @@ class TutorServer:
         if session is not None:
             session.close()
         log.info("student %d left (%d sessions)", client.client_id, len(self.sessions))
+
+    def _drag(self, client_id: int, drag: Drag) -> bool:
+        """The guard's fast path for a gizmo drag: True if the client's session took it."""
+        session = self.sessions.get(client_id)
+        return session is not None and session.drag(client_id, drag)
 
     def _admitted(self, client_id: int) -> bool:
         """Whether this connection has joined the class (or opened the dashboard)."""

@@ -141,6 +141,18 @@ class Session:
     def target(self, T_world_target: np.ndarray) -> None:
         self._record(("target",), T_world_target)
 
+    def drag(self, client_id: int, drag: tuple[str, str, Sequence[float], Sequence[float]]) -> bool:
+        """A drag message of this client's target gizmo, taken before viser dispatches it
+        (:meth:`app.guard.Guard`'s fast path); False if it is not for the current gizmo
+        (viser's own handlers then get it)."""
+        renderer = self.renderer
+        target = renderer.scene.target if renderer is not None else None
+        name, owner, wxyz, position = drag
+        if self.closed or target is None or not target.owns(name, owner):
+            return False
+        target.drag(wxyz, position, client_id)
+        return True
+
     def pick_lesson(self, lesson_id: str) -> None:
         self._record(("lesson",), lesson_id)
 

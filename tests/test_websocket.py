@@ -384,3 +384,66 @@ def test_every_slider_move_reaches_the_arm(tutor):
         return missed
 
     assert run(scenario()) == []
+
+
+def test_drag_messages_take_the_fast_path_and_end_where_viser_would(tutor):
+    """A student's gizmo drags skip viser's dispatch (the guard hands them to the session)
+    yet the lesson gets the last pose and viser's handle stores it; a drag naming another
+    owner or another node goes to viser and changes nothing."""
+
+    async def scenario():
+        a = await ready(tutor.port)
+        (session,) = tutor.sessions.values()
+        before = tutor.guard.fast_drags
+        await a.drag_target((0.3, 1.1, 0.0), steps=6)
+        await a.wait_for(lambda c: math.isclose(session.lesson.T_target[0, 3], 0.3))
+        assert tutor.guard.fast_drags - before == 6
+        handle = session.renderer.scene.target.handle
+        assert tuple(handle.position) == pytest.approx((0.3, 1.1, 0.0))
+        taken = tutor.guard.fast_drags
+        for message in (
+            {
+                "name": "/target",
+                "owner": "no-such-owner",
+                "wxyz": (1, 0, 0, 0),
+                "position": (1, 1, 0),
+            },
+            {
+                "name": "/other",
+                "owner": a.node("/target").owner,
+                "wxyz": (1, 0, 0, 0),
+                "position": (1, 1, 0),
+            },
+        ):
+            await a.send({"type": "TransformControlsUpdateMessage", **message})
+        await settle()
+        assert tutor.guard.fast_drags == taken
+        assert math.isclose(session.lesson.T_target[0, 3], 0.3)
+        await a.close()
+
+    run(scenario())
+
+
+def test_drag_message_parts():
+    """Only a well-formed drag update is decoded for the fast path; anything else is None."""
+    import msgpack
+
+    from app.guard import drag_message
+
+    def frame(**kw):
+        return msgpack.packb({"type": "TransformControlsUpdateMessage", **kw})
+
+    good = frame(name="/target", owner="3", wxyz=[1, 0.0, 0, 0], position=[0.5, 1, 0.0])
+    assert drag_message(good) == ("/target", "3", (1.0, 0.0, 0.0, 0.0), (0.5, 1.0, 0.0))
+    nan = frame(name="/target", owner="3", wxyz=[math.nan, 0, 0, 0], position=[0, 0, 0])
+    assert drag_message(nan) is not None  # the gizmo refuses it (test above: no crash)
+    for bad in (
+        frame(name="/target", owner="3", wxyz=[1, 0, 0], position=[0, 0, 0]),
+        frame(name="/target", owner="3", wxyz=[True, 0, 0, 0], position=[0, 0, 0]),
+        frame(name="/target", owner=3, wxyz=[1, 0, 0, 0], position=[0, 0, 0]),
+        frame(name="/target", owner="3", wxyz=[1, 0, 0, 0]),
+        msgpack.packb({"type": "GuiUpdateMessage", "uuid": "TransformControlsUpdateMessage"}),
+        b"\x00TransformControlsUpdateMessage\xff",
+        "TransformControlsUpdateMessage",
+    ):
+        assert drag_message(bad) is None
