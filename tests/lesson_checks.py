@@ -52,6 +52,11 @@ def same(a: Any, b: Any) -> bool:
     return bool(a == b)
 
 
+def readout(lesson: Any, name: str) -> Any:
+    """The readout called ``name`` in the lesson's current view, or None if it shows none."""
+    return next((r for r in lesson.view().readouts if r.name == name), None)
+
+
 def exercise_every_control(lesson: Any) -> None:
     """Set every declared control to its extremes and options, press every button; the view
     stays finite after each input."""

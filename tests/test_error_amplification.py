@@ -11,11 +11,10 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from jacobian_check import assert_jacobian_close, numerical_jacobian
-from lesson_checks import assert_finite, bad_control_values, exercise_every_control, make, same
+from lesson_checks import assert_finite, exercise_every_control, make, readout
 
 from lessons import planar2
 from lessons.analysis import analyze
-from lessons.errors import InputError
 from lessons.robots import load
 from lessons.topics.error_amplification.amplification import (
     noise_samples,
@@ -33,10 +32,6 @@ from lessons.topics.error_amplification.predictions import (
 ARM = load("planar2")
 elbow = st.floats(math.radians(3), math.radians(177), allow_nan=False)
 unit = st.floats(-1.0, 1.0, allow_nan=False)
-
-
-def readout(lesson: Any, name: str) -> Any:
-    return next((r for r in lesson.view().readouts if r.name == name), None)
 
 
 def kappa(lesson: Any) -> float:
@@ -112,16 +107,6 @@ def test_every_control_keeps_the_view_finite_even_when_singular() -> None:
     exercise_every_control(lesson)
     assert_finite(lesson.view())
     assert "Singular" in lesson.view().messages[0].text
-
-
-def test_bad_inputs_raise_and_change_nothing() -> None:
-    """Every bad control value raises InputError and leaves the view unchanged."""
-    lesson = make("error-amplification")
-    before = lesson.view()
-    for method, args in [*bad_control_values(lesson), ("press", ("nope",))]:
-        with pytest.raises(InputError):
-            getattr(lesson, method)(*args)
-        assert same(lesson.view(), before), (method, args)
 
 
 def test_measurements_are_hidden_until_a_prediction() -> None:

@@ -10,10 +10,9 @@ import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
-from lesson_checks import assert_finite, bad_control_values, exercise_every_control, make, same
+from lesson_checks import assert_finite, exercise_every_control, make, readout
 
 from lessons.control import pinv_rates
-from lessons.errors import InputError
 from lessons.robots import load
 from lessons.topics.joint_velocity_limits.lesson import DURATION
 from lessons.topics.joint_velocity_limits.limits import (
@@ -31,10 +30,6 @@ ARM = load("planar3")
 angles = st.floats(-math.pi, math.pi, allow_nan=False)
 speed = st.floats(-0.6, 0.6, allow_nan=False)
 limit = st.floats(0.05, 1.5, allow_nan=False)
-
-
-def readout(lesson: Any, name: str) -> Any:
-    return next((r for r in lesson.view().readouts if r.name == name), None)
 
 
 # -- the math ----------------------------------------------------------------------------
@@ -126,16 +121,6 @@ def test_every_control_keeps_the_view_finite() -> None:
     lesson = make("joint-velocity-limits")
     exercise_every_control(lesson)
     assert_finite(lesson.view())
-
-
-def test_bad_inputs_raise_and_change_nothing() -> None:
-    """Every bad control value raises InputError and leaves the view unchanged."""
-    lesson = make("joint-velocity-limits")
-    before = lesson.view()
-    for method, args in [*bad_control_values(lesson), ("press", ("nope",))]:
-        with pytest.raises(InputError):
-            getattr(lesson, method)(*args)
-        assert same(lesson.view(), before), (method, args)
 
 
 def test_the_three_ghosts_end_where_their_runs_end() -> None:

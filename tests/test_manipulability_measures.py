@@ -10,7 +10,7 @@ from typing import Any
 import numpy as np
 import pytest
 from jacobian_check import assert_jacobian_close, numerical_jacobian, world_aligned_diff
-from lesson_checks import make
+from lesson_checks import make, readout
 
 from lessons.robots import load
 from lessons.topics.manipulability_measures.measures import (
@@ -20,10 +20,6 @@ from lessons.topics.manipulability_measures.measures import (
     weakest_combination,
 )
 from lessons.topics.manipulability_measures.predictions import SENTENCE_OPTIONS, diagnose_mu1
-
-
-def readout(lesson: Any, name: str) -> Any:
-    return next((r for r in lesson.view().readouts if r.name == name), None)
 
 
 def test_worked_example_diagonal() -> None:

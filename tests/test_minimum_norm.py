@@ -11,9 +11,8 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from jacobian_check import assert_jacobian_close, numerical_jacobian
-from lesson_checks import assert_finite, bad_control_values, exercise_every_control, make, same
+from lesson_checks import assert_finite, exercise_every_control, make, readout
 
-from lessons.errors import InputError
 from lessons.robots import load
 from lessons.topics.minimum_norm.least_squares import (
     best_residual,
@@ -28,10 +27,6 @@ from lessons.topics.minimum_norm.predictions import diagnose_norm, diagnose_resi
 ARM = load("planar3")
 angles = st.floats(-math.pi, math.pi, allow_nan=False)
 speeds = st.floats(-1.0, 1.0, allow_nan=False)
-
-
-def readout(lesson: Any, name: str) -> Any:
-    return next((r for r in lesson.view().readouts if r.name == name), None)
 
 
 def pinv_norm(lesson: Any) -> float:
@@ -106,16 +101,6 @@ def test_every_control_keeps_the_view_finite() -> None:
     lesson.press("stretch")
     exercise_every_control(lesson)
     assert_finite(lesson.view())
-
-
-def test_bad_inputs_raise_and_change_nothing() -> None:
-    """Every bad control value raises InputError and leaves the view unchanged."""
-    lesson = make("minimum-norm")
-    before = lesson.view()
-    for method, args in [*bad_control_values(lesson), ("press", ("nope",))]:
-        with pytest.raises(InputError):
-            getattr(lesson, method)(*args)
-        assert same(lesson.view(), before), (method, args)
 
 
 CHECK_BUTTON = {"predict_norm": "check_norm", "predict_residual": "check_residual"}

@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
-from lesson_checks import make
+from lesson_checks import make, readout
 
 from lessons.analysis import analyze
 from lessons.robots import load
@@ -20,10 +20,6 @@ from lessons.topics.statics.predictions import ZERO_OPTIONS, check_torques
 ARM = load("planar2")
 angle = st.floats(-math.pi, math.pi, allow_nan=False)
 force = st.floats(-20.0, 20.0, allow_nan=False)
-
-
-def readout(lesson: Any, name: str) -> Any:
-    return next((r for r in lesson.view().readouts if r.name == name), None)
 
 
 # -- the math ----------------------------------------------------------------------------
