@@ -22,9 +22,6 @@ from lessons import planar2
 from lessons.analysis import analyze
 from lessons.control import inverse_rates
 from lessons.errors import SingularJacobianError
-from lessons.exercises import Mistake, Verdict, check_direction, check_numbers
-from lessons.exercises.angles import check_angle_answer
-from lessons.exercises.predict import Status
 from lessons.framework import (
     HIDDEN,
     History,
@@ -34,11 +31,23 @@ from lessons.framework import (
     fmt,
     fmt_vector,
     pad3,
-    short,
 )
 from lessons.framework.controls import Button, Choice, Control, Slider, TextField, Toggle
 from lessons.framework.view import Arrow, Image, Message, Overlay, Plot, Points, Polyline, Readout
 from lessons.topics.singularity_lock.heatmap import det_heat_map
+from lessons.topics.singularity_lock.predictions import (
+    DET_REVEALED,
+    RATE_V,
+    check_det,
+    check_lost,
+    check_rates,
+    det_question,
+    lost_revealed,
+    lost_theta1,
+    rate_case,
+    rates,
+    rates_revealed,
+)
 from lessons.types import Action, Array, Setter
 
 DIRECTIONS = ("straight out (radial)", "straight in (toward the base)", "+x", "+y")
@@ -48,22 +57,6 @@ SIGMA_STOP = 1e-3  # stop when σ_min(J) falls below this
 MAX_JOINT_STEP = 0.005  # rad per integration substep (small steps near the singularity)
 MAX_SUBSTEPS = 4000
 L = "The lost direction"
-# The det J question of each round: (question, θ2 answers in rad, the usual wrong answer
-# in rad and what it means).
-SIN_ZERO = "At 0 and 180° det J = 0: the arm is stretched or folded."
-DET_QUESTIONS: tuple[tuple[str, tuple[float, ...], tuple[float, ...], str], ...] = (
-    ("For which θ2 is det J = 0?", (0.0, math.pi), (math.pi / 2, -math.pi / 2),
-     "At ±90° |det J| is largest (sin θ2 = ±1), the arm at a right angle; det J = "
-     "l1 l2 sin θ2 vanishes where sin θ2 = 0."),
-    ("For which θ2 is |det J| largest?", (math.pi / 2, -math.pi / 2), (0.0, math.pi),
-     f"{SIN_ZERO} |det J| = l1 l2 |sin θ2| is largest where |sin θ2| = 1."),
-    ("For which θ2 is det J = l1·l2/2?", (math.pi / 6, 5 * math.pi / 6),
-     (math.pi / 3, -math.pi / 3), "Those make cos θ2 = 1/2: det J = l1 l2 sin θ2, so you "
-     "need sin θ2 = 1/2 (two angles)."),
-)  # fmt: skip
-RATE_CASES = (90.0, 30.0, 10.0, 5.0)  # θ2 (deg) of the θ̇ = J⁻¹v rounds, θ1 = 0
-RATE_V = np.array([0.1, 0.0])  # m/s, the commanded tip velocity of those rounds
-LOST_THETA1 = (0.0, 30.0, 45.0, 60.0, 120.0, -45.0)  # deg
 
 
 @dataclass(frozen=True)
@@ -143,7 +136,7 @@ around the arm are the workspace boundary: radius l1 + l2 (stretched) and |l1 �
             Slider("speed", "Tip speed ‖v‖", 0.05, 0.5, 0.01, self.speed, "m/s", group=D),
             Toggle("drive", "Drive (θ̇ = J⁻¹ v)", self.driving, group=D),
             *self.det_prediction.controls(
-                DET_QUESTIONS[self.det_prediction.round % len(DET_QUESTIONS)][0],
+                det_question(self.det_prediction.round)[0],
                 "e.g. 45°, pi/4",
                 Q,
                 new_label="New question",
@@ -207,28 +200,16 @@ around the arm are the workspace boundary: radius l1 + l2 (stretched) and |l1 �
 
     def _check_det(self) -> None:
         """The θ2 question of this round; committing shows the heat map and the formula."""
-        k = self.det_prediction.round % len(DET_QUESTIONS)
-        _, expected, usual, why = DET_QUESTIONS[k]
-        answer = self.det_prediction.answer
-        fb = check_angle_answer(answer, expected, tol_deg=1.0)
-        wrong = fb.message.startswith("Not quite")  # else unreadable: nothing committed
-        status: Status = "correct" if fb.correct else "wrong" if wrong else "invalid"
-        message = fb.message
-        near = check_angle_answer(answer, usual, tol_deg=1.0)  # only usual-mistake angles?
-        if status == "wrong" and (near.correct or "not a solution" not in near.message):
-            message = f"{fb.message} {why}"
-        ok, text, revealed = self.det_prediction.commit(Verdict(status, message))
+        verdict = check_det(self.det_prediction.answer, self.det_prediction.round)
+        ok, text, revealed = self.det_prediction.commit(verdict)
         if revealed:
             self.map_shown = True
-            text += (
-                " det J = l1 l2 sin θ2: the map beside the arm is now shown, its black lines "
-                "are det J = 0 (θ2 = 0 and ±180°, for every θ1)."
-            )
+            text += DET_REVEALED
         self.pass_check("det_zero", ok, text.strip())
 
     def rate_case(self) -> tuple[float, float]:
         """This round's pose ``(θ1, θ2)`` in degrees (θ1 = 0)."""
-        return 0.0, RATE_CASES[self.rate_prediction.round % len(RATE_CASES)]
+        return rate_case(self.rate_prediction.round)
 
     def rate_task(self) -> str:
         """The question's numbers."""
@@ -241,42 +222,19 @@ around the arm are the workspace boundary: radius l1 + l2 (stretched) and |l1 �
     def _check_rates(self) -> None:
         """θ̇ = J⁻¹v at this round's pose; committing moves the arm there and shows θ̇."""
         q = np.radians(self.rate_case())
-        J = planar2.jacobian(q, self.l1, self.l2)  # (2, 2)
-        det = float(np.linalg.det(J))
-        adj = np.array([[J[1, 1], -J[0, 1]], [-J[1, 0], J[0, 0]]])  # adj J, J⁻¹ = adj J / det
-        qdot = adj @ RATE_V / det  # (2,) rad/s
-        mistakes = (
-            Mistake(J @ RATE_V, "That is J·v: θ̇ needs the inverse, θ̇ = J⁻¹v."),
-            Mistake(adj @ RATE_V, f"You forgot to divide by det J = {det:.3g}: "
-                    "J⁻¹ = adj(J)/det J."),
-            Mistake(J.T @ RATE_V / det, "Jᵀ/det J is not J⁻¹: for [[a, b], [c, d]] the "
-                    "inverse is [[d, −b], [−c, a]]/(ad − bc): swap the diagonal, negate the rest."),
-            Mistake(np.degrees(qdot), "Those are deg/s: type rad/s."),
-            Mistake(-qdot, "Both signs are flipped: check the sign of det J."),
-        )  # fmt: skip
-        verdict = check_numbers(
-            self.rate_prediction.answer, qdot, atol=0.005, rtol=0.02, mistakes=mistakes
-        )
+        verdict = check_rates(self.rate_prediction.answer, q, self.l1, self.l2)
         ok, text, revealed = self.rate_prediction.commit(verdict)
         if revealed:
-            q90 = np.array([0.0, math.pi / 2])
-            base = float(np.linalg.norm(np.linalg.solve(planar2.jacobian(q90, self.l1, self.l2),
-                                                        RATE_V)))  # fmt: skip
-            now = float(np.linalg.norm(qdot))
-            text += (
-                f" θ̇ = {short(qdot)} rad/s, ‖θ̇‖ = {now:.3g}; at θ2 = 90° the same v "
-                f"needs {base:.3g} rad/s. det J = l1 l2 sin θ2 = {det:.3g} divides: as det J "
-                "→ 0 the rates grow like 1/sin θ2. The arm is at that pose now; try a New "
-                "numbers round closer to θ2 = 0."
-            )
+            text += rates_revealed(q, self.l1, self.l2)
             self._clear()
             super().set_joints(q)
-            self.direction, self.speed, self.qdot = "+x", float(RATE_V[0]), qdot
+            self.direction, self.speed = "+x", float(RATE_V[0])
+            self.qdot = rates(q, self.l1, self.l2)
         self.pass_check("rates", ok, text.strip())
 
     def lost_theta1(self) -> float:
         """This round's θ1 (deg) of the lost-direction question."""
-        return LOST_THETA1[self.lost_prediction.round % len(LOST_THETA1)]
+        return lost_theta1(self.lost_prediction.round)
 
     def _new_lost(self) -> None:
         self.lost_prediction.renew()
@@ -285,34 +243,10 @@ around the arm are the workspace boundary: radius l1 + l2 (stretched) and |l1 �
     def _check_lost(self) -> None:
         """The lost direction stretched and folded; committing draws u_min and u_max."""
         t1 = math.radians(self.lost_theta1())
-        verdicts = []
-        for name, t2 in (("lost_stretched", 0.0), ("lost_folded", math.pi)):
-            a = analyze(planar2.jacobian([t1, t2], self.l1, self.l2))
-            u_min, u_max = a.U[:, -1], a.U[:, 0]
-            why = (
-                "That direction is still possible (u_max): the tip swings sideways. Both "
-                "columns of J are ẑ × (tip − joint), perpendicular to the arm, so motion "
-                "along the arm is lost."
-            )
-            answer = self.lost_answers[name]
-            verdicts.append(
-                check_direction(answer, u_min, tol_deg=5.0, mistakes=(Mistake(u_max, why),))
-            )
-        which = ("Stretched", "Folded")
-        if any(v.status == "invalid" for v in verdicts):
-            bad = next(i for i, v in enumerate(verdicts) if v.status == "invalid")
-            verdict = Verdict("invalid", f"{which[bad]}: {verdicts[bad].message}")
-        else:
-            status: Status = "correct" if all(v.correct for v in verdicts) else "wrong"
-            text = " ".join(f"{w}: {v.message}" for w, v in zip(which, verdicts, strict=True))
-            verdict = Verdict(status, text)
+        verdict = check_lost(self.lost_answers, t1, self.l1, self.l2)
         ok, text, revealed = self.lost_prediction.commit(verdict)
         if revealed:
-            radial = np.array([math.cos(t1), math.sin(t1)])
-            text += (
-                f" Both times it is along the arm, ±{short(radial)}: the arm is now "
-                "stretched with u_min (red, lost) and u_max (green, still possible) drawn."
-            )
+            text += lost_revealed(t1)
             q = np.array([t1, 0.0])
             self._clear()
             super().set_joints(q)
