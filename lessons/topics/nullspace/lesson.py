@@ -19,7 +19,6 @@ from numpy.typing import ArrayLike
 
 from lessons.analysis import analyze
 from lessons.control import nullspace_projector, pinv_rates, pose_error
-from lessons.exercises import Mistake, check_null_vector
 from lessons.expr import parse_vector
 from lessons.framework import (
     HIDDEN,
@@ -30,11 +29,18 @@ from lessons.framework import (
     as_transform,
     fmt,
     fmt_vector,
-    short,
 )
 from lessons.framework.controls import Button, Choice, Control, Slider, TargetSpec, TextField
 from lessons.framework.view import Message, Overlay, Plot, Points, Polyline, Readout
 from lessons.robots import planar_pose
+from lessons.topics.nullspace.predictions import (
+    WHY,
+    WHY_CHOICE,
+    check_null,
+    matrix_text,
+    null_case,
+    null_revealed,
+)
 from lessons.topics.nullspace.redundancy import (
     central_gradient,
     elbow_distance,
@@ -60,32 +66,10 @@ OBJECTIVE_LABELS = (
     "μ = √det(JJᵀ)",
     "elbow–obstacle distance [m]",
 )
-WHY = (
-    "(choose one)",
-    "because θ̇₀ is projected onto the null space of J, so J(I−J⁺J)θ̇₀ = 0",
-    "because the joint-speed limit is too low to move the tip",
-    "because J⁺ is the exact inverse of J, so J⁺J = I",
-    "because the secondary objective is already at its optimum",
-)
-WHY_FEEDBACK = (
-    "Pick an answer first.",
-    "Right: N = I − J⁺J maps any θ̇₀ into the null space, and JN = J − JJ⁺J = 0.",
-    "No: nothing is limited; ‖J N θ̇₀‖ stays ~1e-16 whatever the jog speed.",
-    "No: J is not square and J⁺J ≠ I; were it I, N would be 0 and nothing would move.",
-    "No: the objective keeps changing (see its plot), and the jog needs no objective.",
-)
 OBSTACLE = {"planar3": (1.1, 0.1, 0.0), "panda": (-0.2, 0.15, 0.7)}  # default, m (off symmetry)
 SUBSTEP = 0.01  # s
 MAX_SECONDARY = 2.0  # rad/s: ‖θ̇₀‖ is clipped to this
 EX_SEED = 2024
-# The 2×3 Jacobians of the null-direction prediction (rows r1, r2; n ∥ r1 × r2).
-NULL_CASES = (
-    ((1.0, 0.0, 1.0), (0.0, 1.0, 1.0)),
-    ((1.0, 2.0, 1.0), (0.0, 1.0, 1.0)),
-    ((2.0, 1.0, 0.0), (1.0, 1.0, 1.0)),
-    ((1.0, 1.0, 0.0), (0.0, 1.0, 2.0)),
-    ((-1.0, 2.0, 1.0), (1.0, 0.0, 1.0)),
-)
 
 
 class Nullspace(Lesson):
@@ -221,8 +205,7 @@ N θ̇₀ = n (nᵀθ̇₀) with n = r1 × r2 / ‖r1 × r2‖, r1, r2 the rows 
         self.obstacle[axis] = metres
 
     def _check_why(self) -> None:
-        i = WHY.index(self.why_answer)
-        self.pass_check("why", i == 1, WHY_FEEDBACK[i])
+        self.pass_check("why", *WHY_CHOICE.diagnose(self.why_answer))
 
     def _check_projection(self) -> None:
         given = self.read_answer(
@@ -247,32 +230,18 @@ N θ̇₀ = n (nᵀθ̇₀) with n = r1 × r2 / ‖r1 × r2‖, r1, r2 the rows 
 
     def null_case(self) -> Array:
         """This round's 2×3 J of the null-direction prediction."""
-        return np.array(NULL_CASES[self.null_prediction.round % len(NULL_CASES)])  # (2, 3)
+        return null_case(self.null_prediction.round)  # (2, 3)
 
     def null_case_text(self) -> str:
         """``[1 0 1; 0 1 1]``."""
-        J = self.null_case()
-        return "[" + "; ".join(" ".join(f"{x:g}" for x in row) for row in J) + "]"
+        return matrix_text(self.null_case())
 
     def _check_null(self) -> None:
         """A typed n with J n = 0; when wrong the tutor says what J·n is."""
         J = self.null_case()
-        r1, r2 = J
-        n = np.cross(r1, r2)  # (3,)
-        slip = n * np.array([1.0, -1.0, 1.0])  # the middle component's sign forgotten
-        mistakes = (
-            Mistake(r1, "That is row 1 of J, the direction J measures: n must be "
-                    "perpendicular to both rows (try r1 × r2)."),
-            Mistake(r2, "That is row 2 of J: n must be perpendicular to both rows (r1 × r2)."),
-            Mistake(slip, "Check the middle component of r1 × r2: it is a3·b1 − a1·b3."),
-        )  # fmt: skip
-        verdict = check_null_vector(self.null_prediction.answer, J, mistakes=mistakes)
-        ok, text, revealed = self.null_prediction.commit(verdict)
+        ok, text, revealed = self.null_prediction.commit(check_null(self.null_prediction.answer, J))
         if revealed:
-            text += (
-                f" n ∥ r1 × r2 = {short(n)}: J n = 0, so θ̇ = J⁺ν + s·n gives the "
-                "same tip velocity for every s — the null-space jog moves the arm along such an n."
-            )
+            text += null_revealed(J)
         self.pass_check("null_direction", ok, text.strip())
 
     def set_target(self, T_world_target: ArrayLike) -> None:
