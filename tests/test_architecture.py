@@ -23,23 +23,25 @@ CONTRACT = (
 )
 
 
-def _run(code: str) -> subprocess.CompletedProcess[str]:
-    return subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+def assert_imports_leave_out(modules: list[str], packages: tuple[str, ...], then: str = "") -> None:
+    """In a fresh interpreter, import ``modules`` and run the code ``then``: no module of
+    ``packages`` (a package or any of its submodules) may have been loaded."""
+    code = (
+        "import sys, importlib\n"
+        f"for m in {modules!r}: importlib.import_module(m)\n"
+        f"{then}\n"
+        f"bad = [m for m in sys.modules if any(m == p or m.startswith(p + '.') for p in {packages!r})]\n"
+        "assert not bad, bad\n"
+        "print('ok')\n"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert out.returncode == 0 and out.stdout.strip() == "ok", out.stderr
 
 
 def test_lessons_never_import_viser():
     """Importing every module under lessons/ and creating every lesson leaves viser out."""
-    code = (
-        "import sys, importlib\n"
-        f"for m in {ALL_MODULES!r}: importlib.import_module(m)\n"
-        "import lessons.catalog as c\n"
-        "for i in c.lesson_ids(): c.create(i)\n"
-        "bad = [m for m in sys.modules if m == 'viser' or m.startswith('viser.')]\n"
-        "assert not bad, bad\n"
-        "print('ok')\n"
-    )
-    out = _run(code)
-    assert out.returncode == 0 and out.stdout.strip() == "ok", out.stderr
+    create_all = "import lessons.catalog as c\nfor i in c.lesson_ids(): c.create(i)"
+    assert_imports_leave_out(ALL_MODULES, ("viser",), then=create_all)
 
 
 def test_layout_has_the_three_layers():
@@ -53,15 +55,7 @@ def test_layout_has_the_three_layers():
 
 def test_contract_never_imports_the_seam_or_a_lesson():
     """The math contract imports neither lessons.framework nor lessons.topics."""
-    code = (
-        "import sys, importlib\n"
-        f"for m in {list(CONTRACT)!r}: importlib.import_module(m)\n"
-        "bad = [m for m in sys.modules if m.startswith(('lessons.framework', 'lessons.topics'))]\n"
-        "assert not bad, bad\n"
-        "print('ok')\n"
-    )
-    out = _run(code)
-    assert out.returncode == 0 and out.stdout.strip() == "ok", out.stderr
+    assert_imports_leave_out(list(CONTRACT), ("lessons.framework", "lessons.topics"))
 
 
 def test_framework_face_exports_the_submodules_objects():

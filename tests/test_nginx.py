@@ -113,23 +113,31 @@ def _drain(proc: subprocess.Popen[str], lines: queue.Queue[str], keep: list[str]
         lines.put(line)
 
 
-def start_backend(lesson: str, db: Path, timeout: float = 90.0) -> Backend:
-    """``python -m app serve --host 127.0.0.1 --port 0 --lesson LESSON --db DB`` (the
-    classroom mode, with the class code), as ``deploy/run_class.sh`` starts each backend;
-    waits for its URL line."""
+def spawn(
+    args: list[str], env: dict[str, str] | None = None
+) -> tuple[subprocess.Popen[str], queue.Queue[str], list[str]]:
+    """Start ``args`` in the repository (``env``: None inherits ours) with stdout and stderr
+    merged into one pipe that a thread keeps reading: each line goes to the queue (for a
+    caller waiting on one line) and to the list (the whole output, for messages)."""
     proc = subprocess.Popen(
-        [sys.executable, "-m", "app", "serve", "--workers", "1"]
-        + ["--host", "127.0.0.1", "--port", "0"]
-        + ["--lesson", lesson, "--robot", "planar2", "--db", str(db)]
-        + ["--code", CLASS_CODE, "--instructor-code", INSTRUCTOR_CODE],
-        cwd=ROOT,
-        stdout=subprocess.PIPE,
-        stderr=subprocess.STDOUT,
-        text=True,
+        args, cwd=ROOT, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True
     )
     lines: queue.Queue[str] = queue.Queue()
     keep: list[str] = []
     threading.Thread(target=_drain, args=(proc, lines, keep), daemon=True).start()
+    return proc, lines, keep
+
+
+def start_backend(lesson: str, db: Path, timeout: float = 90.0) -> Backend:
+    """``python -m app serve --host 127.0.0.1 --port 0 --lesson LESSON --db DB`` (the
+    classroom mode, with the class code), as ``deploy/run_class.sh`` starts each backend;
+    waits for its URL line."""
+    proc, lines, keep = spawn(
+        [sys.executable, "-m", "app", "serve", "--workers", "1"]
+        + ["--host", "127.0.0.1", "--port", "0"]
+        + ["--lesson", lesson, "--robot", "planar2", "--db", str(db)]
+        + ["--code", CLASS_CODE, "--instructor-code", INSTRUCTOR_CODE]
+    )
     deadline = time.monotonic() + timeout
     while time.monotonic() < deadline:
         try:
@@ -568,18 +576,11 @@ def test_run_class_script_serves_a_class_and_stops_cleanly(tmp_path, nginx_binar
         "PYTHON": sys.executable,
         "NGINX": nginx_binary_path,
     }
-    script = subprocess.Popen(
+    script, _, keep = spawn(
         ["bash", str(ROOT / "deploy" / "run_class.sh"), "--"]
         + ["--lesson", LESSONS[1], "--robot", "planar2"],
-        cwd=ROOT,
         env=env,
-        stdout=subprocess.PIPE,
-        stderr=subprocess.STDOUT,
-        text=True,
     )
-    lines: queue.Queue[str] = queue.Queue()
-    keep: list[str] = []
-    threading.Thread(target=_drain, args=(script, lines, keep), daemon=True).start()
     children: list[psutil.Process] = []
     try:
         deadline = time.monotonic() + 90
