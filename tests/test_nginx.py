@@ -301,6 +301,28 @@ async def land(source: str, port: int) -> tuple[TutorClient, str]:
     return client, lesson
 
 
+async def one_student_per_backend(
+    sources: Iterator[str], port: int
+) -> tuple[tuple[str, TutorClient], tuple[str, TutorClient], dict[str, str]]:
+    """Students join from ``sources`` in turn until one is open on each backend; one who
+    lands where a student already is leaves again (the rest of ``sources`` stays unused).
+    Returns ``(source, client)`` on the backend of ``LESSONS[0]``, the same for
+    ``LESSONS[1]``, and, for each source it used, the lesson (= backend) reached."""
+    seen: dict[str, str] = {}  # source address -> lesson (= backend) it reached
+    first: dict[str, tuple[str, TutorClient]] = {}  # lesson -> (source, open client)
+    for source in sources:
+        client, lesson = await land(source, port)
+        seen[source] = lesson
+        if lesson in first:
+            await client.close()
+        else:
+            first[lesson] = (source, client)
+        if len(first) == len(LESSONS):
+            break
+    assert len(first) == len(LESSONS), f"every address landed on one backend: {seen}"
+    return first[LESSONS[0]], first[LESSONS[1]], seen
+
+
 def get_page(source: str, port: int) -> tuple[int, bytes]:
     """``GET /`` through nginx from ``source``: (status, body)."""
     conn = http.client.HTTPConnection("127.0.0.1", port, timeout=10, source_address=(source, 0))
@@ -356,19 +378,7 @@ def test_two_backends_behind_nginx_sticky_and_isolated(classroom):
     upstream_lesson = {f"127.0.0.1:{b.port}": b.lesson for b in backends}
 
     async def scenario() -> tuple[dict[str, str], tuple[str, str]]:
-        seen: dict[str, str] = {}  # source address -> lesson (= backend) it reached
-        first: dict[str, tuple[str, TutorClient]] = {}  # lesson -> (source, open client)
-        for source in SOURCES:
-            client, lesson = await land(source, port)
-            seen[source] = lesson
-            if lesson in first:
-                await client.close()
-            else:
-                first[lesson] = (source, client)
-            if len(first) == len(LESSONS):
-                break
-        assert len(first) == len(LESSONS), f"every address landed on one backend: {seen}"
-        (src_a, a), (src_b, b) = first[LESSONS[0]], first[LESSONS[1]]
+        (src_a, a), (src_b, b), seen = await one_student_per_backend(iter(SOURCES), port)
 
         # Each student moves their own arm; the other's does not move.
         a0, b0 = arm_poses(a), arm_poses(b)
@@ -462,18 +472,8 @@ def test_dashboard_sees_and_sends_students_on_every_backend(classroom):
     port = nginx.port
 
     async def scenario() -> tuple[str, str, str]:
-        first: dict[str, tuple[str, TutorClient]] = {}  # lesson -> (source, open client)
         sources = iter(SOURCES)
-        for source in sources:
-            client, lesson = await land(source, port)
-            if lesson in first:
-                await client.close()
-            else:
-                first[lesson] = (source, client)
-            if len(first) == len(LESSONS):
-                break
-        assert len(first) == len(LESSONS), "every address landed on one backend"
-        (src_a, a), (src_b, b) = first[LESSONS[0]], first[LESSONS[1]]
+        (src_a, a), (src_b, b), _ = await one_student_per_backend(sources, port)
         name_a, name_b = student_name(src_a), student_name(src_b)
 
         teacher_source = next(sources)  # a laptop of its own: it lands on either backend
