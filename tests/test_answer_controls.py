@@ -3,12 +3,15 @@ Check button, declared once for every lesson that asks a question."""
 
 from __future__ import annotations
 
+from collections.abc import Mapping
+
 import pytest
 
 from lessons.errors import InputError
-from lessons.framework import answer_controls
-from lessons.framework.controls import Button, Choice, TextField
+from lessons.framework import Lesson, Question, answer_controls
+from lessons.framework.controls import Button, Choice, Control, TextField
 from lessons.framework.inputs import control_value
+from lessons.types import Action, Setter
 
 
 def test_answer_controls_of_a_typed_answer_follow_the_naming_convention() -> None:
@@ -36,3 +39,47 @@ def test_answer_controls_take_other_names_and_group() -> None:
     )
     assert (field.name, field.group) == ("kp_answer", "quiz")
     assert (button.name, button.check, button.group) == ("check_kp", "kp_max", "quiz")
+
+
+def test_a_question_starts_on_its_first_option_and_shows_what_was_chosen() -> None:
+    """A choice question starts on the placeholder; its control shows the stored answer."""
+    q = Question("zero", "which?", "Check", "predicted it", options=("(choose one)", "a", "b"))
+    assert q.answer == "(choose one)" and q.controls()[0].value == "(choose one)"
+    q.setters()["predict_zero"]("b")
+    assert q.answer == "b" and q.controls()[0].value == "b"
+    assert q.check_name() == ("predict_zero", "predicted it")
+
+
+class _Asker(Lesson):
+    """A toy lesson with one typed question, judged by its own action."""
+
+    def __init__(self) -> None:
+        super().__init__()
+        self.tau = Question("tau", "predict τ", "Check τ", "predicted τ", placeholder="N·m")
+        self.judged: list[str] = []
+
+    def controls(self) -> tuple[Control, ...]:
+        return self.tau.controls()
+
+    def setters(self) -> Mapping[str, Setter]:
+        return self.tau.setters()
+
+    def actions(self) -> Mapping[str, Action]:
+        return self.tau.actions(lambda: self.judged.append(self.tau.answer))
+
+    def check_names(self) -> tuple[tuple[str, str], ...]:
+        return (self.tau.check_name(),)
+
+
+def test_a_question_reaches_its_judge_through_the_lesson_contract() -> None:
+    """Typed into predict_<name>, pressed check_<name>: the judge sees the typed answer; the
+    Check button submits the check the lesson lists."""
+    lesson = _Asker()
+    lesson.set_control("predict_tau", "1, 2")
+    lesson.press("check_tau")
+    assert lesson.judged == ["1, 2"]
+    button = next(c for c in lesson.controls() if isinstance(c, Button))
+    assert button.check in {name for name, _ in lesson.check_names()}
+    with pytest.raises(InputError):
+        lesson.set_control("predict_tau", 3)  # a text field takes text only
+    assert lesson.tau.answer == "1, 2"

@@ -12,8 +12,9 @@
   :class:`Panel`, what the overridable ``Lesson.panel()`` hook returns.
 - :mod:`lessons.framework.formatting` — numbers, vectors and matrices for a person.
 - :mod:`lessons.framework.links` — link-length sliders of a planar arm and its rebuild.
-- :mod:`lessons.framework.predict` — the state of a predict-then-verify exercise, and the
-  answer control + Check button of a question (:func:`answer_controls`).
+- :mod:`lessons.framework.predict` — the state of a predict-then-verify exercise
+  (:class:`Prediction`), and a question a lesson judges itself (:class:`Question`: its
+  answer control and Check button, :func:`answer_controls`).
 
 The names a lesson author needs are importable from here; a lesson usually imports three
 short lines: the base and helpers from here, its controls from ``controls``, what it draws
@@ -43,7 +44,7 @@ from lessons.framework.panel import (
     pad33,
     standard_panel,
 )
-from lessons.framework.predict import HIDDEN, Prediction, answer_controls, short
+from lessons.framework.predict import HIDDEN, Prediction, Question, answer_controls, short
 from lessons.framework.view import (
     ArmView,
     Arrow,
@@ -85,6 +86,7 @@ __all__ = [
     "Points",
     "Polyline",
     "Prediction",
+    "Question",
     "Readout",
     "Series",
     "Setter",

@@ -6,8 +6,9 @@ generator); what the tutor would show is hidden until the prediction is committe
 answer is shown, a right answer typed afterwards proves nothing, so the student asks for
 new numbers (:meth:`Prediction.renew`) and predicts again.
 
-:func:`answer_controls` is the smaller form: one answer control (a typed field or a choice)
-and the Check button that submits it, for a question the lesson judges itself.
+:class:`Question` is the smaller form, for a question the lesson judges itself without rounds:
+one answer control (a typed field or a choice) and the Check button that submits it
+(:func:`answer_controls`), declared once with the check it feeds.
 """
 
 from __future__ import annotations
@@ -62,6 +63,64 @@ def answer_controls(
     )
     button = Button(f"check_{name}", check_label, group=group, check=check or field)
     return control, button
+
+
+@dataclass
+class Question:
+    """One question a lesson asks and judges itself, declared in one place: its answer
+    control ``predict_<name>`` (a :class:`Choice` of ``options``, or a :class:`TextField`
+    showing ``placeholder``), its Check button ``check_<name>``, and the check
+    ``predict_<name>`` that button submits, listed as ``description``.
+
+    ``answer`` holds what the student typed or chose (the first option until then). The
+    lesson splices :meth:`controls`, :meth:`setters`, :meth:`actions` and
+    :meth:`check_name` into its own declarations, and judges :attr:`answer` in the action.
+    """
+
+    name: str
+    label: str
+    check_label: str
+    description: str
+    options: tuple[str, ...] = ()
+    placeholder: str = ""
+    group: str = "exercises"
+    answer: str = ""
+
+    def __post_init__(self) -> None:
+        if self.options and not self.answer:
+            self.answer = self.options[0]
+
+    @property
+    def check(self) -> str:
+        """The check's name, also the answer control's."""
+        return f"predict_{self.name}"
+
+    def controls(self) -> tuple[TextField | Choice, Button]:
+        """The answer control (showing :attr:`answer`) and the Check button."""
+        return answer_controls(
+            self.name,
+            self.label,
+            self.answer,
+            self.check_label,
+            options=self.options,
+            placeholder=self.placeholder,
+            group=self.group,
+        )
+
+    def setters(self) -> Mapping[str, Setter]:
+        """The answer control's setter: it stores the answer (for :meth:`Lesson.setters`)."""
+        return {self.check: self._set_answer}
+
+    def actions(self, judge: Action) -> Mapping[str, Action]:
+        """``judge`` on Check (for :meth:`Lesson.actions`)."""
+        return {f"check_{self.name}": judge}
+
+    def check_name(self) -> tuple[str, str]:
+        """``(check, description)``, an entry of :meth:`Lesson.check_names`."""
+        return self.check, self.description
+
+    def _set_answer(self, text: str) -> None:
+        self.answer = str(text)
 
 
 @dataclass

@@ -14,7 +14,7 @@ from collections.abc import Callable, Mapping
 
 import numpy as np
 
-from lessons.framework import Lesson, answer_controls
+from lessons.framework import Lesson, Question
 from lessons.framework.controls import Control, Slider
 from lessons.framework.view import Arrow, Message, Overlay, Readout
 from lessons.topics.analytic_vs_geometric.angles import (
@@ -65,7 +65,14 @@ Real angles have the **analytic Jacobian** J_a = ∂(r, p, y)/∂θ = E⁻¹J_ω
     def __init__(self, robot: str | None = None, clock: Callable[[], float] = time.monotonic):
         super().__init__(robot, clock)
         self.joint_a, self.joint_b, self.delta = 1.0, 2.0, 10.0
-        self.loop_answer, self.lock_answer = LOOP_OPTIONS[0], LOCK_OPTIONS[0]
+        self.loop = Question(
+            "loop", "∮ J_ω dθ round the loop is…", "Check the loop",
+            "predicted ∮ J_ω dθ round a closed loop", options=LOOP_OPTIONS,
+        )  # fmt: skip
+        self.lock = Question(
+            "lock", "J_a = E⁻¹J_ω blows up…", "Check",
+            "predicted where the analytic Jacobian blows up", options=LOCK_OPTIONS,
+        )  # fmt: skip
         self.revealed = False
 
     # -- declarations ---------------------------------------------------------------------
@@ -76,16 +83,8 @@ Real angles have the **analytic Jacobian** J_a = ∂(r, p, y)/∂θ = E⁻¹J_ω
             Slider("joint_a", "joint a", 1.0, n, 1.0, self.joint_a, group="loop"),
             Slider("joint_b", "joint b", 1.0, n, 1.0, self.joint_b, group="loop"),
             Slider("delta", "loop size δ", 1.0, 30.0, 1.0, self.delta, "deg", group="loop"),
-            *answer_controls(
-                "loop",
-                "∮ J_ω dθ round the loop is…",
-                self.loop_answer,
-                "Check the loop",
-                options=LOOP_OPTIONS,
-            ),
-            *answer_controls(
-                "lock", "J_a = E⁻¹J_ω blows up…", self.lock_answer, "Check", options=LOCK_OPTIONS
-            ),
+            *self.loop.controls(),
+            *self.lock.controls(),
         )
 
     def setters(self) -> Mapping[str, Setter]:
@@ -94,29 +93,26 @@ Real angles have the **analytic Jacobian** J_a = ∂(r, p, y)/∂θ = E⁻¹J_ω
             "joint_a": self.assign("joint_a"),
             "joint_b": self.assign("joint_b"),
             "delta": self.assign("delta"),
-            "predict_loop": self.assign("loop_answer"),
-            "predict_lock": self.assign("lock_answer"),
+            **self.loop.setters(),
+            **self.lock.setters(),
         }
 
     def actions(self) -> Mapping[str, Action]:
         """The two Check buttons."""
-        return {"check_loop": self._check_loop, "check_lock": self._check_lock}
+        return {**self.loop.actions(self._check_loop), **self.lock.actions(self._check_lock)}
 
     def check_names(self) -> tuple[tuple[str, str], ...]:
         """The two predictions."""
-        return (
-            ("predict_loop", "predicted ∮ J_ω dθ round a closed loop"),
-            ("predict_lock", "predicted where the analytic Jacobian blows up"),
-        )
+        return self.loop.check_name(), self.lock.check_name()
 
     def _check_loop(self) -> None:
-        ok, msg = LOOP_CHOICE.diagnose(self.loop_answer)
-        if self.loop_answer != LOOP_OPTIONS[0]:
+        ok, msg = LOOP_CHOICE.diagnose(self.loop.answer)
+        if self.loop.answer != LOOP_OPTIONS[0]:
             self.revealed = True
         self.pass_check("predict_loop", ok, msg)
 
     def _check_lock(self) -> None:
-        self.pass_check("predict_lock", *LOCK_CHOICE.diagnose(self.lock_answer))
+        self.pass_check("predict_lock", *LOCK_CHOICE.diagnose(self.lock.answer))
 
     # -- the math -------------------------------------------------------------------------
     def joints(self) -> tuple[int, int]:

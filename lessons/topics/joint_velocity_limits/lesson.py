@@ -16,7 +16,7 @@ from collections.abc import Callable, Mapping
 import numpy as np
 
 from lessons.control import pinv_rates
-from lessons.framework import Lesson, answer_controls, fmt
+from lessons.framework import Lesson, Question, fmt
 from lessons.framework.controls import Control, Slider
 from lessons.framework.view import ArmView, Message, Overlay, Plot, Polyline, Readout, Series
 from lessons.topics.joint_velocity_limits.limits import METHODS, off_course, run, scale_factor
@@ -65,7 +65,14 @@ way, along the grey commanded line:
         super().__init__(robot, clock)
         self.angle, self.speed = -45.0, 0.42
         self.limit1, self.limit2, self.limit3 = 0.2, 0.8, 0.8
-        self.scale_answer, self.course_answer = "", COURSE_OPTIONS[0]
+        self.scale = Question(
+            "scale", "predict s (scale)", "Check s", "predicted the factor s of scaling",
+            placeholder="e.g. 0.5",
+        )  # fmt: skip
+        self.course = Question(
+            "course", "which leaves the line?", "Check the method",
+            "predicted which method leaves the commanded line", options=COURSE_OPTIONS,
+        )  # fmt: skip
         self.revealed_at: tuple[float, ...] | None = None  # the settings s was shown for
         self._runs_key: tuple[float, ...] = ()
         self._runs: dict[str, tuple[Array, Array, Array]] = {}
@@ -89,43 +96,26 @@ way, along the grey commanded line:
                 )  # fmt: skip
                 for i in (1, 2, 3)
             ),
-            *answer_controls(
-                "scale", "predict s (scale)", self.scale_answer, "Check s", placeholder="e.g. 0.5"
-            ),
-            *answer_controls(
-                "course",
-                "which leaves the line?",
-                self.course_answer,
-                "Check the method",
-                options=COURSE_OPTIONS,
-            ),
+            *self.scale.controls(),
+            *self.course.controls(),
         )
 
     def setters(self) -> Mapping[str, Setter]:
         """Settings and answers are stored; the Check buttons judge."""
+        names = ("angle", "speed", "limit1", "limit2", "limit3")
         return {
-            name: self.assign(attribute)
-            for name, attribute in (
-                ("angle", "angle"),
-                ("speed", "speed"),
-                ("limit1", "limit1"),
-                ("limit2", "limit2"),
-                ("limit3", "limit3"),
-                ("predict_scale", "scale_answer"),
-                ("predict_course", "course_answer"),
-            )  # fmt: skip
+            **{name: self.assign(name) for name in names},
+            **self.scale.setters(),
+            **self.course.setters(),
         }
 
     def actions(self) -> Mapping[str, Action]:
         """The two Check buttons."""
-        return {"check_scale": self._check_scale, "check_course": self._check_course}
+        return {**self.scale.actions(self._check_scale), **self.course.actions(self._check_course)}
 
     def check_names(self) -> tuple[tuple[str, str], ...]:
         """The two predictions."""
-        return (
-            ("predict_scale", "predicted the factor s of scaling"),
-            ("predict_course", "predicted which method leaves the commanded line"),
-        )
+        return self.scale.check_name(), self.course.check_name()
 
     # -- the math -------------------------------------------------------------------------
     def nu(self) -> Array:
@@ -158,7 +148,7 @@ way, along the grey commanded line:
             self.pass_check("predict_scale", False, "s is already shown for these settings: "
                             "change ν or a limit (or the posture) and predict again.")  # fmt: skip
             return
-        value = self.read_answer("predict_scale", lambda: read_number(self.scale_answer), "")
+        value = self.read_answer("predict_scale", lambda: read_number(self.scale.answer), "")
         if value is None:
             return
         self.revealed_at = self.settings()
@@ -166,7 +156,7 @@ way, along the grey commanded line:
         self.pass_check("predict_scale", *diagnose_scale(value, qdot, self.limits()))
 
     def _check_course(self) -> None:
-        self.pass_check("predict_course", *COURSE_CHOICE.diagnose(self.course_answer))
+        self.pass_check("predict_course", *COURSE_CHOICE.diagnose(self.course.answer))
 
     # -- output ---------------------------------------------------------------------------
     def arms(self) -> tuple[ArmView, ...]:

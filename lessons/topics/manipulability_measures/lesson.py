@@ -13,7 +13,7 @@ from collections.abc import Callable, Mapping
 
 import numpy as np
 
-from lessons.framework import Lesson, answer_controls, fmt
+from lessons.framework import Lesson, Question, fmt
 from lessons.framework.controls import Choice, Control
 from lessons.framework.view import Ellipsoid, Overlay, Readout
 from lessons.topics.manipulability_measures.measures import (
@@ -64,7 +64,14 @@ Then judge the syllabus's sentence: {SENTENCE}
     def __init__(self, robot: str | None = None, clock: Callable[[], float] = time.monotonic):
         super().__init__(robot, clock)
         self.show = SHOW[2]
-        self.mu1_answer, self.sentence_answer = "", SENTENCE_OPTIONS[0]
+        self.mu1 = Question(
+            "mu1", "predict μ1 (linear)", "Check μ1",
+            "predicted μ1 of the linear ellipsoid", placeholder="a number ≥ 1",
+        )  # fmt: skip
+        self.sentence = Question(
+            "sentence", "the sentence is…", "Check",
+            "corrected the sentence about singular values", options=SENTENCE_OPTIONS,
+        )  # fmt: skip
         self.revealed_at: tuple[float, ...] | None = None
 
     # -- declarations ---------------------------------------------------------------------
@@ -72,40 +79,25 @@ Then judge the syllabus's sentence: {SENTENCE}
         """Which ellipsoid to show, and the two predictions."""
         return (
             Choice("show", "ellipsoid", SHOW, self.show, group="ellipsoids"),
-            *answer_controls(
-                "mu1",
-                "predict μ1 (linear)",
-                self.mu1_answer,
-                "Check μ1",
-                placeholder="a number ≥ 1",
-            ),
-            *answer_controls(
-                "sentence",
-                "the sentence is…",
-                self.sentence_answer,
-                "Check",
-                options=SENTENCE_OPTIONS,
-            ),
+            *self.mu1.controls(),
+            *self.sentence.controls(),
         )
 
     def setters(self) -> Mapping[str, Setter]:
         """Stored; the Check buttons judge."""
         return {
             "show": self.assign("show"),
-            "predict_mu1": self.assign("mu1_answer"),
-            "predict_sentence": self.assign("sentence_answer"),
+            **self.mu1.setters(),
+            **self.sentence.setters(),
         }
 
     def actions(self) -> Mapping[str, Action]:
         """The two Check buttons."""
-        return {"check_mu1": self._check_mu1, "check_sentence": self._check_sentence}
+        return {**self.mu1.actions(self._check_mu1), **self.sentence.actions(self._check_sentence)}
 
     def check_names(self) -> tuple[tuple[str, str], ...]:
         """The two predictions."""
-        return (
-            ("predict_mu1", "predicted μ1 of the linear ellipsoid"),
-            ("predict_sentence", "corrected the sentence about singular values"),
-        )
+        return self.mu1.check_name(), self.sentence.check_name()
 
     # -- the predictions ------------------------------------------------------------------
     def _check_mu1(self) -> None:
@@ -118,14 +110,14 @@ Then judge the syllabus's sentence: {SENTENCE}
         if s[-1] < 1e-9:
             self.pass_check("predict_mu1", False, "J_v is singular here (μ1 = ∞): move off it.")
             return
-        value = self.read_answer("predict_mu1", lambda: read_number(self.mu1_answer), "")
+        value = self.read_answer("predict_mu1", lambda: read_number(self.mu1.answer), "")
         if value is None:
             return
         self.revealed_at = key
         self.pass_check("predict_mu1", *diagnose_mu1(value, float(s[0]), float(s[-1])))
 
     def _check_sentence(self) -> None:
-        self.pass_check("predict_sentence", *SENTENCE_CHOICE.diagnose(self.sentence_answer))
+        self.pass_check("predict_sentence", *SENTENCE_CHOICE.diagnose(self.sentence.answer))
 
     # -- output ---------------------------------------------------------------------------
     def overlays(self) -> tuple[Overlay, ...]:

@@ -17,7 +17,7 @@ import numpy as np
 
 from lessons.analysis import ellipse_points
 from lessons.exercises.predict import vector_text
-from lessons.framework import Lesson, answer_controls, fmt
+from lessons.framework import Lesson, Question, fmt
 from lessons.framework.controls import Button, Control, Slider, Toggle
 from lessons.framework.view import Arrow, Message, Overlay, Polyline, Readout
 from lessons.topics.statics.duality import force_ellipse_axes, joint_torques, zero_torque_direction
@@ -58,7 +58,14 @@ the tutor shows it. Then **stretch the arm**: which force direction needs no tor
         super().__init__(robot, clock)
         self.f_angle, self.f_size = 90.0, 10.0
         self.show_ellipse = True
-        self.tau_answer, self.zero_answer = "", ZERO_OPTIONS[0]
+        self.tau = Question(
+            "tau", "predict τ = (τ1, τ2)", "Check τ",
+            "predicted τ = Jᵀ F", placeholder="in N·m",
+        )  # fmt: skip
+        self.zero = Question(
+            "zero", "stretched: which F needs no torque?", "Check the direction",
+            "predicted the force that needs no torque", options=ZERO_OPTIONS,
+        )  # fmt: skip
         self.revealed_at: tuple[float, ...] | None = None
 
     # -- declarations ---------------------------------------------------------------------
@@ -69,16 +76,8 @@ the tutor shows it. Then **stretch the arm**: which force direction needs no tor
             Slider("f_size", "‖F‖", 0.0, 20.0, 0.5, self.f_size, "N", group="F"),
             Button("stretch", "stretch the arm (singular)", group="F"),
             Toggle("ellipse", "force ellipse", self.show_ellipse, group="F"),
-            *answer_controls(
-                "tau", "predict τ = (τ1, τ2)", self.tau_answer, "Check τ", placeholder="in N·m"
-            ),
-            *answer_controls(
-                "zero",
-                "stretched: which F needs no torque?",
-                self.zero_answer,
-                "Check the direction",
-                options=ZERO_OPTIONS,
-            ),
+            *self.tau.controls(),
+            *self.zero.controls(),
         )
 
     def setters(self) -> Mapping[str, Setter]:
@@ -87,24 +86,21 @@ the tutor shows it. Then **stretch the arm**: which force direction needs no tor
             "f_angle": self.assign("f_angle"),
             "f_size": self.assign("f_size"),
             "ellipse": self.assign("show_ellipse"),
-            "predict_tau": self.assign("tau_answer"),
-            "predict_zero": self.assign("zero_answer"),
+            **self.tau.setters(),
+            **self.zero.setters(),
         }
 
     def actions(self) -> Mapping[str, Action]:
         """Stretch, and the two Check buttons."""
         return {
             "stretch": lambda: self.set_joints([self.q[0], 0.0]),
-            "check_tau": self._check_tau,
-            "check_zero": self._check_zero,
+            **self.tau.actions(self._check_tau),
+            **self.zero.actions(self._check_zero),
         }
 
     def check_names(self) -> tuple[tuple[str, str], ...]:
         """The two predictions."""
-        return (
-            ("predict_tau", "predicted τ = Jᵀ F"),
-            ("predict_zero", "predicted the force that needs no torque"),
-        )
+        return self.tau.check_name(), self.zero.check_name()
 
     # -- the math -------------------------------------------------------------------------
     def force(self) -> Array:
@@ -126,13 +122,13 @@ the tutor shows it. Then **stretch the arm**: which force direction needs no tor
             self.pass_check("predict_tau", False, "τ is already shown for this posture and F: "
                             "move the arm or change F, then predict again.")  # fmt: skip
             return
-        verdict = check_torques(self.tau_answer, self.jacobian(), self.force())
+        verdict = check_torques(self.tau.answer, self.jacobian(), self.force())
         if verdict.status != "invalid":
             self.revealed_at = self.settings()
         self.pass_check("predict_tau", verdict.correct, verdict.message)
 
     def _check_zero(self) -> None:
-        self.pass_check("predict_zero", *ZERO_CHOICE.diagnose(self.zero_answer))
+        self.pass_check("predict_zero", *ZERO_CHOICE.diagnose(self.zero.answer))
 
     # -- output ---------------------------------------------------------------------------
     def overlays(self) -> tuple[Overlay, ...]:

@@ -18,7 +18,7 @@ from typing import Any
 import numpy as np
 
 from lessons.errors import InputError
-from lessons.framework import Lesson, answer_controls, as_float, as_transform, fmt
+from lessons.framework import Lesson, Question, as_float, as_transform, fmt
 from lessons.framework.controls import Control, Slider, TargetSpec, Toggle
 from lessons.framework.view import (
     ArmView,
@@ -78,7 +78,14 @@ period and k_p in the panel? And what does feedforward do to that lag?
         self.phi0 = float(pose(self.robot, self.q)[2])
         self.q_seed = self.q.copy()
         self.playing, self.t_show = False, 0.0
-        self.lag_answer, self.ff_answer = "", FEEDFORWARD_OPTIONS[0]
+        self.lag = Question(
+            "lag", "predict the lag, feedback only", "Check the lag",
+            "predicted the lag of feedback alone", placeholder="in m",
+        )  # fmt: skip
+        self.ff = Question(
+            "ff", "with feedforward the lag…", "Check",
+            "predicted what feedforward does to it", options=FEEDFORWARD_OPTIONS,
+        )  # fmt: skip
         self.revealed_at: tuple[float, ...] | None = None
         self._key: tuple[float, ...] = ()
         self._runs: dict[bool, tuple[Array, Array, Array]] = {}
@@ -103,20 +110,8 @@ period and k_p in the panel? And what does feedforward do to that lag?
                 "%",
                 group="run",
             ),  # fmt: skip
-            *answer_controls(
-                "lag",
-                "predict the lag, feedback only",
-                self.lag_answer,
-                "Check the lag",
-                placeholder="in m",
-            ),
-            *answer_controls(
-                "ff",
-                "with feedforward the lag…",
-                self.ff_answer,
-                "Check",
-                options=FEEDFORWARD_OPTIONS,
-            ),
+            *self.lag.controls(),
+            *self.ff.controls(),
         )
 
     def setters(self) -> Mapping[str, Setter]:
@@ -128,20 +123,17 @@ period and k_p in the panel? And what does feedforward do to that lag?
             "k_phi": self.assign("k_phi", then=self._show),
             "play": self.assign("playing"),
             "phase": self._set_phase,
-            "predict_lag": self.assign("lag_answer"),
-            "predict_ff": self.assign("ff_answer"),
+            **self.lag.setters(),
+            **self.ff.setters(),
         }
 
     def actions(self) -> Mapping[str, Action]:
         """The two Check buttons."""
-        return {"check_lag": self._check_lag, "check_ff": self._check_ff}
+        return {**self.lag.actions(self._check_lag), **self.ff.actions(self._check_ff)}
 
     def check_names(self) -> tuple[tuple[str, str], ...]:
         """The two predictions."""
-        return (
-            ("predict_lag", "predicted the lag of feedback alone"),
-            ("predict_ff", "predicted what feedforward does to it"),
-        )
+        return self.lag.check_name(), self.ff.check_name()
 
     def target_spec(self) -> TargetSpec:
         """The circle's centre, dragged in the plane."""
@@ -226,7 +218,7 @@ period and k_p in the panel? And what does feedforward do to that lag?
             self.pass_check("predict_lag", False, "The lag is already shown for this r, "
                             "period and k_p: change one and predict again.")  # fmt: skip
             return
-        value = self.read_answer("predict_lag", lambda: read_number(self.lag_answer, "m"), "")
+        value = self.read_answer("predict_lag", lambda: read_number(self.lag.answer, "m"), "")
         if value is None:
             return
         self.revealed_at = key
@@ -236,7 +228,7 @@ period and k_p in the panel? And what does feedforward do to that lag?
         self.pass_check("predict_lag", *diagnose_lag(value, self.radius, omega, self.kp, settled))
 
     def _check_ff(self) -> None:
-        self.pass_check("predict_ff", *FEEDFORWARD_CHOICE.diagnose(self.ff_answer))
+        self.pass_check("predict_ff", *FEEDFORWARD_CHOICE.diagnose(self.ff.answer))
 
     # -- output ---------------------------------------------------------------------------
     def arms(self) -> tuple[ArmView, ...]:
