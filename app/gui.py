@@ -26,6 +26,9 @@ ORDER_PATH = 9.0  # the guided path's "Next lesson" step, at the end of the less
 
 ROOM_BELOW = "\n\n".join(["&nbsp;"] * 12)  # about 12 lines of empty panel at the end
 PANEL_INTERVAL = 0.1  # s: sliders following the arm and the texts are sent at most at 10 Hz
+# ... and under a full class (scheduler load 1) at most at 4 Hz: the rate a person reads
+# numbers and plots at; the lesson's readouts and plots are only computed for those frames.
+READ_INTERVAL = 0.25
 
 # Plain symbols (in common fonts), not emoji: they render in every browser.
 _ICONS = {"info": "ℹ", "success": "✓", "warning": "⚠", "error": "✗"}
@@ -154,6 +157,18 @@ class LessonPanel:
         self.panel_interval = PANEL_INTERVAL
         self._view: View | None = None  # the latest view, until its texts are sent
         self._text_at = -math.inf  # when the texts were last sent
+        self.stale = False  # a view without readouts was drawn since the texts were sent
+
+    def pace(self, load: float) -> None:
+        """Texts and plots every ``PANEL_INTERVAL`` when the server keeps up (load 0), up to
+        every ``READ_INTERVAL`` under a full class (load 1)."""
+        load = min(max(float(load), 0.0), 1.0) if math.isfinite(load) else 1.0
+        self.panel_interval = PANEL_INTERVAL + (READ_INTERVAL - PANEL_INTERVAL) * load
+        self.plots.min_interval = self.panel_interval
+
+    def texts_due(self, now: float) -> bool:
+        """Whether the texts would be sent now (the next view should have readouts)."""
+        return now >= self._text_at + self.panel_interval
 
     def draw(
         self,
@@ -162,21 +177,31 @@ class LessonPanel:
         now: float,
         skip_joints: Container[int] = (),
         skip_controls: Container[str] = (),
+        readouts: bool = True,
     ) -> float | None:
         """Update the panel from a view; send only what changed.
 
         The declared controls follow at once. Sliders following the arm, readouts, notes
-        and exercise progress are sent at most every ``PANEL_INTERVAL`` (the latest view
-        is kept and sent by :meth:`flush` when due), the plots at their own 10 Hz.
+        and exercise progress are sent at most every ``panel_interval`` (the latest view
+        is kept and sent by :meth:`flush` when due), the plots at their own interval.
+
+        Args:
+            readouts: False: ``view`` was computed without readouts and plots (a frame
+                between two panel updates, :meth:`texts_due` was False): only the
+                controls follow; the panel is :attr:`stale` until a full view comes.
 
         Returns:
-            When :meth:`flush` is due, or None.
+            When :meth:`flush` is due (for a partial view: when a full one is), or None.
         """
         if signature(controls) != self.controls.signature:
             self.controls.remove()
             self.controls = ControlWidgets(self.gui, controls, self.sink, ORDER_CONTROLS)
         else:
             self.controls.sync(controls, skip_controls)
+        if not readouts:
+            self.stale = True
+            return _earliest(self._text_at + self.panel_interval, self.plots.flush(now))
+        self.stale = False
         self._view = view
         due = self._draw_text(now, skip_joints)
         with self.gui_live_tab:
@@ -208,8 +233,10 @@ class LessonPanel:
             self._text[key] = text
 
     def flush(self, now: float, skip_joints: Container[int] = ()) -> float | None:
-        """Send the kept panel texts and throttled plot data that are now due."""
-        return _earliest(self._draw_text(now, skip_joints), self.plots.flush(now))
+        """Send the kept panel texts and throttled plot data that are now due; return when
+        the next are (and, while :attr:`stale`, when a view with readouts is)."""
+        due = _earliest(self._draw_text(now, skip_joints), self.plots.flush(now))
+        return _earliest(due, self._text_at + self.panel_interval) if self.stale else due
 
     def remove(self) -> None:
         """Remove every element of this lesson's panel from the client."""

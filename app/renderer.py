@@ -155,8 +155,26 @@ class Renderer:
         camera.look_at = look_at
         self._frame = (points, robot, (position, aspect))
 
+    def pace(self, load: float) -> None:
+        """Follow the scheduler's load (0–1): the panel's texts and plots slow from 10 Hz
+        to 4 Hz as it grows (:meth:`app.gui.LessonPanel.pace`)."""
+        self.panel.pace(load)
+
+    def wants_readouts(self, now: float) -> bool:
+        """Whether a view rendered now should have readouts (the panel's texts are due)."""
+        return self.panel.texts_due(now)
+
+    def panel_stale(self, now: float) -> bool:
+        """Whether the panel waits for a view with readouts and it is due now."""
+        return self.panel.stale and self.panel.texts_due(now)
+
     def render(
-        self, view: View, controls: Any, now: float, pending: Collection[Hashable] = ()
+        self,
+        view: View,
+        controls: Any,
+        now: float,
+        pending: Collection[Hashable] = (),
+        readouts: bool = True,
     ) -> float | None:
         """Send what changed in ``view`` (and in the declared controls' values).
 
@@ -166,6 +184,9 @@ class Renderer:
             now: Monotonic seconds (for the plot throttle).
             pending: Keys of inputs recorded but not yet applied; their widgets are left
                 as the student set them.
+            readouts: False if ``view`` has no readouts and plots
+                (``lesson.view(readouts=False)``, when :meth:`wants_readouts` is False):
+                the scene is drawn, the panel waits for the next full view.
 
         Returns:
             When throttled panel texts or plot data want a :meth:`flush`, or None.
@@ -178,6 +199,7 @@ class Renderer:
                 now,
                 skip_joints=pending_joints(pending),
                 skip_controls=pending_controls(pending),
+                readouts=readouts,
             )
 
     def flush(self, now: float, pending: Collection[Hashable] = ()) -> float | None:

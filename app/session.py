@@ -182,9 +182,13 @@ class Session:
         ticked = self._tick(lesson, now)
         if self.closed:  # the browser left while the lesson computed
             return None
-        if inputs or ticked:
-            view = lesson.view()
-            due = renderer.render(view, lesson.controls(), now, self.pending_keys())
+        renderer.pace(float(getattr(self.scheduler, "load", 0.0)))
+        if inputs or ticked or renderer.panel_stale(now):
+            # Readouts and plots only for the frames whose panel texts are sent.
+            full = renderer.wants_readouts(now)
+            view = lesson.view(readouts=full)
+            pending = self.pending_keys()
+            due = renderer.render(view, lesson.controls(), now, pending, readouts=full)
             self.progress.record(self.lesson_id, view)
         else:
             due = renderer.flush(now, self.pending_keys())

@@ -18,6 +18,7 @@ from app_fixtures import BrokenLesson, FixtureLesson, NanLesson
 
 from app import sanitize
 from app.arms import SharedRobots
+from app.gui import readouts_markdown
 from app.plots import PlotDrawer
 from app.registry import Registry
 from app.renderer import Renderer
@@ -428,3 +429,42 @@ def test_overlay_colour_and_shape_changes_are_sent(client):
     assert {"points", "colors"} <= updated["/overlays/p"]
     drawer.draw([])
     assert kinds(client.take()).count("RemoveSceneNodeMessage") >= 3
+
+
+@pytest.mark.parametrize(("load", "interval"), [(0.0, 0.1), (1.0, 0.25)])
+def test_readouts_are_computed_only_for_frames_whose_panel_is_sent(
+    client, shared, monkeypatch, load, interval
+):
+    """A drag frame between two panel updates draws the arm from a view without readouts
+    and plots (the lesson's own are not computed); when the panel is due the next step
+    computes them from the latest state. 10 Hz when the server keeps up, 4 Hz under load."""
+    session, scheduler = make_session(client, shared)
+    scheduler.load = load
+    lesson = session.lesson
+    lesson.kp = 0.0  # the arm stays where the slider puts it
+    calls = []
+    real = lesson.plots
+    monkeypatch.setattr(lesson, "plots", lambda: (calls.append(1), real())[1])
+    readouts = session.renderer.panel.gui_readouts
+    t = time.monotonic() + 10.0
+    session.joint(1, 0.5)
+    session.step(t)  # the panel was due: a full view, its texts sent
+    assert calls == [1]
+    shown = readouts.content
+    client.take()
+    session.joint(1, 1.0)
+    due = session.step(t + 0.02)  # not due: the arm moves, the panel waits
+    assert calls == [1]
+    assert "SetOrientationMessage" in kinds(client.take())
+    assert readouts.content == shown
+    assert due == pytest.approx(t + interval)
+    assert session.step(t + interval / 2) == pytest.approx(t + interval)  # still waiting
+    assert calls == [1]
+    session.step(t + interval)  # due: readouts of q = (0, 1.0) now
+    assert calls == [1, 1]
+    assert readouts.content != shown
+    full = lesson.view()
+    assert readouts.content == readouts_markdown(full.readouts)
+    partial = lesson.view(readouts=False)
+    assert partial.readouts == () and partial.plots == ()
+    assert partial.checks == full.checks and len(partial.overlays) == len(full.overlays)

@@ -316,8 +316,15 @@ class Lesson(abc.ABC):
         return tuple(self.messages)
 
     @final
-    def view(self) -> View:
-        """Everything to draw now: the panel, then the lesson's own."""
+    def view(self, readouts: bool = True) -> View:
+        """Everything to draw now: the panel, then the lesson's own.
+
+        Args:
+            readouts: False for a frame between two panel updates (the app sends readouts
+                and plots at the few Hz a person reads): the lesson's own readouts and
+                plots are not computed and the view has none; arms, overlays, target,
+                messages and checks are as always.
+        """
         panel = self.panel()
         checks = tuple(
             Check(
@@ -336,8 +343,8 @@ class Lesson(abc.ABC):
                 a if a.robot else replace(a, robot=robot, link_lengths=lengths) for a in self.arms()
             ),
             overlays=(*panel.overlays, *self.overlays()),
-            readouts=(*panel.readouts, *self.readouts()),
-            plots=(*panel.plots, *self.plots()),
+            readouts=(*panel.readouts, *self.readouts()) if readouts else (),
+            plots=(*panel.plots, *self.plots()) if readouts else (),
             messages=self.current_messages(),
             checks=checks,
             target=self.target(),
