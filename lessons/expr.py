@@ -232,6 +232,18 @@ def _evaluate(node: ast.AST, env: Mapping[str, Any]) -> Any:
     raise TypeError(f"unvalidated node {type(node).__name__}")  # unreachable after parse()
 
 
+def numbers_text(text: object) -> str:
+    """Typed numbers as text to split: at most :data:`MAX_LENGTH` characters, the
+    typographic minus ``−`` read as ``-``, outer white space removed.
+
+    Raises:
+        InputError: ``text`` is not text, or is too long.
+    """
+    if not isinstance(text, str) or len(text) > MAX_LENGTH:
+        raise InputError(f"type the numbers as text (at most {MAX_LENGTH} characters)")
+    return text.replace("−", "-").strip()
+
+
 def parse_vector(text: str, n: int) -> NDArray[np.float64]:
     """Read ``n`` plain numbers separated by commas, semicolons or spaces (brackets allowed).
 
@@ -243,9 +255,7 @@ def parse_vector(text: str, n: int) -> NDArray[np.float64]:
     Raises:
         InputError: With a plain-language reason.
     """
-    if not isinstance(text, str) or len(text) > MAX_LENGTH:
-        raise InputError(f"type the numbers as text (at most {MAX_LENGTH} characters)")
-    cleaned = text.replace("−", "-").strip().strip("[]()")
+    cleaned = numbers_text(text).strip("[]()")
     tokens = [t for t in re.split(r"[,;\s]+", cleaned) if t]
     bad = [t for t in tokens if not NUMBER.fullmatch(t)]
     if bad:

@@ -24,7 +24,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from lessons.errors import InputError
-from lessons.expr import MAX_LENGTH, ExpressionError, parse
+from lessons.expr import ExpressionError, numbers_text, parse
 from lessons.types import Array
 
 Status = Literal["correct", "wrong", "invalid"]
@@ -74,9 +74,7 @@ def read_numbers(text: str, n: int) -> Array:
     Raises:
         InputError: With a plain-language reason.
     """
-    if not isinstance(text, str) or len(text) > MAX_LENGTH:
-        raise InputError(f"type the numbers as text (at most {MAX_LENGTH} characters)")
-    body = text.replace("−", "-").strip()
+    body = numbers_text(text)
     while body and body[0] in _BRACKETS and body[-1] in _BRACKETS:
         body = body[1:-1].strip()
     if _ITEM_SPLIT.search(body):

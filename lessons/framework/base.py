@@ -139,11 +139,16 @@ class Lesson(abc.ABC):
     # -- inputs ---------------------------------------------------------------------------
     def set_joints(self, q: ArrayLike) -> None:
         """Set the arm (from the sliders); clamped to the joint limits."""
+        self.q = self.checked_joints(q)
+        self._record()
+
+    def checked_joints(self, q: ArrayLike) -> Array:
+        """Joint values from the browser, clamped to the limits (:meth:`Robot.clamp`); raises
+        :class:`InputError` on a wrong shape or a value that is not finite."""
         try:
-            self.q = self.robot.clamp(q)
+            return self.robot.clamp(q)
         except ValueError as exc:
             raise InputError(str(exc)) from exc
-        self._record()
 
     def set_joint(self, index: int, value: float) -> None:
         """Set one joint (radians) from its slider."""

@@ -17,7 +17,6 @@ from typing import Any
 
 import numpy as np
 
-from lessons.errors import InputError
 from lessons.framework import Lesson, Question, as_float, as_transform, fmt
 from lessons.framework.controls import Control, Slider, TargetSpec, Toggle
 from lessons.framework.view import (
@@ -148,10 +147,7 @@ period and k_p in the panel? And what does feedforward do to that lag?
 
     def set_joints(self, q: Any) -> None:
         """The sliders choose the posture the start is solved from (elbow up or down)."""
-        try:
-            self.q_seed = self.robot.clamp(q)
-        except ValueError as exc:
-            raise InputError(str(exc)) from exc
+        self.q_seed = self.checked_joints(q)
         self._show()
 
     def reset(self) -> None:

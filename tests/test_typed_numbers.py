@@ -1,0 +1,36 @@
+"""The two readers of typed numbers (lessons.expr.parse_vector, plain numbers; and
+lessons.exercises.read_numbers, arithmetic too) share one gate: numbers_text."""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+import numpy as np
+import pytest
+
+from lessons.errors import InputError
+from lessons.exercises import read_numbers
+from lessons.expr import MAX_LENGTH, numbers_text, parse_vector
+
+READERS: tuple[Callable[[str, int], np.ndarray], ...] = (parse_vector, read_numbers)
+
+
+def test_numbers_text_reads_the_typographic_minus() -> None:
+    """The minus sign a phone or a word processor types (−) is read as -."""
+    assert numbers_text("  −0.5, 1 ") == "-0.5, 1"
+
+
+@pytest.mark.parametrize("reader", READERS)
+def test_both_readers_take_the_typographic_minus(reader: Callable[[str, int], np.ndarray]) -> None:
+    """ "−0.5, −1" reads as (-0.5, -1) in both readers."""
+    assert reader("−0.5, −1", 2).tolist() == [-0.5, -1.0]
+
+
+@pytest.mark.parametrize("reader", READERS)
+@pytest.mark.parametrize("bad", [None, 3, ["1", "2"], "1," * MAX_LENGTH])
+def test_both_readers_refuse_what_is_not_short_text(
+    reader: Callable[[str, int], np.ndarray], bad: object
+) -> None:
+    """Not text, or longer than MAX_LENGTH: the same InputError from both readers."""
+    with pytest.raises(InputError, match="as text"):
+        reader(bad, 2)  # type: ignore[arg-type]
