@@ -195,9 +195,11 @@ def test_a_longer_link_is_drawn_longer(page):
     assert abs(len(back) - len(before)) < 0.05 * len(before), (len(before), len(back))
 
 
-def test_screenshots_of_every_lesson_and_the_panda(page):
-    """scripts/screenshots.py's capture writes one screenshot per lesson and the Panda."""
-    out = ROOT / "docs" / "screenshots"
+@pytest.mark.timeout(900)  # 16 pages to render and settle in software WebGL
+def test_screenshots_of_every_lesson_and_the_panda(page, tmp_path):
+    """scripts/screenshots.py's capture writes one screenshot per lesson and the Panda (here
+    into a temporary folder; ``python scripts/screenshots.py`` refreshes docs/screenshots/)."""
+    out = tmp_path
     page.get_by_role("button", name="Reset").first.click()  # the first lesson as it starts
     shots.capture(page, out, shots.lesson_entries())
     for entry in shots.lesson_entries():
@@ -243,7 +245,9 @@ def test_access_code_and_instructor_dashboard(browser, tmp_path):
         teacher.get_by_text("Instructor dashboard").first.wait_for(timeout=30_000)
         teacher.get_by_text("Ada Lovelace").first.wait_for(timeout=30_000)
         assert "1 student(s) connected" in teacher.inner_text("body")
-        teacher.screenshot(path=str(ROOT / "docs" / "screenshots" / "dashboard.png"))
+        shot = tmp_path / "dashboard.png"
+        teacher.screenshot(path=str(shot))
+        assert shot.stat().st_size > 20_000
         student.close()
         teacher.close()
     finally:
