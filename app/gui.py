@@ -39,11 +39,15 @@ def _earliest(a: float | None, b: float | None) -> float | None:
 
 
 def readouts_markdown(readouts: Sequence[Readout]) -> str:
-    """Readouts as a two-column markdown table."""
-    if not readouts:
-        return ""
-    rows = "\n".join(f"| {cell(r.label)} | {cell(r.text)} |" for r in readouts)
-    return "| quantity | value |\n|:--|--:|\n" + rows
+    """Readouts as a two-column markdown table; each matrix readout (one with a ``table``)
+    below it as its own small table under its label, one line per row."""
+    scalars = [r for r in readouts if not r.table]
+    parts = []
+    if scalars:
+        rows = "\n".join(f"| {cell(r.label)} | {cell(r.text)} |" for r in scalars)
+        parts.append("| quantity | value |\n|:--|--:|\n" + rows)
+    parts += [f"**{cell(r.label)}**\n\n{r.table}" for r in readouts if r.table]
+    return "\n\n".join(parts)
 
 
 def cell(text: str) -> str:

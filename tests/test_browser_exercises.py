@@ -160,6 +160,18 @@ def readout_numbers(page: Any, label: str) -> list[float]:
     ]
 
 
+def matrix_numbers(page: Any, label: str) -> np.ndarray:
+    """The matrix the live panel shows as a table under the bold label ``label``, read
+    row by row as a student reads it (row labels such as vx carry no number)."""
+    table = page.locator(f"xpath=//strong[normalize-space()='{label}']/following::table[1]")
+    table.wait_for(timeout=30_000)
+    rows = []
+    for tr in table.locator("tbody tr").all():
+        text = " ".join(tr.locator("td").all_inner_texts()).replace("−", "-")
+        rows.append([float(x) for x in re.findall(r"[-+]?\d+(?:\.\d+)?(?:e[-+]?\d+)?", text)])
+    return np.array(rows)
+
+
 def test_singularity_lock_angles_typed(page):
     """det J = 0: a half answer ("0") is told it is not yet; the next round's question
     (|det J| largest) answered "90°, -90°" passes."""
@@ -192,10 +204,10 @@ def test_nullspace_projection_computed_from_the_page_and_typed(page):
     """The student reads the exercise's J and θ̇₀ from the panel, computes N θ̇₀ and types
     it; θ̇₀ itself is told to be projected first."""
     open_lesson(page, "nullspace")
-    J = np.array(readout_numbers(page, "exercise J"))
+    J = matrix_numbers(page, "exercise J")  # (m, n): the panel's table
     qdot0 = np.array(readout_numbers(page, "exercise θ̇₀"))
     n = qdot0.size
-    J = J.reshape(-1, n)
+    assert J.shape[1] == n, J.shape
     answer = (np.eye(n) - np.linalg.pinv(J) @ J) @ qdot0
     type_into(page, "N θ̇₀", ", ".join(f"{x:g}" for x in qdot0))
     button = press_check(page, "Check N θ̇₀")

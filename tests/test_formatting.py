@@ -7,7 +7,16 @@ import math
 import numpy as np
 import pytest
 
-from lessons.framework import LinkLengthsLesson, fmt, fmt_matrix, fmt_number, fmt_vector, pad3
+from lessons.framework import (
+    LinkLengthsLesson,
+    fmt,
+    fmt_matrix,
+    fmt_number,
+    fmt_vector,
+    jacobian_labels,
+    matrix_table,
+    pad3,
+)
 from lessons.framework.links import LENGTH_RANGE
 
 
@@ -47,3 +56,40 @@ def test_link_length_lessons_share_the_helper(lesson_id: str) -> None:
     assert lesson.robot.name == "planar2"
     tip = lesson.robot.task_point(np.zeros(2))
     assert np.allclose(tip, [2.3, 0.0, 0.0])
+
+
+def test_matrix_table_one_line_per_row_right_aligned_and_labelled() -> None:
+    J = np.array([[1.0, -0.0001, 2.5], [-2.0, 0.5, 1e-17]])
+    assert matrix_table(J, ".2f").splitlines() == [
+        "| 1 | 2 | 3 |",
+        "|--:|--:|--:|",
+        "| 1.00 | 0.00 | 2.50 |",
+        "| -2.00 | 0.50 | 0.00 |",
+    ]
+    rows, cols = jacobian_labels(J)
+    assert (rows, cols) == (("vx", "vy"), ("θ1", "θ2", "θ3"))
+    lines = matrix_table(J, "+.3f", rows, cols, hidden_col=1).splitlines()
+    assert lines[0] == "|  | θ1 | θ2 | θ3 |" and lines[1] == "|:--|--:|--:|--:|"
+    assert lines[3] == "| vy | -2.000 | ? | +0.000 |"
+    assert jacobian_labels(np.zeros((6, 7)))[0] == ("vx", "vy", "vz", "ωx", "ωy", "ωz")
+    with pytest.raises(ValueError, match="2×3"):
+        matrix_table(J, rows=("a",))
+
+
+def test_a_matrix_readout_is_a_table_below_the_scalar_readouts() -> None:
+    """The panel shows a matrix readout as its own table (one line per row), never as one
+    long cell; its one-line text stays for headless readers."""
+    from app.gui import readouts_markdown
+    from lessons.framework.view import Readout
+
+    M = np.arange(42.0).reshape(6, 7) / 10
+    r = Readout.matrix("ex_J", "exercise J", M, ".2f", rows=jacobian_labels(M)[0])
+    assert r.value == pytest.approx(4.1) and r.text.startswith("[0.00 0.10")
+    md = readouts_markdown([Readout("mu", "μ", 0.5, "0.500"), r])
+    table, matrix = md.split("\n\n**exercise J**\n\n")
+    assert "exercise J" not in table and table.count("\n") == 2  # head, rule, μ
+    lines = matrix.splitlines()
+    assert (
+        len(lines) == 2 + 6
+        and lines[2] == "| vx | 0.00 | 0.10 | 0.20 | 0.30 | 0.40 | 0.50 | 0.60 |"
+    )

@@ -31,7 +31,14 @@ from lessons.framework.controls import (
     TextField,
     Toggle,
 )
-from lessons.framework.formatting import fmt, fmt_matrix, fmt_number, fmt_vector
+from lessons.framework.formatting import (
+    fmt,
+    fmt_matrix,
+    fmt_number,
+    fmt_vector,
+    jacobian_labels,
+    matrix_table,
+)
 from lessons.framework.history import History
 from lessons.framework.inputs import TEXT_MAX_LENGTH, as_float, as_transform, control_value
 from lessons.framework.links import LENGTH_RANGE, LinkLengthsLesson
@@ -107,6 +114,8 @@ __all__ = [
     "fmt_matrix",
     "fmt_number",
     "fmt_vector",
+    "jacobian_labels",
+    "matrix_table",
     "pad3",
     "pad33",
     "short",

@@ -6,6 +6,7 @@ controls a lesson declares are in :mod:`lessons.framework.controls` (importable 
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Literal
 
@@ -19,6 +20,7 @@ from lessons.framework.controls import Slider as Slider
 from lessons.framework.controls import TargetSpec as TargetSpec
 from lessons.framework.controls import TextField as TextField
 from lessons.framework.controls import Toggle as Toggle
+from lessons.framework.formatting import fmt_matrix, matrix_table
 from lessons.types import Array, Color
 
 # -- what a lesson returns ---------------------------------------------------------------
@@ -109,12 +111,36 @@ Overlay = Arrow | Ellipsoid | Polyline | Points | Image
 
 @dataclass(frozen=True)
 class Readout:
-    """A labelled value in the panel; ``text`` is already formatted for a person."""
+    """A labelled value in the panel; ``text`` is already formatted for a person. A matrix
+    readout also has ``table``, the matrix as a small markdown table
+    (:func:`~lessons.framework.formatting.matrix_table`; build one with :meth:`matrix`):
+    the panel shows the table, ``text`` stays its one-line form."""
 
     name: str
     label: str
     value: float
     text: str
+    table: str = ""
+
+    @classmethod
+    def matrix(
+        cls,
+        name: str,
+        label: str,
+        M: Array,
+        spec: str | None = "+.3f",
+        value: float | None = None,
+        *,
+        rows: Sequence[str] = (),
+        cols: Sequence[str] = (),
+    ) -> Readout:
+        """A matrix readout: ``text`` by :func:`fmt_matrix`, ``table`` by
+        :func:`matrix_table` (``rows`` / ``cols`` label them); ``value`` defaults to the
+        largest magnitude of an entry."""
+        A = np.atleast_2d(np.asarray(M, dtype=float))
+        v = float(np.abs(A).max()) if value is None and A.size else float(value or 0.0)
+        text = fmt_matrix(A, spec)
+        return cls(name, label, v, text, matrix_table(A, spec, rows, cols))
 
 
 @dataclass(frozen=True)

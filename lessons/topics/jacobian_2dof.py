@@ -28,7 +28,6 @@ from lessons.framework import (
     Prediction,
     as_float,
     fmt,
-    fmt_matrix,
     fmt_vector,
     pad3,
     short,
@@ -329,7 +328,14 @@ switch on **Play**.
             fmt_vector(v) if self.prediction.revealed else HIDDEN for v in (v_pred, v_meas)
         )
         return (
-            Readout("J", f"J at θ ({whose})", float(np.linalg.det(J)), fmt_matrix(J)),
+            Readout.matrix(
+                "J",
+                f"J at θ ({whose})",
+                J,
+                value=float(np.linalg.det(J)),
+                rows=("ẋ", "ẏ"),
+                cols=("θ1", "θ2"),
+            ),  # fmt: skip
             Readout("v_pred", "J·θ̇ [m/s]", speed_pred, pred),
             Readout("v_meas", f"v measured, {how} [m/s]", speed_meas, meas),
             Readout("gap", "‖J·θ̇ − v‖ [m/s]", gap, fmt(gap)),

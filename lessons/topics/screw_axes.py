@@ -22,7 +22,15 @@ import numpy as np
 from lessons.analysis import analyze
 from lessons.exercises import Mistake, check_numbers
 from lessons.expr import parse
-from lessons.framework import Lesson, Prediction, answer_controls, fmt, fmt_vector, short
+from lessons.framework import (
+    Lesson,
+    Prediction,
+    answer_controls,
+    fmt,
+    fmt_vector,
+    matrix_table,
+    short,
+)
 from lessons.framework.controls import Button, Choice, Control
 from lessons.framework.view import Arrow, Message, Overlay, Points, Polyline, Readout
 from lessons.types import Action, Array, Setter
@@ -104,11 +112,8 @@ def weakest_combination(J: Array) -> Array:
 def _table(J: Array, rows: tuple[str, ...], title: str, hide: int | None = None) -> str:
     """A markdown table of J (6, n) with the given row labels; column ``hide`` (0-based)
     shown as ``?``."""
-    head = "| | " + " | ".join(f"θ{j + 1}" for j in range(J.shape[1])) + " |"
-    sep = "|---" * (J.shape[1] + 1) + "|"
-    cells = [["?" if j == hide else f"{x:+.3f}" for j, x in enumerate(row)] for row in J]
-    body = [f"| {r} | " + " | ".join(cells[i]) + " |" for i, r in enumerate(rows)]
-    return "\n".join([title, "", head, sep, *body])
+    cols = tuple(f"θ{j + 1}" for j in range(J.shape[1]))
+    return title + "\n\n" + matrix_table(J, "+.3f", rows=rows, cols=cols, hidden_col=hide)
 
 
 class ScrewAxes(Lesson):

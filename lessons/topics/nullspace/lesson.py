@@ -29,6 +29,7 @@ from lessons.framework import (
     as_transform,
     fmt,
     fmt_vector,
+    jacobian_labels,
 )
 from lessons.framework.controls import Button, Choice, Control, Slider, TargetSpec, TextField
 from lessons.framework.view import Message, Overlay, Plot, Points, Polyline, Readout
@@ -363,7 +364,7 @@ N θ̇₀ = n (nᵀθ̇₀) with n = r1 × r2 / ‖r1 × r2‖, r1, r2 the rows 
         err, n = self.task_error(), null_direction(J, self.n_prev)
         n_case = np.cross(*self.null_case())
         n_text = fmt_vector(n_case) if self.null_prediction.revealed else HIDDEN
-        ex_J = "[" + "; ".join(fmt_vector(row, ".3f") for row in self.ex_J) + "]"
+        ex_rows, ex_cols = jacobian_labels(self.ex_J)
         return (
             Readout("null_direction", "null direction n", 0.0, fmt_vector(n, ".3f")),
             Readout("qdot0", "θ̇₀ [rad/s]", float(np.linalg.norm(qdot0)), fmt_vector(qdot0, ".3f")),
@@ -372,9 +373,9 @@ N θ̇₀ = n (nᵀθ̇₀) with n = r1 × r2 / ‖r1 × r2‖, r1, r2 the rows 
             Readout("objective", self.label, phi, fmt(phi)),
             Readout("drift", "end-effector drift, last step", self.drift, fmt(self.drift)),
             Readout("task_error", "task error ‖e‖", err, fmt(err)),
-            Readout("ex_J", "exercise J", 0.0, ex_J),
+            Readout.matrix("ex_J", "exercise J", self.ex_J, ".2f", 0.0, rows=ex_rows, cols=ex_cols),
             Readout("ex_qdot0", "exercise θ̇₀", 0.0, fmt_vector(self.ex_qdot0, ".3f")),
-            Readout("null_J", "prediction J", 0.0, self.null_case_text()),
+            Readout.matrix("null_J", "prediction J", self.null_case(), "g", 0.0),
             Readout("ex_null", "prediction: n ∥ r1 × r2", 0.0, n_text),
         )
 

@@ -149,9 +149,9 @@ the tutor shows it. Then **stretch the arm**: which force direction needs no tor
     def readouts(self) -> tuple[Readout, ...]:
         """J and F (to predict from); once predicted, τ and the power balance."""
         J, F = self.jacobian(), self.force()
-        rows = "; ".join(", ".join(f"{x:.3f}" for x in row) for row in J)
+        cols = tuple(f"θ{j + 1}" for j in range(J.shape[1]))
         out = [
-            Readout("J", "J (rows vx; vy)", float(np.abs(J).max()), f"[{rows}]"),
+            Readout.matrix("J", "J", J, ".3f", rows=("vx", "vy"), cols=cols),
             Readout("F", "F", self.f_size, f"{vector_text(F)} N"),
         ]
         if self.revealed_at == self.settings():
