@@ -70,6 +70,7 @@ class TargetGizmo:
             )
         self._lock = threading.Lock()
         self.known: tuple[np.ndarray, np.ndarray] | None = None  # pose the browser shows
+        self._latest: tuple[Sequence[float], Sequence[float], int] | None = None  # drag()
         self.handle.on_update(self._on_update(on_drag))
         # A client-scoped gizmo has no other viewer: viser's echo of every drag event to
         # "the other clients" would only queue two messages that are then filtered out.
@@ -101,25 +102,47 @@ class TargetGizmo:
 
     def drag(self, wxyz: Sequence[float], position: Sequence[float], client_id: int) -> None:
         """A browser drag update delivered without viser's dispatch (:mod:`app.guard`'s fast
-        path, for a message :meth:`owns` accepted): store the pose on the handle as viser's
-        own handler does, then record it as :meth:`_on_update` would."""
-        impl = self.handle._impl
+        path, for a message :meth:`owns` accepted). Only the newest pose is kept: a burst
+        of drag messages before the next step costs one assignment each, and the step's
+        :meth:`take` validates and applies the last one."""
+        impl = self.handle._impl  # what viser's handler stores (its drag-end event reads it)
         impl.wxyz = np.array(wxyz, dtype=float)
         impl.position = np.array(position, dtype=float)
+        with self._lock:
+            self._latest = (wxyz, position, client_id)
+
+    def take(self) -> np.ndarray | None:
+        """The newest pose :meth:`drag` kept, as ``T_world_target`` (4, 4), once (None if
+        there is none or it is not a valid pose)."""
+        with self._lock:
+            latest, self._latest = self._latest, None
+        if latest is None:
+            return None
+        wxyz, position, client_id = latest
         aux = getattr(self.handle, "_impl_aux", None)
         if aux is not None:
             aux.last_updated = time.time()
-        self._accept(wxyz, position, client_id)
+        pose = self._valid(wxyz, position, client_id)
+        return pose_matrix(*pose) if pose is not None else None
 
     def _accept(self, wxyz: object, position: object, client_id: int) -> None:
-        """Validate a pose the browser sent and hand it to ``on_drag`` (planar: in the
-        plane; translation-only: no turn; a non-finite or zero quaternion is dropped)."""
+        """Validate a pose the browser sent and hand it to ``on_drag``."""
+        pose = self._valid(wxyz, position, client_id)
+        if pose is not None:
+            self._on_drag(pose_matrix(*pose))
+
+    def _valid(
+        self, wxyz: object, position: object, client_id: int
+    ) -> tuple[tuple[float, ...], tuple[float, ...]] | None:
+        """``(quat, position)`` of a pose the browser sent, as this gizmo allows it (planar:
+        in the plane; translation-only: no turn), now the pose it shows; None for a
+        non-finite pose or a zero quaternion."""
         quat = sanitize.floats(wxyz, 4)
         xyz = sanitize.floats(position, 3)
         size = math.sqrt(sum(v * v for v in quat)) if quat is not None else 0.0
         if quat is None or xyz is None or size < 1e-6:
             log.warning("ignoring a non-finite target pose from client %s", client_id)
-            return
+            return None
         if self.planar:
             quat, xyz = (1.0, 0.0, 0.0, 0.0), (xyz[0], xyz[1], 0.0)
         elif self.translate_only:
@@ -128,7 +151,7 @@ class TargetGizmo:
             quat = tuple(v / size for v in quat)
         with self._lock:
             self.known = (np.array(quat), np.array(xyz))
-        self._on_drag(pose_matrix(quat, xyz))
+        return quat, xyz
 
     def draw(self, T_world_target: np.ndarray | None, pending: bool) -> None:
         """Move the gizmo to the lesson's target unless a drag input is still unprocessed."""

@@ -23,6 +23,7 @@ from app.gui import Picker
 from app.progress import Student
 from app.registry import Registry
 from app.renderer import ClientLike, Renderer
+from app.scene import TargetGizmo
 from lessons.errors import InputError
 from lessons.framework import Lesson
 
@@ -40,6 +41,7 @@ MAX_DT = 0.1  # a late tick never advances a lesson by more than this
 SIM_BUDGET = (0.004, 0.0003)
 MIN_SIM_DT = 1.0 / 120.0  # a tick always advances a lesson by at least this (or the wall dt)
 NOTIFY_REPEAT = 3.0  # seconds before the same notification is shown again
+_NONE = object()  # "no pending input" (None is a value: a reset has none)
 
 
 class Session:
@@ -126,6 +128,16 @@ class Session:
             self._pending[key] = value
         self.scheduler.wake(self)
 
+    def _record_drag(self, target: TargetGizmo) -> None:
+        """Record that ``target`` holds a new drag pose. Woken once per step, not per
+        message: while the key is pending, a wake was made for it and no step took it."""
+        key = ("target",)
+        with self._lock:
+            queued = self._pending.pop(key, _NONE) is target
+            self._pending[key] = target  # re-insert: inputs apply in arrival order
+        if not queued:
+            self.scheduler.wake(self)
+
     def joint(self, index: int, value: float) -> None:
         self._record(("joint", index), value)
 
@@ -151,6 +163,7 @@ class Session:
         if self.closed or target is None or not target.owns(name, owner):
             return False
         target.drag(wxyz, position, client_id)
+        self._record_drag(target)  # the step takes the newest pose from the gizmo
         return True
 
     def pick_lesson(self, lesson_id: str) -> None:
@@ -266,7 +279,9 @@ class Session:
             elif key[0] == "reset":
                 lesson.reset()
             elif key[0] == "target":
-                lesson.set_target(value)
+                T = value.take() if isinstance(value, TargetGizmo) else value
+                if T is not None:
+                    lesson.set_target(T)
         except InputError as exc:
             self.notify("Input rejected", str(exc), "yellow")
 

@@ -468,3 +468,25 @@ def test_readouts_are_computed_only_for_frames_whose_panel_is_sent(
     partial = lesson.view(readouts=False)
     assert partial.readouts == () and partial.plots == ()
     assert partial.checks == full.checks and len(partial.overlays) == len(full.overlays)
+
+
+def test_a_burst_of_drags_wakes_once_and_applies_the_newest(client, shared):
+    """Fifty fast-path drag messages before a step: the scheduler is woken once, the gizmo
+    keeps only the newest pose, the step validates and applies that one; a non-finite pose
+    is dropped (the lesson keeps its target) and never shown."""
+    session, scheduler = make_session(client, shared)
+    gizmo = session.renderer.scene.target
+    woken = scheduler.woken
+    for k in range(50):
+        gizmo.drag((1.0, 0.0, 0.0, 0.0), (0.01 * k, 1.0, 0.3), 7)
+        session._record_drag(gizmo)
+    assert scheduler.woken == woken + 1
+    assert tuple(gizmo.handle.position) == (0.49, 1.0, 0.3)  # viser's handle has the newest
+    scheduler.run(session)
+    np.testing.assert_allclose(session.lesson.T_target[:3, 3], (0.49, 1.0, 0.0))  # planar
+    assert gizmo.take() is None  # taken once
+    gizmo.drag((math.nan, 0.0, 0.0, 0.0), (1.0, 1.0, 0.0), 7)
+    session._record_drag(gizmo)
+    scheduler.run(session)
+    np.testing.assert_allclose(session.lesson.T_target[:3, 3], (0.49, 1.0, 0.0))
+    assert not [t for t, _ in client.notifications if t == "Input rejected"]
