@@ -247,10 +247,33 @@ def arms_carry_the_robot(lesson_id: str, robot: str) -> None:
         assert np.allclose(tip, lesson.robot.fk(lesson.q), atol=1e-9)
 
 
+def revealed_predictions_grant_nothing(lesson_id: str, robot: str) -> None:
+    """Once a prediction's round is revealed, its Check button grants nothing: the check
+    fails with the prediction's "already shown" feedback whatever is typed or chosen (the
+    rule is kept by ``Lesson.press`` for every ``Prediction`` a lesson holds)."""
+    lesson = make(lesson_id, robot)
+    for p in lesson.predictions():
+        buttons = [c for c in lesson.controls() if isinstance(c, Button) and c.check == p.name]
+        assert buttons, f"{lesson_id}: prediction {p.name!r} has no Check button"
+        for c in lesson.controls():  # something readable-looking in every answer control
+            if isinstance(c, TextField):
+                lesson.set_control(c.name, "1")
+            elif isinstance(c, Choice) and c.name.startswith("predict"):
+                lesson.set_control(c.name, c.options[-1])
+        p.reveal()
+        for b in buttons:
+            lesson.press(b.name)
+            (check,) = [c for c in lesson.view().checks if c.name == p.name]
+            assert not check.passed and check.last is False, (lesson_id, p.name)
+            assert check.feedback == p.shown, (lesson_id, p.name, check.feedback)
+        assert_finite(lesson.view())
+
+
 PROPERTIES = (
     every_control_and_tick,
     nan_walk,
     random_postures,
     bad_input_changes_nothing,
     arms_carry_the_robot,
+    revealed_predictions_grant_nothing,
 )

@@ -228,3 +228,37 @@ def test_the_cloud_is_longest_along_v_min() -> None:
     far = d[np.argmax(np.linalg.norm(d, axis=1))][:2]
     v_min = lesson.current_analysis().Vt[-1]
     assert abs(far @ v_min) / np.linalg.norm(far) > 0.99
+
+
+def test_a_right_error_typed_after_the_reveal_counts_for_nothing() -> None:
+    """Regression: a wrong κ·ε reveals the worst case; typing it then passes nothing (the
+    feedback says it was shown); another ε is a new round, where it counts."""
+    lesson = make("error-amplification")
+    lesson.set_control("predict_error", "1")  # ε itself: wrong
+    lesson.press("check_error")
+    assert readout(lesson, "exact") is not None
+    lesson.set_control("predict_error", f"{kappa(lesson):.6f}")  # κ·ε with ε = 1 %
+    lesson.press("check_error")
+    c = next(c for c in lesson.view().checks if c.name == "predict_error")
+    assert not c.passed and c.last is False and "already shown" in c.feedback
+    lesson.set_control("noise", 2.0)
+    assert readout(lesson, "exact") is None  # hidden again for the new ε
+    lesson.set_control("predict_error", f"2*{kappa(lesson):.6f}")
+    lesson.press("check_error")
+    assert lesson.passed["predict_error"]
+
+
+def test_a_right_direction_chosen_after_a_wrong_one_counts_for_nothing() -> None:
+    """Regression: the harmful direction is one prediction: after a wrong choice (whose
+    feedback explains u_min) choosing u_min passes nothing; the choice does not reveal κ·ε."""
+    lesson = make("error-amplification")
+    lesson.set_control("predict_direction", "(choose one)")
+    lesson.press("check_direction")  # no choice: nothing committed
+    assert not lesson.direction_prediction.revealed
+    lesson.set_control("predict_direction", "along u_max")
+    lesson.press("check_direction")
+    lesson.set_control("predict_direction", "along u_min")
+    lesson.press("check_direction")
+    c = next(c for c in lesson.view().checks if c.name == "predict_direction")
+    assert not c.passed and "already committed" in c.feedback
+    assert readout(lesson, "exact") is None and not lesson.view().plots[1:]

@@ -162,6 +162,21 @@ def test_a_broken_catalog_module_is_left_out_of_the_registry(monkeypatch) -> Non
         catalog.entries()
 
 
+@pytest.mark.parametrize(("lesson_id", "robot"), PAIRS)
+def test_every_prediction_is_held_as_a_prediction(lesson_id: str, robot: str) -> None:
+    """Every lesson has a prediction; every check named ``predict…`` is a ``Prediction`` the
+    lesson holds (so ``Lesson.press`` keeps the once-per-round rule for it), and each
+    prediction is one of the lesson's checks."""
+    from lesson_checks import make
+
+    lesson = make(lesson_id, robot)
+    held = {p.name for p in lesson.predictions()}
+    names = {n for n, _ in lesson.check_names()}
+    assert held, f"{lesson_id} has no predict-then-verify exercise"
+    assert held <= names, held - names
+    assert {n for n in names if n.startswith("predict")} <= held
+
+
 def test_catalog_lessons_have_their_id_and_text() -> None:
     """Each catalog lesson is registered under its own id with a title, goal and text."""
     for lesson_id in catalog.lesson_ids():

@@ -248,3 +248,47 @@ def test_residual_tolerance_boundary() -> None:
     """Right within 1 % of |u_minᵀν| (or 0.002 near zero), wrong outside."""
     assert diagnose_residual(0.30299, 0.3, 0.1)[0] and not diagnose_residual(0.30301, 0.3, 0.1)[0]
     assert diagnose_residual(0.002, 0.0, 0.2)[0] and not diagnose_residual(0.0021, 0.0, 0.2)[0]
+
+
+def test_a_right_norm_typed_after_the_reveal_counts_for_nothing() -> None:
+    """Regression: a wrong ‖J⁺ν + 0.5·n‖ reveals the answer; typing it then passes nothing
+    (the feedback says it was shown); a new posture is a new round, where it counts."""
+    lesson = make("minimum-norm")
+    lesson.set_control("predict_norm", "9")
+    lesson.press("check_norm")
+    assert lesson.norm_prediction.revealed and readout(lesson, "qdot_norm") is not None
+    right = math.hypot(pinv_norm(lesson), S_PREDICT)
+    lesson.set_control("predict_norm", f"{right:.5f}")
+    lesson.press("check_norm")
+    c = next(c for c in lesson.view().checks if c.name == "predict_norm")
+    assert not c.passed and c.last is False and "already shown" in c.feedback
+    lesson.set_joints(lesson.q + np.array([0.0, 0.3, -0.2]))  # a new round: hidden again
+    assert not lesson.norm_prediction.revealed and readout(lesson, "qdot_norm") is None
+    lesson.set_control("predict_norm", f"{math.hypot(pinv_norm(lesson), S_PREDICT):.5f}")
+    lesson.press("check_norm")
+    assert lesson.passed["predict_norm"]
+
+
+def test_a_right_residual_typed_after_the_reveal_counts_for_nothing() -> None:
+    """Regression: stretched, a wrong smallest error reveals it; the right one then passes
+    nothing, also after going away and coming back to the same posture and ν."""
+    lesson = make("minimum-norm")
+    lesson.press("stretch")
+    stretched = lesson.q.copy()
+    lesson.set_control("predict_residual", "0")
+    lesson.press("check_residual")
+    assert not lesson.passed["predict_residual"] and lesson.residual_prediction.revealed
+    J = lesson.jacobian()
+    right = float(np.linalg.norm(J @ np.linalg.pinv(J) @ lesson.nu - lesson.nu))
+    lesson.set_joints(stretched + 0.4)
+    lesson.set_joints(stretched)  # back to the round already shown
+    lesson.set_control("predict_residual", f"{right:.5f}")
+    lesson.press("check_residual")
+    c = next(c for c in lesson.view().checks if c.name == "predict_residual")
+    assert not c.passed and "already shown" in c.feedback
+    lesson.set_control("vx", 0.2)  # another ν: a new round
+    J = lesson.jacobian()
+    right = float(np.linalg.norm(J @ np.linalg.pinv(J) @ lesson.nu - lesson.nu))
+    lesson.set_control("predict_residual", f"{right:.5f}")
+    lesson.press("check_residual")
+    assert lesson.passed["predict_residual"]

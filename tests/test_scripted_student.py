@@ -217,7 +217,39 @@ def trajectory_tracking(lesson: Any) -> None:
     lesson.press("check_ff")
 
 
+def statics(lesson: Any) -> None:
+    from lessons.topics.statics.predictions import ZERO_OPTIONS
+
+    lesson.set_control("predict_tau", vec(lesson.jacobian().T @ lesson.force()))  # τ = Jᵀ F
+    lesson.press("check_tau")
+    lesson.press("stretch")
+    choose(lesson, "predict_zero", ZERO_OPTIONS[1])  # along the arm
+    lesson.press("check_zero")
+
+
+def manipulability_measures(lesson: Any) -> None:
+    from lessons.topics.manipulability_measures.predictions import SENTENCE_OPTIONS
+
+    s = np.linalg.svd(lesson.robot.jacobian(lesson.q)[:3], compute_uv=False)  # J_v's σ
+    lesson.set_control("predict_mu1", f"{s[0]:.6f}/{s[-1]:.6f}")  # μ1 = σmax/σmin
+    lesson.press("check_mu1")
+    choose(lesson, "predict_sentence", SENTENCE_OPTIONS[1])
+    lesson.press("check_sentence")
+
+
+def analytic_vs_geometric(lesson: Any) -> None:
+    from lessons.topics.analytic_vs_geometric.predictions import LOCK_OPTIONS, LOOP_OPTIONS
+
+    choose(lesson, "predict_loop", LOOP_OPTIONS[2])  # not zero
+    lesson.press("check_loop")
+    choose(lesson, "predict_lock", LOCK_OPTIONS[1])  # pitch ±90°
+    lesson.press("check_lock")
+
+
 STUDENT: dict[str, Callable[[Any], None]] = {
+    "statics": statics,
+    "manipulability-measures": manipulability_measures,
+    "analytic-vs-geometric": analytic_vs_geometric,
     "error-amplification": error_amplification,
     "joint-velocity-limits": joint_velocity_limits,
     "trajectory-tracking": trajectory_tracking,
@@ -242,7 +274,8 @@ def test_every_lesson_of_the_issue_has_a_script():
     for lesson_id in ("jacobian-2dof", "singularity-lock", "velocity-control", "nullspace",
                       "manipulability", "task-space-control", "screw-axes", "minimum-norm",
                       "error-amplification", "joint-velocity-limits",
-                      "trajectory-tracking"):  # fmt: skip
+                      "trajectory-tracking", "statics", "manipulability-measures",
+                      "analytic-vs-geometric"):  # fmt: skip
         assert lesson_id in ids and lesson_id in STUDENT
 
 
@@ -276,3 +309,40 @@ def test_no_check_passes_by_pressing_buttons_alone(lesson_id: str, robot: str) -
             run(lesson, 0.3)
     passed = {c.name: c.feedback for c in lesson.view().checks if c.passed}
     assert not passed, passed
+
+
+@pytest.mark.parametrize(("lesson_id", "robot"), SCRIPTED)
+def test_a_scripted_student_reveals_each_prediction_it_commits(lesson_id: str, robot: str):
+    """Each prediction the scripted student commits is revealed for its round at once (so
+    nothing typed afterwards in that round can count)."""
+    lesson = make(lesson_id, robot)
+    press = lesson.press
+    committed: list[str] = []
+
+    def press_and_look(name: str) -> None:
+        press(name)
+        button = next(c for c in lesson.controls() if isinstance(c, Button) and c.name == name)
+        for p in lesson.predictions():
+            if p.name == button.check:
+                assert p.revealed, (lesson_id, p.name, check(lesson, p.name).feedback)
+                committed.append(p.name)
+
+    lesson.press = press_and_look
+    STUDENT[lesson_id](lesson)
+    assert set(committed) == {p.name for p in lesson.predictions()}
+
+
+@pytest.mark.parametrize(("lesson_id", "robot"), SCRIPTED)
+def test_right_answers_after_the_reveal_pass_no_prediction(
+    lesson_id: str, robot: str, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """With every round already revealed, the scripted student's right answers pass no
+    prediction, and each is told its answer was already shown."""
+    from lessons.framework.predict import Prediction
+
+    monkeypatch.setattr(Prediction, "revealed", property(lambda self: True))
+    lesson = make(lesson_id, robot)
+    STUDENT[lesson_id](lesson)
+    for p in lesson.predictions():
+        c = check(lesson, p.name)
+        assert not c.passed and c.feedback == p.shown, (p.name, c.feedback)

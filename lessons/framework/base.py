@@ -35,10 +35,12 @@ from numpy.typing import ArrayLike
 
 from lessons.analysis import Analysis, analyze
 from lessons.errors import InputError
+from lessons.exercises.predict import Verdict
 from lessons.framework.hand import follow_hand, hand_point, hand_pose, hand_reach, hand_spec
 from lessons.framework.history import History
 from lessons.framework.inputs import as_float, as_transform, control_value
 from lessons.framework.panel import PANEL_QUANTITIES, Panel, introduced, standard_panel
+from lessons.framework.predict import Prediction, Question
 from lessons.framework.view import (
     ArmView,
     Button,
@@ -196,11 +198,20 @@ class Lesson(abc.ABC):
     @final
     def press(self, name: str) -> None:
         """Press a declared button: call its action. Raises :class:`InputError` on a name that
-        is not a button declared now."""
-        buttons = {c.name for c in self.controls() if isinstance(c, Button)}
-        action = self.actions().get(name) if isinstance(name, str) and name in buttons else None
-        if action is None:
+        is not a button declared now.
+
+        The Check button of a prediction whose round is already revealed runs nothing: its
+        check fails with :attr:`Prediction.shown` (a right answer typed after the answer was
+        shown proves nothing), whatever the lesson's own action would do."""
+        buttons = {c.name: c for c in self.controls() if isinstance(c, Button)}
+        button = buttons.get(name) if isinstance(name, str) else None
+        action = self.actions().get(name) if button is not None else None
+        if button is None or action is None:
             raise InputError(f"unknown button {name!r}")
+        shown = [p for p in self.predictions() if p.name == button.check and p.revealed]
+        if shown:
+            self.pass_check(shown[0].name, False, shown[0].shown)
+            return
         action()
 
     def reset(self) -> None:
@@ -253,6 +264,25 @@ class Lesson(abc.ABC):
         if len(self.robots) > 1 and name not in self.shared_checks:
             return f"{name}@{self.robot.name}"
         return name
+
+    def predictions(self) -> tuple[Prediction, ...]:
+        """The lesson's predict-then-verify exercises: every :class:`Prediction` it holds as
+        an attribute, and the :attr:`Question.prediction` of every :class:`Question`
+        (:meth:`press` gates their Check buttons)."""
+        held = (v.prediction if isinstance(v, Question) else v for v in vars(self).values())
+        return tuple(p for p in held if isinstance(p, Prediction))
+
+    def commit_prediction(
+        self, prediction: Prediction, ok: bool, feedback: str, readable: bool = True
+    ) -> bool:
+        """Commit a prediction judged ``(ok, feedback)`` and record its check: only the
+        round's first readable commit counts (:meth:`Prediction.commit`); ``readable=False``
+        (e.g. a choice left at "(choose one)") commits nothing. Returns whether the answer
+        was revealed now (the lesson then shows what was hidden)."""
+        verdict = Verdict(("correct" if ok else "wrong") if readable else "invalid", feedback)
+        ok, text, revealed = prediction.commit(verdict)
+        self.pass_check(prediction.name, ok, text)
+        return revealed
 
     def read_answer(
         self, check: str, read: Callable[[], T], prefix: str = "Could not read your answer: "

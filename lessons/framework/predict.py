@@ -6,14 +6,25 @@ generator); what the tutor would show is hidden until the prediction is committe
 answer is shown, a right answer typed afterwards proves nothing, so the student asks for
 new numbers (:meth:`Prediction.renew`) and predicts again.
 
-:class:`Question` is the smaller form, for a question the lesson judges itself without rounds:
-one answer control (a typed field or a choice) and the Check button that submits it
-(:func:`answer_controls`), declared once with the check it feeds.
+A round is the pair (round number, ``key()``): a lesson whose question is set by its own
+state (the posture, a force, a gain) passes ``key=`` that state, so moving the arm or
+changing the setting starts a fresh round, and coming back to a round already shown does
+not. A question with one fixed answer (a choice) has no key and no new numbers: one round.
+
+:class:`Question` is the smaller form, for a question the lesson judges itself without new
+numbers: one answer control (a typed field or a choice) and the Check button that submits
+it (:func:`answer_controls`), declared once with the check it feeds; its reveal state is a
+:class:`Prediction` (:attr:`Question.prediction`), rounds keyed by ``key=``.
+
+The rule is kept at the root: :meth:`lessons.framework.base.Lesson.press` refuses the Check
+button of a prediction whose round is revealed before the lesson's own code runs, for every
+:class:`Prediction` (or :class:`Question`) a lesson holds
+(:meth:`~lessons.framework.base.Lesson.predictions`).
 """
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Callable, Hashable, Mapping
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -24,6 +35,8 @@ from lessons.framework.formatting import fmt_vector
 from lessons.types import Action, Setter
 
 HIDDEN = "hidden until you commit your prediction"
+ALREADY_SHOWN = "This round's answer is already shown: press New numbers and predict again."
+ANSWERED = "You have already committed this prediction: its answer is shown above."
 
 
 def short(v: np.typing.ArrayLike) -> str:
@@ -74,7 +87,10 @@ class Question:
 
     ``answer`` holds what the student typed or chose (the first option until then). The
     lesson splices :meth:`controls`, :meth:`setters`, :meth:`actions` and
-    :meth:`check_name` into its own declarations, and judges :attr:`answer` in the action.
+    :meth:`check_name` into its own declarations, and judges :attr:`answer` in the action,
+    committing the verdict to :attr:`prediction` (``Lesson.commit_prediction``): ``key``
+    returns the lesson state that makes a round (None: one round), ``shown`` is the
+    feedback on a Check pressed once the round is revealed.
     """
 
     name: str
@@ -85,10 +101,25 @@ class Question:
     placeholder: str = ""
     group: str = "exercises"
     answer: str = ""
+    key: Callable[[], Hashable] | None = field(default=None, compare=False, repr=False)
+    shown: str = ANSWERED
+    prediction: Prediction = field(init=False, compare=False, repr=False)
 
     def __post_init__(self) -> None:
         if self.options and not self.answer:
             self.answer = self.options[0]
+        self.prediction = Prediction(self.check, key=self.key, shown=self.shown)
+
+    @property
+    def revealed(self) -> bool:
+        """Whether this round's answer is shown (:attr:`Prediction.revealed`)."""
+        return self.prediction.revealed
+
+    @property
+    def chosen(self) -> bool:
+        """Whether the answer can be committed: typed, or a choice past the first option
+        (the "(choose one)" placeholder)."""
+        return not self.options or self.answer != self.options[0]
 
     @property
     def check(self) -> str:
@@ -128,15 +159,20 @@ class Prediction:
     """One predict-then-verify exercise: its check ``name``, round and reveal state.
 
     Its controls are a text field ``<name>_answer`` and the buttons ``check_<name>`` and
-    ``new_<name>`` (:meth:`controls`, :meth:`setters`, :meth:`actions`).
+    ``new_<name>`` (:meth:`controls`, :meth:`setters`, :meth:`actions`); a lesson may
+    declare its own controls instead and use only the state (its Check button's ``check=``
+    must be ``name``). ``key`` returns the lesson state that makes a round (None: the round
+    number alone); ``shown`` is the feedback on a Check pressed after the answer is shown.
     """
 
     name: str
-    seed: int
+    seed: int = 0
     round: int = 0
-    revealed: bool = False
     answer: str = ""
     history: list[bool] = field(default_factory=list)  # verdict of each committed round
+    key: Callable[[], Hashable] | None = field(default=None, compare=False, repr=False)
+    shown: str = ALREADY_SHOWN
+    _shown_rounds: set[tuple[int, Hashable]] = field(default_factory=set, repr=False)
 
     @property
     def field(self) -> str:
@@ -173,6 +209,19 @@ class Prediction:
         """The generator of this round's numbers (the same numbers for the same round)."""
         return np.random.default_rng(self.seed + self.round)
 
+    def current(self) -> tuple[int, Hashable]:
+        """This round: (round number, ``key()``)."""
+        return self.round, None if self.key is None else self.key()
+
+    @property
+    def revealed(self) -> bool:
+        """Whether this round's answer is shown (a readable prediction was committed)."""
+        return self.current() in self._shown_rounds
+
+    def reveal(self) -> None:
+        """Mark this round's answer shown: no later commit of the round counts."""
+        self._shown_rounds.add(self.current())
+
     def commit(self, verdict: Verdict) -> tuple[bool, str, bool]:
         """Commit a verdict: ``(ok, feedback, newly_revealed)``.
 
@@ -180,19 +229,14 @@ class Prediction:
         reveals the answer and counts (right or wrong) once per round.
         """
         if self.revealed:
-            return (
-                False,
-                "This round's answer is already shown: press New numbers and predict again.",
-                False,
-            )
+            return False, self.shown, False
         if verdict.status == "invalid":
             return False, verdict.message, False
-        self.revealed = True
+        self.reveal()
         self.history.append(verdict.correct)
         return verdict.correct, verdict.message, True
 
     def renew(self) -> None:
         """New numbers: the next round, hidden again, the answer field cleared."""
         self.round += 1
-        self.revealed = False
         self.answer = ""

@@ -73,7 +73,6 @@ Real angles have the **analytic Jacobian** J_a = ∂(r, p, y)/∂θ = E⁻¹J_ω
             "lock", "J_a = E⁻¹J_ω blows up…", "Check",
             "predicted where the analytic Jacobian blows up", options=LOCK_OPTIONS,
         )  # fmt: skip
-        self.revealed = False
 
     # -- declarations ---------------------------------------------------------------------
     def controls(self) -> tuple[Control, ...]:
@@ -107,12 +106,11 @@ Real angles have the **analytic Jacobian** J_a = ∂(r, p, y)/∂θ = E⁻¹J_ω
 
     def _check_loop(self) -> None:
         ok, msg = LOOP_CHOICE.diagnose(self.loop.answer)
-        if self.loop.answer != LOOP_OPTIONS[0]:
-            self.revealed = True
-        self.pass_check("predict_loop", ok, msg)
+        self.commit_prediction(self.loop.prediction, ok, msg, self.loop.chosen)
 
     def _check_lock(self) -> None:
-        self.pass_check("predict_lock", *LOCK_CHOICE.diagnose(self.lock.answer))
+        ok, msg = LOCK_CHOICE.diagnose(self.lock.answer)
+        self.commit_prediction(self.lock.prediction, ok, msg, self.lock.chosen)
 
     # -- the math -------------------------------------------------------------------------
     def joints(self) -> tuple[int, int]:
@@ -140,7 +138,7 @@ Real angles have the **analytic Jacobian** J_a = ∂(r, p, y)/∂θ = E⁻¹J_ω
             Readout("det_e", "det E = cos(pitch)", det_e, f"{det_e:.3f}"),
         ]
         a, b = self.joints()
-        if not self.revealed or a == b:
+        if not self.loop.revealed or a == b:
             return tuple(out)
         d = math.radians(self.delta)
         J_w = angular_jacobian(self.robot, self.q)

@@ -17,8 +17,9 @@ import numpy as np
 
 from lessons.analysis import ellipse_points
 from lessons.control import pinv_rates
-from lessons.framework import Lesson, answer_controls, fmt
+from lessons.framework import Lesson, Prediction, answer_controls, fmt
 from lessons.framework.controls import Button, Choice, Control, Slider
+from lessons.framework.predict import ANSWERED
 from lessons.framework.view import Arrow, Message, Overlay, Plot, Points, Polyline, Readout, Series
 from lessons.topics.error_amplification.amplification import (
     noise_samples,
@@ -72,7 +73,15 @@ error no longer grows, because θ̇ itself is large there.
         self.direction = DIRECTIONS[0]
         self.speed, self.noise_percent, self.seed = 0.2, 1.0, 0
         self.error_answer, self.direction_answer = "", DIRECTION_OPTIONS[0]
-        self.revealed = False
+        # κ·ε depends on the posture and ε: each (q, ε) is a round. The harmful direction
+        # has one answer: one round.
+        self.error_prediction = Prediction(
+            "predict_error",
+            key=self.settings,
+            shown="The worst error is already shown for this posture and ε: move the arm or "
+            "change ε, then predict again.",
+        )
+        self.direction_prediction = Prediction("predict_direction", shown=ANSWERED)
         reach = sum(self.robot.link_lengths)  # the inset sits below right, outside the reach
         self.joint_center = np.array([1.03 * reach, -0.89 * reach, 0.0])
         self._sweep_key: tuple[object, ...] = ()
@@ -131,6 +140,10 @@ error no longer grows, because θ̇ itself is large there.
     def _resample(self) -> None:
         self.seed += 1
 
+    def settings(self) -> tuple[float, ...]:
+        """What κ·ε depends on: the posture and ε."""
+        return (*self.q.tolist(), self.noise_percent)
+
     # -- the math at the current posture --------------------------------------------------
     def level(self) -> float:
         """ε as a fraction."""
@@ -158,17 +171,14 @@ error no longer grows, because θ̇ itself is large there.
         value = self.read_answer("predict_error", lambda: read_number(self.error_answer, "%"), "")
         if value is None:
             return
-        self.revealed = True
-        a = self.current_analysis()
-        sigma = a.singular_values
+        sigma = self.current_analysis().singular_values
         ok, msg = diagnose_error(value, self.noise_percent, float(sigma[0]), float(sigma[-1]))
-        self.pass_check("predict_error", ok, msg)
+        self.commit_prediction(self.error_prediction, ok, msg)
 
     def _check_direction(self) -> None:
         ok, msg = DIRECTION_CHOICE.diagnose(self.direction_answer)
-        if self.direction_answer != DIRECTION_OPTIONS[0]:
-            self.revealed = True
-        self.pass_check("predict_direction", ok, msg)
+        readable = self.direction_answer != DIRECTION_OPTIONS[0]  # "(choose one)": nothing
+        self.commit_prediction(self.direction_prediction, ok, msg, readable)
 
     # -- output ---------------------------------------------------------------------------
     def overlays(self) -> tuple[Overlay, ...]:
@@ -202,7 +212,7 @@ error no longer grows, because θ̇ itself is large there.
             Readout("noise", "ε = ‖δν‖/‖ν‖", self.noise_percent, f"{self.noise_percent:.3g} %"),
             Readout("drawing", "drawn", NOISE_DRAW, f"noise ×{NOISE_DRAW:g}; ν ×{ARROW_SCALE:g}"),
         ]
-        if not self.revealed or self.singular():
+        if not self.error_prediction.revealed or self.singular():
             return tuple(out)
         J = self.robot.task_jacobian(self.q)
         rel = 100.0 * relative_errors(J, self.nu(), self.noise())
@@ -228,7 +238,7 @@ error no longer grows, because θ̇ itself is large there.
 
     def plots(self) -> tuple[Plot, ...]:
         """Once predicted: worst and median relative joint-rate error against κ, and κ·ε."""
-        if not self.revealed:
+        if not self.error_prediction.revealed:
             return ()
         kappa, worst, median = self._sweep_now()
         return (
@@ -250,7 +260,7 @@ error no longer grows, because θ̇ itself is large there.
         if self.singular():
             return (Message("warning", "Singular (κ = ∞): J⁻¹ does not exist here; bend the "
                             "elbow."),)  # fmt: skip
-        if not self.revealed:
+        if not self.error_prediction.revealed:
             return (Message("info", "Predict first (exercises): the measured errors and the "
                             "plot against κ appear once you have."),)  # fmt: skip
         return ()

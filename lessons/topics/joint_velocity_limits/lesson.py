@@ -67,13 +67,14 @@ way, along the grey commanded line:
         self.limit1, self.limit2, self.limit3 = 0.2, 0.8, 0.8
         self.scale = Question(
             "scale", "predict s (scale)", "Check s", "predicted the factor s of scaling",
-            placeholder="e.g. 0.5",
+            placeholder="e.g. 0.5", key=self.settings,
+            shown="s is already shown for these settings: change ν or a limit (or the "
+            "posture) and predict again.",
         )  # fmt: skip
         self.course = Question(
             "course", "which leaves the line?", "Check the method",
             "predicted which method leaves the commanded line", options=COURSE_OPTIONS,
         )  # fmt: skip
-        self.revealed_at: tuple[float, ...] | None = None  # the settings s was shown for
         self._runs_key: tuple[float, ...] = ()
         self._runs: dict[str, tuple[Array, Array, Array]] = {}
 
@@ -144,19 +145,15 @@ way, along the grey commanded line:
 
     # -- the predictions ------------------------------------------------------------------
     def _check_scale(self) -> None:
-        if self.revealed_at == self.settings():
-            self.pass_check("predict_scale", False, "s is already shown for these settings: "
-                            "change ν or a limit (or the posture) and predict again.")  # fmt: skip
-            return
         value = self.read_answer("predict_scale", lambda: read_number(self.scale.answer), "")
         if value is None:
             return
-        self.revealed_at = self.settings()
         qdot = pinv_rates(self.robot.task_jacobian(self.q), self.nu())
-        self.pass_check("predict_scale", *diagnose_scale(value, qdot, self.limits()))
+        self.commit_prediction(self.scale.prediction, *diagnose_scale(value, qdot, self.limits()))
 
     def _check_course(self) -> None:
-        self.pass_check("predict_course", *COURSE_CHOICE.diagnose(self.course.answer))
+        ok, msg = COURSE_CHOICE.diagnose(self.course.answer)
+        self.commit_prediction(self.course.prediction, ok, msg, self.course.chosen)
 
     # -- output ---------------------------------------------------------------------------
     def arms(self) -> tuple[ArmView, ...]:
@@ -185,7 +182,7 @@ way, along the grey commanded line:
             Readout("over", "joints over their limit", float(len(over)),
                     ", ".join(map(str, over)) or "none"),
         ]  # fmt: skip
-        if self.revealed_at == self.settings():
+        if self.scale.revealed:
             s = scale_factor(qdot, self.limits())
             out.append(Readout("scale", "s (scale)", s, f"{s:.3f}"))
         p0, nu = self.robot.task_point(self.q)[:2], self.nu()

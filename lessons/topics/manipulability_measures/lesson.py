@@ -67,12 +67,13 @@ Then judge the syllabus's sentence: {SENTENCE}
         self.mu1 = Question(
             "mu1", "predict μ1 (linear)", "Check μ1",
             "predicted μ1 of the linear ellipsoid", placeholder="a number ≥ 1",
+            key=lambda: tuple(self.q.tolist()),
+            shown="μ1 is already shown for this posture: move the arm and predict again.",
         )  # fmt: skip
         self.sentence = Question(
             "sentence", "the sentence is…", "Check",
             "corrected the sentence about singular values", options=SENTENCE_OPTIONS,
         )  # fmt: skip
-        self.revealed_at: tuple[float, ...] | None = None
 
     # -- declarations ---------------------------------------------------------------------
     def controls(self) -> tuple[Control, ...]:
@@ -101,11 +102,6 @@ Then judge the syllabus's sentence: {SENTENCE}
 
     # -- the predictions ------------------------------------------------------------------
     def _check_mu1(self) -> None:
-        key = tuple(self.q.tolist())
-        if self.revealed_at == key:
-            self.pass_check("predict_mu1", False, "μ1 is already shown for this posture: move "
-                            "the arm and predict again.")  # fmt: skip
-            return
         s = measures(split(self.robot.jacobian(self.q))[0]).sigma
         if s[-1] < 1e-9:
             self.pass_check("predict_mu1", False, "J_v is singular here (μ1 = ∞): move off it.")
@@ -113,11 +109,11 @@ Then judge the syllabus's sentence: {SENTENCE}
         value = self.read_answer("predict_mu1", lambda: read_number(self.mu1.answer), "")
         if value is None:
             return
-        self.revealed_at = key
-        self.pass_check("predict_mu1", *diagnose_mu1(value, float(s[0]), float(s[-1])))
+        self.commit_prediction(self.mu1.prediction, *diagnose_mu1(value, float(s[0]), float(s[-1])))
 
     def _check_sentence(self) -> None:
-        self.pass_check("predict_sentence", *SENTENCE_CHOICE.diagnose(self.sentence.answer))
+        ok, msg = SENTENCE_CHOICE.diagnose(self.sentence.answer)
+        self.commit_prediction(self.sentence.prediction, ok, msg, self.sentence.chosen)
 
     # -- output ---------------------------------------------------------------------------
     def overlays(self) -> tuple[Overlay, ...]:
@@ -141,7 +137,7 @@ Then judge the syllabus's sentence: {SENTENCE}
             label = f"σ of J_{'v' if name == 'linear' else 'ω'}"
             text = ", ".join(fmt(x) for x in m.sigma) + f" {unit}"
             out.append(Readout(f"sigma_{name}", label, float(m.sigma[-1]), text))
-        if self.revealed_at == tuple(self.q.tolist()):
+        if self.mu1.revealed:
             for name, J_part in parts.items():
                 m = measures(J_part)
                 text = f"μ1 = {fmt(m.mu1)}, μ2 = {fmt(m.mu2)}, μ3 = {fmt(m.mu3)}"

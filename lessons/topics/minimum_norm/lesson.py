@@ -17,7 +17,7 @@ import numpy as np
 
 from lessons.control import pinv_rates
 from lessons.expr import parse_vector
-from lessons.framework import Lesson, answer_controls, fmt
+from lessons.framework import Lesson, Prediction, answer_controls, fmt
 from lessons.framework.controls import Button, Choice, Control, Slider, TextField
 from lessons.framework.view import Arrow, Message, Overlay, Plot, Readout, Series
 from lessons.topics.minimum_norm.least_squares import (
@@ -77,7 +77,14 @@ joint more than the tip's (x, y) needs, so infinitely many joint rates give the 
         self.try_text = self.norm_answer = self.residual_answer = ""
         self.tries: list[tuple[float, float, float, float]] = []  # ‖θ̇‖, ‖J⁺ν‖, err, best err
         self.last_try: Array | None = None  # (3,) θ̇ of the last try
-        self.revealed: set[str] = set()  # predictions made: their answers are now shown
+        # A round of each prediction is a posture and ν: the answer depends on both.
+        shown = "already shown for this posture and ν: move the arm or change ν, then predict."
+        self.norm_prediction = Prediction(
+            "predict_norm", key=self.settings, shown=f"‖J⁺ν + {S_PREDICT:g}·n‖ is {shown}"
+        )
+        self.residual_prediction = Prediction(
+            "predict_residual", key=self.settings, shown=f"The smallest error is {shown}"
+        )
 
     # -- declarations ---------------------------------------------------------------------
     def controls(self) -> tuple[Control, ...]:
@@ -139,6 +146,10 @@ joint more than the tip's (x, y) needs, so infinitely many joint rates give the 
     def _set_nu(self, i: int, value: float) -> None:
         self.nu[i] = float(value)
 
+    def settings(self) -> tuple[float, ...]:
+        """What both predicted numbers depend on: the posture and ν."""
+        return (*self.q.tolist(), *self.nu.tolist())
+
     # -- the math at the current posture ------------------------------------------------
     def jacobian(self) -> Array:
         """J (2, 3): the tip's (vx, vy) rows."""
@@ -199,9 +210,8 @@ joint more than the tip's (x, y) needs, so infinitely many joint rates give the 
         value = self.read_answer("predict_norm", lambda: read_number(self.norm_answer, UNITS), "")
         if value is None:
             return
-        self.revealed.add("norm")
         a = float(np.linalg.norm(pinv_rates(self.jacobian(), self.nu)))
-        self.pass_check("predict_norm", *diagnose_norm(value, a, S_PREDICT))
+        self.commit_prediction(self.norm_prediction, *diagnose_norm(value, a, S_PREDICT))
 
     def _check_residual(self) -> None:
         """The prediction min ‖Jθ̇ − ν‖ at a singular posture (:func:`.diagnose_residual`)."""
@@ -220,11 +230,10 @@ joint more than the tip's (x, y) needs, so infinitely many joint rates give the 
         )
         if value is None:
             return
-        self.revealed.add("residual")
         u_lost = a.lost_directions[:, 0]  # (2,) along the arm
         lost = abs(float(u_lost @ self.nu))
         kept = float(np.linalg.norm(self.nu - (u_lost @ self.nu) * u_lost))
-        self.pass_check("predict_residual", *diagnose_residual(value, lost, kept))
+        self.commit_prediction(self.residual_prediction, *diagnose_residual(value, lost, kept))
 
     # -- output ---------------------------------------------------------------------------
     def overlays(self) -> tuple[Overlay, ...]:
@@ -252,7 +261,7 @@ joint more than the tip's (x, y) needs, so infinitely many joint rates give the 
             Readout("arrow_scale", "arrows", ARROW_SCALE, f"1 m/s drawn as {ARROW_SCALE:g} m"),
             Readout("tries", "your tries: ‖θ̇‖", float(len(self.tries)), lengths),
         ]
-        if "norm" in self.revealed:
+        if self.norm_prediction.revealed:
             qdot = self.qdot()
             norm, err = float(np.linalg.norm(qdot)), residual(J, qdot, self.nu)
             text = ", ".join(fmt(x) for x in qdot) + " rad/s"
@@ -261,7 +270,7 @@ joint more than the tip's (x, y) needs, so infinitely many joint rates give the 
                 Readout("qdot_norm", "‖θ̇‖ at this s", norm, f"{fmt(norm)} rad/s"),
                 Readout("tip_error", "‖Jθ̇ − ν‖ at this s", err, f"{_small(err)} m/s"),
             ]
-        if "residual" in self.revealed:
+        if self.residual_prediction.revealed:
             best = best_residual(J, self.nu)
             out.append(
                 Readout("best_error", "smallest ‖Jθ̇ − ν‖ of any θ̇", best, f"{_small(best)} m/s")
@@ -270,10 +279,10 @@ joint more than the tip's (x, y) needs, so infinitely many joint rates give the 
 
     def current_messages(self) -> tuple[Message, ...]:
         """What to predict next (the answers appear once a prediction is made)."""
-        if "norm" not in self.revealed:
+        if not self.norm_prediction.revealed:
             return (Message("info", f"Predict ‖J⁺ν + {S_PREDICT:g}·n‖ first (exercises): the "
                             "‖θ̇‖ readout and its plot appear once you have."),)  # fmt: skip
-        if "residual" not in self.revealed and self.current_analysis().rank < 2:
+        if not self.residual_prediction.revealed and self.current_analysis().rank < 2:
             return (Message("info", "Stretched: predict the smallest ‖Jθ̇ − ν‖ before the "
                             "tutor shows it."),)  # fmt: skip
         return ()
@@ -291,7 +300,7 @@ joint more than the tip's (x, y) needs, so infinitely many joint rates give the 
                 Series("‖J⁺ν‖", np.full(S_GRID.size, a), (0.1, 0.6, 0.2)),
             ),
         )
-        shown = (family,) if "norm" in self.revealed else ()
+        shown = (family,) if self.norm_prediction.revealed else ()
         if not self.tries:
             return shown
         t = np.array(self.tries)  # (k, 4)

@@ -60,13 +60,14 @@ the tutor shows it. Then **stretch the arm**: which force direction needs no tor
         self.show_ellipse = True
         self.tau = Question(
             "tau", "predict τ = (τ1, τ2)", "Check τ",
-            "predicted τ = Jᵀ F", placeholder="in N·m",
+            "predicted τ = Jᵀ F", placeholder="in N·m", key=self.settings,
+            shown="τ is already shown for this posture and F: move the arm or change F, "
+            "then predict again.",
         )  # fmt: skip
         self.zero = Question(
             "zero", "stretched: which F needs no torque?", "Check the direction",
             "predicted the force that needs no torque", options=ZERO_OPTIONS,
         )  # fmt: skip
-        self.revealed_at: tuple[float, ...] | None = None
 
     # -- declarations ---------------------------------------------------------------------
     def controls(self) -> tuple[Control, ...]:
@@ -118,17 +119,13 @@ the tutor shows it. Then **stretch the arm**: which force direction needs no tor
 
     # -- the predictions ------------------------------------------------------------------
     def _check_tau(self) -> None:
-        if self.revealed_at == self.settings():
-            self.pass_check("predict_tau", False, "τ is already shown for this posture and F: "
-                            "move the arm or change F, then predict again.")  # fmt: skip
-            return
         verdict = check_torques(self.tau.answer, self.jacobian(), self.force())
-        if verdict.status != "invalid":
-            self.revealed_at = self.settings()
-        self.pass_check("predict_tau", verdict.correct, verdict.message)
+        readable = verdict.status != "invalid"
+        self.commit_prediction(self.tau.prediction, verdict.correct, verdict.message, readable)
 
     def _check_zero(self) -> None:
-        self.pass_check("predict_zero", *ZERO_CHOICE.diagnose(self.zero.answer))
+        ok, msg = ZERO_CHOICE.diagnose(self.zero.answer)
+        self.commit_prediction(self.zero.prediction, ok, msg, self.zero.chosen)
 
     # -- output ---------------------------------------------------------------------------
     def overlays(self) -> tuple[Overlay, ...]:
@@ -154,7 +151,7 @@ the tutor shows it. Then **stretch the arm**: which force direction needs no tor
             Readout.matrix("J", "J", J, ".3f", rows=("vx", "vy"), cols=cols),
             Readout("F", "F", self.f_size, f"{vector_text(F)} N"),
         ]
-        if self.revealed_at == self.settings():
+        if self.tau.revealed:
             tau = joint_torques(J, F)
             out.append(Readout("tau", "τ = Jᵀ F", float(np.linalg.norm(tau)),
                                f"{vector_text(tau)} N·m"))  # fmt: skip

@@ -80,12 +80,14 @@ period and k_p in the panel? And what does feedforward do to that lag?
         self.lag = Question(
             "lag", "predict the lag, feedback only", "Check the lag",
             "predicted the lag of feedback alone", placeholder="in m",
+            key=lambda: (self.radius, self.period, self.kp),
+            shown="The lag is already shown for this r, period and k_p: change one and "
+            "predict again.",
         )  # fmt: skip
         self.ff = Question(
             "ff", "with feedforward the lag…", "Check",
             "predicted what feedforward does to it", options=FEEDFORWARD_OPTIONS,
         )  # fmt: skip
-        self.revealed_at: tuple[float, ...] | None = None
         self._key: tuple[float, ...] = ()
         self._runs: dict[bool, tuple[Array, Array, Array]] = {}
         self._show()
@@ -209,22 +211,18 @@ period and k_p in the panel? And what does feedforward do to that lag?
         return steady_lag(self.radius, 2 * math.pi / self.period, self.kp)
 
     def _check_lag(self) -> None:
-        key = (self.radius, self.period, self.kp)
-        if self.revealed_at == key:
-            self.pass_check("predict_lag", False, "The lag is already shown for this r, "
-                            "period and k_p: change one and predict again.")  # fmt: skip
-            return
         value = self.read_answer("predict_lag", lambda: read_number(self.lag.answer, "m"), "")
         if value is None:
             return
-        self.revealed_at = key
         errs = self.runs()[False][2]
         settled = float(np.linalg.norm(errs[-len(errs) // 4 :, :2], axis=1).mean())
         omega = 2 * math.pi / self.period
-        self.pass_check("predict_lag", *diagnose_lag(value, self.radius, omega, self.kp, settled))
+        ok, msg = diagnose_lag(value, self.radius, omega, self.kp, settled)
+        self.commit_prediction(self.lag.prediction, ok, msg)
 
     def _check_ff(self) -> None:
-        self.pass_check("predict_ff", *FEEDFORWARD_CHOICE.diagnose(self.ff.answer))
+        ok, msg = FEEDFORWARD_CHOICE.diagnose(self.ff.answer)
+        self.commit_prediction(self.ff.prediction, ok, msg, self.ff.chosen)
 
     # -- output ---------------------------------------------------------------------------
     def arms(self) -> tuple[ArmView, ...]:
@@ -268,7 +266,7 @@ period and k_p in the panel? And what does feedforward do to that lag?
             shown = fmt(p) if p > 1e-9 else "0"
             out.append(Readout(f"err_{'ff' if ff else 'fb'}", f"error now, {label}", p,
                                f"{shown} m, {a:.2f}°"))  # fmt: skip
-        if self.revealed_at == (self.radius, self.period, self.kp):
+        if self.lag.revealed:
             lag = self._lag()
             out.append(Readout("lag", "settled lag rω/√(k_p² + ω²)", lag, f"{fmt(lag)} m"))
         return tuple(out)
