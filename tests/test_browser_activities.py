@@ -70,30 +70,31 @@ def screenshot(page, name: str) -> Path:
 
 
 def test_minimum_norm_prediction_and_tries(page):
-    """minimum-norm: a parallel-lengths guess is diagnosed, Pythagoras passes, and three
-    typed null-space tries pass the activity."""
+    """minimum-norm: a parallel-lengths guess is diagnosed (and the answer shown); the right
+    answer typed after that passes nothing; three typed null-space tries pass the activity."""
     open_lesson(page, "minimum-norm")
     label = "predict ‖J⁺ν + 0.5·n‖"
     body = submit(page, label, "0.693", "You added the lengths")
     assert "0 of 3 checks passed" in body
-    body = submit(page, label, "sqrt(0.19348^2 + 0.5^2)", "√(0.193² + 0.5²) = 0.536")
-    assert "1 of 3 checks passed" in body
+    body = submit(page, label, "sqrt(0.19348^2 + 0.5^2)", "is already shown for this posture")
+    assert "0 of 3 checks passed" in body
     for k, rates in enumerate(["1, 0, 0", "0.2 -0.4 0.3", "-1, 2, 0.5"]):
         body = submit(page, "try joint rates", rates, f"{k + 1} of 3 tries" if k < 2 else
                       "none shorter than J⁺ν: it is the minimum-norm")  # fmt: skip
-    assert "2 of 3 checks passed" in body
+    assert "1 of 3 checks passed" in body
     assert screenshot(page, "minimum-norm").stat().st_size > 20_000
 
 
 def test_error_amplification_prediction(page):
-    """error-amplification: "1 %" is diagnosed as no amplification, κ·ε passes, and the
-    measured worst case and the plot against κ appear."""
+    """error-amplification: "1 %" is diagnosed as no amplification and the measured worst
+    case and the plot against κ appear; κ·ε typed after that passes nothing."""
     open_lesson(page, "error-amplification")
     label = "predict the worst ‖δθ̇‖/‖θ̇‖"
     assert "worst case, ν ∥ u_max" not in page.inner_text("body")
-    submit(page, label, "1 %", "That is the noise itself")
-    body = submit(page, label, "1.628/0.458", "κ·ε = 3.554·1 %")
+    body = submit(page, label, "1 %", "That is the noise itself")
     assert "worst case, ν ∥ u_max" in body and "relative joint-rate error vs κ" in body
+    body = submit(page, label, "1.628/0.458", "The worst error is already shown")
+    assert "0 of 2 checks passed" in body
     assert screenshot(page, "error-amplification").stat().st_size > 20_000
 
 
