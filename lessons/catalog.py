@@ -35,6 +35,7 @@ _MODULES: dict[str, str] = {
     "nullspace": "lessons.topics.nullspace",
     "minimum-norm": "lessons.topics.minimum_norm",
     "joint-velocity-limits": "lessons.topics.joint_velocity_limits",
+    "singularity-aware-path": "lessons.topics.singularity_aware_path",
     "manipulability": "lessons.topics.manipulability",
     "error-amplification": "lessons.topics.error_amplification",
     "statics": "lessons.topics.statics",

@@ -246,7 +246,15 @@ def analytic_vs_geometric(lesson: Any) -> None:
     lesson.press("check_lock")
 
 
+def singularity_aware_path(lesson: Any) -> None:
+    lesson.set_control("predict_peak", f"{lesson.speed}/{lesson.d}")  # v/d at the base
+    lesson.press("check_peak")
+    lesson.set_control("predict_speed", f"{lesson.limit}*{lesson.d}")  # ω_max·d
+    lesson.press("check_speed")
+
+
 STUDENT: dict[str, Callable[[Any], None]] = {
+    "singularity-aware-path": singularity_aware_path,
     "statics": statics,
     "manipulability-measures": manipulability_measures,
     "analytic-vs-geometric": analytic_vs_geometric,

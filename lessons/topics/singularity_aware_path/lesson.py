@@ -1,0 +1,347 @@
+r"""Lesson ``singularity-aware-path``: plan a path past a singularity within speed limits.
+
+Seed 000: "at a singularity, certain end-effector velocities are unachievable no matter how
+fast the joints move … Real actuators have finite speed limits … Motion planning must
+therefore avoid singularities or approach them carefully." The hand of a 2-link arm with
+equal links follows a straight line that passes the base at distance d (where the arm is
+nearly folded, det J → 0). Run at constant speed with each joint clipped at its limit, it
+falls behind and off the line; the time-scaled plan slows the hand where the path needs
+fast joints and stays on the line (:mod:`.path`).
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable, Mapping
+from typing import Any
+
+import numpy as np
+
+from lessons.errors import InputError
+from lessons.framework import (
+    ArmView,
+    Array,
+    Button,
+    Control,
+    Lesson,
+    Message,
+    Overlay,
+    Plot,
+    Points,
+    Polyline,
+    Readout,
+    Series,
+    Slider,
+    TextField,
+    Toggle,
+    as_float,
+    fmt,
+)
+from lessons.framework.predict import Prediction
+from lessons.robots import planar_arm
+from lessons.topics.singularity_aware_path.path import (
+    DT,
+    X_HALF,
+    Path,
+    Run,
+    allowed_speed,
+    clipped_run,
+    off_path,
+    planned_run,
+    time_scaled,
+)
+from lessons.topics.singularity_aware_path.predictions import diagnose_peak, diagnose_speed
+from lessons.topics.typed_number import read_number
+from lessons.types import Action, Setter
+
+LENGTHS = (1.0, 1.0)  # m: equal links, so the folded arm reaches the base itself
+GREY, RED, GREEN = (0.45, 0.45, 0.45), (0.85, 0.2, 0.2), (0.1, 0.6, 0.2)
+XS = np.linspace(-X_HALF, X_HALF, 481)  # the path's samples for the plots
+
+
+class SingularityAwarePath(Lesson):
+    """A straight path past the base: constant speed and clipped joints, or a time-scaled plan."""
+
+    id = "singularity-aware-path"
+    title = "Planning near a singularity"
+    goal = "Take the hand past a singularity within the joints' speed limits: slow down there."
+    robots = ("planar2",)
+    prerequisites = ("singularity-lock", "joint-velocity-limits")
+    panel_shows = ("sigma", "kappa", "rank", "mu")  # no ellipse: it would hide the paths
+    text = rf"""
+The hand must follow the grey straight line from x = −{X_HALF:g} m to +{X_HALF:g} m,
+passing the base at distance **d**, at speed **v**; each joint can turn at most **ω_max**.
+The links are equal (1 m each), so near the base the arm is almost folded: det J → 0, and
+the hand's motion there points along the links — the direction a folded arm cannot make.
+
+Two arms run it (Play, or move the time):
+- **constant speed, joints clipped** (red ghost): resolved-rate control θ̇ = J⁺(v + Kp·e),
+  each joint clipped at ω_max. Near the base the joints run out of speed: the hand falls
+  behind the black dot (where it should be) and off the line.
+- **time-scaled plan** (your arm, green path): the same line, the hand slowed to
+  min(v, v_max(x)), v_max(x) the fastest speed at which every |θ̇ᵢ| ≤ ω_max. It stays on the
+  line and arrives a little later.
+
+**Predict, then verify.** Where the path passes the base, which joint rate does the
+constant speed v need? Then: how fast may the hand go there within ω_max? Move d toward 0:
+the needed rate grows without bound — "no matter how fast the joints move".
+"""
+
+    def __init__(self, robot: str | None = None, clock: Callable[[], float] = time.monotonic):
+        super().__init__(robot, clock)
+        self.robot = planar_arm(LENGTHS, "planar2")
+        self.d, self.speed, self.limit = 0.15, 0.4, 1.5
+        self.elbow = 1.0
+        self.playing, self.t_show = False, 0.0
+        self.peak_answer = self.speed_answer = ""
+        self.peak_prediction = Prediction(
+            "predict_peak",
+            key=lambda: (self.d, self.speed),
+            shown="The needed rate is already shown for this d and v: change one and predict "
+            "again.",
+        )
+        self.speed_prediction = Prediction(
+            "predict_speed",
+            key=lambda: (self.d, self.limit),
+            shown="The allowed speed is already shown for this d and ω_max: change one and "
+            "predict again.",
+        )
+        self._key: tuple[float, ...] = ()
+        self._runs: tuple[Run, Run] | None = None
+        self._show()
+
+    # -- declarations ---------------------------------------------------------------------
+    def controls(self) -> tuple[Control, ...]:
+        """The path, the limit, Play and the time, and the two predictions."""
+        return (
+            Slider("d", "path passes the base at d", 0.05, 0.8, 0.01, self.d, "m", group="path"),
+            Slider("speed", "hand speed v", 0.1, 1.0, 0.01, self.speed, "m/s", group="path"),
+            Slider(
+                "limit", "joint speed limit ω_max", 0.5, 5.0, 0.1, self.limit, "rad/s", group="path"
+            ),  # fmt: skip
+            Toggle("play", "Play", self.playing, group="run"),
+            Slider("time", "time", 0.0, 100.0, 1.0, self._percent(), "%", group="run"),
+            TextField(
+                "predict_peak",
+                "at the base (x = 0): |θ̇1| needed at speed v",
+                self.peak_answer,
+                "in rad/s",
+                group="exercises",
+            ),  # fmt: skip
+            Button("check_peak", "Check the rate", group="exercises", check="predict_peak"),
+            TextField(
+                "predict_speed",
+                "at the base: fastest v within ω_max",
+                self.speed_answer,
+                "in m/s",
+                group="exercises",
+            ),  # fmt: skip
+            Button("check_speed", "Check the speed", group="exercises", check="predict_speed"),
+        )
+
+    def setters(self) -> Mapping[str, Setter]:
+        """The path and limit restart the runs; the answers are stored for their buttons."""
+        return {
+            "d": self.assign("d", then=self._show),
+            "speed": self.assign("speed", then=self._show),
+            "limit": self.assign("limit", then=self._show),
+            "play": self.assign("playing"),
+            "time": self._set_time,
+            "predict_peak": self.assign("peak_answer"),
+            "predict_speed": self.assign("speed_answer"),
+        }
+
+    def actions(self) -> Mapping[str, Action]:
+        """The two Check buttons."""
+        return {"check_peak": self._check_peak, "check_speed": self._check_speed}
+
+    def check_names(self) -> tuple[tuple[str, str], ...]:
+        """The two predictions."""
+        return (
+            ("predict_peak", "predicted the joint rate the path needs at the base"),
+            ("predict_speed", "predicted how slow the hand must go there"),
+        )
+
+    # -- inputs ---------------------------------------------------------------------------
+    def set_joints(self, q: Any) -> None:
+        """The joint sliders pick the elbow branch (the sign of θ2) the path is run on."""
+        try:
+            q = self.robot.clamp(q)
+        except ValueError as exc:
+            raise InputError(str(exc)) from exc
+        self.elbow = 1.0 if q[1] >= 0 else -1.0
+        self._show()
+
+    def reset(self) -> None:
+        """Elbow branch +, the runs from their start."""
+        self.t_show, self.elbow = 0.0, 1.0
+        self._show()
+
+    def _set_time(self, value: float) -> None:
+        self.t_show = float(value) / 100.0 * self.duration()
+        self._show()
+
+    def animating(self) -> bool:
+        """While Play is on."""
+        return self.playing
+
+    def tick(self, dt: float) -> bool:
+        """Advance the shown time by ``dt`` (looping at the end of the longer run)."""
+        dt = as_float("dt", dt, 0.0, 10.0)
+        if not self.playing:
+            return False
+        self.t_show = (self.t_show + dt) % self.duration()
+        self._show()
+        return True
+
+    # -- the runs -------------------------------------------------------------------------
+    def path(self) -> Path:
+        """The straight path y = d on the chosen elbow branch."""
+        l1, l2 = self.robot.link_lengths[0], self.robot.link_lengths[1]
+        return Path(self.d, l1, l2, self.elbow)
+
+    def runs(self) -> tuple[Run, Run]:
+        """(constant speed with clipped joints, the time-scaled plan), cached per settings."""
+        key = (self.d, self.speed, self.limit, self.elbow)
+        if self._runs is None or key != self._key:
+            path = self.path()
+            self._runs = (
+                clipped_run(path, self.speed, self.limit),
+                planned_run(path, self.speed, self.limit),
+            )
+            self._key = key
+        return self._runs
+
+    def duration(self) -> float:
+        """The longer run's length (s)."""
+        return float(max(r.t[-1] for r in self.runs()))
+
+    def _percent(self) -> float:
+        return float(np.clip(100.0 * self.t_show / self.duration(), 0.0, 100.0))
+
+    def _index(self, run: Run) -> int:
+        return int(min(round(self.t_show / DT), len(run.t) - 1))
+
+    def _show(self) -> None:
+        """The student's arm: the plan at the shown time."""
+        plan = self.runs()[1]
+        self.q = plan.q[self._index(plan)].copy()
+        self._record()
+
+    # -- the predictions ------------------------------------------------------------------
+    def _check_peak(self) -> None:
+        value = self.read_answer("predict_peak", lambda: read_number(self.peak_answer, "rad/s"), "")
+        if value is None:
+            return
+        l1, l2 = self.robot.link_lengths[0], self.robot.link_lengths[1]
+        ok, msg = diagnose_peak(value, self.speed, self.d, l1, l2)
+        self.commit_prediction(self.peak_prediction, ok, msg)
+
+    def _check_speed(self) -> None:
+        value = self.read_answer("predict_speed", lambda: read_number(self.speed_answer, "m/s"), "")
+        if value is None:
+            return
+        self.commit_prediction(
+            self.speed_prediction, *diagnose_speed(value, self.speed, self.d, self.limit)
+        )
+
+    # -- output ---------------------------------------------------------------------------
+    def arms(self) -> tuple[ArmView, ...]:
+        """The plan (the student's arm) and the clipped constant-speed ghost, at the time."""
+        clipped = self.runs()[0]
+        ghost = clipped.q[self._index(clipped)].copy()
+        return (ArmView("robot", self.q.copy()), ArmView("constant_speed", ghost, RED, 0.45))
+
+    def overlays(self) -> tuple[Overlay, ...]:
+        """The path, both hand paths, and where the constant-speed schedule wants the hand."""
+        clipped, plan = self.runs()
+        line = np.array([[-X_HALF, self.d, 0.0], [X_HALF, self.d, 0.0]])
+        goal = clipped.goal[self._index(clipped)]
+        return (
+            Polyline("path", line, GREY, 4.0),
+            Polyline("path_clipped", _flat(clipped.tips[::4]), RED, 2.0),
+            Polyline("path_plan", _flat(plan.tips[::4]), GREEN, 2.0),
+            Points("schedule", np.array([[goal[0], goal[1], 0.0]]), (0.1, 0.1, 0.1), 0.04),
+        )
+
+    def readouts(self) -> tuple[Readout, ...]:
+        """The path and the clipped run's errors; the rates and the plan once predicted."""
+        clipped, plan = self.runs()
+        schedule = 2 * X_HALF / self.speed
+        off = float(off_path(clipped.tips, self.d).max())
+        behind = float(np.linalg.norm(clipped.tips - clipped.goal, axis=1).max())
+        out = [
+            Readout("path", "path", self.d,
+                    f"y = {fmt(self.d)} m, x from −{X_HALF:g} to {X_HALF:g} m at {fmt(self.speed)} "
+                    f"m/s: {schedule:.2f} s"),
+            Readout("clipped", "constant speed, clipped", behind,
+                    f"up to {fmt(behind)} m from where it should be, {fmt(off)} m off the line"),
+        ]  # fmt: skip
+        rates = self.path().rates_per_speed(XS) * self.speed  # (n, 2) at constant speed
+        if self.peak_prediction.revealed:
+            i = int(np.argmax(np.abs(rates[:, 0])))
+            peak = float(abs(rates[i, 0]))
+            text = f"{fmt(peak)} rad/s at x = {XS[i]:+.3f} m (limit {fmt(self.limit)})"
+            out.append(Readout("peak", "needed |θ̇1|, peak", peak, text))
+        if self.speed_prediction.revealed:
+            speed, t_of_x = time_scaled(self.path(), XS, self.speed, self.limit)
+            j = int(np.argmin(speed))
+            out.append(Readout("plan", "time-scaled plan", float(speed[j]),
+                               f"slowest {fmt(float(speed[j]))} m/s at x = {XS[j]:+.3f} m; "
+                               f"{t_of_x[-1]:.2f} s instead of {schedule:.2f} s"))  # fmt: skip
+        return tuple(out)
+
+    def plots(self) -> tuple[Plot, ...]:
+        """Off the line against time (both runs); once predicted, the needed rates and the
+        plan's speed along the path."""
+        clipped, plan = self.runs()
+        t = np.arange(0.0, self.duration() + DT / 2, DT)
+        out = [
+            Plot("off_line", "distance from where the hand should be [m]", "t [s]", t, (
+                Series("constant v, clipped", _pad(
+                    np.linalg.norm(clipped.tips - clipped.goal, axis=1), len(t)), RED),
+                Series("time-scaled plan", _pad(off_path(plan.tips, self.d), len(t)), GREEN),
+            )),
+        ]  # fmt: skip
+        rates = np.abs(self.path().rates_per_speed(XS)) * self.speed
+        if self.peak_prediction.revealed:
+            out.append(Plot("rates", "required |θ̇ᵢ| along the path at speed v [rad/s]", "x [m]",
+                            XS.copy(), (
+                                Series("|θ̇1|", rates[:, 0], (0.2, 0.45, 0.85)),
+                                Series("|θ̇2|", rates[:, 1], (0.95, 0.55, 0.1)),
+                                Series("ω_max", np.full(XS.size, self.limit), GREY),
+                            )))  # fmt: skip
+        if self.speed_prediction.revealed:
+            allowed = allowed_speed(self.path().rates_per_speed(XS), self.limit)
+            out.append(Plot("speed", "hand speed along the path [m/s]", "x [m]", XS.copy(), (
+                Series("constant v", np.full(XS.size, self.speed), RED),
+                Series("plan min(v, v_max)", np.minimum(self.speed, allowed), GREEN),
+            )))  # fmt: skip
+        return tuple(out)
+
+    def current_messages(self) -> tuple[Message, ...]:
+        """What to predict next; whether the limit is reached at all."""
+        needed = float(np.abs(self.path().rates_per_speed(XS)).max()) * self.speed
+        if needed <= self.limit:
+            text = (
+                "At this v the joints never reach ω_max: both arms stay on the line. Bring "
+                "the path closer to the base or speed up."
+            )
+            return (Message("info", text),)
+        if not self.peak_prediction.revealed:
+            return (Message("info", "Predict the rate the path needs at the base (exercises): "
+                            "the plot of the needed rates appears once you have."),)  # fmt: skip
+        return ()
+
+
+def _flat(points: Array) -> Array:
+    """(n, 2) plane points as (n, 3) world points."""
+    return np.column_stack([points, np.zeros(len(points))])
+
+
+def _pad(values: Array, n: int) -> Array:
+    """``values`` held at their last value to length ``n``."""
+    return np.concatenate([values, np.full(max(0, n - len(values)), values[-1])])[:n]
+
+
+LESSON = SingularityAwarePath
