@@ -172,3 +172,19 @@ def test_analytic_vs_geometric_prediction(page):
     page.get_by_role("button", name="Check", exact=True).click()
     page.get_by_text("a singularity of the angles").first.wait_for(timeout=30_000)
     assert screenshot(page, "analytic-vs-geometric").stat().st_size > 20_000
+
+
+def test_singularity_aware_path_predictions(page):
+    """singularity-aware-path: v·d typed for the rate at the base is diagnosed and the
+    needed-rate plot then shown; v/d typed after that passes nothing; ω_max·d for the
+    plan's speed there passes and its speed plot appears."""
+    open_lesson(page, "singularity-aware-path")
+    assert "needed |θ̇1|, peak" not in page.inner_text("body")
+    label = "at the base (x = 0): |θ̇1| needed at speed v"
+    body = submit(page, label, "0.4*0.15", "a speed divided by a distance")
+    assert "needed |θ̇1|, peak" in body and "2.670 rad/s at x = -0.005 m" in body
+    body = submit(page, label, "0.4/0.15", "already shown for this d and v")
+    assert "0 of 2 checks passed" in body
+    body = submit(page, "at the base: fastest v within ω_max", "1.5*0.15", "ω_max·d = 1.500")
+    assert "1 of 2 checks passed" in body and "hand speed along the path" in body
+    assert screenshot(page, "singularity-aware-path").stat().st_size > 20_000
