@@ -51,6 +51,7 @@ def plot_series(plot: Plot) -> tuple[dict[str, Any], ...]:
 
 
 LOG_DECADES = 2.0  # positive values spanning more than this many decades: log scale
+MAX_DECADES = 4  # a log axis shows at most this many decades (what lies below sits on its floor)
 MIN_X_SPAN = 1.0  # an x window (time) is at least this wide
 Scales = tuple[tuple[float, float], tuple[float, float], bool]  # x range, y range, y log
 
@@ -65,8 +66,9 @@ def nice_step(span: float) -> float:
 def axis_range(values: np.ndarray, min_span: float = 0.0) -> tuple[float, float, bool]:
     """``(lo, hi, log)``: nice bounds around the finite ``values`` (at least ``min_span``
     wide, at least one tick step), on a log scale when they are positive and span more than
-    :data:`LOG_DECADES` decades. Values within 1e-9 of the largest magnitude count as 0
-    (round-off is not a decade), and so do values below 1e-15."""
+    :data:`LOG_DECADES` decades (at most :data:`MAX_DECADES` shown). Values within 1e-9 of
+    the largest magnitude count as 0 (round-off is not a decade), and so do values below
+    1e-15."""
     v = values[np.isfinite(values)]
     if v.size == 0:
         return 0.0, 1.0, False
@@ -76,8 +78,9 @@ def axis_range(values: np.ndarray, min_span: float = 0.0) -> tuple[float, float,
     lo, hi = float(v.min()), float(v.max())
     positive = v[v > 0]
     if positive.size and lo >= 0 and hi / positive.min() > 10.0**LOG_DECADES:
-        low = 10.0 ** math.floor(math.log10(positive.min()))
-        return low, 10.0 ** math.ceil(math.log10(hi)), True
+        top_decade = math.ceil(math.log10(hi))
+        low = max(math.floor(math.log10(positive.min())), top_decade - MAX_DECADES)
+        return 10.0**low, 10.0**top_decade, True
     span = hi - lo
     if span < max(min_span, 1e-3 * top) or span == 0.0:
         span = max(min_span, 0.2 * top) if top > 0 else max(min_span, 1.0)
@@ -94,12 +97,39 @@ def axis_range(values: np.ndarray, min_span: float = 0.0) -> tuple[float, float,
     return start + 0.0, end + 0.0, False  # + 0.0: no -0.0 on the axis
 
 
+FINEST_TICK = 1e-3  # uPlot's tick labels keep 3 decimals: a finer step prints "0, 0, 0"
+
+
+def y_exponent(scales: Scales) -> int:
+    """``k`` (a multiple of 3) such that the y axis drawn in units of 10^-k has ticks of at
+    least :data:`FINEST_TICK` (0 when they already have): tiny errors (1e-5 m on a log axis,
+    a 2e-4 step) get readable ticks and an axis label "×10⁻ᵏ"."""
+    (_, _), (y0, y1), log = scales
+    finest = y0 if log else nice_step(y1 - y0) / 2.0 if y1 > y0 else 1.0
+    if not (finest > 0.0 and math.isfinite(finest)) or finest >= FINEST_TICK * 0.999:
+        return 0
+    return 3 * math.ceil((math.log10(FINEST_TICK / finest) - 1e-9) / 3.0)
+
+
+def _superscript(k: int) -> str:
+    return str(k).translate(str.maketrans("-0123456789", "⁻⁰¹²³⁴⁵⁶⁷⁸⁹"))
+
+
+def y_label(scales: Scales) -> str:
+    """The y axis' unit label: "×10⁻⁶" when drawn in those units, else ""."""
+    k = y_exponent(scales)
+    return f"×10{_superscript(-k)}" if k else ""
+
+
 def on_scale(data: tuple[np.ndarray, ...], scales: Scales) -> tuple[np.ndarray, ...]:
-    """The data as drawn: on a log axis, values below its floor (zeros) sit on the floor."""
+    """The data as drawn: on a log axis, values below its floor (zeros) sit on the floor;
+    in units of 10^-k where :func:`y_exponent` says so."""
     (_, _), (y0, _), log = scales
-    if not log:
-        return data
-    return (data[0], *[np.maximum(y, y0) for y in data[1:]])
+    factor = 10.0 ** y_exponent(scales)
+    ys = [np.maximum(y, y0) for y in data[1:]] if log else list(data[1:])
+    if factor != 1.0:
+        ys = [y * factor for y in ys]
+    return (data[0], *ys)
 
 
 def fit_scales(plot: Plot, x_range: tuple[float, float]) -> Scales:
@@ -136,13 +166,20 @@ def scale_options(scales: Scales) -> tuple[dict[str, Any], tuple[dict[str, Any],
     """uPlot ``scales`` and ``axes`` for ranges: static bounds, log y when asked, and a y axis
     wide enough for its tick labels (no clipped "10,000")."""
     (x0, x1), (y0, y1), log = scales
+    factor = 10.0 ** y_exponent(scales)
+    y0, y1 = (float(f"{v * factor:.12g}") for v in (y0, y1))  # 0.1, not 0.09999999999999999
     y: dict[str, Any] = {"auto": False, "range": [y0, y1]}
     if log:
         y.update(distr=3, log=10)
     size = 16 + 7 * _tick_chars(y0, y1, log)
+    axis: dict[str, Any] = {"size": size}
+    if log:  # uPlot marks 1…9 × 10^k: short, thin ticks, not a black bar beside the labels
+        axis["ticks"] = {"size": 3, "width": 1}
+    if factor != 1.0:
+        axis["label"] = y_label(scales)
     return (
         {"x": {"time": False, "auto": False, "range": [x0, x1]}, "y": y},
-        ({}, {"size": size}),
+        ({}, axis),
     )
 
 

@@ -11,7 +11,15 @@ import viser
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from app.plots import PlotDrawer, axis_range, nice_step, scale_options
+from app.plots import (
+    MAX_DECADES,
+    PlotDrawer,
+    axis_range,
+    nice_step,
+    on_scale,
+    scale_options,
+    y_label,
+)
 from lessons.catalog import create
 from lessons.framework.view import Plot, Series
 
@@ -32,8 +40,9 @@ def test_axis_range_holds_the_data_with_at_least_one_tick_step(values):
     significant = significant if significant.size else np.zeros(1)
     if log:
         positive = significant[significant > 0]
-        assert lo <= positive.min() and hi >= positive.max()
-        assert math.log10(hi / lo) > 2
+        assert hi >= positive.max() and math.log10(hi / lo) > 2
+        # the floor holds the smallest value, or the axis shows its MAX_DECADES decades
+        assert lo <= positive.min() or math.log10(hi / lo) == pytest.approx(MAX_DECADES)
     else:
         assert lo <= significant.min() + 1e-9 * (1 + top) and hi >= significant.max() - 1e-9 * (
             1 + top
@@ -55,6 +64,29 @@ def test_y_axis_is_wide_enough_for_its_labels():
     """A log axis up to 10,000 gets room for six characters (not clipped to "0,000")."""
     _, axes = scale_options(((0.0, 1.0), (1.0, 10000.0), True))
     assert axes[1]["size"] >= 16 + 7 * len("10,000")
+
+
+def test_tiny_values_are_drawn_in_units_that_uplot_can_label():
+    """uPlot's tick labels keep three decimals: an error of 1e-5 m on a log axis, or a
+    0.1–0.3 mm band, printed "0, 0, 0". They are drawn in units of 10^-3 / 10^-6 instead,
+    the axis says so, and the data is scaled by the same factor."""
+    examples = [  # values, the axis label, the drawn y range
+        ([1e-5, 0.01, 0.3], "×10⁻³", [0.1, 1000.0]),  # log: 4 decades, floor 1e-4 → 0.1
+        ([1e-7, 1e-4], "×10⁻⁶", [0.1, 100.0]),
+        ([0.0001, 0.0003], "×10⁻³", [0.1, 0.3]),  # linear, step 5e-5
+        ([0.5, 2.0], "", [0.5, 2.0]),  # readable as it is: unchanged
+        ([1.0, 4000.0], "", [1.0, 10000.0]),
+    ]
+    for values, label, drawn in examples:
+        lo, hi, log = axis_range(np.array(values))
+        scales = ((0.0, 1.0), (lo, hi), log)
+        options, axes = scale_options(scales)
+        assert y_label(scales) == label and axes[1].get("label", "") == label, values
+        assert options["y"]["range"] == pytest.approx(drawn), values
+        y = np.array(values)
+        factor = drawn[1] / hi
+        expected = (np.maximum(y, lo) if log else y) * factor  # below a log floor: on it
+        assert on_scale((np.zeros(y.size), y), scales)[1] == pytest.approx(expected)
 
 
 class FakeGui:
