@@ -12,9 +12,52 @@ here, they fall back to the public setter.
 
 from __future__ import annotations
 
+import dataclasses
 from typing import Any
 
 from viser import _messages
+
+
+# viser turns every outgoing message into a dict by walking its dataclass fields and their
+# type hints (``Message.as_serializable_dict``): ~20 µs for a pose message, a frame of a
+# dragged arm sends ~10 of them per student. These subclasses build the same dict
+# directly (their fields are plain floats already); viser skips "_"-named subclasses when
+# it maps type names to classes, and the redundancy key is the parent's, so a newer pose
+# still replaces an unsent older one whichever way it was queued.
+def kind(message: Any) -> str:
+    """The viser type name of a queued message (a private subclass here: its parent's)."""
+    cls = type(message)
+    while cls.__name__.startswith("_") and cls.__base__ is not None:
+        cls = cls.__base__
+    return cls.__name__
+
+
+@dataclasses.dataclass
+class _Orientation(_messages.SetOrientationMessage):
+    def redundancy_key(self) -> str:
+        return f"scene:{self.name}:update:SetOrientationMessage"
+
+    def as_serializable_dict(self, binary_buffers: Any = None) -> dict[str, Any]:
+        return {
+            "name": self.name,
+            "wxyz": self.wxyz,
+            "owner": self.owner,
+            "type": "SetOrientationMessage",
+        }
+
+
+@dataclasses.dataclass
+class _Position(_messages.SetPositionMessage):
+    def redundancy_key(self) -> str:
+        return f"scene:{self.name}:update:SetPositionMessage"
+
+    def as_serializable_dict(self, binary_buffers: Any = None) -> dict[str, Any]:
+        return {
+            "name": self.name,
+            "position": self.position,
+            "owner": self.owner,
+            "type": "SetPositionMessage",
+        }
 
 
 def set_wxyz(handle: Any, wxyz: tuple[float, float, float, float]) -> None:
@@ -28,7 +71,8 @@ def set_wxyz(handle: Any, wxyz: tuple[float, float, float, float]) -> None:
     except AttributeError:
         handle.wxyz = wxyz
         return
-    queue(_messages.SetOrientationMessage(impl.name, wxyz))
+    w, x, y, z = wxyz
+    queue(_Orientation(impl.name, (float(w), float(x), float(y), float(z))))
 
 
 def set_position(handle: Any, position: tuple[float, float, float]) -> None:
@@ -42,7 +86,8 @@ def set_position(handle: Any, position: tuple[float, float, float]) -> None:
     except AttributeError:
         handle.position = position
         return
-    queue(_messages.SetPositionMessage(impl.name, position))
+    x, y, z = position
+    queue(_Position(impl.name, (float(x), float(y), float(z))))
 
 
 def set_prop(handle: Any, name: str, value: Any) -> None:

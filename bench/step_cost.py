@@ -38,6 +38,7 @@ from app.arms import SharedRobots  # noqa: E402
 from app.registry import Registry  # noqa: E402
 from app.scheduler import Scheduler  # noqa: E402
 from app.session import Session  # noqa: E402
+from app.wire import kind  # noqa: E402
 
 CASES = (
     "velocity-control:planar2",
@@ -133,7 +134,7 @@ def measure(case: str, steps: int, dt: float, load: float, shared: SharedRobots)
             sim += lesson.t_sim - t_sim
         t0 = time.thread_time()
         queued, client.queued[:] = list(client.queued), []
-        frames_with_poses += any(type(m).__name__ == "SetOrientationMessage" for m in queued)
+        frames_with_poses += any(kind(m) == "SetOrientationMessage" for m in queued)
         for m in queued:
             msgspec.msgpack.encode(m.as_serializable_dict())
         parts["serialise"] += time.thread_time() - t0

@@ -24,6 +24,7 @@ from app.registry import Registry
 from app.renderer import Renderer
 from app.scheduler import Scheduler
 from app.session import Session
+from app.wire import kind
 from lessons.framework.view import Plot, Series
 
 pytestmark = pytest.mark.timeout(60)
@@ -90,7 +91,7 @@ def shared():
 
 
 def kinds(messages: list[Any]) -> list[str]:
-    return [type(m).__name__ for m in messages]
+    return [kind(m) for m in messages]
 
 
 def labels(client: FakeClient) -> list[str]:
@@ -174,8 +175,8 @@ def test_one_joint_change_sends_only_that_joint_pose(client):
     lesson.set_joint(1, 0.3)
     render(renderer, lesson, now=1.0)
     sent = client.take()
-    poses = [m for m in sent if type(m).__name__ in ("SetOrientationMessage", "SetPositionMessage")]
-    assert [(type(m).__name__, m.name) for m in poses if m.name.startswith("/robots")] == [
+    poses = [m for m in sent if kind(m) in ("SetOrientationMessage", "SetPositionMessage")]
+    assert [(kind(m), m.name) for m in poses if m.name.startswith("/robots")] == [
         ("SetOrientationMessage", "/robots/planar2/j1/j2")
     ]
     slider_updates = [m for m in sent if type(m).__name__ == "GuiUpdateMessage"]

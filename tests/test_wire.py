@@ -71,16 +71,24 @@ def same_messages(
     sent_public = recorded(server, public)
     sent_fast = recorded(server, fast)
     assert sent_public, "the public setter queued nothing: the case tests nothing"
-    assert [type(m) for m in sent_fast] == [type(m) for m in sent_public]
+    # The same kinds (the fast pose messages are private subclasses that build viser's
+    # dict directly), the same bytes on the wire, the same redundancy keys in the buffer.
+    assert all(isinstance(f, type(p)) for f, p in zip(sent_fast, sent_public, strict=True))
     assert wire_bytes(sent_fast, {key_b: key_a}) == wire_bytes(sent_public, {})
+    keys = [m.redundancy_key().replace(key_b, key_a) for m in sent_fast]
+    assert keys == [m.redundancy_key() for m in sent_public]
 
 
-def test_pose_fast_path_sends_what_the_public_setters_send(server: Any) -> None:
-    a = server.scene.add_frame("/wire/pose_a", show_axes=False)
-    b = server.scene.add_frame("/wire/pose_b", show_axes=False)
+@pytest.mark.parametrize("numpy_floats", [False, True])
+def test_pose_fast_path_sends_what_the_public_setters_send(server: Any, numpy_floats: bool) -> None:
+    """Plain floats (what the renderer passes) and numpy floats alike."""
+    a = server.scene.add_frame(f"/wire/pose_a_{numpy_floats}", show_axes=False)
+    b = server.scene.add_frame(f"/wire/pose_b_{numpy_floats}", show_axes=False)
     R = np.array([[0.0, -1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, 1.0]])
     quat = tuple(sanitize.wxyz(R).tolist())
-    position = (0.1, -0.2, 0.3)
+    position: tuple[Any, ...] = (0.1, -0.2, 0.3)
+    if numpy_floats:
+        quat, position = tuple(sanitize.wxyz(R)), tuple(np.array(position))
 
     def public() -> None:
         a.wxyz = quat
