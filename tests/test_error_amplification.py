@@ -254,7 +254,7 @@ def test_a_right_direction_chosen_after_a_wrong_one_counts_for_nothing() -> None
     lesson = make("error-amplification")
     lesson.set_control("predict_direction", "(choose one)")
     lesson.press("check_direction")  # no choice: nothing committed
-    assert not lesson.direction_prediction.revealed
+    assert not lesson.harmful_direction.revealed
     lesson.set_control("predict_direction", "along u_max")
     lesson.press("check_direction")
     lesson.set_control("predict_direction", "along u_min")

@@ -256,14 +256,14 @@ def test_a_right_norm_typed_after_the_reveal_counts_for_nothing() -> None:
     lesson = make("minimum-norm")
     lesson.set_control("predict_norm", "9")
     lesson.press("check_norm")
-    assert lesson.norm_prediction.revealed and readout(lesson, "qdot_norm") is not None
+    assert lesson.shifted_norm.revealed and readout(lesson, "qdot_norm") is not None
     right = math.hypot(pinv_norm(lesson), S_PREDICT)
     lesson.set_control("predict_norm", f"{right:.5f}")
     lesson.press("check_norm")
     c = next(c for c in lesson.view().checks if c.name == "predict_norm")
     assert not c.passed and c.last is False and "already shown" in c.feedback
     lesson.set_joints(lesson.q + np.array([0.0, 0.3, -0.2]))  # a new round: hidden again
-    assert not lesson.norm_prediction.revealed and readout(lesson, "qdot_norm") is None
+    assert not lesson.shifted_norm.revealed and readout(lesson, "qdot_norm") is None
     lesson.set_control("predict_norm", f"{math.hypot(pinv_norm(lesson), S_PREDICT):.5f}")
     lesson.press("check_norm")
     assert lesson.passed["predict_norm"]
@@ -277,7 +277,7 @@ def test_a_right_residual_typed_after_the_reveal_counts_for_nothing() -> None:
     stretched = lesson.q.copy()
     lesson.set_control("predict_residual", "0")
     lesson.press("check_residual")
-    assert not lesson.passed["predict_residual"] and lesson.residual_prediction.revealed
+    assert not lesson.passed["predict_residual"] and lesson.least_error.revealed
     J = lesson.jacobian()
     right = float(np.linalg.norm(J @ np.linalg.pinv(J) @ lesson.nu - lesson.nu))
     lesson.set_joints(stretched + 0.4)

@@ -17,9 +17,8 @@ import numpy as np
 
 from lessons.analysis import ellipse_points
 from lessons.control import pinv_rates
-from lessons.framework import Lesson, Prediction, answer_controls, fmt
+from lessons.framework import Lesson, Question, fmt
 from lessons.framework.controls import Button, Choice, Control, Slider
-from lessons.framework.predict import ANSWERED
 from lessons.framework.view import Arrow, Message, Overlay, Plot, Points, Polyline, Readout, Series
 from lessons.topics.error_amplification.amplification import (
     noise_samples,
@@ -72,16 +71,19 @@ error no longer grows, because θ̇ itself is large there.
         super().__init__(robot, clock)
         self.direction = DIRECTIONS[0]
         self.speed, self.noise_percent, self.seed = 0.2, 1.0, 0
-        self.error_answer, self.direction_answer = "", DIRECTION_OPTIONS[0]
         # κ·ε depends on the posture and ε: each (q, ε) is a round. The harmful direction
         # has one answer: one round.
-        self.error_prediction = Prediction(
-            "predict_error",
-            key=self.settings,
+        self.worst_error = Question(
+            "error", "predict the worst ‖δθ̇‖/‖θ̇‖", "Check the error",
+            "predicted the worst relative joint-rate error (κ·ε)",
+            placeholder="in % (ν along u_max)", key=self.settings,
             shown="The worst error is already shown for this posture and ε: move the arm or "
             "change ε, then predict again.",
-        )
-        self.direction_prediction = Prediction("predict_direction", shown=ANSWERED)
+        )  # fmt: skip
+        self.harmful_direction = Question(
+            "direction", "which δν hurts most?", "Check the direction",
+            "predicted the most harmful noise direction", options=DIRECTION_OPTIONS,
+        )  # fmt: skip
         reach = sum(self.robot.link_lengths)  # the inset sits below right, outside the reach
         self.joint_center = np.array([1.03 * reach, -0.89 * reach, 0.0])
         self._sweep_key: tuple[object, ...] = ()
@@ -95,20 +97,8 @@ error no longer grows, because θ̇ itself is large there.
             Slider("speed", "‖ν‖", 0.05, 0.5, 0.01, self.speed, "m/s", group="command"),
             Slider("noise", "noise ε", 0.1, 10.0, 0.1, self.noise_percent, "%", group="command"),
             Button("resample", "new noisy commands", group="command"),
-            *answer_controls(
-                "error",
-                "predict the worst ‖δθ̇‖/‖θ̇‖",
-                self.error_answer,
-                "Check the error",
-                placeholder="in % (ν along u_max)",
-            ),
-            *answer_controls(
-                "direction",
-                "which δν hurts most?",
-                self.direction_answer,
-                "Check the direction",
-                options=DIRECTION_OPTIONS,
-            ),
+            *self.worst_error.controls(),
+            *self.harmful_direction.controls(),
         )
 
     def setters(self) -> Mapping[str, Setter]:
@@ -118,24 +108,21 @@ error no longer grows, because θ̇ itself is large there.
             "direction": self.assign("direction"),
             "speed": self.assign("speed"),
             "noise": self.assign("noise_percent"),
-            "predict_error": self.assign("error_answer"),
-            "predict_direction": self.assign("direction_answer"),
+            **self.worst_error.setters(),
+            **self.harmful_direction.setters(),
         }
 
     def actions(self) -> Mapping[str, Action]:
         """``resample``: a new seeded draw of the noise; the two Check buttons."""
         return {
             "resample": self._resample,
-            "check_error": self._check_error,
-            "check_direction": self._check_direction,
+            **self.worst_error.actions(self._check_error),
+            **self.harmful_direction.actions(self._check_direction),
         }
 
     def check_names(self) -> tuple[tuple[str, str], ...]:
         """The two predictions."""
-        return (
-            ("predict_error", "predicted the worst relative joint-rate error (κ·ε)"),
-            ("predict_direction", "predicted the most harmful noise direction"),
-        )
+        return self.worst_error.check_name(), self.harmful_direction.check_name()
 
     def _resample(self) -> None:
         self.seed += 1
@@ -168,17 +155,20 @@ error no longer grows, because θ̇ itself is large there.
             self.pass_check("predict_error", False, "The arm is singular here (κ = ∞): bend "
                             "the elbow first.")  # fmt: skip
             return
-        value = self.read_answer("predict_error", lambda: read_number(self.error_answer, "%"), "")
+        value = self.read_answer(
+            "predict_error", lambda: read_number(self.worst_error.answer, "%"), ""
+        )
         if value is None:
             return
         sigma = self.current_analysis().singular_values
         ok, msg = diagnose_error(value, self.noise_percent, float(sigma[0]), float(sigma[-1]))
-        self.commit_prediction(self.error_prediction, ok, msg)
+        self.commit_prediction(self.worst_error.prediction, ok, msg)
 
     def _check_direction(self) -> None:
-        ok, msg = DIRECTION_CHOICE.diagnose(self.direction_answer)
-        readable = self.direction_answer != DIRECTION_OPTIONS[0]  # "(choose one)": nothing
-        self.commit_prediction(self.direction_prediction, ok, msg, readable)
+        ok, msg = DIRECTION_CHOICE.diagnose(self.harmful_direction.answer)
+        self.commit_prediction(
+            self.harmful_direction.prediction, ok, msg, self.harmful_direction.chosen
+        )
 
     # -- output ---------------------------------------------------------------------------
     def overlays(self) -> tuple[Overlay, ...]:
@@ -212,7 +202,7 @@ error no longer grows, because θ̇ itself is large there.
             Readout("noise", "ε = ‖δν‖/‖ν‖", self.noise_percent, f"{self.noise_percent:.3g} %"),
             Readout("drawing", "drawn", NOISE_DRAW, f"noise ×{NOISE_DRAW:g}; ν ×{ARROW_SCALE:g}"),
         ]
-        if not self.error_prediction.revealed or self.singular():
+        if not self.worst_error.revealed or self.singular():
             return tuple(out)
         J = self.robot.task_jacobian(self.q)
         rel = 100.0 * relative_errors(J, self.nu(), self.noise())
@@ -238,7 +228,7 @@ error no longer grows, because θ̇ itself is large there.
 
     def plots(self) -> tuple[Plot, ...]:
         """Once predicted: worst and median relative joint-rate error against κ, and κ·ε."""
-        if not self.error_prediction.revealed:
+        if not self.worst_error.revealed:
             return ()
         kappa, worst, median = self._sweep_now()
         return (
@@ -260,7 +250,7 @@ error no longer grows, because θ̇ itself is large there.
         if self.singular():
             return (Message("warning", "Singular (κ = ∞): J⁻¹ does not exist here; bend the "
                             "elbow."),)  # fmt: skip
-        if not self.error_prediction.revealed:
+        if not self.worst_error.revealed:
             return (Message("info", "Predict first (exercises): the measured errors and the "
                             "plot against κ appear once you have."),)  # fmt: skip
         return ()

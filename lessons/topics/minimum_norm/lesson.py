@@ -17,7 +17,7 @@ import numpy as np
 
 from lessons.control import pinv_rates
 from lessons.expr import parse_vector
-from lessons.framework import Lesson, Prediction, answer_controls, fmt
+from lessons.framework import Lesson, Question, fmt
 from lessons.framework.controls import Button, Choice, Control, Slider, TextField
 from lessons.framework.view import Arrow, Message, Overlay, Plot, Readout, Series
 from lessons.topics.minimum_norm.least_squares import (
@@ -74,17 +74,21 @@ joint more than the tip's (x, y) needs, so infinitely many joint rates give the 
         self.nu = np.array([0.3, 0.1])  # (2,) commanded tip velocity, m/s
         self.s = 0.0
         self.try_mode = TRY_MODES[0]
-        self.try_text = self.norm_answer = self.residual_answer = ""
+        self.try_text = ""
         self.tries: list[tuple[float, float, float, float]] = []  # ‖θ̇‖, ‖J⁺ν‖, err, best err
         self.last_try: Array | None = None  # (3,) θ̇ of the last try
         # A round of each prediction is a posture and ν: the answer depends on both.
         shown = "already shown for this posture and ν: move the arm or change ν, then predict."
-        self.norm_prediction = Prediction(
-            "predict_norm", key=self.settings, shown=f"‖J⁺ν + {S_PREDICT:g}·n‖ is {shown}"
-        )
-        self.residual_prediction = Prediction(
-            "predict_residual", key=self.settings, shown=f"The smallest error is {shown}"
-        )
+        self.shifted_norm = Question(
+            "norm", f"predict ‖J⁺ν + {S_PREDICT:g}·n‖", "Check the norm",
+            f"predicted ‖J⁺ν + {S_PREDICT:g}·n‖", placeholder="rad/s", key=self.settings,
+            shown=f"‖J⁺ν + {S_PREDICT:g}·n‖ is {shown}",
+        )  # fmt: skip
+        self.least_error = Question(
+            "residual", "stretched: smallest ‖Jθ̇ − ν‖", "Check the error",
+            "predicted the least-squares error when stretched", placeholder="m/s",
+            key=self.settings, shown=f"The smallest error is {shown}",
+        )  # fmt: skip
 
     # -- declarations ---------------------------------------------------------------------
     def controls(self) -> tuple[Control, ...]:
@@ -97,28 +101,16 @@ joint more than the tip's (x, y) needs, so infinitely many joint rates give the 
             Choice("try_mode", "your numbers are", TRY_MODES, self.try_mode, group="try"),
             TextField("try", "try joint rates", self.try_text, "e.g. 0.2, -0.1, 0.3", group="try"),
             Button("check_try", "Try these rates", group="try", check="tries"),
-            *answer_controls(
-                "norm",
-                f"predict ‖J⁺ν + {S_PREDICT:g}·n‖",
-                self.norm_answer,
-                "Check the norm",
-                placeholder="rad/s",
-            ),
-            *answer_controls(
-                "residual",
-                "stretched: smallest ‖Jθ̇ − ν‖",
-                self.residual_answer,
-                "Check the error",
-                placeholder="m/s",
-            ),
+            *self.shifted_norm.controls(),
+            *self.least_error.controls(),
         )
 
     def check_names(self) -> tuple[tuple[str, str], ...]:
         """The activity and the two predictions."""
         return (
             ("tries", "tried three null-space motions: none shorter than J⁺ν"),
-            ("predict_norm", f"predicted ‖J⁺ν + {S_PREDICT:g}·n‖"),
-            ("predict_residual", "predicted the least-squares error when stretched"),
+            self.shifted_norm.check_name(),
+            self.least_error.check_name(),
         )
 
     # -- inputs ---------------------------------------------------------------------------
@@ -130,8 +122,8 @@ joint more than the tip's (x, y) needs, so infinitely many joint rates give the 
             "s": self.assign("s"),
             "try_mode": self.assign("try_mode"),
             "try": self.assign("try_text"),
-            "predict_norm": self.assign("norm_answer"),
-            "predict_residual": self.assign("residual_answer"),
+            **self.shifted_norm.setters(),
+            **self.least_error.setters(),
         }
 
     def actions(self) -> Mapping[str, Action]:
@@ -139,8 +131,8 @@ joint more than the tip's (x, y) needs, so infinitely many joint rates give the 
         return {
             "stretch": lambda: self.set_joints([self.q[0], 0.0, 0.0]),
             "check_try": self._try,
-            "check_norm": self._check_norm,
-            "check_residual": self._check_residual,
+            **self.shifted_norm.actions(self._check_norm),
+            **self.least_error.actions(self._check_residual),
         }
 
     def _set_nu(self, i: int, value: float) -> None:
@@ -207,11 +199,13 @@ joint more than the tip's (x, y) needs, so infinitely many joint rates give the 
 
     def _check_norm(self) -> None:
         """The prediction ‖J⁺ν + s·n‖ for s = S_PREDICT (:func:`.predictions.diagnose_norm`)."""
-        value = self.read_answer("predict_norm", lambda: read_number(self.norm_answer, UNITS), "")
+        value = self.read_answer(
+            "predict_norm", lambda: read_number(self.shifted_norm.answer, UNITS), ""
+        )
         if value is None:
             return
         a = float(np.linalg.norm(pinv_rates(self.jacobian(), self.nu)))
-        self.commit_prediction(self.norm_prediction, *diagnose_norm(value, a, S_PREDICT))
+        self.commit_prediction(self.shifted_norm.prediction, *diagnose_norm(value, a, S_PREDICT))
 
     def _check_residual(self) -> None:
         """The prediction min ‖Jθ̇ − ν‖ at a singular posture (:func:`.diagnose_residual`)."""
@@ -226,14 +220,14 @@ joint more than the tip's (x, y) needs, so infinitely many joint rates give the 
             )
             return
         value = self.read_answer(
-            "predict_residual", lambda: read_number(self.residual_answer, UNITS), ""
+            "predict_residual", lambda: read_number(self.least_error.answer, UNITS), ""
         )
         if value is None:
             return
         u_lost = a.lost_directions[:, 0]  # (2,) along the arm
         lost = abs(float(u_lost @ self.nu))
         kept = float(np.linalg.norm(self.nu - (u_lost @ self.nu) * u_lost))
-        self.commit_prediction(self.residual_prediction, *diagnose_residual(value, lost, kept))
+        self.commit_prediction(self.least_error.prediction, *diagnose_residual(value, lost, kept))
 
     # -- output ---------------------------------------------------------------------------
     def overlays(self) -> tuple[Overlay, ...]:
@@ -261,7 +255,7 @@ joint more than the tip's (x, y) needs, so infinitely many joint rates give the 
             Readout("arrow_scale", "arrows", ARROW_SCALE, f"1 m/s drawn as {ARROW_SCALE:g} m"),
             Readout("tries", "your tries: ‖θ̇‖", float(len(self.tries)), lengths),
         ]
-        if self.norm_prediction.revealed:
+        if self.shifted_norm.revealed:
             qdot = self.qdot()
             norm, err = float(np.linalg.norm(qdot)), residual(J, qdot, self.nu)
             text = ", ".join(fmt(x) for x in qdot) + " rad/s"
@@ -270,7 +264,7 @@ joint more than the tip's (x, y) needs, so infinitely many joint rates give the 
                 Readout("qdot_norm", "‖θ̇‖ at this s", norm, f"{fmt(norm)} rad/s"),
                 Readout("tip_error", "‖Jθ̇ − ν‖ at this s", err, f"{_small(err)} m/s"),
             ]
-        if self.residual_prediction.revealed:
+        if self.least_error.revealed:
             best = best_residual(J, self.nu)
             out.append(
                 Readout("best_error", "smallest ‖Jθ̇ − ν‖ of any θ̇", best, f"{_small(best)} m/s")
@@ -279,10 +273,10 @@ joint more than the tip's (x, y) needs, so infinitely many joint rates give the 
 
     def current_messages(self) -> tuple[Message, ...]:
         """What to predict next (the answers appear once a prediction is made)."""
-        if not self.norm_prediction.revealed:
+        if not self.shifted_norm.revealed:
             return (Message("info", f"Predict ‖J⁺ν + {S_PREDICT:g}·n‖ first (exercises): the "
                             "‖θ̇‖ readout and its plot appear once you have."),)  # fmt: skip
-        if not self.residual_prediction.revealed and self.current_analysis().rank < 2:
+        if not self.least_error.revealed and self.current_analysis().rank < 2:
             return (Message("info", "Stretched: predict the smallest ‖Jθ̇ − ν‖ before the "
                             "tutor shows it."),)  # fmt: skip
         return ()
@@ -300,7 +294,7 @@ joint more than the tip's (x, y) needs, so infinitely many joint rates give the 
                 Series("‖J⁺ν‖", np.full(S_GRID.size, a), (0.1, 0.6, 0.2)),
             ),
         )
-        shown = (family,) if self.norm_prediction.revealed else ()
+        shown = (family,) if self.shifted_norm.revealed else ()
         if not self.tries:
             return shown
         t = np.array(self.tries)  # (k, 4)
