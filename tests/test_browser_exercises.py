@@ -200,22 +200,30 @@ def test_task_space_largest_stable_kp_typed(page):
     page.screenshot(path=str(SHOTS / "task-space-control.png"))
 
 
-def test_nullspace_projection_computed_from_the_page_and_typed(page):
-    """The student reads the exercise's J and θ̇₀ from the panel, computes N θ̇₀ and types
-    it; θ̇₀ itself is told to be projected first."""
+def test_nullspace_hold_still_typed(page):
+    """The 3-link arm at a pose named by its joint positions: joint 1 alone is told the hand
+    velocity it makes and that joint 1 swings the whole arm; r1 × r2 of the levers passes
+    and the arm goes to that pose."""
+    from lesson_checks import make
+
+    from lessons.topics.nullspace.predictions import columns_from_points
+
     open_lesson(page, "nullspace")
-    J = matrix_numbers(page, "exercise J")  # (m, n): the panel's table
-    qdot0 = np.array(readout_numbers(page, "exercise θ̇₀"))
-    n = qdot0.size
-    assert J.shape[1] == n, J.shape
-    answer = (np.eye(n) - np.linalg.pinv(J) @ J) @ qdot0
-    type_into(page, "N θ̇₀", ", ".join(f"{x:g}" for x in qdot0))
-    button = press_check(page, "Check N θ̇₀")
+    lesson = make("nullspace")
+    label = next(c.label for c in lesson.controls() if c.name == "hold_still_answer")
+    type_into(page, label, "1, 0, 0")
+    button = press_check(page, "Check the rates")
     text = verdict_below(page, button, "Not yet")
-    assert "θ̇₀ itself" in text
-    type_into(page, "N θ̇₀", ", ".join(f"{x:.4f}" for x in answer))
-    button = press_check(page, "Check N θ̇₀")
-    verdict_below(page, button, "Right")
+    assert "J·(1, 0, 0) = (-0.8, 1.6)" in text and "sits at the base" in text
+    page.screenshot(path=str(SHOTS / "nullspace-hold-still-wrong.png"))
+    lesson.press("new_hold_still")  # the next round's pose, as New pose gives on the page
+    page.get_by_role("button", name="New pose", exact=True).first.click()
+    label = next(c.label for c in lesson.controls() if c.name == "hold_still_answer")
+    J = columns_from_points(lesson.still_points())
+    type_into(page, label, ", ".join(f"{x:.4f}" for x in np.cross(J[0], J[1])))
+    button = press_check(page, "Check the rates")
+    text = verdict_below(page, button, "Right")
+    assert "≈ 0" in text and "now in that pose" in text
     page.screenshot(path=str(SHOTS / "nullspace.png"))
 
 

@@ -13,7 +13,7 @@ from lesson_checks import make
 
 from lessons import planar2
 from lessons.analysis import analyze
-from lessons.control import inverse_rates, nullspace_projector
+from lessons.control import inverse_rates
 from lessons.errors import InputError, SingularJacobianError
 from lessons.expr import parse_vector
 from lessons.framework import Lesson
@@ -399,28 +399,14 @@ def test_why_exercise(answer: str) -> None:
     assert passed(lesson, "why") is (answer == WHY[1]) and feedback(lesson, "why")
 
 
-@pytest.mark.parametrize("robot", ["planar3", "panda"])
-def test_projection_exercise(robot: str) -> None:
-    """N θ̇₀ from the shown J and θ̇₀ passes; wrong or unreadable vectors fail; the exercise is seeded."""
-    lesson = make("nullspace", robot)
-    J, qdot0 = lesson.ex_J, lesson.ex_qdot0
-    assert np.array_equal(J, make("nullspace", robot).ex_J)  # seeded: the same for everyone
-    expected = nullspace_projector(J) @ qdot0
-    assert np.allclose(J @ expected, 0.0, atol=1e-12) and np.linalg.norm(expected) > 0.1
-    for text in ["1, 2", "1, 2, x", "__import__('os')", ", ".join(["nan"] * lesson.robot.nq)]:
-        lesson.set_control("projection", text)
-        lesson.press("check_projection")
-        assert not passed(lesson, "projection")
-        assert "Could not read" in feedback(lesson, "projection")
-    lesson.set_control("projection", ", ".join(f"{x:.3f}" for x in qdot0))  # not projected
-    lesson.press("check_projection")
-    assert not passed(lesson, "projection")
-    lesson.set_control("projection", "[" + ", ".join(f"{x:.3f}" for x in expected) + "]")
-    lesson.press("check_projection")
-    assert passed(lesson, "projection"), feedback(lesson, "projection")
-    shown = find(lesson.view().readouts, "ex_qdot0").text
-    lesson.press("new_exercise")
-    assert find(lesson.view().readouts, "ex_qdot0").text != shown
+def test_hold_still_prediction_replaces_the_calculator_exercise() -> None:
+    """The N θ̇₀ calculator exercise is gone; on the 3-link arm the student predicts rates
+    that hold the hand still at a named pose; on the Panda there is no such question."""
+    lesson = make("nullspace")
+    names = [n for n, _ in lesson.check_names()]
+    assert "projection" not in names and "hold_still" in names
+    assert "hold_still" not in [n for n, _ in make("nullspace", "panda").check_names()]
+    assert not any(c.name in ("projection", "new_exercise") for c in lesson.controls())
 
 
 def test_parse_vector_reads_plain_numbers_only() -> None:

@@ -108,8 +108,11 @@ def nullspace(lesson: Any) -> None:
 
     choose(lesson, "why", WHY[1])
     lesson.press("check_why")
-    lesson.set_control("projection", vec(lesson.ex_answer))  # computed from J and θ̇₀ shown
-    lesson.press("check_projection")
+    if lesson.robot.planar:  # rates that hold the hand still: J from the joint positions
+        from lessons.topics.nullspace.predictions import columns_from_points
+
+        J_still = columns_from_points(lesson.still_points())
+        predict(lesson, "hold_still", vec(np.cross(J_still[0], J_still[1])))
     J = lesson.null_case()
     predict(lesson, "null_direction", vec(np.cross(J[0], J[1])))
     lesson.set_control("jog", 0.3)

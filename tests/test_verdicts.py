@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 from lesson_checks import make
 
-from lessons.control import nullspace_projector
+from lessons.topics.nullspace.predictions import columns_from_points, still_pose
 
 
 def check(lesson: Any, name: str) -> Any:
@@ -28,46 +28,67 @@ def vec(v: np.ndarray) -> str:
 # -- nullspace ---------------------------------------------------------------------------
 
 
-@pytest.mark.parametrize("robot", ["planar3", "panda"])
-def test_projection_sweep_names_the_part_that_is_wrong(robot: str) -> None:
-    """A wrong N θ̇₀ got only "Off by up to 3: check J⁺" whether the student typed θ̇₀
-    itself or the sign flip. Now the feedback says whether J·(answer) = 0, which entries
-    are off, and names the slip."""
-    lesson = make("nullspace", robot)
-    J, qdot0, answer = lesson.ex_J, lesson.ex_qdot0, lesson.ex_answer
-    assert np.allclose(answer, nullspace_projector(J) @ qdot0)
-    tol = 0.01 + 0.01 * float(np.max(np.abs(answer)))
+@pytest.mark.parametrize("round_", range(4))
+def test_hold_still_right_in_any_multiple(round_: int) -> None:
+    """Rates with J θ̇ = 0 at the named pose (J from the levers ẑ × (p_hand − p_i), never
+    given) pass as any nonzero multiple; J agrees with the arm's own Jacobian there, and
+    committing puts the arm in that pose."""
+    lesson = make("nullspace")
+    for _ in range(round_):
+        lesson.press("new_hold_still")
+    points = lesson.still_points()
+    J = columns_from_points(points)
+    q = still_pose(round_)
+    assert np.allclose(J, lesson.robot.task_jacobian(q), atol=1e-12)
+    assert np.allclose(points[-1], lesson.robot.task_point(q)[:2], atol=1e-12)
+    n = np.cross(J[0], J[1])
+    c = submit(lesson, vec(-2.5 * n))
+    assert c.passed and "≈ 0" in c.feedback, c.feedback
+    assert np.allclose(lesson.q, q) and "hidden" not in find_readout(lesson, "still_n")
 
-    def submit(text: str) -> Any:
-        lesson.set_control("projection", text)
-        lesson.press("check_projection")
-        return check(lesson, "projection")
 
-    for right in (vec(answer), f"[{vec(answer)}]", "  ".join(f"{x:.3f}" for x in answer),
-                  vec(answer + 0.9 * tol)):  # fmt: skip
-        lesson.passed.clear()
-        c = submit(right)
-        assert c.passed and c.last, (right, c.feedback)
-    lesson.passed.clear()
-    c = submit(vec(qdot0))
-    assert not c.passed and "θ̇₀ itself" in c.feedback and "not in the null space" in c.feedback
-    c = submit(vec(-answer))
-    assert not c.passed and "sign is flipped" in c.feedback
-    assert "in the null space, but it is not N θ̇₀" in c.feedback  # −Nθ̇₀ is in it too
-    c = submit(vec(qdot0 - answer))
-    assert not c.passed and "J⁺J θ̇₀" in c.feedback
-    c = submit(vec(answer * 1.1)) if np.max(np.abs(answer)) * 0.1 > tol else None
-    if c is not None:
-        assert not c.passed and "off" in c.feedback
-    wrong_one = answer.copy()
-    wrong_one[2] += 0.5
-    c = submit(vec(wrong_one))
-    assert not c.passed and "entry 3 is off" in c.feedback
-    assert "J·(your answer) = (" in c.feedback and "≠ 0" in c.feedback
-    for bad in ("", "1, 2", "abc", "__import__('os')"):
-        c = submit(bad)
-        assert not c.passed and "Could not read" in c.feedback
-    assert not c.passed  # a pass is not earned by the wrong answers above
+@pytest.mark.parametrize(
+    ("slip", "words"),
+    [("joint 1", "sits at the base"), ("sign", "middle component"), ("row x", "x row of J"),
+     ("row y", "y row of J"), ("other", "The hand would move at")],
+)  # fmt: skip
+def test_hold_still_wrong_rates_are_told_the_hand_velocity(slip: str, words: str) -> None:
+    """A wrong answer is told J·(rates) and the hand speed they make; joint 1 alone, the
+    middle component's sign, and a row of J are each named."""
+    lesson = make("nullspace")
+    J = columns_from_points(lesson.still_points())
+    n = np.cross(J[0], J[1])
+    wrong = {"joint 1": np.array([1.0, 0.0, 0.0]), "sign": n * [1.0, -1.0, 1.0],
+             "row x": J[0], "row y": J[1], "other": np.array([1.0, 1.0, 1.0])}[slip]  # fmt: skip
+    c = submit(lesson, vec(wrong))
+    assert not c.passed and words in c.feedback and "J·(" in c.feedback, c.feedback
+    assert "The hand would move at" in c.feedback
+
+
+def test_hold_still_unreadable_or_zero_reveals_nothing_and_counts_once() -> None:
+    """Unreadable text and the zero vector reveal nothing; after a wrong commit the right
+    rates pass nothing until New pose."""
+    lesson = make("nullspace")
+    for bad in ("", "1, 2", "abc", "__import__('os')", "0, 0, 0"):
+        c = submit(lesson, bad)
+        assert not c.passed and not lesson.still_prediction.revealed, bad
+    J = columns_from_points(lesson.still_points())
+    submit(lesson, "1, 1, 1")
+    c = submit(lesson, vec(np.cross(J[0], J[1])))
+    assert not c.passed and "already shown" in c.feedback
+    lesson.press("new_hold_still")
+    J = columns_from_points(lesson.still_points())
+    assert submit(lesson, vec(np.cross(J[0], J[1]))).passed
+
+
+def submit(lesson: Any, text: str) -> Any:
+    lesson.set_control("hold_still_answer", text)
+    lesson.press("check_hold_still")
+    return check(lesson, "hold_still")
+
+
+def find_readout(lesson: Any, name: str) -> str:
+    return next(r.text for r in lesson.view().readouts if r.name == name)
 
 
 def test_jog_into_a_joint_limit_on_the_panda_warns_about_the_drift() -> None:

@@ -19,7 +19,6 @@ from numpy.typing import ArrayLike
 
 from lessons.analysis import analyze
 from lessons.control import nullspace_projector, pinv_rates, pose_error
-from lessons.expr import parse_vector
 from lessons.framework import (
     HIDDEN,
     History,
@@ -29,18 +28,23 @@ from lessons.framework import (
     as_transform,
     fmt,
     fmt_vector,
-    jacobian_labels,
 )
-from lessons.framework.controls import Button, Choice, Control, Slider, TargetSpec, TextField
+from lessons.framework.controls import Button, Choice, Control, Slider, TargetSpec
 from lessons.framework.view import Message, Overlay, Plot, Points, Polyline, Readout
 from lessons.robots import planar_pose
 from lessons.topics.nullspace.predictions import (
     WHY,
     WHY_CHOICE,
     check_null,
+    check_still,
+    columns_from_points,
+    joint_points,
     matrix_text,
     null_case,
     null_revealed,
+    points_text,
+    still_pose,
+    still_revealed,
 )
 from lessons.topics.nullspace.redundancy import (
     central_gradient,
@@ -70,7 +74,6 @@ OBJECTIVE_LABELS = (
 OBSTACLE = {"planar3": (1.1, 0.1, 0.0), "panda": (-0.2, 0.15, 0.7)}  # default, m (off symmetry)
 SUBSTEP = 0.01  # s
 MAX_SECONDARY = 2.0  # rad/s: ‖θ̇₀‖ is clipped to this
-EX_SEED = 2024
 
 
 class Nullspace(Lesson):
@@ -108,9 +111,11 @@ arm's tip J has this shape). Find a joint-rate direction n that moves no tip coo
 J n = 0, and type it (any nonzero multiple counts): n is perpendicular to both rows of J.
 The tutor says what J·(your answer) is, then shows the exercise's null direction.
 
-**Exercise.** Press **New exercise**: it freezes J (rounded) at the current pose and a
-θ̇₀. Compute N θ̇₀ = θ̇₀ − J⁺(J θ̇₀) (a calculator or numpy is fine; for a 2×3 J,
-N θ̇₀ = n (nᵀθ̇₀) with n = r1 × r2 / ‖r1 × r2‖, r1, r2 the rows of J) and type it.
+**Predict, at a pose** (3-link arm). The tutor names a pose by its joint positions and
+asks for joint rates that keep the hand still there, without giving J: column i of J is
+ẑ × (p_hand − p_i) = (−(y_hand − y_i), x_hand − x_i), the hand's velocity when joint i alone
+turns at 1 rad/s. Rates that are wrong are told J·(your rates), the hand velocity they would
+make; committing puts the arm in that pose, where the jog moves it along your n.
 """
 
     def __init__(self, robot: str | None = None, clock: Callable[[], float] = time.monotonic):
@@ -119,14 +124,14 @@ N θ̇₀ = n (nᵀθ̇₀) with n = r1 × r2 / ‖r1 × r2‖, r1, r2 the rows 
         self.objective = OBJECTIVES[0]
         self.obstacle = np.array(OBSTACLE[self.robot.name])  # (3,)
         self.n_prev = np.zeros(self.robot.nq)
-        self.why_answer, self.vector_answer = WHY[0], ""
+        self.why_answer = WHY[0]
         self.t_sim, self.drift, self.moved = 0.0, 0.0, 0.0
         self.at_limit: list[int] = []  # joints at a limit after the last tick
         self.history = History([self.label])
         self.T_target = hold_pose(self.robot, self.q)
-        self.exercises = 0
-        self.new_exercise()
         self.null_prediction = Prediction("null_direction", 0)
+        # On the 3-link arm: the rates that hold the hand still at a named pose (J not given).
+        self.still_prediction = Prediction("hold_still", 0) if self.robot.planar else None
 
     # -- declarations ---------------------------------------------------------------------
     def controls(self) -> tuple[Control, ...]:
@@ -148,17 +153,20 @@ N θ̇₀ = n (nᵀθ̇₀) with n = r1 × r2 / ‖r1 × r2‖, r1, r2 the rows 
         out += [
             Choice("why", "Why does the tip not move?", WHY, self.why_answer, group=e),
             Button("check_why", "Check the reason", group=e, check="why"),
-            Button("new_exercise", "New exercise (J at this pose)", group=e),
-            TextField(
-                "projection", "N θ̇₀", self.vector_answer, f"{self.robot.nq} numbers", group=e
-            ),
-            Button("check_projection", "Check N θ̇₀", group=e, check="projection"),
             *self.null_prediction.controls(
                 f"a direction n with J n = 0, J = {self.null_case_text()}",
                 "3 numbers",
                 "Predict the null direction",
             ),
         ]
+        if self.still_prediction is not None:
+            out += self.still_prediction.controls(
+                f"rates (θ̇1, θ̇2, θ̇3) that hold the hand still at {self.still_text()}",
+                "3 numbers, rad/s",
+                "Predict: hold the hand still",
+                new_label="New pose",
+                check_label="Check the rates",
+            )
         return tuple(out)
 
     def setters(self) -> Mapping[str, Setter]:
@@ -171,16 +179,15 @@ N θ̇₀ = n (nᵀθ̇₀) with n = r1 × r2 / ‖r1 × r2‖, r1, r2 the rows 
             "kp": self.assign("kp"),
             **obstacle,
             "why": self.assign("why_answer"),
-            "projection": self.assign("vector_answer"),
             **self.null_prediction.setters(),
+            **(self.still_prediction.setters() if self.still_prediction else {}),
         }
 
     def actions(self) -> Mapping[str, Action]:
         return {
             "check_why": self._check_why,
-            "new_exercise": self.new_exercise,
-            "check_projection": self._check_projection,
             **self.null_prediction.actions(self._check_null),
+            **(self.still_prediction.actions(self._check_still) if self.still_prediction else {}),
         }
 
     def _obstacle_axes(self) -> str:
@@ -193,9 +200,9 @@ N θ̇₀ = n (nᵀθ̇₀) with n = r1 × r2 / ‖r1 × r2‖, r1, r2 the rows 
         return (
             ("held", "Moved the arm while the end effector stayed put"),
             ("why", "Explained why the tip does not move"),
-            ("projection", "Projected θ̇₀ onto the null space by hand"),
             ("null_direction", "Predicted the null-space direction of a 2×3 J"),
-        )
+        ) + ((("hold_still", "Predicted rates that hold the hand still at a pose"),)
+             if self.still_prediction is not None else ())  # fmt: skip
 
     # -- inputs ---------------------------------------------------------------------------
     def _set_objective(self, objective: str) -> None:
@@ -208,26 +215,25 @@ N θ̇₀ = n (nᵀθ̇₀) with n = r1 × r2 / ‖r1 × r2‖, r1, r2 the rows 
     def _check_why(self) -> None:
         self.pass_check("why", *WHY_CHOICE.diagnose(self.why_answer))
 
-    def _check_projection(self) -> None:
-        given = self.read_answer(
-            "projection",
-            lambda: parse_vector(self.vector_answer, self.robot.nq),
-            "Could not read the answer: ",
-        )
-        if given is None:
-            return
-        ok, why = projection_feedback(self.ex_J, self.ex_qdot0, self.ex_answer, given)
-        self.pass_check("projection", ok, why)
+    def still_points(self) -> Array:
+        """This round's pose of the hold-the-hand prediction: joint and hand positions (4, 2)."""
+        assert self.still_prediction is not None
+        return joint_points(self.robot.link_lengths, still_pose(self.still_prediction.round))
 
-    def new_exercise(self) -> None:
-        """Freeze a rounded J at the current pose and a seeded integer θ̇₀ (never all zero)."""
-        self.exercises += 1
-        rng = np.random.default_rng(EX_SEED + self.exercises)
-        self.ex_J = np.round(self.robot.task_jacobian(self.q), 2)  # (m, n)
-        self.ex_qdot0 = rng.integers(-3, 4, self.robot.nq).astype(float)  # (n,)
-        if not np.any(self.ex_qdot0):
-            self.ex_qdot0[0] = 1.0
-        self.ex_answer = nullspace_projector(self.ex_J) @ self.ex_qdot0  # (n,)
+    def still_text(self) -> str:
+        """``joint 1 (0, 0), …, hand (1.6, 0.8)``."""
+        return points_text(self.still_points())
+
+    def _check_still(self) -> None:
+        """Rates with J θ̇ = 0 at the named pose; when wrong, J·(rates): the hand's velocity."""
+        assert self.still_prediction is not None
+        points = self.still_points()
+        verdict = check_still(self.still_prediction.answer, points)
+        ok, text, revealed = self.still_prediction.commit(verdict)
+        if revealed:
+            text += still_revealed(points)
+            self.set_joints(still_pose(self.still_prediction.round))
+        self.pass_check("hold_still", ok, text.strip())
 
     def null_case(self) -> Array:
         """This round's 2×3 J of the null-direction prediction."""
@@ -364,8 +370,7 @@ N θ̇₀ = n (nᵀθ̇₀) with n = r1 × r2 / ‖r1 × r2‖, r1, r2 the rows 
         err, n = self.task_error(), null_direction(J, self.n_prev)
         n_case = np.cross(*self.null_case())
         n_text = fmt_vector(n_case) if self.null_prediction.revealed else HIDDEN
-        ex_rows, ex_cols = jacobian_labels(self.ex_J)
-        return (
+        out: tuple[Readout, ...] = (
             Readout("null_direction", "null direction n", 0.0, fmt_vector(n, ".3f")),
             Readout("qdot0", "θ̇₀ [rad/s]", float(np.linalg.norm(qdot0)), fmt_vector(qdot0, ".3f")),
             Readout("null_rate", "‖N θ̇₀‖ [rad/s]", null_rate, fmt(null_rate)),
@@ -373,47 +378,24 @@ N θ̇₀ = n (nᵀθ̇₀) with n = r1 × r2 / ‖r1 × r2‖, r1, r2 the rows 
             Readout("objective", self.label, phi, fmt(phi)),
             Readout("drift", "end-effector drift, last step", self.drift, fmt(self.drift)),
             Readout("task_error", "task error ‖e‖", err, fmt(err)),
-            Readout.matrix("ex_J", "exercise J", self.ex_J, ".2f", 0.0, rows=ex_rows, cols=ex_cols),
-            Readout("ex_qdot0", "exercise θ̇₀", 0.0, fmt_vector(self.ex_qdot0, ".3f")),
             Readout.matrix("null_J", "prediction J", self.null_case(), "g", 0.0),
             Readout("ex_null", "prediction: n ∥ r1 × r2", 0.0, n_text),
         )
+        if self.still_prediction is None:
+            return out
+        J_still = np.round(columns_from_points(self.still_points()), 9) + 0.0  # (2, 3)
+        shown = self.still_prediction.revealed
+        still = fmt_vector(np.cross(J_still[0], J_still[1])) if shown else HIDDEN
+        out += (
+            Readout("still_pose", "hold-still pose", 0.0, self.still_text()),
+            Readout("still_n", "hold-still rates n", 0.0, still),
+        )
+        if shown:
+            out += (Readout.matrix("still_J", "hold-still J (x; y rows)", J_still, "g", 0.0),)
+        return out
 
     def plots(self) -> tuple[Plot, ...]:
         return (self.history.plot("objective", f"Secondary objective: {self.label}", "t [s]"),)
-
-
-def projection_feedback(J: Array, qdot0: Array, answer: Array, given: Array) -> tuple[bool, str]:
-    """Verdict on a typed N θ̇₀ (to 0.01 + 1 %): which entries are off, whether J·(answer)
-    is 0 (in the null space), and the usual slips (θ̇₀ itself, the sign, J⁺J θ̇₀)."""
-    tol = 0.01 + 0.01 * float(np.max(np.abs(answer)))
-    shown = fmt_vector(answer, ".3f")
-    off = [i for i in range(len(answer)) if abs(given[i] - answer[i]) > tol]
-    if not off:
-        return True, f"Right: N θ̇₀ = {shown}; J·(your answer) ≈ 0."
-
-    def near(v: Array) -> bool:
-        return bool(np.all(np.abs(given - v) <= tol))
-
-    Jg = J @ given
-    entries = ", ".join(str(i + 1) for i in off)
-    where = (
-        f"entr{'y' if len(off) == 1 else 'ies'} {entries} {'is' if len(off) == 1 else 'are'} off"
-    )
-    in_null = float(np.max(np.abs(Jg))) <= tol * max(1.0, float(np.max(np.abs(J))))
-    null_text = (
-        "J·(your answer) ≈ 0, so it is in the null space, but it is not N θ̇₀"
-        if in_null
-        else f"J·(your answer) = {fmt_vector(Jg, '.3f')} ≠ 0, so it is not in the null space"
-    )
-    slip = ""
-    if near(qdot0):
-        slip = " That is θ̇₀ itself: project it, N θ̇₀ = θ̇₀ − J⁺(J θ̇₀)."
-    elif near(-answer):
-        slip = " The sign is flipped: N = I − J⁺J, not J⁺J − I."
-    elif near(qdot0 - answer):
-        slip = " That is J⁺J θ̇₀, the part that moves the tip: N θ̇₀ is θ̇₀ minus it."
-    return False, f"Not yet: {null_text}; {where}.{slip}"
 
 
 LESSON = Nullspace

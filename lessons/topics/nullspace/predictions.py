@@ -1,7 +1,9 @@
-"""Verdicts on the two predictions of ``nullspace``: why the tip does not move under the
-null-space jog (a choice), and a null direction n of a given 2×3 J (typed, J n = 0).
+"""Verdicts on the predictions of ``nullspace``: why the tip does not move under the
+null-space jog (a choice), a null direction n of a given 2×3 J (typed, J n = 0), and, on
+the 3-link arm, the joint rates that hold the hand still at a pose the student sees
+(:func:`check_still`: J is not given, its columns come from the joint positions).
 
-The null-direction question's J comes from its round
+Each typed question's numbers come from its round
 (:class:`~lessons.framework.predict.Prediction` counts them); the lesson commits the
 :class:`~lessons.exercises.Verdict` and shows what it hid (:func:`null_revealed`).
 """
@@ -71,4 +73,74 @@ def null_revealed(J: ArrayLike) -> str:
     return (
         f" n ∥ r1 × r2 = {short(n)}: J n = 0, so θ̇ = J⁺ν + s·n gives the "
         "same tip velocity for every s — the null-space jog moves the arm along such an n."
+    )
+
+
+# Poses (degrees) of the 3-link arm (1.0, 0.8, 0.6 m) whose joints sit at round coordinates.
+STILL_POSES = ((0.0, 90.0, -90.0), (90.0, -90.0, 0.0), (0.0, 0.0, 90.0), (0.0, 90.0, 90.0))
+
+
+def still_pose(round_: int) -> Array:
+    """Round ``round_``'s pose (3,) in radians of the hold-the-hand prediction (repeating)."""
+    return np.radians(STILL_POSES[round_ % len(STILL_POSES)])
+
+
+def joint_points(lengths: ArrayLike, q: ArrayLike) -> Array:
+    """The joints' and the hand's positions (n + 1, 2) of a planar arm: joint 1 at the base."""
+    angles = np.cumsum(np.asarray(q, dtype=float))  # (n,) absolute link angles
+    steps = np.asarray(lengths, dtype=float)[:, None] * np.column_stack(
+        [np.cos(angles), np.sin(angles)]
+    )
+    return np.vstack([np.zeros(2), np.cumsum(steps, axis=0)])
+
+
+def points_text(points: ArrayLike) -> str:
+    """``joint 1 (0, 0), joint 2 (1, 0), joint 3 (1, 0.8), hand (1.6, 0.8)`` (m)."""
+    p = np.round(np.asarray(points, dtype=float), 6) + 0.0  # no −0
+    names = [f"joint {i + 1}" for i in range(len(p) - 1)] + ["hand"]
+    return ", ".join(f"{name} ({x:g}, {y:g})" for name, (x, y) in zip(names, p, strict=True))
+
+
+def columns_from_points(points: ArrayLike) -> Array:
+    r"""The planar J (2, n) from the joint positions: column i is
+    :math:`\hat z \times (p_{hand} - p_i) = (-(y_h - y_i),\ x_h - x_i)`, the hand's velocity
+    when joint i alone turns at 1 rad/s."""
+    p = np.asarray(points, dtype=float)
+    lever = p[-1] - p[:-1]  # (n, 2)
+    return np.vstack([-lever[:, 1], lever[:, 0]])
+
+
+def check_still(answer: str, points: ArrayLike) -> Verdict:
+    """Typed joint rates (θ̇1, θ̇2, θ̇3) that leave the hand still at the pose whose joint
+    positions are ``points``: right if J θ̇ = 0 (any nonzero multiple). Wrong: the tutor
+    says J·(answer), the hand velocity those rates make; joint 1 alone (it sits at the
+    base), a row of J, and the middle component's sign are diagnosed."""
+    J = columns_from_points(points)  # (2, 3)
+    n = np.cross(J[0], J[1])  # (3,)
+    mistakes = (
+        Mistake((1.0, 0.0, 0.0), "Joint 1 sits at the base, but turning it swings the whole "
+                "arm: the hand moves at ‖p_hand‖ per rad/s. Column i of J is ẑ × (p_hand − "
+                "p_i), the lever from joint i to the hand."),
+        Mistake(n * np.array([1.0, -1.0, 1.0]), "Check the middle component of r1 × r2 "
+                "(the rows of J): it is a3·b1 − a1·b3."),
+        Mistake(J[0], "That is the x row of J (how much each joint moves the hand in x): the "
+                "rates must cancel in x and in y, perpendicular to both rows."),
+        Mistake(J[1], "That is the y row of J: the rates must cancel in x and in y."),
+    )  # fmt: skip
+    verdict = check_null_vector(answer, J, mistakes=mistakes)
+    if verdict.status == "wrong":
+        speed = float(np.linalg.norm(J @ verdict.given)) if verdict.given is not None else 0.0
+        return Verdict("wrong", f"{verdict.message} The hand would move at {speed:.3g} m/s "
+                       "for those rates (rad/s).", verdict.given)  # fmt: skip
+    return verdict
+
+
+def still_revealed(points: ArrayLike) -> str:
+    """What committing the hold-the-hand prediction shows: J from the levers and n."""
+    J = columns_from_points(points)
+    n = np.cross(J[0], J[1])
+    return (
+        f" Column i of J is ẑ × (p_hand − p_i): J = {matrix_text(np.round(J, 6) + 0.0)}, "
+        f"n ∥ r1 × r2 = {short(n)}. The arm is now in that pose: move the null-space jog "
+        "and the hand stays where it is."
     )
