@@ -41,7 +41,7 @@ class TargetGizmo:
     robot's size, so it is big enough to grab at the default view.
     """
 
-    MIN_GIZMO = 0.22
+    MIN_GIZMO = 0.25  # planar2 in Chromium 1400×900: arrows about 68 px (test_browser_view)
 
     def __init__(
         self,
@@ -52,9 +52,7 @@ class TargetGizmo:
     ) -> None:
         self.planar = spec.planar
         self.translate_only = spec.planar or not spec.rotations
-        scale = float(spec.scale) if np.isfinite(spec.scale) and spec.scale > 0 else 0.2
-        scale = max(scale, self.MIN_GIZMO * size)
-        self.scale = scale
+        self.scale = scale = self.scale_for(spec, size)
         if spec.planar:
             self.handle = scene.add_transform_controls(
                 TARGET,
@@ -77,6 +75,12 @@ class TargetGizmo:
         aux = getattr(self.handle, "_impl_aux", None)
         if aux is not None and getattr(scene, "_owner_id", "") != "":
             aux.sync_cb = None
+
+    @classmethod
+    def scale_for(cls, spec: TargetSpec, size: float) -> float:
+        """The gizmo's size (m): the spec's, at least ``MIN_GIZMO`` of the robot's size."""
+        scale = float(spec.scale) if np.isfinite(spec.scale) and spec.scale > 0 else 0.2
+        return max(scale, cls.MIN_GIZMO * size)
 
     def _on_update(self, on_drag: Callable[[np.ndarray], None]) -> Callable:
         self._on_drag = on_drag

@@ -1,6 +1,7 @@
 """The view in Chromium, for every lesson × robot it offers: no console errors, the arm and
 the target inside the canvas the panels leave uncovered, and the hand (or the goal) dragged
-with the mouse moves the arm (its joint values and its pixels).
+with the mouse moves the arm (its joint values and its pixels); the gizmo's arrows are at
+least 60 px on screen.
 
 One in-process tutor and one browser page for the whole module: each case picks the lesson
 and the robot in the page's own pickers, as a student does.
@@ -25,6 +26,7 @@ CASES = [(e.id, r) for e in shots.lesson_entries() for r in e.robots]
 # compared before/after the drag for one planar and one spatial case; every case checks the
 # joint values, the boxes and the console.
 PIXEL_CASES = {("jacobian-2dof", "planar2"), ("manipulability", "panda")}
+MIN_GIZMO_PX = 60  # the target gizmo's arrows on screen at the first view (issue 13)
 
 
 @pytest.fixture(scope="module")
@@ -146,8 +148,12 @@ def test_lesson_view_in_the_browser(page, tutor, lesson_id, robot):
     ends, _ = _to_pixels(page, session, np.array([p, p + along * scale * x_axis]))
     grab = ends[1]
     direction = (ends[1] - ends[0]) / max(np.linalg.norm(ends[1] - ends[0]), 1e-9)
-    # the gizmo's arrow is about twice as long as this grab point's distance: >= 40 px
-    assert np.linalg.norm(ends[1] - ends[0]) >= 20, "the gizmo is too small to grab"
+    # The gizmo's size on screen: its arrows (drawn ``scale`` m long) projected with the
+    # camera the browser reported; at least two of the three are 60 px or longer.
+    tips, _ = _to_pixels(page, session, np.vstack([p, p + scale * target[:3, :3].T]))
+    arrows = np.sort(np.linalg.norm(tips[1:] - tips[0], axis=1))
+    print(f"\n{lesson_id}/{robot}: gizmo arrows {np.round(arrows, 1)} px")
+    assert arrows[1] >= MIN_GIZMO_PX, f"the gizmo's arrows are {arrows} px: too small to grab"
     page.mouse.move(*grab)
     page.mouse.down()
     for k in range(1, 13):
