@@ -253,3 +253,24 @@ def test_the_clipped_readout_and_the_info_when_nothing_is_limited() -> None:
     lesson.set_control("d", 0.8)
     assert readout(lesson, "clipped").value < 0.01
     assert any("never reach" in m.text for m in lesson.view().messages)
+
+
+def test_dragging_the_gizmo_moves_the_path() -> None:
+    """The gizmo sits on the path at (0, d); dragging it sets d (the slider's range and step,
+    x ignored) and reruns both arms; a malformed pose changes nothing."""
+    lesson = make("singularity-aware-path")
+    assert lesson.target()[:3, 3] == pytest.approx([0.0, 0.15, 0.0])
+    q_before = lesson.q.copy()
+    T = np.eye(4)
+    T[:3, 3] = [0.4, 0.333, 0.0]
+    lesson.set_target(T)
+    assert lesson.d == 0.33 and lesson.target()[1, 3] == pytest.approx(0.33)
+    assert next(c for c in lesson.controls() if c.name == "d").value == 0.33
+    assert readout(lesson, "path").value == pytest.approx(0.33)
+    assert not np.allclose(lesson.q, q_before)  # the plan on the new path
+    T[1, 3] = -2.0
+    lesson.set_target(T)
+    assert lesson.d == 0.05  # clamped to the slider's end
+    with pytest.raises(ValueError):
+        lesson.set_target(np.full((4, 4), np.nan))
+    assert lesson.d == 0.05

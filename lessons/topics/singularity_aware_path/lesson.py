@@ -32,9 +32,11 @@ from lessons.framework import (
     Readout,
     Series,
     Slider,
+    TargetSpec,
     TextField,
     Toggle,
     as_float,
+    as_transform,
     fmt,
 )
 from lessons.framework.predict import Prediction
@@ -57,6 +59,8 @@ from lessons.types import Action, Setter
 LENGTHS = (1.0, 1.0)  # m: equal links, so the folded arm reaches the base itself
 GREY, RED, GREEN = (0.45, 0.45, 0.45), (0.85, 0.2, 0.2), (0.1, 0.6, 0.2)
 XS = np.linspace(-X_HALF, X_HALF, 481)  # the path's samples for the plots
+D_MIN, D_MAX = 0.05, 0.8  # m: how close to the base the path may pass
+DRAG_HINT = "Drag the path (the gizmo on it) toward the base or away: it sets d."
 
 
 class SingularityAwarePath(Lesson):
@@ -114,7 +118,7 @@ the needed rate grows without bound — "no matter how fast the joints move".
     def controls(self) -> tuple[Control, ...]:
         """The path, the limit, Play and the time, and the two predictions."""
         return (
-            Slider("d", "path passes the base at d", 0.05, 0.8, 0.01, self.d, "m", group="path"),
+            Slider("d", "path passes the base at d", D_MIN, D_MAX, 0.01, self.d, "m", group="path"),
             Slider("speed", "hand speed v", 0.1, 1.0, 0.01, self.speed, "m/s", group="path"),
             Slider(
                 "limit", "joint speed limit ω_max", 0.5, 5.0, 0.1, self.limit, "rad/s", group="path"
@@ -162,7 +166,24 @@ the needed rate grows without bound — "no matter how fast the joints move".
             ("predict_speed", "predicted how slow the hand must go there"),
         )
 
+    def target_spec(self) -> TargetSpec:
+        """The path's point nearest the base, dragged in the plane: it sets d."""
+        return TargetSpec(planar=True, rotations=False, hint=DRAG_HINT)
+
+    def target(self) -> Array:
+        """The gizmo on the path, straight in front of the base: (0, d)."""
+        T = np.eye(4)
+        T[1, 3] = self.d
+        return T
+
     # -- inputs ---------------------------------------------------------------------------
+    def set_target(self, T_world_target: Any) -> None:
+        """Drag the path: its distance d from the base follows the gizmo's y (within the d
+        slider's range and step); x is ignored (the path stays centred on the base)."""
+        T = as_transform("target", T_world_target, 3.0 * sum(self.robot.link_lengths))
+        self.d = round(float(np.clip(T[1, 3], D_MIN, D_MAX)), 2)
+        self._show()
+
     def set_joints(self, q: Any) -> None:
         """The joint sliders pick the elbow branch (the sign of θ2) the path is run on."""
         try:
