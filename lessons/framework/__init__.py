@@ -12,6 +12,8 @@
   :class:`Panel`, what the overridable ``Lesson.panel()`` hook returns.
 - :mod:`lessons.framework.formatting` — numbers, vectors and matrices for a person.
 - :mod:`lessons.framework.links` — link-length sliders of a planar arm and its rebuild.
+- :mod:`lessons.framework.replay` — Play and a time slider over precomputed runs
+  (:class:`ReplayLesson`).
 - :mod:`lessons.framework.predict` — the state of a predict-then-verify exercise
   (:class:`Prediction`), and a question a lesson judges itself (:class:`Question`: its
   answer control and Check button, :func:`answer_controls`).
@@ -52,6 +54,7 @@ from lessons.framework.panel import (
     standard_panel,
 )
 from lessons.framework.predict import HIDDEN, Prediction, Question, answer_controls, short
+from lessons.framework.replay import ReplayLesson
 from lessons.framework.view import (
     ArmView,
     Arrow,
@@ -95,6 +98,7 @@ __all__ = [
     "Prediction",
     "Question",
     "Readout",
+    "ReplayLesson",
     "Series",
     "Setter",
     "Slider",

@@ -17,13 +17,10 @@ from typing import Any
 
 import numpy as np
 
-from lessons.errors import InputError
-from lessons.framework import (
+from lessons.framework import Question, ReplayLesson, as_transform, fmt
+from lessons.framework.controls import Control, Slider, TargetSpec
+from lessons.framework.view import (
     ArmView,
-    Array,
-    Button,
-    Control,
-    Lesson,
     Message,
     Overlay,
     Plot,
@@ -31,15 +28,7 @@ from lessons.framework import (
     Polyline,
     Readout,
     Series,
-    Slider,
-    TargetSpec,
-    TextField,
-    Toggle,
-    as_float,
-    as_transform,
-    fmt,
 )
-from lessons.framework.predict import Prediction
 from lessons.robots import planar_arm
 from lessons.topics.singularity_aware_path.path import (
     DT,
@@ -54,7 +43,7 @@ from lessons.topics.singularity_aware_path.path import (
 )
 from lessons.topics.singularity_aware_path.predictions import diagnose_peak, diagnose_speed
 from lessons.topics.typed_number import read_number
-from lessons.types import Action, Setter
+from lessons.types import Action, Array, Setter
 
 LENGTHS = (1.0, 1.0)  # m: equal links, so the folded arm reaches the base itself
 GREY, RED, GREEN = (0.45, 0.45, 0.45), (0.85, 0.2, 0.2), (0.1, 0.6, 0.2)
@@ -63,7 +52,7 @@ D_MIN, D_MAX = 0.05, 0.8  # m: how close to the base the path may pass
 DRAG_HINT = "Drag the path (the gizmo on it) toward the base or away: it sets d."
 
 
-class SingularityAwarePath(Lesson):
+class SingularityAwarePath(ReplayLesson):
     """A straight path past the base: constant speed and clipped joints, or a time-scaled plan."""
 
     id = "singularity-aware-path"
@@ -96,23 +85,23 @@ the needed rate grows without bound — "no matter how fast the joints move".
         self.robot = planar_arm(LENGTHS, "planar2")
         self.d, self.speed, self.limit = 0.15, 0.4, 1.5
         self.elbow = 1.0
-        self.playing, self.t_show = False, 0.0
-        self.peak_answer = self.speed_answer = ""
-        self.peak_prediction = Prediction(
-            "predict_peak",
+        self.peak_rate = Question(
+            "peak", "at the base (x = 0): |θ̇1| needed at speed v", "Check the rate",
+            "predicted the joint rate the path needs at the base", placeholder="in rad/s",
             key=lambda: (self.d, self.speed),
             shown="The needed rate is already shown for this d and v: change one and predict "
             "again.",
-        )
-        self.speed_prediction = Prediction(
-            "predict_speed",
+        )  # fmt: skip
+        self.safe_speed = Question(
+            "speed", "at the base: fastest v within ω_max", "Check the speed",
+            "predicted how slow the hand must go there", placeholder="in m/s",
             key=lambda: (self.d, self.limit),
             shown="The allowed speed is already shown for this d and ω_max: change one and "
             "predict again.",
-        )
+        )  # fmt: skip
         self._key: tuple[float, ...] = ()
         self._runs: tuple[Run, Run] | None = None
-        self._show()
+        self.show()
 
     # -- declarations ---------------------------------------------------------------------
     def controls(self) -> tuple[Control, ...]:
@@ -123,48 +112,32 @@ the needed rate grows without bound — "no matter how fast the joints move".
             Slider(
                 "limit", "joint speed limit ω_max", 0.5, 5.0, 0.1, self.limit, "rad/s", group="path"
             ),  # fmt: skip
-            Toggle("play", "Play", self.playing, group="run"),
-            Slider("time", "time", 0.0, 100.0, 1.0, self._percent(), "%", group="run"),
-            TextField(
-                "predict_peak",
-                "at the base (x = 0): |θ̇1| needed at speed v",
-                self.peak_answer,
-                "in rad/s",
-                group="exercises",
-            ),  # fmt: skip
-            Button("check_peak", "Check the rate", group="exercises", check="predict_peak"),
-            TextField(
-                "predict_speed",
-                "at the base: fastest v within ω_max",
-                self.speed_answer,
-                "in m/s",
-                group="exercises",
-            ),  # fmt: skip
-            Button("check_speed", "Check the speed", group="exercises", check="predict_speed"),
+            *self.replay_controls("time", "time"),
+            *self.peak_rate.controls(),
+            *self.safe_speed.controls(),
         )
 
     def setters(self) -> Mapping[str, Setter]:
         """The path and limit restart the runs; the answers are stored for their buttons."""
         return {
-            "d": self.assign("d", then=self._show),
-            "speed": self.assign("speed", then=self._show),
-            "limit": self.assign("limit", then=self._show),
-            "play": self.assign("playing"),
-            "time": self._set_time,
-            "predict_peak": self.assign("peak_answer"),
-            "predict_speed": self.assign("speed_answer"),
+            "d": self.assign("d", then=self.show),
+            "speed": self.assign("speed", then=self.show),
+            "limit": self.assign("limit", then=self.show),
+            **self.replay_setters("time"),
+            **self.peak_rate.setters(),
+            **self.safe_speed.setters(),
         }
 
     def actions(self) -> Mapping[str, Action]:
         """The two Check buttons."""
-        return {"check_peak": self._check_peak, "check_speed": self._check_speed}
+        return {
+            **self.peak_rate.actions(self._check_peak),
+            **self.safe_speed.actions(self._check_speed),
+        }
 
     def check_names(self) -> tuple[tuple[str, str], ...]:
         """The two predictions."""
-        return (
-            ("predict_peak", "predicted the joint rate the path needs at the base"),
-            ("predict_speed", "predicted how slow the hand must go there"),
-        )
+        return self.peak_rate.check_name(), self.safe_speed.check_name()
 
     def target_spec(self) -> TargetSpec:
         """The path's point nearest the base, dragged in the plane: it sets d."""
@@ -182,38 +155,18 @@ the needed rate grows without bound — "no matter how fast the joints move".
         slider's range and step); x is ignored (the path stays centred on the base)."""
         T = as_transform("target", T_world_target, 3.0 * sum(self.robot.link_lengths))
         self.d = round(float(np.clip(T[1, 3], D_MIN, D_MAX)), 2)
-        self._show()
+        self.show()
 
     def set_joints(self, q: Any) -> None:
         """The joint sliders pick the elbow branch (the sign of θ2) the path is run on."""
-        try:
-            q = self.robot.clamp(q)
-        except ValueError as exc:
-            raise InputError(str(exc)) from exc
+        q = self.checked_joints(q)
         self.elbow = 1.0 if q[1] >= 0 else -1.0
-        self._show()
+        self.show()
 
     def reset(self) -> None:
         """Elbow branch +, the runs from their start."""
         self.t_show, self.elbow = 0.0, 1.0
-        self._show()
-
-    def _set_time(self, value: float) -> None:
-        self.t_show = float(value) / 100.0 * self.duration()
-        self._show()
-
-    def animating(self) -> bool:
-        """While Play is on."""
-        return self.playing
-
-    def tick(self, dt: float) -> bool:
-        """Advance the shown time by ``dt`` (looping at the end of the longer run)."""
-        dt = as_float("dt", dt, 0.0, 10.0)
-        if not self.playing:
-            return False
-        self.t_show = (self.t_show + dt) % self.duration()
-        self._show()
-        return True
+        self.show()
 
     # -- the runs -------------------------------------------------------------------------
     def path(self) -> Path:
@@ -237,13 +190,10 @@ the needed rate grows without bound — "no matter how fast the joints move".
         """The longer run's length (s)."""
         return float(max(r.t[-1] for r in self.runs()))
 
-    def _percent(self) -> float:
-        return float(np.clip(100.0 * self.t_show / self.duration(), 0.0, 100.0))
-
     def _index(self, run: Run) -> int:
         return int(min(round(self.t_show / DT), len(run.t) - 1))
 
-    def _show(self) -> None:
+    def show(self) -> None:
         """The student's arm: the plan at the shown time."""
         plan = self.runs()[1]
         self.q = plan.q[self._index(plan)].copy()
@@ -251,19 +201,23 @@ the needed rate grows without bound — "no matter how fast the joints move".
 
     # -- the predictions ------------------------------------------------------------------
     def _check_peak(self) -> None:
-        value = self.read_answer("predict_peak", lambda: read_number(self.peak_answer, "rad/s"), "")
+        value = self.read_answer(
+            "predict_peak", lambda: read_number(self.peak_rate.answer, "rad/s"), ""
+        )
         if value is None:
             return
         l1, l2 = self.robot.link_lengths[0], self.robot.link_lengths[1]
         ok, msg = diagnose_peak(value, self.speed, self.d, l1, l2)
-        self.commit_prediction(self.peak_prediction, ok, msg)
+        self.commit_prediction(self.peak_rate.prediction, ok, msg)
 
     def _check_speed(self) -> None:
-        value = self.read_answer("predict_speed", lambda: read_number(self.speed_answer, "m/s"), "")
+        value = self.read_answer(
+            "predict_speed", lambda: read_number(self.safe_speed.answer, "m/s"), ""
+        )
         if value is None:
             return
         self.commit_prediction(
-            self.speed_prediction, *diagnose_speed(value, self.speed, self.d, self.limit)
+            self.safe_speed.prediction, *diagnose_speed(value, self.speed, self.d, self.limit)
         )
 
     # -- output ---------------------------------------------------------------------------
@@ -299,12 +253,12 @@ the needed rate grows without bound — "no matter how fast the joints move".
                     f"up to {fmt(behind)} m from where it should be, {fmt(off)} m off the line"),
         ]  # fmt: skip
         rates = self.path().rates_per_speed(XS) * self.speed  # (n, 2) at constant speed
-        if self.peak_prediction.revealed:
+        if self.peak_rate.revealed:
             i = int(np.argmax(np.abs(rates[:, 0])))
             peak = float(abs(rates[i, 0]))
             text = f"{fmt(peak)} rad/s at x = {XS[i]:+.3f} m (limit {fmt(self.limit)})"
             out.append(Readout("peak", "needed |θ̇1|, peak", peak, text))
-        if self.speed_prediction.revealed:
+        if self.safe_speed.revealed:
             speed, t_of_x = time_scaled(self.path(), XS, self.speed, self.limit)
             j = int(np.argmin(speed))
             out.append(Readout("plan", "time-scaled plan", float(speed[j]),
@@ -325,14 +279,14 @@ the needed rate grows without bound — "no matter how fast the joints move".
             )),
         ]  # fmt: skip
         rates = np.abs(self.path().rates_per_speed(XS)) * self.speed
-        if self.peak_prediction.revealed:
+        if self.peak_rate.revealed:
             out.append(Plot("rates", "required |θ̇ᵢ| along the path at speed v [rad/s]", "x [m]",
                             XS.copy(), (
                                 Series("|θ̇1|", rates[:, 0], (0.2, 0.45, 0.85)),
                                 Series("|θ̇2|", rates[:, 1], (0.95, 0.55, 0.1)),
                                 Series("ω_max", np.full(XS.size, self.limit), GREY),
                             )))  # fmt: skip
-        if self.speed_prediction.revealed:
+        if self.safe_speed.revealed:
             allowed = allowed_speed(self.path().rates_per_speed(XS), self.limit)
             out.append(Plot("speed", "hand speed along the path [m/s]", "x [m]", XS.copy(), (
                 Series("constant v", np.full(XS.size, self.speed), RED),
@@ -349,7 +303,7 @@ the needed rate grows without bound — "no matter how fast the joints move".
                 "the path closer to the base or speed up."
             )
             return (Message("info", text),)
-        if not self.peak_prediction.revealed:
+        if not self.peak_rate.revealed:
             return (Message("info", "Predict the rate the path needs at the base (exercises): "
                             "the plot of the needed rates appears once you have."),)  # fmt: skip
         return ()

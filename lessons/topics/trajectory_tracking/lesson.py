@@ -17,8 +17,8 @@ from typing import Any
 
 import numpy as np
 
-from lessons.framework import Lesson, Question, as_float, as_transform, fmt
-from lessons.framework.controls import Control, Slider, TargetSpec, Toggle
+from lessons.framework import Question, ReplayLesson, as_transform, fmt
+from lessons.framework.controls import Control, Slider, TargetSpec
 from lessons.framework.view import (
     ArmView,
     Message,
@@ -42,7 +42,7 @@ DT = 0.02  # s: simulation step
 GREEN, RED, GREY = (0.1, 0.6, 0.2), (0.85, 0.2, 0.2), (0.45, 0.45, 0.45)
 
 
-class TrajectoryTracking(Lesson):
+class TrajectoryTracking(ReplayLesson):
     """ν = ν_d + Kp·e against ν = Kp·e on a moving circle."""
 
     id = "trajectory-tracking"
@@ -76,7 +76,6 @@ period and k_p in the panel? And what does feedforward do to that lag?
         self.kp, self.k_phi = 5.0, 5.0
         self.phi0 = float(pose(self.robot, self.q)[2])
         self.q_seed = self.q.copy()
-        self.playing, self.t_show = False, 0.0
         self.lag = Question(
             "lag", "predict the lag, feedback only", "Check the lag",
             "predicted the lag of feedback alone", placeholder="in m",
@@ -90,7 +89,7 @@ period and k_p in the panel? And what does feedforward do to that lag?
         )  # fmt: skip
         self._key: tuple[float, ...] = ()
         self._runs: dict[bool, tuple[Array, Array, Array]] = {}
-        self._show()
+        self.show()
 
     # -- declarations ---------------------------------------------------------------------
     def controls(self) -> tuple[Control, ...]:
@@ -100,17 +99,7 @@ period and k_p in the panel? And what does feedforward do to that lag?
             Slider("period", "period (one lap)", 2.0, 8.0, 0.1, self.period, "s", group="T_d(t)"),
             Slider("kp", "k_p (position)", 0.5, 20.0, 0.1, self.kp, "1/s", group="Kp"),
             Slider("k_phi", "k_φ (orientation)", 0.5, 20.0, 0.1, self.k_phi, "1/s", group="Kp"),
-            Toggle("play", "Play", self.playing, group="run"),
-            Slider(
-                "phase",
-                "time in the lap",
-                0.0,
-                100.0,
-                1.0,
-                100.0 * self.t_show / self.period,
-                "%",
-                group="run",
-            ),  # fmt: skip
+            *self.replay_controls("phase", "time in the lap"),
             *self.lag.controls(),
             *self.ff.controls(),
         )
@@ -118,12 +107,11 @@ period and k_p in the panel? And what does feedforward do to that lag?
     def setters(self) -> Mapping[str, Setter]:
         """Circle and gains restart the runs; the answers are stored for their buttons."""
         return {
-            "radius": self.assign("radius", then=self._show),
-            "period": self.assign("period", then=self._show),
-            "kp": self.assign("kp", then=self._show),
-            "k_phi": self.assign("k_phi", then=self._show),
-            "play": self.assign("playing"),
-            "phase": self._set_phase,
+            "radius": self.assign("radius", then=self.show),
+            "period": self.assign("period", then=self.show),
+            "kp": self.assign("kp", then=self.show),
+            "k_phi": self.assign("k_phi", then=self.show),
+            **self.replay_setters("phase"),
             **self.lag.setters(),
             **self.ff.setters(),
         }
@@ -145,34 +133,17 @@ period and k_p in the panel? And what does feedforward do to that lag?
         """Move the circle's centre (the gizmo): a rigid transform within 3 reaches."""
         T = as_transform("target", T_world_target, 3.0 * sum(self.robot.link_lengths))
         self.center = T[:2, 3].copy()
-        self._show()
+        self.show()
 
     def set_joints(self, q: Any) -> None:
         """The sliders choose the posture the start is solved from (elbow up or down)."""
         self.q_seed = self.checked_joints(q)
-        self._show()
+        self.show()
 
     def reset(self) -> None:
         """Home posture, the lap from its start."""
         self.t_show = 0.0
         self.set_joints(self.robot.neutral())
-
-    def _set_phase(self, value: float) -> None:
-        self.t_show = float(value) / 100.0 * self.period
-        self._show()
-
-    def animating(self) -> bool:
-        """While Play is on."""
-        return self.playing
-
-    def tick(self, dt: float) -> bool:
-        """Advance the shown time by ``dt`` (looping over the lap)."""
-        dt = as_float("dt", dt, 0.0, 10.0)
-        if not self.playing:
-            return False
-        self.t_show = (self.t_show + dt) % self.period
-        self._show()
-        return True
 
     # -- the runs -------------------------------------------------------------------------
     def circle(self) -> Circle:
@@ -201,7 +172,11 @@ period and k_p in the panel? And what does feedforward do to that lag?
         t = self.runs()[True][0]
         return int(min(len(t) - 1, round(self.t_show / DT)))
 
-    def _show(self) -> None:
+    def duration(self) -> float:
+        """One lap (s): Play loops over it."""
+        return self.period
+
+    def show(self) -> None:
         """The student's arm is the feedforward arm at the shown time."""
         self.q = self.runs()[True][1][self._index()].copy()
         self._record()
