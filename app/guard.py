@@ -58,6 +58,20 @@ Drag = tuple[str, str, tuple[float, ...], tuple[float, ...]]
 DragHandler = Callable[[int, Drag], bool]
 
 
+class _DragMessage(msgspec.Struct):
+    """The fields of a ``TransformControlsUpdateMessage`` the fast path reads (msgspec
+    checks their types in C: ints pass as floats, bools and strings do not)."""
+
+    type: str
+    name: str
+    owner: str
+    wxyz: tuple[float, float, float, float]
+    position: tuple[float, float, float]
+
+
+_drag_decoder = msgspec.msgpack.Decoder(_DragMessage)
+
+
 def drag_message(data: Any) -> Drag | None:
     """The parts of a well-formed ``TransformControlsUpdateMessage`` frame, or None (any
     other message, or a malformed one: viser then handles it as it always does).
@@ -65,32 +79,17 @@ def drag_message(data: Any) -> Drag | None:
     The browser sends one of these per gizmo move (20 Hz while a student drags), the bulk
     of a class's inbound messages; decoding it here is a fraction of viser's generic path
     (typed deserialisation, two event-loop tasks, owner-scoped dispatch, an event object).
+    NaN passes (viser's handler stores it too; the gizmo refuses it).
     """
     if not isinstance(data, bytes) or _DRAG_BYTES not in data:
         return None
     try:
-        m = msgspec.msgpack.decode(data)
-    except (msgspec.DecodeError, ValueError):
+        m = _drag_decoder.decode(data)
+    except (msgspec.DecodeError, msgspec.ValidationError, ValueError):
         return None
-    if not isinstance(m, dict) or m.get("type") != DRAG_TYPE:
+    if m.type != DRAG_TYPE:
         return None
-    name, owner, wxyz, position = m.get("name"), m.get("owner"), m.get("wxyz"), m.get("position")
-    if not (isinstance(name, str) and isinstance(owner, str)):
-        return None
-    quat, xyz = _numbers(wxyz, 4), _numbers(position, 3)
-    if quat is None or xyz is None:
-        return None
-    return name, owner, quat, xyz
-
-
-def _numbers(value: Any, n: int) -> tuple[float, ...] | None:
-    """``n`` ints or floats (not bools) as floats, else None (NaN passes: viser's handler
-    stores it too, and the gizmo refuses it)."""
-    if not isinstance(value, list | tuple) or len(value) != n:
-        return None
-    if not all(type(v) is float or type(v) is int for v in value):
-        return None
-    return tuple(float(v) for v in value)
+    return m.name, m.owner, m.wxyz, m.position
 
 
 @dataclass(frozen=True)
