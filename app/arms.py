@@ -28,7 +28,7 @@ import viser
 
 from app.meshes import MeshPart, geometry_parts, joint_paths, robot_parts
 from app.sanitize import rgb8, unit_interval, wxyz
-from app.wire import set_position, set_wxyz
+from app.wire import keep_shared, set_position, set_wxyz
 from lessons.robots import Robot, load
 
 log = logging.getLogger(__name__)
@@ -128,6 +128,7 @@ class ArmDrawer:
                 opacity=None if opacity >= 1.0 else unit_interval(opacity),
                 cast_shadow=False,
             )
+            keep_shared(handle, vertices=part.vertices, faces=part.faces)
             self.meshes.append(handle)
 
     def reshape(self, robot: Robot, meshes: tuple[MeshPart, ...] | None) -> None:

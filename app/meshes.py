@@ -8,7 +8,8 @@ and boxes in their ``meshColor``.
 
 :func:`robot_parts` caches per robot name, so the second student to pick the Panda costs
 nothing here; :func:`geometry_parts` caches a planar arm per link lengths. The arrays are
-never copied per client (viser keeps a reference to float32 arrays it is given).
+read-only and never copied per client: viser copies a new handle's arrays, and
+:func:`app.wire.keep_shared` points a per-client mesh back at these.
 """
 
 from __future__ import annotations
@@ -102,6 +103,9 @@ def _parts(robot: Robot) -> tuple[MeshPart, ...]:
     parts: list[MeshPart] = []
     for geom in robot.visual_model.geometryObjects:
         parts.extend(_geometry_parts(geom))
+    for part in parts:  # cached and shared by every client: never written
+        part.vertices.flags.writeable = False
+        part.faces.flags.writeable = False
     return tuple(parts)
 
 

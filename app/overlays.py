@@ -18,7 +18,7 @@ import viser
 
 from app import sanitize
 from app.meshes import unit_sphere
-from app.wire import set_position, set_prop, set_wxyz
+from app.wire import keep_shared, set_position, set_prop, set_wxyz
 from lessons.framework.view import Arrow, Ellipsoid, Image, Overlay, Points, Polyline
 
 log = logging.getLogger(__name__)
@@ -228,6 +228,7 @@ class OverlayDrawer:
                 cast_shadow=False,
                 receive_shadow=False,
             )
+            keep_shared(handle, vertices=vertices, faces=faces)
             sent = {"scale": shape[1], "color": color, "opacity": opacity}
             self.drawn[path] = _Drawn(
                 Ellipsoid, handle, {**sent, "wxyz": shape[0], "position": center}

@@ -15,6 +15,7 @@ from __future__ import annotations
 import dataclasses
 from typing import Any
 
+import numpy as np
 from viser import _messages
 
 
@@ -24,6 +25,25 @@ from viser import _messages
 # directly (their fields are plain floats already); viser skips "_"-named subclasses when
 # it maps type names to classes, and the redundancy key is the parent's, so a newer pose
 # still replaces an unsent older one whichever way it was queued.
+def keep_shared(handle: Any, **arrays: np.ndarray) -> None:
+    """Point a new handle's stored props at ``arrays`` instead of the private copies viser
+    made of them (``AssignablePropsBase.__init__`` copies every array of every node). For
+    a per-client mesh of shared geometry (a ghost arm, an ellipsoid's sphere) that copy is
+    the largest part of a student's memory. Only read-only arrays equal to the copy are
+    swapped in; viser replaces prop arrays on assignment, it never writes into them."""
+    props = getattr(getattr(handle, "_impl", None), "props", None)
+    for name, array in arrays.items():
+        held = getattr(props, name, None)
+        if (
+            isinstance(held, np.ndarray)
+            and isinstance(array, np.ndarray)
+            and not array.flags.writeable
+            and held.dtype == array.dtype
+            and np.array_equal(held, array)
+        ):
+            setattr(props, name, array)
+
+
 def kind(message: Any) -> str:
     """The viser type name of a queued message (a private subclass here: its parent's)."""
     cls = type(message)

@@ -168,3 +168,35 @@ def test_fast_path_on_a_removed_node_raises_like_the_public_setter(server: Any) 
         node.position = (1.0, 2.0, 3.0)
     with pytest.raises(type(public.value)):
         wire.set_position(node, (1.0, 2.0, 3.0))
+
+
+def test_per_client_meshes_keep_the_shared_arrays(server: Any) -> None:
+    """viser copies a new node's arrays; a ghost arm's meshes and an ellipsoid's sphere are
+    pointed back at the shared read-only arrays (one copy per process, not per student),
+    and the node still sends and updates as before."""
+    from app.arms import ghost_drawer
+    from app.meshes import geometry_parts
+    from lessons.robots import load
+
+    robot = load("planar2")
+    ghost = ghost_drawer(server.scene, robot, "wire-ghost", (0.5, 0.5, 0.9), 0.4)
+    parts = geometry_parts("planar2", robot.link_lengths)
+    assert ghost.meshes and len(ghost.meshes) == len(parts)
+    for handle, part in zip(ghost.meshes, parts, strict=True):
+        assert handle._impl.props.vertices is part.vertices
+        assert handle._impl.props.faces is part.faces
+        np.testing.assert_array_equal(handle.vertices, part.vertices)
+    ghost.draw(robot.neutral() + 0.3)  # poses still go out
+    # A writeable (caller-owned) or different array is never swapped in.
+    mesh = server.scene.add_mesh_simple("/wire/own_mesh", np.eye(3), np.array([[0, 1, 2]]))
+    copy = mesh._impl.props.vertices
+    mine = np.eye(3, dtype=np.float32)
+    wire.keep_shared(mesh, vertices=mine)
+    assert mesh._impl.props.vertices is copy
+    other = np.zeros((3, 3), dtype=np.float32)
+    other.flags.writeable = False
+    wire.keep_shared(mesh, vertices=other)
+    assert mesh._impl.props.vertices is copy
+    mine.flags.writeable = False
+    wire.keep_shared(mesh, vertices=mine)
+    assert mesh._impl.props.vertices is mine
