@@ -11,6 +11,7 @@ import pytest
 from lessons.errors import InputError
 from lessons.exercises import read_numbers
 from lessons.expr import MAX_LENGTH, numbers_text, parse_vector
+from lessons.topics.typed_number import Slip, diagnose_number
 
 READERS: tuple[Callable[[str, int], np.ndarray], ...] = (parse_vector, read_numbers)
 
@@ -34,3 +35,27 @@ def test_both_readers_refuse_what_is_not_short_text(
     """Not text, or longer than MAX_LENGTH: the same InputError from both readers."""
     with pytest.raises(InputError, match="as text"):
         reader(bad, 2)  # type: ignore[arg-type]
+
+
+def test_diagnose_number_praises_the_right_value_within_its_tolerance() -> None:
+    """Within max(rtol·|right|, atol) of the right value: right, the praise, then verify."""
+    assert diagnose_number(0.51, 0.5, "Yes.", (), "No.", "See the plot.", 0.05) == (
+        True,
+        "Yes. See the plot.",
+    )
+
+
+def test_diagnose_number_names_the_first_mistake_it_matches() -> None:
+    """A wrong value close to several usual mistakes is told the first one's reason."""
+    slips = (Slip(2.0, "Doubled."), Slip(2.01, "Also near."))
+    ok, text = diagnose_number(2.0, 0.5, "Yes.", slips, "No.", "See.", 0.05)
+    assert not ok and text == "Doubled. See."
+
+
+def test_a_slip_may_carry_its_own_tolerance() -> None:
+    """A 0 mistake with atol catches small answers the question's relative tolerance cannot."""
+    slips = (Slip(0.0, "Not zero.", atol=1e-3),)
+    assert diagnose_number(5e-4, 0.5, "Yes.", slips, "No.", "See.", 0.05)[1] == "Not zero. See."
+    assert diagnose_number(5e-4, 0.5, "Yes.", (Slip(0.0, "Not zero."),), "No.", "See.", 0.05)[
+        1
+    ] == ("No. See.")

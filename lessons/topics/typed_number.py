@@ -1,4 +1,5 @@
-"""Reading one typed number (a prediction) for the activity lessons, never evaluating code.
+"""Reading one typed number (a prediction) for the activity lessons, never evaluating code,
+and judging it against the right value and the usual mistakes (:func:`diagnose_number`).
 
 A prediction may be written as a plain number or as arithmetic (``sqrt(0.3^2 + 0.5^2)``,
 ``2/3``, ``pi/4``), with an optional trailing unit; :func:`lessons.expr.parse` validates it.
@@ -8,6 +9,8 @@ from __future__ import annotations
 
 import math
 import re
+from collections.abc import Sequence
+from typing import NamedTuple
 
 from lessons.errors import InputError
 from lessons.expr import ExpressionError, parse
@@ -48,3 +51,37 @@ def read_number(text: str, units: str = "") -> float:
 def close(value: float, expected: float, rtol: float, atol: float = 0.0) -> bool:
     """Whether ``value`` is within ``max(rtol·|expected|, atol)`` of ``expected`` (inclusive)."""
     return abs(value - expected) <= max(rtol * abs(expected), atol)
+
+
+class Slip(NamedTuple):
+    """A usual mistake with one number: the ``value`` it gives and ``why`` it is wrong;
+    ``atol`` replaces the question's absolute tolerance for this mistake (e.g. for a 0)."""
+
+    value: float
+    why: str
+    atol: float | None = None
+
+
+def diagnose_number(
+    value: float,
+    right: float,
+    praise: str,
+    slips: Sequence[Slip],
+    otherwise: str,
+    verify: str,
+    rtol: float,
+    atol: float = 0.0,
+) -> tuple[bool, str]:
+    """``(right, feedback)`` of a predicted number.
+
+    Right when ``value`` is :func:`close` to ``right`` (within ``max(rtol·|right|, atol)``):
+    the feedback is ``praise``. Else the ``why`` of the first usual mistake in ``slips``
+    that ``value`` is close to (same tolerance, or the slip's own ``atol``), else
+    ``otherwise``. ``verify`` (where the tutor shows the answer) ends every feedback.
+    """
+    if close(value, right, rtol, atol):
+        return True, f"{praise} {verify}"
+    for slip in slips:
+        if close(value, slip.value, rtol, atol if slip.atol is None else slip.atol):
+            return False, f"{slip.why} {verify}"
+    return False, f"{otherwise} {verify}"

@@ -7,7 +7,7 @@ from __future__ import annotations
 
 from lessons.exercises import MultipleChoice
 from lessons.framework import fmt
-from lessons.topics.typed_number import close
+from lessons.topics.typed_number import Slip, diagnose_number
 
 RTOL = 0.02  # a predicted error within 2 % (relative) of κ·ε is right
 DIRECTION_OPTIONS = (
@@ -43,26 +43,20 @@ def diagnose_error(value: float, eps: float, s_max: float, s_min: float) -> tupl
         f"Verify: the readout 'worst case' is {right:.3g} %, and the worst of the random "
         "draws comes close below it."
     )
-    if close(value, right, RTOL):
-        return True, (
-            f"κ·ε = {fmt(kappa)}·{eps:.3g} % = {right:.3g} %. ‖θ̇‖ = ‖ν‖/σmax "
-            f"(ν along u_max) while ‖δθ̇‖ can reach ‖δν‖/σmin: the ratio is σmax/σmin = κ. "
-            f"{verify}"
-        )
-    if close(value, eps, RTOL):
-        why = "That is the noise itself: J⁻¹ passes it through unchanged only when κ = 1."
-    elif close(value, eps / kappa, RTOL):
-        why = "Inverted: κ ≥ 1 multiplies the relative error; it never shrinks it."
-    elif close(value, eps / s_min, RTOL):
-        why = (
-            "1/σmin is the gain of the absolute error, ‖δθ̇‖/‖δν‖. The relative error also "
-            "divides by ‖θ̇‖ = ‖ν‖/σmax, which brings in σmax: σmax/σmin = κ."
-        )
-    elif close(value, kappa * kappa * eps, RTOL):
-        why = "κ² is the condition number of JᵀJ (the normal equations); J⁻¹ itself gives κ."
-    else:
-        why = f"Not quite ({value:.3g} %). Which σ sets ‖θ̇‖, and which sets ‖δθ̇‖?"
-    return False, f"{why} {verify}"
+    praise = (
+        f"κ·ε = {fmt(kappa)}·{eps:.3g} % = {right:.3g} %. ‖θ̇‖ = ‖ν‖/σmax "
+        f"(ν along u_max) while ‖δθ̇‖ can reach ‖δν‖/σmin: the ratio is σmax/σmin = κ."
+    )
+    slips = (
+        Slip(eps, "That is the noise itself: J⁻¹ passes it through unchanged only when κ = 1."),
+        Slip(eps / kappa, "Inverted: κ ≥ 1 multiplies the relative error; it never shrinks it."),
+        Slip(eps / s_min, "1/σmin is the gain of the absolute error, ‖δθ̇‖/‖δν‖. The relative "
+             "error also divides by ‖θ̇‖ = ‖ν‖/σmax, which brings in σmax: σmax/σmin = κ."),
+        Slip(kappa * kappa * eps, "κ² is the condition number of JᵀJ (the normal equations); "
+             "J⁻¹ itself gives κ."),
+    )  # fmt: skip
+    otherwise = f"Not quite ({value:.3g} %). Which σ sets ‖θ̇‖, and which sets ‖δθ̇‖?"
+    return diagnose_number(value, right, praise, slips, otherwise, verify, RTOL)
 
 
 DIRECTION_CHOICE = MultipleChoice(DIRECTION_OPTIONS, _DIRECTION_FEEDBACK, right=1)  # "along u_min"

@@ -8,7 +8,7 @@ from numpy.typing import ArrayLike
 
 from lessons.exercises import MultipleChoice
 from lessons.topics.joint_velocity_limits.limits import scale_factor
-from lessons.topics.typed_number import close
+from lessons.topics.typed_number import Slip, diagnose_number
 
 RTOL, ATOL = 0.01, 0.002
 COURSE_OPTIONS = ("(choose one)", "scale the whole θ̇", "clip each joint", "the QP (DAQP)")
@@ -39,27 +39,25 @@ def diagnose_scale(value: float, qdot: ArrayLike, limits: ArrayLike) -> tuple[bo
         f"Verify: the readout s (scale) is {right:.3f} and the blue run's progress is "
         f"{right:.3f} of the commanded."
     )
-    if close(value, right, RTOL, ATOL):
-        if right >= 1.0:
-            return True, f"s = 1: J⁺ν is within every limit, nothing to slow down. {verify}"
-        return True, (
-            f"s = limit{i + 1}/|θ̇{i + 1}| = {lim[i]:.3g}/{q[i]:.3g} = {right:.3f}: the joint "
-            f"that runs out first sets it, and every joint is slowed by it. {verify}"
-        )
-    if close(value, float(ratios.min()), RTOL, ATOL) and ratios.min() > 1:
-        why = "s never exceeds 1: scaling only slows the arm down, it never speeds it up."
-    elif close(value, float(ratios.max()), RTOL, ATOL):
-        why = (
-            "That is the largest ratio: the joint with the most room. Scaled by it, the "
-            "other joints would still exceed their limits; take the smallest."
-        )
-    elif close(value, float(1.0 / ratios[i]), RTOL, ATOL):
-        why = "Inverted: s = limit/|θ̇ᵢ| (≤ 1 for a joint over its limit), not |θ̇ᵢ|/limit."
-    elif close(value, float(lim[i] / np.linalg.norm(q)), RTOL, ATOL):
-        why = "The limits are per joint: compare each |θ̇ᵢ| with its own limit, not ‖θ̇‖."
-    else:
-        why = f"Not quite ({value:.3g}). Which joint runs out of speed first?"
-    return False, f"{why} {verify}"
+    praise = (
+        "s = 1: J⁺ν is within every limit, nothing to slow down."
+        if right >= 1.0
+        else f"s = limit{i + 1}/|θ̇{i + 1}| = {lim[i]:.3g}/{q[i]:.3g} = {right:.3f}: the joint "
+        "that runs out first sets it, and every joint is slowed by it."
+    )
+    uncapped = "s never exceeds 1: scaling only slows the arm down, it never speeds it up."
+    slips = (
+        *([Slip(float(ratios.min()), uncapped)] if ratios.min() > 1 else []),
+        Slip(float(ratios.max()), "That is the largest ratio: the joint with the most room. "
+             "Scaled by it, the other joints would still exceed their limits; take the "
+             "smallest."),
+        Slip(float(1.0 / ratios[i]), "Inverted: s = limit/|θ̇ᵢ| (≤ 1 for a joint over its "
+             "limit), not |θ̇ᵢ|/limit."),
+        Slip(float(lim[i] / np.linalg.norm(q)), "The limits are per joint: compare each |θ̇ᵢ| "
+             "with its own limit, not ‖θ̇‖."),
+    )  # fmt: skip
+    otherwise = f"Not quite ({value:.3g}). Which joint runs out of speed first?"
+    return diagnose_number(value, right, praise, slips, otherwise, verify, RTOL, ATOL)
 
 
 COURSE_CHOICE = MultipleChoice(COURSE_OPTIONS, _COURSE_FEEDBACK, right=2)  # "clip each joint"

@@ -6,7 +6,7 @@ import math
 
 from lessons.exercises import MultipleChoice
 from lessons.framework import fmt
-from lessons.topics.typed_number import close
+from lessons.topics.typed_number import Slip, diagnose_number
 
 RTOL = 0.01
 SENTENCE = (
@@ -41,22 +41,20 @@ def diagnose_mu1(value: float, s_max: float, s_min: float) -> tuple[bool, str]:
     """
     right = s_max / s_min
     verify = f"Verify: the readout 'measures, linear' shows μ1 = {fmt(right)}."
-    if close(value, right, RTOL):
-        return True, (
-            f"μ1 = √(λmax/λmin) with λᵢ = σᵢ² the eigenvalues of A = J_v J_vᵀ, so "
-            f"μ1 = σmax/σmin = {fmt(right)} (the condition number of J_v). {verify}"
-        )
-    if close(value, right * right, RTOL):
-        why = "That is μ2 = λmax/λmin: λᵢ = σᵢ², and μ1 takes the square root of the ratio."
-    elif close(value, 1.0 / right, RTOL):
-        why = "Inverted: μ1 ≥ 1, the long axis over the short one."
-    elif close(value, math.sqrt(right), RTOL):
-        why = "The square root is of λmax/λmin = (σmax/σmin)², which gives σmax/σmin."
-    elif close(value, s_max * s_min, RTOL):
-        why = "A product measures size (like μ3); μ1 measures shape: a ratio."
-    else:
-        why = f"Not quite ({fmt(value)}). λᵢ of A = J_v J_vᵀ are σᵢ²."
-    return False, f"{why} {verify}"
+    praise = (
+        f"μ1 = √(λmax/λmin) with λᵢ = σᵢ² the eigenvalues of A = J_v J_vᵀ, so "
+        f"μ1 = σmax/σmin = {fmt(right)} (the condition number of J_v)."
+    )
+    slips = (
+        Slip(right * right, "That is μ2 = λmax/λmin: λᵢ = σᵢ², and μ1 takes the square root "
+             "of the ratio."),
+        Slip(1.0 / right, "Inverted: μ1 ≥ 1, the long axis over the short one."),
+        Slip(math.sqrt(right), "The square root is of λmax/λmin = (σmax/σmin)², which gives "
+             "σmax/σmin."),
+        Slip(s_max * s_min, "A product measures size (like μ3); μ1 measures shape: a ratio."),
+    )  # fmt: skip
+    otherwise = f"Not quite ({fmt(value)}). λᵢ of A = J_v J_vᵀ are σᵢ²."
+    return diagnose_number(value, right, praise, slips, otherwise, verify, RTOL)
 
 
 # right: "wrong: a combination of joints"

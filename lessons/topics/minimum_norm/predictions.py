@@ -8,7 +8,7 @@ from __future__ import annotations
 import math
 
 from lessons.framework import fmt
-from lessons.topics.typed_number import close
+from lessons.topics.typed_number import Slip, diagnose_number
 
 RTOL, ATOL = 0.01, 0.002
 
@@ -21,29 +21,23 @@ def diagnose_norm(value: float, a: float, s: float) -> tuple[bool, str]:
     """
     right = math.hypot(a, s)
     verify = f"Verify: set s = {s:g} and read ‖θ̇‖ = {fmt(right)} rad/s in the panel."
-    if close(value, right, RTOL, ATOL):
-        return True, (
-            f"√({fmt(a)}² + {s:g}²) = {fmt(right)}. J⁺ν = Jᵀ(JJᵀ)⁻¹ν lies in the row "
-            "space of J, n in its null space: they are orthogonal, so the lengths add like the "
-            f"sides of a right triangle, and s = 0 is the shortest. {verify}"
-        )
-    if close(value, a + s, RTOL, ATOL):
-        why = (
-            "You added the lengths, as if J⁺ν and n pointed the same way. They are orthogonal "
-            "(J⁺ν is in the row space of J, n in its null space): Pythagoras instead."
-        )
-    elif close(value, a, RTOL, ATOL):
-        why = (
-            "Null-space motion leaves the tip still, but the joints do move: it adds to ‖θ̇‖. "
-            "By how much, if n is orthogonal to J⁺ν?"
-        )
-    elif close(value, abs(a - s), RTOL, ATOL):
-        why = "A null-space motion cannot shorten J⁺ν: the two are orthogonal, nothing cancels."
-    elif close(value, math.sqrt(a * a + s), RTOL, ATOL):
-        why = "Square s as well: √(‖J⁺ν‖² + s²)."
-    else:
-        why = f"Not quite ({fmt(value)} rad/s). Is n orthogonal to J⁺ν?"
-    return False, f"{why} {verify}"
+    praise = (
+        f"√({fmt(a)}² + {s:g}²) = {fmt(right)}. J⁺ν = Jᵀ(JJᵀ)⁻¹ν lies in the row "
+        "space of J, n in its null space: they are orthogonal, so the lengths add like the "
+        "sides of a right triangle, and s = 0 is the shortest."
+    )
+    slips = (
+        Slip(a + s, "You added the lengths, as if J⁺ν and n pointed the same way. They are "
+             "orthogonal (J⁺ν is in the row space of J, n in its null space): Pythagoras "
+             "instead."),
+        Slip(a, "Null-space motion leaves the tip still, but the joints do move: it adds to "
+             "‖θ̇‖. By how much, if n is orthogonal to J⁺ν?"),
+        Slip(abs(a - s), "A null-space motion cannot shorten J⁺ν: the two are orthogonal, "
+             "nothing cancels."),
+        Slip(math.sqrt(a * a + s), "Square s as well: √(‖J⁺ν‖² + s²)."),
+    )  # fmt: skip
+    otherwise = f"Not quite ({fmt(value)} rad/s). Is n orthogonal to J⁺ν?"
+    return diagnose_number(value, right, praise, slips, otherwise, verify, RTOL, ATOL)
 
 
 def diagnose_residual(value: float, lost: float, kept: float) -> tuple[bool, str]:
@@ -56,26 +50,17 @@ def diagnose_residual(value: float, lost: float, kept: float) -> tuple[bool, str
         f"Verify: the readout 'smallest ‖Jθ̇ − ν‖' is {fmt(lost)} m/s; try θ̇ itself (any 3 "
         "numbers) and see that none gets closer."
     )
-    if close(value, lost, RTOL, ATOL):
-        return True, (
-            f"{fmt(lost)} m/s: the part of ν along the arm (|u_minᵀν|), which no joint "
-            f"motion can produce; J⁺ν delivers the rest exactly. {verify}"
-        )
-    if close(value, 0.0, 0.0, ATOL):
-        why = (
-            "J⁺ν reaches ν only when ν lies in the range of J. Stretched, the tip cannot move "
-            "along the arm: that part of ν is lost whatever θ̇ is."
-        )
-    elif close(value, math.hypot(lost, kept), RTOL, ATOL):
-        why = (
-            "Not all of ν is lost: only its part along the arm. The part across the arm is "
-            "still reachable, and J⁺ν produces it."
-        )
-    elif close(value, kept, RTOL, ATOL):
-        why = (
-            "That is the part of ν the arm can still produce (across the arm); the error is "
-            "the other part, along the arm."
-        )
-    else:
-        why = f"Not quite ({fmt(value)} m/s). Which part of ν can a stretched arm not make?"
-    return False, f"{why} {verify}"
+    praise = (
+        f"{fmt(lost)} m/s: the part of ν along the arm (|u_minᵀν|), which no joint "
+        "motion can produce; J⁺ν delivers the rest exactly."
+    )
+    slips = (
+        Slip(0.0, "J⁺ν reaches ν only when ν lies in the range of J. Stretched, the tip "
+             "cannot move along the arm: that part of ν is lost whatever θ̇ is."),
+        Slip(math.hypot(lost, kept), "Not all of ν is lost: only its part along the arm. The "
+             "part across the arm is still reachable, and J⁺ν produces it."),
+        Slip(kept, "That is the part of ν the arm can still produce (across the arm); the "
+             "error is the other part, along the arm."),
+    )  # fmt: skip
+    otherwise = f"Not quite ({fmt(value)} m/s). Which part of ν can a stretched arm not make?"
+    return diagnose_number(value, lost, praise, slips, otherwise, verify, RTOL, ATOL)

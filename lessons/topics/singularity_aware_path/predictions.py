@@ -6,7 +6,7 @@ from __future__ import annotations
 import math
 
 from lessons.framework import fmt
-from lessons.topics.typed_number import close
+from lessons.topics.typed_number import Slip, diagnose_number
 
 RTOL, ATOL = 0.02, 0.01
 
@@ -22,35 +22,30 @@ def diagnose_peak(value: float, v: float, d: float, l1: float, l2: float) -> tup
         f"Verify: the plot 'required |θ̇ᵢ| along the path' peaks at {fmt(right)} rad/s "
         "(joint 1) just where the path passes the base."
     )
-    if close(value, right, RTOL, ATOL):
-        return True, (
-            f"v/d = {fmt(v)}/{fmt(d)} = {fmt(right)} rad/s. Passing the base at distance d, "
-            "the hand's bearing turns at v/d and its distance from the base stops changing, "
-            "so the elbow stands still and joint 1 turns the whole arm at v/d. Closer to the "
-            f"base it grows without bound: at d → 0 no joint rate is enough. {verify}"
-        )
-    if close(value, v * d, RTOL, ATOL):
-        why = "v·d: an angular rate is a speed divided by a distance, v/d."
-    elif close(value, d / v, RTOL, ATOL):
-        why = "d/v is a time (s), not a rate: the bearing turns at v/d."
-    elif close(value, math.degrees(right), RTOL, ATOL):
-        why = f"That is v/d in deg/s; the answer is in rad/s: {fmt(right)}."
-    elif close(value, v / l1, RTOL, ATOL) or close(value, v / (l1 + l2), RTOL, ATOL):
-        why = (
-            "The hand is not at a fixed radius l1 or l1 + l2 from the base: where the path "
-            "passes the base it is only d away, and turning about the base at rate ω moves it "
-            "at ω·d."
-        )
-    elif close(value, 0.0, 0.0, ATOL):
-        why = (
-            "The elbow's rate is 0 there (the distance from the base is at its minimum), but "
-            "joint 1 must still turn the arm as the hand sweeps past the base."
-        )
-    else:
-        why = (
-            f"Not quite ({fmt(value)} rad/s). How fast does the hand's bearing from the base turn?"
-        )
-    return False, f"{why} {verify}"
+    praise = (
+        f"v/d = {fmt(v)}/{fmt(d)} = {fmt(right)} rad/s. Passing the base at distance d, "
+        "the hand's bearing turns at v/d and its distance from the base stops changing, "
+        "so the elbow stands still and joint 1 turns the whole arm at v/d. Closer to the "
+        "base it grows without bound: at d → 0 no joint rate is enough."
+    )
+    radius = (
+        "The hand is not at a fixed radius l1 or l1 + l2 from the base: where the path "
+        "passes the base it is only d away, and turning about the base at rate ω moves it "
+        "at ω·d."
+    )
+    slips = (
+        Slip(v * d, "v·d: an angular rate is a speed divided by a distance, v/d."),
+        Slip(d / v, "d/v is a time (s), not a rate: the bearing turns at v/d."),
+        Slip(math.degrees(right), f"That is v/d in deg/s; the answer is in rad/s: {fmt(right)}."),
+        Slip(v / l1, radius),
+        Slip(v / (l1 + l2), radius),
+        Slip(0.0, "The elbow's rate is 0 there (the distance from the base is at its minimum), "
+             "but joint 1 must still turn the arm as the hand sweeps past the base."),
+    )  # fmt: skip
+    otherwise = (
+        f"Not quite ({fmt(value)} rad/s). How fast does the hand's bearing from the base turn?"
+    )
+    return diagnose_number(value, right, praise, slips, otherwise, verify, RTOL, ATOL)
 
 
 def diagnose_speed(value: float, v: float, d: float, limit: float) -> tuple[bool, str]:
@@ -64,28 +59,26 @@ def diagnose_speed(value: float, v: float, d: float, limit: float) -> tuple[bool
         f"Verify: the plot 'hand speed along the path' dips to {fmt(min(right, v))} m/s where "
         "the path passes the base."
     )
-    if close(value, right, RTOL, ATOL):
-        slow = (
-            f"The plan slows the hand from {fmt(v)} to {fmt(right)} m/s there and keeps "
-            "every joint within its limit: it stays on the path, and arrives a little later."
-            if right < v
-            else f"Here v = {fmt(v)} m/s is already slow enough: the plan need not slow down."
-        )
-        return True, (
-            f"ω_max·d = {fmt(limit)}·{fmt(d)} = {fmt(right)} m/s: |θ̇1| = v/d ≤ ω_max there, "
-            f"and θ̇2 = 0. {slow} {verify}"
-        )
-    if close(value, limit / d, RTOL, ATOL):
-        why = "Inverted: |θ̇1| = v/d ≤ ω_max gives v ≤ ω_max·d (a speed: rad/s times m)."
-    elif close(value, v, RTOL, ATOL):
-        why = (
-            f"At {fmt(v)} m/s joint 1 would need v/d = {fmt(v / d)} rad/s, over its limit "
-            f"{fmt(limit)}: the hand must slow down where the path passes the base."
-        )
-    elif close(value, limit, RTOL, ATOL):
-        why = "ω_max is in rad/s; the hand's speed is ω_max times its distance from the base."
-    elif close(value, v * d / limit, RTOL, ATOL):
-        why = "Solve v/d ≤ ω_max for v: v ≤ ω_max·d."
-    else:
-        why = f"Not quite ({fmt(value)} m/s). Joint 1 turns at v/d there: what v keeps it ≤ ω_max?"
-    return False, f"{why} {verify}"
+    slow = (
+        f"The plan slows the hand from {fmt(v)} to {fmt(right)} m/s there and keeps "
+        "every joint within its limit: it stays on the path, and arrives a little later."
+        if right < v
+        else f"Here v = {fmt(v)} m/s is already slow enough: the plan need not slow down."
+    )
+    praise = (
+        f"ω_max·d = {fmt(limit)}·{fmt(d)} = {fmt(right)} m/s: |θ̇1| = v/d ≤ ω_max there, "
+        f"and θ̇2 = 0. {slow}"
+    )
+    slips = (
+        Slip(limit / d, "Inverted: |θ̇1| = v/d ≤ ω_max gives v ≤ ω_max·d (a speed: rad/s "
+             "times m)."),
+        Slip(v, f"At {fmt(v)} m/s joint 1 would need v/d = {fmt(v / d)} rad/s, over its "
+             f"limit {fmt(limit)}: the hand must slow down where the path passes the base."),
+        Slip(limit, "ω_max is in rad/s; the hand's speed is ω_max times its distance from the "
+             "base."),
+        Slip(v * d / limit, "Solve v/d ≤ ω_max for v: v ≤ ω_max·d."),
+    )  # fmt: skip
+    otherwise = (
+        f"Not quite ({fmt(value)} m/s). Joint 1 turns at v/d there: what v keeps it ≤ ω_max?"
+    )
+    return diagnose_number(value, right, praise, slips, otherwise, verify, RTOL, ATOL)

@@ -7,7 +7,7 @@ import math
 
 from lessons.exercises import MultipleChoice
 from lessons.framework import fmt
-from lessons.topics.typed_number import close
+from lessons.topics.typed_number import Slip, diagnose_number
 
 RTOL = 0.06  # rω/k_p (the first-order answer, ω ≪ k_p) passes at the default settings
 FEEDFORWARD_OPTIONS = (
@@ -45,26 +45,23 @@ def diagnose_lag(
         f"Verify: the red curve settles at {fmt(settled)} m (the readout shows "
         f"rω/√(k_p² + ω²) = {fmt(right)} m)."
     )
-    if close(value, right, RTOL):
-        return True, (
-            f"The hand must move at rω = {fmt(radius * omega)} m/s, and feedback alone "
-            f"commands k_p·e: it needs an error of about rω/k_p (exactly rω/√(k_p² + ω²) = "
-            f"{fmt(right)} m, since the error turns with the circle). {verify}"
-        )
-    if close(value, 0.0, 0.0, 1e-3):
-        why = (
-            "Feedback commands k_p·e: with no error it commands no motion, but the target "
-            "keeps moving. A moving target needs an error to be followed at all."
-        )
-    elif close(value, radius * omega, RTOL):
-        why = "That is the speed rω (m/s); the lag is the error that makes k_p·e that fast."
-    elif close(value, radius, RTOL):
-        why = "That is the radius; the lag depends on how fast the target moves and on k_p."
-    elif close(value, radius * omega / kp**2, RTOL):
-        why = "k_p once: the commanded speed is k_p·e, so e ≈ rω/k_p."
-    else:
-        why = f"Not quite ({fmt(value)} m). How large must e be for k_p·e to equal rω?"
-    return False, f"{why} {verify}"
+    praise = (
+        f"The hand must move at rω = {fmt(radius * omega)} m/s, and feedback alone "
+        f"commands k_p·e: it needs an error of about rω/k_p (exactly rω/√(k_p² + ω²) = "
+        f"{fmt(right)} m, since the error turns with the circle)."
+    )
+    slips = (
+        Slip(0.0, "Feedback commands k_p·e: with no error it commands no motion, but the "
+             "target keeps moving. A moving target needs an error to be followed at all.",
+             atol=1e-3),
+        Slip(radius * omega, "That is the speed rω (m/s); the lag is the error that makes "
+             "k_p·e that fast."),
+        Slip(radius, "That is the radius; the lag depends on how fast the target moves and "
+             "on k_p."),
+        Slip(radius * omega / kp**2, "k_p once: the commanded speed is k_p·e, so e ≈ rω/k_p."),
+    )  # fmt: skip
+    otherwise = f"Not quite ({fmt(value)} m). How large must e be for k_p·e to equal rω?"
+    return diagnose_number(value, right, praise, slips, otherwise, verify, RTOL)
 
 
 FEEDFORWARD_CHOICE = MultipleChoice(FEEDFORWARD_OPTIONS, _FF_FEEDBACK, right=1)  # "goes to zero"
