@@ -113,24 +113,36 @@ class OverlayDrawer:
 
     def label_positions(self, overlays: Sequence[Overlay]) -> dict[str, np.ndarray]:
         """Where each arrow's label goes: at its tip, unless an earlier label sits within
-        ``size / 15`` of it; then it is stacked above that one (world +y for a planar scene,
-        +z otherwise), so no two labels are drawn over each other (J·θ̇ and the measured v
+        ``size / 15`` of it (seen from above, a planar scene: or whose text it would run
+        into); then it is stacked above that one (world +y for a planar scene, +z
+        otherwise), so no two labels are drawn over each other (J·θ̇ and the measured v
         coincide by design)."""
         up = np.array([0.0, 1.0, 0.0]) if self.planar else np.array([0.0, 0.0, 1.0])
         step, near = self.size / 18, self.size / 15
-        placed: list[np.ndarray] = []
+        placed: list[tuple[np.ndarray, float]] = []  # (spot, text width in m)
         out: dict[str, np.ndarray] = {}
+
+        def clash(spot: np.ndarray, width: float) -> bool:
+            for p, w in placed:
+                if float(np.linalg.norm(spot - p)) < near:
+                    return True
+                # seen from above, a label runs right (+x) of its spot and one line down
+                if self.planar and abs(spot[1] - p[1]) < near:
+                    if spot[0] < p[0] + w and p[0] < spot[0] + width:
+                        return True
+            return False
+
         for overlay in overlays:
             if not isinstance(overlay, Arrow) or not overlay.label:
                 continue
             points = sanitize.arrow(overlay.origin, overlay.vector)
             if points is None:
                 continue
-            tip = np.asarray(points[0, 1], dtype=np.float64)
-            spot = tip.copy()
-            while any(float(np.linalg.norm(spot - p)) < near for p in placed):
+            spot = np.asarray(points[0, 1], dtype=np.float64).copy()
+            width = (len(overlay.label) + 1) * self.size / 36  # about half a line a letter
+            while clash(spot, width):
                 spot = spot + step * up
-            placed.append(spot)
+            placed.append((spot, width))
             out[node_name(overlay.name)] = spot.astype(np.float32)
         return out
 

@@ -26,7 +26,7 @@ from app.gui import LessonPanel
 from app.scene import SceneRenderer, robot_size
 from lessons.catalog import PathStep
 from lessons.framework import Lesson
-from lessons.framework.view import Image, View
+from lessons.framework.view import Ellipsoid, Image, Points, Polyline, View
 
 REMOVE_DELAY = 0.05  # s: about three browser frames between the last update and a removal
 SETTLE_TIME = 3.0  # s: the first view is refitted to the canvas size only this long
@@ -60,18 +60,43 @@ def planar_camera(lesson: Lesson) -> tuple[np.ndarray, np.ndarray]:
     """``(position, look_at)`` of a planar arm's first view: from above (+z) onto the
     xy-plane, the whole reach in view (the arm stays in view wherever it is moved), and any
     image the lesson lays beside the arm (a heat map)."""
-    robot = lesson.robot
-    size = robot_size(robot)
+    size = robot_size(lesson.robot)
+    lo, hi = planar_frame(lesson)
+    extent = float(np.max(hi - lo)) / 2.0
+    look_at = np.array([*(0.5 * (lo + hi)), 0.0])
+    look_at[:2] += np.array([0.2, 0.1]) * size  # a little off-centre
+    return look_at + extent * np.array([0.0, -0.2, 2.1]), look_at
+
+
+def planar_frame(lesson: Lesson) -> tuple[np.ndarray, np.ndarray]:
+    """``(lo, hi)`` (2,) each: the xy box of a planar arm's first view: the whole reach
+    around the base, any image (a heat map), every ellipsoid (its bounding box), line and
+    point set the view draws (manipulability's unit circle or sphere of joint rates left of
+    the arm, a force ellipse)."""
+    size = robot_size(lesson.robot)
     lo, hi = np.array([-size, -size]), np.array([size, size])
     for overlay in lesson.view().overlays:
         if isinstance(overlay, Image):
             half = 0.5 * np.asarray(overlay.size, dtype=float)
             lo = np.minimum(lo, np.asarray(overlay.center, dtype=float)[:2] - half)
             hi = np.maximum(hi, np.asarray(overlay.center, dtype=float)[:2] + half)
-    extent = float(np.max(hi - lo)) / 2.0
-    look_at = np.array([*(0.5 * (lo + hi)), 0.0])
-    look_at[:2] += np.array([0.2, 0.1]) * size  # a little off-centre
-    return look_at + extent * np.array([0.0, -0.2, 2.1]), look_at
+        elif isinstance(overlay, Ellipsoid):  # the unit sphere of joint rates, an ellipse
+            c, A = np.asarray(overlay.center, dtype=float), np.asarray(overlay.axes, dtype=float)
+            reach = np.abs(A[:2]).sum(axis=1) if A.shape == (3, 3) else np.zeros(2)
+            if np.isfinite(c).all() and np.isfinite(reach).all():
+                lo, hi = np.minimum(lo, c[:2] - reach), np.maximum(hi, c[:2] + reach)
+        elif isinstance(overlay, Polyline | Points):
+            xy = np.asarray(overlay.points, dtype=float).reshape(-1, 3)[:, :2]
+            xy = xy[np.isfinite(xy).all(axis=1)]
+            if len(xy):
+                lo, hi = np.minimum(lo, xy.min(axis=0)), np.maximum(hi, xy.max(axis=0))
+    return lo, hi
+
+
+def planar_zoom(lesson: Lesson) -> float:
+    """How much wider than the whole reach a planar first view is (1 or more)."""
+    lo, hi = planar_frame(lesson)
+    return max(1.0, float(np.max(hi - lo)) / (2.0 * robot_size(lesson.robot)))
 
 
 def camera_for(lesson: Lesson, camera: Any = None) -> tuple[np.ndarray, np.ndarray]:
@@ -125,6 +150,12 @@ class Renderer:
             self._built_at = time.monotonic()
             if set_camera and lesson.robot.planar:
                 position, look_at = planar_camera(lesson)
+                # a view wider than the reach: the gizmo, arrows and label spacing grow with
+                # it, so they keep the size on screen they have in a reach-wide view
+                zoom = planar_zoom(lesson)
+                self.scene.overlays.size *= zoom
+                if self.scene.target is not None:
+                    self.scene.target.resize(zoom * self.scene.target.scale)
                 client.camera.position = position
                 client.camera.look_at = look_at
             elif set_camera:

@@ -76,6 +76,12 @@ class TargetGizmo:
         if aux is not None and getattr(scene, "_owner_id", "") != "":
             aux.sync_cb = None
 
+    def resize(self, scale: float) -> None:
+        """A new size (m) for the gizmo: a first view wider than the arm's reach."""
+        if math.isfinite(scale) and scale > 0 and not math.isclose(scale, self.scale):
+            self.scale = scale
+            self.handle.scale = scale
+
     @classmethod
     def scale_for(cls, spec: TargetSpec, size: float) -> float:
         """The gizmo's size (m): the spec's, at least ``MIN_GIZMO`` of the robot's size."""

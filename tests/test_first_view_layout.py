@@ -27,7 +27,7 @@ from lesson_checks import make
 
 from app.framing import SPATIAL_DIRECTION, fit_camera, project, view_points
 from app.overlays import OverlayDrawer, node_name
-from app.renderer import planar_camera
+from app.renderer import planar_camera, planar_zoom
 from app.scene import TargetGizmo, robot_size
 from lessons import catalog
 from lessons.framework.view import Arrow
@@ -81,7 +81,8 @@ def first_view_labels(lesson_id: str, robot: str) -> list[tuple[str, tuple[float
     """(text, box) of every arrow label of the lesson's first view, in canvas px."""
     lesson, to_px = first_view(lesson_id, robot)
     view, model = lesson.view(), lesson.robot
-    drawer = OverlayDrawer(None, robot_size(model), model.planar)  # type: ignore[arg-type]
+    size = robot_size(model) * (planar_zoom(lesson) if model.planar else 1.0)  # as drawn
+    drawer = OverlayDrawer(None, size, model.planar)  # type: ignore[arg-type]
     at = drawer.label_positions(view.overlays)
     out = []
     for o in view.overlays:
@@ -99,27 +100,10 @@ def test_the_box_estimate_matches_what_chromium_drew() -> None:
     assert label_box("J·θ̇ (predicted)", np.zeros(2))[2] == pytest.approx(15 * CHAR_W + PAD)
 
 
-# Found by test_every_label_is_inside_the_canvas: manipulability's unit circle of joint
-# rates (and its v1, v2, θ̇ labels) lies left of the planar arm, outside the whole-reach
-# first view (app.renderer.planar_camera frames the reach and heat maps only).
-# And error-amplification's "v_min (δθ̇1, δθ̇2)" label runs past the canvas' right edge
-# (Chromium shows "v_min (δθ̇1").
-OFF_CANVAS = {
-    ("manipulability", "planar2"),
-    ("manipulability", "planar3"),
-    ("error-amplification", "planar2"),
-}
-
-
-@pytest.mark.parametrize(
-    ("lesson_id", "robot"),
-    [
-        pytest.param(*c, marks=pytest.mark.xfail(strict=True, reason="labels out of view"))
-        if c in OFF_CANVAS
-        else c
-        for c in CASES
-    ],
-)
+# It found manipulability's unit circle of joint rates with its v1, v2, θ̇ labels out of
+# the planar first view, and error-amplification's "v_min (δθ̇1, δθ̇2)" past the right
+# edge (Chromium showed "v_min (δθ̇1"): app.renderer.planar_frame frames them now.
+@pytest.mark.parametrize(("lesson_id", "robot"), CASES)
 def test_every_label_is_inside_the_canvas(lesson_id: str, robot: str) -> None:
     labels = first_view_labels(lesson_id, robot)
     outside = [
@@ -149,7 +133,10 @@ def test_the_gizmo_is_at_least_60_px_at_the_first_view(lesson_id: str, robot: st
     spec, T = lesson.target_spec(), lesson.target()
     if spec is None or T is None:
         pytest.skip(f"{lesson_id} draws no target gizmo")
-    scale = TargetGizmo.scale_for(spec, robot_size(lesson.robot))
+    size = robot_size(lesson.robot)
+    scale = TargetGizmo.scale_for(spec, size)
+    if lesson.robot.planar:  # the renderer grows it with a view wider than the reach
+        scale *= planar_zoom(lesson)
     px = to_px(np.vstack([T[:3, 3], T[:3, 3] + scale * T[:3, :3].T]))
     arrows = np.sort(np.linalg.norm(px[1:] - px[0], axis=1))
     assert arrows[1] >= 60, f"{lesson_id}/{robot}: gizmo arrows {arrows} px"
