@@ -1,5 +1,7 @@
-"""Shared test settings: a deterministic hypothesis profile, robot fixtures, and a private
-data directory (no test, and no server a test starts, writes into the user's real one)."""
+"""Shared test settings: a deterministic hypothesis profile, robot fixtures, a private
+data directory (no test, and no server a test starts, writes into the user's real one),
+and the browser tests' module-scoped ``server``, ``browser`` and ``page`` (one tutor
+subprocess, one Chromium, one page per module; helpers in ``browser_support``)."""
 
 from __future__ import annotations
 
@@ -53,6 +55,44 @@ settings.register_profile(
     print_blob=True, suppress_health_check=[HealthCheck.too_slow],
 )  # fmt: skip
 settings.load_profile("tutor")
+
+
+# -- the browser tests: one tutor, one Chromium and one page per module -----------------------
+
+
+@pytest.fixture(scope="module")
+def server():
+    """A tutor subprocess on a free 127.0.0.1 port for the module's browser tests; skips
+    without Chromium or Playwright (fails under CI)."""
+    from browser_support import require_browser, shots
+
+    require_browser()
+    proc, port = shots.start_server()
+    yield port
+    shots.stop_server(proc)
+
+
+@pytest.fixture(scope="module")
+def browser(server):
+    """One headless Chromium for the module (fresh profile in a temporary directory)."""
+    from browser_support import shots
+    from playwright.sync_api import sync_playwright
+
+    with sync_playwright() as p:
+        b = shots.launch(p)
+        yield b
+        b.close()
+
+
+@pytest.fixture(scope="module")
+def page(browser, server):
+    """One page shared by the module's tests, which switch lessons with the page's own
+    picker (opening a page costs seconds of rendering)."""
+    from browser_support import shots
+
+    p = shots.open_page(browser, server)
+    yield p
+    p.close()
 
 
 @pytest.fixture(scope="session")

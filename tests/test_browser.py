@@ -6,68 +6,20 @@ environment variable ``CI`` is set: then a missing browser fails the run.
 
 from __future__ import annotations
 
-import importlib.util
 import io
-import os
 import time
 from pathlib import Path
 
 import numpy as np
 import pytest
+from browser_support import require_browser, shots
 
 ROOT = Path(__file__).resolve().parents[1]
 pytestmark = [pytest.mark.browser, pytest.mark.timeout(240)]
+# server, browser, page: one of each for this module (tests/conftest.py)
 
-
-def _load_screenshots():
-    spec = importlib.util.spec_from_file_location(
-        "screenshots", ROOT / "scripts" / "screenshots.py"
-    )
-    assert spec is not None and spec.loader is not None
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
-
-
-shots = _load_screenshots()
-
-
-def _require_browser() -> None:
-    reason = None
-    if not Path(shots.CHROMIUM).exists():
-        reason = f"{shots.CHROMIUM} not found (apt-get install chromium)"
-    elif importlib.util.find_spec("playwright") is None:
-        reason = "playwright is not installed (pip install -e '.[test]')"
-    if reason is not None:
-        if os.environ.get("CI"):
-            pytest.fail(f"browser tests need a browser under CI: {reason}")
-        pytest.skip(reason)
-
-
-@pytest.fixture(scope="module")
-def server():
-    _require_browser()
-    proc, port = shots.start_server()
-    yield port
-    shots.stop_server(proc)
-
-
-@pytest.fixture(scope="module")
-def browser(server):
-    from playwright.sync_api import sync_playwright
-
-    with sync_playwright() as p:
-        b = shots.launch(p)
-        yield b
-        b.close()
-
-
-@pytest.fixture(scope="module")
-def page(browser, server):
-    """One page shared by the tests below (opening a page costs seconds of rendering)."""
-    p = shots.open_page(browser, server)
-    yield p
-    p.close()
+_require_browser = require_browser  # the name test_browser_view, _keys and test_security import
+__all__ = ["_require_browser", "shots"]
 
 
 def canvas_rgb(page) -> np.ndarray:

@@ -1,5 +1,6 @@
 """The activity lessons in a real browser: type a prediction with the keyboard, press its
-Check button, read the verdict. One server, browser and page for the whole module.
+Check button, read the verdict. One server, browser and page for the whole module (the
+fixtures of tests/conftest.py); the tests switch lessons with the page's own picker.
 
 Skipped (with the reason) without Chromium or Playwright, unless ``CI`` is set.
 """
@@ -10,26 +11,10 @@ import time
 from pathlib import Path
 
 import pytest
-from test_browser import _require_browser, shots
+from browser_support import retype, shots
 
 pytestmark = [pytest.mark.browser, pytest.mark.timeout(300)]
 SHOTS = Path("/tmp") / "jacobian-tutor-activities"
-
-
-@pytest.fixture(scope="module")
-def page():
-    """One tutor, one Chromium, one page for every test below."""
-    _require_browser()
-    from playwright.sync_api import sync_playwright
-
-    proc, port = shots.start_server()
-    try:
-        with sync_playwright() as p:
-            browser = shots.launch(p)
-            yield shots.open_page(browser, port)
-            browser.close()
-    finally:
-        shots.stop_server(proc)
 
 
 def open_lesson(page, lesson_id: str) -> None:
@@ -49,8 +34,7 @@ def submit(page, label: str, text: str, expect: str, timeout: float = 30.0) -> s
     ).first
     button = field.locator("xpath=following::button[1]")  # the exercise's one Check
     field.click()
-    page.keyboard.press("Control+A")
-    page.keyboard.type(text)
+    retype(page, field, text)
     button.click()
     deadline = time.monotonic() + timeout
     while time.monotonic() < deadline:
@@ -71,7 +55,8 @@ def screenshot(page, name: str) -> Path:
 
 def test_minimum_norm_prediction_and_tries(page):
     """minimum-norm: a parallel-lengths guess is diagnosed (and the answer shown); the right
-    answer typed after that passes nothing; three typed null-space tries pass the activity."""
+    answer typed after that passes nothing; three typed null-space tries pass the activity;
+    stretched, the least-squares error |u_minᵀν| typed as arithmetic passes."""
     open_lesson(page, "minimum-norm")
     label = "predict ‖J⁺ν + 0.5·n‖"
     body = submit(page, label, "0.693", "You added the lengths")
@@ -82,12 +67,17 @@ def test_minimum_norm_prediction_and_tries(page):
         body = submit(page, "try joint rates", rates, f"{k + 1} of 3 tries" if k < 2 else
                       "none shorter than J⁺ν: it is the minimum-norm")  # fmt: skip
     assert "1 of 3 checks passed" in body
+    page.get_by_role("button", name="stretch the arm (singular)").click()  # before the check
+    label = "stretched: smallest ‖Jθ̇ − ν‖"
+    body = submit(page, label, "0.3*cos(0.4) + 0.1*sin(0.4)", "the part of ν along the arm")
+    assert "2 of 3 checks passed" in body and "smallest ‖Jθ̇ − ν‖ of any θ̇" in body
     assert screenshot(page, "minimum-norm").stat().st_size > 20_000
 
 
 def test_error_amplification_prediction(page):
     """error-amplification: "1 %" is diagnosed as no amplification and the measured worst
-    case and the plot against κ appear; κ·ε typed after that passes nothing."""
+    case and the plot against κ appear; κ·ε typed after that passes nothing; u_max chosen
+    as the harmful direction is diagnosed, and u_min chosen after it passes nothing."""
     open_lesson(page, "error-amplification")
     label = "predict the worst ‖δθ̇‖/‖θ̇‖"
     assert "worst case, ν ∥ u_max" not in page.inner_text("body")
@@ -95,6 +85,15 @@ def test_error_amplification_prediction(page):
     assert "worst case, ν ∥ u_max" in body and "relative joint-rate error vs κ" in body
     body = submit(page, label, "1.628/0.458", "The worst error is already shown")
     assert "0 of 2 checks passed" in body
+    page.get_by_role("combobox").last.click()
+    page.get_by_role("option", name="along u_max", exact=True).click()
+    page.get_by_role("button", name="Check the direction").click()
+    page.get_by_text("the gentlest direction").first.wait_for(timeout=30_000)
+    page.get_by_role("combobox").last.click()
+    page.get_by_role("option", name="along u_min", exact=True).click()
+    page.get_by_role("button", name="Check the direction").click()
+    page.get_by_text("already committed this prediction").first.wait_for(timeout=30_000)
+    assert "0 of 2 checks passed" in page.inner_text("body")
     assert screenshot(page, "error-amplification").stat().st_size > 20_000
 
 

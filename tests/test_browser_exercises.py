@@ -16,30 +16,11 @@ from typing import Any
 
 import numpy as np
 import pytest
-from test_browser import _require_browser, shots
+from browser_support import retype, shots
 
 pytestmark = [pytest.mark.browser, pytest.mark.timeout(600)]  # a loaded 2-core machine
 
 SHOTS = Path(os.environ.get("JT_SHOTS") or tempfile.mkdtemp(prefix="jt-exercise-shots-"))
-
-
-@pytest.fixture(scope="module")
-def server():
-    _require_browser()
-    proc, port = shots.start_server()
-    yield port
-    shots.stop_server(proc)
-
-
-@pytest.fixture(scope="module")
-def page(server):
-    from playwright.sync_api import sync_playwright
-
-    with sync_playwright() as p:
-        browser = shots.launch(p)
-        pg = shots.open_page(browser, server)
-        yield pg
-        browser.close()
 
 
 def open_lesson(page: Any, lesson_id: str, robot: str | None = None) -> None:
@@ -74,9 +55,7 @@ def type_into(page: Any, label: str, text: str) -> None:
             if attempt == 2:
                 raise
             page.wait_for_timeout(1000)
-    page.keyboard.press("Control+A")
-    page.keyboard.press("Backspace")
-    page.keyboard.type(text, delay=15)
+    retype(page, box, text)
 
 
 def press_check(page: Any, label: str) -> Any:

@@ -17,8 +17,8 @@ from typing import Any
 
 import numpy as np
 import pytest
+from browser_support import shots
 from lesson_checks import make
-from test_browser import _require_browser, shots
 from test_browser_exercises import open_lesson, type_into, verdict_below
 
 from lessons.analysis import analyze
@@ -27,25 +27,6 @@ from lessons.catalog import Registry
 pytestmark = [pytest.mark.browser, pytest.mark.timeout(600)]
 
 SHOTS = Path(os.environ.get("JT_SHOTS") or tempfile.mkdtemp(prefix="jt-predict-shots-"))
-
-
-@pytest.fixture(scope="module")
-def server():
-    _require_browser()
-    proc, port = shots.start_server()
-    yield port
-    shots.stop_server(proc)
-
-
-@pytest.fixture(scope="module")
-def page(server):
-    from playwright.sync_api import sync_playwright
-
-    with sync_playwright() as p:
-        browser = shots.launch(p)
-        pg = shots.open_page(browser, server)
-        yield pg
-        browser.close()
 
 
 def label(lesson_id: str, name: str) -> str:
