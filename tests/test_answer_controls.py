@@ -3,15 +3,13 @@ Check button, declared once for every lesson that asks a question."""
 
 from __future__ import annotations
 
-from collections.abc import Mapping
-
 import pytest
 
 from lessons.errors import InputError
-from lessons.framework import Lesson, Question, answer_controls
+from lessons.exercises.predict import Verdict
+from lessons.framework import Judgement, Lesson, Question, answer_controls
 from lessons.framework.controls import Button, Choice, Control, TextField
 from lessons.framework.inputs import control_value
-from lessons.types import Action, Setter
 
 
 def test_answer_controls_of_a_typed_answer_follow_the_naming_convention() -> None:
@@ -43,32 +41,48 @@ def test_answer_controls_take_other_names_and_group() -> None:
 
 def test_a_question_starts_on_its_first_option_and_shows_what_was_chosen() -> None:
     """A choice question starts on the placeholder; its control shows the stored answer."""
-    q = Question("zero", "which?", "Check", "predicted it", options=("(choose one)", "a", "b"))
+    q = Question(
+        "zero", "which?", "Check", "predicted it", options=("(choose one)", "a", "b"),
+        judge=lambda: (True, "yes"),
+    )  # fmt: skip
     assert q.answer == "(choose one)" and q.controls()[0].value == "(choose one)"
     q.setters()["predict_zero"]("b")
     assert q.answer == "b" and q.controls()[0].value == "b"
-    assert q.check_name() == ("predict_zero", "predicted it")
+    assert q.check_name() == ("predict_zero", "predicted it") and q.button == "check_zero"
+
+
+def test_a_question_needs_its_judge() -> None:
+    """The judge is given at construction, by keyword: a question without one is refused."""
+    with pytest.raises(TypeError, match="judge"):
+        Question("tau", "predict τ", "Check τ", "predicted τ")  # type: ignore[call-arg]
 
 
 class _Asker(Lesson):
-    """A toy lesson with one typed question, judged by its own action."""
+    """A toy lesson that only asks: one typed question (right when it reads "1, 2") and one
+    choice. It declares nothing but ``controls()``; the base does the rest."""
 
     def __init__(self) -> None:
         super().__init__()
-        self.tau = Question("tau", "predict τ", "Check τ", "predicted τ", placeholder="N·m")
         self.judged: list[str] = []
+        self.tau = Question(
+            "tau", "predict τ", "Check τ", "predicted τ", placeholder="N·m", judge=self._tau
+        )
+        self.pick = Question(
+            "pick", "which?", "Check it", "picked", options=("(choose one)", "a", "b"),
+            judge=lambda: (self.pick.answer == "a", f"you chose {self.pick.answer}"),
+        )  # fmt: skip
 
     def controls(self) -> tuple[Control, ...]:
-        return self.tau.controls()
+        return super().controls()
 
-    def setters(self) -> Mapping[str, Setter]:
-        return self.tau.setters()
-
-    def actions(self) -> Mapping[str, Action]:
-        return self.tau.actions(lambda: self.judged.append(self.tau.answer))
-
-    def check_names(self) -> tuple[tuple[str, str], ...]:
-        return (self.tau.check_name(),)
+    def _tau(self) -> Judgement:
+        self.judged.append(self.tau.answer)
+        if self.tau.answer == "later":
+            self.pass_check("predict_tau", False, "not now")
+            return None  # the judge said why: nothing is committed
+        if self.tau.answer == "x":
+            return Verdict("invalid", "could not read x")
+        return self.tau.answer == "1, 2", "τ is (1, 2)"
 
 
 def test_a_question_reaches_its_judge_through_the_lesson_contract() -> None:
@@ -78,8 +92,47 @@ def test_a_question_reaches_its_judge_through_the_lesson_contract() -> None:
     lesson.set_control("predict_tau", "1, 2")
     lesson.press("check_tau")
     assert lesson.judged == ["1, 2"]
+    assert lesson.passed["predict_tau"] and lesson.tau.revealed
     button = next(c for c in lesson.controls() if isinstance(c, Button))
     assert button.check in {name for name, _ in lesson.check_names()}
     with pytest.raises(InputError):
         lesson.set_control("predict_tau", 3)  # a text field takes text only
     assert lesson.tau.answer == "1, 2"
+
+
+def test_the_base_declares_the_questions_in_order() -> None:
+    """Controls, setters, Check actions and checks of the questions, in declaration order."""
+    lesson = _Asker()
+    assert [c.name for c in lesson.controls()] == [
+        "predict_tau", "check_tau", "predict_pick", "check_pick"
+    ]  # fmt: skip
+    assert list(lesson.setters()) == ["predict_tau", "predict_pick"]
+    assert list(lesson.actions()) == ["check_tau", "check_pick"]
+    assert lesson.check_names() == (("predict_tau", "predicted τ"), ("predict_pick", "picked"))
+    assert lesson.questions() == (lesson.tau, lesson.pick)
+    assert {p.name for p in lesson.predictions()} == {"predict_tau", "predict_pick"}
+
+
+def test_only_a_readable_answer_is_committed() -> None:
+    """None from the judge commits nothing (its own reason stays), an invalid Verdict fails
+    without revealing, and a choice still on "(choose one)" reveals nothing whatever the
+    judge says; the first readable answer reveals, and a Check after it is refused before
+    the judge runs."""
+    lesson = _Asker()
+    lesson.set_control("predict_tau", "later")
+    lesson.press("check_tau")
+    assert lesson.feedback["predict_tau"] == "not now" and not lesson.tau.revealed
+    lesson.set_control("predict_tau", "x")
+    lesson.press("check_tau")
+    assert lesson.feedback["predict_tau"] == "could not read x" and not lesson.tau.revealed
+    lesson.set_control("predict_tau", "3, 4")
+    lesson.press("check_tau")
+    assert not lesson.passed["predict_tau"] and lesson.tau.revealed
+    lesson.set_control("predict_tau", "1, 2")
+    lesson.press("check_tau")  # revealed: refused, the judge does not run
+    assert lesson.judged == ["later", "x", "3, 4"] and not lesson.passed["predict_tau"]
+    lesson.press("check_pick")  # "(choose one)": the judge's (False, …) commits nothing
+    assert not lesson.pick.revealed and not lesson.passed["predict_pick"]
+    lesson.set_control("predict_pick", "a")
+    lesson.press("check_pick")
+    assert lesson.passed["predict_pick"] and lesson.feedback["predict_pick"] == "you chose a"

@@ -12,7 +12,7 @@ import pytest
 
 from lessons.catalog import create, lesson_class, lesson_ids
 from lessons.errors import InputError
-from lessons.framework import Button, Lesson, Panel, Slider, TextField, Toggle
+from lessons.framework import Button, Lesson, Panel, Question, Slider, TextField, Toggle
 
 CASES = [(i, r) for i in lesson_ids() for r in lesson_class(i).robots]
 APP = pathlib.Path(__file__).resolve().parents[1] / "app"
@@ -52,19 +52,46 @@ def test_undeclared_names_are_refused_before_any_handler_runs(lesson_id: str, ro
 
 
 def test_a_lesson_must_define_the_contract() -> None:
-    """Leaving out an abstract method is a TypeError at creation, naming it."""
+    """Leaving out the abstract method (controls: what the student sees and changes) is a
+    TypeError at creation, naming it; setters, actions and check_names default to the
+    lesson's questions' (none here)."""
 
     class Incomplete(Lesson):
         id = "incomplete"
 
-        def controls(self) -> tuple[Any, ...]:
-            return ()
+        def setters(self) -> dict[str, Any]:
+            return {}
 
-        def check_names(self) -> tuple[tuple[str, str], ...]:
-            return ()
-
-    with pytest.raises(TypeError, match="actions|setters"):
+    with pytest.raises(TypeError, match="controls"):
         Incomplete()  # type: ignore[abstract]
+
+    class Bare(Lesson):
+        id = "bare"
+
+        def controls(self) -> tuple[Any, ...]:
+            return super().controls()
+
+    bare = Bare()
+    assert (bare.controls(), bare.setters(), bare.actions(), bare.check_names()) == ((), {}, {}, ())
+
+
+@pytest.mark.parametrize(("lesson_id", "robot"), CASES)
+def test_every_question_is_declared_after_the_lessons_own(lesson_id: str, robot: str) -> None:
+    """Each Question a lesson holds has its answer control and Check button in controls(),
+    its setter, its action and its check, all after the lesson's own entries (a lesson that
+    overrides a method and leaves out ``super()``'s part fails here)."""
+    lesson = create(lesson_id, robot)
+    questions = lesson.questions()
+    held = tuple(v for v in vars(lesson).values() if isinstance(v, Question))
+    assert questions == held
+    n = len(questions)
+    if not n:
+        return
+    tail = [c for q in questions for c in q.controls()]
+    assert list(lesson.controls()[-2 * n :]) == tail, lesson_id
+    assert list(lesson.setters())[-n:] == [q.check for q in questions]
+    assert list(lesson.actions())[-n:] == [q.button for q in questions]
+    assert list(lesson.check_names()[-n:]) == [q.check_name() for q in questions]
 
 
 class Toy(Lesson):

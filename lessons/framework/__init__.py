@@ -1,7 +1,8 @@
 """The seam between lessons and the app (never viser).
 
 - :mod:`lessons.framework.base` — :class:`Lesson`, the base class every lesson extends (the
-  abstract contract: controls, setters, actions, check_names).
+  contract: controls, setters, actions, check_names; the questions' entries come from the
+  base).
 - :mod:`lessons.framework.controls` — the controls a lesson declares (sliders, toggles,
   choices, buttons, text fields; ``group=`` is a keyword) and its draggable target.
 - :mod:`lessons.framework.view` — the plain data a lesson returns (the :class:`View`: arms,
@@ -16,7 +17,7 @@
   (:class:`ReplayLesson`).
 - :mod:`lessons.framework.predict` — the state of a predict-then-verify exercise
   (:class:`Prediction`), and a question a lesson judges itself (:class:`Question`: its
-  answer control and Check button, :func:`answer_controls`).
+  answer control, Check button and judge, :func:`answer_controls`).
 
 The names a lesson author needs are importable from here; a lesson usually imports three
 short lines: the base and helpers from here, its controls from ``controls``, what it draws
@@ -53,7 +54,14 @@ from lessons.framework.panel import (
     pad33,
     standard_panel,
 )
-from lessons.framework.predict import HIDDEN, Prediction, Question, answer_controls, short
+from lessons.framework.predict import (
+    HIDDEN,
+    Judgement,
+    Prediction,
+    Question,
+    answer_controls,
+    short,
+)
 from lessons.framework.replay import ReplayLesson
 from lessons.framework.view import (
     ArmView,
@@ -86,6 +94,7 @@ __all__ = [
     "HIDDEN",
     "History",
     "Image",
+    "Judgement",
     "LENGTH_RANGE",
     "Lesson",
     "LinkLengthsLesson",

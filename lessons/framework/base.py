@@ -4,9 +4,12 @@ A lesson never draws. It declares its controls (:data:`Control`), takes inputs
 (:meth:`Lesson.set_control`, :meth:`Lesson.press`, :meth:`Lesson.set_joints`,
 :meth:`Lesson.set_target`, :meth:`Lesson.tick`) and returns a :class:`View`.
 
-The contract, small and explicit: every lesson defines the four abstract methods
-:meth:`Lesson.controls`, :meth:`Lesson.setters`, :meth:`Lesson.actions` and
-:meth:`Lesson.check_names`. ``setters()`` maps each value control's name to what it does with
+The contract, small and explicit: every lesson defines the abstract
+:meth:`Lesson.controls`; :meth:`Lesson.setters`, :meth:`Lesson.actions` and
+:meth:`Lesson.check_names` default to the entries of the :class:`Question` objects the
+lesson holds (:meth:`Lesson.questions`), which also close a lesson's own lists
+(``*super().controls()``).
+``setters()`` maps each value control's name to what it does with
 the validated value and ``actions()`` each button's name to what it does: the base's
 :meth:`Lesson.set_control` and :meth:`Lesson.press` validate against the declarations and
 dispatch (lessons do not override them). Everything else has a default: the overlays,
@@ -28,6 +31,7 @@ import abc
 import time
 from collections.abc import Callable, Mapping
 from dataclasses import replace
+from functools import partial
 from typing import Any, ClassVar, TypeVar, final
 
 import numpy as np
@@ -113,24 +117,48 @@ class Lesson(abc.ABC):
         self._hand_goal: tuple[Array, Array] | None = None  # (goal, the q it produced)
         self._record()
 
-    # -- the contract: every lesson defines these -----------------------------------------
+    # -- the contract: every lesson defines controls(); questions come from the base ------
     @abc.abstractmethod
     def controls(self) -> tuple[Control, ...]:
-        """The lesson's own controls (joint sliders and the target are the app's), each with
-        ``group=`` as a keyword when it has one."""
+        """The lesson's controls (joint sliders and the target are the app's), each with
+        ``group=`` as a keyword when it has one. A lesson returns its own, then
+        ``*super().controls()``: the answer control and Check button of each of its
+        :meth:`questions` (a lesson whose only controls are questions returns just that)."""
+        return tuple(c for q in self.questions() for c in q.controls())
 
-    @abc.abstractmethod
     def setters(self) -> Mapping[str, Setter]:
         """``{name: setter}`` for every declared slider, toggle, choice and text field: what
-        :meth:`set_control` does with the validated value."""
+        :meth:`set_control` does with the validated value. By default the answer setters of
+        the :meth:`questions`; a lesson with value controls of its own returns
+        ``{…its own…, **super().setters()}``."""
+        return {name: setter for q in self.questions() for name, setter in q.setters().items()}
 
-    @abc.abstractmethod
     def actions(self) -> Mapping[str, Action]:
-        """``{name: action}`` for every declared button: what :meth:`press` does."""
+        """``{name: action}`` for every declared button: what :meth:`press` does. By default
+        each question's Check button, which runs its judge and commits the verdict
+        (:meth:`judge_question`); a lesson with buttons of its own returns
+        ``{…its own…, **super().actions()}``."""
+        return {q.button: partial(self.judge_question, q) for q in self.questions()}
 
-    @abc.abstractmethod
     def check_names(self) -> tuple[tuple[str, str], ...]:
-        """``(name, label)`` of each exercise check, in order."""
+        """``(name, label)`` of each exercise check, in order. By default the
+        :meth:`questions`' checks; a lesson with checks of its own returns
+        ``(…its own…, *super().check_names())``."""
+        return tuple(q.check_name() for q in self.questions())
+
+    def questions(self) -> tuple[Question, ...]:
+        """The questions (:class:`Question`) the lesson asks: by default every one it holds
+        as an attribute, in the order they were set (in ``__init__``)."""
+        return tuple(v for v in vars(self).values() if isinstance(v, Question))
+
+    def judge_question(self, question: Question) -> None:
+        """Check ``question``: run its judge and commit what it returns
+        (:meth:`Question.judged`, :meth:`commit_prediction`); a judge that returns None has
+        already said why nothing counts. (The Check button of a revealed round never gets
+        here: :meth:`press` refuses it first.)"""
+        judged = question.judged()
+        if judged is not None:
+            self.commit_prediction(question.prediction, *judged)
 
     # -- declarations ---------------------------------------------------------------------
 
@@ -269,8 +297,8 @@ class Lesson(abc.ABC):
         """The lesson's predict-then-verify exercises: every :class:`Prediction` it holds as
         an attribute, and the :attr:`Question.prediction` of every :class:`Question`
         (:meth:`press` gates their Check buttons)."""
-        held = (v.prediction if isinstance(v, Question) else v for v in vars(self).values())
-        return tuple(p for p in held if isinstance(p, Prediction))
+        held = (v for v in vars(self).values() if isinstance(v, Prediction))
+        return (*held, *(q.prediction for q in self.questions()))
 
     def commit_prediction(
         self, prediction: Prediction, ok: bool, feedback: str, readable: bool = True

@@ -13,8 +13,11 @@ not. A question with one fixed answer (a choice) has no key and no new numbers: 
 
 :class:`Question` is the smaller form, for a question the lesson judges itself without new
 numbers: one answer control (a typed field or a choice) and the Check button that submits
-it (:func:`answer_controls`), declared once with the check it feeds; its reveal state is a
-:class:`Prediction` (:attr:`Question.prediction`), rounds keyed by ``key=``.
+it (:func:`answer_controls`), declared once with the check it feeds and its ``judge``; its
+reveal state is a :class:`Prediction` (:attr:`Question.prediction`), rounds keyed by
+``key=``. The lesson base collects the questions a lesson holds
+(:meth:`~lessons.framework.base.Lesson.questions`): their controls, setters, Check actions
+and checks come after the lesson's own, and the base commits what the judge returns.
 
 The rule is kept at the root: :meth:`lessons.framework.base.Lesson.press` refuses the Check
 button of a prediction whose round is revealed before the lesson's own code runs, for every
@@ -26,9 +29,11 @@ from __future__ import annotations
 
 from collections.abc import Callable, Hashable, Mapping
 from dataclasses import dataclass, field
+from typing import TypeAlias
 
 import numpy as np
 
+from lessons.exercises.choice import MultipleChoice
 from lessons.exercises.predict import Verdict
 from lessons.framework.controls import Button, Choice, Control, TextField
 from lessons.framework.formatting import fmt_vector
@@ -78,19 +83,31 @@ def answer_controls(
     return control, button
 
 
+#: What a :attr:`Question.judge` returns: ``(ok, feedback)`` for a readable answer, a
+#: :class:`Verdict` (``"invalid"``: unreadable, nothing is revealed), or None when the judge
+#: has already failed the check with its reason (``Lesson.read_answer``) and nothing is
+#: committed.
+Judgement: TypeAlias = Verdict | tuple[bool, str] | None
+
+
 @dataclass
 class Question:
     """One question a lesson asks and judges itself, declared in one place: its answer
     control ``predict_<name>`` (a :class:`Choice` of ``options``, or a :class:`TextField`
-    showing ``placeholder``), its Check button ``check_<name>``, and the check
-    ``predict_<name>`` that button submits, listed as ``description``.
+    showing ``placeholder``), its Check button ``check_<name>``, the check
+    ``predict_<name>`` that button submits, listed as ``description``, and its ``judge``.
 
-    ``answer`` holds what the student typed or chose (the first option until then). The
-    lesson splices :meth:`controls`, :meth:`setters`, :meth:`actions` and
-    :meth:`check_name` into its own declarations, and judges :attr:`answer` in the action,
-    committing the verdict to :attr:`prediction` (``Lesson.commit_prediction``): ``key``
-    returns the lesson state that makes a round (None: one round), ``shown`` is the
-    feedback on a Check pressed once the round is revealed.
+    ``answer`` holds what the student typed or chose (the first option until then).
+    ``judge`` is a method of the lesson (``judge=self._check_tau``) that reads :attr:`answer`
+    and the lesson's state and returns a :data:`Judgement`, or, for a choice, the
+    :class:`~lessons.exercises.choice.MultipleChoice` that diagnoses the chosen option
+    (``judge=ZERO_CHOICE``; its options are the question's). The lesson base commits the
+    verdict to :attr:`prediction` (:meth:`judged`, ``Lesson.commit_prediction``).
+    ``key`` returns the lesson state that makes a round (None: one round), ``shown`` is the
+    feedback on a Check pressed once the round is revealed. A lesson declares none of this
+    again: ``Lesson.controls()``, ``setters()``, ``actions()`` and ``check_names()`` add
+    every question's :meth:`controls`, :meth:`setters`, :attr:`button` and
+    :meth:`check_name` after the lesson's own.
     """
 
     name: str
@@ -103,9 +120,14 @@ class Question:
     answer: str = ""
     key: Callable[[], Hashable] | None = field(default=None, compare=False, repr=False)
     shown: str = ANSWERED
+    judge: Callable[[], Judgement] | MultipleChoice = field(kw_only=True, compare=False, repr=False)
     prediction: Prediction = field(init=False, compare=False, repr=False)
 
     def __post_init__(self) -> None:
+        if isinstance(self.judge, MultipleChoice):
+            if self.options and self.options != self.judge.options:
+                raise ValueError(f"question {self.name!r}: options differ from its judge's")
+            self.options = self.judge.options
         if self.options and not self.answer:
             self.answer = self.options[0]
         self.prediction = Prediction(self.check, key=self.key, shown=self.shown)
@@ -126,6 +148,11 @@ class Question:
         """The check's name, also the answer control's."""
         return f"predict_{self.name}"
 
+    @property
+    def button(self) -> str:
+        """The Check button's name."""
+        return f"check_{self.name}"
+
     def controls(self) -> tuple[TextField | Choice, Button]:
         """The answer control (showing :attr:`answer`) and the Check button."""
         return answer_controls(
@@ -139,16 +166,25 @@ class Question:
         )
 
     def setters(self) -> Mapping[str, Setter]:
-        """The answer control's setter: it stores the answer (for :meth:`Lesson.setters`)."""
+        """The answer control's setter: it stores the answer."""
         return {self.check: self._set_answer}
 
-    def actions(self, judge: Action) -> Mapping[str, Action]:
-        """``judge`` on Check (for :meth:`Lesson.actions`)."""
-        return {f"check_{self.name}": judge}
-
     def check_name(self) -> tuple[str, str]:
-        """``(check, description)``, an entry of :meth:`Lesson.check_names`."""
+        """``(check, description)``, an entry of ``Lesson.check_names()``."""
         return self.check, self.description
+
+    def judged(self) -> tuple[bool, str, bool] | None:
+        """Run :attr:`judge`: ``(ok, feedback, readable)`` to commit, or None (nothing to
+        commit). A choice still on its first option (not :attr:`chosen`) is unreadable
+        whatever the judge says."""
+        judge = self.judge
+        verdict = judge.diagnose(self.answer) if isinstance(judge, MultipleChoice) else judge()
+        if verdict is None:
+            return None
+        if isinstance(verdict, Verdict):
+            return verdict.correct, verdict.message, verdict.status != "invalid" and self.chosen
+        ok, feedback = verdict
+        return ok, feedback, self.chosen
 
     def _set_answer(self, text: str) -> None:
         self.answer = str(text)

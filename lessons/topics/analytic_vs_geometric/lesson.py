@@ -25,13 +25,8 @@ from lessons.topics.analytic_vs_geometric.angles import (
     rate_map,
     rpy,
 )
-from lessons.topics.analytic_vs_geometric.predictions import (
-    LOCK_CHOICE,
-    LOCK_OPTIONS,
-    LOOP_CHOICE,
-    LOOP_OPTIONS,
-)
-from lessons.types import Action, Setter
+from lessons.topics.analytic_vs_geometric.predictions import LOCK_CHOICE, LOOP_CHOICE
+from lessons.types import Setter
 
 ORANGE, PURPLE = (0.95, 0.55, 0.1), (0.6, 0.3, 0.8)
 
@@ -67,11 +62,11 @@ Real angles have the **analytic Jacobian** J_a = ∂(r, p, y)/∂θ = E⁻¹J_ω
         self.joint_a, self.joint_b, self.delta = 1.0, 2.0, 10.0
         self.loop = Question(
             "loop", "∮ J_ω dθ round the loop is…", "Check the loop",
-            "predicted ∮ J_ω dθ round a closed loop", options=LOOP_OPTIONS,
+            "predicted ∮ J_ω dθ round a closed loop", judge=LOOP_CHOICE,
         )  # fmt: skip
         self.lock = Question(
             "lock", "J_a = E⁻¹J_ω blows up…", "Check",
-            "predicted where the analytic Jacobian blows up", options=LOCK_OPTIONS,
+            "predicted where the analytic Jacobian blows up", judge=LOCK_CHOICE,
         )  # fmt: skip
 
     # -- declarations ---------------------------------------------------------------------
@@ -82,8 +77,7 @@ Real angles have the **analytic Jacobian** J_a = ∂(r, p, y)/∂θ = E⁻¹J_ω
             Slider("joint_a", "joint a", 1.0, n, 1.0, self.joint_a, group="loop"),
             Slider("joint_b", "joint b", 1.0, n, 1.0, self.joint_b, group="loop"),
             Slider("delta", "loop size δ", 1.0, 30.0, 1.0, self.delta, "deg", group="loop"),
-            *self.loop.controls(),
-            *self.lock.controls(),
+            *super().controls(),
         )
 
     def setters(self) -> Mapping[str, Setter]:
@@ -92,25 +86,8 @@ Real angles have the **analytic Jacobian** J_a = ∂(r, p, y)/∂θ = E⁻¹J_ω
             "joint_a": self.assign("joint_a"),
             "joint_b": self.assign("joint_b"),
             "delta": self.assign("delta"),
-            **self.loop.setters(),
-            **self.lock.setters(),
+            **super().setters(),
         }
-
-    def actions(self) -> Mapping[str, Action]:
-        """The two Check buttons."""
-        return {**self.loop.actions(self._check_loop), **self.lock.actions(self._check_lock)}
-
-    def check_names(self) -> tuple[tuple[str, str], ...]:
-        """The two predictions."""
-        return self.loop.check_name(), self.lock.check_name()
-
-    def _check_loop(self) -> None:
-        ok, msg = LOOP_CHOICE.diagnose(self.loop.answer)
-        self.commit_prediction(self.loop.prediction, ok, msg, self.loop.chosen)
-
-    def _check_lock(self) -> None:
-        ok, msg = LOCK_CHOICE.diagnose(self.lock.answer)
-        self.commit_prediction(self.lock.prediction, ok, msg, self.lock.chosen)
 
     # -- the math -------------------------------------------------------------------------
     def joints(self) -> tuple[int, int]:

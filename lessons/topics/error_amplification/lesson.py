@@ -17,7 +17,7 @@ import numpy as np
 
 from lessons.analysis import ellipse_points
 from lessons.control import pinv_rates
-from lessons.framework import Lesson, Question, fmt
+from lessons.framework import Judgement, Lesson, Question, fmt
 from lessons.framework.controls import Button, Choice, Control, Slider
 from lessons.framework.view import Arrow, Message, Overlay, Plot, Points, Polyline, Readout, Series
 from lessons.topics.error_amplification.amplification import (
@@ -26,11 +26,7 @@ from lessons.topics.error_amplification.amplification import (
     sweep,
     worst_case,
 )
-from lessons.topics.error_amplification.predictions import (
-    DIRECTION_CHOICE,
-    DIRECTION_OPTIONS,
-    diagnose_error,
-)
+from lessons.topics.error_amplification.predictions import DIRECTION_CHOICE, diagnose_error
 from lessons.topics.typed_number import read_number
 from lessons.types import Action, Array, Setter
 
@@ -79,10 +75,11 @@ error no longer grows, because θ̇ itself is large there.
             placeholder="in % (ν along u_max)", key=self.settings,
             shown="The worst error is already shown for this posture and ε: move the arm or "
             "change ε, then predict again.",
+            judge=self._check_error,
         )  # fmt: skip
         self.harmful_direction = Question(
             "direction", "which δν hurts most?", "Check the direction",
-            "predicted the most harmful noise direction", options=DIRECTION_OPTIONS,
+            "predicted the most harmful noise direction", judge=DIRECTION_CHOICE,
         )  # fmt: skip
         reach = sum(self.robot.link_lengths)  # the inset sits below right, outside the reach
         self.joint_center = np.array([1.03 * reach, -0.89 * reach, 0.0])
@@ -97,8 +94,7 @@ error no longer grows, because θ̇ itself is large there.
             Slider("speed", "‖ν‖", 0.05, 0.5, 0.01, self.speed, "m/s", group="command"),
             Slider("noise", "noise ε", 0.1, 10.0, 0.1, self.noise_percent, "%", group="command"),
             Button("resample", "new noisy commands", group="command"),
-            *self.worst_error.controls(),
-            *self.harmful_direction.controls(),
+            *super().controls(),
         )
 
     def setters(self) -> Mapping[str, Setter]:
@@ -108,21 +104,15 @@ error no longer grows, because θ̇ itself is large there.
             "direction": self.assign("direction"),
             "speed": self.assign("speed"),
             "noise": self.assign("noise_percent"),
-            **self.worst_error.setters(),
-            **self.harmful_direction.setters(),
+            **super().setters(),
         }
 
     def actions(self) -> Mapping[str, Action]:
         """``resample``: a new seeded draw of the noise; the two Check buttons."""
         return {
             "resample": self._resample,
-            **self.worst_error.actions(self._check_error),
-            **self.harmful_direction.actions(self._check_direction),
+            **super().actions(),
         }
-
-    def check_names(self) -> tuple[tuple[str, str], ...]:
-        """The two predictions."""
-        return self.worst_error.check_name(), self.harmful_direction.check_name()
 
     def _resample(self) -> None:
         self.seed += 1
@@ -150,25 +140,18 @@ error no longer grows, because θ̇ itself is large there.
         return self.current_analysis().rank < 2
 
     # -- the predictions ------------------------------------------------------------------
-    def _check_error(self) -> None:
+    def _check_error(self) -> Judgement:
         if self.singular():
             self.pass_check("predict_error", False, "The arm is singular here (κ = ∞): bend "
                             "the elbow first.")  # fmt: skip
-            return
+            return None
         value = self.read_answer(
             "predict_error", lambda: read_number(self.worst_error.answer, "%"), ""
         )
         if value is None:
-            return
+            return None
         sigma = self.current_analysis().singular_values
-        ok, msg = diagnose_error(value, self.noise_percent, float(sigma[0]), float(sigma[-1]))
-        self.commit_prediction(self.worst_error.prediction, ok, msg)
-
-    def _check_direction(self) -> None:
-        ok, msg = DIRECTION_CHOICE.diagnose(self.harmful_direction.answer)
-        self.commit_prediction(
-            self.harmful_direction.prediction, ok, msg, self.harmful_direction.chosen
-        )
+        return diagnose_error(value, self.noise_percent, float(sigma[0]), float(sigma[-1]))
 
     # -- output ---------------------------------------------------------------------------
     def overlays(self) -> tuple[Overlay, ...]:

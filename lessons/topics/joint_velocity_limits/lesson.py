@@ -16,17 +16,13 @@ from collections.abc import Callable, Mapping
 import numpy as np
 
 from lessons.control import pinv_rates
-from lessons.framework import Lesson, Question, fmt
+from lessons.framework import Judgement, Lesson, Question, fmt
 from lessons.framework.controls import Control, Slider
 from lessons.framework.view import ArmView, Message, Overlay, Plot, Polyline, Readout, Series
 from lessons.topics.joint_velocity_limits.limits import METHODS, off_course, run, scale_factor
-from lessons.topics.joint_velocity_limits.predictions import (
-    COURSE_CHOICE,
-    COURSE_OPTIONS,
-    diagnose_scale,
-)
+from lessons.topics.joint_velocity_limits.predictions import COURSE_CHOICE, diagnose_scale
 from lessons.topics.typed_number import read_number
-from lessons.types import Action, Array, Setter
+from lessons.types import Array, Setter
 
 DURATION, DT = 1.5, 0.02  # s: each run, and its step
 COLORS = {"scale": (0.2, 0.45, 0.85), "clip": (0.85, 0.2, 0.2), "qp": (0.1, 0.6, 0.2)}
@@ -70,10 +66,11 @@ way, along the grey commanded line:
             placeholder="e.g. 0.5", key=self.settings,
             shown="s is already shown for these settings: change ν or a limit (or the "
             "posture) and predict again.",
+            judge=self._check_scale,
         )  # fmt: skip
         self.course = Question(
             "course", "which leaves the line?", "Check the method",
-            "predicted which method leaves the commanded line", options=COURSE_OPTIONS,
+            "predicted which method leaves the commanded line", judge=COURSE_CHOICE,
         )  # fmt: skip
         self._runs_key: tuple[float, ...] = ()
         self._runs: dict[str, tuple[Array, Array, Array]] = {}
@@ -97,8 +94,7 @@ way, along the grey commanded line:
                 )  # fmt: skip
                 for i in (1, 2, 3)
             ),
-            *self.scale.controls(),
-            *self.course.controls(),
+            *super().controls(),
         )
 
     def setters(self) -> Mapping[str, Setter]:
@@ -106,17 +102,8 @@ way, along the grey commanded line:
         names = ("angle", "speed", "limit1", "limit2", "limit3")
         return {
             **{name: self.assign(name) for name in names},
-            **self.scale.setters(),
-            **self.course.setters(),
+            **super().setters(),
         }
-
-    def actions(self) -> Mapping[str, Action]:
-        """The two Check buttons."""
-        return {**self.scale.actions(self._check_scale), **self.course.actions(self._check_course)}
-
-    def check_names(self) -> tuple[tuple[str, str], ...]:
-        """The two predictions."""
-        return self.scale.check_name(), self.course.check_name()
 
     # -- the math -------------------------------------------------------------------------
     def nu(self) -> Array:
@@ -144,16 +131,12 @@ way, along the grey commanded line:
         return self._runs
 
     # -- the predictions ------------------------------------------------------------------
-    def _check_scale(self) -> None:
+    def _check_scale(self) -> Judgement:
         value = self.read_answer("predict_scale", lambda: read_number(self.scale.answer), "")
         if value is None:
-            return
+            return None
         qdot = pinv_rates(self.robot.task_jacobian(self.q), self.nu())
-        self.commit_prediction(self.scale.prediction, *diagnose_scale(value, qdot, self.limits()))
-
-    def _check_course(self) -> None:
-        ok, msg = COURSE_CHOICE.diagnose(self.course.answer)
-        self.commit_prediction(self.course.prediction, ok, msg, self.course.chosen)
+        return diagnose_scale(value, qdot, self.limits())
 
     # -- output ---------------------------------------------------------------------------
     def arms(self) -> tuple[ArmView, ...]:

@@ -13,7 +13,7 @@ from collections.abc import Callable, Mapping
 
 import numpy as np
 
-from lessons.framework import Lesson, Question, fmt
+from lessons.framework import Judgement, Lesson, Question, fmt
 from lessons.framework.controls import Choice, Control
 from lessons.framework.view import Ellipsoid, Overlay, Readout
 from lessons.topics.manipulability_measures.measures import (
@@ -25,11 +25,10 @@ from lessons.topics.manipulability_measures.measures import (
 from lessons.topics.manipulability_measures.predictions import (
     SENTENCE,
     SENTENCE_CHOICE,
-    SENTENCE_OPTIONS,
     diagnose_mu1,
 )
 from lessons.topics.typed_number import read_number
-from lessons.types import Action, Setter
+from lessons.types import Setter
 
 SHOW = ("linear (J_v, m/s)", "angular (J_ω, rad/s)", "both")
 LINEAR_DRAW, ANGULAR_DRAW = 0.25, 0.1  # m drawn per m/s, per rad/s
@@ -69,10 +68,11 @@ Then judge the syllabus's sentence: {SENTENCE}
             "predicted μ1 of the linear ellipsoid", placeholder="a number ≥ 1",
             key=lambda: tuple(self.q.tolist()),
             shown="μ1 is already shown for this posture: move the arm and predict again.",
+            judge=self._check_mu1,
         )  # fmt: skip
         self.sentence = Question(
             "sentence", "the sentence is…", "Check",
-            "corrected the sentence about singular values", options=SENTENCE_OPTIONS,
+            "corrected the sentence about singular values", judge=SENTENCE_CHOICE,
         )  # fmt: skip
 
     # -- declarations ---------------------------------------------------------------------
@@ -80,40 +80,26 @@ Then judge the syllabus's sentence: {SENTENCE}
         """Which ellipsoid to show, and the two predictions."""
         return (
             Choice("show", "ellipsoid", SHOW, self.show, group="ellipsoids"),
-            *self.mu1.controls(),
-            *self.sentence.controls(),
+            *super().controls(),
         )
 
     def setters(self) -> Mapping[str, Setter]:
         """Stored; the Check buttons judge."""
         return {
             "show": self.assign("show"),
-            **self.mu1.setters(),
-            **self.sentence.setters(),
+            **super().setters(),
         }
 
-    def actions(self) -> Mapping[str, Action]:
-        """The two Check buttons."""
-        return {**self.mu1.actions(self._check_mu1), **self.sentence.actions(self._check_sentence)}
-
-    def check_names(self) -> tuple[tuple[str, str], ...]:
-        """The two predictions."""
-        return self.mu1.check_name(), self.sentence.check_name()
-
     # -- the predictions ------------------------------------------------------------------
-    def _check_mu1(self) -> None:
+    def _check_mu1(self) -> Judgement:
         s = measures(split(self.robot.jacobian(self.q))[0]).sigma
         if s[-1] < 1e-9:
             self.pass_check("predict_mu1", False, "J_v is singular here (μ1 = ∞): move off it.")
-            return
+            return None
         value = self.read_answer("predict_mu1", lambda: read_number(self.mu1.answer), "")
         if value is None:
-            return
-        self.commit_prediction(self.mu1.prediction, *diagnose_mu1(value, float(s[0]), float(s[-1])))
-
-    def _check_sentence(self) -> None:
-        ok, msg = SENTENCE_CHOICE.diagnose(self.sentence.answer)
-        self.commit_prediction(self.sentence.prediction, ok, msg, self.sentence.chosen)
+            return None
+        return diagnose_mu1(value, float(s[0]), float(s[-1]))
 
     # -- output ---------------------------------------------------------------------------
     def overlays(self) -> tuple[Overlay, ...]:

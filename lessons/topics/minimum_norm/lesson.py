@@ -17,7 +17,7 @@ import numpy as np
 
 from lessons.control import pinv_rates
 from lessons.expr import parse_vector
-from lessons.framework import Lesson, Question, fmt
+from lessons.framework import Judgement, Lesson, Question, fmt
 from lessons.framework.controls import Button, Choice, Control, Slider, TextField
 from lessons.framework.view import Arrow, Message, Overlay, Plot, Readout, Series
 from lessons.topics.minimum_norm.least_squares import (
@@ -83,11 +83,13 @@ joint more than the tip's (x, y) needs, so infinitely many joint rates give the 
             "norm", f"predict ‖J⁺ν + {S_PREDICT:g}·n‖", "Check the norm",
             f"predicted ‖J⁺ν + {S_PREDICT:g}·n‖", placeholder="rad/s", key=self.settings,
             shown=f"‖J⁺ν + {S_PREDICT:g}·n‖ is {shown}",
+            judge=self._check_norm,
         )  # fmt: skip
         self.least_error = Question(
             "residual", "stretched: smallest ‖Jθ̇ − ν‖", "Check the error",
             "predicted the least-squares error when stretched", placeholder="m/s",
             key=self.settings, shown=f"The smallest error is {shown}",
+            judge=self._check_residual,
         )  # fmt: skip
 
     # -- declarations ---------------------------------------------------------------------
@@ -101,16 +103,14 @@ joint more than the tip's (x, y) needs, so infinitely many joint rates give the 
             Choice("try_mode", "your numbers are", TRY_MODES, self.try_mode, group="try"),
             TextField("try", "try joint rates", self.try_text, "e.g. 0.2, -0.1, 0.3", group="try"),
             Button("check_try", "Try these rates", group="try", check="tries"),
-            *self.shifted_norm.controls(),
-            *self.least_error.controls(),
+            *super().controls(),
         )
 
     def check_names(self) -> tuple[tuple[str, str], ...]:
         """The activity and the two predictions."""
         return (
             ("tries", "tried three null-space motions: none shorter than J⁺ν"),
-            self.shifted_norm.check_name(),
-            self.least_error.check_name(),
+            *super().check_names(),
         )
 
     # -- inputs ---------------------------------------------------------------------------
@@ -122,8 +122,7 @@ joint more than the tip's (x, y) needs, so infinitely many joint rates give the 
             "s": self.assign("s"),
             "try_mode": self.assign("try_mode"),
             "try": self.assign("try_text"),
-            **self.shifted_norm.setters(),
-            **self.least_error.setters(),
+            **super().setters(),
         }
 
     def actions(self) -> Mapping[str, Action]:
@@ -131,8 +130,7 @@ joint more than the tip's (x, y) needs, so infinitely many joint rates give the 
         return {
             "stretch": lambda: self.set_joints([self.q[0], 0.0, 0.0]),
             "check_try": self._try,
-            **self.shifted_norm.actions(self._check_norm),
-            **self.least_error.actions(self._check_residual),
+            **super().actions(),
         }
 
     def _set_nu(self, i: int, value: float) -> None:
@@ -197,17 +195,17 @@ joint more than the tip's (x, y) needs, so infinitely many joint rates give the 
             verdict += f" ({len(shown)} of 3 tries that hit ν and differ from J⁺ν so far.)"
         self.pass_check("tries", ok, verdict)
 
-    def _check_norm(self) -> None:
+    def _check_norm(self) -> Judgement:
         """The prediction ‖J⁺ν + s·n‖ for s = S_PREDICT (:func:`.predictions.diagnose_norm`)."""
         value = self.read_answer(
             "predict_norm", lambda: read_number(self.shifted_norm.answer, UNITS), ""
         )
         if value is None:
-            return
+            return None
         a = float(np.linalg.norm(pinv_rates(self.jacobian(), self.nu)))
-        self.commit_prediction(self.shifted_norm.prediction, *diagnose_norm(value, a, S_PREDICT))
+        return diagnose_norm(value, a, S_PREDICT)
 
-    def _check_residual(self) -> None:
+    def _check_residual(self) -> Judgement:
         """The prediction min ‖Jθ̇ − ν‖ at a singular posture (:func:`.diagnose_residual`)."""
         J = self.jacobian()
         a = self.current_analysis()
@@ -218,16 +216,16 @@ joint more than the tip's (x, y) needs, so infinitely many joint rates give the 
                 "Press 'stretch the arm' first: here J has full rank, every ν is reachable "
                 "and the smallest error is 0.",
             )
-            return
+            return None
         value = self.read_answer(
             "predict_residual", lambda: read_number(self.least_error.answer, UNITS), ""
         )
         if value is None:
-            return
+            return None
         u_lost = a.lost_directions[:, 0]  # (2,) along the arm
         lost = abs(float(u_lost @ self.nu))
         kept = float(np.linalg.norm(self.nu - (u_lost @ self.nu) * u_lost))
-        self.commit_prediction(self.least_error.prediction, *diagnose_residual(value, lost, kept))
+        return diagnose_residual(value, lost, kept)
 
     # -- output ---------------------------------------------------------------------------
     def overlays(self) -> tuple[Overlay, ...]:

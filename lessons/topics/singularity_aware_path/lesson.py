@@ -17,7 +17,7 @@ from typing import Any
 
 import numpy as np
 
-from lessons.framework import Question, ReplayLesson, as_transform, fmt
+from lessons.framework import Judgement, Question, ReplayLesson, as_transform, fmt
 from lessons.framework.controls import Control, Slider, TargetSpec
 from lessons.framework.view import (
     ArmView,
@@ -43,7 +43,7 @@ from lessons.topics.singularity_aware_path.path import (
 )
 from lessons.topics.singularity_aware_path.predictions import diagnose_peak, diagnose_speed
 from lessons.topics.typed_number import read_number
-from lessons.types import Action, Array, Setter
+from lessons.types import Array, Setter
 
 LENGTHS = (1.0, 1.0)  # m: equal links, so the folded arm reaches the base itself
 GREY, RED, GREEN = (0.45, 0.45, 0.45), (0.85, 0.2, 0.2), (0.1, 0.6, 0.2)
@@ -91,6 +91,7 @@ the needed rate grows without bound — "no matter how fast the joints move".
             key=lambda: (self.d, self.speed),
             shown="The needed rate is already shown for this d and v: change one and predict "
             "again.",
+            judge=self._check_peak,
         )  # fmt: skip
         self.safe_speed = Question(
             "speed", "at the base: fastest v within ω_max", "Check the speed",
@@ -98,6 +99,7 @@ the needed rate grows without bound — "no matter how fast the joints move".
             key=lambda: (self.d, self.limit),
             shown="The allowed speed is already shown for this d and ω_max: change one and "
             "predict again.",
+            judge=self._check_speed,
         )  # fmt: skip
         self._key: tuple[float, ...] = ()
         self._runs: tuple[Run, Run] | None = None
@@ -113,8 +115,7 @@ the needed rate grows without bound — "no matter how fast the joints move".
                 "limit", "joint speed limit ω_max", 0.5, 5.0, 0.1, self.limit, "rad/s", group="path"
             ),  # fmt: skip
             *self.replay_controls("time", "time"),
-            *self.peak_rate.controls(),
-            *self.safe_speed.controls(),
+            *super().controls(),
         )
 
     def setters(self) -> Mapping[str, Setter]:
@@ -124,20 +125,8 @@ the needed rate grows without bound — "no matter how fast the joints move".
             "speed": self.assign("speed", then=self.show),
             "limit": self.assign("limit", then=self.show),
             **self.replay_setters("time"),
-            **self.peak_rate.setters(),
-            **self.safe_speed.setters(),
+            **super().setters(),
         }
-
-    def actions(self) -> Mapping[str, Action]:
-        """The two Check buttons."""
-        return {
-            **self.peak_rate.actions(self._check_peak),
-            **self.safe_speed.actions(self._check_speed),
-        }
-
-    def check_names(self) -> tuple[tuple[str, str], ...]:
-        """The two predictions."""
-        return self.peak_rate.check_name(), self.safe_speed.check_name()
 
     def target_spec(self) -> TargetSpec:
         """The path's point nearest the base, dragged in the plane: it sets d."""
@@ -200,25 +189,22 @@ the needed rate grows without bound — "no matter how fast the joints move".
         self._record()
 
     # -- the predictions ------------------------------------------------------------------
-    def _check_peak(self) -> None:
+    def _check_peak(self) -> Judgement:
         value = self.read_answer(
             "predict_peak", lambda: read_number(self.peak_rate.answer, "rad/s"), ""
         )
         if value is None:
-            return
+            return None
         l1, l2 = self.robot.link_lengths[0], self.robot.link_lengths[1]
-        ok, msg = diagnose_peak(value, self.speed, self.d, l1, l2)
-        self.commit_prediction(self.peak_rate.prediction, ok, msg)
+        return diagnose_peak(value, self.speed, self.d, l1, l2)
 
-    def _check_speed(self) -> None:
+    def _check_speed(self) -> Judgement:
         value = self.read_answer(
             "predict_speed", lambda: read_number(self.safe_speed.answer, "m/s"), ""
         )
         if value is None:
-            return
-        self.commit_prediction(
-            self.safe_speed.prediction, *diagnose_speed(value, self.speed, self.d, self.limit)
-        )
+            return None
+        return diagnose_speed(value, self.speed, self.d, self.limit)
 
     # -- output ---------------------------------------------------------------------------
     def arms(self) -> tuple[ArmView, ...]:

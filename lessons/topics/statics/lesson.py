@@ -17,11 +17,11 @@ import numpy as np
 
 from lessons.analysis import ellipse_points
 from lessons.exercises.predict import vector_text
-from lessons.framework import Lesson, Question, fmt
+from lessons.framework import Judgement, Lesson, Question, fmt
 from lessons.framework.controls import Button, Control, Slider, Toggle
 from lessons.framework.view import Arrow, Message, Overlay, Polyline, Readout
 from lessons.topics.statics.duality import force_ellipse_axes, joint_torques, zero_torque_direction
-from lessons.topics.statics.predictions import ZERO_CHOICE, ZERO_OPTIONS, check_torques
+from lessons.topics.statics.predictions import ZERO_CHOICE, check_torques
 from lessons.types import Action, Array, Setter
 
 FORCE_DRAW = 0.03  # m drawn per N (the force arrow)
@@ -63,10 +63,11 @@ the tutor shows it. Then **stretch the arm**: which force direction needs no tor
             "predicted τ = Jᵀ F", placeholder="in N·m", key=self.settings,
             shown="τ is already shown for this posture and F: move the arm or change F, "
             "then predict again.",
+            judge=self._check_tau,
         )  # fmt: skip
         self.zero = Question(
             "zero", "stretched: which F needs no torque?", "Check the direction",
-            "predicted the force that needs no torque", options=ZERO_OPTIONS,
+            "predicted the force that needs no torque", judge=ZERO_CHOICE,
         )  # fmt: skip
 
     # -- declarations ---------------------------------------------------------------------
@@ -77,8 +78,7 @@ the tutor shows it. Then **stretch the arm**: which force direction needs no tor
             Slider("f_size", "‖F‖", 0.0, 20.0, 0.5, self.f_size, "N", group="F"),
             Button("stretch", "stretch the arm (singular)", group="F"),
             Toggle("ellipse", "force ellipse", self.show_ellipse, group="F"),
-            *self.tau.controls(),
-            *self.zero.controls(),
+            *super().controls(),
         )
 
     def setters(self) -> Mapping[str, Setter]:
@@ -87,21 +87,15 @@ the tutor shows it. Then **stretch the arm**: which force direction needs no tor
             "f_angle": self.assign("f_angle"),
             "f_size": self.assign("f_size"),
             "ellipse": self.assign("show_ellipse"),
-            **self.tau.setters(),
-            **self.zero.setters(),
+            **super().setters(),
         }
 
     def actions(self) -> Mapping[str, Action]:
         """Stretch, and the two Check buttons."""
         return {
             "stretch": lambda: self.set_joints([self.q[0], 0.0]),
-            **self.tau.actions(self._check_tau),
-            **self.zero.actions(self._check_zero),
+            **super().actions(),
         }
-
-    def check_names(self) -> tuple[tuple[str, str], ...]:
-        """The two predictions."""
-        return self.tau.check_name(), self.zero.check_name()
 
     # -- the math -------------------------------------------------------------------------
     def force(self) -> Array:
@@ -118,14 +112,8 @@ the tutor shows it. Then **stretch the arm**: which force direction needs no tor
         return (*self.q.tolist(), self.f_angle, self.f_size)
 
     # -- the predictions ------------------------------------------------------------------
-    def _check_tau(self) -> None:
-        verdict = check_torques(self.tau.answer, self.jacobian(), self.force())
-        readable = verdict.status != "invalid"
-        self.commit_prediction(self.tau.prediction, verdict.correct, verdict.message, readable)
-
-    def _check_zero(self) -> None:
-        ok, msg = ZERO_CHOICE.diagnose(self.zero.answer)
-        self.commit_prediction(self.zero.prediction, ok, msg, self.zero.chosen)
+    def _check_tau(self) -> Judgement:
+        return check_torques(self.tau.answer, self.jacobian(), self.force())
 
     # -- output ---------------------------------------------------------------------------
     def overlays(self) -> tuple[Overlay, ...]:

@@ -17,7 +17,7 @@ from typing import Any
 
 import numpy as np
 
-from lessons.framework import Question, ReplayLesson, as_transform, fmt
+from lessons.framework import Judgement, Question, ReplayLesson, as_transform, fmt
 from lessons.framework.controls import Control, Slider, TargetSpec
 from lessons.framework.view import (
     ArmView,
@@ -31,12 +31,11 @@ from lessons.framework.view import (
 )
 from lessons.topics.trajectory_tracking.predictions import (
     FEEDFORWARD_CHOICE,
-    FEEDFORWARD_OPTIONS,
     diagnose_lag,
 )
 from lessons.topics.trajectory_tracking.tracking import Circle, pose, run, solve_start, steady_lag
 from lessons.topics.typed_number import read_number
-from lessons.types import Action, Array, Setter
+from lessons.types import Array, Setter
 
 DT = 0.02  # s: simulation step
 GREEN, RED, GREY = (0.1, 0.6, 0.2), (0.85, 0.2, 0.2), (0.45, 0.45, 0.45)
@@ -82,10 +81,11 @@ period and k_p in the panel? And what does feedforward do to that lag?
             key=lambda: (self.radius, self.period, self.kp),
             shown="The lag is already shown for this r, period and k_p: change one and "
             "predict again.",
+            judge=self._check_lag,
         )  # fmt: skip
         self.ff = Question(
             "ff", "with feedforward the lag…", "Check",
-            "predicted what feedforward does to it", options=FEEDFORWARD_OPTIONS,
+            "predicted what feedforward does to it", judge=FEEDFORWARD_CHOICE,
         )  # fmt: skip
         self._key: tuple[float, ...] = ()
         self._runs: dict[bool, tuple[Array, Array, Array]] = {}
@@ -100,8 +100,7 @@ period and k_p in the panel? And what does feedforward do to that lag?
             Slider("kp", "k_p (position)", 0.5, 20.0, 0.1, self.kp, "1/s", group="Kp"),
             Slider("k_phi", "k_φ (orientation)", 0.5, 20.0, 0.1, self.k_phi, "1/s", group="Kp"),
             *self.replay_controls("phase", "time in the lap"),
-            *self.lag.controls(),
-            *self.ff.controls(),
+            *super().controls(),
         )
 
     def setters(self) -> Mapping[str, Setter]:
@@ -112,17 +111,8 @@ period and k_p in the panel? And what does feedforward do to that lag?
             "kp": self.assign("kp", then=self.show),
             "k_phi": self.assign("k_phi", then=self.show),
             **self.replay_setters("phase"),
-            **self.lag.setters(),
-            **self.ff.setters(),
+            **super().setters(),
         }
-
-    def actions(self) -> Mapping[str, Action]:
-        """The two Check buttons."""
-        return {**self.lag.actions(self._check_lag), **self.ff.actions(self._check_ff)}
-
-    def check_names(self) -> tuple[tuple[str, str], ...]:
-        """The two predictions."""
-        return self.lag.check_name(), self.ff.check_name()
 
     def target_spec(self) -> TargetSpec:
         """The circle's centre, dragged in the plane."""
@@ -185,19 +175,14 @@ period and k_p in the panel? And what does feedforward do to that lag?
     def _lag(self) -> float:
         return steady_lag(self.radius, 2 * math.pi / self.period, self.kp)
 
-    def _check_lag(self) -> None:
+    def _check_lag(self) -> Judgement:
         value = self.read_answer("predict_lag", lambda: read_number(self.lag.answer, "m"), "")
         if value is None:
-            return
+            return None
         errs = self.runs()[False][2]
         settled = float(np.linalg.norm(errs[-len(errs) // 4 :, :2], axis=1).mean())
         omega = 2 * math.pi / self.period
-        ok, msg = diagnose_lag(value, self.radius, omega, self.kp, settled)
-        self.commit_prediction(self.lag.prediction, ok, msg)
-
-    def _check_ff(self) -> None:
-        ok, msg = FEEDFORWARD_CHOICE.diagnose(self.ff.answer)
-        self.commit_prediction(self.ff.prediction, ok, msg, self.ff.chosen)
+        return diagnose_lag(value, self.radius, omega, self.kp, settled)
 
     # -- output ---------------------------------------------------------------------------
     def arms(self) -> tuple[ArmView, ...]:
