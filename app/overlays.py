@@ -102,6 +102,7 @@ class OverlayDrawer:
         self.planar = planar
         self.drawn: dict[str, _Drawn] = {}
         self._label_at: dict[str, np.ndarray] = {}
+        self._layer: dict[str, int] = {}
         self._sphere = _shared_sphere()
         self._draw_fns: dict[type, Callable[[str, Any], None]] = {
             Arrow: self.draw_arrow,
@@ -146,9 +147,31 @@ class OverlayDrawer:
             out[node_name(overlay.name)] = spot.astype(np.float32)
         return out
 
+    def arrow_layers(self, overlays: Sequence[Overlay]) -> dict[str, int]:
+        """How many earlier arrows each arrow lies on (same origin and vector within
+        ``size / 200``): an arrow on top of another is drawn thinner (half the radii per
+        layer) and, seen from above (a planar scene), lifted above it, so both colours show
+        (jacobian-2dof's green J·θ̇ and orange v coincide by design: one blended line)."""
+        tol = self.size / 200
+        seen: list[np.ndarray] = []
+        out: dict[str, int] = {}
+        for overlay in overlays:
+            if not isinstance(overlay, Arrow):
+                continue
+            points = sanitize.arrow(overlay.origin, overlay.vector)
+            if points is None:
+                continue
+            ends = np.asarray(points[0], dtype=np.float64).ravel()  # origin and tip (6,)
+            out[node_name(overlay.name)] = sum(
+                1 for e in seen if float(np.max(np.abs(e - ends))) < tol
+            )
+            seen.append(ends)
+        return out
+
     def draw(self, overlays: Sequence[Overlay]) -> None:
         """Make the client's overlays match ``overlays`` (add, update, hide, remove)."""
         self._label_at = self.label_positions(overlays)
+        self._layer = self.arrow_layers(overlays)
         seen: set[str] = set()
         for overlay in overlays:
             draw_fn = self._draw_fns.get(type(overlay))
@@ -179,19 +202,27 @@ class OverlayDrawer:
     def draw_arrow(self, path: str, arrow: Arrow) -> None:
         points = sanitize.arrow(arrow.origin, arrow.vector)
         color = _colors(sanitize.rgb8(arrow.color))
+        layer = self._layer.get(path, 0)
         drawn = self.drawn.get(path)
+        if drawn is not None and drawn.sent.get("layer", 0) != layer:
+            self.remove(path)  # its radii are fixed when it is made: make it again
+            drawn = None
+        if points is not None and layer and self.planar:  # above the arrow it lies on
+            points = points + np.float32(layer * self.size / 60) * np.array([0, 0, 1], np.float32)
         if drawn is None:
             if points is None:
                 return
+            thin = 0.5**layer
             handle = self.scene.add_arrows(
                 path,
                 points,
                 color,
-                shaft_radius=self.size / 120,
-                head_radius=self.size / 45,
+                shaft_radius=thin * self.size / 120,
+                head_radius=thin * self.size / 45,
                 head_length=self.size / 16,
             )
-            drawn = self.drawn[path] = _Drawn(Arrow, handle, {"points": points, "colors": color})
+            sent = {"points": points, "colors": color, "layer": layer}
+            drawn = self.drawn[path] = _Drawn(Arrow, handle, sent)
         elif points is not None:
             self._update(drawn, points=points, colors=color)
         drawn.handle.visible = points is not None

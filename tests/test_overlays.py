@@ -10,7 +10,7 @@ import pytest
 from test_renderer import FakeClient, kinds
 
 from app import sanitize
-from app.overlays import OverlayDrawer
+from app.overlays import OverlayDrawer, node_name
 from lessons.framework.view import Points, Polyline
 
 LINE = np.array([[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [1.0, 1.0, 0.0]])
@@ -92,3 +92,25 @@ def test_pose_worked_example_and_junk():
     T[1, 1] = math.nan
     assert sanitize.pose(T) is None and sanitize.pose(np.eye(3)) is None
     assert sanitize.pose(None) is None
+
+
+def test_an_arrow_on_another_is_drawn_thinner_and_above_it(client):
+    """jacobian-2dof draws J·θ̇ (green) and the measured v (orange) on the same segment:
+    the second is half as thick and lifted above the first, so both colours show; apart
+    again, it is drawn as usual."""
+    from lessons.framework.view import Arrow
+
+    drawer = OverlayDrawer(client.scene, 1.8, planar=True)
+    tip, v = np.array([0.5, 1.0, 0.0]), np.array([-0.3, 0.2, 0.0])
+    green = Arrow("v_pred", tip, v, (0.1, 0.7, 0.2), "J·θ̇")
+    orange = Arrow("v_meas", tip, v + 1e-4, (1.0, 0.55, 0.0), "v")
+    drawer.draw([green, orange])
+    a, b = (drawer.drawn[node_name(n)].handle for n in ("v_pred", "v_meas"))
+    assert b.shaft_radius == pytest.approx(a.shaft_radius / 2)
+    assert b.head_radius == pytest.approx(a.head_radius / 2)
+    lift = np.asarray(b.points)[0, :, 2] - np.asarray(a.points)[0, :, 2]
+    assert np.all(lift > 1.0 * a.shaft_radius), lift  # above the lower arrow's shaft
+    drawer.draw([green, Arrow("v_meas", tip, 2 * v, (1.0, 0.55, 0.0), "v")])
+    b = drawer.drawn[node_name("v_meas")].handle
+    assert b.shaft_radius == pytest.approx(a.shaft_radius)
+    assert np.allclose(np.asarray(b.points)[0, :, 2], 0.0)
