@@ -197,11 +197,14 @@ class Session:
             return None
         renderer.pace(float(getattr(self.scheduler, "load", 0.0)))
         if inputs or ticked or renderer.panel_stale(now):
-            # Readouts and plots only for the frames whose panel texts are sent.
-            full = renderer.wants_readouts(now)
-            view = lesson.view(readouts=full)
+            # Every view has its readouts: skipping them between panel updates
+            # (``lesson.view(readouts=False)``, ``wants_readouts``) made the panel's texts
+            # land just before a lesson switch's removal often enough that the browser
+            # applied both in one frame ("Tried to update non-existent component",
+            # tests/test_browser_view.py, 3 of 3 runs); see bench/RESULTS.md.
+            view = lesson.view()
             pending = self.pending_keys()
-            due = renderer.render(view, lesson.controls(), now, pending, readouts=full)
+            due = renderer.render(view, lesson.controls(), now, pending)
             self.progress.record(self.lesson_id, view)
         else:
             due = renderer.flush(now, self.pending_keys())

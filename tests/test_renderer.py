@@ -433,42 +433,37 @@ def test_overlay_colour_and_shape_changes_are_sent(client):
 
 
 @pytest.mark.parametrize(("load", "interval"), [(0.0, 0.1), (1.0, 0.25)])
-def test_readouts_are_computed_only_for_frames_whose_panel_is_sent(
-    client, shared, monkeypatch, load, interval
-):
-    """A drag frame between two panel updates draws the arm from a view without readouts
-    and plots (the lesson's own are not computed); when the panel is due the next step
-    computes them from the latest state. 10 Hz when the server keeps up, 4 Hz under load."""
-    session, scheduler = make_session(client, shared)
-    scheduler.load = load
-    lesson = session.lesson
-    lesson.kp = 0.0  # the arm stays where the slider puts it
+def test_a_view_without_readouts_leaves_the_panel_waiting(client, load, interval):
+    """``lesson.view(readouts=False)`` skips the lesson's readouts and plots; rendered, it
+    moves the arm and leaves the panel's texts as they were, stale until a full view when
+    due. The panel paces itself: 10 Hz when the server keeps up, 4 Hz under load."""
+    lesson = FixtureLesson("planar2")
+    lesson.kp = 0.0
     calls = []
     real = lesson.plots
-    monkeypatch.setattr(lesson, "plots", lambda: (calls.append(1), real())[1])
-    readouts = session.renderer.panel.gui_readouts
-    t = time.monotonic() + 10.0
-    session.joint(1, 0.5)
-    session.step(t)  # the panel was due: a full view, its texts sent
-    assert calls == [1]
+    lesson.plots = lambda: (calls.append(1), real())[1]  # type: ignore[method-assign]
+    renderer = Renderer(client, lesson, Sink())
+    renderer.pace(load)
+    readouts = renderer.panel.gui_readouts
+    t = 1000.0
+    lesson.set_joint(1, 0.5)
+    renderer.render(lesson.view(), lesson.controls(), t)
     shown = readouts.content
     client.take()
-    session.joint(1, 1.0)
-    due = session.step(t + 0.02)  # not due: the arm moves, the panel waits
-    assert calls == [1]
-    assert "SetOrientationMessage" in kinds(client.take())
-    assert readouts.content == shown
-    assert due == pytest.approx(t + interval)
-    assert session.step(t + interval / 2) == pytest.approx(t + interval)  # still waiting
-    assert calls == [1]
-    session.step(t + interval)  # due: readouts of q = (0, 1.0) now
-    assert calls == [1, 1]
-    assert readouts.content != shown
-    full = lesson.view()
-    assert readouts.content == readouts_markdown(full.readouts)
+    lesson.set_joint(1, 1.0)
+    assert not renderer.wants_readouts(t + 0.02)
+    calls.clear()
     partial = lesson.view(readouts=False)
-    assert partial.readouts == () and partial.plots == ()
-    assert partial.checks == full.checks and len(partial.overlays) == len(full.overlays)
+    assert calls == [] and partial.readouts == () and partial.plots == ()
+    due = renderer.render(partial, lesson.controls(), t + 0.02, readouts=False)
+    assert "SetOrientationMessage" in kinds(client.take())
+    assert readouts.content == shown and due == pytest.approx(t + interval)
+    assert renderer.panel_stale(t + interval) and not renderer.panel_stale(t + interval / 2)
+    full = lesson.view()
+    assert full.checks == partial.checks and len(full.overlays) == len(partial.overlays)
+    renderer.render(full, lesson.controls(), t + interval)
+    assert readouts.content == readouts_markdown(full.readouts) != shown
+    assert not renderer.panel_stale(t + 2 * interval)
 
 
 def test_a_burst_of_drags_wakes_once_and_applies_the_newest(client, shared):
