@@ -232,7 +232,8 @@ def test_the_arm_follows_the_plan_on_the_path_and_the_ghost_the_clipped_run() ->
     lesson.set_joints([0.0, -1.0])
     assert lesson.elbow == -1.0 and lesson.q[1] < 0
     lesson.reset()
-    assert lesson.elbow == 1.0 and lesson.t_show == 0.0
+    assert lesson.elbow == 1.0 and lesson.t_show == lesson.base_time() > 0.0
+    assert abs(planar2.fk(lesson.q, 1.0, 1.0)[0]) < 0.01  # shown passing the base
 
 
 def test_play_advances_and_loops() -> None:
@@ -240,7 +241,8 @@ def test_play_advances_and_loops() -> None:
     lesson = make("singularity-aware-path")
     assert not lesson.tick(0.1)
     lesson.set_control("play", True)
-    assert lesson.animating() and lesson.tick(0.5) and math.isclose(lesson.t_show, 0.5)
+    t0 = lesson.t_show
+    assert lesson.animating() and lesson.tick(0.5) and math.isclose(lesson.t_show, t0 + 0.5)
     lesson.tick(lesson.duration())
     assert 0.0 <= lesson.t_show < lesson.duration()
 
@@ -255,22 +257,27 @@ def test_the_clipped_readout_and_the_info_when_nothing_is_limited() -> None:
     assert any("never reach" in m.text for m in lesson.view().messages)
 
 
-def test_dragging_the_gizmo_moves_the_path() -> None:
-    """The gizmo sits on the path at (0, d); dragging it sets d (the slider's range and step,
-    x ignored) and reruns both arms; a malformed pose changes nothing."""
+def test_dragging_the_gizmo_moves_the_path_and_the_time() -> None:
+    """The gizmo sits on the planned hand; dragging it across the path sets d (the slider's
+    range and step), along it the time (the plan's hand nearest the gizmo's x); it pauses
+    Play; a malformed pose changes nothing."""
     lesson = make("singularity-aware-path")
-    assert lesson.target()[:3, 3] == pytest.approx([0.0, 0.15, 0.0])
-    q_before = lesson.q.copy()
+    hand = lambda: lesson.robot.fk(lesson.q)[:2, 3]  # noqa: E731
+    assert lesson.target()[:2, 3] == pytest.approx(hand(), abs=1e-9)
+    assert lesson.target()[:2, 3] == pytest.approx([0.0, 0.15], abs=0.01)  # at the base
+    lesson.set_control("play", True)
     T = np.eye(4)
-    T[:3, 3] = [0.4, 0.333, 0.0]
+    T[:3, 3] = [0.2, 0.333, 0.0]
     lesson.set_target(T)
-    assert lesson.d == 0.33 and lesson.target()[1, 3] == pytest.approx(0.33)
+    assert lesson.d == 0.33 and not lesson.playing
     assert next(c for c in lesson.controls() if c.name == "d").value == 0.33
     assert readout(lesson, "path").value == pytest.approx(0.33)
-    assert not np.allclose(lesson.q, q_before)  # the plan on the new path
-    T[1, 3] = -2.0
+    assert hand() == pytest.approx([0.2, 0.33], abs=0.01)  # the plan's hand at that x
+    assert lesson.target()[:2, 3] == pytest.approx(hand(), abs=1e-9)
+    assert 0.0 < lesson.time_percent() < 100.0
+    T[:3, 3] = [-5.0, -2.0, 0.0]
     lesson.set_target(T)
-    assert lesson.d == 0.05  # clamped to the slider's end
+    assert lesson.d == 0.05 and lesson.time_percent() == 0.0  # clamped: d and the start
     with pytest.raises(ValueError):
         lesson.set_target(np.full((4, 4), np.nan))
     assert lesson.d == 0.05

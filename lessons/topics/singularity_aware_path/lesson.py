@@ -49,7 +49,10 @@ LENGTHS = (1.0, 1.0)  # m: equal links, so the folded arm reaches the base itsel
 GREY, RED, GREEN = (0.45, 0.45, 0.45), (0.85, 0.2, 0.2), (0.1, 0.6, 0.2)
 XS = np.linspace(-X_HALF, X_HALF, 481)  # the path's samples for the plots
 D_MIN, D_MAX = 0.05, 0.8  # m: how close to the base the path may pass
-DRAG_HINT = "Drag the path (the gizmo on it) toward the base or away: it sets d."
+DRAG_HINT = (
+    "Drag the hand: along the path it moves the time, across it it sets d (how close to "
+    "the base the path passes)."
+)
 
 
 class SingularityAwarePath(ReplayLesson):
@@ -67,7 +70,7 @@ passing the base at distance **d**, at speed **v**; each joint can turn at most 
 The links are equal (1 m each), so near the base the arm is almost folded: det J → 0, and
 the hand's motion there points along the links — the direction a folded arm cannot make.
 
-Two arms run it (Play, or move the time):
+Two arms run it (Play, or move the time; it opens as the planned hand passes the base):
 - **constant speed, joints clipped** (red ghost): resolved-rate control θ̇ = J⁺(v + Kp·e),
   each joint clipped at ω_max. Near the base the joints run out of speed: the hand falls
   behind the black dot (where it should be) and off the line.
@@ -103,6 +106,7 @@ the needed rate grows without bound — "no matter how fast the joints move".
         )  # fmt: skip
         self._key: tuple[float, ...] = ()
         self._runs: tuple[Run, Run] | None = None
+        self.t_show = self.base_time()
         self.show()
 
     # -- declarations ---------------------------------------------------------------------
@@ -129,21 +133,27 @@ the needed rate grows without bound — "no matter how fast the joints move".
         }
 
     def target_spec(self) -> TargetSpec:
-        """The path's point nearest the base, dragged in the plane: it sets d."""
+        """The planned hand, dragged in the plane: along the path (the time) and across it
+        (d)."""
         return TargetSpec(planar=True, rotations=False, hint=DRAG_HINT)
 
     def target(self) -> Array:
-        """The gizmo on the path, straight in front of the base: (0, d)."""
+        """The gizmo on the planned hand at the shown time: (x(t), d)."""
+        plan = self.runs()[1]
         T = np.eye(4)
-        T[1, 3] = self.d
+        T[:2, 3] = plan.tips[self._index(plan)]
         return T
 
     # -- inputs ---------------------------------------------------------------------------
     def set_target(self, T_world_target: Any) -> None:
-        """Drag the path: its distance d from the base follows the gizmo's y (within the d
-        slider's range and step); x is ignored (the path stays centred on the base)."""
+        """Drag the hand: across the path its y sets d (within the d slider's range and
+        step); along it, the shown time becomes the moment the plan's hand is nearest the
+        gizmo's x. Dragging pauses Play."""
         T = as_transform("target", T_world_target, 3.0 * sum(self.robot.link_lengths))
         self.d = round(float(np.clip(T[1, 3], D_MIN, D_MAX)), 2)
+        plan = self.runs()[1]
+        self.t_show = float(np.argmin(np.abs(plan.tips[:, 0] - T[0, 3]))) * DT
+        self.playing = False
         self.show()
 
     def set_joints(self, q: Any) -> None:
@@ -153,8 +163,9 @@ the needed rate grows without bound — "no matter how fast the joints move".
         self.show()
 
     def reset(self) -> None:
-        """Elbow branch +, the runs from their start."""
-        self.t_show, self.elbow = 0.0, 1.0
+        """Elbow branch +, shown as the planned hand passes the base."""
+        self.elbow = 1.0
+        self.t_show = self.base_time()
         self.show()
 
     # -- the runs -------------------------------------------------------------------------
@@ -178,6 +189,11 @@ the needed rate grows without bound — "no matter how fast the joints move".
     def duration(self) -> float:
         """The longer run's length (s)."""
         return float(max(r.t[-1] for r in self.runs()))
+
+    def base_time(self) -> float:
+        """When the planned hand passes the base (x = 0): the moment the lesson opens on."""
+        plan = self.runs()[1]
+        return float(np.argmin(np.abs(plan.tips[:, 0]))) * DT
 
     def _index(self, run: Run) -> int:
         return int(min(round(self.t_show / DT), len(run.t) - 1))
