@@ -70,9 +70,9 @@ class JointSliders:
 
     STEP = {True: 1.0, False: 0.001}  # revolute: degrees; prismatic: metres
     SHOWN = {True: 1, False: 3}  # decimals of the value shown
-    # viser turns its camera on arrow keys outside text fields (the bar is not one)
+    # app/keys.py keeps the arrow keys on a slider from turning viser's camera
     KEYS = {
-        b: f"↑/↓ in the number box step {u} and keep the view (arrows on the bar turn it)"
+        b: f"arrow keys on the slider, or ↑/↓ in its number box, step {u}"
         for b, u in ((True, "1°"), (False, "1 mm"))
     }
 

@@ -18,6 +18,7 @@ from viser import _messages
 from app.arms import SharedRobots
 from app.classroom import ClassConfig, ClassSync
 from app.guard import Drag, Guard, restrict
+from app.keys import keep_slider_keys_off_the_camera
 from app.registry import Registry
 from app.scheduler import Scheduler
 from app.session import Session
@@ -136,6 +137,7 @@ class TutorServer:
     async def _connect(self, client: viser.ClientHandle) -> None:
         assert self.shared is not None
         restrict(client._websock_connection)
+        keep_slider_keys_off_the_camera(client)
         session = Session(
             client,
             self.registry,

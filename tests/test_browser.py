@@ -103,8 +103,7 @@ def test_a_longer_link_is_drawn_longer(page):
     """jacobian-2dof's l1 slider (keyboard: End = 1.5 m; then 1 typed into its number box)
     redraws the arm: more orange link pixels reaching further out, and back at 1.0 m the
     same picture of the shared meshes as before (tests/test_arm_geometry.py checks the
-    numbers on the wire). The way back is typed, not arrowed: viser's client also turns the
-    camera on arrow keys pressed on a slider."""
+    numbers on the wire). The way back is typed (one Enter, not five arrow presses)."""
     lengths = [
         s for s in page.get_by_role("slider").all() if s.get_attribute("aria-valuemax") == "1.5"
     ]

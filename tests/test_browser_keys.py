@@ -1,13 +1,9 @@
-"""Arrow keys on a joint slider, in Chromium: one press moves the joint by one step (1°).
-
-viser 1.1.1 turns its 3-D camera on the arrow keys (and W/A/S/D/Q/E) wherever they are
-pressed, except in a text-entry element (``client/src/CameraControls.tsx``: the key
-listener sits on ``document`` and skips only INPUT/TEXTAREA/SELECT/contentEditable
-targets, ``utils/isFormElement.ts``). The slider's bar is a ``div role="slider"``, so its
-arrow presses also turn the view; the number box beside it is an INPUT, where ↑/↓ step
-the joint and the view stays. viser offers no option to switch the keyboard camera off (no
-server message sets the camera controls' ``enabled``; only pointer gestures take a camera
-lock). The tests pin both facts down: the number box keeps the view, the bar steps 1°.
+"""Arrow keys on a joint slider, in Chromium: one press moves the joint by one step (1°),
+and the 3-D camera stays. viser 1.1.1 turns its camera on the arrow keys (and W/A/S/D/Q/E)
+wherever they are pressed, except in a text-entry element (``client/src/CameraControls.tsx``:
+the key listener sits on ``document`` and skips only INPUT/TEXTAREA/SELECT/contentEditable
+targets). The slider's bar is a ``div role="slider"``; app/keys.py stops its key events
+before they reach ``document``. The number box beside it is an INPUT, where ↑/↓ step too.
 """
 
 from __future__ import annotations
@@ -105,9 +101,9 @@ def test_up_arrow_in_the_number_box_steps_one_degree_and_keeps_the_view(page, tu
     assert np.allclose(after, camera, atol=1e-4), (camera, after)
 
 
-def test_right_arrow_on_the_slider_bar_steps_one_degree(page, tutor):
-    """The bar's step is 1° per press (viser also turns the view here: see the module
-    docstring; the camera movement is printed, not asserted)."""
+def test_right_arrow_on_the_slider_bar_steps_one_degree_and_keeps_the_view(page, tutor):
+    """The bar's step is 1° per press; holding → on it for a second leaves the camera where
+    it was (before app/keys.py it moved the camera 0.34 m)."""
     session = _session(tutor)
     thumb = page.get_by_role("slider").first
     camera = _still_camera(session)
@@ -115,6 +111,10 @@ def test_right_arrow_on_the_slider_bar_steps_one_degree(page, tutor):
     q0 = math.degrees(float(session.lesson.q[0]))
     q1 = _press_and_wait(page, session, "ArrowRight", q0)
     assert q1 - round(q0, 1) == pytest.approx(1.0, abs=1e-6), (q0, q1)
-    time.sleep(0.5)
-    moved = float(np.linalg.norm(_camera(session)[:3] - camera[:3]))
-    print(f"\nArrowRight on the slider bar moved viser's camera by {moved:.3f} m")
+    page.keyboard.down("ArrowRight")  # held: viser's camera moves while a key is down
+    time.sleep(1.0)
+    page.keyboard.up("ArrowRight")
+    time.sleep(0.5)  # a camera message from the key would have arrived
+    after = _camera(session)
+    assert np.allclose(after, camera, atol=1e-4), (camera, after)
+    assert page.evaluate("window.__jacobianTutorSliderKeys === true")
