@@ -5,7 +5,9 @@ and returns, never from lesson-specific code.
 
 from __future__ import annotations
 
+import contextlib
 import math
+import threading
 from collections.abc import Container, Sequence
 from typing import Any
 
@@ -119,6 +121,15 @@ class Picker:
         self.gui_robot.options = entry.robots
         self.gui_robot.value = robot
         self.gui_lesson.value = entry.label
+
+
+LIVE_REMOVE_DELAY = 2.0  # s: several of the slowest browser frames (software WebGL, dragging)
+
+
+def _remove_quietly(handle: Any) -> None:
+    """Remove a GUI element that may be gone already (the client left, the server stopped)."""
+    with contextlib.suppress(Exception):
+        handle.remove()
 
 
 class LessonPanel:
@@ -251,8 +262,16 @@ class LessonPanel:
             self.gui_text_folder,
             self.gui_messages,
             self.gui_joints_folder,
-            self.gui_live,
             self.gui_checks,
             self.gui_room,
         ):
             handle.remove()
+        # The live readouts and plots change every frame: their last updates may still wait
+        # for the end of the browser's current frame (200-500 ms in software WebGL while
+        # dragging), and viser's client applies a removal at once, so removing them now
+        # logs "Tried to update non-existent component". Hidden now, removed later.
+        live = self.gui_live
+        live.visible = False
+        timer = threading.Timer(LIVE_REMOVE_DELAY, _remove_quietly, (live,))
+        timer.daemon = True
+        timer.start()
