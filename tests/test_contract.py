@@ -106,12 +106,12 @@ class Toy(Lesson):
     def controls(self) -> tuple[Any, ...]:
         return (
             Slider("gain", "gain", 0.0, 2.0, 0.1, self.gain, group="G"),
-            Toggle("on", "on", self.on, group="G"),
+            Toggle("on", "on", self.on, group="G", store="on"),
             Button("go", "go"),
         )
 
     def setters(self) -> dict[str, Any]:
-        return {"gain": self.assign("gain", then=self._restart), "on": self.assign("on")}
+        return {"gain": self.assign("gain", then=self._restart), **super().setters()}
 
     def actions(self) -> dict[str, Any]:
         return {"go": self._go}
@@ -145,6 +145,24 @@ def test_dispatch_validates_then_calls_the_handler() -> None:
     assert toy.presses == 1 and toy.view().checks[0].passed
     with pytest.raises(AttributeError):
         toy.assign("no_such_attribute")
+
+
+def test_a_control_declared_with_store_is_stored_by_the_base() -> None:
+    """``store="on"``: the base's setters() keep the validated value in ``lesson.on``; a
+    store naming no attribute of the lesson is an AttributeError when setters are built."""
+    toy = Toy()
+    toy.set_control("on", True)
+    assert toy.on is True and toy.restarts == 0
+    with pytest.raises(InputError):
+        toy.set_control("on", "yes")
+    assert toy.on is True
+
+    class Misnamed(Toy):
+        def controls(self) -> tuple[Any, ...]:
+            return (Toggle("on", "on", self.on, store="of"),)
+
+    with pytest.raises(AttributeError, match="'of'"):
+        Misnamed().setters()
 
 
 def test_the_panel_hook_replaces_the_name_filter() -> None:

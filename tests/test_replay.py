@@ -31,7 +31,7 @@ class _Replay(ReplayLesson):
         return self.replay_controls("time", "time in the run")
 
     def setters(self) -> Mapping[str, Setter]:
-        return self.replay_setters("time")
+        return {**self.replay_setters("time"), **super().setters()}  # Play is stored
 
     def actions(self) -> Mapping[str, Action]:
         return {}

@@ -10,7 +10,8 @@ The contract, small and explicit: every lesson defines the abstract
 lesson holds (:meth:`Lesson.questions`), which also close a lesson's own lists
 (``*super().controls()``).
 ``setters()`` maps each value control's name to what it does with
-the validated value and ``actions()`` each button's name to what it does: the base's
+the validated value (a control declared with ``store="attr"`` is kept in ``self.attr`` by
+the base's) and ``actions()`` each button's name to what it does: the base's
 :meth:`Lesson.set_control` and :meth:`Lesson.press` validate against the declarations and
 dispatch (lessons do not override them). Everything else has a default: the overlays,
 readouts and plots a lesson adds, its :meth:`Lesson.panel` (the standard panel, overridable)
@@ -40,6 +41,7 @@ from numpy.typing import ArrayLike
 from lessons.analysis import Analysis, analyze
 from lessons.errors import InputError
 from lessons.exercises.predict import Verdict
+from lessons.framework.controls import ValueControl
 from lessons.framework.hand import follow_hand, hand_point, hand_pose, hand_reach, hand_spec
 from lessons.framework.history import History
 from lessons.framework.inputs import as_float, as_transform, control_value
@@ -128,10 +130,14 @@ class Lesson(abc.ABC):
 
     def setters(self) -> Mapping[str, Setter]:
         """``{name: setter}`` for every declared slider, toggle, choice and text field: what
-        :meth:`set_control` does with the validated value. By default the answer setters of
-        the :meth:`questions`; a lesson with value controls of its own returns
-        ``{…its own…, **super().setters()}``."""
-        return {name: setter for q in self.questions() for name, setter in q.setters().items()}
+        :meth:`set_control` does with the validated value. By default: each control declared
+        with ``store="attr"`` stores its value in ``self.attr`` (:meth:`assign`), and the
+        answer setters of the :meth:`questions`; a lesson with value controls that do more
+        returns ``{…its own…, **super().setters()}``."""
+        values = (c for c in self.controls() if isinstance(c, ValueControl))
+        stored = {c.name: self.assign(c.store) for c in values if c.store}
+        questions = (q.setters() for q in self.questions())
+        return {**stored, **{name: setter for s in questions for name, setter in s.items()}}
 
     def actions(self) -> Mapping[str, Action]:
         """``{name: action}`` for every declared button: what :meth:`press` does. By default

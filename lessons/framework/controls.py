@@ -3,8 +3,17 @@ the app turns each into a GUI element and sends its values back through
 :meth:`~lessons.framework.base.Lesson.set_control` and
 :meth:`~lessons.framework.base.Lesson.press`.
 
-House style: ``group=`` and ``hint=`` (and ``Button``'s ``check=``) are keywords; the classes
-make them keyword-only, so a positional group is a ``TypeError``.
+House style: ``group=`` and ``hint=`` (and ``Button``'s ``check=``, a value control's
+``store=``) are keywords; the classes make them keyword-only, so a positional group is a
+``TypeError``.
+
+A value control (slider, toggle, choice, text field) whose value is only kept declares the
+attribute it is kept in: ``Slider("noise", "noise ε", …, store="noise_percent")``. The base
+:meth:`~lessons.framework.base.Lesson.setters` then stores each validated value in
+``lesson.noise_percent`` (``Lesson.assign``); the lesson writes a setter of its own only for a
+control that does more (a control with ``store=`` has none). ``store`` is a string, the
+name of an attribute the lesson sets in ``__init__`` (a missing one is an ``AttributeError``
+when the setters are built).
 """
 
 from __future__ import annotations
@@ -25,7 +34,15 @@ class _Declared:
 
 
 @dataclass(frozen=True)
-class Slider(_Declared):
+class _Value(_Declared):
+    """What every value control adds: ``store`` (keyword), the lesson attribute its
+    validated value is kept in ("": the lesson's own setter handles it)."""
+
+    store: str = field(default="", kw_only=True)
+
+
+@dataclass(frozen=True)
+class Slider(_Value):
     """A number in ``[min, max]``; ``unit`` is shown next to it ("deg", "m", "1/s", …)."""
 
     min: float
@@ -36,14 +53,14 @@ class Slider(_Declared):
 
 
 @dataclass(frozen=True)
-class Toggle(_Declared):
+class Toggle(_Value):
     """An on/off switch."""
 
     value: bool
 
 
 @dataclass(frozen=True)
-class Choice(_Declared):
+class Choice(_Value):
     """One of several strings."""
 
     options: tuple[str, ...]
@@ -73,7 +90,7 @@ class LessonLink(Button):
 
 
 @dataclass(frozen=True)
-class TextField(_Declared):
+class TextField(_Value):
     """A line of text the student types (an answer); its value arrives as a string."""
 
     value: str = ""
@@ -81,6 +98,7 @@ class TextField(_Declared):
 
 
 Control = Slider | Toggle | Choice | Button | TextField
+ValueControl = Slider | Toggle | Choice | TextField  # the controls that carry a value
 
 
 @dataclass(frozen=True)

@@ -42,13 +42,13 @@ class ReplayLesson(Lesson):
     def replay_controls(self, slider: str, label: str, group: str = "run") -> tuple[Toggle, Slider]:
         """The **Play** toggle ``play`` and the time slider ``slider`` (0–100 %)."""
         return (
-            Toggle("play", "Play", self.playing, group=group),
+            Toggle("play", "Play", self.playing, group=group, store="playing"),
             Slider(slider, label, 0.0, 100.0, 1.0, self.time_percent(), "%", group=group),
         )
 
     def replay_setters(self, slider: str) -> Mapping[str, Setter]:
-        """The setters of :meth:`replay_controls` (for :meth:`Lesson.setters`)."""
-        return {"play": self.assign("playing"), slider: self._set_percent}
+        """The time slider's setter (for :meth:`Lesson.setters`; Play is stored)."""
+        return {slider: self._set_percent}
 
     def _set_percent(self, value: float) -> None:
         self.t_show = float(value) / 100.0 * self.duration()

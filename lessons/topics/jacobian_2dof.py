@@ -104,7 +104,14 @@ switch on **Play**.
             Slider("qdot1", "θ̇1", -r, r, 1.0, float(deg[0]), "deg/s", group=g),
             Slider("qdot2", "θ̇2", -r, r, 1.0, float(deg[1]), "deg/s", group=g),
             Toggle("play", "Play (move the arm at θ̇)", self.playing, group=g),
-            Choice("columns", "Column arrows", COLUMN_MODES, self.column_mode, group=g),
+            Choice(
+                "columns",
+                "Column arrows",
+                COLUMN_MODES,
+                self.column_mode,
+                group=g,
+                store="column_mode",
+            ),
             *(
                 TextField(f, f"J[{f[1]},{f[2]}] = {m}", self.answers[f], placeholder, group=y)
                 for f, m in zip(FIELDS, MEANING, strict=True)
@@ -123,9 +130,9 @@ switch on **Play**.
             "qdot1": lambda v: self._set_rate(0, v),
             "qdot2": lambda v: self._set_rate(1, v),
             "play": self.assign("playing", then=self._forget_step),
-            "columns": self.assign("column_mode"),
             **{f: partial(self._set_answer, f) for f in FIELDS},
             **self.prediction.setters(),
+            **super().setters(),
         }
 
     def actions(self) -> Mapping[str, Action]:

@@ -158,7 +158,7 @@ Jacobian is J_s with its two 3-row blocks swapped. Compare the two tables.
         """Space/body choice, the singular-posture button, and the two exercises."""
         question, options, _, _ = QUIZ[self.robot.name]
         return (
-            Choice("frame", "Jacobian", FRAMES, self.frame),
+            Choice("frame", "Jacobian", FRAMES, self.frame, store="frame"),
             Button("singular", "go to a singular posture"),
             *answer_controls(
                 "quiz", question, self.quiz_answer, "Check", options=options, field="quiz"
@@ -183,10 +183,10 @@ Jacobian is J_s with its two 3-row blocks swapped. Compare the two tables.
     def setters(self) -> Mapping[str, Setter]:
         """``frame``, ``quiz``, and ``rank_answer`` (checked by its Check button)."""
         return {
-            "frame": self.assign("frame"),
             "quiz": self.assign("quiz_answer"),
             "rank_answer": self.assign("rank_answer"),  # checked by its Check button
             **self.screw.setters(),
+            **super().setters(),
         }
 
     def actions(self) -> Mapping[str, Action]:

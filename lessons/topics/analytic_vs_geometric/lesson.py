@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import math
 import time
-from collections.abc import Callable, Mapping
+from collections.abc import Callable
 
 import numpy as np
 
@@ -26,7 +26,6 @@ from lessons.topics.analytic_vs_geometric.angles import (
     rpy,
 )
 from lessons.topics.analytic_vs_geometric.predictions import LOCK_CHOICE, LOOP_CHOICE
-from lessons.types import Setter
 
 ORANGE, PURPLE = (0.95, 0.55, 0.1), (0.6, 0.3, 0.8)
 
@@ -72,22 +71,15 @@ Real angles have the **analytic Jacobian** J_a = ∂(r, p, y)/∂θ = E⁻¹J_ω
     # -- declarations ---------------------------------------------------------------------
     def controls(self) -> tuple[Control, ...]:
         """The two joints and the loop size, and the two predictions."""
-        n = float(self.robot.nq)
+        n, g = float(self.robot.nq), "loop"
         return (
-            Slider("joint_a", "joint a", 1.0, n, 1.0, self.joint_a, group="loop"),
-            Slider("joint_b", "joint b", 1.0, n, 1.0, self.joint_b, group="loop"),
-            Slider("delta", "loop size δ", 1.0, 30.0, 1.0, self.delta, "deg", group="loop"),
+            Slider("joint_a", "joint a", 1.0, n, 1.0, self.joint_a, group=g, store="joint_a"),
+            Slider("joint_b", "joint b", 1.0, n, 1.0, self.joint_b, group=g, store="joint_b"),
+            Slider(
+                "delta", "loop size δ", 1.0, 30.0, 1.0, self.delta, "deg", group=g, store="delta"
+            ),
             *super().controls(),
         )
-
-    def setters(self) -> Mapping[str, Setter]:
-        """Stored; the Check buttons judge."""
-        return {
-            "joint_a": self.assign("joint_a"),
-            "joint_b": self.assign("joint_b"),
-            "delta": self.assign("delta"),
-            **super().setters(),
-        }
 
     # -- the math -------------------------------------------------------------------------
     def joints(self) -> tuple[int, int]:

@@ -28,7 +28,7 @@ from lessons.topics.error_amplification.amplification import (
 )
 from lessons.topics.error_amplification.predictions import DIRECTION_CHOICE, diagnose_error
 from lessons.topics.typed_number import read_number
-from lessons.types import Action, Array, Setter
+from lessons.types import Action, Array
 
 DIRECTIONS = ("along u_max (the strong direction)", "along u_min (the weak direction)")
 SAMPLES = 120
@@ -89,23 +89,24 @@ error no longer grows, because θ̇ itself is large there.
     # -- declarations ---------------------------------------------------------------------
     def controls(self) -> tuple[Control, ...]:
         """ν's direction and speed, the noise level, a new draw, and the two predictions."""
+        g = "command"
         return (
-            Choice("direction", "ν", DIRECTIONS, self.direction, group="command"),
-            Slider("speed", "‖ν‖", 0.05, 0.5, 0.01, self.speed, "m/s", group="command"),
-            Slider("noise", "noise ε", 0.1, 10.0, 0.1, self.noise_percent, "%", group="command"),
-            Button("resample", "new noisy commands", group="command"),
+            Choice("direction", "ν", DIRECTIONS, self.direction, group=g, store="direction"),
+            Slider("speed", "‖ν‖", 0.05, 0.5, 0.01, self.speed, "m/s", group=g, store="speed"),
+            Slider(
+                "noise",
+                "noise ε",
+                0.1,
+                10.0,
+                0.1,
+                self.noise_percent,
+                "%",
+                group=g,
+                store="noise_percent",
+            ),
+            Button("resample", "new noisy commands", group=g),
             *super().controls(),
         )
-
-    def setters(self) -> Mapping[str, Setter]:
-        """Command, noise and the typed or chosen predictions are stored (a prediction is
-        checked by its Check button)."""
-        return {
-            "direction": self.assign("direction"),
-            "speed": self.assign("speed"),
-            "noise": self.assign("noise_percent"),
-            **super().setters(),
-        }
 
     def actions(self) -> Mapping[str, Action]:
         """``resample``: a new seeded draw of the noise; the two Check buttons."""

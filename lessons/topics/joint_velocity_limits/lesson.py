@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import math
 import time
-from collections.abc import Callable, Mapping
+from collections.abc import Callable
 
 import numpy as np
 
@@ -22,7 +22,7 @@ from lessons.framework.view import ArmView, Message, Overlay, Plot, Polyline, Re
 from lessons.topics.joint_velocity_limits.limits import METHODS, off_course, run, scale_factor
 from lessons.topics.joint_velocity_limits.predictions import COURSE_CHOICE, diagnose_scale
 from lessons.topics.typed_number import read_number
-from lessons.types import Array, Setter
+from lessons.types import Array
 
 DURATION, DT = 1.5, 0.02  # s: each run, and its step
 COLORS = {"scale": (0.2, 0.45, 0.85), "clip": (0.85, 0.2, 0.2), "qp": (0.1, 0.6, 0.2)}
@@ -78,9 +78,20 @@ way, along the grey commanded line:
     # -- declarations ---------------------------------------------------------------------
     def controls(self) -> tuple[Control, ...]:
         """ν, the three limits, and the two predictions with their Check buttons."""
+        g = "ν"
         return (
-            Slider("angle", "ν direction", -180.0, 180.0, 1.0, self.angle, "deg", group="ν"),
-            Slider("speed", "‖ν‖", 0.05, 0.6, 0.01, self.speed, "m/s", group="ν"),
+            Slider(
+                "angle",
+                "ν direction",
+                -180.0,
+                180.0,
+                1.0,
+                self.angle,
+                "deg",
+                group=g,
+                store="angle",
+            ),
+            Slider("speed", "‖ν‖", 0.05, 0.6, 0.01, self.speed, "m/s", group=g, store="speed"),
             *(
                 Slider(
                     f"limit{i}",
@@ -91,19 +102,12 @@ way, along the grey commanded line:
                     getattr(self, f"limit{i}"),
                     "rad/s",
                     group="limits",
-                )  # fmt: skip
+                    store=f"limit{i}",
+                )
                 for i in (1, 2, 3)
             ),
             *super().controls(),
         )
-
-    def setters(self) -> Mapping[str, Setter]:
-        """Settings and answers are stored; the Check buttons judge."""
-        names = ("angle", "speed", "limit1", "limit2", "limit3")
-        return {
-            **{name: self.assign(name) for name in names},
-            **super().setters(),
-        }
 
     # -- the math -------------------------------------------------------------------------
     def nu(self) -> Array:

@@ -101,7 +101,12 @@ and κ depend on the length unit: compare the readouts with v in m/s and in mm/s
     # -- declarations ---------------------------------------------------------------------
     def controls(self) -> tuple[Control, ...]:
         """Probe φ (planar), part (spatial), the force toggle and the check buttons."""
-        force = Toggle("force", "force ellipsoid (dual, after your prediction)", self.show_force)
+        force = Toggle(
+            "force",
+            "force ellipsoid (dual, after your prediction)",
+            self.show_force,
+            store="show_force",
+        )
         kappa = Button("check_kappa", "Check κ", group="exercises", check="kappa")
         predict = self.force_prediction.controls(
             "longest half-axis of the force ellipsoid here",
@@ -111,7 +116,9 @@ and κ depend on the length unit: compare the readouts with v in m/s and in mm/s
         )
         if not self.robot.planar:
             return Choice("part", "ellipsoid of", PARTS, self.part), force, kappa, *predict
-        phi = Slider("phi", "probe θ̇ direction φ", 0.0, 360.0, 1.0, self.phi_deg, "deg")
+        phi = Slider(
+            "phi", "probe θ̇ direction φ", 0.0, 360.0, 1.0, self.phi_deg, "deg", store="phi_deg"
+        )
         return (
             phi,
             force,
@@ -132,10 +139,9 @@ and κ depend on the length unit: compare the readouts with v in m/s and in mm/s
     def setters(self) -> Mapping[str, Setter]:
         """``phi`` (deg, planar), ``part`` (spatial), ``force``."""
         return {
-            "phi": self.assign("phi_deg"),
             "part": self.assign("part", then=self._record_part),
-            "force": self.assign("show_force"),
             **self.force_prediction.setters(),
+            **super().setters(),
         }
 
     def actions(self) -> Mapping[str, Action]:

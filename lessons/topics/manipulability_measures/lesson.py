@@ -9,7 +9,7 @@ J_ω (its angular velocity), each with its own ellipsoid and its own three measu
 from __future__ import annotations
 
 import time
-from collections.abc import Callable, Mapping
+from collections.abc import Callable
 
 import numpy as np
 
@@ -28,7 +28,6 @@ from lessons.topics.manipulability_measures.predictions import (
     diagnose_mu1,
 )
 from lessons.topics.typed_number import read_number
-from lessons.types import Setter
 
 SHOW = ("linear (J_v, m/s)", "angular (J_ω, rad/s)", "both")
 LINEAR_DRAW, ANGULAR_DRAW = 0.25, 0.1  # m drawn per m/s, per rad/s
@@ -79,16 +78,9 @@ Then judge the syllabus's sentence: {SENTENCE}
     def controls(self) -> tuple[Control, ...]:
         """Which ellipsoid to show, and the two predictions."""
         return (
-            Choice("show", "ellipsoid", SHOW, self.show, group="ellipsoids"),
+            Choice("show", "ellipsoid", SHOW, self.show, group="ellipsoids", store="show"),
             *super().controls(),
         )
-
-    def setters(self) -> Mapping[str, Setter]:
-        """Stored; the Check buttons judge."""
-        return {
-            "show": self.assign("show"),
-            **super().setters(),
-        }
 
     # -- the predictions ------------------------------------------------------------------
     def _check_mu1(self) -> Judgement:

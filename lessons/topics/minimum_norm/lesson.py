@@ -95,14 +95,24 @@ joint more than the tip's (x, y) needs, so infinitely many joint rates give the 
     # -- declarations ---------------------------------------------------------------------
     def controls(self) -> tuple[Control, ...]:
         """ν, s, the try field, the stretch button and the two predictions."""
+        g, t = "command ν", "try"
         return (
-            Slider("vx", "ν_x", -0.5, 0.5, 0.01, float(self.nu[0]), "m/s", group="command ν"),
-            Slider("vy", "ν_y", -0.5, 0.5, 0.01, float(self.nu[1]), "m/s", group="command ν"),
-            Slider("s", "s: θ̇ = J⁺ν + s·n", -1.0, 1.0, 0.01, self.s, "rad/s", group="command ν"),
-            Button("stretch", "stretch the arm (singular)", group="command ν"),
-            Choice("try_mode", "your numbers are", TRY_MODES, self.try_mode, group="try"),
-            TextField("try", "try joint rates", self.try_text, "e.g. 0.2, -0.1, 0.3", group="try"),
-            Button("check_try", "Try these rates", group="try", check="tries"),
+            Slider("vx", "ν_x", -0.5, 0.5, 0.01, float(self.nu[0]), "m/s", group=g),
+            Slider("vy", "ν_y", -0.5, 0.5, 0.01, float(self.nu[1]), "m/s", group=g),
+            Slider("s", "s: θ̇ = J⁺ν + s·n", -1.0, 1.0, 0.01, self.s, "rad/s", group=g, store="s"),
+            Button("stretch", "stretch the arm (singular)", group=g),
+            Choice(
+                "try_mode", "your numbers are", TRY_MODES, self.try_mode, group=t, store="try_mode"
+            ),
+            TextField(
+                "try",
+                "try joint rates",
+                self.try_text,
+                "e.g. 0.2, -0.1, 0.3",
+                group=t,
+                store="try_text",
+            ),
+            Button("check_try", "Try these rates", group=t, check="tries"),
             *super().controls(),
         )
 
@@ -119,9 +129,6 @@ joint more than the tip's (x, y) needs, so infinitely many joint rates give the 
         return {
             "vx": lambda v: self._set_nu(0, v),
             "vy": lambda v: self._set_nu(1, v),
-            "s": self.assign("s"),
-            "try_mode": self.assign("try_mode"),
-            "try": self.assign("try_text"),
             **super().setters(),
         }
 

@@ -138,11 +138,19 @@ make; committing puts the arm in that pose, where the jog moves it along your n.
         g, e = "Null space", "Exercise"
         out: list[Control] = [
             Slider(
-                "jog", "Null-space jog (rate along n)", -1.0, 1.0, 0.01, self.jog, "rad/s", group=g
+                "jog",
+                "Null-space jog (rate along n)",
+                -1.0,
+                1.0,
+                0.01,
+                self.jog,
+                "rad/s",
+                group=g,
+                store="jog",
             ),
             Choice("objective", "Secondary objective", OBJECTIVES, self.objective, group=g),
-            Slider("gain", "Objective gain k", 0.0, 20.0, 0.1, self.gain, group=g),
-            Slider("kp", "Task gain Kp", 0.5, 20.0, 0.1, self.kp, "1/s", group=g),
+            Slider("gain", "Objective gain k", 0.0, 20.0, 0.1, self.gain, group=g, store="gain"),
+            Slider("kp", "Task gain Kp", 0.5, 20.0, 0.1, self.kp, "1/s", group=g, store="kp"),
         ]
         lim = (-2.4, 2.4) if self.robot.planar else (-0.8, 0.8)
         for i, axis in enumerate(self._obstacle_axes()):
@@ -151,7 +159,14 @@ make; committing puts the arm in that pose, where the jog moves it along your n.
             name, label = f"obstacle_{axis}", f"Obstacle {axis}"
             out.append(Slider(name, label, lo, hi, 0.01, value, "m", group="Obstacle"))
         out += [
-            Choice("why", "Why does the tip not move?", WHY, self.why_answer, group=e),
+            Choice(
+                "why",
+                "Why does the tip not move?",
+                WHY,
+                self.why_answer,
+                group=e,
+                store="why_answer",
+            ),
             Button("check_why", "Check the reason", group=e, check="why"),
             *self.null_prediction.controls(
                 f"a direction n with J n = 0, J = {self.null_case_text()}",
@@ -173,14 +188,11 @@ make; committing puts the arm in that pose, where the jog moves it along your n.
         axes = enumerate(self._obstacle_axes())
         obstacle = {f"obstacle_{a}": partial(self._move_obstacle, i) for i, a in axes}
         return {
-            "jog": self.assign("jog"),
             "objective": self._set_objective,
-            "gain": self.assign("gain"),
-            "kp": self.assign("kp"),
             **obstacle,
-            "why": self.assign("why_answer"),
             **self.null_prediction.setters(),
             **(self.still_prediction.setters() if self.still_prediction else {}),
+            **super().setters(),
         }
 
     def actions(self) -> Mapping[str, Action]:

@@ -125,9 +125,7 @@ the needed rate grows without bound — "no matter how fast the joints move".
     def setters(self) -> Mapping[str, Setter]:
         """The path and limit restart the runs; the answers are stored for their buttons."""
         return {
-            "d": self.assign("d", then=self.show),
-            "speed": self.assign("speed", then=self.show),
-            "limit": self.assign("limit", then=self.show),
+            **{name: self.assign(name, then=self.show) for name in ("d", "speed", "limit")},
             **self.replay_setters("time"),
             **super().setters(),
         }

@@ -133,7 +133,9 @@ around the arm are the workspace boundary: radius l1 + l2 (stretched) and |l1 �
         return (
             *self.length_sliders(),
             Choice("direction", "Tip direction", DIRECTIONS, self.direction, group=D),
-            Slider("speed", "Tip speed ‖v‖", 0.05, 0.5, 0.01, self.speed, "m/s", group=D),
+            Slider(
+                "speed", "Tip speed ‖v‖", 0.05, 0.5, 0.01, self.speed, "m/s", group=D, store="speed"
+            ),
             Toggle("drive", "Drive (θ̇ = J⁻¹ v)", self.driving, group=D),
             *self.det_prediction.controls(
                 det_question(self.det_prediction.round)[0],
@@ -169,11 +171,11 @@ around the arm are the workspace boundary: radius l1 + l2 (stretched) and |l1 �
         return {
             **self.length_setters(),
             "direction": self.assign("direction", then=self._clear),
-            "speed": self.assign("speed"),
             "drive": self._set_driving,
             **self.det_prediction.setters(),
             **self.rate_prediction.setters(),
             **{name: partial(self.lost_answers.__setitem__, name) for name in self.lost_answers},
+            **super().setters(),
         }
 
     def actions(self) -> Mapping[str, Action]:

@@ -22,7 +22,7 @@ from lessons.framework.controls import Button, Control, Slider, Toggle
 from lessons.framework.view import Arrow, Message, Overlay, Polyline, Readout
 from lessons.topics.statics.duality import force_ellipse_axes, joint_torques, zero_torque_direction
 from lessons.topics.statics.predictions import ZERO_CHOICE, check_torques
-from lessons.types import Action, Array, Setter
+from lessons.types import Action, Array
 
 FORCE_DRAW = 0.03  # m drawn per N (the force arrow)
 ELLIPSE_DRAW = 0.4  # m drawn per N of the force ellipse (forces from unit torques)
@@ -74,21 +74,22 @@ the tutor shows it. Then **stretch the arm**: which force direction needs no tor
     def controls(self) -> tuple[Control, ...]:
         """F, the stretch button, the ellipse toggle and the two predictions."""
         return (
-            Slider("f_angle", "F direction", -180.0, 180.0, 1.0, self.f_angle, "deg", group="F"),
-            Slider("f_size", "‖F‖", 0.0, 20.0, 0.5, self.f_size, "N", group="F"),
+            Slider(
+                "f_angle",
+                "F direction",
+                -180.0,
+                180.0,
+                1.0,
+                self.f_angle,
+                "deg",
+                group="F",
+                store="f_angle",
+            ),
+            Slider("f_size", "‖F‖", 0.0, 20.0, 0.5, self.f_size, "N", group="F", store="f_size"),
             Button("stretch", "stretch the arm (singular)", group="F"),
-            Toggle("ellipse", "force ellipse", self.show_ellipse, group="F"),
+            Toggle("ellipse", "force ellipse", self.show_ellipse, group="F", store="show_ellipse"),
             *super().controls(),
         )
-
-    def setters(self) -> Mapping[str, Setter]:
-        """Settings and answers are stored; the Check buttons judge."""
-        return {
-            "f_angle": self.assign("f_angle"),
-            "f_size": self.assign("f_size"),
-            "ellipse": self.assign("show_ellipse"),
-            **super().setters(),
-        }
 
     def actions(self) -> Mapping[str, Action]:
         """Stretch, and the two Check buttons."""

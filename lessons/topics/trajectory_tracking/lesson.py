@@ -105,11 +105,9 @@ period and k_p in the panel? And what does feedforward do to that lag?
 
     def setters(self) -> Mapping[str, Setter]:
         """Circle and gains restart the runs; the answers are stored for their buttons."""
+        runs = ("radius", "period", "kp", "k_phi")
         return {
-            "radius": self.assign("radius", then=self.show),
-            "period": self.assign("period", then=self.show),
-            "kp": self.assign("kp", then=self.show),
-            "k_phi": self.assign("k_phi", then=self.show),
+            **{name: self.assign(name, then=self.show) for name in runs},
             **self.replay_setters("phase"),
             **super().setters(),
         }

@@ -110,13 +110,29 @@ least 30 cm inside, ending within 1 cm. Too little λ is too fast; too much is t
     def controls(self) -> tuple[Control, ...]:
         g = "Control"
         out: list[Control] = [
-            Slider("kp", "Gain Kp", 0.5, 10.0, 0.1, self.kp, "1/s", group=g),
-            Slider("damping", "Damping λ", 0.0, 2.0, 0.001, self.damping, "m", group=g),
+            Slider("kp", "Gain Kp", 0.5, 10.0, 0.1, self.kp, "1/s", group=g, store="kp"),
             Slider(
-                "qdot_max", "Joint speed limit ‖θ̇‖", 0.5, 20.0, 0.1, self.qdot_max, "rad/s", group=g
+                "damping", "Damping λ", 0.0, 2.0, 0.001, self.damping, "m", group=g, store="damping"
             ),
-            Toggle("saturate", "Saturate: clip ‖θ̇‖ at the limit", self.saturate, group=g),
-            Toggle("run", "Run the controllers", self.running, group=g),
+            Slider(
+                "qdot_max",
+                "Joint speed limit ‖θ̇‖",
+                0.5,
+                20.0,
+                0.1,
+                self.qdot_max,
+                "rad/s",
+                group=g,
+                store="qdot_max",
+            ),
+            Toggle(
+                "saturate",
+                "Saturate: clip ‖θ̇‖ at the limit",
+                self.saturate,
+                group=g,
+                store="saturate",
+            ),
+            Toggle("run", "Run the controllers", self.running, group=g, store="running"),
         ]
         out += [
             Toggle(f"show_{m}", f"Show {m}", self.shown[m], group="Ghosts")
@@ -132,13 +148,9 @@ least 30 cm inside, ending within 1 cm. Too little λ is too fast; too much is t
 
     def setters(self) -> Mapping[str, Setter]:
         return {
-            "kp": self.assign("kp"),
-            "damping": self.assign("damping"),
-            "qdot_max": self.assign("qdot_max"),
-            "saturate": self.assign("saturate"),
-            "run": self.assign("running"),
             **{f"show_{m}": partial(self._show, m) for m in self.methods[1:]},
             **self.peak_prediction.setters(),
+            **super().setters(),
         }
 
     def actions(self) -> Mapping[str, Action]:
