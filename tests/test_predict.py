@@ -461,3 +461,20 @@ def test_screw_prediction_diagnoses(slip: str, words: str) -> None:
     commit(lesson, "screw_answer", vec(wrong[slip]), "check_screw")
     c = check(lesson, "screw")
     assert not c.passed and words in c.feedback, c.feedback
+
+
+def test_already_shown_says_what_starts_a_fresh_round() -> None:
+    """The revealed-round feedback names what is shown, the state of the round, and how to
+    leave it: "posture" is moving the arm, anything else is changing it."""
+    from lessons.framework.predict import already_shown
+
+    assert already_shown("τ", "posture", "F") == (
+        "τ is already shown for this posture and F: move the arm or change F, then predict again."
+    )
+    assert already_shown("μ1", "posture") == (
+        "μ1 is already shown for this posture: move the arm, then predict again."
+    )
+    assert already_shown("The lag", "r", "period", "k_p") == (
+        "The lag is already shown for this r, period and k_p: change r, period or k_p, then "
+        "predict again."
+    )

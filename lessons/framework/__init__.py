@@ -59,6 +59,7 @@ from lessons.framework.predict import (
     Judgement,
     Prediction,
     Question,
+    already_shown,
     answer_controls,
     short,
 )
@@ -116,6 +117,7 @@ __all__ = [
     "TextField",
     "Toggle",
     "View",
+    "already_shown",
     "answer_controls",
     "as_float",
     "as_transform",

@@ -17,7 +17,7 @@ import numpy as np
 
 from lessons.analysis import ellipse_points
 from lessons.control import pinv_rates
-from lessons.framework import Judgement, Lesson, Question, fmt
+from lessons.framework import Judgement, Lesson, Question, already_shown, fmt
 from lessons.framework.controls import Button, Choice, Control, Slider
 from lessons.framework.view import Arrow, Message, Overlay, Plot, Points, Polyline, Readout, Series
 from lessons.topics.error_amplification.amplification import (
@@ -73,8 +73,7 @@ error no longer grows, because θ̇ itself is large there.
             "error", "predict the worst ‖δθ̇‖/‖θ̇‖", "Check the error",
             "predicted the worst relative joint-rate error (κ·ε)",
             placeholder="in % (ν along u_max)", key=self.settings,
-            shown="The worst error is already shown for this posture and ε: move the arm or "
-            "change ε, then predict again.",
+            shown=already_shown("The worst error", "posture", "ε"),
             judge=self._check_error,
         )  # fmt: skip
         self.harmful_direction = Question(

@@ -16,7 +16,7 @@ from collections.abc import Callable
 import numpy as np
 
 from lessons.control import pinv_rates
-from lessons.framework import Judgement, Lesson, Question, fmt
+from lessons.framework import Judgement, Lesson, Question, already_shown, fmt
 from lessons.framework.controls import Control, Slider
 from lessons.framework.view import ArmView, Message, Overlay, Plot, Polyline, Readout, Series
 from lessons.topics.joint_velocity_limits.limits import METHODS, off_course, run, scale_factor
@@ -64,8 +64,7 @@ way, along the grey commanded line:
         self.scale = Question(
             "scale", "predict s (scale)", "Check s", "predicted the factor s of scaling",
             placeholder="e.g. 0.5", key=self.settings,
-            shown="s is already shown for these settings: change ν or a limit (or the "
-            "posture) and predict again.",
+            shown=already_shown("s", "posture", "ν", "the limits"),
             judge=self._check_scale,
         )  # fmt: skip
         self.course = Question(

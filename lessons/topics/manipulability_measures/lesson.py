@@ -13,7 +13,7 @@ from collections.abc import Callable
 
 import numpy as np
 
-from lessons.framework import Judgement, Lesson, Question, fmt
+from lessons.framework import Judgement, Lesson, Question, already_shown, fmt
 from lessons.framework.controls import Choice, Control
 from lessons.framework.view import Ellipsoid, Overlay, Readout
 from lessons.topics.manipulability_measures.measures import (
@@ -66,7 +66,7 @@ Then judge the syllabus's sentence: {SENTENCE}
             "mu1", "predict μ1 (linear)", "Check μ1",
             "predicted μ1 of the linear ellipsoid", placeholder="a number ≥ 1",
             key=lambda: tuple(self.q.tolist()),
-            shown="μ1 is already shown for this posture: move the arm and predict again.",
+            shown=already_shown("μ1", "posture"),
             judge=self._check_mu1,
         )  # fmt: skip
         self.sentence = Question(

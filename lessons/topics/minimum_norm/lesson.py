@@ -17,7 +17,7 @@ import numpy as np
 
 from lessons.control import pinv_rates
 from lessons.expr import parse_vector
-from lessons.framework import Judgement, Lesson, Question, fmt
+from lessons.framework import Judgement, Lesson, Question, already_shown, fmt
 from lessons.framework.controls import Button, Choice, Control, Slider, TextField
 from lessons.framework.view import Arrow, Message, Overlay, Plot, Readout, Series
 from lessons.topics.minimum_norm.least_squares import (
@@ -78,17 +78,16 @@ joint more than the tip's (x, y) needs, so infinitely many joint rates give the 
         self.tries: list[tuple[float, float, float, float]] = []  # ‖θ̇‖, ‖J⁺ν‖, err, best err
         self.last_try: Array | None = None  # (3,) θ̇ of the last try
         # A round of each prediction is a posture and ν: the answer depends on both.
-        shown = "already shown for this posture and ν: move the arm or change ν, then predict."
         self.shifted_norm = Question(
             "norm", f"predict ‖J⁺ν + {S_PREDICT:g}·n‖", "Check the norm",
             f"predicted ‖J⁺ν + {S_PREDICT:g}·n‖", placeholder="rad/s", key=self.settings,
-            shown=f"‖J⁺ν + {S_PREDICT:g}·n‖ is {shown}",
+            shown=already_shown(f"‖J⁺ν + {S_PREDICT:g}·n‖", "posture", "ν"),
             judge=self._check_norm,
         )  # fmt: skip
         self.least_error = Question(
             "residual", "stretched: smallest ‖Jθ̇ − ν‖", "Check the error",
             "predicted the least-squares error when stretched", placeholder="m/s",
-            key=self.settings, shown=f"The smallest error is {shown}",
+            key=self.settings, shown=already_shown("The smallest error", "posture", "ν"),
             judge=self._check_residual,
         )  # fmt: skip
 

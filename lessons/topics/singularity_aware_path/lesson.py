@@ -17,7 +17,7 @@ from typing import Any
 
 import numpy as np
 
-from lessons.framework import Judgement, Question, ReplayLesson, as_transform, fmt
+from lessons.framework import Judgement, Question, ReplayLesson, already_shown, as_transform, fmt
 from lessons.framework.controls import Control, Slider, TargetSpec
 from lessons.framework.view import (
     ArmView,
@@ -92,16 +92,14 @@ the needed rate grows without bound — "no matter how fast the joints move".
             "peak", "at the base (x = 0): |θ̇1| needed at speed v", "Check the rate",
             "predicted the joint rate the path needs at the base", placeholder="in rad/s",
             key=lambda: (self.d, self.speed),
-            shown="The needed rate is already shown for this d and v: change one and predict "
-            "again.",
+            shown=already_shown("The needed rate", "d", "v"),
             judge=self._check_peak,
         )  # fmt: skip
         self.safe_speed = Question(
             "speed", "at the base: fastest v within ω_max", "Check the speed",
             "predicted how slow the hand must go there", placeholder="in m/s",
             key=lambda: (self.d, self.limit),
-            shown="The allowed speed is already shown for this d and ω_max: change one and "
-            "predict again.",
+            shown=already_shown("The allowed speed", "d", "ω_max"),
             judge=self._check_speed,
         )  # fmt: skip
         self._key: tuple[float, ...] = ()

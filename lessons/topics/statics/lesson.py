@@ -17,7 +17,7 @@ import numpy as np
 
 from lessons.analysis import ellipse_points
 from lessons.exercises.predict import vector_text
-from lessons.framework import Judgement, Lesson, Question, fmt
+from lessons.framework import Judgement, Lesson, Question, already_shown, fmt
 from lessons.framework.controls import Button, Control, Slider, Toggle
 from lessons.framework.view import Arrow, Message, Overlay, Polyline, Readout
 from lessons.topics.statics.duality import force_ellipse_axes, joint_torques, zero_torque_direction
@@ -61,8 +61,7 @@ the tutor shows it. Then **stretch the arm**: which force direction needs no tor
         self.tau = Question(
             "tau", "predict τ = (τ1, τ2)", "Check τ",
             "predicted τ = Jᵀ F", placeholder="in N·m", key=self.settings,
-            shown="τ is already shown for this posture and F: move the arm or change F, "
-            "then predict again.",
+            shown=already_shown("τ", "posture", "F"),
             judge=self._check_tau,
         )  # fmt: skip
         self.zero = Question(

@@ -17,7 +17,7 @@ from typing import Any
 
 import numpy as np
 
-from lessons.framework import Judgement, Question, ReplayLesson, as_transform, fmt
+from lessons.framework import Judgement, Question, ReplayLesson, already_shown, as_transform, fmt
 from lessons.framework.controls import Control, Slider, TargetSpec
 from lessons.framework.view import (
     ArmView,
@@ -79,8 +79,7 @@ period and k_p in the panel? And what does feedforward do to that lag?
             "lag", "predict the lag, feedback only", "Check the lag",
             "predicted the lag of feedback alone", placeholder="in m",
             key=lambda: (self.radius, self.period, self.kp),
-            shown="The lag is already shown for this r, period and k_p: change one and "
-            "predict again.",
+            shown=already_shown("The lag", "r", "period", "k_p"),
             judge=self._check_lag,
         )  # fmt: skip
         self.ff = Question(
