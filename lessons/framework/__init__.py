@@ -16,8 +16,9 @@
 - :mod:`lessons.framework.replay` — Play and a time slider over precomputed runs
   (:class:`ReplayLesson`).
 - :mod:`lessons.framework.predict` — the state of a predict-then-verify exercise
-  (:class:`Prediction`), and a question a lesson judges itself (:class:`Question`: its
-  answer control, Check button and judge, :func:`answer_controls`).
+  (:class:`Prediction`), a question a lesson judges itself (:class:`Question`: its
+  answer control, Check button and judge, :func:`answer_controls`), and the record of a
+  lesson's checks that :class:`Lesson` extends (:class:`ChecksMixin`).
 
 The names a lesson author needs are importable from here; a lesson usually imports three
 short lines: the base and helpers from here, its controls from ``controls``, what it draws

@@ -22,6 +22,10 @@ declarations into GUI elements and views into scene updates; tests drive a lesso
 as the browser does, without a browser. Values from the browser are validated by
 :mod:`lessons.framework.inputs` (its helpers are re-exported here).
 
+The record of the checks (passed, feedback, the questions and predictions a lesson holds,
+committing a judged prediction) is :class:`~lessons.framework.predict.ChecksMixin`, which
+:class:`Lesson` extends; this module is the contract.
+
 Units: radians and metres inside; a :class:`Slider` with ``unit="deg"`` is shown and set in
 degrees by the app, but :meth:`Lesson.set_control` always receives the displayed value.
 """
@@ -33,24 +37,22 @@ import time
 from collections.abc import Callable, Mapping
 from dataclasses import replace
 from functools import partial
-from typing import Any, ClassVar, TypeVar, final
+from typing import Any, ClassVar, final
 
 import numpy as np
 from numpy.typing import ArrayLike
 
 from lessons.analysis import Analysis, analyze
 from lessons.errors import InputError
-from lessons.exercises.predict import Verdict
 from lessons.framework.controls import ValueControl
 from lessons.framework.hand import follow_hand, hand_point, hand_pose, hand_reach, hand_spec
 from lessons.framework.history import History
 from lessons.framework.inputs import as_float, as_transform, control_value
 from lessons.framework.panel import PANEL_QUANTITIES, Panel, introduced, standard_panel
-from lessons.framework.predict import Prediction, Question
+from lessons.framework.predict import ChecksMixin
 from lessons.framework.view import (
     ArmView,
     Button,
-    Check,
     Control,
     Message,
     Overlay,
@@ -65,10 +67,7 @@ from lessons.types import Action, Array, Setter
 # -- the base class ----------------------------------------------------------------------
 
 
-T = TypeVar("T")
-
-
-class Lesson(abc.ABC):
+class Lesson(ChecksMixin, abc.ABC):
     """Base class of an interactive lesson: define the four abstract methods, override the
     rest as the lesson needs.
 
@@ -110,9 +109,7 @@ class Lesson(abc.ABC):
         self.q: Array = self.robot.neutral()
         self.clock = clock
         self.t0 = clock()
-        self.passed: dict[str, bool] = {}
-        self.feedback: dict[str, str] = {}
-        self.last_verdict: dict[str, bool] = {}
+        super().__init__()  # the checks' record (ChecksMixin)
         self.messages: list[Message] = []
         self.sigma_history = History(["σ_min", "σ_max", "μ"])
         self._analysis_cache: tuple[Robot, Array, Analysis] | None = None  # robot, q, analysis
@@ -151,20 +148,6 @@ class Lesson(abc.ABC):
         :meth:`questions`' checks; a lesson with checks of its own returns
         ``(…its own…, *super().check_names())``."""
         return tuple(q.check_name() for q in self.questions())
-
-    def questions(self) -> tuple[Question, ...]:
-        """The questions (:class:`Question`) the lesson asks: by default every one it holds
-        as an attribute, in the order they were set (in ``__init__``)."""
-        return tuple(v for v in vars(self).values() if isinstance(v, Question))
-
-    def judge_question(self, question: Question) -> None:
-        """Check ``question``: run its judge and commit what it returns
-        (:meth:`Question.judged`, :meth:`commit_prediction`); a judge that returns None has
-        already said why nothing counts. (The Check button of a revealed round never gets
-        here: :meth:`press` refuses it first.)"""
-        judged = question.judged()
-        if judged is not None:
-            self.commit_prediction(question.prediction, *judged)
 
     # -- declarations ---------------------------------------------------------------------
 
@@ -283,61 +266,6 @@ class Lesson(abc.ABC):
             {"σ_min": a.sigma_min, "σ_max": float(sigma[0]), "μ": a.manipulability},
         )
 
-    def pass_check(self, name: str, ok: bool, feedback: str) -> None:
-        """Record one check's result (a pass is kept once earned; ``feedback`` explains
-        this attempt, and a failed attempt after a pass says so)."""
-        earlier = self.passed.get(name, False)
-        self.passed[name] = earlier or ok
-        self.last_verdict[name] = bool(ok)
-        self.feedback[name] = feedback if ok or not earlier else f"(Passed earlier.) {feedback}"
-
-    def progress_key(self, name: str) -> str:
-        """The key check ``name`` is kept under in a student's progress: ``name@robot``
-        when the lesson offers several robots and the question differs by robot (not in
-        ``shared_checks``), else ``name`` (what every key was before robots counted)."""
-        if len(self.robots) > 1 and name not in self.shared_checks:
-            return f"{name}@{self.robot.name}"
-        return name
-
-    def predictions(self) -> tuple[Prediction, ...]:
-        """The lesson's predict-then-verify exercises: every :class:`Prediction` it holds as
-        an attribute, and the :attr:`Question.prediction` of every :class:`Question`
-        (:meth:`press` gates their Check buttons)."""
-        held = (v for v in vars(self).values() if isinstance(v, Prediction))
-        return (*held, *(q.prediction for q in self.questions()))
-
-    def commit_prediction(
-        self, prediction: Prediction, ok: bool, feedback: str, readable: bool = True
-    ) -> bool:
-        """Commit a prediction judged ``(ok, feedback)`` and record its check: only the
-        round's first readable commit counts (:meth:`Prediction.commit`); ``readable=False``
-        (e.g. a choice left at "(choose one)") commits nothing. Returns whether the answer
-        was revealed now (the lesson then shows what was hidden)."""
-        verdict = Verdict(("correct" if ok else "wrong") if readable else "invalid", feedback)
-        ok, text, revealed = prediction.commit(verdict)
-        self.pass_check(prediction.name, ok, text)
-        return revealed
-
-    def read_answer(
-        self, check: str, read: Callable[[], T], prefix: str = "Could not read your answer: "
-    ) -> T | None:
-        """``read()`` a typed answer (e.g. ``lambda: parse_vector(self.text, 3)``). If it
-        cannot be read (:class:`InputError`, which includes ``ExpressionError``), fail
-        ``check`` with ``prefix + reason + "."`` and return None; otherwise return the value."""
-        try:
-            return read()
-        except InputError as exc:
-            self.pass_check(check, False, f"{prefix}{exc}.")
-            return None
-
-    def restore_passed(self, name: str, feedback: str = "passed on an earlier visit") -> None:
-        """Mark check ``name`` passed from a stored result (the app's progress store), keeping
-        any feedback it already has. Raises :class:`InputError` for a check it does not have."""
-        if name not in {n for n, _ in self.check_names()}:
-            raise InputError(f"lesson {self.id!r} has no check {name!r}")
-        self.passed[name] = True
-        self.feedback.setdefault(name, feedback)
-
     def overlays(self) -> tuple[Overlay, ...]:
         """The lesson's own overlays."""
         return ()
@@ -395,17 +323,6 @@ class Lesson(abc.ABC):
                 messages and checks are as always.
         """
         panel = self.panel()
-        checks = tuple(
-            Check(
-                n,
-                label,
-                self.passed.get(n, False),
-                self.feedback.get(n, ""),
-                self.last_verdict.get(n),
-                self.progress_key(n),
-            )
-            for n, label in self.check_names()
-        )
         robot, lengths = self.robot.name, self.robot.link_lengths
         return View(
             arms=tuple(
@@ -415,6 +332,6 @@ class Lesson(abc.ABC):
             readouts=(*panel.readouts, *self.readouts()) if readouts else (),
             plots=(*panel.plots, *self.plots()) if readouts else (),
             messages=self.current_messages(),
-            checks=checks,
+            checks=self.checks(),
             target=self.target(),
         )
