@@ -12,6 +12,8 @@
 - :mod:`lessons.framework.panel` — the standard panel (velocity ellipse, det J, μ, κ, σ),
   :class:`Panel`, what the overridable ``Lesson.panel()`` hook returns.
 - :mod:`lessons.framework.formatting` — numbers, vectors and matrices for a person.
+- :mod:`lessons.framework.colors` — the named colours lessons draw with (``GREEN``, ``RED``,
+  ``ORANGE``, ``GREY``, ``PURPLE``, ``BLUE``).
 - :mod:`lessons.framework.links` — link-length sliders of a planar arm and its rebuild.
 - :mod:`lessons.framework.replay` — Play and a time slider over precomputed runs
   (:class:`ReplayLesson`).

@@ -15,6 +15,7 @@ from collections.abc import Callable
 import numpy as np
 
 from lessons.framework import Lesson, Question
+from lessons.framework.colors import ORANGE, PURPLE
 from lessons.framework.controls import Control, Slider
 from lessons.framework.view import Arrow, Message, Overlay, Readout
 from lessons.topics.analytic_vs_geometric.angles import (
@@ -26,8 +27,6 @@ from lessons.topics.analytic_vs_geometric.angles import (
     rpy,
 )
 from lessons.topics.analytic_vs_geometric.predictions import LOCK_CHOICE, LOOP_CHOICE
-
-ORANGE, PURPLE = (0.95, 0.55, 0.1), (0.6, 0.3, 0.8)
 
 
 class AnalyticVsGeometric(Lesson):

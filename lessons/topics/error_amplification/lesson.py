@@ -18,6 +18,7 @@ import numpy as np
 from lessons.analysis import ellipse_points
 from lessons.control import pinv_rates
 from lessons.framework import Judgement, Lesson, Question, already_shown, fmt
+from lessons.framework.colors import GREEN, ORANGE, RED
 from lessons.framework.controls import Button, Choice, Control, Slider
 from lessons.framework.view import Arrow, Message, Overlay, Plot, Points, Polyline, Readout, Series
 from lessons.topics.error_amplification.amplification import (
@@ -171,9 +172,9 @@ error no longer grows, because θ̇ itself is large there.
         a = self.current_analysis()
         v_min = np.array([*a.Vt[-1], 0.0])
         return (
-            Arrow("nu", tip, end - tip, (0.1, 0.6, 0.2), "ν"),
-            Polyline("noise_circle", circle, (0.1, 0.6, 0.2)),
-            Points("joint_errors", pts, (0.85, 0.2, 0.2), 0.025),
+            Arrow("nu", tip, end - tip, GREEN, "ν"),
+            Polyline("noise_circle", circle, GREEN),
+            Points("joint_errors", pts, RED, 0.025),
             Polyline("no_amplification", ellipse_points(ref * np.eye(2), c), (0.5, 0.5, 0.5)),
             Arrow("v_min", c, INSET * v_min, (0.55, 0.3, 0.75), "v_min (δθ̇1, δθ̇2)"),
         )
@@ -221,8 +222,8 @@ error no longer grows, because θ̇ itself is large there.
                 "κ",
                 kappa,
                 (
-                    Series("worst of the draws [%]", worst, (0.85, 0.2, 0.2)),
-                    Series("median [%]", median, (0.95, 0.55, 0.1)),
+                    Series("worst of the draws [%]", worst, RED),
+                    Series("median [%]", median, ORANGE),
                     Series("bound κ·ε [%]", kappa * self.noise_percent, (0.4, 0.4, 0.4)),
                 ),
             ),

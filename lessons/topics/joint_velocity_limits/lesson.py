@@ -17,6 +17,7 @@ import numpy as np
 
 from lessons.control import pinv_rates
 from lessons.framework import Judgement, Lesson, Question, already_shown, fmt
+from lessons.framework.colors import GREEN, GREY, RED
 from lessons.framework.controls import Control, Slider
 from lessons.framework.view import ArmView, Message, Overlay, Plot, Polyline, Readout, Series
 from lessons.topics.joint_velocity_limits.limits import METHODS, off_course, run, scale_factor
@@ -25,7 +26,7 @@ from lessons.topics.typed_number import read_number
 from lessons.types import Array
 
 DURATION, DT = 1.5, 0.02  # s: each run, and its step
-COLORS = {"scale": (0.2, 0.45, 0.85), "clip": (0.85, 0.2, 0.2), "qp": (0.1, 0.6, 0.2)}
+COLORS = {"scale": (0.2, 0.45, 0.85), "clip": RED, "qp": GREEN}
 LABELS = {"scale": "scale θ̇", "clip": "clip each joint", "qp": "QP (DAQP)"}
 
 
@@ -151,7 +152,7 @@ way, along the grey commanded line:
         """The commanded line and the three tip paths."""
         p0 = self.robot.task_point(self.q)
         line = np.array([p0, p0 + DURATION * np.array([*self.nu(), 0.0])])
-        out: list[Overlay] = [Polyline("commanded", line, (0.45, 0.45, 0.45), 3.0)]
+        out: list[Overlay] = [Polyline("commanded", line, GREY, 3.0)]
         for m, (_, tips, _) in self.runs().items():
             pts = np.column_stack([tips, np.zeros(len(tips))])
             out.append(Polyline(f"path_{m}", pts, COLORS[m], 3.0))
@@ -192,7 +193,7 @@ way, along the grey commanded line:
         along = tuple(
             Series(LABELS[m], (tips - p0) @ u, COLORS[m]) for m, (_, tips, _) in runs.items()
         )
-        commanded = Series("commanded ‖ν‖t", self.speed * t, (0.45, 0.45, 0.45))
+        commanded = Series("commanded ‖ν‖t", self.speed * t, GREY)
         return (
             Plot("off_course", "distance from the commanded line [m]", "t [s]", t, off),
             Plot("progress", "progress along ν [m]", "t [s]", t, (*along, commanded)),

@@ -14,6 +14,7 @@ from collections.abc import Callable
 import numpy as np
 
 from lessons.framework import Judgement, Lesson, Question, already_shown, fmt
+from lessons.framework.colors import BLUE, PURPLE
 from lessons.framework.controls import Choice, Control
 from lessons.framework.view import Ellipsoid, Overlay, Readout
 from lessons.topics.manipulability_measures.measures import (
@@ -31,7 +32,6 @@ from lessons.topics.typed_number import read_number
 
 SHOW = ("linear (J_v, m/s)", "angular (J_ω, rad/s)", "both")
 LINEAR_DRAW, ANGULAR_DRAW = 0.25, 0.1  # m drawn per m/s, per rad/s
-BLUE, PURPLE = (0.2, 0.5, 0.9), (0.6, 0.3, 0.8)
 
 
 class ManipulabilityMeasures(Lesson):

@@ -18,6 +18,7 @@ import numpy as np
 from lessons.control import pinv_rates
 from lessons.expr import parse_vector
 from lessons.framework import Judgement, Lesson, Question, already_shown, fmt
+from lessons.framework.colors import GREEN, ORANGE
 from lessons.framework.controls import Button, Choice, Control, Slider, TextField
 from lessons.framework.view import Arrow, Message, Overlay, Plot, Readout, Series
 from lessons.topics.minimum_norm.least_squares import (
@@ -241,8 +242,8 @@ joint more than the tip's (x, y) needs, so infinitely many joint rates give the 
         j_qdot = J @ self.qdot()  # (2,): equals ν unless the arm is singular
         label = "Jθ̇" if np.linalg.norm(j_qdot - self.nu) > 1e-6 else ""
         out: list[Overlay] = [
-            Arrow("nu", tip, ARROW_SCALE * np.array([*self.nu, 0.0]), (0.1, 0.6, 0.2), "ν"),
-            Arrow("j_qdot", tip, ARROW_SCALE * np.array([*j_qdot, 0.0]), (0.95, 0.55, 0.1), label),
+            Arrow("nu", tip, ARROW_SCALE * np.array([*self.nu, 0.0]), GREEN, "ν"),
+            Arrow("j_qdot", tip, ARROW_SCALE * np.array([*j_qdot, 0.0]), ORANGE, label),
         ]
         if self.last_try is not None:
             v = ARROW_SCALE * np.array([*(J @ self.last_try), 0.0])
@@ -294,8 +295,8 @@ joint more than the tip's (x, y) needs, so infinitely many joint rates give the 
             "s [rad/s]",
             S_GRID.copy(),
             (
-                Series("‖J⁺ν + s·n‖", family_norm(a, S_GRID), (0.95, 0.55, 0.1)),
-                Series("‖J⁺ν‖", np.full(S_GRID.size, a), (0.1, 0.6, 0.2)),
+                Series("‖J⁺ν + s·n‖", family_norm(a, S_GRID), ORANGE),
+                Series("‖J⁺ν‖", np.full(S_GRID.size, a), GREEN),
             ),
         )
         shown = (family,) if self.shifted_norm.revealed else ()
@@ -310,7 +311,7 @@ joint more than the tip's (x, y) needs, so infinitely many joint rates give the 
             x,
             (
                 Series("‖θ̇‖ yours", t[:, 0], (0.55, 0.3, 0.75)),
-                Series("‖J⁺ν‖", t[:, 1], (0.1, 0.6, 0.2)),
+                Series("‖J⁺ν‖", t[:, 1], GREEN),
                 Series("‖Jθ̇ − ν‖ yours", t[:, 2], (0.8, 0.2, 0.2)),
                 Series("‖JJ⁺ν − ν‖", t[:, 3], (0.5, 0.5, 0.5)),
             ),

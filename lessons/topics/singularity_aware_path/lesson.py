@@ -18,6 +18,7 @@ from typing import Any
 import numpy as np
 
 from lessons.framework import Judgement, Question, ReplayLesson, already_shown, as_transform, fmt
+from lessons.framework.colors import GREEN, GREY, ORANGE, RED
 from lessons.framework.controls import Control, Slider, TargetSpec
 from lessons.framework.view import (
     ArmView,
@@ -46,7 +47,6 @@ from lessons.topics.typed_number import read_number
 from lessons.types import Array, Setter
 
 LENGTHS = (1.0, 1.0)  # m: equal links, so the folded arm reaches the base itself
-GREY, RED, GREEN = (0.45, 0.45, 0.45), (0.85, 0.2, 0.2), (0.1, 0.6, 0.2)
 XS = np.linspace(-X_HALF, X_HALF, 481)  # the path's samples for the plots
 D_MIN, D_MAX = 0.05, 0.8  # m: how close to the base the path may pass
 DRAG_HINT = (
@@ -281,7 +281,7 @@ the needed rate grows without bound — "no matter how fast the joints move".
             out.append(Plot("rates", "required |θ̇ᵢ| along the path at speed v [rad/s]", "x [m]",
                             XS.copy(), (
                                 Series("|θ̇1|", rates[:, 0], (0.2, 0.45, 0.85)),
-                                Series("|θ̇2|", rates[:, 1], (0.95, 0.55, 0.1)),
+                                Series("|θ̇2|", rates[:, 1], ORANGE),
                                 Series("ω_max", np.full(XS.size, self.limit), GREY),
                             )))  # fmt: skip
         if self.safe_speed.revealed:

@@ -18,6 +18,7 @@ import numpy as np
 from lessons.analysis import ellipse_points
 from lessons.exercises.predict import vector_text
 from lessons.framework import Judgement, Lesson, Question, already_shown, fmt
+from lessons.framework.colors import GREEN, ORANGE, RED
 from lessons.framework.controls import Button, Control, Slider, Toggle
 from lessons.framework.view import Arrow, Message, Overlay, Polyline, Readout
 from lessons.topics.statics.duality import force_ellipse_axes, joint_torques, zero_torque_direction
@@ -27,7 +28,6 @@ from lessons.types import Action, Array
 FORCE_DRAW = 0.03  # m drawn per N (the force arrow)
 ELLIPSE_DRAW = 0.4  # m drawn per N of the force ellipse (forces from unit torques)
 ELLIPSE_CAP = 4.0  # N: a singular direction's axis is drawn this long
-ORANGE, RED, GREEN = (0.95, 0.55, 0.1), (0.85, 0.2, 0.2), (0.1, 0.6, 0.2)
 
 
 class Statics(Lesson):

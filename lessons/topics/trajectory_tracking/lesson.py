@@ -18,6 +18,7 @@ from typing import Any
 import numpy as np
 
 from lessons.framework import Judgement, Question, ReplayLesson, already_shown, as_transform, fmt
+from lessons.framework.colors import GREEN, GREY, RED
 from lessons.framework.controls import Control, Slider, TargetSpec
 from lessons.framework.view import (
     ArmView,
@@ -38,7 +39,6 @@ from lessons.topics.typed_number import read_number
 from lessons.types import Array, Setter
 
 DT = 0.02  # s: simulation step
-GREEN, RED, GREY = (0.1, 0.6, 0.2), (0.85, 0.2, 0.2), (0.45, 0.45, 0.45)
 
 
 class TrajectoryTracking(ReplayLesson):
