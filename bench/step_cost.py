@@ -76,7 +76,8 @@ class Stepper:
 
     def __init__(self, load: float) -> None:
         self.load = load
-        self.inner = Scheduler(workers=0, min_interval=0.0)
+        self.now = time.monotonic()  # the wall time the session sees (advanced by --dt)
+        self.inner = Scheduler(workers=0, min_interval=0.0, clock=lambda: self.now)
 
     def wake(self, session: Any, at: float | None = None) -> None:
         pass
@@ -116,7 +117,6 @@ def measure(case: str, steps: int, dt: float, load: float, shared: SharedRobots)
     timed(parts, "view", lesson, "view")
     timed(parts, "render", s.renderer, "render")
     timed(parts, "render", s.renderer, "flush")
-    now = time.monotonic()
     client.queued.clear()
     sim = 0.0
     frames_with_poses = 0
@@ -127,7 +127,7 @@ def measure(case: str, steps: int, dt: float, load: float, shared: SharedRobots)
         T[0, 3] += 0.04 * (np.cos(a) - 1.0)
         T[1, 3] += 0.04 * np.sin(a)
         s.target(T)
-        now += dt
+        stepper.now += dt
         t_sim = getattr(lesson, "t_sim", None)
         stepper.inner._run(s)
         if t_sim is not None:
