@@ -89,6 +89,15 @@ def _pinv(J: Array) -> Array:
     return (Vt.T * s_inv) @ U.T
 
 
+def pinv_of(a: Analysis) -> Array:
+    """``J⁺`` (n, m) from ``analyze(J)``'s SVD: the pseudoinverse of :func:`pinv_rates`
+    (singular values at or below ``a.tol``, the same tolerance, are treated as zero),
+    without a second SVD."""
+    s = a.singular_values
+    s_inv = np.where(s > a.tol, 1.0 / np.where(s > a.tol, s, 1.0), 0.0)
+    return (a.Vt[: s.size].T * s_inv) @ a.U[:, : s.size].T
+
+
 def dls_rates(
     J: ArrayLike, v: ArrayLike, damping: float, analysis: Analysis | None = None
 ) -> Array:
@@ -158,7 +167,7 @@ def pose_error(T: ArrayLike, T_desired: ArrayLike) -> Array:
     """
     T_arr, Td_arr = np.asarray(T, dtype=float), np.asarray(T_desired, dtype=float)
     for name, M in (("T", T_arr), ("T_desired", Td_arr)):
-        if M.shape != (4, 4) or not np.all(np.isfinite(M)):
+        if M.shape != (4, 4) or not np.isfinite(M).all():
             raise ValueError(f"{name} must be a finite (4, 4) homogeneous matrix")
     M_err = pin.SE3(T_arr).actInv(pin.SE3(Td_arr))
     return np.array(pin.log6(M_err).vector)

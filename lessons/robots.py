@@ -13,14 +13,18 @@ Row order conventions (stated once here, used everywhere):
 from __future__ import annotations
 
 import functools
-from collections.abc import Sequence
+from collections.abc import Callable, Hashable, Sequence
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 import pinocchio as pin
 from numpy.typing import ArrayLike
 
+from lessons.analysis import Analysis, analyze
 from lessons.types import Array
+
+POSTURES_KEPT = 8  # postures a Robot remembers (Robot.posture): the arm and a few ghosts
 
 # Arm postures used as ``neutral()``: inside the joint limits and away from singularities.
 # Panda's is its SRDF "default" posture (pinocchio's neutral has q4 = 0 > -0.07, outside).
@@ -85,6 +89,7 @@ class Robot:
         self.ee_frame_id = int(shared.model.getFrameId(shared.ee_frame))
         self.planar = shared.planar
         self.link_lengths = shared.link_lengths
+        self._postures: dict[bytes, Posture] = {}
 
     def __repr__(self) -> str:
         return f"Robot({self.name!r}, nq={self.nq}, ee_frame={self.ee_frame!r})"
@@ -92,6 +97,13 @@ class Robot:
     # -- configurations -------------------------------------------------------------------
     def check_q(self, q: ArrayLike) -> Array:
         """Return ``q`` as a float array of shape ``(nq,)``; raise ``ValueError`` otherwise."""
+        if (
+            type(q) is np.ndarray
+            and q.dtype == np.float64
+            and q.shape == (self.nq,)
+            and np.isfinite(q).all()
+        ):
+            return q  # the common case (an array this class made), at a third of the cost
         try:
             q_arr = np.asarray(q, dtype=float)
         except (TypeError, ValueError) as exc:
@@ -128,7 +140,11 @@ class Robot:
 
     def fk(self, q: ArrayLike) -> Array:
         """``T_world_ee``, the (4, 4) homogeneous pose of the end effector."""
-        self._update(q)
+        return self._fk(self.check_q(q))
+
+    def _fk(self, q: Array) -> Array:  # q checked
+        pin.forwardKinematics(self.model, self.data, q)
+        pin.updateFramePlacement(self.model, self.data, self.ee_frame_id)
         return np.array(self.data.oMf[self.ee_frame_id].homogeneous)
 
     def joint_poses(self, q: ArrayLike) -> list[Array]:
@@ -142,8 +158,10 @@ class Robot:
         return [np.array(self.data.liMi[i].homogeneous) for i in range(1, self.model.njoints)]
 
     def _frame_jacobian(self, q: ArrayLike, ref: pin.ReferenceFrame) -> Array:
-        q_arr = self.check_q(q)
-        J = pin.computeFrameJacobian(self.model, self.data, q_arr, self.ee_frame_id, ref)
+        return self._jacobian(self.check_q(q), ref)
+
+    def _jacobian(self, q: Array, ref: pin.ReferenceFrame) -> Array:  # q checked
+        J = pin.computeFrameJacobian(self.model, self.data, q, self.ee_frame_id, ref)
         return np.array(J)  # (6, nq)
 
     def jacobian(self, q: ArrayLike) -> Array:
@@ -178,6 +196,81 @@ class Robot:
     def task_point(self, q: ArrayLike) -> Array:
         """End-effector position (3,) in world."""
         return self.fk(q)[:3, 3]
+
+    def posture(self, q: ArrayLike) -> Posture:
+        """The :class:`Posture` at ``q``: its kinematics, each computed once when first
+        asked, shared by whoever asks at the same ``q`` (the last ``POSTURES_KEPT``
+        postures are remembered; ``q`` is validated here, once)."""
+        q_arr = self.check_q(q)
+        key = q_arr.tobytes()
+        found = self._postures.get(key)
+        if found is not None:
+            return found
+        if len(self._postures) >= POSTURES_KEPT:
+            del self._postures[next(iter(self._postures))]  # the oldest
+        made = self._postures[key] = Posture(self, q_arr)
+        return made
+
+
+def _frozen(a: Array) -> Array:
+    a.flags.writeable = False
+    return a
+
+
+class Posture:
+    """A robot's kinematics at one ``q``, each part computed when first asked and then
+    kept: the same numbers as the :class:`Robot` methods of the same name, as read-only
+    arrays (they are shared: copy before changing one). Made by :meth:`Robot.posture`.
+
+    Attributes:
+        robot: The robot.
+        q: The joint values (nq,), read-only.
+    """
+
+    def __init__(self, robot: Robot, q: Array) -> None:
+        self.robot = robot
+        self.q = _frozen(np.array(q, dtype=float))
+        self._memo: dict[Hashable, Any] = {}
+
+    @functools.cached_property
+    def T(self) -> Array:
+        """``T_world_ee`` (4, 4), :meth:`Robot.fk`."""
+        return _frozen(self.robot._fk(self.q))
+
+    @functools.cached_property
+    def jacobian(self) -> Array:
+        """(6, nq), :meth:`Robot.jacobian` (rows ``[v; ω]``, world axes)."""
+        return _frozen(self.robot._jacobian(self.q, pin.LOCAL_WORLD_ALIGNED))
+
+    @functools.cached_property
+    def local_jacobian(self) -> Array:
+        """(6, nq), :meth:`Robot.local_jacobian` (rows ``[v; ω]``, end-effector frame)."""
+        return _frozen(self.robot._jacobian(self.q, pin.LOCAL))
+
+    @functools.cached_property
+    def task_jacobian(self) -> Array:
+        """:meth:`Robot.task_jacobian`: (2, nq) planar, else (6, nq)."""
+        J = self.jacobian
+        return J[:2] if self.robot.planar else J
+
+    @functools.cached_property
+    def analysis(self) -> Analysis:
+        """``analyze(task_jacobian)`` (:func:`lessons.analysis.analyze`)."""
+        return analyze(self.task_jacobian)
+
+    @functools.cached_property
+    def local_analysis(self) -> Analysis:
+        """``analyze(local_jacobian)``."""
+        return analyze(self.local_jacobian)
+
+    def memo(self, key: Hashable, compute: Callable[[], Any]) -> Any:
+        """``compute()`` once per ``key`` at this posture (something that depends only on
+        ``q`` and what ``key`` names), then the kept value."""
+        try:
+            return self._memo[key]
+        except KeyError:
+            value = self._memo[key] = compute()
+            return value
 
 
 def _to_mr(J_pin: Array) -> Array:

@@ -42,7 +42,7 @@ from typing import Any, ClassVar, final
 import numpy as np
 from numpy.typing import ArrayLike
 
-from lessons.analysis import Analysis, analyze
+from lessons.analysis import Analysis
 from lessons.errors import InputError
 from lessons.framework.controls import ValueControl
 from lessons.framework.hand import follow_hand, hand_point, hand_pose, hand_reach, hand_spec
@@ -112,7 +112,6 @@ class Lesson(ChecksMixin, abc.ABC):
         super().__init__()  # the checks' record (ChecksMixin)
         self.messages: list[Message] = []
         self.sigma_history = History(["σ_min", "σ_max", "μ"])
-        self._analysis_cache: tuple[Robot, Array, Analysis] | None = None  # robot, q, analysis
         self._hand_goal: tuple[Array, Array] | None = None  # (goal, the q it produced)
         self._record()
 
@@ -251,12 +250,7 @@ class Lesson(ChecksMixin, abc.ABC):
     def current_analysis(self) -> Analysis:
         """``analyze(robot.task_jacobian(q))`` at the current ``q``, computed once per ``q``
         (the σ/μ history and the standard panel of the next view share it)."""
-        cached = getattr(self, "_analysis_cache", None)
-        if cached is not None and cached[0] is self.robot and np.array_equal(cached[1], self.q):
-            return cached[2]
-        a = analyze(self.robot.task_jacobian(self.q))
-        self._analysis_cache = (self.robot, np.array(self.q, dtype=float), a)
-        return a
+        return self.robot.posture(self.q).analysis  # Robot.posture keeps it
 
     def _record(self) -> None:
         a = self.current_analysis()

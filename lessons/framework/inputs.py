@@ -33,6 +33,14 @@ def as_float(name: str, value: Any, lo: float, hi: float) -> float:
     return v
 
 
+_LAST_ROW, _EYE3 = np.array([0.0, 0.0, 0.0, 1.0]), np.eye(3)
+
+
+def _close(a: NDArray[np.float64], b: NDArray[np.float64], atol: float) -> bool:
+    """``np.allclose(a, b, atol=atol)`` for finite arrays (rtol 1e-5), without its overhead."""
+    return bool((np.abs(a - b) <= atol + 1e-5 * np.abs(b)).all())
+
+
 def as_transform(name: str, value: Any, max_distance: float) -> NDArray[np.float64]:
     """Validate a pose from the browser (a dragged target): a finite (4, 4) rigid transform.
 
@@ -52,7 +60,7 @@ def as_transform(name: str, value: Any, max_distance: float) -> NDArray[np.float
     if T.shape != (4, 4) or not np.all(np.isfinite(T)):
         raise InputError(f"{name}: expected a finite 4×4 matrix, got shape {T.shape}")
     R = T[:3, :3]
-    if not np.allclose(T[3], (0, 0, 0, 1)) or not np.allclose(R.T @ R, np.eye(3), atol=1e-6):
+    if not _close(T[3], _LAST_ROW, 1e-8) or not _close(R.T @ R, _EYE3, 1e-6):
         raise InputError(f"{name}: not a rigid transform (orthonormal R, last row 0 0 0 1)")
     if np.linalg.det(R) < 0:
         raise InputError(f"{name}: the rotation is a reflection (det R < 0)")

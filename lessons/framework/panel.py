@@ -76,8 +76,14 @@ def ellipsoid_scale(robot: Robot) -> float:
     """
     if robot.planar:
         return 1.0
-    J_v = robot.task_jacobian(robot.neutral())[:3]
-    return fit_scale(robot, float(np.linalg.svd(J_v, compute_uv=False)[0]))
+    key = (robot.name, robot.link_lengths)  # a robot's geometry: the same scale always
+    if key not in _SCALES:
+        J_v = robot.task_jacobian(robot.neutral())[:3]
+        _SCALES[key] = fit_scale(robot, float(np.linalg.svd(J_v, compute_uv=False)[0]))
+    return _SCALES[key]
+
+
+_SCALES: dict[tuple[str, tuple[float, ...]], float] = {}  # ellipsoid_scale per geometry
 
 
 def standard_panel(
@@ -89,15 +95,15 @@ def standard_panel(
     Returns:
         ``(ellipsoid, readouts)``.
     """
-    J = robot.task_jacobian(q)
-    J_v = J[:2] if robot.planar else J[:3]
+    p = robot.posture(q)  # J, the pose and the analyses once per posture
+    J = p.task_jacobian
+    a_full = a if a is not None else p.analysis
     if robot.planar:  # the task Jacobian is already the (vx, vy) rows: one SVD serves both
-        a_v = a_full = a if a is not None else analyze(J_v)
+        a_v = a_full
     else:
-        a_v = analyze(J_v)
-        a_full = a if a is not None else analyze(J)
+        a_v = p.memo("velocity_analysis", lambda: analyze(J[:3]))
     scale = ellipsoid_scale(robot)
-    ellipsoid = Ellipsoid("ellipsoid", robot.task_point(q), pad33(scale * a_v.ellipsoid_axes))
+    ellipsoid = Ellipsoid("ellipsoid", p.T[:3, 3].copy(), pad33(scale * a_v.ellipsoid_axes))
     readouts = []
     if scale != 1.0:
         text = f"1 m/s drawn as {scale:g} m"

@@ -18,7 +18,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from lessons.analysis import analyze
-from lessons.control import nullspace_projector, pinv_rates, pose_error
+from lessons.control import pinv_of, pose_error
 from lessons.framework import (
     HIDDEN,
     History,
@@ -31,7 +31,7 @@ from lessons.framework import (
 )
 from lessons.framework.controls import Button, Choice, Control, Slider, TargetSpec
 from lessons.framework.view import Message, Overlay, Plot, Points, Polyline, Readout
-from lessons.robots import planar_pose
+from lessons.robots import Posture, planar_pose
 from lessons.topics.nullspace.predictions import (
     WHY,
     WHY_CHOICE,
@@ -52,9 +52,11 @@ from lessons.topics.nullspace.redundancy import (
     elbow_position,
     hold_pose,
     joint_limit_cost,
-    null_direction,
+    null_direction_of,
     step_on_task,
-    task,
+    task_analysis,
+    task_error_at,
+    task_jacobian_at,
 )
 from lessons.types import Action, Array, Setter
 
@@ -284,7 +286,9 @@ make; committing puts the arm in that pose, where the jog moves it along your n.
     # -- the computation ------------------------------------------------------------------
     def task_error(self) -> float:
         """‖e‖ of the task toward the target (m; on the Panda a twist, m and rad mixed)."""
-        return float(np.linalg.norm(task(self.robot, self.q, self.T_target)[1]))
+        p, T = self.robot.posture(self.q), self.T_target
+        key = ("task_error", T.tobytes())
+        return float(p.memo(key, lambda: np.linalg.norm(task_error_at(p, T))))
 
     @property
     def label(self) -> str:
@@ -297,14 +301,22 @@ make; committing puts the arm in that pose, where the jog moves it along your n.
             return joint_limit_cost(self.robot, q)
         if self.objective == OBJECTIVES[3]:
             return elbow_distance(self.robot, q, self.obstacle)
+        if np.array_equal(q, self.q):  # the panel's analysis at this q: one SVD for both
+            return self.current_analysis().manipulability
         return analyze(self.robot.task_jacobian(q)).manipulability
 
-    def secondary(self, q: Array, J: Array) -> Array:
-        r"""θ̇₀ (n,): jog · n plus k times the ascent direction of the objective (central
-        differences, h = 1e-6), clipped to ``MAX_SECONDARY``."""
-        qdot0 = self.jog * null_direction(J, self.n_prev)
+    def gradient(self, p: Posture) -> Array:
+        """∇φ (n,) of the objective at posture ``p`` (central differences, h = 1e-6); kept
+        with the posture (it depends on q, the objective and the obstacle only)."""
+        key = ("gradient", self.objective, self.obstacle.tobytes())
+        return p.memo(key, lambda: central_gradient(self.objective_value, p.q, h=1e-6))  # type: ignore[no-any-return]
+
+    def secondary(self, p: Posture, n: Array) -> Array:
+        r"""θ̇₀ (n,) at posture ``p``: jog · n (``n`` the null direction there) plus k times
+        the ascent direction of the objective, clipped to ``MAX_SECONDARY``."""
+        qdot0 = self.jog * n
         if self.objective != OBJECTIVES[0]:
-            grad = central_gradient(self.objective_value, q, h=1e-6)  # (n,)
+            grad = self.gradient(p)
             sign = -1.0 if self.objective == OBJECTIVES[1] else 1.0  # lower cost, else higher
             qdot0 = qdot0 + sign * self.gain * grad
         size = float(np.linalg.norm(qdot0))
@@ -314,13 +326,13 @@ make; committing puts the arm in that pose, where the jog moves it along your n.
         dt = as_float("dt", dt, 0.0, 1.0)
         if dt == 0.0 or not self.animating():
             return False
-        T_before, q = self.robot.fk(self.q), self.q.copy()
+        T_before, q = self.robot.posture(self.q).T, self.q.copy()
         n_sub = max(1, math.ceil(dt / SUBSTEP - 1e-9))
         for _ in range(n_sub):
             q = self.step(q, dt / n_sub)
         self.moved += float(np.linalg.norm(q - self.q))
         self.q = q
-        T_after = self.robot.fk(q)
+        T_after = self.robot.posture(q).T
         self.drift = float(np.linalg.norm(T_after[:3, 3] - T_before[:3, 3]))
         if not self.robot.planar:  # plus the turn (rad): the Panda's task is the whole pose
             self.drift += float(np.linalg.norm(pose_error(T_before, T_after)[3:]))
@@ -356,11 +368,13 @@ make; committing puts the arm in that pose, where the jog moves it along your n.
     def step(self, q: Array, h: float) -> Array:
         r"""One step of length ``h``: :math:`\dot\theta = J^{+}K_p e + N\dot\theta_0`, then
         re-projection onto the task (:func:`lessons.topics.nullspace.redundancy.step_on_task`)."""
-        J, e = task(self.robot, q, self.T_target)
-        self.n_prev = null_direction(J, self.n_prev)
-        qdot0 = self.secondary(q, J)
+        p = self.robot.posture(q)  # J, its SVD and J⁺ once, for n, the rates and the step
+        J, a = task_jacobian_at(p), task_analysis(p)
+        e = task_error_at(p, self.T_target)
+        self.n_prev = null_direction_of(a, self.n_prev)
+        qdot0 = self.secondary(p, self.n_prev)
         # ν = Kp e: planar, Kp (p_target − p) in world x, y; Panda, Kp log(T⁻¹ T_target)
-        qdot = pinv_rates(J, self.kp * e, secondary=qdot0)
+        qdot = rates(pinv_of(a), J, self.kp * e, qdot0)
         return step_on_task(self.robot, q, J, qdot, h)
 
     # -- output ---------------------------------------------------------------------------
@@ -374,12 +388,14 @@ make; committing puts the arm in that pose, where the jog moves it along your n.
         )
 
     def readouts(self) -> tuple[Readout, ...]:
-        J, _ = task(self.robot, self.q, self.T_target)
-        qdot0 = self.secondary(self.q, J)
-        N = nullspace_projector(J)  # (n, n)
+        p = self.robot.posture(self.q)
+        J, a = task_jacobian_at(p), task_analysis(p)
+        n = null_direction_of(a, self.n_prev)
+        qdot0 = self.secondary(p, n)
+        N = np.eye(J.shape[1]) - pinv_of(a) @ J  # (n, n), nullspace_projector(J)
         tip = float(np.linalg.norm(J @ N @ qdot0))
         null_rate, phi = float(np.linalg.norm(N @ qdot0)), self.objective_value(self.q)
-        err, n = self.task_error(), null_direction(J, self.n_prev)
+        err = self.task_error()
         n_case = np.cross(*self.null_case())
         n_text = fmt_vector(n_case) if self.null_prediction.revealed else HIDDEN
         out: tuple[Readout, ...] = (
@@ -408,6 +424,12 @@ make; committing puts the arm in that pose, where the jog moves it along your n.
 
     def plots(self) -> tuple[Plot, ...]:
         return (self.history.plot("objective", f"Secondary objective: {self.label}", "t [s]"),)
+
+
+def rates(J_pinv: Array, J: Array, nu: Array, qdot0: Array) -> Array:
+    r""":func:`lessons.control.pinv_rates` with ``J⁺`` given: :math:`J^{+}\nu + \dot\theta_0
+    - J^{+}(J\dot\theta_0)` (the same operations, without a second SVD)."""
+    return J_pinv @ nu + qdot0 - J_pinv @ (J @ qdot0)
 
 
 LESSON = Nullspace

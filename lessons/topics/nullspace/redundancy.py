@@ -15,8 +15,9 @@ from collections.abc import Callable
 import numpy as np
 import pinocchio as pin
 
-from lessons.control import pinv_rates, pose_error
-from lessons.robots import Robot, planar_pose
+from lessons.analysis import Analysis
+from lessons.control import pinv_of, pose_error
+from lessons.robots import Posture, Robot, planar_pose
 from lessons.types import Array
 
 ELBOW = {"planar3": 1, "panda": 3}  # index in joint_poses of the elbow joint
@@ -36,10 +37,25 @@ def task(robot: Robot, q: Array, T_goal: Array) -> tuple[Array, Array]:
     Planar: J (2, n), the world x, y rows, and the position error e (2,). Spatial: J (6, n),
     ``[v; ω]`` in the end-effector frame, and e = ``pose_error`` (6,).
     """
-    if robot.planar:
-        e = T_goal[:2, 3] - robot.task_point(q)[:2]
-        return robot.task_jacobian(q), e
-    return robot.local_jacobian(q), pose_error(robot.fk(q), T_goal)
+    p = robot.posture(q)
+    return task_jacobian_at(p), task_error_at(p, T_goal)
+
+
+def task_jacobian_at(p: Posture) -> Array:
+    """:func:`task`'s J at posture ``p`` (read-only)."""
+    return p.task_jacobian if p.robot.planar else p.local_jacobian
+
+
+def task_error_at(p: Posture, T_goal: Array) -> Array:
+    """:func:`task`'s e (2,) or (6,) from posture ``p`` toward ``T_goal``."""
+    if p.robot.planar:
+        return T_goal[:2, 3] - p.T[:2, 3]
+    return pose_error(p.T, T_goal)
+
+
+def task_analysis(p: Posture) -> Analysis:
+    """``analyze(J)`` of :func:`task`'s J at ``p``: its SVD, computed once per posture."""
+    return p.analysis if p.robot.planar else p.local_analysis
 
 
 def null_direction(J: Array, ref: Array) -> Array:
@@ -48,9 +64,17 @@ def null_direction(J: Array, ref: Array) -> Array:
     Its sign is chosen so that ``n · ref ≥ 0`` (continuous along a motion); with ``ref`` all
     zero, so that the largest component of n is positive.
     """
-    n = np.linalg.svd(J)[2][-1]
+    return _signed(np.linalg.svd(J)[2][-1], ref)
+
+
+def null_direction_of(a: Analysis, ref: Array) -> Array:
+    """:func:`null_direction` from ``analyze(J)``'s SVD (the same full SVD: the same n)."""
+    return _signed(a.Vt[-1], ref)
+
+
+def _signed(n: Array, ref: Array) -> Array:
     ref = ref if np.any(ref) else np.sign(n[np.argmax(np.abs(n))]) * n
-    return n if float(n @ ref) >= 0 else -n
+    return n.copy() if float(n @ ref) >= 0 else -n
 
 
 def step_on_task(robot: Robot, q: Array, J: Array, qdot: Array, h: float) -> Array:
@@ -67,17 +91,19 @@ def step_on_task(robot: Robot, q: Array, J: Array, qdot: Array, h: float) -> Arr
         ``q_next`` (n,), clamped to the joint limits.
     """
     twist = J @ qdot * h  # (m,) the end-effector motion this step should make
+    T = robot.posture(q).T
     if robot.planar:
-        T_goal = planar_pose(robot.task_point(q)[:2] + twist)
+        T_goal = planar_pose(T[:3, 3][:2] + twist)
     else:
-        T_goal = robot.fk(q) @ pin.exp6(pin.Motion(twist)).homogeneous
+        T_goal = T @ pin.exp6(pin.Motion(twist)).homogeneous
     q = robot.clamp(robot.integrate(q, qdot, h))
     for _ in range(POLISH_ITERS):
-        J, e = task(robot, q, T_goal)
+        p = robot.posture(q)  # kept: the next step (or the readouts) may start here
+        e = task_error_at(p, T_goal)
         size = float(np.linalg.norm(e))
         if size > POLISH_RADIUS or size < 1e-14:
             break
-        q = robot.clamp(robot.integrate(q, pinv_rates(J, e), 1.0))
+        q = robot.clamp(robot.integrate(q, pinv_of(task_analysis(p)) @ e, 1.0))
     return q
 
 
