@@ -40,7 +40,10 @@ each drag run are not counted. Prints a markdown table and saves it to
 
 Run: ``python bench/classroom.py [--cases velocity-control:planar2,mixed] [--ks 1,10,50]
 [--workers 2] [--idle 200] [--seconds 9]``; ``--profile DIR`` also records a cProfile of
-every thread of the server with yappi (``bench/profiled_app.py``).
+every thread of the server with yappi (``bench/profiled_app.py``); ``--split`` (one process)
+times the server's session steps part by part at full speed (``bench/split_app.py``) and adds
+a table: server CPU per delivered update in the inputs, the lesson's tick and view, the
+render, the rest of a step, and outside the steps (viser's network loop and the kernel).
 ``TUTOR_ROOT=/other/checkout`` benchmarks another tree (before/after comparisons). This
 machine is shared: the "other CPU" column says how much the rest of it took meanwhile.
 """
@@ -50,6 +53,7 @@ from __future__ import annotations
 import argparse
 import asyncio
 import contextlib
+import json
 import math
 import multiprocessing as mp
 import os
@@ -99,7 +103,7 @@ LATEST = ROOT / "bench" / "classroom-latest.md"
 
 # -- the server ---------------------------------------------------------------------------
 def start_server(
-    lesson: str, robot: str, log: Path, workers: int = 0, profile: str = ""
+    lesson: str, robot: str, log: Path, workers: int = 0, profile: str = "", split: str = ""
 ) -> tuple[subprocess.Popen, int]:
     """Start the app on a free port of 127.0.0.1; return the process and its port.
 
@@ -120,6 +124,10 @@ def start_server(
         env["TUTOR_PROFILE"] = profile
         env["PYTHONPATH"] = os.pathsep.join([str(ROOT), env.get("PYTHONPATH", "")])
         app = [str(ROOT / "bench" / "profiled_app.py")]
+    elif split:
+        env["TUTOR_SPLIT"] = split
+        env["PYTHONPATH"] = os.pathsep.join([str(ROOT), env.get("PYTHONPATH", "")])
+        app = [str(ROOT / "bench" / "split_app.py")]
     proc = subprocess.Popen(
         [PYTHON, *app, *command, "--port", "0", *where, *db],
         cwd=ROOT,
@@ -455,6 +463,30 @@ class Row:
     per_student: float = math.nan
     proxy_cpu: float = math.nan  # nginx (with --nginx)
     ms_per_update: float = math.nan  # server CPU per delivered update (all students)
+    split: dict[str, float] = field(default_factory=dict)  # --split: ms per update by part
+    cpu_seconds: float = math.nan  # server CPU in the window
+    delivered: float = math.nan  # updates delivered in the window (all students)
+
+
+SPLIT_PARTS = ("apply", "tick", "view", "render", "flush")
+
+
+def _read_split(path: Path, row: Row) -> dict[str, float]:
+    """The split of a run's server CPU, in ms per delivered update (``bench/split_app.py``)."""
+    deadline = time.monotonic() + 10
+    while not path.exists() and time.monotonic() < deadline:
+        time.sleep(0.1)
+    if not path.exists() or not row.delivered or math.isnan(row.delivered):
+        return {}
+    data = json.loads(path.read_text())
+    cpu, steps = data["cpu"], data["cpu"].get("step", 0.0)
+    per = 1e3 / row.delivered
+    out = {part: cpu.get(part, 0.0) * per for part in SPLIT_PARTS}
+    out["rest of the step"] = (steps - sum(cpu.get(p, 0.0) for p in SPLIT_PARTS)) * per
+    out["outside the steps"] = (row.cpu_seconds - steps) * per
+    out["of which drags"] = cpu.get("drag (network thread)", 0.0) * per
+    out["steps per update"] = data["calls"].get("step", 0) / row.delivered
+    return out
 
 
 def percentile(values: list[float], p: float) -> float:
@@ -477,9 +509,14 @@ def run(case: str, k: int, mode: str, args: argparse.Namespace) -> Row:
                 for p in [proxy, *procs]:
                     stop_server(p)
         profile = str(Path(args.profile).resolve() / f"{case}-{k}") if args.profile else ""
-        proc, port = start_server(lesson, robot, Path(tmp) / "server.log", args.workers, profile)
+        split = str(Path(tmp) / "split.json") if args.split and not args.workers else ""
+        log = Path(tmp) / "server.log"
+        proc, port = start_server(lesson, robot, log, args.workers, profile, split)
         try:
-            return _measure([proc], port, case, k, mode, args)
+            row = _measure([proc], port, case, k, mode, args)
+            if split:
+                row.split = _read_split(Path(split), row)
+            return row
         finally:
             stop_server(proc)
 
@@ -554,11 +591,11 @@ def _measure(
             p.send((mode, t_start, t_end, t_count))
         time.sleep(max(0.0, t_count - time.perf_counter()))
         cpu0, w0, all0, proxy0 = server.cpu(), time.perf_counter(), _busy(), nginx.cpu()
-        if a.profile:
+        if a.profile or a.split:
             os.kill(proc.pid, signal.SIGUSR1)
         time.sleep(max(0.0, t_end - time.perf_counter()))
         cpu1, w1, all1, proxy1 = server.cpu(), time.perf_counter(), _busy(), nginx.cpu()
-        if a.profile:
+        if a.profile or a.split:
             os.kill(proc.pid, signal.SIGUSR2)
         rss = server.rss()
         results: list[Result] = [_expect(p, "result", workers) for p in pipes]
@@ -591,6 +628,7 @@ def _measure(
         row.lat_p50, row.lat_p99 = 1e3 * percentile(latencies, 50), 1e3 * percentile(latencies, 99)
         row.ups_min, row.ups_median = min(updates), statistics.median(updates)
         delivered = sum(updates)  # updates per second, the whole class
+        row.cpu_seconds, row.delivered = cpu1 - cpu0, delivered * window
         if delivered > 0:
             row.ms_per_update = 1e3 * (cpu1 - cpu0) / (w1 - w0) / delivered
     print(f"  {row.label}: connected in {t_connect:.1f} s", file=sys.stderr, flush=True)
@@ -646,6 +684,24 @@ def table(rows: list[Row], args: argparse.Namespace) -> str:
             f"| {f(r.per_student, 2)} | {f(r.client_cpu)} | {f(r.proxy_cpu)} "
             f"| {f(r.other_cpu)} |"
         )
+    split = [r for r in rows if r.split]
+    if split:
+        parts = [*SPLIT_PARTS, "rest of the step", "outside the steps", "of which drags"]
+        lines += [
+            "",
+            "Where the server's CPU per delivered update goes (ms; `--split`, thread CPU of "
+            "the session steps; outside = the process's CPU minus the steps': viser's network "
+            "loop, serialisation, compression, the kernel):",
+            "",
+            "| case | students | " + " | ".join(parts) + " | total | steps / update |",
+            "|:--|:--|" + "--:|" * (len(parts) + 2),
+        ]
+        for r in split:
+            cells = " | ".join(f(r.split.get(x, math.nan), 2) for x in parts)
+            lines.append(
+                f"| {r.case} | {r.label} | {cells} | {f(r.ms_per_update, 2)} "
+                f"| {f(r.split.get('steps per update', math.nan), 2)} |"
+            )
     return "\n".join(lines)
 
 
@@ -668,6 +724,9 @@ def main() -> int:
     p.add_argument("--procs", type=int, default=1, help="client worker processes")
     p.add_argument("--batch", type=int, default=10, help="students connecting at once")
     p.add_argument("--profile", default="", help="folder for yappi profiles of the server")
+    p.add_argument(
+        "--split", action="store_true", help="one process: time the session steps part by part"
+    )
     p.add_argument("--out", default=str(LATEST), help="where to save the table ('' = nowhere)")
     args = p.parse_args()
     cases = [c.strip() for c in args.cases.split(",") if c.strip()]
