@@ -77,9 +77,10 @@ def test_a_lesson_must_define_the_contract() -> None:
 
 @pytest.mark.parametrize(("lesson_id", "robot"), CASES)
 def test_every_question_is_declared_after_the_lessons_own(lesson_id: str, robot: str) -> None:
-    """Each Question a lesson holds has its answer control and Check button in controls(),
-    its setter, its action and its check, all after the lesson's own entries (a lesson that
-    overrides a method and leaves out ``super()``'s part fails here)."""
+    """Each Question a lesson holds has its answer control and Check button (and, with
+    rounds, its New-numbers button) in controls(), its setter, its actions and its check, all
+    after the lesson's own entries (a lesson that overrides a method and leaves out
+    ``super()``'s part fails here)."""
     lesson = create(lesson_id, robot)
     questions = lesson.questions()
     held = tuple(v for v in vars(lesson).values() if isinstance(v, Question))
@@ -88,9 +89,10 @@ def test_every_question_is_declared_after_the_lessons_own(lesson_id: str, robot:
     if not n:
         return
     tail = [c for q in questions for c in q.controls()]
-    assert list(lesson.controls()[-2 * n :]) == tail, lesson_id
-    assert list(lesson.setters())[-n:] == [q.check for q in questions]
-    assert list(lesson.actions())[-n:] == [q.button for q in questions]
+    assert list(lesson.controls()[-len(tail) :]) == tail, lesson_id
+    assert list(lesson.setters())[-n:] == [q.answer_name for q in questions]
+    buttons = [name for q in questions for name in q.actions(lambda: None)]
+    assert list(lesson.actions())[-len(buttons) :] == buttons
     assert list(lesson.check_names()[-n:]) == [q.check_name() for q in questions]
 
 

@@ -140,7 +140,8 @@ class Lesson(ChecksMixin, abc.ABC):
         each question's Check button, which runs its judge and commits the verdict
         (:meth:`judge_question`); a lesson with buttons of its own returns
         ``{…its own…, **super().actions()}``."""
-        return {q.button: partial(self.judge_question, q) for q in self.questions()}
+        checks = (q.actions(partial(self.judge_question, q)) for q in self.questions())
+        return {name: action for a in checks for name, action in a.items()}
 
     def check_names(self) -> tuple[tuple[str, str], ...]:
         """``(name, label)`` of each exercise check, in order. By default the

@@ -134,12 +134,20 @@ class Question:
     ``key`` returns the lesson state that makes a round (None: one round), ``shown`` is the
     feedback on a Check pressed once the round is revealed. A lesson declares none of this
     again: ``Lesson.controls()``, ``setters()``, ``actions()`` and ``check_names()`` add
-    every question's :meth:`controls`, :meth:`setters`, :attr:`button` and
+    every question's :meth:`controls`, :meth:`setters`, :meth:`actions` and
     :meth:`check_name` after the lesson's own.
+
+    A question with numbered rounds (new numbers from :attr:`Prediction.round`) declares
+    ``new_label``: a button ``new_<name>`` starts the next round (:meth:`renew`), and
+    ``shown`` then defaults to :data:`ALREADY_SHOWN`. Its ``label`` may be a function that
+    states this round's numbers. ``reveal`` (optional) is called once, when a commit reveals
+    the round: it shows what was hidden (moves the arm, sets a gain, …) and returns the text
+    added to the feedback. ``check=`` and ``answer_name=`` name the check and the answer
+    control otherwise (a lesson keeps the names its students' progress is stored under).
     """
 
     name: str
-    label: str
+    label: str | Callable[[], str]
     check_label: str
     description: str
     options: tuple[str, ...] = ()
@@ -147,8 +155,12 @@ class Question:
     group: str = "exercises"
     answer: str = ""
     key: Callable[[], Hashable] | None = field(default=None, compare=False, repr=False)
-    shown: str = ANSWERED
+    shown: str = ""
     judge: Callable[[], Judgement] | MultipleChoice = field(kw_only=True, compare=False, repr=False)
+    new_label: str = field(default="", kw_only=True)
+    reveal: Callable[[], str] | None = field(default=None, kw_only=True, compare=False, repr=False)
+    check: str = field(default="", kw_only=True)
+    answer_name: str = field(default="", kw_only=True)
     prediction: Prediction = field(init=False, compare=False, repr=False)
 
     def __post_init__(self) -> None:
@@ -158,6 +170,9 @@ class Question:
             self.options = self.judge.options
         if self.options and not self.answer:
             self.answer = self.options[0]
+        self.check = self.check or f"predict_{self.name}"
+        self.answer_name = self.answer_name or self.check
+        self.shown = self.shown or (ALREADY_SHOWN if self.new_label else ANSWERED)
         self.prediction = Prediction(self.check, key=self.key, shown=self.shown)
 
     @property
@@ -166,36 +181,52 @@ class Question:
         return self.prediction.revealed
 
     @property
+    def round(self) -> int:
+        """This round's number (:attr:`Prediction.round`): what numbered rounds draw from."""
+        return self.prediction.round
+
+    @property
     def chosen(self) -> bool:
         """Whether the answer can be committed: typed, or a choice past the first option
         (the "(choose one)" placeholder)."""
         return not self.options or self.answer != self.options[0]
 
     @property
-    def check(self) -> str:
-        """The check's name, also the answer control's."""
-        return f"predict_{self.name}"
-
-    @property
     def button(self) -> str:
         """The Check button's name."""
         return f"check_{self.name}"
 
-    def controls(self) -> tuple[TextField | Choice, Button]:
-        """The answer control (showing :attr:`answer`) and the Check button."""
-        return answer_controls(
+    def controls(self) -> tuple[Control, ...]:
+        """The answer control (showing :attr:`answer`), the Check button and, with rounds,
+        the New-numbers button."""
+        label = self.label() if callable(self.label) else self.label
+        answer = answer_controls(
             self.name,
-            self.label,
+            label,
             self.answer,
             self.check_label,
             options=self.options,
             placeholder=self.placeholder,
             group=self.group,
+            field=self.answer_name,
+            check=self.check,
         )
+        if not self.new_label:
+            return answer
+        return (*answer, Button(f"new_{self.name}", self.new_label, group=self.group))
 
     def setters(self) -> Mapping[str, Setter]:
         """The answer control's setter: it stores the answer."""
-        return {self.check: self._set_answer}
+        return {self.answer_name: self._set_answer}
+
+    def actions(self, check: Action) -> Mapping[str, Action]:
+        """``check`` on the Check button; with rounds, :meth:`renew` on New numbers."""
+        return {self.button: check, **({f"new_{self.name}": self.renew} if self.new_label else {})}
+
+    def renew(self) -> None:
+        """The next round: new numbers, hidden again, the answer cleared."""
+        self.prediction.renew()
+        self.answer = ""
 
     def check_name(self) -> tuple[str, str]:
         """``(check, description)``, an entry of ``Lesson.check_names()``."""
@@ -340,8 +371,17 @@ class ChecksMixin:
         already said why nothing counts. (The Check button of a revealed round never gets
         here: :meth:`press` refuses it first.)"""
         judged = question.judged()
-        if judged is not None:
+        if judged is None:
+            return
+        if question.reveal is None:
             self.commit_prediction(question.prediction, *judged)
+            return
+        ok, feedback, readable = judged
+        verdict = Verdict(("correct" if ok else "wrong") if readable else "invalid", feedback)
+        ok, text, revealed = question.prediction.commit(verdict)
+        if revealed:
+            text += question.reveal()
+        self.pass_check(question.check, ok, text.strip())
 
     def pass_check(self, name: str, ok: bool, feedback: str) -> None:
         """Record one check's result (a pass is kept once earned; ``feedback`` explains

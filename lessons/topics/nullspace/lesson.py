@@ -22,8 +22,9 @@ from lessons.control import pinv_of, pose_error
 from lessons.framework import (
     HIDDEN,
     History,
+    Judgement,
     Lesson,
-    Prediction,
+    Question,
     as_float,
     as_transform,
     fmt,
@@ -131,9 +132,22 @@ make; committing puts the arm in that pose, where the jog moves it along your n.
         self.at_limit: list[int] = []  # joints at a limit after the last tick
         self.history = History([self.label])
         self.T_target = hold_pose(self.robot, self.q)
-        self.null_prediction = Prediction("null_direction", 0)
+        self.null_prediction = Question(
+            "null_direction", lambda: f"a direction n with J n = 0, J = {self.null_case_text()}",
+            "Check my prediction", "Predicted the null-space direction of a 2×3 J",
+            placeholder="3 numbers", group="Predict the null direction",
+            new_label="New numbers", check="null_direction", answer_name="null_direction_answer",
+            judge=self._check_null, reveal=self._reveal_null,
+        )  # fmt: skip
         # On the 3-link arm: the rates that hold the hand still at a named pose (J not given).
-        self.still_prediction = Prediction("hold_still", 0) if self.robot.planar else None
+        self.still_prediction = Question(
+            "hold_still",
+            lambda: f"rates (θ̇1, θ̇2, θ̇3) that hold the hand still at {self.still_text()}",
+            "Check the rates", "Predicted rates that hold the hand still at a pose",
+            placeholder="3 numbers, rad/s", group="Predict: hold the hand still",
+            new_label="New pose", check="hold_still", answer_name="hold_still_answer",
+            judge=self._check_still, reveal=self._reveal_still,
+        ) if self.robot.planar else None  # fmt: skip
 
     # -- declarations ---------------------------------------------------------------------
     def controls(self) -> tuple[Control, ...]:
@@ -170,20 +184,8 @@ make; committing puts the arm in that pose, where the jog moves it along your n.
                 store="why_answer",
             ),
             Button("check_why", "Check the reason", group=e, check="why"),
-            *self.null_prediction.controls(
-                f"a direction n with J n = 0, J = {self.null_case_text()}",
-                "3 numbers",
-                "Predict the null direction",
-            ),
+            *super().controls(),  # the null-direction and hold-still predictions
         ]
-        if self.still_prediction is not None:
-            out += self.still_prediction.controls(
-                f"rates (θ̇1, θ̇2, θ̇3) that hold the hand still at {self.still_text()}",
-                "3 numbers, rad/s",
-                "Predict: hold the hand still",
-                new_label="New pose",
-                check_label="Check the rates",
-            )
         return tuple(out)
 
     def setters(self) -> Mapping[str, Setter]:
@@ -192,16 +194,13 @@ make; committing puts the arm in that pose, where the jog moves it along your n.
         return {
             "objective": self._set_objective,
             **obstacle,
-            **self.null_prediction.setters(),
-            **(self.still_prediction.setters() if self.still_prediction else {}),
             **super().setters(),
         }
 
     def actions(self) -> Mapping[str, Action]:
         return {
             "check_why": self._check_why,
-            **self.null_prediction.actions(self._check_null),
-            **(self.still_prediction.actions(self._check_still) if self.still_prediction else {}),
+            **super().actions(),
         }
 
     def _obstacle_axes(self) -> str:
@@ -214,9 +213,8 @@ make; committing puts the arm in that pose, where the jog moves it along your n.
         return (
             ("held", "Moved the arm while the end effector stayed put"),
             ("why", "Explained why the tip does not move"),
-            ("null_direction", "Predicted the null-space direction of a 2×3 J"),
-        ) + ((("hold_still", "Predicted rates that hold the hand still at a pose"),)
-             if self.still_prediction is not None else ())  # fmt: skip
+            *super().check_names(),
+        )
 
     # -- inputs ---------------------------------------------------------------------------
     def _set_objective(self, objective: str) -> None:
@@ -238,16 +236,17 @@ make; committing puts the arm in that pose, where the jog moves it along your n.
         """``joint 1 (0, 0), …, hand (1.6, 0.8)``."""
         return points_text(self.still_points())
 
-    def _check_still(self) -> None:
+    def _check_still(self) -> Judgement:
         """Rates with J θ̇ = 0 at the named pose; when wrong, J·(rates): the hand's velocity."""
         assert self.still_prediction is not None
-        points = self.still_points()
-        verdict = check_still(self.still_prediction.answer, points)
-        ok, text, revealed = self.still_prediction.commit(verdict)
-        if revealed:
-            text += still_revealed(points)
-            self.set_joints(still_pose(self.still_prediction.round))
-        self.pass_check("hold_still", ok, text.strip())
+        return check_still(self.still_prediction.answer, self.still_points())
+
+    def _reveal_still(self) -> str:
+        """Committed: the arm goes to the named pose; the tutor shows J and its n there."""
+        assert self.still_prediction is not None
+        text = still_revealed(self.still_points())
+        self.set_joints(still_pose(self.still_prediction.round))
+        return text
 
     def null_case(self) -> Array:
         """This round's 2×3 J of the null-direction prediction."""
@@ -257,13 +256,13 @@ make; committing puts the arm in that pose, where the jog moves it along your n.
         """``[1 0 1; 0 1 1]``."""
         return matrix_text(self.null_case())
 
-    def _check_null(self) -> None:
+    def _check_null(self) -> Judgement:
         """A typed n with J n = 0; when wrong the tutor says what J·n is."""
-        J = self.null_case()
-        ok, text, revealed = self.null_prediction.commit(check_null(self.null_prediction.answer, J))
-        if revealed:
-            text += null_revealed(J)
-        self.pass_check("null_direction", ok, text.strip())
+        return check_null(self.null_prediction.answer, self.null_case())
+
+    def _reveal_null(self) -> str:
+        """Committed: the exercise's null direction."""
+        return null_revealed(self.null_case())
 
     def set_target(self, T_world_target: ArrayLike) -> None:
         """Move the target: planar arms use its x, y; the Panda its full pose."""
