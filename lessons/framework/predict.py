@@ -142,8 +142,9 @@ class Question:
     ``shown`` then defaults to :data:`ALREADY_SHOWN`. Its ``label`` may be a function that
     states this round's numbers. ``reveal`` (optional) is called once, when a commit reveals
     the round: it shows what was hidden (moves the arm, sets a gain, …) and returns the text
-    added to the feedback. ``check=`` and ``answer_name=`` name the check and the answer
-    control otherwise (a lesson keeps the names its students' progress is stored under).
+    added to the feedback. ``seed`` seeds the rounds' generator (:meth:`rng`). ``check=``
+    and ``answer_name=`` name the check and the answer control otherwise (a lesson keeps the
+    names its students' progress is stored under).
     """
 
     name: str
@@ -161,6 +162,7 @@ class Question:
     reveal: Callable[[], str] | None = field(default=None, kw_only=True, compare=False, repr=False)
     check: str = field(default="", kw_only=True)
     answer_name: str = field(default="", kw_only=True)
+    seed: int = field(default=0, kw_only=True)
     prediction: Prediction = field(init=False, compare=False, repr=False)
 
     def __post_init__(self) -> None:
@@ -173,7 +175,7 @@ class Question:
         self.check = self.check or f"predict_{self.name}"
         self.answer_name = self.answer_name or self.check
         self.shown = self.shown or (ALREADY_SHOWN if self.new_label else ANSWERED)
-        self.prediction = Prediction(self.check, key=self.key, shown=self.shown)
+        self.prediction = Prediction(self.check, self.seed, key=self.key, shown=self.shown)
 
     @property
     def revealed(self) -> bool:
@@ -184,6 +186,10 @@ class Question:
     def round(self) -> int:
         """This round's number (:attr:`Prediction.round`): what numbered rounds draw from."""
         return self.prediction.round
+
+    def rng(self) -> np.random.Generator:
+        """The generator of this round's numbers (:meth:`Prediction.rng`, from ``seed``)."""
+        return self.prediction.rng()
 
     @property
     def chosen(self) -> bool:

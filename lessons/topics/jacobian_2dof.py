@@ -24,8 +24,9 @@ from lessons.exercises import Mistake, check_jacobian_answer, check_numbers
 from lessons.expr import Expression, parse
 from lessons.framework import (
     HIDDEN,
+    Judgement,
     LinkLengthsLesson,
-    Prediction,
+    Question,
     as_float,
     fmt,
     fmt_vector,
@@ -92,7 +93,13 @@ switch on **Play**.
         self.student_J: tuple[Expression, ...] | None = None  # set once the answer is right
         self.last_step: tuple[Array, float] | None = None  # (q before, dt) of the last tick
         self.columns_seen: set[int] = set()
-        self.prediction = Prediction("predict_v", PREDICT_SEED)
+        self.prediction = Question(
+            "predict_v", lambda: f"(ẋ, ẏ) in m/s at {self.predict_task()}", "Check my prediction",
+            "Predicted ẋ, ẏ from J and θ̇ before seeing them",
+            placeholder="two numbers, e.g. -0.12, 0.3", group="Predict ẋ, ẏ",
+            new_label="New numbers", check="predict_v", answer_name="predict_v_answer",
+            seed=PREDICT_SEED, judge=self._check_prediction, reveal=self._reveal_prediction,
+        )  # fmt: skip
 
     # -- declarations ---------------------------------------------------------------------
     def controls(self) -> tuple[Control, ...]:
@@ -117,11 +124,7 @@ switch on **Play**.
                 for f, m in zip(FIELDS, MEANING, strict=True)
             ),
             Button("check", "Check my Jacobian", group=y, check="jacobian"),
-            *self.prediction.controls(
-                f"(ẋ, ẏ) in m/s at {self.predict_task()}",
-                "two numbers, e.g. -0.12, 0.3",
-                "Predict ẋ, ẏ",
-            ),
+            *super().controls(),  # the ẋ, ẏ prediction
         )
 
     def setters(self) -> Mapping[str, Setter]:
@@ -131,19 +134,18 @@ switch on **Play**.
             "qdot2": lambda v: self._set_rate(1, v),
             "play": self.assign("playing", then=self._forget_step),
             **{f: partial(self._set_answer, f) for f in FIELDS},
-            **self.prediction.setters(),
             **super().setters(),
         }
 
     def actions(self) -> Mapping[str, Action]:
-        return {"check": self._check, **self.prediction.actions(self._check_prediction)}
+        return {"check": self._check, **super().actions()}
 
     def check_names(self) -> tuple[tuple[str, str], ...]:
         return (
             ("jacobian", "Jacobian entries correct"),
             ("match", "Saw J·θ̇ match the measured velocity"),
             ("columns", "Saw each column of J as the velocity of one joint alone"),
-            ("predict_v", "Predicted ẋ, ẏ from J and θ̇ before seeing them"),
+            *super().check_names(),
         )
 
     # -- inputs ---------------------------------------------------------------------------
@@ -209,26 +211,31 @@ switch on **Play**.
             Mistake(v[::-1], "ẋ and ẏ are swapped: type ẋ first."),
         )  # fmt: skip
 
-    def _check_prediction(self) -> None:
-        """Check the typed (ẋ, ẏ); on commit move the arm to the case and show the answer."""
+    def predict_answer(self) -> tuple[Array, Array, Array]:
+        """This round's pose q (2,) rad, its J (2, 2) and the answer v = J·θ̇ (2,) m/s."""
         theta, rates = self.predict_case()
         q = np.radians(theta)
-        J = planar2.jacobian(q, self.l1, self.l2)  # (2, 2)
-        v = J @ np.radians(rates)  # (2,) m/s
-        verdict = check_numbers(
+        J = planar2.jacobian(q, self.l1, self.l2)
+        return q, J, J @ np.radians(rates)
+
+    def _check_prediction(self) -> Judgement:
+        """Check the typed (ẋ, ẏ) against J·θ̇ at this round's case."""
+        _, J, v = self.predict_answer()
+        return check_numbers(
             self.prediction.answer, v, atol=PREDICT_ATOL, rtol=PREDICT_RTOL,
-            mistakes=self.predict_mistakes(J, rates),
+            mistakes=self.predict_mistakes(J, self.predict_case()[1]),
         )  # fmt: skip
-        ok, text, revealed = self.prediction.commit(verdict)
-        if revealed:
-            super().set_joints(q)
-            self.qdot = np.radians(rates)
-            self.playing, self.last_step = False, None
-            text += (
-                f" J·θ̇ = {short(v)} m/s. The arm is now at θ = ({theta[0]:g}°, "
-                f"{theta[1]:g}°) with those rates: the green and orange arrows show it."
-            )
-        self.pass_check("predict_v", ok, text.strip())
+
+    def _reveal_prediction(self) -> str:
+        """Committed: the arm goes to the case with its rates, and the answer is shown."""
+        (theta, rates), (q, _, v) = self.predict_case(), self.predict_answer()
+        super().set_joints(q)
+        self.qdot = np.radians(rates)
+        self.playing, self.last_step = False, None
+        return (
+            f" J·θ̇ = {short(v)} m/s. The arm is now at θ = ({theta[0]:g}°, "
+            f"{theta[1]:g}°) with those rates: the green and orange arrows show it."
+        )
 
     def animating(self) -> bool:
         return self.playing

@@ -21,7 +21,17 @@ import numpy as np
 
 from lessons.analysis import Analysis, analyze, ellipse_points, force_ellipsoid_axes
 from lessons.exercises import Mistake, Verdict, check_numbers
-from lessons.framework import History, Lesson, Panel, Prediction, fit_scale, fmt, pad3, pad33
+from lessons.framework import (
+    History,
+    Judgement,
+    Lesson,
+    Panel,
+    Question,
+    fit_scale,
+    fmt,
+    pad3,
+    pad33,
+)
 from lessons.framework.controls import Button, Choice, Control, Slider, Toggle
 from lessons.framework.view import Arrow, Ellipsoid, Overlay, Plot, Polyline, Readout
 from lessons.topics.manipulability.planar_extremes import planar_extremes
@@ -94,7 +104,13 @@ and κ depend on the length unit: compare the readouts with v in m/s and in mm/s
             self.kappa_target = math.ceil(100 * 1.025 * self.kappa_min) / 100
         else:
             self.kappa_target = SPATIAL_KAPPA_TARGET
-        self.force_prediction = Prediction("force_axis", 0)
+        self.force_prediction = Question(
+            "force_axis", "longest half-axis of the force ellipsoid here", "Check my prediction",
+            "Predicted the force ellipsoid's longest half-axis",
+            placeholder="a number (N per unit joint torque)", group="Predict the force ellipse",
+            new_label="Predict again (after moving)", check="force_axis",
+            answer_name="force_axis_answer", judge=self._check_force, reveal=self._reveal_force,
+        )  # fmt: skip
         self.force_q: Array | None = None  # the posture of the last committed prediction
         self._record_part()
 
@@ -108,12 +124,7 @@ and κ depend on the length unit: compare the readouts with v in m/s and in mm/s
             store="show_force",
         )
         kappa = Button("check_kappa", "Check κ", group="exercises", check="kappa")
-        predict = self.force_prediction.controls(
-            "longest half-axis of the force ellipsoid here",
-            "a number (N per unit joint torque)",
-            "Predict the force ellipse",
-            new_label="Predict again (after moving)",
-        )
+        predict = super().controls()  # the force-ellipsoid prediction
         if not self.robot.planar:
             return Choice("part", "ellipsoid of", PARTS, self.part), force, kappa, *predict
         phi = Slider(
@@ -133,14 +144,12 @@ and κ depend on the length unit: compare the readouts with v in m/s and in mm/s
         checks = [("kappa", f"{which} < {self.kappa_target:.2f}")]
         if self.robot.planar:
             checks.append(("mu", f"μ at its maximum (≥ {MU_FRACTION:.0%})"))
-        checks.append(("force_axis", "Predicted the force ellipsoid's longest half-axis"))
-        return tuple(checks)
+        return (*checks, *super().check_names())
 
     def setters(self) -> Mapping[str, Setter]:
         """``phi`` (deg, planar), ``part`` (spatial), ``force``."""
         return {
             "part": self.assign("part", then=self._record_part),
-            **self.force_prediction.setters(),
             **super().setters(),
         }
 
@@ -149,7 +158,7 @@ and κ depend on the length unit: compare the readouts with v in m/s and in mm/s
         return {
             "check_kappa": self._check_kappa,
             "check_mu": self._check_mu,
-            **self.force_prediction.actions(self._check_force),
+            **super().actions(),
         }
 
     # -- inputs ---------------------------------------------------------------------------
@@ -205,36 +214,36 @@ and κ depend on the length unit: compare the readouts with v in m/s and in mm/s
             )
         self.pass_check("kappa", kappa < target, msg)
 
-    def _check_force(self) -> None:
-        """The longest force half-axis 1/σ_min of the drawn J; committing shows the ellipsoid."""
+    def _check_force(self) -> Judgement:
+        """The longest force half-axis 1/σ_min of the drawn J."""
         sigma = analyze(self.part_jacobian()).singular_values
         s_min, s_max = float(sigma[-1]), float(sigma[0])
         moved = self.force_q is None or not np.allclose(self.force_q, self.q, atol=1e-3)
         if not moved:
-            verdict = Verdict("invalid", "You saw the answer at this posture: move the arm first.")
-        elif s_min < 1e-6:
-            verdict = Verdict("invalid", "At a singularity σmin = 0: the force ellipsoid is "
-                              "infinitely long along u_min. Move off it first.")  # fmt: skip
-        else:
-            mistakes = (
-                Mistake(s_max, "σmax is the velocity ellipse's longest half-axis; the force "
-                        "ellipsoid's half-axes are uᵢ/σᵢ: the inverse."),
-                Mistake(s_min, "σmin is the velocity ellipse's shortest half-axis; the force "
-                        "ellipsoid is long where that one is short: 1/σmin."),
-                Mistake(1 / s_max, "1/σmax is the force ellipsoid's shortest half-axis (along "
-                        "u_max, where the arm moves fast)."),
-            )  # fmt: skip
-            answer = self.force_prediction.answer
-            verdict = check_numbers(answer, 1 / s_min, atol=0.005, rtol=0.03, mistakes=mistakes)
-        ok, text, revealed = self.force_prediction.commit(verdict)
-        if revealed:
-            self.show_force, self.force_q = True, self.q.copy()
-            text += (
-                f" 1/σmin = 1/{s_min:.3g} = {1 / s_min:.3g}, along u_min: the force ellipsoid "
-                "is now drawn (orange). ‖Jᵀf‖ = 1 on it: a force along u_min needs the least "
-                "torque. Move the arm and press Predict again."
-            )
-        self.pass_check("force_axis", ok, text.strip())
+            return Verdict("invalid", "You saw the answer at this posture: move the arm first.")
+        if s_min < 1e-6:
+            return Verdict("invalid", "At a singularity σmin = 0: the force ellipsoid is "
+                           "infinitely long along u_min. Move off it first.")  # fmt: skip
+        mistakes = (
+            Mistake(s_max, "σmax is the velocity ellipse's longest half-axis; the force "
+                    "ellipsoid's half-axes are uᵢ/σᵢ: the inverse."),
+            Mistake(s_min, "σmin is the velocity ellipse's shortest half-axis; the force "
+                    "ellipsoid is long where that one is short: 1/σmin."),
+            Mistake(1 / s_max, "1/σmax is the force ellipsoid's shortest half-axis (along "
+                    "u_max, where the arm moves fast)."),
+        )  # fmt: skip
+        answer = self.force_prediction.answer
+        return check_numbers(answer, 1 / s_min, atol=0.005, rtol=0.03, mistakes=mistakes)
+
+    def _reveal_force(self) -> str:
+        """Committed: the force ellipsoid is drawn, and predicting again needs a new posture."""
+        s_min = float(analyze(self.part_jacobian()).singular_values[-1])
+        self.show_force, self.force_q = True, self.q.copy()
+        return (
+            f" 1/σmin = 1/{s_min:.3g} = {1 / s_min:.3g}, along u_min: the force ellipsoid "
+            "is now drawn (orange). ‖Jᵀf‖ = 1 on it: a force along u_min needs the least "
+            "torque. Move the arm and press Predict again."
+        )
 
     def _check_mu(self) -> None:
         mu = analyze(self.robot.task_jacobian(self.q)).manipulability

@@ -20,7 +20,7 @@ from lessons.analysis import analyze
 from lessons.control import dls_gain, dls_rates, inverse_rates, pinv_rates, transpose_rates
 from lessons.errors import SingularJacobianError
 from lessons.exercises import Mistake, Verdict, check_numbers
-from lessons.framework import History, Lesson, Prediction, as_float, as_transform, fmt
+from lessons.framework import History, Judgement, Lesson, Question, as_float, as_transform, fmt
 from lessons.framework.controls import Button, Control, Slider, TargetSpec, Toggle
 from lessons.framework.view import ArmView, Message, Plot, Readout, Series
 from lessons.robots import planar_pose
@@ -96,7 +96,14 @@ least 30 cm inside, ending within 1 cm. Too little λ is too fast; too much is t
         self.rate_hist = History(self.methods)
         self.err_hist = History(self.methods)
         self.trial: TrialResult | None = None
-        self.peak_prediction = Prediction("dls_peak", 0)
+        self.peak_prediction = Question(
+            "dls_peak",
+            lambda: f"λ = {self.peak_lambda():g} m: σ of the largest DLS gain, and that gain",
+            "Check my prediction", "Predicted where DLS's gain peaks, and its size",
+            placeholder="σ, gain (two numbers)", group="Predict the DLS peak",
+            new_label="New numbers", check="dls_peak", answer_name="dls_peak_answer",
+            judge=self._check_peak, reveal=self._reveal_peak,
+        )  # fmt: skip
         self._restart()
 
     def _restart(self) -> None:
@@ -139,22 +146,16 @@ least 30 cm inside, ending within 1 cm. Too little λ is too fast; too much is t
             for m in self.methods[1:]
         ]
         out.append(Button("run_test", "Run the test", group="Test", check="test"))
-        out += self.peak_prediction.controls(
-            f"λ = {self.peak_lambda():g} m: σ of the largest DLS gain, and that gain",
-            "σ, gain (two numbers)",
-            "Predict the DLS peak",
-        )
-        return tuple(out)
+        return (*out, *super().controls())  # then the DLS-peak prediction
 
     def setters(self) -> Mapping[str, Setter]:
         return {
             **{f"show_{m}": partial(self._show, m) for m in self.methods[1:]},
-            **self.peak_prediction.setters(),
             **super().setters(),
         }
 
     def actions(self) -> Mapping[str, Action]:
-        return {"run_test": self._run_test, **self.peak_prediction.actions(self._check_peak)}
+        return {"run_test": self._run_test, **super().actions()}
 
     def target_spec(self) -> TargetSpec:
         return TargetSpec(planar=True, scale=0.2)
@@ -163,7 +164,7 @@ least 30 cm inside, ending within 1 cm. Too little λ is too fast; too much is t
         return (
             ("bounded", "Saw DLS stay bounded where the inverse (or J⁺) failed"),
             ("test", "Chose a λ that passes the test"),
-            ("dls_peak", "Predicted where DLS's gain peaks, and its size"),
+            *super().check_names(),
         )
 
     # -- inputs ---------------------------------------------------------------------------
@@ -179,13 +180,13 @@ least 30 cm inside, ending within 1 cm. Too little λ is too fast; too much is t
         """This round's λ (m)."""
         return PEAK_LAMBDAS[self.peak_prediction.round % len(PEAK_LAMBDAS)]
 
-    def _check_peak(self) -> None:
-        r"""The peak of σ/(σ² + λ²): at σ = λ, gain 1/(2λ); committing shows the gain plot."""
+    def _check_peak(self) -> Judgement:
+        r"""The peak of σ/(σ² + λ²): at σ = λ, gain 1/(2λ)."""
         lam = self.peak_lambda()
         text = self.peak_prediction.answer.strip().lower()
         if any(word in text for word in _UNBOUNDED):
-            verdict = Verdict("wrong", "DLS is bounded: the inverse's 1/σ is unbounded as σ → "
-                              "0, but σ/(σ² + λ²) → 0 there.")  # fmt: skip
+            return Verdict("wrong", "DLS is bounded: the inverse's 1/σ is unbounded as σ → "
+                           "0, but σ/(σ² + λ²) → 0 there.")  # fmt: skip
         else:
             mistakes = (
                 Mistake((lam, 1 / lam), "The peak is at σ = λ, right, but there "
@@ -197,22 +198,22 @@ least 30 cm inside, ending within 1 cm. Too little λ is too fast; too much is t
                 Mistake((0.0, 1 / (2 * lam)), "That size is right, but it is reached at σ = λ: "
                         "at σ = 0 DLS gives 0."),
             )  # fmt: skip
-            verdict = check_numbers(
+            return check_numbers(
                 self.peak_prediction.answer,
                 (lam, 1 / (2 * lam)),
                 atol=0.002,
                 rtol=0.02,
                 mistakes=mistakes,
             )
-        ok, feedback, revealed = self.peak_prediction.commit(verdict)
-        if revealed:
-            self.damping = lam
-            feedback += (
-                f" d/dσ [σ/(σ² + λ²)] = (λ² − σ²)/(σ² + λ²)² = 0 at σ = λ = {lam:g}: the gain "
-                f"there is 1/(2λ) = {1 / (2 * lam):.3g}, so ‖θ̇‖ ≤ ‖ν‖/(2λ). λ is set to "
-                f"{lam:g}: the gain plot shows the peak."
-            )
-        self.pass_check("dls_peak", ok, feedback.strip())
+
+    def _reveal_peak(self) -> str:
+        """Committed: λ is set to this round's, so the gain plot shows the peak."""
+        lam = self.damping = self.peak_lambda()
+        return (
+            f" d/dσ [σ/(σ² + λ²)] = (λ² − σ²)/(σ² + λ²)² = 0 at σ = λ = {lam:g}: the gain "
+            f"there is 1/(2λ) = {1 / (2 * lam):.3g}, so ‖θ̇‖ ≤ ‖ν‖/(2λ). λ is set to "
+            f"{lam:g}: the gain plot shows the peak."
+        )
 
     def set_target(self, T_world_target: ArrayLike) -> None:
         """Move the target (only its x, y count); up to 3× the reach from the base."""
