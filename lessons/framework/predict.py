@@ -88,6 +88,7 @@ def answer_controls(
     group: str = "exercises",
     field: str = "",
     check: str = "",
+    store: str = "",
 ) -> tuple[TextField | Choice, Button]:
     """One question's answer control and the Check button that submits it.
 
@@ -95,7 +96,9 @@ def answer_controls(
     :class:`TextField` showing ``placeholder``; ``answer`` is its current value and ``label``
     its label. Names, by default from ``name``: the answer control ``predict_<name>``, the
     check the button submits (the answer control's name), and the button
-    ``check_<name>``; ``field=`` and ``check=`` name them otherwise.
+    ``check_<name>``; ``field=`` and ``check=`` name them otherwise. ``store=`` is the
+    answer control's (:class:`~lessons.framework.controls.TextField`): the lesson attribute
+    the answer is kept in.
 
     Example: ``*answer_controls("tau", "predict τ", self.tau_answer, "Check τ")`` declares
     ``TextField("predict_tau", …)`` and ``Button("check_tau", "Check τ",
@@ -103,9 +106,9 @@ def answer_controls(
     """
     field = field or f"predict_{name}"
     control: TextField | Choice = (
-        Choice(field, label, options, answer, group=group)
+        Choice(field, label, options, answer, group=group, store=store)
         if options
-        else TextField(field, label, answer, placeholder, group=group)
+        else TextField(field, label, answer, placeholder, group=group, store=store)
     )
     button = Button(f"check_{name}", check_label, group=group, check=check or field)
     return control, button

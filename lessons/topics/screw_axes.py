@@ -23,8 +23,9 @@ from lessons.analysis import analyze
 from lessons.exercises import Mistake, check_numbers
 from lessons.expr import parse
 from lessons.framework import (
+    Judgement,
     Lesson,
-    Prediction,
+    Question,
     answer_controls,
     fmt,
     fmt_vector,
@@ -33,7 +34,7 @@ from lessons.framework import (
 )
 from lessons.framework.controls import Button, Choice, Control
 from lessons.framework.view import Arrow, Message, Overlay, Points, Polyline, Readout
-from lessons.types import Action, Array, Setter
+from lessons.types import Action, Array
 
 FRAMES = ("space J_s", "body J_b")
 PICK = "choose…"
@@ -151,7 +152,13 @@ Jacobian is J_s with its two 3-row blocks swapped. Compare the two tables.
         super().__init__(robot, clock)
         self.frame = FRAMES[0]
         self.quiz_answer, self.rank_answer = PICK, ""
-        self.screw = Prediction("screw", 0)
+        self.screw = Question(
+            "screw", lambda: f"S_{self.screw_joint()} at home = (ω; v), {self.screw_task()}",
+            "Check my prediction", "built a screw axis S_i = (ω; −ω × q) by hand",
+            placeholder="6 numbers: ω_x, ω_y, ω_z, v_x, v_y, v_z", group="Predict a screw axis",
+            new_label="New joint", check="screw", answer_name="screw_answer",
+            judge=self._check_screw, reveal=self._reveal_screw,
+        )  # fmt: skip
 
     # -- declarations ---------------------------------------------------------------------
     def controls(self) -> tuple[Control, ...]:
@@ -161,7 +168,13 @@ Jacobian is J_s with its two 3-row blocks swapped. Compare the two tables.
             Choice("frame", "Jacobian", FRAMES, self.frame, store="frame"),
             Button("singular", "go to a singular posture"),
             *answer_controls(
-                "quiz", question, self.quiz_answer, "Check", options=options, field="quiz"
+                "quiz",
+                question,
+                self.quiz_answer,
+                "Check",
+                options=options,
+                field="quiz",
+                store="quiz_answer",
             ),
             *answer_controls(
                 "rank",
@@ -171,23 +184,10 @@ Jacobian is J_s with its two 3-row blocks swapped. Compare the two tables.
                 placeholder="an integer",
                 field="rank_answer",
                 check="rank",
+                store="rank_answer",
             ),
-            *self.screw.controls(
-                f"S_{self.screw_joint()} at home = (ω; v), {self.screw_task()}",
-                "6 numbers: ω_x, ω_y, ω_z, v_x, v_y, v_z",
-                "Predict a screw axis",
-                new_label="New joint",
-            ),
+            *super().controls(),  # the screw-axis prediction
         )
-
-    def setters(self) -> Mapping[str, Setter]:
-        """``frame``, ``quiz``, and ``rank_answer`` (checked by its Check button)."""
-        return {
-            "quiz": self.assign("quiz_answer"),
-            "rank_answer": self.assign("rank_answer"),  # checked by its Check button
-            **self.screw.setters(),
-            **super().setters(),
-        }
 
     def actions(self) -> Mapping[str, Action]:
         """``singular``, ``check_quiz``, ``check_rank``."""
@@ -195,7 +195,7 @@ Jacobian is J_s with its two 3-row blocks swapped. Compare the two tables.
             "singular": lambda: self.set_joints(self.singular_posture()),
             "check_quiz": self._check_quiz,
             "check_rank": self._check_rank,
-            **self.screw.actions(self._check_screw),
+            **super().actions(),
         }
 
     def check_names(self) -> tuple[tuple[str, str], ...]:
@@ -203,7 +203,7 @@ Jacobian is J_s with its two 3-row blocks swapped. Compare the two tables.
         return (
             ("quiz", "which axes align"),
             ("rank", "rank of J_s"),
-            ("screw", "built a screw axis S_i = (ω; −ω × q) by hand"),
+            *super().check_names(),
         )
 
     # -- inputs ---------------------------------------------------------------------------
@@ -248,8 +248,8 @@ Jacobian is J_s with its two 3-row blocks swapped. Compare the two tables.
         w, q, _ = self.screw_case()
         return f"ω = {short(w)}, q = {short(q)} m"
 
-    def _check_screw(self) -> None:
-        """The typed S_i against (ω; −ω × q); committing shows the tables at home."""
+    def _check_screw(self) -> Judgement:
+        """The typed S_i against (ω; −ω × q)."""
         w, q, S_i = self.screw_case()
         mistakes = (
             Mistake(np.concatenate([w, np.cross(w, q)]), "The sign of v: v = −ω × q (= q × ω), "
@@ -258,16 +258,16 @@ Jacobian is J_s with its two 3-row blocks swapped. Compare the two tables.
                     "(ω; v), ω first; pinocchio's Jacobians put v first."),
             Mistake(np.concatenate([w, q]), "v is not the point q: v = −ω × q."),
         )  # fmt: skip
-        verdict = check_numbers(self.screw.answer, S_i, atol=0.003, mistakes=mistakes)
-        ok, text, revealed = self.screw.commit(verdict)
-        if revealed:
-            self.set_joints(self.robot.neutral())
-            text += (
-                f" S_{self.screw_joint()} = {short(S_i)}: the arm is at home and the "
-                f"tables are shown; column {self.screw_joint()} of J_s is this S_i (within "
-                "the rounding of ω and q)."
-            )
-        self.pass_check("screw", ok, text.strip())
+        return check_numbers(self.screw.answer, S_i, atol=0.003, mistakes=mistakes)
+
+    def _reveal_screw(self) -> str:
+        """Committed: the arm goes home and the tables show column i of J_s."""
+        self.set_joints(self.robot.neutral())
+        return (
+            f" S_{self.screw_joint()} = {short(self.screw_case()[2])}: the arm is at home and "
+            f"the tables are shown; column {self.screw_joint()} of J_s is this S_i (within "
+            "the rounding of ω and q)."
+        )
 
     def _check_rank(self) -> None:
         a = analyze(self.robot.space_jacobian(self.q))

@@ -28,8 +28,9 @@ from lessons.expr import parse
 from lessons.framework import (
     HIDDEN,
     History,
+    Judgement,
     Lesson,
-    Prediction,
+    Question,
     answer_controls,
     as_float,
     as_transform,
@@ -94,7 +95,13 @@ without moving the hand. Exercise: the largest stable Kp for Δt = {DT_EXERCISE:
         self.method: Method = "pinv"
         self.nullspace, self.k_null, self.running = False, 1.0, False
         self.answer = ""
-        self.factor_prediction = Prediction("step_factor", 0)
+        self.factor_prediction = Question(
+            "step_factor", lambda: f"e_(k+1) = (?)·e_k at {self.factor_task()}",
+            "Check my prediction", "Predicted the per-step error factor, sign included",
+            placeholder="one number, with its sign", group="Predict one step",
+            new_label="New numbers", check="step_factor", answer_name="step_factor_answer",
+            judge=self._check_factor, reveal=self._reveal_factor,
+        )  # fmt: skip
         self.history = History(
             ["‖e‖ simulated", "e^(−Kp t)·‖e₀‖", "|1 − Kp·Δt|^k·‖e₀‖"], maxlen=300
         )
@@ -120,12 +127,9 @@ without moving the hand. Exercise: the largest stable Kp for Δt = {DT_EXERCISE:
                 placeholder="in 1/s",
                 field="kp_answer",
                 check="kp_max",
+                store="answer",
             ),
-            *self.factor_prediction.controls(
-                f"e_(k+1) = (?)·e_k at {self.factor_task()}",
-                "one number, with its sign",
-                "Predict one step",
-            ),
+            *super().controls(),  # the per-step factor prediction
         )
 
     def setters(self) -> Mapping[str, Setter]:
@@ -140,8 +144,7 @@ without moving the hand. Exercise: the largest stable Kp for Δt = {DT_EXERCISE:
             "nullspace": self.assign("nullspace", then=restart),
             "k_null": self.assign("k_null", then=restart),
             "run": self.assign("running", then=restart),
-            "kp_answer": self.assign("answer"),  # checked by its Check button
-            **self.factor_prediction.setters(),
+            **super().setters(),
         }
 
     def actions(self) -> Mapping[str, Action]:
@@ -149,7 +152,7 @@ without moving the hand. Exercise: the largest stable Kp for Δt = {DT_EXERCISE:
         return {
             "step": self._step,
             "check_kp": self._check_kp,
-            **self.factor_prediction.actions(self._check_factor),
+            **super().actions(),
         }
 
     def target_spec(self) -> TargetSpec:
@@ -160,7 +163,7 @@ without moving the hand. Exercise: the largest stable Kp for Δt = {DT_EXERCISE:
         """The one exercise."""
         return (
             ("kp_max", f"largest stable Kp for Δt = {DT_EXERCISE:g} s"),
-            ("step_factor", "Predicted the per-step error factor, sign included"),
+            *super().check_names(),
         )
 
     # -- inputs ---------------------------------------------------------------------------
@@ -239,8 +242,8 @@ without moving the hand. Exercise: the largest stable Kp for Δt = {DT_EXERCISE:
         kp, dt = self.factor_case()
         return f"Kp = {kp:g} 1/s, Δt = {dt:g} s"
 
-    def _check_factor(self) -> None:
-        """The signed factor 1 − Kp·Δt; committing sets Kp, Δt and shows it simulated."""
+    def _check_factor(self) -> Judgement:
+        """The signed factor 1 − Kp·Δt of this round's Kp, Δt."""
         kp, dt = self.factor_case()
         factor = 1 - kp * dt
         sign = (
@@ -258,22 +261,24 @@ without moving the hand. Exercise: the largest stable Kp for Δt = {DT_EXERCISE:
                     "is e − Kp·Δt·e = (1 − Kp·Δt)·e."),
             Mistake(1 + kp * dt, "The step goes toward the goal: e ← e − Kp·Δt·e."),
         )  # fmt: skip
-        verdict = check_numbers(self.factor_prediction.answer, factor, atol=0.01, mistakes=mistakes)
-        ok, text, revealed = self.factor_prediction.commit(verdict)
-        if revealed:
-            self.kp, self.dt_sim = kp, dt
-            self._restart()
-            measured = simulated_factor(self.robot, self.robot.neutral(), kp, dt)
-            fate = (
-                "it shrinks monotonically" if 0 <= factor < 1 else
-                "it flips sign each step but shrinks" if -1 < factor < 0 else
-                "it grows: the loop diverges"
-            )  # fmt: skip
-            text += (
-                f" e_(k+1) = (1 − Kp·Δt)·e_k = {factor:.3g}·e_k (simulated on this arm near "
-                f"the goal: |factor| = {measured:.3g}): {fate}. Kp and Δt are set: press Run."
-            )
-        self.pass_check("step_factor", ok, text.strip())
+        return check_numbers(self.factor_prediction.answer, factor, atol=0.01, mistakes=mistakes)
+
+    def _reveal_factor(self) -> str:
+        """Committed: Kp and Δt are set to this round's, and the factor is simulated."""
+        kp, dt = self.factor_case()
+        factor = 1 - kp * dt
+        self.kp, self.dt_sim = kp, dt
+        self._restart()
+        measured = simulated_factor(self.robot, self.robot.neutral(), kp, dt)
+        fate = (
+            "it shrinks monotonically" if 0 <= factor < 1 else
+            "it flips sign each step but shrinks" if -1 < factor < 0 else
+            "it grows: the loop diverges"
+        )  # fmt: skip
+        return (
+            f" e_(k+1) = (1 − Kp·Δt)·e_k = {factor:.3g}·e_k (simulated on this arm near "
+            f"the goal: |factor| = {measured:.3g}): {fate}. Kp and Δt are set: press Run."
+        )
 
     def _check_kp(self) -> None:
         """Check the typed Kp: right from 2 % below 2/Δt up to 2/Δt itself (the bound; any

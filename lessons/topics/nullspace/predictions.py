@@ -4,8 +4,9 @@ the 3-link arm, the joint rates that hold the hand still at a pose the student s
 (:func:`check_still`: J is not given, its columns come from the joint positions).
 
 Each typed question's numbers come from its round
-(:class:`~lessons.framework.predict.Prediction` counts them); the lesson commits the
-:class:`~lessons.exercises.Verdict` and shows what it hid (:func:`null_revealed`).
+(:class:`~lessons.framework.predict.Prediction` counts them); the lesson's
+:class:`~lessons.framework.predict.Question` commits the :class:`~lessons.exercises.Verdict`
+and its reveal shows what was hidden (:func:`null_revealed`).
 """
 
 from __future__ import annotations
