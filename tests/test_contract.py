@@ -252,3 +252,50 @@ def test_read_answer_fails_the_check_with_the_reason() -> None:
     screw.set_control("rank_answer", "five")
     screw.press("check_rank")
     assert {c.name: c for c in screw.view().checks}["rank"].feedback.startswith("Could not read")
+
+
+def test_a_numbered_question_renews_its_round_and_reveals_once() -> None:
+    """``Question.numbered``: Prediction's names, a label stating the round, New numbers for
+    the next round, and ``reveal`` run once, on the round's first readable commit."""
+    from lessons.exercises.predict import Verdict
+
+    class Rounds(Lesson):
+        id = "rounds"
+
+        def __init__(self) -> None:
+            super().__init__()
+            self.reveals = 0
+            self.guess = Question.numbered(
+                "guess", lambda: f"round {self.guess.round}: type the round", "Check",
+                "typed the round", judge=self._judge, reveal=self._reveal,
+            )  # fmt: skip
+
+        def controls(self) -> tuple[Any, ...]:
+            return super().controls()  # the question's field and buttons
+
+        def _judge(self) -> Verdict:
+            if not self.guess.answer.strip().isdigit():
+                return Verdict("invalid", "Type a whole number.")
+            ok = int(self.guess.answer) == self.guess.round
+            return Verdict("correct" if ok else "wrong", "Right." if ok else "No.")
+
+        def _reveal(self) -> str:
+            self.reveals += 1
+            return f" It was {self.guess.round}."
+
+    lesson = Rounds()
+    names = [c.name for c in lesson.controls()]
+    assert names == ["guess_answer", "check_guess", "new_guess"]
+    assert lesson.check_names() == (("guess", "typed the round"),)
+    assert lesson.controls()[0].label == "round 0: type the round"
+    lesson.set_control("guess_answer", "x")
+    lesson.press("check_guess")  # unreadable: nothing revealed
+    assert lesson.reveals == 0 and not lesson.guess.revealed
+    lesson.set_control("guess_answer", "0")
+    lesson.press("check_guess")
+    assert lesson.passed["guess"] and lesson.feedback["guess"] == "Right. It was 0."
+    lesson.press("check_guess")  # the round is shown: refused, no second reveal
+    assert lesson.reveals == 1 and "New numbers" in lesson.feedback["guess"]
+    lesson.press("new_guess")
+    assert lesson.guess.round == 1 and lesson.guess.answer == "" and not lesson.guess.revealed
+    assert lesson.controls()[0].label == "round 1: type the round"

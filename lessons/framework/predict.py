@@ -140,13 +140,14 @@ class Question:
     every question's :meth:`controls`, :meth:`setters`, :meth:`actions` and
     :meth:`check_name` after the lesson's own.
 
-    A question with numbered rounds (new numbers from :attr:`Prediction.round`) declares
-    ``new_label``: a button ``new_<name>`` starts the next round (:meth:`renew`), and
-    ``shown`` then defaults to :data:`ALREADY_SHOWN`. Its ``label`` may be a function that
-    states this round's numbers. ``reveal`` (optional) is called once, when a commit reveals
-    the round: it shows what was hidden (moves the arm, sets a gain, …) and returns the text
-    added to the feedback. ``seed`` seeds the rounds' generator (:meth:`rng`). ``check=``
-    and ``answer_name=`` name the check and the answer control otherwise (a lesson keeps the
+    A question with numbered rounds (new numbers from :attr:`Prediction.round`;
+    :meth:`numbered` declares one with a Prediction's names) declares ``new_label``: a
+    button ``new_<name>`` starts the next round (:meth:`renew`), and ``shown`` then
+    defaults to :data:`ALREADY_SHOWN`. Its ``label`` may be a function that states this
+    round's numbers. ``reveal`` (optional) is called once, when a commit reveals the round:
+    it shows what was hidden (moves the arm, sets a gain, …) and returns the text added to
+    the feedback. ``seed`` seeds the rounds' generator (:meth:`rng`). ``check=`` and
+    ``answer_name=`` name the check and the answer control otherwise (a lesson keeps the
     names its students' progress is stored under).
     """
 
@@ -167,6 +168,39 @@ class Question:
     answer_name: str = field(default="", kw_only=True)
     seed: int = field(default=0, kw_only=True)
     prediction: Prediction = field(init=False, compare=False, repr=False)
+
+    @classmethod
+    def numbered(
+        cls,
+        name: str,
+        label: str | Callable[[], str],
+        check_label: str,
+        description: str,
+        *,
+        placeholder: str = "",
+        group: str = "exercises",
+        new_label: str = "New numbers",
+        seed: int = 0,
+        judge: Callable[[], Judgement],
+        reveal: Callable[[], str] | None = None,
+    ) -> Question:
+        """A typed prediction with numbered rounds, named as a :class:`Prediction` names
+        them: the check ``<name>``, the field ``<name>_answer``, the buttons ``check_<name>``
+        and ``new_<name>`` (labelled ``new_label``)."""
+        return cls(
+            name,
+            label,
+            check_label,
+            description,
+            placeholder=placeholder,
+            group=group,
+            new_label=new_label,
+            check=name,
+            answer_name=f"{name}_answer",
+            seed=seed,
+            judge=judge,
+            reveal=reveal,
+        )
 
     def __post_init__(self) -> None:
         if isinstance(self.judge, MultipleChoice):

@@ -93,11 +93,10 @@ switch on **Play**.
         self.student_J: tuple[Expression, ...] | None = None  # set once the answer is right
         self.last_step: tuple[Array, float] | None = None  # (q before, dt) of the last tick
         self.columns_seen: set[int] = set()
-        self.prediction = Question(
+        self.prediction = Question.numbered(
             "predict_v", lambda: f"(ẋ, ẏ) in m/s at {self.predict_task()}", "Check my prediction",
             "Predicted ẋ, ẏ from J and θ̇ before seeing them",
             placeholder="two numbers, e.g. -0.12, 0.3", group="Predict ẋ, ẏ",
-            new_label="New numbers", check="predict_v", answer_name="predict_v_answer",
             seed=PREDICT_SEED, judge=self._check_prediction, reveal=self._reveal_prediction,
         )  # fmt: skip
 

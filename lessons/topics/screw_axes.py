@@ -152,11 +152,11 @@ Jacobian is J_s with its two 3-row blocks swapped. Compare the two tables.
         super().__init__(robot, clock)
         self.frame = FRAMES[0]
         self.quiz_answer, self.rank_answer = PICK, ""
-        self.screw = Question(
+        self.screw = Question.numbered(
             "screw", lambda: f"S_{self.screw_joint()} at home = (ω; v), {self.screw_task()}",
             "Check my prediction", "built a screw axis S_i = (ω; −ω × q) by hand",
             placeholder="6 numbers: ω_x, ω_y, ω_z, v_x, v_y, v_z", group="Predict a screw axis",
-            new_label="New joint", check="screw", answer_name="screw_answer",
+            new_label="New joint",
             judge=self._check_screw, reveal=self._reveal_screw,
         )  # fmt: skip
 

@@ -95,11 +95,10 @@ without moving the hand. Exercise: the largest stable Kp for Δt = {DT_EXERCISE:
         self.method: Method = "pinv"
         self.nullspace, self.k_null, self.running = False, 1.0, False
         self.answer = ""
-        self.factor_prediction = Question(
+        self.factor_prediction = Question.numbered(
             "step_factor", lambda: f"e_(k+1) = (?)·e_k at {self.factor_task()}",
             "Check my prediction", "Predicted the per-step error factor, sign included",
             placeholder="one number, with its sign", group="Predict one step",
-            new_label="New numbers", check="step_factor", answer_name="step_factor_answer",
             judge=self._check_factor, reveal=self._reveal_factor,
         )  # fmt: skip
         self.history = History(

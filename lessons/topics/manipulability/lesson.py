@@ -104,12 +104,12 @@ and κ depend on the length unit: compare the readouts with v in m/s and in mm/s
             self.kappa_target = math.ceil(100 * 1.025 * self.kappa_min) / 100
         else:
             self.kappa_target = SPATIAL_KAPPA_TARGET
-        self.force_prediction = Question(
+        self.force_prediction = Question.numbered(
             "force_axis", "longest half-axis of the force ellipsoid here", "Check my prediction",
             "Predicted the force ellipsoid's longest half-axis",
             placeholder="a number (N per unit joint torque)", group="Predict the force ellipse",
-            new_label="Predict again (after moving)", check="force_axis",
-            answer_name="force_axis_answer", judge=self._check_force, reveal=self._reveal_force,
+            new_label="Predict again (after moving)",
+            judge=self._check_force, reveal=self._reveal_force,
         )  # fmt: skip
         self.force_q: Array | None = None  # the posture of the last committed prediction
         self._record_part()

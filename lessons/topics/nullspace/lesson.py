@@ -132,20 +132,19 @@ make; committing puts the arm in that pose, where the jog moves it along your n.
         self.at_limit: list[int] = []  # joints at a limit after the last tick
         self.history = History([self.label])
         self.T_target = hold_pose(self.robot, self.q)
-        self.null_prediction = Question(
+        self.null_prediction = Question.numbered(
             "null_direction", lambda: f"a direction n with J n = 0, J = {self.null_case_text()}",
             "Check my prediction", "Predicted the null-space direction of a 2×3 J",
             placeholder="3 numbers", group="Predict the null direction",
-            new_label="New numbers", check="null_direction", answer_name="null_direction_answer",
             judge=self._check_null, reveal=self._reveal_null,
         )  # fmt: skip
         # On the 3-link arm: the rates that hold the hand still at a named pose (J not given).
-        self.still_prediction = Question(
+        self.still_prediction = Question.numbered(
             "hold_still",
             lambda: f"rates (θ̇1, θ̇2, θ̇3) that hold the hand still at {self.still_text()}",
             "Check the rates", "Predicted rates that hold the hand still at a pose",
             placeholder="3 numbers, rad/s", group="Predict: hold the hand still",
-            new_label="New pose", check="hold_still", answer_name="hold_still_answer",
+            new_label="New pose",
             judge=self._check_still, reveal=self._reveal_still,
         ) if self.robot.planar else None  # fmt: skip
 

@@ -96,12 +96,11 @@ least 30 cm inside, ending within 1 cm. Too little λ is too fast; too much is t
         self.rate_hist = History(self.methods)
         self.err_hist = History(self.methods)
         self.trial: TrialResult | None = None
-        self.peak_prediction = Question(
+        self.peak_prediction = Question.numbered(
             "dls_peak",
             lambda: f"λ = {self.peak_lambda():g} m: σ of the largest DLS gain, and that gain",
             "Check my prediction", "Predicted where DLS's gain peaks, and its size",
             placeholder="σ, gain (two numbers)", group="Predict the DLS peak",
-            new_label="New numbers", check="dls_peak", answer_name="dls_peak_answer",
             judge=self._check_peak, reveal=self._reveal_peak,
         )  # fmt: skip
         self._restart()
