@@ -299,3 +299,33 @@ def test_a_numbered_question_renews_its_round_and_reveals_once() -> None:
     lesson.press("new_guess")
     assert lesson.guess.round == 1 and lesson.guess.answer == "" and not lesson.guess.revealed
     assert lesson.controls()[0].label == "round 1: type the round"
+
+
+def test_a_retry_question_is_an_exercise_not_a_prediction() -> None:
+    """``retry=True``: each Check is judged and recorded, a wrong answer can be corrected,
+    and press() never refuses it as an already-shown round."""
+
+    class Quiz(Lesson):
+        id = "quiz"
+
+        def __init__(self) -> None:
+            super().__init__()
+            self.pick = Question(
+                "pick", "2 + 2 =", "Check", "added", options=("(choose one)", "3", "4"),
+                check="pick", answer_name="pick", retry=True, judge=self._judge,
+            )  # fmt: skip
+
+        def controls(self) -> tuple[Any, ...]:
+            return super().controls()
+
+        def _judge(self) -> tuple[bool, str]:
+            return self.pick.answer == "4", f"you chose {self.pick.answer}"
+
+    lesson = Quiz()
+    assert lesson.predictions() == ()
+    lesson.set_control("pick", "3")
+    lesson.press("check_pick")
+    assert not lesson.passed["pick"] and lesson.feedback["pick"] == "you chose 3"
+    lesson.set_control("pick", "4")
+    lesson.press("check_pick")
+    assert lesson.passed["pick"] and lesson.feedback["pick"] == "you chose 4"

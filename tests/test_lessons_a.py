@@ -17,7 +17,8 @@ from lessons.control import inverse_rates
 from lessons.errors import InputError, SingularJacobianError
 from lessons.expr import parse_vector
 from lessons.framework import Lesson
-from lessons.topics.nullspace.lesson import OBJECTIVES, WHY
+from lessons.topics.nullspace.lesson import OBJECTIVES
+from lessons.topics.nullspace.predictions import WHY
 from lessons.topics.singularity_lock.heatmap import det_heat_map
 from lessons.topics.singularity_lock.lesson import DIRECTIONS, RATE_LIMIT, SIGMA_STOP
 from lessons.topics.velocity_control.dls_trial import TRIAL_LIMIT, dls_trial

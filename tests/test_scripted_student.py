@@ -104,7 +104,7 @@ def velocity_control(lesson: Any) -> None:
 
 
 def nullspace(lesson: Any) -> None:
-    from lessons.topics.nullspace.lesson import WHY
+    from lessons.topics.nullspace.predictions import WHY
 
     choose(lesson, "why", WHY[1])
     lesson.press("check_why")

@@ -88,7 +88,6 @@ def answer_controls(
     group: str = "exercises",
     field: str = "",
     check: str = "",
-    store: str = "",
 ) -> tuple[TextField | Choice, Button]:
     """One question's answer control and the Check button that submits it.
 
@@ -96,9 +95,7 @@ def answer_controls(
     :class:`TextField` showing ``placeholder``; ``answer`` is its current value and ``label``
     its label. Names, by default from ``name``: the answer control ``predict_<name>``, the
     check the button submits (the answer control's name), and the button
-    ``check_<name>``; ``field=`` and ``check=`` name them otherwise. ``store=`` is the
-    answer control's (:class:`~lessons.framework.controls.TextField`): the lesson attribute
-    the answer is kept in.
+    ``check_<name>``; ``field=`` and ``check=`` name them otherwise.
 
     Example: ``*answer_controls("tau", "predict τ", self.tau_answer, "Check τ")`` declares
     ``TextField("predict_tau", …)`` and ``Button("check_tau", "Check τ",
@@ -106,9 +103,9 @@ def answer_controls(
     """
     field = field or f"predict_{name}"
     control: TextField | Choice = (
-        Choice(field, label, options, answer, group=group, store=store)
+        Choice(field, label, options, answer, group=group)
         if options
-        else TextField(field, label, answer, placeholder, group=group, store=store)
+        else TextField(field, label, answer, placeholder, group=group)
     )
     button = Button(f"check_{name}", check_label, group=group, check=check or field)
     return control, button
@@ -149,6 +146,9 @@ class Question:
     the feedback. ``seed`` seeds the rounds' generator (:meth:`rng`). ``check=`` and
     ``answer_name=`` name the check and the answer control otherwise (a lesson keeps the
     names its students' progress is stored under).
+
+    ``retry=True`` makes it an exercise rather than a prediction: nothing is hidden, every
+    Check is judged and recorded (``Lesson.pass_check``), and the student may try again.
     """
 
     name: str
@@ -164,6 +164,7 @@ class Question:
     judge: Callable[[], Judgement] | MultipleChoice = field(kw_only=True, compare=False, repr=False)
     new_label: str = field(default="", kw_only=True)
     reveal: Callable[[], str] | None = field(default=None, kw_only=True, compare=False, repr=False)
+    retry: bool = field(default=False, kw_only=True)
     check: str = field(default="", kw_only=True)
     answer_name: str = field(default="", kw_only=True)
     seed: int = field(default=0, kw_only=True)
@@ -416,6 +417,9 @@ class ChecksMixin:
         judged = question.judged()
         if judged is None:
             return
+        if question.retry:
+            self.pass_check(question.check, judged[0], judged[1])
+            return
         if question.reveal is None:
             self.commit_prediction(question.prediction, *judged)
             return
@@ -444,10 +448,10 @@ class ChecksMixin:
 
     def predictions(self) -> tuple[Prediction, ...]:
         """The lesson's predict-then-verify exercises: every :class:`Prediction` it holds as
-        an attribute, and the :attr:`Question.prediction` of every :class:`Question`
-        (:meth:`press` gates their Check buttons)."""
+        an attribute, and the :attr:`Question.prediction` of every :class:`Question` that is
+        not ``retry`` (:meth:`press` gates their Check buttons)."""
         held = (v for v in vars(self).values() if isinstance(v, Prediction))
-        return (*held, *(q.prediction for q in self.questions()))
+        return (*held, *(q.prediction for q in self.questions() if not q.retry))
 
     def commit_prediction(
         self, prediction: Prediction, ok: bool, feedback: str, readable: bool = True

@@ -26,7 +26,6 @@ from lessons.framework import (
     Judgement,
     Lesson,
     Question,
-    answer_controls,
     fmt,
     fmt_vector,
     matrix_table,
@@ -151,7 +150,16 @@ Jacobian is J_s with its two 3-row blocks swapped. Compare the two tables.
     def __init__(self, robot: str | None = None, clock: Callable[[], float] = time.monotonic):
         super().__init__(robot, clock)
         self.frame = FRAMES[0]
-        self.quiz_answer, self.rank_answer = PICK, ""
+        self.quiz = Question(
+            "quiz", QUIZ[self.robot.name][0], "Check", "which axes align",
+            options=QUIZ[self.robot.name][1], check="quiz", answer_name="quiz", retry=True,
+            judge=self._check_quiz,
+        )  # fmt: skip
+        self.rank = Question(
+            "rank", "rank of J_s here?", "Check rank", "rank of J_s",
+            placeholder="an integer", check="rank", answer_name="rank_answer", retry=True,
+            judge=self._check_rank,
+        )  # fmt: skip
         self.screw = Question.numbered(
             "screw", lambda: f"S_{self.screw_joint()} at home = (ω; v), {self.screw_task()}",
             "Check my prediction", "built a screw axis S_i = (ω; −ω × q) by hand",
@@ -163,59 +171,32 @@ Jacobian is J_s with its two 3-row blocks swapped. Compare the two tables.
     # -- declarations ---------------------------------------------------------------------
     def controls(self) -> tuple[Control, ...]:
         """Space/body choice, the singular-posture button, and the two exercises."""
-        question, options, _, _ = QUIZ[self.robot.name]
         return (
             Choice("frame", "Jacobian", FRAMES, self.frame, store="frame"),
             Button("singular", "go to a singular posture"),
-            *answer_controls(
-                "quiz",
-                question,
-                self.quiz_answer,
-                "Check",
-                options=options,
-                field="quiz",
-                store="quiz_answer",
-            ),
-            *answer_controls(
-                "rank",
-                "rank of J_s here?",
-                self.rank_answer,
-                "Check rank",
-                placeholder="an integer",
-                field="rank_answer",
-                check="rank",
-                store="rank_answer",
-            ),
-            *super().controls(),  # the screw-axis prediction
+            *super().controls(),  # the quiz, the rank and the screw-axis prediction
         )
 
     def actions(self) -> Mapping[str, Action]:
         """``singular``, ``check_quiz``, ``check_rank``."""
         return {
             "singular": lambda: self.set_joints(self.singular_posture()),
-            "check_quiz": self._check_quiz,
-            "check_rank": self._check_rank,
             **super().actions(),
         }
 
     def check_names(self) -> tuple[tuple[str, str], ...]:
         """Which axes align; the rank of J_s."""
-        return (
-            ("quiz", "which axes align"),
-            ("rank", "rank of J_s"),
-            *super().check_names(),
-        )
+        return (*super().check_names(),)
 
     # -- inputs ---------------------------------------------------------------------------
-    def _check_quiz(self) -> None:
+    def _check_quiz(self) -> Judgement:
         _, _, answer, why = QUIZ[self.robot.name]
-        if self.quiz_answer == PICK:
-            self.pass_check("quiz", False, "Choose an answer first.")
-        elif self.quiz_answer == answer:
-            self.pass_check("quiz", True, f"Right: {why}")
-        else:
-            self.pass_check("quiz", False, "Not those. Go to the singular posture and look "
-                            "at the red axes: which are parallel?")  # fmt: skip
+        if self.quiz.answer == PICK:
+            return False, "Choose an answer first."
+        if self.quiz.answer == answer:
+            return True, f"Right: {why}"
+        return False, ("Not those. Go to the singular posture and look at the red axes: which "
+                       "are parallel?")  # fmt: skip
 
     def singular_posture(self) -> Array:
         """The current q moved to a singularity: UR5 q5 = 0 (wrist); Panda q3 = q5 = 0,
@@ -269,13 +250,13 @@ Jacobian is J_s with its two 3-row blocks swapped. Compare the two tables.
             "the rounding of ω and q)."
         )
 
-    def _check_rank(self) -> None:
+    def _check_rank(self) -> Judgement:
         a = analyze(self.robot.space_jacobian(self.q))
         value = self.read_answer(
-            "rank", lambda: float(parse(self.rank_answer, variables={}).evaluate({}))
+            "rank", lambda: float(parse(self.rank.answer, variables={}).evaluate({}))
         )
         if value is None:
-            return
+            return None
         sigma = ", ".join(fmt(s) for s in a.singular_values)
         if value == a.rank:
             full = self.generic_rank()
@@ -290,7 +271,7 @@ Jacobian is J_s with its two 3-row blocks swapped. Compare the two tables.
         else:
             msg = (f"Not {value:g}. The singular values of J_s are {sigma}; count those above "
                    f"the tolerance {a.tol:.0e} (or the independent axes).")  # fmt: skip
-        self.pass_check("rank", value == a.rank, msg)
+        return value == a.rank, msg
 
     def generic_rank(self) -> int:
         """The largest rank of J_s over postures (at seeded random ones): what this arm's

@@ -31,7 +31,6 @@ from lessons.framework import (
     Judgement,
     Lesson,
     Question,
-    answer_controls,
     as_float,
     as_transform,
     fmt,
@@ -94,7 +93,11 @@ without moving the hand. Exercise: the largest stable Kp for Δt = {DT_EXERCISE:
         self.kp, self.dt_sim, self.damping = 5.0, 0.02, 0.05
         self.method: Method = "pinv"
         self.nullspace, self.k_null, self.running = False, 1.0, False
-        self.answer = ""
+        self.kp_max = Question(
+            "kp", "largest stable Kp", "Check", f"largest stable Kp for Δt = {DT_EXERCISE:g} s",
+            placeholder="in 1/s", check="kp_max", answer_name="kp_answer", retry=True,
+            judge=self._check_kp,
+        )  # fmt: skip
         self.factor_prediction = Question.numbered(
             "step_factor", lambda: f"e_(k+1) = (?)·e_k at {self.factor_task()}",
             "Check my prediction", "Predicted the per-step error factor, sign included",
@@ -118,17 +121,7 @@ without moving the hand. Exercise: the largest stable Kp for Δt = {DT_EXERCISE:
             Slider("k_null", "k (θ̇₀ = −k(q − q_home))", 0.0, 5.0, 0.1, self.k_null, "1/s"),
             Toggle("run", "Run", self.running),
             Button("step", "Step once"),
-            *answer_controls(
-                "kp",
-                "largest stable Kp",
-                self.answer,
-                "Check",
-                placeholder="in 1/s",
-                field="kp_answer",
-                check="kp_max",
-                store="answer",
-            ),
-            *super().controls(),  # the per-step factor prediction
+            *super().controls(),  # the largest stable Kp and the per-step factor prediction
         )
 
     def setters(self) -> Mapping[str, Setter]:
@@ -150,20 +143,12 @@ without moving the hand. Exercise: the largest stable Kp for Δt = {DT_EXERCISE:
         """``step``: one simulated step; ``check_kp``: check the typed answer."""
         return {
             "step": self._step,
-            "check_kp": self._check_kp,
             **super().actions(),
         }
 
     def target_spec(self) -> TargetSpec:
         """A full-pose target (position and orientation)."""
         return TargetSpec(planar=False)
-
-    def check_names(self) -> tuple[tuple[str, str], ...]:
-        """The one exercise."""
-        return (
-            ("kp_max", f"largest stable Kp for Δt = {DT_EXERCISE:g} s"),
-            *super().check_names(),
-        )
 
     # -- inputs ---------------------------------------------------------------------------
     def set_target(self, T_world_target: Any) -> None:
@@ -279,20 +264,19 @@ without moving the hand. Exercise: the largest stable Kp for Δt = {DT_EXERCISE:
             f"the goal: |factor| = {measured:.3g}): {fate}. Kp and Δt are set: press Run."
         )
 
-    def _check_kp(self) -> None:
+    def _check_kp(self) -> Judgement:
         """Check the typed Kp: right from 2 % below 2/Δt up to 2/Δt itself (the bound; any
         larger Kp makes |1 − Kp·Δt| > 1), explained with a simulation near the goal."""
-        text = _UNIT.sub("", self.answer).strip()
+        text = _UNIT.sub("", self.kp_max.answer).strip()
         answer = 2.0 / DT_EXERCISE
         kp = self.read_answer(
             "kp_max",
             lambda: float(parse(text, variables={"dt": "dt"}).evaluate({"dt": DT_EXERCISE})),
         )
         if kp is None:
-            return
+            return None
         if not (math.isfinite(kp) and 0 < kp <= 1e4):
-            self.pass_check("kp_max", False, "Kp must be a positive number (in 1/s).")
-            return
+            return False, "Kp must be a positive number (in 1/s)."
         kdt = kp * DT_EXERCISE
         ok = (1 - KP_BELOW) * answer <= kp <= answer * (1 + 1e-9)
         factor = abs(1 - kdt)
@@ -319,7 +303,7 @@ without moving the hand. Exercise: the largest stable Kp for Δt = {DT_EXERCISE:
                 f"Still stable: {why} < 1. That Kp is stable, but not the largest: "
                 "you can go higher before the factor reaches 1."
             )
-        self.pass_check("kp_max", ok, msg)
+        return ok, msg
 
     # -- output ---------------------------------------------------------------------------
     def target(self) -> Array:

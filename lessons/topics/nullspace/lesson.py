@@ -30,11 +30,10 @@ from lessons.framework import (
     fmt,
     fmt_vector,
 )
-from lessons.framework.controls import Button, Choice, Control, Slider, TargetSpec
+from lessons.framework.controls import Choice, Control, Slider, TargetSpec
 from lessons.framework.view import Message, Overlay, Plot, Points, Polyline, Readout
 from lessons.robots import Posture, planar_pose
 from lessons.topics.nullspace.predictions import (
-    WHY,
     WHY_CHOICE,
     check_null,
     check_still,
@@ -127,7 +126,11 @@ make; committing puts the arm in that pose, where the jog moves it along your n.
         self.objective = OBJECTIVES[0]
         self.obstacle = np.array(OBSTACLE[self.robot.name])  # (3,)
         self.n_prev = np.zeros(self.robot.nq)
-        self.why_answer = WHY[0]
+        self.why = Question(
+            "why", "Why does the tip not move?", "Check the reason",
+            "Explained why the tip does not move", group="Exercise", check="why",
+            answer_name="why", retry=True, judge=WHY_CHOICE,
+        )  # fmt: skip
         self.t_sim, self.drift, self.moved = 0.0, 0.0, 0.0
         self.at_limit: list[int] = []  # joints at a limit after the last tick
         self.history = History([self.label])
@@ -150,7 +153,7 @@ make; committing puts the arm in that pose, where the jog moves it along your n.
 
     # -- declarations ---------------------------------------------------------------------
     def controls(self) -> tuple[Control, ...]:
-        g, e = "Null space", "Exercise"
+        g = "Null space"
         out: list[Control] = [
             Slider(
                 "jog",
@@ -174,16 +177,7 @@ make; committing puts the arm in that pose, where the jog moves it along your n.
             name, label = f"obstacle_{axis}", f"Obstacle {axis}"
             out.append(Slider(name, label, lo, hi, 0.01, value, "m", group="Obstacle"))
         out += [
-            Choice(
-                "why",
-                "Why does the tip not move?",
-                WHY,
-                self.why_answer,
-                group=e,
-                store="why_answer",
-            ),
-            Button("check_why", "Check the reason", group=e, check="why"),
-            *super().controls(),  # the null-direction and hold-still predictions
+            *super().controls(),  # why, and the null-direction and hold-still predictions
         ]
         return tuple(out)
 
@@ -198,7 +192,6 @@ make; committing puts the arm in that pose, where the jog moves it along your n.
 
     def actions(self) -> Mapping[str, Action]:
         return {
-            "check_why": self._check_why,
             **super().actions(),
         }
 
@@ -211,7 +204,6 @@ make; committing puts the arm in that pose, where the jog moves it along your n.
     def check_names(self) -> tuple[tuple[str, str], ...]:
         return (
             ("held", "Moved the arm while the end effector stayed put"),
-            ("why", "Explained why the tip does not move"),
             *super().check_names(),
         )
 
@@ -222,9 +214,6 @@ make; committing puts the arm in that pose, where the jog moves it along your n.
 
     def _move_obstacle(self, axis: int, metres: float) -> None:
         self.obstacle[axis] = metres
-
-    def _check_why(self) -> None:
-        self.pass_check("why", *WHY_CHOICE.diagnose(self.why_answer))
 
     def still_points(self) -> Array:
         """This round's pose of the hold-the-hand prediction: joint and hand positions (4, 2)."""
