@@ -14,6 +14,7 @@ from typing import NamedTuple
 
 from lessons.errors import InputError
 from lessons.expr import ExpressionError, parse
+from lessons.framework.predict import ChecksMixin, Question
 
 
 def read_number(text: str, units: str = "") -> float:
@@ -46,6 +47,14 @@ def read_number(text: str, units: str = "") -> float:
     if not math.isfinite(value):
         raise InputError("the answer must be a finite number")
     return value
+
+
+def typed_value(lesson: ChecksMixin, question: Question, units: str = "") -> float | None:
+    """The number typed as ``question``'s answer (:func:`read_number`, ``units`` as there),
+    or None when it cannot be read: ``question``'s check has then failed with the reason
+    (:meth:`~lessons.framework.predict.ChecksMixin.read_answer`), and the judge returns
+    None."""
+    return lesson.read_answer(question.check, lambda: read_number(question.answer, units), "")
 
 
 def close(value: float, expected: float, rtol: float, atol: float = 0.0) -> bool:

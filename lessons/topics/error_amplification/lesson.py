@@ -28,7 +28,7 @@ from lessons.topics.error_amplification.amplification import (
     worst_case,
 )
 from lessons.topics.error_amplification.predictions import DIRECTION_CHOICE, diagnose_error
-from lessons.topics.typed_number import read_number
+from lessons.topics.typed_number import typed_value
 from lessons.types import Action, Array
 
 DIRECTIONS = ("along u_max (the strong direction)", "along u_min (the weak direction)")
@@ -146,9 +146,7 @@ error no longer grows, because θ̇ itself is large there.
             self.pass_check("predict_error", False, "The arm is singular here (κ = ∞): bend "
                             "the elbow first.")  # fmt: skip
             return None
-        value = self.read_answer(
-            "predict_error", lambda: read_number(self.worst_error.answer, "%"), ""
-        )
+        value = typed_value(self, self.worst_error, "%")
         if value is None:
             return None
         sigma = self.current_analysis().singular_values

@@ -22,7 +22,7 @@ from lessons.framework.controls import Control, Slider
 from lessons.framework.view import ArmView, Message, Overlay, Plot, Polyline, Readout, Series
 from lessons.topics.joint_velocity_limits.limits import METHODS, off_course, run, scale_factor
 from lessons.topics.joint_velocity_limits.predictions import COURSE_CHOICE, diagnose_scale
-from lessons.topics.typed_number import read_number
+from lessons.topics.typed_number import typed_value
 from lessons.types import Array
 
 DURATION, DT = 1.5, 0.02  # s: each run, and its step
@@ -136,7 +136,7 @@ way, along the grey commanded line:
 
     # -- the predictions ------------------------------------------------------------------
     def _check_scale(self) -> Judgement:
-        value = self.read_answer("predict_scale", lambda: read_number(self.scale.answer), "")
+        value = typed_value(self, self.scale)
         if value is None:
             return None
         qdot = pinv_rates(self.robot.task_jacobian(self.q), self.nu())

@@ -28,7 +28,7 @@ from lessons.topics.manipulability_measures.predictions import (
     SENTENCE_CHOICE,
     diagnose_mu1,
 )
-from lessons.topics.typed_number import read_number
+from lessons.topics.typed_number import typed_value
 
 SHOW = ("linear (J_v, m/s)", "angular (J_ω, rad/s)", "both")
 LINEAR_DRAW, ANGULAR_DRAW = 0.25, 0.1  # m drawn per m/s, per rad/s
@@ -88,7 +88,7 @@ Then judge the syllabus's sentence: {SENTENCE}
         if s[-1] < 1e-9:
             self.pass_check("predict_mu1", False, "J_v is singular here (μ1 = ∞): move off it.")
             return None
-        value = self.read_answer("predict_mu1", lambda: read_number(self.mu1.answer), "")
+        value = typed_value(self, self.mu1)
         if value is None:
             return None
         return diagnose_mu1(value, float(s[0]), float(s[-1]))

@@ -29,7 +29,7 @@ from lessons.topics.minimum_norm.least_squares import (
     residual,
 )
 from lessons.topics.minimum_norm.predictions import diagnose_norm, diagnose_residual
-from lessons.topics.typed_number import read_number
+from lessons.topics.typed_number import typed_value
 from lessons.types import Action, Array, Setter
 
 S_PREDICT = 0.5  # rad/s: the null-space amount whose ‖θ̇‖ the student predicts
@@ -204,9 +204,7 @@ joint more than the tip's (x, y) needs, so infinitely many joint rates give the 
 
     def _check_norm(self) -> Judgement:
         """The prediction ‖J⁺ν + s·n‖ for s = S_PREDICT (:func:`.predictions.diagnose_norm`)."""
-        value = self.read_answer(
-            "predict_norm", lambda: read_number(self.shifted_norm.answer, UNITS), ""
-        )
+        value = typed_value(self, self.shifted_norm, UNITS)
         if value is None:
             return None
         a = float(np.linalg.norm(pinv_rates(self.jacobian(), self.nu)))
@@ -224,9 +222,7 @@ joint more than the tip's (x, y) needs, so infinitely many joint rates give the 
                 "and the smallest error is 0.",
             )
             return None
-        value = self.read_answer(
-            "predict_residual", lambda: read_number(self.least_error.answer, UNITS), ""
-        )
+        value = typed_value(self, self.least_error, UNITS)
         if value is None:
             return None
         u_lost = a.lost_directions[:, 0]  # (2,) along the arm

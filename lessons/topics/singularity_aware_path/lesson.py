@@ -43,7 +43,7 @@ from lessons.topics.singularity_aware_path.path import (
     time_scaled,
 )
 from lessons.topics.singularity_aware_path.predictions import diagnose_peak, diagnose_speed
-from lessons.topics.typed_number import read_number
+from lessons.topics.typed_number import typed_value
 from lessons.types import Array, Setter
 
 LENGTHS = (1.0, 1.0)  # m: equal links, so the folded arm reaches the base itself
@@ -202,18 +202,14 @@ the needed rate grows without bound — "no matter how fast the joints move".
 
     # -- the predictions ------------------------------------------------------------------
     def _check_peak(self) -> Judgement:
-        value = self.read_answer(
-            "predict_peak", lambda: read_number(self.peak_rate.answer, "rad/s"), ""
-        )
+        value = typed_value(self, self.peak_rate, "rad/s")
         if value is None:
             return None
         l1, l2 = self.robot.link_lengths[0], self.robot.link_lengths[1]
         return diagnose_peak(value, self.speed, self.d, l1, l2)
 
     def _check_speed(self) -> Judgement:
-        value = self.read_answer(
-            "predict_speed", lambda: read_number(self.safe_speed.answer, "m/s"), ""
-        )
+        value = typed_value(self, self.safe_speed, "m/s")
         if value is None:
             return None
         return diagnose_speed(value, self.speed, self.d, self.limit)

@@ -35,7 +35,7 @@ from lessons.topics.trajectory_tracking.predictions import (
     diagnose_lag,
 )
 from lessons.topics.trajectory_tracking.tracking import Circle, pose, run, solve_start, steady_lag
-from lessons.topics.typed_number import read_number
+from lessons.topics.typed_number import typed_value
 from lessons.types import Array, Setter
 
 DT = 0.02  # s: simulation step
@@ -173,7 +173,7 @@ period and k_p in the panel? And what does feedforward do to that lag?
         return steady_lag(self.radius, 2 * math.pi / self.period, self.kp)
 
     def _check_lag(self) -> Judgement:
-        value = self.read_answer("predict_lag", lambda: read_number(self.lag.answer, "m"), "")
+        value = typed_value(self, self.lag, "m")
         if value is None:
             return None
         errs = self.runs()[False][2]
