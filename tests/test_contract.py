@@ -85,15 +85,15 @@ def test_every_question_is_declared_after_the_lessons_own(lesson_id: str, robot:
     questions = lesson.questions()
     held = tuple(v for v in vars(lesson).values() if isinstance(v, Question))
     assert questions == held
-    n = len(questions)
-    if not n:
+    if not questions:
         return
     tail = [c for q in questions for c in q.controls()]
     assert list(lesson.controls()[-len(tail) :]) == tail, lesson_id
-    assert list(lesson.setters())[-n:] == [q.answer_name for q in questions]
+    answers = [name for q in questions for name in q.setters()]
+    assert list(lesson.setters())[-len(answers) :] == answers
     buttons = [name for q in questions for name in q.actions(lambda: None)]
     assert list(lesson.actions())[-len(buttons) :] == buttons
-    assert list(lesson.check_names()[-n:]) == [q.check_name() for q in questions]
+    assert list(lesson.check_names()[-len(questions) :]) == [q.check_name() for q in questions]
 
 
 class Toy(Lesson):
@@ -329,3 +329,20 @@ def test_a_retry_question_is_an_exercise_not_a_prediction() -> None:
     lesson.set_control("pick", "4")
     lesson.press("check_pick")
     assert lesson.passed["pick"] and lesson.feedback["pick"] == "you chose 4"
+
+
+def test_a_question_in_parts_keeps_each_part_and_new_numbers_clears_them() -> None:
+    """singularity-lock's lost direction: two typed parts, one Check; New numbers moves to
+    the next round and empties both fields."""
+    lesson = create("singularity-lock")
+    lesson.set_control("lost_stretched", "1, 0")
+    lesson.set_control("lost_folded", "-1, 0")
+    assert lesson.lost_prediction.answers == {"lost_stretched": "1, 0", "lost_folded": "-1, 0"}
+    values = {c.name: getattr(c, "value", None) for c in lesson.controls()}
+    assert (values["lost_stretched"], values["lost_folded"]) == ("1, 0", "-1, 0")
+    label = next(c.label for c in lesson.controls() if c.name == "lost_folded")
+    lesson.press("new_lost")
+    values = {c.name: getattr(c, "value", None) for c in lesson.controls()}
+    assert (values["lost_stretched"], values["lost_folded"]) == ("", "")
+    assert lesson.lost_prediction.round == 1
+    assert next(c.label for c in lesson.controls() if c.name == "lost_folded") != label

@@ -29,6 +29,7 @@ from __future__ import annotations
 
 from collections.abc import Callable, Hashable, Mapping
 from dataclasses import dataclass, field
+from functools import partial
 from typing import TYPE_CHECKING, ClassVar, TypeAlias, TypeVar
 
 import numpy as np
@@ -111,6 +112,11 @@ def answer_controls(
     return control, button
 
 
+def _text(label: str | Callable[[], str]) -> str:
+    """A label, or the label a function gives now (one that states the round's numbers)."""
+    return label() if callable(label) else label
+
+
 #: What a :attr:`Question.judge` returns: ``(ok, feedback)`` for a readable answer, a
 #: :class:`Verdict` (``"invalid"``: unreadable, nothing is revealed), or None when the judge
 #: has already failed the check with its reason (``Lesson.read_answer``) and nothing is
@@ -147,6 +153,9 @@ class Question:
     ``answer_name=`` name the check and the answer control otherwise (a lesson keeps the
     names its students' progress is stored under).
 
+    ``parts`` (``(name, label)`` pairs) asks for an answer in several typed parts, one text
+    field each, all submitted by the one Check button; they are in :attr:`answers`.
+
     ``retry=True`` makes it an exercise rather than a prediction: nothing is hidden, every
     Check is judged and recorded (``Lesson.pass_check``), and the student may try again.
     """
@@ -165,6 +174,10 @@ class Question:
     new_label: str = field(default="", kw_only=True)
     reveal: Callable[[], str] | None = field(default=None, kw_only=True, compare=False, repr=False)
     retry: bool = field(default=False, kw_only=True)
+    parts: tuple[tuple[str, str | Callable[[], str]], ...] = field(
+        default=(), kw_only=True, compare=False, repr=False
+    )
+    answers: dict[str, str] = field(init=False, compare=False, repr=False)
     check: str = field(default="", kw_only=True)
     answer_name: str = field(default="", kw_only=True)
     seed: int = field(default=0, kw_only=True)
@@ -184,6 +197,7 @@ class Question:
         seed: int = 0,
         judge: Callable[[], Judgement],
         reveal: Callable[[], str] | None = None,
+        parts: tuple[tuple[str, str | Callable[[], str]], ...] = (),
     ) -> Question:
         """A typed prediction with numbered rounds, named as a :class:`Prediction` names
         them: the check ``<name>``, the field ``<name>_answer``, the buttons ``check_<name>``
@@ -201,6 +215,7 @@ class Question:
             seed=seed,
             judge=judge,
             reveal=reveal,
+            parts=parts,
         )
 
     def __post_init__(self) -> None:
@@ -213,6 +228,7 @@ class Question:
         self.check = self.check or f"predict_{self.name}"
         self.answer_name = self.answer_name or self.check
         self.shown = self.shown or (ALREADY_SHOWN if self.new_label else ANSWERED)
+        self.answers = dict.fromkeys((name for name, _ in self.parts), "")
         self.prediction = Prediction(self.check, self.seed, key=self.key, shown=self.shown)
 
     @property
@@ -243,24 +259,35 @@ class Question:
     def controls(self) -> tuple[Control, ...]:
         """The answer control (showing :attr:`answer`), the Check button and, with rounds,
         the New-numbers button."""
-        label = self.label() if callable(self.label) else self.label
-        answer = answer_controls(
-            self.name,
-            label,
-            self.answer,
-            self.check_label,
-            options=self.options,
-            placeholder=self.placeholder,
-            group=self.group,
-            field=self.answer_name,
-            check=self.check,
-        )
+        answer: tuple[Control, ...]
+        if self.parts:
+            answer = (
+                *(
+                    TextField(n, _text(label), self.answers[n], self.placeholder, group=self.group)
+                    for n, label in self.parts
+                ),
+                Button(self.button, self.check_label, group=self.group, check=self.check),
+            )
+        else:
+            answer = answer_controls(
+                self.name,
+                _text(self.label),
+                self.answer,
+                self.check_label,
+                options=self.options,
+                placeholder=self.placeholder,
+                group=self.group,
+                field=self.answer_name,
+                check=self.check,
+            )
         if not self.new_label:
             return answer
         return (*answer, Button(f"new_{self.name}", self.new_label, group=self.group))
 
     def setters(self) -> Mapping[str, Setter]:
-        """The answer control's setter: it stores the answer."""
+        """The answer control's setter (one per part): it stores the answer."""
+        if self.parts:
+            return {n: partial(self.answers.__setitem__, n) for n in self.answers}
         return {self.answer_name: self._set_answer}
 
     def actions(self, check: Action) -> Mapping[str, Action]:
@@ -271,6 +298,7 @@ class Question:
         """The next round: new numbers, hidden again, the answer cleared."""
         self.prediction.renew()
         self.answer = ""
+        self.answers.update(dict.fromkeys(self.answers, ""))
 
     def check_name(self) -> tuple[str, str]:
         """``(check, description)``, an entry of ``Lesson.check_names()``."""

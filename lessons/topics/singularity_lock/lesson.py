@@ -25,14 +25,15 @@ from lessons.errors import SingularJacobianError
 from lessons.framework import (
     HIDDEN,
     History,
+    Judgement,
     LinkLengthsLesson,
-    Prediction,
+    Question,
     as_float,
     fmt,
     fmt_vector,
     pad3,
 )
-from lessons.framework.controls import Button, Choice, Control, Slider, TextField, Toggle
+from lessons.framework.controls import Choice, Control, Slider, Toggle
 from lessons.framework.view import Arrow, Image, Message, Overlay, Plot, Points, Polyline, Readout
 from lessons.topics.singularity_lock.heatmap import det_heat_map
 from lessons.topics.singularity_lock.predictions import (
@@ -48,7 +49,7 @@ from lessons.topics.singularity_lock.predictions import (
     rates,
     rates_revealed,
 )
-from lessons.types import Action, Array, Setter
+from lessons.types import Array, Setter
 
 DIRECTIONS = ("straight out (radial)", "straight in (toward the base)", "+x", "+y")
 D, Q = "Drive", "Questions"  # control groups: the drive, the exercises
@@ -122,11 +123,25 @@ around the arm are the workspace boundary: radius l1 + l2 (stretched) and |l1 �
         self.rates = History(["‖θ̇‖", "θ̇1", "θ̇2"])
         self.dets = History(["det J", "σ_min"])
         self.trail: deque[tuple[float, float]] = deque(maxlen=400)
-        self.det_prediction = Prediction("det_zero", 0)
-        self.rate_prediction = Prediction("rates", 0)
-        self.lost_prediction = Prediction("lost", 20)
-        self.lost_answers = {"lost_stretched": "", "lost_folded": ""}
         self.map_shown = False  # the heat map appears once det J was predicted
+        self.det_prediction = Question.numbered(
+            "det_zero", lambda: det_question(self.det_prediction.round)[0], "Check the angles",
+            "Predicted the θ2 asked about before seeing the map", placeholder="e.g. 45°, pi/4",
+            group=Q, new_label="New question", judge=self._check_det, reveal=self._show_map,
+        )  # fmt: skip
+        self.rate_prediction = Question.numbered(
+            "rates", lambda: f"θ̇ = J⁻¹v [rad/s] at {self.rate_task()}", "Check θ̇",
+            "Predicted θ̇ = J⁻¹v by hand", placeholder="θ̇1, θ̇2", group="θ̇ = J⁻¹v by hand",
+            judge=self._check_rates, reveal=self._reveal_rates,
+        )  # fmt: skip
+        stretched, folded = "stretched (θ2 = 0)", "folded (θ2 = 180°)"
+        self.lost_prediction = Question.numbered(
+            "lost", "", "Check both directions",
+            "Predicted the lost direction, stretched and folded", placeholder="x, y", group=L,
+            seed=20, judge=self._check_lost, reveal=self._reveal_lost,
+            parts=(("lost_stretched", partial(self.lost_label, stretched)),
+                   ("lost_folded", partial(self.lost_label, folded))),
+        )  # fmt: skip
 
     # -- declarations ---------------------------------------------------------------------
     def controls(self) -> tuple[Control, ...]:
@@ -137,34 +152,7 @@ around the arm are the workspace boundary: radius l1 + l2 (stretched) and |l1 �
                 "speed", "Tip speed ‖v‖", 0.05, 0.5, 0.01, self.speed, "m/s", group=D, store="speed"
             ),
             Toggle("drive", "Drive (θ̇ = J⁻¹ v)", self.driving, group=D),
-            *self.det_prediction.controls(
-                det_question(self.det_prediction.round)[0],
-                "e.g. 45°, pi/4",
-                Q,
-                new_label="New question",
-                check_label="Check the angles",
-            ),
-            *self.rate_prediction.controls(
-                f"θ̇ = J⁻¹v [rad/s] at {self.rate_task()}",
-                "θ̇1, θ̇2",
-                "θ̇ = J⁻¹v by hand",
-                check_label="Check θ̇",
-            ),
-            *(
-                TextField(
-                    name,
-                    f"{how} at θ1 = {self.lost_theta1():g}°: lost direction (x, y)",
-                    self.lost_answers[name],
-                    "x, y",
-                    group=L,
-                )
-                for name, how in (
-                    ("lost_stretched", "stretched (θ2 = 0)"),
-                    ("lost_folded", "folded (θ2 = 180°)"),
-                )
-            ),  # fmt: skip
-            Button("check_lost", "Check both directions", group=L, check="lost"),
-            Button("new_lost", "New numbers", group=L),
+            *super().controls(),  # the three predictions
         )
 
     def setters(self) -> Mapping[str, Setter]:
@@ -172,27 +160,11 @@ around the arm are the workspace boundary: radius l1 + l2 (stretched) and |l1 �
             **self.length_setters(),
             "direction": self.assign("direction", then=self._clear),
             "drive": self._set_driving,
-            **self.det_prediction.setters(),
-            **self.rate_prediction.setters(),
-            **{name: partial(self.lost_answers.__setitem__, name) for name in self.lost_answers},
             **super().setters(),
         }
 
-    def actions(self) -> Mapping[str, Action]:
-        return {
-            **self.det_prediction.actions(self._check_det),
-            **self.rate_prediction.actions(self._check_rates),
-            "check_lost": self._check_lost,
-            "new_lost": self._new_lost,
-        }
-
     def check_names(self) -> tuple[tuple[str, str], ...]:
-        return (
-            ("locked", "Drove into a singularity and saw J⁻¹ fail"),
-            ("det_zero", "Predicted the θ2 asked about before seeing the map"),
-            ("rates", "Predicted θ̇ = J⁻¹v by hand"),
-            ("lost", "Predicted the lost direction, stretched and folded"),
-        )
+        return (("locked", "Drove into a singularity and saw J⁻¹ fail"), *super().check_names())
 
     # -- inputs ---------------------------------------------------------------------------
     def _set_driving(self, on: bool) -> None:
@@ -200,14 +172,14 @@ around the arm are the workspace boundary: radius l1 + l2 (stretched) and |l1 �
         self.driving = on
         self.drive_steps = 0  # steps taken since Drive was switched on
 
-    def _check_det(self) -> None:
-        """The θ2 question of this round; committing shows the heat map and the formula."""
-        verdict = check_det(self.det_prediction.answer, self.det_prediction.round)
-        ok, text, revealed = self.det_prediction.commit(verdict)
-        if revealed:
-            self.map_shown = True
-            text += DET_REVEALED
-        self.pass_check("det_zero", ok, text.strip())
+    def _check_det(self) -> Judgement:
+        """The θ2 question of this round."""
+        return check_det(self.det_prediction.answer, self.det_prediction.round)
+
+    def _show_map(self) -> str:
+        """Committed: the heat map and the det J formula are shown."""
+        self.map_shown = True
+        return DET_REVEALED
 
     def rate_case(self) -> tuple[float, float]:
         """This round's pose ``(θ1, θ2)`` in degrees (θ1 = 0)."""
@@ -221,40 +193,43 @@ around the arm are the workspace boundary: radius l1 + l2 (stretched) and |l1 �
             f"l1 = {self.l1:g}, l2 = {self.l2:g}"
         )
 
-    def _check_rates(self) -> None:
-        """θ̇ = J⁻¹v at this round's pose; committing moves the arm there and shows θ̇."""
+    def _check_rates(self) -> Judgement:
+        """θ̇ = J⁻¹v at this round's pose."""
         q = np.radians(self.rate_case())
-        verdict = check_rates(self.rate_prediction.answer, q, self.l1, self.l2)
-        ok, text, revealed = self.rate_prediction.commit(verdict)
-        if revealed:
-            text += rates_revealed(q, self.l1, self.l2)
-            self._clear()
-            super().set_joints(q)
-            self.direction, self.speed = "+x", float(RATE_V[0])
-            self.qdot = rates(q, self.l1, self.l2)
-        self.pass_check("rates", ok, text.strip())
+        return check_rates(self.rate_prediction.answer, q, self.l1, self.l2)
+
+    def _reveal_rates(self) -> str:
+        """Committed: the arm goes to the pose, driving +x at v, and θ̇ is shown."""
+        q = np.radians(self.rate_case())
+        text = rates_revealed(q, self.l1, self.l2)
+        self._clear()
+        super().set_joints(q)
+        self.direction, self.speed = "+x", float(RATE_V[0])
+        self.qdot = rates(q, self.l1, self.l2)
+        return text
 
     def lost_theta1(self) -> float:
         """This round's θ1 (deg) of the lost-direction question."""
         return lost_theta1(self.lost_prediction.round)
 
-    def _new_lost(self) -> None:
-        self.lost_prediction.renew()
-        self.lost_answers = dict.fromkeys(self.lost_answers, "")
+    def lost_label(self, how: str) -> str:
+        """The label of one part of the lost-direction question, with this round's θ1."""
+        return f"{how} at θ1 = {self.lost_theta1():g}°: lost direction (x, y)"
 
-    def _check_lost(self) -> None:
-        """The lost direction stretched and folded; committing draws u_min and u_max."""
+    def _check_lost(self) -> Judgement:
+        """The lost direction stretched and folded."""
         t1 = math.radians(self.lost_theta1())
-        verdict = check_lost(self.lost_answers, t1, self.l1, self.l2)
-        ok, text, revealed = self.lost_prediction.commit(verdict)
-        if revealed:
-            text += lost_revealed(t1)
-            q = np.array([t1, 0.0])
-            self._clear()
-            super().set_joints(q)
-            a = analyze(planar2.jacobian(q, self.l1, self.l2))
-            self.stop = Stop("predicted", a.U[:, -1].copy(), a.U[:, 0].copy())
-        self.pass_check("lost", ok, text.strip())
+        return check_lost(self.lost_prediction.answers, t1, self.l1, self.l2)
+
+    def _reveal_lost(self) -> str:
+        """Committed: the arm is stretched at this round's θ1, with u_min and u_max drawn."""
+        t1 = math.radians(self.lost_theta1())
+        q = np.array([t1, 0.0])
+        self._clear()
+        super().set_joints(q)
+        a = analyze(planar2.jacobian(q, self.l1, self.l2))
+        self.stop = Stop("predicted", a.U[:, -1].copy(), a.U[:, 0].copy())
+        return lost_revealed(t1)
 
     def set_joints(self, q: Any) -> None:
         super().set_joints(q)
