@@ -11,13 +11,15 @@ state (the posture, a force, a gain) passes ``key=`` that state, so moving the a
 changing the setting starts a fresh round, and coming back to a round already shown does
 not. A question with one fixed answer (a choice) has no key and no new numbers: one round.
 
-:class:`Question` is the smaller form, for a question the lesson judges itself without new
-numbers: one answer control (a typed field or a choice) and the Check button that submits
-it (:func:`answer_controls`), declared once with the check it feeds and its ``judge``; its
-reveal state is a :class:`Prediction` (:attr:`Question.prediction`), rounds keyed by
-``key=``. The lesson base collects the questions a lesson holds
-(:meth:`~lessons.framework.base.Lesson.questions`): their controls, setters, Check actions
-and checks come after the lesson's own, and the base commits what the judge returns.
+:class:`Question` is how a lesson declares one: its answer control (a typed field, a
+choice, or several typed parts) and the Check button that submits it
+(:func:`answer_controls`), the check it feeds and its ``judge``; with numbered rounds
+(:meth:`Question.numbered`) a New-numbers button, and a ``reveal`` that shows what was
+hidden; with ``retry=True`` an exercise that may be tried again, nothing hidden. Its reveal
+state is a :class:`Prediction` (:attr:`Question.prediction`). The lesson base collects the
+questions a lesson holds (:meth:`~lessons.framework.base.Lesson.questions`): their
+controls, setters, actions and checks come after the lesson's own, and the base commits
+what the judge returns. :class:`ChecksMixin` is the record of a lesson's checks.
 
 The rule is kept at the root: :meth:`lessons.framework.base.Lesson.press` refuses the Check
 button of a prediction whose round is revealed before the lesson's own code runs, for every
@@ -323,54 +325,19 @@ class Question:
 
 @dataclass
 class Prediction:
-    """One predict-then-verify exercise: its check ``name``, round and reveal state.
-
-    Its controls are a text field ``<name>_answer`` and the buttons ``check_<name>`` and
-    ``new_<name>`` (:meth:`controls`, :meth:`setters`, :meth:`actions`); a lesson may
-    declare its own controls instead and use only the state (its Check button's ``check=``
-    must be ``name``). ``key`` returns the lesson state that makes a round (None: the round
-    number alone); ``shown`` is the feedback on a Check pressed after the answer is shown.
+    """The state of one predict-then-verify exercise: its check ``name``, round and reveal
+    state. A :class:`Question` holds one (:attr:`Question.prediction`) and declares the
+    controls; ``key`` returns the lesson state that makes a round (None: the round number
+    alone); ``shown`` is the feedback on a Check pressed after the answer is shown.
     """
 
     name: str
     seed: int = 0
     round: int = 0
-    answer: str = ""
     history: list[bool] = field(default_factory=list)  # verdict of each committed round
     key: Callable[[], Hashable] | None = field(default=None, compare=False, repr=False)
     shown: str = ALREADY_SHOWN
     _shown_rounds: set[tuple[int, Hashable]] = field(default_factory=set, repr=False)
-
-    @property
-    def field(self) -> str:
-        """The answer field's control name."""
-        return f"{self.name}_answer"
-
-    def controls(
-        self,
-        label: str,
-        placeholder: str,
-        group: str,
-        new_label: str = "New numbers",
-        check_label: str = "Check my prediction",
-    ) -> tuple[Control, ...]:
-        """The answer field, its Check button and the New-numbers button."""
-        return (
-            TextField(self.field, label, self.answer, placeholder, group=group),
-            Button(f"check_{self.name}", check_label, group=group, check=self.name),
-            Button(f"new_{self.name}", new_label, group=group),
-        )
-
-    def setters(self) -> Mapping[str, Setter]:
-        """The answer field's setter (for :meth:`Lesson.setters`)."""
-        return {self.field: self._set_answer}
-
-    def actions(self, check: Action) -> Mapping[str, Action]:
-        """``check`` on Check, :meth:`renew` on New numbers (for :meth:`Lesson.actions`)."""
-        return {f"check_{self.name}": check, f"new_{self.name}": self.renew}
-
-    def _set_answer(self, text: str) -> None:
-        self.answer = str(text)
 
     def rng(self) -> np.random.Generator:
         """The generator of this round's numbers (the same numbers for the same round)."""
@@ -404,9 +371,8 @@ class Prediction:
         return verdict.correct, verdict.message, True
 
     def renew(self) -> None:
-        """New numbers: the next round, hidden again, the answer field cleared."""
+        """New numbers: the next round, hidden again."""
         self.round += 1
-        self.answer = ""
 
 
 class ChecksMixin:
