@@ -51,6 +51,9 @@ def test_a_pass_on_one_robot_is_no_pass_on_another(store):
     again = create("manipulability", "planar2")  # a later visit keeps the planar2 pass
     ProgressRecorder(store, student).restore("manipulability", again)
     assert check(again, "kappa").passed
+    # The writer thread stores attempts after record() returned (on a loaded machine, later
+    # than the lines above take): the database holds the pass once the queue is flushed.
+    assert store.flush(timeout=60), "the writer did not store the attempt within 60 s"
     assert ("manipulability", "kappa@planar2") in store.passed(student.token)
 
 
