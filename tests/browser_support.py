@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import importlib.util
 import os
+import time
 from pathlib import Path
 from types import ModuleType
 from typing import Any
@@ -57,3 +58,31 @@ def retype(page: Any, box: Any, text: str, tries: int = 3) -> None:
         if box.input_value() == text:
             return
     raise AssertionError(f"the field holds {box.input_value()!r} after typing {text!r}")
+
+
+class SentFrames:
+    """The websocket frames a page sent (attach before ``page.goto``).
+
+    viser's panel sends every input's changes through one throttled sender with a single
+    slot for the latest message: when the page's timers run late (a loaded machine, a
+    frame of software WebGL), a second input's value replaces the first's before it is
+    sent, and the server never sees it. A test that types into several inputs waits until
+    each value left the browser before the next one (:meth:`fill`).
+    """
+
+    def __init__(self, page: Any) -> None:
+        self.frames: list[bytes] = []
+        page.on("websocket", lambda ws: ws.on("framesent", self._sent))
+
+    def _sent(self, payload: str | bytes) -> None:
+        self.frames.append(payload.encode() if isinstance(payload, str) else payload)
+
+    def fill(self, box: Any, text: str, timeout: float = 120.0) -> None:
+        """Fill ``box`` with ``text``; return once a frame sent afterwards carries it."""
+        start, needle = len(self.frames), text.encode()
+        box.fill(text)
+        deadline = time.monotonic() + timeout
+        while not any(needle in f for f in self.frames[start:]):
+            if time.monotonic() > deadline:
+                raise AssertionError(f"the page never sent {text!r} within {timeout:g} s")
+            box.page.wait_for_timeout(50)

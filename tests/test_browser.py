@@ -7,18 +7,23 @@ environment variable ``CI`` is set: then a missing browser fails the run.
 from __future__ import annotations
 
 import io
+import math
 import time
 from pathlib import Path
 
 import numpy as np
 import pytest
-from browser_support import require_browser, shots
+from browser_support import SentFrames, require_browser, retype, shots
 
 ROOT = Path(__file__).resolve().parents[1]
 pytestmark = [pytest.mark.browser, pytest.mark.timeout(240)]
 # server, browser, page: one of each for this module (tests/conftest.py)
 
-_require_browser = require_browser  # the name test_browser_view, _keys and test_security import
+# Page waits on a loaded 2-core machine: a join, a dashboard refresh (every 2 s) and the
+# first render can each take tens of seconds there (a quiet machine: about one).
+WAIT_MS = 120_000
+
+_require_browser = require_browser  # the name test_security imports
 __all__ = ["_require_browser", "shots"]
 
 
@@ -99,47 +104,55 @@ def test_each_student_sees_their_own_arm(browser, server, page):
     assert abs(a1[:, 0].mean() - a0[:, 0].mean()) < 3, "page A's links moved with B's slider"
 
 
+def _wait_for_value(slider, value: str, what: str, timeout: float = WAIT_MS / 1000) -> None:
+    """Wait until ``slider`` shows ``value`` (the server's answer can be seconds late)."""
+    deadline = time.monotonic() + timeout
+    while slider.get_attribute("aria-valuenow") != value and time.monotonic() < deadline:
+        time.sleep(0.2)
+    assert slider.get_attribute("aria-valuenow") == value, what
+
+
+def _links_until(page, done, timeout: float = WAIT_MS / 1000) -> np.ndarray:
+    """The arm's link pixels, captured again until ``done(pixels)`` or the deadline (a
+    redraw sent by the server can reach a loaded renderer seconds later)."""
+    px = link_pixels(canvas_rgb(page))
+    deadline = time.monotonic() + timeout
+    while not done(px) and time.monotonic() < deadline:
+        px = link_pixels(canvas_rgb(page))
+    return px
+
+
 def test_a_longer_link_is_drawn_longer(page):
     """jacobian-2dof's l1 slider (keyboard: End = 1.5 m; then 1 typed into its number box)
     redraws the arm: more orange link pixels reaching further out, and back at 1.0 m the
     same picture of the shared meshes as before (tests/test_arm_geometry.py checks the
     numbers on the wire). The way back is typed (one Enter, not five arrow presses)."""
+    from lessons.catalog import create
+
     lengths = [
         s for s in page.get_by_role("slider").all() if s.get_attribute("aria-valuemax") == "1.5"
     ]
     assert len(lengths) == 2, "no l1, l2 sliders (0.2 … 1.5 m)"
     l1 = lengths[0]
-    # Earlier tests on this shared page leave q1 at ±180° (the arm half out of the frame).
+    # Earlier tests on this shared page may leave q1 at ±180° (the arm half out of the
+    # frame): Reset, and wait until q1 shows the lesson's home value (the server has reset
+    # the lesson; one render batch carries the slider and the joint frames). Until then a
+    # settled canvas may still be the old arm (seen in CI: 381 link pixels "before", 249).
     q1 = page.get_by_role("slider").first
-    moved = q1.get_attribute("aria-valuenow")
+    home = f"{round(math.degrees(create('jacobian-2dof', 'planar2').q[0]), 1):g}"
     page.get_by_role("button", name="Reset").first.click()
-    # The slider comes home when the server has reset the lesson; until then a settled
-    # canvas may still be the old arm (seen in CI: 381 link pixels "before", 249 at home).
-    deadline = time.monotonic() + 30
-    while q1.get_attribute("aria-valuenow") == moved and time.monotonic() < deadline:
-        time.sleep(0.2)
-    assert q1.get_attribute("aria-valuenow") != moved, "Reset did not bring q1 home"
+    _wait_for_value(q1, home, "Reset did not bring q1 home")
+    assert l1.get_attribute("aria-valuenow") == "1", "l1 does not start at 1 m"
     before = link_pixels(canvas_rgb(page))
     l1.focus()
     l1.press("End")
-    assert l1.get_attribute("aria-valuenow") == "1.5"
-    longer = link_pixels(canvas_rgb(page))  # the redraw may still be on its way: retry
-    deadline = time.monotonic() + 30
-    while len(longer) <= 1.2 * len(before) and time.monotonic() < deadline:
-        longer = link_pixels(canvas_rgb(page))
+    _wait_for_value(l1, "1.5", "End did not move l1 to 1.5 m")
+    longer = _links_until(page, lambda px: len(px) > 1.2 * len(before))
     box = l1.locator("xpath=ancestor::*[4]").locator("input.mantine-NumberInput-input").first
-    box.click()
-    box.press("Control+a")
-    box.type("1")
+    retype(page, box, "1")  # a keystroke dropped on a loaded page is typed again
     box.press("Enter")
-    deadline = time.monotonic() + 30  # the typed value's redraw may still be on its way
-    while l1.get_attribute("aria-valuenow") != "1" and time.monotonic() < deadline:
-        time.sleep(0.2)
-    assert l1.get_attribute("aria-valuenow") == "1"
-    back = link_pixels(canvas_rgb(page))
-    deadline = time.monotonic() + 30
-    while abs(len(back) - len(before)) >= 0.05 * len(before) and time.monotonic() < deadline:
-        back = link_pixels(canvas_rgb(page))
+    _wait_for_value(l1, "1", "the typed 1 did not move l1 back to 1 m")
+    back = _links_until(page, lambda px: abs(len(px) - len(before)) < 0.05 * len(before))
     assert len(longer) > 1.2 * len(before), (len(before), len(longer))
     span = lambda px: float(np.ptp(px[:, 0]) + np.ptp(px[:, 1]))  # noqa: E731
     assert span(longer) > span(before) + 20, "the drawn arm did not get longer"
@@ -168,15 +181,19 @@ def _start_classroom(db: Path):
 
 
 def _join(browser, port: int, code: str, name: str):
+    """Open the page and join; each typed value has left the browser before the next input
+    (see :class:`browser_support.SentFrames`: a name lost that way fails the join)."""
     page = browser.new_page(viewport=shots.VIEWPORT)
+    page.set_default_timeout(WAIT_MS)
+    sent = SentFrames(page)
     page.goto(f"http://127.0.0.1:{port}/")
-    page.get_by_text("Connected").first.wait_for(timeout=60_000)
-    page.get_by_role("button", name="Join").wait_for(timeout=60_000)
+    page.get_by_text("Connected").first.wait_for()
+    page.get_by_role("button", name="Join").wait_for()
     boxes = page.get_by_role("textbox")
-    boxes.nth(0).fill(code)
-    boxes.nth(1).fill(name)
-    if name:  # a student chooses a PIN at first join (the instructor needs none)
-        boxes.nth(2).fill("2468")
+    sent.fill(boxes.nth(0), code)
+    if name:  # a student types a name and chooses a PIN at first join (not the instructor)
+        sent.fill(boxes.nth(1), name)
+        sent.fill(boxes.nth(2), "2468")
     page.get_by_role("button", name="Join").click()
     return page
 
@@ -187,16 +204,17 @@ def test_access_code_and_instructor_dashboard(browser, tmp_path):
     proc, port = _start_classroom(tmp_path / "progress.sqlite3")
     try:
         wrong = _join(browser, port, "NOPE00", "Eve")
-        wrong.get_by_text("That class code is not right").wait_for(timeout=30_000)
+        wrong.get_by_text("That class code is not right").wait_for()
         assert wrong.get_by_role("slider").count() == 0  # no lesson was built
         wrong.close()
         student = _join(browser, port, "k7q2mx", "Ada Lovelace")
-        student.get_by_role("slider").first.wait_for(timeout=60_000)
+        student.get_by_role("slider").first.wait_for()
         teacher = _join(browser, port, "TEACH2026", "")
-        teacher.get_by_text("Instructor dashboard").first.wait_for(timeout=30_000)
-        teacher.get_by_text("Ada Lovelace").first.wait_for(timeout=30_000)
+        teacher.get_by_text("Instructor dashboard").first.wait_for()
+        teacher.get_by_text("Ada Lovelace").first.wait_for()
         assert "1 student(s) connected" in teacher.inner_text("body")
         shot = tmp_path / "dashboard.png"
+        shots.settle(teacher)  # the grid drawn (a loaded renderer is seconds behind)
         teacher.screenshot(path=str(shot))
         assert shot.stat().st_size > 20_000
         student.close()
