@@ -19,7 +19,7 @@ import subprocess
 import sys
 import tempfile
 import time
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -82,9 +82,12 @@ def launch(playwright: Any) -> Any:
     return playwright.chromium.launch(executable_path=CHROMIUM, args=CHROMIUM_ARGS)
 
 
-def open_page(browser: Any, port: int) -> Any:
-    """A page on the tutor, connected, with the lesson panel built."""
+def open_page(browser: Any, port: int, prepare: Callable[[Any], None] | None = None) -> Any:
+    """A page on the tutor, connected, with the lesson panel built (``prepare(page)`` runs
+    before it loads: listeners for its console, say)."""
     page = browser.new_page(viewport=VIEWPORT)
+    if prepare is not None:
+        prepare(page)
     page.goto(f"http://127.0.0.1:{port}/")
     page.get_by_text("Connected").first.wait_for(timeout=60_000)
     page.get_by_role("slider").first.wait_for(timeout=60_000)

@@ -1,8 +1,8 @@
 """What every browser test module shares: the screenshot script's helpers (``shots``: start a
 tutor, launch Chromium, open and settle a page) and the rule for a missing browser.
 
-The module-scoped ``server``, ``browser`` and ``page`` fixtures built on them are in
-``tests/conftest.py``.
+The module-scoped ``server`` (or in-process ``tutor``), ``browser`` and ``page`` fixtures
+built on them are in ``tests/conftest.py``.
 """
 
 from __future__ import annotations
@@ -43,6 +43,20 @@ def require_browser() -> None:
         if os.environ.get("CI"):
             pytest.fail(f"browser tests need a browser under CI: {reason}")
         pytest.skip(reason)
+
+
+def record_console_errors(page: Any) -> None:
+    """Collect the page's console errors and uncaught exceptions in ``page.console_errors``."""
+    errors: list[str] = []
+    page.console_errors = errors
+    page.on("console", lambda m: errors.append(m.text) if m.type == "error" else None)
+    page.on("pageerror", lambda e: errors.append(str(e)))
+
+
+def only_session(tutor: Any) -> Any:
+    """The in-process tutor's one session (the module's one page)."""
+    (session,) = tutor.sessions.values()
+    return session
 
 
 def retype(page: Any, box: Any, text: str, tries: int = 3) -> None:

@@ -63,7 +63,8 @@ settings.load_profile("tutor")
 @pytest.fixture(scope="module")
 def server():
     """A tutor subprocess on a free 127.0.0.1 port for the module's browser tests; skips
-    without Chromium or Playwright (fails under CI)."""
+    without Chromium or Playwright (fails under CI). A module whose tests read the server's
+    sessions overrides it with ``tutor.port`` (the in-process ``tutor``)."""
     from browser_support import require_browser, shots
 
     require_browser()
@@ -73,9 +74,26 @@ def server():
 
 
 @pytest.fixture(scope="module")
-def browser(server):
+def tutor():
+    """An in-process tutor (one worker) on a free 127.0.0.1 port, for browser tests that
+    read its sessions; skips without Chromium or Playwright (fails under CI)."""
+    from browser_support import require_browser
+
+    from app.server import TutorServer
+
+    require_browser()
+    tutor = TutorServer("127.0.0.1", 0, workers=1)
+    tutor.start()
+    yield tutor
+    tutor.stop()
+
+
+@pytest.fixture(scope="module")
+def browser():
     """One headless Chromium for the module (fresh profile in a temporary directory)."""
-    from browser_support import shots
+    from browser_support import require_browser, shots
+
+    require_browser()
     from playwright.sync_api import sync_playwright
 
     with sync_playwright() as p:
@@ -86,11 +104,12 @@ def browser(server):
 
 @pytest.fixture(scope="module")
 def page(browser, server):
-    """One page shared by the module's tests, which switch lessons with the page's own
-    picker (opening a page costs seconds of rendering)."""
-    from browser_support import shots
+    """One page on ``server`` shared by the module's tests, which switch lessons with the
+    page's own picker (opening a page costs seconds of rendering); ``page.console_errors``
+    lists the console errors and uncaught exceptions since it opened."""
+    from browser_support import record_console_errors, shots
 
-    p = shots.open_page(browser, server)
+    p = shots.open_page(browser, server, prepare=record_console_errors)
     yield p
     p.close()
 

@@ -13,40 +13,15 @@ import time
 
 import numpy as np
 import pytest
-from test_browser import _require_browser, shots
-
-from app.server import TutorServer
+from browser_support import only_session
 
 pytestmark = [pytest.mark.browser, pytest.mark.timeout(300)]
 
 
 @pytest.fixture(scope="module")
-def tutor():
-    _require_browser()
-    server = TutorServer("127.0.0.1", 0, workers=1)
-    server.start()
-    yield server
-    server.stop()
-
-
-@pytest.fixture(scope="module")
-def page(tutor):
-    from playwright.sync_api import sync_playwright
-
-    with sync_playwright() as p:
-        browser = shots.launch(p)
-        pg = browser.new_page(viewport=shots.VIEWPORT)
-        pg.goto(f"http://127.0.0.1:{tutor.port}/")
-        pg.get_by_text("Connected").first.wait_for(timeout=60_000)
-        pg.get_by_role("slider").first.wait_for(timeout=60_000)
-        shots.dismiss_notifications(pg)
-        yield pg
-        browser.close()
-
-
-def _session(tutor):
-    (session,) = tutor.sessions.values()
-    return session
+def server(tutor):
+    """The module's page is on the in-process tutor (the tests read its session)."""
+    return tutor.port
 
 
 def _camera(session) -> np.ndarray:
@@ -83,7 +58,7 @@ def _press_and_wait(page, session, key: str, q_before: float, timeout: float = 1
 
 
 def test_up_arrow_in_the_number_box_steps_one_degree_and_keeps_the_view(page, tutor):
-    session = _session(tutor)
+    session = only_session(tutor)
     thumb = page.get_by_role("slider").first
     box = thumb.locator(
         "xpath=ancestor::div[.//input[not(@type='hidden')]][1]//input[not(@type='hidden')]"
@@ -104,7 +79,7 @@ def test_up_arrow_in_the_number_box_steps_one_degree_and_keeps_the_view(page, tu
 def test_right_arrow_on_the_slider_bar_steps_one_degree_and_keeps_the_view(page, tutor):
     """The bar's step is 1° per press; holding → on it for a second leaves the camera where
     it was (before app/keys.py it moved the camera 0.34 m)."""
-    session = _session(tutor)
+    session = only_session(tutor)
     thumb = page.get_by_role("slider").first
     camera = _still_camera(session)
     thumb.focus()

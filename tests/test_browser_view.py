@@ -14,10 +14,9 @@ import time
 
 import numpy as np
 import pytest
-from test_browser import _require_browser, shots
+from browser_support import only_session, shots
 
 from app.framing import project
-from app.server import TutorServer
 
 pytestmark = [pytest.mark.browser, pytest.mark.timeout(600)]
 
@@ -30,46 +29,15 @@ MIN_GIZMO_PX = 60  # the target gizmo's arrows on screen at the first view (issu
 
 
 @pytest.fixture(scope="module")
-def tutor():
-    _require_browser()
-    server = TutorServer("127.0.0.1", 0, workers=1)
-    server.start()
-    yield server
-    server.stop()
-
-
-@pytest.fixture(scope="module")
-def page(tutor):
-    from playwright.sync_api import sync_playwright
-
-    with sync_playwright() as p:
-        browser = shots.launch(p)
-        pg = browser.new_page(viewport=shots.VIEWPORT)
-        pg.console_errors = []  # type: ignore[attr-defined]
-        pg.on(
-            "console",
-            lambda m: pg.console_errors.append(m.text) if m.type == "error" else None,  # type: ignore[attr-defined]
-        )
-        pg.on("pageerror", lambda e: pg.console_errors.append(str(e)))  # type: ignore[attr-defined]
-        pg.goto(f"http://127.0.0.1:{tutor.port}/")
-        pg.get_by_text("Connected").first.wait_for(timeout=60_000)
-        pg.get_by_role("slider").first.wait_for(timeout=60_000)
-        shots.dismiss_notifications(pg)
-        started = time.monotonic()
-        yield pg
-        print(f"\nbrowser view cases: {time.monotonic() - started:.1f} s")
-        browser.close()
-
-
-def _session(tutor):
-    (session,) = tutor.sessions.values()
-    return session
+def server(tutor):
+    """The module's page is on the in-process tutor (the tests read its session)."""
+    return tutor.port
 
 
 def _open(page, tutor, lesson_id: str, robot: str):
     """Pick the lesson, then the robot, in the page; wait until the server built them."""
     entry = next(e for e in shots.lesson_entries() if e.id == lesson_id)
-    session = _session(tutor)
+    session = only_session(tutor)
     if session.lesson_id != lesson_id:
         shots.pick(page, 0, entry.label)
         page.get_by_role("heading", name=entry.title).first.wait_for(timeout=30_000)
