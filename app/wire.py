@@ -52,62 +52,52 @@ def kind(message: Any) -> str:
     return cls.__name__
 
 
-@dataclasses.dataclass
-class _Orientation(_messages.SetOrientationMessage):
-    def redundancy_key(self) -> str:
-        return f"scene:{self.name}:update:SetOrientationMessage"
+def _direct(parent: type, field: str) -> Any:
+    """A private dataclass subclass of viser's pose message ``parent`` (one tuple field
+    ``field``) whose dict and redundancy key are built directly, as viser builds them."""
+    type_name = parent.__name__
 
-    def as_serializable_dict(self, binary_buffers: Any = None) -> dict[str, Any]:
+    def redundancy_key(self: Any) -> str:
+        return f"scene:{self.name}:update:{type_name}"
+
+    def as_serializable_dict(self: Any, binary_buffers: Any = None) -> dict[str, Any]:
         return {
             "name": self.name,
-            "wxyz": self.wxyz,
+            field: getattr(self, field),
             "owner": self.owner,
-            "type": "SetOrientationMessage",
+            "type": type_name,
         }
 
-
-@dataclasses.dataclass
-class _Position(_messages.SetPositionMessage):
-    def redundancy_key(self) -> str:
-        return f"scene:{self.name}:update:SetPositionMessage"
-
-    def as_serializable_dict(self, binary_buffers: Any = None) -> dict[str, Any]:
-        return {
-            "name": self.name,
-            "position": self.position,
-            "owner": self.owner,
-            "type": "SetPositionMessage",
-        }
+    body = {"redundancy_key": redundancy_key, "as_serializable_dict": as_serializable_dict}
+    return dataclasses.dataclass(type(f"_{type_name}", (parent,), body))
 
 
-def set_wxyz(handle: Any, wxyz: tuple[float, float, float, float]) -> None:
-    """``handle.wxyz = wxyz`` for a scene node whose orientation is known to have changed."""
+_Orientation = _direct(_messages.SetOrientationMessage, "wxyz")
+_Position = _direct(_messages.SetPositionMessage, "position")
+
+
+def _set_pose(handle: Any, field: str, value: tuple[float, ...], message: Any) -> None:
+    """``setattr(handle, field, value)`` through ``message`` (:func:`set_wxyz`)."""
     try:
         impl = handle._impl
         queue = impl.api._queue_scene_message
         if impl.removed:
             raise AttributeError("removed")  # the public setter raises the proper error
-        impl.wxyz[:] = wxyz
+        getattr(impl, field)[:] = value
     except AttributeError:
-        handle.wxyz = wxyz
+        setattr(handle, field, value)
         return
-    w, x, y, z = wxyz
-    queue(_Orientation(impl.name, (float(w), float(x), float(y), float(z))))
+    queue(message(impl.name, tuple([float(v) for v in value])))
+
+
+def set_wxyz(handle: Any, wxyz: tuple[float, float, float, float]) -> None:
+    """``handle.wxyz = wxyz`` for a scene node whose orientation is known to have changed."""
+    _set_pose(handle, "wxyz", wxyz, _Orientation)
 
 
 def set_position(handle: Any, position: tuple[float, float, float]) -> None:
     """``handle.position = position`` for a scene node known to have moved."""
-    try:
-        impl = handle._impl
-        queue = impl.api._queue_scene_message
-        if impl.removed:
-            raise AttributeError("removed")
-        impl.position[:] = position
-    except AttributeError:
-        handle.position = position
-        return
-    x, y, z = position
-    queue(_Position(impl.name, (float(x), float(y), float(z))))
+    _set_pose(handle, "position", position, _Position)
 
 
 def set_prop(handle: Any, name: str, value: Any) -> None:
