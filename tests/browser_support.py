@@ -11,25 +11,12 @@ import importlib.util
 import os
 import time
 from pathlib import Path
-from types import ModuleType
 from typing import Any
 
 import pytest
+from script_module import load_script
 
-ROOT = Path(__file__).resolve().parents[1]
-
-
-def _load_screenshots() -> ModuleType:
-    spec = importlib.util.spec_from_file_location(
-        "screenshots", ROOT / "scripts" / "screenshots.py"
-    )
-    assert spec is not None and spec.loader is not None
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
-
-
-shots = _load_screenshots()
+shots = load_script("scripts/screenshots.py")
 
 
 def require_browser() -> None:

@@ -16,7 +16,6 @@ from __future__ import annotations
 import asyncio
 import contextlib
 import http.client
-import importlib.util
 import os
 import queue
 import re
@@ -33,6 +32,7 @@ from pathlib import Path
 import pytest
 import viser
 import websockets
+from script_module import load_script
 from websockets.typing import Subprotocol
 from wsclient import CAMERA, TutorClient
 
@@ -63,17 +63,7 @@ EXERCISES = {  # lesson -> (answers typed, button pressed): a pass and a fail
 }
 
 
-def _load_renderer():
-    spec = importlib.util.spec_from_file_location(
-        "render_nginx_conf", ROOT / "deploy" / "render_nginx_conf.py"
-    )
-    assert spec is not None and spec.loader is not None
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
-
-
-render_nginx_conf = _load_renderer()
+render_nginx_conf = load_script("deploy/render_nginx_conf.py")
 
 
 def nginx_binary() -> str:
