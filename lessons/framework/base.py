@@ -120,8 +120,9 @@ class Lesson(ChecksMixin, abc.ABC):
     def controls(self) -> tuple[Control, ...]:
         """The lesson's controls (joint sliders and the target are the app's), each with
         ``group=`` as a keyword when it has one. A lesson returns its own, then
-        ``*super().controls()``: the answer control and Check button of each of its
-        :meth:`questions` (a lesson whose only controls are questions returns just that)."""
+        ``*super().controls()``: the answer control(s), Check button and (numbered rounds)
+        New-numbers button of each of its :meth:`questions` (a lesson whose only controls
+        are questions returns just that)."""
         return tuple(c for q in self.questions() for c in q.controls())
 
     def setters(self) -> Mapping[str, Setter]:
@@ -138,7 +139,8 @@ class Lesson(ChecksMixin, abc.ABC):
     def actions(self) -> Mapping[str, Action]:
         """``{name: action}`` for every declared button: what :meth:`press` does. By default
         each question's Check button, which runs its judge and commits the verdict
-        (:meth:`judge_question`); a lesson with buttons of its own returns
+        (:meth:`judge_question`), and its New-numbers button (:meth:`Question.renew`); a
+        lesson with buttons of its own returns
         ``{…its own…, **super().actions()}``."""
         checks = (q.actions(partial(self.judge_question, q)) for q in self.questions())
         return {name: action for a in checks for name, action in a.items()}
