@@ -47,14 +47,24 @@ def only_session(tutor: Any) -> Any:
 
 
 def retype(page: Any, box: Any, text: str, tries: int = 3) -> None:
-    """Select all in the focused field ``box`` and type ``text`` key by key, until the field
+    """Select all in the field ``box`` and type ``text`` key by key, until the field
     holds exactly ``text`` (on a loaded machine the page can drop a keystroke while the panel
-    echoes an earlier value: typed again, as a student would, never filled in by script)."""
+    echoes an earlier value: typed again, as a student would, never filled in by script).
+
+    Each step goes through the locator, which focuses the field first: a key pressed on the
+    page while the panel re-renders the field lands on the body, where viser's camera takes
+    W/A/S/D/Q/E and the arrows (Control+A there moved the camera 1.2 m)."""
+    from playwright.sync_api import Error
+
     for _ in range(tries):
-        box.click()
-        page.keyboard.press("Control+A")
-        page.keyboard.press("Backspace")
-        page.keyboard.type(text, delay=15)
+        try:
+            box.select_text()
+            box.press("Backspace")
+            box.press_sequentially(text, delay=15)
+        except Error as exc:  # the field was replaced under the keys: type into the new one
+            if "not attached" not in str(exc):
+                raise
+            continue
         page.wait_for_timeout(300)
         if box.input_value() == text:
             return
