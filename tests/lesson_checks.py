@@ -57,6 +57,15 @@ def readout(lesson: Any, name: str) -> Any:
     return next((r for r in lesson.view().readouts if r.name == name), None)
 
 
+def answer(lesson: Any, name: str, value: Any) -> tuple[bool | None, str]:
+    """Give prediction ``name`` the answer ``value`` (its field ``predict_<name>``) and press
+    ``check_<name>``: its verdict (None: not judged) and its feedback."""
+    key = f"predict_{name}"
+    lesson.set_control(key, value)
+    lesson.press(f"check_{name}")
+    return lesson.passed.get(key), lesson.feedback[key]
+
+
 def exercise_every_control(lesson: Any) -> None:
     """Set every declared control to its extremes and options, press every button; the view
     stays finite after each input."""

@@ -11,7 +11,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from jacobian_check import assert_jacobian_close, numerical_jacobian
-from lesson_checks import assert_finite, exercise_every_control, make, readout
+from lesson_checks import answer, assert_finite, exercise_every_control, make, readout
 
 from lessons import planar2
 from lessons.analysis import analyze
@@ -213,10 +213,8 @@ def test_direction_verdicts(option: str, ok: bool, diagnosis: str) -> None:
         DIRECTION_CHOICE.diagnose(option)[0] is ok
         and diagnosis in DIRECTION_CHOICE.diagnose(option)[1]
     )
-    lesson = make("error-amplification")
-    lesson.set_control("predict_direction", option)
-    lesson.press("check_direction")
-    assert lesson.passed["predict_direction"] is ok
+    passed, feedback = answer(make("error-amplification"), "direction", option)
+    assert passed is ok
 
 
 def test_the_cloud_is_longest_along_v_min() -> None:

@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
-from lesson_checks import assert_finite, exercise_every_control, make, readout
+from lesson_checks import answer, assert_finite, exercise_every_control, make, readout
 
 from lessons.control import pinv_rates
 from lessons.robots import load
@@ -135,12 +135,6 @@ def test_the_three_ghosts_end_where_their_runs_end() -> None:
 # -- prediction 1: s ---------------------------------------------------------------------
 
 
-def check_scale(lesson: Any, text: str) -> tuple[bool, str]:
-    lesson.set_control("predict_scale", text)
-    lesson.press("check_scale")
-    return lesson.passed.get("predict_scale", False), lesson.feedback["predict_scale"]
-
-
 def qdot_and_s(lesson: Any) -> tuple[np.ndarray, float]:
     qdot = pinv_rates(ARM.task_jacobian(lesson.q), lesson.nu())
     return qdot, scale_factor(qdot, lesson.limits())
@@ -153,7 +147,7 @@ def test_right_scale_in_equivalent_spellings(spelling: str) -> None:
     lesson = make("joint-velocity-limits")
     qdot, s = qdot_and_s(lesson)
     assert readout(lesson, "scale") is None
-    ok, msg = check_scale(lesson, spelling.format(s=s, q1=abs(qdot[0])))
+    ok, msg = answer(lesson, "scale", spelling.format(s=s, q1=abs(qdot[0])))
     assert ok and "runs out first" in msg, msg
     assert math.isclose(readout(lesson, "scale").value, s)
 
@@ -171,7 +165,7 @@ def test_typical_wrong_scales_are_diagnosed(wrong: Any, diagnosis: str) -> None:
     """Each usual mistake fails with its own explanation and the way to verify."""
     lesson = make("joint-velocity-limits")
     qdot, _ = qdot_and_s(lesson)
-    ok, msg = check_scale(lesson, str(float(wrong(qdot, lesson.limits()))))
+    ok, msg = answer(lesson, "scale", str(float(wrong(qdot, lesson.limits()))))
     assert not ok and diagnosis in msg and "Verify" in msg, msg
 
 
@@ -194,22 +188,22 @@ def test_a_shown_answer_cannot_be_copied_until_the_settings_change() -> None:
     """After a readable prediction s is shown; the same settings cannot be predicted again
     (a right answer now proves nothing), a new limit opens a new round."""
     lesson = make("joint-velocity-limits")
-    ok, _ = check_scale(lesson, "0.9")
+    ok, _ = answer(lesson, "scale", "0.9")
     assert not ok and readout(lesson, "scale") is not None
     _, s = qdot_and_s(lesson)
-    ok, msg = check_scale(lesson, repr(s))
+    ok, msg = answer(lesson, "scale", repr(s))
     assert not ok and "already shown" in msg
     lesson.set_control("limit1", 0.25)
     assert readout(lesson, "scale") is None
     _, s = qdot_and_s(lesson)
-    assert check_scale(lesson, repr(s))[0]
+    assert answer(lesson, "scale", repr(s))[0]
 
 
 @pytest.mark.parametrize("text", ["", "s", "exec('1')", "1/0"])
 def test_unreadable_scales_are_refused(text: str) -> None:
     """Unreadable text fails with a reason and reveals nothing."""
     lesson = make("joint-velocity-limits")
-    ok, msg = check_scale(lesson, text)
+    ok, msg = answer(lesson, "scale", text)
     assert not ok and msg and readout(lesson, "scale") is None
 
 
@@ -227,7 +221,5 @@ def test_unreadable_scales_are_refused(text: str) -> None:
 )
 def test_course_verdicts(option: str, ok: bool, diagnosis: str) -> None:
     """Clipping is the method that leaves the line; each other option is told why not."""
-    lesson = make("joint-velocity-limits")
-    lesson.set_control("predict_course", option)
-    lesson.press("check_course")
-    assert lesson.passed["predict_course"] is ok and diagnosis in lesson.feedback["predict_course"]
+    passed, feedback = answer(make("joint-velocity-limits"), "course", option)
+    assert passed is ok and diagnosis in feedback

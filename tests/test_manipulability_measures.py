@@ -10,7 +10,7 @@ from typing import Any
 import numpy as np
 import pytest
 from jacobian_check import assert_jacobian_close, numerical_jacobian, world_aligned_diff
-from lesson_checks import make, readout
+from lesson_checks import answer, make, readout
 
 from lessons.robots import load
 from lessons.topics.manipulability_measures.measures import (
@@ -72,12 +72,6 @@ def sigma_v(lesson: Any) -> np.ndarray:
     return measures(split(lesson.robot.jacobian(lesson.q))[0]).sigma
 
 
-def check_mu1(lesson: Any, text: str) -> tuple[bool, str]:
-    lesson.set_control("predict_mu1", text)
-    lesson.press("check_mu1")
-    return lesson.passed.get("predict_mu1", False), lesson.feedback["predict_mu1"]
-
-
 @pytest.mark.parametrize("robot", ["ur5", "panda"])
 @pytest.mark.parametrize("form", ["{r}", "{smax}/{smin}", "sqrt({smax}^2/{smin}^2)"])
 def test_right_mu1_in_equivalent_spellings(robot: str, form: str) -> None:
@@ -85,7 +79,7 @@ def test_right_mu1_in_equivalent_spellings(robot: str, form: str) -> None:
     lesson = make("manipulability-measures", robot)
     s = sigma_v(lesson)
     assert readout(lesson, "mu_linear") is None
-    ok, msg = check_mu1(lesson, form.format(r=s[0] / s[-1], smax=s[0], smin=s[-1]))
+    ok, msg = answer(lesson, "mu1", form.format(r=s[0] / s[-1], smax=s[0], smin=s[-1]))
     assert ok and "condition number" in msg, msg
     assert math.isclose(readout(lesson, "mu_linear").value, s[0] / s[-1])
 
@@ -104,7 +98,7 @@ def test_typical_wrong_mu1_are_diagnosed(wrong: Any, diagnosis: str) -> None:
     """Each usual mistake fails with its own explanation."""
     lesson = make("manipulability-measures")
     s = sigma_v(lesson)
-    ok, msg = check_mu1(lesson, str(float(wrong(float(s[0]), float(s[-1])))))
+    ok, msg = answer(lesson, "mu1", str(float(wrong(float(s[0]), float(s[-1])))))
     assert not ok and diagnosis in msg and "Verify" in msg, msg
 
 
@@ -113,22 +107,22 @@ def test_mu1_tolerance_boundary_and_copy_lock() -> None:
     again, a new posture can."""
     assert diagnose_mu1(4.0399, 2.0, 0.5)[0] and not diagnose_mu1(4.0401, 2.0, 0.5)[0]
     lesson = make("manipulability-measures")
-    check_mu1(lesson, "1")
+    answer(lesson, "mu1", "1")
     s = sigma_v(lesson)
-    ok, msg = check_mu1(lesson, repr(float(s[0] / s[-1])))
+    ok, msg = answer(lesson, "mu1", repr(float(s[0] / s[-1])))
     assert not ok and "already shown" in msg
     q = lesson.q.copy()
     q[1] += 0.2
     lesson.set_joints(q)
     s = sigma_v(lesson)
-    assert check_mu1(lesson, repr(float(s[0] / s[-1])))[0]
+    assert answer(lesson, "mu1", repr(float(s[0] / s[-1])))[0]
 
 
 @pytest.mark.parametrize("text", ["", "mu", "import os", "1/0"])
 def test_unreadable_mu1_is_refused(text: str) -> None:
     """Unreadable text fails with a reason and reveals nothing."""
     lesson = make("manipulability-measures")
-    ok, msg = check_mu1(lesson, text)
+    ok, msg = answer(lesson, "mu1", text)
     assert not ok and msg and readout(lesson, "mu_linear") is None
 
 
@@ -146,11 +140,9 @@ def test_unreadable_mu1_is_refused(text: str) -> None:
 )
 def test_sentence_verdicts(option: str, ok: bool, diagnosis: str) -> None:
     """The seed's sentence is wrong: σᵢ belongs to the combination vᵢ."""
-    lesson = make("manipulability-measures")
-    lesson.set_control("predict_sentence", option)
-    lesson.press("check_sentence")
-    assert lesson.passed["predict_sentence"] is ok
-    assert diagnosis in lesson.feedback["predict_sentence"]
+    passed, feedback = answer(make("manipulability-measures"), "sentence", option)
+    assert passed is ok
+    assert diagnosis in feedback
 
 
 def test_ellipsoid_choice_draws_one_or_both() -> None:

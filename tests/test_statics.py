@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
-from lesson_checks import make, readout
+from lesson_checks import answer, make, readout
 
 from lessons.analysis import analyze
 from lessons.robots import load
@@ -78,18 +78,12 @@ def tau_now(lesson: Any) -> np.ndarray:
     return lesson.jacobian().T @ lesson.force()
 
 
-def check_tau(lesson: Any, text: str) -> tuple[bool, str]:
-    lesson.set_control("predict_tau", text)
-    lesson.press("check_tau")
-    return lesson.passed.get("predict_tau", False), lesson.feedback["predict_tau"]
-
-
 @pytest.mark.parametrize("form", ["{0}, {1}", "[{0} {1}]", "({0}; {1})", "{0}*1, {1}+0"])
 def test_right_torques_in_equivalent_spellings(form: str) -> None:
     """Jᵀ F passes with commas, spaces, semicolons, brackets or arithmetic; τ is then shown."""
     lesson = make("statics")
     assert readout(lesson, "tau") is None
-    ok, msg = check_tau(lesson, form.format(*tau_now(lesson)))
+    ok, msg = answer(lesson, "tau", form.format(*tau_now(lesson)))
     assert ok and "column i of J" in msg, msg
     assert np.isclose(readout(lesson, "tau").value, np.linalg.norm(tau_now(lesson)))
 
@@ -107,7 +101,7 @@ def test_typical_wrong_torques_are_diagnosed(wrong: Any, diagnosis: str) -> None
     """Each usual mistake fails with its own explanation."""
     lesson = make("statics")
     w = wrong(lesson.jacobian(), lesson.force())
-    ok, msg = check_tau(lesson, f"{w[0]}, {w[1]}")
+    ok, msg = answer(lesson, "tau", f"{w[0]}, {w[1]}")
     assert not ok and diagnosis in msg, msg
 
 
@@ -123,20 +117,20 @@ def test_unreadable_torques_are_refused_and_reveal_nothing(text: str) -> None:
     """Wrong counts and non-numbers fail with a reason; τ stays hidden and can still be
     predicted."""
     lesson = make("statics")
-    ok, msg = check_tau(lesson, text)
+    ok, msg = answer(lesson, "tau", text)
     assert not ok and msg.startswith("Could not read") and readout(lesson, "tau") is None
-    assert check_tau(lesson, "{}, {}".format(*tau_now(lesson)))[0]
+    assert answer(lesson, "tau", "{}, {}".format(*tau_now(lesson)))[0]
 
 
 def test_the_shown_torques_cannot_be_copied() -> None:
     """After a readable prediction the same posture and F cannot be predicted again; a new F
     opens a new round."""
     lesson = make("statics")
-    check_tau(lesson, "0, 0")
-    ok, msg = check_tau(lesson, "{}, {}".format(*tau_now(lesson)))
+    answer(lesson, "tau", "0, 0")
+    ok, msg = answer(lesson, "tau", "{}, {}".format(*tau_now(lesson)))
     assert not ok and "already shown" in msg
     lesson.set_control("f_angle", 30.0)
-    assert check_tau(lesson, "{}, {}".format(*tau_now(lesson)))[0]
+    assert answer(lesson, "tau", "{}, {}".format(*tau_now(lesson)))[0]
 
 
 # -- prediction 2: the zero-torque direction ----------------------------------------------
@@ -157,9 +151,8 @@ def test_zero_torque_verdicts(option: str, ok: bool, diagnosis: str) -> None:
     zero-torque direction is drawn when the arm is stretched."""
     lesson = make("statics")
     lesson.press("stretch")
-    lesson.set_control("predict_zero", option)
-    lesson.press("check_zero")
-    assert lesson.passed["predict_zero"] is ok and diagnosis in lesson.feedback["predict_zero"]
+    passed, feedback = answer(lesson, "zero", option)
+    assert passed is ok and diagnosis in feedback
     drawn = [o.name for o in lesson.view().overlays]
     assert ("zero_torque" in drawn) is ok
 
@@ -169,5 +162,5 @@ def test_along_the_stretched_arm_the_torque_readout_is_zero() -> None:
     lesson = make("statics")
     lesson.press("stretch")
     lesson.set_control("f_angle", math.degrees(lesson.q[0]))
-    check_tau(lesson, "0, 0")
+    answer(lesson, "tau", "0, 0")
     assert lesson.passed["predict_tau"] and readout(lesson, "tau").value < 1e-9

@@ -5,12 +5,11 @@ verdicts on the two predictions."""
 from __future__ import annotations
 
 import math
-from typing import Any
 
 import numpy as np
 import pytest
 from jacobian_check import assert_jacobian_close, numerical_jacobian
-from lesson_checks import make, planar_target
+from lesson_checks import answer, make, planar_target
 
 from lessons.errors import InputError
 from lessons.robots import load
@@ -142,18 +141,12 @@ def test_unreachable_circle_warns() -> None:
 # -- prediction 1: the lag ----------------------------------------------------------------
 
 
-def check_lag(lesson: Any, text: str) -> tuple[bool, str]:
-    lesson.set_control("predict_lag", text)
-    lesson.press("check_lag")
-    return lesson.passed.get("predict_lag", False), lesson.feedback["predict_lag"]
-
-
 @pytest.mark.parametrize(
     "text", ["0.0899", "0.09 m", "0.3*2*pi/4/sqrt(25 + (2*pi/4)^2)", "0.3*(2*pi/4)/5"]
 )
 def test_right_lag_in_equivalent_spellings(text: str) -> None:
     """The exact lag and the first-order rω/k_p (4.8 % off here) both pass, in any spelling."""
-    ok, msg = check_lag(make("trajectory-tracking"), text)
+    ok, msg = answer(make("trajectory-tracking"), "lag", text)
     assert ok and "Verify" in msg, msg
 
 
@@ -170,7 +163,7 @@ def test_right_lag_in_equivalent_spellings(text: str) -> None:
 def test_typical_wrong_lags_are_diagnosed(text: str, diagnosis: str) -> None:
     """Each usual mistake fails with its own explanation, then the lag is shown."""
     lesson = make("trajectory-tracking")
-    ok, msg = check_lag(lesson, text)
+    ok, msg = answer(lesson, "lag", text)
     assert not ok and diagnosis in msg and "Verify" in msg, msg
     assert any(r.name == "lag" for r in lesson.view().readouts)
 
@@ -186,19 +179,19 @@ def test_the_shown_lag_cannot_be_copied() -> None:
     """After a readable prediction the same r, period and k_p cannot be predicted again; a
     new k_p opens a new round (and hides the lag again)."""
     lesson = make("trajectory-tracking")
-    check_lag(lesson, "0.5")
-    ok, msg = check_lag(lesson, "0.0899")
+    answer(lesson, "lag", "0.5")
+    ok, msg = answer(lesson, "lag", "0.0899")
     assert not ok and "already shown" in msg
     lesson.set_control("kp", 10.0)
     assert not any(r.name == "lag" for r in lesson.view().readouts)
-    assert check_lag(lesson, repr(steady_lag(0.3, 2 * math.pi / 4, 10.0)))[0]
+    assert answer(lesson, "lag", repr(steady_lag(0.3, 2 * math.pi / 4, 10.0)))[0]
 
 
 @pytest.mark.parametrize("text", ["", "lag", "__import__('os')", "1/0"])
 def test_unreadable_lags_are_refused(text: str) -> None:
     """Unreadable text fails with a reason and reveals nothing."""
     lesson = make("trajectory-tracking")
-    ok, msg = check_lag(lesson, text)
+    ok, msg = answer(lesson, "lag", text)
     assert not ok and msg and not any(r.name == "lag" for r in lesson.view().readouts)
 
 
@@ -217,7 +210,5 @@ def test_unreadable_lags_are_refused(text: str) -> None:
 )
 def test_feedforward_verdicts(option: str, ok: bool, diagnosis: str) -> None:
     """With feedforward the lag goes to zero; each other option is told why not."""
-    lesson = make("trajectory-tracking")
-    lesson.set_control("predict_ff", option)
-    lesson.press("check_ff")
-    assert lesson.passed["predict_ff"] is ok and diagnosis in lesson.feedback["predict_ff"]
+    passed, feedback = answer(make("trajectory-tracking"), "ff", option)
+    assert passed is ok and diagnosis in feedback
