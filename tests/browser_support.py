@@ -51,20 +51,21 @@ def retype(page: Any, box: Any, text: str, tries: int = 3) -> None:
     holds exactly ``text`` (on a loaded machine the page can drop a keystroke while the panel
     echoes an earlier value: typed again, as a student would, never filled in by script).
 
-    Each step goes through the locator, which focuses the field first: a key pressed on the
-    page while the panel re-renders the field lands on the body, where viser's camera takes
-    W/A/S/D/Q/E and the arrows (Control+A there moved the camera 1.2 m)."""
+    The text is selected through the locator, not with Control+A: a key pressed while the
+    panel re-renders the field lands on the body, where viser's camera takes W/A/S/D/Q/E
+    and the arrows (Control+A there moved the camera 1.2 m)."""
     from playwright.sync_api import Error
 
     for _ in range(tries):
         try:
-            box.select_text()
-            box.press("Backspace")
-            box.press_sequentially(text, delay=15)
-        except Error as exc:  # the field was replaced under the keys: type into the new one
+            box.click()
+            box.select_text()  # not Control+A: on the body, viser's camera takes the A
+        except Error as exc:  # the field was replaced: select in the new one
             if "not attached" not in str(exc):
                 raise
             continue
+        page.keyboard.press("Backspace")
+        page.keyboard.type(text, delay=15)
         page.wait_for_timeout(300)
         if box.input_value() == text:
             return
