@@ -306,9 +306,14 @@ class ControlWidgets:
                 self._verdict_text[name] = text
 
     def remove(self) -> None:
+        for folder in self.detach():
+            folder.remove()
+
+    def detach(self) -> list[Any]:
+        """Forget every widget; return the folders holding them (for the caller to hide
+        and remove)."""
+        folders, self.folders = self.folders, []
         self.verdicts.clear()
         self._verdict_text.clear()
-        for folder in self.folders:
-            folder.remove()
-        self.folders.clear()
         self.handles.clear()
+        return folders

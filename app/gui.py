@@ -7,7 +7,6 @@ from __future__ import annotations
 
 import contextlib
 import math
-import threading
 from collections.abc import Container, Sequence
 from typing import Any
 
@@ -31,6 +30,9 @@ PANEL_INTERVAL = 0.1  # s: sliders following the arm and the texts are sent at m
 # ... and under a full class (scheduler load 1) at most at 4 Hz: the rate a person reads
 # numbers and plots at; the lesson's readouts and plots are only computed for those frames.
 READ_INTERVAL = 0.25
+# Plots (their whole data resent, axes fitted) at 4 Hz when the server keeps up, 2 Hz under a
+# full class: a curve a person follows, not a readout.
+PLOT_INTERVAL = (0.25, 0.5)
 
 # Plain symbols (in common fonts), not emoji: they render in every browser.
 _ICONS = {"info": "ℹ", "success": "✓", "warning": "⚠", "error": "✗"}
@@ -126,7 +128,7 @@ class Picker:
 LIVE_REMOVE_DELAY = 2.0  # s: several of the slowest browser frames (software WebGL, dragging)
 
 
-def _remove_quietly(handle: Any) -> None:
+def remove_quietly(handle: Any) -> None:
     """Remove a GUI element that may be gone already (the client left, the server stopped)."""
     with contextlib.suppress(Exception):
         handle.remove()
@@ -162,7 +164,7 @@ class LessonPanel:
         self.gui_live.set_width(330)
         with self.gui_live.add_tab("Live readouts and plots") as self.gui_live_tab:
             self.gui_readouts = gui.add_markdown("")
-            self.plots = PlotDrawer(gui)
+            self.plots = PlotDrawer(gui, PLOT_INTERVAL[0])
         with gui.add_folder("Exercises", order=ORDER_CHECKS, visible=False) as self.gui_checks:
             self.gui_progress = gui.add_markdown("")
         # Room below the last group, so the panel scrolls far enough that a verdict shown
@@ -175,11 +177,13 @@ class LessonPanel:
         self.stale = False  # a view without readouts was drawn since the texts were sent
 
     def pace(self, load: float) -> None:
-        """Texts and plots every ``PANEL_INTERVAL`` when the server keeps up (load 0), up to
-        every ``READ_INTERVAL`` under a full class (load 1)."""
+        """Texts every ``PANEL_INTERVAL`` when the server keeps up (load 0), up to every
+        ``READ_INTERVAL`` under a full class (load 1); plots every ``PLOT_INTERVAL[0]`` up
+        to ``PLOT_INTERVAL[1]``."""
         load = min(max(float(load), 0.0), 1.0) if math.isfinite(load) else 1.0
         self.panel_interval = PANEL_INTERVAL + (READ_INTERVAL - PANEL_INTERVAL) * load
-        self.plots.min_interval = self.panel_interval
+        fast, slow = PLOT_INTERVAL
+        self.plots.min_interval = fast + (slow - fast) * load
 
     def texts_due(self, now: float) -> bool:
         """Whether the texts would be sent now (the next view should have readouts)."""
@@ -253,25 +257,26 @@ class LessonPanel:
         due = _earliest(self._draw_text(now, skip_joints), self.plots.flush(now))
         return _earliest(due, self._text_at + self.panel_interval) if self.stale else due
 
-    def remove(self) -> None:
-        """Remove every element of this lesson's panel from the client."""
-        self.controls.remove()
-        self.path.remove()
-        for handle in (
+    def remove(self) -> tuple[Any, ...]:
+        """Hide every element of this lesson's panel now; return them, for the session to
+        remove ``LIVE_REMOVE_DELAY`` later (:meth:`app.session.Session.step`).
+
+        Their last updates (the live readouts and plots change every frame, a note or a
+        verdict appears) may still wait for the end of the browser's current frame
+        (200-500 ms in software WebGL while dragging, more while a robot's meshes load),
+        and viser's client applies a removal at once: removed now, they would log "Tried to
+        update non-existent component". Hidden at once, removed seconds later."""
+        top = (
+            *self.controls.detach(),
+            *self.path.detach(),
             self.gui_header,
             self.gui_text_folder,
             self.gui_messages,
             self.gui_joints_folder,
             self.gui_checks,
             self.gui_room,
-        ):
-            handle.remove()
-        # The live readouts and plots change every frame: their last updates may still wait
-        # for the end of the browser's current frame (200-500 ms in software WebGL while
-        # dragging), and viser's client applies a removal at once, so removing them now
-        # logs "Tried to update non-existent component". Hidden now, removed later.
-        live = self.gui_live
-        live.visible = False
-        timer = threading.Timer(LIVE_REMOVE_DELAY, _remove_quietly, (live,))
-        timer.daemon = True
-        timer.start()
+            self.gui_live,
+        )
+        for handle in top:
+            handle.visible = False
+        return top

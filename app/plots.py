@@ -1,4 +1,4 @@
-"""Live uPlot charts for one client, with a numeric x axis, resent at most 10 times a second.
+"""Live uPlot charts for one client, with a numeric x axis, resent at most every ``min_interval``.
 
 A plot's data is resent whole on every assignment (viser's uPlot has no append), so the
 lesson keeps a rolling window and this module throttles: a changed plot is sent at once if
@@ -207,16 +207,19 @@ class PlotDrawer:
         self.min_interval = min_interval
         self.charts: dict[str, _Chart] = {}
         self.windows: dict[str, tuple[float, float]] = {}  # x window per x label, this view
+        self._plots: Sequence[Plot] = ()  # the latest view's plots
+        self._windows_stale = False  # windows not yet fitted to them (done when a send is due)
         self.sends = 0  # data assignments made (for tests)
 
     def draw(self, plots: Sequence[Plot], now: float) -> float | None:
         """Create, update (throttled) or remove charts; return when :meth:`flush` is due.
 
         A chart's new data is only converted and compared when it is due to be sent (at
-        most every ``min_interval``): views arrive at up to 60 Hz, plots leave at 10 Hz.
+        most every ``min_interval``): views arrive at up to 60 Hz, plots leave at 2-4 Hz
+        (:data:`app.gui.PLOT_INTERVAL`).
         """
         seen = set()
-        self.windows = x_windows(plots)
+        self._plots, self._windows_stale = plots, True
         for plot in plots:
             seen.add(plot.name)
             layout = (plot.title, plot.x_label, tuple(s.label for s in plot.series))
@@ -225,7 +228,7 @@ class PlotDrawer:
                 chart.handle.remove()
                 chart = None
             if chart is None:
-                scales = fit_scales(plot, self.windows[plot.x_label])
+                scales = fit_scales(plot, self._window(plot.x_label))
                 data = on_scale(plot_data(plot), scales)
                 handle = self._add(plot, data, scales)
                 self.charts[plot.name] = _Chart(handle, layout, data, now, scales)
@@ -247,6 +250,13 @@ class PlotDrawer:
             padding=(12, 24, 0, 0),  # room above the top tick label (viser's default is 0)
         )
 
+    def _window(self, x_label: str) -> tuple[float, float]:
+        """The shared x window of ``x_label`` over the latest plots (fitted once per view,
+        and only for a view whose data is sent: most views are not)."""
+        if self._windows_stale:
+            self.windows, self._windows_stale = x_windows(self._plots), False
+        return self.windows.get(x_label, (0.0, 1.0))
+
     def flush(self, now: float) -> float | None:
         """Send pending data whose interval has passed; return the next due time or None."""
         due: float | None = None
@@ -258,7 +268,7 @@ class PlotDrawer:
                 due = at if due is None else min(due, at)
                 continue
             plot, chart.pending = chart.pending, None
-            scales = fit_scales(plot, self.windows.get(plot.x_label, (0.0, 1.0)))
+            scales = fit_scales(plot, self._window(plot.x_label))
             data = on_scale(plot_data(plot), scales)
             if not _same_data(chart.data, data):
                 if scales != chart.scales:  # the data left the bounds: new ranges first

@@ -187,8 +187,8 @@ class Renderer:
         self._frame = (points, robot, (position, aspect))
 
     def pace(self, load: float) -> None:
-        """Follow the scheduler's load (0–1): the panel's texts and plots slow from 10 Hz
-        to 4 Hz as it grows (:meth:`app.gui.LessonPanel.pace`)."""
+        """Follow the scheduler's load (0–1): the panel's texts slow from 10 Hz to 4 Hz as
+        it grows, its plots from 4 Hz to 2 Hz (:meth:`app.gui.LessonPanel.pace`)."""
         self.panel.pace(load)
 
     def wants_readouts(self, now: float) -> bool:
@@ -239,16 +239,21 @@ class Renderer:
         with self.client.atomic():
             return self.panel.flush(now, skip_joints=pending_joints(pending))
 
-    def remove(self) -> None:
+    def remove(self) -> tuple[Any, ...]:
         """Remove this lesson's GUI and scene nodes from the client.
 
         Updates already queued for them are sent first, and the removals a few frames later:
         viser's browser client applies updates at the end of a frame but removals at once,
         so an update and a removal of one element in the same frame log "Tried to update
-        non-existent component" (DESIGN.md)."""
+        non-existent component" (DESIGN.md).
+
+        Returns:
+            GUI elements hidden now, for the caller to remove
+            :data:`app.gui.LIVE_REMOVE_DELAY` seconds later (the live readouts and plots).
+        """
         self._frame = None
         self.client.flush()
         time.sleep(REMOVE_DELAY)
         with self.client.atomic():
             self.scene.remove()
-            self.panel.remove()
+            return self.panel.remove()

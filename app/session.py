@@ -19,7 +19,7 @@ import numpy as np
 
 from app.arms import SharedRobots
 from app.classroom import LOCAL_STUDENT, ClassConfig, Dashboard, JoinForm, ProgressRecorder
-from app.gui import Picker
+from app.gui import LIVE_REMOVE_DELAY, Picker, remove_quietly
 from app.progress import Student
 from app.registry import Registry
 from app.renderer import ClientLike, Renderer
@@ -85,6 +85,7 @@ class Session:
         self._last_tick: float | None = None
         self._sim_cost = 0.0  # CPU seconds per simulated second of this lesson (moving avg)
         self._notified: dict[tuple[str, str], float] = {}
+        self._removals: list[tuple[float, Any]] = []  # (when, GUI element) to remove then
         self.steps = 0
         self.config = config if config is not None else ClassConfig()
         self.display_name = LOCAL_STUDENT[0]
@@ -185,10 +186,11 @@ class Session:
         if self.closed:
             return None
         self.steps += 1
-        switched = self._switch(inputs)
+        switched = self._switch(inputs, now)
+        removal = self._remove_due(now)
         lesson, renderer = self.lesson, self.renderer
         if lesson is None or renderer is None:
-            return None
+            return removal
         for key, value in inputs.items():
             if not switched:  # inputs recorded before a switch belong to the old panel
                 self._apply(lesson, key, value)
@@ -197,29 +199,40 @@ class Session:
             return None
         renderer.pace(float(getattr(self.scheduler, "load", 0.0)))
         if inputs or ticked or renderer.panel_stale(now):
-            # Every view has its readouts: skipping them between panel updates
-            # (``lesson.view(readouts=False)``, ``wants_readouts``) made the panel's texts
-            # land just before a lesson switch's removal often enough that the browser
-            # applied both in one frame ("Tried to update non-existent component",
-            # tests/test_browser_view.py, 3 of 3 runs); see bench/RESULTS.md.
-            view = lesson.view()
+            # Readouts and plots only for the frames whose panel texts are due (a person
+            # reads them at a few Hz); the other frames move the arm and the scene. (A
+            # switch hides the old live panel at once and removes it LIVE_REMOVE_DELAY
+            # later, so its last texts never meet its removal in one browser frame.)
+            full = renderer.wants_readouts(now)
+            view = lesson.view(readouts=full)
             pending = self.pending_keys()
-            due = renderer.render(view, lesson.controls(), now, pending)
+            due = renderer.render(view, lesson.controls(), now, pending, readouts=full)
             self.progress.record(self.lesson_id, view)
         else:
             due = renderer.flush(now, self.pending_keys())
         again = now + TICK_INTERVAL if lesson.animating() else None
-        wanted = [t for t in (again, due) if t is not None]
+        wanted = [t for t in (again, due, removal) if t is not None]
         return min(wanted) if wanted else None
 
-    def _switch(self, inputs: dict[Hashable, Any]) -> bool:
+    def _remove_due(self, now: float) -> float | None:
+        """Remove the old panels' elements whose delay has passed (no thread per switch:
+        the step that is due then does it); return when the next one is due."""
+        if not self._removals:
+            return None
+        due = [(at, h) for at, h in self._removals if at <= now]
+        self._removals = [(at, h) for at, h in self._removals if at > now]
+        for _, handle in due:
+            remove_quietly(handle)
+        return min((at for at, _ in self._removals), default=None)
+
+    def _switch(self, inputs: dict[Hashable, Any], now: float) -> bool:
         """Build the requested lesson/robot if the inputs ask for one; True if they did."""
         if ("lesson",) not in inputs and ("robot",) not in inputs:
             return False
         lesson_id = inputs.pop(("lesson",), self.lesson_id)
         robot = inputs.pop(("robot",), None)
         try:
-            self._build(lesson_id, robot)
+            self._build(lesson_id, robot, now)
         except InputError as exc:
             self.notify("Not available", str(exc), "yellow")
         finally:
@@ -228,7 +241,7 @@ class Session:
                 self.picker.show(self.lesson_id, self.robot_name)
         return True
 
-    def _build(self, lesson_id: str, robot: str | None) -> None:
+    def _build(self, lesson_id: str, robot: str | None, now: float) -> None:
         if self.picker is None:
             self.picker = Picker(self.client.gui, self.registry, self)
         entry = self.registry.get(lesson_id)
@@ -240,7 +253,8 @@ class Session:
         lesson = self.registry.create(lesson_id, robot)
         self.progress.restore(lesson_id, lesson)
         if self.renderer is not None:
-            self.renderer.remove()
+            later = self.renderer.remove()
+            self._removals += [(now + LIVE_REMOVE_DELAY, handle) for handle in later]
             self.renderer = None
         # A new robot or lesson gets its own first view (a lesson may lay a map beside the arm).
         new_view = robot != self.robot_name or lesson_id != self.lesson_id or self.lesson is None
@@ -249,7 +263,7 @@ class Session:
         self._sim_cost = 0.0
         path = self.registry.path(lesson_id)
         self.renderer = Renderer(self.client, lesson, self, set_camera=new_view, path=path)
-        self.renderer.render(lesson.view(), lesson.controls(), time.monotonic())
+        self.renderer.render(lesson.view(), lesson.controls(), now)
 
     def _on_camera(self, camera: Any) -> None:
         renderer = self.renderer
@@ -337,3 +351,4 @@ class Session:
         self.lesson = None
         self.renderer = None
         self.picker = None
+        self._removals = []  # the browser is gone, and its elements with it

@@ -284,11 +284,16 @@ def test_plot_x_axis_is_numeric(client):
 
 
 class ManualScheduler:
-    """Runs steps when told (no threads): the scheduler's contract, synchronously."""
+    """Runs steps when told (no threads): the scheduler's contract, synchronously. With
+    ``clock``, steps see ``self.now`` (set by the test) instead of the monotonic clock."""
 
-    def __init__(self) -> None:
+    def __init__(self, clock: bool = False) -> None:
         self.woken = 0
-        self.inner = Scheduler(workers=0, min_interval=0.0)
+        self.now = 1000.0
+        if clock:
+            self.inner = Scheduler(workers=0, min_interval=0.0, clock=lambda: self.now)
+        else:
+            self.inner = Scheduler(workers=0, min_interval=0.0)
 
     def wake(self, session: Any, at: float | None = None) -> None:
         self.woken += 1
@@ -300,9 +305,9 @@ class ManualScheduler:
         return self.inner._run(session)
 
 
-def make_session(client, shared, lesson_cls=FixtureLesson, robot="planar2"):
+def make_session(client, shared, lesson_cls=FixtureLesson, robot="planar2", clock=False):
     registry = Registry(extra_classes=[lesson_cls])
-    scheduler = ManualScheduler()
+    scheduler = ManualScheduler(clock)
     session = Session(client, registry, shared, scheduler, lesson_cls.id, robot)
     scheduler.run(session)  # builds the picker, the lesson and the first render
     return session, scheduler
@@ -364,7 +369,7 @@ def test_switching_lesson_rebuilds_the_panel(client, shared):
     scheduler.run(session)
     assert session.robot_name == "panda" and session.renderer is not old
     sent = client.take()
-    assert "GuiRemoveMessage" in kinds(sent) and "RemoveSceneNodeMessage" in kinds(sent)
+    assert "RemoveSceneNodeMessage" in kinds(sent)  # the old panel: hidden, removed later
     assert len(session.renderer.panel.joints.sliders) == 7
 
 
@@ -486,3 +491,91 @@ def test_a_burst_of_drags_wakes_once_and_applies_the_newest(client, shared):
     scheduler.run(session)
     np.testing.assert_allclose(session.lesson.T_target[:3, 3], (0.49, 1.0, 0.0))
     assert not [t for t, _ in client.notifications if t == "Input rejected"]
+
+
+def test_a_switch_removes_the_old_panel_later_from_a_step(client, shared):
+    """A lesson switch hides the old panel (its folders, texts, live readouts and plots) at
+    once and starts no thread; the step returns when their removal is due, and the step
+    that runs then removes them (their last updates cannot meet the removal in one slow
+    browser frame)."""
+    import threading
+
+    from app.gui import LIVE_REMOVE_DELAY
+
+    session, scheduler = make_session(client, shared, clock=True)
+    old = session.renderer.panel
+    elements = [old.gui_live, old.gui_header, old.gui_joints_folder, *old.controls.folders]
+    threads = threading.active_count()
+    client.take()
+    session.pick_robot("panda")
+    due = scheduler.run(session)
+    sent = client.take()
+    assert threading.active_count() == threads  # no timer thread per switch
+    assert all(e.visible is False and not e._impl.removed for e in elements)
+    assert "GuiRemoveMessage" not in kinds(sent)
+    assert due is not None and due <= scheduler.now + LIVE_REMOVE_DELAY
+    scheduler.now += LIVE_REMOVE_DELAY / 2
+    scheduler.run(session)  # not yet
+    assert not any(e._impl.removed for e in elements)
+    scheduler.now += LIVE_REMOVE_DELAY / 2
+    scheduler.run(session)
+    assert all(e._impl.removed for e in elements)
+    assert "GuiRemoveMessage" in kinds(client.take())
+    assert session.renderer.panel.gui_header.visible  # the new panel is untouched
+
+
+def test_the_session_asks_for_readouts_only_when_the_panel_is_due(client, shared):
+    """Dragging at 15 Hz: the lesson's readouts and plots are computed only for the frames
+    whose panel texts are sent (every 0.1 s, every 0.25 s under load); every frame moves
+    the arm; the panel then shows the latest state."""
+    session, scheduler = make_session(client, shared, clock=True)
+    lesson = session.lesson
+    lesson.kp = 0.0  # the arm stays where the sliders put it
+    calls: list[float] = []
+    real = lesson.readouts
+    lesson.readouts = lambda: (calls.append(scheduler.now), real())[1]  # type: ignore[method-assign]
+    for load, interval in ((0.0, 0.1), (1.0, 0.25)):
+        scheduler.load = load  # what Session.step reads (Scheduler.load)
+        calls.clear()
+        poses = 0
+        for k in range(30):
+            scheduler.now += 1 / 15
+            client.take()
+            session.joint(0, 0.01 * k + load)
+            scheduler.run(session)
+            poses += "SetOrientationMessage" in kinds(client.take())
+        assert poses == 30  # every frame moved the arm
+        assert 0 < len(calls) <= 30 * (1 / 15) / interval + 1
+        assert all(b - a >= interval - 1e-9 for a, b in zip(calls, calls[1:], strict=False))
+    scheduler.now += 1.0
+    session.joint(0, 0.3)
+    scheduler.run(session)
+    shown = session.renderer.panel.gui_readouts.content
+    assert shown == readouts_markdown(lesson.view().readouts)
+
+
+def test_plots_at_four_then_two_hertz_and_axes_fitted_only_to_send(client, monkeypatch):
+    """The panel's plots go out every 0.25 s (0.5 s under a full class); the shared x
+    windows are fitted only for a view whose data is due to be sent, not for every view."""
+    from app import plots as plots_mod
+    from app.gui import PLOT_INTERVAL
+
+    lesson = FixtureLesson("planar2")
+    renderer = Renderer(client, lesson, Sink())
+    fits = []
+    real = plots_mod.x_windows
+    monkeypatch.setattr(plots_mod, "x_windows", lambda p: (fits.append(1), real(p))[1])
+    drawer = renderer.panel.plots
+    for load, interval in ((0.0, PLOT_INTERVAL[0]), (1.0, PLOT_INTERVAL[1])):
+        renderer.pace(load)
+        assert drawer.min_interval == pytest.approx(interval)
+        t, sends, views = 1000.0 + 10 * load, drawer.sends, 0
+        fits.clear()
+        while t < 1000.0 + 10 * load + 3.0:  # 3 s of views at 15 Hz with a moving arm
+            lesson.set_joint(0, 0.3 * math.sin(t))
+            lesson.tick(1 / 15)
+            renderer.render(lesson.view(), lesson.controls(), t)
+            t, views = t + 1 / 15, views + 1
+        sent = drawer.sends - sends
+        assert 0 < sent <= len(drawer.charts) * (3.0 / interval + 1)
+        assert 0 < len(fits) <= 3.0 / interval + 1 < views
