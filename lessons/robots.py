@@ -24,7 +24,7 @@ from numpy.typing import ArrayLike
 from lessons.analysis import Analysis, analyze
 from lessons.types import Array
 
-POSTURES_KEPT = 8  # postures a Robot remembers (Robot.posture): the arm and a few ghosts
+POSTURES_KEPT = 16  # postures a Robot remembers (Robot.posture): the arm, ghosts, their next
 
 # Arm postures used as ``neutral()``: inside the joint limits and away from singularities.
 # Panda's is its SRDF "default" posture (pinocchio's neutral has q4 = 0 > -0.07, outside).

@@ -16,7 +16,6 @@ from functools import partial
 import numpy as np
 from numpy.typing import ArrayLike
 
-from lessons.analysis import analyze
 from lessons.control import dls_gain, dls_rates, inverse_rates, pinv_rates, transpose_rates
 from lessons.errors import SingularJacobianError
 from lessons.exercises import Mistake, Verdict, check_numbers
@@ -246,7 +245,8 @@ least 30 cm inside, ending within 1 cm. Too little λ is too fast; too much is t
     # -- the controllers ------------------------------------------------------------------
     def error(self, method: str) -> float:
         """Tracking error ‖p_target − p‖ (m) of one arm."""
-        return float(np.linalg.norm(self.p_target - self.robot.task_point(self.qs[method])[:2]))
+        p = self.robot.posture(self.qs[method]).T[:2, 3]  # kept: asked several times a frame
+        return float(np.linalg.norm(self.p_target - p))
 
     def rates(self, method: str, J: Array, nu: Array) -> Array:
         """θ̇ (n,) of one method for ν (2,); the inverse raises :class:`SingularJacobianError`
@@ -308,8 +308,9 @@ least 30 cm inside, ending within 1 cm. Too little λ is too fast; too much is t
 
     def _step(self, m: str, h: float) -> None:
         q = self.qs[m]
-        J = self.robot.task_jacobian(q)  # (2, n)
-        nu = self.kp * (self.p_target - self.robot.task_point(q)[:2])  # (2,)
+        p = self.robot.posture(q)  # the inverse ghost's was made by its last det check
+        J = p.task_jacobian  # (2, n)
+        nu = self.kp * (self.p_target - p.T[:2, 3])  # (2,)
         try:
             qdot = self.rates(m, J, nu)
         except SingularJacobianError as err:
@@ -323,7 +324,7 @@ least 30 cm inside, ending within 1 cm. Too little λ is too fast; too much is t
         q_next = self.robot.clamp(self.robot.integrate(q, qdot, h))
         if (
             m == "inverse"
-            and np.linalg.det(self.robot.task_jacobian(q_next)) * np.linalg.det(J) < 0
+            and np.linalg.det(self.robot.posture(q_next).task_jacobian) * np.linalg.det(J) < 0
         ):
             self.frozen[m] = "J⁻¹ fails: the next step would cross det J = 0"
             return
@@ -336,7 +337,7 @@ least 30 cm inside, ending within 1 cm. Too little λ is too fast; too much is t
         return (ArmView("robot", self.q.copy()), *ghosts)
 
     def readouts(self) -> tuple[Readout, ...]:
-        s_min = analyze(self.robot.task_jacobian(self.q)).sigma_min
+        s_min = self.current_analysis().sigma_min
         g_inv = 1 / s_min if s_min > 0 else math.inf
         g_dls = float(dls_gain(s_min, self.damping)) if s_min + self.damping > 0 else 0.0
         gains = f"{fmt(g_inv)} | {fmt(g_dls)} (σ_min = {fmt(s_min)})"
@@ -376,7 +377,7 @@ least 30 cm inside, ending within 1 cm. Too little λ is too fast; too much is t
 
     def _gain_plot(self) -> Plot:
         """1/σ and σ/(σ²+λ²) over σ; a vertical spike (three equal x) marks σ_min now."""
-        s_min = analyze(self.robot.task_jacobian(self.q)).sigma_min
+        s_min = self.current_analysis().sigma_min
         s_mark = float(np.clip(s_min, SIGMA_GRID[0], SIGMA_GRID[-1]))
         i = int(np.searchsorted(SIGMA_GRID, s_mark))
         x = np.concatenate([SIGMA_GRID[:i], [s_mark] * 3, SIGMA_GRID[i:]])
