@@ -125,7 +125,11 @@ class Picker:
         self.gui_lesson.value = entry.label
 
 
-LIVE_REMOVE_DELAY = 2.0  # s: several of the slowest browser frames (software WebGL, dragging)
+# s: longer than the browser's main thread stays busy: a drag frame in software WebGL takes
+# 0.2-0.5 s, building a robot's meshes the first time seconds (test_browser_view's switch to
+# manipulability/UR5 logged the hides of the old panel as "Tried to update non-existent
+# component" twice with 2 s, on this 2-core machine at load 8-12).
+LIVE_REMOVE_DELAY = 10.0
 
 
 def remove_quietly(handle: Any) -> None:
