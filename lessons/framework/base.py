@@ -23,7 +23,7 @@ as the browser does, without a browser. Values from the browser are validated by
 :mod:`lessons.framework.inputs` (its helpers are re-exported here).
 
 The record of the checks (passed, feedback, the questions and predictions a lesson holds,
-committing a judged prediction) is :class:`~lessons.framework.predict.ChecksMixin`, which
+committing a judged prediction) is :class:`~lessons.framework.checks.ChecksMixin`, which
 :class:`Lesson` extends; this module is the contract.
 
 Units: radians and metres inside; a :class:`Slider` with ``unit="deg"`` is shown and set in
@@ -44,12 +44,12 @@ from numpy.typing import ArrayLike
 
 from lessons.analysis import Analysis
 from lessons.errors import InputError
+from lessons.framework.checks import ChecksMixin
 from lessons.framework.controls import ValueControl
 from lessons.framework.hand import follow_hand, hand_point, hand_pose, hand_reach, hand_spec
 from lessons.framework.history import History
 from lessons.framework.inputs import as_float, as_transform, control_value
 from lessons.framework.panel import PANEL_QUANTITIES, Panel, introduced, standard_panel
-from lessons.framework.predict import ChecksMixin
 from lessons.framework.view import (
     ArmView,
     Button,

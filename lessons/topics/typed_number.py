@@ -14,7 +14,8 @@ from typing import NamedTuple
 
 from lessons.errors import InputError
 from lessons.expr import ExpressionError, parse
-from lessons.framework.predict import ChecksMixin, Question
+from lessons.framework.checks import ChecksMixin
+from lessons.framework.predict import Question
 
 
 def read_number(text: str, units: str = "") -> float:
@@ -52,7 +53,7 @@ def read_number(text: str, units: str = "") -> float:
 def typed_value(lesson: ChecksMixin, question: Question, units: str = "") -> float | None:
     """The number typed as ``question``'s answer (:func:`read_number`, ``units`` as there),
     or None when it cannot be read: ``question``'s check has then failed with the reason
-    (:meth:`~lessons.framework.predict.ChecksMixin.read_answer`), and the judge returns
+    (:meth:`~lessons.framework.checks.ChecksMixin.read_answer`), and the judge returns
     None."""
     return lesson.read_answer(question.check, lambda: read_number(question.answer, units), "")
 
