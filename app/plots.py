@@ -63,12 +63,14 @@ def nice_step(span: float) -> float:
     return next(m * base for m in (1.0, 2.0, 5.0, 10.0) if m * base >= raw * 0.999)
 
 
-def axis_range(values: np.ndarray, min_span: float = 0.0) -> tuple[float, float, bool]:
+def axis_range(
+    values: np.ndarray, min_span: float = 0.0, allow_log: bool = True
+) -> tuple[float, float, bool]:
     """``(lo, hi, log)``: nice bounds around the finite ``values`` (at least ``min_span``
-    wide, at least one tick step), on a log scale when they are positive and span more than
-    :data:`LOG_DECADES` decades (at most :data:`MAX_DECADES` shown). Values within 1e-9 of
-    the largest magnitude count as 0 (round-off is not a decade), and so do values below
-    1e-15."""
+    wide, at least one tick step), on a log scale when ``allow_log`` and they are positive
+    and span more than :data:`LOG_DECADES` decades (at most :data:`MAX_DECADES` shown).
+    Values within 1e-9 of the largest magnitude count as 0 (round-off is not a decade), and
+    so do values below 1e-15."""
     v = values[np.isfinite(values)]
     if v.size == 0:
         return 0.0, 1.0, False
@@ -77,7 +79,7 @@ def axis_range(values: np.ndarray, min_span: float = 0.0) -> tuple[float, float,
     top = float(np.max(np.abs(v)))
     lo, hi = float(v.min()), float(v.max())
     positive = v[v > 0]
-    if positive.size and lo >= 0 and hi / positive.min() > 10.0**LOG_DECADES:
+    if allow_log and positive.size and lo >= 0 and hi / positive.min() > 10.0**LOG_DECADES:
         top_decade = math.ceil(math.log10(hi))
         low = max(math.floor(math.log10(positive.min())), top_decade - MAX_DECADES)
         return 10.0**low, 10.0**top_decade, True
@@ -148,7 +150,10 @@ def x_windows(plots: Sequence[Plot]) -> dict[str, tuple[float, float]]:
     for label in {p.x_label for p in plots}:
         xs = [np.asarray(p.x, dtype=float).ravel() for p in plots if p.x_label == label]
         x = np.concatenate(xs) if xs else np.zeros(1)
-        lo, hi, _ = axis_range(x, MIN_X_SPAN if label.startswith("t ") else 0.0)
+        # x is always linear: samples from t = 0.01 to 18 s span three decades, but a
+        # time axis drawn from 0.01 to 100 would squeeze the data into its last fifth.
+        span = MIN_X_SPAN if label.endswith("[s]") else 0.0  # a time axis: at least 1 s
+        lo, hi, _ = axis_range(x, span, allow_log=False)
         out[label] = (lo, hi)
     return out
 

@@ -278,8 +278,34 @@ def revealed_predictions_grant_nothing(lesson_id: str, robot: str) -> None:
         assert_finite(lesson.view())
 
 
+def time_plots_fill_their_windows(lesson_id: str, robot: str, seconds: float = 15.0) -> None:
+    """With every toggle on (Play, …) and the clock running for 15 s, every time plot's data
+    spans at least a third of the x window the app draws it in: the app gives plots that
+    share an x label one window, so a plot over another clock (a replayed run beside the
+    live σ history) must have its own label, and the window is never logarithmic."""
+    from app.plots import x_windows
+
+    now = [0.0]
+    lesson = catalog.create(lesson_id, robot, clock=lambda: now[0])
+    for c in lesson.controls():
+        if isinstance(c, Toggle):
+            lesson.set_control(c.name, True)
+    for _ in range(round(seconds * 30)):
+        now[0] += 1 / 30
+        lesson.tick(1 / 30)
+    plots = lesson.view().plots
+    windows = x_windows(plots)
+    for plot in plots:
+        x = np.asarray(plot.x, dtype=float)
+        if not plot.x_label.endswith("[s]") or x.size < 2 or np.ptp(x) == 0.0:
+            continue
+        lo, hi = windows[plot.x_label]
+        assert np.ptp(x) >= (hi - lo) / 3, (plot.name, plot.x_label, x.min(), x.max(), lo, hi)
+
+
 PROPERTIES = (
     every_control_and_tick,
+    time_plots_fill_their_windows,
     nan_walk,
     random_postures,
     bad_input_changes_nothing,

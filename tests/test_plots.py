@@ -18,6 +18,7 @@ from app.plots import (
     nice_step,
     on_scale,
     scale_options,
+    x_windows,
     y_label,
 )
 from lessons.catalog import create
@@ -125,6 +126,15 @@ def test_one_time_window_per_panel_and_reference_curves_do_not_set_the_scale():
         assert (
             props.scales["x"]["range"] == list(b.scales[0]) and props.scales["x"]["time"] is False
         )
+
+
+def test_a_time_window_is_linear_even_when_the_samples_span_decades():
+    """t from 0.01 to 18 s spans three decades; the window is 0–20 s, not 0.01–100 (which
+    squeezed a live history into the last fifth of the chart)."""
+    t = np.concatenate([[0.0, 0.01], np.linspace(1.0, 18.0, 50)])
+    assert x_windows([_plot("a", t, Series("y", t))]) == {"t [s]": (0.0, 20.0)}
+    late = np.linspace(8.4, 15.0, 200)  # a rolling history after 15 s
+    assert x_windows([_plot("a", late, Series("y", late))]) == {"t [s]": (8.0, 16.0)}
 
 
 def test_the_range_follows_the_data_when_it_leaves_the_bounds():

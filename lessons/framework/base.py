@@ -51,6 +51,7 @@ from lessons.framework.history import History
 from lessons.framework.inputs import as_float, as_transform, control_value
 from lessons.framework.panel import PANEL_QUANTITIES, Panel, introduced, standard_panel
 from lessons.framework.view import (
+    LIVE_T,
     ArmView,
     Button,
     Control,
@@ -295,7 +296,7 @@ class Lesson(ChecksMixin, abc.ABC):
         the σ/μ plot, shown before the lesson's own. Override to change or drop parts, e.g.
         ``replace(super().panel(), overlays=())`` for a lesson that draws its own ellipse."""
         ellipsoid, readouts = standard_panel(self.robot, self.q, self.current_analysis())
-        plot = self.sigma_history.plot("sigma", "Singular values and μ", "t [s]")
+        plot = self.sigma_history.plot("sigma", "Singular values and μ", LIVE_T)
         panel = Panel(overlays=(ellipsoid,), readouts=readouts, plots=(plot,))
         return introduced(panel, self.introduced_quantities())
 

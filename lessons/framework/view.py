@@ -154,9 +154,18 @@ class Series:
     fit: bool = True
 
 
+# The x labels of time. The app gives the plots of one panel that share an x label one x
+# window, so a plot over its own clock needs its own label: the live histories (the σ/μ
+# plot, a lesson's rolling plots) use LIVE_T, seconds since the lesson opened; a plot of a
+# precomputed run (a replay, a test run) uses RUN_T, the time within that run.
+LIVE_T = "t [s]"
+RUN_T = "t in the run [s]"
+
+
 @dataclass(frozen=True)
 class Plot:
-    """A line plot: shared numeric ``x`` (not time of day) and one or more series."""
+    """A line plot: shared numeric ``x`` (not time of day) and one or more series. Plots with
+    the same ``x_label`` are drawn over one x window (see :data:`LIVE_T`, :data:`RUN_T`)."""
 
     name: str
     title: str

@@ -332,7 +332,9 @@ without moving the hand. Exercise: the largest stable Kp for Δt = {DT_EXERCISE:
         """‖e‖ against simulated time, with the continuous and discrete predictions."""
         colors = [(0.12, 0.47, 0.71), (0.17, 0.63, 0.17), (0.6, 0.6, 0.6)]
         theory = self.history.labels[1:]  # the curves the run is compared with
-        plot = self.history.plot("error", "‖e‖ vs simulated time", "t [s]", colors, theory)
+        plot = self.history.plot(
+            "error", "‖e‖ vs simulated time", "simulated t [s]", colors, theory
+        )
         return (plot,)
 
     def current_messages(self) -> tuple[Message, ...]:

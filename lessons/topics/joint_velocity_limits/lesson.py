@@ -19,7 +19,7 @@ from lessons.control import pinv_rates
 from lessons.framework import Judgement, Lesson, Question, already_shown, fmt
 from lessons.framework.colors import GREEN, GREY, RED
 from lessons.framework.controls import Control, Slider
-from lessons.framework.view import ArmView, Message, Overlay, Plot, Polyline, Readout, Series
+from lessons.framework.view import RUN_T, ArmView, Message, Overlay, Plot, Polyline, Readout, Series
 from lessons.topics.joint_velocity_limits.limits import METHODS, off_course, run, scale_factor
 from lessons.topics.joint_velocity_limits.predictions import COURSE_CHOICE, diagnose_scale
 from lessons.topics.typed_number import typed_value
@@ -195,8 +195,8 @@ way, along the grey commanded line:
         )
         commanded = Series("commanded ‖ν‖t", self.speed * t, GREY)
         return (
-            Plot("off_course", "distance from the commanded line [m]", "t [s]", t, off),
-            Plot("progress", "progress along ν [m]", "t [s]", t, (*along, commanded)),
+            Plot("off_course", "distance from the commanded line [m]", RUN_T, t, off),
+            Plot("progress", "progress along ν [m]", RUN_T, t, (*along, commanded)),
         )
 
     def current_messages(self) -> tuple[Message, ...]:

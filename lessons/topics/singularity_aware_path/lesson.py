@@ -21,6 +21,7 @@ from lessons.framework import Judgement, Question, ReplayLesson, already_shown, 
 from lessons.framework.colors import GREEN, GREY, ORANGE, RED
 from lessons.framework.controls import Control, Slider, TargetSpec
 from lessons.framework.view import (
+    RUN_T,
     ArmView,
     Message,
     Overlay,
@@ -266,7 +267,7 @@ the needed rate grows without bound — "no matter how fast the joints move".
         clipped, plan = self.runs()
         t = np.arange(0.0, self.duration() + DT / 2, DT)
         out = [
-            Plot("off_line", "distance from where the hand should be [m]", "t [s]", t, (
+            Plot("off_line", "distance from where the hand should be [m]", RUN_T, t, (
                 Series("constant v, clipped", _pad(
                     np.linalg.norm(clipped.tips - clipped.goal, axis=1), len(t)), RED),
                 Series("time-scaled plan", _pad(off_path(plan.tips, self.d), len(t)), GREEN),

@@ -145,8 +145,8 @@ the tutor shows it. Then **stretch the arm**: which force direction needs no tor
                                f"{vector_text(tau)} N·m"))  # fmt: skip
         a = self.current_analysis()
         inv = ", ".join(fmt(1 / s) if s > a.tol else "∞" for s in a.singular_values)
-        out.append(Readout("force_axes", "force ellipse semi-axes 1/σᵢ", float(a.rank),
-                           f"{inv} N per N·m"))  # fmt: skip
+        # The semi-axes of {F : ‖JᵀF‖ ≤ 1 N·m}, in N (short words: the panel column is narrow).
+        out.append(Readout("force_axes", "1/σᵢ: force axes", float(a.rank), f"{inv} N"))
         return tuple(out)
 
     def current_messages(self) -> tuple[Message, ...]:

@@ -39,6 +39,7 @@ from lessons.topics.typed_number import typed_value
 from lessons.types import Array, Setter
 
 DT = 0.02  # s: simulation step
+LAP_T = "t in the lap [s]"  # the runs' own time (the σ/μ history's "t [s]" is another clock)
 
 
 class TrajectoryTracking(ReplayLesson):
@@ -240,8 +241,8 @@ period and k_p in the panel? And what does feedforward do to that lag?
             for ff, label, color in ((True, "ff + fb", GREEN), (False, "fb only", RED))
         )
         return (
-            Plot("position_error", "‖position error‖ [m]", "t [s]", t, pos),
-            Plot("orientation_error", "|orientation error| [°]", "t [s]", t, ang),
+            Plot("position_error", "‖position error‖ [m]", LAP_T, t, pos),
+            Plot("orientation_error", "|orientation error| [°]", LAP_T, t, ang),
         )
 
     def current_messages(self) -> tuple[Message, ...]:

@@ -340,8 +340,8 @@ least 30 cm inside, ending within 1 cm. Too little λ is too fast; too much is t
         s_min = self.current_analysis().sigma_min
         g_inv = 1 / s_min if s_min > 0 else math.inf
         g_dls = float(dls_gain(s_min, self.damping)) if s_min + self.damping > 0 else 0.0
-        gains = f"{fmt(g_inv)} | {fmt(g_dls)} (σ_min = {fmt(s_min)})"
-        out = [Readout("gain_now", "gain along u_min: 1/σ | DLS", g_dls, gains)]
+        gains = f"{fmt(g_inv)} | {fmt(g_dls)}"  # σ_min itself is in the σ row above
+        out = [Readout("gain_now", "gain on u_min: 1/σ | DLS", g_dls, gains)]
         for m in self.methods:
             rate = float(np.linalg.norm(self.cmd[m]))
             note = " (frozen)" if m in self.frozen else " (over the limit)" * (rate > self.qdot_max)
@@ -365,7 +365,7 @@ least 30 cm inside, ending within 1 cm. Too little λ is too fast; too much is t
                 ),
                 Series("error [cm]", 100 * tr.error[k], (0.2, 0.4, 0.8)),
             )
-            out.append(Plot("test", "Last test run", "t [s]", tr.t[k], series))
+            out.append(Plot("test", "Last test run", "t in the test [s]", tr.t[k], series))
         return tuple(out)
 
     def _filtered(self, hist: History, name: str, title: str) -> Plot:
