@@ -39,12 +39,20 @@ TRIAD_PX = 90  # viser's axes triad in the canvas' bottom-left corner
 
 
 def link_pixels(rgb: np.ndarray) -> np.ndarray:
-    """(k, 2) pixel coordinates (x, y) of the planar arm's orange links."""
+    """(k, 2) pixel coordinates (x, y) of the planar arm's orange links: the lit body of
+    each link (about (243, 208, 132), ~1200 px for the home arm), eroded by one pixel so
+    the thin arrows and anti-aliased edges of other orange-ish things drop out. (The mask
+    once took only the links' darker edge, g < 185: ~330 px whose count moved by 30 % with
+    a one-pixel shift of the camera, which failed the l1 round trip 2 runs in 3.)"""
     r, g, b = rgb[..., 0], rgb[..., 1], rgb[..., 2]
-    mask = (r > 170) & (g > 90) & (g < 185) & (b < 120) & (r - b > 90)
+    mask = (r > 200) & (g > 150) & (g < 225) & (b < 160) & (r - b > 80)
     h = mask.shape[0]
     mask[h - TRIAD_PX :, :TRIAD_PX] = False  # the axes triad's yellow centre is "orange" too
-    ys, xs = np.nonzero(mask)
+    core = np.zeros_like(mask)
+    core[1:-1, 1:-1] = (
+        mask[1:-1, 1:-1] & mask[:-2, 1:-1] & mask[2:, 1:-1] & mask[1:-1, :-2] & mask[1:-1, 2:]
+    )
+    ys, xs = np.nonzero(core)
     return np.stack([xs, ys], axis=1)
 
 
