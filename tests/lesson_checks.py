@@ -279,14 +279,17 @@ def revealed_predictions_grant_nothing(lesson_id: str, robot: str) -> None:
 
 
 def time_plots_fill_their_windows(lesson_id: str, robot: str, seconds: float = 15.0) -> None:
-    """With every toggle on (Play, …) and the clock running for 15 s, every time plot's data
-    spans at least a third of the x window the app draws it in: the app gives plots that
-    share an x label one window, so a plot over another clock (a replayed run beside the
-    live σ history) must have its own label, and the window is never logarithmic."""
+    """A student reads the text for a minute, then turns every toggle on (Play, Run, …) and
+    watches for 15 s: every time plot's data then spans at least a third of the x window
+    the app draws it in. The app gives plots that share an x label one window, so a plot
+    over another clock (a replayed run, the lesson's simulated time, beside the live σ
+    history's seconds since the lesson opened) needs its own label; a live history keeps
+    only its last LIVE_SPAN seconds; and the window is never logarithmic."""
     from app.plots import x_windows
 
     now = [0.0]
     lesson = catalog.create(lesson_id, robot, clock=lambda: now[0])
+    now[0] = 60.0
     for c in lesson.controls():
         if isinstance(c, Toggle):
             lesson.set_control(c.name, True)

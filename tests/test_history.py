@@ -18,6 +18,37 @@ def test_history_keeps_the_last_maxlen_samples() -> None:
     assert list(h.y["a"]) == [20.0, 30.0, 40.0] and list(h.y["b"]) == [-2.0, -3.0, -4.0]
 
 
+def test_a_span_keeps_only_the_samples_of_its_last_seconds() -> None:
+    """A sample when the lesson opened (t = 0) and a drag a minute later (60-62 s): with a
+    20 s span only the drag is left, x and every label aligned; without one the plot would
+    run from 0 to 62 s."""
+    h = History(["a", "b"], span=20.0)
+    h.add(0.0, {"a": 1.0, "b": 2.0})
+    for t in (60.0, 61.0, 62.0):
+        h.add(t, {"a": t, "b": -t})
+    assert list(h.x) == [60.0, 61.0, 62.0]
+    assert list(h.y["a"]) == [60.0, 61.0, 62.0] and list(h.y["b"]) == [-60.0, -61.0, -62.0]
+    h.add(81.5, {"a": 0.0})  # 60 and 61 are more than 20 s older than 81.5
+    assert list(h.x) == [62.0, 81.5] and len(h.y["b"]) == 2
+    unbounded = History(["a"])
+    for t in (0.0, 60.0):
+        unbounded.add(t, {"a": t})
+    assert list(unbounded.x) == [0.0, 60.0]
+
+
+def test_the_standard_sigma_history_of_a_lesson_forgets_the_idle_minute() -> None:
+    """The σ/μ plot after a minute of reading and a drag shows the drag, not 0-62 s."""
+    from lessons import catalog
+
+    now = [0.0]
+    lesson = catalog.create("singularity-lock", "planar2", clock=lambda: now[0])
+    for t in (60.0, 61.0, 62.0):
+        now[0] = t
+        lesson.set_joint(0, 10.0 * t % 90.0)
+    x = lesson.view().plots[0].x
+    assert lesson.view().plots[0].name == "sigma" and x.min() >= 42.0 and x.max() == 62.0
+
+
 def test_history_stores_non_finite_and_missing_values_as_zero() -> None:
     """NaN, ±inf and a missing label are stored as 0.0, never NaN on a plot."""
     h = History(["a", "b", "c"])

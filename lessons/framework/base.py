@@ -47,7 +47,7 @@ from lessons.errors import InputError
 from lessons.framework.checks import ChecksMixin
 from lessons.framework.controls import ValueControl
 from lessons.framework.hand import follow_hand, hand_point, hand_pose, hand_reach, hand_spec
-from lessons.framework.history import History
+from lessons.framework.history import LIVE_SPAN, History
 from lessons.framework.inputs import as_float, as_transform, control_value
 from lessons.framework.panel import PANEL_QUANTITIES, Panel, introduced, standard_panel
 from lessons.framework.view import (
@@ -112,7 +112,7 @@ class Lesson(ChecksMixin, abc.ABC):
         self.t0 = clock()
         super().__init__()  # the checks' record (ChecksMixin)
         self.messages: list[Message] = []
-        self.sigma_history = History(["σ_min", "σ_max", "μ"])
+        self.sigma_history = History(["σ_min", "σ_max", "μ"], span=LIVE_SPAN)
         self._hand_goal: tuple[Array, Array] | None = None  # (goal, the q it produced)
         self._record()
 

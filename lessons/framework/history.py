@@ -10,12 +10,20 @@ import numpy as np
 
 from lessons.framework.view import Color, Plot, Series
 
+LIVE_SPAN = 20.0  # s: a live history over wall time shows at most its last 20 s
+
 
 class History:
-    """A rolling window of samples ``(x, {label: value})`` for live plots (pure data)."""
+    """A rolling window of samples ``(x, {label: value})`` for live plots (pure data): the
+    last ``maxlen`` samples, and with ``span`` only those within ``span`` of the newest x.
 
-    def __init__(self, labels: Sequence[str], maxlen: int = 200) -> None:
+    A live history records when something changes, so its samples can be sparse: without a
+    span, one sample from when the lesson opened and a drag two minutes later make a plot
+    from 0 to 120 s with the drag squeezed into its right edge."""
+
+    def __init__(self, labels: Sequence[str], maxlen: int = 200, span: float | None = None) -> None:
         self.labels = tuple(labels)
+        self.span = span
         self.x: deque[float] = deque(maxlen=maxlen)
         self.y: dict[str, deque[float]] = {k: deque(maxlen=maxlen) for k in self.labels}
 
@@ -25,6 +33,11 @@ class History:
         for k in self.labels:
             v = float(values.get(k, 0.0))
             self.y[k].append(v if math.isfinite(v) else 0.0)
+        if self.span is not None:
+            while self.x[0] < self.x[-1] - self.span:
+                self.x.popleft()
+                for d in self.y.values():
+                    d.popleft()
 
     def clear(self) -> None:
         """Forget every sample (the labels stay)."""

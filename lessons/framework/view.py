@@ -157,9 +157,12 @@ class Series:
 # The x labels of time. The app gives the plots of one panel that share an x label one x
 # window, so a plot over its own clock needs its own label: the live histories (the σ/μ
 # plot, a lesson's rolling plots) use LIVE_T, seconds since the lesson opened; a plot of a
-# precomputed run (a replay, a test run) uses RUN_T, the time within that run.
+# precomputed run (a replay, a test run) uses RUN_T, the time within that run; a history
+# over the lesson's own simulated time (which starts when its simulation does, and runs
+# slow when the server is loaded) uses SIM_T.
 LIVE_T = "t [s]"
 RUN_T = "t in the run [s]"
+SIM_T = "simulated t [s]"
 
 
 @dataclass(frozen=True)

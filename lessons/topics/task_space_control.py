@@ -43,7 +43,7 @@ from lessons.framework.controls import (
     TargetSpec,
     Toggle,
 )
-from lessons.framework.view import Message, Plot, Readout
+from lessons.framework.view import SIM_T, Message, Plot, Readout
 from lessons.types import Action, Array, Setter
 
 Level = Literal["info", "success", "warning", "error"]
@@ -332,9 +332,7 @@ without moving the hand. Exercise: the largest stable Kp for Δt = {DT_EXERCISE:
         """‖e‖ against simulated time, with the continuous and discrete predictions."""
         colors = [(0.12, 0.47, 0.71), (0.17, 0.63, 0.17), (0.6, 0.6, 0.6)]
         theory = self.history.labels[1:]  # the curves the run is compared with
-        plot = self.history.plot(
-            "error", "‖e‖ vs simulated time", "simulated t [s]", colors, theory
-        )
+        plot = self.history.plot("error", "‖e‖ vs simulated time", SIM_T, colors, theory)
         return (plot,)
 
     def current_messages(self) -> tuple[Message, ...]:

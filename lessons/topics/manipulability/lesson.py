@@ -33,7 +33,8 @@ from lessons.framework import (
     pad33,
 )
 from lessons.framework.controls import Button, Choice, Control, Slider, Toggle
-from lessons.framework.view import Arrow, Ellipsoid, Overlay, Plot, Polyline, Readout
+from lessons.framework.history import LIVE_SPAN
+from lessons.framework.view import LIVE_T, Arrow, Ellipsoid, Overlay, Plot, Polyline, Readout
 from lessons.topics.manipulability.planar_extremes import planar_extremes
 from lessons.types import Action, Array, Setter
 
@@ -90,8 +91,8 @@ and κ depend on the length unit: compare the readouts with v in m/s and in mm/s
     def __init__(self, robot: str | None = None, clock: Callable[[], float] = time.monotonic):
         super().__init__(robot, clock)
         self.part, self.show_force, self.phi_deg = PARTS[0], False, 0.0  # φ: the probe's angle
-        self.mu_history = History(["μ"])
-        self.kappa_history = History([f"κ (capped at {KAPPA_CAP:g})"])
+        self.mu_history = History(["μ"], span=LIVE_SPAN)
+        self.kappa_history = History([f"κ (capped at {KAPPA_CAP:g})"], span=LIVE_SPAN)
         if self.robot.name in START:
             self.q = self.robot.clamp(START[self.robot.name])
             self.sigma_history.clear()
@@ -339,8 +340,8 @@ and κ depend on the length unit: compare the readouts with v in m/s and in mm/s
         """μ and κ of the drawn Jacobian over time (the title names it, as the readouts do)."""
         sym = "J" if self.robot.planar else "J_v" if self.part == PARTS[0] else "J_ω"
         return (
-            self.mu_history.plot("mu", f"μ of {sym} = √det(JJᵀ)", "t [s]", [BLUE]),
-            self.kappa_history.plot("kappa", f"κ of {sym} = σmax/σmin", "t [s]", [ORANGE]),
+            self.mu_history.plot("mu", f"μ of {sym} = √det(JJᵀ)", LIVE_T, [BLUE]),
+            self.kappa_history.plot("kappa", f"κ of {sym} = σmax/σmin", LIVE_T, [ORANGE]),
         )
 
     def panel(self) -> Panel:

@@ -31,7 +31,7 @@ from lessons.framework import (
     fmt_vector,
 )
 from lessons.framework.controls import Choice, Control, Slider, TargetSpec
-from lessons.framework.view import Message, Overlay, Plot, Points, Polyline, Readout
+from lessons.framework.view import SIM_T, Message, Overlay, Plot, Points, Polyline, Readout
 from lessons.robots import Posture, planar_pose
 from lessons.topics.nullspace.predictions import (
     WHY_CHOICE,
@@ -410,7 +410,7 @@ make; committing puts the arm in that pose, where the jog moves it along your n.
         return out
 
     def plots(self) -> tuple[Plot, ...]:
-        return (self.history.plot("objective", f"Secondary objective: {self.label}", "t [s]"),)
+        return (self.history.plot("objective", f"Secondary objective: {self.label}", SIM_T),)
 
 
 def rates(J_pinv: Array, J: Array, nu: Array, qdot0: Array) -> Array:

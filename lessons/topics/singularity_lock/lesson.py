@@ -34,7 +34,17 @@ from lessons.framework import (
     pad3,
 )
 from lessons.framework.controls import Choice, Control, Slider, Toggle
-from lessons.framework.view import Arrow, Image, Message, Overlay, Plot, Points, Polyline, Readout
+from lessons.framework.view import (
+    SIM_T,
+    Arrow,
+    Image,
+    Message,
+    Overlay,
+    Plot,
+    Points,
+    Polyline,
+    Readout,
+)
 from lessons.topics.singularity_lock.heatmap import det_heat_map
 from lessons.topics.singularity_lock.predictions import (
     DET_REVEALED,
@@ -393,8 +403,8 @@ around the arm are the workspace boundary: radius l1 + l2 (stretched) and |l1 �
 
     def plots(self) -> tuple[Plot, ...]:
         return (
-            self.rates.plot("rates", "Joint rates θ̇ = J⁻¹ v [rad/s]", "t [s]"),
-            self.dets.plot("det", "det J and σ_min", "t [s]"),
+            self.rates.plot("rates", "Joint rates θ̇ = J⁻¹ v [rad/s]", SIM_T),
+            self.dets.plot("det", "det J and σ_min", SIM_T),
         )
 
 

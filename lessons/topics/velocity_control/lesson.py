@@ -21,7 +21,7 @@ from lessons.errors import SingularJacobianError
 from lessons.exercises import Mistake, Verdict, check_numbers
 from lessons.framework import History, Judgement, Lesson, Question, as_float, as_transform, fmt
 from lessons.framework.controls import Button, Control, Slider, TargetSpec, Toggle
-from lessons.framework.view import ArmView, Message, Plot, Readout, Series
+from lessons.framework.view import SIM_T, ArmView, Message, Plot, Readout, Series
 from lessons.robots import planar_pose
 from lessons.topics.velocity_control.dls_trial import (
     TRIAL_LIMIT,
@@ -373,7 +373,7 @@ least 30 cm inside, ending within 1 cm. Too little λ is too fast; too much is t
         shown = [m for m in self.methods if m == "dls" or self.shown[m]]
         label = {m: "dls (your arm)" if m == "dls" else m for m in shown}
         series = tuple(Series(label[m], np.array(hist.y[m]), COLORS[m]) for m in shown)
-        return Plot(name, title, "t [s]", np.array(hist.x), series)
+        return Plot(name, title, SIM_T, np.array(hist.x), series)
 
     def _gain_plot(self) -> Plot:
         """1/σ and σ/(σ²+λ²) over σ; a vertical spike (three equal x) marks σ_min now."""
