@@ -40,8 +40,36 @@ MAX_DT = 0.1  # a late tick never advances a lesson by more than this
 # than the wall time per frame (slow motion) instead of every student's frames stalling.
 SIM_BUDGET = (0.004, 0.0003)
 MIN_SIM_DT = 1.0 / 120.0  # a tick always advances a lesson by at least this (or the wall dt)
+# Back-pressure per student: while the previous frame still waits in viser's per-client
+# buffer (its event-loop thread has not taken it yet), a step would only compute poses
+# that replace the queued ones unseen. The step then waits (inputs kept, checked again
+# HOLD_POLL later), for at most HOLD_MAX since it was first held, then runs anyway.
+HOLD_POLL = 0.004
+HOLD_MAX = 0.1
 NOTIFY_REPEAT = 3.0  # seconds before the same notification is shown again
 _NONE = object()  # "no pending input" (None is a value: a reset has none)
+
+
+def frame_queued(client: Any) -> bool:
+    """Whether a message queued for ``client`` still waits in viser's per-client buffer:
+    its event-loop thread has not taken it into a frame yet (viser 1.1.1: the buffer's
+    ``message_counter`` is past this connection's ``generator_cursors`` entry). These are
+    viser's private attributes: a client without them (a test's fake, another viser
+    version, a connection whose sender has not started) is never held back."""
+    connection = getattr(client, "_websock_connection", None)
+    get_buffer = getattr(connection, "get_message_buffer", None)
+    if not callable(get_buffer):
+        return False
+    try:
+        buffer = get_buffer()
+    except Exception:  # noqa: BLE001 -- a private API: anything unexpected means "no"
+        return False
+    cursors = getattr(buffer, "generator_cursors", None)
+    counter = getattr(buffer, "message_counter", None)
+    if not isinstance(cursors, dict) or not isinstance(counter, int):
+        return False
+    cursor = cursors.get(getattr(connection, "client_id", None))
+    return isinstance(cursor, int) and counter - 1 > cursor
 
 
 class Session:
@@ -84,6 +112,11 @@ class Session:
         self._presses = itertools.count()
         self._last_tick: float | None = None
         self._sim_cost = 0.0  # CPU seconds per simulated second of this lesson (moving avg)
+        self._held_since: float | None = None  # first held step of the frame waited for
+        self.holds = 0  # steps held back (for tests and benchmarks)
+        # Moving average of "this frame was held back first": the share of this student's
+        # frames paced by the network side rather than by the workers (see :meth:`load`).
+        self.pressure = 0.0
         self._notified: dict[tuple[str, str], float] = {}
         self._removals: list[tuple[float, Any]] = []  # (when, GUI element) to remove then
         self.steps = 0
@@ -180,7 +213,25 @@ class Session:
 
     # -- the worker side -----------------------------------------------------------------
     def step(self, now: float) -> float | None:
-        """Apply pending inputs, tick, render; return when to run again (or None: idle)."""
+        """Apply pending inputs, tick, render; return when to run again (or None: idle).
+
+        Held back instead (nothing applied, the inputs kept; run again :data:`HOLD_POLL`
+        later) while this student's previous frame waits unsent in viser's buffer, for at
+        most :data:`HOLD_MAX`."""
+        if self.closed:
+            return None
+        if frame_queued(self.client):
+            if self._held_since is None:
+                self._held_since = now
+            if now - self._held_since < HOLD_MAX:
+                self.holds += 1
+                return now + HOLD_POLL
+        held, self._held_since = self._held_since is not None, None
+        self.pressure += 0.2 * (float(held) - self.pressure)
+        return self._step(now)
+
+    def _step(self, now: float) -> float | None:
+        """One frame: apply pending inputs, tick, render."""
         with self._lock:
             inputs, self._pending = self._pending, {}
         if self.closed:
@@ -197,7 +248,7 @@ class Session:
         ticked = self._tick(lesson, now)
         if self.closed:  # the browser left while the lesson computed
             return None
-        renderer.pace(float(getattr(self.scheduler, "load", 0.0)))
+        renderer.pace(self.load())
         if inputs or ticked or renderer.panel_stale(now):
             # Readouts and plots only for the frames whose panel texts are due (a person
             # reads them at a few Hz); the other frames move the arm and the scene. (A
@@ -317,14 +368,23 @@ class Session:
             self._sim_cost = rate if self._sim_cost == 0.0 else 0.8 * self._sim_cost + 0.2 * rate
         return ticked
 
+    def load(self) -> float:
+        """How loaded the server is for this student, 0–1: the scheduler's load (its workers
+        lag), or this student's :attr:`pressure` if higher. Held-back steps are cheap and
+        start on time, so with back-pressure the workers lag less while the server is just
+        as full (the event-loop thread is then the bottleneck): the scheduler's load alone
+        would then buy every tick more simulation and every panel more texts, making each
+        delivered frame dearer. A student whose frames wait for the network counts as
+        fully loaded instead."""
+        return max(float(getattr(self.scheduler, "load", 0.0)), self.pressure)
+
     def sim_dt_limit(self) -> float:
         """The most simulated time one tick may advance now: what the frame's CPU budget
-        (:data:`SIM_BUDGET`, by the scheduler's load) buys at this lesson's measured cost."""
+        (:data:`SIM_BUDGET`, by :meth:`load`) buys at this lesson's measured cost."""
         if self._sim_cost <= 0.0:
             return MAX_DT
         idle, loaded = SIM_BUDGET
-        load = float(getattr(self.scheduler, "load", 0.0))
-        budget = idle * (loaded / idle) ** load  # geometric: 4 → 1.1 → 0.3 ms
+        budget = idle * (loaded / idle) ** self.load()  # geometric: 4 → 1.1 → 0.3 ms
         return min(MAX_DT, max(MIN_SIM_DT, budget / self._sim_cost))
 
     def step_failed(self, exc: Exception) -> None:
