@@ -485,7 +485,10 @@ def _read_split(path: Path, row: Row) -> dict[str, float]:
     out["rest of the step"] = (steps - sum(cpu.get(p, 0.0) for p in SPLIT_PARTS)) * per
     out["outside the steps"] = (row.cpu_seconds - steps) * per
     out["of which drags"] = cpu.get("drag (network thread)", 0.0) * per
-    out["steps per update"] = data["calls"].get("step", 0) / row.delivered
+    calls = data["calls"]
+    frames = calls.get("frame", calls.get("step", 0))  # a tree without back-pressure: all
+    out["steps per update"] = frames / row.delivered
+    out["held per update"] = (calls.get("step", 0) - frames) / row.delivered
     return out
 
 
@@ -693,14 +696,16 @@ def table(rows: list[Row], args: argparse.Namespace) -> str:
             "the session steps; outside = the process's CPU minus the steps': viser's network "
             "loop, serialisation, compression, the kernel):",
             "",
-            "| case | students | " + " | ".join(parts) + " | total | steps / update |",
-            "|:--|:--|" + "--:|" * (len(parts) + 2),
+            "| case | students | " + " | ".join(parts) + " | total | steps / update "
+            "| held / update |",
+            "|:--|:--|" + "--:|" * (len(parts) + 3),
         ]
         for r in split:
             cells = " | ".join(f(r.split.get(x, math.nan), 2) for x in parts)
             lines.append(
                 f"| {r.case} | {r.label} | {cells} | {f(r.ms_per_update, 2)} "
-                f"| {f(r.split.get('steps per update', math.nan), 2)} |"
+                f"| {f(r.split.get('steps per update', math.nan), 2)} "
+                f"| {f(r.split.get('held per update', math.nan), 2)} |"
             )
     return "\n".join(lines)
 

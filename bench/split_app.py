@@ -2,7 +2,8 @@
 
 ``bench/classroom.py --split`` starts its server this way (single process only). Each
 :meth:`app.session.Session.step` and its parts (the inputs applied, the lesson's tick, its
-view, the render, a flush without a view) add their thread CPU time to counters; drag
+view, the render, a flush without a view; ``frame``: the steps that were not held back
+for back-pressure) add their thread CPU time to counters; drag
 messages taken on the network thread (``Session.drag``) are counted too. SIGUSR1 (the
 measured window starts) zeroes the counters, SIGUSR2 (it ends) writes them as JSON to
 ``$TUTOR_SPLIT``. What the process spends outside the steps (viser's event loop: websocket
@@ -52,6 +53,8 @@ def _timed(name: str, fn: Callable[..., Any]) -> Callable[..., Any]:
 def _install() -> None:
     S, R, L = session.Session, renderer.Renderer, base.Lesson
     S.step = _timed("step", S.step)  # type: ignore[method-assign]
+    if hasattr(S, "_step"):  # the frames only (``step`` also counts the held-back checks)
+        S._step = _timed("frame", S._step)  # type: ignore[method-assign]
     S._apply = _timed("apply", S._apply)  # type: ignore[method-assign]
     S._tick = _timed("tick", S._tick)  # type: ignore[method-assign]
     S.drag = _timed("drag (network thread)", S.drag)  # type: ignore[method-assign]
