@@ -43,7 +43,8 @@ MIN_SIM_DT = 1.0 / 120.0  # a tick always advances a lesson by at least this (or
 # Back-pressure per student: while the previous frame still waits in viser's per-client
 # buffer (its event-loop thread has not taken it yet), a step would only compute poses
 # that replace the queued ones unseen. The step then waits (inputs kept, checked again
-# HOLD_POLL later), for at most HOLD_MAX since it was first held, then runs anyway.
+# HOLD_POLL later, or the scheduler's interval after the held step if that is longer), for
+# at most HOLD_MAX since it was first held, then runs anyway.
 HOLD_POLL = 0.004
 HOLD_MAX = 0.1
 NOTIFY_REPEAT = 3.0  # seconds before the same notification is shown again
