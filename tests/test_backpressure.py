@@ -18,13 +18,10 @@ import msgspec
 import pytest
 import viser
 import websockets
-from test_renderer import FakeClient
-from test_sim_budget import LoadedScheduler, TimedLesson
+from test_sim_budget import timed_session
 from wsclient import CAMERA
 
-from app.arms import SharedRobots
-from app.registry import Registry
-from app.session import HOLD_MAX, HOLD_POLL, MAX_DT, SIM_BUDGET, Session, frame_queued
+from app.session import HOLD_MAX, HOLD_POLL, MAX_DT, SIM_BUDGET, frame_queued
 
 pytestmark = pytest.mark.timeout(60)
 
@@ -54,22 +51,9 @@ def with_buffer(client: Any, buffer: FakeBuffer) -> None:
 
 @pytest.fixture
 def session():
-    client = FakeClient()
-    server = viser.ViserServer(host="127.0.0.1", port=0, verbose=False)
-    scheduler = LoadedScheduler()
-    s = Session(
-        client,
-        Registry(extra_classes=[TimedLesson]),
-        SharedRobots(server.scene),
-        scheduler,  # type: ignore[arg-type]
-        TimedLesson.id,
-        "planar2",
-    )
-    scheduler.inner._run(s)  # builds the lesson (no buffer yet: not held)
-    assert s.lesson is not None
-    yield s, client, scheduler
-    client.server.stop()
-    server.stop()
+    with timed_session() as (s, client, scheduler):  # built: no buffer yet, so not held
+        assert s.lesson is not None
+        yield s, client, scheduler
 
 
 def test_a_queued_frame_holds_the_step_and_keeps_the_inputs(session):

@@ -6,6 +6,8 @@ Deterministic: the measured cost per simulated second is set, not timed.
 
 from __future__ import annotations
 
+import contextlib
+from collections.abc import Iterator
 from typing import Any
 
 import numpy as np
@@ -50,8 +52,11 @@ class LoadedScheduler:
         pass
 
 
-@pytest.fixture
-def session():
+@contextlib.contextmanager
+def timed_session() -> Iterator[tuple[Session, FakeClient, LoadedScheduler]]:
+    """A session of :class:`TimedLesson` on a fake client, built, stepped only when the test
+    says (``scheduler.inner._run``); ``scheduler.load`` is the test's (tests/test_backpressure
+    uses it too)."""
     client = FakeClient()
     server = viser.ViserServer(host="127.0.0.1", port=0, verbose=False)
     scheduler = LoadedScheduler()
@@ -64,9 +69,17 @@ def session():
         "planar2",
     )
     scheduler.inner._run(s)  # builds the lesson
-    yield s, scheduler
-    client.server.stop()
-    server.stop()
+    try:
+        yield s, client, scheduler
+    finally:
+        client.server.stop()
+        server.stop()
+
+
+@pytest.fixture
+def session():
+    with timed_session() as (s, _, scheduler):
+        yield s, scheduler
 
 
 def test_scheduler_load_follows_its_interval():

@@ -68,6 +68,9 @@ from lessons.framework.predict import (
 )
 from lessons.framework.replay import ReplayLesson
 from lessons.framework.view import (
+    LIVE_T,
+    RUN_T,
+    SIM_T,
     ArmView,
     Arrow,
     Check,
@@ -85,6 +88,9 @@ from lessons.framework.view import (
 from lessons.types import Action, Array, Color, Setter
 
 __all__ = [
+    "LIVE_T",
+    "RUN_T",
+    "SIM_T",
     "Action",
     "ArmView",
     "Array",

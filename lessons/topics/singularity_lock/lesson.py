@@ -24,6 +24,7 @@ from lessons.control import inverse_rates
 from lessons.errors import SingularJacobianError
 from lessons.framework import (
     HIDDEN,
+    SIM_T,
     History,
     Judgement,
     LinkLengthsLesson,
@@ -34,17 +35,7 @@ from lessons.framework import (
     pad3,
 )
 from lessons.framework.controls import Choice, Control, Slider, Toggle
-from lessons.framework.view import (
-    SIM_T,
-    Arrow,
-    Image,
-    Message,
-    Overlay,
-    Plot,
-    Points,
-    Polyline,
-    Readout,
-)
+from lessons.framework.view import Arrow, Image, Message, Overlay, Plot, Points, Polyline, Readout
 from lessons.topics.singularity_lock.heatmap import det_heat_map
 from lessons.topics.singularity_lock.predictions import (
     DET_REVEALED,
