@@ -24,6 +24,7 @@ from app.progress import Student
 from app.registry import Registry
 from app.renderer import ClientLike, Renderer
 from app.scene import TargetGizmo
+from app.wire import frame_queued
 from lessons.errors import InputError
 from lessons.framework import Lesson
 
@@ -49,28 +50,6 @@ HOLD_POLL = 0.004
 HOLD_MAX = 0.1
 NOTIFY_REPEAT = 3.0  # seconds before the same notification is shown again
 _NONE = object()  # "no pending input" (None is a value: a reset has none)
-
-
-def frame_queued(client: Any) -> bool:
-    """Whether a message queued for ``client`` still waits in viser's per-client buffer:
-    its event-loop thread has not taken it into a frame yet (viser 1.1.1: the buffer's
-    ``message_counter`` is past this connection's ``generator_cursors`` entry). These are
-    viser's private attributes: a client without them (a test's fake, another viser
-    version, a connection whose sender has not started) is never held back."""
-    connection = getattr(client, "_websock_connection", None)
-    get_buffer = getattr(connection, "get_message_buffer", None)
-    if not callable(get_buffer):
-        return False
-    try:
-        buffer = get_buffer()
-    except Exception:  # noqa: BLE001 -- a private API: anything unexpected means "no"
-        return False
-    cursors = getattr(buffer, "generator_cursors", None)
-    counter = getattr(buffer, "message_counter", None)
-    if not isinstance(cursors, dict) or not isinstance(counter, int):
-        return False
-    cursor = cursors.get(getattr(connection, "client_id", None))
-    return isinstance(cursor, int) and counter - 1 > cursor
 
 
 class Session:

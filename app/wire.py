@@ -7,7 +7,9 @@ a class of students dragging at once they were a large share of the server's tim
 helpers store the value on the handle and queue the same message viser would, nothing else.
 Values must already have viser's types (tuples of floats; float64 / uint8 arrays that the
 caller never mutates afterwards). Should viser's internals differ from what is expected
-here, they fall back to the public setter.
+here, they fall back to the public setter. :func:`frame_queued` reads viser's per-client
+buffer the same way (for the sessions' back-pressure): this module is the one place that
+touches viser's private attributes.
 """
 
 from __future__ import annotations
@@ -115,3 +117,25 @@ def set_prop(handle: Any, name: str, value: Any) -> None:
     setattr(props, name, value)
     queue_update(name, value)
     on_assigned(name)
+
+
+def frame_queued(client: Any) -> bool:
+    """Whether a message queued for ``client`` still waits in viser's per-client buffer:
+    its event-loop thread has not taken it into a frame yet (viser 1.1.1: the buffer's
+    ``message_counter`` is past this connection's ``generator_cursors`` entry). These are
+    viser's private attributes: a client without them (a test's fake, another viser
+    version, a connection whose sender has not started) is never held back."""
+    connection = getattr(client, "_websock_connection", None)
+    get_buffer = getattr(connection, "get_message_buffer", None)
+    if not callable(get_buffer):
+        return False
+    try:
+        buffer = get_buffer()
+    except Exception:  # noqa: BLE001 -- a private API: anything unexpected means "no"
+        return False
+    cursors = getattr(buffer, "generator_cursors", None)
+    counter = getattr(buffer, "message_counter", None)
+    if not isinstance(cursors, dict) or not isinstance(counter, int):
+        return False
+    cursor = cursors.get(getattr(connection, "client_id", None))
+    return isinstance(cursor, int) and counter - 1 > cursor

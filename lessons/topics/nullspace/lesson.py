@@ -53,6 +53,7 @@ from lessons.topics.nullspace.redundancy import (
     hold_pose,
     joint_limit_cost,
     null_direction_of,
+    null_space_rates,
     step_on_task,
     task_analysis,
     task_error_at,
@@ -361,7 +362,7 @@ make; committing puts the arm in that pose, where the jog moves it along your n.
         self.n_prev = null_direction_of(a, self.n_prev)
         qdot0 = self.secondary(p, self.n_prev)
         # ν = Kp e: planar, Kp (p_target − p) in world x, y; Panda, Kp log(T⁻¹ T_target)
-        qdot = rates(pinv_of(a), J, self.kp * e, qdot0)
+        qdot = null_space_rates(pinv_of(a), J, self.kp * e, qdot0)
         return step_on_task(self.robot, q, J, qdot, h)
 
     # -- output ---------------------------------------------------------------------------
@@ -411,12 +412,6 @@ make; committing puts the arm in that pose, where the jog moves it along your n.
 
     def plots(self) -> tuple[Plot, ...]:
         return (self.history.plot("objective", f"Secondary objective: {self.label}", SIM_T),)
-
-
-def rates(J_pinv: Array, J: Array, nu: Array, qdot0: Array) -> Array:
-    r""":func:`lessons.control.pinv_rates` with ``J⁺`` given: :math:`J^{+}\nu + \dot\theta_0
-    - J^{+}(J\dot\theta_0)` (the same operations, without a second SVD)."""
-    return J_pinv @ nu + qdot0 - J_pinv @ (J @ qdot0)
 
 
 LESSON = Nullspace

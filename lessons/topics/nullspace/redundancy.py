@@ -130,3 +130,9 @@ def central_gradient(phi: Callable[[Array], float], q: Array, h: float = 1e-6) -
     r"""∇φ(q) (n,) by central differences, :math:`(\varphi(q + h e_i) - \varphi(q - h e_i))/2h`."""
     eye = np.eye(q.size)
     return np.array([phi(q + h * d) - phi(q - h * d) for d in eye]) / (2 * h)  # (n,)
+
+
+def null_space_rates(J_pinv: Array, J: Array, nu: Array, qdot0: Array) -> Array:
+    r""":func:`lessons.control.pinv_rates` with ``J⁺`` given: :math:`J^{+}\nu + \dot\theta_0
+    - J^{+}(J\dot\theta_0)` (the same operations, without a second SVD)."""
+    return J_pinv @ nu + qdot0 - J_pinv @ (J @ qdot0)
