@@ -69,8 +69,16 @@ def test_page_connects_and_lists_every_lesson(page):
 
     assert page.get_by_text("Connected").first.is_visible()
     page.get_by_text("All lessons").first.click()
-    text = page.inner_text("body")
     offered = [e.id for e in shots.lesson_entries()]
+    try:  # the folder's content is rendered a moment after the click (seen in CI)
+        page.wait_for_function(
+            "ids => ids.every((id) => document.body.innerText.includes(id))",
+            arg=offered,
+            timeout=WAIT_MS,
+        )
+    except Exception:  # noqa: BLE001 -- the assertions below say what is missing
+        pass
+    text = page.inner_text("body")
     assert offered == lesson_ids()  # every catalog lesson imports and is offered
     for lesson_id in offered:
         assert lesson_id in text
