@@ -1,7 +1,7 @@
-"""``python -m app``: run the tutor (see :mod:`app.cli`)."""
+"""``python -m jacobian_tutor.app``, the same as ``python -m jacobian_tutor`` (:mod:`app.cli`)."""
 
 import sys
 
-from app.cli import main
+from jacobian_tutor.app.cli import main
 
 sys.exit(main())

@@ -24,14 +24,19 @@ import webbrowser
 from collections.abc import Sequence
 from pathlib import Path
 
-from app.classroom import ClassConfig, new_code
-from app.classroom.config import check_code
-from app.progress import ProgressStore
-from app.registry import Registry
-from app.server import TutorServer
-from app.workers import WorkerPool, WorkerSettings, default_workers, reuse_port_supported
-from lessons.errors import InputError
-from lessons.robots import available
+from jacobian_tutor.app.classroom import ClassConfig, new_code
+from jacobian_tutor.app.classroom.config import check_code
+from jacobian_tutor.app.progress import ProgressStore
+from jacobian_tutor.app.registry import Registry
+from jacobian_tutor.app.server import TutorServer
+from jacobian_tutor.app.workers import (
+    WorkerPool,
+    WorkerSettings,
+    default_workers,
+    reuse_port_supported,
+)
+from jacobian_tutor.lessons.errors import InputError
+from jacobian_tutor.lessons.robots import available
 
 PROG = "jacobian-tutor"
 

@@ -16,9 +16,17 @@ from typing import Any, Protocol
 import numpy as np
 import viser
 
-from lessons.framework.controls import LessonLink
-from lessons.framework.view import Button, Check, Choice, Control, Slider, TextField, Toggle
-from lessons.robots import Robot
+from jacobian_tutor.lessons.framework.controls import LessonLink
+from jacobian_tutor.lessons.framework.view import (
+    Button,
+    Check,
+    Choice,
+    Control,
+    Slider,
+    TextField,
+    Toggle,
+)
+from jacobian_tutor.lessons.robots import Robot
 
 log = logging.getLogger(__name__)
 

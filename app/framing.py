@@ -14,8 +14,8 @@ import math
 
 import numpy as np
 
-from lessons.framework.view import Arrow, Ellipsoid, Image, Points, Polyline, View
-from lessons.robots import Robot, from_geometry
+from jacobian_tutor.lessons.framework.view import Arrow, Ellipsoid, Image, Points, Polyline, View
+from jacobian_tutor.lessons.robots import Robot, from_geometry
 
 PLANAR_DIRECTION = np.array([0.0, 0.12, -1.0])  # camera → scene: from above, a little tilted
 SPATIAL_DIRECTION = np.array([-2.3, 1.9, -1.1])  # from the front right, above

@@ -12,13 +12,19 @@ from typing import Any
 
 import viser
 
-from app.controls import ControlWidgets, InputSink, JointSliders, from_student, signature
-from app.plots import PlotDrawer
-from app.registry import Registry
-from lessons.catalog import PathStep
-from lessons.framework import Lesson
-from lessons.framework.hand import GOAL_HINT
-from lessons.framework.view import Check, Control, Message, Readout, View
+from jacobian_tutor.app.controls import (
+    ControlWidgets,
+    InputSink,
+    JointSliders,
+    from_student,
+    signature,
+)
+from jacobian_tutor.app.plots import PlotDrawer
+from jacobian_tutor.app.registry import Registry
+from jacobian_tutor.lessons.catalog import PathStep
+from jacobian_tutor.lessons.framework import Lesson
+from jacobian_tutor.lessons.framework.hand import GOAL_HINT
+from jacobian_tutor.lessons.framework.view import Check, Control, Message, Readout, View
 
 # Top-level order of the panel's sections (viser sorts siblings by order).
 ORDER_PICKER, ORDER_HEADER, ORDER_TEXT, ORDER_MESSAGES = 0.0, 1.0, 2.0, 3.0

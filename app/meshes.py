@@ -25,8 +25,8 @@ import pinocchio as pin
 import trimesh
 from numpy.typing import NDArray
 
-from lessons.robots import Robot, from_geometry, load
-from lessons.types import Color
+from jacobian_tutor.lessons.robots import Robot, from_geometry, load
+from jacobian_tutor.lessons.types import Color
 
 log = logging.getLogger(__name__)
 

@@ -16,10 +16,10 @@ from typing import Any
 import numpy as np
 import viser
 
-from app import sanitize
-from app.meshes import unit_sphere
-from app.wire import keep_shared, set_position, set_prop, set_wxyz
-from lessons.framework.view import Arrow, Ellipsoid, Image, Overlay, Points, Polyline
+from jacobian_tutor.app import sanitize
+from jacobian_tutor.app.meshes import unit_sphere
+from jacobian_tutor.app.wire import keep_shared, set_position, set_prop, set_wxyz
+from jacobian_tutor.lessons.framework.view import Arrow, Ellipsoid, Image, Overlay, Points, Polyline
 
 log = logging.getLogger(__name__)
 

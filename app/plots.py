@@ -23,9 +23,9 @@ from typing import Any
 import numpy as np
 import viser
 
-from app.sanitize import finite_series, rgb8
-from app.wire import set_prop
-from lessons.framework.view import Plot
+from jacobian_tutor.app.sanitize import finite_series, rgb8
+from jacobian_tutor.app.wire import set_prop
+from jacobian_tutor.lessons.framework.view import Plot
 
 
 def _css(color: Any) -> str:

@@ -6,6 +6,6 @@ The catalog is the one registry; this module only re-exports it for the app's im
 
 from __future__ import annotations
 
-from lessons.catalog import Entry, Registry
+from jacobian_tutor.lessons.catalog import Entry, Registry
 
 __all__ = ["Entry", "Registry"]

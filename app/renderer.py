@@ -14,19 +14,19 @@ from typing import Any, Protocol
 
 import numpy as np
 
-from app.controls import InputSink
-from app.framing import (
+from jacobian_tutor.app.controls import InputSink
+from jacobian_tutor.app.framing import (
     PLANAR_DIRECTION,
     SPATIAL_DIRECTION,
     camera_for_view,
     fit_camera,
     view_points,
 )
-from app.gui import LessonPanel
-from app.scene import SceneRenderer, robot_size
-from lessons.catalog import PathStep
-from lessons.framework import Lesson
-from lessons.framework.view import Ellipsoid, Image, Points, Polyline, View
+from jacobian_tutor.app.gui import LessonPanel
+from jacobian_tutor.app.scene import SceneRenderer, robot_size
+from jacobian_tutor.lessons.catalog import PathStep
+from jacobian_tutor.lessons.framework import Lesson
+from jacobian_tutor.lessons.framework.view import Ellipsoid, Image, Points, Polyline, View
 
 REMOVE_DELAY = 0.05  # s: about three browser frames between the last update and a removal
 SETTLE_TIME = 3.0  # s: the first view is refitted to the canvas size only this long

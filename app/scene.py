@@ -12,13 +12,13 @@ from collections.abc import Callable, Sequence
 import numpy as np
 import viser
 
-from app import sanitize
-from app.arms import ArmDrawer, ghost_drawer, robot_root
-from app.meshes import geometry_parts
-from app.overlays import OverlayDrawer
-from app.wire import set_position, set_wxyz
-from lessons.framework.view import ArmView, TargetSpec, View
-from lessons.robots import Robot, from_geometry, load
+from jacobian_tutor.app import sanitize
+from jacobian_tutor.app.arms import ArmDrawer, ghost_drawer, robot_root
+from jacobian_tutor.app.meshes import geometry_parts
+from jacobian_tutor.app.overlays import OverlayDrawer
+from jacobian_tutor.app.wire import set_position, set_wxyz
+from jacobian_tutor.lessons.framework.view import ArmView, TargetSpec, View
+from jacobian_tutor.lessons.robots import Robot, from_geometry, load
 
 log = logging.getLogger(__name__)
 

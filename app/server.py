@@ -15,15 +15,15 @@ import threading
 import viser
 from viser import _messages
 
-from app.arms import SharedRobots
-from app.classroom import ClassConfig, ClassSync
-from app.guard import Drag, Guard, restrict
-from app.keys import keep_slider_keys_off_the_camera
-from app.registry import Registry
-from app.scheduler import Scheduler
-from app.session import Session
-from app.workers import reuse_port_while_starting
-from lessons.errors import InputError
+from jacobian_tutor.app.arms import SharedRobots
+from jacobian_tutor.app.classroom import ClassConfig, ClassSync
+from jacobian_tutor.app.guard import Drag, Guard, restrict
+from jacobian_tutor.app.keys import keep_slider_keys_off_the_camera
+from jacobian_tutor.app.registry import Registry
+from jacobian_tutor.app.scheduler import Scheduler
+from jacobian_tutor.app.session import Session
+from jacobian_tutor.app.workers import reuse_port_while_starting
+from jacobian_tutor.lessons.errors import InputError
 
 log = logging.getLogger(__name__)
 

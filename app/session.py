@@ -17,19 +17,25 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from app.arms import SharedRobots
-from app.classroom import LOCAL_STUDENT, ClassConfig, Dashboard, JoinForm, ProgressRecorder
-from app.gui import LIVE_REMOVE_DELAY, Picker, remove_quietly
-from app.progress import Student
-from app.registry import Registry
-from app.renderer import ClientLike, Renderer
-from app.scene import TargetGizmo
-from app.wire import frame_queued
-from lessons.errors import InputError
-from lessons.framework import Lesson
+from jacobian_tutor.app.arms import SharedRobots
+from jacobian_tutor.app.classroom import (
+    LOCAL_STUDENT,
+    ClassConfig,
+    Dashboard,
+    JoinForm,
+    ProgressRecorder,
+)
+from jacobian_tutor.app.gui import LIVE_REMOVE_DELAY, Picker, remove_quietly
+from jacobian_tutor.app.progress import Student
+from jacobian_tutor.app.registry import Registry
+from jacobian_tutor.app.renderer import ClientLike, Renderer
+from jacobian_tutor.app.scene import TargetGizmo
+from jacobian_tutor.app.wire import frame_queued
+from jacobian_tutor.lessons.errors import InputError
+from jacobian_tutor.lessons.framework import Lesson
 
 if TYPE_CHECKING:
-    from app.scheduler import Scheduler
+    from jacobian_tutor.app.scheduler import Scheduler
 
 log = logging.getLogger(__name__)
 

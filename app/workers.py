@@ -109,10 +109,10 @@ class WorkerSettings:
 
 def worker_main(settings: WorkerSettings, index: int, ready: Any) -> None:
     """A worker process: serve until SIGTERM / SIGINT; report ``(index, port)`` on ``ready``."""
-    from app.classroom import ClassConfig
-    from app.progress import ProgressStore
-    from app.registry import Registry
-    from app.server import TutorServer
+    from jacobian_tutor.app.classroom import ClassConfig
+    from jacobian_tutor.app.progress import ProgressStore
+    from jacobian_tutor.app.registry import Registry
+    from jacobian_tutor.app.server import TutorServer
 
     logging.basicConfig(
         level=logging.INFO if settings.verbose else logging.WARNING,

@@ -23,10 +23,10 @@ from collections.abc import Callable
 
 import numpy as np
 
-from lessons import planar2
-from lessons.analysis import analyze
-from lessons.control import dls_rates
-from lessons.robots import load
+from jacobian_tutor.lessons import planar2
+from jacobian_tutor.lessons.analysis import analyze
+from jacobian_tutor.lessons.control import dls_rates
+from jacobian_tutor.lessons.robots import load
 
 STEP = "panda step: jacobian + analyze + dls"
 

@@ -21,7 +21,7 @@ sys.path[:0] = [str(ROOT), str(ROOT / "tests")]
 import test_browser_view as view  # noqa: E402  (tests/: the page helpers)
 from test_browser import shots  # noqa: E402
 
-from app.server import TutorServer  # noqa: E402
+from jacobian_tutor.app.server import TutorServer  # noqa: E402
 
 COUNTER = """() => { window.__frames = 0;
   const f = () => { window.__frames += 1; requestAnimationFrame(f); };

@@ -4,12 +4,12 @@ For each case (``--cases``: ``lesson:robot`` pairs, default every lesson with a 
 and every robot it offers, plus ``mixed``) and each K (``--ks``) a fresh server is
 started as a subprocess, either one process (``--workers 0``, the default)::
 
-    python -m app --no-browser --port 0 --lesson LESSON --robot ROBOT
+    python -m jacobian_tutor --no-browser --port 0 --lesson LESSON --robot ROBOT
 
 or a class over N worker processes on one port (``--workers N``; students then join with a
 name, no code)::
 
-    python -m app serve --workers N --no-code --host 127.0.0.1 --port 0 --lesson ...
+    python -m jacobian_tutor serve --workers N --no-code --host 127.0.0.1 --port 0 --lesson ...
 
 and K students (``tests/wsclient.py``, no browser) connect, staggered, each waiting until it
 has its own robot's joint poses and its target gizmo. In ``mixed`` student i picks the
@@ -118,7 +118,7 @@ def start_server(
     else:
         command = ["--no-browser"]
     env = dict(os.environ)
-    app = ["-m", "app"]
+    app = ["-m", "jacobian_tutor"]
     if profile:
         Path(profile).parent.mkdir(parents=True, exist_ok=True)
         env["TUTOR_PROFILE"] = profile
@@ -168,7 +168,7 @@ def start_nginx_class(
         out = log.open("w")
         procs.append(
             subprocess.Popen(
-                [PYTHON, "-m", "app", "serve", "--workers", "1", "--no-code"]
+                [PYTHON, "-m", "jacobian_tutor", "serve", "--workers", "1", "--no-code"]
                 + ["--host", "127.0.0.1", "--port", "0", "--lesson", lesson, "--robot", robot]
                 + ["--db", str(tmp / "progress.sqlite3")],
                 cwd=ROOT,

@@ -1,4 +1,4 @@
-"""Run the tutor (``python -m app`` arguments) under yappi, all threads, CPU clock.
+"""Run the tutor (``python -m jacobian_tutor`` arguments) under yappi, all threads, CPU clock.
 
 ``bench/classroom.py --profile DIR`` starts its server this way (single process only) and
 sends SIGUSR1 when the measured window starts (the counts so far are dropped: connecting
@@ -16,7 +16,7 @@ import sys
 
 import yappi
 
-from app.cli import main
+from jacobian_tutor.app.cli import main
 
 
 def dump(path: str) -> None:

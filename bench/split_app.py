@@ -1,4 +1,4 @@
-"""Run the tutor (``python -m app`` arguments) with its session steps timed, part by part.
+"""Run the tutor (``python -m jacobian_tutor`` arguments), its session steps timed part by part.
 
 ``bench/classroom.py --split`` starts its server this way (single process only). Each
 :meth:`app.session.Session.step` and its parts (the inputs applied, the lesson's tick, its
@@ -26,9 +26,9 @@ import time
 from collections.abc import Callable
 from typing import Any
 
-from app import renderer, session
-from app.cli import main
-from lessons.framework import base
+from jacobian_tutor.app import renderer, session
+from jacobian_tutor.app.cli import main
+from jacobian_tutor.lessons.framework import base
 
 _lock = threading.Lock()
 _cpu: dict[str, float] = {}

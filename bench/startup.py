@@ -1,6 +1,7 @@
 """Startup and per-student costs of the tutor, measured on 127.0.0.1 only.
 
-Measures, for ``python -m app --no-browser --port 0 --lesson task-space-control`` (the Panda):
+Measures, for ``python -m jacobian_tutor --no-browser --port 0 --lesson task-space-control``
+(the Panda):
 
 - process start → first HTTP 200 on ``/``;
 - a new raw websocket client (``tests/wsclient.py``) → its first Panda joint poses, and →
@@ -41,7 +42,7 @@ def start(lesson: str) -> tuple[subprocess.Popen, int, float, float]:
     """Start the app; return it, its port, seconds to the printed URL and to HTTP 200."""
     t0 = time.perf_counter()
     proc = subprocess.Popen(
-        [sys.executable, "-m", "app", "--no-browser", "--port", "0", "--lesson", lesson],
+        [sys.executable, "-m", "jacobian_tutor", "--no-browser", "--port", "0", "--lesson", lesson],
         cwd=ROOT,
         env={**os.environ, "XDG_DATA_HOME": tempfile.mkdtemp(prefix="jacobian-tutor-data-")},
         stdout=subprocess.PIPE,

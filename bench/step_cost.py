@@ -33,12 +33,12 @@ sys.path.insert(0, str(ROOT))
 
 import viser  # noqa: E402
 
-from app import session as session_mod  # noqa: E402
-from app.arms import SharedRobots  # noqa: E402
-from app.registry import Registry  # noqa: E402
-from app.scheduler import Scheduler  # noqa: E402
-from app.session import Session  # noqa: E402
-from app.wire import kind  # noqa: E402
+from jacobian_tutor.app import session as session_mod  # noqa: E402
+from jacobian_tutor.app.arms import SharedRobots  # noqa: E402
+from jacobian_tutor.app.registry import Registry  # noqa: E402
+from jacobian_tutor.app.scheduler import Scheduler  # noqa: E402
+from jacobian_tutor.app.session import Session  # noqa: E402
+from jacobian_tutor.app.wire import kind  # noqa: E402
 
 CASES = (
     "velocity-control:planar2",

@@ -13,7 +13,7 @@
 #   CLASS_DIR        where the database, logs and nginx files go (default ./class)
 #   CLASS_CODE       the class access code (default: random, printed); NO_CODE=1: none
 #   INSTRUCTOR_CODE  the code that opens the dashboard (default: random, printed)
-#   TUTOR            the tutor command (default jacobian-tutor; e.g. "python3 -m app")
+#   TUTOR            the tutor command (default jacobian-tutor; e.g. "python3 -m jacobian_tutor")
 #   NGINX            the nginx binary (default: nginx on PATH, else /usr/sbin/nginx)
 #
 # Every backend gets the same codes and the same --db file: SQLite in WAL mode lets

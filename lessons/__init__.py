@@ -15,6 +15,6 @@ Public entry points:
 - :mod:`lessons.catalog` — every interactive lesson, by id.
 """
 
-from lessons.errors import InputError, SingularJacobianError, TutorError
+from jacobian_tutor.lessons.errors import InputError, SingularJacobianError, TutorError
 
 __all__ = ["InputError", "SingularJacobianError", "TutorError"]

@@ -17,7 +17,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike
 
-from lessons.types import Array
+from jacobian_tutor.lessons.types import Array
 
 ATOL = 1e-9
 """Absolute floor below which a singular value is treated as zero."""

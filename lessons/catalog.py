@@ -19,31 +19,31 @@ import logging
 from collections.abc import Callable, Iterable
 from dataclasses import dataclass
 
-from lessons.errors import InputError
-from lessons.framework import Lesson
-from lessons.framework.controls import LessonLink
-from lessons.robots import available
+from jacobian_tutor.lessons.errors import InputError
+from jacobian_tutor.lessons.framework import Lesson
+from jacobian_tutor.lessons.framework.controls import LessonLink
+from jacobian_tutor.lessons.robots import available
 
 log = logging.getLogger(__name__)
 
 # The order is the guided path: each lesson's prerequisites come before it, and its "Next
 # lesson" step leads to the one below it (Registry.path).
 _MODULES: dict[str, str] = {
-    "jacobian-2dof": "lessons.topics.jacobian_2dof",
-    "singularity-lock": "lessons.topics.singularity_lock",
-    "velocity-control": "lessons.topics.velocity_control",
-    "nullspace": "lessons.topics.nullspace",
-    "minimum-norm": "lessons.topics.minimum_norm",
-    "joint-velocity-limits": "lessons.topics.joint_velocity_limits",
-    "singularity-aware-path": "lessons.topics.singularity_aware_path",
-    "manipulability": "lessons.topics.manipulability",
-    "error-amplification": "lessons.topics.error_amplification",
-    "statics": "lessons.topics.statics",
-    "manipulability-measures": "lessons.topics.manipulability_measures",
-    "task-space-control": "lessons.topics.task_space_control",
-    "trajectory-tracking": "lessons.topics.trajectory_tracking",
-    "screw-axes": "lessons.topics.screw_axes",
-    "analytic-vs-geometric": "lessons.topics.analytic_vs_geometric",
+    "jacobian-2dof": "jacobian_tutor.lessons.topics.jacobian_2dof",
+    "singularity-lock": "jacobian_tutor.lessons.topics.singularity_lock",
+    "velocity-control": "jacobian_tutor.lessons.topics.velocity_control",
+    "nullspace": "jacobian_tutor.lessons.topics.nullspace",
+    "minimum-norm": "jacobian_tutor.lessons.topics.minimum_norm",
+    "joint-velocity-limits": "jacobian_tutor.lessons.topics.joint_velocity_limits",
+    "singularity-aware-path": "jacobian_tutor.lessons.topics.singularity_aware_path",
+    "manipulability": "jacobian_tutor.lessons.topics.manipulability",
+    "error-amplification": "jacobian_tutor.lessons.topics.error_amplification",
+    "statics": "jacobian_tutor.lessons.topics.statics",
+    "manipulability-measures": "jacobian_tutor.lessons.topics.manipulability_measures",
+    "task-space-control": "jacobian_tutor.lessons.topics.task_space_control",
+    "trajectory-tracking": "jacobian_tutor.lessons.topics.trajectory_tracking",
+    "screw-axes": "jacobian_tutor.lessons.topics.screw_axes",
+    "analytic-vs-geometric": "jacobian_tutor.lessons.topics.analytic_vs_geometric",
 }
 
 

@@ -18,10 +18,10 @@ import numpy as np
 import pinocchio as pin
 from numpy.typing import ArrayLike
 
-from lessons.analysis import ATOL, Analysis
-from lessons.errors import SingularJacobianError
-from lessons.robots import Robot
-from lessons.types import Array
+from jacobian_tutor.lessons.analysis import ATOL, Analysis
+from jacobian_tutor.lessons.errors import SingularJacobianError
+from jacobian_tutor.lessons.robots import Robot
+from jacobian_tutor.lessons.types import Array
 
 Method = Literal["inverse", "pinv", "dls", "transpose"]
 METHODS: tuple[Method, ...] = ("inverse", "pinv", "dls", "transpose")

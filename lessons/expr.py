@@ -20,7 +20,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from lessons.errors import InputError
+from jacobian_tutor.lessons.errors import InputError
 
 MAX_LENGTH = 500
 MAX_NODES = 200

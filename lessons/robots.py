@@ -21,8 +21,8 @@ import numpy as np
 import pinocchio as pin
 from numpy.typing import ArrayLike
 
-from lessons.analysis import Analysis, analyze
-from lessons.types import Array
+from jacobian_tutor.lessons.analysis import Analysis, analyze
+from jacobian_tutor.lessons.types import Array
 
 POSTURES_KEPT = 16  # postures a Robot remembers (Robot.posture): the arm, ghosts, their next
 

@@ -1,7 +1,7 @@
 """Regenerate the README screenshots: one per lesson, plus the Panda.
 
-Starts ``python -m app --no-browser --port 0`` (talking to 127.0.0.1 only), drives Debian's
-Chromium headless with Playwright, picks each lesson in the page's own lesson picker and
+Starts ``python -m jacobian_tutor --no-browser --port 0`` (talking to 127.0.0.1 only), drives
+Debian's Chromium headless with Playwright, picks each lesson in the page's own lesson picker and
 saves ``docs/screenshots/<lesson-id>.png`` and ``docs/screenshots/panda.png``::
 
     python scripts/screenshots.py [--out docs/screenshots] [--lesson ID ...]
@@ -44,13 +44,13 @@ def start_server(
     timeout: float = 60.0,
     base: Sequence[str] = ("--no-browser", "--port", "0"),
 ) -> tuple[subprocess.Popen, int]:
-    """Start ``python -m app <base> <args>`` in a subprocess; return it and the port it printed.
+    """Start ``python -m jacobian_tutor <base> <args>``; return the process and the port it printed.
 
     Its default progress database is in a fresh temporary data directory (never the user's).
     """
     data_home = tempfile.mkdtemp(prefix="jacobian-tutor-data-")
     proc = subprocess.Popen(
-        [sys.executable, "-m", "app", *base, *args],
+        [sys.executable, "-m", "jacobian_tutor", *base, *args],
         cwd=ROOT,
         env={**os.environ, "XDG_DATA_HOME": data_home},
         stdout=subprocess.PIPE,
@@ -137,7 +137,7 @@ def pick(page: Any, which: int, option: str) -> None:
 def lesson_entries() -> list[Any]:
     """The lessons the app offers (those that import), in order."""
     sys.path.insert(0, str(ROOT))
-    from app.registry import Registry
+    from jacobian_tutor.app.registry import Registry
 
     return list(Registry().entries.values())
 

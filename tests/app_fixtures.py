@@ -13,9 +13,9 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike
 
-from lessons import control
-from lessons.errors import InputError
-from lessons.framework import (
+from jacobian_tutor.lessons import control
+from jacobian_tutor.lessons.errors import InputError
+from jacobian_tutor.lessons.framework import (
     Arrow,
     Button,
     History,

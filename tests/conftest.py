@@ -79,7 +79,7 @@ def tutor():
     read its sessions; skips without Chromium or Playwright (fails under CI)."""
     from browser_support import require_browser
 
-    from app.server import TutorServer
+    from jacobian_tutor.app.server import TutorServer
 
     require_browser()
     tutor = TutorServer("127.0.0.1", 0, workers=1)
@@ -117,6 +117,6 @@ def page(browser, server):
 @pytest.fixture(scope="session")
 def panda():
     """The Panda, loaded once per test session."""
-    from lessons.robots import load
+    from jacobian_tutor.lessons.robots import load
 
     return load("panda")

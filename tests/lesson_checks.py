@@ -9,8 +9,8 @@ from typing import Any
 
 import numpy as np
 
-from lessons import catalog
-from lessons.framework.view import Button, Choice, Slider, TextField, Toggle, View
+from jacobian_tutor.lessons import catalog
+from jacobian_tutor.lessons.framework.view import Button, Choice, Slider, TextField, Toggle, View
 
 
 def make(lesson_id: str, robot: str | None = None) -> Any:
@@ -194,7 +194,7 @@ def bad_input_changes_nothing(lesson_id: str, robot: str) -> None:
     """NaN, inf, strings, out-of-range values, unknown names and non-rigid targets raise
     InputError and leave the view exactly as it was; a bad ``tick`` (the app's call, never
     the student's) raises InputError or changes nothing."""
-    from lessons.errors import InputError
+    from jacobian_tutor.lessons.errors import InputError
 
     lesson = make(lesson_id, robot)
     lesson.tick(0.05)
@@ -238,7 +238,7 @@ def bad_input_changes_nothing(lesson_id: str, robot: str) -> None:
 def arms_carry_the_robot(lesson_id: str, robot: str) -> None:
     """The view's arms name a geometry the app can rebuild; the student's arm is the
     lesson's robot (same tip), also after every slider has moved."""
-    from lessons.robots import from_geometry
+    from jacobian_tutor.lessons.robots import from_geometry
 
     lesson = make(lesson_id, robot)
     for step in range(2):
@@ -285,7 +285,7 @@ def time_plots_fill_their_windows(lesson_id: str, robot: str, seconds: float = 1
     over another clock (a replayed run, the lesson's simulated time, beside the live σ
     history's seconds since the lesson opened) needs its own label; a live history keeps
     only its last LIVE_SPAN seconds; and the window is never logarithmic."""
-    from app.plots import x_windows
+    from jacobian_tutor.app.plots import x_windows
 
     now = [0.0]
     lesson = catalog.create(lesson_id, robot, clock=lambda: now[0])

@@ -8,8 +8,8 @@ from hypothesis import given
 from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
 
-from lessons import planar2
-from lessons.analysis import analyze, ellipse_points, force_ellipsoid_axes
+from jacobian_tutor.lessons import planar2
+from jacobian_tutor.lessons.analysis import analyze, ellipse_points, force_ellipsoid_axes
 
 finite = st.floats(-3, 3, allow_nan=False, allow_infinity=False)
 

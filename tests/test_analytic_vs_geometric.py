@@ -10,8 +10,8 @@ import pytest
 from jacobian_check import assert_jacobian_close, numerical_jacobian
 from lesson_checks import make
 
-from lessons.robots import load
-from lessons.topics.analytic_vs_geometric.angles import (
+from jacobian_tutor.lessons.robots import load
+from jacobian_tutor.lessons.topics.analytic_vs_geometric.angles import (
     analytic_jacobian,
     angular_jacobian,
     curl,
@@ -19,7 +19,10 @@ from lessons.topics.analytic_vs_geometric.angles import (
     rate_map,
     rpy,
 )
-from lessons.topics.analytic_vs_geometric.predictions import LOCK_OPTIONS, LOOP_OPTIONS
+from jacobian_tutor.lessons.topics.analytic_vs_geometric.predictions import (
+    LOCK_OPTIONS,
+    LOOP_OPTIONS,
+)
 
 
 @pytest.mark.parametrize("name", ["ur5", "panda"])

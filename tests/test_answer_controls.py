@@ -5,11 +5,11 @@ from __future__ import annotations
 
 import pytest
 
-from lessons.errors import InputError
-from lessons.exercises.predict import Verdict
-from lessons.framework import Judgement, Lesson, Question, answer_controls
-from lessons.framework.controls import Button, Choice, Control, TextField
-from lessons.framework.inputs import control_value
+from jacobian_tutor.lessons.errors import InputError
+from jacobian_tutor.lessons.exercises.predict import Verdict
+from jacobian_tutor.lessons.framework import Judgement, Lesson, Question, answer_controls
+from jacobian_tutor.lessons.framework.controls import Button, Choice, Control, TextField
+from jacobian_tutor.lessons.framework.inputs import control_value
 
 
 def test_answer_controls_of_a_typed_answer_follow_the_naming_convention() -> None:

@@ -6,20 +6,23 @@ import pkgutil
 import subprocess
 import sys
 
-import lessons
-from lessons.catalog import _MODULES
+import jacobian_tutor.lessons
+from jacobian_tutor.lessons.catalog import _MODULES
 
-ALL_MODULES = sorted(m.name for m in pkgutil.walk_packages(lessons.__path__, "lessons."))
+ALL_MODULES = sorted(
+    m.name
+    for m in pkgutil.walk_packages(jacobian_tutor.lessons.__path__, "jacobian_tutor.lessons.")
+)
 # The public math and answer-checking contract: never imports the seam or the lessons.
 CONTRACT = (
-    "lessons.errors",
-    "lessons.types",
-    "lessons.robots",
-    "lessons.planar2",
-    "lessons.analysis",
-    "lessons.control",
-    "lessons.expr",
-    "lessons.exercises",
+    "jacobian_tutor.lessons.errors",
+    "jacobian_tutor.lessons.types",
+    "jacobian_tutor.lessons.robots",
+    "jacobian_tutor.lessons.planar2",
+    "jacobian_tutor.lessons.analysis",
+    "jacobian_tutor.lessons.control",
+    "jacobian_tutor.lessons.expr",
+    "jacobian_tutor.lessons.exercises",
 )
 
 
@@ -40,40 +43,47 @@ def assert_imports_leave_out(modules: list[str], packages: tuple[str, ...], then
 
 def test_lessons_never_import_viser():
     """Importing every module under lessons/ and creating every lesson leaves viser out."""
-    create_all = "import lessons.catalog as c\nfor i in c.lesson_ids(): c.create(i)"
+    create_all = "import jacobian_tutor.lessons.catalog as c\nfor i in c.lesson_ids(): c.create(i)"
     assert_imports_leave_out(ALL_MODULES, ("viser",), then=create_all)
 
 
 def test_layout_has_the_three_layers():
     """lessons/ holds the contract, the seam (framework) and the lessons (topics)."""
-    assert "lessons.framework" in ALL_MODULES and "lessons.topics" in ALL_MODULES
+    assert (
+        "jacobian_tutor.lessons.framework" in ALL_MODULES
+        and "jacobian_tutor.lessons.topics" in ALL_MODULES
+    )
     for module in _MODULES.values():
-        assert module.startswith("lessons.topics."), module
+        assert module.startswith("jacobian_tutor.lessons.topics."), module
     for module in CONTRACT:
         assert module in ALL_MODULES, module
 
 
 def test_contract_never_imports_the_seam_or_a_lesson():
-    """The math contract imports neither lessons.framework nor lessons.topics."""
-    assert_imports_leave_out(list(CONTRACT), ("lessons.framework", "lessons.topics"))
+    """The math contract imports neither jacobian_tutor.lessons.framework nor jacobian_tutor.lessons.topics."""
+    assert_imports_leave_out(
+        list(CONTRACT), ("jacobian_tutor.lessons.framework", "jacobian_tutor.lessons.topics")
+    )
 
 
 def test_framework_face_exports_the_submodules_objects():
-    """Names importable from lessons.framework are the very objects of its submodules."""
-    import lessons.exercises
-    import lessons.exercises.angles
-    import lessons.framework as fw
-    import lessons.framework.base
-    import lessons.framework.history
-    import lessons.framework.inputs
-    import lessons.framework.view
+    """Names importable from jacobian_tutor.lessons.framework are the very objects of its submodules."""
+    import jacobian_tutor.lessons.exercises
+    import jacobian_tutor.lessons.exercises.angles
+    import jacobian_tutor.lessons.framework as fw
+    import jacobian_tutor.lessons.framework.base
+    import jacobian_tutor.lessons.framework.history
+    import jacobian_tutor.lessons.framework.inputs
+    import jacobian_tutor.lessons.framework.view
 
     for name in ("as_float", "as_transform", "control_value", "TEXT_MAX_LENGTH"):
-        assert getattr(fw, name) is getattr(lessons.framework.inputs, name)
-    assert fw.History is lessons.framework.history.History
-    assert fw.Lesson is lessons.framework.base.Lesson
-    assert fw.View is lessons.framework.view.View
+        assert getattr(fw, name) is getattr(jacobian_tutor.lessons.framework.inputs, name)
+    assert fw.History is jacobian_tutor.lessons.framework.history.History
+    assert fw.Lesson is jacobian_tutor.lessons.framework.base.Lesson
+    assert fw.View is jacobian_tutor.lessons.framework.view.View
     for name in fw.__all__:
         assert hasattr(fw, name), name
     for name in ("check_angle_answer", "AnswerFeedback"):
-        assert getattr(lessons.exercises, name) is getattr(lessons.exercises.angles, name)
+        assert getattr(jacobian_tutor.lessons.exercises, name) is getattr(
+            jacobian_tutor.lessons.exercises.angles, name
+        )

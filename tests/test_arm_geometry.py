@@ -17,13 +17,13 @@ import pytest
 import viser
 from wsclient import TutorClient
 
-from app.meshes import geometry_parts, robot_parts
-from app.registry import Registry
-from app.scene import SceneRenderer
-from app.server import TutorServer
-from lessons import catalog
-from lessons.framework.view import ArmView, View
-from lessons.robots import from_geometry, planar_arm
+from jacobian_tutor.app.meshes import geometry_parts, robot_parts
+from jacobian_tutor.app.registry import Registry
+from jacobian_tutor.app.scene import SceneRenderer
+from jacobian_tutor.app.server import TutorServer
+from jacobian_tutor.lessons import catalog
+from jacobian_tutor.lessons.framework.view import ArmView, View
+from jacobian_tutor.lessons.robots import from_geometry, planar_arm
 
 pytestmark = pytest.mark.timeout(90)
 

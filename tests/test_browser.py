@@ -65,7 +65,7 @@ def move_first_joint(page, key: str) -> None:
 
 def test_page_connects_and_lists_every_lesson(page):
     """The page shows "Connected", and its picker lists every lesson of the catalog."""
-    from lessons.catalog import lesson_ids
+    from jacobian_tutor.lessons.catalog import lesson_ids
 
     assert page.get_by_text("Connected").first.is_visible()
     page.get_by_text("All lessons").first.click()
@@ -143,7 +143,7 @@ def test_a_longer_link_is_drawn_longer(page):
     redraws the arm: more orange link pixels reaching further out, and back at 1.0 m the
     same picture of the shared meshes as before (tests/test_arm_geometry.py checks the
     numbers on the wire). The way back is typed (one Enter, not five arrow presses)."""
-    from lessons.catalog import create
+    from jacobian_tutor.lessons.catalog import create
 
     lengths = [
         s for s in page.get_by_role("slider").all() if s.get_attribute("aria-valuemax") == "1.5"

@@ -185,7 +185,7 @@ def test_nullspace_hold_still_typed(page):
     and the arm goes to that pose."""
     from lesson_checks import make
 
-    from lessons.topics.nullspace.predictions import columns_from_points
+    from jacobian_tutor.lessons.topics.nullspace.predictions import columns_from_points
 
     open_lesson(page, "nullspace")
     lesson = make("nullspace")

@@ -21,8 +21,8 @@ from browser_support import shots
 from lesson_checks import make
 from test_browser_exercises import open_lesson, type_into, verdict_below
 
-from lessons.analysis import analyze
-from lessons.catalog import Registry
+from jacobian_tutor.lessons.analysis import analyze
+from jacobian_tutor.lessons.catalog import Registry
 
 pytestmark = [pytest.mark.browser, pytest.mark.timeout(600)]
 
@@ -80,7 +80,7 @@ def test_walk_the_path_and_predict_in_every_lesson(page):
     # 1. ẋ, ẏ in deg/s: the unit slip is named
     lesson = make("jacobian-2dof")
     theta, rates = lesson.predict_case()
-    from lessons import planar2
+    from jacobian_tutor.lessons import planar2
 
     J = planar2.jacobian(np.radians(theta), lesson.l1, lesson.l2)
     slip = ", ".join(f"{x:.4f}" for x in J @ rates)

@@ -16,7 +16,7 @@ import numpy as np
 import pytest
 from browser_support import only_session, shots
 
-from app.framing import project
+from jacobian_tutor.app.framing import project
 
 pytestmark = [pytest.mark.browser, pytest.mark.timeout(600)]
 

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import pytest
 
-from lessons.exercises import MultipleChoice
+from jacobian_tutor.lessons.exercises import MultipleChoice
 
 QUESTION = MultipleChoice(
     ("(choose one)", "along the arm", "across the arm"),

@@ -11,11 +11,17 @@ import time
 import pytest
 from wsclient import TutorClient
 
-from app.classroom import ClassConfig, ClassSync, Dashboard, ProgressRecorder, same_code
-from app.cli import class_config, parser
-from app.progress import ProgressStore, Student
-from app.server import TutorServer
-from lessons.errors import InputError
+from jacobian_tutor.app.classroom import (
+    ClassConfig,
+    ClassSync,
+    Dashboard,
+    ProgressRecorder,
+    same_code,
+)
+from jacobian_tutor.app.cli import class_config, parser
+from jacobian_tutor.app.progress import ProgressStore, Student
+from jacobian_tutor.app.server import TutorServer
+from jacobian_tutor.lessons.errors import InputError
 
 pytestmark = pytest.mark.timeout(120)
 
@@ -252,7 +258,7 @@ def test_tests_use_a_temporary_data_directory():
 
     from conftest import REAL_DATA_DIR, TEST_DATA_HOME
 
-    from app.cli import default_db
+    from jacobian_tutor.app.cli import default_db
 
     assert default_db().is_relative_to(TEST_DATA_HOME)
     assert not default_db().is_relative_to(REAL_DATA_DIR)
@@ -278,6 +284,6 @@ def test_classroom_never_imports_the_session():
     for path in modules:
         for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
             if isinstance(node, ast.ImportFrom):
-                assert node.module != "app.session", path.name
+                assert node.module != "jacobian_tutor.app.session", path.name
             elif isinstance(node, ast.Import):
-                assert all(a.name != "app.session" for a in node.names), path.name
+                assert all(a.name != "jacobian_tutor.app.session" for a in node.names), path.name

@@ -19,9 +19,9 @@ import numpy as np
 import pytest
 from lesson_checks import make
 
-from lessons import catalog
-from lessons.framework.controls import Button, Choice, TextField, Toggle
-from lessons.framework.view import Image, View
+from jacobian_tutor.lessons import catalog
+from jacobian_tutor.lessons.framework.controls import Button, Choice, TextField, Toggle
+from jacobian_tutor.lessons.framework.view import Image, View
 
 COLOUR_WORD = re.compile(
     r"\b(red|orange|yellow|green|blue|purple|violet|pink|grey|gray|black|white)\b", re.I

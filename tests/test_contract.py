@@ -10,9 +10,17 @@ from typing import Any
 
 import pytest
 
-from lessons.catalog import create, lesson_class, lesson_ids
-from lessons.errors import InputError
-from lessons.framework import Button, Lesson, Panel, Question, Slider, TextField, Toggle
+from jacobian_tutor.lessons.catalog import create, lesson_class, lesson_ids
+from jacobian_tutor.lessons.errors import InputError
+from jacobian_tutor.lessons.framework import (
+    Button,
+    Lesson,
+    Panel,
+    Question,
+    Slider,
+    TextField,
+    Toggle,
+)
 
 CASES = [(i, r) for i in lesson_ids() for r in lesson_class(i).robots]
 APP = pathlib.Path(__file__).resolve().parents[1] / "app"
@@ -240,7 +248,7 @@ def test_the_app_never_writes_lesson_internals() -> None:
 def test_read_answer_fails_the_check_with_the_reason() -> None:
     """An unreadable typed answer fails its check with the parser's reason; a readable one
     is returned and leaves the check alone."""
-    from lessons.expr import parse_vector
+    from jacobian_tutor.lessons.expr import parse_vector
 
     toy = Toy()
     assert toy.read_answer("went", lambda: parse_vector("1, 2", 2)).tolist() == [1.0, 2.0]
@@ -257,7 +265,7 @@ def test_read_answer_fails_the_check_with_the_reason() -> None:
 def test_a_numbered_question_renews_its_round_and_reveals_once() -> None:
     """``Question.numbered``: Prediction's names, a label stating the round, New numbers for
     the next round, and ``reveal`` run once, on the round's first readable commit."""
-    from lessons.exercises.predict import Verdict
+    from jacobian_tutor.lessons.exercises.predict import Verdict
 
     class Rounds(Lesson):
         id = "rounds"

@@ -8,8 +8,8 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
-from lessons import SingularJacobianError, planar2
-from lessons.control import (
+from jacobian_tutor.lessons import SingularJacobianError, planar2
+from jacobian_tutor.lessons.control import (
     dls_gain,
     dls_rates,
     inverse_rates,
@@ -19,7 +19,7 @@ from lessons.control import (
     task_space_step,
     transpose_rates,
 )
-from lessons.robots import load
+from jacobian_tutor.lessons.robots import load
 
 seeds = st.integers(0, 2**32 - 1)
 
@@ -230,7 +230,7 @@ def test_unknown_method():
 @given(seeds, st.floats(0.0, 1.0))
 def test_dls_reusing_analysis_matches_direct(seed, lam):
     """dls_rates with a precomputed analyze(J) gives the same rates as the direct solve."""
-    from lessons.analysis import analyze
+    from jacobian_tutor.lessons.analysis import analyze
 
     rng = np.random.default_rng(seed)
     J, v = rng.normal(size=(6, 7)), rng.normal(size=6)
@@ -240,7 +240,7 @@ def test_dls_reusing_analysis_matches_direct(seed, lam):
 
 def test_planar_rates_point_at_target_even_with_rotated_target():
     """Planar arms: J θ̇ = Kp (p_d − p) in world axes, whatever the target's orientation."""
-    from lessons.control import task_space_rates
+    from jacobian_tutor.lessons.control import task_space_rates
 
     arm = load("planar2")
     q = arm.neutral()

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from lessons.topics.velocity_control.dls_trial import (
+from jacobian_tutor.lessons.topics.velocity_control.dls_trial import (
     TRIAL_DT,
     TRIAL_LIMIT,
     dls_trial,

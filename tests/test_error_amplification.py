@@ -13,17 +13,17 @@ from hypothesis import strategies as st
 from jacobian_check import assert_jacobian_close, numerical_jacobian
 from lesson_checks import answer, assert_finite, exercise_every_control, make, readout
 
-from lessons import planar2
-from lessons.analysis import analyze
-from lessons.robots import load
-from lessons.topics.error_amplification.amplification import (
+from jacobian_tutor.lessons import planar2
+from jacobian_tutor.lessons.analysis import analyze
+from jacobian_tutor.lessons.robots import load
+from jacobian_tutor.lessons.topics.error_amplification.amplification import (
     noise_samples,
     relative_errors,
     sweep,
     worst_case,
 )
-from lessons.topics.error_amplification.lesson import DIRECTIONS
-from lessons.topics.error_amplification.predictions import (
+from jacobian_tutor.lessons.topics.error_amplification.lesson import DIRECTIONS
+from jacobian_tutor.lessons.topics.error_amplification.predictions import (
     DIRECTION_CHOICE,
     DIRECTION_OPTIONS,
     diagnose_error,

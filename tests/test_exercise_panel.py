@@ -12,11 +12,11 @@ import pytest
 from app_fixtures import FixtureLesson
 from test_renderer import FakeClient, Sink, fire, labels, render
 
-from app.controls import verdict_markdown
-from app.gui import checks_markdown
-from app.renderer import Renderer
-from lessons.catalog import create
-from lessons.framework.view import Button, Check, TextField
+from jacobian_tutor.app.controls import verdict_markdown
+from jacobian_tutor.app.gui import checks_markdown
+from jacobian_tutor.app.renderer import Renderer
+from jacobian_tutor.lessons.catalog import create
+from jacobian_tutor.lessons.framework.view import Button, Check, TextField
 
 pytestmark = pytest.mark.timeout(60)
 
@@ -137,7 +137,7 @@ def test_a_failed_try_after_a_pass_is_marked_as_a_failed_try():
 def test_every_typed_answer_has_exactly_one_check_button_in_its_group():
     """Every lesson (and robot): each group with a text field has one Check button naming a
     declared check, and every button's check is one of the lesson's checks."""
-    from lessons.catalog import lesson_class, lesson_ids
+    from jacobian_tutor.lessons.catalog import lesson_class, lesson_ids
 
     for lesson_id in lesson_ids():
         for robot in lesson_class(lesson_id).robots:

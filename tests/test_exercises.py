@@ -12,10 +12,10 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from lessons import planar2
-from lessons.exercises import check_jacobian_answer
-from lessons.exercises.angles import check_angle_answer
-from lessons.expr import ExpressionError, parse
+from jacobian_tutor.lessons import planar2
+from jacobian_tutor.lessons.exercises import check_jacobian_answer
+from jacobian_tutor.lessons.exercises.angles import check_angle_answer
+from jacobian_tutor.lessons.expr import ExpressionError, parse
 
 L1, L2 = 1.0, 0.8
 REFERENCE = [

@@ -25,12 +25,12 @@ import numpy as np
 import pytest
 from lesson_checks import make
 
-from app.framing import SPATIAL_DIRECTION, fit_camera, project, view_points
-from app.overlays import OverlayDrawer, node_name
-from app.renderer import planar_camera, planar_zoom
-from app.scene import TargetGizmo, robot_size
-from lessons import catalog
-from lessons.framework.view import Arrow
+from jacobian_tutor.app.framing import SPATIAL_DIRECTION, fit_camera, project, view_points
+from jacobian_tutor.app.overlays import OverlayDrawer, node_name
+from jacobian_tutor.app.renderer import planar_camera, planar_zoom
+from jacobian_tutor.app.scene import TargetGizmo, robot_size
+from jacobian_tutor.lessons import catalog
+from jacobian_tutor.lessons.framework.view import Arrow
 
 # What Chromium reported for the scene canvas at 1400×900 (tests/test_browser_view.py's
 # viewport) with both panels docked: its size in CSS px and viser's vertical field of view.

@@ -1,4 +1,4 @@
-"""lessons.framework.formatting: the one place numbers, vectors and matrices are written."""
+"""jacobian_tutor.lessons.framework.formatting: the one place numbers, vectors and matrices are written."""
 
 from __future__ import annotations
 
@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from lessons.framework import (
+from jacobian_tutor.lessons.framework import (
     LinkLengthsLesson,
     fmt,
     fmt_matrix,
@@ -17,7 +17,7 @@ from lessons.framework import (
     matrix_table,
     pad3,
 )
-from lessons.framework.links import LENGTH_RANGE
+from jacobian_tutor.lessons.framework.links import LENGTH_RANGE
 
 
 def test_fmt_fixed_scientific_and_special_values() -> None:
@@ -45,7 +45,7 @@ def test_pad3_puts_a_planar_vector_at_z_zero() -> None:
 @pytest.mark.parametrize("lesson_id", ["jacobian-2dof", "singularity-lock"])
 def test_link_length_lessons_share_the_helper(lesson_id: str) -> None:
     """Both lessons with l1, l2 sliders use the one helper: same sliders, same rebuild."""
-    from lessons.catalog import create
+    from jacobian_tutor.lessons.catalog import create
 
     lesson = create(lesson_id)
     assert isinstance(lesson, LinkLengthsLesson)
@@ -79,8 +79,8 @@ def test_matrix_table_one_line_per_row_right_aligned_and_labelled() -> None:
 def test_a_matrix_readout_is_a_table_below_the_scalar_readouts() -> None:
     """The panel shows a matrix readout as its own table (one line per row), never as one
     long cell; its one-line text stays for headless readers."""
-    from app.gui import readouts_markdown
-    from lessons.framework.view import Readout
+    from jacobian_tutor.app.gui import readouts_markdown
+    from jacobian_tutor.lessons.framework.view import Readout
 
     M = np.arange(42.0).reshape(6, 7) / 10
     r = Readout.matrix("ex_J", "exercise J", M, ".2f", rows=jacobian_labels(M)[0])

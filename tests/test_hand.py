@@ -7,10 +7,10 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from lessons.catalog import create, lesson_class, lesson_ids
-from lessons.errors import InputError
-from lessons.framework.hand import follow_hand, hand_point
-from lessons.robots import load
+from jacobian_tutor.lessons.catalog import create, lesson_class, lesson_ids
+from jacobian_tutor.lessons.errors import InputError
+from jacobian_tutor.lessons.framework.hand import follow_hand, hand_point
+from jacobian_tutor.lessons.robots import load
 
 HAND_LESSONS = [i for i in lesson_ids() if lesson_class(i).hand]
 CASES = [(i, r) for i in HAND_LESSONS for r in lesson_class(i).robots]

@@ -5,7 +5,13 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from lessons.topics.singularity_lock.heatmap import COLD, HOT, MID, det_heat_map, diverging
+from jacobian_tutor.lessons.topics.singularity_lock.heatmap import (
+    COLD,
+    HOT,
+    MID,
+    det_heat_map,
+    diverging,
+)
 
 
 def test_diverging_colormap_endpoints_and_clipping() -> None:

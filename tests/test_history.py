@@ -6,7 +6,7 @@ import math
 
 import numpy as np
 
-from lessons.framework.history import History
+from jacobian_tutor.lessons.framework.history import History
 
 
 def test_history_keeps_the_last_maxlen_samples() -> None:
@@ -38,7 +38,7 @@ def test_a_span_keeps_only_the_samples_of_its_last_seconds() -> None:
 
 def test_the_standard_sigma_history_of_a_lesson_forgets_the_idle_minute() -> None:
     """The σ/μ plot after a minute of reading and a drag shows the drag, not 0-62 s."""
-    from lessons import catalog
+    from jacobian_tutor.lessons import catalog
 
     now = [0.0]
     lesson = catalog.create("singularity-lock", "planar2", clock=lambda: now[0])

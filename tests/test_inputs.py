@@ -7,9 +7,14 @@ import math
 import numpy as np
 import pytest
 
-from lessons.errors import InputError
-from lessons.framework.inputs import TEXT_MAX_LENGTH, as_float, as_transform, control_value
-from lessons.framework.view import Button, Choice, Slider, TextField, Toggle
+from jacobian_tutor.lessons.errors import InputError
+from jacobian_tutor.lessons.framework.inputs import (
+    TEXT_MAX_LENGTH,
+    as_float,
+    as_transform,
+    control_value,
+)
+from jacobian_tutor.lessons.framework.view import Button, Choice, Slider, TextField, Toggle
 
 CONTROLS = (
     Slider("kp", "Gain", 0.0, 10.0, 0.1, 1.0),

@@ -12,10 +12,10 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from lesson_checks import answer, assert_finite, exercise_every_control, make, readout
 
-from lessons.control import pinv_rates
-from lessons.robots import load
-from lessons.topics.joint_velocity_limits.lesson import DURATION
-from lessons.topics.joint_velocity_limits.limits import (
+from jacobian_tutor.lessons.control import pinv_rates
+from jacobian_tutor.lessons.robots import load
+from jacobian_tutor.lessons.topics.joint_velocity_limits.lesson import DURATION
+from jacobian_tutor.lessons.topics.joint_velocity_limits.limits import (
     REGULARIZATION,
     clip_rates,
     off_course,
@@ -24,7 +24,10 @@ from lessons.topics.joint_velocity_limits.limits import (
     scale_factor,
     scale_rates,
 )
-from lessons.topics.joint_velocity_limits.predictions import COURSE_OPTIONS, diagnose_scale
+from jacobian_tutor.lessons.topics.joint_velocity_limits.predictions import (
+    COURSE_OPTIONS,
+    diagnose_scale,
+)
 
 ARM = load("planar3")
 angles = st.floats(-math.pi, math.pi, allow_nan=False)

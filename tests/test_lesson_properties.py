@@ -14,10 +14,18 @@ import numpy as np
 import pytest
 from lesson_checks import PROPERTIES, catalog_pairs, planar_target
 
-from lessons import catalog
-from lessons.errors import InputError
-from lessons.framework import Arrow, Button, Choice, Lesson, Slider, TargetSpec, Toggle
-from lessons.framework.inputs import as_transform
+from jacobian_tutor.lessons import catalog
+from jacobian_tutor.lessons.errors import InputError
+from jacobian_tutor.lessons.framework import (
+    Arrow,
+    Button,
+    Choice,
+    Lesson,
+    Slider,
+    TargetSpec,
+    Toggle,
+)
+from jacobian_tutor.lessons.framework.inputs import as_transform
 
 PAIRS = catalog_pairs()
 
@@ -125,7 +133,7 @@ def _register(monkeypatch: pytest.MonkeyPatch, cls: type[Lesson]) -> None:
 def test_a_toy_lesson_gets_every_property_from_one_catalog_entry(monkeypatch) -> None:
     """Registered in the catalog, the toy is offered by the app's registry with the robots
     that exist, and is covered by every generic property for each of them."""
-    from app.registry import Registry
+    from jacobian_tutor.app.registry import Registry
 
     _register(monkeypatch, ToyLesson)
     pairs = [p for p in catalog_pairs() if p[0] == "toy"]
@@ -147,9 +155,9 @@ def test_the_properties_catch_a_lesson_that_takes_bad_input(monkeypatch) -> None
 def test_a_broken_catalog_module_is_left_out_of_the_registry(monkeypatch) -> None:
     """A catalog entry whose module fails to import (or defines no LESSON) is logged and
     left out; the other lessons are still offered."""
-    from app.registry import Registry
+    from jacobian_tutor.app.registry import Registry
 
-    monkeypatch.setitem(catalog._MODULES, "ghost", "lessons.topics.no_such_module")
+    monkeypatch.setitem(catalog._MODULES, "ghost", "jacobian_tutor.lessons.topics.no_such_module")
     empty = types.ModuleType("toy_empty")
     monkeypatch.setitem(sys.modules, "toy_empty", empty)
     monkeypatch.setitem(catalog._MODULES, "empty", "toy_empty")

@@ -11,18 +11,18 @@ import numpy as np
 import pytest
 from lesson_checks import make
 
-from lessons import planar2
-from lessons.analysis import analyze
-from lessons.control import inverse_rates
-from lessons.errors import InputError, SingularJacobianError
-from lessons.expr import parse_vector
-from lessons.framework import Lesson
-from lessons.topics.nullspace.lesson import OBJECTIVES
-from lessons.topics.nullspace.predictions import WHY
-from lessons.topics.singularity_lock.heatmap import det_heat_map
-from lessons.topics.singularity_lock.lesson import DIRECTIONS, RATE_LIMIT, SIGMA_STOP
-from lessons.topics.velocity_control.dls_trial import TRIAL_LIMIT, dls_trial
-from lessons.topics.velocity_control.lesson import FREEZE_SIGMA
+from jacobian_tutor.lessons import planar2
+from jacobian_tutor.lessons.analysis import analyze
+from jacobian_tutor.lessons.control import inverse_rates
+from jacobian_tutor.lessons.errors import InputError, SingularJacobianError
+from jacobian_tutor.lessons.expr import parse_vector
+from jacobian_tutor.lessons.framework import Lesson
+from jacobian_tutor.lessons.topics.nullspace.lesson import OBJECTIVES
+from jacobian_tutor.lessons.topics.nullspace.predictions import WHY
+from jacobian_tutor.lessons.topics.singularity_lock.heatmap import det_heat_map
+from jacobian_tutor.lessons.topics.singularity_lock.lesson import DIRECTIONS, RATE_LIMIT, SIGMA_STOP
+from jacobian_tutor.lessons.topics.velocity_control.dls_trial import TRIAL_LIMIT, dls_trial
+from jacobian_tutor.lessons.topics.velocity_control.lesson import FREEZE_SIGMA
 
 RIGHT_J = {
     "j11": "-l1*sin(θ1) - l2*sin(θ1+θ2)",

@@ -10,14 +10,14 @@ import numpy as np
 import pytest
 from lesson_checks import assert_finite, make
 
-from lessons.analysis import analyze
-from lessons.control import simulated_factor
-from lessons.errors import InputError
-from lessons.framework import View
-from lessons.topics.manipulability.lesson import JOINT_SCALE
-from lessons.topics.manipulability.planar_extremes import planar_extremes
-from lessons.topics.screw_axes import FRAMES, PICK, QUIZ, adjoint, screw_axis_line
-from lessons.topics.task_space_control import DT_EXERCISE, MAX_STEPS_PER_TICK
+from jacobian_tutor.lessons.analysis import analyze
+from jacobian_tutor.lessons.control import simulated_factor
+from jacobian_tutor.lessons.errors import InputError
+from jacobian_tutor.lessons.framework import View
+from jacobian_tutor.lessons.topics.manipulability.lesson import JOINT_SCALE
+from jacobian_tutor.lessons.topics.manipulability.planar_extremes import planar_extremes
+from jacobian_tutor.lessons.topics.screw_axes import FRAMES, PICK, QUIZ, adjoint, screw_axis_line
+from jacobian_tutor.lessons.topics.task_space_control import DT_EXERCISE, MAX_STEPS_PER_TICK
 
 
 def overlay(view: View, name: str) -> Any:
@@ -106,7 +106,7 @@ def test_planar_extremes_match_closed_form() -> None:
     kappa_min, q_k, mu_max, q_mu = planar_extremes((1.0, 0.8))
     assert mu_max == pytest.approx(0.8, abs=1e-9)
     assert abs(math.degrees(q_mu[1])) == pytest.approx(90.0, abs=1e-3)
-    from lessons.robots import load
+    from jacobian_tutor.lessons.robots import load
 
     arm = load("planar2")
     grid = np.linspace(0.01, math.pi - 0.01, 3001)
@@ -574,14 +574,14 @@ def test_lessons_b_import_no_viser() -> None:
     """The three lesson modules contain no viser import."""
     import inspect
 
-    import lessons.topics.manipulability.lesson
-    import lessons.topics.screw_axes
-    import lessons.topics.task_space_control
+    import jacobian_tutor.lessons.topics.manipulability.lesson
+    import jacobian_tutor.lessons.topics.screw_axes
+    import jacobian_tutor.lessons.topics.task_space_control
 
     for module in (
-        lessons.topics.manipulability.lesson,
-        lessons.topics.screw_axes,
-        lessons.topics.task_space_control,
+        jacobian_tutor.lessons.topics.manipulability.lesson,
+        jacobian_tutor.lessons.topics.screw_axes,
+        jacobian_tutor.lessons.topics.task_space_control,
     ):
         assert "import viser" not in inspect.getsource(module)
         assert "from viser" not in inspect.getsource(module)

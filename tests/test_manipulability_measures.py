@@ -12,14 +12,17 @@ import pytest
 from jacobian_check import assert_jacobian_close, numerical_jacobian, world_aligned_diff
 from lesson_checks import answer, make, readout
 
-from lessons.robots import load
-from lessons.topics.manipulability_measures.measures import (
+from jacobian_tutor.lessons.robots import load
+from jacobian_tutor.lessons.topics.manipulability_measures.measures import (
     ellipsoid_axes,
     measures,
     split,
     weakest_combination,
 )
-from lessons.topics.manipulability_measures.predictions import SENTENCE_OPTIONS, diagnose_mu1
+from jacobian_tutor.lessons.topics.manipulability_measures.predictions import (
+    SENTENCE_OPTIONS,
+    diagnose_mu1,
+)
 
 
 def test_worked_example_diagonal() -> None:

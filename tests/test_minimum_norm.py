@@ -13,16 +13,16 @@ from hypothesis import strategies as st
 from jacobian_check import assert_jacobian_close, numerical_jacobian
 from lesson_checks import assert_finite, exercise_every_control, make, readout
 
-from lessons.robots import load
-from lessons.topics.minimum_norm.least_squares import (
+from jacobian_tutor.lessons.robots import load
+from jacobian_tutor.lessons.topics.minimum_norm.least_squares import (
     best_residual,
     family_norm,
     null_direction,
     projected_rates,
     residual,
 )
-from lessons.topics.minimum_norm.lesson import S_PREDICT
-from lessons.topics.minimum_norm.predictions import diagnose_norm, diagnose_residual
+from jacobian_tutor.lessons.topics.minimum_norm.lesson import S_PREDICT
+from jacobian_tutor.lessons.topics.minimum_norm.predictions import diagnose_norm, diagnose_residual
 
 ARM = load("planar3")
 angles = st.floats(-math.pi, math.pi, allow_nan=False)

@@ -1,7 +1,7 @@
 """Several tutor processes behind nginx (``deploy/``): sticky routing, isolated students,
 one shared progress database.
 
-Two backends are started as an instructor would (``python -m app serve``, one class code,
+Two backends are started as an instructor would (``python -m jacobian_tutor serve``, one class code,
 one ``--db`` file), each in a different lesson so a client can tell from its panel which
 backend it reached; nginx is started from ``deploy/nginx.conf.template`` in ``tmp_path``. Clients connect through nginx
 from different loopback source addresses (127.0.0.2, 127.0.0.3, …: Linux routes all of
@@ -36,9 +36,9 @@ from script_module import load_script
 from websockets.typing import Subprotocol
 from wsclient import CAMERA, TutorClient
 
-from app.classroom import STALE_AFTER
-from app.progress import ProgressStore
-from lessons.catalog import lesson_class
+from jacobian_tutor.app.classroom import STALE_AFTER
+from jacobian_tutor.app.progress import ProgressStore
+from jacobian_tutor.lessons.catalog import lesson_class
 
 pytestmark = [pytest.mark.timeout(240), pytest.mark.slow]
 
@@ -119,11 +119,11 @@ def spawn(
 
 
 def start_backend(lesson: str, db: Path, timeout: float = 90.0) -> Backend:
-    """``python -m app serve --host 127.0.0.1 --port 0 --lesson LESSON --db DB`` (the
+    """``python -m jacobian_tutor serve --host 127.0.0.1 --port 0 --lesson LESSON --db DB`` (the
     classroom mode, with the class code), as ``deploy/run_class.sh`` starts each backend;
     waits for its URL line."""
     proc, lines, keep = spawn(
-        [sys.executable, "-m", "app", "serve", "--workers", "1"]
+        [sys.executable, "-m", "jacobian_tutor", "serve", "--workers", "1"]
         + ["--host", "127.0.0.1", "--port", "0"]
         + ["--lesson", lesson, "--robot", "planar2", "--db", str(db)]
         + ["--code", CLASS_CODE, "--instructor-code", INSTRUCTOR_CODE]
@@ -613,8 +613,8 @@ def test_run_class_script_serves_a_class_and_stops_cleanly(tmp_path, nginx_binar
 
 _WRITER = """
 import sys
-from app.classroom import STALE_AFTER
-from app.progress import ProgressStore
+from jacobian_tutor.app.classroom import STALE_AFTER
+from jacobian_tutor.app.progress import ProgressStore
 path, who, n = sys.argv[1], sys.argv[2], int(sys.argv[3])
 store = ProgressStore(path)
 token = store.student(who, "CLASS").token

@@ -9,9 +9,9 @@ import numpy as np
 import pytest
 from test_renderer import FakeClient, kinds
 
-from app import sanitize
-from app.overlays import OverlayDrawer, node_name
-from lessons.framework.view import Points, Polyline
+from jacobian_tutor.app import sanitize
+from jacobian_tutor.app.overlays import OverlayDrawer, node_name
+from jacobian_tutor.lessons.framework.view import Points, Polyline
 
 LINE = np.array([[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [1.0, 1.0, 0.0]])
 NAN_LINE = np.full((3, 3), math.nan)
@@ -98,7 +98,7 @@ def test_an_arrow_on_another_is_drawn_thinner_and_above_it(client):
     """jacobian-2dof draws J·θ̇ (green) and the measured v (orange) on the same segment:
     the second is half as thick and lifted above the first, so both colours show; apart
     again, it is drawn as usual."""
-    from lessons.framework.view import Arrow
+    from jacobian_tutor.lessons.framework.view import Arrow
 
     drawer = OverlayDrawer(client.scene, 1.8, planar=True)
     tip, v = np.array([0.5, 1.0, 0.0]), np.array([-0.3, 0.2, 0.0])

@@ -7,9 +7,9 @@ from __future__ import annotations
 import pytest
 from lesson_checks import make
 
-from lessons.catalog import Registry, lesson_class, lesson_ids
-from lessons.framework.controls import LessonLink
-from lessons.framework.panel import PANEL_QUANTITIES
+from jacobian_tutor.lessons.catalog import Registry, lesson_class, lesson_ids
+from jacobian_tutor.lessons.framework.controls import LessonLink
+from jacobian_tutor.lessons.framework.panel import PANEL_QUANTITIES
 
 # Where each standard-panel quantity is introduced, and words of its definition there.
 INTRODUCED = {
@@ -69,7 +69,7 @@ def test_prerequisites_are_named_in_the_note() -> None:
 
 def test_unknown_lesson_has_no_path() -> None:
     """path() of an id not offered is a named error."""
-    from lessons.errors import InputError
+    from jacobian_tutor.lessons.errors import InputError
 
     with pytest.raises(InputError):
         Registry().path("no-such-lesson")
@@ -123,7 +123,7 @@ def test_later_lessons_show_the_whole_panel() -> None:
 
 def test_unknown_panel_quantity_is_refused() -> None:
     """A typo in panel_shows is an error, not a silently empty panel."""
-    from lessons.framework.panel import Panel, introduced
+    from jacobian_tutor.lessons.framework.panel import Panel, introduced
 
     with pytest.raises(ValueError, match="unknown panel quantities"):
         introduced(Panel(), ("kapa",))

@@ -8,7 +8,7 @@ from hypothesis import given
 from hypothesis import strategies as st
 from jacobian_check import assert_jacobian_close, numerical_jacobian
 
-from lessons import planar2
+from jacobian_tutor.lessons import planar2
 
 angles = st.floats(-np.pi, np.pi)
 lengths = st.floats(0.1, 3.0)

@@ -4,9 +4,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from lessons import planar2
-from lessons.robots import planar_arm
-from lessons.topics.manipulability.planar_extremes import planar_sigmas
+from jacobian_tutor.lessons import planar2
+from jacobian_tutor.lessons.robots import planar_arm
+from jacobian_tutor.lessons.topics.manipulability.planar_extremes import planar_sigmas
 
 
 def test_planar_sigmas_match_the_svd() -> None:

@@ -11,7 +11,7 @@ import viser
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from app.plots import (
+from jacobian_tutor.app.plots import (
     MAX_DECADES,
     PlotDrawer,
     axis_range,
@@ -21,8 +21,8 @@ from app.plots import (
     x_windows,
     y_label,
 )
-from lessons.catalog import create
-from lessons.framework.view import Plot, Series
+from jacobian_tutor.lessons.catalog import create
+from jacobian_tutor.lessons.framework.view import Plot, Series
 
 pytestmark = pytest.mark.timeout(60)
 
@@ -169,7 +169,7 @@ def test_manipulability_plots_name_the_jacobian_of_the_readout():
 def test_the_first_view_frames_everything_the_view_draws(lesson_id, robot):
     """Every point the view must show (arm, target, overlays, the heat map) projects inside
     the canvas, and the content fills a good part of it (not a speck)."""
-    from app.framing import camera_for_view, project, view_points
+    from jacobian_tutor.app.framing import camera_for_view, project, view_points
 
     lesson = create(lesson_id, robot)
     fov, aspect = math.radians(75.0), 678 / 900
@@ -182,7 +182,7 @@ def test_the_first_view_frames_everything_the_view_draws(lesson_id, robot):
 def test_spatial_ellipsoids_are_drawn_at_a_scale_that_never_hides_the_robot():
     """At the home posture the velocity ellipsoid's largest semi-axis is at most 0.2 of the
     reach, and the panel states the round scale it is drawn at."""
-    from lessons.framework.panel import ellipsoid_scale
+    from jacobian_tutor.lessons.framework.panel import ellipsoid_scale
 
     for robot in ("panda", "ur5"):
         lesson = create("manipulability", robot)
@@ -204,7 +204,7 @@ def test_spatial_ellipsoids_are_drawn_at_a_scale_that_never_hides_the_robot():
 
 def test_round_off_is_zero_and_zero_has_no_sign():
     """1e-16 noise and -0.0001 at three decimals are shown as 0.000, never -0.000."""
-    from lessons.framework.formatting import fmt, fmt_matrix, fmt_vector
+    from jacobian_tutor.lessons.framework.formatting import fmt, fmt_matrix, fmt_vector
 
     assert fmt(2.2e-16) == fmt(-4.6e-17) == fmt(-0.0) == "0.000"
     assert fmt(-0.0004) == "-4.00e-04"  # a real small value keeps its sign
@@ -218,7 +218,7 @@ def test_round_off_is_zero_and_zero_has_no_sign():
 @given(st.floats(allow_nan=False, allow_infinity=False, min_value=-1e9, max_value=1e9))
 def test_fmt_never_shows_a_negative_zero(x):
     """Whatever the value, the text is never a minus sign followed by zeros only."""
-    from lessons.framework.formatting import fmt
+    from jacobian_tutor.lessons.framework.formatting import fmt
 
     text = fmt(x)
     assert not (text.startswith("-") and set(text[1:].split("e")[0]) <= set("0."))
@@ -230,7 +230,7 @@ def test_fmt_never_shows_a_negative_zero(x):
 def test_labels_at_the_same_tip_are_stacked_not_drawn_over_each_other():
     """J·θ̇ and the measured v coincide: their labels are placed apart; every pair of
     labels of a lesson's arrows is at least size/15 apart."""
-    from app.overlays import OverlayDrawer
+    from jacobian_tutor.app.overlays import OverlayDrawer
 
     drawer = OverlayDrawer(None, 1.8, True)  # label placement needs no scene
     lesson = create("jacobian-2dof")

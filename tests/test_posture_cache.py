@@ -13,8 +13,8 @@ from typing import Any
 import numpy as np
 import pytest
 
-from lessons.catalog import create
-from lessons.robots import Posture, Robot
+from jacobian_tutor.lessons.catalog import create
+from jacobian_tutor.lessons.robots import Posture, Robot
 
 CASES = [
     ("velocity-control", "planar2"),

@@ -13,17 +13,17 @@ from hypothesis import given
 from hypothesis import strategies as st
 from lesson_checks import make
 
-from lessons import planar2
-from lessons.analysis import analyze
-from lessons.errors import InputError
-from lessons.exercises import (
+from jacobian_tutor.lessons import planar2
+from jacobian_tutor.lessons.analysis import analyze
+from jacobian_tutor.lessons.errors import InputError
+from jacobian_tutor.lessons.exercises import (
     Mistake,
     check_direction,
     check_null_vector,
     check_numbers,
     read_numbers,
 )
-from lessons.framework import HIDDEN
+from jacobian_tutor.lessons.framework import HIDDEN
 
 
 def find(items: tuple[Any, ...], name: str) -> Any:
@@ -329,7 +329,7 @@ def test_dls_peak_prediction(answer: str, ok: bool, words: str) -> None:
 
 def test_dls_peak_is_where_the_gain_plot_peaks() -> None:
     """The fact: σ/(σ² + λ²) peaks at σ = λ with value 1/(2λ), on a fine grid."""
-    from lessons.control import dls_gain
+    from jacobian_tutor.lessons.control import dls_gain
 
     for lam in (0.05, 0.1, 0.25, 0.5):
         s = np.linspace(1e-4, 2, 200001)
@@ -466,7 +466,7 @@ def test_screw_prediction_diagnoses(slip: str, words: str) -> None:
 def test_already_shown_says_what_starts_a_fresh_round() -> None:
     """The revealed-round feedback names what is shown, the state of the round, and how to
     leave it: "posture" is moving the arm, anything else is changing it."""
-    from lessons.framework.predict import already_shown
+    from jacobian_tutor.lessons.framework.predict import already_shown
 
     assert already_shown("τ", "posture", "F") == (
         "τ is already shown for this posture and F: move the arm or change F, then predict again."

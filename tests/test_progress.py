@@ -9,7 +9,7 @@ import time
 
 import pytest
 
-from app.progress import Command, Here, Present, ProgressStore
+from jacobian_tutor.app.progress import Command, Here, Present, ProgressStore
 
 
 def test_progress_survives_restart(tmp_path):

@@ -7,9 +7,9 @@ import sqlite3
 
 import pytest
 
-from app.classroom.recorder import ProgressRecorder
-from app.progress import ProgressStore
-from lessons.catalog import create, lesson_class, lesson_ids
+from jacobian_tutor.app.classroom.recorder import ProgressRecorder
+from jacobian_tutor.app.progress import ProgressStore
+from jacobian_tutor.lessons.catalog import create, lesson_class, lesson_ids
 
 
 @pytest.fixture

@@ -1,6 +1,6 @@
 """The progress package keeps its jobs apart: store, writer, PINs, records, schema.
 
-Everyone imports from ``app.progress``; these tests keep that face and the split honest.
+Everyone imports from ``jacobian_tutor.app.progress``; these tests keep that face and the split honest.
 """
 
 from __future__ import annotations
@@ -10,10 +10,10 @@ import subprocess
 import sys
 from pathlib import Path
 
-import app.progress
-from app.progress import pins, records, schema, store, writer
+import jacobian_tutor.app.progress
+from jacobian_tutor.app.progress import pins, records, schema, store, writer
 
-# What app.progress offered as one module, before the split (every name still works).
+# What jacobian_tutor.app.progress offered as one module, before the split (every name still works).
 PUBLIC = {
     "BUSY_TIMEOUT": store,
     "JOURNAL_MODE": store,
@@ -45,22 +45,30 @@ def _imported_after(module: str) -> set[str]:
 
 
 def test_package_face_is_the_submodules_objects():
-    """Each public name of app.progress is the very object its submodule defines."""
-    assert set(app.progress.__all__) == set(PUBLIC)
+    """Each public name of jacobian_tutor.app.progress is the very object its submodule defines."""
+    assert set(jacobian_tutor.app.progress.__all__) == set(PUBLIC)
     for name, module in PUBLIC.items():
-        assert getattr(app.progress, name) is getattr(module, name), name
+        assert getattr(jacobian_tutor.app.progress, name) is getattr(module, name), name
 
 
 def test_progress_needs_no_viser_numpy_or_lessons():
-    """The store runs on the standard library (and app.names): a CLI or script can open a
+    """The store runs on the standard library (and jacobian_tutor.app.names): a CLI or script can open a
     class's database without the 3-D front end."""
-    loaded = _imported_after("app.progress")
-    heavy = {m for m in loaded if m.split(".")[0] in {"viser", "numpy", "pinocchio", "lessons"}}
+    loaded = _imported_after("jacobian_tutor.app.progress")
+    heavy = {
+        m
+        for m in loaded
+        if m.split(".")[0] in {"viser", "numpy", "pinocchio"}
+        or m.startswith("jacobian_tutor.lessons")
+    }
     assert not heavy, sorted(heavy)
-    assert {m for m in loaded if m.startswith("app.")} <= {
-        "app.names",
-        "app.progress",
-        *(f"app.progress.{m}" for m in ("pins", "records", "schema", "store", "writer")),
+    assert {m for m in loaded if m.startswith("jacobian_tutor.app.")} <= {
+        "jacobian_tutor.app.names",
+        "jacobian_tutor.app.progress",
+        *(
+            f"jacobian_tutor.app.progress.{m}"
+            for m in ("pins", "records", "schema", "store", "writer")
+        ),
     }
 
 
@@ -69,10 +77,10 @@ def test_writer_pins_and_records_do_not_import_the_store():
     for module in (writer, pins, records, schema):
         tree = ast.parse(Path(str(module.__file__)).read_text())
         imported = {n.module for n in ast.walk(tree) if isinstance(n, ast.ImportFrom)}
-        assert "app.progress.store" not in imported, module.__name__
-        assert not {m for m in imported if m and m.startswith("app.")} - {"app.progress.records"}, (
-            module.__name__
-        )
+        assert "jacobian_tutor.app.progress.store" not in imported, module.__name__
+        assert not {m for m in imported if m and m.startswith("jacobian_tutor.app.")} - {
+            "jacobian_tutor.app.progress.records"
+        }, module.__name__
 
 
 def test_writer_stores_into_any_sink():

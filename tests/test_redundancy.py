@@ -8,9 +8,9 @@ from typing import Any
 import numpy as np
 import pytest
 
-from lessons.control import nullspace_projector
-from lessons.robots import load
-from lessons.topics.nullspace.redundancy import (
+from jacobian_tutor.lessons.control import nullspace_projector
+from jacobian_tutor.lessons.robots import load
+from jacobian_tutor.lessons.topics.nullspace.redundancy import (
     central_gradient,
     elbow_distance,
     elbow_position,
@@ -92,7 +92,7 @@ def test_central_gradient_of_a_quadratic() -> None:
 
 def _direct_task(robot: Any, q: np.ndarray, T_goal: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """task() computed from the Robot methods, no posture."""
-    from lessons.control import pose_error
+    from jacobian_tutor.lessons.control import pose_error
 
     if robot.planar:
         return robot.task_jacobian(q), T_goal[:2, 3] - robot.task_point(q)[:2]
@@ -103,10 +103,10 @@ def _direct_step(lesson: Any, q: np.ndarray, h: float) -> np.ndarray:
     """Nullspace.step as written before the posture cache: every J, SVD and J⁺ anew."""
     import pinocchio as pin
 
-    from lessons.control import pinv_rates
-    from lessons.robots import planar_pose
-    from lessons.topics.nullspace.lesson import MAX_SECONDARY, OBJECTIVES
-    from lessons.topics.nullspace.redundancy import POLISH_ITERS, POLISH_RADIUS
+    from jacobian_tutor.lessons.control import pinv_rates
+    from jacobian_tutor.lessons.robots import planar_pose
+    from jacobian_tutor.lessons.topics.nullspace.lesson import MAX_SECONDARY, OBJECTIVES
+    from jacobian_tutor.lessons.topics.nullspace.redundancy import POLISH_ITERS, POLISH_RADIUS
 
     robot = lesson.robot
     J, e = _direct_task(robot, q, lesson.T_target)
@@ -139,10 +139,10 @@ def test_cached_step_and_readouts_equal_the_direct_ones(robot_name: str, objecti
     """Steps of the lesson (postures shared by the readouts, the step and its
     re-projection) follow the direct computation to 1e-12 over 40 steps with a jog, a moved
     target and an objective; each view's readouts equal the direct J, n, N = I − J⁺J, ‖e‖."""
-    from lessons.catalog import create
-    from lessons.control import nullspace_projector
-    from lessons.framework import fmt_vector
-    from lessons.topics.nullspace.lesson import OBJECTIVES
+    from jacobian_tutor.lessons.catalog import create
+    from jacobian_tutor.lessons.control import nullspace_projector
+    from jacobian_tutor.lessons.framework import fmt_vector
+    from jacobian_tutor.lessons.topics.nullspace.lesson import OBJECTIVES
 
     cached, direct = create("nullspace", robot_name), create("nullspace", robot_name)
     for lesson in (cached, direct):
@@ -174,7 +174,7 @@ def test_cached_step_and_readouts_equal_the_direct_ones(robot_name: str, objecti
 
 def test_posture_equals_the_robot_methods(panda: Any) -> None:
     """A posture's pose, Jacobians and analyses are the Robot's, read-only, made once per q."""
-    from lessons.analysis import analyze
+    from jacobian_tutor.lessons.analysis import analyze
 
     for robot in robots(panda):
         q = robot.clamp(robot.neutral() + 0.3)
@@ -195,8 +195,8 @@ def test_posture_equals_the_robot_methods(panda: Any) -> None:
 
 def test_pinv_of_equals_pinv_rates() -> None:
     """J⁺ from analyze(J)'s SVD is pinv_rates' J⁺ (also at a singular J)."""
-    from lessons.analysis import analyze
-    from lessons.control import pinv_of, pinv_rates
+    from jacobian_tutor.lessons.analysis import analyze
+    from jacobian_tutor.lessons.control import pinv_of, pinv_rates
 
     rng = np.random.default_rng(3)
     for J in [rng.normal(size=(2, 3)), rng.normal(size=(6, 7)), np.array([[1.0, 2.0, 0.0]] * 2)]:

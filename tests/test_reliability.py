@@ -24,7 +24,7 @@ def server(tmp_path_factory):
     """A tutor process of its own (so its RSS is the server's alone)."""
     db = tmp_path_factory.mktemp("db") / "progress.sqlite3"
     proc = subprocess.Popen(
-        [sys.executable, "-m", "app", "--no-browser", "--port", "0", "--db", str(db),
+        [sys.executable, "-m", "jacobian_tutor", "--no-browser", "--port", "0", "--db", str(db),
          "--lesson", "velocity-control"],
         cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
     )  # fmt: skip

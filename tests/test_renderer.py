@@ -16,16 +16,16 @@ import pytest
 import viser
 from app_fixtures import BrokenLesson, FixtureLesson, NanLesson
 
-from app import sanitize
-from app.arms import SharedRobots
-from app.gui import readouts_markdown
-from app.plots import PlotDrawer
-from app.registry import Registry
-from app.renderer import Renderer
-from app.scheduler import Scheduler
-from app.session import Session
-from app.wire import kind
-from lessons.framework.view import Plot, Series
+from jacobian_tutor.app import sanitize
+from jacobian_tutor.app.arms import SharedRobots
+from jacobian_tutor.app.gui import readouts_markdown
+from jacobian_tutor.app.plots import PlotDrawer
+from jacobian_tutor.app.registry import Registry
+from jacobian_tutor.app.renderer import Renderer
+from jacobian_tutor.app.scheduler import Scheduler
+from jacobian_tutor.app.session import Session
+from jacobian_tutor.app.wire import kind
+from jacobian_tutor.lessons.framework.view import Plot, Series
 
 pytestmark = pytest.mark.timeout(60)
 
@@ -224,7 +224,7 @@ def test_ellipsoid_pose_reproduces_the_axes():
     rng = np.random.default_rng(3)
     A = rng.normal(size=(3, 3))
     wxyz, scale = sanitize.ellipsoid_pose(A, floor=0.0)
-    from app.scene import pose_matrix
+    from jacobian_tutor.app.scene import pose_matrix
 
     M = pose_matrix(wxyz, np.zeros(3))[:3, :3] @ np.diag(scale)
     np.testing.assert_allclose(M @ M.T, A @ A.T, atol=1e-9)  # same ellipsoid
@@ -410,8 +410,8 @@ def test_scheduler_coalesces_and_survives_exceptions():
 
 def test_overlay_colour_and_shape_changes_are_sent(client):
     """A changed colour, point count or width updates the existing node (no re-create)."""
-    from app.overlays import OverlayDrawer
-    from lessons.framework.view import Arrow, Points, Polyline
+    from jacobian_tutor.app.overlays import OverlayDrawer
+    from jacobian_tutor.lessons.framework.view import Arrow, Points, Polyline
 
     drawer = OverlayDrawer(client.scene, size=1.0)
     line = np.array([[0.0, 0, 0], [1, 0, 0], [1, 1, 0]])
@@ -500,7 +500,7 @@ def test_a_switch_removes_the_old_panel_later_from_a_step(client, shared):
     browser frame)."""
     import threading
 
-    from app.gui import LIVE_REMOVE_DELAY
+    from jacobian_tutor.app.gui import LIVE_REMOVE_DELAY
 
     session, scheduler = make_session(client, shared, clock=True)
     old = session.renderer.panel
@@ -557,8 +557,8 @@ def test_the_session_asks_for_readouts_only_when_the_panel_is_due(client, shared
 def test_plots_at_four_then_two_hertz_and_axes_fitted_only_to_send(client, monkeypatch):
     """The panel's plots go out every 0.25 s (0.5 s under a full class); the shared x
     windows are fitted only for a view whose data is due to be sent, not for every view."""
-    from app import plots as plots_mod
-    from app.gui import PLOT_INTERVAL
+    from jacobian_tutor.app import plots as plots_mod
+    from jacobian_tutor.app.gui import PLOT_INTERVAL
 
     lesson = FixtureLesson("planar2")
     renderer = Renderer(client, lesson, Sink())

@@ -8,10 +8,10 @@ from collections.abc import Mapping
 
 import pytest
 
-from lessons.errors import InputError
-from lessons.framework import ReplayLesson
-from lessons.framework.controls import Control, Slider, Toggle
-from lessons.types import Action, Setter
+from jacobian_tutor.lessons.errors import InputError
+from jacobian_tutor.lessons.framework import ReplayLesson
+from jacobian_tutor.lessons.framework.controls import Control, Slider, Toggle
+from jacobian_tutor.lessons.types import Action, Setter
 
 
 class _Replay(ReplayLesson):

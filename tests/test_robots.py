@@ -12,8 +12,8 @@ from jacobian_check import (
     world_aligned_diff,
 )
 
-from lessons import planar2
-from lessons.robots import available, load, planar_arm
+from jacobian_tutor.lessons import planar2
+from jacobian_tutor.lessons.robots import available, load, planar_arm
 
 ALL = available()
 

@@ -17,10 +17,10 @@ import numpy as np
 import pytest
 from lesson_checks import make
 
-from lessons.analysis import analyze
-from lessons.catalog import lesson_class, lesson_ids
-from lessons.framework.view import Button, Choice
-from lessons.robots import planar_pose
+from jacobian_tutor.lessons.analysis import analyze
+from jacobian_tutor.lessons.catalog import lesson_class, lesson_ids
+from jacobian_tutor.lessons.framework.view import Button, Choice
+from jacobian_tutor.lessons.robots import planar_pose
 
 pytestmark = pytest.mark.timeout(300)
 
@@ -56,7 +56,7 @@ def predict(lesson: Any, name: str, text: str) -> None:
 
 
 def jacobian_2dof(lesson: Any) -> None:
-    from lessons import planar2
+    from jacobian_tutor.lessons import planar2
 
     theta, rates = lesson.predict_case()  # ẋ, ẏ = J(θ)·θ̇ by hand, θ̇ in rad/s
     v = planar2.jacobian(np.radians(theta), lesson.l1, lesson.l2) @ np.radians(rates)
@@ -79,7 +79,7 @@ def jacobian_2dof(lesson: Any) -> None:
 
 
 def singularity_lock(lesson: Any) -> None:
-    from lessons import planar2
+    from jacobian_tutor.lessons import planar2
 
     lesson.set_control("drive", True)
     run(lesson, 20.0, until=lambda: not lesson.animating())
@@ -104,12 +104,12 @@ def velocity_control(lesson: Any) -> None:
 
 
 def nullspace(lesson: Any) -> None:
-    from lessons.topics.nullspace.predictions import WHY
+    from jacobian_tutor.lessons.topics.nullspace.predictions import WHY
 
     choose(lesson, "why", WHY[1])
     lesson.press("check_why")
     if lesson.robot.planar:  # rates that hold the hand still: J from the joint positions
-        from lessons.topics.nullspace.predictions import columns_from_points
+        from jacobian_tutor.lessons.topics.nullspace.predictions import columns_from_points
 
         J_still = columns_from_points(lesson.still_points())
         predict(lesson, "hold_still", vec(np.cross(J_still[0], J_still[1])))
@@ -165,7 +165,7 @@ def task_space_control(lesson: Any) -> None:
 
 
 def screw_axes(lesson: Any) -> None:
-    from lessons.topics.screw_axes import QUIZ
+    from jacobian_tutor.lessons.topics.screw_axes import QUIZ
 
     lesson.press("singular")
     choose(lesson, "quiz", QUIZ[lesson.robot.name][2])
@@ -180,7 +180,7 @@ def minimum_norm(lesson: Any) -> None:
     for rates in ("1, 0, 0", "0.2, -0.4, 0.3", "-1, 2, 0.5"):
         lesson.set_control("try", rates)
         lesson.press("check_try")
-    from lessons.topics.minimum_norm.lesson import S_PREDICT
+    from jacobian_tutor.lessons.topics.minimum_norm.lesson import S_PREDICT
 
     a = float(np.linalg.norm(np.linalg.pinv(lesson.jacobian()) @ lesson.nu))
     lesson.set_control("predict_norm", f"{math.hypot(a, S_PREDICT):.5f}")
@@ -201,8 +201,8 @@ def error_amplification(lesson: Any) -> None:
 
 
 def joint_velocity_limits(lesson: Any) -> None:
-    from lessons.control import pinv_rates
-    from lessons.topics.joint_velocity_limits.limits import scale_factor
+    from jacobian_tutor.lessons.control import pinv_rates
+    from jacobian_tutor.lessons.topics.joint_velocity_limits.limits import scale_factor
 
     qdot = pinv_rates(lesson.robot.task_jacobian(lesson.q), lesson.nu())
     lesson.set_control("predict_scale", f"{scale_factor(qdot, lesson.limits()):.6f}")
@@ -212,7 +212,7 @@ def joint_velocity_limits(lesson: Any) -> None:
 
 
 def trajectory_tracking(lesson: Any) -> None:
-    from lessons.topics.trajectory_tracking.predictions import FEEDFORWARD_OPTIONS
+    from jacobian_tutor.lessons.topics.trajectory_tracking.predictions import FEEDFORWARD_OPTIONS
 
     lesson.set_control("predict_lag", "0.3*2*pi/4/sqrt(25 + (2*pi/4)^2)")  # r ω / √(k² + ω²)
     lesson.press("check_lag")
@@ -221,7 +221,7 @@ def trajectory_tracking(lesson: Any) -> None:
 
 
 def statics(lesson: Any) -> None:
-    from lessons.topics.statics.predictions import ZERO_OPTIONS
+    from jacobian_tutor.lessons.topics.statics.predictions import ZERO_OPTIONS
 
     lesson.set_control("predict_tau", vec(lesson.jacobian().T @ lesson.force()))  # τ = Jᵀ F
     lesson.press("check_tau")
@@ -231,7 +231,7 @@ def statics(lesson: Any) -> None:
 
 
 def manipulability_measures(lesson: Any) -> None:
-    from lessons.topics.manipulability_measures.predictions import SENTENCE_OPTIONS
+    from jacobian_tutor.lessons.topics.manipulability_measures.predictions import SENTENCE_OPTIONS
 
     s = np.linalg.svd(lesson.robot.jacobian(lesson.q)[:3], compute_uv=False)  # J_v's σ
     lesson.set_control("predict_mu1", f"{s[0]:.6f}/{s[-1]:.6f}")  # μ1 = σmax/σmin
@@ -241,7 +241,10 @@ def manipulability_measures(lesson: Any) -> None:
 
 
 def analytic_vs_geometric(lesson: Any) -> None:
-    from lessons.topics.analytic_vs_geometric.predictions import LOCK_OPTIONS, LOOP_OPTIONS
+    from jacobian_tutor.lessons.topics.analytic_vs_geometric.predictions import (
+        LOCK_OPTIONS,
+        LOOP_OPTIONS,
+    )
 
     choose(lesson, "predict_loop", LOOP_OPTIONS[2])  # not zero
     lesson.press("check_loop")
@@ -349,7 +352,7 @@ def test_right_answers_after_the_reveal_pass_no_prediction(
 ) -> None:
     """With every round already revealed, the scripted student's right answers pass no
     prediction, and each is told its answer was already shown."""
-    from lessons.framework.predict import Prediction
+    from jacobian_tutor.lessons.framework.predict import Prediction
 
     monkeypatch.setattr(Prediction, "revealed", property(lambda self: True))
     lesson = make(lesson_id, robot)

@@ -16,9 +16,9 @@ import pytest
 from test_classroom import CODE, TEACHER, has_lesson, join, one_passed, start
 from wsclient import TutorClient
 
-from app.classroom import ClassConfig, Dashboard
-from app.progress import Present, ProgressStore
-from app.server import TutorServer
+from jacobian_tutor.app.classroom import ClassConfig, Dashboard
+from jacobian_tutor.app.progress import Present, ProgressStore
+from jacobian_tutor.app.server import TutorServer
 
 clean_name = ProgressStore.clean_name  # the store's check is the boundary's
 
@@ -104,7 +104,7 @@ def test_the_dashboard_escapes_every_name():
         assert row.count("|") == 6  # name, lesson, two counts, backend: no extra cell
         shown = re.sub(r"&#\d+;", "", row.split("|")[1])
         assert not MARKUP.search(shown), row
-    from app.names import markdown_text
+    from jacobian_tutor.app.names import markdown_text
 
     for name in HOSTILE_NAMES:  # shown as typed (line breaks aside), just never as markup
         shown = html.unescape(markdown_text(name)).replace("\u200b", "")
@@ -213,7 +213,7 @@ async def _alive(student: TutorClient, value: float) -> None:
 def test_only_the_messages_the_tutor_uses_are_handled(classroom):
     """viser's handlers for form dirty/submit, file upload, button hold, command trigger and
     scene click/drag/pointer are removed, server-wide and per client."""
-    from app.guard import ALLOWED
+    from jacobian_tutor.app.guard import ALLOWED
 
     async def scenario():
         client = await _stranger(classroom.port)
@@ -305,7 +305,7 @@ def test_a_big_frame_closes_only_its_sender(classroom):
 def test_a_stranger_is_closed_beyond_its_budget(classroom):
     """Attack 4: a client that never joins is closed (1008) after its message budget; one
     that joined may send far more."""
-    from app.guard import Budget
+    from jacobian_tutor.app.guard import Budget
 
     budget = Budget()
 
@@ -331,7 +331,7 @@ def test_a_stranger_is_closed_beyond_its_budget(classroom):
 def test_a_stranger_is_closed_after_its_time(tmp_path):
     """Attack 4: a connection that has not joined after the budget's seconds is closed;
     a student who joined in time stays."""
-    from app.guard import Budget
+    from jacobian_tutor.app.guard import Budget
 
     config = ClassConfig(ProgressStore(tmp_path / "p.sqlite3"), CODE, TEACHER, ask_name=True)
     config.budget = Budget(seconds=3.0)
@@ -378,9 +378,9 @@ def test_websockets_from_another_origin_are_refused(classroom):
 def test_the_patch_point_fails_loudly_if_viser_changes(monkeypatch):
     """If viser stops starting its websockets server the way app/guard.py wraps, the tutor
     refuses to start instead of serving without its frame limit."""
-    import app.guard
+    import jacobian_tutor.app.guard
 
-    monkeypatch.setattr(app.guard, "_server_of", lambda handler: None)
+    monkeypatch.setattr(jacobian_tutor.app.guard, "_server_of", lambda handler: None)
     server = TutorServer("127.0.0.1", 0, "jacobian-2dof", "planar2")
     with pytest.raises(RuntimeError, match="did not start its websocket server"):
         server.start()
@@ -401,7 +401,7 @@ def test_a_locked_database_loses_no_pass_and_freezes_no_one(tmp_path):
     busy timeout. Ada's pass shows and she is told saving is delayed (no raw error); Bob's
     slider answers while the lock is held; once it is released the pass is stored, Ada is
     told, and after rejoining she still has it."""
-    from app.progress import BUSY_TIMEOUT
+    from jacobian_tutor.app.progress import BUSY_TIMEOUT
 
     db = tmp_path / "progress.sqlite3"
     server = start(db)
@@ -454,7 +454,7 @@ def test_a_locked_database_loses_no_pass_and_freezes_no_one(tmp_path):
 
 SHM_ATTACK = """
 import sys
-from app.progress import ProgressStore
+from jacobian_tutor.app.progress import ProgressStore
 path = sys.argv[1]
 store = ProgressStore(path)
 ada = store.student("Ada", "K7Q2MX")
@@ -488,8 +488,8 @@ def test_an_unwritable_journal_delays_a_pass_but_never_loses_it(tmp_path):
     import os
     import time
 
-    from app.classroom import ProgressRecorder
-    from app.progress import Attempt
+    from jacobian_tutor.app.classroom import ProgressRecorder
+    from jacobian_tutor.app.progress import Attempt
 
     path = tmp_path / "p.sqlite3"
     store = ProgressStore(path)
@@ -543,8 +543,8 @@ def test_wrong_codes_make_the_next_try_wait(classroom):
 @pytest.mark.parametrize("weak", ["ABCD", "abcdef", "123456", "password1", "AAAAAA", "robot2026"])
 def test_weak_codes_are_refused(tmp_path, weak):
     """Attack 6: --code and --instructor-code refuse short, run, repeated and word codes."""
-    from app.cli import class_config, parser
-    from lessons.errors import InputError
+    from jacobian_tutor.app.cli import class_config, parser
+    from jacobian_tutor.lessons.errors import InputError
 
     db = str(tmp_path / "p.sqlite3")
     for flag in ("--code", "--instructor-code"):
@@ -555,7 +555,7 @@ def test_weak_codes_are_refused(tmp_path, weak):
 def test_codes_from_a_file_or_the_environment(tmp_path, monkeypatch):
     """Attack 6: codes need not be on the command line (the process list); generated codes
     are 6 (class) and 10 (instructor) random characters."""
-    from app.cli import class_config, parser
+    from jacobian_tutor.app.cli import class_config, parser
 
     db = str(tmp_path / "p.sqlite3")
     (tmp_path / "teacher.txt").write_text("Q8ZK3WTR7P\n")
@@ -617,7 +617,7 @@ def test_an_open_class_is_kept_apart_from_the_local_tutor_and_has_a_dashboard(tm
     """Attack 7: in a --no-code class a student named "you" does not share the local
     single-user's progress in the same database, and the instructor code opens the
     dashboard (the code field is there for instructors)."""
-    from app.classroom import LOCAL_STUDENT
+    from jacobian_tutor.app.classroom import LOCAL_STUDENT
 
     db = tmp_path / "progress.sqlite3"
     store = ProgressStore(db)

@@ -16,10 +16,10 @@ import viser
 from app_fixtures import FixtureLesson
 from test_renderer import FakeClient
 
-from app.arms import SharedRobots
-from app.registry import Registry
-from app.scheduler import Scheduler
-from app.session import MAX_DT, MIN_SIM_DT, SIM_BUDGET, Session
+from jacobian_tutor.app.arms import SharedRobots
+from jacobian_tutor.app.registry import Registry
+from jacobian_tutor.app.scheduler import Scheduler
+from jacobian_tutor.app.session import MAX_DT, MIN_SIM_DT, SIM_BUDGET, Session
 
 pytestmark = pytest.mark.timeout(60)
 

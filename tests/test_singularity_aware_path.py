@@ -13,9 +13,9 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from lesson_checks import assert_finite, make
 
-from lessons import planar2
-from lessons.robots import load
-from lessons.topics.singularity_aware_path.path import (
+from jacobian_tutor.lessons import planar2
+from jacobian_tutor.lessons.robots import load
+from jacobian_tutor.lessons.topics.singularity_aware_path.path import (
     X_HALF,
     Path,
     allowed_speed,
@@ -25,7 +25,10 @@ from lessons.topics.singularity_aware_path.path import (
     planned_run,
     time_scaled,
 )
-from lessons.topics.singularity_aware_path.predictions import diagnose_peak, diagnose_speed
+from jacobian_tutor.lessons.topics.singularity_aware_path.predictions import (
+    diagnose_peak,
+    diagnose_speed,
+)
 
 XS = np.linspace(-X_HALF, X_HALF, 481)
 

@@ -12,10 +12,14 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from lesson_checks import answer, make, readout
 
-from lessons.analysis import analyze
-from lessons.robots import load
-from lessons.topics.statics.duality import force_ellipse_axes, joint_torques, zero_torque_direction
-from lessons.topics.statics.predictions import ZERO_OPTIONS, check_torques
+from jacobian_tutor.lessons.analysis import analyze
+from jacobian_tutor.lessons.robots import load
+from jacobian_tutor.lessons.topics.statics.duality import (
+    force_ellipse_axes,
+    joint_torques,
+    zero_torque_direction,
+)
+from jacobian_tutor.lessons.topics.statics.predictions import ZERO_OPTIONS, check_torques
 
 ARM = load("planar2")
 angle = st.floats(-math.pi, math.pi, allow_nan=False)

@@ -11,13 +11,13 @@ import pytest
 from jacobian_check import assert_jacobian_close, numerical_jacobian
 from lesson_checks import answer, make, planar_target
 
-from lessons.errors import InputError
-from lessons.robots import load
-from lessons.topics.trajectory_tracking.predictions import (
+from jacobian_tutor.lessons.errors import InputError
+from jacobian_tutor.lessons.robots import load
+from jacobian_tutor.lessons.topics.trajectory_tracking.predictions import (
     FEEDFORWARD_OPTIONS,
     diagnose_lag,
 )
-from lessons.topics.trajectory_tracking.tracking import (
+from jacobian_tutor.lessons.topics.trajectory_tracking.tracking import (
     Circle,
     error,
     pose,

@@ -8,10 +8,10 @@ from collections.abc import Callable
 import numpy as np
 import pytest
 
-from lessons.errors import InputError
-from lessons.exercises import read_numbers
-from lessons.expr import MAX_LENGTH, numbers_text, parse_vector
-from lessons.topics.typed_number import Slip, diagnose_number
+from jacobian_tutor.lessons.errors import InputError
+from jacobian_tutor.lessons.exercises import read_numbers
+from jacobian_tutor.lessons.expr import MAX_LENGTH, numbers_text, parse_vector
+from jacobian_tutor.lessons.topics.typed_number import Slip, diagnose_number
 
 READERS: tuple[Callable[[str, int], np.ndarray], ...] = (parse_vector, read_numbers)
 

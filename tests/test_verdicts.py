@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 from lesson_checks import make
 
-from lessons.topics.nullspace.predictions import columns_from_points, still_pose
+from jacobian_tutor.lessons.topics.nullspace.predictions import columns_from_points, still_pose
 
 
 def check(lesson: Any, name: str) -> Any:
@@ -117,7 +117,7 @@ def test_jog_into_a_joint_limit_on_the_panda_warns_about_the_drift() -> None:
 
 def drive_out(lesson: Any, damping: float, ticks: int = 200) -> None:
     """λ, then one jump of the target to 1.3× the reach, then run."""
-    from lessons.robots import planar_pose
+    from jacobian_tutor.lessons.robots import planar_pose
 
     lesson.set_control("damping", damping)
     reach = sum(lesson.robot.link_lengths)
@@ -244,7 +244,7 @@ def drive_to_lock(lesson: Any) -> None:
 
 def test_the_lock_message_never_says_50_above_50() -> None:
     """ "‖θ̇‖ = 50 rad/s > 50 rad/s": the rate was rounded to the limit."""
-    from lessons.topics.singularity_lock.lesson import RATE_LIMIT, _apart
+    from jacobian_tutor.lessons.topics.singularity_lock.lesson import RATE_LIMIT, _apart
 
     assert _apart(50.3, 50.0) == "50.3" and _apart(50.004, 50.0) == "50.004"
     assert _apart(59.32, 50.0) == "59"
@@ -292,7 +292,7 @@ def test_reset_clears_the_rate_readout() -> None:
 def test_planar3_rank_feedback_counts_lost_directions_against_what_the_arm_can_span() -> None:
     """On planar3 a right rank answer got "4 of 6 twist directions lost" (three were
     never available to its parallel axes)."""
-    from lessons.analysis import analyze
+    from jacobian_tutor.lessons.analysis import analyze
 
     lesson = make("screw-axes", "planar3")
     lesson.press("singular")
@@ -309,8 +309,8 @@ def test_planar3_rank_feedback_counts_lost_directions_against_what_the_arm_can_s
 def test_the_quiz_feedback_does_not_give_the_rank_away(robot: str) -> None:
     """ "Which axes align" feedback said "rank J_s = 5" (UR5) / "= 2" (planar3): the answer
     of the rank exercise."""
-    from lessons.analysis import analyze
-    from lessons.topics.screw_axes import QUIZ
+    from jacobian_tutor.lessons.analysis import analyze
+    from jacobian_tutor.lessons.topics.screw_axes import QUIZ
 
     lesson = make("screw-axes", robot)
     lesson.press("singular")
@@ -327,9 +327,9 @@ def test_the_quiz_feedback_does_not_give_the_rank_away(robot: str) -> None:
 
 def test_screw_axes_quiz_pass_on_one_robot_is_not_shown_on_another(tmp_path) -> None:
     """Different robots' questions shared one check mark."""
-    from app.classroom.recorder import ProgressRecorder
-    from app.progress import ProgressStore
-    from lessons.topics.screw_axes import QUIZ
+    from jacobian_tutor.app.classroom.recorder import ProgressRecorder
+    from jacobian_tutor.app.progress import ProgressStore
+    from jacobian_tutor.lessons.topics.screw_axes import QUIZ
 
     store = ProgressStore(tmp_path / "p.sqlite3")
     rec = ProgressRecorder(store, store.student("Di", "C1"))
@@ -355,7 +355,7 @@ def test_planar3_probe_reaches_v1_and_v2_as_the_text_says() -> None:
     """On planar3 the probe θ̇ = (cos φ, sin φ, 0) could reach neither v1 nor v2, yet the
     text told the student to put θ̇ on them. Now φ = 0° is v1 and 90° is v2 (and J maps
     them onto σ1u1, σ2u2); on planar2 the probe still sweeps the whole circle."""
-    from lessons.analysis import analyze
+    from jacobian_tutor.lessons.analysis import analyze
 
     lesson = make("manipulability", "planar3")
     a = analyze(lesson.part_jacobian())
@@ -381,7 +381,7 @@ def test_planar3_probe_reaches_v1_and_v2_as_the_text_says() -> None:
 def test_the_rank_readouts_do_not_answer_the_rank_exercise(robot: str) -> None:
     """The live panel showed "rank J_s 5 of 6" (and "rank J") beside the question "rank of
     J_s here?": the answer could be read off. They appear once the rank is found."""
-    from lessons.analysis import analyze
+    from jacobian_tutor.lessons.analysis import analyze
 
     lesson = make("screw-axes", robot)
     lesson.press("singular")

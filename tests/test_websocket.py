@@ -17,8 +17,8 @@ import pytest
 from app_fixtures import FixtureLesson
 from wsclient import TutorClient
 
-from app.registry import Registry
-from app.server import TutorServer
+from jacobian_tutor.app.registry import Registry
+from jacobian_tutor.app.server import TutorServer
 
 pytestmark = pytest.mark.timeout(90)
 
@@ -206,7 +206,7 @@ def test_a_burst_of_slider_events_is_coalesced(tutor):
 
 def _app(*args: str, **kwargs) -> subprocess.CompletedProcess:
     return subprocess.run(
-        [sys.executable, "-m", "app", "--no-browser", *args],
+        [sys.executable, "-m", "jacobian_tutor", "--no-browser", *args],
         cwd=ROOT,
         capture_output=True,
         text=True,
@@ -237,7 +237,7 @@ def test_bad_flags_and_names_give_one_line_and_exit_code_2(args):
 def test_list_prints_lessons_and_robots():
     """--list names every lesson (id, title, goal, robots) and, per robot, the lessons that
     offer it; a robot no lesson offers is not listed."""
-    from lessons.catalog import lesson_class, lesson_ids
+    from jacobian_tutor.lessons.catalog import lesson_class, lesson_ids
 
     out = _app("--list")
     assert out.returncode == 0, out.stderr
@@ -255,7 +255,7 @@ def test_list_prints_lessons_and_robots():
 def test_robot_alone_starts_in_the_first_lesson_that_offers_it():
     """``--robot panda`` without ``--lesson`` starts in the first lesson offering the Panda;
     a robot no lesson offers is refused with the robots that are offered."""
-    from lessons.errors import InputError
+    from jacobian_tutor.lessons.errors import InputError
 
     registry = Registry()
     first = next(e.id for e in registry.entries.values() if "panda" in e.robots)
@@ -283,10 +283,10 @@ def test_a_busy_port_is_a_clear_error_not_a_silent_move():
 
 
 def test_the_command_prints_its_url_and_serves_the_page():
-    """``python -m app --no-browser --port 0`` prints a 127.0.0.1 URL, once, that serves the
+    """``python -m jacobian_tutor --no-browser --port 0`` prints a 127.0.0.1 URL, once, that serves the
     page."""
     proc = subprocess.Popen(
-        [sys.executable, "-m", "app", "--no-browser", "--port", "0"],
+        [sys.executable, "-m", "jacobian_tutor", "--no-browser", "--port", "0"],
         cwd=ROOT,
         stdout=subprocess.PIPE,
         stderr=subprocess.STDOUT,
@@ -428,7 +428,7 @@ def test_drag_message_parts():
     """Only a well-formed drag update is decoded for the fast path; anything else is None."""
     import msgpack
 
-    from app.guard import drag_message
+    from jacobian_tutor.app.guard import drag_message
 
     def frame(**kw):
         return msgpack.packb({"type": "TransformControlsUpdateMessage", **kw})

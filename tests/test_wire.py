@@ -17,10 +17,10 @@ import numpy as np
 import pytest
 import viser
 
-from app import sanitize, wire
-from app.overlays import _colors
-from app.plots import plot_data, plot_series
-from lessons.framework.view import Plot, Series
+from jacobian_tutor.app import sanitize, wire
+from jacobian_tutor.app.overlays import _colors
+from jacobian_tutor.app.plots import plot_data, plot_series
+from jacobian_tutor.lessons.framework.view import Plot, Series
 
 pytestmark = pytest.mark.timeout(60)
 
@@ -174,9 +174,9 @@ def test_per_client_meshes_keep_the_shared_arrays(server: Any) -> None:
     """viser copies a new node's arrays; a ghost arm's meshes and an ellipsoid's sphere are
     pointed back at the shared read-only arrays (one copy per process, not per student),
     and the node still sends and updates as before."""
-    from app.arms import ghost_drawer
-    from app.meshes import geometry_parts
-    from lessons.robots import load
+    from jacobian_tutor.app.arms import ghost_drawer
+    from jacobian_tutor.app.meshes import geometry_parts
+    from jacobian_tutor.lessons.robots import load
 
     robot = load("planar2")
     ghost = ghost_drawer(server.scene, robot, "wire-ghost", (0.5, 0.5, 0.9), 0.4)

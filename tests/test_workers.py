@@ -1,6 +1,6 @@
 """``serve --workers N``: several tutor processes on one port (SO_REUSEPORT), one class.
 
-The smoke test starts ``python -m app serve --workers 2`` as an instructor would, lets
+The smoke test starts ``python -m jacobian_tutor serve --workers 2`` as an instructor would, lets
 students join until two of them are on different workers (the shared database's presence
 rows say which worker holds whom); one passes an exercise, leaves, and comes back until
 the kernel hands them to the other worker, where their progress is back; then the
@@ -22,10 +22,10 @@ import pytest
 from test_classroom import ONE_PASSED, pass_jacobian
 from wsclient import TutorClient
 
-from app.progress import ProgressStore
-from app.server import TutorServer
-from app.workers import reserve_port
-from lessons.catalog import lesson_class
+from jacobian_tutor.app.progress import ProgressStore
+from jacobian_tutor.app.server import TutorServer
+from jacobian_tutor.app.workers import reserve_port
+from jacobian_tutor.lessons.catalog import lesson_class
 
 pytestmark = pytest.mark.timeout(240)
 
@@ -69,7 +69,7 @@ def test_serve_workers_on_a_taken_port_is_a_clear_error():
     try:
         port = str(plain.getsockname()[1])
         out = subprocess.run(
-            [sys.executable, "-m", "app", "serve", "--workers", "2"]
+            [sys.executable, "-m", "jacobian_tutor", "serve", "--workers", "2"]
             + ["--host", "127.0.0.1", "--port", port],
             cwd=ROOT,
             capture_output=True,
@@ -89,7 +89,7 @@ def test_workers_flag_is_checked():
         (["serve", "--workers", "0"], "--workers must be in 1..256"),
     ):
         out = subprocess.run(
-            [sys.executable, "-m", "app", *argv, "--host", "127.0.0.1", "--port", "0"],
+            [sys.executable, "-m", "jacobian_tutor", *argv, "--host", "127.0.0.1", "--port", "0"],
             cwd=ROOT,
             capture_output=True,
             text=True,
@@ -114,7 +114,7 @@ async def join(port: int, code: str, name: str) -> TutorClient:
 def test_serve_with_two_workers_is_one_class(tmp_path):
     db = tmp_path / "class.sqlite3"
     proc = subprocess.Popen(
-        [sys.executable, "-m", "app", "serve", "--host", "127.0.0.1", "--port", "0"]
+        [sys.executable, "-m", "jacobian_tutor", "serve", "--host", "127.0.0.1", "--port", "0"]
         + ["--workers", "2", "--lesson", "jacobian-2dof", "--db", str(db)]
         + ["--code", CODE, "--instructor-code", TEACHER],
         cwd=ROOT,

@@ -14,12 +14,18 @@
   backends behind nginx, the dashboard thus sees, and sends, the whole class.
 """
 
-from app.classroom.config import CODE_ALPHABET, LOCAL_STUDENT, ClassConfig, new_code, same_code
-from app.classroom.dashboard import DASHBOARD_REFRESH, Dashboard
-from app.classroom.join import JoinForm
-from app.classroom.member import Member
-from app.classroom.recorder import ProgressRecorder
-from app.classroom.sync import STALE_AFTER, SYNC_PERIOD, ClassSync
+from jacobian_tutor.app.classroom.config import (
+    CODE_ALPHABET,
+    LOCAL_STUDENT,
+    ClassConfig,
+    new_code,
+    same_code,
+)
+from jacobian_tutor.app.classroom.dashboard import DASHBOARD_REFRESH, Dashboard
+from jacobian_tutor.app.classroom.join import JoinForm
+from jacobian_tutor.app.classroom.member import Member
+from jacobian_tutor.app.classroom.recorder import ProgressRecorder
+from jacobian_tutor.app.classroom.sync import STALE_AFTER, SYNC_PERIOD, ClassSync
 
 __all__ = [
     "CODE_ALPHABET",

@@ -7,12 +7,12 @@ import secrets
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING
 
-from app.classroom.throttle import Throttle
-from app.guard import Budget
-from app.progress import ProgressStore
+from jacobian_tutor.app.classroom.throttle import Throttle
+from jacobian_tutor.app.guard import Budget
+from jacobian_tutor.app.progress import ProgressStore
 
 if TYPE_CHECKING:
-    from app.classroom.sync import ClassSync
+    from jacobian_tutor.app.classroom.sync import ClassSync
 
 CODE_ALPHABET = "ABCDEFGHJKLMNPQRSTUVWXYZ23456789"  # no 0/O, 1/I: easy to read aloud
 LOCAL_STUDENT = ("you", "local")  # the one student of a local, code-less tutor

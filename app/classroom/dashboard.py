@@ -8,11 +8,11 @@ import time
 from collections.abc import Callable, Sequence
 from typing import Any
 
-from app.classroom.config import ClassConfig
-from app.classroom.member import Member
-from app.names import markdown_text as text
-from app.progress import Present
-from app.registry import Registry
+from jacobian_tutor.app.classroom.config import ClassConfig
+from jacobian_tutor.app.classroom.member import Member
+from jacobian_tutor.app.names import markdown_text as text
+from jacobian_tutor.app.progress import Present
+from jacobian_tutor.app.registry import Registry
 
 DASHBOARD_REFRESH = 2.0  # seconds between refreshes of the instructor's table
 BUSY = "The class database is busy (another process holds it)."

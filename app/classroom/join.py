@@ -10,8 +10,8 @@ from typing import Any
 
 import viser
 
-from app.classroom.config import ClassConfig, same_code
-from app.progress import ProgressStore, Student, WrongPin
+from jacobian_tutor.app.classroom.config import ClassConfig, same_code
+from jacobian_tutor.app.progress import ProgressStore, Student, WrongPin
 
 log = logging.getLogger(__name__)
 

@@ -6,8 +6,8 @@ from __future__ import annotations
 from typing import TYPE_CHECKING, Protocol
 
 if TYPE_CHECKING:
-    from app.classroom.recorder import ProgressRecorder
-    from lessons.framework import Lesson
+    from jacobian_tutor.app.classroom.recorder import ProgressRecorder
+    from jacobian_tutor.lessons.framework import Lesson
 
 
 class Member(Protocol):

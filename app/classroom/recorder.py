@@ -7,9 +7,9 @@ import sqlite3
 import time
 from collections.abc import Callable
 
-from app.progress import Attempt, ProgressStore, Student
-from lessons.framework import Lesson
-from lessons.framework.view import View
+from jacobian_tutor.app.progress import Attempt, ProgressStore, Student
+from jacobian_tutor.lessons.framework import Lesson
+from jacobian_tutor.lessons.framework.view import View
 
 log = logging.getLogger(__name__)
 

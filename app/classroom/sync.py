@@ -9,8 +9,8 @@ import threading
 import time
 from collections.abc import Callable, Sequence
 
-from app.classroom.member import Member
-from app.progress import Here, Present, ProgressStore
+from jacobian_tutor.app.classroom.member import Member
+from jacobian_tutor.app.progress import Here, Present, ProgressStore
 
 SYNC_PERIOD = 2.0  # seconds between two presence writes / command polls of a backend
 STALE_AFTER = 3 * SYNC_PERIOD  # a presence row older than this: that student is gone

@@ -25,11 +25,16 @@ The package, by job (import from ``app.progress``; every name below is re-export
 - :mod:`app.progress.schema`: the tables (:data:`SCHEMA`) and the migration of older files.
 """
 
-from app.progress.pins import PIN_ROUNDS, WrongPin, clean_pin, hash_pin, pin_matches
-from app.progress.records import Attempt, Command, Here, Present, Student
-from app.progress.schema import SCHEMA
-from app.progress.store import BUSY_TIMEOUT, JOURNAL_MODE, READ_TIMEOUT, ProgressStore
-from app.progress.writer import LAG_NOTICE, RETRY_FIRST, RETRY_MAX, ProgressWriter
+from jacobian_tutor.app.progress.pins import PIN_ROUNDS, WrongPin, clean_pin, hash_pin, pin_matches
+from jacobian_tutor.app.progress.records import Attempt, Command, Here, Present, Student
+from jacobian_tutor.app.progress.schema import SCHEMA
+from jacobian_tutor.app.progress.store import (
+    BUSY_TIMEOUT,
+    JOURNAL_MODE,
+    READ_TIMEOUT,
+    ProgressStore,
+)
+from jacobian_tutor.app.progress.writer import LAG_NOTICE, RETRY_FIRST, RETRY_MAX, ProgressWriter
 
 __all__ = [
     "BUSY_TIMEOUT",

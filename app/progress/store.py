@@ -16,11 +16,11 @@ import time
 from collections.abc import Iterable, Iterator, Sequence
 from pathlib import Path
 
-from app.names import clean_name, csv_cell
-from app.progress.pins import WrongPin, clean_pin, hash_pin, pin_matches
-from app.progress.records import Attempt, Command, Here, Present, Student
-from app.progress.schema import SCHEMA, migrate
-from app.progress.writer import ProgressWriter
+from jacobian_tutor.app.names import clean_name, csv_cell
+from jacobian_tutor.app.progress.pins import WrongPin, clean_pin, hash_pin, pin_matches
+from jacobian_tutor.app.progress.records import Attempt, Command, Here, Present, Student
+from jacobian_tutor.app.progress.schema import SCHEMA, migrate
+from jacobian_tutor.app.progress.writer import ProgressWriter
 
 BUSY_TIMEOUT = 5.0  # seconds a write waits for another process's lock, then fails
 READ_TIMEOUT = 0.25  # seconds a query waits (queries run on students' workers)

@@ -10,7 +10,7 @@ from collections import deque
 from collections.abc import Callable, Sequence
 from typing import Protocol
 
-from app.progress.records import Attempt
+from jacobian_tutor.app.progress.records import Attempt
 
 RETRY_FIRST, RETRY_MAX = 0.05, 2.0  # the writer's back-off between two tries, seconds
 LAG_NOTICE = 2.0  # seconds an attempt waits before its student hears that saving lags

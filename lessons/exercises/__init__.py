@@ -7,15 +7,15 @@
   vector) with the usual mistake diagnosed.
 """
 
-from lessons.exercises.angles import AnswerFeedback, check_angle_answer
-from lessons.exercises.choice import MultipleChoice
-from lessons.exercises.jacobian import (
+from jacobian_tutor.lessons.exercises.angles import AnswerFeedback, check_angle_answer
+from jacobian_tutor.lessons.exercises.choice import MultipleChoice
+from jacobian_tutor.lessons.exercises.jacobian import (
     Counterexample,
     EntryVerdict,
     Feedback,
     check_jacobian_answer,
 )
-from lessons.exercises.predict import (
+from jacobian_tutor.lessons.exercises.predict import (
     Mistake,
     Verdict,
     check_direction,

@@ -11,7 +11,7 @@ import re
 from collections.abc import Sequence
 from dataclasses import dataclass
 
-from lessons.expr import MAX_LENGTH, ExpressionError, parse
+from jacobian_tutor.lessons.expr import MAX_LENGTH, ExpressionError, parse
 
 
 @dataclass(frozen=True)

@@ -16,8 +16,8 @@ from typing import Any, Literal
 import numpy as np
 from numpy.typing import NDArray
 
-from lessons import planar2
-from lessons.expr import ExpressionError, parse
+from jacobian_tutor.lessons import planar2
+from jacobian_tutor.lessons.expr import ExpressionError, parse
 
 Status = Literal["correct", "wrong", "invalid"]
 # MEANING[row][col]: what entry J[row+1, col+1] is, for messages.

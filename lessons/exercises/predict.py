@@ -23,9 +23,9 @@ from typing import Literal
 import numpy as np
 from numpy.typing import ArrayLike
 
-from lessons.errors import InputError
-from lessons.expr import ExpressionError, numbers_text, parse
-from lessons.types import Array
+from jacobian_tutor.lessons.errors import InputError
+from jacobian_tutor.lessons.expr import ExpressionError, numbers_text, parse
+from jacobian_tutor.lessons.types import Array
 
 Status = Literal["correct", "wrong", "invalid"]
 _ITEM_SPLIT = re.compile(r"[,;]")

@@ -27,8 +27,8 @@ short lines: the base and helpers from here, its controls from ``controls``, wha
 from ``view``.
 """
 
-from lessons.framework.base import Lesson
-from lessons.framework.controls import (
+from jacobian_tutor.lessons.framework.base import Lesson
+from jacobian_tutor.lessons.framework.controls import (
     Button,
     Choice,
     Control,
@@ -37,7 +37,7 @@ from lessons.framework.controls import (
     TextField,
     Toggle,
 )
-from lessons.framework.formatting import (
+from jacobian_tutor.lessons.framework.formatting import (
     fmt,
     fmt_matrix,
     fmt_number,
@@ -45,10 +45,15 @@ from lessons.framework.formatting import (
     jacobian_labels,
     matrix_table,
 )
-from lessons.framework.history import History
-from lessons.framework.inputs import TEXT_MAX_LENGTH, as_float, as_transform, control_value
-from lessons.framework.links import LENGTH_RANGE, LinkLengthsLesson
-from lessons.framework.panel import (
+from jacobian_tutor.lessons.framework.history import History
+from jacobian_tutor.lessons.framework.inputs import (
+    TEXT_MAX_LENGTH,
+    as_float,
+    as_transform,
+    control_value,
+)
+from jacobian_tutor.lessons.framework.links import LENGTH_RANGE, LinkLengthsLesson
+from jacobian_tutor.lessons.framework.panel import (
     Panel,
     ellipse_polyline,
     ellipsoid_scale,
@@ -57,7 +62,7 @@ from lessons.framework.panel import (
     pad33,
     standard_panel,
 )
-from lessons.framework.predict import (
+from jacobian_tutor.lessons.framework.predict import (
     HIDDEN,
     Judgement,
     Prediction,
@@ -66,8 +71,8 @@ from lessons.framework.predict import (
     answer_controls,
     short,
 )
-from lessons.framework.replay import ReplayLesson
-from lessons.framework.view import (
+from jacobian_tutor.lessons.framework.replay import ReplayLesson
+from jacobian_tutor.lessons.framework.view import (
     LIVE_T,
     RUN_T,
     SIM_T,
@@ -85,7 +90,7 @@ from lessons.framework.view import (
     Series,
     View,
 )
-from lessons.types import Action, Array, Color, Setter
+from jacobian_tutor.lessons.types import Action, Array, Color, Setter
 
 __all__ = [
     "LIVE_T",

@@ -42,15 +42,26 @@ from typing import Any, ClassVar, final
 import numpy as np
 from numpy.typing import ArrayLike
 
-from lessons.analysis import Analysis
-from lessons.errors import InputError
-from lessons.framework.checks import ChecksMixin
-from lessons.framework.controls import ValueControl
-from lessons.framework.hand import follow_hand, hand_point, hand_pose, hand_reach, hand_spec
-from lessons.framework.history import LIVE_SPAN, History
-from lessons.framework.inputs import as_float, as_transform, control_value
-from lessons.framework.panel import PANEL_QUANTITIES, Panel, introduced, standard_panel
-from lessons.framework.view import (
+from jacobian_tutor.lessons.analysis import Analysis
+from jacobian_tutor.lessons.errors import InputError
+from jacobian_tutor.lessons.framework.checks import ChecksMixin
+from jacobian_tutor.lessons.framework.controls import ValueControl
+from jacobian_tutor.lessons.framework.hand import (
+    follow_hand,
+    hand_point,
+    hand_pose,
+    hand_reach,
+    hand_spec,
+)
+from jacobian_tutor.lessons.framework.history import LIVE_SPAN, History
+from jacobian_tutor.lessons.framework.inputs import as_float, as_transform, control_value
+from jacobian_tutor.lessons.framework.panel import (
+    PANEL_QUANTITIES,
+    Panel,
+    introduced,
+    standard_panel,
+)
+from jacobian_tutor.lessons.framework.view import (
     LIVE_T,
     ArmView,
     Button,
@@ -62,8 +73,8 @@ from lessons.framework.view import (
     TargetSpec,
     View,
 )
-from lessons.robots import Robot, load
-from lessons.types import Action, Array, Setter
+from jacobian_tutor.lessons.robots import Robot, load
+from jacobian_tutor.lessons.types import Action, Array, Setter
 
 # -- the base class ----------------------------------------------------------------------
 

@@ -8,13 +8,13 @@ from __future__ import annotations
 from collections.abc import Callable
 from typing import TYPE_CHECKING, ClassVar, TypeVar
 
-from lessons.errors import InputError
-from lessons.exercises.predict import Verdict
-from lessons.framework.predict import Prediction, Question
-from lessons.framework.view import Check
+from jacobian_tutor.lessons.errors import InputError
+from jacobian_tutor.lessons.exercises.predict import Verdict
+from jacobian_tutor.lessons.framework.predict import Prediction, Question
+from jacobian_tutor.lessons.framework.view import Check
 
 if TYPE_CHECKING:
-    from lessons.robots import Robot
+    from jacobian_tutor.lessons.robots import Robot
 
 T = TypeVar("T")
 

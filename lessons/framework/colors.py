@@ -7,7 +7,7 @@ something drawn. Using these names keeps the same word the same colour across le
 
 from __future__ import annotations
 
-from lessons.types import Color
+from jacobian_tutor.lessons.types import Color
 
 GREEN: Color = (0.1, 0.6, 0.2)
 RED: Color = (0.85, 0.2, 0.2)

@@ -18,10 +18,10 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import ArrayLike
 
-from lessons.control import dls_rates
-from lessons.framework.view import TargetSpec
-from lessons.robots import Robot
-from lessons.types import Array
+from jacobian_tutor.lessons.control import dls_rates
+from jacobian_tutor.lessons.framework.view import TargetSpec
+from jacobian_tutor.lessons.robots import Robot
+from jacobian_tutor.lessons.types import Array
 
 HAND_HINT = (
     "✥ **Drag the hand** (the arrows at the tip): the arm follows by damped least squares "

@@ -8,7 +8,7 @@ from collections.abc import Collection, Sequence
 
 import numpy as np
 
-from lessons.framework.view import Color, Plot, Series
+from jacobian_tutor.lessons.framework.view import Color, Plot, Series
 
 LIVE_SPAN = 20.0  # s: a live history over wall time shows at most its last 20 s
 

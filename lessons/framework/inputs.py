@@ -14,8 +14,8 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from lessons.errors import InputError
-from lessons.framework.controls import Choice, Control, Slider, TextField, Toggle
+from jacobian_tutor.lessons.errors import InputError
+from jacobian_tutor.lessons.framework.controls import Choice, Control, Slider, TextField, Toggle
 
 TEXT_MAX_LENGTH = 1000
 """Longest text a :class:`TextField` accepts (longer input is rejected, not truncated)."""

@@ -6,11 +6,11 @@ from __future__ import annotations
 from collections.abc import Mapping
 from functools import partial
 
-from lessons.errors import InputError
-from lessons.framework.base import Lesson
-from lessons.framework.controls import Slider
-from lessons.robots import planar_arm
-from lessons.types import Setter
+from jacobian_tutor.lessons.errors import InputError
+from jacobian_tutor.lessons.framework.base import Lesson
+from jacobian_tutor.lessons.framework.controls import Slider
+from jacobian_tutor.lessons.robots import planar_arm
+from jacobian_tutor.lessons.types import Setter
 
 LENGTH_RANGE = (0.2, 1.5)  # m, each link
 LENGTH_STEP = 0.05  # m

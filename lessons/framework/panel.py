@@ -9,11 +9,11 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from lessons.analysis import Analysis, analyze, ellipse_points
-from lessons.framework.formatting import fmt
-from lessons.framework.view import Ellipsoid, Overlay, Plot, Polyline, Readout
-from lessons.robots import Robot
-from lessons.types import Array, Color
+from jacobian_tutor.lessons.analysis import Analysis, analyze, ellipse_points
+from jacobian_tutor.lessons.framework.formatting import fmt
+from jacobian_tutor.lessons.framework.view import Ellipsoid, Overlay, Plot, Polyline, Readout
+from jacobian_tutor.lessons.robots import Robot
+from jacobian_tutor.lessons.types import Array, Color
 
 
 @dataclass(frozen=True)

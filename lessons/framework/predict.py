@@ -37,11 +37,11 @@ from typing import TypeAlias
 
 import numpy as np
 
-from lessons.exercises.choice import MultipleChoice
-from lessons.exercises.predict import Verdict
-from lessons.framework.controls import Button, Choice, Control, TextField
-from lessons.framework.formatting import fmt_vector
-from lessons.types import Action, Setter
+from jacobian_tutor.lessons.exercises.choice import MultipleChoice
+from jacobian_tutor.lessons.exercises.predict import Verdict
+from jacobian_tutor.lessons.framework.controls import Button, Choice, Control, TextField
+from jacobian_tutor.lessons.framework.formatting import fmt_vector
+from jacobian_tutor.lessons.types import Action, Setter
 
 HIDDEN = "hidden until you commit your prediction"
 ALREADY_SHOWN = "This round's answer is already shown: press New numbers and predict again."

@@ -9,10 +9,10 @@ from collections.abc import Callable, Mapping
 
 import numpy as np
 
-from lessons.framework.base import Lesson
-from lessons.framework.controls import Slider, Toggle
-from lessons.framework.inputs import as_float
-from lessons.types import Setter
+from jacobian_tutor.lessons.framework.base import Lesson
+from jacobian_tutor.lessons.framework.controls import Slider, Toggle
+from jacobian_tutor.lessons.framework.inputs import as_float
+from jacobian_tutor.lessons.types import Setter
 
 
 class ReplayLesson(Lesson):

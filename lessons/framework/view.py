@@ -13,15 +13,17 @@ from typing import Literal
 import numpy as np
 from numpy.typing import NDArray
 
-from lessons.framework.controls import Button as Button  # the controls, importable from here too
-from lessons.framework.controls import Choice as Choice
-from lessons.framework.controls import Control as Control
-from lessons.framework.controls import Slider as Slider
-from lessons.framework.controls import TargetSpec as TargetSpec
-from lessons.framework.controls import TextField as TextField
-from lessons.framework.controls import Toggle as Toggle
-from lessons.framework.formatting import fmt_matrix, matrix_table
-from lessons.types import Array, Color
+from jacobian_tutor.lessons.framework.controls import (
+    Button as Button,
+)  # the controls, importable from here too
+from jacobian_tutor.lessons.framework.controls import Choice as Choice
+from jacobian_tutor.lessons.framework.controls import Control as Control
+from jacobian_tutor.lessons.framework.controls import Slider as Slider
+from jacobian_tutor.lessons.framework.controls import TargetSpec as TargetSpec
+from jacobian_tutor.lessons.framework.controls import TextField as TextField
+from jacobian_tutor.lessons.framework.controls import Toggle as Toggle
+from jacobian_tutor.lessons.framework.formatting import fmt_matrix, matrix_table
+from jacobian_tutor.lessons.types import Array, Color
 
 # -- what a lesson returns ---------------------------------------------------------------
 

@@ -19,10 +19,10 @@ from typing import Any
 
 import numpy as np
 
-from lessons import planar2
-from lessons.exercises import Mistake, check_jacobian_answer, check_numbers
-from lessons.expr import Expression, parse
-from lessons.framework import (
+from jacobian_tutor.lessons import planar2
+from jacobian_tutor.lessons.exercises import Mistake, check_jacobian_answer, check_numbers
+from jacobian_tutor.lessons.expr import Expression, parse
+from jacobian_tutor.lessons.framework import (
     HIDDEN,
     Judgement,
     LinkLengthsLesson,
@@ -33,9 +33,16 @@ from lessons.framework import (
     pad3,
     short,
 )
-from lessons.framework.controls import Button, Choice, Control, Slider, TextField, Toggle
-from lessons.framework.view import Arrow, Message, Overlay, Readout
-from lessons.types import Action, Array, Setter
+from jacobian_tutor.lessons.framework.controls import (
+    Button,
+    Choice,
+    Control,
+    Slider,
+    TextField,
+    Toggle,
+)
+from jacobian_tutor.lessons.framework.view import Arrow, Message, Overlay, Readout
+from jacobian_tutor.lessons.types import Action, Array, Setter
 
 FIELDS = ("j11", "j12", "j21", "j22")  # row-major: J[0, 0], J[0, 1], J[1, 0], J[1, 1]
 MEANING = ("∂x/∂θ1", "∂x/∂θ2", "∂y/∂θ1", "∂y/∂θ2")

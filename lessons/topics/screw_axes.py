@@ -19,10 +19,10 @@ from collections.abc import Callable, Mapping
 
 import numpy as np
 
-from lessons.analysis import analyze
-from lessons.exercises import Mistake, check_numbers
-from lessons.expr import parse
-from lessons.framework import (
+from jacobian_tutor.lessons.analysis import analyze
+from jacobian_tutor.lessons.exercises import Mistake, check_numbers
+from jacobian_tutor.lessons.expr import parse
+from jacobian_tutor.lessons.framework import (
     Judgement,
     Lesson,
     Question,
@@ -31,9 +31,9 @@ from lessons.framework import (
     matrix_table,
     short,
 )
-from lessons.framework.controls import Button, Choice, Control
-from lessons.framework.view import Arrow, Message, Overlay, Points, Polyline, Readout
-from lessons.types import Action, Array
+from jacobian_tutor.lessons.framework.controls import Button, Choice, Control
+from jacobian_tutor.lessons.framework.view import Arrow, Message, Overlay, Points, Polyline, Readout
+from jacobian_tutor.lessons.types import Action, Array
 
 FRAMES = ("space J_s", "body J_b")
 PICK = "choose…"

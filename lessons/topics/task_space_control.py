@@ -22,10 +22,10 @@ from typing import Any, Literal
 import numpy as np
 import pinocchio as pin
 
-from lessons.control import Method, pose_error, simulated_factor, task_space_step
-from lessons.exercises import Mistake, check_numbers
-from lessons.expr import parse
-from lessons.framework import (
+from jacobian_tutor.lessons.control import Method, pose_error, simulated_factor, task_space_step
+from jacobian_tutor.lessons.exercises import Mistake, check_numbers
+from jacobian_tutor.lessons.expr import parse
+from jacobian_tutor.lessons.framework import (
     HIDDEN,
     History,
     Judgement,
@@ -35,7 +35,7 @@ from lessons.framework import (
     as_transform,
     fmt,
 )
-from lessons.framework.controls import (
+from jacobian_tutor.lessons.framework.controls import (
     Button,
     Choice,
     Control,
@@ -43,8 +43,8 @@ from lessons.framework.controls import (
     TargetSpec,
     Toggle,
 )
-from lessons.framework.view import SIM_T, Message, Plot, Readout
-from lessons.types import Action, Array, Setter
+from jacobian_tutor.lessons.framework.view import SIM_T, Message, Plot, Readout
+from jacobian_tutor.lessons.types import Action, Array, Setter
 
 Level = Literal["info", "success", "warning", "error"]
 METHODS: tuple[Method, ...] = ("pinv", "dls")

@@ -12,10 +12,10 @@ import re
 from collections.abc import Sequence
 from typing import NamedTuple
 
-from lessons.errors import InputError
-from lessons.expr import ExpressionError, parse
-from lessons.framework.checks import ChecksMixin
-from lessons.framework.predict import Question
+from jacobian_tutor.lessons.errors import InputError
+from jacobian_tutor.lessons.expr import ExpressionError, parse
+from jacobian_tutor.lessons.framework.checks import ChecksMixin
+from jacobian_tutor.lessons.framework.predict import Question
 
 
 def read_number(text: str, units: str = "") -> float:

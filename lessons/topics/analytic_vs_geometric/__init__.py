@@ -3,6 +3,6 @@
 The lesson is in :mod:`.lesson`; :mod:`.angles` holds the math.
 """
 
-from lessons.topics.analytic_vs_geometric.lesson import LESSON
+from jacobian_tutor.lessons.topics.analytic_vs_geometric.lesson import LESSON
 
 __all__ = ["LESSON"]

@@ -24,8 +24,8 @@ import numpy as np
 import pinocchio as pin
 from numpy.typing import ArrayLike
 
-from lessons.robots import Robot
-from lessons.types import Array
+from jacobian_tutor.lessons.robots import Robot
+from jacobian_tutor.lessons.types import Array
 
 
 def angular_jacobian(robot: Robot, q: ArrayLike) -> Array:

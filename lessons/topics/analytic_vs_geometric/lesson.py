@@ -14,11 +14,11 @@ from collections.abc import Callable
 
 import numpy as np
 
-from lessons.framework import Lesson, Question
-from lessons.framework.colors import ORANGE, PURPLE
-from lessons.framework.controls import Control, Slider
-from lessons.framework.view import Arrow, Message, Overlay, Readout
-from lessons.topics.analytic_vs_geometric.angles import (
+from jacobian_tutor.lessons.framework import Lesson, Question
+from jacobian_tutor.lessons.framework.colors import ORANGE, PURPLE
+from jacobian_tutor.lessons.framework.controls import Control, Slider
+from jacobian_tutor.lessons.framework.view import Arrow, Message, Overlay, Readout
+from jacobian_tutor.lessons.topics.analytic_vs_geometric.angles import (
     analytic_jacobian,
     angular_jacobian,
     curl,
@@ -26,7 +26,7 @@ from lessons.topics.analytic_vs_geometric.angles import (
     rate_map,
     rpy,
 )
-from lessons.topics.analytic_vs_geometric.predictions import LOCK_CHOICE, LOOP_CHOICE
+from jacobian_tutor.lessons.topics.analytic_vs_geometric.predictions import LOCK_CHOICE, LOOP_CHOICE
 
 
 class AnalyticVsGeometric(Lesson):

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from lessons.exercises import MultipleChoice
+from jacobian_tutor.lessons.exercises import MultipleChoice
 
 LOOP_OPTIONS = (
     "(choose one)",

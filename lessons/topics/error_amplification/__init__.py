@@ -4,6 +4,6 @@ The lesson is in :mod:`.lesson`; :mod:`.amplification` holds its math and
 :mod:`.predictions` the verdicts on the student's predictions.
 """
 
-from lessons.topics.error_amplification.lesson import LESSON
+from jacobian_tutor.lessons.topics.error_amplification.lesson import LESSON
 
 __all__ = ["LESSON"]

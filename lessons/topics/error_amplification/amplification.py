@@ -18,10 +18,10 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import ArrayLike
 
-from lessons.analysis import analyze
-from lessons.control import pinv_rates
-from lessons.planar2 import jacobian
-from lessons.types import Array
+from jacobian_tutor.lessons.analysis import analyze
+from jacobian_tutor.lessons.control import pinv_rates
+from jacobian_tutor.lessons.planar2 import jacobian
+from jacobian_tutor.lessons.types import Array
 
 
 def noise_samples(nu: ArrayLike, level: float, count: int, seed: int) -> Array:

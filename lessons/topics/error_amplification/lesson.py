@@ -15,21 +15,33 @@ from collections.abc import Callable, Mapping
 
 import numpy as np
 
-from lessons.analysis import ellipse_points
-from lessons.control import pinv_rates
-from lessons.framework import Judgement, Lesson, Question, already_shown, fmt
-from lessons.framework.colors import GREEN, ORANGE, RED
-from lessons.framework.controls import Button, Choice, Control, Slider
-from lessons.framework.view import Arrow, Message, Overlay, Plot, Points, Polyline, Readout, Series
-from lessons.topics.error_amplification.amplification import (
+from jacobian_tutor.lessons.analysis import ellipse_points
+from jacobian_tutor.lessons.control import pinv_rates
+from jacobian_tutor.lessons.framework import Judgement, Lesson, Question, already_shown, fmt
+from jacobian_tutor.lessons.framework.colors import GREEN, ORANGE, RED
+from jacobian_tutor.lessons.framework.controls import Button, Choice, Control, Slider
+from jacobian_tutor.lessons.framework.view import (
+    Arrow,
+    Message,
+    Overlay,
+    Plot,
+    Points,
+    Polyline,
+    Readout,
+    Series,
+)
+from jacobian_tutor.lessons.topics.error_amplification.amplification import (
     noise_samples,
     relative_errors,
     sweep,
     worst_case,
 )
-from lessons.topics.error_amplification.predictions import DIRECTION_CHOICE, diagnose_error
-from lessons.topics.typed_number import typed_value
-from lessons.types import Action, Array
+from jacobian_tutor.lessons.topics.error_amplification.predictions import (
+    DIRECTION_CHOICE,
+    diagnose_error,
+)
+from jacobian_tutor.lessons.topics.typed_number import typed_value
+from jacobian_tutor.lessons.types import Action, Array
 
 DIRECTIONS = ("along u_max (the strong direction)", "along u_min (the weak direction)")
 SAMPLES = 120

@@ -3,6 +3,6 @@
 The lesson is in :mod:`.lesson`; :mod:`.limits` holds the three solvers and the runs.
 """
 
-from lessons.topics.joint_velocity_limits.lesson import LESSON
+from jacobian_tutor.lessons.topics.joint_velocity_limits.lesson import LESSON
 
 __all__ = ["LESSON"]

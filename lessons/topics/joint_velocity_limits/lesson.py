@@ -15,15 +15,32 @@ from collections.abc import Callable
 
 import numpy as np
 
-from lessons.control import pinv_rates
-from lessons.framework import Judgement, Lesson, Question, already_shown, fmt
-from lessons.framework.colors import GREEN, GREY, RED
-from lessons.framework.controls import Control, Slider
-from lessons.framework.view import RUN_T, ArmView, Message, Overlay, Plot, Polyline, Readout, Series
-from lessons.topics.joint_velocity_limits.limits import METHODS, off_course, run, scale_factor
-from lessons.topics.joint_velocity_limits.predictions import COURSE_CHOICE, diagnose_scale
-from lessons.topics.typed_number import typed_value
-from lessons.types import Array
+from jacobian_tutor.lessons.control import pinv_rates
+from jacobian_tutor.lessons.framework import Judgement, Lesson, Question, already_shown, fmt
+from jacobian_tutor.lessons.framework.colors import GREEN, GREY, RED
+from jacobian_tutor.lessons.framework.controls import Control, Slider
+from jacobian_tutor.lessons.framework.view import (
+    RUN_T,
+    ArmView,
+    Message,
+    Overlay,
+    Plot,
+    Polyline,
+    Readout,
+    Series,
+)
+from jacobian_tutor.lessons.topics.joint_velocity_limits.limits import (
+    METHODS,
+    off_course,
+    run,
+    scale_factor,
+)
+from jacobian_tutor.lessons.topics.joint_velocity_limits.predictions import (
+    COURSE_CHOICE,
+    diagnose_scale,
+)
+from jacobian_tutor.lessons.topics.typed_number import typed_value
+from jacobian_tutor.lessons.types import Array
 
 DURATION, DT = 1.5, 0.02  # s: each run, and its step
 COLORS = {"scale": (0.2, 0.45, 0.85), "clip": RED, "qp": GREEN}

@@ -23,10 +23,10 @@ import daqp
 import numpy as np
 from numpy.typing import ArrayLike
 
-from lessons.control import pinv_rates
-from lessons.errors import TutorError
-from lessons.robots import Robot
-from lessons.types import Array
+from jacobian_tutor.lessons.control import pinv_rates
+from jacobian_tutor.lessons.errors import TutorError
+from jacobian_tutor.lessons.robots import Robot
+from jacobian_tutor.lessons.types import Array
 
 METHODS = ("scale", "clip", "qp")
 REGULARIZATION = 1e-6

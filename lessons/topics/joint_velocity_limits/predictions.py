@@ -6,9 +6,9 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import ArrayLike
 
-from lessons.exercises import MultipleChoice
-from lessons.topics.joint_velocity_limits.limits import scale_factor
-from lessons.topics.typed_number import Slip, diagnose_number
+from jacobian_tutor.lessons.exercises import MultipleChoice
+from jacobian_tutor.lessons.topics.joint_velocity_limits.limits import scale_factor
+from jacobian_tutor.lessons.topics.typed_number import Slip, diagnose_number
 
 RTOL, ATOL = 0.01, 0.002
 COURSE_OPTIONS = ("(choose one)", "scale the whole θ̇", "clip each joint", "the QP (DAQP)")

@@ -4,6 +4,6 @@ The lesson is in :mod:`.lesson`; :mod:`.planar_extremes` holds its private math 
 of μ and κ of planar arms).
 """
 
-from lessons.topics.manipulability.lesson import LESSON
+from jacobian_tutor.lessons.topics.manipulability.lesson import LESSON
 
 __all__ = ["LESSON"]

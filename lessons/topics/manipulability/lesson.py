@@ -19,9 +19,9 @@ from typing import Any
 
 import numpy as np
 
-from lessons.analysis import Analysis, analyze, ellipse_points, force_ellipsoid_axes
-from lessons.exercises import Mistake, Verdict, check_numbers
-from lessons.framework import (
+from jacobian_tutor.lessons.analysis import Analysis, analyze, ellipse_points, force_ellipsoid_axes
+from jacobian_tutor.lessons.exercises import Mistake, Verdict, check_numbers
+from jacobian_tutor.lessons.framework import (
     History,
     Judgement,
     Lesson,
@@ -32,11 +32,19 @@ from lessons.framework import (
     pad3,
     pad33,
 )
-from lessons.framework.controls import Button, Choice, Control, Slider, Toggle
-from lessons.framework.history import LIVE_SPAN
-from lessons.framework.view import LIVE_T, Arrow, Ellipsoid, Overlay, Plot, Polyline, Readout
-from lessons.topics.manipulability.planar_extremes import planar_extremes
-from lessons.types import Action, Array, Setter
+from jacobian_tutor.lessons.framework.controls import Button, Choice, Control, Slider, Toggle
+from jacobian_tutor.lessons.framework.history import LIVE_SPAN
+from jacobian_tutor.lessons.framework.view import (
+    LIVE_T,
+    Arrow,
+    Ellipsoid,
+    Overlay,
+    Plot,
+    Polyline,
+    Readout,
+)
+from jacobian_tutor.lessons.topics.manipulability.planar_extremes import planar_extremes
+from jacobian_tutor.lessons.types import Action, Array, Setter
 
 PARTS = ("translational (v)", "rotational (ω)")
 JOINT_SCALE = 0.5  # metres drawn per rad/s in the joint-rate picture

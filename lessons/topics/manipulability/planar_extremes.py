@@ -13,7 +13,7 @@ from collections.abc import Callable
 
 import numpy as np
 
-from lessons.types import Array
+from jacobian_tutor.lessons.types import Array
 
 
 def planar_sigmas(thetas: Array, lengths: tuple[float, ...]) -> tuple[Array, Array]:

@@ -4,6 +4,6 @@ what a singular value belongs to.
 The lesson is in :mod:`.lesson`; :mod:`.measures` holds the math.
 """
 
-from lessons.topics.manipulability_measures.lesson import LESSON
+from jacobian_tutor.lessons.topics.manipulability_measures.lesson import LESSON
 
 __all__ = ["LESSON"]

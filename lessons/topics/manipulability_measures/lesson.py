@@ -13,22 +13,22 @@ from collections.abc import Callable
 
 import numpy as np
 
-from lessons.framework import Judgement, Lesson, Question, already_shown, fmt
-from lessons.framework.colors import BLUE, PURPLE
-from lessons.framework.controls import Choice, Control
-from lessons.framework.view import Ellipsoid, Overlay, Readout
-from lessons.topics.manipulability_measures.measures import (
+from jacobian_tutor.lessons.framework import Judgement, Lesson, Question, already_shown, fmt
+from jacobian_tutor.lessons.framework.colors import BLUE, PURPLE
+from jacobian_tutor.lessons.framework.controls import Choice, Control
+from jacobian_tutor.lessons.framework.view import Ellipsoid, Overlay, Readout
+from jacobian_tutor.lessons.topics.manipulability_measures.measures import (
     ellipsoid_axes,
     measures,
     split,
     weakest_combination,
 )
-from lessons.topics.manipulability_measures.predictions import (
+from jacobian_tutor.lessons.topics.manipulability_measures.predictions import (
     SENTENCE,
     SENTENCE_CHOICE,
     diagnose_mu1,
 )
-from lessons.topics.typed_number import typed_value
+from jacobian_tutor.lessons.topics.typed_number import typed_value
 
 SHOW = ("linear (J_v, m/s)", "angular (J_ω, rad/s)", "both")
 LINEAR_DRAW, ANGULAR_DRAW = 0.25, 0.1  # m drawn per m/s, per rad/s

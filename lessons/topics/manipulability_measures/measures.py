@@ -18,7 +18,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike
 
-from lessons.types import Array
+from jacobian_tutor.lessons.types import Array
 
 
 @dataclass(frozen=True)

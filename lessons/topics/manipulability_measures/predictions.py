@@ -4,9 +4,9 @@ from __future__ import annotations
 
 import math
 
-from lessons.exercises import MultipleChoice
-from lessons.framework import fmt
-from lessons.topics.typed_number import Slip, diagnose_number
+from jacobian_tutor.lessons.exercises import MultipleChoice
+from jacobian_tutor.lessons.framework import fmt
+from jacobian_tutor.lessons.topics.typed_number import Slip, diagnose_number
 
 RTOL = 0.01
 SENTENCE = (

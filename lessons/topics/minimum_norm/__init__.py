@@ -4,6 +4,6 @@ when ν cannot be reached).
 The lesson is in :mod:`.lesson`; :mod:`.least_squares` holds its math.
 """
 
-from lessons.topics.minimum_norm.lesson import LESSON
+from jacobian_tutor.lessons.topics.minimum_norm.lesson import LESSON
 
 __all__ = ["LESSON"]

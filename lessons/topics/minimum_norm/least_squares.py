@@ -14,9 +14,9 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import ArrayLike
 
-from lessons.analysis import analyze
-from lessons.control import nullspace_projector, pinv_rates
-from lessons.types import Array
+from jacobian_tutor.lessons.analysis import analyze
+from jacobian_tutor.lessons.control import nullspace_projector, pinv_rates
+from jacobian_tutor.lessons.types import Array
 
 
 def null_direction(J: ArrayLike) -> Array | None:

@@ -15,22 +15,22 @@ from collections.abc import Callable, Mapping
 
 import numpy as np
 
-from lessons.control import pinv_rates
-from lessons.expr import parse_vector
-from lessons.framework import Judgement, Lesson, Question, already_shown, fmt
-from lessons.framework.colors import GREEN, ORANGE
-from lessons.framework.controls import Button, Choice, Control, Slider, TextField
-from lessons.framework.view import Arrow, Message, Overlay, Plot, Readout, Series
-from lessons.topics.minimum_norm.least_squares import (
+from jacobian_tutor.lessons.control import pinv_rates
+from jacobian_tutor.lessons.expr import parse_vector
+from jacobian_tutor.lessons.framework import Judgement, Lesson, Question, already_shown, fmt
+from jacobian_tutor.lessons.framework.colors import GREEN, ORANGE
+from jacobian_tutor.lessons.framework.controls import Button, Choice, Control, Slider, TextField
+from jacobian_tutor.lessons.framework.view import Arrow, Message, Overlay, Plot, Readout, Series
+from jacobian_tutor.lessons.topics.minimum_norm.least_squares import (
     best_residual,
     family_norm,
     null_direction,
     projected_rates,
     residual,
 )
-from lessons.topics.minimum_norm.predictions import diagnose_norm, diagnose_residual
-from lessons.topics.typed_number import typed_value
-from lessons.types import Action, Array, Setter
+from jacobian_tutor.lessons.topics.minimum_norm.predictions import diagnose_norm, diagnose_residual
+from jacobian_tutor.lessons.topics.typed_number import typed_value
+from jacobian_tutor.lessons.types import Action, Array, Setter
 
 S_PREDICT = 0.5  # rad/s: the null-space amount whose ‖θ̇‖ the student predicts
 TRY_MODES = ("θ̇₀, projected: θ̇ = J⁺ν + Nθ̇₀", "θ̇ itself, as typed")

@@ -7,8 +7,8 @@ from __future__ import annotations
 
 import math
 
-from lessons.framework import fmt
-from lessons.topics.typed_number import Slip, diagnose_number
+from jacobian_tutor.lessons.framework import fmt
+from jacobian_tutor.lessons.topics.typed_number import Slip, diagnose_number
 
 RTOL, ATOL = 0.01, 0.002
 

@@ -4,6 +4,6 @@ The lesson is in :mod:`.lesson`; :mod:`.redundancy` holds its private math (null
 with Newton re-projection and secondary objectives).
 """
 
-from lessons.topics.nullspace.lesson import LESSON
+from jacobian_tutor.lessons.topics.nullspace.lesson import LESSON
 
 __all__ = ["LESSON"]

@@ -17,9 +17,9 @@ from functools import partial
 import numpy as np
 from numpy.typing import ArrayLike
 
-from lessons.analysis import analyze
-from lessons.control import pinv_of, pose_error
-from lessons.framework import (
+from jacobian_tutor.lessons.analysis import analyze
+from jacobian_tutor.lessons.control import pinv_of, pose_error
+from jacobian_tutor.lessons.framework import (
     HIDDEN,
     History,
     Judgement,
@@ -30,10 +30,18 @@ from lessons.framework import (
     fmt,
     fmt_vector,
 )
-from lessons.framework.controls import Choice, Control, Slider, TargetSpec
-from lessons.framework.view import SIM_T, Message, Overlay, Plot, Points, Polyline, Readout
-from lessons.robots import Posture, planar_pose
-from lessons.topics.nullspace.predictions import (
+from jacobian_tutor.lessons.framework.controls import Choice, Control, Slider, TargetSpec
+from jacobian_tutor.lessons.framework.view import (
+    SIM_T,
+    Message,
+    Overlay,
+    Plot,
+    Points,
+    Polyline,
+    Readout,
+)
+from jacobian_tutor.lessons.robots import Posture, planar_pose
+from jacobian_tutor.lessons.topics.nullspace.predictions import (
     WHY_CHOICE,
     check_null,
     check_still,
@@ -46,7 +54,7 @@ from lessons.topics.nullspace.predictions import (
     still_pose,
     still_revealed,
 )
-from lessons.topics.nullspace.redundancy import (
+from jacobian_tutor.lessons.topics.nullspace.redundancy import (
     central_gradient,
     elbow_distance,
     elbow_position,
@@ -59,7 +67,7 @@ from lessons.topics.nullspace.redundancy import (
     task_error_at,
     task_jacobian_at,
 )
-from lessons.types import Action, Array, Setter
+from jacobian_tutor.lessons.types import Action, Array, Setter
 
 OBJECTIVES = (
     "none",

@@ -14,9 +14,9 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import ArrayLike
 
-from lessons.exercises import Mistake, MultipleChoice, Verdict, check_null_vector
-from lessons.framework import short
-from lessons.types import Array
+from jacobian_tutor.lessons.exercises import Mistake, MultipleChoice, Verdict, check_null_vector
+from jacobian_tutor.lessons.framework import short
+from jacobian_tutor.lessons.types import Array
 
 WHY = (
     "(choose one)",

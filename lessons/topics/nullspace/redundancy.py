@@ -15,10 +15,10 @@ from collections.abc import Callable
 import numpy as np
 import pinocchio as pin
 
-from lessons.analysis import Analysis
-from lessons.control import pinv_of, pose_error
-from lessons.robots import Posture, Robot, planar_pose
-from lessons.types import Array
+from jacobian_tutor.lessons.analysis import Analysis
+from jacobian_tutor.lessons.control import pinv_of, pose_error
+from jacobian_tutor.lessons.robots import Posture, Robot, planar_pose
+from jacobian_tutor.lessons.types import Array
 
 ELBOW = {"planar3": 1, "panda": 3}  # index in joint_poses of the elbow joint
 POLISH_RADIUS, POLISH_ITERS = 1e-2, 3  # Newton re-projection after each step (see step_on_task)

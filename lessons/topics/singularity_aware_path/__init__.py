@@ -5,6 +5,6 @@ The lesson is in :mod:`.lesson`; :mod:`.path` holds the path, its joint rates an
 runs; :mod:`.predictions` the verdicts.
 """
 
-from lessons.topics.singularity_aware_path.lesson import LESSON
+from jacobian_tutor.lessons.topics.singularity_aware_path.lesson import LESSON
 
 __all__ = ["LESSON"]

@@ -17,10 +17,17 @@ from typing import Any
 
 import numpy as np
 
-from lessons.framework import Judgement, Question, ReplayLesson, already_shown, as_transform, fmt
-from lessons.framework.colors import GREEN, GREY, ORANGE, RED
-from lessons.framework.controls import Control, Slider, TargetSpec
-from lessons.framework.view import (
+from jacobian_tutor.lessons.framework import (
+    Judgement,
+    Question,
+    ReplayLesson,
+    already_shown,
+    as_transform,
+    fmt,
+)
+from jacobian_tutor.lessons.framework.colors import GREEN, GREY, ORANGE, RED
+from jacobian_tutor.lessons.framework.controls import Control, Slider, TargetSpec
+from jacobian_tutor.lessons.framework.view import (
     RUN_T,
     ArmView,
     Message,
@@ -31,8 +38,8 @@ from lessons.framework.view import (
     Readout,
     Series,
 )
-from lessons.robots import planar_arm
-from lessons.topics.singularity_aware_path.path import (
+from jacobian_tutor.lessons.robots import planar_arm
+from jacobian_tutor.lessons.topics.singularity_aware_path.path import (
     DT,
     X_HALF,
     Path,
@@ -43,9 +50,12 @@ from lessons.topics.singularity_aware_path.path import (
     planned_run,
     time_scaled,
 )
-from lessons.topics.singularity_aware_path.predictions import diagnose_peak, diagnose_speed
-from lessons.topics.typed_number import typed_value
-from lessons.types import Array, Setter
+from jacobian_tutor.lessons.topics.singularity_aware_path.predictions import (
+    diagnose_peak,
+    diagnose_speed,
+)
+from jacobian_tutor.lessons.topics.typed_number import typed_value
+from jacobian_tutor.lessons.types import Array, Setter
 
 LENGTHS = (1.0, 1.0)  # m: equal links, so the folded arm reaches the base itself
 XS = np.linspace(-X_HALF, X_HALF, 481)  # the path's samples for the plots

@@ -28,9 +28,9 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike
 
-from lessons import planar2
-from lessons.control import pinv_rates
-from lessons.types import Array
+from jacobian_tutor.lessons import planar2
+from jacobian_tutor.lessons.control import pinv_rates
+from jacobian_tutor.lessons.types import Array
 
 X_HALF = 1.2  # m: the path runs from x = −X_HALF to +X_HALF
 HOLD = 1.0  # s: the clipped run keeps going this long after the schedule ends

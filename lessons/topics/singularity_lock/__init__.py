@@ -4,6 +4,6 @@ The lesson is in :mod:`.lesson`; :mod:`.heatmap` holds its private math (the det
 over joint space).
 """
 
-from lessons.topics.singularity_lock.lesson import LESSON
+from jacobian_tutor.lessons.topics.singularity_lock.lesson import LESSON
 
 __all__ = ["LESSON"]

@@ -13,7 +13,7 @@ import math
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from lessons import planar2
+from jacobian_tutor.lessons import planar2
 
 HEAT_N = 128  # heat-map pixels per side
 DET_SCALE = 1.0  # m²: |det J| at which the colours saturate (fixed, so lengths change them)

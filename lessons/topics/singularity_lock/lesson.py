@@ -18,11 +18,11 @@ from typing import Any
 
 import numpy as np
 
-from lessons import planar2
-from lessons.analysis import analyze
-from lessons.control import inverse_rates
-from lessons.errors import SingularJacobianError
-from lessons.framework import (
+from jacobian_tutor.lessons import planar2
+from jacobian_tutor.lessons.analysis import analyze
+from jacobian_tutor.lessons.control import inverse_rates
+from jacobian_tutor.lessons.errors import SingularJacobianError
+from jacobian_tutor.lessons.framework import (
     HIDDEN,
     SIM_T,
     History,
@@ -34,10 +34,19 @@ from lessons.framework import (
     fmt_vector,
     pad3,
 )
-from lessons.framework.controls import Choice, Control, Slider, Toggle
-from lessons.framework.view import Arrow, Image, Message, Overlay, Plot, Points, Polyline, Readout
-from lessons.topics.singularity_lock.heatmap import det_heat_map
-from lessons.topics.singularity_lock.predictions import (
+from jacobian_tutor.lessons.framework.controls import Choice, Control, Slider, Toggle
+from jacobian_tutor.lessons.framework.view import (
+    Arrow,
+    Image,
+    Message,
+    Overlay,
+    Plot,
+    Points,
+    Polyline,
+    Readout,
+)
+from jacobian_tutor.lessons.topics.singularity_lock.heatmap import det_heat_map
+from jacobian_tutor.lessons.topics.singularity_lock.predictions import (
     DET_REVEALED,
     RATE_V,
     check_det,
@@ -50,7 +59,7 @@ from lessons.topics.singularity_lock.predictions import (
     rates,
     rates_revealed,
 )
-from lessons.types import Array, Setter
+from jacobian_tutor.lessons.types import Array, Setter
 
 DIRECTIONS = ("straight out (radial)", "straight in (toward the base)", "+x", "+y")
 D, Q = "Drive", "Questions"  # control groups: the drive, the exercises

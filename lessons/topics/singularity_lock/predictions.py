@@ -13,13 +13,13 @@ import math
 import numpy as np
 from numpy.typing import ArrayLike
 
-from lessons import planar2
-from lessons.analysis import analyze
-from lessons.exercises import Mistake, Verdict, check_direction, check_numbers
-from lessons.exercises.angles import check_angle_answer
-from lessons.exercises.predict import Status
-from lessons.framework import short
-from lessons.types import Array
+from jacobian_tutor.lessons import planar2
+from jacobian_tutor.lessons.analysis import analyze
+from jacobian_tutor.lessons.exercises import Mistake, Verdict, check_direction, check_numbers
+from jacobian_tutor.lessons.exercises.angles import check_angle_answer
+from jacobian_tutor.lessons.exercises.predict import Status
+from jacobian_tutor.lessons.framework import short
+from jacobian_tutor.lessons.types import Array
 
 # The det J question of each round: (question, θ2 answers in rad, the usual wrong answer
 # in rad and what it means).

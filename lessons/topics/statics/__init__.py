@@ -3,6 +3,6 @@
 The lesson is in :mod:`.lesson`; :mod:`.duality` holds its math.
 """
 
-from lessons.topics.statics.lesson import LESSON
+from jacobian_tutor.lessons.topics.statics.lesson import LESSON
 
 __all__ = ["LESSON"]

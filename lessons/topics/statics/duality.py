@@ -18,8 +18,8 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import ArrayLike
 
-from lessons.analysis import analyze
-from lessons.types import Array
+from jacobian_tutor.lessons.analysis import analyze
+from jacobian_tutor.lessons.types import Array
 
 
 def joint_torques(J: ArrayLike, F: ArrayLike) -> Array:

@@ -15,15 +15,19 @@ from collections.abc import Callable, Mapping
 
 import numpy as np
 
-from lessons.analysis import ellipse_points
-from lessons.exercises.predict import vector_text
-from lessons.framework import Judgement, Lesson, Question, already_shown, fmt
-from lessons.framework.colors import GREEN, ORANGE, RED
-from lessons.framework.controls import Button, Control, Slider, Toggle
-from lessons.framework.view import Arrow, Message, Overlay, Polyline, Readout
-from lessons.topics.statics.duality import force_ellipse_axes, joint_torques, zero_torque_direction
-from lessons.topics.statics.predictions import ZERO_CHOICE, check_torques
-from lessons.types import Action, Array
+from jacobian_tutor.lessons.analysis import ellipse_points
+from jacobian_tutor.lessons.exercises.predict import vector_text
+from jacobian_tutor.lessons.framework import Judgement, Lesson, Question, already_shown, fmt
+from jacobian_tutor.lessons.framework.colors import GREEN, ORANGE, RED
+from jacobian_tutor.lessons.framework.controls import Button, Control, Slider, Toggle
+from jacobian_tutor.lessons.framework.view import Arrow, Message, Overlay, Polyline, Readout
+from jacobian_tutor.lessons.topics.statics.duality import (
+    force_ellipse_axes,
+    joint_torques,
+    zero_torque_direction,
+)
+from jacobian_tutor.lessons.topics.statics.predictions import ZERO_CHOICE, check_torques
+from jacobian_tutor.lessons.types import Action, Array
 
 FORCE_DRAW = 0.03  # m drawn per N (the force arrow)
 ELLIPSE_DRAW = 0.4  # m drawn per N of the force ellipse (forces from unit torques)

@@ -5,8 +5,8 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import ArrayLike
 
-from lessons.exercises import MultipleChoice
-from lessons.exercises.predict import Mistake, Verdict, check_numbers, vector_text
+from jacobian_tutor.lessons.exercises import MultipleChoice
+from jacobian_tutor.lessons.exercises.predict import Mistake, Verdict, check_numbers, vector_text
 
 ATOL = 0.02  # N·m
 ZERO_OPTIONS = (

@@ -4,6 +4,6 @@ The lesson is in :mod:`.lesson`; :mod:`.tracking` holds the trajectory, the cont
 and the runs.
 """
 
-from lessons.topics.trajectory_tracking.lesson import LESSON
+from jacobian_tutor.lessons.topics.trajectory_tracking.lesson import LESSON
 
 __all__ = ["LESSON"]

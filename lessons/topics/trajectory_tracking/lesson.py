@@ -17,10 +17,17 @@ from typing import Any
 
 import numpy as np
 
-from lessons.framework import Judgement, Question, ReplayLesson, already_shown, as_transform, fmt
-from lessons.framework.colors import GREEN, GREY, RED
-from lessons.framework.controls import Control, Slider, TargetSpec
-from lessons.framework.view import (
+from jacobian_tutor.lessons.framework import (
+    Judgement,
+    Question,
+    ReplayLesson,
+    already_shown,
+    as_transform,
+    fmt,
+)
+from jacobian_tutor.lessons.framework.colors import GREEN, GREY, RED
+from jacobian_tutor.lessons.framework.controls import Control, Slider, TargetSpec
+from jacobian_tutor.lessons.framework.view import (
     ArmView,
     Message,
     Overlay,
@@ -30,13 +37,19 @@ from lessons.framework.view import (
     Readout,
     Series,
 )
-from lessons.topics.trajectory_tracking.predictions import (
+from jacobian_tutor.lessons.topics.trajectory_tracking.predictions import (
     FEEDFORWARD_CHOICE,
     diagnose_lag,
 )
-from lessons.topics.trajectory_tracking.tracking import Circle, pose, run, solve_start, steady_lag
-from lessons.topics.typed_number import typed_value
-from lessons.types import Array, Setter
+from jacobian_tutor.lessons.topics.trajectory_tracking.tracking import (
+    Circle,
+    pose,
+    run,
+    solve_start,
+    steady_lag,
+)
+from jacobian_tutor.lessons.topics.typed_number import typed_value
+from jacobian_tutor.lessons.types import Array, Setter
 
 DT = 0.02  # s: simulation step
 LAP_T = "t in the lap [s]"  # the runs' own time (the σ/μ history's "t [s]" is another clock)

@@ -22,9 +22,9 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike
 
-from lessons.control import dls_rates
-from lessons.robots import Robot
-from lessons.types import Array
+from jacobian_tutor.lessons.control import dls_rates
+from jacobian_tutor.lessons.robots import Robot
+from jacobian_tutor.lessons.types import Array
 
 DAMPING = 0.01
 ROWS = (0, 1, 5)  # vx, vy, ωz of pinocchio's [v; ω]

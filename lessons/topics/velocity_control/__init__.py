@@ -4,6 +4,6 @@ The lesson is in :mod:`.lesson`; :mod:`.dls_trial` holds its private math (the d
 DLS test run).
 """
 
-from lessons.topics.velocity_control.lesson import LESSON
+from jacobian_tutor.lessons.topics.velocity_control.lesson import LESSON
 
 __all__ = ["LESSON"]

@@ -13,9 +13,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from lessons import planar2
-from lessons.control import dls_rates
-from lessons.types import Array
+from jacobian_tutor.lessons import planar2
+from jacobian_tutor.lessons.control import dls_rates
+from jacobian_tutor.lessons.types import Array
 
 # The test: planar2 (1.0, 0.8 m); the target slides at 0.2 m/s along a ray from r = 1.2 m
 # out to 1.9 m (0.1 m outside the workspace) and back; Kp = 3/s plus feed-forward.

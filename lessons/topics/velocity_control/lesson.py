@@ -16,20 +16,34 @@ from functools import partial
 import numpy as np
 from numpy.typing import ArrayLike
 
-from lessons.control import dls_gain, dls_rates, inverse_rates, pinv_rates, transpose_rates
-from lessons.errors import SingularJacobianError
-from lessons.exercises import Mistake, Verdict, check_numbers
-from lessons.framework import History, Judgement, Lesson, Question, as_float, as_transform, fmt
-from lessons.framework.controls import Button, Control, Slider, TargetSpec, Toggle
-from lessons.framework.view import SIM_T, ArmView, Message, Plot, Readout, Series
-from lessons.robots import planar_pose
-from lessons.topics.velocity_control.dls_trial import (
+from jacobian_tutor.lessons.control import (
+    dls_gain,
+    dls_rates,
+    inverse_rates,
+    pinv_rates,
+    transpose_rates,
+)
+from jacobian_tutor.lessons.errors import SingularJacobianError
+from jacobian_tutor.lessons.exercises import Mistake, Verdict, check_numbers
+from jacobian_tutor.lessons.framework import (
+    History,
+    Judgement,
+    Lesson,
+    Question,
+    as_float,
+    as_transform,
+    fmt,
+)
+from jacobian_tutor.lessons.framework.controls import Button, Control, Slider, TargetSpec, Toggle
+from jacobian_tutor.lessons.framework.view import SIM_T, ArmView, Message, Plot, Readout, Series
+from jacobian_tutor.lessons.robots import planar_pose
+from jacobian_tutor.lessons.topics.velocity_control.dls_trial import (
     TRIAL_LIMIT,
     TrialResult,
     dls_trial,
     trial_feedback,
 )
-from lessons.types import Action, Array, Setter
+from jacobian_tutor.lessons.types import Action, Array, Setter
 
 COLORS = {
     "dls": (0.85, 0.55, 0.2),
