@@ -4,12 +4,13 @@ from __future__ import annotations
 
 import csv
 import io
+import sqlite3
 import threading
 import time
 
 import pytest
 
-from jacobian_tutor.app.progress import Command, Here, Present, ProgressStore
+from jacobian_tutor.app.progress import Command, Here, Present, ProgressStore, key_hash
 
 
 def test_progress_survives_restart(tmp_path):
@@ -155,3 +156,60 @@ def test_heartbeat_of_100_students_is_one_short_transaction(tmp_path):
     beat, read = sorted(beats)[10], sorted(reads)[10]
     print(f"100 students: heartbeat {beat * 1e3:.2f} ms, dashboard read {read * 1e3:.2f} ms")
     assert beat < 0.5 and read < 0.5  # generous: a slow disk, a busy CI machine
+
+
+def test_history_in_order_with_names_and_one_student(tmp_path):
+    """``history`` lists a class's attempts oldest first with each student's name; with a
+    token only that student's; another class's attempts never appear."""
+    store = ProgressStore(tmp_path / "p.sqlite3")
+    a, b, other = store.student("Ada", "C"), store.student("Bob", "C"), store.student("Cy", "D")
+    store.record(a.token, "l", "e1", False)
+    store.record(b.token, "l", "e1", True)
+    store.record(a.token, "l", "e1", True)
+    store.record(other.token, "l", "e1", True)
+    rows = store.history("C")
+    assert [(r.name, r.exercise, r.passed) for r in rows] == [
+        ("Ada", "e1", False),
+        ("Bob", "e1", True),
+        ("Ada", "e1", True),
+    ]
+    assert [r.time for r in rows] == sorted(r.time for r in rows)
+    assert [r.passed for r in store.history("C", a.token)] == [False, True]
+
+
+def test_last_command_of_a_kind(tmp_path):
+    """``last_command`` is the class's newest command of that kind (None before any)."""
+    store = ProgressStore(tmp_path / "p.sqlite3")
+    assert store.last_command("C", "goto") is None
+    store.send_command("C", "goto", "nullspace")
+    newest = store.send_command("C", "goto", "statics")
+    store.send_command("D", "goto", "other-class")
+    store.send_command("C", "check", "post")
+    assert store.last_command("C", "goto") == Command(newest, "goto", "statics")
+
+
+def test_resume_keys_hashed_expiring_per_class(tmp_path):
+    """A resume key opens its student at their last place; only its SHA-256 is stored; it
+    expires ``ttl`` after its last use (each use slides it), and fails in another class
+    or once forgotten; junk never matches."""
+    path = tmp_path / "p.sqlite3"
+    store = ProgressStore(path)
+    ada = store.student("Ada", "C")
+    key = store.new_resume(ada.token, "jacobian-2dof", ttl=100.0, now=1000.0)
+    assert store.resume(key, "C", now=1050.0) == (ada, "jacobian-2dof")
+    store.keep_places({key: "nullspace"}, ttl=100.0, now=1090.0)
+    assert store.resume(key, "C", now=1150.0) == (ada, "nullspace")  # slid to 1190
+    assert store.last_place(ada.token) == "nullspace"
+    assert store.resume(key, "C", now=1191.0) is None  # expired
+    assert store.resume(key, "OTHER", now=1050.0) is None
+    for junk in (None, 3, "", "x" * 500, key[:-1] + ("A" if key[-1] != "A" else "B")):
+        assert store.resume(junk, "C", now=1050.0) is None
+    with sqlite3.connect(path) as db:
+        stored = [r[0] for r in db.execute("SELECT key_hash FROM resume")]
+    assert stored == [key_hash(key)] and key not in open(path, "rb").read().decode("latin-1")
+    store.forget_resume(key)
+    assert store.resume(key, "C", now=1050.0) is None
+    fresh = store.new_resume(ada.token, "statics", ttl=10.0, now=5000.0)  # deletes expired
+    with sqlite3.connect(path) as db:
+        assert db.execute("SELECT COUNT(*) FROM resume").fetchone() == (1,)
+    assert store.resume(fresh, "C", now=5001.0) == (ada, "statics")

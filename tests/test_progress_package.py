@@ -11,7 +11,7 @@ import sys
 from pathlib import Path
 
 import jacobian_tutor.app.progress
-from jacobian_tutor.app.progress import pins, records, schema, store, writer
+from jacobian_tutor.app.progress import pins, places, records, schema, store, writer
 
 # What jacobian_tutor.app.progress offered as one module, before the split (every name still works).
 PUBLIC = {
@@ -34,6 +34,9 @@ PUBLIC = {
     "Present": records,
     "Student": records,
     "SCHEMA": schema,
+    "Tried": records,
+    "RESUME_TTL": places,
+    "key_hash": places,
 }
 
 
@@ -67,7 +70,7 @@ def test_progress_needs_no_viser_numpy_or_lessons():
         "jacobian_tutor.app.progress",
         *(
             f"jacobian_tutor.app.progress.{m}"
-            for m in ("pins", "records", "schema", "store", "writer")
+            for m in ("pins", "places", "records", "schema", "store", "writer")
         ),
     }
 

@@ -21,12 +21,15 @@ The package, by job (import from ``app.progress``; every name below is re-export
 - :mod:`app.progress.pins`: PIN checking and hashing (:func:`clean_pin`, :func:`hash_pin`,
   :func:`pin_matches`, :class:`WrongPin`).
 - :mod:`app.progress.records`: the plain records (:class:`Student`, :class:`Attempt`,
-  :class:`Here`, :class:`Present`, :class:`Command`).
+  :class:`Here`, :class:`Present`, :class:`Command`, :class:`Tried`).
+- :mod:`app.progress.places`: the attempt history, the last command of a kind, and resume
+  keys (a reloaded page returns to its student and lesson), mixed into the store.
 - :mod:`app.progress.schema`: the tables (:data:`SCHEMA`) and the migration of older files.
 """
 
 from jacobian_tutor.app.progress.pins import PIN_ROUNDS, WrongPin, clean_pin, hash_pin, pin_matches
-from jacobian_tutor.app.progress.records import Attempt, Command, Here, Present, Student
+from jacobian_tutor.app.progress.places import RESUME_TTL, key_hash
+from jacobian_tutor.app.progress.records import Attempt, Command, Here, Present, Student, Tried
 from jacobian_tutor.app.progress.schema import SCHEMA
 from jacobian_tutor.app.progress.store import (
     BUSY_TIMEOUT,
@@ -42,6 +45,7 @@ __all__ = [
     "LAG_NOTICE",
     "PIN_ROUNDS",
     "READ_TIMEOUT",
+    "RESUME_TTL",
     "RETRY_FIRST",
     "RETRY_MAX",
     "SCHEMA",
@@ -52,8 +56,10 @@ __all__ = [
     "ProgressStore",
     "ProgressWriter",
     "Student",
+    "Tried",
     "WrongPin",
     "clean_pin",
     "hash_pin",
+    "key_hash",
     "pin_matches",
 ]

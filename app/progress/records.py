@@ -58,3 +58,15 @@ class Attempt(NamedTuple):
     passed: bool
     time: float
     notice: Callable[[bool], None] | None = None
+
+
+class Tried(NamedTuple):
+    """One stored attempt with its student's name (the classroom derives its statistics
+    from these: attempts, first try, wrong in a row, last progress)."""
+
+    token: str
+    name: str
+    lesson: str
+    exercise: str
+    passed: bool
+    time: float

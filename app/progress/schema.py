@@ -41,6 +41,14 @@ CREATE TABLE IF NOT EXISTS commands (
     lesson TEXT NOT NULL,
     time REAL NOT NULL
 );
+CREATE TABLE IF NOT EXISTS resume (
+    key_hash TEXT PRIMARY KEY,
+    token TEXT NOT NULL REFERENCES students(token),
+    lesson TEXT NOT NULL,
+    expires REAL NOT NULL,
+    updated REAL NOT NULL
+);
+CREATE INDEX IF NOT EXISTS resume_by_student ON resume (token, updated);
 """
 
 

@@ -18,6 +18,7 @@ from pathlib import Path
 
 from jacobian_tutor.app.names import clean_name, csv_cell
 from jacobian_tutor.app.progress.pins import WrongPin, clean_pin, hash_pin, pin_matches
+from jacobian_tutor.app.progress.places import PlacesMixin
 from jacobian_tutor.app.progress.records import Attempt, Command, Here, Present, Student
 from jacobian_tutor.app.progress.schema import SCHEMA, migrate
 from jacobian_tutor.app.progress.writer import ProgressWriter
@@ -27,7 +28,7 @@ READ_TIMEOUT = 0.25  # seconds a query waits (queries run on students' workers)
 JOURNAL_MODE = "TRUNCATE"  # a rollback journal: no -wal/-shm files (see ProgressStore)
 
 
-class ProgressStore:
+class ProgressStore(PlacesMixin):
     """Access to the progress database at ``path`` (``":memory:"`` for tests).
 
     Every thread has its own connection and no Python lock is held while SQLite waits for
