@@ -28,7 +28,7 @@ import viser
 
 from jacobian_tutor.app.meshes import MeshPart, geometry_parts, joint_paths, robot_parts
 from jacobian_tutor.app.sanitize import rgb8, unit_interval, wxyz
-from jacobian_tutor.app.wire import keep_shared, set_position, set_wxyz
+from jacobian_tutor.app.viser_internals.wire import keep_shared, set_position, set_wxyz
 from jacobian_tutor.lessons.robots import Robot, load
 
 log = logging.getLogger(__name__)

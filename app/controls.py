@@ -78,7 +78,7 @@ class JointSliders:
 
     STEP = {True: 1.0, False: 0.001}  # revolute: degrees; prismatic: metres
     SHOWN = {True: 1, False: 3}  # decimals of the value shown
-    # app/keys.py keeps the arrow keys on a slider from turning viser's camera
+    # app/viser_internals/keys.py keeps the arrow keys on a slider from turning viser's camera
     KEYS = {
         b: f"arrow keys on the slider, or ↑/↓ in its number box, step {u}"
         for b, u in ((True, "1°"), (False, "1 mm"))

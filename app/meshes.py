@@ -9,7 +9,7 @@ and boxes in their ``meshColor``.
 :func:`robot_parts` caches per robot name, so the second student to pick the Panda costs
 nothing here; :func:`geometry_parts` caches a planar arm per link lengths. The arrays are
 read-only and never copied per client: viser copies a new handle's arrays, and
-:func:`app.wire.keep_shared` points a per-client mesh back at these.
+:func:`app.viser_internals.wire.keep_shared` points a per-client mesh back at these.
 """
 
 from __future__ import annotations

@@ -18,7 +18,7 @@ import viser
 
 from jacobian_tutor.app import sanitize
 from jacobian_tutor.app.meshes import unit_sphere
-from jacobian_tutor.app.wire import keep_shared, set_position, set_prop, set_wxyz
+from jacobian_tutor.app.viser_internals.wire import keep_shared, set_position, set_prop, set_wxyz
 from jacobian_tutor.lessons.framework.view import Arrow, Ellipsoid, Image, Overlay, Points, Polyline
 
 log = logging.getLogger(__name__)

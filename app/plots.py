@@ -24,7 +24,7 @@ import numpy as np
 import viser
 
 from jacobian_tutor.app.sanitize import finite_series, rgb8
-from jacobian_tutor.app.wire import set_prop
+from jacobian_tutor.app.viser_internals.wire import set_prop
 from jacobian_tutor.lessons.framework.view import Plot
 
 

@@ -6,7 +6,6 @@ import functools
 import logging
 import math
 import threading
-import time
 from collections.abc import Callable, Sequence
 
 import numpy as np
@@ -16,7 +15,8 @@ from jacobian_tutor.app import sanitize
 from jacobian_tutor.app.arms import ArmDrawer, ghost_drawer, robot_root
 from jacobian_tutor.app.meshes import geometry_parts
 from jacobian_tutor.app.overlays import OverlayDrawer
-from jacobian_tutor.app.wire import set_position, set_wxyz
+from jacobian_tutor.app.viser_internals import gizmo
+from jacobian_tutor.app.viser_internals.wire import set_position, set_wxyz
 from jacobian_tutor.lessons.framework.view import ArmView, TargetSpec, View
 from jacobian_tutor.lessons.robots import Robot, from_geometry, load
 
@@ -70,11 +70,7 @@ class TargetGizmo:
         self.known: tuple[np.ndarray, np.ndarray] | None = None  # pose the browser shows
         self._latest: tuple[Sequence[float], Sequence[float], int] | None = None  # drag()
         self.handle.on_update(self._on_update(on_drag))
-        # A client-scoped gizmo has no other viewer: viser's echo of every drag event to
-        # "the other clients" would only queue two messages that are then filtered out.
-        aux = getattr(self.handle, "_impl_aux", None)
-        if aux is not None and getattr(scene, "_owner_id", "") != "":
-            aux.sync_cb = None
+        gizmo.drop_echo(self.handle, scene)  # a client-scoped gizmo has no other viewer
 
     def resize(self, scale: float) -> None:
         """A new size (m) for the gizmo: a first view wider than the arm's reach."""
@@ -104,20 +100,14 @@ class TargetGizmo:
     def owns(self, name: str, owner: str) -> bool:
         """Whether a drag message naming ``name`` with viser's ``owner`` stamp is for this
         gizmo (a client-scoped one, not removed): what viser's owner-scoped handler checks."""
-        impl = getattr(self.handle, "_impl", None)
-        if impl is None or impl.removed or name != impl.name:
-            return False
-        scope = getattr(impl.api, "_owner_id", "")
-        return scope != "" and owner == scope
+        return gizmo.owns(self.handle, name, owner)
 
     def drag(self, wxyz: Sequence[float], position: Sequence[float], client_id: int) -> None:
-        """A browser drag update delivered without viser's dispatch (:mod:`app.guard`'s fast
+        """A browser drag update delivered without viser's dispatch (the guard's fast
         path, for a message :meth:`owns` accepted). Only the newest pose is kept: a burst
         of drag messages before the next step costs one assignment each, and the step's
         :meth:`take` validates and applies the last one."""
-        impl = self.handle._impl  # what viser's handler stores (its drag-end event reads it)
-        impl.wxyz = np.array(wxyz, dtype=float)
-        impl.position = np.array(position, dtype=float)
+        gizmo.store_pose(self.handle, wxyz, position)  # as viser's handler stores it
         with self._lock:
             self._latest = (wxyz, position, client_id)
 
@@ -129,9 +119,7 @@ class TargetGizmo:
         if latest is None:
             return None
         wxyz, position, client_id = latest
-        aux = getattr(self.handle, "_impl_aux", None)
-        if aux is not None:
-            aux.last_updated = time.time()
+        gizmo.touch(self.handle)
         pose = self._valid(wxyz, position, client_id)
         return pose_matrix(*pose) if pose is not None else None
 

@@ -13,29 +13,26 @@ import logging
 import threading
 
 import viser
-from viser import _messages
 
 from jacobian_tutor.app.arms import SharedRobots
 from jacobian_tutor.app.classroom import ClassConfig, ClassSync
-from jacobian_tutor.app.guard import Drag, Guard, restrict
-from jacobian_tutor.app.keys import keep_slider_keys_off_the_camera
 from jacobian_tutor.app.registry import Registry
 from jacobian_tutor.app.scheduler import Scheduler
 from jacobian_tutor.app.session import Session
-from jacobian_tutor.app.workers import reuse_port_while_starting
+from jacobian_tutor.app.viser_internals import serve
+from jacobian_tutor.app.viser_internals.guard import Drag, Guard
+from jacobian_tutor.app.viser_internals.handlers import restrict_client, restrict_server
+from jacobian_tutor.app.viser_internals.keys import keep_slider_keys_off_the_camera
 from jacobian_tutor.lessons.errors import InputError
 
 log = logging.getLogger(__name__)
 
 
 def disable_share_tunnel(server: viser.ViserServer) -> None:
-    """Hide the share button and stop serving share-tunnel requests from any client."""
+    """Hide the share button; its requests (and every other message the tutor does not
+    use) lose their handlers in :func:`restrict_server`."""
     server.gui.configure_theme(show_share_button=False, control_width="large")
     server.gui.main_panel.dock_right()
-    websock = server._websock_server
-    for message in (_messages.ShareUrlRequest, _messages.ShareUrlDisconnect):
-        if message in websock._incoming_handlers:
-            websock.unregister_handler(message)
 
 
 class TutorServer:
@@ -52,7 +49,8 @@ class TutorServer:
         config: Class code, instructor code and progress store (default: a local tutor
             for one person, no code, progress not kept).
         reuse_port: Listen with ``SO_REUSEPORT`` (several worker processes on one port,
-            :mod:`app.workers`); the port must then be free to share, never moved on from.
+            :mod:`app.workers`; set through :mod:`app.viser_internals.serve`); the port must
+            then be free to share, never moved on from.
 
     Raises:
         InputError: No lesson could be loaded, or ``lesson_id`` / ``robot`` is unknown.
@@ -102,9 +100,9 @@ class TutorServer:
         """Start serving; robots of the start lesson are preloaded in the background."""
         self.guard = guard = Guard(self._admitted, self.config.budget, drag=self._drag)
         quiet = contextlib.redirect_stdout(io.StringIO())  # viser's banner: we print the URL
-        with quiet, reuse_port_while_starting() if self.reuse_port else contextlib.nullcontext():
-            with guard.serve():  # frame limit, Origin check, budget before joining
-                server = viser.ViserServer(host=self.host, port=self._port, verbose=False)
+        # frame limit, Origin check, budget before joining; a shared port for --workers N
+        with quiet, serve.starting(guard, reuse_port=self.reuse_port):
+            server = viser.ViserServer(host=self.host, port=self._port, verbose=False)
         if self._port and server.get_port() != self._port:  # viser moved on silently
             bound = server.get_port()
             with contextlib.redirect_stdout(io.StringIO()):
@@ -115,7 +113,7 @@ class TutorServer:
         guard.check(server)  # viser started its websockets through the patch point
         self.server = server
         disable_share_tunnel(server)
-        restrict(server._websock_server)  # only the messages the tutor uses
+        restrict_server(server)  # only the messages the tutor uses
         server.scene.add_grid(
             "/grid", width=6.0, height=6.0, cell_size=0.1, section_size=0.5, plane="xy"
         )
@@ -136,7 +134,7 @@ class TutorServer:
 
     async def _connect(self, client: viser.ClientHandle) -> None:
         assert self.shared is not None
-        restrict(client._websock_connection)
+        restrict_client(client)
         keep_slider_keys_off_the_camera(client)
         session = Session(
             client,

@@ -30,7 +30,7 @@ from jacobian_tutor.app.progress import Student
 from jacobian_tutor.app.registry import Registry
 from jacobian_tutor.app.renderer import ClientLike, Renderer
 from jacobian_tutor.app.scene import TargetGizmo
-from jacobian_tutor.app.wire import frame_queued
+from jacobian_tutor.app.viser_internals.wire import frame_queued
 from jacobian_tutor.lessons.errors import InputError
 from jacobian_tutor.lessons.framework import Lesson
 
@@ -175,7 +175,7 @@ class Session:
 
     def drag(self, client_id: int, drag: tuple[str, str, Sequence[float], Sequence[float]]) -> bool:
         """A drag message of this client's target gizmo, taken before viser dispatches it
-        (:meth:`app.guard.Guard`'s fast path); False if it is not for the current gizmo
+        (the guard's fast path); False if it is not for the current gizmo
         (viser's own handlers then get it)."""
         renderer = self.renderer
         target = renderer.scene.target if renderer is not None else None

@@ -19,7 +19,6 @@ restarts one that dies, and stops them all on Ctrl-C / SIGTERM.
 
 from __future__ import annotations
 
-import contextlib
 import logging
 import multiprocessing as mp
 import os
@@ -28,7 +27,6 @@ import signal
 import socket
 import threading
 import time
-from collections.abc import Iterator
 from dataclasses import dataclass
 from typing import Any
 
@@ -68,28 +66,6 @@ def reserve_port(host: str, port: int) -> socket.socket:
         sock.close()
         raise
     return sock
-
-
-@contextlib.contextmanager
-def reuse_port_while_starting() -> Iterator[None]:
-    """While viser binds its server, bind with ``SO_REUSEPORT`` (viser has no option for it).
-
-    viser 1.1 calls ``websockets.asyncio.server.serve(handler, host, port, ...)``, whose
-    extra keywords go to ``loop.create_server``; ``reuse_port=True`` is added to that call.
-    ``tests/test_workers.py`` checks two servers then share one port.
-    """
-    import websockets.asyncio.server as ws_server
-
-    serve = ws_server.serve
-
-    def serve_shared(*args: Any, **kwargs: Any) -> Any:
-        return serve(*args, reuse_port=True, **kwargs)
-
-    ws_server.serve = serve_shared  # type: ignore[assignment,misc]
-    try:
-        yield
-    finally:
-        ws_server.serve = serve  # type: ignore[misc]
 
 
 @dataclass(frozen=True)

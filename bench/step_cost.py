@@ -38,7 +38,7 @@ from jacobian_tutor.app.arms import SharedRobots  # noqa: E402
 from jacobian_tutor.app.registry import Registry  # noqa: E402
 from jacobian_tutor.app.scheduler import Scheduler  # noqa: E402
 from jacobian_tutor.app.session import Session  # noqa: E402
-from jacobian_tutor.app.wire import kind  # noqa: E402
+from jacobian_tutor.app.viser_internals.wire import kind  # noqa: E402
 
 CASES = (
     "velocity-control:planar2",

@@ -22,7 +22,7 @@ from test_sim_budget import timed_session
 from wsclient import CAMERA
 
 from jacobian_tutor.app.session import HOLD_MAX, HOLD_POLL, MAX_DT, SIM_BUDGET
-from jacobian_tutor.app.wire import frame_queued
+from jacobian_tutor.app.viser_internals.wire import frame_queued
 
 pytestmark = pytest.mark.timeout(60)
 

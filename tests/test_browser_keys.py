@@ -2,7 +2,7 @@
 and the 3-D camera stays. viser 1.1.1 turns its camera on the arrow keys (and W/A/S/D/Q/E)
 wherever they are pressed, except in a text-entry element (``client/src/CameraControls.tsx``:
 the key listener sits on ``document`` and skips only INPUT/TEXTAREA/SELECT/contentEditable
-targets). The slider's bar is a ``div role="slider"``; app/keys.py stops its key events
+targets). The slider's bar is a ``div role="slider"``; app/viser_internals/keys.py stops its key events
 before they reach ``document``. The number box beside it is an INPUT, where ↑/↓ step too.
 """
 
@@ -78,7 +78,7 @@ def test_up_arrow_in_the_number_box_steps_one_degree_and_keeps_the_view(page, tu
 
 def test_right_arrow_on_the_slider_bar_steps_one_degree_and_keeps_the_view(page, tutor):
     """The bar's step is 1° per press; holding → on it for a second leaves the camera where
-    it was (before app/keys.py it moved the camera 0.34 m)."""
+    it was (before app/viser_internals/keys.py it moved the camera 0.34 m)."""
     session = only_session(tutor)
     thumb = page.get_by_role("slider").first
     camera = _still_camera(session)

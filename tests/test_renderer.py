@@ -24,7 +24,7 @@ from jacobian_tutor.app.registry import Registry
 from jacobian_tutor.app.renderer import Renderer
 from jacobian_tutor.app.scheduler import Scheduler
 from jacobian_tutor.app.session import Session
-from jacobian_tutor.app.wire import kind
+from jacobian_tutor.app.viser_internals.wire import kind
 from jacobian_tutor.lessons.framework.view import Plot, Series
 
 pytestmark = pytest.mark.timeout(60)

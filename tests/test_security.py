@@ -213,7 +213,7 @@ async def _alive(student: TutorClient, value: float) -> None:
 def test_only_the_messages_the_tutor_uses_are_handled(classroom):
     """viser's handlers for form dirty/submit, file upload, button hold, command trigger and
     scene click/drag/pointer are removed, server-wide and per client."""
-    from jacobian_tutor.app.guard import ALLOWED
+    from jacobian_tutor.app.viser_internals.handlers import ALLOWED
 
     async def scenario():
         client = await _stranger(classroom.port)
@@ -305,7 +305,7 @@ def test_a_big_frame_closes_only_its_sender(classroom):
 def test_a_stranger_is_closed_beyond_its_budget(classroom):
     """Attack 4: a client that never joins is closed (1008) after its message budget; one
     that joined may send far more."""
-    from jacobian_tutor.app.guard import Budget
+    from jacobian_tutor.app.viser_internals.guard import Budget
 
     budget = Budget()
 
@@ -331,7 +331,7 @@ def test_a_stranger_is_closed_beyond_its_budget(classroom):
 def test_a_stranger_is_closed_after_its_time(tmp_path):
     """Attack 4: a connection that has not joined after the budget's seconds is closed;
     a student who joined in time stays."""
-    from jacobian_tutor.app.guard import Budget
+    from jacobian_tutor.app.viser_internals.guard import Budget
 
     config = ClassConfig(ProgressStore(tmp_path / "p.sqlite3"), CODE, TEACHER, ask_name=True)
     config.budget = Budget(seconds=3.0)
@@ -376,11 +376,13 @@ def test_websockets_from_another_origin_are_refused(classroom):
 
 
 def test_the_patch_point_fails_loudly_if_viser_changes(monkeypatch):
-    """If viser stops starting its websockets server the way app/guard.py wraps, the tutor
+    """If viser stops starting its websockets server the way app/viser_internals/serve.py wraps, the tutor
     refuses to start instead of serving without its frame limit."""
-    import jacobian_tutor.app.guard
+    import jacobian_tutor.app.viser_internals.serve
 
-    monkeypatch.setattr(jacobian_tutor.app.guard, "_server_of", lambda handler: None)
+    monkeypatch.setattr(
+        jacobian_tutor.app.viser_internals.serve, "_server_of", lambda handler: None
+    )
     server = TutorServer("127.0.0.1", 0, "jacobian-2dof", "planar2")
     with pytest.raises(RuntimeError, match="did not start its websocket server"):
         server.start()

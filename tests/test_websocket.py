@@ -428,7 +428,7 @@ def test_drag_message_parts():
     """Only a well-formed drag update is decoded for the fast path; anything else is None."""
     import msgpack
 
-    from jacobian_tutor.app.guard import drag_message
+    from jacobian_tutor.app.viser_internals.guard import drag_message
 
     def frame(**kw):
         return msgpack.packb({"type": "TransformControlsUpdateMessage", **kw})

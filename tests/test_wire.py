@@ -1,4 +1,4 @@
-"""``app/wire.py`` writes through viser's private attributes; these tests pin that it sends
+"""``app/viser_internals/wire.py`` writes through viser's private attributes; these tests pin that it sends
 exactly what viser's public setters send, for every kind of value the renderer writes.
 
 Each case makes two identical nodes (or GUI elements), assigns the same new value to one
@@ -17,9 +17,10 @@ import numpy as np
 import pytest
 import viser
 
-from jacobian_tutor.app import sanitize, wire
+from jacobian_tutor.app import sanitize
 from jacobian_tutor.app.overlays import _colors
 from jacobian_tutor.app.plots import plot_data, plot_series
+from jacobian_tutor.app.viser_internals import wire
 from jacobian_tutor.lessons.framework.view import Plot, Series
 
 pytestmark = pytest.mark.timeout(60)

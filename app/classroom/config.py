@@ -8,8 +8,8 @@ from dataclasses import dataclass, field
 from typing import TYPE_CHECKING
 
 from jacobian_tutor.app.classroom.throttle import Throttle
-from jacobian_tutor.app.guard import Budget
 from jacobian_tutor.app.progress import ProgressStore
+from jacobian_tutor.app.viser_internals.guard import Budget
 
 if TYPE_CHECKING:
     from jacobian_tutor.app.classroom.sync import ClassSync

@@ -8,8 +8,7 @@ helpers store the value on the handle and queue the same message viser would, no
 Values must already have viser's types (tuples of floats; float64 / uint8 arrays that the
 caller never mutates afterwards). Should viser's internals differ from what is expected
 here, they fall back to the public setter. :func:`frame_queued` reads viser's per-client
-buffer the same way (for the sessions' back-pressure): this module is the one place that
-touches viser's private attributes.
+buffer the same way (for the sessions' back-pressure).
 """
 
 from __future__ import annotations

@@ -1,20 +1,17 @@
 """What a browser connection may send the tutor, and how much before it has joined.
 
-viser accepts any client's frames up to 50 MB and registers server-wide handlers the tutor
-never uses (form dirty/submit — re-broadcast to every client —, file uploads, button hold,
-command trigger, scene click/drag/pointer). A class server is reachable by anyone on the
-network, so the tutor
+A class server is reachable by anyone on the network, so :class:`Guard` caps every inbound
+frame at :data:`MAX_FRAME` bytes (viser's own limit: 50 MB), refuses websockets whose
+``Origin`` names another host, and gives a connection that has not joined the class a small
+:class:`Budget` (messages, bytes, seconds), closing it beyond that. It also takes an admitted
+client's gizmo drags off the socket before viser dispatches them (:func:`drag_message`).
 
-- keeps only the handlers it uses (:data:`ALLOWED`): :func:`restrict`;
-- caps every inbound frame at :data:`MAX_FRAME` bytes, refuses websockets whose ``Origin``
-  names another host, and gives a connection that has not joined the class a small
-  :class:`Budget` (messages, bytes, seconds), closing it beyond that: :class:`Guard`.
-
-viser has no option for the frame limit or the Origin check: both go through one patch
-point, :func:`_serve`, which wraps the ``websockets`` ``serve`` call viser's server thread
-makes (viser 1.1.x, ``viser.infra._infra``). :meth:`Guard.check` verifies that the wrap took
-effect and raises otherwise, so a viser release that starts its server differently fails
-loudly at start, not silently (``tests/test_security.py`` covers it).
+viser has no option for any of this: the guard's two hooks are given to the websockets
+``serve`` call viser's server thread makes, through the one patch point in
+:mod:`~jacobian_tutor.app.viser_internals.serve`; :meth:`Guard.check` verifies that it took
+effect, so a viser release that starts its server differently fails loudly at start, not
+silently (``tests/test_security.py`` covers it). The message handlers viser registers and
+the tutor never uses are removed by :mod:`~jacobian_tutor.app.viser_internals.handlers`.
 """
 
 from __future__ import annotations
@@ -22,33 +19,16 @@ from __future__ import annotations
 import asyncio
 import ipaddress
 import logging
-import threading
-import types
-from collections.abc import Callable, Iterator
-from contextlib import contextmanager
+from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 from urllib.parse import urlsplit
 
 import msgspec
-import viser.infra._infra as _infra
-import websockets
-import websockets.asyncio.server
-from viser import _messages
 
 log = logging.getLogger(__name__)
 
 MAX_FRAME = 64 * 1024  # bytes of one inbound websocket message (viser's own: 50 MB)
-# Inbound messages the tutor handles; viser's handlers for every other type are removed.
-ALLOWED: frozenset[type[_messages.Message]] = frozenset(
-    {
-        _messages.ViewerCameraMessage,  # the first message of every client
-        _messages.GuiUpdateMessage,  # sliders, text fields, buttons, dropdowns
-        _messages.TransformControlsUpdateMessage,  # the draggable target
-        _messages.TransformControlsDragStartMessage,
-        _messages.TransformControlsDragEndMessage,
-    }
-)
 CLOSE_POLICY = 1008  # websocket close code "policy violation"
 DRAG_TYPE = "TransformControlsUpdateMessage"
 _DRAG_BYTES = DRAG_TYPE.encode()
@@ -103,17 +83,6 @@ class Budget:
     messages: int = 2000
     bytes: int = 1024 * 1024
     seconds: float = 900.0
-
-
-def restrict(handlers: Any) -> list[str]:
-    """Remove every handler but :data:`ALLOWED` from a viser message handler (the server's
-    ``_websock_server`` or a client's ``_websock_connection``); returns the removed types."""
-    removed = []
-    for message_cls in list(handlers._incoming_handlers):
-        if message_cls not in ALLOWED:
-            handlers.unregister_handler(message_cls)
-            removed.append(message_cls.__name__)
-    return removed
 
 
 def client_address(connection: Any) -> str:
@@ -184,19 +153,6 @@ class Guard:
         self._connections: dict[Any, _Connection] = {}
         self._closing: set[asyncio.Future[None]] = set()  # close tasks (kept referenced)
 
-    @contextmanager
-    def serve(self) -> Iterator[None]:
-        """Around the construction of the ``ViserServer``: its websockets server is
-        started with this guard (then call :meth:`check`)."""
-        with _install_lock:
-            _patch()
-            global _pending
-            _pending = self
-            try:
-                yield
-            finally:
-                _pending = None
-
     def check(self, server: Any) -> None:
         """Stop ``server`` and raise ``RuntimeError`` if viser did not start its websocket
         server through the patch point (a viser release that starts it differently)."""
@@ -204,7 +160,8 @@ class Guard:
             server.stop()
             raise RuntimeError(
                 "viser did not start its websocket server through the patched serve(): "
-                "the tutor cannot limit frames (see app/guard.py; tested with viser 1.1)"
+                "the tutor cannot limit frames (see app/viser_internals/serve.py; "
+                "tested with viser 1.1.1)"
             )
 
     def address(self, client_id: int) -> str | None:
@@ -304,55 +261,3 @@ class Guard:
         self.closed_over_budget += 1
         log.info("closing %s: %s", self._connections.get(connection, _Connection("?")).address, why)
         await connection.close(CLOSE_POLICY, why)
-
-
-# -- the patch point ------------------------------------------------------------------------
-_install_lock = threading.Lock()
-_pending: Guard | None = None
-
-
-def _serve(handler: Any, *args: Any, **kwargs: Any) -> Any:
-    """viser's call to ``websockets.asyncio.server.serve``, with the pending guard's frame
-    limit, Origin check and budget (unchanged when no tutor server is starting). It calls
-    the package's ``serve`` as it is now (``app.workers`` may wrap it too, for a shared
-    port)."""
-    guard = _pending
-    if guard is None:
-        return websockets.asyncio.server.serve(handler, *args, **kwargs)
-    if "max_size" not in kwargs:  # viser changed how it calls serve(): do not guess
-        return websockets.asyncio.server.serve(handler, *args, **kwargs)
-    kwargs["max_size"] = guard.max_frame
-    kwargs["process_request"] = guard.wrap_request(kwargs.get("process_request"))
-    live = _server_of(handler)
-    guard.installed = live is not None
-    return websockets.asyncio.server.serve(guard.wrap_handler(handler, live), *args, **kwargs)
-
-
-def _server_of(handler: Any) -> Any:
-    """viser's ``client id -> connection`` map, from the server whose handler this is."""
-    for cell in getattr(handler, "__closure__", None) or ():
-        owner = cell.cell_contents
-        if isinstance(owner, _infra.WebsockServer):
-            return owner._live_connections
-    return None
-
-
-def _patch() -> None:
-    """Point ``viser.infra._infra``'s ``websockets`` at a view whose ``asyncio.server.serve``
-    is :func:`_serve` (only that module's name: the real package is untouched)."""
-    if isinstance(_infra.websockets, _View):
-        return
-    real = websockets.asyncio.server
-    server = _View(real, serve=_serve)
-    _infra.websockets = _View(websockets, asyncio=_View(websockets.asyncio, server=server))  # type: ignore[assignment]
-
-
-class _View:
-    """A module as one other module sees it: the real attributes, a few replaced."""
-
-    def __init__(self, real: types.ModuleType, **replaced: Any) -> None:
-        self._real = real
-        self.__dict__.update(replaced)
-
-    def __getattr__(self, name: str) -> Any:
-        return getattr(self._real, name)
