@@ -6,6 +6,7 @@ Without ``serve``: a tutor for one person on 127.0.0.1 (a free port by default);
 the URL and opens the browser. With ``serve``: a classroom server (default 0.0.0.0:8080, no
 browser) that prints the URL, a class access code every student must type with their name,
 and an instructor code that opens the dashboard. Progress goes to an SQLite file (``--db``).
+``jacobian-tutor grade SUBMISSION.py`` grades a submission (:mod:`jacobian_tutor.grading`).
 ``serve`` runs ``--workers`` tutor processes on the one port (default: one per core,
 :mod:`app.workers`), one class across all of them.
 Bad flags or names print one line and exit with code 2.
@@ -167,6 +168,10 @@ def list_lessons(registry: Registry) -> str:
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the tutor; returns the process exit code."""
     argv = list(sys.argv[1:] if argv is None else argv)
+    if argv and argv[0] == "grade":  # the autograder (jacobian_tutor.grading), no server
+        from jacobian_tutor.grading.cli import main as grade
+
+        return grade(argv[1:])
     serve = bool(argv) and argv[0] == "serve"
     if serve:
         argv = argv[1:]

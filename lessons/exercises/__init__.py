@@ -21,6 +21,7 @@ from jacobian_tutor.lessons.exercises.predict import (
     check_direction,
     check_null_vector,
     check_numbers,
+    check_values,
     read_numbers,
 )
 
@@ -37,5 +38,6 @@ __all__ = [
     "check_jacobian_answer",
     "check_null_vector",
     "check_numbers",
+    "check_values",
     "read_numbers",
 ]

@@ -135,6 +135,34 @@ def check_numbers(
     if g is None:
         assert bad is not None
         return bad
+    return check_values(g, e, atol=atol, rtol=rtol, mistakes=mistakes)
+
+
+def check_values(
+    given: ArrayLike,
+    expected: ArrayLike,
+    *,
+    atol: float,
+    rtol: float = 0.0,
+    mistakes: Sequence[Mistake] = (),
+) -> Verdict:
+    r"""Check numbers already read (a grader's: a function's return value) against
+    ``expected`` as :func:`check_numbers` checks typed ones, with the same mistakes rule.
+
+    Args:
+        given: The numbers, the shape of ``expected``.
+        expected: The right values.
+        atol: Absolute tolerance.
+        rtol: Relative tolerance, of each expected value.
+        mistakes: Usual mistakes (values of the same shape as ``expected``).
+
+    Returns:
+        The :class:`Verdict`.
+    """
+    g = np.atleast_1d(np.asarray(given, dtype=float))
+    e = np.atleast_1d(np.asarray(expected, dtype=float))
+    if g.shape != e.shape:
+        return Verdict("invalid", f"Expected {e.size} numbers, got {g.size}.", g)
 
     def near(a: Array, b: Array) -> bool:
         return bool(np.all(np.abs(a - b) <= atol + rtol * np.abs(b)))
