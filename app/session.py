@@ -186,6 +186,11 @@ class Session:
         self._record_drag(target)  # the step takes the newest pose from the gizmo
         return True
 
+    def refresh(self) -> None:
+        """Draw the lesson again on the next step (code outside the browser changed it: a
+        notebook, :mod:`jacobian_tutor.notebook`)."""
+        self._record(("refresh",))
+
     def pick_lesson(self, lesson_id: str) -> None:
         self._record(("lesson",), lesson_id)
 

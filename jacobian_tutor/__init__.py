@@ -8,6 +8,23 @@ repository this folder holds only this face and two links, ``app -> ../app`` and
 
 ``python -m jacobian_tutor`` and the ``jacobian-tutor`` script run the tutor.
 
+``jacobian_tutor.show(lesson, robot=...)`` shows a live lesson in a Jupyter cell
+(:mod:`jacobian_tutor.notebook`).
+
 Importing this package imports nothing else: ``jacobian_tutor.app.progress`` (the class's
 database, standard library only) stays light for a script or a grader.
 """
+
+from typing import Any
+
+__all__ = ["show"]
+
+
+def __getattr__(name: str) -> Any:
+    """``jacobian_tutor.show``: :func:`jacobian_tutor.notebook.show`, imported on first use
+    (``import jacobian_tutor`` stays light)."""
+    if name == "show":
+        from jacobian_tutor.notebook import show
+
+        return show
+    raise AttributeError(f"module 'jacobian_tutor' has no attribute {name!r}")
