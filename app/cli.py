@@ -1,6 +1,6 @@
 """Command line: ``jacobian-tutor [serve] [--host H] [--port P] [--no-browser] [--lesson ID]
 [--robot NAME] [--list] [--code C | --no-code] [--instructor-code C] [--db PATH]
-[--workers N]``.
+[--workers N] [--urdf PATH --ee-frame NAME [--package-dir DIR] [--urdf-name NAME]]``.
 
 Without ``serve``: a tutor for one person on 127.0.0.1 (a free port by default); it prints
 the URL and opens the browser. With ``serve``: a classroom server (default 0.0.0.0:8080, no
@@ -37,7 +37,8 @@ from jacobian_tutor.app.workers import (
     reuse_port_supported,
 )
 from jacobian_tutor.lessons.errors import InputError
-from jacobian_tutor.lessons.robots import available
+from jacobian_tutor.lessons.robots import available, register_urdf
+from jacobian_tutor.lessons.urdf import UrdfError
 
 PROG = "jacobian-tutor"
 
@@ -89,6 +90,16 @@ def parser() -> argparse.ArgumentParser:
         metavar="N",
         help=f"serve: tutor processes on the one port (default: one per core, {default_workers()})",
     )
+    p.add_argument("--urdf", metavar="PATH", help="offer your own arm from this URDF file")
+    p.add_argument("--ee-frame", metavar="NAME", help="--urdf: the end-effector frame (a link)")
+    p.add_argument(
+        "--package-dir",
+        metavar="DIR",
+        action="append",
+        default=[],
+        help="--urdf: a folder holding package:// meshes (repeatable)",
+    )
+    p.add_argument("--urdf-name", metavar="NAME", help="--urdf: the arm's name in the tutor")
     p.add_argument("-v", "--verbose", action="store_true", help="log more")
     return p
 
@@ -187,6 +198,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     )
     if not 0 <= args.port <= 65535:
         return _fail(f"--port must be in 0..65535, got {args.port}")
+    urdf = _own_arm(args)
+    if isinstance(urdf, int):
+        return urdf
     if args.robot is not None and args.robot not in available():
         return _fail(f"unknown robot {args.robot!r}; choose one of: {', '.join(available())}")
     try:
@@ -254,6 +268,7 @@ def _serve_workers(args: argparse.Namespace, config: ClassConfig, workers: int) 
         instructor_code=config.instructor_code,
         db=config.store.path,
         verbose=args.verbose,
+        urdf=_urdf_spec(args),
     )
     config.store.close()  # each worker opens the file itself
     try:
@@ -282,6 +297,32 @@ def _serve_workers(args: argparse.Namespace, config: ClassConfig, workers: int) 
     finally:
         stop.set()
         pool.stop()
+
+
+def _urdf_spec(args: argparse.Namespace) -> tuple[str, str, tuple[str, ...], str | None] | None:
+    if args.urdf is None:
+        return None
+    return (args.urdf, args.ee_frame, tuple(args.package_dir), args.urdf_name)
+
+
+def _own_arm(args: argparse.Namespace) -> tuple[str, ...] | int:
+    """Register ``--urdf``'s arm (offered by every lesson taking a spatial arm); its
+    warnings are printed; an exit code 2 when it cannot be used."""
+    spec = _urdf_spec(args)
+    if spec is None:
+        if args.ee_frame or args.package_dir or args.urdf_name:
+            return _fail("--ee-frame, --package-dir and --urdf-name go with --urdf")
+        return ()
+    if not args.ee_frame:
+        return _fail("--urdf needs --ee-frame NAME (the end effector's link)")
+    try:
+        name, warnings = register_urdf(*spec)
+    except UrdfError as exc:
+        return _fail(f"--urdf: {exc}")
+    for warning in warnings:
+        print(f"{PROG}: warning: {args.urdf}: {warning}", file=sys.stderr)
+    print(f"{PROG}: your arm {name!r} is offered in the lessons that take a spatial arm")
+    return (name,)
 
 
 def _interrupt(signum: int, frame: object) -> None:

@@ -117,7 +117,7 @@ def _geometry_parts(geom: pin.GeometryObject) -> list[MeshPart]:
     default = (float(rgba[0]), float(rgba[1]), float(rgba[2]))
     opacity = float(rgba[3])
     path = str(geom.meshPath)
-    if path:
+    if path and Path(path).is_file():  # a URDF's <box>/<cylinder>/<sphere> says "BOX", …
         meshes = _file_meshes(Path(path), default)
     else:
         meshes = [(_primitive_mesh(geom.geometry), default)]

@@ -81,6 +81,8 @@ class WorkerSettings:
     instructor_code: str | None
     db: str
     verbose: bool
+    # The instructor's own arm (--urdf): register_urdf's (path, ee_frame, package_dirs, name).
+    urdf: tuple[str, str, tuple[str, ...], str | None] | None = None
 
 
 def worker_main(settings: WorkerSettings, index: int, ready: Any) -> None:
@@ -97,6 +99,10 @@ def worker_main(settings: WorkerSettings, index: int, ready: Any) -> None:
     stop = threading.Event()
     signal.signal(signal.SIGTERM, lambda *_: stop.set())
     signal.signal(signal.SIGINT, lambda *_: stop.set())
+    if settings.urdf is not None:  # checked by the parent already
+        from jacobian_tutor.lessons.robots import register_urdf
+
+        register_urdf(*settings.urdf)
     store = ProgressStore(settings.db)
     config = ClassConfig(store, settings.class_code, settings.instructor_code, ask_name=True)
     tutor = TutorServer(

@@ -22,7 +22,7 @@ from dataclasses import dataclass
 from jacobian_tutor.lessons.errors import InputError
 from jacobian_tutor.lessons.framework import Lesson
 from jacobian_tutor.lessons.framework.controls import LessonLink
-from jacobian_tutor.lessons.robots import available
+from jacobian_tutor.lessons.robots import available, spatial_extras
 
 log = logging.getLogger(__name__)
 
@@ -70,6 +70,7 @@ class Entry:
             ValueError: The class has no id or offers no known robot.
         """
         robots = tuple(r for r in lesson.robots if r in available())
+        robots += spatial_extras(robots, lesson.own_arm)  # the instructor's own arm (--urdf)
         if not lesson.id or not robots:
             raise ValueError(f"lesson class {lesson.__name__} has no id or no known robot")
         return cls(lesson.id, lesson.title, lesson.goal, robots, lesson)

@@ -43,8 +43,50 @@ _PLANAR: dict[str, tuple[float, ...]] = {
 
 
 def available() -> list[str]:
-    """Names accepted by :func:`load`: the planar arms, then the example-robot-data arms."""
-    return [*_PLANAR, *_ERD_ARMS]
+    """Names accepted by :func:`load`: the planar arms, the example-robot-data arms, then
+    the instructor's own (:func:`register_urdf`)."""
+    return [*_PLANAR, *_ERD_ARMS, *_CUSTOM]
+
+
+# -- the instructor's own arms (--urdf) ----------------------------------------------------
+# Registered once per process from a URDF file (lessons.urdf); offered by every lesson that
+# offers a spatial arm (spatial_extras, read by lessons.catalog.Entry.of).
+_CUSTOM: dict[str, RobotModel] = {}
+SPATIAL = ("ur5", "panda")  # a lesson offering one of these takes any spatial arm
+
+
+def register_urdf(
+    path: str, ee_frame: str, package_dirs: Sequence[str] = (), name: str | None = None
+) -> tuple[str, tuple[str, ...]]:
+    """Read an arm from a URDF file (:func:`lessons.urdf.read_urdf`) and offer it by name.
+
+    Returns:
+        ``(name, warnings)``: the name :func:`load` now accepts, and what was drawn otherwise
+        (missing meshes).
+
+    Raises:
+        lessons.urdf.UrdfError: The file cannot be used, or the name is already a robot's.
+    """
+    from jacobian_tutor.lessons.urdf import UrdfError, read_urdf
+
+    arm = read_urdf(path, ee_frame, package_dirs, name)
+    if arm.name in _PLANAR or arm.name in _ERD_ARMS:
+        raise UrdfError(f"robot name {arm.name!r} is a built-in robot's: choose another name")
+    _CUSTOM[arm.name] = RobotModel(
+        arm.name, arm.model, arm.visual_model, arm.ee_frame, arm.home, False
+    )
+    return arm.name, arm.warnings
+
+
+def unregister(name: str) -> None:
+    """Stop offering an arm :func:`register_urdf` added (tests; a no-op for other names)."""
+    _CUSTOM.pop(name, None)
+
+
+def spatial_extras(robots: Sequence[str], own_arm: bool = True) -> tuple[str, ...]:
+    """The registered own arms a lesson offering ``robots`` also offers: all of them when
+    it offers a spatial arm (:data:`SPATIAL`) and takes any (``own_arm``), else none."""
+    return tuple(_CUSTOM) if own_arm and any(r in SPATIAL for r in robots) else ()
 
 
 @dataclass(frozen=True)
@@ -355,7 +397,8 @@ def _erd_model(name: str) -> RobotModel:
 
 
 def load(name: str) -> Robot:
-    """A robot by name: ``planar2``, ``planar3``, or an example-robot-data arm.
+    """A robot by name: ``planar2``, ``planar3``, an example-robot-data arm, or an arm
+    registered from a URDF file (:func:`register_urdf`).
 
     Models and meshes are parsed once per process; each call returns a new :class:`Robot`
     with its own scratch data.
@@ -367,6 +410,8 @@ def load(name: str) -> Robot:
         raise ValueError(f"unknown robot {name!r}; choose one of: {', '.join(available())}")
     if name in _PLANAR:
         return planar_arm(_PLANAR[name], name)
+    if name in _CUSTOM:
+        return Robot(_CUSTOM[name])
     return Robot(_erd_model(name))
 
 

@@ -11,6 +11,7 @@ import numpy as np
 
 from jacobian_tutor.lessons import catalog
 from jacobian_tutor.lessons.framework.view import Button, Choice, Slider, TextField, Toggle, View
+from jacobian_tutor.lessons.robots import spatial_extras
 
 
 def make(lesson_id: str, robot: str | None = None) -> Any:
@@ -131,7 +132,8 @@ def every_control_and_tick(lesson_id: str, robot: str) -> None:
     every view stays finite."""
     lesson = make(lesson_id, robot)
     assert lesson.id == lesson_id and lesson.title and lesson.goal and lesson.text.strip()
-    assert robot in lesson.robots and lesson.robot.name == robot
+    offered = (*lesson.robots, *spatial_extras(lesson.robots, lesson.own_arm))  # --urdf arms
+    assert robot in offered and lesson.robot.name == robot
     assert_finite(lesson.view())
     exercise_every_control(lesson)
     for _ in range(5):

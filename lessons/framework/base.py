@@ -73,7 +73,7 @@ from jacobian_tutor.lessons.framework.view import (
     TargetSpec,
     View,
 )
-from jacobian_tutor.lessons.robots import Robot, load
+from jacobian_tutor.lessons.robots import Robot, load, spatial_extras
 from jacobian_tutor.lessons.types import Action, Array, Setter
 
 # -- the base class ----------------------------------------------------------------------
@@ -110,10 +110,13 @@ class Lesson(ChecksMixin, abc.ABC):
     panel_shows: ClassVar[tuple[str, ...]] = PANEL_QUANTITIES
     hand: ClassVar[bool] = False  # pose the arm by dragging its hand
     shared_checks: ClassVar[frozenset[str]] = frozenset()
+    # A lesson offering a spatial arm (ur5/panda) offers the instructor's own (--urdf) too,
+    # unless it says False (its numbers are tied to its robots).
+    own_arm: ClassVar[bool] = True
 
     def __init__(self, robot: str | None = None, clock: Callable[[], float] = time.monotonic):
         name = robot or self.robots[0]
-        if name not in self.robots:
+        if name not in self.robots and name not in spatial_extras(self.robots, self.own_arm):
             raise InputError(
                 f"lesson {self.id!r} offers robots {', '.join(self.robots)}, not {name!r}"
             )

@@ -123,6 +123,7 @@ class ScrewAxes(Lesson):
     title = "The columns of J are screw axes"
     goal = "See each Jacobian column as a joint axis in space, and rank loss as aligned axes."
     robots = ("ur5", "panda", "planar3")
+    own_arm = False  # its quiz (which axes align) is written per robot
     prerequisites = ("manipulability",)
     hand = True  # pose the arm by dragging its hand
     text = """

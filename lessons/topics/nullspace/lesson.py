@@ -96,6 +96,7 @@ class Nullspace(Lesson):
         "Move a redundant arm without moving its end effector, and use that for a secondary goal."
     )
     robots = ("planar3", "panda")
+    own_arm = False  # its obstacle is set per robot, and it needs a redundant arm
     prerequisites = ("velocity-control",)
     panel_shows = ("ellipse", "sigma", "kappa", "rank", "mu")  # μ: defined in its text
     shared_checks = frozenset({"why"})  # the reason is the same on both arms
