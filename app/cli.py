@@ -5,7 +5,8 @@
 Without ``serve``: a tutor for one person on 127.0.0.1 (a free port by default); it prints
 the URL and opens the browser. With ``serve``: a classroom server (default 0.0.0.0:8080, no
 browser) that prints the URL, a class access code every student must type with their name,
-and an instructor code that opens the dashboard. Progress goes to an SQLite file (``--db``).
+and an instructor code that opens the dashboard (both kept in the database: a restart
+reuses them). Progress goes to an SQLite file or a PostgreSQL server (``--db``).
 ``jacobian-tutor grade SUBMISSION.py`` grades a submission (:mod:`jacobian_tutor.grading`).
 ``serve`` runs ``--workers`` tutor processes on the one port (default: one per core,
 :mod:`app.workers`), one class across all of them.
@@ -27,7 +28,7 @@ from pathlib import Path
 
 from jacobian_tutor.app.classroom import ClassConfig, new_code
 from jacobian_tutor.app.classroom.config import check_code
-from jacobian_tutor.app.progress import ProgressStore
+from jacobian_tutor.app.progress import BadDatabase, open_store
 from jacobian_tutor.app.registry import Registry
 from jacobian_tutor.app.server import TutorServer
 from jacobian_tutor.app.workers import (
@@ -79,9 +80,10 @@ def parser() -> argparse.ArgumentParser:
     )
     p.add_argument(
         "--db",
-        metavar="PATH",
+        metavar="PATH|URL",
         default=None,
-        help=f"progress database (default {default_db()})",
+        help=f"progress database: an SQLite file (default {default_db()}) or a"
+        " postgresql://user@host:port/dbname URL (a class over several machines)",
     )
     p.add_argument(
         "--workers",
@@ -147,16 +149,21 @@ def class_config(args: argparse.Namespace, serve: bool) -> ClassConfig:
         "--instructor-code", args.instructor_code, args.instructor_code_file, INSTRUCTOR_CODE_ENV
     )
     classroom = serve or code is not None or args.no_code or bool(instructor_code)
-    class_code = None if args.no_code else (code or (new_code() if serve else None))
-    instructor = instructor_code or (new_code(10) if classroom else None)
-    if class_code and instructor and class_code.upper() == instructor.upper():
-        raise InputError("the class code and the instructor code must differ")
-    path = Path(args.db) if args.db else default_db()
+    db = args.db or default_db()
     try:
-        path.parent.mkdir(parents=True, exist_ok=True)
-        store = ProgressStore(path)
+        store = open_store(db)
+    except BadDatabase as exc:
+        raise InputError(f"--db {exc}") from exc
     except (OSError, sqlite3.Error) as exc:
-        raise InputError(f"--db {path}: {exc}") from exc
+        raise InputError(f"--db {db}: {exc}") from exc
+    kept_code, kept_instructor = store.class_codes() if serve else (None, None)
+    class_code = None if args.no_code else (code or kept_code or (new_code() if serve else None))
+    instructor = instructor_code or kept_instructor or (new_code(10) if classroom else None)
+    if class_code and instructor and class_code.upper() == instructor.upper():
+        store.close()
+        raise InputError("the class code and the instructor code must differ")
+    if serve:  # a restart, or another machine on the same database, reuses them
+        store.keep_class_codes(class_code, instructor)
     return ClassConfig(store, class_code, instructor, ask_name=classroom)
 
 
@@ -252,7 +259,7 @@ def _print_class(config: ClassConfig) -> None:
     if config.ask_name:
         code = config.class_code or "none (--no-code)"
         print(f"{PROG}: class code: {code}   instructor code: {config.instructor_code}")
-        print(f"{PROG}: progress in {config.store.path if config.store else '(not kept)'}")
+        print(f"{PROG}: progress in {config.store.where if config.store else '(not kept)'}")
 
 
 def _serve_workers(args: argparse.Namespace, config: ClassConfig, workers: int) -> int:

@@ -88,7 +88,7 @@ class WorkerSettings:
 def worker_main(settings: WorkerSettings, index: int, ready: Any) -> None:
     """A worker process: serve until SIGTERM / SIGINT; report ``(index, port)`` on ``ready``."""
     from jacobian_tutor.app.classroom import ClassConfig
-    from jacobian_tutor.app.progress import ProgressStore
+    from jacobian_tutor.app.progress import open_store
     from jacobian_tutor.app.registry import Registry
     from jacobian_tutor.app.server import TutorServer
 
@@ -103,7 +103,7 @@ def worker_main(settings: WorkerSettings, index: int, ready: Any) -> None:
         from jacobian_tutor.lessons.robots import register_urdf
 
         register_urdf(*settings.urdf)
-    store = ProgressStore(settings.db)
+    store = open_store(settings.db)
     config = ClassConfig(store, settings.class_code, settings.instructor_code, ask_name=True)
     tutor = TutorServer(
         settings.host,

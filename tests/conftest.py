@@ -120,3 +120,24 @@ def panda():
     from jacobian_tutor.lessons.robots import load
 
     return load("panda")
+
+
+# -- PostgreSQL: one throwaway cluster per test session (tests/postgres_support.py) ------------
+
+
+@pytest.fixture(scope="session")
+def postgres():
+    """A throwaway PostgreSQL server (skips without PostgreSQL or psycopg; fails under CI)."""
+    from postgres_support import Cluster, require_postgres
+
+    cluster = Cluster(require_postgres())
+    yield cluster
+    cluster.destroy()
+
+
+@pytest.fixture(params=["sqlite", "postgres"])
+def db(request, tmp_path):
+    """A fresh progress database on each backend: an SQLite path, a PostgreSQL URL."""
+    if request.param == "sqlite":
+        return str(tmp_path / "progress.sqlite3")
+    return request.getfixturevalue("postgres").new_database()

@@ -1,4 +1,5 @@
-"""Progress store: survives restarts, identifies returning students, exports CSV."""
+"""Progress store, on each backend (SQLite file, PostgreSQL server: the ``db`` fixture):
+survives restarts, identifies returning students, exports CSV, presence and commands."""
 
 from __future__ import annotations
 
@@ -10,27 +11,26 @@ import time
 
 import pytest
 
-from jacobian_tutor.app.progress import Command, Here, Present, ProgressStore, key_hash
+from jacobian_tutor.app.progress import Command, Here, Present, key_hash, open_store
 
 
-def test_progress_survives_restart(tmp_path):
+def test_progress_survives_restart(db):
     """A new store on the same file (a server restart) returns the same student and passes."""
-    path = tmp_path / "progress.sqlite3"
-    store = ProgressStore(path)
+    store = open_store(db)
     ada = store.student("Ada", "K7Q2")
     store.record(ada.token, "jacobian-2dof", "entries", False)
     store.record(ada.token, "jacobian-2dof", "entries", True)
     store.close()
-    again = ProgressStore(path)
+    again = open_store(db)
     back = again.student("Ada", "K7Q2")
     assert back.token == ada.token
     assert again.passed(back.token) == {("jacobian-2dof", "entries")}
     assert again.student("", "K7Q2", token=ada.token).name == "Ada"  # by stored token
 
 
-def test_same_name_other_class_is_another_student(tmp_path):
+def test_same_name_other_class_is_another_student(db):
     """Name + class code identify a student; a token from another class is not accepted."""
-    store = ProgressStore(tmp_path / "p.sqlite3")
+    store = open_store(db)
     a = store.student("Sam", "A")
     b = store.student("Sam", "B")
     assert a.token != b.token
@@ -38,16 +38,16 @@ def test_same_name_other_class_is_another_student(tmp_path):
 
 
 @pytest.mark.parametrize("bad", ["", "   ", "x" * 41, "\x00evil", None, 3])
-def test_bad_names_rejected(tmp_path, bad):
+def test_bad_names_rejected(db, bad):
     """Empty, too long, non-printable or non-text names are rejected with a message."""
-    store = ProgressStore(tmp_path / "p.sqlite3")
+    store = open_store(db)
     with pytest.raises(ValueError, match="name"):
         store.student(bad, "A")
 
 
-def test_export_csv_and_summary(tmp_path):
+def test_export_csv_and_summary(db):
     """CSV has one row per attempt with a header; summary counts distinct passes."""
-    store = ProgressStore(tmp_path / "p.sqlite3")
+    store = open_store(db)
     a, b = store.student("Ada", "C"), store.student("Bob", "C")
     store.record(a.token, "nullspace", "why", True)
     store.record(a.token, "nullspace", "why", True)
@@ -59,9 +59,9 @@ def test_export_csv_and_summary(tmp_path):
     assert store.summary("C") == [("Ada", 1, 2), ("Bob", 0, 1)]
 
 
-def test_concurrent_writes(tmp_path):
+def test_concurrent_writes(db):
     """Threads writing at once lose nothing."""
-    store = ProgressStore(tmp_path / "p.sqlite3")
+    store = open_store(db)
     tokens = [store.student(f"s{i}", "C").token for i in range(8)]
 
     def write(tok):
@@ -76,10 +76,10 @@ def test_concurrent_writes(tmp_path):
     assert all(len(store.passed(t)) == 25 for t in tokens)
 
 
-def test_presence_fresh_stale_and_replaced(tmp_path):
+def test_presence_fresh_stale_and_replaced(db):
     """Each backend's heartbeat replaces its own rows; rows not refreshed count as gone,
     and a later heartbeat (of any backend) deletes them; ``leave`` removes a backend's."""
-    store = ProgressStore(tmp_path / "p.sqlite3")
+    store = open_store(db)
     ada, bob, cyd = (store.student(n, "C") for n in ("Ada", "Bob", "Cyd"))
     store.record(ada.token, "nullspace", "why", True)
     store.record(ada.token, "nullspace", "held", False)
@@ -110,11 +110,10 @@ def test_presence_fresh_stale_and_replaced(tmp_path):
     assert store.present("C", fresh_after=0) == []
 
 
-def test_commands_are_polled_once_and_not_replayed_after_restart(tmp_path):
+def test_commands_are_polled_once_and_not_replayed_after_restart(db):
     """Heartbeats return the class's commands above the id given; a new process starts
     from the highest id so far, so commands sent before it started are never applied."""
-    path = tmp_path / "p.sqlite3"
-    store = ProgressStore(path)
+    store = open_store(db)
     assert store.last_command_id() == 0
     first = store.send_command("C", "goto", "nullspace")
     store.send_command("OTHER", "goto", "screw-axes")  # another class sharing the file
@@ -125,7 +124,7 @@ def test_commands_are_polled_once_and_not_replayed_after_restart(tmp_path):
     ]
     assert store.heartbeat("A", "C", [], second) == []
     store.close()
-    again = ProgressStore(path)  # a backend (re)started now
+    again = open_store(db)  # a backend (re)started now
     start = again.last_command_id()
     assert start >= second
     assert again.heartbeat("B", "C", [], start) == []
@@ -133,10 +132,10 @@ def test_commands_are_polled_once_and_not_replayed_after_restart(tmp_path):
     assert again.heartbeat("B", "C", [], start) == [Command(third, "goto", "jacobian-2dof")]
 
 
-def test_heartbeat_of_100_students_is_one_short_transaction(tmp_path):
+def test_heartbeat_of_100_students_is_one_short_transaction(db):
     """The periodic job's cost per backend: one transaction for 100 students, and the
     dashboard's read of the class (presence joined with passed counts)."""
-    store = ProgressStore(tmp_path / "p.sqlite3")
+    store = open_store(db)
     here = []
     for i in range(100):
         s = store.student(f"s{i:03d}", "C")
@@ -158,10 +157,10 @@ def test_heartbeat_of_100_students_is_one_short_transaction(tmp_path):
     assert beat < 0.5 and read < 0.5  # generous: a slow disk, a busy CI machine
 
 
-def test_history_in_order_with_names_and_one_student(tmp_path):
+def test_history_in_order_with_names_and_one_student(db):
     """``history`` lists a class's attempts oldest first with each student's name; with a
     token only that student's; another class's attempts never appear."""
-    store = ProgressStore(tmp_path / "p.sqlite3")
+    store = open_store(db)
     a, b, other = store.student("Ada", "C"), store.student("Bob", "C"), store.student("Cy", "D")
     store.record(a.token, "l", "e1", False)
     store.record(b.token, "l", "e1", True)
@@ -177,9 +176,9 @@ def test_history_in_order_with_names_and_one_student(tmp_path):
     assert [r.passed for r in store.history("C", a.token)] == [False, True]
 
 
-def test_last_command_of_a_kind(tmp_path):
+def test_last_command_of_a_kind(db):
     """``last_command`` is the class's newest command of that kind (None before any)."""
-    store = ProgressStore(tmp_path / "p.sqlite3")
+    store = open_store(db)
     assert store.last_command("C", "goto") is None
     store.send_command("C", "goto", "nullspace")
     newest = store.send_command("C", "goto", "statics")
@@ -191,9 +190,9 @@ def test_last_command_of_a_kind(tmp_path):
 def test_resume_keys_hashed_expiring_per_class(tmp_path):
     """A resume key opens its student at their last place; only its SHA-256 is stored; it
     expires ``ttl`` after its last use (each use slides it), and fails in another class
-    or once forgotten; junk never matches."""
+    or once forgotten; junk never matches. (SQLite: the test reads the file itself.)"""
     path = tmp_path / "p.sqlite3"
-    store = ProgressStore(path)
+    store = open_store(str(path))
     ada = store.student("Ada", "C")
     key = store.new_resume(ada.token, "jacobian-2dof", ttl=100.0, now=1000.0)
     assert store.resume(key, "C", now=1050.0) == (ada, "jacobian-2dof")

@@ -11,7 +11,17 @@ import sys
 from pathlib import Path
 
 import jacobian_tutor.app.progress
-from jacobian_tutor.app.progress import pins, places, records, schema, store, writer
+from jacobian_tutor.app.progress import (
+    errors,
+    location,
+    pins,
+    places,
+    queries,
+    records,
+    schema,
+    store,
+    writer,
+)
 
 # What jacobian_tutor.app.progress offered as one module, before the split (every name still works).
 PUBLIC = {
@@ -37,6 +47,14 @@ PUBLIC = {
     "Tried": records,
     "RESUME_TTL": places,
     "key_hash": places,
+    # Since the PostgreSQL backend (issue 22) and the per-name PIN back-off (issue 20).
+    "DB_ERRORS": errors,
+    "BadDatabase": errors,
+    "StoreError": errors,
+    "NameLocked": pins,
+    "StoreBase": queries,
+    "is_url": location,
+    "open_store": location,
 }
 
 
@@ -63,6 +81,7 @@ def test_progress_needs_no_viser_numpy_or_lessons():
         for m in loaded
         if m.split(".")[0] in {"viser", "numpy", "pinocchio"}
         or m.startswith("jacobian_tutor.lessons")
+        or m.split(".")[0] == "psycopg"
     }
     assert not heavy, sorted(heavy)
     assert {m for m in loaded if m.startswith("jacobian_tutor.app.")} <= {
@@ -70,19 +89,30 @@ def test_progress_needs_no_viser_numpy_or_lessons():
         "jacobian_tutor.app.progress",
         *(
             f"jacobian_tutor.app.progress.{m}"
-            for m in ("pins", "places", "records", "schema", "store", "writer")
+            for m in (
+                "errors",
+                "location",
+                "pins",
+                "places",
+                "queries",
+                "records",
+                "schema",
+                "store",
+                "writer",
+            )
         ),
     }
 
 
 def test_writer_pins_and_records_do_not_import_the_store():
-    """The writer stores through the AttemptSink protocol; PINs and records stand alone."""
-    for module in (writer, pins, records, schema):
+    """The writer stores through the AttemptSink protocol; PINs, records and errors stand alone."""
+    for module in (writer, pins, records, schema, errors):
         tree = ast.parse(Path(str(module.__file__)).read_text())
         imported = {n.module for n in ast.walk(tree) if isinstance(n, ast.ImportFrom)}
         assert "jacobian_tutor.app.progress.store" not in imported, module.__name__
         assert not {m for m in imported if m and m.startswith("jacobian_tutor.app.")} - {
-            "jacobian_tutor.app.progress.records"
+            "jacobian_tutor.app.progress.records",
+            "jacobian_tutor.app.progress.errors",
         }, module.__name__
 
 

@@ -8,7 +8,7 @@ from dataclasses import dataclass, field
 from typing import TYPE_CHECKING
 
 from jacobian_tutor.app.classroom.throttle import Throttle
-from jacobian_tutor.app.progress import ProgressStore
+from jacobian_tutor.app.progress import StoreBase
 from jacobian_tutor.app.viser_internals.guard import Budget
 
 if TYPE_CHECKING:
@@ -69,7 +69,7 @@ class ClassConfig:
             store; None: the dashboard sees only this process's students).
     """
 
-    store: ProgressStore | None = None
+    store: StoreBase | None = None
     class_code: str | None = None
     instructor_code: str | None = None
     ask_name: bool = False

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import logging
-import sqlite3
 import time
 from collections.abc import Callable, Sequence
 from typing import Any
@@ -11,7 +10,7 @@ from typing import Any
 from jacobian_tutor.app.classroom.config import ClassConfig
 from jacobian_tutor.app.classroom.member import Member
 from jacobian_tutor.app.names import markdown_text as text
-from jacobian_tutor.app.progress import Present
+from jacobian_tutor.app.progress import DB_ERRORS, Present
 from jacobian_tutor.app.registry import Registry
 
 DASHBOARD_REFRESH = 2.0  # seconds between refreshes of the instructor's table
@@ -61,7 +60,7 @@ class Dashboard:
                 return
             try:
                 csv_text = self.config.store.export_csv(self.config.class_key)
-            except sqlite3.Error as exc:
+            except DB_ERRORS as exc:
                 log.warning("export failed: %s", exc)
                 self.gui_status.content = BUSY + " Press Export again in a moment."
                 return
@@ -74,7 +73,7 @@ class Dashboard:
         backend (this one included), or directly to this process's students (no store)."""
         try:
             self._send(lesson_id)
-        except sqlite3.Error as exc:
+        except DB_ERRORS as exc:
             log.warning("send failed: %s", exc)
             self.gui_status.content = BUSY + " Press Send again in a moment."
 
@@ -91,6 +90,26 @@ class Dashboard:
         self.gui_status.content = f"Sent {count} student(s) to {lesson_id}."
 
     def table(self) -> str:
+        """Markdown: one row per connected student — name, lesson, exercises passed — and
+        the names locked by wrong PINs (:meth:`locked`)."""
+        return self.students_table() + self.locked()
+
+    def locked(self) -> str:
+        """Markdown: the class's names past their free wrong PINs (someone may be guessing),
+        or nothing."""
+        store = self.config.store
+        if store is None or not self.config.ask_name:
+            return ""
+        names = store.locked_names(self.config.class_key)
+        if not names:
+            return ""
+        listed = ", ".join(
+            f"{text(name)} ({failures} wrong PINs" + (f", waits {wait:.0f} s)" if wait else ")")
+            for name, failures, wait in names
+        )
+        return f"\n\n**Locked names** (too many wrong PINs): {listed}"
+
+    def students_table(self) -> str:
         """Markdown: one row per connected student — name, lesson, exercises passed."""
         if self.config.sync is not None:
             return self.shared_table(self.config.sync.present())
@@ -137,7 +156,7 @@ class Dashboard:
             return None
         try:
             text = self.table()
-        except sqlite3.Error as exc:  # locked by another process: keep the last table
+        except DB_ERRORS as exc:  # locked by another process: keep the last table
             log.warning("dashboard refresh failed: %s", exc)
             self.gui_status.content = BUSY + " The table refreshes when it answers."
             return now + DASHBOARD_REFRESH

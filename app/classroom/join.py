@@ -4,14 +4,13 @@ from __future__ import annotations
 
 import logging
 import math
-import sqlite3
 from collections.abc import Callable
 from typing import Any
 
 import viser
 
 from jacobian_tutor.app.classroom.config import ClassConfig, same_code
-from jacobian_tutor.app.progress import ProgressStore, Student, WrongPin
+from jacobian_tutor.app.progress import DB_ERRORS, ProgressStore, Student, WrongPin
 
 log = logging.getLogger(__name__)
 
@@ -107,7 +106,7 @@ class JoinForm:
         except ValueError as exc:
             self.gui_status.content = f"✗ {exc}"
             return
-        except sqlite3.Error as exc:  # locked or unwritable: say so plainly, log the rest
+        except DB_ERRORS as exc:  # locked or unwritable: say so plainly, log the rest
             log.warning("join failed on the database: %s", exc)
             self.gui_status.content = "✗ The class database is busy: press Join again."
             return

@@ -3,11 +3,10 @@
 from __future__ import annotations
 
 import logging
-import sqlite3
 import time
 from collections.abc import Callable
 
-from jacobian_tutor.app.progress import Attempt, ProgressStore, Student
+from jacobian_tutor.app.progress import DB_ERRORS, Attempt, StoreBase, Student
 from jacobian_tutor.lessons.framework import Lesson
 from jacobian_tutor.lessons.framework.view import View
 
@@ -39,7 +38,7 @@ class ProgressRecorder:
     """
 
     def __init__(
-        self, store: ProgressStore | None, student: Student | None, notify: Notify | None = None
+        self, store: StoreBase | None, student: Student | None, notify: Notify | None = None
     ) -> None:
         self.store, self.student, self.notify = store, student, notify
         self._seen: dict[tuple[str, str], tuple[bool, str]] = {}
@@ -94,7 +93,7 @@ class ProgressRecorder:
         found = {(a.lesson, a.exercise) for a in self.store.writer.pending(token) if a.passed}
         try:
             stored = self.store.passed(token, lesson_id)
-        except sqlite3.Error as exc:
+        except DB_ERRORS as exc:
             log.warning("cannot read %s's progress now: %s", self.student.name, exc)
             self._say(UNREADABLE)
             stored = set()

@@ -10,7 +10,7 @@ import time
 from collections.abc import Callable, Sequence
 
 from jacobian_tutor.app.classroom.member import Member
-from jacobian_tutor.app.progress import Here, Present, ProgressStore
+from jacobian_tutor.app.progress import Here, Present, StoreBase
 
 SYNC_PERIOD = 2.0  # seconds between two presence writes / command polls of a backend
 STALE_AFTER = 3 * SYNC_PERIOD  # a presence row older than this: that student is gone
@@ -36,7 +36,7 @@ class ClassSync:
 
     def __init__(
         self,
-        store: ProgressStore,
+        store: StoreBase,
         class_key: str,
         students: Callable[[], Sequence[Member]],
         period: float = SYNC_PERIOD,
@@ -49,14 +49,18 @@ class ClassSync:
         self._wake = threading.Event()
         self._stopping = threading.Event()
         self._thread: threading.Thread | None = None
+        self._unlisten: Callable[[], None] = lambda: None
 
     def start(self) -> None:
         self._thread = threading.Thread(target=self._run, name="class-sync", daemon=True)
         self._thread.start()
+        # PostgreSQL pushes each command (NOTIFY): every backend beats at once.
+        self._unlisten = self.store.listen(self.class_key, self.wake)
 
     def stop(self) -> None:
         """End the thread and remove this backend's presence rows (a clean shutdown)."""
         self._stopping.set()
+        self._unlisten()
         self._wake.set()
         if self._thread is not None:
             self._thread.join(timeout=15.0)

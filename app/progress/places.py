@@ -1,9 +1,9 @@
 """What the classroom reads back beyond passes: every attempt in order, the instructor's
 last command, and resume keys (a reloaded page returns to the student and lesson it had).
 
-A mixin of :class:`app.progress.store.ProgressStore` (it uses the store's ``_tx`` and
-``_read``). A resume key is a random string the browser keeps for its tab; the file holds
-only its SHA-256 (the key is 128 random bits: no salt or slow hash is needed), the student
+A mixin of :class:`app.progress.queries.StoreBase` (it uses the store's ``_tx`` and
+``_read``: SQL both backends run). A resume key is a random string the browser keeps for
+its tab; the file holds only its SHA-256 (the key is 128 random bits: no salt or slow hash is needed), the student
 it opens, where they were and when it expires. Each use slides the expiry.
 """
 
@@ -12,9 +12,9 @@ from __future__ import annotations
 import contextlib
 import hashlib
 import secrets
-import sqlite3
 import time
 from collections.abc import Callable
+from typing import Any
 
 from jacobian_tutor.app.progress.records import Command, Student, Tried
 
@@ -30,8 +30,8 @@ class PlacesMixin:
     """Attempt history, last commands and resume keys (see the module docstring)."""
 
     # The store's transaction and query contexts (ProgressStore defines them).
-    _tx: Callable[[], contextlib.AbstractContextManager[sqlite3.Connection]]
-    _read: Callable[[], contextlib.AbstractContextManager[sqlite3.Connection]]
+    _tx: Callable[[], contextlib.AbstractContextManager[Any]]
+    _read: Callable[[], contextlib.AbstractContextManager[Any]]
 
     def history(self, class_code: str, token: str | None = None) -> list[Tried]:
         """Every attempt of a class (or of one student in it), oldest first, with names."""

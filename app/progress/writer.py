@@ -10,6 +10,7 @@ from collections import deque
 from collections.abc import Callable, Sequence
 from typing import Protocol
 
+from jacobian_tutor.app.progress.errors import StoreError
 from jacobian_tutor.app.progress.records import Attempt
 
 RETRY_FIRST, RETRY_MAX = 0.05, 2.0  # the writer's back-off between two tries, seconds
@@ -108,16 +109,18 @@ class ProgressWriter:
                 batch = list(self._queue)
             try:
                 self.store.record_many(batch)
-            except (sqlite3.Error, OSError) as exc:
+            except (sqlite3.Error, StoreError, OSError) as exc:
                 self.failures += 1
                 if self.last_error is None:
                     log.warning("cannot store progress yet (will retry): %s", exc)
                 self.last_error = f"{type(exc).__name__}: {exc}"
                 self._tell_lagging()
-                with self._cv:
+                with self._cv:  # new attempts do not cut the back-off short
+                    deadline = time.monotonic() + delay
+                    while not self._stopping and (left := deadline - time.monotonic()) > 0:
+                        self._cv.wait(left)
                     if self._stopping:
                         return
-                    self._cv.wait(delay)
                 delay = min(delay * 2, RETRY_MAX)
                 continue
             if self.last_error is not None:

@@ -1,0 +1,119 @@
+"""PostgreSQL going away mid-class (issue 22): nothing is lost, students hear "delayed" then
+"saved", and "send everyone" is pushed (NOTIFY) and still heard after the server restarts.
+
+Runs on a throwaway cluster (conftest's ``postgres``); skips without PostgreSQL locally,
+fails under CI.
+"""
+
+from __future__ import annotations
+
+import threading
+import time
+
+import pytest
+
+from jacobian_tutor.app.progress import Attempt, open_store
+from jacobian_tutor.app.progress.writer import LAG_NOTICE
+
+pytestmark = [pytest.mark.slow, pytest.mark.timeout(240)]
+
+
+def count_attempts(url: str) -> int:
+    import psycopg
+
+    with psycopg.connect(url) as conn:
+        (n,) = conn.execute("SELECT COUNT(*) FROM attempts").fetchone()
+    return int(n)
+
+
+@pytest.mark.parametrize("mode", ["immediate", "fast"])
+def test_a_postgres_restart_mid_class_loses_no_attempt(postgres, mode):
+    """20 students check answers 10 times a second each while the server is stopped (a
+    crash: ``immediate``; an administrator's restart: ``fast``), kept down 3 s and started
+    again: every attempt is stored once, and each student told "delayed" is told "saved"."""
+    url = postgres.new_database()
+    store = open_store(url)
+    tokens = [store.student(f"s{i:02d}", "C", pin="2468").token for i in range(20)]
+    told: list[tuple[str, bool]] = []
+    told_lock = threading.Lock()
+    submitted = [0]
+    stop = threading.Event()
+
+    def notice_of(token: str):
+        def notice(saved: bool) -> None:
+            with told_lock:
+                told.append((token, saved))
+
+        return notice
+
+    def student(token: str) -> None:
+        k = 0
+        while not stop.is_set():
+            store.submit(Attempt(token, "nullspace", f"e{k % 3}", k % 2 == 0, time.time(),
+                                 notice_of(token)))  # fmt: skip
+            with told_lock:
+                submitted[0] += 1
+            k += 1
+            stop.wait(0.1)
+
+    threads = [threading.Thread(target=student, args=(t,)) for t in tokens]
+    for t in threads:
+        t.start()
+    time.sleep(1.0)
+    down = time.monotonic()
+    postgres.stop(mode)
+    time.sleep(3.0)  # longer than LAG_NOTICE: the students waiting are told
+    postgres.start()
+    up = time.monotonic()
+    assert store.flush(30.0), f"still queued: {len(store.writer.pending())}"
+    recovered = time.monotonic() - up
+    time.sleep(1.0)
+    stop.set()
+    for t in threads:
+        t.join()
+    assert store.flush(30.0)
+    print(
+        f"{mode}: down {up - down:.1f} s, queue drained {recovered:.2f} s after the start;"
+        f" {submitted[0]} attempts, {store.writer.failures} failed tries"
+    )
+    assert count_attempts(url) == submitted[0] == store.writer.stored
+    assert store.writer.failures > 0  # the writer did meet the outage
+    delayed = {tok for tok, saved in told if not saved}
+    saved = {tok for tok, saved in told if saved}
+    assert len(delayed) == len(tokens) and saved == delayed  # every student, both notices
+    assert 3.0 > LAG_NOTICE
+    store.close()
+
+
+def test_send_everyone_is_pushed_and_heard_after_a_restart(postgres):
+    """A command queued by one process wakes another's listener at once (NOTIFY), only for
+    its class; after the server restarts the listener reconnects and hears the next one."""
+    url = postgres.new_database()
+    sender, receiver = open_store(url), open_store(url)
+    woken = threading.Event()
+    stop = receiver.listen("C", woken.set)
+    assert woken.wait(5.0)  # once on connecting: commands sent while it was away
+    woken.clear()
+    t0 = time.monotonic()
+    sender.send_command("C", "goto", "nullspace")
+    assert woken.wait(5.0)
+    latency = time.monotonic() - t0
+    woken.clear()
+    sender.send_command("OTHER", "goto", "nullspace")
+    assert not woken.wait(1.0)  # another class's command does not wake this class
+    postgres.restart("fast")
+    assert woken.wait(15.0)  # reconnected (and woken once for what it may have missed)
+    woken.clear()
+    deadline = time.monotonic() + 15.0
+    while True:  # the sender's pooled connections died with the server: it retries
+        try:
+            sender.send_command("C", "goto", "manipulability")
+            break
+        except Exception:
+            assert time.monotonic() < deadline
+            time.sleep(0.2)
+    assert woken.wait(5.0)
+    print(f"NOTIFY to the other process's listener: {latency * 1e3:.1f} ms")
+    stop()
+    sender.close()
+    receiver.close()
