@@ -3,8 +3,9 @@ last command, and resume keys (a reloaded page returns to the student and lesson
 
 A mixin of :class:`app.progress.queries.StoreBase` (it uses the store's ``_tx`` and
 ``_read``: SQL both backends run). A resume key is a random string the browser keeps for
-its tab; the file holds only its SHA-256 (the key is 128 random bits: no salt or slow hash is needed), the student
-it opens, where they were and when it expires. Each use slides the expiry.
+its tab; the file holds only its SHA-256 (the key is 128 random bits: no salt or slow
+hash is needed), the student it opens, where they were and when it expires. Each use
+slides the expiry.
 """
 
 from __future__ import annotations
