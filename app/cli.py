@@ -28,7 +28,7 @@ from pathlib import Path
 
 from jacobian_tutor.app.classroom import ClassConfig, new_code
 from jacobian_tutor.app.classroom.config import check_code
-from jacobian_tutor.app.progress import BadDatabase, open_store
+from jacobian_tutor.app.progress import DB_ERRORS, BadDatabase, open_store
 from jacobian_tutor.app.registry import Registry
 from jacobian_tutor.app.server import TutorServer
 from jacobian_tutor.app.workers import (
@@ -156,14 +156,21 @@ def class_config(args: argparse.Namespace, serve: bool) -> ClassConfig:
         raise InputError(f"--db {exc}") from exc
     except (OSError, sqlite3.Error) as exc:
         raise InputError(f"--db {db}: {exc}") from exc
-    kept_code, kept_instructor = store.class_codes() if serve else (None, None)
-    class_code = None if args.no_code else (code or kept_code or (new_code() if serve else None))
-    instructor = instructor_code or kept_instructor or (new_code(10) if classroom else None)
+    class_code = None if args.no_code else code
+    instructor = instructor_code or (new_code(10) if classroom else None)
+    if serve:  # kept in the database: a restart, or another machine on it, reuses them
+        try:
+            if not args.no_code:
+                class_code = store.keep_code("class_code", code or new_code(), code is not None)
+            instructor = store.keep_code(
+                "instructor_code", instructor or new_code(10), instructor_code is not None
+            )
+        except DB_ERRORS as exc:
+            store.close()
+            raise InputError(f"--db {store.where}: cannot keep the class codes: {exc}") from exc
     if class_code and instructor and class_code.upper() == instructor.upper():
         store.close()
         raise InputError("the class code and the instructor code must differ")
-    if serve:  # a restart, or another machine on the same database, reuses them
-        store.keep_class_codes(class_code, instructor)
     return ClassConfig(store, class_code, instructor, ask_name=classroom)
 
 

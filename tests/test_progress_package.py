@@ -128,5 +128,7 @@ def test_writer_stores_into_any_sink():
     a = records.Attempt("tok", "jacobian-2dof", "J", True, 1.0)
     w.submit(a)
     assert w.flush(5.0)
-    assert got == [a] and w.stored == 1 and w.pending() == []
+    (stored,) = got  # the writer gave it an id (a retried batch is stored once)
+    assert stored == a._replace(uid=stored.uid) and stored.uid and w.stored == 1
+    assert w.pending() == []
     assert w.stop() == []

@@ -246,14 +246,25 @@ class StoreBase(PlacesMixin):
     def keep_class_codes(self, class_code: str | None, instructor_code: str | None) -> None:
         """Keep the codes a class is served with (a restart, or another machine, reuses
         them); None leaves a kept code as it is."""
+        for key, value in (("class_code", class_code), ("instructor_code", instructor_code)):
+            if value is not None:
+                self.keep_code(key, value)
+
+    def keep_code(self, key: str, value: str, replace: bool = True) -> str:
+        """Keep ``value`` as the class's ``key`` ("class_code", "instructor_code");
+        ``replace=False`` keeps it only if none is kept yet (machines started at once with
+        fresh random codes agree on the first one kept). Returns the code kept now."""
+        action = "UPDATE SET value = excluded.value" if replace else "NOTHING"
         with self._tx() as db:
-            for key, value in (("class_code", class_code), ("instructor_code", instructor_code)):
-                if value is not None:
-                    db.execute(
-                        "INSERT INTO class_settings (key, value) VALUES (?, ?)"
-                        " ON CONFLICT (key) DO UPDATE SET value = excluded.value",
-                        (key, value),
-                    )
+            db.execute(
+                "INSERT INTO class_settings (key, value) VALUES (?, ?)"
+                f" ON CONFLICT (key) DO {action}",
+                (key, value),
+            )
+            (kept,) = db.execute(
+                "SELECT value FROM class_settings WHERE key = ?", (key,)
+            ).fetchone()
+        return str(kept)
 
     # -- attempts ---------------------------------------------------------------------------
     def record(
@@ -267,12 +278,16 @@ class StoreBase(PlacesMixin):
             raise StoreError(f"attempt not stored within {timeout:g} s ({self.writer.last_error})")
 
     def record_many(self, attempts: Sequence[Attempt]) -> None:
-        """Store attempts in one transaction (all or none)."""
+        """Store attempts in one transaction (all or none); an attempt whose ``uid`` is
+        stored already is skipped (a retry after a commit whose answer was lost)."""
         with self._tx() as db:
             db.executemany(
-                "INSERT INTO attempts (token, lesson, exercise, passed, time)"
-                " VALUES (?, ?, ?, ?, ?)",
-                [(a.token, a.lesson, a.exercise, int(bool(a.passed)), a.time) for a in attempts],
+                "INSERT INTO attempts (token, lesson, exercise, passed, time, uid)"
+                " VALUES (?, ?, ?, ?, ?, ?) ON CONFLICT (uid) DO NOTHING",
+                [
+                    (a.token, a.lesson, a.exercise, int(bool(a.passed)), a.time, a.uid)
+                    for a in attempts
+                ],
             )
 
     def passed(self, token: str, lesson: str | None = None) -> set[tuple[str, str]]:

@@ -50,7 +50,9 @@ class Command(NamedTuple):
 
 class Attempt(NamedTuple):
     """One exercise check to store; ``notice`` hears when its write lags (False) and when
-    it is stored after lagging (True)."""
+    it is stored after lagging (True). ``uid`` (set by the writer when queued) makes a
+    retried insert harmless: a commit whose answer was lost (the server went away just
+    after it) is not stored twice."""
 
     token: str
     lesson: str
@@ -58,6 +60,7 @@ class Attempt(NamedTuple):
     passed: bool
     time: float
     notice: Callable[[bool], None] | None = None
+    uid: str | None = None
 
 
 class Tried(NamedTuple):

@@ -90,7 +90,15 @@ CREATE TABLE IF NOT EXISTS resume (
 CREATE INDEX IF NOT EXISTS resume_by_student ON resume (token, updated)
 """
 
-MIGRATIONS = (V1, V2, V3)
+# Version 4 (issue 22): each attempt's id from the writer, so a batch retried after a lost
+# commit answer (PostgreSQL going away mid-commit: measured, 6 of 2,248 doubled) is not
+# stored twice. Older rows have none (NULLs never collide).
+V4 = """
+ALTER TABLE attempts ADD COLUMN uid TEXT;
+CREATE UNIQUE INDEX IF NOT EXISTS attempts_by_uid ON attempts (uid)
+"""
+
+MIGRATIONS = (V1, V2, V3, V4)
 VERSION = len(MIGRATIONS)
 
 # Every SQLite statement in order, as one script (what a new file runs).

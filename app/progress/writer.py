@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import logging
+import secrets
 import sqlite3
 import threading
 import time
@@ -48,6 +49,8 @@ class ProgressWriter:
         self._thread: threading.Thread | None = None
 
     def submit(self, attempt: Attempt) -> None:
+        if attempt.uid is None:  # one id through every retry: stored at most once
+            attempt = attempt._replace(uid=secrets.token_hex(12))
         with self._cv:
             self._queue.append(attempt)
             if self._thread is None or not self._thread.is_alive():
