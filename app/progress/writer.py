@@ -50,7 +50,7 @@ class ProgressWriter:
 
     def submit(self, attempt: Attempt) -> None:
         if attempt.uid is None:  # one id through every retry: stored at most once
-            attempt = attempt._replace(uid=secrets.token_hex(12))
+            attempt = Attempt(*attempt[:6], uid=secrets.token_hex(12))
         with self._cv:
             self._queue.append(attempt)
             if self._thread is None or not self._thread.is_alive():
