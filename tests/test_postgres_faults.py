@@ -117,3 +117,56 @@ def test_send_everyone_is_pushed_and_heard_after_a_restart(postgres):
     stop()
     sender.close()
     receiver.close()
+
+
+def test_a_student_passing_while_postgres_is_down_is_told_and_keeps_the_pass(postgres):
+    """A class on PostgreSQL (in-process server): the server stops; Ada's pass shows at once,
+    she is told saving is delayed (no raw error), Bob's slider still answers; once the
+    server is back the pass is stored, Ada is told, and after rejoining she has it."""
+    import asyncio
+
+    from test_classroom import CODE, TEACHER, has_lesson, join, one_passed, pass_jacobian
+    from test_security import _alive, _raw_errors
+
+    from jacobian_tutor.app.classroom import ClassConfig
+    from jacobian_tutor.app.server import TutorServer
+
+    url = postgres.new_database()
+    config = ClassConfig(open_store(url), CODE, TEACHER, ask_name=True)
+    server = TutorServer("127.0.0.1", 0, "jacobian-2dof", "planar2", config=config)
+    server.start()
+
+    def titles(c) -> str:
+        return " ".join(str(n.get("title")) for n in c.all_notifications)
+
+    async def scenario() -> None:
+        ada = await join(server.port, CODE, "Ada")
+        bob = await join(server.port, CODE, "Bob")
+        await ada.wait_for(has_lesson, timeout=30)
+        await bob.wait_for(has_lesson, timeout=30)
+        await asyncio.to_thread(postgres.stop, "fast")
+        try:
+            await pass_jacobian(ada)  # the pass shows at once
+            await _alive(bob, 33.0)
+            await ada.wait_for(lambda c: "delayed" in titles(c), timeout=LAG_NOTICE + 10)
+            await _alive(bob, 34.0)
+            assert not _raw_errors(ada) and not _raw_errors(bob)
+        finally:
+            await asyncio.to_thread(postgres.start)
+        await ada.wait_for(lambda c: "saved" in titles(c), timeout=20)
+        await ada.close()
+        again = await join(server.port, CODE, "Ada")
+        await again.wait_for(one_passed, timeout=30)
+        await again.close()
+        await bob.close()
+
+    try:
+        asyncio.run(scenario())
+    finally:
+        server.stop()
+        assert config.store is not None
+        config.store.close()
+    store = open_store(url)
+    (ada,) = [s for s in store.summary(CODE) if s[0] == "Ada"]
+    assert ada[1] == 1  # the pass is in PostgreSQL
+    store.close()

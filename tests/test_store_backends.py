@@ -218,3 +218,24 @@ def test_a_batch_retried_after_a_lost_commit_answer_is_stored_once(db):
     store.record_many(batch)  # the retry
     assert store.summary("C") == [("Ada", 1, 2)]
     store.close()
+
+
+def test_the_dashboard_lists_the_locked_names(db):
+    """The instructor sees which names are past their free wrong PINs (someone may be
+    guessing), escaped like every name, and nothing when none is."""
+    from types import SimpleNamespace
+
+    from jacobian_tutor.app.classroom import ClassConfig
+    from jacobian_tutor.app.classroom.dashboard import Dashboard
+
+    store = open_store(db)
+    config = ClassConfig(store, "C", "TEACHER", ask_name=True)
+    panel = SimpleNamespace(config=config)
+    assert Dashboard.locked(panel) == ""  # type: ignore[arg-type]
+    store.student("Ada", "C", pin="2468")
+    for guess in range(NAME_FREE_TRIES + 1):
+        with pytest.raises(WrongPin):
+            store.student("Ada", "C", pin=f"{1000 + guess}")
+    text = Dashboard.locked(panel)  # type: ignore[arg-type]
+    assert "**Locked names**" in text and f"Ada ({NAME_FREE_TRIES + 1} wrong PINs" in text
+    store.close()
