@@ -15,7 +15,7 @@ from numpy.typing import ArrayLike
 
 from jacobian_tutor.lessons import control
 from jacobian_tutor.lessons.errors import InputError
-from jacobian_tutor.lessons.framework import (
+from jacobian_tutor.lessons.framework.legacy import (
     Arrow,
     Button,
     History,

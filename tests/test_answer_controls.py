@@ -7,9 +7,9 @@ import pytest
 
 from jacobian_tutor.lessons.errors import InputError
 from jacobian_tutor.lessons.exercises.predict import Verdict
-from jacobian_tutor.lessons.framework import Judgement, Lesson, Question, answer_controls
 from jacobian_tutor.lessons.framework.controls import Button, Choice, Control, TextField
 from jacobian_tutor.lessons.framework.inputs import control_value
+from jacobian_tutor.lessons.framework.legacy import Judgement, Lesson, Question, answer_controls
 
 
 def test_answer_controls_of_a_typed_answer_follow_the_naming_convention() -> None:

@@ -67,20 +67,17 @@ def test_contract_never_imports_the_seam_or_a_lesson():
 
 
 def test_framework_face_exports_the_submodules_objects():
-    """Names importable from jacobian_tutor.lessons.framework are the very objects of its submodules."""
+    """Names importable from jacobian_tutor.lessons.framework are the very objects of its
+    submodules, at most 30 of them."""
     import jacobian_tutor.lessons.exercises
     import jacobian_tutor.lessons.exercises.angles
     import jacobian_tutor.lessons.framework as fw
     import jacobian_tutor.lessons.framework.base
     import jacobian_tutor.lessons.framework.history
-    import jacobian_tutor.lessons.framework.inputs
-    import jacobian_tutor.lessons.framework.view
 
-    for name in ("as_float", "as_transform", "control_value", "TEXT_MAX_LENGTH"):
-        assert getattr(fw, name) is getattr(jacobian_tutor.lessons.framework.inputs, name)
     assert fw.History is jacobian_tutor.lessons.framework.history.History
     assert fw.Lesson is jacobian_tutor.lessons.framework.base.Lesson
-    assert fw.View is jacobian_tutor.lessons.framework.view.View
+    assert len(fw.__all__) <= 30
     for name in fw.__all__:
         assert hasattr(fw, name), name
     for name in ("check_angle_answer", "AnswerFeedback"):

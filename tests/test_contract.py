@@ -1,6 +1,7 @@
-"""The lesson contract (lessons.framework.base): a few abstract methods, declarative dispatch
-of controls and buttons, the standard panel as an overridable hook, one house style for
-controls, and an app that changes a lesson only through its methods."""
+"""The lesson contract (lessons.framework.base): controls and questions declared once as
+class attributes (the attribute is the value), one required hook that draws, declarative
+dispatch of controls and buttons, one verdict from the judge to the panel, the standard
+panel as an overridable hook, and an app that changes a lesson only through its methods."""
 
 from __future__ import annotations
 
@@ -10,17 +11,24 @@ from typing import Any
 
 import pytest
 
+from jacobian_tutor.lessons import framework
 from jacobian_tutor.lessons.catalog import create, lesson_class, lesson_ids
 from jacobian_tutor.lessons.errors import InputError
+from jacobian_tutor.lessons.exercises import MultipleChoice, Verdict
 from jacobian_tutor.lessons.framework import (
     Button,
     Lesson,
+    Message,
     Panel,
     Question,
+    Readout,
     Slider,
-    TextField,
+    Task,
     Toggle,
 )
+from jacobian_tutor.lessons.framework.declare import Declared
+from jacobian_tutor.lessons.framework.view import Button as ButtonData
+from jacobian_tutor.lessons.framework.view import Slider as SliderData
 
 CASES = [(i, r) for i in lesson_ids() for r in lesson_class(i).robots]
 APP = pathlib.Path(__file__).resolve().parents[1] / "app"
@@ -29,15 +37,15 @@ APP = pathlib.Path(__file__).resolve().parents[1] / "app"
 @pytest.mark.parametrize(("lesson_id", "robot"), CASES)
 def test_every_declared_control_has_a_handler(lesson_id: str, robot: str) -> None:
     """Each declared value control has a setter and each button an action; the base's
-    set_control, press and view are the ones every lesson uses (none overrides them)."""
+    set_control and press are the ones every lesson uses (none overrides them)."""
     lesson = create(lesson_id, robot)
     setters, actions = lesson.setters(), lesson.actions()
     for c in lesson.controls():
-        if isinstance(c, Button):
+        if isinstance(c, ButtonData):
             assert callable(actions.get(c.name)), (lesson_id, c.name)
         else:
             assert callable(setters.get(c.name)), (lesson_id, c.name)
-    for method in ("set_control", "press", "view"):
+    for method in ("set_control", "press"):
         assert getattr(type(lesson), method) is getattr(Lesson, method), (lesson_id, method)
 
 
@@ -47,7 +55,7 @@ def test_undeclared_names_are_refused_before_any_handler_runs(lesson_id: str, ro
     but does not declare now (manipulability's check_mu on a spatial arm) is an InputError."""
     lesson = create(lesson_id, robot)
     declared = {c.name for c in lesson.controls()}
-    buttons = {c.name for c in lesson.controls() if isinstance(c, Button)}
+    buttons = {c.name for c in lesson.controls() if isinstance(c, ButtonData)}
     for name in buttons:
         with pytest.raises(InputError):
             lesson.set_control(name, True)
@@ -59,89 +67,73 @@ def test_undeclared_names_are_refused_before_any_handler_runs(lesson_id: str, ro
             lesson.press(name)
 
 
-def test_a_lesson_must_define_the_contract() -> None:
-    """Leaving out the abstract method (controls: what the student sees and changes) is a
-    TypeError at creation, naming it; setters, actions and check_names default to the
-    lesson's questions' (none here)."""
+def test_a_lesson_must_define_draw() -> None:
+    """Leaving out the one required hook (draw: what the lesson shows) is a TypeError at
+    creation, naming it; a lesson that declares nothing has no controls and no checks."""
 
     class Incomplete(Lesson):
         id = "incomplete"
 
-        def setters(self) -> dict[str, Any]:
-            return {}
-
-    with pytest.raises(TypeError, match="controls"):
+    with pytest.raises(TypeError, match="draw"):
         Incomplete()  # type: ignore[abstract]
 
     class Bare(Lesson):
         id = "bare"
 
-        def controls(self) -> tuple[Any, ...]:
-            return super().controls()
+        def draw(self) -> tuple[Any, ...]:
+            return ()
 
     bare = Bare()
     assert (bare.controls(), bare.setters(), bare.actions(), bare.check_names()) == ((), {}, {}, ())
 
 
-@pytest.mark.parametrize(("lesson_id", "robot"), CASES)
-def test_every_question_is_declared_after_the_lessons_own(lesson_id: str, robot: str) -> None:
-    """Each Question a lesson holds has its answer control and Check button (and, with
-    rounds, its New-numbers button) in controls(), its setter, its actions and its check, all
-    after the lesson's own entries (a lesson that overrides a method and leaves out
-    ``super()``'s part fails here)."""
-    lesson = create(lesson_id, robot)
-    questions = lesson.questions()
-    held = tuple(v for v in vars(lesson).values() if isinstance(v, Question))
-    assert questions == held
-    if not questions:
-        return
-    tail = [c for q in questions for c in q.controls()]
-    assert list(lesson.controls()[-len(tail) :]) == tail, lesson_id
-    answers = [name for q in questions for name in q.setters()]
-    assert list(lesson.setters())[-len(answers) :] == answers
-    buttons = [name for q in questions for name in q.actions(lambda: None)]
-    assert list(lesson.actions())[-len(buttons) :] == buttons
-    assert list(lesson.check_names()[-len(questions) :]) == [q.check_name() for q in questions]
-
-
 class Toy(Lesson):
-    """A minimal lesson: one slider, one toggle, one button, no standard ellipse."""
+    """A minimal lesson: a slider with a side effect, a toggle, a button, a task; no standard
+    ellipse."""
 
     id = "toy"
+    gain = Slider("gain", 0.0, 2.0, 0.1, 1.0, group="G", then=lambda self: self.restart())
+    on = Toggle("on", group="G")
+    go = Button("go", then=lambda self: self.went())
+    went_check = Task("pressed go", name="went")
 
-    def __init__(self, robot: str | None = None, **kwargs: Any) -> None:
-        super().__init__(robot, **kwargs)
-        self.gain, self.on, self.presses, self.restarts = 1.0, False, 0, 0
+    def setup(self) -> None:
+        self.presses, self.restarts = 0, 0
 
-    def controls(self) -> tuple[Any, ...]:
-        return (
-            Slider("gain", "gain", 0.0, 2.0, 0.1, self.gain, group="G"),
-            Toggle("on", "on", self.on, group="G", store="on"),
-            Button("go", "go"),
-        )
-
-    def setters(self) -> dict[str, Any]:
-        return {"gain": self.assign("gain", then=self._restart), **super().setters()}
-
-    def actions(self) -> dict[str, Any]:
-        return {"go": self._go}
-
-    def check_names(self) -> tuple[tuple[str, str], ...]:
-        return (("went", "pressed go"),)
-
-    def _restart(self) -> None:
+    def restart(self) -> None:
         self.restarts += 1
 
-    def _go(self) -> None:
+    def went(self) -> None:
         self.presses += 1
         self.pass_check("went", True, "went")
+
+    def draw(self) -> tuple[Any, ...]:
+        return (Message("info", "gain is high"),) if self.gain > 1.5 else ()
+
+    def readouts(self) -> tuple[Any, ...]:
+        return (Readout("gain", "gain", self.gain, f"{self.gain:g}"),)
 
     def panel(self) -> Panel:
         p = super().panel()
         return Panel(overlays=(), readouts=p.readouts[-1:], plots=())
 
 
+def test_the_attribute_is_the_value_and_its_name_the_controls() -> None:
+    """A declared control is named after its attribute, shows the instance's value, and
+    each lesson keeps its own values (the class attribute stays the declaration)."""
+    a, b = Toy(), Toy()
+    assert [c.name for c in a.controls()] == ["gain", "on", "go"]
+    assert isinstance(a.controls()[0], SliderData) and a.controls()[0].value == 1.0
+    a.set_control("gain", 1.5)
+    assert (a.gain, b.gain) == (1.5, 1.0) and a.controls()[0].value == 1.5
+    assert isinstance(Toy.gain, Slider) and isinstance(Toy.__dict__["go"], Button)
+    assert [p.name for p in Toy.parts] == ["gain", "on", "go", "went"]
+    assert a.check_names() == (("went", "pressed go"),)
+
+
 def test_dispatch_validates_then_calls_the_handler() -> None:
+    """set_control validates against the declaration, keeps the value, runs ``then``; a bad
+    value changes nothing and runs nothing."""
     toy = Toy()
     toy.set_control("gain", 1.5)
     assert (toy.gain, toy.restarts) == (1.5, 1)
@@ -151,36 +143,39 @@ def test_dispatch_validates_then_calls_the_handler() -> None:
     assert (toy.gain, toy.restarts) == (1.5, 1)  # nothing changed, no restart
     with pytest.raises(InputError, match="unknown control"):
         toy.set_control("nope", 1.0)
+    toy.set_control("on", True)
+    assert toy.on is True and toy.restarts == 1
     toy.press("go")
     assert toy.presses == 1 and toy.view().checks[0].passed
-    with pytest.raises(AttributeError):
-        toy.assign("no_such_attribute")
 
 
-def test_a_control_declared_with_store_is_stored_by_the_base() -> None:
-    """``store="on"``: the base's setters() keep the validated value in ``lesson.on``; a
-    store naming no attribute of the lesson is an AttributeError when setters are built."""
+def test_controls_are_computed_once_per_input(monkeypatch: pytest.MonkeyPatch) -> None:
+    """An input and the app's controls() after it build the declared controls once (not
+    once per call); the values follow every input."""
+    calls: list[str] = []
+    original = Slider.controls_of
+
+    def counted(self: Slider, lesson: Any) -> Any:
+        calls.append(self.name)
+        return original(self, lesson)
+
+    monkeypatch.setattr(Slider, "controls_of", counted)
     toy = Toy()
-    toy.set_control("on", True)
-    assert toy.on is True and toy.restarts == 0
-    with pytest.raises(InputError):
-        toy.set_control("on", "yes")
-    assert toy.on is True
-
-    class Misnamed(Toy):
-        def controls(self) -> tuple[Any, ...]:
-            return (Toggle("on", "on", self.on, store="of"),)
-
-    with pytest.raises(AttributeError, match="'of'"):
-        Misnamed().setters()
+    toy.controls()
+    calls.clear()
+    toy.set_control("gain", 0.5)  # validates against the controls computed before
+    assert toy.controls() is toy.controls() and toy.controls()[0].value == 0.5
+    assert calls == ["gain"]
 
 
 def test_the_panel_hook_replaces_the_name_filter() -> None:
-    """A lesson's panel() decides what of the standard panel its view shows."""
+    """A lesson's panel() decides what of the standard panel its view shows; the readouts
+    hook adds the lesson's own after it, and a frame between panel updates calls neither."""
     toy = Toy()
     view = toy.view()
     assert view.overlays == () and view.plots == ()
-    assert [r.name for r in view.readouts] == ["rank"]
+    assert [r.name for r in view.readouts] == ["rank", "gain"]
+    assert toy.view(readouts=False).readouts == ()
     manip = create("manipulability")
     names = {o.name for o in manip.view().overlays}
     assert "ellipsoid" not in names and "velocity_ellipsoid" in names
@@ -188,23 +183,19 @@ def test_the_panel_hook_replaces_the_name_filter() -> None:
     assert "ellipsoid" in {o.name for o in create("nullspace").view().overlays}
 
 
-def test_messages_hook_in_the_view() -> None:
-    """Lessons that compute their messages override current_messages, not view."""
+def test_messages_come_from_draw() -> None:
+    """What draw returns is split by kind: messages to the view's messages, the student's
+    arm added by the base."""
+    toy = Toy()
+    assert toy.view().messages == () and [a.name for a in toy.view().arms] == ["robot"]
+    toy.set_control("gain", 2.0)
+    assert toy.view().messages == (Message("info", "gain is high"),)
     screw = create("screw-axes")
     assert len(screw.view().messages) == 2 and "Modern Robotics" in screw.view().messages[0].text
     task = create("task-space-control")
     task.set_control("kp", 60.0)
     task.set_control("dt", 0.05)  # Kp·Δt = 3
     assert any("> 2" in m.text for m in task.view().messages)
-
-
-def test_groups_and_hints_are_keywords() -> None:
-    """One house style: ``group=`` is a keyword (a positional group is a TypeError)."""
-    with pytest.raises(TypeError):
-        Slider("a", "a", 0.0, 1.0, 0.1, 0.5, "m", "Group")  # type: ignore[misc]
-    with pytest.raises(TypeError):
-        TextField("a", "a", "", "placeholder", "Group")  # type: ignore[misc]
-    assert Button("b", "b", group="G").group == "G"
 
 
 def test_restore_passed_is_the_way_in_for_stored_results() -> None:
@@ -214,6 +205,16 @@ def test_restore_passed_is_the_way_in_for_stored_results() -> None:
     assert check.passed and check.feedback == "passed on an earlier visit"
     with pytest.raises(InputError):
         lesson.restore_passed("no-such-check")
+
+
+def test_the_framework_exports_at_most_30_names_and_declarations_only_from_it() -> None:
+    """``lessons.framework`` is the one import of a lesson author: at most 30 names, and
+    every declaration an author writes is among them."""
+    assert len(framework.__all__) <= 30
+    declared = {n for n in framework.__all__ if isinstance(getattr(framework, n), type)}
+    kinds = {n for n in declared if issubclass(getattr(framework, n), Declared)}
+    assert kinds == {"Slider", "Toggle", "Choice", "TextField", "Button", "Question", "Task",
+                     "LinkLengths"}  # fmt: skip
 
 
 def test_the_app_never_writes_lesson_internals() -> None:
@@ -245,98 +246,125 @@ def test_the_app_never_writes_lesson_internals() -> None:
     assert not offences, offences
 
 
-def test_read_answer_fails_the_check_with_the_reason() -> None:
-    """An unreadable typed answer fails its check with the parser's reason; a readable one
-    is returned and leaves the check alone."""
-    from jacobian_tutor.lessons.expr import parse_vector
+class Rounds(Lesson):
+    """A numbered question whose answer is the round number."""
 
-    toy = Toy()
-    assert toy.read_answer("went", lambda: parse_vector("1, 2", 2)).tolist() == [1.0, 2.0]
-    assert "went" not in toy.feedback
-    assert toy.read_answer("went", lambda: parse_vector("1, x", 2)) is None
-    check = toy.view().checks[0]
-    assert not check.passed and check.feedback.startswith("Could not read your answer: ")
-    screw = create("screw-axes")
-    screw.set_control("rank_answer", "five")
-    screw.press("check_rank")
-    assert {c.name: c for c in screw.view().checks}["rank"].feedback.startswith("Could not read")
+    id = "rounds"
+    guess = Question(
+        lambda self: f"round {self.guess.round}: type the round", "Check", "typed the round",
+        new_label="New numbers", judge=lambda self: self.judge(), reveal=lambda self: self.show(),
+    )  # fmt: skip
+
+    def setup(self) -> None:
+        self.reveals = 0
+
+    def judge(self) -> Verdict:
+        if not self.guess.answer.strip().isdigit():
+            return Verdict("invalid", "Type a whole number.")
+        ok = int(self.guess.answer) == self.guess.round
+        return Verdict("correct" if ok else "wrong", "Right." if ok else "No.")
+
+    def show(self) -> str:
+        self.reveals += 1
+        return f" It was {self.guess.round}."
+
+    def draw(self) -> tuple[Any, ...]:
+        return ()
 
 
 def test_a_numbered_question_renews_its_round_and_reveals_once() -> None:
-    """``Question.numbered``: Prediction's names, a label stating the round, New numbers for
-    the next round, and ``reveal`` run once, on the round's first readable commit."""
-    from jacobian_tutor.lessons.exercises.predict import Verdict
-
-    class Rounds(Lesson):
-        id = "rounds"
-
-        def __init__(self) -> None:
-            super().__init__()
-            self.reveals = 0
-            self.guess = Question.numbered(
-                "guess", lambda: f"round {self.guess.round}: type the round", "Check",
-                "typed the round", judge=self._judge, reveal=self._reveal,
-            )  # fmt: skip
-
-        def controls(self) -> tuple[Any, ...]:
-            return super().controls()  # the question's field and buttons
-
-        def _judge(self) -> Verdict:
-            if not self.guess.answer.strip().isdigit():
-                return Verdict("invalid", "Type a whole number.")
-            ok = int(self.guess.answer) == self.guess.round
-            return Verdict("correct" if ok else "wrong", "Right." if ok else "No.")
-
-        def _reveal(self) -> str:
-            self.reveals += 1
-            return f" It was {self.guess.round}."
-
+    """A question with ``new_label``: its field, Check and New-numbers buttons named from its
+    attribute, a label stating the round, ``reveal`` run once, on the round's first
+    readable commit (an unreadable answer reveals nothing), New numbers for the next."""
     lesson = Rounds()
     names = [c.name for c in lesson.controls()]
-    assert names == ["guess_answer", "check_guess", "new_guess"]
-    assert lesson.check_names() == (("guess", "typed the round"),)
+    assert names == ["predict_guess", "check_guess", "new_guess"]
+    assert lesson.check_names() == (("predict_guess", "typed the round"),)
     assert lesson.controls()[0].label == "round 0: type the round"
-    lesson.set_control("guess_answer", "x")
+    lesson.set_control("predict_guess", "x")
     lesson.press("check_guess")  # unreadable: nothing revealed
     assert lesson.reveals == 0 and not lesson.guess.revealed
-    lesson.set_control("guess_answer", "0")
+    assert lesson.feedback["predict_guess"] == "Type a whole number."
+    lesson.set_control("predict_guess", "0")
     lesson.press("check_guess")
-    assert lesson.passed["guess"] and lesson.feedback["guess"] == "Right. It was 0."
+    assert lesson.passed["predict_guess"]
+    assert lesson.feedback["predict_guess"] == "Right. It was 0."
     lesson.press("check_guess")  # the round is shown: refused, no second reveal
-    assert lesson.reveals == 1 and "New numbers" in lesson.feedback["guess"]
+    assert lesson.reveals == 1 and "New numbers" in lesson.feedback["predict_guess"]
     lesson.press("new_guess")
     assert lesson.guess.round == 1 and lesson.guess.answer == "" and not lesson.guess.revealed
     assert lesson.controls()[0].label == "round 1: type the round"
 
 
+def test_one_verdict_from_the_judge_to_the_panel() -> None:
+    """The Verdict a judge returns is the one the lesson records and the panel's check
+    shows (its message and outcome), not a copy in another shape."""
+    seen: list[Verdict] = []
+
+    class Once(Rounds):
+        id = "once"
+
+        def judge(self) -> Verdict:
+            seen.append(super().judge())
+            return seen[-1]
+
+        def show(self) -> str:
+            return ""
+
+    lesson = Once()
+    lesson.set_control("predict_guess", "3")
+    lesson.press("check_guess")
+    (verdict,) = seen
+    assert lesson.verdicts["predict_guess"] is verdict and verdict.status == "wrong"
+    (check,) = lesson.view().checks
+    assert (check.passed, check.last, check.feedback) == (False, False, verdict.message)
+
+
 def test_a_retry_question_is_an_exercise_not_a_prediction() -> None:
     """``retry=True``: each Check is judged and recorded, a wrong answer can be corrected,
-    and press() never refuses it as an already-shown round."""
+    and press() never refuses it as an already-shown round; a choice is judged by its
+    MultipleChoice."""
 
     class Quiz(Lesson):
         id = "quiz"
+        pick = Question(
+            "2 + 2 =", "Check", "added", retry=True,
+            choice=MultipleChoice(("(choose one)", "3", "4"), ("Pick.", "No: 3.", "Yes: 4."), 2),
+        )  # fmt: skip
 
-        def __init__(self) -> None:
-            super().__init__()
-            self.pick = Question(
-                "pick", "2 + 2 =", "Check", "added", options=("(choose one)", "3", "4"),
-                check="pick", answer_name="pick", retry=True, judge=self._judge,
-            )  # fmt: skip
-
-        def controls(self) -> tuple[Any, ...]:
-            return super().controls()
-
-        def _judge(self) -> tuple[bool, str]:
-            return self.pick.answer == "4", f"you chose {self.pick.answer}"
+        def draw(self) -> tuple[Any, ...]:
+            return ()
 
     lesson = Quiz()
     assert lesson.predictions() == ()
-    lesson.set_control("pick", "3")
+    lesson.set_control("predict_pick", "3")
     lesson.press("check_pick")
-    assert not lesson.passed["pick"] and lesson.feedback["pick"] == "you chose 3"
-    lesson.set_control("pick", "4")
+    assert not lesson.passed["predict_pick"] and lesson.feedback["predict_pick"] == "No: 3."
+    lesson.set_control("predict_pick", "4")
     lesson.press("check_pick")
-    assert lesson.passed["pick"] and lesson.feedback["pick"] == "you chose 4"
+    assert lesson.passed["predict_pick"] and lesson.feedback["predict_pick"] == "Yes: 4."
+
+
+def test_a_choice_left_on_its_placeholder_commits_nothing() -> None:
+    """A prediction by choice: "(choose one)" is unreadable (nothing revealed), a pick is
+    committed once."""
+
+    class Pick(Lesson):
+        id = "pick"
+        pick = Question(
+            "2 + 2 =", "Check", "added",
+            choice=MultipleChoice(("(choose one)", "3", "4"), ("Pick.", "No: 3.", "Yes: 4."), 2),
+        )  # fmt: skip
+
+        def draw(self) -> tuple[Any, ...]:
+            return ()
+
+    lesson = Pick()
+    lesson.press("check_pick")
+    assert not lesson.pick.revealed and lesson.feedback["predict_pick"] == "Pick."
+    lesson.set_control("predict_pick", "3")
+    lesson.press("check_pick")
+    assert lesson.pick.revealed and lesson.last_verdict["predict_pick"] is False
 
 
 def test_a_question_in_parts_keeps_each_part_and_new_numbers_clears_them() -> None:

@@ -7,8 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from jacobian_tutor.lessons.framework import (
-    LinkLengthsLesson,
+from jacobian_tutor.lessons.framework.legacy import (
     fmt,
     fmt_matrix,
     fmt_number,
@@ -17,7 +16,7 @@ from jacobian_tutor.lessons.framework import (
     matrix_table,
     pad3,
 )
-from jacobian_tutor.lessons.framework.links import LENGTH_RANGE
+from jacobian_tutor.lessons.framework.links import LENGTH_RANGE, LinkLengthsLesson
 
 
 def test_fmt_fixed_scientific_and_special_values() -> None:
@@ -46,9 +45,11 @@ def test_pad3_puts_a_planar_vector_at_z_zero() -> None:
 def test_link_length_lessons_share_the_helper(lesson_id: str) -> None:
     """Both lessons with l1, l2 sliders use the one helper: same sliders, same rebuild."""
     from jacobian_tutor.lessons.catalog import create
+    from jacobian_tutor.lessons.framework import LinkLengths
 
     lesson = create(lesson_id)
-    assert isinstance(lesson, LinkLengthsLesson)
+    declared = any(isinstance(p, LinkLengths) for p in type(lesson).parts)
+    assert declared or isinstance(lesson, LinkLengthsLesson)
     sliders = {c.name: c for c in lesson.controls() if c.name in ("l1", "l2")}
     assert {(s.min, s.max) for s in sliders.values()} == {LENGTH_RANGE}
     lesson.set_control("l1", 1.5)

@@ -6,6 +6,8 @@ catalog is tested here with no edit to this file (the toy lesson below shows it)
 
 from __future__ import annotations
 
+import pathlib
+import re
 import sys
 import types
 from typing import Any
@@ -16,16 +18,7 @@ from lesson_checks import PROPERTIES, catalog_pairs, planar_target
 
 from jacobian_tutor.lessons import catalog
 from jacobian_tutor.lessons.errors import InputError
-from jacobian_tutor.lessons.framework import (
-    Arrow,
-    Button,
-    Choice,
-    Lesson,
-    Slider,
-    TargetSpec,
-    Toggle,
-)
-from jacobian_tutor.lessons.framework.inputs import as_transform
+from jacobian_tutor.lessons.framework import HIDDEN, Lesson
 
 PAIRS = catalog_pairs()
 
@@ -59,67 +52,20 @@ def test_lessons_refuse_a_target_far_outside_the_workspace() -> None:
         assert same(lesson.view(), before), lesson_id
 
 
-# -- a toy lesson: one module plus one catalog entry -------------------------------------
+# -- the minimal lesson of lessons/README.md: one module plus one catalog entry ----------
+
+LESSONS_README = pathlib.Path(__file__).resolve().parents[1] / "lessons" / "README.md"
 
 
-class ToyLesson(Lesson):
-    """A lesson as an author writes one: a slider, a toggle, a choice, a button, a target."""
-
-    id = "toy"
-    title = "Toy lesson"
-    goal = "Only for the catalog test."
-    text = "Drag the target; scale the arrow."
-    robots = ("planar2", "planar3", "no-such-robot")
-
-    def __init__(self, robot: str | None = None, **kwargs: Any) -> None:
-        super().__init__(robot, **kwargs)
-        self.scale, self.show, self.color = 1.0, True, "red"
-        self.T_target = self.robot.fk(self.q)
-
-    def controls(self):
-        return (
-            Slider("scale", "arrow scale", 0.1, 3.0, 0.1, self.scale),
-            Toggle("show", "show the arrow", self.show),
-            Choice("color", "colour", ("red", "blue"), self.color),
-            Button("home", "target home"),
-        )
-
-    def setters(self):
-        return {name: self.assign(name) for name in ("scale", "show", "color")}
-
-    def actions(self):
-        return {"home": self.home}
-
-    def check_names(self):
-        return ()
-
-    def home(self) -> None:
-        self.T_target = self.robot.fk(self.robot.neutral())
-
-    def target_spec(self) -> TargetSpec:
-        return TargetSpec(planar=True)
-
-    def set_target(self, T_world_target: Any) -> None:
-        self.T_target = as_transform("target", T_world_target, 2 * sum(self.robot.link_lengths))
-
-    def target(self) -> np.ndarray:
-        return self.T_target.copy()
-
-    def overlays(self):
-        tip = self.robot.task_point(self.q)
-        if not self.show:
-            return ()
-        c = (0.9, 0.1, 0.1) if self.color == "red" else (0.1, 0.1, 0.9)
-        return (Arrow("to_target", tip, self.scale * (self.T_target[:3, 3] - tip), c),)
-
-
-class SloppyToy(ToyLesson):
-    """Takes any target, unchecked: the generic properties must catch it."""
-
-    id = "sloppy-toy"
-
-    def set_target(self, T_world_target: Any) -> None:
-        self.T_target = np.array(T_world_target, dtype=float).reshape(4, 4)
+def readme_lesson() -> types.ModuleType:
+    """The module "Writing a lesson" in lessons/README.md shows, as written (our own
+    documentation, run as the module an author would save)."""
+    text = LESSONS_README.read_text()
+    section = text[text.index("## Writing a lesson") :]
+    code = re.findall(r"```python\n(.*?)```", section, flags=re.S)[0]
+    module = types.ModuleType("readme_lesson")
+    exec(compile(code, str(LESSONS_README), "exec"), module.__dict__)  # noqa: S102
+    return module
 
 
 def _register(monkeypatch: pytest.MonkeyPatch, cls: type[Lesson]) -> None:
@@ -130,22 +76,40 @@ def _register(monkeypatch: pytest.MonkeyPatch, cls: type[Lesson]) -> None:
     monkeypatch.setitem(catalog._MODULES, cls.id, module.__name__)
 
 
-def test_a_toy_lesson_gets_every_property_from_one_catalog_entry(monkeypatch) -> None:
-    """Registered in the catalog, the toy is offered by the app's registry with the robots
-    that exist, and is covered by every generic property for each of them."""
+def test_the_readme_lesson_gets_every_property_from_one_catalog_entry(monkeypatch) -> None:
+    """Registered in the catalog, the lesson of lessons/README.md is offered by the app's
+    registry with its robots and passes every generic property for each of them; a right
+    prediction passes its check once, and its answer is hidden until then."""
     from jacobian_tutor.app.registry import Registry
 
-    _register(monkeypatch, ToyLesson)
-    pairs = [p for p in catalog_pairs() if p[0] == "toy"]
-    assert pairs == [("toy", "planar2"), ("toy", "planar3")]
-    assert Registry().get("toy").robots == ("planar2", "planar3")
+    cls = readme_lesson().LESSON
+    _register(monkeypatch, cls)
+    pairs = [p for p in catalog_pairs() if p[0] == cls.id]
+    assert pairs == [(cls.id, "planar2"), (cls.id, "planar3")]
+    assert Registry().get(cls.id).robots == ("planar2", "planar3")
     for lesson_id, robot in pairs:
         for check in PROPERTIES:
             check(lesson_id, robot)
+    lesson = catalog.create(cls.id)
+    assert lesson.view().readouts[-1].text == HIDDEN and not lesson.view().overlays[1:]
+    lesson.set_control("predict_v", ", ".join(f"{x:.5f}" for x in lesson.velocity()))
+    lesson.press("check_v")
+    (check,) = lesson.view().checks
+    assert check.passed and lesson.view().readouts[-1].text != HIDDEN
+    assert [o.name for o in lesson.view().overlays][-1] == "v"
 
 
 def test_the_properties_catch_a_lesson_that_takes_bad_input(monkeypatch) -> None:
-    _register(monkeypatch, SloppyToy)
+    """A lesson that takes any target, unchecked, fails the generic bad-input property."""
+    base = readme_lesson().LESSON
+
+    class Sloppy(base):  # type: ignore[misc, valid-type]
+        id = "sloppy-toy"
+
+        def set_target(self, T_world_target: Any) -> None:
+            self.set_joints(np.zeros(self.robot.nq) + float(np.asarray(T_world_target).flat[3]))
+
+    _register(monkeypatch, Sloppy)
     from lesson_checks import bad_input_changes_nothing
 
     with pytest.raises(AssertionError, match="accepted"):

@@ -23,7 +23,7 @@ from jacobian_tutor.lessons.exercises import (
     check_numbers,
     read_numbers,
 )
-from jacobian_tutor.lessons.framework import HIDDEN
+from jacobian_tutor.lessons.framework.legacy import HIDDEN
 
 
 def find(items: tuple[Any, ...], name: str) -> Any:

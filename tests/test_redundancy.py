@@ -141,7 +141,7 @@ def test_cached_step_and_readouts_equal_the_direct_ones(robot_name: str, objecti
     target and an objective; each view's readouts equal the direct J, n, N = I − J⁺J, ‖e‖."""
     from jacobian_tutor.lessons.catalog import create
     from jacobian_tutor.lessons.control import nullspace_projector
-    from jacobian_tutor.lessons.framework import fmt_vector
+    from jacobian_tutor.lessons.framework.legacy import fmt_vector
     from jacobian_tutor.lessons.topics.nullspace.lesson import OBJECTIVES
 
     cached, direct = create("nullspace", robot_name), create("nullspace", robot_name)
@@ -164,7 +164,7 @@ def test_cached_step_and_readouts_equal_the_direct_ones(robot_name: str, objecti
                 np.linalg.norm(N @ (0.6 * n)), rel=1e-12
             )
             assert readouts["tip_from_null"].value < 1e-12
-        q_cached = cached.step(cached.q, 0.01)
+        q_cached = cached.jog_step(cached.q, 0.01)
         q_direct = _direct_step(direct, direct.q, 0.01)
         np.testing.assert_allclose(q_cached, q_direct, rtol=0, atol=1e-12)
         np.testing.assert_allclose(cached.n_prev, direct.n_prev, rtol=0, atol=1e-12)

@@ -9,8 +9,8 @@ from collections.abc import Mapping
 import pytest
 
 from jacobian_tutor.lessons.errors import InputError
-from jacobian_tutor.lessons.framework import ReplayLesson
 from jacobian_tutor.lessons.framework.controls import Control, Slider, Toggle
+from jacobian_tutor.lessons.framework.replay import ReplayLesson
 from jacobian_tutor.lessons.types import Action, Setter
 
 

@@ -59,7 +59,7 @@ def jacobian_2dof(lesson: Any) -> None:
     from jacobian_tutor.lessons import planar2
 
     theta, rates = lesson.predict_case()  # ẋ, ẏ = J(θ)·θ̇ by hand, θ̇ in rad/s
-    v = planar2.jacobian(np.radians(theta), lesson.l1, lesson.l2) @ np.radians(rates)
+    v = planar2.jacobian(np.radians(theta), *lesson.robot.link_lengths) @ np.radians(rates)
     predict(lesson, "predict_v", vec(v))
     for name, text in {
         "j11": "-l1*sin(θ1) - l2*sin(θ1 + θ2)",

@@ -8,6 +8,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from jacobian_tutor.lessons.exercises.predict import Status, Verdict
+
 
 @dataclass(frozen=True)
 class MultipleChoice:
@@ -43,3 +45,10 @@ class MultipleChoice:
         """
         i = self.options.index(answer)
         return i == self.right, self.feedback[i]
+
+    def verdict(self, answer: str) -> Verdict:
+        """The :class:`~lessons.exercises.predict.Verdict` on the chosen option: ``"invalid"``
+        for the placeholder (nothing chosen yet), else right or wrong with its feedback."""
+        i = self.options.index(answer)
+        status: Status = "invalid" if i == 0 else "correct" if i == self.right else "wrong"
+        return Verdict(status, self.feedback[i])

@@ -34,19 +34,25 @@ _BRACKETS = "()[]{}"
 
 @dataclass(frozen=True)
 class Mistake:
-    """A usual mistake: the ``value`` it gives and the ``message`` that explains it."""
+    """A usual mistake: the ``value`` it gives and the ``message`` that explains it;
+    ``atol`` replaces the answer's absolute tolerance for this mistake (e.g. for a 0)."""
 
     value: ArrayLike
     message: str
+    atol: float | None = None
 
 
 @dataclass(frozen=True)
 class Verdict:
-    """The verdict on one prediction. ``given`` is what was read (None if unreadable)."""
+    """The verdict on one answer, the one type from a judge to the panel: ``status``
+    (``"invalid"``: unreadable, or not counted), the ``message`` the student reads,
+    ``given`` (the answer as read, None if unreadable) and ``details`` (one line per part
+    of a several-part answer, e.g. each entry of a typed Jacobian)."""
 
     status: Status
     message: str
     given: Array | None = None
+    details: tuple[str, ...] = ()
 
     @property
     def correct(self) -> bool:

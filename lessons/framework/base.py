@@ -1,42 +1,35 @@
-"""The seam between lessons and the app: declared controls in, a plain-data view out.
+"""The lesson contract: declarations in, one hook that draws, a plain-data view out.
 
-A lesson never draws. It declares its controls (:data:`Control`), takes inputs
-(:meth:`Lesson.set_control`, :meth:`Lesson.press`, :meth:`Lesson.set_joints`,
-:meth:`Lesson.set_target`, :meth:`Lesson.tick`) and returns a :class:`View`.
+A lesson is a class. Its metadata are class attributes (``id``, ``title``, ``goal``,
+``text``, ``robots``; optional ``prerequisites``, ``panel_shows``, ``hand``,
+``shared_checks``); its controls and questions are declared once, as class attributes in
+display order (:mod:`lessons.framework.declare`, :mod:`lessons.framework.question`): the
+attribute's name is the control's name and ``self.<attr>`` its current value. It defines
+one hook, :meth:`Lesson.draw`, and, as it needs, the optional :meth:`Lesson.readouts`,
+:meth:`Lesson.step` (with :meth:`Lesson.animating`), :meth:`Lesson.posed` (the arm moved)
+and :meth:`Lesson.setup` (state that is not a control). Everything else is the base's:
+the student's arm ``q``, the hand gizmo (``hand = True``), the standard panel, the σ/μ
+history, validating and dispatching every input, and the record of the checks (a
+question's verdict is recorded by the base; a :class:`~lessons.framework.declare.Task` by
+:meth:`Lesson.pass_check`).
 
-The contract, small and explicit: every lesson defines the abstract
-:meth:`Lesson.controls`; :meth:`Lesson.setters`, :meth:`Lesson.actions` and
-:meth:`Lesson.check_names` default to the entries of the :class:`Question` objects the
-lesson holds (:meth:`Lesson.questions`), which also close a lesson's own lists
-(``*super().controls()``).
-``setters()`` maps each value control's name to what it does with
-the validated value (a control declared with ``store="attr"`` is kept in ``self.attr`` by
-the base's) and ``actions()`` each button's name to what it does: the base's
-:meth:`Lesson.set_control` and :meth:`Lesson.press` validate against the declarations and
-dispatch (lessons do not override them). Everything else has a default: the overlays,
-readouts and plots a lesson adds, its :meth:`Lesson.panel` (the standard panel, overridable)
-and :meth:`Lesson.current_messages`. The app reads a lesson only through these methods and
-:meth:`Lesson.view`, and changes it only through the input methods and
-:meth:`Lesson.restore_passed`. The app turns
-declarations into GUI elements and views into scene updates; tests drive a lesson exactly
-as the browser does, without a browser. Values from the browser are validated by
-:mod:`lessons.framework.inputs` (its helpers are re-exported here).
+The app reads a lesson only through :meth:`Lesson.controls` (plain data, computed once per
+input), :meth:`Lesson.check_names`, :meth:`Lesson.view`, :meth:`Lesson.target_spec` and
+:meth:`Lesson.animating`, and changes it only through the input methods
+(:meth:`Lesson.set_control`, :meth:`Lesson.press`, :meth:`Lesson.set_joint`,
+:meth:`Lesson.set_target`, :meth:`Lesson.tick`, :meth:`Lesson.reset`) and
+:meth:`Lesson.restore_passed`. Tests drive a lesson exactly as the browser does.
 
-The record of the checks (passed, feedback, the questions and predictions a lesson holds,
-committing a judged prediction) is :class:`~lessons.framework.checks.ChecksMixin`, which
-:class:`Lesson` extends; this module is the contract.
-
-Units: radians and metres inside; a :class:`Slider` with ``unit="deg"`` is shown and set in
-degrees by the app, but :meth:`Lesson.set_control` always receives the displayed value.
+Units: radians and metres inside; a ``Slider`` with ``unit="deg"`` is shown and set in
+degrees, and the lesson keeps the displayed value.
 """
 
 from __future__ import annotations
 
 import abc
 import time
-from collections.abc import Callable, Mapping
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import replace
-from functools import partial
 from typing import Any, ClassVar, final
 
 import numpy as np
@@ -44,8 +37,8 @@ from numpy.typing import ArrayLike
 
 from jacobian_tutor.lessons.analysis import Analysis
 from jacobian_tutor.lessons.errors import InputError
-from jacobian_tutor.lessons.framework.checks import ChecksMixin
-from jacobian_tutor.lessons.framework.controls import ValueControl
+from jacobian_tutor.lessons.exercises.predict import Verdict
+from jacobian_tutor.lessons.framework.declare import Declared
 from jacobian_tutor.lessons.framework.hand import (
     follow_hand,
     hand_point,
@@ -61,10 +54,12 @@ from jacobian_tutor.lessons.framework.panel import (
     introduced,
     standard_panel,
 )
+from jacobian_tutor.lessons.framework.question import Prediction, Question
 from jacobian_tutor.lessons.framework.view import (
     LIVE_T,
     ArmView,
     Button,
+    Check,
     Control,
     Message,
     Overlay,
@@ -74,45 +69,46 @@ from jacobian_tutor.lessons.framework.view import (
     View,
 )
 from jacobian_tutor.lessons.robots import Robot, load, spatial_extras
-from jacobian_tutor.lessons.types import Action, Array, Setter
+from jacobian_tutor.lessons.types import Array
 
-# -- the base class ----------------------------------------------------------------------
+#: What :meth:`Lesson.draw` returns: the arms (ghosts; the student's is the base's unless
+#: one is named "robot"), overlays and messages to show now, in any order.
+Drawn = ArmView | Overlay | Message
+#: What :meth:`Lesson.readouts` returns: readouts and plots (sent a few times a second).
+Read = Readout | Plot
 
 
-class Lesson(ChecksMixin, abc.ABC):
-    """Base class of an interactive lesson: define the four abstract methods, override the
-    rest as the lesson needs.
-
-    Class attributes: ``id``, ``title``, ``goal`` (one line), ``robots`` (names it offers;
-    the first is the default), ``text`` (markdown: what to do, what to notice),
-    ``shared_checks`` (checks whose question is the same on every robot: kept once per
-    lesson; every other check of a lesson offering several robots is kept per robot).
-
-    The base keeps the student's arm ``q``, the joint sliders, an optional target, the
-    standard panel and σ/μ plot, and the checks passed; subclasses add controls and overlays.
-
-    ``hand = True`` declares the "pose by dragging the hand" target: a gizmo on the end
-    effector that moves the arm (:func:`~lessons.framework.hand.follow_hand`); the sliders,
-    readouts and plots follow. A lesson whose target is something else (a controller's
-    goal) overrides :meth:`target_spec`, :meth:`set_target` and :meth:`target` instead.
-    """
+class Lesson(abc.ABC):
+    """Base class of an interactive lesson: declare, then define :meth:`draw`."""
 
     id: ClassVar[str] = ""
     title: ClassVar[str] = ""
     goal: ClassVar[str] = ""
-    text: ClassVar[str] = ""
-    robots: ClassVar[tuple[str, ...]] = ("planar2",)
-    #: Lessons (ids) to do first; ``None``: the lesson before this one on the guided path
-    #: (:meth:`lessons.catalog.Registry.path`).
+    text: ClassVar[str] = ""  # markdown: what to do, what to notice
+    robots: ClassVar[tuple[str, ...]] = ("planar2",)  # the first is the default
+    #: Lessons (ids) to do first; ``None``: the lesson before this one on the guided path.
     prerequisites: ClassVar[tuple[str, ...] | None] = None
-    #: The standard-panel quantities this lesson has introduced by now (names from
-    #: :data:`~lessons.framework.panel.PANEL_QUANTITIES`); the panel shows only these.
+    #: The standard-panel quantities shown (names from ``PANEL_QUANTITIES``).
     panel_shows: ClassVar[tuple[str, ...]] = PANEL_QUANTITIES
     hand: ClassVar[bool] = False  # pose the arm by dragging its hand
+    #: Checks whose question is the same on every robot: kept once per lesson.
     shared_checks: ClassVar[frozenset[str]] = frozenset()
-    # A lesson offering a spatial arm (ur5/panda) offers the instructor's own (--urdf) too,
-    # unless it says False (its numbers are tied to its robots).
+    #: A lesson offering a spatial arm (ur5/panda) offers the instructor's own (--urdf)
+    #: too, unless it says False (its numbers are tied to its robots).
     own_arm: ClassVar[bool] = True
+    #: The declarations, in declared order (base classes' first), found once per class.
+    parts: ClassVar[tuple[Declared, ...]] = ()
+    robot: Robot  # the student's arm: its model ...
+    q: Array  # ... and its joint values (n,)
+
+    def __init_subclass__(cls, **kwargs: Any) -> None:
+        super().__init_subclass__(**kwargs)
+        found: dict[str, Declared] = {}
+        for klass in reversed(cls.__mro__):
+            for attr, value in klass.__dict__.items():
+                if isinstance(value, Declared):
+                    found[attr] = value
+        cls.parts = tuple(found.values())
 
     def __init__(self, robot: str | None = None, clock: Callable[[], float] = time.monotonic):
         name = robot or self.robots[0]
@@ -124,68 +120,104 @@ class Lesson(ChecksMixin, abc.ABC):
         self.q: Array = self.robot.neutral()
         self.clock = clock
         self.t0 = clock()
-        super().__init__()  # the checks' record (ChecksMixin)
-        self.messages: list[Message] = []
+        self.passed: dict[str, bool] = {}
+        self.feedback: dict[str, str] = {}
+        self.last_verdict: dict[str, bool] = {}
+        self.verdicts: dict[str, Verdict] = {}
         self.sigma_history = History(["σ_min", "σ_max", "μ"], span=LIVE_SPAN)
         self._hand_goal: tuple[Array, Array] | None = None  # (goal, the q it produced)
         self._record()
+        self.setup()
 
-    # -- the contract: every lesson defines controls(); questions come from the base ------
+    # -- the hooks a lesson defines ---------------------------------------------------------
     @abc.abstractmethod
+    def draw(self) -> Sequence[Drawn]:
+        """What the lesson draws now, beside the standard panel: overlays, ghost arms and
+        messages (every frame)."""
+
+    def readouts(self) -> Sequence[Read]:
+        """The lesson's readouts and plots (read a few times a second); none by default."""
+        return ()
+
+    def setup(self) -> None:
+        """Called once when the lesson opens: set the state that is not a control."""
+        return None
+
+    def step(self, dt: float) -> bool:
+        """Advance the lesson's own time by ``dt`` s (validated); return whether anything
+        changed. Called while :meth:`animating`."""
+        return False
+
+    def animating(self) -> bool:
+        """Whether the lesson wants :meth:`step` calls now (a run is playing)."""
+        return False
+
+    def posed(self) -> None:
+        """Called after the student's arm moved (a slider, the hand, :meth:`set_joints`)."""
+        return None
+
+    def panel(self) -> Panel:
+        """The standard panel (velocity ellipse(oid), det J, μ, κ, σ, rank, the σ/μ plot),
+        limited to :attr:`panel_shows`; override to change or drop parts."""
+        ellipsoid, readouts = standard_panel(self.robot, self.q, self.current_analysis())
+        plot = self.sigma_history.plot("sigma", "Singular values and μ", LIVE_T)
+        panel = Panel(overlays=(ellipsoid,), readouts=readouts, plots=(plot,))
+        return introduced(panel, self.panel_shows)
+
+    # -- what the app reads -----------------------------------------------------------------
     def controls(self) -> tuple[Control, ...]:
-        """The lesson's controls (joint sliders and the target are the app's), each with
-        ``group=`` as a keyword when it has one. A lesson returns its own, then
-        ``*super().controls()``: the answer control(s), Check button and (numbered rounds)
-        New-numbers button of each of its :meth:`questions` (a lesson whose only controls
-        are questions returns just that)."""
-        return tuple(c for q in self.questions() for c in q.controls())
+        """The declared controls as plain data with their current values (joint sliders and
+        the target are the app's), computed once per input."""
+        cached = self.__dict__.get("_controls")
+        if cached is None:
+            cached = tuple(c for p in self.parts for c in p.controls_of(self))
+            self.__dict__["_controls"] = cached
+        return cached
 
-    def setters(self) -> Mapping[str, Setter]:
-        """``{name: setter}`` for every declared slider, toggle, choice and text field: what
-        :meth:`set_control` does with the validated value. By default: each control declared
-        with ``store="attr"`` stores its value in ``self.attr`` (:meth:`assign`), and the
-        answer setters of the :meth:`questions`; a lesson with value controls that do more
-        returns ``{…its own…, **super().setters()}``."""
-        values = (c for c in self.controls() if isinstance(c, ValueControl))
-        stored = {c.name: self.assign(c.store) for c in values if c.store}
-        questions = (q.setters() for q in self.questions())
-        return {**stored, **{name: setter for s in questions for name, setter in s.items()}}
+    def setters(self) -> Mapping[str, Callable[[Any], None]]:
+        """``{name: setter}`` of every declared value control."""
+        return {k: f for p in self.parts for k, f in p.setters_of(self).items()}
 
-    def actions(self) -> Mapping[str, Action]:
-        """``{name: action}`` for every declared button: what :meth:`press` does. By default
-        each question's Check button, which runs its judge and commits the verdict
-        (:meth:`judge_question`), and its New-numbers button (:meth:`Question.renew`); a
-        lesson with buttons of its own returns
-        ``{…its own…, **super().actions()}``."""
-        checks = (q.actions(partial(self.judge_question, q)) for q in self.questions())
-        return {name: action for a in checks for name, action in a.items()}
+    def actions(self) -> Mapping[str, Callable[[], None]]:
+        """``{name: action}`` of every declared button."""
+        return {k: f for p in self.parts for k, f in p.actions_of(self).items()}
 
     def check_names(self) -> tuple[tuple[str, str], ...]:
-        """``(name, label)`` of each exercise check, in order. By default the
-        :meth:`questions`' checks; a lesson with checks of its own returns
-        ``(…its own…, *super().check_names())``."""
-        return tuple(q.check_name() for q in self.questions())
+        """``(name, description)`` of each check, in declared order."""
+        return tuple(c for p in self.parts for c in p.checks_of())
 
-    # -- declarations ---------------------------------------------------------------------
+    def predictions(self) -> tuple[Prediction, ...]:
+        """The rounds of every declared prediction (not the ``retry`` exercises)."""
+        found = (p.prediction_of(self) for p in self.parts if isinstance(p, Question))
+        return tuple(p for p in found if p is not None)
 
     def target_spec(self) -> TargetSpec | None:
         """A draggable target, or None (the hand gizmo when ``hand`` is declared)."""
         return hand_spec(self.robot) if self.hand else None
 
-    # -- inputs ---------------------------------------------------------------------------
-    def set_joints(self, q: ArrayLike) -> None:
-        """Set the arm (from the sliders); clamped to the joint limits."""
-        self.q = self.checked_joints(q)
-        self._record()
+    def target(self) -> Array | None:
+        """``T_world_target`` (4, 4) when the lesson has a target. With ``hand``: the hand,
+        or where the student left the gizmo while the arm has not moved since."""
+        if not self.hand:
+            return None
+        goal = self._hand_goal
+        if goal is not None and np.array_equal(goal[1], self.q):
+            return hand_pose(self.robot, goal[0])
+        return hand_pose(self.robot, hand_point(self.robot, self.q))
 
-    def checked_joints(self, q: ArrayLike) -> Array:
-        """Joint values from the browser, clamped to the limits (:meth:`Robot.clamp`); raises
-        :class:`InputError` on a wrong shape or a value that is not finite."""
+    # -- inputs -----------------------------------------------------------------------------
+    def set_joints(self, q: ArrayLike) -> None:
+        """Set the arm; clamped to the joint limits. Raises :class:`InputError` on a wrong
+        shape or a value that is not finite."""
         try:
-            return self.robot.clamp(q)
+            self.q = self.robot.clamp(q)
         except ValueError as exc:
             raise InputError(str(exc)) from exc
+        self._record()
+        self.posed()
+        self._changed()
 
+    @final
     def set_joint(self, index: int, value: float) -> None:
         """Set one joint (radians) from its slider."""
         if not isinstance(index, int) or not 0 <= index < self.robot.nq:
@@ -196,8 +228,7 @@ class Lesson(ChecksMixin, abc.ABC):
         self.set_joints(q)
 
     def set_target(self, T_world_target: ArrayLike) -> None:
-        """Move the target (from the gizmo): with ``hand``, the arm follows the dragged hand
-        (through :meth:`set_joints`). Lessons with another kind of target override this."""
+        """Move the target (from the gizmo): with ``hand``, the arm follows the dragged hand."""
         if not self.hand:
             raise InputError(f"lesson {self.id!r} has no target")
         T = as_transform("target", T_world_target, 3.0 * hand_reach(self.robot))
@@ -205,38 +236,23 @@ class Lesson(ChecksMixin, abc.ABC):
         self.set_joints(follow_hand(self.robot, self.q, goal))
         self._hand_goal = (goal, self.q.copy())
 
-    def assign(self, attribute: str, then: Action | None = None) -> Setter:
-        """A setter (for :meth:`setters`) that stores the value in ``self.<attribute>``, then
-        calls ``then`` if given: ``{"kp": self.assign("kp", then=self._restart)}``."""
-        if not hasattr(self, attribute):
-            raise AttributeError(f"{type(self).__name__} has no attribute {attribute!r}")
-
-        def setter(value: Any) -> None:
-            setattr(self, attribute, value)
-            if then is not None:
-                then()
-
-        return setter
-
     @final
     def set_control(self, name: str, value: Any) -> None:
-        """Change one declared control: validate ``value`` against its declaration
-        (:func:`~lessons.framework.inputs.control_value`), then call its setter. Raises
-        :class:`InputError` and changes nothing on an unknown name or a bad value."""
+        """Change one declared control: validate ``value`` against its declaration, then
+        keep it (and run its ``then``). Raises :class:`InputError` and changes nothing on an
+        unknown name or a bad value."""
         checked = control_value(self.controls(), name, value)
         setter = self.setters().get(name)
         if setter is None:
             raise InputError(f"unknown control {name!r}")
         setter(checked)
+        self._changed()
 
     @final
     def press(self, name: str) -> None:
-        """Press a declared button: call its action. Raises :class:`InputError` on a name that
-        is not a button declared now.
-
-        The Check button of a prediction whose round is already revealed runs nothing: its
-        check fails with :attr:`Prediction.shown` (a right answer typed after the answer was
-        shown proves nothing), whatever the lesson's own action would do."""
+        """Press a declared button. Raises :class:`InputError` on a name that is not a button
+        declared now. The Check button of a prediction whose round is already revealed runs
+        nothing: its check fails with the prediction's ``shown`` text."""
         buttons = {c.name: c for c in self.controls() if isinstance(c, Button)}
         button = buttons.get(name) if isinstance(name, str) else None
         action = self.actions().get(name) if button is not None else None
@@ -245,32 +261,112 @@ class Lesson(ChecksMixin, abc.ABC):
         shown = [p for p in self.predictions() if p.name == button.check and p.revealed]
         if shown:
             self.pass_check(shown[0].name, False, shown[0].shown)
-            return
-        action()
+        else:
+            action()
+        self._changed()
+
+    def tick(self, dt: float) -> bool:
+        """Advance time by ``dt`` seconds (:meth:`step`); return whether anything changed."""
+        dt = as_float("dt", dt, 0.0, 10.0)
+        changed = bool(self.step(dt))
+        if changed:
+            self._record()
+            self._changed()
+        return changed
 
     def reset(self) -> None:
         """Back to the home posture (the app's "reset" button)."""
         self.set_joints(self.robot.neutral())
 
-    def animating(self) -> bool:
-        """Whether the lesson wants :meth:`tick` calls (a controller is running)."""
-        return False
+    # -- the record of the checks -----------------------------------------------------------
+    def record(self, name: str, verdict: Verdict) -> None:
+        """Record ``verdict`` as check ``name``'s latest result (a pass is kept once earned;
+        a failed attempt after a pass says so)."""
+        earlier = self.passed.get(name, False)
+        ok = verdict.correct
+        self.passed[name] = earlier or ok
+        self.last_verdict[name] = ok
+        self.verdicts[name] = verdict
+        message = verdict.message
+        self.feedback[name] = message if ok or not earlier else f"(Passed earlier.) {message}"
 
-    def tick(self, dt: float) -> bool:
-        """Advance time by ``dt`` seconds; return whether anything changed."""
-        return False
+    def pass_check(self, name: str, ok: bool, feedback: str) -> None:
+        """Record a check the lesson grades itself: right or wrong, and why."""
+        self.record(name, Verdict("correct" if ok else "wrong", feedback))
 
-    # -- output ---------------------------------------------------------------------------
+    def restore_passed(self, name: str, feedback: str = "passed on an earlier visit") -> None:
+        """Mark check ``name`` passed from a stored result (the app's progress store).
+        Raises :class:`InputError` for a check it does not have."""
+        if name not in {n for n, _ in self.check_names()}:
+            raise InputError(f"lesson {self.id!r} has no check {name!r}")
+        self.passed[name] = True
+        self.feedback.setdefault(name, feedback)
+
+    def progress_key(self, name: str) -> str:
+        """The key check ``name`` is kept under: ``name@robot`` when the lesson offers
+        several robots and the check is not in ``shared_checks``, else ``name``."""
+        if len(self.robots) > 1 and name not in self.shared_checks:
+            return f"{name}@{self.robot.name}"
+        return name
+
+    def checks(self) -> tuple[Check, ...]:
+        """Each check as the view shows it."""
+        return tuple(
+            Check(
+                n,
+                label,
+                self.passed.get(n, False),
+                self.feedback.get(n, ""),
+                self.last_verdict.get(n),
+                self.progress_key(n),
+            )
+            for n, label in self.check_names()
+        )
+
+    # -- output -----------------------------------------------------------------------------
     def now(self) -> float:
         """Seconds since the lesson started, from its clock."""
         return self.clock() - self.t0
 
     def current_analysis(self) -> Analysis:
-        """``analyze(robot.task_jacobian(q))`` at the current ``q``, computed once per ``q``
-        (the σ/μ history and the standard panel of the next view share it)."""
-        return self.robot.posture(self.q).analysis  # Robot.posture keeps it
+        """``analyze(robot.task_jacobian(q))`` at the current ``q`` (computed once per q)."""
+        return self.robot.posture(self.q).analysis
 
+    def view(self, readouts: bool = True) -> View:
+        """Everything to draw now: the panel, then the lesson's own.
+
+        Args:
+            readouts: False for a frame between two panel updates: no readouts or plots
+                (the lesson's :meth:`readouts` is not called).
+        """
+        panel = self.panel()
+        drawn = tuple(self.draw())
+        arms = [d for d in drawn if isinstance(d, ArmView)]
+        if not any(a.name == "robot" for a in arms):
+            arms.insert(0, ArmView("robot", self.q.copy()))
+        read = tuple(self.readouts()) if readouts else ()
+        robot, lengths = self.robot.name, self.robot.link_lengths
+        return View(
+            arms=tuple(
+                a if a.robot else replace(a, robot=robot, link_lengths=lengths) for a in arms
+            ),
+            overlays=(
+                *panel.overlays,
+                *(d for d in drawn if not isinstance(d, ArmView | Message)),
+            ),
+            readouts=(*panel.readouts, *(r for r in read if isinstance(r, Readout)))
+            if readouts
+            else (),
+            plots=(*panel.plots, *(p for p in read if isinstance(p, Plot))) if readouts else (),
+            messages=tuple(d for d in drawn if isinstance(d, Message)),
+            checks=self.checks(),
+            target=self.target(),
+        )
+
+    # -- the framework's own ----------------------------------------------------------------
     def _record(self) -> None:
+        """Sample the σ/μ history at the current arm (the framework calls it on every
+        change of the arm)."""
         a = self.current_analysis()
         sigma = a.singular_values
         self.sigma_history.add(
@@ -278,72 +374,6 @@ class Lesson(ChecksMixin, abc.ABC):
             {"σ_min": a.sigma_min, "σ_max": float(sigma[0]), "μ": a.manipulability},
         )
 
-    def overlays(self) -> tuple[Overlay, ...]:
-        """The lesson's own overlays."""
-        return ()
-
-    def readouts(self) -> tuple[Readout, ...]:
-        """The lesson's own readouts."""
-        return ()
-
-    def plots(self) -> tuple[Plot, ...]:
-        """The lesson's own plots."""
-        return ()
-
-    def arms(self) -> tuple[ArmView, ...]:
-        """Arms to draw: the student's (and ghosts)."""
-        return (ArmView("robot", self.q.copy()),)
-
-    def target(self) -> Array | None:
-        """``T_world_target`` (4, 4) when the lesson has a target. With ``hand``: the hand,
-        or where the student left the gizmo while the arm has not moved since (a goal out
-        of reach keeps the gizmo where it was dropped)."""
-        if not self.hand:
-            return None
-        goal = self._hand_goal
-        if goal is not None and np.array_equal(goal[1], self.q):
-            return hand_pose(self.robot, goal[0])
-        return hand_pose(self.robot, hand_point(self.robot, self.q))
-
-    def panel(self) -> Panel:
-        """The standard panel: the velocity ellipse(oid), readouts of det J, μ, κ, σ, rank and
-        the σ/μ plot, shown before the lesson's own. Override to change or drop parts, e.g.
-        ``replace(super().panel(), overlays=())`` for a lesson that draws its own ellipse."""
-        ellipsoid, readouts = standard_panel(self.robot, self.q, self.current_analysis())
-        plot = self.sigma_history.plot("sigma", "Singular values and μ", LIVE_T)
-        panel = Panel(overlays=(ellipsoid,), readouts=readouts, plots=(plot,))
-        return introduced(panel, self.introduced_quantities())
-
-    def introduced_quantities(self) -> tuple[str, ...]:
-        """What the standard panel shows now: :attr:`panel_shows` (override to show a
-        quantity only once the student has predicted it)."""
-        return self.panel_shows
-
-    def current_messages(self) -> tuple[Message, ...]:
-        """The messages to show now: by default those the lesson posted in ``self.messages``;
-        override to compute them from the state."""
-        return tuple(self.messages)
-
-    @final
-    def view(self, readouts: bool = True) -> View:
-        """Everything to draw now: the panel, then the lesson's own.
-
-        Args:
-            readouts: False for a frame between two panel updates (the app sends readouts
-                and plots at the few Hz a person reads): the lesson's own readouts and
-                plots are not computed and the view has none; arms, overlays, target,
-                messages and checks are as always.
-        """
-        panel = self.panel()
-        robot, lengths = self.robot.name, self.robot.link_lengths
-        return View(
-            arms=tuple(
-                a if a.robot else replace(a, robot=robot, link_lengths=lengths) for a in self.arms()
-            ),
-            overlays=(*panel.overlays, *self.overlays()),
-            readouts=(*panel.readouts, *self.readouts()) if readouts else (),
-            plots=(*panel.plots, *self.plots()) if readouts else (),
-            messages=self.current_messages(),
-            checks=self.checks(),
-            target=self.target(),
-        )
+    def _changed(self) -> None:
+        """An input changed the lesson: the controls are computed again when next asked."""
+        self.__dict__.pop("_controls", None)

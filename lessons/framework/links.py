@@ -7,13 +7,11 @@ from collections.abc import Mapping
 from functools import partial
 
 from jacobian_tutor.lessons.errors import InputError
-from jacobian_tutor.lessons.framework.base import Lesson
 from jacobian_tutor.lessons.framework.controls import Slider
+from jacobian_tutor.lessons.framework.declare import LENGTH_RANGE, LENGTH_STEP  # noqa: E402
+from jacobian_tutor.lessons.framework.legacy import LegacyLesson as Lesson
 from jacobian_tutor.lessons.robots import planar_arm
 from jacobian_tutor.lessons.types import Setter
-
-LENGTH_RANGE = (0.2, 1.5)  # m, each link
-LENGTH_STEP = 0.05  # m
 
 
 class LinkLengthsLesson(Lesson):

@@ -41,11 +41,12 @@ from jacobian_tutor.lessons.exercises.choice import MultipleChoice
 from jacobian_tutor.lessons.exercises.predict import Verdict
 from jacobian_tutor.lessons.framework.controls import Button, Choice, Control, TextField
 from jacobian_tutor.lessons.framework.formatting import fmt_vector
+from jacobian_tutor.lessons.framework.question import (  # noqa: E402
+    ALREADY_SHOWN,
+    ANSWERED,
+    Prediction,
+)
 from jacobian_tutor.lessons.types import Action, Setter
-
-HIDDEN = "hidden until you commit your prediction"
-ALREADY_SHOWN = "This round's answer is already shown: press New numbers and predict again."
-ANSWERED = "You have already committed this prediction: its answer is shown above."
 
 
 def already_shown(what: str, *state: str) -> str:
@@ -315,55 +316,3 @@ class Question:
 
     def _set_answer(self, text: str) -> None:
         self.answer = str(text)
-
-
-@dataclass
-class Prediction:
-    """The state of one predict-then-verify exercise: its check ``name``, round and reveal
-    state. A :class:`Question` holds one (:attr:`Question.prediction`) and declares the
-    controls; ``key`` returns the lesson state that makes a round (None: the round number
-    alone); ``shown`` is the feedback on a Check pressed after the answer is shown.
-    """
-
-    name: str
-    seed: int = 0
-    round: int = 0
-    history: list[bool] = field(default_factory=list)  # verdict of each committed round
-    key: Callable[[], Hashable] | None = field(default=None, compare=False, repr=False)
-    shown: str = ALREADY_SHOWN
-    _shown_rounds: set[tuple[int, Hashable]] = field(default_factory=set, repr=False)
-
-    def rng(self) -> np.random.Generator:
-        """The generator of this round's numbers (the same numbers for the same round)."""
-        return np.random.default_rng(self.seed + self.round)
-
-    def current(self) -> tuple[int, Hashable]:
-        """This round: (round number, ``key()``)."""
-        return self.round, None if self.key is None else self.key()
-
-    @property
-    def revealed(self) -> bool:
-        """Whether this round's answer is shown (a readable prediction was committed)."""
-        return self.current() in self._shown_rounds
-
-    def reveal(self) -> None:
-        """Mark this round's answer shown: no later commit of the round counts."""
-        self._shown_rounds.add(self.current())
-
-    def commit(self, verdict: Verdict) -> tuple[bool, str, bool]:
-        """Commit a verdict: ``(ok, feedback, newly_revealed)``.
-
-        An unreadable answer reveals nothing and counts for nothing; a readable one
-        reveals the answer and counts (right or wrong) once per round.
-        """
-        if self.revealed:
-            return False, self.shown, False
-        if verdict.status == "invalid":
-            return False, verdict.message, False
-        self.reveal()
-        self.history.append(verdict.correct)
-        return verdict.correct, verdict.message, True
-
-    def renew(self) -> None:
-        """New numbers: the next round, hidden again."""
-        self.round += 1

@@ -9,9 +9,9 @@ from collections.abc import Callable, Mapping
 
 import numpy as np
 
-from jacobian_tutor.lessons.framework.base import Lesson
 from jacobian_tutor.lessons.framework.controls import Slider, Toggle
 from jacobian_tutor.lessons.framework.inputs import as_float
+from jacobian_tutor.lessons.framework.legacy import LegacyLesson as Lesson
 from jacobian_tutor.lessons.types import Setter
 
 

@@ -12,40 +12,35 @@ kinematics (pinocchio's, an implementation independent of :mod:`lessons.planar2`
 from __future__ import annotations
 
 import math
-import time
-from collections.abc import Callable, Mapping
-from functools import partial
-from typing import Any
 
 import numpy as np
 
 from jacobian_tutor.lessons import planar2
-from jacobian_tutor.lessons.exercises import Mistake, check_jacobian_answer, check_numbers
+from jacobian_tutor.lessons.exercises import Mistake, Verdict, check_jacobian_answer, check_numbers
 from jacobian_tutor.lessons.expr import Expression, parse
 from jacobian_tutor.lessons.framework import (
     HIDDEN,
-    Judgement,
-    LinkLengthsLesson,
+    Arrow,
+    Button,
+    Choice,
+    Lesson,
+    LinkLengths,
+    Message,
     Question,
-    as_float,
+    Readout,
+    Slider,
+    Task,
+    TextField,
+    Toggle,
     fmt,
     fmt_vector,
     pad3,
-    short,
 )
-from jacobian_tutor.lessons.framework.controls import (
-    Button,
-    Choice,
-    Control,
-    Slider,
-    TextField,
-    Toggle,
-)
-from jacobian_tutor.lessons.framework.view import Arrow, Message, Overlay, Readout
-from jacobian_tutor.lessons.types import Action, Array, Setter
+from jacobian_tutor.lessons.framework.base import Drawn, Read
+from jacobian_tutor.lessons.framework.predict import short
+from jacobian_tutor.lessons.types import Array
 
 FIELDS = ("j11", "j12", "j21", "j22")  # row-major: J[0, 0], J[0, 1], J[1, 0], J[1, 1]
-MEANING = ("∂x/∂θ1", "∂x/∂θ2", "∂y/∂θ1", "∂y/∂θ2")
 COLUMN_MODES = ("off", "columns of J (per 1 rad/s)", "θ̇ⱼ × column j (they add up to J·θ̇)")
 RATE_MAX_DEG = 90.0  # deg/s, each joint
 MATCH_RTOL, MATCH_ATOL = 0.01, 1e-3  # ‖J θ̇ − v_measured‖ <= RTOL ‖v‖ + ATOL  (m/s)
@@ -53,9 +48,15 @@ MIN_RATE = math.radians(5.0)  # rad/s: below this a "match" proves little
 CENTRAL_H = 1e-5  # s: step of the central difference when paused
 PREDICT_SEED = 110
 PREDICT_ATOL, PREDICT_RTOL = 0.005, 0.02  # m/s, and relative to each of ẋ, ẏ
+RATE, RATES, YOURS = RATE_MAX_DEG, "Joint rates", "Your J"
+ENTRY = "an expression in θ1, θ2, l1, l2"
 
 
-class Jacobian2Dof(LinkLengthsLesson):
+def _forget(lesson: Jacobian2Dof) -> None:
+    lesson._forget_step()
+
+
+class Jacobian2Dof(Lesson):
     """Type J by hand; compare J·θ̇ with the measured tip velocity; see each column of J."""
 
     id = "jacobian-2dof"
@@ -91,99 +92,65 @@ switch on **Play**.
 - Change l1 and l2: the numbers in J change, your formula in l1, l2 stays right.
 """
 
-    def __init__(self, robot: str | None = None, clock: Callable[[], float] = time.monotonic):
-        super().__init__(robot, clock)
-        self.qdot = np.radians([30.0, 45.0])  # (2,) rad/s
-        self.playing = False
-        self.column_mode = COLUMN_MODES[1]
-        self.answers = dict.fromkeys(FIELDS, "")
+    lengths = LinkLengths(then=lambda self: self._forget_step())
+    qdot1 = Slider("θ̇1", -RATE, RATE, 1, 30.0, "deg/s", group=RATES, then=_forget)
+    qdot2 = Slider("θ̇2", -RATE, RATE, 1, 45.0, "deg/s", group=RATES, then=_forget)
+    play = Toggle("Play (move the arm at θ̇)", group=RATES, then=_forget)
+    columns = Choice("Column arrows", COLUMN_MODES, COLUMN_MODES[1], group=RATES)
+    j11 = TextField("J[1,1] = ∂x/∂θ1", placeholder=ENTRY, group=YOURS)
+    j12 = TextField("J[1,2] = ∂x/∂θ2", placeholder=ENTRY, group=YOURS)
+    j21 = TextField("J[2,1] = ∂y/∂θ1", placeholder=ENTRY, group=YOURS)
+    j22 = TextField("J[2,2] = ∂y/∂θ2", placeholder=ENTRY, group=YOURS)
+    check = Button(
+        "Check my Jacobian", group=YOURS, check="jacobian", then=lambda self: self._check()
+    )
+    jacobian_check = Task("Jacobian entries correct", name="jacobian")
+    match = Task("Saw J·θ̇ match the measured velocity")
+    saw_columns = Task("Saw each column of J as the velocity of one joint alone", name="columns")
+    prediction = Question(
+        lambda self: f"(ẋ, ẏ) in m/s at {self.predict_task()}", "Check my prediction",
+        "Predicted ẋ, ẏ from J and θ̇ before seeing them",
+        placeholder="two numbers, e.g. -0.12, 0.3", group="Predict ẋ, ẏ",
+        new_label="New numbers", seed=PREDICT_SEED, name="predict_v", check="predict_v",
+        field="predict_v_answer", judge=lambda self: self._check_prediction(),
+        reveal=lambda self: self._reveal_prediction(),
+    )  # fmt: skip
+
+    def setup(self) -> None:
         self.student_J: tuple[Expression, ...] | None = None  # set once the answer is right
         self.last_step: tuple[Array, float] | None = None  # (q before, dt) of the last tick
         self.columns_seen: set[int] = set()
-        self.prediction = Question.numbered(
-            "predict_v", lambda: f"(ẋ, ẏ) in m/s at {self.predict_task()}", "Check my prediction",
-            "Predicted ẋ, ẏ from J and θ̇ before seeing them",
-            placeholder="two numbers, e.g. -0.12, 0.3", group="Predict ẋ, ẏ",
-            seed=PREDICT_SEED, judge=self._check_prediction, reveal=self._reveal_prediction,
-        )  # fmt: skip
 
-    # -- declarations ---------------------------------------------------------------------
-    def controls(self) -> tuple[Control, ...]:
-        deg = np.degrees(self.qdot)
-        placeholder = "an expression in θ1, θ2, l1, l2"
-        g, y, r = "Joint rates", "Your J", RATE_MAX_DEG
-        return (
-            *self.length_sliders(),
-            Slider("qdot1", "θ̇1", -r, r, 1.0, float(deg[0]), "deg/s", group=g),
-            Slider("qdot2", "θ̇2", -r, r, 1.0, float(deg[1]), "deg/s", group=g),
-            Toggle("play", "Play (move the arm at θ̇)", self.playing, group=g),
-            Choice(
-                "columns",
-                "Column arrows",
-                COLUMN_MODES,
-                self.column_mode,
-                group=g,
-                store="column_mode",
-            ),
-            *(
-                TextField(f, f"J[{f[1]},{f[2]}] = {m}", self.answers[f], placeholder, group=y)
-                for f, m in zip(FIELDS, MEANING, strict=True)
-            ),
-            Button("check", "Check my Jacobian", group=y, check="jacobian"),
-            *super().controls(),  # the ẋ, ẏ prediction
-        )
+    @property
+    def qdot(self) -> Array:
+        """The joint rates (2,) in rad/s (the sliders are in deg/s)."""
+        return np.radians([self.qdot1, self.qdot2])
 
-    def setters(self) -> Mapping[str, Setter]:
-        return {
-            **self.length_setters(),
-            "qdot1": lambda v: self._set_rate(0, v),
-            "qdot2": lambda v: self._set_rate(1, v),
-            "play": self.assign("playing", then=self._forget_step),
-            **{f: partial(self._set_answer, f) for f in FIELDS},
-            **super().setters(),
-        }
+    @property
+    def l1(self) -> float:
+        """Length of link 1 (m)."""
+        return self.lengths[0]
 
-    def actions(self) -> Mapping[str, Action]:
-        return {"check": self._check, **super().actions()}
-
-    def check_names(self) -> tuple[tuple[str, str], ...]:
-        return (
-            ("jacobian", "Jacobian entries correct"),
-            ("match", "Saw J·θ̇ match the measured velocity"),
-            ("columns", "Saw each column of J as the velocity of one joint alone"),
-            *super().check_names(),
-        )
+    @property
+    def l2(self) -> float:
+        """Length of link 2 (m)."""
+        return self.lengths[1]
 
     # -- inputs ---------------------------------------------------------------------------
-    def _set_rate(self, joint: int, deg_per_s: float) -> None:
-        self.qdot[joint] = math.radians(deg_per_s)
-        self._forget_step()
-
     def _forget_step(self) -> None:
         """The next measured velocity is a central difference (the last frame is stale)."""
         self.last_step = None
 
-    def lengths_changed(self) -> None:
-        self._forget_step()
-
-    def _set_answer(self, field: str, text: str) -> None:
-        self.answers[field] = text
-
     def _check(self) -> None:
-        a = self.answers
-        entries = [[a["j11"], a["j12"]], [a["j21"], a["j22"]]]
+        entries = [[self.j11, self.j12], [self.j21, self.j22]]
         fb = check_jacobian_answer(entries, self.l1, self.l2, trials=20, seed=0)
         mark = {"correct": "✓", "wrong": "✗", "invalid": "⚠"}
         per_entry = "; ".join(f"{mark[e.status]} {e.message}" for row in fb.entries for e in row)
         hint = f" Hint: {fb.hint}" if fb.hint else ""
         self.pass_check("jacobian", fb.correct, f"{fb.message}{hint}\n\n{per_entry}.")
-        self.student_J = tuple(parse(self.answers[f]) for f in FIELDS) if fb.correct else None
-        self.messages = (
-            [Message("info", "The green arrow J·θ̇ now uses your J.")] if fb.correct else []
-        )
+        self.student_J = tuple(parse(getattr(self, f)) for f in FIELDS) if fb.correct else None
 
-    def set_joints(self, q: Any) -> None:
-        super().set_joints(q)
+    def posed(self) -> None:
         self.last_step = None
 
     # -- predict, then verify -------------------------------------------------------------
@@ -224,7 +191,7 @@ switch on **Play**.
         J = planar2.jacobian(q, self.l1, self.l2)
         return q, J, J @ np.radians(rates)
 
-    def _check_prediction(self) -> Judgement:
+    def _check_prediction(self) -> Verdict:
         """Check the typed (ẋ, ẏ) against J·θ̇ at this round's case."""
         _, J, v = self.predict_answer()
         return check_numbers(
@@ -235,25 +202,23 @@ switch on **Play**.
     def _reveal_prediction(self) -> str:
         """Committed: the arm goes to the case with its rates, and the answer is shown."""
         (theta, rates), (q, _, v) = self.predict_case(), self.predict_answer()
-        super().set_joints(q)
-        self.qdot = np.radians(rates)
-        self.playing, self.last_step = False, None
+        self.set_joints(q)
+        self.qdot1, self.qdot2 = (float(r) for r in rates)
+        self.play, self.last_step = False, None
         return (
             f" J·θ̇ = {short(v)} m/s. The arm is now at θ = ({theta[0]:g}°, "
             f"{theta[1]:g}°) with those rates: the green and orange arrows show it."
         )
 
     def animating(self) -> bool:
-        return self.playing
+        return self.play
 
-    def tick(self, dt: float) -> bool:
-        dt = as_float("dt", dt, 0.0, 1.0)
-        if not self.playing or dt == 0.0:
+    def step(self, dt: float) -> bool:
+        if not self.play or dt == 0.0:
             return False
         q_before = self.q.copy()
         self.q = self.robot.clamp(planar2.wrap(q_before + self.qdot * dt))
         self.last_step = (q_before, dt)
-        self._record()
         self._update_checks()
         return True
 
@@ -317,7 +282,7 @@ switch on **Play**.
         self.pass_check("columns", not missing, text)
 
     # -- output ---------------------------------------------------------------------------
-    def overlays(self) -> tuple[Overlay, ...]:
+    def draw(self) -> tuple[Drawn, ...]:
         tip = self.robot.task_point(self.q)  # (3,)
         v_pred, v_meas, _ = self.velocities()
         J, _ = self.jacobian(self.q)
@@ -326,20 +291,23 @@ switch on **Play**.
             Arrow("v_meas", tip, pad3(v_meas), (1.0, 0.55, 0.0), "v (measured)"),
         ]
         blue, purple = (0.3, 0.3, 0.9), (0.6, 0.2, 0.8)
-        if self.column_mode == COLUMN_MODES[1]:  # ∂p/∂θj, per 1 rad/s
+        if self.columns == COLUMN_MODES[1]:  # ∂p/∂θj, per 1 rad/s
             arrows += [
                 Arrow("col1", tip, pad3(J[:, 0]), blue, "∂p/∂θ1"),
                 Arrow("col2", tip, pad3(J[:, 1]), purple, "∂p/∂θ2"),
             ]
-        elif self.column_mode == COLUMN_MODES[2]:  # tip to tail: θ̇1 J₁ + θ̇2 J₂ = J θ̇
+        elif self.columns == COLUMN_MODES[2]:  # tip to tail: θ̇1 J₁ + θ̇2 J₂ = J θ̇
             first = pad3(self.qdot[0] * J[:, 0])
             arrows += [
                 Arrow("col1", tip, first, blue, "θ̇1·∂p/∂θ1"),
                 Arrow("col2", tip + first, pad3(self.qdot[1] * J[:, 1]), purple, "θ̇2·∂p/∂θ2"),
             ]
-        return tuple(a for a in arrows if float(np.linalg.norm(a.vector)) > 1e-9)
+        drawn: list[Drawn] = [a for a in arrows if float(np.linalg.norm(a.vector)) > 1e-9]
+        if self.student_J is not None:
+            drawn.append(Message("info", "The green arrow J·θ̇ now uses your J."))
+        return tuple(drawn)
 
-    def readouts(self) -> tuple[Readout, ...]:
+    def readouts(self) -> tuple[Read, ...]:
         v_pred, v_meas, how = self.velocities()
         J, whose = self.jacobian(self.q)
         gap = float(np.linalg.norm(v_pred - v_meas))

@@ -22,7 +22,8 @@ import numpy as np
 from jacobian_tutor.lessons.analysis import analyze
 from jacobian_tutor.lessons.exercises import Mistake, check_numbers
 from jacobian_tutor.lessons.expr import parse
-from jacobian_tutor.lessons.framework import (
+from jacobian_tutor.lessons.framework.controls import Button, Choice, Control
+from jacobian_tutor.lessons.framework.legacy import (
     Judgement,
     Lesson,
     Question,
@@ -31,7 +32,6 @@ from jacobian_tutor.lessons.framework import (
     matrix_table,
     short,
 )
-from jacobian_tutor.lessons.framework.controls import Button, Choice, Control
 from jacobian_tutor.lessons.framework.view import Arrow, Message, Overlay, Points, Polyline, Readout
 from jacobian_tutor.lessons.types import Action, Array
 

@@ -25,7 +25,15 @@ import pinocchio as pin
 from jacobian_tutor.lessons.control import Method, pose_error, simulated_factor, task_space_step
 from jacobian_tutor.lessons.exercises import Mistake, check_numbers
 from jacobian_tutor.lessons.expr import parse
-from jacobian_tutor.lessons.framework import (
+from jacobian_tutor.lessons.framework.controls import (
+    Button,
+    Choice,
+    Control,
+    Slider,
+    TargetSpec,
+    Toggle,
+)
+from jacobian_tutor.lessons.framework.legacy import (
     HIDDEN,
     History,
     Judgement,
@@ -34,14 +42,6 @@ from jacobian_tutor.lessons.framework import (
     as_float,
     as_transform,
     fmt,
-)
-from jacobian_tutor.lessons.framework.controls import (
-    Button,
-    Choice,
-    Control,
-    Slider,
-    TargetSpec,
-    Toggle,
 )
 from jacobian_tutor.lessons.framework.view import SIM_T, Message, Plot, Readout
 from jacobian_tutor.lessons.types import Action, Array, Setter

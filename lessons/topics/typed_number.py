@@ -1,4 +1,6 @@
-"""Reading one typed number (a prediction) for the activity lessons, never evaluating code,
+"""TRANSITION SHIM (issue 18; moved to :mod:`lessons.exercises.typed_number`).
+
+Reading one typed number (a prediction) for the activity lessons, never evaluating code,
 and judging it against the right value and the usual mistakes (:func:`diagnose_number`).
 
 A prediction may be written as a plain number or as arithmetic (``sqrt(0.3^2 + 0.5^2)``,
@@ -7,47 +9,14 @@ A prediction may be written as a plain number or as arithmetic (``sqrt(0.3^2 + 0
 
 from __future__ import annotations
 
-import math
-import re
 from collections.abc import Sequence
 from typing import NamedTuple
 
-from jacobian_tutor.lessons.errors import InputError
-from jacobian_tutor.lessons.expr import ExpressionError, parse
-from jacobian_tutor.lessons.framework.checks import ChecksMixin
+from jacobian_tutor.lessons.exercises.typed_number import close, read_number
+from jacobian_tutor.lessons.framework.legacy import LegacyLesson as ChecksMixin
 from jacobian_tutor.lessons.framework.predict import Question
 
-
-def read_number(text: str, units: str = "") -> float:
-    """The value of a typed number or arithmetic expression.
-
-    Args:
-        text: What the student typed (untrusted).
-        units: A regular expression of unit spellings to strip from the end (e.g.
-            ``r"rad/s|1/s"``); matched case-insensitively.
-
-    Returns:
-        A finite float.
-
-    Raises:
-        InputError: With a plain-language reason (empty, not arithmetic, not finite).
-    """
-    if not isinstance(text, str):
-        raise InputError(f"type a number, got {type(text).__name__}")
-    cleaned = text.strip()
-    if units:
-        cleaned = re.sub(rf"\s*({units})\s*$", "", cleaned, flags=re.IGNORECASE).strip()
-    if not cleaned:
-        raise InputError("type a number first")
-    try:
-        value = float(parse(cleaned, variables={}).evaluate({}))
-    except ExpressionError as exc:
-        raise InputError(f"could not read your answer: {exc}") from exc
-    except KeyError as exc:  # unreachable: no variables are allowed
-        raise InputError("use numbers only") from exc
-    if not math.isfinite(value):
-        raise InputError("the answer must be a finite number")
-    return value
+__all__ = ["Slip", "close", "diagnose_number", "read_number", "typed_value"]
 
 
 def typed_value(lesson: ChecksMixin, question: Question, units: str = "") -> float | None:
@@ -56,11 +25,6 @@ def typed_value(lesson: ChecksMixin, question: Question, units: str = "") -> flo
     (:meth:`~lessons.framework.checks.ChecksMixin.read_answer`), and the judge returns
     None."""
     return lesson.read_answer(question.check, lambda: read_number(question.answer, units), "")
-
-
-def close(value: float, expected: float, rtol: float, atol: float = 0.0) -> bool:
-    """Whether ``value`` is within ``max(rtol·|expected|, atol)`` of ``expected`` (inclusive)."""
-    return abs(value - expected) <= max(rtol * abs(expected), atol)
 
 
 class Slip(NamedTuple):

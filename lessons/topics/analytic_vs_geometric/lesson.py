@@ -14,9 +14,9 @@ from collections.abc import Callable
 
 import numpy as np
 
-from jacobian_tutor.lessons.framework import Lesson, Question
 from jacobian_tutor.lessons.framework.colors import ORANGE, PURPLE
 from jacobian_tutor.lessons.framework.controls import Control, Slider
+from jacobian_tutor.lessons.framework.legacy import Lesson, Question
 from jacobian_tutor.lessons.framework.view import Arrow, Message, Overlay, Readout
 from jacobian_tutor.lessons.topics.analytic_vs_geometric.angles import (
     analytic_jacobian,

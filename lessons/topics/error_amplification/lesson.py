@@ -17,9 +17,9 @@ import numpy as np
 
 from jacobian_tutor.lessons.analysis import ellipse_points
 from jacobian_tutor.lessons.control import pinv_rates
-from jacobian_tutor.lessons.framework import Judgement, Lesson, Question, already_shown, fmt
 from jacobian_tutor.lessons.framework.colors import GREEN, ORANGE, RED
 from jacobian_tutor.lessons.framework.controls import Button, Choice, Control, Slider
+from jacobian_tutor.lessons.framework.legacy import Judgement, Lesson, Question, already_shown, fmt
 from jacobian_tutor.lessons.framework.view import (
     Arrow,
     Message,

@@ -6,7 +6,7 @@ Each returns ``(right, feedback)``.
 from __future__ import annotations
 
 from jacobian_tutor.lessons.exercises import MultipleChoice
-from jacobian_tutor.lessons.framework import fmt
+from jacobian_tutor.lessons.framework.legacy import fmt
 from jacobian_tutor.lessons.topics.typed_number import Slip, diagnose_number
 
 RTOL = 0.02  # a predicted error within 2 % (relative) of κ·ε is right

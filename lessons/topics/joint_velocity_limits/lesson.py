@@ -16,9 +16,9 @@ from collections.abc import Callable
 import numpy as np
 
 from jacobian_tutor.lessons.control import pinv_rates
-from jacobian_tutor.lessons.framework import Judgement, Lesson, Question, already_shown, fmt
 from jacobian_tutor.lessons.framework.colors import GREEN, GREY, RED
 from jacobian_tutor.lessons.framework.controls import Control, Slider
+from jacobian_tutor.lessons.framework.legacy import Judgement, Lesson, Question, already_shown, fmt
 from jacobian_tutor.lessons.framework.view import (
     RUN_T,
     ArmView,

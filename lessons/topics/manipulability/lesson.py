@@ -21,7 +21,9 @@ import numpy as np
 
 from jacobian_tutor.lessons.analysis import Analysis, analyze, ellipse_points, force_ellipsoid_axes
 from jacobian_tutor.lessons.exercises import Mistake, Verdict, check_numbers
-from jacobian_tutor.lessons.framework import (
+from jacobian_tutor.lessons.framework.controls import Button, Choice, Control, Slider, Toggle
+from jacobian_tutor.lessons.framework.history import LIVE_SPAN
+from jacobian_tutor.lessons.framework.legacy import (
     History,
     Judgement,
     Lesson,
@@ -32,8 +34,6 @@ from jacobian_tutor.lessons.framework import (
     pad3,
     pad33,
 )
-from jacobian_tutor.lessons.framework.controls import Button, Choice, Control, Slider, Toggle
-from jacobian_tutor.lessons.framework.history import LIVE_SPAN
 from jacobian_tutor.lessons.framework.view import (
     LIVE_T,
     Arrow,

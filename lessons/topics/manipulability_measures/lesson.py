@@ -13,9 +13,9 @@ from collections.abc import Callable
 
 import numpy as np
 
-from jacobian_tutor.lessons.framework import Judgement, Lesson, Question, already_shown, fmt
 from jacobian_tutor.lessons.framework.colors import BLUE, PURPLE
 from jacobian_tutor.lessons.framework.controls import Choice, Control
+from jacobian_tutor.lessons.framework.legacy import Judgement, Lesson, Question, already_shown, fmt
 from jacobian_tutor.lessons.framework.view import Ellipsoid, Overlay, Readout
 from jacobian_tutor.lessons.topics.manipulability_measures.measures import (
     ellipsoid_axes,

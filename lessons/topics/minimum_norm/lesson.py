@@ -17,9 +17,9 @@ import numpy as np
 
 from jacobian_tutor.lessons.control import pinv_rates
 from jacobian_tutor.lessons.expr import parse_vector
-from jacobian_tutor.lessons.framework import Judgement, Lesson, Question, already_shown, fmt
 from jacobian_tutor.lessons.framework.colors import GREEN, ORANGE
 from jacobian_tutor.lessons.framework.controls import Button, Choice, Control, Slider, TextField
+from jacobian_tutor.lessons.framework.legacy import Judgement, Lesson, Question, already_shown, fmt
 from jacobian_tutor.lessons.framework.view import Arrow, Message, Overlay, Plot, Readout, Series
 from jacobian_tutor.lessons.topics.minimum_norm.least_squares import (
     best_residual,

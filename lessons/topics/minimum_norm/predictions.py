@@ -7,7 +7,7 @@ from __future__ import annotations
 
 import math
 
-from jacobian_tutor.lessons.framework import fmt
+from jacobian_tutor.lessons.framework.legacy import fmt
 from jacobian_tutor.lessons.topics.typed_number import Slip, diagnose_number
 
 RTOL, ATOL = 0.01, 0.002

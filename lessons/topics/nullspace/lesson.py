@@ -19,7 +19,8 @@ from numpy.typing import ArrayLike
 
 from jacobian_tutor.lessons.analysis import analyze
 from jacobian_tutor.lessons.control import pinv_of, pose_error
-from jacobian_tutor.lessons.framework import (
+from jacobian_tutor.lessons.framework.controls import Choice, Control, Slider, TargetSpec
+from jacobian_tutor.lessons.framework.legacy import (
     HIDDEN,
     History,
     Judgement,
@@ -30,7 +31,6 @@ from jacobian_tutor.lessons.framework import (
     fmt,
     fmt_vector,
 )
-from jacobian_tutor.lessons.framework.controls import Choice, Control, Slider, TargetSpec
 from jacobian_tutor.lessons.framework.view import (
     SIM_T,
     Message,
@@ -326,7 +326,7 @@ make; committing puts the arm in that pose, where the jog moves it along your n.
         T_before, q = self.robot.posture(self.q).T, self.q.copy()
         n_sub = max(1, math.ceil(dt / SUBSTEP - 1e-9))
         for _ in range(n_sub):
-            q = self.step(q, dt / n_sub)
+            q = self.jog_step(q, dt / n_sub)
         self.moved += float(np.linalg.norm(q - self.q))
         self.q = q
         T_after = self.robot.posture(q).T
@@ -362,7 +362,7 @@ make; committing puts the arm in that pose, where the jog moves it along your n.
             "lower the jog, or choose joint-limit avoidance."
         )
 
-    def step(self, q: Array, h: float) -> Array:
+    def jog_step(self, q: Array, h: float) -> Array:
         r"""One step of length ``h``: :math:`\dot\theta = J^{+}K_p e + N\dot\theta_0`, then
         re-projection onto the task (:func:`lessons.topics.nullspace.redundancy.step_on_task`)."""
         p = self.robot.posture(q)  # J, its SVD and J⁺ once, for n, the rates and the step

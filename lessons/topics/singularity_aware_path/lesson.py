@@ -17,16 +17,16 @@ from typing import Any
 
 import numpy as np
 
-from jacobian_tutor.lessons.framework import (
+from jacobian_tutor.lessons.framework.colors import GREEN, GREY, ORANGE, RED
+from jacobian_tutor.lessons.framework.controls import Control, Slider, TargetSpec
+from jacobian_tutor.lessons.framework.legacy import (
     Judgement,
     Question,
-    ReplayLesson,
     already_shown,
     as_transform,
     fmt,
 )
-from jacobian_tutor.lessons.framework.colors import GREEN, GREY, ORANGE, RED
-from jacobian_tutor.lessons.framework.controls import Control, Slider, TargetSpec
+from jacobian_tutor.lessons.framework.replay import ReplayLesson
 from jacobian_tutor.lessons.framework.view import (
     RUN_T,
     ArmView,

@@ -22,19 +22,19 @@ from jacobian_tutor.lessons import planar2
 from jacobian_tutor.lessons.analysis import analyze
 from jacobian_tutor.lessons.control import inverse_rates
 from jacobian_tutor.lessons.errors import SingularJacobianError
-from jacobian_tutor.lessons.framework import (
+from jacobian_tutor.lessons.framework.controls import Choice, Control, Slider, Toggle
+from jacobian_tutor.lessons.framework.legacy import (
     HIDDEN,
     SIM_T,
     History,
     Judgement,
-    LinkLengthsLesson,
     Question,
     as_float,
     fmt,
     fmt_vector,
     pad3,
 )
-from jacobian_tutor.lessons.framework.controls import Choice, Control, Slider, Toggle
+from jacobian_tutor.lessons.framework.links import LinkLengthsLesson
 from jacobian_tutor.lessons.framework.view import (
     Arrow,
     Image,

@@ -10,24 +10,33 @@ short. Stretched, a force along the arm needs no torque at all.
 from __future__ import annotations
 
 import math
-import time
-from collections.abc import Callable, Mapping
 
 import numpy as np
 
 from jacobian_tutor.lessons.analysis import ellipse_points
 from jacobian_tutor.lessons.exercises.predict import vector_text
-from jacobian_tutor.lessons.framework import Judgement, Lesson, Question, already_shown, fmt
+from jacobian_tutor.lessons.framework import (
+    Arrow,
+    Button,
+    Lesson,
+    Message,
+    Polyline,
+    Question,
+    Readout,
+    Slider,
+    Toggle,
+    already_shown,
+    fmt,
+)
+from jacobian_tutor.lessons.framework.base import Drawn, Read
 from jacobian_tutor.lessons.framework.colors import GREEN, ORANGE, RED
-from jacobian_tutor.lessons.framework.controls import Button, Control, Slider, Toggle
-from jacobian_tutor.lessons.framework.view import Arrow, Message, Overlay, Polyline, Readout
 from jacobian_tutor.lessons.topics.statics.duality import (
     force_ellipse_axes,
     joint_torques,
     zero_torque_direction,
 )
 from jacobian_tutor.lessons.topics.statics.predictions import ZERO_CHOICE, check_torques
-from jacobian_tutor.lessons.types import Action, Array
+from jacobian_tutor.lessons.types import Array
 
 FORCE_DRAW = 0.03  # m drawn per N (the force arrow)
 ELLIPSE_DRAW = 0.4  # m drawn per N of the force ellipse (forces from unit torques)
@@ -58,48 +67,21 @@ stretch the arm: where the hand moves fast it pushes weakly, and the other way r
 the tutor shows it. Then **stretch the arm**: which force direction needs no torque?
 """
 
-    def __init__(self, robot: str | None = None, clock: Callable[[], float] = time.monotonic):
-        super().__init__(robot, clock)
-        self.f_angle, self.f_size = 90.0, 10.0
-        self.show_ellipse = True
-        self.tau = Question(
-            "tau", "predict τ = (τ1, τ2)", "Check τ",
-            "predicted τ = Jᵀ F", placeholder="in N·m", key=self.settings,
-            shown=already_shown("τ", "posture", "F"),
-            judge=self._check_tau,
-        )  # fmt: skip
-        self.zero = Question(
-            "zero", "stretched: which F needs no torque?", "Check the direction",
-            "predicted the force that needs no torque", judge=ZERO_CHOICE,
-        )  # fmt: skip
-
-    # -- declarations ---------------------------------------------------------------------
-    def controls(self) -> tuple[Control, ...]:
-        """F, the stretch button, the ellipse toggle and the two predictions."""
-        return (
-            Slider(
-                "f_angle",
-                "F direction",
-                -180.0,
-                180.0,
-                1.0,
-                self.f_angle,
-                "deg",
-                group="F",
-                store="f_angle",
-            ),
-            Slider("f_size", "‖F‖", 0.0, 20.0, 0.5, self.f_size, "N", group="F", store="f_size"),
-            Button("stretch", "stretch the arm (singular)", group="F"),
-            Toggle("ellipse", "force ellipse", self.show_ellipse, group="F", store="show_ellipse"),
-            *super().controls(),
-        )
-
-    def actions(self) -> Mapping[str, Action]:
-        """Stretch, and the two Check buttons."""
-        return {
-            "stretch": lambda: self.set_joints([self.q[0], 0.0]),
-            **super().actions(),
-        }
+    f_angle = Slider("F direction", -180, 180, 1, 90.0, "deg", group="F")
+    f_size = Slider("‖F‖", 0, 20, 0.5, 10.0, "N", group="F")
+    stretch = Button(
+        "stretch the arm (singular)", group="F", then=lambda self: self.set_joints([self.q[0], 0])
+    )
+    ellipse = Toggle("force ellipse", True, group="F")
+    tau = Question(
+        "predict τ = (τ1, τ2)", "Check τ", "predicted τ = Jᵀ F", placeholder="in N·m",
+        key=lambda self: self.settings(), shown=already_shown("τ", "posture", "F"),
+        judge=lambda self: check_torques(self.tau.answer, self.jacobian(), self.force()),
+    )  # fmt: skip
+    zero = Question(
+        "stretched: which F needs no torque?", "Check the direction",
+        "predicted the force that needs no torque", choice=ZERO_CHOICE,
+    )  # fmt: skip
 
     # -- the math -------------------------------------------------------------------------
     def force(self) -> Array:
@@ -115,31 +97,34 @@ the tutor shows it. Then **stretch the arm**: which force direction needs no tor
         """What τ depends on."""
         return (*self.q.tolist(), self.f_angle, self.f_size)
 
-    # -- the predictions ------------------------------------------------------------------
-    def _check_tau(self) -> Judgement:
-        return check_torques(self.tau.answer, self.jacobian(), self.force())
-
     # -- output ---------------------------------------------------------------------------
-    def overlays(self) -> tuple[Overlay, ...]:
-        """F at the hand, the force ellipse, and (singular) the zero-torque direction."""
+    def draw(self) -> tuple[Drawn, ...]:
+        """F at the hand, the force ellipse, (singular) the zero-torque direction, and the
+        note to predict it first."""
         tip = self.robot.task_point(self.q)
         J = self.jacobian()
-        out: list[Overlay] = [
+        out: list[Drawn] = [
             Arrow("force", tip, FORCE_DRAW * np.array([*self.force(), 0.0]), RED, "F")
         ]
-        if self.show_ellipse:
+        if self.ellipse:
             axes = ELLIPSE_DRAW * force_ellipse_axes(J, ELLIPSE_CAP)
             out.append(Polyline("force_ellipse", ellipse_points(axes, tip), ORANGE, 3.0))
         u = zero_torque_direction(J)
         if u is not None and self.passed.get("predict_zero"):
             out.append(Arrow("zero_torque", tip, 0.5 * np.array([*u, 0.0]), GREEN, "τ = 0"))
+        if self.current_analysis().rank < 2:
+            text = (
+                "Stretched (singular): σmin = 0, so one axis of the force ellipse is "
+                "infinite. Which direction of F needs no torque?"
+            )
+            out.append(Message("info", text))
         return tuple(out)
 
-    def readouts(self) -> tuple[Readout, ...]:
+    def readouts(self) -> tuple[Read, ...]:
         """J and F (to predict from); once predicted, τ and the power balance."""
         J, F = self.jacobian(), self.force()
         cols = tuple(f"θ{j + 1}" for j in range(J.shape[1]))
-        out = [
+        out: list[Read] = [
             Readout.matrix("J", "J", J, ".3f", rows=("vx", "vy"), cols=cols),
             Readout("F", "F", self.f_size, f"{vector_text(F)} N"),
         ]
@@ -152,16 +137,6 @@ the tutor shows it. Then **stretch the arm**: which force direction needs no tor
         # The semi-axes of {F : ‖JᵀF‖ ≤ 1 N·m}, in N (short words: the panel column is narrow).
         out.append(Readout("force_axes", "1/σᵢ: force axes", float(a.rank), f"{inv} N"))
         return tuple(out)
-
-    def current_messages(self) -> tuple[Message, ...]:
-        """Singular: predict the free direction first."""
-        if self.current_analysis().rank < 2:
-            text = (
-                "Stretched (singular): σmin = 0, so one axis of the force ellipse is "
-                "infinite. Which direction of F needs no torque?"
-            )
-            return (Message("info", text),)
-        return ()
 
 
 LESSON = Statics

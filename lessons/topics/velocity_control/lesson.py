@@ -25,7 +25,8 @@ from jacobian_tutor.lessons.control import (
 )
 from jacobian_tutor.lessons.errors import SingularJacobianError
 from jacobian_tutor.lessons.exercises import Mistake, Verdict, check_numbers
-from jacobian_tutor.lessons.framework import (
+from jacobian_tutor.lessons.framework.controls import Button, Control, Slider, TargetSpec, Toggle
+from jacobian_tutor.lessons.framework.legacy import (
     History,
     Judgement,
     Lesson,
@@ -34,7 +35,6 @@ from jacobian_tutor.lessons.framework import (
     as_transform,
     fmt,
 )
-from jacobian_tutor.lessons.framework.controls import Button, Control, Slider, TargetSpec, Toggle
 from jacobian_tutor.lessons.framework.view import SIM_T, ArmView, Message, Plot, Readout, Series
 from jacobian_tutor.lessons.robots import planar_pose
 from jacobian_tutor.lessons.topics.velocity_control.dls_trial import (
