@@ -170,3 +170,31 @@ def test_a_student_passing_while_postgres_is_down_is_told_and_keeps_the_pass(pos
     (ada,) = [s for s in store.summary(CODE) if s[0] == "Ada"]
     assert ada[1] == 1  # the pass is in PostgreSQL
     store.close()
+
+
+def test_machines_whose_clocks_differ_keep_each_others_students(postgres, monkeypatch):
+    """Presence rows are stamped with the server's clock: a machine whose clock runs 30 s
+    ahead neither drops another machine's students as stale nor is dropped itself."""
+    import jacobian_tutor.app.progress.queries as queries
+    from jacobian_tutor.app.progress import Here
+
+    url = postgres.new_database()
+    a, b = open_store(url), open_store(url)
+    real = time.time
+
+    class Clock:
+        skew = 0.0
+
+        @staticmethod
+        def time() -> float:
+            return real() + Clock.skew
+
+    monkeypatch.setattr(queries, "time", Clock)
+    b.heartbeat("B", "C", [Here("tb", "Bob", "nullspace", 3)], 0)  # B's clock is right
+    Clock.skew = 30.0  # A's runs 30 s ahead
+    a.heartbeat("A", "C", [Here("ta", "Ada", "nullspace", 3)], 0)
+    names = [p.name for p in a.present("C", a.clock() - 6.0)]
+    assert names == ["Ada", "Bob"], names
+    assert abs(a.clock() - real()) < 5.0
+    a.close()
+    b.close()

@@ -110,7 +110,7 @@ class ClassSync:
 
     def present(self) -> list[Present]:
         """The class's students on every backend (rows refreshed within :data:`STALE_AFTER`)."""
-        return self.store.present(self.class_key, time.time() - STALE_AFTER)
+        return self.store.present(self.class_key, self.store.clock() - STALE_AFTER)
 
     def send(self, lesson_id: str) -> int:
         """Queue "go to ``lesson_id``" for every backend of the class; returns its id."""

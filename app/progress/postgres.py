@@ -158,6 +158,12 @@ class PostgresStore(StoreBase):
 
     _read = _tx  # a snapshot for a query (MVCC: readers never wait for the writer)
 
+    def clock(self) -> float:
+        """The server's clock (one round trip), so every machine stamps presence alike."""
+        with self._read() as db:
+            (now,) = db.execute("SELECT EXTRACT(EPOCH FROM clock_timestamp())").fetchone()
+        return float(now)
+
     def _notify(self, db: Any, class_code: str) -> None:
         db.execute("SELECT pg_notify(?, ?)", (CHANNEL, class_code))
 

@@ -99,6 +99,12 @@ class StoreBase(PlacesMixin):
         push (SQLite) the class sync's periodic poll is all there is."""
         return lambda: None
 
+    def clock(self) -> float:
+        """The class's clock for presence rows (``time.time()`` seconds): this machine's
+        for a file; a server's own for a server (machines whose clocks differ by more than
+        the stale time would otherwise drop each other's students)."""
+        return time.time()
+
     def submit(self, attempt: Attempt) -> None:
         """Queue an attempt for the writer thread (returns at once)."""
         self.writer.submit(attempt)
@@ -349,8 +355,8 @@ class StoreBase(PlacesMixin):
         """One short transaction per backend and period: replace this backend's presence
         rows with ``here`` (stamped ``now``), drop anyone's rows older than ``stale``
         seconds (a backend that died), and return the class's commands with an id above
-        ``after_command``, oldest first."""
-        now = time.time() if now is None else now
+        ``after_command``, oldest first. ``now`` defaults to :meth:`clock`."""
+        now = self.clock() if now is None else now
         rows = {  # the same session reported twice is one row
             (backend, h.token, h.session): (
                 backend, h.token, h.name, class_code, h.lesson, h.checks, now, h.session
