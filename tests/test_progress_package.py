@@ -98,6 +98,7 @@ def test_progress_needs_no_viser_numpy_or_lessons():
                 "records",
                 "schema",
                 "store",
+                "students",
                 "writer",
             )
         ),

@@ -17,8 +17,9 @@ The package, by job (import from ``app.progress``; every name below is re-export
 
 - :mod:`app.progress.location`: :func:`open_store`, the store a ``--db`` value names.
 - :mod:`app.progress.queries`: :class:`StoreBase`, what a store does, in SQL both backends
-  run (students, PINs, attempts, summaries, CSV export, presence and commands, the class's
-  codes, PIN back-off per name).
+  run (attempts, summaries, CSV export, presence and commands).
+- :mod:`app.progress.students`: students, PINs and their back-off per name, the
+  instructor's PIN reset, the class's kept codes (mixed into the store).
 - :mod:`app.progress.store`: :class:`ProgressStore`, the SQLite file (connections).
 - :mod:`app.progress.postgres`: ``PostgresStore``, the PostgreSQL server (imported only
   when a URL asks for it: psycopg is optional).
