@@ -26,7 +26,7 @@ from jacobian_tutor.lessons.topics.error_amplification.lesson import DIRECTIONS
 from jacobian_tutor.lessons.topics.error_amplification.predictions import (
     DIRECTION_CHOICE,
     DIRECTION_OPTIONS,
-    diagnose_error,
+    judge_error,
 )
 
 ARM = load("planar2")
@@ -166,8 +166,8 @@ def test_typical_wrong_errors_are_diagnosed(wrong: Any, diagnosis: str) -> None:
 
 def test_error_tolerance_boundary_and_noise_level() -> None:
     """Right within 2 % of κ·ε for the slider's ε (here 5 %), wrong just outside."""
-    assert diagnose_error(4 * 5 * 1.0199, 5.0, 2.0, 0.5)[0]
-    assert not diagnose_error(4 * 5 * 1.0201, 5.0, 2.0, 0.5)[0]
+    assert judge_error(str(4 * 5 * 1.0199), 5.0, 2.0, 0.5).correct
+    assert not judge_error(str(4 * 5 * 1.0201), 5.0, 2.0, 0.5).correct
     lesson = make("error-amplification")
     lesson.set_control("noise", 5.0)
     lesson.set_control("predict_error", repr(5 * kappa(lesson)))

@@ -26,7 +26,7 @@ from jacobian_tutor.lessons.topics.joint_velocity_limits.limits import (
 )
 from jacobian_tutor.lessons.topics.joint_velocity_limits.predictions import (
     COURSE_OPTIONS,
-    diagnose_scale,
+    judge_scale,
 )
 
 ARM = load("planar3")
@@ -175,16 +175,20 @@ def test_typical_wrong_scales_are_diagnosed(wrong: Any, diagnosis: str) -> None:
 def test_scale_above_one_is_diagnosed_when_nothing_is_over() -> None:
     """With every joint within its limit s = 1; the uncapped ratio is told it never exceeds 1."""
     qdot, lim = np.array([0.1, 0.2, -0.1]), np.array([0.5, 0.5, 0.5])
-    assert diagnose_scale(1.0, qdot, lim)[0]
-    ok, msg = diagnose_scale(2.5, qdot, lim)
+    assert judge_scale("1.0", qdot, lim).correct
+    verdict = judge_scale("2.5", qdot, lim)
+    ok, msg = verdict.correct, verdict.message
     assert not ok and "never exceeds 1" in msg
 
 
 def test_scale_tolerance_boundary() -> None:
     """Right within 1 % (inclusive), wrong just outside."""
     qdot, lim = np.array([0.5, 0.1, 0.1]), np.array([0.2, 1.0, 1.0])  # s = 0.4
-    assert diagnose_scale(0.40399, qdot, lim)[0] and diagnose_scale(0.39601, qdot, lim)[0]
-    assert not diagnose_scale(0.40401, qdot, lim)[0] and not diagnose_scale(0.39599, qdot, lim)[0]
+    assert judge_scale("0.40399", qdot, lim).correct and judge_scale("0.39601", qdot, lim).correct
+    assert (
+        not judge_scale("0.40401", qdot, lim).correct
+        and not judge_scale("0.39599", qdot, lim).correct
+    )
 
 
 def test_a_shown_answer_cannot_be_copied_until_the_settings_change() -> None:

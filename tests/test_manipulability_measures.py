@@ -21,7 +21,7 @@ from jacobian_tutor.lessons.topics.manipulability_measures.measures import (
 )
 from jacobian_tutor.lessons.topics.manipulability_measures.predictions import (
     SENTENCE_OPTIONS,
-    diagnose_mu1,
+    judge_mu1,
 )
 
 
@@ -108,7 +108,7 @@ def test_typical_wrong_mu1_are_diagnosed(wrong: Any, diagnosis: str) -> None:
 def test_mu1_tolerance_boundary_and_copy_lock() -> None:
     """Right within 1 %; after a readable prediction the same posture cannot be predicted
     again, a new posture can."""
-    assert diagnose_mu1(4.0399, 2.0, 0.5)[0] and not diagnose_mu1(4.0401, 2.0, 0.5)[0]
+    assert judge_mu1("4.0399", 2.0, 0.5).correct and not judge_mu1("4.0401", 2.0, 0.5).correct
     lesson = make("manipulability-measures")
     answer(lesson, "mu1", "1")
     s = sigma_v(lesson)

@@ -22,7 +22,7 @@ from jacobian_tutor.lessons.topics.minimum_norm.least_squares import (
     residual,
 )
 from jacobian_tutor.lessons.topics.minimum_norm.lesson import S_PREDICT
-from jacobian_tutor.lessons.topics.minimum_norm.predictions import diagnose_norm, diagnose_residual
+from jacobian_tutor.lessons.topics.minimum_norm.predictions import judge_norm, judge_residual
 
 ARM = load("planar3")
 angles = st.floats(-math.pi, math.pi, allow_nan=False)
@@ -199,8 +199,11 @@ def test_norm_tolerance_boundary() -> None:
     """Right within 1 % (inclusive), wrong just outside it."""
     a, s = 0.4, 0.5
     r = math.hypot(a, s)
-    assert diagnose_norm(r * 1.0099, a, s)[0] and diagnose_norm(r * 0.9901, a, s)[0]
-    assert not diagnose_norm(r * 1.0101, a, s)[0] and not diagnose_norm(r * 0.9899, a, s)[0]
+    assert judge_norm(str(r * 1.0099), a, s).correct and judge_norm(str(r * 0.9901), a, s).correct
+    assert (
+        not judge_norm(str(r * 1.0101), a, s).correct
+        and not judge_norm(str(r * 0.9899), a, s).correct
+    )
 
 
 @pytest.mark.parametrize("text", ["", "abc", "__import__('os')", "1/0", "[1, 2]"])
@@ -246,8 +249,13 @@ def test_stretched_residual_verdicts(text: str, ok: bool, diagnosis: str) -> Non
 
 def test_residual_tolerance_boundary() -> None:
     """Right within 1 % of |u_minᵀν| (or 0.002 near zero), wrong outside."""
-    assert diagnose_residual(0.30299, 0.3, 0.1)[0] and not diagnose_residual(0.30301, 0.3, 0.1)[0]
-    assert diagnose_residual(0.002, 0.0, 0.2)[0] and not diagnose_residual(0.0021, 0.0, 0.2)[0]
+    assert (
+        judge_residual("0.30299", 0.3, 0.1).correct
+        and not judge_residual("0.30301", 0.3, 0.1).correct
+    )
+    assert (
+        judge_residual("0.002", 0.0, 0.2).correct and not judge_residual("0.0021", 0.0, 0.2).correct
+    )
 
 
 def test_a_right_norm_typed_after_the_reveal_counts_for_nothing() -> None:

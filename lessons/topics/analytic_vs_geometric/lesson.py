@@ -9,15 +9,12 @@ every other lesson uses) is not the derivative of anything (:mod:`.angles`).
 from __future__ import annotations
 
 import math
-import time
-from collections.abc import Callable
 
 import numpy as np
 
+from jacobian_tutor.lessons.framework import Arrow, Lesson, Message, Question, Readout, Slider
+from jacobian_tutor.lessons.framework.base import Drawn
 from jacobian_tutor.lessons.framework.colors import ORANGE, PURPLE
-from jacobian_tutor.lessons.framework.controls import Control, Slider
-from jacobian_tutor.lessons.framework.legacy import Lesson, Question
-from jacobian_tutor.lessons.framework.view import Arrow, Message, Overlay, Readout
 from jacobian_tutor.lessons.topics.analytic_vs_geometric.angles import (
     analytic_jacobian,
     angular_jacobian,
@@ -55,30 +52,17 @@ Real angles have the **analytic Jacobian** J_a = ∂(r, p, y)/∂θ = E⁻¹J_ω
 **Predict, then verify.** What is ∮ J_ω dθ round the loop? Where does J_a blow up?
 """
 
-    def __init__(self, robot: str | None = None, clock: Callable[[], float] = time.monotonic):
-        super().__init__(robot, clock)
-        self.joint_a, self.joint_b, self.delta = 1.0, 2.0, 10.0
-        self.loop = Question(
-            "loop", "∮ J_ω dθ round the loop is…", "Check the loop",
-            "predicted ∮ J_ω dθ round a closed loop", judge=LOOP_CHOICE,
-        )  # fmt: skip
-        self.lock = Question(
-            "lock", "J_a = E⁻¹J_ω blows up…", "Check",
-            "predicted where the analytic Jacobian blows up", judge=LOCK_CHOICE,
-        )  # fmt: skip
-
-    # -- declarations ---------------------------------------------------------------------
-    def controls(self) -> tuple[Control, ...]:
-        """The two joints and the loop size, and the two predictions."""
-        n, g = float(self.robot.nq), "loop"
-        return (
-            Slider("joint_a", "joint a", 1.0, n, 1.0, self.joint_a, group=g, store="joint_a"),
-            Slider("joint_b", "joint b", 1.0, n, 1.0, self.joint_b, group=g, store="joint_b"),
-            Slider(
-                "delta", "loop size δ", 1.0, 30.0, 1.0, self.delta, "deg", group=g, store="delta"
-            ),
-            *super().controls(),
-        )
+    joint_a = Slider("joint a", 1, lambda self: self.robot.nq, 1, 1.0, group="loop")
+    joint_b = Slider("joint b", 1, lambda self: self.robot.nq, 1, 2.0, group="loop")
+    delta = Slider("loop size δ", 1, 30, 1, 10.0, "deg", group="loop")
+    loop = Question(
+        "∮ J_ω dθ round the loop is…", "Check the loop",
+        "predicted ∮ J_ω dθ round a closed loop", choice=LOOP_CHOICE,
+    )  # fmt: skip
+    lock = Question(
+        "J_a = E⁻¹J_ω blows up…", "Check", "predicted where the analytic Jacobian blows up",
+        choice=LOCK_CHOICE,
+    )  # fmt: skip
 
     # -- the math -------------------------------------------------------------------------
     def joints(self) -> tuple[int, int]:
@@ -86,15 +70,18 @@ Real angles have the **analytic Jacobian** J_a = ∂(r, p, y)/∂θ = E⁻¹J_ω
         return int(round(self.joint_a)) - 1, int(round(self.joint_b)) - 1
 
     # -- output ---------------------------------------------------------------------------
-    def overlays(self) -> tuple[Overlay, ...]:
-        """ω_a and ω_b (unit joint axes) at the hand."""
+    def draw(self) -> tuple[Drawn, ...]:
+        """ω_a and ω_b (unit joint axes) at the hand; two different joints are needed."""
         a, b = self.joints()
         J_w = angular_jacobian(self.robot, self.q)
         p = self.robot.task_point(self.q)
-        return (
+        arrows = (
             Arrow("omega_a", p, 0.2 * J_w[:, a], ORANGE, "ω_a"),
             Arrow("omega_b", p, 0.2 * J_w[:, b], PURPLE, "ω_b"),
         )
+        if a == b:
+            return (*arrows, Message("warning", "Pick two different joints a and b for the loop."))
+        return arrows
 
     def readouts(self) -> tuple[Readout, ...]:
         """The hand's (r, p, y) and det E; once predicted, the loop and the two curls."""
@@ -124,13 +111,6 @@ Real angles have the **analytic Jacobian** J_a = ∂(r, p, y)/∂θ = E⁻¹J_ω
             c_a = curl(analytic_jacobian, self.robot, self.q, lo, hi)
             out.append(Readout("curl_a", "curl of J_a", float(np.linalg.norm(c_a)), _vec(c_a)))
         return tuple(out)
-
-    def current_messages(self) -> tuple[Message, ...]:
-        """Two different joints are needed for a loop."""
-        a, b = self.joints()
-        if a == b:
-            return (Message("warning", "Pick two different joints a and b for the loop."),)
-        return ()
 
 
 def _vec(v: np.ndarray) -> str:

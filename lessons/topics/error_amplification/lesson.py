@@ -10,26 +10,29 @@ the worst relative error against κ over the elbow angle, under the bound κ·ε
 
 from __future__ import annotations
 
-import time
-from collections.abc import Callable, Mapping
-
 import numpy as np
 
 from jacobian_tutor.lessons.analysis import ellipse_points
 from jacobian_tutor.lessons.control import pinv_rates
-from jacobian_tutor.lessons.framework.colors import GREEN, ORANGE, RED
-from jacobian_tutor.lessons.framework.controls import Button, Choice, Control, Slider
-from jacobian_tutor.lessons.framework.legacy import Judgement, Lesson, Question, already_shown, fmt
-from jacobian_tutor.lessons.framework.view import (
+from jacobian_tutor.lessons.exercises import Verdict
+from jacobian_tutor.lessons.framework import (
     Arrow,
+    Button,
+    Choice,
+    Lesson,
     Message,
-    Overlay,
     Plot,
     Points,
     Polyline,
+    Question,
     Readout,
     Series,
+    Slider,
+    already_shown,
+    fmt,
 )
+from jacobian_tutor.lessons.framework.base import Drawn, Read
+from jacobian_tutor.lessons.framework.colors import GREEN, ORANGE, RED
 from jacobian_tutor.lessons.topics.error_amplification.amplification import (
     noise_samples,
     relative_errors,
@@ -38,10 +41,9 @@ from jacobian_tutor.lessons.topics.error_amplification.amplification import (
 )
 from jacobian_tutor.lessons.topics.error_amplification.predictions import (
     DIRECTION_CHOICE,
-    diagnose_error,
+    judge_error,
 )
-from jacobian_tutor.lessons.topics.typed_number import typed_value
-from jacobian_tutor.lessons.types import Action, Array
+from jacobian_tutor.lessons.types import Array
 
 DIRECTIONS = ("along u_max (the strong direction)", "along u_min (the weak direction)")
 SAMPLES = 120
@@ -76,58 +78,33 @@ against κ for every elbow angle, under the line κ·ε. Switch ν to u_min: the
 error no longer grows, because θ̇ itself is large there.
 """
 
-    def __init__(self, robot: str | None = None, clock: Callable[[], float] = time.monotonic):
-        super().__init__(robot, clock)
-        self.direction = DIRECTIONS[0]
-        self.speed, self.noise_percent, self.seed = 0.2, 1.0, 0
-        # κ·ε depends on the posture and ε: each (q, ε) is a round. The harmful direction
-        # has one answer: one round.
-        self.worst_error = Question(
-            "error", "predict the worst ‖δθ̇‖/‖θ̇‖", "Check the error",
-            "predicted the worst relative joint-rate error (κ·ε)",
-            placeholder="in % (ν along u_max)", key=self.settings,
-            shown=already_shown("The worst error", "posture", "ε"),
-            judge=self._check_error,
-        )  # fmt: skip
-        self.harmful_direction = Question(
-            "direction", "which δν hurts most?", "Check the direction",
-            "predicted the most harmful noise direction", judge=DIRECTION_CHOICE,
-        )  # fmt: skip
+    direction = Choice("ν", DIRECTIONS, DIRECTIONS[0], group="command")
+    speed = Slider("‖ν‖", 0.05, 0.5, 0.01, 0.2, "m/s", group="command")
+    noise_percent = Slider("noise ε", 0.1, 10.0, 0.1, 1.0, "%", group="command", name="noise")
+    resample = Button("new noisy commands", group="command", then=lambda self: self.redraw())
+    # κ·ε depends on the posture and ε: each (q, ε) is a round. The harmful direction has
+    # one answer: one round.
+    worst_error = Question(
+        "predict the worst ‖δθ̇‖/‖θ̇‖", "Check the error",
+        "predicted the worst relative joint-rate error (κ·ε)",
+        placeholder="in % (ν along u_max)", key=lambda self: self.settings(),
+        shown=already_shown("The worst error", "posture", "ε"), name="error",
+        judge=lambda self: self.judge_error(),
+    )  # fmt: skip
+    harmful_direction = Question(
+        "which δν hurts most?", "Check the direction",
+        "predicted the most harmful noise direction", name="direction", choice=DIRECTION_CHOICE,
+    )  # fmt: skip
+
+    def setup(self) -> None:
+        self.seed = 0  # the noise draw: "new noisy commands" takes the next
         reach = sum(self.robot.link_lengths)  # the inset sits below right, outside the reach
         self.joint_center = np.array([1.03 * reach, -0.89 * reach, 0.0])
         self._sweep_key: tuple[object, ...] = ()
         self._sweep: tuple[Array, Array, Array] = (np.zeros(0),) * 3
 
-    # -- declarations ---------------------------------------------------------------------
-    def controls(self) -> tuple[Control, ...]:
-        """ν's direction and speed, the noise level, a new draw, and the two predictions."""
-        g = "command"
-        return (
-            Choice("direction", "ν", DIRECTIONS, self.direction, group=g, store="direction"),
-            Slider("speed", "‖ν‖", 0.05, 0.5, 0.01, self.speed, "m/s", group=g, store="speed"),
-            Slider(
-                "noise",
-                "noise ε",
-                0.1,
-                10.0,
-                0.1,
-                self.noise_percent,
-                "%",
-                group=g,
-                store="noise_percent",
-            ),
-            Button("resample", "new noisy commands", group=g),
-            *super().controls(),
-        )
-
-    def actions(self) -> Mapping[str, Action]:
-        """``resample``: a new seeded draw of the noise; the two Check buttons."""
-        return {
-            "resample": self._resample,
-            **super().actions(),
-        }
-
-    def _resample(self) -> None:
+    def redraw(self) -> None:
+        """A new seeded draw of the noise."""
         self.seed += 1
 
     def settings(self) -> tuple[float, ...]:
@@ -153,22 +130,27 @@ error no longer grows, because θ̇ itself is large there.
         return self.current_analysis().rank < 2
 
     # -- the predictions ------------------------------------------------------------------
-    def _check_error(self) -> Judgement:
+    def judge_error(self) -> Verdict:
         if self.singular():
-            self.pass_check("predict_error", False, "The arm is singular here (κ = ∞): bend "
-                            "the elbow first.")  # fmt: skip
-            return None
-        value = typed_value(self, self.worst_error, "%")
-        if value is None:
-            return None
+            return Verdict("invalid", "The arm is singular here (κ = ∞): bend the elbow first.")
         sigma = self.current_analysis().singular_values
-        return diagnose_error(value, self.noise_percent, float(sigma[0]), float(sigma[-1]))
+        text = self.worst_error.answer
+        return judge_error(text, self.noise_percent, float(sigma[0]), float(sigma[-1]))
 
     # -- output ---------------------------------------------------------------------------
-    def overlays(self) -> tuple[Overlay, ...]:
-        """ν and the noise circle at the tip; the joint-rate errors beside the arm."""
+    def draw(self) -> tuple[Drawn, ...]:
+        """ν and the noise circle at the tip, the joint-rate errors beside the arm; a prompt
+        to predict first, a warning at a singularity."""
         if self.singular():
-            return ()
+            text = "Singular (κ = ∞): J⁻¹ does not exist here; bend the elbow."
+            return (Message("warning", text),)
+        note: tuple[Message, ...] = ()
+        if not self.worst_error.revealed:
+            text = (
+                "Predict first (exercises): the measured errors and the plot against κ appear "
+                "once you have."
+            )
+            note = (Message("info", text),)
         tip, nu, dnu = self.robot.task_point(self.q), self.nu(), self.noise()
         J = self.robot.task_jacobian(self.q)
         end = tip + ARROW_SCALE * np.array([*nu, 0.0])
@@ -187,17 +169,21 @@ error no longer grows, because θ̇ itself is large there.
             Points("joint_errors", pts, RED, 0.025),
             Polyline("no_amplification", ellipse_points(ref * np.eye(2), c), (0.5, 0.5, 0.5)),
             Arrow("v_min", c, INSET * v_min, (0.55, 0.3, 0.75), "v_min (δθ̇1, δθ̇2)"),
+            *note,
         )
 
-    def readouts(self) -> tuple[Readout, ...]:
-        """The command and noise; once predicted, the measured and exact worst errors."""
-        out = [
+    def readouts(self) -> tuple[Read, ...]:
+        """The command and noise; once predicted, the measured and exact worst errors and a
+        plot of the worst and median relative error against κ, under κ·ε."""
+        out: list[Read] = [
             Readout("speed", "‖ν‖", self.speed, f"{fmt(self.speed)} m/s"),
             Readout("noise", "ε = ‖δν‖/‖ν‖", self.noise_percent, f"{self.noise_percent:.3g} %"),
             Readout("drawing", "drawn", NOISE_DRAW, f"noise ×{NOISE_DRAW:g}; ν ×{ARROW_SCALE:g}"),
         ]
-        if not self.worst_error.revealed or self.singular():
+        if not self.worst_error.revealed:
             return tuple(out)
+        if self.singular():
+            return (*out, self.error_plot())
         J = self.robot.task_jacobian(self.q)
         rel = 100.0 * relative_errors(J, self.nu(), self.noise())
         kappa = self.current_analysis().condition_number
@@ -208,7 +194,7 @@ error no longer grows, because θ̇ itself is large there.
             Readout("exact", "worst case, ν ∥ u_max, δν ∥ u_min", exact,
                     f"{exact:.3g} % = κ·ε = {fmt(kappa)}·{self.noise_percent:.3g} %"),
         ]  # fmt: skip
-        return tuple(out)
+        return (*out, self.error_plot())
 
     def _sweep_now(self) -> tuple[Array, Array, Array]:
         key = (self.direction, self.noise_percent, self.seed, self.robot.link_lengths)
@@ -220,34 +206,20 @@ error no longer grows, because θ̇ itself is large there.
             self._sweep_key = key
         return self._sweep
 
-    def plots(self) -> tuple[Plot, ...]:
-        """Once predicted: worst and median relative joint-rate error against κ, and κ·ε."""
-        if not self.worst_error.revealed:
-            return ()
+    def error_plot(self) -> Plot:
+        """Worst and median relative joint-rate error against κ, and κ·ε."""
         kappa, worst, median = self._sweep_now()
-        return (
-            Plot(
-                "error_vs_kappa",
-                "relative joint-rate error vs κ (elbow angle 6°…174°)",
-                "κ",
-                kappa,
-                (
-                    Series("worst of the draws [%]", worst, RED),
-                    Series("median [%]", median, ORANGE),
-                    Series("bound κ·ε [%]", kappa * self.noise_percent, (0.4, 0.4, 0.4)),
-                ),
+        return Plot(
+            "error_vs_kappa",
+            "relative joint-rate error vs κ (elbow angle 6°…174°)",
+            "κ",
+            kappa,
+            (
+                Series("worst of the draws [%]", worst, RED),
+                Series("median [%]", median, ORANGE),
+                Series("bound κ·ε [%]", kappa * self.noise_percent, (0.4, 0.4, 0.4)),
             ),
         )
-
-    def current_messages(self) -> tuple[Message, ...]:
-        """A prompt to predict first; a warning at a singularity."""
-        if self.singular():
-            return (Message("warning", "Singular (κ = ∞): J⁻¹ does not exist here; bend the "
-                            "elbow."),)  # fmt: skip
-        if not self.worst_error.revealed:
-            return (Message("info", "Predict first (exercises): the measured errors and the "
-                            "plot against κ appear once you have."),)  # fmt: skip
-        return ()
 
 
 LESSON = ErrorAmplification

@@ -1,13 +1,13 @@
 """Verdicts on the two predictions of ``error-amplification``, diagnosing the usual mistakes.
 
-Each returns ``(right, feedback)``.
+Each returns a :class:`~lessons.exercises.Verdict`.
 """
 
 from __future__ import annotations
 
-from jacobian_tutor.lessons.exercises import MultipleChoice
-from jacobian_tutor.lessons.framework.legacy import fmt
-from jacobian_tutor.lessons.topics.typed_number import Slip, diagnose_number
+from jacobian_tutor.lessons.exercises import Mistake, MultipleChoice, Verdict
+from jacobian_tutor.lessons.exercises.typed_number import check_number
+from jacobian_tutor.lessons.framework import fmt
 
 RTOL = 0.02  # a predicted error within 2 % (relative) of κ·ε is right
 DIRECTION_OPTIONS = (
@@ -31,8 +31,8 @@ _DIRECTION_FEEDBACK = (
 )
 
 
-def diagnose_error(value: float, eps: float, s_max: float, s_min: float) -> tuple[bool, str]:
-    """``value`` (%) against the worst relative joint-rate error κ·ε (%), ν along u_max.
+def judge_error(text: str, eps: float, s_max: float, s_min: float) -> Verdict:
+    """the typed answer (%) against the worst relative joint-rate error κ·ε (%), ν along u_max.
 
     Usual mistakes: ε (no amplification), ε/κ (inverted), ε/σ_min (the absolute gain), κ²·ε
     (the condition number of JᵀJ).
@@ -47,16 +47,28 @@ def diagnose_error(value: float, eps: float, s_max: float, s_min: float) -> tupl
         f"κ·ε = {fmt(kappa)}·{eps:.3g} % = {right:.3g} %. ‖θ̇‖ = ‖ν‖/σmax "
         f"(ν along u_max) while ‖δθ̇‖ can reach ‖δν‖/σmin: the ratio is σmax/σmin = κ."
     )
-    slips = (
-        Slip(eps, "That is the noise itself: J⁻¹ passes it through unchanged only when κ = 1."),
-        Slip(eps / kappa, "Inverted: κ ≥ 1 multiplies the relative error; it never shrinks it."),
-        Slip(eps / s_min, "1/σmin is the gain of the absolute error, ‖δθ̇‖/‖δν‖. The relative "
+    mistakes = (
+        Mistake(eps, "That is the noise itself: J⁻¹ passes it through unchanged only when κ = 1."),
+        Mistake(eps / kappa, "Inverted: κ ≥ 1 multiplies the relative error; it never shrinks it."),
+        Mistake(eps / s_min, "1/σmin is the gain of the absolute error, ‖δθ̇‖/‖δν‖. The relative "
              "error also divides by ‖θ̇‖ = ‖ν‖/σmax, which brings in σmax: σmax/σmin = κ."),
-        Slip(kappa * kappa * eps, "κ² is the condition number of JᵀJ (the normal equations); "
+        Mistake(kappa * kappa * eps, "κ² is the condition number of JᵀJ (the normal equations); "
              "J⁻¹ itself gives κ."),
     )  # fmt: skip
-    otherwise = f"Not quite ({value:.3g} %). Which σ sets ‖θ̇‖, and which sets ‖δθ̇‖?"
-    return diagnose_number(value, right, praise, slips, otherwise, verify, RTOL)
+
+    def otherwise(value: float) -> str:
+        return f"Not quite ({value:.3g} %). Which σ sets ‖θ̇‖, and which sets ‖δθ̇‖?"
+
+    return check_number(
+        text,
+        right,
+        praise=praise,
+        mistakes=mistakes,
+        otherwise=otherwise,
+        verify=verify,
+        rtol=RTOL,
+        units="%",
+    )
 
 
 DIRECTION_CHOICE = MultipleChoice(DIRECTION_OPTIONS, _DIRECTION_FEEDBACK, right=1)  # "along u_min"

@@ -10,25 +10,26 @@ third joint's redundancy to follow ν exactly within the limits.
 from __future__ import annotations
 
 import math
-import time
-from collections.abc import Callable
 
 import numpy as np
 
 from jacobian_tutor.lessons.control import pinv_rates
-from jacobian_tutor.lessons.framework.colors import GREEN, GREY, RED
-from jacobian_tutor.lessons.framework.controls import Control, Slider
-from jacobian_tutor.lessons.framework.legacy import Judgement, Lesson, Question, already_shown, fmt
-from jacobian_tutor.lessons.framework.view import (
+from jacobian_tutor.lessons.framework import (
     RUN_T,
     ArmView,
+    Lesson,
     Message,
-    Overlay,
     Plot,
     Polyline,
+    Question,
     Readout,
     Series,
+    Slider,
+    already_shown,
+    fmt,
 )
+from jacobian_tutor.lessons.framework.base import Drawn, Read
+from jacobian_tutor.lessons.framework.colors import GREEN, GREY, RED
 from jacobian_tutor.lessons.topics.joint_velocity_limits.limits import (
     METHODS,
     off_course,
@@ -37,9 +38,8 @@ from jacobian_tutor.lessons.topics.joint_velocity_limits.limits import (
 )
 from jacobian_tutor.lessons.topics.joint_velocity_limits.predictions import (
     COURSE_CHOICE,
-    diagnose_scale,
+    judge_scale,
 )
-from jacobian_tutor.lessons.topics.typed_number import typed_value
 from jacobian_tutor.lessons.types import Array
 
 DURATION, DT = 1.5, 0.02  # s: each run, and its step
@@ -75,62 +75,35 @@ way, along the grey commanded line:
 (from J⁺ν and the limits in the panel), and which method leaves the commanded line.
 """
 
-    def __init__(self, robot: str | None = None, clock: Callable[[], float] = time.monotonic):
-        super().__init__(robot, clock)
-        self.angle, self.speed = -45.0, 0.42
-        self.limit1, self.limit2, self.limit3 = 0.2, 0.8, 0.8
-        self.scale = Question(
-            "scale", "predict s (scale)", "Check s", "predicted the factor s of scaling",
-            placeholder="e.g. 0.5", key=self.settings,
-            shown=already_shown("s", "posture", "ν", "the limits"),
-            judge=self._check_scale,
-        )  # fmt: skip
-        self.course = Question(
-            "course", "which leaves the line?", "Check the method",
-            "predicted which method leaves the commanded line", judge=COURSE_CHOICE,
-        )  # fmt: skip
+    angle = Slider("ν direction", -180, 180, 1, -45.0, "deg", group="ν")
+    speed = Slider("‖ν‖", 0.05, 0.6, 0.01, 0.42, "m/s", group="ν")
+    limit1 = Slider("joint 1 limit", 0.05, 1.5, 0.01, 0.2, "rad/s", group="limits")
+    limit2 = Slider("joint 2 limit", 0.05, 1.5, 0.01, 0.8, "rad/s", group="limits")
+    limit3 = Slider("joint 3 limit", 0.05, 1.5, 0.01, 0.8, "rad/s", group="limits")
+    scale = Question(
+        "predict s (scale)", "Check s", "predicted the factor s of scaling",
+        placeholder="e.g. 0.5", key=lambda self: self.settings(),
+        shown=already_shown("s", "posture", "ν", "the limits"),
+        judge=lambda self: judge_scale(self.scale.answer, self.pinv_nu(), self.limits()),
+    )  # fmt: skip
+    course = Question(
+        "which leaves the line?", "Check the method",
+        "predicted which method leaves the commanded line", choice=COURSE_CHOICE,
+    )  # fmt: skip
+
+    def setup(self) -> None:
         self._runs_key: tuple[float, ...] = ()
         self._runs: dict[str, tuple[Array, Array, Array]] = {}
-
-    # -- declarations ---------------------------------------------------------------------
-    def controls(self) -> tuple[Control, ...]:
-        """ν, the three limits, and the two predictions with their Check buttons."""
-        g = "ν"
-        return (
-            Slider(
-                "angle",
-                "ν direction",
-                -180.0,
-                180.0,
-                1.0,
-                self.angle,
-                "deg",
-                group=g,
-                store="angle",
-            ),
-            Slider("speed", "‖ν‖", 0.05, 0.6, 0.01, self.speed, "m/s", group=g, store="speed"),
-            *(
-                Slider(
-                    f"limit{i}",
-                    f"joint {i} limit",
-                    0.05,
-                    1.5,
-                    0.01,
-                    getattr(self, f"limit{i}"),
-                    "rad/s",
-                    group="limits",
-                    store=f"limit{i}",
-                )
-                for i in (1, 2, 3)
-            ),
-            *super().controls(),
-        )
 
     # -- the math -------------------------------------------------------------------------
     def nu(self) -> Array:
         """ν (2,) in world axes."""
         a = math.radians(self.angle)
         return self.speed * np.array([math.cos(a), math.sin(a)])
+
+    def pinv_nu(self) -> Array:
+        """J⁺ν (3,), rad/s."""
+        return pinv_rates(self.robot.task_jacobian(self.q), self.nu())
 
     def limits(self) -> Array:
         """The per-joint limits (3,), rad/s."""
@@ -151,36 +124,33 @@ way, along the grey commanded line:
             self._runs_key = key
         return self._runs
 
-    # -- the predictions ------------------------------------------------------------------
-    def _check_scale(self) -> Judgement:
-        value = typed_value(self, self.scale)
-        if value is None:
-            return None
-        qdot = pinv_rates(self.robot.task_jacobian(self.q), self.nu())
-        return diagnose_scale(value, qdot, self.limits())
-
     # -- output ---------------------------------------------------------------------------
-    def arms(self) -> tuple[ArmView, ...]:
-        """The student's arm (the start) and where each run ends."""
+    def draw(self) -> tuple[Drawn, ...]:
+        """Where each run ends (ghosts), the commanded line and the three tip paths; a note
+        when J⁺ν fits within the limits (then the three agree)."""
         ends = [ArmView(m, q.copy(), COLORS[m], 0.45) for m, (_, _, q) in self.runs().items()]
-        return (ArmView("robot", self.q.copy()), *ends)
-
-    def overlays(self) -> tuple[Overlay, ...]:
-        """The commanded line and the three tip paths."""
         p0 = self.robot.task_point(self.q)
         line = np.array([p0, p0 + DURATION * np.array([*self.nu(), 0.0])])
-        out: list[Overlay] = [Polyline("commanded", line, GREY, 3.0)]
+        out: list[Drawn] = [ArmView("robot", self.q.copy()), *ends]
+        out.append(Polyline("commanded", line, GREY, 3.0))
         for m, (_, tips, _) in self.runs().items():
             pts = np.column_stack([tips, np.zeros(len(tips))])
             out.append(Polyline(f"path_{m}", pts, COLORS[m], 3.0))
+        if np.all(np.abs(self.pinv_nu()) <= self.limits()):
+            text = (
+                "J⁺ν is within every limit here: the three methods agree. Lower a limit below "
+                "|θ̇ᵢ| to see them part."
+            )
+            out.append(Message("info", text))
         return tuple(out)
 
-    def readouts(self) -> tuple[Readout, ...]:
-        """J⁺ν against the limits; s once predicted; each run's end."""
+    def readouts(self) -> tuple[Read, ...]:
+        """J⁺ν against the limits; s once predicted; each run's end; distance from the
+        commanded line and progress along it, against time."""
         J = self.robot.task_jacobian(self.q)
         qdot = pinv_rates(J, self.nu())
         over = [i + 1 for i in range(3) if abs(qdot[i]) > self.limits()[i]]
-        out = [
+        out: list[Read] = [
             Readout("pinv", "J⁺ν", float(np.abs(qdot).max()),
                     ", ".join(fmt(x) for x in qdot) + " rad/s"),
             Readout("over", "joints over their limit", float(len(over)),
@@ -195,9 +165,9 @@ way, along the grey commanded line:
             off = float(off_course(tips, p0, nu).max())
             text = f"{fmt(progress)} m along ν, {fmt(off)} m off the line"
             out.append(Readout(f"end_{m}", LABELS[m], progress, text))
-        return tuple(out)
+        return (*out, *self.run_plots())
 
-    def plots(self) -> tuple[Plot, ...]:
+    def run_plots(self) -> tuple[Plot, ...]:
         """Distance from the commanded line and progress along it, against time."""
         runs = self.runs()
         t = runs["scale"][0]
@@ -215,14 +185,6 @@ way, along the grey commanded line:
             Plot("off_course", "distance from the commanded line [m]", RUN_T, t, off),
             Plot("progress", "progress along ν [m]", RUN_T, t, (*along, commanded)),
         )
-
-    def current_messages(self) -> tuple[Message, ...]:
-        """Whether J⁺ν fits within the limits (then the three agree)."""
-        qdot = pinv_rates(self.robot.task_jacobian(self.q), self.nu())
-        if np.all(np.abs(qdot) <= self.limits()):
-            return (Message("info", "J⁺ν is within every limit here: the three methods "
-                            "agree. Lower a limit below |θ̇ᵢ| to see them part."),)  # fmt: skip
-        return ()
 
 
 LESSON = JointVelocityLimits

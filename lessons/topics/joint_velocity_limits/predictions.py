@@ -1,14 +1,14 @@
 """Verdicts on the two predictions of ``joint-velocity-limits``, diagnosing the usual
-mistakes. Each returns ``(right, feedback)``."""
+mistakes. Each returns a :class:`~lessons.exercises.Verdict`."""
 
 from __future__ import annotations
 
 import numpy as np
 from numpy.typing import ArrayLike
 
-from jacobian_tutor.lessons.exercises import MultipleChoice
+from jacobian_tutor.lessons.exercises import Mistake, MultipleChoice, Verdict
+from jacobian_tutor.lessons.exercises.typed_number import check_number
 from jacobian_tutor.lessons.topics.joint_velocity_limits.limits import scale_factor
-from jacobian_tutor.lessons.topics.typed_number import Slip, diagnose_number
 
 RTOL, ATOL = 0.01, 0.002
 COURSE_OPTIONS = ("(choose one)", "scale the whole θ̇", "clip each joint", "the QP (DAQP)")
@@ -25,8 +25,8 @@ _COURSE_FEEDBACK = (
 )
 
 
-def diagnose_scale(value: float, qdot: ArrayLike, limits: ArrayLike) -> tuple[bool, str]:
-    """``value`` against s = min(1, minᵢ limitᵢ/|θ̇ᵢ|) for θ̇ = J⁺ν.
+def judge_scale(text: str, qdot: ArrayLike, limits: ArrayLike) -> Verdict:
+    """the typed answer against s = min(1, minᵢ limitᵢ/|θ̇ᵢ|) for θ̇ = J⁺ν.
 
     Usual mistakes: the largest ratio (max instead of min), the inverse ratio |θ̇ᵢ|/limitᵢ,
     a limit over ‖θ̇‖ (the norm instead of each joint), and a ratio above 1 (no cap).
@@ -46,18 +46,30 @@ def diagnose_scale(value: float, qdot: ArrayLike, limits: ArrayLike) -> tuple[bo
         "that runs out first sets it, and every joint is slowed by it."
     )
     uncapped = "s never exceeds 1: scaling only slows the arm down, it never speeds it up."
-    slips = (
-        *([Slip(float(ratios.min()), uncapped)] if ratios.min() > 1 else []),
-        Slip(float(ratios.max()), "That is the largest ratio: the joint with the most room. "
+    mistakes = (
+        *([Mistake(float(ratios.min()), uncapped)] if ratios.min() > 1 else []),
+        Mistake(float(ratios.max()), "That is the largest ratio: the joint with the most room. "
              "Scaled by it, the other joints would still exceed their limits; take the "
              "smallest."),
-        Slip(float(1.0 / ratios[i]), "Inverted: s = limit/|θ̇ᵢ| (≤ 1 for a joint over its "
+        Mistake(float(1.0 / ratios[i]), "Inverted: s = limit/|θ̇ᵢ| (≤ 1 for a joint over its "
              "limit), not |θ̇ᵢ|/limit."),
-        Slip(float(lim[i] / np.linalg.norm(q)), "The limits are per joint: compare each |θ̇ᵢ| "
+        Mistake(float(lim[i] / np.linalg.norm(q)), "The limits are per joint: compare each |θ̇ᵢ| "
              "with its own limit, not ‖θ̇‖."),
     )  # fmt: skip
-    otherwise = f"Not quite ({value:.3g}). Which joint runs out of speed first?"
-    return diagnose_number(value, right, praise, slips, otherwise, verify, RTOL, ATOL)
+
+    def otherwise(value: float) -> str:
+        return f"Not quite ({value:.3g}). Which joint runs out of speed first?"
+
+    return check_number(
+        text,
+        right,
+        praise=praise,
+        mistakes=mistakes,
+        otherwise=otherwise,
+        verify=verify,
+        rtol=RTOL,
+        atol=ATOL,
+    )
 
 
 COURSE_CHOICE = MultipleChoice(COURSE_OPTIONS, _COURSE_FEEDBACK, right=2)  # "clip each joint"

@@ -8,15 +8,20 @@ J_ω (its angular velocity), each with its own ellipsoid and its own three measu
 
 from __future__ import annotations
 
-import time
-from collections.abc import Callable
-
 import numpy as np
 
+from jacobian_tutor.lessons.exercises import Verdict
+from jacobian_tutor.lessons.framework import (
+    Choice,
+    Ellipsoid,
+    Lesson,
+    Question,
+    Readout,
+    already_shown,
+    fmt,
+)
+from jacobian_tutor.lessons.framework.base import Drawn, Read
 from jacobian_tutor.lessons.framework.colors import BLUE, PURPLE
-from jacobian_tutor.lessons.framework.controls import Choice, Control
-from jacobian_tutor.lessons.framework.legacy import Judgement, Lesson, Question, already_shown, fmt
-from jacobian_tutor.lessons.framework.view import Ellipsoid, Overlay, Readout
 from jacobian_tutor.lessons.topics.manipulability_measures.measures import (
     ellipsoid_axes,
     measures,
@@ -26,9 +31,8 @@ from jacobian_tutor.lessons.topics.manipulability_measures.measures import (
 from jacobian_tutor.lessons.topics.manipulability_measures.predictions import (
     SENTENCE,
     SENTENCE_CHOICE,
-    diagnose_mu1,
+    judge_mu1,
 )
-from jacobian_tutor.lessons.topics.typed_number import typed_value
 
 SHOW = ("linear (J_v, m/s)", "angular (J_ω, rad/s)", "both")
 LINEAR_DRAW, ANGULAR_DRAW = 0.25, 0.1  # m drawn per m/s, per rad/s
@@ -59,56 +63,40 @@ the elbow and wrist: the two ellipsoids change differently.
 Then judge the syllabus's sentence: {SENTENCE}
 """
 
-    def __init__(self, robot: str | None = None, clock: Callable[[], float] = time.monotonic):
-        super().__init__(robot, clock)
-        self.show = SHOW[2]
-        self.mu1 = Question(
-            "mu1", "predict μ1 (linear)", "Check μ1",
-            "predicted μ1 of the linear ellipsoid", placeholder="a number ≥ 1",
-            key=lambda: tuple(self.q.tolist()),
-            shown=already_shown("μ1", "posture"),
-            judge=self._check_mu1,
-        )  # fmt: skip
-        self.sentence = Question(
-            "sentence", "the sentence is…", "Check",
-            "corrected the sentence about singular values", judge=SENTENCE_CHOICE,
-        )  # fmt: skip
-
-    # -- declarations ---------------------------------------------------------------------
-    def controls(self) -> tuple[Control, ...]:
-        """Which ellipsoid to show, and the two predictions."""
-        return (
-            Choice("show", "ellipsoid", SHOW, self.show, group="ellipsoids", store="show"),
-            *super().controls(),
-        )
+    show = Choice("ellipsoid", SHOW, SHOW[2], group="ellipsoids")
+    mu1 = Question(
+        "predict μ1 (linear)", "Check μ1", "predicted μ1 of the linear ellipsoid",
+        placeholder="a number ≥ 1", key=lambda self: tuple(self.q.tolist()),
+        shown=already_shown("μ1", "posture"), judge=lambda self: self.judge_mu1(),
+    )  # fmt: skip
+    sentence = Question(
+        "the sentence is…", "Check", "corrected the sentence about singular values",
+        choice=SENTENCE_CHOICE,
+    )  # fmt: skip
 
     # -- the predictions ------------------------------------------------------------------
-    def _check_mu1(self) -> Judgement:
+    def judge_mu1(self) -> Verdict:
         s = measures(split(self.robot.jacobian(self.q))[0]).sigma
         if s[-1] < 1e-9:
-            self.pass_check("predict_mu1", False, "J_v is singular here (μ1 = ∞): move off it.")
-            return None
-        value = typed_value(self, self.mu1)
-        if value is None:
-            return None
-        return diagnose_mu1(value, float(s[0]), float(s[-1]))
+            return Verdict("invalid", "J_v is singular here (μ1 = ∞): move off it.")
+        return judge_mu1(self.mu1.answer, float(s[0]), float(s[-1]))
 
     # -- output ---------------------------------------------------------------------------
-    def overlays(self) -> tuple[Overlay, ...]:
+    def draw(self) -> tuple[Drawn, ...]:
         """The chosen ellipsoid(s) at the hand."""
         J_v, J_w = split(self.robot.jacobian(self.q))
         p = self.robot.task_point(self.q)
-        out: list[Overlay] = []
+        out: list[Drawn] = []
         if self.show != SHOW[1]:
             out.append(Ellipsoid("linear", p, LINEAR_DRAW * ellipsoid_axes(J_v), BLUE, 0.4))
         if self.show != SHOW[0]:
             out.append(Ellipsoid("angular", p, ANGULAR_DRAW * ellipsoid_axes(J_w), PURPLE, 0.4))
         return tuple(out)
 
-    def readouts(self) -> tuple[Readout, ...]:
+    def readouts(self) -> tuple[Read, ...]:
         """σ of each part; once predicted, μ1, μ2, μ3 of each; v_min of J_v."""
         parts = dict(zip(("linear", "angular"), split(self.robot.jacobian(self.q)), strict=True))
-        out = []
+        out: list[Read] = []
         for name, J_part in parts.items():
             m = measures(J_part)
             unit = "m/s" if name == "linear" else "rad/s"

@@ -4,9 +4,9 @@ from __future__ import annotations
 
 import math
 
-from jacobian_tutor.lessons.exercises import MultipleChoice
-from jacobian_tutor.lessons.framework.legacy import fmt
-from jacobian_tutor.lessons.topics.typed_number import Slip, diagnose_number
+from jacobian_tutor.lessons.exercises import Mistake, MultipleChoice, Verdict
+from jacobian_tutor.lessons.exercises.typed_number import check_number
+from jacobian_tutor.lessons.framework import fmt
 
 RTOL = 0.01
 SENTENCE = (
@@ -33,8 +33,8 @@ _SENTENCE_FEEDBACK = (
 )
 
 
-def diagnose_mu1(value: float, s_max: float, s_min: float) -> tuple[bool, str]:
-    """``value`` against μ1 = σmax/σmin of the linear ellipsoid.
+def judge_mu1(text: str, s_max: float, s_min: float) -> Verdict:
+    """The typed ``text`` against μ1 = σmax/σmin of the linear ellipsoid.
 
     Usual mistakes: μ2 = (σmax/σmin)² (λ for σ), σmin/σmax (inverted), √(σmax/σmin) (the
     square root taken of σ instead of λ), σmax·σmin (a product, like μ3).
@@ -45,16 +45,21 @@ def diagnose_mu1(value: float, s_max: float, s_min: float) -> tuple[bool, str]:
         f"μ1 = √(λmax/λmin) with λᵢ = σᵢ² the eigenvalues of A = J_v J_vᵀ, so "
         f"μ1 = σmax/σmin = {fmt(right)} (the condition number of J_v)."
     )
-    slips = (
-        Slip(right * right, "That is μ2 = λmax/λmin: λᵢ = σᵢ², and μ1 takes the square root "
+    mistakes = (
+        Mistake(right * right, "That is μ2 = λmax/λmin: λᵢ = σᵢ², and μ1 takes the square root "
              "of the ratio."),
-        Slip(1.0 / right, "Inverted: μ1 ≥ 1, the long axis over the short one."),
-        Slip(math.sqrt(right), "The square root is of λmax/λmin = (σmax/σmin)², which gives "
+        Mistake(1.0 / right, "Inverted: μ1 ≥ 1, the long axis over the short one."),
+        Mistake(math.sqrt(right), "The square root is of λmax/λmin = (σmax/σmin)², which gives "
              "σmax/σmin."),
-        Slip(s_max * s_min, "A product measures size (like μ3); μ1 measures shape: a ratio."),
+        Mistake(s_max * s_min, "A product measures size (like μ3); μ1 measures shape: a ratio."),
     )  # fmt: skip
-    otherwise = f"Not quite ({fmt(value)}). λᵢ of A = J_v J_vᵀ are σᵢ²."
-    return diagnose_number(value, right, praise, slips, otherwise, verify, RTOL)
+
+    def otherwise(value: float) -> str:
+        return f"Not quite ({fmt(value)}). λᵢ of A = J_v J_vᵀ are σᵢ²."
+
+    return check_number(
+        text, right, praise=praise, mistakes=mistakes, otherwise=otherwise, verify=verify, rtol=RTOL
+    )
 
 
 # right: "wrong: a combination of joints"

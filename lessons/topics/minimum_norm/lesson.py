@@ -10,17 +10,30 @@ error :math:`\lVert(I - JJ^{+})\nu\rVert`.
 
 from __future__ import annotations
 
-import time
-from collections.abc import Callable, Mapping
-
 import numpy as np
 
 from jacobian_tutor.lessons.control import pinv_rates
+from jacobian_tutor.lessons.errors import InputError
+from jacobian_tutor.lessons.exercises import Verdict
 from jacobian_tutor.lessons.expr import parse_vector
+from jacobian_tutor.lessons.framework import (
+    Arrow,
+    Button,
+    Choice,
+    Lesson,
+    Message,
+    Plot,
+    Question,
+    Readout,
+    Series,
+    Slider,
+    Task,
+    TextField,
+    already_shown,
+    fmt,
+)
+from jacobian_tutor.lessons.framework.base import Drawn, Read
 from jacobian_tutor.lessons.framework.colors import GREEN, ORANGE
-from jacobian_tutor.lessons.framework.controls import Button, Choice, Control, Slider, TextField
-from jacobian_tutor.lessons.framework.legacy import Judgement, Lesson, Question, already_shown, fmt
-from jacobian_tutor.lessons.framework.view import Arrow, Message, Overlay, Plot, Readout, Series
 from jacobian_tutor.lessons.topics.minimum_norm.least_squares import (
     best_residual,
     family_norm,
@@ -28,14 +41,12 @@ from jacobian_tutor.lessons.topics.minimum_norm.least_squares import (
     projected_rates,
     residual,
 )
-from jacobian_tutor.lessons.topics.minimum_norm.predictions import diagnose_norm, diagnose_residual
-from jacobian_tutor.lessons.topics.typed_number import typed_value
-from jacobian_tutor.lessons.types import Action, Array, Setter
+from jacobian_tutor.lessons.topics.minimum_norm.predictions import judge_norm, judge_residual
+from jacobian_tutor.lessons.types import Array
 
 S_PREDICT = 0.5  # rad/s: the null-space amount whose ‖θ̇‖ the student predicts
 TRY_MODES = ("θ̇₀, projected: θ̇ = J⁺ν + Nθ̇₀", "θ̇ itself, as typed")
 MAX_TRIES = 12
-UNITS = r"rad/s|m/s"
 S_GRID = np.linspace(-1.0, 1.0, 81)
 ARROW_SCALE = 2.0  # m drawn per m/s
 
@@ -70,78 +81,44 @@ joint more than the tip's (x, y) needs, so infinitely many joint rates give the 
 ‖J⁺ν + 0.5·n‖ be? Stretched: what is the smallest tip-velocity error any θ̇ can reach?
 """
 
-    def __init__(self, robot: str | None = None, clock: Callable[[], float] = time.monotonic):
-        super().__init__(robot, clock)
-        self.nu = np.array([0.3, 0.1])  # (2,) commanded tip velocity, m/s
-        self.s = 0.0
-        self.try_mode = TRY_MODES[0]
-        self.try_text = ""
+    vx = Slider("ν_x", -0.5, 0.5, 0.01, 0.3, "m/s", group="command ν")
+    vy = Slider("ν_y", -0.5, 0.5, 0.01, 0.1, "m/s", group="command ν")
+    s = Slider("s: θ̇ = J⁺ν + s·n", -1.0, 1.0, 0.01, 0.0, "rad/s", group="command ν")
+    stretch = Button(
+        "stretch the arm (singular)", group="command ν",
+        then=lambda self: self.set_joints([self.q[0], 0.0, 0.0]),
+    )  # fmt: skip
+    try_mode = Choice("your numbers are", TRY_MODES, group="try")
+    try_text = TextField(
+        "try joint rates", placeholder="e.g. 0.2, -0.1, 0.3", group="try", name="try"
+    )
+    check_try = Button(
+        "Try these rates", group="try", check="tries", then=lambda self: self.try_rates()
+    )
+    tries_check = Task("tried three null-space motions: none shorter than J⁺ν", name="tries")
+    # A round of each prediction is a posture and ν: the answer depends on both.
+    shifted_norm = Question(
+        f"predict ‖J⁺ν + {S_PREDICT:g}·n‖", "Check the norm", f"predicted ‖J⁺ν + {S_PREDICT:g}·n‖",
+        placeholder="rad/s", key=lambda self: self.settings(), name="norm",
+        shown=already_shown(f"‖J⁺ν + {S_PREDICT:g}·n‖", "posture", "ν"),
+        judge=lambda self: self.judge_norm(),
+    )  # fmt: skip
+    least_error = Question(
+        "stretched: smallest ‖Jθ̇ − ν‖", "Check the error",
+        "predicted the least-squares error when stretched", placeholder="m/s",
+        key=lambda self: self.settings(), name="residual",
+        shown=already_shown("The smallest error", "posture", "ν"),
+        judge=lambda self: self.judge_residual(),
+    )  # fmt: skip
+
+    def setup(self) -> None:
         self.tries: list[tuple[float, float, float, float]] = []  # ‖θ̇‖, ‖J⁺ν‖, err, best err
         self.last_try: Array | None = None  # (3,) θ̇ of the last try
-        # A round of each prediction is a posture and ν: the answer depends on both.
-        self.shifted_norm = Question(
-            "norm", f"predict ‖J⁺ν + {S_PREDICT:g}·n‖", "Check the norm",
-            f"predicted ‖J⁺ν + {S_PREDICT:g}·n‖", placeholder="rad/s", key=self.settings,
-            shown=already_shown(f"‖J⁺ν + {S_PREDICT:g}·n‖", "posture", "ν"),
-            judge=self._check_norm,
-        )  # fmt: skip
-        self.least_error = Question(
-            "residual", "stretched: smallest ‖Jθ̇ − ν‖", "Check the error",
-            "predicted the least-squares error when stretched", placeholder="m/s",
-            key=self.settings, shown=already_shown("The smallest error", "posture", "ν"),
-            judge=self._check_residual,
-        )  # fmt: skip
 
-    # -- declarations ---------------------------------------------------------------------
-    def controls(self) -> tuple[Control, ...]:
-        """ν, s, the try field, the stretch button and the two predictions."""
-        g, t = "command ν", "try"
-        return (
-            Slider("vx", "ν_x", -0.5, 0.5, 0.01, float(self.nu[0]), "m/s", group=g),
-            Slider("vy", "ν_y", -0.5, 0.5, 0.01, float(self.nu[1]), "m/s", group=g),
-            Slider("s", "s: θ̇ = J⁺ν + s·n", -1.0, 1.0, 0.01, self.s, "rad/s", group=g, store="s"),
-            Button("stretch", "stretch the arm (singular)", group=g),
-            Choice(
-                "try_mode", "your numbers are", TRY_MODES, self.try_mode, group=t, store="try_mode"
-            ),
-            TextField(
-                "try",
-                "try joint rates",
-                self.try_text,
-                "e.g. 0.2, -0.1, 0.3",
-                group=t,
-                store="try_text",
-            ),
-            Button("check_try", "Try these rates", group=t, check="tries"),
-            *super().controls(),
-        )
-
-    def check_names(self) -> tuple[tuple[str, str], ...]:
-        """The activity and the two predictions."""
-        return (
-            ("tries", "tried three null-space motions: none shorter than J⁺ν"),
-            *super().check_names(),
-        )
-
-    # -- inputs ---------------------------------------------------------------------------
-    def setters(self) -> Mapping[str, Setter]:
-        """ν, s and the typed text are stored; the text is tried or checked by its button."""
-        return {
-            "vx": lambda v: self._set_nu(0, v),
-            "vy": lambda v: self._set_nu(1, v),
-            **super().setters(),
-        }
-
-    def actions(self) -> Mapping[str, Action]:
-        """``stretch``: θ2 = θ3 = 0, the arm straight (J has rank 1); the Check buttons."""
-        return {
-            "stretch": lambda: self.set_joints([self.q[0], 0.0, 0.0]),
-            "check_try": self._try,
-            **super().actions(),
-        }
-
-    def _set_nu(self, i: int, value: float) -> None:
-        self.nu[i] = float(value)
+    @property
+    def nu(self) -> Array:
+        """ν (2,): the commanded tip velocity, m/s."""
+        return np.array([self.vx, self.vy])
 
     def settings(self) -> tuple[float, ...]:
         """What both predicted numbers depend on: the posture and ν."""
@@ -159,14 +136,13 @@ joint more than the tip's (x, y) needs, so infinitely many joint rates give the 
         return pinv_rates(J, self.nu) + (self.s * n if n is not None else 0.0)
 
     # -- the activity and the exercises ---------------------------------------------------
-    def _try(self) -> None:
+    def try_rates(self) -> None:
+        """The typed rates, projected (or as typed): compared with J⁺ν."""
         J = self.jacobian()
-        numbers = self.read_answer(
-            "tries",
-            lambda: parse_vector(self.try_text, self.robot.nq),
-            "Could not read your joint rates: ",
-        )
-        if numbers is None:
+        try:
+            numbers = parse_vector(self.try_text, self.robot.nq)
+        except InputError as exc:
+            self.pass_check("tries", False, f"Could not read your joint rates: {exc}.")
             return
         projected = self.try_mode == TRY_MODES[0]
         qdot, null_part = projected_rates(J, self.nu, numbers) if projected else (numbers, None)
@@ -202,56 +178,59 @@ joint more than the tip's (x, y) needs, so infinitely many joint rates give the 
             verdict += f" ({len(shown)} of 3 tries that hit ν and differ from J⁺ν so far.)"
         self.pass_check("tries", ok, verdict)
 
-    def _check_norm(self) -> Judgement:
-        """The prediction ‖J⁺ν + s·n‖ for s = S_PREDICT (:func:`.predictions.diagnose_norm`)."""
-        value = typed_value(self, self.shifted_norm, UNITS)
-        if value is None:
-            return None
+    def judge_norm(self) -> Verdict:
+        """The prediction ‖J⁺ν + s·n‖ for s = S_PREDICT (:func:`.predictions.judge_norm`)."""
         a = float(np.linalg.norm(pinv_rates(self.jacobian(), self.nu)))
-        return diagnose_norm(value, a, S_PREDICT)
+        return judge_norm(self.shifted_norm.answer, a, S_PREDICT)
 
-    def _check_residual(self) -> Judgement:
-        """The prediction min ‖Jθ̇ − ν‖ at a singular posture (:func:`.diagnose_residual`)."""
+    def judge_residual(self) -> Verdict:
+        """The prediction min ‖Jθ̇ − ν‖ at a singular posture (:func:`.judge_residual`)."""
         J = self.jacobian()
         a = self.current_analysis()
         if a.rank == J.shape[0]:
-            self.pass_check(
-                "predict_residual",
-                False,
+            text = (
                 "Press 'stretch the arm' first: here J has full rank, every ν is reachable "
-                "and the smallest error is 0.",
+                "and the smallest error is 0."
             )
-            return None
-        value = typed_value(self, self.least_error, UNITS)
-        if value is None:
-            return None
+            return Verdict("invalid", text)
         u_lost = a.lost_directions[:, 0]  # (2,) along the arm
         lost = abs(float(u_lost @ self.nu))
         kept = float(np.linalg.norm(self.nu - (u_lost @ self.nu) * u_lost))
-        return diagnose_residual(value, lost, kept)
+        return judge_residual(self.least_error.answer, lost, kept)
 
     # -- output ---------------------------------------------------------------------------
-    def overlays(self) -> tuple[Overlay, ...]:
-        """ν (green), Jθ̇ for the slider's θ̇ (orange), and Jθ̇ of the last try (purple)."""
+    def draw(self) -> tuple[Drawn, ...]:
+        """ν (green), Jθ̇ for the slider's θ̇ (orange), Jθ̇ of the last try (purple), and
+        what to predict next (the answers appear once a prediction is made)."""
         tip = self.robot.task_point(self.q)
         J = self.jacobian()
         j_qdot = J @ self.qdot()  # (2,): equals ν unless the arm is singular
         label = "Jθ̇" if np.linalg.norm(j_qdot - self.nu) > 1e-6 else ""
-        out: list[Overlay] = [
+        out: list[Drawn] = [
             Arrow("nu", tip, ARROW_SCALE * np.array([*self.nu, 0.0]), GREEN, "ν"),
             Arrow("j_qdot", tip, ARROW_SCALE * np.array([*j_qdot, 0.0]), ORANGE, label),
         ]
         if self.last_try is not None:
             v = ARROW_SCALE * np.array([*(J @ self.last_try), 0.0])
             out.append(Arrow("j_try", tip, v, (0.55, 0.3, 0.75), "J·(your try)"))
+        if not self.shifted_norm.revealed:
+            text = (
+                f"Predict ‖J⁺ν + {S_PREDICT:g}·n‖ first (exercises): the ‖θ̇‖ readout and its "
+                "plot appear once you have."
+            )
+            out.append(Message("info", text))
+        elif not self.least_error.revealed and self.current_analysis().rank < 2:
+            text = "Stretched: predict the smallest ‖Jθ̇ − ν‖ before the tutor shows it."
+            out.append(Message("info", text))
         return tuple(out)
 
-    def readouts(self) -> tuple[Readout, ...]:
-        """‖J⁺ν‖ and the tries; once predicted, θ̇ and ‖θ̇‖ for the slider s and the errors."""
+    def readouts(self) -> tuple[Read, ...]:
+        """‖J⁺ν‖ and the tries; once predicted, θ̇ and ‖θ̇‖ for the slider s and the errors;
+        the plots."""
         J = self.jacobian()
         a = float(np.linalg.norm(pinv_rates(J, self.nu)))
         lengths = ", ".join(fmt(t[0]) for t in self.tries[-5:]) or "none yet"
-        out = [
+        out: list[Read] = [
             Readout("pinv_norm", "‖J⁺ν‖", a, f"{fmt(a)} rad/s"),
             Readout("arrow_scale", "arrows", ARROW_SCALE, f"1 m/s drawn as {ARROW_SCALE:g} m"),
             Readout("tries", "your tries: ‖θ̇‖", float(len(self.tries)), lengths),
@@ -270,17 +249,7 @@ joint more than the tip's (x, y) needs, so infinitely many joint rates give the 
             out.append(
                 Readout("best_error", "smallest ‖Jθ̇ − ν‖ of any θ̇", best, f"{_small(best)} m/s")
             )
-        return tuple(out)
-
-    def current_messages(self) -> tuple[Message, ...]:
-        """What to predict next (the answers appear once a prediction is made)."""
-        if not self.shifted_norm.revealed:
-            return (Message("info", f"Predict ‖J⁺ν + {S_PREDICT:g}·n‖ first (exercises): the "
-                            "‖θ̇‖ readout and its plot appear once you have."),)  # fmt: skip
-        if not self.least_error.revealed and self.current_analysis().rank < 2:
-            return (Message("info", "Stretched: predict the smallest ‖Jθ̇ − ν‖ before the "
-                            "tutor shows it."),)  # fmt: skip
-        return ()
+        return (*out, *self.plots())
 
     def plots(self) -> tuple[Plot, ...]:
         """‖J⁺ν + s·n‖ over s, and each try against J⁺ν."""
