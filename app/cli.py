@@ -29,7 +29,6 @@ from pathlib import Path
 from jacobian_tutor.app.classroom import ClassConfig, new_code
 from jacobian_tutor.app.classroom.config import check_code
 from jacobian_tutor.app.progress import DB_ERRORS, BadDatabase, open_store
-from jacobian_tutor.app.registry import Registry
 from jacobian_tutor.app.server import TutorServer
 from jacobian_tutor.app.workers import (
     WorkerPool,
@@ -37,6 +36,7 @@ from jacobian_tutor.app.workers import (
     default_workers,
     reuse_port_supported,
 )
+from jacobian_tutor.lessons.catalog import Registry
 from jacobian_tutor.lessons.errors import InputError
 from jacobian_tutor.lessons.robots import available, register_urdf
 from jacobian_tutor.lessons.urdf import UrdfError

@@ -11,7 +11,7 @@ from __future__ import annotations
 import logging
 import math
 from collections.abc import Callable, Container, Sequence
-from typing import Any, Protocol
+from typing import TYPE_CHECKING, Any, Protocol
 
 import numpy as np
 import viser
@@ -28,6 +28,9 @@ from jacobian_tutor.lessons.framework.view import (
 )
 from jacobian_tutor.lessons.robots import Robot
 
+if TYPE_CHECKING:
+    from jacobian_tutor.app.scene import TargetGizmo
+
 log = logging.getLogger(__name__)
 
 TOL = 1e-6  # display units: a slider value closer than this to the target is left alone
@@ -42,7 +45,7 @@ class InputSink(Protocol):
     def reset(self) -> None: ...
     def pick_lesson(self, lesson_id: str) -> None: ...
     def pick_robot(self, robot: str) -> None: ...
-    def target(self, T_world_target: np.ndarray) -> None: ...
+    def target_moved(self, gizmo: TargetGizmo) -> None: ...
 
 
 def from_student(fn: Callable[[Any], None]) -> Callable[[Any], None]:

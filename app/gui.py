@@ -20,8 +20,7 @@ from jacobian_tutor.app.controls import (
     signature,
 )
 from jacobian_tutor.app.plots import PlotDrawer
-from jacobian_tutor.app.registry import Registry
-from jacobian_tutor.lessons.catalog import PathStep
+from jacobian_tutor.lessons.catalog import PathStep, Registry
 from jacobian_tutor.lessons.framework import Lesson
 from jacobian_tutor.lessons.framework.hand import GOAL_HINT
 from jacobian_tutor.lessons.framework.view import Check, Control, Message, Readout, View

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import math
 import time
-from collections.abc import Collection, Hashable
+from collections.abc import Collection
 from typing import Any, Protocol
 
 import numpy as np
@@ -23,6 +23,7 @@ from jacobian_tutor.app.framing import (
     view_points,
 )
 from jacobian_tutor.app.gui import LessonPanel
+from jacobian_tutor.app.mailbox import ControlSet, Event, JointSet, TargetDragged
 from jacobian_tutor.app.scene import SceneRenderer, robot_size
 from jacobian_tutor.lessons.catalog import PathStep
 from jacobian_tutor.lessons.framework import Lesson
@@ -109,14 +110,14 @@ def camera_for(lesson: Lesson, camera: Any = None) -> tuple[np.ndarray, np.ndarr
     return camera_for_view(lesson.view(), lesson.robot, fov, aspect)
 
 
-def pending_joints(pending: Collection[Hashable]) -> set[int]:
+def pending_joints(pending: Collection[Event]) -> set[int]:
     """Joint indices with an unprocessed slider input (their sliders are not moved)."""
-    return {k[1] for k in pending if isinstance(k, tuple) and k[:1] == ("joint",)}
+    return {e.index for e in pending if isinstance(e, JointSet)}
 
 
-def pending_controls(pending: Collection[Hashable]) -> set[str]:
+def pending_controls(pending: Collection[Event]) -> set[str]:
     """Control names with an unprocessed input (their widgets are not overwritten)."""
-    return {k[1] for k in pending if isinstance(k, tuple) and k[:1] == ("control",)}
+    return {e.name for e in pending if isinstance(e, ControlSet)}
 
 
 class Renderer:
@@ -141,9 +142,8 @@ class Renderer:
         self.client = client
         with client.atomic():
             self.panel = LessonPanel(client.gui, lesson, sink, path)
-            self.scene = SceneRenderer(
-                client.scene, lesson.robot.name, lesson.target_spec(), sink.target, lesson.robot
-            )
+            spec, robot = lesson.target_spec(), lesson.robot
+            self.scene = SceneRenderer(client.scene, robot.name, spec, sink.target_moved, robot)
             # What the first view must show, kept to refit when the canvas changes size
             # (the panels dock after the first camera message) until the student moves it.
             self._frame: tuple[np.ndarray, Any, tuple[Any, float]] | None = None
@@ -204,7 +204,7 @@ class Renderer:
         view: View,
         controls: Any,
         now: float,
-        pending: Collection[Hashable] = (),
+        pending: Collection[Event] = (),
         readouts: bool = True,
     ) -> float | None:
         """Send what changed in ``view`` (and in the declared controls' values).
@@ -213,7 +213,7 @@ class Renderer:
             view: The lesson's view.
             controls: ``lesson.controls()`` now (values may have changed).
             now: Monotonic seconds (for the plot throttle).
-            pending: Keys of inputs recorded but not yet applied; their widgets are left
+            pending: Inputs posted but not yet applied; their widgets are left
                 as the student set them.
             readouts: False if ``view`` has no readouts and plots
                 (``lesson.view(readouts=False)``, when :meth:`wants_readouts` is False):
@@ -223,7 +223,7 @@ class Renderer:
             When throttled panel texts or plot data want a :meth:`flush`, or None.
         """
         with self.client.atomic():
-            self.scene.draw(view, target_pending=("target",) in pending)
+            self.scene.draw(view, target_pending=any(isinstance(e, TargetDragged) for e in pending))
             return self.panel.draw(
                 view,
                 controls,
@@ -233,7 +233,7 @@ class Renderer:
                 readouts=readouts,
             )
 
-    def flush(self, now: float, pending: Collection[Hashable] = ()) -> float | None:
+    def flush(self, now: float, pending: Collection[Event] = ()) -> float | None:
         """Send throttled panel texts and plot data that are due (no lesson code runs);
         sliders with an unprocessed input (``pending``) are left alone."""
         with self.client.atomic():

@@ -36,8 +36,10 @@ class TargetGizmo:
     """The draggable end-effector target of one client.
 
     Planar: translation in the xy-plane only. Spatial: full pose, or translation only when
-    the spec has no rotations. ``on_drag`` receives ``T_world_target`` (4, 4) for every
-    browser drag event of this client only. The gizmo is at least ``MIN_GIZMO`` of the
+    the spec has no rotations. A browser drag of this client's gizmo arrives by one route
+    whichever way viser delivered it (its callback, or the guard's fast path calling
+    :meth:`drag`): the newest pose is kept, ``on_moved(gizmo)`` is called, and the step
+    takes the pose (:meth:`take`). The gizmo is at least ``MIN_GIZMO`` of the
     robot's size, so it is big enough to grab at the default view.
     """
 
@@ -47,7 +49,7 @@ class TargetGizmo:
         self,
         scene: viser.SceneApi,
         spec: TargetSpec,
-        on_drag: Callable[[np.ndarray], None],
+        on_moved: Callable[[TargetGizmo], None],
         size: float = 1.0,
     ) -> None:
         self.planar = spec.planar
@@ -69,7 +71,7 @@ class TargetGizmo:
         self._lock = threading.Lock()
         self.known: tuple[np.ndarray, np.ndarray] | None = None  # pose the browser shows
         self._latest: tuple[Sequence[float], Sequence[float], int] | None = None  # drag()
-        self.handle.on_update(self._on_update(on_drag))
+        self.handle.on_update(self._on_update(on_moved))
         gizmo.drop_echo(self.handle, scene)  # a client-scoped gizmo has no other viewer
 
     def resize(self, scale: float) -> None:
@@ -84,8 +86,7 @@ class TargetGizmo:
         scale = float(spec.scale) if np.isfinite(spec.scale) and spec.scale > 0 else 0.2
         return max(scale, cls.MIN_GIZMO * size)
 
-    def _on_update(self, on_drag: Callable[[np.ndarray], None]) -> Callable:
-        self._on_drag = on_drag
+    def _on_update(self, on_moved: Callable[[TargetGizmo], None]) -> Callable:
 
         # async: viser awaits it on its event loop instead of handing every drag event to
         # its thread pool (32 threads contending for the GIL under a class's drags); it only
@@ -93,7 +94,8 @@ class TargetGizmo:
         async def on_update(event: viser.TransformControlsEvent) -> None:
             if event.client_id is None:
                 return
-            self._accept(self.handle.wxyz, self.handle.position, event.client_id)
+            self._keep(tuple(self.handle.wxyz), tuple(self.handle.position), event.client_id)
+            on_moved(self)
 
         return on_update
 
@@ -108,6 +110,9 @@ class TargetGizmo:
         of drag messages before the next step costs one assignment each, and the step's
         :meth:`take` validates and applies the last one."""
         gizmo.store_pose(self.handle, wxyz, position)  # as viser's handler stores it
+        self._keep(wxyz, position, client_id)
+
+    def _keep(self, wxyz: Sequence[float], position: Sequence[float], client_id: int) -> None:
         with self._lock:
             self._latest = (wxyz, position, client_id)
 
@@ -122,12 +127,6 @@ class TargetGizmo:
         gizmo.touch(self.handle)
         pose = self._valid(wxyz, position, client_id)
         return pose_matrix(*pose) if pose is not None else None
-
-    def _accept(self, wxyz: object, position: object, client_id: int) -> None:
-        """Validate a pose the browser sent and hand it to ``on_drag``."""
-        pose = self._valid(wxyz, position, client_id)
-        if pose is not None:
-            self._on_drag(pose_matrix(*pose))
 
     def _valid(
         self, wxyz: object, position: object, client_id: int
@@ -216,7 +215,7 @@ class SceneRenderer:
         scene: viser.SceneApi,
         robot_name: str,
         target_spec: TargetSpec | None,
-        on_target: Callable[[np.ndarray], None],
+        on_target: Callable[[TargetGizmo], None],
         robot: Robot | None = None,
     ) -> None:
         self.scene = scene

@@ -16,13 +16,13 @@ import viser
 
 from jacobian_tutor.app.arms import SharedRobots
 from jacobian_tutor.app.classroom import ClassConfig, ClassSync
-from jacobian_tutor.app.registry import Registry
 from jacobian_tutor.app.scheduler import Scheduler
 from jacobian_tutor.app.session import Session
 from jacobian_tutor.app.viser_internals import serve
 from jacobian_tutor.app.viser_internals.guard import Drag, Guard
 from jacobian_tutor.app.viser_internals.handlers import restrict_client, restrict_server
 from jacobian_tutor.app.viser_internals.keys import keep_slider_keys_off_the_camera
+from jacobian_tutor.lessons.catalog import Registry
 from jacobian_tutor.lessons.errors import InputError
 
 log = logging.getLogger(__name__)

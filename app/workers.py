@@ -89,8 +89,8 @@ def worker_main(settings: WorkerSettings, index: int, ready: Any) -> None:
     """A worker process: serve until SIGTERM / SIGINT; report ``(index, port)`` on ``ready``."""
     from jacobian_tutor.app.classroom import ClassConfig
     from jacobian_tutor.app.progress import open_store
-    from jacobian_tutor.app.registry import Registry
     from jacobian_tutor.app.server import TutorServer
+    from jacobian_tutor.lessons.catalog import Registry
 
     logging.basicConfig(
         level=logging.INFO if settings.verbose else logging.WARNING,

@@ -56,7 +56,12 @@ def _install() -> None:
     if hasattr(S, "_step"):  # the frames only (``step`` also counts the held-back checks)
         S._step = _timed("frame", S._step)  # type: ignore[method-assign]
     S._apply = _timed("apply", S._apply)  # type: ignore[method-assign]
-    S._tick = _timed("tick", S._tick)  # type: ignore[method-assign]
+    if hasattr(S, "_tick"):  # a tree from before issue 18 (app/pacing.py ticks since)
+        S._tick = _timed("tick", S._tick)  # type: ignore[attr-defined]
+    else:
+        from jacobian_tutor.app.pacing import Pacing as P
+
+        P.tick = _timed("tick", P.tick)  # type: ignore[method-assign]
     S.drag = _timed("drag (network thread)", S.drag)  # type: ignore[method-assign]
     L.view = _timed("view", L.view)  # type: ignore[method-assign]
     R.render = _timed("render", R.render)  # type: ignore[method-assign]

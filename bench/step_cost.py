@@ -32,13 +32,18 @@ ROOT = Path(os.environ.get("TUTOR_ROOT", Path(__file__).resolve().parents[1]))
 sys.path.insert(0, str(ROOT))
 
 import viser  # noqa: E402
+from viser.transforms import SO3  # noqa: E402
 
 from jacobian_tutor.app import session as session_mod  # noqa: E402
 from jacobian_tutor.app.arms import SharedRobots  # noqa: E402
-from jacobian_tutor.app.registry import Registry  # noqa: E402
 from jacobian_tutor.app.scheduler import Scheduler  # noqa: E402
 from jacobian_tutor.app.session import Session  # noqa: E402
-from jacobian_tutor.app.viser_internals.wire import kind  # noqa: E402
+from jacobian_tutor.lessons.catalog import Registry  # noqa: E402
+
+try:
+    from jacobian_tutor.app.viser_internals.wire import kind
+except ImportError:  # a tree from before issue 18
+    from jacobian_tutor.app.wire import kind  # type: ignore[no-redef]
 
 CASES = (
     "velocity-control:planar2",
@@ -100,6 +105,19 @@ def timed(parts: dict[str, float], name: str, obj: Any, method: str) -> None:
     setattr(obj, method, wrapper)
 
 
+def drag(s: Any, wxyz: tuple[float, ...], T: np.ndarray) -> None:
+    """Move the target to ``T`` (orientation ``wxyz``) as a browser drag does: the gizmo
+    keeps the pose (as the guard's fast path stores it) and the session is told; the
+    step takes the pose from the gizmo. A tree from before the typed mailbox (issue 18)
+    is driven the same way through its ``_record_drag``."""
+    gizmo = s.renderer.scene.target
+    gizmo.drag(wxyz, tuple(float(v) for v in T[:3, 3]), 0)
+    if hasattr(s, "target_moved"):
+        s.target_moved(gizmo)
+    else:
+        s._record_drag(gizmo)
+
+
 def measure(case: str, steps: int, dt: float, load: float, shared: SharedRobots) -> dict:
     lesson_id, robot = case.split(":")
     client = Client()
@@ -111,6 +129,7 @@ def measure(case: str, steps: int, dt: float, load: float, shared: SharedRobots)
     if lesson_id == "task-space-control":
         lesson.set_control("run", True)
     T0 = np.array(lesson.target(), dtype=float)
+    wxyz = tuple(float(v) for v in SO3.from_matrix(T0[:3, :3]).wxyz)
     parts = dict.fromkeys(("input+tick", "view", "render", "serialise"), 0.0)
     timed(parts, "input+tick", lesson, "set_target")
     timed(parts, "input+tick", lesson, "tick")
@@ -126,7 +145,7 @@ def measure(case: str, steps: int, dt: float, load: float, shared: SharedRobots)
         a = 2 * np.pi * k / (2.0 / dt)
         T[0, 3] += 0.04 * (np.cos(a) - 1.0)
         T[1, 3] += 0.04 * np.sin(a)
-        s.target(T)
+        drag(s, wxyz, T)
         stepper.now += dt
         t_sim = getattr(lesson, "t_sim", None)
         stepper.inner._run(s)
@@ -157,10 +176,15 @@ def main() -> int:
     a = p.parse_args()
     shared_server = viser.ViserServer(host="127.0.0.1", port=0, verbose=False)
     shared = SharedRobots(shared_server.scene)
+    try:  # where the budget lives (app/pacing.py since issue 18)
+        from jacobian_tutor.app import pacing as where
+    except ImportError:
+        where = session_mod  # type: ignore[assignment]
+    budget = getattr(where, "SIM_BUDGET", "(none)")
     print(
         f"{time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())}; ms of thread CPU per update "
         f"(a drag move + one frame {a.dt * 1e3:.0f} ms after the last); "
-        f"budget {getattr(session_mod, 'SIM_BUDGET', '(none)')}\n"
+        f"budget {budget}\n"
     )
     print(
         "| case | load | input+tick | view | render | serialise | total | sim s/frame "

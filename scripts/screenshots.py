@@ -137,7 +137,7 @@ def pick(page: Any, which: int, option: str) -> None:
 def lesson_entries() -> list[Any]:
     """The lessons the app offers (those that import), in order."""
     sys.path.insert(0, str(ROOT))
-    from jacobian_tutor.app.registry import Registry
+    from jacobian_tutor.lessons.catalog import Registry
 
     return list(Registry().entries.values())
 

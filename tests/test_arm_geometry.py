@@ -18,10 +18,10 @@ import viser
 from wsclient import TutorClient
 
 from jacobian_tutor.app.meshes import geometry_parts, robot_parts
-from jacobian_tutor.app.registry import Registry
 from jacobian_tutor.app.scene import SceneRenderer
 from jacobian_tutor.app.server import TutorServer
 from jacobian_tutor.lessons import catalog
+from jacobian_tutor.lessons.catalog import Registry
 from jacobian_tutor.lessons.framework.view import ArmView, View
 from jacobian_tutor.lessons.robots import from_geometry, planar_arm
 

@@ -21,7 +21,8 @@ import websockets
 from test_sim_budget import timed_session
 from wsclient import CAMERA
 
-from jacobian_tutor.app.session import HOLD_MAX, HOLD_POLL, MAX_DT, SIM_BUDGET
+from jacobian_tutor.app.mailbox import ControlSet
+from jacobian_tutor.app.pacing import HOLD_MAX, HOLD_POLL, MAX_DT, SIM_BUDGET
 from jacobian_tutor.app.viser_internals.wire import frame_queued
 
 pytestmark = pytest.mark.timeout(60)
@@ -66,15 +67,15 @@ def test_a_queued_frame_holds_the_step_and_keeps_the_inputs(session):
     s.control("kp", kp + 1.0)
     assert s.step(10.0) == pytest.approx(10.0 + HOLD_POLL)
     assert s.step(10.004) == pytest.approx(10.004 + HOLD_POLL)
-    assert (s.steps, s.holds) == (steps, 2)  # nothing computed
+    assert (s.steps, s.pacing.holds) == (steps, 2)  # nothing computed
     assert s.lesson.kp == kp  # not applied
-    assert ("control", "kp") in s.pending_keys()  # kept for the frame that runs
+    assert s.mailbox.waiting() == [ControlSet("kp", kp + 1.0)]  # kept for the frame that runs
     buffer.take()
     s.step(10.008)
     assert s.steps == steps + 1
     assert s.lesson.kp == kp + 1.0
-    assert s.pending_keys() == set()
-    assert s.pressure > 0.0  # that frame had to wait
+    assert s.mailbox.waiting() == []
+    assert s.pacing.pressure > 0.0  # that frame had to wait
 
 
 def test_the_hold_ends_after_hold_max(session):
@@ -101,8 +102,8 @@ def test_a_client_without_viser_internals_steps_normally(session):
     steps, kp = s.steps, s.lesson.kp
     s.control("kp", kp + 1.0)
     s.step(30.0)
-    assert (s.steps, s.holds, s.lesson.kp) == (steps + 1, 0, kp + 1.0)
-    assert s.pressure == 0.0
+    assert (s.steps, s.pacing.holds, s.lesson.kp) == (steps + 1, 0, kp + 1.0)
+    assert s.pacing.pressure == 0.0
     # other shapes of "not viser 1.1.1's buffer" are never held either
     buffer = FakeBuffer(client_id=1)
     buffer.queue()
@@ -140,16 +141,16 @@ def test_a_closed_session_returns_none(session):
     assert s.step(40.0) is None
     buffer.take()
     assert s.step(40.1) is None
-    assert s.holds == 0
+    assert s.pacing.holds == 0
 
 
 def test_held_frames_count_as_load_for_the_budget(session):
     """Held steps are cheap and start on time, so the scheduler's load falls while the
     server is as full: a student whose frames wait is budgeted as loaded."""
     s, client, scheduler = session
-    s._sim_cost = 0.03  # 30 ms of CPU per simulated second
+    s.pacing.sim_cost = 0.03  # 30 ms of CPU per simulated second
     scheduler.load = 0.0
-    free = s.sim_dt_limit()
+    free = s.pacing.sim_dt_limit()
     assert free == MAX_DT  # 4 ms buys more than MAX_DT
     buffer = FakeBuffer(client_id=5)
     with_buffer(client, buffer)
@@ -158,17 +159,19 @@ def test_held_frames_count_as_load_for_the_budget(session):
         s.step(50.0 + k * 0.1)
         buffer.take()
         s.step(50.0 + k * 0.1 + HOLD_POLL)
-    assert s.pressure > 0.95
-    assert s.load() == pytest.approx(s.pressure)
+    assert s.pacing.pressure > 0.95
+    assert s.pacing.load() == pytest.approx(s.pacing.pressure)
     idle, loaded = SIM_BUDGET
-    assert s.sim_dt_limit() == pytest.approx(idle * (loaded / idle) ** s.pressure / 0.03)
-    assert s.sim_dt_limit() < 0.3 * free  # about the fully loaded budget (10 ms)
+    assert s.pacing.sim_dt_limit() == pytest.approx(
+        idle * (loaded / idle) ** s.pacing.pressure / 0.03
+    )
+    assert s.pacing.sim_dt_limit() < 0.3 * free  # about the fully loaded budget (10 ms)
     for k in range(20):  # frames taken at once: the pressure fades
         s.step(60.0 + k * 0.1)
-    assert s.pressure < 0.05
-    assert s.sim_dt_limit() > 0.8 * free
+    assert s.pacing.pressure < 0.05
+    assert s.pacing.sim_dt_limit() > 0.8 * free
     scheduler.load = 1.0  # the scheduler's own load still counts
-    assert s.load() == 1.0
+    assert s.pacing.load() == 1.0
 
 
 def test_frame_queued_reads_a_real_viser_connection():

@@ -80,7 +80,7 @@ def test_the_readme_lesson_gets_every_property_from_one_catalog_entry(monkeypatc
     """Registered in the catalog, the lesson of lessons/README.md is offered by the app's
     registry with its robots and passes every generic property for each of them; a right
     prediction passes its check once, and its answer is hidden until then."""
-    from jacobian_tutor.app.registry import Registry
+    from jacobian_tutor.lessons.catalog import Registry
 
     cls = readme_lesson().LESSON
     _register(monkeypatch, cls)
@@ -119,7 +119,7 @@ def test_the_properties_catch_a_lesson_that_takes_bad_input(monkeypatch) -> None
 def test_a_broken_catalog_module_is_left_out_of_the_registry(monkeypatch) -> None:
     """A catalog entry whose module fails to import (or defines no LESSON) is logged and
     left out; the other lessons are still offered."""
-    from jacobian_tutor.app.registry import Registry
+    from jacobian_tutor.lessons.catalog import Registry
 
     monkeypatch.setitem(catalog._MODULES, "ghost", "jacobian_tutor.lessons.topics.no_such_module")
     empty = types.ModuleType("toy_empty")

@@ -20,11 +20,11 @@ from jacobian_tutor.app import sanitize
 from jacobian_tutor.app.arms import SharedRobots
 from jacobian_tutor.app.gui import readouts_markdown
 from jacobian_tutor.app.plots import PlotDrawer
-from jacobian_tutor.app.registry import Registry
 from jacobian_tutor.app.renderer import Renderer
 from jacobian_tutor.app.scheduler import Scheduler
 from jacobian_tutor.app.session import Session
 from jacobian_tutor.app.viser_internals.wire import kind
+from jacobian_tutor.lessons.catalog import Registry
 from jacobian_tutor.lessons.framework.view import Plot, Series
 
 pytestmark = pytest.mark.timeout(60)
@@ -480,14 +480,14 @@ def test_a_burst_of_drags_wakes_once_and_applies_the_newest(client, shared):
     woken = scheduler.woken
     for k in range(50):
         gizmo.drag((1.0, 0.0, 0.0, 0.0), (0.01 * k, 1.0, 0.3), 7)
-        session._record_drag(gizmo)
+        session.target_moved(gizmo)
     assert scheduler.woken == woken + 1
     assert tuple(gizmo.handle.position) == (0.49, 1.0, 0.3)  # viser's handle has the newest
     scheduler.run(session)
     np.testing.assert_allclose(session.lesson.T_target[:3, 3], (0.49, 1.0, 0.0))  # planar
     assert gizmo.take() is None  # taken once
     gizmo.drag((math.nan, 0.0, 0.0, 0.0), (1.0, 1.0, 0.0), 7)
-    session._record_drag(gizmo)
+    session.target_moved(gizmo)
     scheduler.run(session)
     np.testing.assert_allclose(session.lesson.T_target[:3, 3], (0.49, 1.0, 0.0))
     assert not [t for t, _ in client.notifications if t == "Input rejected"]

@@ -17,9 +17,10 @@ from app_fixtures import FixtureLesson
 from test_renderer import FakeClient
 
 from jacobian_tutor.app.arms import SharedRobots
-from jacobian_tutor.app.registry import Registry
+from jacobian_tutor.app.pacing import MAX_DT, MIN_SIM_DT, SIM_BUDGET
 from jacobian_tutor.app.scheduler import Scheduler
-from jacobian_tutor.app.session import MAX_DT, MIN_SIM_DT, SIM_BUDGET, Session
+from jacobian_tutor.app.session import Session
+from jacobian_tutor.lessons.catalog import Registry
 
 pytestmark = pytest.mark.timeout(60)
 
@@ -94,17 +95,17 @@ def test_scheduler_load_follows_its_interval():
 
 def test_budget_buys_less_simulated_time_as_the_load_grows(session):
     s, scheduler = session
-    assert s.sim_dt_limit() == MAX_DT  # nothing measured yet: no limit
-    s._sim_cost = 0.01  # 10 ms of CPU per simulated second
+    assert s.pacing.sim_dt_limit() == MAX_DT  # nothing measured yet: no limit
+    s.pacing.sim_cost = 0.01  # 10 ms of CPU per simulated second
     scheduler.load = 0.0
-    assert s.sim_dt_limit() == MAX_DT  # 4 ms buys 0.4 s: capped at MAX_DT
+    assert s.pacing.sim_dt_limit() == MAX_DT  # 4 ms buys 0.4 s: capped at MAX_DT
     scheduler.load = 1.0
-    assert s.sim_dt_limit() == pytest.approx(SIM_BUDGET[1] / 0.01)  # 0.3 ms buys 30 ms
+    assert s.pacing.sim_dt_limit() == pytest.approx(SIM_BUDGET[1] / 0.01)  # 0.3 ms buys 30 ms
     scheduler.load = 0.5
-    middle = s.sim_dt_limit()
+    middle = s.pacing.sim_dt_limit()
     assert SIM_BUDGET[1] / 0.01 < middle <= MAX_DT
-    s._sim_cost = 10.0  # absurdly slow: the floor
-    assert s.sim_dt_limit() == MIN_SIM_DT
+    s.pacing.sim_cost = 10.0  # absurdly slow: the floor
+    assert s.pacing.sim_dt_limit() == MIN_SIM_DT
 
 
 def test_a_loaded_tick_advances_by_the_budget_not_the_wall_time(session):
@@ -112,13 +113,13 @@ def test_a_loaded_tick_advances_by_the_budget_not_the_wall_time(session):
     lesson = s.lesson
     lesson.set_target(lesson.robot.fk(np.array([0.9, 0.4])))  # far: it animates
     assert lesson.animating()
-    s._last_tick = 100.0
-    s._sim_cost = 0.02  # 20 ms per simulated second
+    s.pacing.last_tick = 100.0
+    s.pacing.sim_cost = 0.02  # 20 ms per simulated second
     scheduler.load = 1.0
     s.step(100.1)  # 0.1 s of wall time since the last tick
     assert lesson.dts[-1] == pytest.approx(SIM_BUDGET[1] / 0.02)  # 15 ms, not 100
-    assert s._sim_cost > 0.0  # measured again
+    assert s.pacing.sim_cost > 0.0  # measured again
     scheduler.load = 0.0
-    s._last_tick, s._sim_cost = 200.0, 0.02
+    s.pacing.last_tick, s.pacing.sim_cost = 200.0, 0.02
     s.step(200.02)  # unloaded: the wall time, as before
     assert lesson.dts[-1] == pytest.approx(0.02)

@@ -17,8 +17,8 @@ import pytest
 from app_fixtures import FixtureLesson
 from wsclient import TutorClient
 
-from jacobian_tutor.app.registry import Registry
 from jacobian_tutor.app.server import TutorServer
+from jacobian_tutor.lessons.catalog import Registry
 
 pytestmark = pytest.mark.timeout(90)
 

@@ -11,7 +11,7 @@ from jacobian_tutor.app.classroom.config import ClassConfig
 from jacobian_tutor.app.classroom.member import Member
 from jacobian_tutor.app.names import markdown_text as text
 from jacobian_tutor.app.progress import DB_ERRORS, Present
-from jacobian_tutor.app.registry import Registry
+from jacobian_tutor.lessons.catalog import Registry
 
 DASHBOARD_REFRESH = 2.0  # seconds between refreshes of the instructor's table
 BUSY = "The class database is busy (another process holds it)."

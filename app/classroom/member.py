@@ -13,10 +13,14 @@ if TYPE_CHECKING:
 class Member(Protocol):
     """A joined student's session as the dashboard and the class sync see it."""
 
-    display_name: str
-    lesson_id: str
-    lesson: Lesson | None
-    progress: ProgressRecorder
+    @property
+    def display_name(self) -> str: ...
+    @property
+    def lesson_id(self) -> str: ...
+    @property
+    def lesson(self) -> Lesson | None: ...
+    @property
+    def progress(self) -> ProgressRecorder: ...
 
     def pick_lesson(self, lesson_id: str) -> None:
         """Switch this student to a lesson (applied by their own worker)."""
