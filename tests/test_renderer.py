@@ -6,6 +6,7 @@ A real ``viser.ViserServer`` without clients stands in for one client (its ``sce
 
 from __future__ import annotations
 
+import asyncio
 import math
 import time
 from types import SimpleNamespace
@@ -19,6 +20,7 @@ from app_fixtures import BrokenLesson, FixtureLesson, NanLesson
 from jacobian_tutor.app import sanitize
 from jacobian_tutor.app.arms import SharedRobots
 from jacobian_tutor.app.gui import readouts_markdown
+from jacobian_tutor.app.mailbox import TargetDragged
 from jacobian_tutor.app.plots import PlotDrawer
 from jacobian_tutor.app.renderer import Renderer
 from jacobian_tutor.app.scheduler import Scheduler
@@ -469,6 +471,24 @@ def test_a_view_without_readouts_leaves_the_panel_waiting(client, load, interval
     renderer.render(full, lesson.controls(), t + interval)
     assert readouts.content == readouts_markdown(full.readouts) != shown
     assert not renderer.panel_stale(t + 2 * interval)
+
+
+def test_a_drag_through_viser_takes_the_fast_paths_route(client, shared):
+    """viser's own drag callback (when the guard's fast path does not take a message)
+    ends in the same place as the fast path: the gizmo keeps the newest pose, one
+    TargetDragged event is posted (a burst wakes once), the step applies that pose."""
+    session, scheduler = make_session(client, shared)
+    gizmo = session.renderer.scene.target
+    woken = scheduler.woken
+    for k in range(5):
+        gizmo.handle.position = (0.1 * k, 1.0, 0.0)  # what viser's handler stores first
+        for cb in gizmo.handle._impl_aux.update_cb:
+            asyncio.run(cb(SimpleNamespace(client_id=7, target=gizmo.handle)))
+    assert scheduler.woken == woken + 1
+    assert session.mailbox.waiting() == [TargetDragged(gizmo)]
+    scheduler.run(session)
+    np.testing.assert_allclose(session.lesson.T_target[:3, 3], (0.4, 1.0, 0.0))
+    assert gizmo.take() is None and session.mailbox.waiting() == []
 
 
 def test_a_burst_of_drags_wakes_once_and_applies_the_newest(client, shared):
