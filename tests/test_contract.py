@@ -373,12 +373,12 @@ def test_a_question_in_parts_keeps_each_part_and_new_numbers_clears_them() -> No
     lesson = create("singularity-lock")
     lesson.set_control("lost_stretched", "1, 0")
     lesson.set_control("lost_folded", "-1, 0")
-    assert lesson.lost_prediction.answers == {"lost_stretched": "1, 0", "lost_folded": "-1, 0"}
+    assert lesson.lost.answers == {"lost_stretched": "1, 0", "lost_folded": "-1, 0"}
     values = {c.name: getattr(c, "value", None) for c in lesson.controls()}
     assert (values["lost_stretched"], values["lost_folded"]) == ("1, 0", "-1, 0")
     label = next(c.label for c in lesson.controls() if c.name == "lost_folded")
     lesson.press("new_lost")
     values = {c.name: getattr(c, "value", None) for c in lesson.controls()}
     assert (values["lost_stretched"], values["lost_folded"]) == ("", "")
-    assert lesson.lost_prediction.round == 1
+    assert lesson.lost.round == 1
     assert next(c.label for c in lesson.controls() if c.name == "lost_folded") != label

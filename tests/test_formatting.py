@@ -7,6 +7,7 @@ import math
 import numpy as np
 import pytest
 
+from jacobian_tutor.lessons.framework.declare import LENGTH_RANGE
 from jacobian_tutor.lessons.framework.legacy import (
     fmt,
     fmt_matrix,
@@ -16,7 +17,6 @@ from jacobian_tutor.lessons.framework.legacy import (
     matrix_table,
     pad3,
 )
-from jacobian_tutor.lessons.framework.links import LENGTH_RANGE, LinkLengthsLesson
 
 
 def test_fmt_fixed_scientific_and_special_values() -> None:
@@ -49,7 +49,7 @@ def test_link_length_lessons_share_the_helper(lesson_id: str) -> None:
 
     lesson = create(lesson_id)
     declared = any(isinstance(p, LinkLengths) for p in type(lesson).parts)
-    assert declared or isinstance(lesson, LinkLengthsLesson)
+    assert declared
     sliders = {c.name: c for c in lesson.controls() if c.name in ("l1", "l2")}
     assert {(s.min, s.max) for s in sliders.values()} == {LENGTH_RANGE}
     lesson.set_control("l1", 1.5)

@@ -295,7 +295,7 @@ def test_lost_direction_needs_both_answers_readable() -> None:
     lesson.set_control("lost_stretched", "1, 0")
     lesson.press("check_lost")
     c = check(lesson, "lost")
-    assert not c.passed and c.feedback.startswith("Folded") and not lesson.lost_prediction.revealed
+    assert not c.passed and c.feedback.startswith("Folded") and not lesson.lost.revealed
 
 
 def test_the_folded_arm_loses_the_radial_direction_too() -> None:

@@ -265,7 +265,7 @@ def test_drive_again_at_the_lock_says_why_nothing_moves_and_earns_nothing() -> N
     q = lesson.q.copy()
     lesson.set_control("drive", True)
     lesson.tick(0.05)
-    assert np.allclose(lesson.q, q) and not lesson.driving
+    assert np.allclose(lesson.q, q) and not lesson.drive
     texts = [m.text for m in lesson.view().messages]
     assert any(t.startswith("Still locked") and "another tip direction" in t for t in texts)
     fresh = make("singularity-lock")  # a drive that cannot start is no "drove into"

@@ -9,12 +9,8 @@ velocity with :math:`\dot\theta = J^{-1} v` shows the joint rates blow up on the
 from __future__ import annotations
 
 import math
-import time
 from collections import deque
-from collections.abc import Callable, Mapping
 from dataclasses import dataclass
-from functools import partial
-from typing import Any
 
 import numpy as np
 
@@ -22,29 +18,31 @@ from jacobian_tutor.lessons import planar2
 from jacobian_tutor.lessons.analysis import analyze
 from jacobian_tutor.lessons.control import inverse_rates
 from jacobian_tutor.lessons.errors import SingularJacobianError
-from jacobian_tutor.lessons.framework.controls import Choice, Control, Slider, Toggle
-from jacobian_tutor.lessons.framework.legacy import (
+from jacobian_tutor.lessons.exercises import Verdict
+from jacobian_tutor.lessons.framework import (
     HIDDEN,
     SIM_T,
+    Arrow,
+    Choice,
     History,
-    Judgement,
+    Image,
+    Lesson,
+    LinkLengths,
+    Message,
+    Panel,
+    Points,
+    Polyline,
     Question,
-    as_float,
+    Readout,
+    Slider,
+    Task,
+    Toggle,
     fmt,
     fmt_vector,
     pad3,
 )
-from jacobian_tutor.lessons.framework.links import LinkLengthsLesson
-from jacobian_tutor.lessons.framework.view import (
-    Arrow,
-    Image,
-    Message,
-    Overlay,
-    Plot,
-    Points,
-    Polyline,
-    Readout,
-)
+from jacobian_tutor.lessons.framework.base import Drawn, Read
+from jacobian_tutor.lessons.framework.panel import introduced
 from jacobian_tutor.lessons.topics.singularity_lock.heatmap import det_heat_map
 from jacobian_tutor.lessons.topics.singularity_lock.predictions import (
     DET_REVEALED,
@@ -59,7 +57,7 @@ from jacobian_tutor.lessons.topics.singularity_lock.predictions import (
     rates,
     rates_revealed,
 )
-from jacobian_tutor.lessons.types import Array, Setter
+from jacobian_tutor.lessons.types import Array
 
 DIRECTIONS = ("straight out (radial)", "straight in (toward the base)", "+x", "+y")
 D, Q = "Drive", "Questions"  # control groups: the drive, the exercises
@@ -68,6 +66,7 @@ SIGMA_STOP = 1e-3  # stop when σ_min(J) falls below this
 MAX_JOINT_STEP = 0.005  # rad per integration substep (small steps near the singularity)
 MAX_SUBSTEPS = 4000
 L = "The lost direction"
+STRETCHED, FOLDED = "stretched (θ2 = 0)", "folded (θ2 = 180°)"
 
 
 @dataclass(frozen=True)
@@ -79,7 +78,7 @@ class Stop:
     u_max: Array  # (2,) unit
 
 
-class SingularityLock(LinkLengthsLesson):
+class SingularityLock(Lesson):
     """Heat map of det J, a drive with J⁻¹ into the singularity, and two exercises."""
 
     id = "singularity-lock"
@@ -122,69 +121,60 @@ around the arm are the workspace boundary: radius l1 + l2 (stretched) and |l1 �
 **Notice.** Changing l1, l2 pales or deepens the colours but never moves the black lines.
 """
 
-    def __init__(self, robot: str | None = None, clock: Callable[[], float] = time.monotonic):
-        super().__init__(robot, clock)
-        self.driving, self.drive_steps = False, 0
-        self.direction = DIRECTIONS[0]
-        self.speed = 0.2  # m/s
+    lengths = LinkLengths(then=lambda self: self._clear())
+    direction = Choice("Tip direction", DIRECTIONS, group=D, then=lambda self: self._clear())
+    speed = Slider("Tip speed ‖v‖", 0.05, 0.5, 0.01, 0.2, "m/s", group=D)
+    drive = Toggle("Drive (θ̇ = J⁻¹ v)", group=D, then=lambda self: self._drive_switched())
+    locked = Task("Drove into a singularity and saw J⁻¹ fail")
+    det_zero = Question(
+        lambda self: det_question(self.det_zero.round)[0], "Check the angles",
+        "Predicted the θ2 asked about before seeing the map", placeholder="e.g. 45°, pi/4",
+        group=Q, new_label="New question", check="det_zero", field="det_zero_answer",
+        judge=lambda self: check_det(self.det_zero.answer, self.det_zero.round),
+        reveal=lambda self: self._show_map(),
+    )  # fmt: skip
+    rates = Question(
+        lambda self: f"θ̇ = J⁻¹v [rad/s] at {self.rate_task()}", "Check θ̇",
+        "Predicted θ̇ = J⁻¹v by hand", placeholder="θ̇1, θ̇2", group="θ̇ = J⁻¹v by hand",
+        new_label="New numbers", check="rates", field="rates_answer",
+        judge=lambda self: self._check_rates(), reveal=lambda self: self._reveal_rates(),
+    )  # fmt: skip
+    lost = Question(
+        "", "Check both directions", "Predicted the lost direction, stretched and folded",
+        placeholder="x, y", group=L, new_label="New numbers", seed=20, check="lost",
+        judge=lambda self: self._check_lost(), reveal=lambda self: self._reveal_lost(),
+        parts=(("lost_stretched", lambda self: self.lost_label(STRETCHED)),
+               ("lost_folded", lambda self: self.lost_label(FOLDED))),
+    )  # fmt: skip
+
+    def setup(self) -> None:
+        self.drive_steps = 0  # steps taken since Drive was switched on
         self.stop: Stop | None = None
         self.qdot = np.zeros(2)  # (2,) last commanded joint rates
         self.t_sim = 0.0
-        self.rates = History(["‖θ̇‖", "θ̇1", "θ̇2"])
-        self.dets = History(["det J", "σ_min"])
+        self.rate_history = History(["‖θ̇‖", "θ̇1", "θ̇2"])
+        self.det_history = History(["det J", "σ_min"])
         self.trail: deque[tuple[float, float]] = deque(maxlen=400)
+        self.messages: list[Message] = []
         self.map_shown = False  # the heat map appears once det J was predicted
-        self.det_prediction = Question.numbered(
-            "det_zero", lambda: det_question(self.det_prediction.round)[0], "Check the angles",
-            "Predicted the θ2 asked about before seeing the map", placeholder="e.g. 45°, pi/4",
-            group=Q, new_label="New question", judge=self._check_det, reveal=self._show_map,
-        )  # fmt: skip
-        self.rate_prediction = Question.numbered(
-            "rates", lambda: f"θ̇ = J⁻¹v [rad/s] at {self.rate_task()}", "Check θ̇",
-            "Predicted θ̇ = J⁻¹v by hand", placeholder="θ̇1, θ̇2", group="θ̇ = J⁻¹v by hand",
-            judge=self._check_rates, reveal=self._reveal_rates,
-        )  # fmt: skip
-        stretched, folded = "stretched (θ2 = 0)", "folded (θ2 = 180°)"
-        self.lost_prediction = Question.numbered(
-            "lost", "", "Check both directions",
-            "Predicted the lost direction, stretched and folded", placeholder="x, y", group=L,
-            seed=20, judge=self._check_lost, reveal=self._reveal_lost,
-            parts=(("lost_stretched", partial(self.lost_label, stretched)),
-                   ("lost_folded", partial(self.lost_label, folded))),
-        )  # fmt: skip
 
-    # -- declarations ---------------------------------------------------------------------
-    def controls(self) -> tuple[Control, ...]:
-        return (
-            *self.length_sliders(),
-            Choice("direction", "Tip direction", DIRECTIONS, self.direction, group=D),
-            Slider(
-                "speed", "Tip speed ‖v‖", 0.05, 0.5, 0.01, self.speed, "m/s", group=D, store="speed"
-            ),
-            Toggle("drive", "Drive (θ̇ = J⁻¹ v)", self.driving, group=D),
-            *super().controls(),  # the three predictions
-        )
+    @property
+    def l1(self) -> float:
+        """Length of link 1 (m)."""
+        return self.lengths[0]
 
-    def setters(self) -> Mapping[str, Setter]:
-        return {
-            **self.length_setters(),
-            "direction": self.assign("direction", then=self._clear),
-            "drive": self._set_driving,
-            **super().setters(),
-        }
-
-    def check_names(self) -> tuple[tuple[str, str], ...]:
-        return (("locked", "Drove into a singularity and saw J⁻¹ fail"), *super().check_names())
+    @property
+    def l2(self) -> float:
+        """Length of link 2 (m)."""
+        return self.lengths[1]
 
     # -- inputs ---------------------------------------------------------------------------
-    def _set_driving(self, on: bool) -> None:
+    def _drive_switched(self) -> None:
+        """Drive on or off: forget the last stop, then drive from here."""
+        on = self.drive
         self._clear()
-        self.driving = on
-        self.drive_steps = 0  # steps taken since Drive was switched on
-
-    def _check_det(self) -> Judgement:
-        """The θ2 question of this round."""
-        return check_det(self.det_prediction.answer, self.det_prediction.round)
+        self.drive = on
+        self.drive_steps = 0
 
     def _show_map(self) -> str:
         """Committed: the heat map and the det J formula are shown."""
@@ -193,7 +183,7 @@ around the arm are the workspace boundary: radius l1 + l2 (stretched) and |l1 �
 
     def rate_case(self) -> tuple[float, float]:
         """This round's pose ``(θ1, θ2)`` in degrees (θ1 = 0)."""
-        return rate_case(self.rate_prediction.round)
+        return rate_case(self.rates.round)
 
     def rate_task(self) -> str:
         """The question's numbers."""
@@ -203,64 +193,61 @@ around the arm are the workspace boundary: radius l1 + l2 (stretched) and |l1 �
             f"l1 = {self.l1:g}, l2 = {self.l2:g}"
         )
 
-    def _check_rates(self) -> Judgement:
+    def _check_rates(self) -> Verdict:
         """θ̇ = J⁻¹v at this round's pose."""
         q = np.radians(self.rate_case())
-        return check_rates(self.rate_prediction.answer, q, self.l1, self.l2)
+        return check_rates(self.rates.answer, q, self.l1, self.l2)
 
     def _reveal_rates(self) -> str:
         """Committed: the arm goes to the pose, driving +x at v, and θ̇ is shown."""
         q = np.radians(self.rate_case())
         text = rates_revealed(q, self.l1, self.l2)
-        self._clear()
-        super().set_joints(q)
+        self.set_joints(q)  # forgets the last stop (posed)
         self.direction, self.speed = "+x", float(RATE_V[0])
         self.qdot = rates(q, self.l1, self.l2)
         return text
 
     def lost_theta1(self) -> float:
         """This round's θ1 (deg) of the lost-direction question."""
-        return lost_theta1(self.lost_prediction.round)
+        return lost_theta1(self.lost.round)
 
     def lost_label(self, how: str) -> str:
         """The label of one part of the lost-direction question, with this round's θ1."""
         return f"{how} at θ1 = {self.lost_theta1():g}°: lost direction (x, y)"
 
-    def _check_lost(self) -> Judgement:
+    def _check_lost(self) -> Verdict:
         """The lost direction stretched and folded."""
         t1 = math.radians(self.lost_theta1())
-        return check_lost(self.lost_prediction.answers, t1, self.l1, self.l2)
+        return check_lost(self.lost.answers, t1, self.l1, self.l2)
 
     def _reveal_lost(self) -> str:
         """Committed: the arm is stretched at this round's θ1, with u_min and u_max drawn."""
         t1 = math.radians(self.lost_theta1())
         q = np.array([t1, 0.0])
-        self._clear()
-        super().set_joints(q)
+        self.set_joints(q)  # forgets the last stop (posed)
         a = analyze(planar2.jacobian(q, self.l1, self.l2))
         self.stop = Stop("predicted", a.U[:, -1].copy(), a.U[:, 0].copy())
         return lost_revealed(t1)
 
-    def set_joints(self, q: Any) -> None:
-        super().set_joints(q)
-        self._clear()
-
-    def lengths_changed(self) -> None:
+    def posed(self) -> None:
         self._clear()
 
     def _clear(self) -> None:
         """Forget the last stop (its arrows and message) and the trail on the map."""
-        self.driving, self.stop = False, None
+        self.drive, self.stop = False, None
         self.messages = []
         self.trail.clear()
         self.qdot = np.zeros(2)  # no drive: no commanded rates (the readout says 0)
 
-    def introduced_quantities(self) -> tuple[str, ...]:
+    def panel(self) -> Panel:
         """det J joins the panel once the student has predicted where it vanishes."""
-        return tuple(x for x in self.panel_shows if x != "det" or self.map_shown)
+        panel = super().panel()
+        if self.map_shown:
+            return panel
+        return introduced(panel, tuple(x for x in self.panel_shows if x != "det"))
 
     def animating(self) -> bool:
-        return self.driving
+        return self.drive
 
     # -- the drive ------------------------------------------------------------------------
     def command(self, q: Array) -> Array | None:
@@ -274,11 +261,10 @@ around the arm are the workspace boundary: radius l1 + l2 (stretched) and |l1 �
         sign = 1.0 if self.direction == DIRECTIONS[0] else -1.0
         return sign * self.speed * p / r
 
-    def tick(self, dt: float) -> bool:
+    def step(self, dt: float) -> bool:
         """Integrate θ̇ = J⁻¹ v in substeps of at most ``MAX_JOINT_STEP`` rad; stop at the
         singularity (``RATE_LIMIT``, ``SIGMA_STOP``, or a step that would cross det J = 0)."""
-        dt = as_float("dt", dt, 0.0, 1.0)
-        if not self.driving or dt == 0.0:
+        if not self.drive or dt == 0.0:
             return False
         remaining, q = dt, self.q.copy()
         for _ in range(MAX_SUBSTEPS):
@@ -286,7 +272,7 @@ around the arm are the workspace boundary: radius l1 + l2 (stretched) and |l1 �
                 break
             v = self.command(q)
             if v is None:
-                self.driving = False
+                self.drive = False
                 self.messages = [Message("info", "The tip reached the base: no radial direction.")]
                 break
             J = planar2.jacobian(q, self.l1, self.l2)  # (2, 2)
@@ -317,7 +303,7 @@ around the arm are the workspace boundary: radius l1 + l2 (stretched) and |l1 �
         u_min, u_max = a.U[:, -1].copy(), a.U[:, 0].copy()
         if float(u_min @ v) < 0:
             u_min = -u_min
-        self.driving = False
+        self.drive = False
         self.stop = Stop(reason, u_min, u_max)
         det = float(planar2.det_jacobian(q, self.l1, self.l2))
         if self.drive_steps == 0:  # Drive switched on at the lock: nothing moved
@@ -337,12 +323,13 @@ around the arm are the workspace boundary: radius l1 + l2 (stretched) and |l1 �
         self.messages = [Message("error", text)]
 
     def _sample(self) -> None:
-        self._record()
+        """Add the drive's rates, det J and σ_min to their plots and the trail (the base
+        samples the σ/μ history after each step)."""
         a = analyze(planar2.jacobian(self.q, self.l1, self.l2))
         det = float(planar2.det_jacobian(self.q, self.l1, self.l2))
         qd1, qd2 = float(self.qdot[0]), float(self.qdot[1])
-        self.rates.add(self.t_sim, {"‖θ̇‖": math.hypot(qd1, qd2), "θ̇1": qd1, "θ̇2": qd2})
-        self.dets.add(self.t_sim, {"det J": det, "σ_min": a.sigma_min})
+        self.rate_history.add(self.t_sim, {"‖θ̇‖": math.hypot(qd1, qd2), "θ̇1": qd1, "θ̇2": qd2})
+        self.det_history.add(self.t_sim, {"det J": det, "σ_min": a.sigma_min})
         if self.trail and abs(self.trail[-1][0] - self.q[0]) > np.pi:
             self.trail.clear()  # wrapped around the map's edge
         self.trail.append((float(self.q[0]), float(self.q[1])))
@@ -359,11 +346,13 @@ around the arm are the workspace boundary: radius l1 + l2 (stretched) and |l1 �
         xy = center[:2] + np.asarray(theta, dtype=float) / (2 * np.pi) * size
         return np.column_stack([xy, np.full(len(xy), 0.01)])
 
-    def overlays(self) -> tuple[Overlay, ...]:
+    def draw(self) -> tuple[Drawn, ...]:
+        """The workspace circles; once det J is predicted, the heat map with its cursor and
+        trail; after a stop, u_min and u_max; and the drive's message."""
         center, size = self.map_frame()
         t = np.linspace(0.0, 2 * np.pi, 97)
         circle = np.column_stack([np.cos(t), np.sin(t), np.zeros_like(t)])
-        out: list[Overlay] = [
+        out: list[Drawn] = [
             Polyline("reach_outer", (self.l1 + self.l2) * circle, (0.4, 0.4, 0.4), 1.5),
         ]
         if self.map_shown:
@@ -383,9 +372,11 @@ around the arm are the workspace boundary: radius l1 + l2 (stretched) and |l1 �
             out.append(
                 Arrow("kept_direction", tip, u_max, (0.1, 0.7, 0.2), "u_max: still possible")
             )
-        return tuple(out)
+        return (*out, *self.messages)
 
-    def readouts(self) -> tuple[Readout, ...]:
+    def readouts(self) -> tuple[Read, ...]:
+        """det J (its formula once predicted), the map cursor, v and ‖θ̇‖; the plots of the
+        drive's joint rates, det J and σ_min."""
         det = float(planar2.det_jacobian(self.q, self.l1, self.l2))
         t1, t2 = math.degrees(self.q[0]), math.degrees(self.q[1])
         det_text = f"{fmt(det)} = {self.l1:g}·{self.l2:g}·sin({t2:.1f}°)"
@@ -399,12 +390,8 @@ around the arm are the workspace boundary: radius l1 + l2 (stretched) and |l1 �
             Readout("map_cursor", "on the map (θ1, θ2)", t2, f"({t1:.1f}°, {t2:.1f}°)"),
             Readout("command", "commanded tip velocity v", self.speed, v_text),
             Readout("qdot_norm", "‖θ̇‖ = ‖J⁻¹ v‖ [rad/s]", rate, fmt(rate)),
-        )
-
-    def plots(self) -> tuple[Plot, ...]:
-        return (
-            self.rates.plot("rates", "Joint rates θ̇ = J⁻¹ v [rad/s]", SIM_T),
-            self.dets.plot("det", "det J and σ_min", SIM_T),
+            self.rate_history.plot("rates", "Joint rates θ̇ = J⁻¹ v [rad/s]", SIM_T),
+            self.det_history.plot("det", "det J and σ_min", SIM_T),
         )
 
 

@@ -18,7 +18,7 @@ from jacobian_tutor.lessons.analysis import analyze
 from jacobian_tutor.lessons.exercises import Mistake, Verdict, check_direction, check_numbers
 from jacobian_tutor.lessons.exercises.angles import check_angle_answer
 from jacobian_tutor.lessons.exercises.predict import Status
-from jacobian_tutor.lessons.framework.legacy import short
+from jacobian_tutor.lessons.framework.predict import short
 from jacobian_tutor.lessons.types import Array
 
 # The det J question of each round: (question, θ2 answers in rad, the usual wrong answer
