@@ -7,7 +7,9 @@ placement and ``meshScale`` are baked in), one part per colour. Files are read w
 and boxes in their ``meshColor``.
 
 :func:`robot_parts` caches per robot name, so the second student to pick the Panda costs
-nothing here; :func:`geometry_parts` caches a planar arm per link lengths. The arrays are
+nothing here; :func:`geometry_parts` caches a planar arm per link lengths. A robot with mesh
+files is drawn simplified to ~20k triangles (:mod:`app.simplify`), cached on disk outside the
+package after the first start. The arrays are
 read-only and never copied per client: viser copies a new handle's arrays, and
 :func:`app.viser_internals.wire.keep_shared` points a per-client mesh back at these.
 """
@@ -25,6 +27,7 @@ import pinocchio as pin
 import trimesh
 from numpy.typing import NDArray
 
+from jacobian_tutor.app import simplify
 from jacobian_tutor.lessons.robots import Robot, from_geometry, load
 from jacobian_tutor.lessons.types import Color
 
@@ -87,10 +90,34 @@ def geometry_parts(name: str, link_lengths: tuple[float, ...] = ()) -> tuple[Mes
 
 @functools.cache
 def _robot_parts(name: str) -> tuple[MeshPart, ...]:
-    parts = _parts(load(name))
+    parts = display_parts(load(name), simplify.display_budget())
     _loaded_names.add(name)
     n_vertices = sum(len(p.vertices) for p in parts)
-    log.info("loaded %d meshes (%d vertices) for %s", len(parts), n_vertices, name)
+    log.info(
+        "loaded %d meshes (%d vertices, %d triangles) for %s",
+        len(parts),
+        n_vertices,
+        simplify.n_triangles(parts),
+        name,
+    )
+    return parts
+
+
+def display_parts(robot: Robot, budget: int = simplify.DISPLAY_TRIANGLES) -> tuple[MeshPart, ...]:
+    """The meshes ``robot`` is drawn with: its visual meshes simplified to ``budget``
+    triangles in all (:func:`app.simplify.simplify_parts`), read from the cache
+    (:func:`app.simplify.cache_dir`) when an earlier start made them, else made and cached."""
+    key = simplify.source_key(robot, budget)
+    if budget <= 0:  # drawn as the files hold them: nothing to cache
+        key = None
+    path = simplify.cache_file(robot.name, key) if key is not None else None
+    if path is not None:
+        cached = simplify.load_cached(path, MeshPart)
+        if cached is not None:
+            return cached
+    parts = simplify.simplify_parts(_parts(robot), budget)
+    if path is not None:
+        simplify.save_cached(path, parts)
     return parts
 
 
@@ -100,6 +127,7 @@ def _planar_parts(name: str, lengths: tuple[float, ...]) -> tuple[MeshPart, ...]
 
 
 def _parts(robot: Robot) -> tuple[MeshPart, ...]:
+    """Every visual mesh of ``robot`` as its files hold it (not simplified)."""
     parts: list[MeshPart] = []
     for geom in robot.visual_model.geometryObjects:
         parts.extend(_geometry_parts(geom))

@@ -34,6 +34,9 @@ _REAL_BEFORE = _snapshot(REAL_DATA_DIR)
 # directory instead (subprocesses inherit the environment).
 TEST_DATA_HOME = Path(tempfile.mkdtemp(prefix="jacobian-tutor-test-data-"))
 os.environ["XDG_DATA_HOME"] = str(TEST_DATA_HOME)
+# The simplified display meshes (app/simplify.py) are cached in a temp folder kept between
+# runs (making them costs ~10 s per robot), never in the user's cache.
+os.environ["JACOBIAN_TUTOR_CACHE"] = str(Path(tempfile.gettempdir()) / "jacobian-tutor-test-cache")
 
 
 def pytest_sessionfinish(session: pytest.Session, exitstatus: int) -> None:

@@ -1,7 +1,7 @@
 """The view in Chromium, for every lesson × robot it offers: no console errors, the arm and
 the target inside the canvas the panels leave uncovered, and the hand (or the goal) dragged
-with the mouse moves the arm (its joint values and its pixels); the gizmo's arrows are at
-least 60 px on screen.
+with the mouse moves the arm (its joint values and its pixels) and not the camera; the
+gizmo's arrows are at least 60 px on screen.
 
 One in-process tutor and one browser page for the whole module: each case picks the lesson
 and the robot in the page's own pickers, as a student does.
@@ -122,6 +122,7 @@ def test_lesson_view_in_the_browser(page, tutor, lesson_id, robot):
     arrows = np.sort(np.linalg.norm(tips[1:] - tips[0], axis=1))
     print(f"\n{lesson_id}/{robot}: gizmo arrows {np.round(arrows, 1)} px")
     assert arrows[1] >= MIN_GIZMO_PX, f"the gizmo's arrows are {arrows} px: too small to grab"
+    camera_before = np.asarray(session.client.camera.position).copy()
     page.mouse.move(*grab)
     page.mouse.down()
     for k in range(1, 13):
@@ -135,6 +136,10 @@ def test_lesson_view_in_the_browser(page, tutor, lesson_id, robot):
     while not moved() and time.monotonic() < deadline:
         time.sleep(0.1)
     assert moved(), "dragging the gizmo moved neither the arm (hand) nor the goal"
+    # the press was on the gizmo: it grabbed the gizmo, the camera did not orbit
+    time.sleep(0.3)  # a camera message of an orbit would have arrived by now
+    camera_after = np.asarray(session.client.camera.position)
+    assert np.allclose(camera_after, camera_before, atol=1e-6), (camera_before, camera_after)
     if before_rgb is not None:
         after_rgb = _canvas_rgb(page)
         changed = np.any(np.abs(after_rgb - before_rgb) > 30, axis=2).mean()
