@@ -8,7 +8,9 @@ the last send was more than ``min_interval`` ago, else remembered and sent by
 Axes are fitted here, not left to uPlot's autoscale: :func:`axis_range` picks "nice" bounds
 (1, 2, 5 × 10^k steps) around the data from the first sample on (never a placeholder 0–100
 or a one-tick axis), a log scale where the positive values span more than two decades, and
-only the series with ``fit`` (reference curves may leave the chart). The plots of one panel
+only the series with ``fit`` (reference curves may leave the chart). The y ticks are sent
+with their labels in real values ("0.0001", "10⁻⁵": uPlot's own keep three decimals), and a
+series below a log axis' floor is drawn on it, dashed, its label saying so. The plots of one panel
 that share an x label (time) share one x window. Bounds only change when the data leaves
 them, so the chart options are resent rarely.
 """
@@ -43,10 +45,19 @@ def plot_data(plot: Plot) -> tuple[np.ndarray, ...]:
     return (x, *ys)
 
 
-def plot_series(plot: Plot) -> tuple[dict[str, Any], ...]:
-    """uPlot series options: the x series, then one coloured line per series."""
+def plot_series(
+    plot: Plot, floored: Sequence[bool] = (), floor: float = 0.0
+) -> tuple[dict[str, Any], ...]:
+    """uPlot series options: the x series, then one coloured line per series; a series the
+    log axis' ``floor`` holds up (``floored``) is dashed and labelled "≤ floor"."""
     first: dict[str, Any] = {"label": plot.x_label}
-    lines = [{"label": s.label, "stroke": _css(s.color), "width": 2} for s in plot.series]
+    lines = []
+    for i, s in enumerate(plot.series):
+        line: dict[str, Any] = {"label": s.label, "stroke": _css(s.color), "width": 2}
+        if i < len(floored) and floored[i]:
+            line.update(label=f"{s.label} (≤ {tick_label(floor, 0.0, log=True)}: at the floor)")
+            line.update(dash=[6, 4], width=2.5)
+        lines.append(line)
     return (first, *lines)
 
 
@@ -99,39 +110,61 @@ def axis_range(
     return start + 0.0, end + 0.0, False  # + 0.0: no -0.0 on the axis
 
 
-FINEST_TICK = 1e-3  # uPlot's tick labels keep 3 decimals: a finer step prints "0, 0, 0"
-
-
-def y_exponent(scales: Scales) -> int:
-    """``k`` (a multiple of 3) such that the y axis drawn in units of 10^-k has ticks of at
-    least :data:`FINEST_TICK` (0 when they already have): tiny errors (1e-5 m on a log axis,
-    a 2e-4 step) get readable ticks and an axis label "×10⁻ᵏ"."""
+def y_ticks(scales: Scales) -> list[float]:
+    """Where the y axis has its ticks: each decade of a log axis (from its floor up), the
+    multiples of :func:`nice_step` (about four steps) of a linear one."""
     (_, _), (y0, y1), log = scales
-    finest = y0 if log else nice_step(y1 - y0) / 2.0 if y1 > y0 else 1.0
-    if not (finest > 0.0 and math.isfinite(finest)) or finest >= FINEST_TICK * 0.999:
-        return 0
-    return 3 * math.ceil((math.log10(FINEST_TICK / finest) - 1e-9) / 3.0)
+    if log:
+        lo, hi = round(math.log10(y0)), round(math.log10(y1))
+        return [10.0**k for k in range(lo, hi + 1)]
+    if not y1 > y0:
+        return [y0]
+    step = nice_step(y1 - y0)
+    k0, k1 = math.ceil(y0 / step - 1e-9), math.floor(y1 / step + 1e-9)
+    return [float(f"{k * step:.12g}") + 0.0 for k in range(k0, k1 + 1)]
 
 
 def _superscript(k: int) -> str:
     return str(k).translate(str.maketrans("-0123456789", "⁻⁰¹²³⁴⁵⁶⁷⁸⁹"))
 
 
-def y_label(scales: Scales) -> str:
-    """The y axis' unit label: "×10⁻⁶" when drawn in those units, else ""."""
-    k = y_exponent(scales)
-    return f"×10{_superscript(-k)}" if k else ""
+def tick_label(value: float, step: float, log: bool = False) -> str:
+    """A y tick in real values, the way a person writes it: "0.001", "2,500", "0.25";
+    a decade outside 0.001–10,000 as "10⁻⁵"; a linear tick finer than 0.0001 as "2×10⁻⁵".
+
+    uPlot's own labels keep three decimals (1e-5 printed "0"); the app sends them instead."""
+    if value == 0.0:
+        return "0"
+    if log:
+        k = round(math.log10(value))
+        return f"{value:,.{max(0, -k)}f}" if -3 <= k <= 4 else f"10{_superscript(k)}"
+    decimals = max(0, -math.floor(math.log10(step) + 1e-9)) if step > 0 else 0
+    if decimals <= 4:
+        return f"{value:,.{decimals}f}"
+    k = math.floor(math.log10(abs(value)) + 1e-9)
+    mantissa = round(value / 10.0**k, 3)
+    return f"{mantissa:g}×10{_superscript(k)}"
 
 
 def on_scale(data: tuple[np.ndarray, ...], scales: Scales) -> tuple[np.ndarray, ...]:
-    """The data as drawn: on a log axis, values below its floor (zeros) sit on the floor;
-    in units of 10^-k where :func:`y_exponent` says so."""
+    """The data as drawn: on a log axis, values below its floor (zeros) sit on the floor."""
     (_, _), (y0, _), log = scales
-    factor = 10.0 ** y_exponent(scales)
     ys = [np.maximum(y, y0) for y in data[1:]] if log else list(data[1:])
-    if factor != 1.0:
-        ys = [y * factor for y in ys]
     return (data[0], *ys)
+
+
+def at_floor(plot: Plot, scales: Scales) -> list[bool]:
+    """Per series: whether a log axis' floor holds it up (some sample below the floor: it is
+    drawn on the floor, dashed, and its label says so)."""
+    (_, _), (y0, _), log = scales
+    if not log:
+        return [False] * len(plot.series)
+    out = []
+    for s in plot.series:
+        y = np.asarray(s.y, dtype=float).ravel()
+        y = y[np.isfinite(y)]
+        out.append(bool(y.size) and bool(np.any(y < y0 * (1 - 1e-9))))
+    return out
 
 
 def fit_scales(plot: Plot, x_range: tuple[float, float]) -> Scales:
@@ -158,30 +191,23 @@ def x_windows(plots: Sequence[Plot]) -> dict[str, tuple[float, float]]:
     return out
 
 
-def _tick_chars(lo: float, hi: float, log: bool) -> int:
-    """Characters of the widest y tick label uPlot will write (its default formatting)."""
-    if log:
-        return max(len(f"{lo:,g}"), len(f"{hi:,.0f}") if hi >= 1 else len(f"{lo:g}"))
-    step = nice_step(hi - lo) / 2.0
-    decimals = max(0, -math.floor(math.log10(step))) if step > 0 else 0
-    return max(len(f"{v:,.{decimals}f}") for v in (lo, hi))
-
-
 def scale_options(scales: Scales) -> tuple[dict[str, Any], tuple[dict[str, Any], ...]]:
-    """uPlot ``scales`` and ``axes`` for ranges: static bounds, log y when asked, and a y axis
-    wide enough for its tick labels (no clipped "10,000")."""
+    """uPlot ``scales`` and ``axes`` for ranges: static bounds, log y when asked, the y ticks
+    and their labels in real values (:func:`y_ticks`, :func:`tick_label`), and a y axis wide
+    enough for them (no clipped "10,000"). A log axis reaches half a decade below its floor,
+    so a series held up by the floor is drawn above the bottom edge, not on it."""
     (x0, x1), (y0, y1), log = scales
-    factor = 10.0 ** y_exponent(scales)
-    y0, y1 = (float(f"{v * factor:.12g}") for v in (y0, y1))  # 0.1, not 0.09999999999999999
-    y: dict[str, Any] = {"auto": False, "range": [y0, y1]}
+    ticks = y_ticks(scales)
+    step = 0.0 if log or len(ticks) < 2 else ticks[1] - ticks[0]
+    labels = [tick_label(v, step, log) for v in ticks]
+    bottom = y0 / 10**0.5 if log else y0
+    y: dict[str, Any] = {"auto": False, "range": [float(f"{bottom:.12g}"), y1]}
     if log:
         y.update(distr=3, log=10)
-    size = 16 + 7 * _tick_chars(y0, y1, log)
-    axis: dict[str, Any] = {"size": size}
-    if log:  # uPlot marks 1…9 × 10^k: short, thin ticks, not a black bar beside the labels
+    size = 16 + 7 * max((len(t) for t in labels), default=1)
+    axis: dict[str, Any] = {"size": size, "splits": ticks, "values": labels}
+    if log:  # short, thin ticks at the decades, not a black bar beside the labels
         axis["ticks"] = {"size": 3, "width": 1}
-    if factor != 1.0:
-        axis["label"] = y_label(scales)
     return (
         {"x": {"time": False, "auto": False, "range": [x0, x1]}, "y": y},
         ({}, axis),
@@ -195,6 +221,7 @@ class _Chart:
     data: tuple[np.ndarray, ...]
     sent_at: float
     scales: Scales
+    floored: tuple[bool, ...] = ()  # per series: held up by the log axis' floor
     pending: Plot | None = None  # the latest plot, turned into data only when it is due
 
 
@@ -235,19 +262,26 @@ class PlotDrawer:
             if chart is None:
                 scales = fit_scales(plot, self._window(plot.x_label))
                 data = on_scale(plot_data(plot), scales)
-                handle = self._add(plot, data, scales)
-                self.charts[plot.name] = _Chart(handle, layout, data, now, scales)
+                floored = tuple(at_floor(plot, scales))
+                handle = self._add(plot, data, scales, floored)
+                self.charts[plot.name] = _Chart(handle, layout, data, now, scales, floored)
             else:
                 chart.pending = plot
         for name in [n for n in self.charts if n not in seen]:
             self.charts.pop(name).handle.remove()
         return self.flush(now)
 
-    def _add(self, plot: Plot, data: tuple[np.ndarray, ...], scales: Scales) -> Any:
+    def _add(
+        self,
+        plot: Plot,
+        data: tuple[np.ndarray, ...],
+        scales: Scales,
+        floored: tuple[bool, ...] = (),
+    ) -> Any:
         options, axes = scale_options(scales)
         return self.gui.add_uplot(
             data,
-            plot_series(plot),  # type: ignore[arg-type]
+            plot_series(plot, floored, scales[1][0]),  # type: ignore[arg-type]
             title=plot.title,
             scales=options,  # type: ignore[arg-type]
             axes=({"label": plot.x_label}, axes[1]),  # type: ignore[typeddict-item,arg-type]
@@ -281,6 +315,10 @@ class PlotDrawer:
                     chart.handle.scales = options
                     chart.handle.axes = ({"label": plot.x_label}, axes[1])
                     chart.scales = scales
+                floored = tuple(at_floor(plot, scales))
+                if floored != chart.floored:  # a series reached (or left) the floor
+                    chart.handle.series = plot_series(plot, floored, scales[1][0])
+                    chart.floored = floored
                 set_prop(chart.handle, "data", data)
                 chart.data, chart.sent_at = data, now
                 self.sends += 1

@@ -4,8 +4,9 @@ The Panda's visual meshes are ~135k triangles and the UR5's ~96k; in Chromium's 
 WebGL that is about a second per frame (bench/RESULTS.md). :func:`simplify_parts` brings a
 robot to at most :data:`DISPLAY_TRIANGLES` triangles in all with quadric edge collapse
 (``fast-simplification``, which keeps the outline: tests/test_simplify.py compares the
-silhouettes from three sides), each part's share in proportion to its size. (The UR5's
-open shells stop collapsing at ~18.7k triangles in all: its budget is about that floor.)
+silhouettes from three sides), each part's share in proportion to its size, none below a
+tenth of itself. (Parts of the UR5 stop collapsing at about a third of their triangles: it
+ends at ~20.2k.)
 
 The result is cached as one ``.npz`` per robot in :func:`cache_dir` (never in the package or
 the checkout), keyed by the mesh files (path, size, mtime), the geometry placements, the
@@ -37,9 +38,10 @@ log = logging.getLogger(__name__)
 
 DISPLAY_TRIANGLES = 20_000  # per robot, all parts together
 KEEP_BELOW = 64  # a part this small is kept as it is (a screw head, a pad)
+MIN_SHARE = 0.1  # no part is cut below this share of its triangles (its outline goes first)
 CACHE_ENV = "JACOBIAN_TUTOR_CACHE"  # a directory for the cache instead of the XDG one
 BUDGET_ENV = "JACOBIAN_TUTOR_DISPLAY_TRIANGLES"  # another budget; 0: the files' meshes
-_FORMAT = 1  # bump when the cached arrays' meaning changes
+_FORMAT = 2  # bump when the cached arrays' meaning or the simplification changes
 
 
 def cache_dir() -> Path:
@@ -75,8 +77,8 @@ def n_triangles(parts: tuple[MeshPart, ...]) -> int:
 def simplify_parts(
     parts: tuple[MeshPart, ...], budget: int = DISPLAY_TRIANGLES
 ) -> tuple[MeshPart, ...]:
-    """``parts`` with at most ``budget`` triangles in all (unchanged when already within it,
-    or when ``budget`` is 0).
+    """``parts`` with about ``budget`` triangles in all (unchanged when already within it,
+    or when ``budget`` is 0; more when the parts cannot collapse further).
 
     Each part larger than :data:`KEEP_BELOW` gets a share of the budget in proportion to its
     triangles. A part the simplifier cannot bring down to its share (a surface of many
@@ -110,7 +112,8 @@ def simplify_parts(
 
 def _target(part: MeshPart, scale: float) -> int:
     """The triangles ``part`` is asked to keep at ``scale``."""
-    return max(int(len(part.faces) * scale), KEEP_BELOW)
+    n = len(part.faces)
+    return max(int(n * max(scale, MIN_SHARE)), KEEP_BELOW)
 
 
 def _simplified(part: MeshPart, scale: float) -> MeshPart:

@@ -14,12 +14,14 @@ from hypothesis import strategies as st
 from jacobian_tutor.app.plots import (
     MAX_DECADES,
     PlotDrawer,
+    at_floor,
     axis_range,
+    fit_scales,
     nice_step,
     on_scale,
+    plot_series,
     scale_options,
     x_windows,
-    y_label,
 )
 from jacobian_tutor.lessons.catalog import create
 from jacobian_tutor.lessons.framework.view import Plot, Series
@@ -67,27 +69,51 @@ def test_y_axis_is_wide_enough_for_its_labels():
     assert axes[1]["size"] >= 16 + 7 * len("10,000")
 
 
-def test_tiny_values_are_drawn_in_units_that_uplot_can_label():
-    """uPlot's tick labels keep three decimals: an error of 1e-5 m on a log axis, or a
-    0.1–0.3 mm band, printed "0, 0, 0". They are drawn in units of 10^-3 / 10^-6 instead,
-    the axis says so, and the data is scaled by the same factor."""
-    examples = [  # values, the axis label, the drawn y range
-        ([1e-5, 0.01, 0.3], "×10⁻³", [0.1, 1000.0]),  # log: 4 decades, floor 1e-4 → 0.1
-        ([1e-7, 1e-4], "×10⁻⁶", [0.1, 100.0]),
-        ([0.0001, 0.0003], "×10⁻³", [0.1, 0.3]),  # linear, step 5e-5
-        ([0.5, 2.0], "", [0.5, 2.0]),  # readable as it is: unchanged
-        ([1.0, 4000.0], "", [1.0, 10000.0]),
+def test_ticks_are_labelled_in_real_values():
+    """uPlot's own tick labels keep three decimals (an error of 1e-5 m printed "0"), and the
+    old fix drew "×10⁻³" with ticks 1,000 / 10 / 0.1. The app sends the ticks and their
+    labels: real values, the data unscaled."""
+    examples = [  # values, the tick labels, the drawn y range
+        ([1e-5, 0.01, 0.3], ["10⁻⁴", "0.001", "0.01", "0.1", "1"], [1e-4 / 10**0.5, 1.0]),
+        ([1e-7, 1e-4], ["10⁻⁷", "10⁻⁶", "10⁻⁵", "10⁻⁴"], [1e-7 / 10**0.5, 1e-4]),
+        ([0.0001, 0.0003], ["1×10⁻⁴", "1.5×10⁻⁴", "2×10⁻⁴", "2.5×10⁻⁴", "3×10⁻⁴"], None),
+        ([0.5, 2.0], ["0.5", "1.0", "1.5", "2.0"], [0.5, 2.0]),
+        ([1.0, 4000.0], ["1", "10", "100", "1,000", "10,000"], [1.0 / 10**0.5, 10000.0]),
     ]
-    for values, label, drawn in examples:
+    for values, labels, drawn in examples:
         lo, hi, log = axis_range(np.array(values))
         scales = ((0.0, 1.0), (lo, hi), log)
         options, axes = scale_options(scales)
-        assert y_label(scales) == label and axes[1].get("label", "") == label, values
-        assert options["y"]["range"] == pytest.approx(drawn), values
+        assert axes[1]["values"] == labels, values
+        assert len(axes[1]["splits"]) == len(labels) and "label" not in axes[1]
+        if drawn is not None:
+            assert options["y"]["range"] == pytest.approx(drawn), values
         y = np.array(values)
-        factor = drawn[1] / hi
-        expected = (np.maximum(y, lo) if log else y) * factor  # below a log floor: on it
+        expected = np.maximum(y, lo) if log else y  # below a log floor: on it, not scaled
         assert on_scale((np.zeros(y.size), y), scales)[1] == pytest.approx(expected)
+
+
+def test_a_series_below_the_log_floor_is_drawn_on_it_dashed_and_says_so():
+    """velocity-control's DLS and transpose rates sat invisible on the log axis' floor: a
+    series with samples below the floor is dashed, labelled "≤ floor", and the axis reaches
+    below the floor so the dashed line is not the chart's edge."""
+    t = np.linspace(0.0, 1.0, 5)
+    plot = Plot(
+        "rates",
+        "‖θ̇‖",
+        "t [s]",
+        t,
+        (Series("inverse", np.array([1.0, 10.0, 100.0, 1000.0, 1e4])), Series("DLS", np.zeros(5))),
+    )
+    scales = fit_scales(plot, (0.0, 1.0))
+    assert scales[2] and scales[1][0] > 0.0
+    assert at_floor(plot, scales) == [False, True]
+    series = plot_series(plot, at_floor(plot, scales), scales[1][0])
+    assert "dash" not in series[1] and series[2]["dash"]
+    assert series[2]["label"].startswith("DLS (≤ ") and "floor" in series[2]["label"]
+    options, _ = scale_options(scales)
+    assert options["y"]["range"][0] < scales[1][0]  # the floor line is above the edge
+    assert at_floor(plot, ((0.0, 1.0), (0.0, 1e4), False)) == [False, False]  # linear: none
 
 
 class FakeGui:

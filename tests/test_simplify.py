@@ -47,11 +47,12 @@ def originals():
 
 @pytest.mark.parametrize("name", SPATIAL)
 def test_display_meshes_are_within_the_budget(name, originals):
-    """The meshes drawn have at most DISPLAY_TRIANGLES triangles, the same parts, joints and
-    colours as the files, and valid face indices."""
+    """The meshes drawn have about DISPLAY_TRIANGLES triangles (at most 2.5 % more: the UR5's
+    shells stop collapsing and no part goes below a tenth of itself), the same parts,
+    joints and colours as the files, and valid face indices."""
     drawn = meshes.robot_parts(name)
     assert simplify.n_triangles(originals[name]) > 4 * simplify.DISPLAY_TRIANGLES
-    assert simplify.n_triangles(drawn) <= simplify.DISPLAY_TRIANGLES
+    assert simplify.n_triangles(drawn) <= 1.025 * simplify.DISPLAY_TRIANGLES
     assert [(p.name, p.joint, p.color, p.opacity) for p in drawn] == [
         (p.name, p.joint, p.color, p.opacity) for p in originals[name]
     ]
@@ -63,7 +64,8 @@ def test_display_meshes_are_within_the_budget(name, originals):
 @pytest.mark.parametrize("name", SPATIAL)
 def test_simplified_silhouette_matches_the_original(name, originals):
     """Seen from the front, the side and above, the simplified arm covers the same 4 mm
-    cells as the original: intersection over union at least 0.93 in each view."""
+    cells as the original: intersection over union at least 0.96 in each view (measured
+    0.993-0.998 on the Panda, 0.977-0.988 on the UR5)."""
     rng = np.random.default_rng(0)
     before = _world_points(name, originals[name], rng)
     after = _world_points(name, meshes.robot_parts(name), rng)
@@ -71,16 +73,18 @@ def test_simplified_silhouette_matches_the_original(name, originals):
     for axes in ((0, 2), (1, 2), (0, 1)):
         a, b = _silhouette(before, axes, lo), _silhouette(after, axes, lo)
         iou = len(a & b) / len(a | b)
-        assert iou >= 0.93, f"{name} seen along axis {3 - sum(axes)}: IoU {iou:.3f}"
+        assert iou >= 0.96, f"{name} seen along axis {3 - sum(axes)}: IoU {iou:.3f}"
 
 
 def test_budget_is_shared_by_every_part():
-    """simplify_parts keeps every part (none dropped to nothing) and reaches a smaller budget
-    on the Panda (the UR5's open shells stop collapsing at ~18.7k triangles in all)."""
+    """simplify_parts keeps every part, none below a tenth of itself (or KEEP_BELOW), and
+    reaches another budget on the Panda."""
     parts = meshes._parts(load("panda"))
-    small = simplify.simplify_parts(parts, budget=8_000)
-    assert simplify.n_triangles(small) <= 8_000
-    assert len(small) == len(parts) and all(len(p.faces) >= 4 for p in small)
+    small = simplify.simplify_parts(parts, budget=15_000)
+    assert simplify.n_triangles(small) <= 15_000
+    assert len(small) == len(parts)
+    for a, b in zip(parts, small, strict=True):
+        assert len(b.faces) >= min(len(a.faces), simplify.KEEP_BELOW, 0.1 * len(a.faces)) * 0.9
 
 
 def test_a_planar_arm_is_neither_simplified_nor_cached(tmp_path, monkeypatch):
@@ -99,7 +103,7 @@ def test_cache_is_written_where_the_environment_says_and_read_back(tmp_path, mon
     monkeypatch.setenv(simplify.CACHE_ENV, str(tmp_path / "cache"))
     before = {p for p in ROOT.rglob("*.npz")}
     robot = load("panda")
-    first = meshes.display_parts(robot, budget=6_000)
+    first = meshes.display_parts(robot, budget=15_000)
     (written,) = (tmp_path / "cache").iterdir()
     assert written.name.startswith("meshes-panda-") and written.suffix == ".npz"
     assert {p for p in ROOT.rglob("*.npz")} == before
@@ -108,7 +112,7 @@ def test_cache_is_written_where_the_environment_says_and_read_back(tmp_path, mon
         raise AssertionError("the mesh files were read although the cache holds them")
 
     monkeypatch.setattr(meshes, "_parts", no_files)
-    second = meshes.display_parts(robot, budget=6_000)
+    second = meshes.display_parts(robot, budget=15_000)
     assert [p.name for p in second] == [p.name for p in first]
     for a, b in zip(first, second, strict=True):
         np.testing.assert_array_equal(a.vertices, b.vertices)
@@ -126,10 +130,10 @@ def test_a_damaged_cache_file_is_made_again(tmp_path, monkeypatch):
     """A truncated cache file is ignored and replaced by a good one."""
     monkeypatch.setenv(simplify.CACHE_ENV, str(tmp_path))
     robot = load("panda")
-    path = simplify.cache_file(robot.name, simplify.source_key(robot, 5_000))
+    path = simplify.cache_file(robot.name, simplify.source_key(robot, 15_000))
     path.write_bytes(b"PK\x03\x04 not a zip")
-    parts = meshes.display_parts(robot, budget=5_000)
-    assert simplify.n_triangles(parts) <= 5_000
+    parts = meshes.display_parts(robot, budget=15_000)
+    assert simplify.n_triangles(parts) <= 15_000
     assert simplify.load_cached(path, meshes.MeshPart) is not None
 
 
@@ -139,6 +143,6 @@ def test_an_unwritable_cache_only_costs_time(tmp_path, monkeypatch):
     blocker = tmp_path / "a-file"
     blocker.write_text("")
     monkeypatch.setenv(simplify.CACHE_ENV, str(blocker / "cache"))
-    parts = meshes.display_parts(load("panda"), budget=5_000)
-    assert simplify.n_triangles(parts) <= 5_000
+    parts = meshes.display_parts(load("panda"), budget=15_000)
+    assert simplify.n_triangles(parts) <= 15_000
     assert [p.name for p in tmp_path.iterdir()] == ["a-file"]
