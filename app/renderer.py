@@ -57,26 +57,30 @@ def lens(camera: Any) -> tuple[float, float]:
     return fov, aspect
 
 
-def planar_camera(lesson: Lesson) -> tuple[np.ndarray, np.ndarray]:
+def planar_camera(
+    lesson: Lesson, fov: float = math.radians(75.0), aspect: float = 0.75, view: View | None = None
+) -> tuple[np.ndarray, np.ndarray]:
     """``(position, look_at)`` of a planar arm's first view: from above (+z) onto the
-    xy-plane, the whole reach in view (the arm stays in view wherever it is moved), and any
-    image the lesson lays beside the arm (a heat map)."""
-    size = robot_size(lesson.robot)
-    lo, hi = planar_frame(lesson)
-    extent = float(np.max(hi - lo)) / 2.0
-    look_at = np.array([*(0.5 * (lo + hi)), 0.0])
-    look_at[:2] += np.array([0.2, 0.1]) * size  # a little off-centre
-    return look_at + extent * np.array([0.0, -0.2, 2.1]), look_at
+    xy-plane, fitted to the canvas (``fov``, width/``aspect``) around :func:`planar_frame`:
+    the whole reach (the arm stays in view wherever it is moved), and any image (a heat
+    map), ellipse, line and point set ``view`` (default: the lesson's) draws."""
+    return fit_camera(planar_points(lesson, view), PLANAR_DIRECTION, fov, aspect)
 
 
-def planar_frame(lesson: Lesson) -> tuple[np.ndarray, np.ndarray]:
+def planar_points(lesson: Lesson, view: View | None = None) -> np.ndarray:
+    """(4, 3) the corners of :func:`planar_frame` in the plane z = 0."""
+    lo, hi = planar_frame(lesson, view)
+    return np.array([[x, y, 0.0] for x in (lo[0], hi[0]) for y in (lo[1], hi[1])])
+
+
+def planar_frame(lesson: Lesson, view: View | None = None) -> tuple[np.ndarray, np.ndarray]:
     """``(lo, hi)`` (2,) each: the xy box of a planar arm's first view: the whole reach
     around the base, any image (a heat map), every ellipsoid (its bounding box), line and
-    point set the view draws (manipulability's unit circle or sphere of joint rates left of
-    the arm, a force ellipse)."""
+    point set the view (default: the lesson's) draws (manipulability's unit circle or sphere
+    of joint rates left of the arm, a force ellipse)."""
     size = robot_size(lesson.robot)
     lo, hi = np.array([-size, -size]), np.array([size, size])
-    for overlay in lesson.view().overlays:
+    for overlay in (view if view is not None else lesson.view()).overlays:
         if isinstance(overlay, Image):
             half = 0.5 * np.asarray(overlay.size, dtype=float)
             lo = np.minimum(lo, np.asarray(overlay.center, dtype=float)[:2] - half)
@@ -94,9 +98,9 @@ def planar_frame(lesson: Lesson) -> tuple[np.ndarray, np.ndarray]:
     return lo, hi
 
 
-def planar_zoom(lesson: Lesson) -> float:
+def planar_zoom(lesson: Lesson, view: View | None = None) -> float:
     """How much wider than the whole reach a planar first view is (1 or more)."""
-    lo, hi = planar_frame(lesson)
+    lo, hi = planar_frame(lesson, view)
     return max(1.0, float(np.max(hi - lo)) / (2.0 * robot_size(lesson.robot)))
 
 
@@ -104,10 +108,15 @@ def camera_for(lesson: Lesson, camera: Any = None) -> tuple[np.ndarray, np.ndarr
     """``(position, look_at)`` of the first view of the lesson: everything its view draws
     (arm, target, overlays, the heat map or the unit circle) fitted into the client's canvas
     (:mod:`app.framing`)."""
-    if lesson.robot.planar:
-        return planar_camera(lesson)
     fov, aspect = lens(camera)
+    if lesson.robot.planar:
+        return planar_camera(lesson, fov, aspect)
     return camera_for_view(lesson.view(), lesson.robot, fov, aspect)
+
+
+def image_names(view: View) -> frozenset[str]:
+    """The names of the images (heat maps) ``view`` draws."""
+    return frozenset(o.name for o in view.overlays if isinstance(o, Image))
 
 
 def pending_joints(pending: Collection[Event]) -> set[int]:
@@ -148,21 +157,31 @@ class Renderer:
             # (the panels dock after the first camera message) until the student moves it.
             self._frame: tuple[np.ndarray, Any, tuple[Any, float]] | None = None
             self._built_at = time.monotonic()
+            self._lesson, self._set_camera = lesson, set_camera
+            view = lesson.view()
+            self._images = image_names(view)  # a new one (a heat map shown) refits the view
+            self._zoom = 1.0
             if set_camera and lesson.robot.planar:
-                position, look_at = planar_camera(lesson)
-                # a view wider than the reach: the gizmo, arrows and label spacing grow with
-                # it, so they keep the size on screen they have in a reach-wide view
-                zoom = planar_zoom(lesson)
-                self.scene.overlays.size *= zoom
-                if self.scene.target is not None:
-                    self.scene.target.resize(zoom * self.scene.target.scale)
-                client.camera.position = position
-                client.camera.look_at = look_at
+                self._frame_planar(view)
             elif set_camera:
                 gizmo = self.scene.target.scale if self.scene.target is not None else 0.0
                 points = view_points(lesson.view(), lesson.robot, gizmo)
                 self._frame = (points, lesson.robot, (None, 0.0))
                 self.refit(client.camera, force=True)
+
+    def _frame_planar(self, view: View) -> None:
+        """Fit the camera to a planar ``view`` (kept to refit as the canvas settles). A view
+        wider than the reach grows the gizmo, the arrows and the label spacing with it, so
+        they keep the size on screen they have in a reach-wide view."""
+        lesson = self._lesson
+        zoom = planar_zoom(lesson, view)
+        if not math.isclose(zoom, self._zoom):
+            self.scene.overlays.size *= zoom / self._zoom
+            if self.scene.target is not None:
+                self.scene.target.resize(zoom / self._zoom * self.scene.target.scale)
+            self._zoom = zoom
+        self._frame = (planar_points(lesson, view), lesson.robot, (None, 0.0))
+        self.refit(self.client.camera, force=True)
 
     def refit(self, camera: Any, force: bool = False) -> None:
         """Fit the camera to the first view's content again if the canvas changed size and
@@ -223,6 +242,10 @@ class Renderer:
             When throttled panel texts or plot data want a :meth:`flush`, or None.
         """
         with self.client.atomic():
+            images = image_names(view)
+            if images - self._images and self._set_camera and self._lesson.robot.planar:
+                self._frame_planar(view)  # a heat map appeared (the first answer): show it
+            self._images = images
             self.scene.draw(view, target_pending=any(isinstance(e, TargetDragged) for e in pending))
             return self.panel.draw(
                 view,

@@ -36,7 +36,6 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path[:0] = [str(ROOT), str(ROOT / "tests")]
 os.environ.setdefault("JACOBIAN_TUTOR_CACHE", tempfile.mkdtemp(prefix="jacobian-tutor-cache-"))
 
-import test_browser_view as view  # noqa: E402  (tests/: the page helpers)
 from test_browser import shots  # noqa: E402
 
 from jacobian_tutor.app.framing import project  # noqa: E402
@@ -71,6 +70,26 @@ def fps(page, seconds: float, act=None) -> tuple[float, int]:
         k += 1
         act(k) if act is not None else time.sleep(0.1)
     return (page.evaluate("window.__frames") - f0) / (time.monotonic() - t0), k
+
+
+def open_case(page, server, lesson_id: str, robot: str, wait: float = 300.0):
+    """Pick the lesson and the robot in the page (as tests/test_browser_view.py does, with
+    the long waits of a loaded machine); return the student's session."""
+    entry = next(e for e in shots.lesson_entries() if e.id == lesson_id)
+    (session,) = server.sessions.values()
+    if session.lesson_id != lesson_id:
+        shots.pick(page, 0, entry.label)
+        page.get_by_role("heading", name=entry.title).first.wait_for(timeout=wait * 1000)
+    if session.robot_name != robot:
+        shots.pick(page, 1, robot)
+    deadline = time.monotonic() + wait
+    while (session.lesson_id, session.robot_name) != (lesson_id, robot):
+        if time.monotonic() > deadline:
+            raise RuntimeError(f"the switch to {lesson_id}/{robot} did not happen")
+        time.sleep(0.1)
+    page.get_by_text(f"q{session.lesson.robot.nq} [°]").first.wait_for(timeout=wait * 1000)
+    shots.dismiss_notifications(page)
+    return session
 
 
 def to_pixels(page, session, points: np.ndarray) -> np.ndarray:
@@ -146,11 +165,11 @@ def main(cases: list[str]) -> None:
                 lambda ws: ws.on("framereceived", lambda _payload: received.append(time.time())),
             )
             page.goto(f"http://127.0.0.1:{server.port}/")
-            page.get_by_text("Connected").first.wait_for(timeout=60_000)
-            page.get_by_role("slider").first.wait_for(timeout=60_000)
+            page.get_by_text("Connected").first.wait_for()
+            page.get_by_role("slider").first.wait_for()
             for case in cases:
                 lesson_id, robot = case.split("/")
-                session = view._open(page, server, lesson_id, robot)
+                session = open_case(page, server, lesson_id, robot)
                 time.sleep(4)
                 idle, _ = fps(page, 5.0)
                 T, gizmo = session.lesson.target(), session.renderer.scene.target

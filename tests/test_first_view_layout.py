@@ -63,7 +63,7 @@ def first_view(lesson_id: str, robot: str) -> tuple[Any, Callable[[np.ndarray], 
     model = lesson.robot
     aspect = CANVAS_W / CANVAS_H
     if model.planar:
-        position, look_at = planar_camera(lesson)
+        position, look_at = planar_camera(lesson, FOV, aspect)
     else:
         spec = lesson.target_spec()
         gizmo = TargetGizmo.scale_for(spec, robot_size(model)) if spec is not None else 0.0

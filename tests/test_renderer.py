@@ -599,3 +599,37 @@ def test_plots_at_four_then_two_hertz_and_axes_fitted_only_to_send(client, monke
         sent = drawer.sends - sends
         assert 0 < sent <= len(drawer.charts) * (3.0 / interval + 1)
         assert 0 < len(fits) <= 3.0 / interval + 1 < views
+
+
+@pytest.mark.parametrize("aspect", [644 / 768, 1212 / 1080, 0.6])
+def test_a_heat_map_shown_later_is_brought_into_the_planar_view(client, aspect):
+    """singularity-lock's det J map appears once det J was predicted; it was ¾ behind the
+    right panel at 1400×900. The renderer refits the planar camera when an image appears,
+    to the canvas' aspect: every corner of the map (and the whole reach) is on screen."""
+    from jacobian_tutor.app.framing import project
+    from jacobian_tutor.lessons.catalog import create
+    from jacobian_tutor.lessons.framework.view import Image
+
+    fov = math.radians(75.0)
+    client.camera = SimpleNamespace(position=None, look_at=None, fov=fov, aspect=aspect)
+    lesson = create("singularity-lock", "planar2")
+    renderer = Renderer(client, lesson, Sink())
+    assert not [o for o in lesson.view().overlays if isinstance(o, Image)]
+    first = np.asarray(client.camera.position).copy()
+    lesson._show_map()
+    view = lesson.view()
+    (image,) = [o for o in view.overlays if isinstance(o, Image)]
+    renderer.render(view, lesson.controls(), now=0.0)
+    assert not np.allclose(client.camera.position, first)
+    c, (w, h) = np.asarray(image.center, dtype=float), image.size
+    corners = np.array([c + [sx * w / 2, sy * h / 2, 0.0] for sx in (-1, 1) for sy in (-1, 1)])
+    reach = sum(lesson.robot.link_lengths)
+    rim = np.array([[reach * math.cos(a), reach * math.sin(a), 0.0] for a in np.linspace(0, 6.3, 24)])
+    uv = project(
+        np.vstack([corners, rim]),
+        np.asarray(client.camera.position),
+        np.asarray(client.camera.look_at),
+        fov,
+        aspect,
+    )
+    assert np.all(np.abs(uv) <= 0.95), uv
