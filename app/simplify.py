@@ -145,7 +145,7 @@ def source_key(robot: Robot, budget: int = DISPLAY_TRIANGLES) -> str | None:
         h.update(np.asarray(geom.placement.homogeneous, dtype=float).tobytes())
         h.update(np.asarray(geom.meshScale, dtype=float).tobytes())
         h.update(np.asarray(geom.meshColor, dtype=float).tobytes())
-        if path:
+        if path and Path(path).is_file():  # a URDF's <box>/<cylinder> says "BOX", …
             stat = Path(path).stat()
             h.update(f"{stat.st_size} {stat.st_mtime_ns}".encode())
             files += 1
