@@ -624,7 +624,9 @@ def test_a_heat_map_shown_later_is_brought_into_the_planar_view(client, aspect):
     c, (w, h) = np.asarray(image.center, dtype=float), image.size
     corners = np.array([c + [sx * w / 2, sy * h / 2, 0.0] for sx in (-1, 1) for sy in (-1, 1)])
     reach = sum(lesson.robot.link_lengths)
-    rim = np.array([[reach * math.cos(a), reach * math.sin(a), 0.0] for a in np.linspace(0, 6.3, 24)])
+    rim = np.array(
+        [[reach * math.cos(a), reach * math.sin(a), 0.0] for a in np.linspace(0, 6.3, 24)]
+    )
     uv = project(
         np.vstack([corners, rim]),
         np.asarray(client.camera.position),
