@@ -23,6 +23,8 @@ from jacobian_tutor.lessons.framework.view import Arrow, Ellipsoid, Image, Overl
 
 log = logging.getLogger(__name__)
 
+Gizmo = tuple[Any, float]  # (T_world_target (4, 4), scale m): the target gizmo labels avoid
+
 
 @dataclass
 class _Drawn:
@@ -112,18 +114,24 @@ class OverlayDrawer:
             Image: self.draw_image,
         }
 
-    def label_positions(self, overlays: Sequence[Overlay]) -> dict[str, np.ndarray]:
+    def label_positions(
+        self, overlays: Sequence[Overlay], gizmo: Gizmo | None = None
+    ) -> dict[str, np.ndarray]:
         """Where each arrow's label goes: at its tip, unless an earlier label sits within
         ``size / 15`` of it (seen from above, a planar scene: or whose text it would run
-        into); then it is stacked above that one (world +y for a planar scene, +z
-        otherwise), so no two labels are drawn over each other (J·θ̇ and the measured v
-        coincide by design)."""
+        into), or its text would lie on the target ``gizmo`` (``(T_world_target, scale)``:
+        its arrows and the squares between them); then it is stacked above (world +y for a
+        planar scene, +z otherwise), so no two labels are drawn over each other (J·θ̇ and
+        the measured v coincide by design) and none over a handle the student grabs."""
         up = np.array([0.0, 1.0, 0.0]) if self.planar else np.array([0.0, 0.0, 1.0])
         step, near = self.size / 18, self.size / 15
         placed: list[tuple[np.ndarray, float]] = []  # (spot, text width in m)
         out: dict[str, np.ndarray] = {}
+        on_gizmo = self._gizmo_test(gizmo)
 
         def clash(spot: np.ndarray, width: float) -> bool:
+            if on_gizmo(spot, width):
+                return True
             for p, w in placed:
                 if float(np.linalg.norm(spot - p)) < near:
                     return True
@@ -141,11 +149,42 @@ class OverlayDrawer:
                 continue
             spot = np.asarray(points[0, 1], dtype=np.float64).copy()
             width = (len(overlay.label) + 1) * self.size / 36  # about half a line a letter
-            while clash(spot, width):
+            for _ in range(200):  # at most 200 steps up (11 robot sizes): never a hang
+                if not clash(spot, width):
+                    break
                 spot = spot + step * up
             placed.append((spot, width))
             out[node_name(overlay.name)] = spot.astype(np.float32)
         return out
+
+    def _gizmo_test(self, gizmo: Gizmo | None) -> Callable[[np.ndarray, float], bool]:
+        """``on(spot, width)``: whether a label at ``spot`` ``width`` m wide lies on the
+        gizmo. Planar (seen from above): the label's box (right of the spot, one line
+        down) meets the gizmo's box (its two arrows, from the target along its x and y, and
+        a margin). Spatial: the spot is within the sphere around the gizmo's arrows."""
+        if gizmo is None:
+            return lambda spot, width: False
+        T, scale = np.asarray(gizmo[0], dtype=float), float(gizmo[1])
+        if T.shape != (4, 4) or not np.isfinite(T).all() or not scale > 0:
+            return lambda spot, width: False
+        p, R = T[:3, 3], T[:3, :3]
+        line, pad = self.size / 18, 0.12 * scale
+        if self.planar:
+            ends = np.array([p, p + scale * R[:, 0], p + scale * R[:, 1]])[:, :2]
+            lo, hi = ends.min(axis=0) - pad, ends.max(axis=0) + pad
+
+            def on_plane(spot: np.ndarray, width: float) -> bool:
+                x0, x1, y0, y1 = spot[0], spot[0] + width, spot[1] - line, spot[1]
+                return bool(x0 < hi[0] and lo[0] < x1 and y0 < hi[1] and lo[1] < y1)
+
+            return on_plane
+        center = p + 0.5 * scale * R.sum(axis=1)
+        radius = 0.9 * scale + pad
+
+        def on_sphere(spot: np.ndarray, width: float) -> bool:
+            return float(np.linalg.norm(spot - center)) < radius
+
+        return on_sphere
 
     def arrow_layers(self, overlays: Sequence[Overlay]) -> dict[str, int]:
         """How many earlier arrows each arrow lies on (same origin and vector within
@@ -168,9 +207,10 @@ class OverlayDrawer:
             seen.append(ends)
         return out
 
-    def draw(self, overlays: Sequence[Overlay]) -> None:
-        """Make the client's overlays match ``overlays`` (add, update, hide, remove)."""
-        self._label_at = self.label_positions(overlays)
+    def draw(self, overlays: Sequence[Overlay], gizmo: Gizmo | None = None) -> None:
+        """Make the client's overlays match ``overlays`` (add, update, hide, remove); no
+        label on the target ``gizmo`` (``(T_world_target, scale)``)."""
+        self._label_at = self.label_positions(overlays, gizmo)
         self._layer = self.arrow_layers(overlays)
         seen: set[str] = set()
         for overlay in overlays:

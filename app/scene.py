@@ -238,7 +238,10 @@ class SceneRenderer:
                 self.fit_arm(arm)
                 self.arm.draw(arm.q)
         self.draw_ghosts([a for a in view.arms if a.name != "robot"])
-        self.overlays.draw(view.overlays)
+        gizmo = None
+        if self.target is not None and view.target is not None:
+            gizmo = (view.target, self.target.scale)
+        self.overlays.draw(view.overlays, gizmo)
         if self.target is not None:
             self.target.draw(view.target, target_pending)
 
