@@ -173,6 +173,24 @@ def signature(controls: Sequence[Control]) -> tuple:
     return tuple(out)
 
 
+def decimals(x: float, most: int = 7) -> int:
+    """The fewest decimals (at most ``most``) that write ``x`` exactly, float noise aside
+    (0.30000000000000004 needs 1, 0.05 needs 2, 30 needs 0)."""
+    for d in range(most + 1):
+        if abs(x - round(x, d)) <= 1e-9 * max(1.0, abs(x)):
+            return d
+    return most
+
+
+def slider_numbers(lo: float, hi: float, step: float, value: float) -> tuple[float, float, float]:
+    """``(lo, hi, value)`` at the decimals of the step and the ends: viser sizes a slider's
+    number box from every number it is built with, so a value of 29.999999999999996 made
+    the box show "30.0000000"; the value is kept at the step's decimals (never "-0.0")."""
+    d = max(decimals(step), decimals(lo), decimals(hi))
+    lo, hi = round(lo, d) + 0.0, round(hi, d) + 0.0
+    return lo, hi, min(max(round(value, max(d, decimals(step))), lo), hi) + 0.0
+
+
 def _send_value(sink: InputSink, name: str) -> Callable[[Any], None]:
     def send(event: Any) -> None:
         sink.control(name, event.target.value)
@@ -255,6 +273,7 @@ class ControlWidgets:
                 return
             label = f"{c.label} [{c.unit}]" if c.unit else c.label
             value = float(np.clip(c.value, lo, hi)) if math.isfinite(c.value) else lo
+            lo, hi, value = slider_numbers(lo, hi, step, value)
             h: Any = gui.add_slider(
                 label, min=lo, max=hi, step=step, initial_value=value, hint=hint
             )
@@ -296,8 +315,9 @@ class ControlWidgets:
             if handle is None or value is None:
                 continue
             if isinstance(c, Slider):
-                if math.isfinite(c.value):
-                    handle.value = float(np.clip(c.value, handle.min, handle.max))
+                if math.isfinite(c.value):  # at the box's decimals: never "-0.0000"
+                    v = float(np.clip(c.value, handle.min, handle.max))
+                    handle.value = round(v, int(handle.precision)) + 0.0
             elif isinstance(c, Choice):
                 if value in handle.options:
                     handle.value = value
