@@ -149,6 +149,45 @@ def test_dispatch_validates_then_calls_the_handler() -> None:
     assert toy.presses == 1 and toy.view().checks[0].passed
 
 
+def two(lesson: Lesson) -> bool:
+    return lesson.robot.nq == 2
+
+
+class PlanarOnly(Lesson):
+    """Declarations a lesson has on some robots only (``when=``)."""
+
+    id = "planar-only"
+    robots = ("planar2", "planar3")
+    both = Toggle("on every arm")
+    only = Toggle("on the 2-link arm", when=two)
+    press_me = Button("2-link", then=lambda self: None, when=two)
+    task = Task("a 2-link check", when=two)
+    asked = Question("q", "Check", "2-link", judge=lambda self: Verdict("invalid", ""), when=two)
+
+    def draw(self) -> tuple[Any, ...]:
+        return ()
+
+
+def test_a_declaration_with_when_exists_only_where_it_holds() -> None:
+    """``when=`` false: no control, setter, action, check or prediction; true: all of them;
+    set_control and press refuse its names where it does not hold."""
+    two, three = PlanarOnly("planar2"), PlanarOnly("planar3")
+    assert [c.name for c in two.controls()] == [
+        "both", "only", "press_me", "predict_asked", "check_asked"
+    ]  # fmt: skip
+    assert [c.name for c in three.controls()] == ["both"]
+    assert set(three.setters()) == {"both"} and not three.actions()
+    assert three.check_names() == () and three.predictions() == ()
+    assert [n for n, _ in two.check_names()] == ["task", "predict_asked"]
+    assert len(two.predictions()) == 1
+    with pytest.raises(InputError):
+        three.set_control("only", True)
+    with pytest.raises(InputError):
+        three.press("press_me")
+    with pytest.raises(InputError):
+        three.restore_passed("task")
+
+
 def test_controls_are_computed_once_per_input(monkeypatch: pytest.MonkeyPatch) -> None:
     """An input and the app's controls() after it build the declared controls once (not
     once per call); the values follow every input."""

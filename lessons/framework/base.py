@@ -170,25 +170,25 @@ class Lesson(abc.ABC):
         the target are the app's), computed once per input."""
         cached = self.__dict__.get("_controls")
         if cached is None:
-            cached = tuple(c for p in self.parts for c in p.controls_of(self))
+            cached = tuple(c for p in self._offered() for c in p.controls_of(self))
             self.__dict__["_controls"] = cached
         return cached
 
     def setters(self) -> Mapping[str, Callable[[Any], None]]:
         """``{name: setter}`` of every declared value control."""
-        return {k: f for p in self.parts for k, f in p.setters_of(self).items()}
+        return {k: f for p in self._offered() for k, f in p.setters_of(self).items()}
 
     def actions(self) -> Mapping[str, Callable[[], None]]:
         """``{name: action}`` of every declared button."""
-        return {k: f for p in self.parts for k, f in p.actions_of(self).items()}
+        return {k: f for p in self._offered() for k, f in p.actions_of(self).items()}
 
     def check_names(self) -> tuple[tuple[str, str], ...]:
         """``(name, description)`` of each check, in declared order."""
-        return tuple(c for p in self.parts for c in p.checks_of())
+        return tuple(c for p in self._offered() for c in p.checks_of())
 
     def predictions(self) -> tuple[Prediction, ...]:
         """The rounds of every declared prediction (not the ``retry`` exercises)."""
-        found = (p.prediction_of(self) for p in self.parts if isinstance(p, Question))
+        found = (p.prediction_of(self) for p in self._offered() if isinstance(p, Question))
         return tuple(p for p in found if p is not None)
 
     def target_spec(self) -> TargetSpec | None:
@@ -373,6 +373,10 @@ class Lesson(abc.ABC):
             self.now(),
             {"σ_min": a.sigma_min, "σ_max": float(sigma[0]), "μ": a.manipulability},
         )
+
+    def _offered(self) -> tuple[Declared, ...]:
+        """The declarations this lesson has (``when=``), in declared order."""
+        return tuple(p for p in self.parts if p.offered(self))
 
     def _changed(self) -> None:
         """An input changed the lesson: the controls are computed again when next asked."""

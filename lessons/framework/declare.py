@@ -30,6 +30,8 @@ if TYPE_CHECKING:
 Then = Callable[[Any], None]
 #: A label, or a function of the lesson that gives it now (one that states the round).
 Label = str | Callable[[Any], str]
+#: What ``when=`` takes: whether a lesson has the declaration (``lambda self: self.robot.planar``).
+When = Callable[[Any], bool]
 
 LENGTH_RANGE = (0.2, 1.5)  # m, each link
 LENGTH_STEP = 0.05  # m
@@ -47,10 +49,17 @@ class Declared:
 
     attr: str = ""
     name: str = ""
+    #: ``when(lesson)``: whether this lesson has the declaration (None: every lesson), e.g.
+    #: a control offered on planar arms only; a function of the robot, which is fixed.
+    when: When | None = None
 
     def __set_name__(self, owner: type, attr: str) -> None:
         self.attr = attr
         self.name = self.name or attr
+
+    def offered(self, lesson: Lesson) -> bool:
+        """Whether ``lesson`` has this declaration (``when=``)."""
+        return self.when is None or bool(self.when(lesson))
 
     def controls_of(self, lesson: Lesson) -> tuple[wire.Control, ...]:
         """The plain-data controls it shows now."""
@@ -81,9 +90,10 @@ class _Value(Declared):
         hint: str = "",
         name: str = "",
         then: Then | None = None,
+        when: When | None = None,
     ) -> None:
         self.label, self.value, self.group, self.hint = label, value, group, hint
-        self.name, self.then = name, then
+        self.name, self.then, self.when = name, then, when
 
     def __get__(self, lesson: Any, owner: type | None = None) -> Any:
         if lesson is None:
@@ -194,9 +204,10 @@ class Button(Declared):
         hint: str = "",
         check: str = "",
         name: str = "",
+        when: When | None = None,
     ) -> None:
         self.label, self.then, self.group, self.hint = label, then, group, hint
-        self.check, self.name = check, name
+        self.check, self.name, self.when = check, name, when
 
     def __get__(self, lesson: Any, owner: type | None = None) -> Any:
         return self if lesson is None else partial(self.then, lesson)
@@ -213,8 +224,8 @@ class Task(Declared):
     """A check the lesson grades itself (``self.pass_check(name, ok, feedback)``), listed
     as ``description``; ``self.<attr>`` is whether it has been passed."""
 
-    def __init__(self, description: str, *, name: str = "") -> None:
-        self.description, self.name = description, name
+    def __init__(self, description: str, *, name: str = "", when: When | None = None) -> None:
+        self.description, self.name, self.when = description, name, when
 
     def __get__(self, lesson: Any, owner: type | None = None) -> Any:
         return self if lesson is None else bool(lesson.passed.get(self.name, False))

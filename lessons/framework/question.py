@@ -40,7 +40,7 @@ import numpy as np
 from jacobian_tutor.lessons.exercises.choice import MultipleChoice
 from jacobian_tutor.lessons.exercises.predict import Verdict
 from jacobian_tutor.lessons.framework import controls as wire
-from jacobian_tutor.lessons.framework.declare import Declared, Label, label_of
+from jacobian_tutor.lessons.framework.declare import Declared, Label, When, label_of
 
 if TYPE_CHECKING:
     from jacobian_tutor.lessons.framework.base import Lesson
@@ -158,6 +158,7 @@ class Question(Declared):
             and ``new_<name>``, the check ``predict_<name>``.
         check: The check's name (default ``predict_<name>``).
         field: The answer field's name (default: the check's).
+        when: ``when(lesson)``: whether the lesson asks it (None: always).
     """
 
     def __init__(
@@ -180,6 +181,7 @@ class Question(Declared):
         name: str = "",
         check: str = "",
         field: str = "",
+        when: When | None = None,
     ) -> None:
         if (choice is None) == (judge is None):
             raise TypeError("a Question takes either choice= or judge=")
@@ -189,7 +191,7 @@ class Question(Declared):
         self.parts, self.retry, self.seed = tuple(parts), retry, seed
         self.shown = shown or (ALREADY_SHOWN if new_label else ANSWERED)
         self.options: tuple[str, ...] = choice.options if choice is not None else ()
-        self.name, self.check, self.field = name, check, field
+        self.name, self.check, self.field, self.when = name, check, field, when
 
     def __set_name__(self, owner: type, attr: str) -> None:
         super().__set_name__(owner, attr)

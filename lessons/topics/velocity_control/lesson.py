@@ -9,9 +9,6 @@ singular value σ these apply 1/σ (inverse, pinv) and σ/(σ² + λ²) ≤ 1/(2
 from __future__ import annotations
 
 import math
-import time
-from collections.abc import Callable, Mapping
-from functools import partial
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -25,17 +22,25 @@ from jacobian_tutor.lessons.control import (
 )
 from jacobian_tutor.lessons.errors import SingularJacobianError
 from jacobian_tutor.lessons.exercises import Mistake, Verdict, check_numbers
-from jacobian_tutor.lessons.framework.controls import Button, Control, Slider, TargetSpec, Toggle
-from jacobian_tutor.lessons.framework.legacy import (
+from jacobian_tutor.lessons.framework import (
+    SIM_T,
+    ArmView,
+    Button,
     History,
-    Judgement,
     Lesson,
+    Message,
+    Plot,
     Question,
-    as_float,
-    as_transform,
+    Readout,
+    Series,
+    Slider,
+    Task,
+    Toggle,
     fmt,
 )
-from jacobian_tutor.lessons.framework.view import SIM_T, ArmView, Message, Plot, Readout, Series
+from jacobian_tutor.lessons.framework.base import Drawn, Read
+from jacobian_tutor.lessons.framework.inputs import as_transform
+from jacobian_tutor.lessons.framework.view import TargetSpec
 from jacobian_tutor.lessons.robots import planar_pose
 from jacobian_tutor.lessons.topics.velocity_control.dls_trial import (
     TRIAL_LIMIT,
@@ -43,7 +48,7 @@ from jacobian_tutor.lessons.topics.velocity_control.dls_trial import (
     dls_trial,
     trial_feedback,
 )
-from jacobian_tutor.lessons.types import Action, Array, Setter
+from jacobian_tutor.lessons.types import Array
 
 COLORS = {
     "dls": (0.85, 0.55, 0.2),
@@ -60,6 +65,7 @@ _UNBOUNDED = ("inf", "∞", "infinite", "infinity", "unbounded")
 
 
 PINV_BLOWUP = 10.0  # J⁺ "fails" (no inverse ghost) when it asks for 10× the speed limit
+C, G = "Control", "Ghosts"  # control groups
 
 
 class VelocityControl(Lesson):
@@ -95,27 +101,36 @@ never exceeds 4 rad/s and the tip stays within 8 cm of the target while the targ
 least 30 cm inside, ending within 1 cm. Too little λ is too fast; too much is too slow.
 """
 
-    def __init__(self, robot: str | None = None, clock: Callable[[], float] = time.monotonic):
-        super().__init__(robot, clock)
-        # The student's arm runs DLS; the inverse exists only for a square J.
+    kp = Slider("Gain Kp", 0.5, 10.0, 0.1, 3.0, "1/s", group=C)
+    # λ starts at 0.01, which fails the test ("too fast"): the student chooses λ.
+    damping = Slider("Damping λ", 0.0, 2.0, 0.001, 0.01, "m", group=C)
+    qdot_max = Slider("Joint speed limit ‖θ̇‖", 0.5, 20.0, 0.1, 4.0, "rad/s", group=C)
+    saturate = Toggle("Saturate: clip ‖θ̇‖ at the limit", True, group=C)
+    run = Toggle("Run the controllers", True, group=C)
+    # The student's arm runs DLS; the inverse exists only for a square J.
+    show_inverse = Toggle("Show inverse", True, group=G, when=lambda self: self.robot.nq == 2)
+    show_pinv = Toggle("Show pinv", True, group=G)
+    show_transpose = Toggle("Show transpose", True, group=G)
+    run_test = Button("Run the test", group="Test", check="test", then=lambda s: s._run_test())
+    bounded = Task("Saw DLS stay bounded where the inverse (or J⁺) failed")
+    test = Task("Chose a λ that passes the test")
+    dls_peak = Question(
+        lambda self: f"λ = {self.peak_lambda():g} m: σ of the largest DLS gain, and that gain",
+        "Check my prediction", "Predicted where DLS's gain peaks, and its size",
+        placeholder="σ, gain (two numbers)", group="Predict the DLS peak",
+        new_label="New numbers", check="dls_peak", field="dls_peak_answer",
+        judge=lambda self: self._check_peak(), reveal=lambda self: self._reveal_peak(),
+    )  # fmt: skip
+
+    def setup(self) -> None:
         square = self.robot.nq == 2
         self.methods = METHODS if square else tuple(m for m in METHODS if m != "inverse")
-        # λ starts at 0.01, which fails the test ("too fast"): the student chooses λ.
-        self.kp, self.damping, self.qdot_max = 3.0, 0.01, 4.0
-        self.saturate, self.running = True, True
-        self.shown = {m: True for m in self.methods}
         self.p_target = self.robot.task_point(self.q)[:2].copy()  # (2,)
         self.t_sim = 0.0
         self.rate_hist = History(self.methods)
         self.err_hist = History(self.methods)
         self.trial: TrialResult | None = None
-        self.peak_prediction = Question.numbered(
-            "dls_peak",
-            lambda: f"λ = {self.peak_lambda():g} m: σ of the largest DLS gain, and that gain",
-            "Check my prediction", "Predicted where DLS's gain peaks, and its size",
-            placeholder="σ, gain (two numbers)", group="Predict the DLS peak",
-            judge=self._check_peak, reveal=self._reveal_peak,
-        )  # fmt: skip
+        self.messages: list[Message] = []
         self._restart()
 
     def _restart(self) -> None:
@@ -125,64 +140,14 @@ least 30 cm inside, ending within 1 cm. Too little λ is too fast; too much is t
         self.frozen: dict[str, str] = {}
         self.peak = dict.fromkeys(self.methods, 0.0)  # largest commanded ‖θ̇‖ since then
 
-    # -- declarations ---------------------------------------------------------------------
-    def controls(self) -> tuple[Control, ...]:
-        g = "Control"
-        out: list[Control] = [
-            Slider("kp", "Gain Kp", 0.5, 10.0, 0.1, self.kp, "1/s", group=g, store="kp"),
-            Slider(
-                "damping", "Damping λ", 0.0, 2.0, 0.001, self.damping, "m", group=g, store="damping"
-            ),
-            Slider(
-                "qdot_max",
-                "Joint speed limit ‖θ̇‖",
-                0.5,
-                20.0,
-                0.1,
-                self.qdot_max,
-                "rad/s",
-                group=g,
-                store="qdot_max",
-            ),
-            Toggle(
-                "saturate",
-                "Saturate: clip ‖θ̇‖ at the limit",
-                self.saturate,
-                group=g,
-                store="saturate",
-            ),
-            Toggle("run", "Run the controllers", self.running, group=g, store="running"),
-        ]
-        out += [
-            Toggle(f"show_{m}", f"Show {m}", self.shown[m], group="Ghosts")
-            for m in self.methods[1:]
-        ]
-        out.append(Button("run_test", "Run the test", group="Test", check="test"))
-        return (*out, *super().controls())  # then the DLS-peak prediction
-
-    def setters(self) -> Mapping[str, Setter]:
-        return {
-            **{f"show_{m}": partial(self._show, m) for m in self.methods[1:]},
-            **super().setters(),
-        }
-
-    def actions(self) -> Mapping[str, Action]:
-        return {"run_test": self._run_test, **super().actions()}
+    def shown(self, method: str) -> bool:
+        """Whether ``method``'s arm is drawn (the student's, DLS, always)."""
+        return method == "dls" or bool(getattr(self, f"show_{method}"))
 
     def target_spec(self) -> TargetSpec:
         return TargetSpec(planar=True, scale=0.2)
 
-    def check_names(self) -> tuple[tuple[str, str], ...]:
-        return (
-            ("bounded", "Saw DLS stay bounded where the inverse (or J⁺) failed"),
-            ("test", "Chose a λ that passes the test"),
-            *super().check_names(),
-        )
-
     # -- inputs ---------------------------------------------------------------------------
-    def _show(self, method: str, on: bool) -> None:
-        self.shown[method] = on
-
     def _run_test(self) -> None:
         self.trial = dls_trial(self.damping)
         ok = self.trial.fast_ok and self.trial.track_ok
@@ -190,12 +155,12 @@ least 30 cm inside, ending within 1 cm. Too little λ is too fast; too much is t
 
     def peak_lambda(self) -> float:
         """This round's λ (m)."""
-        return PEAK_LAMBDAS[self.peak_prediction.round % len(PEAK_LAMBDAS)]
+        return PEAK_LAMBDAS[self.dls_peak.round % len(PEAK_LAMBDAS)]
 
-    def _check_peak(self) -> Judgement:
+    def _check_peak(self) -> Verdict:
         r"""The peak of σ/(σ² + λ²): at σ = λ, gain 1/(2λ)."""
         lam = self.peak_lambda()
-        text = self.peak_prediction.answer.strip().lower()
+        text = self.dls_peak.answer.strip().lower()
         if any(word in text for word in _UNBOUNDED):
             return Verdict("wrong", "DLS is bounded: the inverse's 1/σ is unbounded as σ → "
                            "0, but σ/(σ² + λ²) → 0 there.")  # fmt: skip
@@ -211,7 +176,7 @@ least 30 cm inside, ending within 1 cm. Too little λ is too fast; too much is t
                         "at σ = 0 DLS gives 0."),
             )  # fmt: skip
             return check_numbers(
-                self.peak_prediction.answer,
+                self.dls_peak.answer,
                 (lam, 1 / (2 * lam)),
                 atol=0.002,
                 rtol=0.02,
@@ -238,8 +203,7 @@ least 30 cm inside, ending within 1 cm. Too little λ is too fast; too much is t
     def target(self) -> Array:
         return planar_pose(self.p_target)
 
-    def set_joints(self, q: ArrayLike) -> None:
-        super().set_joints(q)
+    def posed(self) -> None:
         self._restart()
         self._notes()
 
@@ -248,7 +212,7 @@ least 30 cm inside, ending within 1 cm. Too little λ is too fast; too much is t
         self.p_target = self.robot.task_point(self.q)[:2].copy()
 
     def animating(self) -> bool:
-        if not self.running:
+        if not self.run:
             return False
         return any(
             m not in self.frozen
@@ -271,9 +235,9 @@ least 30 cm inside, ending within 1 cm. Too little λ is too fast; too much is t
             return dls_rates(J, nu, self.damping)
         return pinv_rates(J, nu) if method == "pinv" else transpose_rates(J, nu)
 
-    def tick(self, dt: float) -> bool:
-        dt = as_float("dt", dt, 0.0, 1.0)
-        if not self.running or dt == 0.0:
+    def step(self, dt: float) -> bool:
+        """Every arm not frozen runs its controller for ``dt`` s (substeps of ``SUBSTEP``)."""
+        if not self.run or dt == 0.0:
             return False
         n_sub = max(1, math.ceil(dt / SUBSTEP - 1e-9))
         for _ in range(n_sub):
@@ -282,7 +246,6 @@ least 30 cm inside, ending within 1 cm. Too little λ is too fast; too much is t
                     self._step(m, dt / n_sub)
         self.q = self.qs["dls"].copy()
         self.t_sim += dt
-        self._record()
         self.rate_hist.add(
             self.t_sim, {m: float(np.linalg.norm(self.cmd[m])) for m in self.methods}
         )
@@ -345,30 +308,29 @@ least 30 cm inside, ending within 1 cm. Too little λ is too fast; too much is t
         self.qs[m] = q_next
 
     # -- output ---------------------------------------------------------------------------
-    def arms(self) -> tuple[ArmView, ...]:
-        shown = [m for m in self.methods[1:] if self.shown[m]]
+    def draw(self) -> tuple[Drawn, ...]:
+        """The shown ghosts and the notes (frozen ghosts, a target out of reach)."""
+        shown = [m for m in self.methods[1:] if self.shown(m)]
         ghosts = [ArmView(m, self.qs[m].copy(), COLORS[m], 0.5) for m in shown]
-        return (ArmView("robot", self.q.copy()), *ghosts)
+        return (*ghosts, *self.messages)
 
-    def readouts(self) -> tuple[Readout, ...]:
+    def readouts(self) -> tuple[Read, ...]:
+        """The gain on u_min now, each arm's commanded ‖θ̇‖ and error; the plots."""
         s_min = self.current_analysis().sigma_min
         g_inv = 1 / s_min if s_min > 0 else math.inf
         g_dls = float(dls_gain(s_min, self.damping)) if s_min + self.damping > 0 else 0.0
         gains = f"{fmt(g_inv)} | {fmt(g_dls)}"  # σ_min itself is in the σ row above
-        out = [Readout("gain_now", "gain on u_min: 1/σ | DLS", g_dls, gains)]
+        out: list[Read] = [Readout("gain_now", "gain on u_min: 1/σ | DLS", g_dls, gains)]
         for m in self.methods:
             rate = float(np.linalg.norm(self.cmd[m]))
             note = " (frozen)" if m in self.frozen else " (over the limit)" * (rate > self.qdot_max)
             out.append(Readout(f"rate_{m}", f"‖θ̇‖ {m} [rad/s]", rate, fmt(rate) + note))
             out.append(Readout(f"error_{m}", f"error {m} [m]", self.error(m), fmt(self.error(m))))
-        return tuple(out)
-
-    def plots(self) -> tuple[Plot, ...]:
-        out = [
+        out += [
             self._filtered(self.rate_hist, "rates", "Commanded ‖θ̇‖ [rad/s]"),
             self._filtered(self.err_hist, "errors", "Tracking error ‖p_target − p‖ [m]"),
         ]
-        if self.peak_prediction.revealed or self.passed.get("dls_peak"):
+        if self.dls_peak.revealed or self.passed.get("dls_peak"):
             out.append(self._gain_plot())
         if self.trial is not None:
             tr, k = self.trial, slice(None, None, 5)  # 1 in 5 samples: < 200 points
@@ -384,7 +346,7 @@ least 30 cm inside, ending within 1 cm. Too little λ is too fast; too much is t
 
     def _filtered(self, hist: History, name: str, title: str) -> Plot:
         """A history plot with the shown arms only (DLS, the student's arm, always)."""
-        shown = [m for m in self.methods if m == "dls" or self.shown[m]]
+        shown = [m for m in self.methods if self.shown(m)]
         label = {m: "dls (your arm)" if m == "dls" else m for m in shown}
         series = tuple(Series(label[m], np.array(hist.y[m]), COLORS[m]) for m in shown)
         return Plot(name, title, SIM_T, np.array(hist.x), series)
