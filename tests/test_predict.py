@@ -364,7 +364,7 @@ def test_null_direction_sign_slip_and_zero() -> None:
     """The middle component's sign slip is named; the zero vector commits nothing."""
     lesson = make("nullspace")
     commit(lesson, "null_direction_answer", "0, 0, 0", "check_null_direction")
-    assert not lesson.null_prediction.revealed
+    assert not lesson.null_direction.revealed
     J = lesson.null_case()
     slip = np.cross(J[0], J[1]) * [1, -1, 1]
     commit(lesson, "null_direction_answer", vec(slip), "check_null_direction")

@@ -71,7 +71,7 @@ def test_hold_still_unreadable_or_zero_reveals_nothing_and_counts_once() -> None
     lesson = make("nullspace")
     for bad in ("", "1, 2", "abc", "__import__('os')", "0, 0, 0"):
         c = submit(lesson, bad)
-        assert not c.passed and not lesson.still_prediction.revealed, bad
+        assert not c.passed and not lesson.hold_still.revealed, bad
     J = columns_from_points(lesson.still_points())
     submit(lesson, "1, 1, 1")
     c = submit(lesson, vec(np.cross(J[0], J[1])))

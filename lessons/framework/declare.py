@@ -119,12 +119,13 @@ class _Value(Declared):
 class Slider(_Value):
     """A number in ``[min, max]`` by ``step``; ``unit`` is shown next to it ("deg", "m",
     "1/s", …; a "deg" slider is shown and set in degrees: the lesson keeps what is shown).
-    ``max`` may be a function of the lesson (a joint number up to ``robot.nq``)."""
+    ``min`` and ``max`` may be functions of the lesson (a joint number up to ``robot.nq``,
+    a range set by the robot)."""
 
     def __init__(
         self,
         label: Label,
-        min: float,
+        min: float | Callable[[Any], float],
         max: float | Callable[[Any], float],
         step: float,
         value: float,
@@ -132,17 +133,18 @@ class Slider(_Value):
         **kw: Any,
     ) -> None:
         super().__init__(label, float(value), **kw)
-        self.min, self.step, self.unit = float(min), float(step), unit
-        self.max = max
+        self.step, self.unit = float(step), unit
+        self.min, self.max = min, max
 
     def controls_of(self, lesson: Lesson) -> tuple[wire.Control, ...]:
         value = float(getattr(lesson, self.attr))
+        bottom = float(self.min(lesson) if callable(self.min) else self.min)
         top = float(self.max(lesson) if callable(self.max) else self.max)
         return (
             wire.Slider(
                 self.name,
                 label_of(self.label, lesson),
-                self.min,
+                bottom,
                 top,
                 self.step,
                 value,

@@ -10,36 +10,32 @@ of the 3-link planar arm (J is 2×3), the full pose of the Panda (J is 6×7).
 from __future__ import annotations
 
 import math
-import time
-from collections.abc import Callable, Mapping
-from functools import partial
 
 import numpy as np
 from numpy.typing import ArrayLike
 
 from jacobian_tutor.lessons.analysis import analyze
 from jacobian_tutor.lessons.control import pinv_of, pose_error
-from jacobian_tutor.lessons.framework.controls import Choice, Control, Slider, TargetSpec
-from jacobian_tutor.lessons.framework.legacy import (
+from jacobian_tutor.lessons.exercises import Verdict
+from jacobian_tutor.lessons.framework import (
     HIDDEN,
+    SIM_T,
+    Choice,
     History,
-    Judgement,
     Lesson,
+    Message,
+    Points,
+    Polyline,
     Question,
-    as_float,
-    as_transform,
+    Readout,
+    Slider,
+    Task,
     fmt,
     fmt_vector,
 )
-from jacobian_tutor.lessons.framework.view import (
-    SIM_T,
-    Message,
-    Overlay,
-    Plot,
-    Points,
-    Polyline,
-    Readout,
-)
+from jacobian_tutor.lessons.framework.base import Drawn, Read
+from jacobian_tutor.lessons.framework.inputs import as_transform
+from jacobian_tutor.lessons.framework.view import TargetSpec
 from jacobian_tutor.lessons.robots import Posture, planar_pose
 from jacobian_tutor.lessons.topics.nullspace.predictions import (
     WHY_CHOICE,
@@ -67,7 +63,7 @@ from jacobian_tutor.lessons.topics.nullspace.redundancy import (
     task_error_at,
     task_jacobian_at,
 )
-from jacobian_tutor.lessons.types import Action, Array, Setter
+from jacobian_tutor.lessons.types import Array
 
 OBJECTIVES = (
     "none",
@@ -85,6 +81,20 @@ OBJECTIVE_LABELS = (
 OBSTACLE = {"planar3": (1.1, 0.1, 0.0), "panda": (-0.2, 0.15, 0.7)}  # default, m (off symmetry)
 SUBSTEP = 0.01  # s
 MAX_SECONDARY = 2.0  # rad/s: ‖θ̇₀‖ is clipped to this
+G, O = "Null space", "Obstacle"  # control groups
+
+
+def _planar(lesson: Nullspace) -> bool:
+    return lesson.robot.planar
+
+
+def _spatial(lesson: Nullspace) -> bool:
+    return not lesson.robot.planar
+
+
+def _reach(lesson: Nullspace) -> float:
+    """The obstacle's x, y range (m) either side of the base."""
+    return 2.4 if lesson.robot.planar else 0.8
 
 
 class Nullspace(Lesson):
@@ -130,133 +140,87 @@ turns at 1 rad/s. Rates that are wrong are told J·(your rates), the hand veloci
 make; committing puts the arm in that pose, where the jog moves it along your n.
 """
 
-    def __init__(self, robot: str | None = None, clock: Callable[[], float] = time.monotonic):
-        super().__init__(robot, clock)
-        self.kp, self.jog, self.gain = 5.0, 0.0, 5.0
-        self.objective = OBJECTIVES[0]
-        self.obstacle = np.array(OBSTACLE[self.robot.name])  # (3,)
+    jog = Slider("Null-space jog (rate along n)", -1.0, 1.0, 0.01, 0.0, "rad/s", group=G)
+    objective = Choice(
+        "Secondary objective", OBJECTIVES, group=G, then=lambda self: self._new_objective()
+    )
+    gain = Slider("Objective gain k", 0.0, 20.0, 0.1, 5.0, group=G)
+    kp = Slider("Task gain Kp", 0.5, 20.0, 0.1, 5.0, "1/s", group=G)
+    obstacle_x = Slider("Obstacle x", lambda s: -_reach(s), _reach, 0.01, 0.0, "m", group=O)
+    obstacle_y = Slider("Obstacle y", lambda s: -_reach(s), _reach, 0.01, 0.0, "m", group=O)
+    obstacle_z = Slider("Obstacle z", 0.0, 1.2, 0.01, 0.0, "m", group=O, when=_spatial)
+    held = Task("Moved the arm while the end effector stayed put")
+    why = Question(
+        "Why does the tip not move?", "Check the reason", "Explained why the tip does not move",
+        group="Exercise", check="why", field="why", retry=True, choice=WHY_CHOICE,
+    )  # fmt: skip
+    null_direction = Question(
+        lambda self: f"a direction n with J n = 0, J = {self.null_case_text()}",
+        "Check my prediction", "Predicted the null-space direction of a 2×3 J",
+        placeholder="3 numbers", group="Predict the null direction", new_label="New numbers",
+        check="null_direction", field="null_direction_answer",
+        judge=lambda self: self._check_null(), reveal=lambda self: self._reveal_null(),
+    )  # fmt: skip
+    # On the 3-link arm: the rates that hold the hand still at a named pose (J not given).
+    hold_still = Question(
+        lambda self: f"rates (θ̇1, θ̇2, θ̇3) that hold the hand still at {self.still_text()}",
+        "Check the rates", "Predicted rates that hold the hand still at a pose",
+        placeholder="3 numbers, rad/s", group="Predict: hold the hand still",
+        new_label="New pose", check="hold_still", field="hold_still_answer", when=_planar,
+        judge=lambda self: self._check_still(), reveal=lambda self: self._reveal_still(),
+    )  # fmt: skip
+
+    def setup(self) -> None:
+        self.obstacle_x, self.obstacle_y, self.obstacle_z = OBSTACLE[self.robot.name]
         self.n_prev = np.zeros(self.robot.nq)
-        self.why = Question(
-            "why", "Why does the tip not move?", "Check the reason",
-            "Explained why the tip does not move", group="Exercise", check="why",
-            answer_name="why", retry=True, judge=WHY_CHOICE,
-        )  # fmt: skip
         self.t_sim, self.drift, self.moved = 0.0, 0.0, 0.0
         self.at_limit: list[int] = []  # joints at a limit after the last tick
         self.history = History([self.label])
         self.T_target = hold_pose(self.robot, self.q)
-        self.null_prediction = Question.numbered(
-            "null_direction", lambda: f"a direction n with J n = 0, J = {self.null_case_text()}",
-            "Check my prediction", "Predicted the null-space direction of a 2×3 J",
-            placeholder="3 numbers", group="Predict the null direction",
-            judge=self._check_null, reveal=self._reveal_null,
-        )  # fmt: skip
-        # On the 3-link arm: the rates that hold the hand still at a named pose (J not given).
-        self.still_prediction = Question.numbered(
-            "hold_still",
-            lambda: f"rates (θ̇1, θ̇2, θ̇3) that hold the hand still at {self.still_text()}",
-            "Check the rates", "Predicted rates that hold the hand still at a pose",
-            placeholder="3 numbers, rad/s", group="Predict: hold the hand still",
-            new_label="New pose",
-            judge=self._check_still, reveal=self._reveal_still,
-        ) if self.robot.planar else None  # fmt: skip
+        self.messages: list[Message] = []
 
-    # -- declarations ---------------------------------------------------------------------
-    def controls(self) -> tuple[Control, ...]:
-        g = "Null space"
-        out: list[Control] = [
-            Slider(
-                "jog",
-                "Null-space jog (rate along n)",
-                -1.0,
-                1.0,
-                0.01,
-                self.jog,
-                "rad/s",
-                group=g,
-                store="jog",
-            ),
-            Choice("objective", "Secondary objective", OBJECTIVES, self.objective, group=g),
-            Slider("gain", "Objective gain k", 0.0, 20.0, 0.1, self.gain, group=g, store="gain"),
-            Slider("kp", "Task gain Kp", 0.5, 20.0, 0.1, self.kp, "1/s", group=g, store="kp"),
-        ]
-        lim = (-2.4, 2.4) if self.robot.planar else (-0.8, 0.8)
-        for i, axis in enumerate(self._obstacle_axes()):
-            lo, hi = (0.0, 1.2) if axis == "z" else lim
-            value = float(self.obstacle[i])
-            name, label = f"obstacle_{axis}", f"Obstacle {axis}"
-            out.append(Slider(name, label, lo, hi, 0.01, value, "m", group="Obstacle"))
-        out += [
-            *super().controls(),  # why, and the null-direction and hold-still predictions
-        ]
-        return tuple(out)
-
-    def setters(self) -> Mapping[str, Setter]:
-        axes = enumerate(self._obstacle_axes())
-        obstacle = {f"obstacle_{a}": partial(self._move_obstacle, i) for i, a in axes}
-        return {
-            "objective": self._set_objective,
-            **obstacle,
-            **super().setters(),
-        }
-
-    def actions(self) -> Mapping[str, Action]:
-        return {
-            **super().actions(),
-        }
-
-    def _obstacle_axes(self) -> str:
-        return "xy" if self.robot.planar else "xyz"
+    @property
+    def obstacle(self) -> Array:
+        """The obstacle's position (3,) m (z = 0 on a planar arm)."""
+        return np.array([self.obstacle_x, self.obstacle_y, self.obstacle_z])
 
     def target_spec(self) -> TargetSpec:
         return TargetSpec(planar=self.robot.planar, scale=0.2 if self.robot.planar else 0.15)
 
-    def check_names(self) -> tuple[tuple[str, str], ...]:
-        return (
-            ("held", "Moved the arm while the end effector stayed put"),
-            *super().check_names(),
-        )
-
     # -- inputs ---------------------------------------------------------------------------
-    def _set_objective(self, objective: str) -> None:
-        self.objective = objective
+    def _new_objective(self) -> None:
+        """Another objective: its plot starts empty."""
         self.history = History([self.label])
-
-    def _move_obstacle(self, axis: int, metres: float) -> None:
-        self.obstacle[axis] = metres
 
     def still_points(self) -> Array:
         """This round's pose of the hold-the-hand prediction: joint and hand positions (4, 2)."""
-        assert self.still_prediction is not None
-        return joint_points(self.robot.link_lengths, still_pose(self.still_prediction.round))
+        return joint_points(self.robot.link_lengths, still_pose(self.hold_still.round))
 
     def still_text(self) -> str:
         """``joint 1 (0, 0), …, hand (1.6, 0.8)``."""
         return points_text(self.still_points())
 
-    def _check_still(self) -> Judgement:
+    def _check_still(self) -> Verdict:
         """Rates with J θ̇ = 0 at the named pose; when wrong, J·(rates): the hand's velocity."""
-        assert self.still_prediction is not None
-        return check_still(self.still_prediction.answer, self.still_points())
+        return check_still(self.hold_still.answer, self.still_points())
 
     def _reveal_still(self) -> str:
         """Committed: the arm goes to the named pose; the tutor shows J and its n there."""
-        assert self.still_prediction is not None
         text = still_revealed(self.still_points())
-        self.set_joints(still_pose(self.still_prediction.round))
+        self.set_joints(still_pose(self.hold_still.round))
         return text
 
     def null_case(self) -> Array:
         """This round's 2×3 J of the null-direction prediction."""
-        return null_case(self.null_prediction.round)  # (2, 3)
+        return null_case(self.null_direction.round)  # (2, 3)
 
     def null_case_text(self) -> str:
         """``[1 0 1; 0 1 1]``."""
         return matrix_text(self.null_case())
 
-    def _check_null(self) -> Judgement:
+    def _check_null(self) -> Verdict:
         """A typed n with J n = 0; when wrong the tutor says what J·n is."""
-        return check_null(self.null_prediction.answer, self.null_case())
+        return check_null(self.null_direction.answer, self.null_case())
 
     def _reveal_null(self) -> str:
         """Committed: the exercise's null direction."""
@@ -272,8 +236,7 @@ make; committing puts the arm in that pose, where the jog moves it along your n.
     def target(self) -> Array:
         return self.T_target.copy()
 
-    def set_joints(self, q: ArrayLike) -> None:
-        super().set_joints(q)
+    def posed(self) -> None:
         self.T_target = hold_pose(self.robot, self.q)
         self.moved = 0.0
 
@@ -319,8 +282,9 @@ make; committing puts the arm in that pose, where the jog moves it along your n.
         size = float(np.linalg.norm(qdot0))
         return qdot0 * (MAX_SECONDARY / size) if size > MAX_SECONDARY else qdot0
 
-    def tick(self, dt: float) -> bool:
-        dt = as_float("dt", dt, 0.0, 1.0)
+    def step(self, dt: float) -> bool:
+        """Run the loop for ``dt`` s in substeps of ``SUBSTEP``; "held" once the joints moved
+        0.3 rad with the hand still (the base samples the σ/μ history after the step)."""
         if dt == 0.0 or not self.animating():
             return False
         T_before, q = self.robot.posture(self.q).T, self.q.copy()
@@ -338,7 +302,6 @@ make; committing puts the arm in that pose, where the jog moves it along your n.
         warning = self.limit_warning()
         self.messages = [Message("warning", warning)] if warning else []
         self.history.add(self.t_sim, {self.label: self.objective_value(q)})
-        self._record()
         if self.moved > 0.3 and self.drift < 1e-6:
             self.pass_check("held", True, f"Joints moved {self.moved:.2f} rad, tip still.")
         return True
@@ -375,16 +338,20 @@ make; committing puts the arm in that pose, where the jog moves it along your n.
         return step_on_task(self.robot, q, J, qdot, h)
 
     # -- output ---------------------------------------------------------------------------
-    def overlays(self) -> tuple[Overlay, ...]:
+    def draw(self) -> tuple[Drawn, ...]:
+        """The obstacle and the elbow's line to it (that objective only); the limit warning."""
         if self.objective != OBJECTIVES[3]:
-            return ()
+            return tuple(self.messages)
         elbow = elbow_position(self.robot, self.q)
         return (
             Points("obstacle", self.obstacle[None, :].copy(), (0.85, 0.1, 0.1), 0.08),
             Polyline("elbow_to_obstacle", np.stack([elbow, self.obstacle]), (0.85, 0.1, 0.1)),
+            *self.messages,
         )
 
-    def readouts(self) -> tuple[Readout, ...]:
+    def readouts(self) -> tuple[Read, ...]:
+        """The null direction, θ̇₀ and what it does, the objective, drift and task error, the
+        predictions' J and (once committed) n; the objective's plot."""
         p = self.robot.posture(self.q)
         J, a = task_jacobian_at(p), task_analysis(p)
         n = null_direction_of(a, self.n_prev)
@@ -394,8 +361,8 @@ make; committing puts the arm in that pose, where the jog moves it along your n.
         null_rate, phi = float(np.linalg.norm(N @ qdot0)), self.objective_value(self.q)
         err = self.task_error()
         n_case = np.cross(*self.null_case())
-        n_text = fmt_vector(n_case) if self.null_prediction.revealed else HIDDEN
-        out: tuple[Readout, ...] = (
+        n_text = fmt_vector(n_case) if self.null_direction.revealed else HIDDEN
+        out: tuple[Read, ...] = (
             Readout("null_direction", "null direction n", 0.0, fmt_vector(n, ".3f")),
             Readout("qdot0", "θ̇₀ [rad/s]", float(np.linalg.norm(qdot0)), fmt_vector(qdot0, ".3f")),
             Readout("null_rate", "‖N θ̇₀‖ [rad/s]", null_rate, fmt(null_rate)),
@@ -406,10 +373,11 @@ make; committing puts the arm in that pose, where the jog moves it along your n.
             Readout.matrix("null_J", "prediction J", self.null_case(), "g", 0.0),
             Readout("ex_null", "prediction: n ∥ r1 × r2", 0.0, n_text),
         )
-        if self.still_prediction is None:
-            return out
+        plot = self.history.plot("objective", f"Secondary objective: {self.label}", SIM_T)
+        if not self.robot.planar:
+            return (*out, plot)
         J_still = np.round(columns_from_points(self.still_points()), 9) + 0.0  # (2, 3)
-        shown = self.still_prediction.revealed
+        shown = self.hold_still.revealed
         still = fmt_vector(np.cross(J_still[0], J_still[1])) if shown else HIDDEN
         out += (
             Readout("still_pose", "hold-still pose", 0.0, self.still_text()),
@@ -417,10 +385,7 @@ make; committing puts the arm in that pose, where the jog moves it along your n.
         )
         if shown:
             out += (Readout.matrix("still_J", "hold-still J (x; y rows)", J_still, "g", 0.0),)
-        return out
-
-    def plots(self) -> tuple[Plot, ...]:
-        return (self.history.plot("objective", f"Secondary objective: {self.label}", SIM_T),)
+        return (*out, plot)
 
 
 LESSON = Nullspace

@@ -4,8 +4,8 @@ the 3-link arm, the joint rates that hold the hand still at a pose the student s
 (:func:`check_still`: J is not given, its columns come from the joint positions).
 
 Each typed question's numbers come from its round
-(:class:`~lessons.framework.predict.Prediction` counts them); the lesson's
-:class:`~lessons.framework.predict.Question` commits the :class:`~lessons.exercises.Verdict`
+(:class:`~lessons.framework.question.Prediction` counts them); the lesson's
+:class:`~lessons.framework.question.Question` commits the :class:`~lessons.exercises.Verdict`
 and its reveal shows what was hidden (:func:`null_revealed`).
 """
 
@@ -15,7 +15,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from jacobian_tutor.lessons.exercises import Mistake, MultipleChoice, Verdict, check_null_vector
-from jacobian_tutor.lessons.framework.legacy import short
+from jacobian_tutor.lessons.framework.predict import short
 from jacobian_tutor.lessons.types import Array
 
 WHY = (
