@@ -421,3 +421,16 @@ def test_a_question_in_parts_keeps_each_part_and_new_numbers_clears_them() -> No
     assert (values["lost_stretched"], values["lost_folded"]) == ("", "")
     assert lesson.lost.round == 1
     assert next(c.label for c in lesson.controls() if c.name == "lost_folded") != label
+
+
+def test_a_declaration_may_not_hide_the_base() -> None:
+    """A control named like a hook of the base (here ``home``, the reset hook) is a
+    TypeError when the class is defined, not a recursion when the student resets."""
+    with pytest.raises(TypeError, match="home"):
+
+        class Clash(Lesson):
+            id = "clash"
+            home = Button("home", then=lambda self: self.reset())
+
+            def draw(self) -> tuple[Any, ...]:
+                return ()

@@ -26,8 +26,8 @@ from jacobian_tutor.lessons.topics.singularity_aware_path.path import (
     time_scaled,
 )
 from jacobian_tutor.lessons.topics.singularity_aware_path.predictions import (
-    diagnose_peak,
-    diagnose_speed,
+    judge_peak,
+    judge_speed,
 )
 
 XS = np.linspace(-X_HALF, X_HALF, 481)
@@ -165,15 +165,16 @@ def test_peak_right_in_equivalent_spellings(text: str) -> None:
 )  # fmt: skip
 def test_peak_mistakes_are_diagnosed(value: float, words: str) -> None:
     """v·d, d/v, deg/s, v/l1 and v/(l1 + l2), and 0 are each told what went wrong."""
-    ok, msg = diagnose_peak(value, 0.4, 0.15, 1.0, 1.0)
+    verdict = judge_peak(str(value), 0.4, 0.15, 1.0, 1.0)
+    ok, msg = verdict.correct, verdict.message
     assert not ok and words in msg, msg
 
 
 def test_peak_tolerance_boundary() -> None:
     """Within 2 % of v/d passes; 3 % off does not."""
     right = 0.4 / 0.15
-    assert diagnose_peak(right * 1.019, 0.4, 0.15, 1.0, 1.0)[0]
-    assert not diagnose_peak(right * 1.03, 0.4, 0.15, 1.0, 1.0)[0]
+    assert judge_peak(str(right * 1.019), 0.4, 0.15, 1.0, 1.0).correct
+    assert not judge_peak(str(right * 1.03), 0.4, 0.15, 1.0, 1.0).correct
 
 
 @pytest.mark.parametrize(
@@ -183,14 +184,16 @@ def test_peak_tolerance_boundary() -> None:
 )  # fmt: skip
 def test_speed_verdicts(value: float, ok: bool, words: str) -> None:
     """ω_max·d is right; ω_max/d, v, ω_max and v·d/ω_max are each diagnosed."""
-    got, msg = diagnose_speed(value, 0.4, 0.15, 1.5)
+    verdict = judge_speed(str(value), 0.4, 0.15, 1.5)
+    got, msg = verdict.correct, verdict.message
     assert got is ok and words in msg, msg
 
 
 def test_speed_right_when_no_slowing_is_needed_says_so() -> None:
     """With ω_max·d above v the right answer is still ω_max·d, and the feedback says v is
     already slow enough."""
-    ok, msg = diagnose_speed(1.2, 0.4, 0.8, 1.5)
+    verdict = judge_speed("1.2", 0.4, 0.8, 1.5)
+    ok, msg = verdict.correct, verdict.message
     assert ok and "already slow enough" in msg
 
 
@@ -235,7 +238,7 @@ def test_the_arm_follows_the_plan_on_the_path_and_the_ghost_the_clipped_run() ->
     lesson.set_joints([0.0, -1.0])
     assert lesson.elbow == -1.0 and lesson.q[1] < 0
     lesson.reset()
-    assert lesson.elbow == 1.0 and lesson.t_show == lesson.base_time() > 0.0
+    assert lesson.elbow == 1.0 and lesson.run.t == lesson.base_time() > 0.0
     assert abs(planar2.fk(lesson.q, 1.0, 1.0)[0]) < 0.01  # shown passing the base
 
 
@@ -244,10 +247,10 @@ def test_play_advances_and_loops() -> None:
     lesson = make("singularity-aware-path")
     assert not lesson.tick(0.1)
     lesson.set_control("play", True)
-    t0 = lesson.t_show
-    assert lesson.animating() and lesson.tick(0.5) and math.isclose(lesson.t_show, t0 + 0.5)
+    t0 = lesson.run.t
+    assert lesson.animating() and lesson.tick(0.5) and math.isclose(lesson.run.t, t0 + 0.5)
     lesson.tick(lesson.duration())
-    assert 0.0 <= lesson.t_show < lesson.duration()
+    assert 0.0 <= lesson.run.t < lesson.duration()
 
 
 def test_the_clipped_readout_and_the_info_when_nothing_is_limited() -> None:
@@ -272,15 +275,15 @@ def test_dragging_the_gizmo_moves_the_path_and_the_time() -> None:
     T = np.eye(4)
     T[:3, 3] = [0.2, 0.333, 0.0]
     lesson.set_target(T)
-    assert lesson.d == 0.33 and not lesson.playing
+    assert lesson.d == 0.33 and not lesson.run.playing
     assert next(c for c in lesson.controls() if c.name == "d").value == 0.33
     assert readout(lesson, "path").value == pytest.approx(0.33)
     assert hand() == pytest.approx([0.2, 0.33], abs=0.01)  # the plan's hand at that x
     assert lesson.target()[:2, 3] == pytest.approx(hand(), abs=1e-9)
-    assert 0.0 < lesson.time_percent() < 100.0
+    assert 0.0 < lesson.run.percent() < 100.0
     T[:3, 3] = [-5.0, -2.0, 0.0]
     lesson.set_target(T)
-    assert lesson.d == 0.05 and lesson.time_percent() == 0.0  # clamped: d and the start
+    assert lesson.d == 0.05 and lesson.run.percent() == 0.0  # clamped: d and the start
     with pytest.raises(ValueError):
         lesson.set_target(np.full((4, 4), np.nan))
     assert lesson.d == 0.05

@@ -15,7 +15,7 @@ from jacobian_tutor.lessons.errors import InputError
 from jacobian_tutor.lessons.robots import load
 from jacobian_tutor.lessons.topics.trajectory_tracking.predictions import (
     FEEDFORWARD_OPTIONS,
-    diagnose_lag,
+    judge_lag,
 )
 from jacobian_tutor.lessons.topics.trajectory_tracking.tracking import (
     Circle,
@@ -111,7 +111,7 @@ def test_play_advances_the_lap_and_the_arm_follows_the_run() -> None:
     lesson.set_control("play", True)
     for _ in range(9):
         lesson.tick(0.5)
-    assert math.isclose(lesson.t_show, 0.5, abs_tol=1e-9)
+    assert math.isclose(lesson.lap.t, 0.5, abs_tol=1e-9)
     view = lesson.view()
     ff, fb = lesson.runs()[True][1], lesson.runs()[False][1]
     assert np.allclose(view.q, ff[25]) and np.allclose(
@@ -171,8 +171,8 @@ def test_typical_wrong_lags_are_diagnosed(text: str, diagnosis: str) -> None:
 def test_lag_tolerance_boundary() -> None:
     """Right within 6 %, wrong just outside."""
     right = 0.3 * 4.0 / 5.0  # r = 0.3, ω = 4, k_p = 3
-    assert diagnose_lag(right * 1.0599, 0.3, 4.0, 3.0, right)[0]
-    assert not diagnose_lag(right * 1.0601, 0.3, 4.0, 3.0, right)[0]
+    assert judge_lag(str(right * 1.0599), 0.3, 4.0, 3.0, right).correct
+    assert not judge_lag(str(right * 1.0601), 0.3, 4.0, 3.0, right).correct
 
 
 def test_the_shown_lag_cannot_be_copied() -> None:

@@ -2,7 +2,8 @@
 
 A lesson is a :class:`Lesson` subclass whose controls and questions are class attributes
 (:class:`Slider`, :class:`Toggle`, :class:`Choice`, :class:`TextField`, :class:`Button`,
-:class:`Question`, :class:`Task`, :class:`LinkLengths`), and whose :meth:`Lesson.draw`
+:class:`Question`, :class:`Task`, :class:`LinkLengths`; ``declare.Replay`` for a replayed
+run), and whose :meth:`Lesson.draw`
 returns what it draws (:class:`Arrow`, :class:`Polyline`, :class:`Points`,
 :class:`Ellipsoid`, :class:`Image`, :class:`ArmView`, :class:`Message`) and
 :meth:`Lesson.readouts` what it reads out (:class:`Readout`, :class:`Plot` of

@@ -107,6 +107,8 @@ class Lesson(abc.ABC):
         for klass in reversed(cls.__mro__):
             for attr, value in klass.__dict__.items():
                 if isinstance(value, Declared):
+                    if hasattr(Lesson, attr):
+                        raise TypeError(f"{cls.__name__}.{attr} would hide Lesson.{attr}")
                     found[attr] = value
         cls.parts = tuple(found.values())
 
@@ -128,6 +130,7 @@ class Lesson(abc.ABC):
         self._hand_goal: tuple[Array, Array] | None = None  # (goal, the q it produced)
         self._record()
         self.setup()
+        self._changed()
 
     # -- the hooks a lesson defines ---------------------------------------------------------
     @abc.abstractmethod
@@ -153,7 +156,8 @@ class Lesson(abc.ABC):
         return False
 
     def posed(self) -> None:
-        """Called after the student's arm moved (a slider, the hand, :meth:`set_joints`)."""
+        """Called after the student's arm moved (a slider, the hand, :meth:`set_joints`); it
+        may move ``self.q`` on (a replay shows its run from the new start)."""
         return None
 
     def panel(self) -> Panel:
@@ -213,8 +217,8 @@ class Lesson(abc.ABC):
             self.q = self.robot.clamp(q)
         except ValueError as exc:
             raise InputError(str(exc)) from exc
-        self._record()
         self.posed()
+        self._record()
         self._changed()
 
     @final
@@ -228,13 +232,24 @@ class Lesson(abc.ABC):
         self.set_joints(q)
 
     def set_target(self, T_world_target: ArrayLike) -> None:
-        """Move the target (from the gizmo): with ``hand``, the arm follows the dragged hand."""
-        if not self.hand:
+        """Move the target (from the gizmo), validated (a rigid transform within three arm
+        lengths of the base): with ``hand``, the arm follows the dragged hand; a lesson with
+        a target of its own (:meth:`target_spec`) gets :meth:`goal_moved`."""
+        if self.target_spec() is None:
             raise InputError(f"lesson {self.id!r} has no target")
         T = as_transform("target", T_world_target, 3.0 * hand_reach(self.robot))
-        goal = T[:2, 3] if self.robot.planar else T[:3, 3]
-        self.set_joints(follow_hand(self.robot, self.q, goal))
-        self._hand_goal = (goal, self.q.copy())
+        if self.hand:
+            goal = T[:2, 3] if self.robot.planar else T[:3, 3]
+            self.set_joints(follow_hand(self.robot, self.q, goal))
+            self._hand_goal = (goal, self.q.copy())
+        else:
+            self.goal_moved(T)
+        self._changed()
+
+    def goal_moved(self, T_world_target: Array) -> None:
+        """The lesson's own target (its :meth:`target_spec`) was dragged to
+        ``T_world_target`` (4, 4), already validated; override with :meth:`target`."""
+        raise InputError(f"lesson {self.id!r} has no target of its own")
 
     @final
     def set_control(self, name: str, value: Any) -> None:
@@ -275,7 +290,12 @@ class Lesson(abc.ABC):
         return changed
 
     def reset(self) -> None:
-        """Back to the home posture (the app's "reset" button)."""
+        """The app's "reset" button: :meth:`home`."""
+        self.home()
+        self._changed()
+
+    def home(self) -> None:
+        """Back to the start: by default the home posture (override to also restart a run)."""
         self.set_joints(self.robot.neutral())
 
     # -- the record of the checks -----------------------------------------------------------
@@ -367,6 +387,7 @@ class Lesson(abc.ABC):
     def _record(self) -> None:
         """Sample the σ/μ history at the current arm (the framework calls it on every
         change of the arm)."""
+        self._recorded = (self.robot, self.q.copy())
         a = self.current_analysis()
         sigma = a.singular_values
         self.sigma_history.add(
@@ -379,5 +400,9 @@ class Lesson(abc.ABC):
         return tuple(p for p in self.parts if p.offered(self))
 
     def _changed(self) -> None:
-        """An input changed the lesson: the controls are computed again when next asked."""
+        """An input changed the lesson: the controls are computed again when next asked, and
+        the σ/μ history samples the arm if it moved (or was rebuilt) since its last sample."""
         self.__dict__.pop("_controls", None)
+        robot, q = self._recorded
+        if robot is not self.robot or not np.array_equal(q, self.q):
+            self._record()

@@ -19,6 +19,8 @@ from collections.abc import Callable, Mapping
 from functools import partial
 from typing import TYPE_CHECKING, Any
 
+import numpy as np
+
 from jacobian_tutor.lessons.errors import InputError
 from jacobian_tutor.lessons.framework import controls as wire
 from jacobian_tutor.lessons.robots import planar_arm
@@ -272,3 +274,85 @@ class LinkLengths(Declared):
         lesson._record()  # the framework samples the σ/μ history at the new arm
         if self.then is not None:
             self.then(lesson)
+
+
+class ReplayState:
+    """One lesson's replay: ``playing`` and the shown time ``t`` (s)."""
+
+    def __init__(self, replay: Replay, lesson: Any) -> None:
+        self.replay, self.lesson = replay, lesson
+        self.playing, self.t = False, 0.0
+
+    def duration(self) -> float:
+        """The run's length (s), > 0."""
+        return float(self.replay.duration(self.lesson))
+
+    def percent(self) -> float:
+        """``t`` in percent of the run, within [0, 100]."""
+        return float(np.clip(100.0 * self.t / self.duration(), 0.0, 100.0))
+
+    def show(self, t: float) -> None:
+        """Show the run at ``t`` (s): the lesson's ``then`` poses what is drawn then."""
+        self.t = t
+        self.replay.then(self.lesson)
+
+    def advance(self, dt: float) -> bool:
+        """While playing: ``t`` advanced by ``dt``, looping at the end of the run; returns
+        whether it moved (what :meth:`Lesson.step` returns)."""
+        if not self.playing:
+            return False
+        self.show((self.t + dt) % self.duration())
+        return True
+
+
+class Replay(Declared):
+    """**Play** (the toggle ``play``) and a time slider (``name``, 0–100 % of the run) over
+    runs a lesson computes ahead: ``self.<attr>`` is its :class:`ReplayState` (``.t``, the
+    shown time in s; ``.playing``; ``.advance(dt)`` for the lesson's ``step``). After each
+    change of the time ``then(lesson)`` poses what is drawn at ``self.<attr>.t``;
+    ``duration(lesson)`` is the run's length (s)."""
+
+    def __init__(
+        self,
+        label: str,
+        *,
+        duration: Callable[[Any], float],
+        then: Then,
+        group: str = "run",
+        name: str = "time",
+    ) -> None:
+        self.label, self.duration, self.then, self.group, self.name = (
+            label,
+            duration,
+            then,
+            group,
+            name,
+        )
+
+    def __get__(self, lesson: Any, owner: type | None = None) -> Any:
+        if lesson is None:
+            return self
+        state = lesson.__dict__.get(self.attr)
+        if state is None:
+            state = lesson.__dict__[self.attr] = ReplayState(self, lesson)
+        return state
+
+    def controls_of(self, lesson: Lesson) -> tuple[wire.Control, ...]:
+        state: ReplayState = self.__get__(lesson)
+        return (
+            wire.Toggle("play", "Play", state.playing, group=self.group),
+            wire.Slider(
+                self.name, self.label, 0.0, 100.0, 1.0, state.percent(), "%", group=self.group
+            ),
+        )
+
+    def setters_of(self, lesson: Lesson) -> Mapping[str, Callable[[Any], None]]:
+        state: ReplayState = self.__get__(lesson)
+
+        def play(on: bool) -> None:
+            state.playing = bool(on)
+
+        def percent(value: float) -> None:
+            state.show(float(value) / 100.0 * state.duration())
+
+        return {"play": play, self.name: percent}

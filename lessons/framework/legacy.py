@@ -223,15 +223,11 @@ Lesson = LegacyLesson
 
 
 def __getattr__(name: str) -> Any:
-    """The old link-length and replay mixins, imported late (they extend LegacyLesson)."""
+    """The old link-length mixin, imported late (it extends LegacyLesson)."""
     if name in ("LENGTH_RANGE", "LinkLengthsLesson"):
         from jacobian_tutor.lessons.framework import links
 
         return getattr(links, name)
-    if name == "ReplayLesson":
-        from jacobian_tutor.lessons.framework.replay import ReplayLesson
-
-        return ReplayLesson
     raise AttributeError(name)
 
 

@@ -11,33 +11,28 @@ fast joints and stays on the line (:mod:`.path`).
 
 from __future__ import annotations
 
-import time
-from collections.abc import Callable, Mapping
-from typing import Any
-
 import numpy as np
 
-from jacobian_tutor.lessons.framework.colors import GREEN, GREY, ORANGE, RED
-from jacobian_tutor.lessons.framework.controls import Control, Slider, TargetSpec
-from jacobian_tutor.lessons.framework.legacy import (
-    Judgement,
-    Question,
-    already_shown,
-    as_transform,
-    fmt,
-)
-from jacobian_tutor.lessons.framework.replay import ReplayLesson
-from jacobian_tutor.lessons.framework.view import (
+from jacobian_tutor.lessons.exercises import Verdict
+from jacobian_tutor.lessons.framework import (
     RUN_T,
     ArmView,
+    Lesson,
     Message,
-    Overlay,
     Plot,
     Points,
     Polyline,
+    Question,
     Readout,
     Series,
+    Slider,
+    already_shown,
+    fmt,
 )
+from jacobian_tutor.lessons.framework.base import Drawn, Read
+from jacobian_tutor.lessons.framework.colors import GREEN, GREY, ORANGE, RED
+from jacobian_tutor.lessons.framework.controls import TargetSpec
+from jacobian_tutor.lessons.framework.declare import Replay
 from jacobian_tutor.lessons.robots import planar_arm
 from jacobian_tutor.lessons.topics.singularity_aware_path.path import (
     DT,
@@ -51,11 +46,10 @@ from jacobian_tutor.lessons.topics.singularity_aware_path.path import (
     time_scaled,
 )
 from jacobian_tutor.lessons.topics.singularity_aware_path.predictions import (
-    diagnose_peak,
-    diagnose_speed,
+    judge_peak,
+    judge_speed,
 )
-from jacobian_tutor.lessons.topics.typed_number import typed_value
-from jacobian_tutor.lessons.types import Array, Setter
+from jacobian_tutor.lessons.types import Array
 
 LENGTHS = (1.0, 1.0)  # m: equal links, so the folded arm reaches the base itself
 XS = np.linspace(-X_HALF, X_HALF, 481)  # the path's samples for the plots
@@ -66,7 +60,11 @@ DRAG_HINT = (
 )
 
 
-class SingularityAwarePath(ReplayLesson):
+def _show(lesson: SingularityAwarePath) -> None:
+    lesson.show()
+
+
+class SingularityAwarePath(Lesson):
     """A straight path past the base: constant speed and clipped joints, or a time-scaled plan."""
 
     id = "singularity-aware-path"
@@ -94,50 +92,31 @@ constant speed v need? Then: how fast may the hand go there within ω_max? Move 
 the needed rate grows without bound — "no matter how fast the joints move".
 """
 
-    def __init__(self, robot: str | None = None, clock: Callable[[], float] = time.monotonic):
-        super().__init__(robot, clock)
+    d = Slider("path passes the base at d", D_MIN, D_MAX, 0.01, 0.15, "m", group="path", then=_show)
+    speed = Slider("hand speed v", 0.1, 1.0, 0.01, 0.4, "m/s", group="path", then=_show)
+    limit = Slider("joint speed limit ω_max", 0.5, 5.0, 0.1, 1.5, "rad/s", group="path", then=_show)
+    run = Replay("time", duration=lambda self: self.duration(), then=_show)
+    peak_rate = Question(
+        "at the base (x = 0): |θ̇1| needed at speed v", "Check the rate",
+        "predicted the joint rate the path needs at the base", placeholder="in rad/s",
+        key=lambda self: (self.d, self.speed), shown=already_shown("The needed rate", "d", "v"),
+        name="peak", judge=lambda self: self.judge_peak(),
+    )  # fmt: skip
+    safe_speed = Question(
+        "at the base: fastest v within ω_max", "Check the speed",
+        "predicted how slow the hand must go there", placeholder="in m/s",
+        key=lambda self: (self.d, self.limit),
+        shown=already_shown("The allowed speed", "d", "ω_max"), name="speed",
+        judge=lambda self: judge_speed(self.safe_speed.answer, self.speed, self.d, self.limit),
+    )  # fmt: skip
+
+    def setup(self) -> None:
         self.robot = planar_arm(LENGTHS, "planar2")
-        self.d, self.speed, self.limit = 0.15, 0.4, 1.5
         self.elbow = 1.0
-        self.peak_rate = Question(
-            "peak", "at the base (x = 0): |θ̇1| needed at speed v", "Check the rate",
-            "predicted the joint rate the path needs at the base", placeholder="in rad/s",
-            key=lambda: (self.d, self.speed),
-            shown=already_shown("The needed rate", "d", "v"),
-            judge=self._check_peak,
-        )  # fmt: skip
-        self.safe_speed = Question(
-            "speed", "at the base: fastest v within ω_max", "Check the speed",
-            "predicted how slow the hand must go there", placeholder="in m/s",
-            key=lambda: (self.d, self.limit),
-            shown=already_shown("The allowed speed", "d", "ω_max"),
-            judge=self._check_speed,
-        )  # fmt: skip
         self._key: tuple[float, ...] = ()
         self._runs: tuple[Run, Run] | None = None
-        self.t_show = self.base_time()
+        self.run.t = self.base_time()
         self.show()
-
-    # -- declarations ---------------------------------------------------------------------
-    def controls(self) -> tuple[Control, ...]:
-        """The path, the limit, Play and the time, and the two predictions."""
-        return (
-            Slider("d", "path passes the base at d", D_MIN, D_MAX, 0.01, self.d, "m", group="path"),
-            Slider("speed", "hand speed v", 0.1, 1.0, 0.01, self.speed, "m/s", group="path"),
-            Slider(
-                "limit", "joint speed limit ω_max", 0.5, 5.0, 0.1, self.limit, "rad/s", group="path"
-            ),  # fmt: skip
-            *self.replay_controls("time", "time"),
-            *super().controls(),
-        )
-
-    def setters(self) -> Mapping[str, Setter]:
-        """The path and limit restart the runs; the answers are stored for their buttons."""
-        return {
-            **{name: self.assign(name, then=self.show) for name in ("d", "speed", "limit")},
-            **self.replay_setters("time"),
-            **super().setters(),
-        }
 
     def target_spec(self) -> TargetSpec:
         """The planned hand, dragged in the plane: along the path (the time) and across it
@@ -152,28 +131,35 @@ the needed rate grows without bound — "no matter how fast the joints move".
         return T
 
     # -- inputs ---------------------------------------------------------------------------
-    def set_target(self, T_world_target: Any) -> None:
+    def goal_moved(self, T_world_target: Array) -> None:
         """Drag the hand: across the path its y sets d (within the d slider's range and
         step); along it, the shown time becomes the moment the plan's hand is nearest the
         gizmo's x. Dragging pauses Play."""
-        T = as_transform("target", T_world_target, 3.0 * sum(self.robot.link_lengths))
+        T = T_world_target
         self.d = round(float(np.clip(T[1, 3], D_MIN, D_MAX)), 2)
         plan = self.runs()[1]
-        self.t_show = float(np.argmin(np.abs(plan.tips[:, 0] - T[0, 3]))) * DT
-        self.playing = False
+        self.run.t = float(np.argmin(np.abs(plan.tips[:, 0] - T[0, 3]))) * DT
+        self.run.playing = False
         self.show()
 
-    def set_joints(self, q: Any) -> None:
+    def posed(self) -> None:
         """The joint sliders pick the elbow branch (the sign of θ2) the path is run on."""
-        q = self.checked_joints(q)
-        self.elbow = 1.0 if q[1] >= 0 else -1.0
+        self.elbow = 1.0 if self.q[1] >= 0 else -1.0
         self.show()
 
-    def reset(self) -> None:
+    def home(self) -> None:
         """Elbow branch +, shown as the planned hand passes the base."""
         self.elbow = 1.0
-        self.t_show = self.base_time()
+        self.run.t = self.base_time()
         self.show()
+
+    def animating(self) -> bool:
+        """While Play is on."""
+        return bool(self.run.playing)
+
+    def step(self, dt: float) -> bool:
+        """Play: the shown time advances, looping over the runs."""
+        return self.run.advance(dt)
 
     # -- the runs -------------------------------------------------------------------------
     def path(self) -> Path:
@@ -203,54 +189,45 @@ the needed rate grows without bound — "no matter how fast the joints move".
         return float(np.argmin(np.abs(plan.tips[:, 0]))) * DT
 
     def _index(self, run: Run) -> int:
-        return int(min(round(self.t_show / DT), len(run.t) - 1))
+        return int(min(round(self.run.t / DT), len(run.t) - 1))
 
     def show(self) -> None:
         """The student's arm: the plan at the shown time."""
         plan = self.runs()[1]
         self.q = plan.q[self._index(plan)].copy()
-        self._record()
 
     # -- the predictions ------------------------------------------------------------------
-    def _check_peak(self) -> Judgement:
-        value = typed_value(self, self.peak_rate, "rad/s")
-        if value is None:
-            return None
+    def judge_peak(self) -> Verdict:
         l1, l2 = self.robot.link_lengths[0], self.robot.link_lengths[1]
-        return diagnose_peak(value, self.speed, self.d, l1, l2)
-
-    def _check_speed(self) -> Judgement:
-        value = typed_value(self, self.safe_speed, "m/s")
-        if value is None:
-            return None
-        return diagnose_speed(value, self.speed, self.d, self.limit)
+        return judge_peak(self.peak_rate.answer, self.speed, self.d, l1, l2)
 
     # -- output ---------------------------------------------------------------------------
-    def arms(self) -> tuple[ArmView, ...]:
-        """The plan (the student's arm) and the clipped constant-speed ghost, at the time."""
-        clipped = self.runs()[0]
-        ghost = clipped.q[self._index(clipped)].copy()
-        return (ArmView("robot", self.q.copy()), ArmView("constant_speed", ghost, RED, 0.45))
-
-    def overlays(self) -> tuple[Overlay, ...]:
-        """The path, both hand paths, and where the constant-speed schedule wants the hand."""
+    def draw(self) -> tuple[Drawn, ...]:
+        """The plan (the student's arm) and the clipped constant-speed ghost at the time;
+        the path, both hand paths, and where the constant-speed schedule wants the hand;
+        what to predict next, and whether the limit is reached at all."""
         clipped, plan = self.runs()
+        ghost = clipped.q[self._index(clipped)].copy()
         line = np.array([[-X_HALF, self.d, 0.0], [X_HALF, self.d, 0.0]])
         goal = clipped.goal[self._index(clipped)]
         return (
+            ArmView("robot", self.q.copy()),
+            ArmView("constant_speed", ghost, RED, 0.45),
             Polyline("path", line, GREY, 4.0),
             Polyline("path_clipped", _flat(clipped.tips[::4]), RED, 2.0),
             Polyline("path_plan", _flat(plan.tips[::4]), GREEN, 2.0),
             Points("schedule", np.array([[goal[0], goal[1], 0.0]]), (0.1, 0.1, 0.1), 0.04),
+            *self.notes(),
         )
 
-    def readouts(self) -> tuple[Readout, ...]:
-        """The path and the clipped run's errors; the rates and the plan once predicted."""
+    def readouts(self) -> tuple[Read, ...]:
+        """The path and the clipped run's errors; the rates and the plan once predicted; the
+        plots."""
         clipped, plan = self.runs()
         schedule = 2 * X_HALF / self.speed
         off = float(off_path(clipped.tips, self.d).max())
         behind = float(np.linalg.norm(clipped.tips - clipped.goal, axis=1).max())
-        out = [
+        out: list[Read] = [
             Readout("path", "path", self.d,
                     f"y = {fmt(self.d)} m, x from −{X_HALF:g} to {X_HALF:g} m at {fmt(self.speed)} "
                     f"m/s: {schedule:.2f} s"),
@@ -269,7 +246,7 @@ the needed rate grows without bound — "no matter how fast the joints move".
             out.append(Readout("plan", "time-scaled plan", float(speed[j]),
                                f"slowest {fmt(float(speed[j]))} m/s at x = {XS[j]:+.3f} m; "
                                f"{t_of_x[-1]:.2f} s instead of {schedule:.2f} s"))  # fmt: skip
-        return tuple(out)
+        return (*out, *self.plots())
 
     def plots(self) -> tuple[Plot, ...]:
         """Off the line against time (both runs); once predicted, the needed rates and the
@@ -299,7 +276,7 @@ the needed rate grows without bound — "no matter how fast the joints move".
             )))  # fmt: skip
         return tuple(out)
 
-    def current_messages(self) -> tuple[Message, ...]:
+    def notes(self) -> tuple[Message, ...]:
         """What to predict next; whether the limit is reached at all."""
         needed = float(np.abs(self.path().rates_per_speed(XS)).max()) * self.speed
         if needed <= self.limit:

@@ -1,18 +1,20 @@
 """Verdicts on the two predictions of ``singularity-aware-path``, diagnosing the usual
-mistakes. Each returns ``(right, feedback)``; within 2 % (or 0.01 absolute) is right."""
+mistakes. Each returns a :class:`~lessons.exercises.Verdict`; within 2 % (or 0.01
+absolute) is right."""
 
 from __future__ import annotations
 
 import math
 
-from jacobian_tutor.lessons.framework.legacy import fmt
-from jacobian_tutor.lessons.topics.typed_number import Slip, diagnose_number
+from jacobian_tutor.lessons.exercises import Mistake, Verdict
+from jacobian_tutor.lessons.exercises.typed_number import check_number
+from jacobian_tutor.lessons.framework import fmt
 
 RTOL, ATOL = 0.02, 0.01
 
 
-def diagnose_peak(value: float, v: float, d: float, l1: float, l2: float) -> tuple[bool, str]:
-    """``value`` (rad/s) against |θ̇1| = v/d where the path passes the base.
+def judge_peak(text: str, v: float, d: float, l1: float, l2: float) -> Verdict:
+    """the typed answer (rad/s) against |θ̇1| = v/d where the path passes the base.
 
     Usual mistakes: v·d, d/v, deg/s, v/l1 or v/(l1 + l2) (a fixed radius instead of the
     hand's distance d), and 0 (the elbow rate, which is 0 there, for joint 1's).
@@ -33,23 +35,37 @@ def diagnose_peak(value: float, v: float, d: float, l1: float, l2: float) -> tup
         "passes the base it is only d away, and turning about the base at rate ω moves it "
         "at ω·d."
     )
-    slips = (
-        Slip(v * d, "v·d: an angular rate is a speed divided by a distance, v/d."),
-        Slip(d / v, "d/v is a time (s), not a rate: the bearing turns at v/d."),
-        Slip(math.degrees(right), f"That is v/d in deg/s; the answer is in rad/s: {fmt(right)}."),
-        Slip(v / l1, radius),
-        Slip(v / (l1 + l2), radius),
-        Slip(0.0, "The elbow's rate is 0 there (the distance from the base is at its minimum), "
+    mistakes = (
+        Mistake(v * d, "v·d: an angular rate is a speed divided by a distance, v/d."),
+        Mistake(d / v, "d/v is a time (s), not a rate: the bearing turns at v/d."),
+        Mistake(math.degrees(right), "That is v/d in deg/s; the answer is in rad/s: "
+                f"{fmt(right)}."),
+        Mistake(v / l1, radius),
+        Mistake(v / (l1 + l2), radius),
+        Mistake(0.0, "The elbow's rate is 0 there (the distance from the base is at its minimum), "
              "but joint 1 must still turn the arm as the hand sweeps past the base."),
     )  # fmt: skip
-    otherwise = (
-        f"Not quite ({fmt(value)} rad/s). How fast does the hand's bearing from the base turn?"
+
+    def otherwise(value: float) -> str:
+        return (
+            f"Not quite ({fmt(value)} rad/s). How fast does the hand's bearing from the base turn?"
+        )
+
+    return check_number(
+        text,
+        right,
+        praise=praise,
+        mistakes=mistakes,
+        otherwise=otherwise,
+        verify=verify,
+        rtol=RTOL,
+        atol=ATOL,
+        units="rad/s",
     )
-    return diagnose_number(value, right, praise, slips, otherwise, verify, RTOL, ATOL)
 
 
-def diagnose_speed(value: float, v: float, d: float, limit: float) -> tuple[bool, str]:
-    """``value`` (m/s) against the fastest hand speed within the limits at the base, ω_max·d.
+def judge_speed(text: str, v: float, d: float, limit: float) -> Verdict:
+    """the typed answer (m/s) against the fastest hand speed within the limits at the base, ω_max·d.
 
     Usual mistakes: ω_max/d (inverted), v (no slowing down), ω_max itself (a rate for a
     speed), and v·d/ω_max.
@@ -69,16 +85,27 @@ def diagnose_speed(value: float, v: float, d: float, limit: float) -> tuple[bool
         f"ω_max·d = {fmt(limit)}·{fmt(d)} = {fmt(right)} m/s: |θ̇1| = v/d ≤ ω_max there, "
         f"and θ̇2 = 0. {slow}"
     )
-    slips = (
-        Slip(limit / d, "Inverted: |θ̇1| = v/d ≤ ω_max gives v ≤ ω_max·d (a speed: rad/s "
+    mistakes = (
+        Mistake(limit / d, "Inverted: |θ̇1| = v/d ≤ ω_max gives v ≤ ω_max·d (a speed: rad/s "
              "times m)."),
-        Slip(v, f"At {fmt(v)} m/s joint 1 would need v/d = {fmt(v / d)} rad/s, over its "
+        Mistake(v, f"At {fmt(v)} m/s joint 1 would need v/d = {fmt(v / d)} rad/s, over its "
              f"limit {fmt(limit)}: the hand must slow down where the path passes the base."),
-        Slip(limit, "ω_max is in rad/s; the hand's speed is ω_max times its distance from the "
+        Mistake(limit, "ω_max is in rad/s; the hand's speed is ω_max times its distance from the "
              "base."),
-        Slip(v * d / limit, "Solve v/d ≤ ω_max for v: v ≤ ω_max·d."),
+        Mistake(v * d / limit, "Solve v/d ≤ ω_max for v: v ≤ ω_max·d."),
     )  # fmt: skip
-    otherwise = (
-        f"Not quite ({fmt(value)} m/s). Joint 1 turns at v/d there: what v keeps it ≤ ω_max?"
+
+    def otherwise(value: float) -> str:
+        return f"Not quite ({fmt(value)} m/s). Joint 1 turns at v/d there: what v keeps it ≤ ω_max?"
+
+    return check_number(
+        text,
+        right,
+        praise=praise,
+        mistakes=mistakes,
+        otherwise=otherwise,
+        verify=verify,
+        rtol=RTOL,
+        atol=ATOL,
+        units="m/s",
     )
-    return diagnose_number(value, right, praise, slips, otherwise, verify, RTOL, ATOL)

@@ -11,35 +11,31 @@ math.
 from __future__ import annotations
 
 import math
-import time
-from collections.abc import Callable, Mapping
-from typing import Any
 
 import numpy as np
 
-from jacobian_tutor.lessons.framework.colors import GREEN, GREY, RED
-from jacobian_tutor.lessons.framework.controls import Control, Slider, TargetSpec
-from jacobian_tutor.lessons.framework.legacy import (
-    Judgement,
-    Question,
-    already_shown,
-    as_transform,
-    fmt,
-)
-from jacobian_tutor.lessons.framework.replay import ReplayLesson
-from jacobian_tutor.lessons.framework.view import (
+from jacobian_tutor.lessons.exercises import Verdict
+from jacobian_tutor.lessons.framework import (
     ArmView,
+    Lesson,
     Message,
-    Overlay,
     Plot,
     Points,
     Polyline,
+    Question,
     Readout,
     Series,
+    Slider,
+    already_shown,
+    fmt,
 )
+from jacobian_tutor.lessons.framework.base import Drawn, Read
+from jacobian_tutor.lessons.framework.colors import GREEN, GREY, RED
+from jacobian_tutor.lessons.framework.controls import TargetSpec
+from jacobian_tutor.lessons.framework.declare import Replay
 from jacobian_tutor.lessons.topics.trajectory_tracking.predictions import (
     FEEDFORWARD_CHOICE,
-    diagnose_lag,
+    judge_lag,
 )
 from jacobian_tutor.lessons.topics.trajectory_tracking.tracking import (
     Circle,
@@ -48,14 +44,17 @@ from jacobian_tutor.lessons.topics.trajectory_tracking.tracking import (
     solve_start,
     steady_lag,
 )
-from jacobian_tutor.lessons.topics.typed_number import typed_value
-from jacobian_tutor.lessons.types import Array, Setter
+from jacobian_tutor.lessons.types import Array
 
 DT = 0.02  # s: simulation step
 LAP_T = "t in the lap [s]"  # the runs' own time (the σ/μ history's "t [s]" is another clock)
 
 
-class TrajectoryTracking(ReplayLesson):
+def _show(lesson: TrajectoryTracking) -> None:
+    lesson.show()
+
+
+class TrajectoryTracking(Lesson):
     """ν = ν_d + Kp·e against ν = Kp·e on a moving circle."""
 
     id = "trajectory-tracking"
@@ -82,69 +81,57 @@ the hand lags behind the moving target. How far behind, once it settles, for the
 period and k_p in the panel? And what does feedforward do to that lag?
 """
 
-    def __init__(self, robot: str | None = None, clock: Callable[[], float] = time.monotonic):
-        super().__init__(robot, clock)
+    radius = Slider("circle radius r", 0.05, 0.5, 0.01, 0.3, "m", group="T_d(t)", then=_show)
+    period = Slider("period (one lap)", 2.0, 8.0, 0.1, 4.0, "s", group="T_d(t)", then=_show)
+    kp = Slider("k_p (position)", 0.5, 20.0, 0.1, 5.0, "1/s", group="Kp", then=_show)
+    k_phi = Slider("k_φ (orientation)", 0.5, 20.0, 0.1, 5.0, "1/s", group="Kp", then=_show)
+    lap = Replay("time in the lap", name="phase", duration=lambda self: self.period, then=_show)
+    lag = Question(
+        "predict the lag, feedback only", "Check the lag", "predicted the lag of feedback alone",
+        placeholder="in m", key=lambda self: (self.radius, self.period, self.kp),
+        shown=already_shown("The lag", "r", "period", "k_p"), judge=lambda self: self.judge_lag(),
+    )  # fmt: skip
+    ff = Question(
+        "with feedforward the lag…", "Check", "predicted what feedforward does to it",
+        choice=FEEDFORWARD_CHOICE,
+    )  # fmt: skip
+
+    def setup(self) -> None:
         self.center = np.array([0.2, 1.2])
-        self.radius, self.period = 0.3, 4.0
-        self.kp, self.k_phi = 5.0, 5.0
         self.phi0 = float(pose(self.robot, self.q)[2])
         self.q_seed = self.q.copy()
-        self.lag = Question(
-            "lag", "predict the lag, feedback only", "Check the lag",
-            "predicted the lag of feedback alone", placeholder="in m",
-            key=lambda: (self.radius, self.period, self.kp),
-            shown=already_shown("The lag", "r", "period", "k_p"),
-            judge=self._check_lag,
-        )  # fmt: skip
-        self.ff = Question(
-            "ff", "with feedforward the lag…", "Check",
-            "predicted what feedforward does to it", judge=FEEDFORWARD_CHOICE,
-        )  # fmt: skip
         self._key: tuple[float, ...] = ()
         self._runs: dict[bool, tuple[Array, Array, Array]] = {}
         self.show()
-
-    # -- declarations ---------------------------------------------------------------------
-    def controls(self) -> tuple[Control, ...]:
-        """The circle, the gains, Play and the time, and the two predictions."""
-        return (
-            Slider("radius", "circle radius r", 0.05, 0.5, 0.01, self.radius, "m", group="T_d(t)"),
-            Slider("period", "period (one lap)", 2.0, 8.0, 0.1, self.period, "s", group="T_d(t)"),
-            Slider("kp", "k_p (position)", 0.5, 20.0, 0.1, self.kp, "1/s", group="Kp"),
-            Slider("k_phi", "k_φ (orientation)", 0.5, 20.0, 0.1, self.k_phi, "1/s", group="Kp"),
-            *self.replay_controls("phase", "time in the lap"),
-            *super().controls(),
-        )
-
-    def setters(self) -> Mapping[str, Setter]:
-        """Circle and gains restart the runs; the answers are stored for their buttons."""
-        runs = ("radius", "period", "kp", "k_phi")
-        return {
-            **{name: self.assign(name, then=self.show) for name in runs},
-            **self.replay_setters("phase"),
-            **super().setters(),
-        }
 
     def target_spec(self) -> TargetSpec:
         """The circle's centre, dragged in the plane."""
         return TargetSpec(planar=True)
 
     # -- inputs ---------------------------------------------------------------------------
-    def set_target(self, T_world_target: Any) -> None:
-        """Move the circle's centre (the gizmo): a rigid transform within 3 reaches."""
-        T = as_transform("target", T_world_target, 3.0 * sum(self.robot.link_lengths))
-        self.center = T[:2, 3].copy()
+    def goal_moved(self, T_world_target: Array) -> None:
+        """Move the circle's centre (the gizmo)."""
+        self.center = T_world_target[:2, 3].copy()
         self.show()
 
-    def set_joints(self, q: Any) -> None:
-        """The sliders choose the posture the start is solved from (elbow up or down)."""
-        self.q_seed = self.checked_joints(q)
+    def posed(self) -> None:
+        """The sliders choose the posture the start is solved from (elbow up or down): the
+        arm shows the run from there."""
+        self.q_seed = self.q.copy()
         self.show()
 
-    def reset(self) -> None:
+    def home(self) -> None:
         """Home posture, the lap from its start."""
-        self.t_show = 0.0
+        self.lap.t = 0.0
         self.set_joints(self.robot.neutral())
+
+    def animating(self) -> bool:
+        """While Play is on."""
+        return bool(self.lap.playing)
+
+    def step(self, dt: float) -> bool:
+        """Play: the shown time advances, looping over the lap."""
+        return self.lap.advance(dt)
 
     # -- the runs -------------------------------------------------------------------------
     def circle(self) -> Circle:
@@ -171,35 +158,23 @@ period and k_p in the panel? And what does feedforward do to that lag?
 
     def _index(self) -> int:
         t = self.runs()[True][0]
-        return int(min(len(t) - 1, round(self.t_show / DT)))
-
-    def duration(self) -> float:
-        """One lap (s): Play loops over it."""
-        return self.period
+        return int(min(len(t) - 1, round(self.lap.t / DT)))
 
     def show(self) -> None:
         """The student's arm is the feedforward arm at the shown time."""
         self.q = self.runs()[True][1][self._index()].copy()
-        self._record()
 
     # -- the predictions ------------------------------------------------------------------
     def _lag(self) -> float:
         return steady_lag(self.radius, 2 * math.pi / self.period, self.kp)
 
-    def _check_lag(self) -> Judgement:
-        value = typed_value(self, self.lag, "m")
-        if value is None:
-            return None
+    def judge_lag(self) -> Verdict:
         errs = self.runs()[False][2]
         settled = float(np.linalg.norm(errs[-len(errs) // 4 :, :2], axis=1).mean())
         omega = 2 * math.pi / self.period
-        return diagnose_lag(value, self.radius, omega, self.kp, settled)
+        return judge_lag(self.lag.answer, self.radius, omega, self.kp, settled)
 
     # -- output ---------------------------------------------------------------------------
-    def arms(self) -> tuple[ArmView, ...]:
-        """The feedforward arm (the student's) and the feedback-only ghost, at the shown time."""
-        ghost = self.runs()[False][1][self._index()]
-        return (ArmView("robot", self.q.copy()), ArmView("feedback_only", ghost.copy(), RED, 0.45))
 
     def target(self) -> Array:
         """The gizmo at the circle's centre."""
@@ -207,25 +182,37 @@ period and k_p in the panel? And what does feedforward do to that lag?
         T[:2, 3] = self.center
         return T
 
-    def overlays(self) -> tuple[Overlay, ...]:
-        """The circle, both hand paths, and where T_d is now."""
+    def draw(self) -> tuple[Drawn, ...]:
+        """The feedforward arm (the student's) and the feedback-only ghost at the shown time;
+        the circle, both hand paths, and where T_d is now; a warning when the start of the
+        circle is out of reach."""
+        ghost = self.runs()[False][1][self._index()]
+        arms = (ArmView("robot", self.q.copy()), ArmView("feedback_only", ghost.copy(), RED, 0.45))
         c = self.circle()
         ts = np.linspace(0.0, self.period, 121)
         ring = np.array([[*c.pose(t)[:2], 0.0] for t in ts])
-        out: list[Overlay] = [Polyline("desired", ring, GREY, 3.0)]
+        out: list[Drawn] = [*arms, Polyline("desired", ring, GREY, 3.0)]
         for ff, color in ((True, GREEN), (False, RED)):
             qs = self.runs()[ff][1]
             path = np.array([self.robot.task_point(q) for q in qs[::3]])
             out.append(Polyline("path_ff" if ff else "path_fb", path, color, 2.0))
-        goal = c.pose(self.t_show)
+        goal = c.pose(self.lap.t)
         out.append(Points("goal", np.array([[goal[0], goal[1], 0.0]]), (0.1, 0.1, 0.1), 0.06))
+        e0 = float(np.linalg.norm(self.runs()[True][2][0]))
+        if e0 > 1e-3:
+            text = (
+                f"The circle's start is out of reach ({fmt(e0)} off): drag the centre closer "
+                "to the base."
+            )
+            out.append(Message("warning", text))
         return tuple(out)
 
-    def readouts(self) -> tuple[Readout, ...]:
-        """Kp, the speed on the circle, the errors now, and (once predicted) the lag."""
+    def readouts(self) -> tuple[Read, ...]:
+        """Kp, the speed on the circle, the errors now, (once predicted) the lag, and the
+        position and orientation errors over the lap for both laws."""
         i = self._index()
         v = self.radius * 2 * math.pi / self.period
-        out = [
+        out: list[Read] = [
             Readout(
                 "kp_matrix", "Kp", self.kp, f"diag({self.kp:g}, {self.kp:g}, {self.k_phi:g}) 1/s"
             ),
@@ -240,9 +227,9 @@ period and k_p in the panel? And what does feedforward do to that lag?
         if self.lag.revealed:
             lag = self._lag()
             out.append(Readout("lag", "settled lag rω/√(k_p² + ω²)", lag, f"{fmt(lag)} m"))
-        return tuple(out)
+        return (*out, *self.error_plots())
 
-    def plots(self) -> tuple[Plot, ...]:
+    def error_plots(self) -> tuple[Plot, ...]:
         """Position and orientation errors over the lap, for both laws."""
         t = self.runs()[True][0]
         pos = tuple(
@@ -257,14 +244,6 @@ period and k_p in the panel? And what does feedforward do to that lag?
             Plot("position_error", "‖position error‖ [m]", LAP_T, t, pos),
             Plot("orientation_error", "|orientation error| [°]", LAP_T, t, ang),
         )
-
-    def current_messages(self) -> tuple[Message, ...]:
-        """A warning when the start of the circle is out of reach."""
-        e0 = float(np.linalg.norm(self.runs()[True][2][0]))
-        if e0 > 1e-3:
-            return (Message("warning", f"The circle's start is out of reach ({fmt(e0)} off): "
-                            "drag the centre closer to the base."),)  # fmt: skip
-        return ()
 
 
 LESSON = TrajectoryTracking

@@ -1,13 +1,13 @@
 """Verdicts on the two predictions of ``trajectory-tracking``, diagnosing the usual
-mistakes. Each returns ``(right, feedback)``."""
+mistakes. Each returns a :class:`~lessons.exercises.Verdict`."""
 
 from __future__ import annotations
 
 import math
 
-from jacobian_tutor.lessons.exercises import MultipleChoice
-from jacobian_tutor.lessons.framework.legacy import fmt
-from jacobian_tutor.lessons.topics.typed_number import Slip, diagnose_number
+from jacobian_tutor.lessons.exercises import Mistake, MultipleChoice, Verdict
+from jacobian_tutor.lessons.exercises.typed_number import check_number
+from jacobian_tutor.lessons.framework import fmt
 
 RTOL = 0.06  # rω/k_p (the first-order answer, ω ≪ k_p) passes at the default settings
 FEEDFORWARD_OPTIONS = (
@@ -31,11 +31,9 @@ _FF_FEEDBACK = (
 )
 
 
-def diagnose_lag(
-    value: float, radius: float, omega: float, kp: float, settled: float
-) -> tuple[bool, str]:
-    """``value`` (m) against the settled lag rω/√(k_p² + ω²) of feedback alone; ``settled``
-    is what the simulation measured.
+def judge_lag(text: str, radius: float, omega: float, kp: float, settled: float) -> Verdict:
+    """The typed answer (m) against the settled lag rω/√(k_p² + ω²) of feedback alone;
+    ``settled`` is what the simulation measured.
 
     Usual mistakes: 0 (feedback removes every error), rω (the speed, not the lag), r (the
     radius), rω/k_p² (squared gain).
@@ -50,18 +48,30 @@ def diagnose_lag(
         f"commands k_p·e: it needs an error of about rω/k_p (exactly rω/√(k_p² + ω²) = "
         f"{fmt(right)} m, since the error turns with the circle)."
     )
-    slips = (
-        Slip(0.0, "Feedback commands k_p·e: with no error it commands no motion, but the "
+    mistakes = (
+        Mistake(0.0, "Feedback commands k_p·e: with no error it commands no motion, but the "
              "target keeps moving. A moving target needs an error to be followed at all.",
              atol=1e-3),
-        Slip(radius * omega, "That is the speed rω (m/s); the lag is the error that makes "
+        Mistake(radius * omega, "That is the speed rω (m/s); the lag is the error that makes "
              "k_p·e that fast."),
-        Slip(radius, "That is the radius; the lag depends on how fast the target moves and "
+        Mistake(radius, "That is the radius; the lag depends on how fast the target moves and "
              "on k_p."),
-        Slip(radius * omega / kp**2, "k_p once: the commanded speed is k_p·e, so e ≈ rω/k_p."),
+        Mistake(radius * omega / kp**2, "k_p once: the commanded speed is k_p·e, so e ≈ rω/k_p."),
     )  # fmt: skip
-    otherwise = f"Not quite ({fmt(value)} m). How large must e be for k_p·e to equal rω?"
-    return diagnose_number(value, right, praise, slips, otherwise, verify, RTOL)
+
+    def otherwise(value: float) -> str:
+        return f"Not quite ({fmt(value)} m). How large must e be for k_p·e to equal rω?"
+
+    return check_number(
+        text,
+        right,
+        praise=praise,
+        mistakes=mistakes,
+        otherwise=otherwise,
+        verify=verify,
+        rtol=RTOL,
+        units="m",
+    )
 
 
 FEEDFORWARD_CHOICE = MultipleChoice(FEEDFORWARD_OPTIONS, _FF_FEEDBACK, right=1)  # "goes to zero"
