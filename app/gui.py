@@ -112,6 +112,11 @@ class Picker:
             self.gui_robot = gui.add_dropdown("Robot", ["—"])
             with gui.add_folder("All lessons", expand_by_default=False):
                 self.gui_catalog = gui.add_markdown(catalog_markdown(registry))
+            self.gui_export = gui.add_button(
+                "Save view (PNG) + data (CSV)",
+                hint="For a lab report: the 3-D view as a picture, the plots' data as CSV",
+            )
+        self.gui_export.on_click(from_student(lambda _: sink.export_report()))
         self.gui_lesson.on_update(from_student(self._on_lesson(sink)))
         self.gui_robot.on_update(from_student(lambda e: sink.pick_robot(e.target.value)))
 

@@ -19,6 +19,7 @@ from typing import TYPE_CHECKING
 from jacobian_tutor.app.admission import Admission
 from jacobian_tutor.app.arms import SharedRobots
 from jacobian_tutor.app.classroom import ClassConfig, Dashboard, JoinForm, ProgressRecorder
+from jacobian_tutor.app.export import ExportRequested
 from jacobian_tutor.app.mailbox import (
     ControlSet,
     Event,
@@ -168,6 +169,10 @@ class Session:
         """Draw the lesson again on the next step (code outside the browser changed it: a
         notebook, :mod:`jacobian_tutor.notebook`)."""
         self.mailbox.post(Refresh())
+
+    def export_report(self) -> None:
+        """Send the student their view as PNG and the plots as CSV (:mod:`app.export`)."""
+        self.mailbox.post(ExportRequested(self.client))
 
     def pick_lesson(self, lesson_id: str) -> None:
         self.mailbox.post(LessonPicked(lesson_id))
