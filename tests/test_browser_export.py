@@ -52,7 +52,7 @@ def test_export_button_downloads_the_view_png_and_the_plots_csv(page, tutor, tmp
     downloads = []
     page.on("download", downloads.append)
     time.sleep(2.0)  # the live plots gather points
-    page.get_by_role("button", name=LABEL).click()
+    page.get_by_role("button", name=LABEL).click(no_wait_after=True)  # downloads, no page load
     deadline = time.monotonic() + 120
     while len(downloads) < 2 and time.monotonic() < deadline:
         page.wait_for_timeout(200)
