@@ -28,8 +28,10 @@ from pathlib import Path
 
 from jacobian_tutor.app.classroom import ClassConfig, new_code
 from jacobian_tutor.app.classroom.config import check_code
+from jacobian_tutor.app.limits import quiet_repeats, raise_open_files
 from jacobian_tutor.app.progress import DB_ERRORS, BadDatabase, open_store
 from jacobian_tutor.app.server import TutorServer
+from jacobian_tutor.app.viser_internals.guard import Budget
 from jacobian_tutor.app.workers import (
     WorkerPool,
     WorkerSettings,
@@ -40,6 +42,8 @@ from jacobian_tutor.lessons.catalog import Registry
 from jacobian_tutor.lessons.errors import InputError
 from jacobian_tutor.lessons.robots import available, register_urdf
 from jacobian_tutor.lessons.urdf import UrdfError
+
+log = logging.getLogger(__name__)
 
 PROG = "jacobian-tutor"
 
@@ -102,6 +106,22 @@ def parser() -> argparse.ArgumentParser:
         help="--urdf: a folder holding package:// meshes (repeatable)",
     )
     p.add_argument("--urdf-name", metavar="NAME", help="--urdf: the arm's name in the tutor")
+    p.add_argument(
+        "--public-name",
+        metavar="NAME",
+        action="append",
+        default=[],
+        help="a host name students reach this server by (repeat; IP addresses, localhost "
+        "and a --host name always pass): requests for any other name are refused",
+    )
+    p.add_argument(
+        "--per-address",
+        type=int,
+        default=Budget().per_address,
+        metavar="N",
+        help=f"serve: websockets one address may hold (default {Budget().per_address}; "
+        "raise it for a class behind one NAT address)",
+    )
     p.add_argument("-v", "--verbose", action="store_true", help="log more")
     return p
 
@@ -171,7 +191,8 @@ def class_config(args: argparse.Namespace, serve: bool) -> ClassConfig:
     if class_code and instructor and class_code.upper() == instructor.upper():
         store.close()
         raise InputError("the class code and the instructor code must differ")
-    return ClassConfig(store, class_code, instructor, ask_name=classroom)
+    budget = Budget(per_address=args.per_address)
+    return ClassConfig(store, class_code, instructor, ask_name=classroom, budget=budget)
 
 
 def list_lessons(registry: Registry) -> str:
@@ -210,8 +231,16 @@ def main(argv: Sequence[str] | None = None) -> int:
         level=logging.INFO if args.verbose else logging.WARNING,
         format="%(asctime)s %(levelname)s %(name)s: %(message)s",
     )
+    quiet_repeats()  # a visitor's flood of bad messages cannot fill the log
+    if serve:
+        os.umask(0o077)  # the progress database, its journal and exports: 0600
+        before, now = raise_open_files()
+        if now > before:
+            log.info("open-file limit raised from %d to %d", before, now)
     if not 0 <= args.port <= 65535:
         return _fail(f"--port must be in 0..65535, got {args.port}")
+    if not 1 <= args.per_address <= 100_000:
+        return _fail(f"--per-address must be in 1..100000, got {args.per_address}")
     urdf = _own_arm(args)
     if isinstance(urdf, int):
         return urdf
@@ -239,7 +268,15 @@ def main(argv: Sequence[str] | None = None) -> int:
         config = class_config(args, serve)
         if workers > 1:
             return _serve_workers(args, config, workers)
-        tutor = TutorServer(args.host, args.port, args.lesson, args.robot, registry, config=config)
+        tutor = TutorServer(
+            args.host,
+            args.port,
+            args.lesson,
+            args.robot,
+            registry,
+            config=config,
+            public_names=tuple(args.public_name),
+        )
     except InputError as exc:
         return _fail(str(exc))
     try:
@@ -283,6 +320,8 @@ def _serve_workers(args: argparse.Namespace, config: ClassConfig, workers: int) 
         db=config.store.path,
         verbose=args.verbose,
         urdf=_urdf_spec(args),
+        public_names=tuple(args.public_name),
+        per_address=args.per_address,
     )
     config.store.close()  # each worker opens the file itself
     try:

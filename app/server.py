@@ -16,6 +16,7 @@ import viser
 
 from jacobian_tutor.app.arms import SharedRobots
 from jacobian_tutor.app.classroom import ClassConfig, ClassSync
+from jacobian_tutor.app.limits import host_names
 from jacobian_tutor.app.scheduler import Scheduler
 from jacobian_tutor.app.session import Session
 from jacobian_tutor.app.viser_internals import serve
@@ -51,6 +52,8 @@ class TutorServer:
         reuse_port: Listen with ``SO_REUSEPORT`` (several worker processes on one port,
             :mod:`app.workers`; set through :mod:`app.viser_internals.serve`); the port must
             then be free to share, never moved on from.
+        public_names: Host names students reach the server by, besides ``host`` and
+            ``localhost`` (a request naming any other host is refused; IP addresses pass).
 
     Raises:
         InputError: No lesson could be loaded, or ``lesson_id`` / ``robot`` is unknown.
@@ -67,6 +70,7 @@ class TutorServer:
         workers: int = 2,
         config: ClassConfig | None = None,
         reuse_port: bool = False,
+        public_names: tuple[str, ...] = (),
     ) -> None:
         self.registry = registry if registry is not None else Registry()
         if not self.registry.entries:
@@ -76,6 +80,7 @@ class TutorServer:
         self.robot = self.registry.check_robot(self.lesson_id, robot)
         self.host, self._port = host, port
         self.reuse_port = reuse_port
+        self.hosts = host_names(host, public_names)  # the names requests may carry
         self.config = config if config is not None else ClassConfig()
         self.scheduler = Scheduler(workers=workers)
         self.sessions: dict[int, Session] = {}
@@ -98,7 +103,9 @@ class TutorServer:
 
     def start(self) -> None:
         """Start serving; robots of the start lesson are preloaded in the background."""
-        self.guard = guard = Guard(self._admitted, self.config.budget, drag=self._drag)
+        self.guard = guard = Guard(
+            self._admitted, self.config.budget, drag=self._drag, hosts=self.hosts
+        )
         quiet = contextlib.redirect_stdout(io.StringIO())  # viser's banner: we print the URL
         # frame limit, Origin check, budget before joining; a shared port for --workers N
         with quiet, serve.starting(guard, reuse_port=self.reuse_port):

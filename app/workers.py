@@ -14,11 +14,16 @@ and a student who reconnects to another worker gets their progress back from the
 
 The parent process only reserves the port (a bound, never-listening ``SO_REUSEPORT``
 socket: with ``--port 0`` this is how all workers agree on one port), starts the workers,
-restarts one that dies, and stops them all on Ctrl-C / SIGTERM.
+restarts one that dies, and stops them all on Ctrl-C / SIGTERM. A port some other program
+listens on is refused, even one that shares it (another ``serve --workers``: the kernel
+would split new students between two classes). The workers die with the parent, even a
+parent killed with SIGKILL (``PR_SET_PDEATHSIG``, and a check of the parent's pid).
 """
 
 from __future__ import annotations
 
+import ctypes
+import ctypes.util
 import logging
 import multiprocessing as mp
 import os
@@ -54,9 +59,11 @@ def reserve_port(host: str, port: int) -> socket.socket:
     While it is open no other program can take the port, yet the workers can listen on it.
 
     Raises:
-        OSError: The port is taken (by something that does not share it).
+        OSError: The port is taken (by anything: a listener that shares it too).
     """
     family = socket.AF_INET6 if ":" in host else socket.AF_INET
+    if port:
+        _check_free(family, host, port)
     sock = socket.socket(family, socket.SOCK_STREAM)
     try:
         sock.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
@@ -66,6 +73,34 @@ def reserve_port(host: str, port: int) -> socket.socket:
         sock.close()
         raise
     return sock
+
+
+def _check_free(family: socket.AddressFamily, host: str, port: int) -> None:
+    """Raise ``OSError`` (EADDRINUSE) if anything listens on ``host:port``: a bind without
+    ``SO_REUSEPORT`` fails then, even where another tutor's workers share the port."""
+    probe = socket.socket(family, socket.SOCK_STREAM)
+    try:
+        probe.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)  # TIME_WAIT is free
+        probe.bind((host, port))
+    finally:
+        probe.close()
+
+
+PR_SET_PDEATHSIG = 1
+
+
+def die_with_parent(parent: int) -> None:
+    """Have the kernel send this process SIGTERM when its parent dies (Linux), and exit
+    now if the parent ``parent`` is already gone (it died before the call)."""
+    path = ctypes.util.find_library("c")
+    try:
+        libc = ctypes.CDLL(path, use_errno=True) if path else None
+        if libc is not None:
+            libc.prctl(PR_SET_PDEATHSIG, signal.SIGTERM, 0, 0, 0)
+    except (OSError, AttributeError):  # not Linux: the parent pid check below remains
+        log.warning("cannot ask to die with the parent process (prctl)")
+    if os.getppid() != parent:
+        raise SystemExit(0)  # the parent died before the call: serve no one
 
 
 @dataclass(frozen=True)
@@ -83,11 +118,18 @@ class WorkerSettings:
     verbose: bool
     # The instructor's own arm (--urdf): register_urdf's (path, ee_frame, package_dirs, name).
     urdf: tuple[str, str, tuple[str, ...], str | None] | None = None
+    public_names: tuple[str, ...] = ()
+    per_address: int = 16
 
 
-def worker_main(settings: WorkerSettings, index: int, ready: Any) -> None:
-    """A worker process: serve until SIGTERM / SIGINT; report ``(index, port)`` on ``ready``."""
+def worker_main(settings: WorkerSettings, index: int, ready: Any, parent: int) -> None:
+    """A worker process: serve until SIGTERM / SIGINT (or the death of the ``parent``
+    process); report ``(index, port)`` on ``ready``."""
+    die_with_parent(parent)
+    from dataclasses import replace
+
     from jacobian_tutor.app.classroom import ClassConfig
+    from jacobian_tutor.app.limits import quiet_repeats, raise_open_files
     from jacobian_tutor.app.progress import open_store
     from jacobian_tutor.app.server import TutorServer
     from jacobian_tutor.lessons.catalog import Registry
@@ -96,6 +138,8 @@ def worker_main(settings: WorkerSettings, index: int, ready: Any) -> None:
         level=logging.INFO if settings.verbose else logging.WARNING,
         format=f"%(asctime)s %(levelname)s worker-{index} %(name)s: %(message)s",
     )
+    quiet_repeats()
+    raise_open_files()
     stop = threading.Event()
     signal.signal(signal.SIGTERM, lambda *_: stop.set())
     signal.signal(signal.SIGINT, lambda *_: stop.set())
@@ -105,6 +149,7 @@ def worker_main(settings: WorkerSettings, index: int, ready: Any) -> None:
         register_urdf(*settings.urdf)
     store = open_store(settings.db)
     config = ClassConfig(store, settings.class_code, settings.instructor_code, ask_name=True)
+    config.budget = replace(config.budget, per_address=settings.per_address)
     tutor = TutorServer(
         settings.host,
         settings.port,
@@ -113,6 +158,7 @@ def worker_main(settings: WorkerSettings, index: int, ready: Any) -> None:
         Registry(extra_modules=list(settings.lesson_modules)),
         config=config,
         reuse_port=True,
+        public_names=settings.public_names,
     )
     try:
         tutor.start()
@@ -144,7 +190,7 @@ class WorkerPool:
     def _spawn(self, index: int) -> None:
         proc = self._ctx.Process(
             target=worker_main,
-            args=(self.settings, index, self._ready),
+            args=(self.settings, index, self._ready, os.getpid()),
             name=f"tutor-worker-{index}",
             daemon=False,
         )

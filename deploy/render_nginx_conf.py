@@ -19,6 +19,11 @@ from pathlib import Path
 TEMPLATE = Path(__file__).with_name("nginx.conf.template")
 _ADDRESS = re.compile(r"^(?:\[[0-9a-fA-F:.]+\]|[A-Za-z0-9.-]+):(\d{1,5})$")
 _TIMEOUT = re.compile(r"^\d+[smhd]?$")
+_NAME = re.compile(
+    r"^(?=.{1,253}$)[A-Za-z0-9]([A-Za-z0-9-]{0,61}[A-Za-z0-9])?(\.[A-Za-z0-9]([A-Za-z0-9-]{0,61}[A-Za-z0-9])?)*$"
+)
+# Addresses typed into the browser (no name to rebind): IPv4, and IPv6 in brackets.
+_ADDRESSES = ('"~^[0-9.]+$"', '"~^\\[[0-9A-Fa-f:.]+\\]$"')
 
 
 def check_address(address: str) -> str:
@@ -32,17 +37,23 @@ def check_address(address: str) -> str:
 def render(
     listen: str,
     backends: Sequence[str],
-    read_timeout: str = "1h",
+    read_timeout: str = "120s",
     template: str | None = None,
     per_address: int = 16,
+    server_names: Sequence[str] = (),
 ) -> str:
-    """The nginx configuration for students at ``listen`` and these backend addresses."""
+    """The nginx configuration for students at ``listen`` and these backend addresses;
+    requests must name ``localhost``, an IP address or one of ``server_names``."""
     if not backends:
         raise ValueError("at least one backend is needed")
     if not _TIMEOUT.match(read_timeout):
         raise ValueError(f"expected an nginx time such as 3600s or 1h, got {read_timeout!r}")
     if not (isinstance(per_address, int) and 1 <= per_address <= 10_000):
         raise ValueError(f"expected 1..10000 connections per address, got {per_address!r}")
+    for name in server_names:
+        if not _NAME.match(name):
+            raise ValueError(f"expected a host name such as class.example.org, got {name!r}")
+    names = " ".join(["localhost", *server_names, *_ADDRESSES])
     text = template if template is not None else TEMPLATE.read_text(encoding="utf-8")
     servers = "\n".join(f"        server {check_address(b)};" for b in backends)
     for key, value in (
@@ -50,6 +61,7 @@ def render(
         ("SERVERS", servers),
         ("READ_TIMEOUT", read_timeout),
         ("PER_ADDRESS", str(per_address)),
+        ("SERVER_NAMES", names),
     ):
         text = text.replace("{{" + key + "}}", value)
     left = re.findall(r"\{\{\w+\}\}", text)
@@ -68,7 +80,14 @@ def main(argv: Sequence[str] | None = None) -> int:
         metavar="HOST:PORT",
         help="a tutor backend (repeat for each)",
     )
-    p.add_argument("--read-timeout", default="1h", help="idle websocket lifetime (nginx time)")
+    p.add_argument("--read-timeout", default="120s", help="silent websocket lifetime (nginx time)")
+    p.add_argument(
+        "--server-name",
+        action="append",
+        default=[],
+        metavar="NAME",
+        help="a host name students open (repeat); addresses and localhost always pass",
+    )
     p.add_argument(
         "--per-address",
         type=int,
@@ -78,7 +97,13 @@ def main(argv: Sequence[str] | None = None) -> int:
     p.add_argument("-o", "--output", help="write here instead of standard output")
     args = p.parse_args(argv)
     try:
-        text = render(args.listen, args.backend, args.read_timeout, per_address=args.per_address)
+        text = render(
+            args.listen,
+            args.backend,
+            args.read_timeout,
+            per_address=args.per_address,
+            server_names=args.server_name,
+        )
     except ValueError as exc:
         print(f"render_nginx_conf: error: {exc}", file=sys.stderr)
         return 2

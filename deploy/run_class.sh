@@ -15,11 +15,15 @@
 #   INSTRUCTOR_CODE  the code that opens the dashboard (default: random, printed)
 #   TUTOR            the tutor command (default jacobian-tutor; e.g. "python3 -m jacobian_tutor")
 #   NGINX            the nginx binary (default: nginx on PATH, else /usr/sbin/nginx)
+#   PUBLIC_NAMES     host names students open, space-separated (default: this machine's
+#                    hostname); requests naming another host are refused (addresses and
+#                    localhost always pass)
 #
 # Every backend gets the same codes and the same --db file: SQLite in WAL mode lets
 # several processes on one machine share it, and the instructor's CSV export (from any
 # backend) covers the whole class. Ctrl-C stops nginx and every backend.
 set -euo pipefail
+umask 077  # the database, the logs (they hold the codes) and nginx's files: owner only
 
 here="$(cd "$(dirname "$0")" && pwd)"
 BACKENDS="${BACKENDS:-4}"
@@ -83,9 +87,17 @@ trap 'exit 130' INT TERM
 #    the port actually bound is read from the "serving at" line each one prints.
 backends=()
 addresses=()
+read -r -a public_names <<<"${PUBLIC_NAMES:-$(hostname 2>/dev/null || true)}"
+name_flags=()
+server_names=()
+for name in ${public_names[@]+"${public_names[@]}"}; do
+  name_flags+=(--public-name "$name")
+  server_names+=(--server-name "$name")
+done
 for i in $(seq 1 "$BACKENDS"); do
   log="$CLASS_DIR/backend-$i.log"
   "${tutor[@]}" serve --workers 1 --host 127.0.0.1 --port 0 --db "$db" \
+    ${name_flags[@]+"${name_flags[@]}"} \
     ${code_flags[@]+"${code_flags[@]}"} ${extra[@]+"${extra[@]}"} >"$log" 2>&1 &
   pids+=($!)
 done
@@ -109,6 +121,7 @@ done
 
 # 2. nginx in front, with its own config, pid, logs and temp files in CLASS_DIR.
 "$PYTHON" "$here/render_nginx_conf.py" --listen "$LISTEN" "${backends[@]}" \
+  ${server_names[@]+"${server_names[@]}"} \
   -o "$CLASS_DIR/nginx.conf"
 "$NGINX" -c "$CLASS_DIR/nginx.conf" -p "$CLASS_DIR/" -e "$CLASS_DIR/error.log" \
   -g 'daemon off;' &

@@ -28,6 +28,7 @@ import time
 from collections.abc import Iterator
 from dataclasses import dataclass
 from pathlib import Path
+from types import SimpleNamespace
 
 import pytest
 import viser
@@ -334,7 +335,7 @@ def test_render_fills_every_placeholder_and_checks_addresses():
     assert "server 127.0.0.1:8101;" in text and "server 127.0.0.1:8102;" in text
     assert "hash $remote_addr consistent;" in text and "ip_hash" not in text.split("#")[0]
     assert "proxy_set_header Connection $connection_upgrade;" in text
-    assert "proxy_buffering off;" in text and "proxy_read_timeout 1h;" in text
+    assert "proxy_buffering off;" in text and "proxy_read_timeout 120s;" in text
     for bad in ("8080", "127.0.0.1:0", "127.0.0.1:70000", "host:port", "a b:80"):
         with pytest.raises(ValueError):
             render_nginx_conf.render(bad, ["127.0.0.1:8101"])
@@ -691,3 +692,47 @@ def test_one_address_cannot_fill_nginx_and_other_origins_are_refused(classroom):
             await ws.close()
 
     asyncio.run(scenario())
+
+
+def test_nginx_answers_only_its_names_and_forbids_framing(tmp_path, nginx_binary_path):
+    """Issue 20: a request naming another host (DNS rebinding) gets no answer (444); every
+    answer forbids framing by another site and names no nginx version; requests per
+    address are rate-limited and idle clients time out."""
+    text = render_nginx_conf.render(
+        "127.0.0.1:8080", ["127.0.0.1:8101"], server_names=["class.example"]
+    )
+    for directive in (
+        "server_tokens off;",
+        "limit_req zone=requests",
+        "return 444;",
+        "server_name localhost class.example",
+        "add_header X-Frame-Options DENY always;",
+        "frame-ancestors 'none'",
+        "client_header_timeout 10s;",
+        "proxy_read_timeout 120s;",
+    ):
+        assert directive in text, directive
+    with pytest.raises(ValueError):
+        render_nginx_conf.render("127.0.0.1:8080", ["127.0.0.1:8101"], server_names=["a b;"])
+    nginx = start_nginx(nginx_binary_path, tmp_path, [SimpleNamespace(port=free_port())])  # type: ignore[list-item]
+
+    def get(host: str) -> tuple[int, dict[str, str]]:
+        conn = http.client.HTTPConnection("127.0.0.1", nginx.port, timeout=10)
+        try:
+            conn.request("GET", "/", headers={"Host": host})
+            response = conn.getresponse()
+            return response.status, dict(response.getheaders())
+        finally:
+            conn.close()
+
+    try:
+        with pytest.raises(http.client.RemoteDisconnected):
+            get("evil.example")
+        for host in (f"127.0.0.1:{nginx.port}", f"localhost:{nginx.port}"):
+            status, headers = get(host)
+            assert status == 502  # no backend behind this nginx: its own answer
+            assert headers["X-Frame-Options"] == "DENY"
+            assert "frame-ancestors 'none'" in headers["Content-Security-Policy"]
+            assert headers["Server"] == "nginx"  # no version
+    finally:
+        stop(nginx.proc)

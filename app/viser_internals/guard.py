@@ -1,10 +1,13 @@
 """What a browser connection may send the tutor, and how much before it has joined.
 
 A class server is reachable by anyone on the network, so :class:`Guard` caps every inbound
-frame at :data:`MAX_FRAME` bytes (viser's own limit: 50 MB), refuses websockets whose
-``Origin`` names another host, and gives a connection that has not joined the class a small
-:class:`Budget` (messages, bytes, seconds), closing it beyond that. It also takes an admitted
-client's gizmo drags off the socket before viser dispatches them (:func:`drag_message`).
+frame at :data:`MAX_FRAME` bytes (viser's own limit: 50 MB), refuses requests whose ``Host``
+is not a name of this server (DNS rebinding) and websockets whose ``Origin`` names another
+host, holds at most :attr:`Budget.per_address` websockets per address, and gives a
+connection that has not joined the class a small :class:`Budget` (messages, bytes, seconds,
+idle seconds), closing it beyond that. Near the open-file limit it says so in the log. It
+also takes an admitted client's gizmo drags off the socket before viser dispatches them
+(:func:`drag_message`).
 
 viser has no option for any of this: the guard's two hooks are given to the websockets
 ``serve`` call viser's server thread makes, through the one patch point in
@@ -19,12 +22,15 @@ from __future__ import annotations
 import asyncio
 import ipaddress
 import logging
+import time
 from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 from urllib.parse import urlsplit
 
 import msgspec
+
+from jacobian_tutor.app.limits import LOCAL_NAMES, host_allowed, open_files
 
 log = logging.getLogger(__name__)
 
@@ -83,9 +89,15 @@ class Budget:
     messages: int = 2000
     bytes: int = 1024 * 1024
     seconds: float = 900.0
+    # Closed after this long without a message before joining (a browser's page sends a
+    # camera message on load; viser's client reconnects by itself when closed).
+    idle: float = 60.0
+    # Websockets one address may hold at once, joined or not (raise it for a class behind
+    # one NAT address; behind nginx the address is the student's, X-Forwarded-For).
+    per_address: int = 16
 
 
-def client_address(connection: Any) -> str:
+def client_address(connection: Any, request: Any = None) -> str:
     """The address a connection comes from: the peer, or — when the peer is this machine
     (nginx in front) — the last ``X-Forwarded-For`` hop, which nginx appends."""
     peer = str((connection.remote_address or ("?",))[0])
@@ -93,7 +105,7 @@ def client_address(connection: Any) -> str:
         loopback = ipaddress.ip_address(peer).is_loopback
     except ValueError:
         loopback = False
-    request = getattr(connection, "request", None)
+    request = request if request is not None else getattr(connection, "request", None)
     forwarded = request.headers.get("X-Forwarded-For") if request is not None else None
     if loopback and forwarded:
         return forwarded.split(",")[-1].strip() or peer
@@ -120,8 +132,10 @@ class _Connection:
         self.address = address
         self.messages = 0
         self.bytes = 0
+        self.last = time.monotonic()  # when the last message came
         self.client_id: int | None = None
         self.admitted = False
+        self.idle_timer: asyncio.TimerHandle | None = None
 
 
 class Guard:
@@ -134,6 +148,8 @@ class Guard:
         drag: The fast path for an admitted client's gizmo drags: called with the client
             id and the :func:`drag_message`; True if it took the message (viser never sees
             it), False to hand it to viser as usual.
+        hosts: The names this server is reached by (:func:`~app.limits.host_names`);
+            a request with another ``Host`` (not an IP address) is refused.
     """
 
     def __init__(
@@ -142,13 +158,18 @@ class Guard:
         budget: Budget | None = None,
         max_frame: int = MAX_FRAME,
         drag: DragHandler | None = None,
+        hosts: frozenset[str] = LOCAL_NAMES,
     ) -> None:
         self.admitted, self.budget, self.max_frame = admitted, budget or Budget(), max_frame
-        self.drag = drag
+        self.drag, self.hosts = drag, hosts
         self.fast_drags = 0  # drag messages taken by the fast path (tests, benchmarks)
         self.installed = False
         self.closed_over_budget = 0
         self.refused_origins = 0
+        self.refused_hosts = 0
+        self.refused_crowds = 0  # websockets refused: their address held per_address already
+        self.open_files: int | None = None  # the limit to warn near (None: the process's)
+        self._warned = -1e9
         self._live: Any = None  # viser's client id -> connection map, once serving
         self._connections: dict[Any, _Connection] = {}
         self._closing: set[asyncio.Future[None]] = set()  # close tasks (kept referenced)
@@ -175,11 +196,22 @@ class Guard:
     def wrap_request(self, inner: Callable[..., Any] | None) -> Callable[..., Any]:
         def process_request(connection: Any, request: Any) -> Any:
             headers = request.headers
-            if headers.get("Upgrade", "").lower() == "websocket" and not origin_allowed(
-                headers.get("Origin"), headers.get("Host")
-            ):
-                self.refused_origins += 1
-                return connection.respond(403, "This page's origin may not connect.\n")
+            host, origin = headers.get_all("Host"), headers.get_all("Origin")
+            if len(host) != 1 or len(origin) > 1:
+                return connection.respond(400, "One Host header, at most one Origin.\n")
+            if not host_allowed(host[0], self.hosts):
+                self.refused_hosts += 1
+                return connection.respond(421, "This server is not reached by that name.\n")
+            if headers.get("Upgrade", "").lower() == "websocket":
+                if not origin_allowed(origin[0] if origin else None, host[0]):
+                    self.refused_origins += 1
+                    return connection.respond(403, "This page's origin may not connect.\n")
+                address = client_address(connection, request)
+                held = sum(1 for s in list(self._connections.values()) if s.address == address)
+                if held >= self.budget.per_address:
+                    self.refused_crowds += 1
+                    log.warning("refusing a websocket: %s holds %d already", address, held)
+                    return connection.respond(429, "Too many connections from this address.\n")
             return inner(connection, request) if inner is not None else None
 
         return process_request
@@ -190,12 +222,14 @@ class Guard:
         async def guarded(connection: Any) -> None:
             state = _Connection(client_address(connection))
             self._connections[connection] = state
+            self._watch_files()
             receive = connection.recv
 
             async def recv(*args: Any, **kwargs: Any) -> Any:
                 while True:
                     data = await receive(*args, **kwargs)
                     if not state.admitted:
+                        state.last = time.monotonic()
                         state.messages += 1
                         state.bytes += len(data)
                         if not self._check(connection, state) and (
@@ -212,13 +246,16 @@ class Guard:
                     return data
 
             connection.recv = recv
-            timer = asyncio.get_running_loop().call_later(
-                self.budget.seconds, self._expire, connection, state
-            )
+            loop = asyncio.get_running_loop()
+            timer = loop.call_later(self.budget.seconds, self._expire, connection, state)
+            idle = loop.call_later(self.budget.idle, self._idle, connection, state)
+            state.idle_timer = idle
             try:
                 await handler(connection)
             finally:
                 timer.cancel()
+                if state.idle_timer is not None:
+                    state.idle_timer.cancel()
                 self._connections.pop(connection, None)
 
         return guarded
@@ -251,6 +288,38 @@ class Guard:
         if state.client_id is not None and self.admitted(state.client_id):
             state.admitted = True
         return state.admitted
+
+    def _idle(self, connection: Any, state: _Connection) -> None:
+        """Close a connection that has not joined and sent nothing for ``budget.idle``
+        seconds (checked again when the last message is younger)."""
+        if self._check(connection, state) or connection not in self._connections:
+            return
+        quiet = time.monotonic() - state.last
+        if quiet >= self.budget.idle:
+            self._closing.add(asyncio.ensure_future(self._close(connection, "idle before joining")))
+            return
+        loop = asyncio.get_running_loop()
+        state.idle_timer = loop.call_later(self.budget.idle - quiet, self._idle, connection, state)
+
+    def _watch_files(self) -> None:
+        """A clear log line (at most one a minute) once the open files pass 80 % of the
+        limit: beyond it no student can join (EMFILE)."""
+        if self.open_files is None:
+            self.open_files = open_files()[1]
+        limit = self.open_files
+        if len(self._connections) < limit // 2:  # far from the limit: no system call
+            return
+        used = open_files()[0]
+        now = time.monotonic()
+        if used >= 0.8 * limit and now - self._warned > 60.0:
+            self._warned = now
+            log.warning(
+                "%d of %d open files in use (%d websockets): near the limit, new students "
+                "will fail to connect; raise the limit (ulimit -n) or add workers",
+                used,
+                limit,
+                len(self._connections),
+            )
 
     def _expire(self, connection: Any, state: _Connection) -> None:
         if not self._check(connection, state):
