@@ -172,9 +172,6 @@ class ArmDrawer:
             self.sent[i] = (quat, position)
         return sent
 
-    def set_visible(self, visible: bool) -> None:
-        self.root.visible = visible
-
     def remove(self) -> None:
         """Remove this client's variant of the arm (shared meshes stay for others)."""
         self.root.remove()

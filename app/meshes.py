@@ -60,18 +60,12 @@ class MeshPart:
 
 
 _lock = threading.Lock()
-_loaded_names: set[str] = set()
 
 
 def robot_parts(name: str) -> tuple[MeshPart, ...]:
     """Every visual mesh of robot ``name``, loaded and cached once per process (thread-safe)."""
     with _lock:
         return _robot_parts(name)
-
-
-def is_loaded(name: str) -> bool:
-    """Whether :func:`robot_parts` has already loaded ``name`` (no loading needed)."""
-    return name in _loaded_names
 
 
 def geometry_parts(name: str, link_lengths: tuple[float, ...] = ()) -> tuple[MeshPart, ...]:
@@ -91,7 +85,6 @@ def geometry_parts(name: str, link_lengths: tuple[float, ...] = ()) -> tuple[Mes
 @functools.cache
 def _robot_parts(name: str) -> tuple[MeshPart, ...]:
     parts = display_parts(load(name), simplify.display_budget())
-    _loaded_names.add(name)
     n_vertices = sum(len(p.vertices) for p in parts)
     log.info(
         "loaded %d meshes (%d vertices, %d triangles) for %s",

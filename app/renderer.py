@@ -18,7 +18,6 @@ from jacobian_tutor.app.controls import InputSink
 from jacobian_tutor.app.framing import (
     PLANAR_DIRECTION,
     SPATIAL_DIRECTION,
-    camera_for_view,
     fit_camera,
     view_points,
 )
@@ -104,16 +103,6 @@ def planar_zoom(lesson: Lesson, view: View | None = None) -> float:
     return max(1.0, float(np.max(hi - lo)) / (2.0 * robot_size(lesson.robot)))
 
 
-def camera_for(lesson: Lesson, camera: Any = None) -> tuple[np.ndarray, np.ndarray]:
-    """``(position, look_at)`` of the first view of the lesson: everything its view draws
-    (arm, target, overlays, the heat map or the unit circle) fitted into the client's canvas
-    (:mod:`app.framing`)."""
-    fov, aspect = lens(camera)
-    if lesson.robot.planar:
-        return planar_camera(lesson, fov, aspect)
-    return camera_for_view(lesson.view(), lesson.robot, fov, aspect)
-
-
 def image_names(view: View) -> frozenset[str]:
     """The names of the images (heat maps) ``view`` draws."""
     return frozenset(o.name for o in view.overlays if isinstance(o, Image))
@@ -136,7 +125,7 @@ class Renderer:
         client: The viser client (or a fake with ``scene``, ``gui``, ``camera``, ``atomic``).
         lesson: The student's lesson (its declarations are read once here).
         sink: Where the new GUI elements and the gizmo deliver inputs.
-        set_camera: Move the client's camera to :func:`camera_for` the lesson's robot.
+        set_camera: Move the client's camera to the lesson's first view.
         path: The lesson's place on the guided path (its note and "Next lesson" step).
     """
 
