@@ -376,7 +376,7 @@ def test_the_suggested_kp_experiment_does_what_the_feedback_says(robot: str) -> 
         for _ in range(3000):
             if not trial.animating():
                 break
-            trial._step()
+            trial.sim_step()
         assert trial.status == status, (robot, kp, trial.status)
 
 

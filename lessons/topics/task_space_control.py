@@ -15,36 +15,34 @@ from __future__ import annotations
 
 import math
 import re
-import time
-from collections.abc import Callable, Mapping
 from typing import Any, Literal
 
 import numpy as np
 import pinocchio as pin
 
 from jacobian_tutor.lessons.control import Method, pose_error, simulated_factor, task_space_step
-from jacobian_tutor.lessons.exercises import Mistake, check_numbers
+from jacobian_tutor.lessons.errors import InputError
+from jacobian_tutor.lessons.exercises import Mistake, Verdict, check_numbers
 from jacobian_tutor.lessons.expr import parse
-from jacobian_tutor.lessons.framework.controls import (
+from jacobian_tutor.lessons.framework import (
+    HIDDEN,
+    SIM_T,
     Button,
     Choice,
-    Control,
-    Slider,
-    TargetSpec,
-    Toggle,
-)
-from jacobian_tutor.lessons.framework.legacy import (
-    HIDDEN,
     History,
-    Judgement,
     Lesson,
+    Message,
+    Plot,
     Question,
-    as_float,
-    as_transform,
+    Readout,
+    Slider,
+    Toggle,
     fmt,
 )
-from jacobian_tutor.lessons.framework.view import SIM_T, Message, Plot, Readout
-from jacobian_tutor.lessons.types import Action, Array, Setter
+from jacobian_tutor.lessons.framework.base import Drawn, Read
+from jacobian_tutor.lessons.framework.controls import TargetSpec
+from jacobian_tutor.lessons.framework.inputs import as_transform
+from jacobian_tutor.lessons.types import Array
 
 Level = Literal["info", "success", "warning", "error"]
 METHODS: tuple[Method, ...] = ("pinv", "dls")
@@ -55,6 +53,10 @@ DT_EXERCISE = 0.05  # s: the Δt of the "largest stable Kp" exercise (answer 2/�
 KP_BELOW = 0.02  # a Kp up to 2 % below 2/Δt is accepted (rounded reading); above it is not
 FACTOR_CASES = ((10.0, 0.05), (30.0, 0.05), (50.0, 0.05), (5.0, 0.02), (60.0, 0.02))  # Kp, Δt
 _UNIT = re.compile(r"\s*(1/s|/s|s\^-1|s\*\*-1|s-1|s⁻¹|hz)\s*$", re.IGNORECASE)
+
+
+def _restart(lesson: TaskSpaceControl) -> None:
+    lesson._restart()
 
 
 class TaskSpaceControl(Lesson):
@@ -83,68 +85,38 @@ null-space term (Panda only: the UR5's 6×6 J has no null space) pull joints tow
 without moving the hand. Exercise: the largest stable Kp for Δt = {DT_EXERCISE:g} s.
 """
 
-    def __init__(self, robot: str | None = None, clock: Callable[[], float] = time.monotonic):
-        super().__init__(robot, clock)
+    kp = Slider("Kp", 0.1, 60.0, 0.1, 5.0, "1/s", then=_restart)
+    dt_sim = Slider("Δt (simulated step)", 0.005, 0.2, 0.005, 0.02, "s", name="dt", then=_restart)
+    method = Choice("θ̇ from ν", METHODS, "pinv", then=_restart)
+    damping = Slider("λ (dls)", 0.0, 0.5, 0.005, 0.05, then=_restart)
+    nullspace = Toggle("null-space: stay near home posture", False, then=_restart)
+    k_null = Slider("k (θ̇₀ = −k(q − q_home))", 0.0, 5.0, 0.1, 1.0, "1/s", then=_restart)
+    running = Toggle("Run", False, name="run", then=_restart)
+    step_once = Button("Step once", name="step", then=lambda self: self.sim_step())
+    kp_max = Question(
+        "largest stable Kp", "Check", f"largest stable Kp for Δt = {DT_EXERCISE:g} s",
+        placeholder="in 1/s", name="kp", check="kp_max", field="kp_answer", retry=True,
+        judge=lambda self: self.judge_kp(),
+    )  # fmt: skip
+    factor_prediction = Question(
+        lambda self: f"e_(k+1) = (?)·e_k at {self.factor_task()}", "Check my prediction",
+        "Predicted the per-step error factor, sign included",
+        placeholder="one number, with its sign", group="Predict one step",
+        new_label="New numbers", name="step_factor", check="step_factor",
+        field="step_factor_answer", judge=lambda self: self.judge_factor(),
+        reveal=lambda self: self.reveal_factor(),
+    )  # fmt: skip
+
+    def setup(self) -> None:
         self.q_home = self.robot.neutral()
         T_world_ee = self.robot.fk(self.q_home)
         self.T_world_target = T_world_ee.copy()
         self.T_world_target[:3, :3] = T_world_ee[:3, :3] @ pin.exp3(np.array([0.0, 0.3, 0.4]))
         self.T_world_target[:3, 3] += (0.1, -0.1, -0.1)
-        self.kp, self.dt_sim, self.damping = 5.0, 0.02, 0.05
-        self.method: Method = "pinv"
-        self.nullspace, self.k_null, self.running = False, 1.0, False
-        self.kp_max = Question(
-            "kp", "largest stable Kp", "Check", f"largest stable Kp for Δt = {DT_EXERCISE:g} s",
-            placeholder="in 1/s", check="kp_max", answer_name="kp_answer", retry=True,
-            judge=self._check_kp,
-        )  # fmt: skip
-        self.factor_prediction = Question.numbered(
-            "step_factor", lambda: f"e_(k+1) = (?)·e_k at {self.factor_task()}",
-            "Check my prediction", "Predicted the per-step error factor, sign included",
-            placeholder="one number, with its sign", group="Predict one step",
-            judge=self._check_factor, reveal=self._reveal_factor,
-        )  # fmt: skip
         self.history = History(
             ["‖e‖ simulated", "e^(−Kp t)·‖e₀‖", "|1 − Kp·Δt|^k·‖e₀‖"], maxlen=300
         )
         self._restart()
-
-    # -- declarations ---------------------------------------------------------------------
-    def controls(self) -> tuple[Control, ...]:
-        """Gains, Δt, method, null-space toggle, Run / Step once, and the exercise."""
-        return (
-            Slider("kp", "Kp", 0.1, 60.0, 0.1, self.kp, "1/s"),
-            Slider("dt", "Δt (simulated step)", 0.005, 0.2, 0.005, self.dt_sim, "s"),
-            Choice("method", "θ̇ from ν", METHODS, self.method),
-            Slider("damping", "λ (dls)", 0.0, 0.5, 0.005, self.damping),
-            Toggle("nullspace", "null-space: stay near home posture", self.nullspace),
-            Slider("k_null", "k (θ̇₀ = −k(q − q_home))", 0.0, 5.0, 0.1, self.k_null, "1/s"),
-            Toggle("run", "Run", self.running),
-            Button("step", "Step once"),
-            *super().controls(),  # the largest stable Kp and the per-step factor prediction
-        )
-
-    def setters(self) -> Mapping[str, Setter]:
-        """A change of gain, Δt, method or Run restarts the plot from the current state; a
-        submitted answer is checked at once."""
-        restart = self._restart
-        return {
-            "kp": self.assign("kp", then=restart),
-            "dt": self.assign("dt_sim", then=restart),
-            "method": self.assign("method", then=restart),
-            "damping": self.assign("damping", then=restart),
-            "nullspace": self.assign("nullspace", then=restart),
-            "k_null": self.assign("k_null", then=restart),
-            "run": self.assign("running", then=restart),
-            **super().setters(),
-        }
-
-    def actions(self) -> Mapping[str, Action]:
-        """``step``: one simulated step; ``check_kp``: check the typed answer."""
-        return {
-            "step": self._step,
-            **super().actions(),
-        }
 
     def target_spec(self) -> TargetSpec:
         """A full-pose target (position and orientation)."""
@@ -157,9 +129,8 @@ without moving the hand. Exercise: the largest stable Kp for Δt = {DT_EXERCISE:
         self.T_world_target = as_transform("target", T_world_target, 3.0)
         self._restart()
 
-    def set_joints(self, q: Any) -> None:
-        """Set the arm (sliders, reset); restarts the plot from there."""
-        super().set_joints(q)
+    def posed(self) -> None:
+        """The arm was set (sliders, reset): the plot restarts from there."""
         self._restart()
 
     # -- simulation -----------------------------------------------------------------------
@@ -176,7 +147,7 @@ without moving the hand. Exercise: the largest stable Kp for Δt = {DT_EXERCISE:
         self.history.clear()
         self.history.add(0.0, dict(zip(self.history.labels, [self.e0] * 3, strict=True)))
 
-    def _step(self) -> None:
+    def sim_step(self) -> None:
         """One step of Δt: q ← clamp(q ⊕ J⁺(Kp e)Δt) (control.task_space_step)."""
         secondary = -self.k_null * (self.q - self.q_home) if self.nullspace else None
         self.q = task_space_step(
@@ -197,15 +168,13 @@ without moving the hand. Exercise: the largest stable Kp for Δt = {DT_EXERCISE:
             self.status = "diverged"
         elif self.stalled >= 25:
             self.status = "stuck"
-        self._record()
 
     def animating(self) -> bool:
         """Running, and neither converged, diverged nor stuck."""
         return self.running and not self.status
 
-    def tick(self, dt: float) -> bool:
+    def step(self, dt: float) -> bool:
         """Advance wall-clock ``dt`` s: as many steps of Δt as fit, at most a few per tick."""
-        dt = as_float("dt", dt, 0.0, 10.0)
         if not self.animating():
             return False
         self.acc += dt
@@ -214,7 +183,7 @@ without moving the hand. Exercise: the largest stable Kp for Δt = {DT_EXERCISE:
         for _ in range(min(n, MAX_STEPS_PER_TICK)):
             if not self.animating():
                 break
-            self._step()
+            self.sim_step()
         return n > 0
 
     def factor_case(self) -> tuple[float, float]:
@@ -226,7 +195,7 @@ without moving the hand. Exercise: the largest stable Kp for Δt = {DT_EXERCISE:
         kp, dt = self.factor_case()
         return f"Kp = {kp:g} 1/s, Δt = {dt:g} s"
 
-    def _check_factor(self) -> Judgement:
+    def judge_factor(self) -> Verdict:
         """The signed factor 1 − Kp·Δt of this round's Kp, Δt."""
         kp, dt = self.factor_case()
         factor = 1 - kp * dt
@@ -247,7 +216,7 @@ without moving the hand. Exercise: the largest stable Kp for Δt = {DT_EXERCISE:
         )  # fmt: skip
         return check_numbers(self.factor_prediction.answer, factor, atol=0.01, mistakes=mistakes)
 
-    def _reveal_factor(self) -> str:
+    def reveal_factor(self) -> str:
         """Committed: Kp and Δt are set to this round's, and the factor is simulated."""
         kp, dt = self.factor_case()
         factor = 1 - kp * dt
@@ -264,19 +233,17 @@ without moving the hand. Exercise: the largest stable Kp for Δt = {DT_EXERCISE:
             f"the goal: |factor| = {measured:.3g}): {fate}. Kp and Δt are set: press Run."
         )
 
-    def _check_kp(self) -> Judgement:
+    def judge_kp(self) -> Verdict:
         """Check the typed Kp: right from 2 % below 2/Δt up to 2/Δt itself (the bound; any
         larger Kp makes |1 − Kp·Δt| > 1), explained with a simulation near the goal."""
         text = _UNIT.sub("", self.kp_max.answer).strip()
         answer = 2.0 / DT_EXERCISE
-        kp = self.read_answer(
-            "kp_max",
-            lambda: float(parse(text, variables={"dt": "dt"}).evaluate({"dt": DT_EXERCISE})),
-        )
-        if kp is None:
-            return None
+        try:
+            kp = float(parse(text, variables={"dt": "dt"}).evaluate({"dt": DT_EXERCISE}))
+        except InputError as exc:
+            return Verdict("invalid", f"Could not read your answer: {exc}.")
         if not (math.isfinite(kp) and 0 < kp <= 1e4):
-            return False, "Kp must be a positive number (in 1/s)."
+            return Verdict("wrong", "Kp must be a positive number (in 1/s).")
         kdt = kp * DT_EXERCISE
         ok = (1 - KP_BELOW) * answer <= kp <= answer * (1 + 1e-9)
         factor = abs(1 - kdt)
@@ -303,15 +270,16 @@ without moving the hand. Exercise: the largest stable Kp for Δt = {DT_EXERCISE:
                 f"Still stable: {why} < 1. That Kp is stable, but not the largest: "
                 "you can go higher before the factor reaches 1."
             )
-        return ok, msg
+        return Verdict("correct" if ok else "wrong", msg)
 
     # -- output ---------------------------------------------------------------------------
     def target(self) -> Array:
         """``T_world_target`` (4, 4)."""
         return self.T_world_target.copy()
 
-    def readouts(self) -> tuple[Readout, ...]:
-        """‖e‖, its position and rotation parts, Kp·Δt, the per-step factor, simulated t."""
+    def readouts(self) -> tuple[Read, ...]:
+        """‖e‖, its position and rotation parts, Kp·Δt, the per-step factor, simulated t;
+        the plot of ‖e‖."""
         e = self.error()  # (6,), [v; ω]
         e_norm, rot = float(np.linalg.norm(e)), math.degrees(float(np.linalg.norm(e[3:])))
         p_err = float(np.linalg.norm(self.T_world_target[:3, 3] - self.robot.task_point(self.q)))
@@ -326,16 +294,16 @@ without moving the hand. Exercise: the largest stable Kp for Δt = {DT_EXERCISE:
             Readout("factor", "|1 − Kp·Δt| per step", abs(1 - kdt), factor_text),
             Readout("t_sim", "simulated time", t, f"{t:.3f} s ({self.steps} steps)"),
             Readout("home_dist", "‖q − q_home‖", home, f"{fmt(home)} rad"),
+            self.error_plot(),
         )
 
-    def plots(self) -> tuple[Plot, ...]:
+    def error_plot(self) -> Plot:
         """‖e‖ against simulated time, with the continuous and discrete predictions."""
         colors = [(0.12, 0.47, 0.71), (0.17, 0.63, 0.17), (0.6, 0.6, 0.6)]
         theory = self.history.labels[1:]  # the curves the run is compared with
-        plot = self.history.plot("error", "‖e‖ vs simulated time", SIM_T, colors, theory)
-        return (plot,)
+        return self.history.plot("error", "‖e‖ vs simulated time", SIM_T, colors, theory)
 
-    def current_messages(self) -> tuple[Message, ...]:
+    def draw(self) -> tuple[Drawn, ...]:
         """The Kp·Δt regime, the run's outcome, and the UR5's empty null space."""
         kdt, e0, e, k = self.kp * self.dt_sim, fmt(self.e0), fmt(self.e_norm), self.steps
         notes: list[tuple[Level, str]] = []
