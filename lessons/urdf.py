@@ -19,7 +19,6 @@ at zero. Joint limits are the URDF's.
 
 from __future__ import annotations
 
-import logging
 import math
 import re
 import xml.etree.ElementTree as ET
@@ -31,8 +30,6 @@ import numpy as np
 import pinocchio as pin
 
 from jacobian_tutor.lessons.errors import TutorError
-
-log = logging.getLogger(__name__)
 
 MOVABLE = ("revolute", "prismatic", "continuous")
 MISSING_MESH_RADIUS = 0.03  # metres: the sphere drawn for a mesh that is not found
@@ -241,7 +238,5 @@ def read_urdf(
     robot_name = (name or root.get("name") or path.stem).lower().replace(" ", "_")
     if not NAME.match(robot_name):
         raise UrdfError(f"robot name {robot_name!r}: use 1-40 of a-z, 0-9, _ and - (--urdf-name)")
-    for w in warnings:
-        log.warning("%s: %s", path.name, w)
     home = _home(model, frame_id)
     return UrdfArm(robot_name, model, visual, ee_frame, home, tuple(warnings), path)
