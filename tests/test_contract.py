@@ -52,7 +52,7 @@ def test_every_declared_control_has_a_handler(lesson_id: str, robot: str) -> Non
 @pytest.mark.parametrize(("lesson_id", "robot"), CASES)
 def test_undeclared_names_are_refused_before_any_handler_runs(lesson_id: str, robot: str) -> None:
     """A button name passed as a value, a value control pressed, or an action the lesson has
-    but does not declare now (manipulability's check_mu on a spatial arm) is an InputError."""
+    but does not declare now is an InputError."""
     lesson = create(lesson_id, robot)
     declared = {c.name for c in lesson.controls()}
     buttons = {c.name for c in lesson.controls() if isinstance(c, ButtonData)}
@@ -161,7 +161,7 @@ class PlanarOnly(Lesson):
     both = Toggle("on every arm")
     only = Toggle("on the 2-link arm", when=two)
     press_me = Button("2-link", then=lambda self: None, when=two)
-    task = Task("a 2-link check", when=two)
+    task = Task(lambda self: f"a {self.robot.nq}-link check", when=two)
     asked = Question("q", "Check", "2-link", judge=lambda self: Verdict("invalid", ""), when=two)
 
     def draw(self) -> tuple[Any, ...]:
@@ -169,8 +169,9 @@ class PlanarOnly(Lesson):
 
 
 def test_a_declaration_with_when_exists_only_where_it_holds() -> None:
-    """``when=`` false: no control, setter, action, check or prediction; true: all of them;
-    set_control and press refuse its names where it does not hold."""
+    """``when=`` false: no control, setter, action, check or prediction; true: all of them
+    (a task's description may be a function of the lesson); set_control and press refuse
+    its names where it does not hold."""
     two, three = PlanarOnly("planar2"), PlanarOnly("planar3")
     assert [c.name for c in two.controls()] == [
         "both", "only", "press_me", "predict_asked", "check_asked"
@@ -178,7 +179,7 @@ def test_a_declaration_with_when_exists_only_where_it_holds() -> None:
     assert [c.name for c in three.controls()] == ["both"]
     assert set(three.setters()) == {"both"} and not three.actions()
     assert three.check_names() == () and three.predictions() == ()
-    assert [n for n, _ in two.check_names()] == ["task", "predict_asked"]
+    assert two.check_names() == (("task", "a 2-link check"), ("predict_asked", "2-link"))
     assert len(two.predictions()) == 1
     with pytest.raises(InputError):
         three.set_control("only", True)

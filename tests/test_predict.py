@@ -401,7 +401,7 @@ def test_force_axis_at_a_singularity_commits_nothing() -> None:
     lesson.set_joints([0.3, 0.0])
     commit(lesson, "force_axis_answer", "100", "check_force_axis")
     assert "infinitely long" in check(lesson, "force_axis").feedback
-    assert not lesson.force_prediction.revealed
+    assert not lesson.force_axis.revealed
 
 
 # -- task-space-control: the per-step factor -------------------------------------------

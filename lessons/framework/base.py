@@ -188,7 +188,7 @@ class Lesson(abc.ABC):
 
     def check_names(self) -> tuple[tuple[str, str], ...]:
         """``(name, description)`` of each check, in declared order."""
-        return tuple(c for p in self._offered() for c in p.checks_of())
+        return tuple(c for p in self._offered() for c in p.checks_of(self))
 
     def predictions(self) -> tuple[Prediction, ...]:
         """The rounds of every declared prediction (not the ``retry`` exercises)."""

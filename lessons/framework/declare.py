@@ -75,7 +75,7 @@ class Declared:
         """``{button name: action}`` of its buttons."""
         return {}
 
-    def checks_of(self) -> tuple[tuple[str, str], ...]:
+    def checks_of(self, lesson: Lesson) -> tuple[tuple[str, str], ...]:
         """``(check name, description)`` of the checks it feeds."""
         return ()
 
@@ -226,16 +226,17 @@ class Button(Declared):
 
 class Task(Declared):
     """A check the lesson grades itself (``self.pass_check(name, ok, feedback)``), listed
-    as ``description``; ``self.<attr>`` is whether it has been passed."""
+    as ``description`` (or a function of the lesson: one that states its target);
+    ``self.<attr>`` is whether it has been passed."""
 
-    def __init__(self, description: str, *, name: str = "", when: When | None = None) -> None:
+    def __init__(self, description: Label, *, name: str = "", when: When | None = None) -> None:
         self.description, self.name, self.when = description, name, when
 
     def __get__(self, lesson: Any, owner: type | None = None) -> Any:
         return self if lesson is None else bool(lesson.passed.get(self.name, False))
 
-    def checks_of(self) -> tuple[tuple[str, str], ...]:
-        return ((self.name, self.description),)
+    def checks_of(self, lesson: Lesson) -> tuple[tuple[str, str], ...]:
+        return ((self.name, label_of(self.description, lesson)),)
 
 
 class LinkLengths(Declared):

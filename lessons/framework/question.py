@@ -250,7 +250,7 @@ class Question(Declared):
         new = {f"new_{self.name}": asked.renew} if self.new_label else {}
         return {self.button: partial(self.check_answer, lesson), **new}
 
-    def checks_of(self) -> tuple[tuple[str, str], ...]:
+    def checks_of(self, lesson: Lesson) -> tuple[tuple[str, str], ...]:
         return ((self.check, self.description),)
 
     def prediction_of(self, lesson: Lesson) -> Prediction | None:

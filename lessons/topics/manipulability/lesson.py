@@ -12,39 +12,35 @@ The force ellipsoid ``{f : ‖Jᵀf‖ ≤ 1}`` is its dual, with semi-axes ``u�
 from __future__ import annotations
 
 import math
-import time
-from collections.abc import Callable, Mapping
 from dataclasses import replace
-from typing import Any
 
 import numpy as np
 
 from jacobian_tutor.lessons.analysis import Analysis, analyze, ellipse_points, force_ellipsoid_axes
 from jacobian_tutor.lessons.exercises import Mistake, Verdict, check_numbers
-from jacobian_tutor.lessons.framework.controls import Button, Choice, Control, Slider, Toggle
-from jacobian_tutor.lessons.framework.history import LIVE_SPAN
-from jacobian_tutor.lessons.framework.legacy import (
-    History,
-    Judgement,
-    Lesson,
-    Panel,
-    Question,
-    fit_scale,
-    fmt,
-    pad3,
-    pad33,
-)
-from jacobian_tutor.lessons.framework.view import (
+from jacobian_tutor.lessons.framework import (
     LIVE_T,
     Arrow,
+    Button,
+    Choice,
     Ellipsoid,
-    Overlay,
-    Plot,
+    History,
+    Lesson,
+    Panel,
     Polyline,
+    Question,
     Readout,
+    Slider,
+    Task,
+    Toggle,
+    fmt,
+    pad3,
 )
+from jacobian_tutor.lessons.framework.base import Drawn, Read
+from jacobian_tutor.lessons.framework.history import LIVE_SPAN
+from jacobian_tutor.lessons.framework.panel import fit_scale, pad33
 from jacobian_tutor.lessons.topics.manipulability.planar_extremes import planar_extremes
-from jacobian_tutor.lessons.types import Action, Array, Setter
+from jacobian_tutor.lessons.types import Array
 
 PARTS = ("translational (v)", "rotational (ω)")
 JOINT_SCALE = 0.5  # metres drawn per rad/s in the joint-rate picture
@@ -55,6 +51,14 @@ MU_FRACTION = 0.98
 # Start postures where an exercise is not already solved (Planar3's home is near μ_max).
 START = {"planar3": (0.4, 0.6, 0.4)}
 BLUE, ORANGE, GREEN, GREY = (0.2, 0.45, 0.9), (0.95, 0.5, 0.1), (0.1, 0.6, 0.3), (0.4, 0.4, 0.4)
+
+
+def _planar(lesson: Manipulability) -> bool:
+    return lesson.robot.planar
+
+
+def _spatial(lesson: Manipulability) -> bool:
+    return not lesson.robot.planar
 
 
 def _angles(q: Array) -> str:
@@ -96,15 +100,30 @@ unit, chosen so the ellipsoid never hides the robot. The full 6×n J mixes m/s w
 and κ depend on the length unit: compare the readouts with v in m/s and in mm/s.
 """
 
-    def __init__(self, robot: str | None = None, clock: Callable[[], float] = time.monotonic):
-        super().__init__(robot, clock)
-        self.part, self.show_force, self.phi_deg = PARTS[0], False, 0.0  # φ: the probe's angle
+    part = Choice("ellipsoid of", PARTS, then=lambda self: self._record_part(), when=_spatial)
+    phi = Slider("probe θ̇ direction φ", 0.0, 360.0, 1.0, 0.0, "deg", when=_planar)
+    force = Toggle("force ellipsoid (dual, after your prediction)")
+    check_kappa = Button(
+        "Check κ", group="exercises", check="kappa", then=lambda self: self._check_kappa()
+    )
+    check_mu = Button(
+        "Check μ", group="exercises", check="mu", then=lambda self: self._check_mu(), when=_planar
+    )
+    kappa = Task(
+        lambda self: f"{'κ' if self.robot.planar else 'κ of J_v'} < {self.kappa_target:.2f}"
+    )
+    mu = Task(f"μ at its maximum (≥ {MU_FRACTION:.0%})", when=_planar)
+    force_axis = Question(
+        "longest half-axis of the force ellipsoid here", "Check my prediction",
+        "Predicted the force ellipsoid's longest half-axis",
+        placeholder="a number (N per unit joint torque)", group="Predict the force ellipse",
+        new_label="Predict again (after moving)", check="force_axis", field="force_axis_answer",
+        judge=lambda self: self._check_force(), reveal=lambda self: self._reveal_force(),
+    )  # fmt: skip
+
+    def setup(self) -> None:
         self.mu_history = History(["μ"], span=LIVE_SPAN)
         self.kappa_history = History([f"κ (capped at {KAPPA_CAP:g})"], span=LIVE_SPAN)
-        if self.robot.name in START:
-            self.q = self.robot.clamp(START[self.robot.name])
-            self.sigma_history.clear()
-            self._record()
         self.joint_center = np.array([-(sum(self.robot.link_lengths) + 1.0), 0.0, 0.0])
         if self.robot.planar:
             self.kappa_min, self.q_kappa, self.mu_max, self.q_mu = planar_extremes(
@@ -113,68 +132,16 @@ and κ depend on the length unit: compare the readouts with v in m/s and in mm/s
             self.kappa_target = math.ceil(100 * 1.025 * self.kappa_min) / 100
         else:
             self.kappa_target = SPATIAL_KAPPA_TARGET
-        self.force_prediction = Question.numbered(
-            "force_axis", "longest half-axis of the force ellipsoid here", "Check my prediction",
-            "Predicted the force ellipsoid's longest half-axis",
-            placeholder="a number (N per unit joint torque)", group="Predict the force ellipse",
-            new_label="Predict again (after moving)",
-            judge=self._check_force, reveal=self._reveal_force,
-        )  # fmt: skip
         self.force_q: Array | None = None  # the posture of the last committed prediction
-        self._record_part()
-
-    # -- declarations ---------------------------------------------------------------------
-    def controls(self) -> tuple[Control, ...]:
-        """Probe φ (planar), part (spatial), the force toggle and the check buttons."""
-        force = Toggle(
-            "force",
-            "force ellipsoid (dual, after your prediction)",
-            self.show_force,
-            store="show_force",
-        )
-        kappa = Button("check_kappa", "Check κ", group="exercises", check="kappa")
-        predict = super().controls()  # the force-ellipsoid prediction
-        if not self.robot.planar:
-            return Choice("part", "ellipsoid of", PARTS, self.part), force, kappa, *predict
-        phi = Slider(
-            "phi", "probe θ̇ direction φ", 0.0, 360.0, 1.0, self.phi_deg, "deg", store="phi_deg"
-        )
-        return (
-            phi,
-            force,
-            kappa,
-            Button("check_mu", "Check μ", group="exercises", check="mu"),
-            *predict,
-        )
-
-    def check_names(self) -> tuple[tuple[str, str], ...]:
-        """κ below the target; on planar arms also μ at its maximum."""
-        which = "κ" if self.robot.planar else "κ of J_v"
-        checks = [("kappa", f"{which} < {self.kappa_target:.2f}")]
-        if self.robot.planar:
-            checks.append(("mu", f"μ at its maximum (≥ {MU_FRACTION:.0%})"))
-        return (*checks, *super().check_names())
-
-    def setters(self) -> Mapping[str, Setter]:
-        """``phi`` (deg, planar), ``part`` (spatial), ``force``."""
-        return {
-            "part": self.assign("part", then=self._record_part),
-            **super().setters(),
-        }
-
-    def actions(self) -> Mapping[str, Action]:
-        """``check_kappa``; ``check_mu`` (planar): check the current posture."""
-        return {
-            "check_kappa": self._check_kappa,
-            "check_mu": self._check_mu,
-            **super().actions(),
-        }
+        if self.robot.name in START:  # the σ/μ history starts there
+            self.sigma_history.clear()
+            self.set_joints(START[self.robot.name])  # samples the μ and κ plots (posed)
+        else:
+            self._record_part()
 
     # -- inputs ---------------------------------------------------------------------------
-
-    def set_joints(self, q: Any) -> None:
-        """Set the arm and add a sample to the μ and κ plots."""
-        super().set_joints(q)
+    def posed(self) -> None:
+        """Add a sample to the μ and κ plots."""
         self._record_part()
 
     def reset(self) -> None:
@@ -223,7 +190,7 @@ and κ depend on the length unit: compare the readouts with v in m/s and in mm/s
             )
         self.pass_check("kappa", kappa < target, msg)
 
-    def _check_force(self) -> Judgement:
+    def _check_force(self) -> Verdict:
         """The longest force half-axis 1/σ_min of the drawn J."""
         sigma = analyze(self.part_jacobian()).singular_values
         s_min, s_max = float(sigma[-1]), float(sigma[0])
@@ -241,13 +208,13 @@ and κ depend on the length unit: compare the readouts with v in m/s and in mm/s
             Mistake(1 / s_max, "1/σmax is the force ellipsoid's shortest half-axis (along "
                     "u_max, where the arm moves fast)."),
         )  # fmt: skip
-        answer = self.force_prediction.answer
+        answer = self.force_axis.answer
         return check_numbers(answer, 1 / s_min, atol=0.005, rtol=0.03, mistakes=mistakes)
 
     def _reveal_force(self) -> str:
         """Committed: the force ellipsoid is drawn, and predicting again needs a new posture."""
         s_min = float(analyze(self.part_jacobian()).singular_values[-1])
-        self.show_force, self.force_q = True, self.q.copy()
+        self.force, self.force_q = True, self.q.copy()
         return (
             f" 1/σmin = 1/{s_min:.3g} = {1 / s_min:.3g}, along u_min: the force ellipsoid "
             "is now drawn (orange). ‖Jᵀf‖ = 1 on it: a force along u_min needs the least "
@@ -271,17 +238,17 @@ and κ depend on the length unit: compare the readouts with v in m/s and in mm/s
         self.pass_check("mu", ok, msg)
 
     # -- output ---------------------------------------------------------------------------
-    def overlays(self) -> tuple[Overlay, ...]:
+    def draw(self) -> tuple[Drawn, ...]:
         """Velocity ellipse(oid) with σᵢuᵢ, optional force ellipsoid, planar joint circle."""
         a = analyze(self.part_jacobian())
         p = self.robot.task_point(self.q)  # (3,)
         s = self.part_scale()
         m = a.U.shape[0]
-        out: list[Overlay] = [Ellipsoid("velocity_ellipsoid", p, s * pad33(a.ellipsoid_axes))]
+        out: list[Drawn] = [Ellipsoid("velocity_ellipsoid", p, s * pad33(a.ellipsoid_axes))]
         for i in range(m):
             axis, k = s * pad3(a.ellipsoid_axes[:, i]), i + 1
             out.append(Arrow(f"sigma{k}_u{k}", p, axis, BLUE, f"σ{k}u{k}"))
-        if self.show_force and self.force_prediction.revealed:
+        if self.force and self.force_axis.revealed:
             F = s * force_ellipsoid_axes(a, FORCE_FLOOR)  # (m, m), columns uᵢ/σᵢ
             out.append(Ellipsoid("force_ellipsoid", p, pad33(F), ORANGE, 0.3))
             if self.robot.planar:
@@ -290,12 +257,10 @@ and κ depend on the length unit: compare the readouts with v in m/s and in mm/s
             out += self._joint_space(a, p)
         return tuple(out)
 
-    def _joint_space(self, a: Analysis, p: Array) -> list[Overlay]:
+    def _joint_space(self, a: Analysis, p: Array) -> list[Drawn]:
         """The unit circle (sphere) of joint rates with v1..vn, and the probe θ̇ ↦ Jθ̇."""
         n, c, r = self.robot.nq, self.joint_center, JOINT_SCALE
-        out: list[Overlay] = [
-            Polyline("velocity_ellipse", ellipse_points(a.ellipsoid_axes, p), BLUE)
-        ]
+        out: list[Drawn] = [Polyline("velocity_ellipse", ellipse_points(a.ellipsoid_axes, p), BLUE)]
         if n == 2:
             out.append(Polyline("joint_circle", ellipse_points(r * np.eye(2), c), GREY))
         else:
@@ -311,14 +276,15 @@ and κ depend on the length unit: compare the readouts with v in m/s and in mm/s
         """The probe joint rate (n,), ‖θ̇‖ = 1 rad/s: θ̇ = (cos φ, sin φ) on a 2-joint arm;
         with more joints θ̇ = cos φ·v1 + sin φ·v2, on the circle through the right singular
         vectors of the two nonzero σ (a fixed (cos φ, sin φ, 0) could reach neither)."""
-        c, s = math.cos(math.radians(self.phi_deg)), math.sin(math.radians(self.phi_deg))
+        c, s = math.cos(math.radians(self.phi)), math.sin(math.radians(self.phi))
         if self.robot.nq == 2:
             return np.array([c, s])
         V = analyze(self.part_jacobian()).Vt.T  # (n, n), columns vᵢ
         return c * V[:, 0] + s * V[:, 1]
 
-    def readouts(self) -> tuple[Readout, ...]:
-        """Probe speed (planar); μ, κ of the part and of the full J in mm/s (spatial)."""
+    def readouts(self) -> tuple[Read, ...]:
+        """Probe speed (planar); μ, κ of the part and of the full J in mm/s (spatial); the
+        plots of μ and κ of the drawn Jacobian over time."""
         sigma = analyze(self.part_jacobian()).singular_values
         sym = "J" if self.robot.planar else "J_v" if self.part == PARTS[0] else "J_ω"
         sigma_text = ", ".join(fmt(float(x)) for x in sigma)
@@ -326,12 +292,12 @@ and κ depend on the length unit: compare the readouts with v in m/s and in mm/s
         if self.robot.planar:
             speed = float(np.linalg.norm(self.part_jacobian() @ self.probe()))
             probe = Readout("probe", "‖Jθ̇‖ of the probe (‖θ̇‖ = 1)", speed, f"{fmt(speed)} m/s")
-            return probe, drawn
+            return probe, drawn, *self.history_plots()
         J_m = self.robot.task_jacobian(self.q)  # (6, n), rows [v; ω], v in m/s
         J_mm = J_m * np.array([1e3] * 3 + [1.0] * 3)[:, None]  # v rows in mm/s
         unit = "1 m/s" if self.part == PARTS[0] else "1 rad/s"
         scale = self.part_scale()
-        out: list[Readout] = [
+        out: list[Read] = [
             drawn,
             Readout("part_scale", f"{sym} ellipsoid scale", scale, f"{unit} drawn as {scale:g} m"),
         ]
@@ -342,9 +308,9 @@ and κ depend on the length unit: compare the readouts with v in m/s and in mm/s
             mu, kappa = a.manipulability, a.condition_number
             out += [Readout(f"mu_{key}", f"μ {what}", mu, fmt(mu)),
                     Readout(f"kappa_{key}", f"κ {what}", kappa, fmt(kappa))]  # fmt: skip
-        return tuple(out)
+        return (*out, *self.history_plots())
 
-    def plots(self) -> tuple[Plot, ...]:
+    def history_plots(self) -> tuple[Read, ...]:
         """μ and κ of the drawn Jacobian over time (the title names it, as the readouts do)."""
         sym = "J" if self.robot.planar else "J_v" if self.part == PARTS[0] else "J_ω"
         return (
