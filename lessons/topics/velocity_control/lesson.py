@@ -11,7 +11,6 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numpy.typing import ArrayLike
 
 from jacobian_tutor.lessons.control import (
     dls_gain,
@@ -39,7 +38,6 @@ from jacobian_tutor.lessons.framework import (
     fmt,
 )
 from jacobian_tutor.lessons.framework.base import Drawn, Read
-from jacobian_tutor.lessons.framework.inputs import as_transform
 from jacobian_tutor.lessons.framework.view import TargetSpec
 from jacobian_tutor.lessons.robots import planar_pose
 from jacobian_tutor.lessons.topics.velocity_control.dls_trial import (
@@ -192,10 +190,9 @@ least 30 cm inside, ending within 1 cm. Too little λ is too fast; too much is t
             f"{lam:g}: the gain plot shows the peak."
         )
 
-    def set_target(self, T_world_target: ArrayLike) -> None:
-        """Move the target (only its x, y count); up to 3× the reach from the base."""
-        T = as_transform("target", T_world_target, 3 * sum(self.robot.link_lengths))
-        self.p_target = T[:2, 3].copy()
+    def goal_moved(self, T_world_target: Array) -> None:
+        """The target moved (only its x, y count; the base keeps it within 3× the reach)."""
+        self.p_target = T_world_target[:2, 3].copy()
         self.frozen = {}  # every ghost tries again
         self.peak = dict.fromkeys(self.methods, 0.0)
         self._notes()
