@@ -231,7 +231,11 @@ def test_two_machines_share_one_class_through_postgres(two_machines):
         await back.close()
         return {"listed": listed, "moved": moved}
 
-    timings = asyncio.run(scenario())
+    try:
+        timings = asyncio.run(scenario())
+    except (AssertionError, TimeoutError, asyncio.TimeoutError) as exc:  # say where it stood
+        tails = {m.host: "".join(m.output[-30:]) for m in (a_machine, b_machine)}
+        raise AssertionError(f"{type(exc).__name__}: {exc}\nmachine output: {tails}") from exc
     print(
         f"dashboard listed both machines' students after {timings['listed']:.2f} s;"
         f" send everyone moved both after {timings['moved']:.2f} s"
