@@ -32,7 +32,8 @@ class Admission:
         config: The class (codes, store) or a local tutor.
         scheduler: Runs the dashboard.
         roster: The joined students (for the dashboard).
-        admitted: Called once the student is in (their first lesson is then built).
+        admitted: Called once the student is in, with the lesson to start in (None: the
+            server's; a returning student's last lesson, if offered here).
         notify: Shows the student a notification (progress notices).
     """
 
@@ -43,7 +44,7 @@ class Admission:
         config: ClassConfig,
         scheduler: Any,
         roster: Callable[[], Sequence[Member]] | None,
-        admitted: Callable[[], None],
+        admitted: Callable[[str | None], None],
         notify: Callable[[str, str, str], None],
     ) -> None:
         self.client, self.registry, self.config, self.scheduler = (
@@ -66,12 +67,13 @@ class Admission:
             local = config.store.student(*LOCAL_STUDENT) if config.store is not None else None
             self._admit(local, LOCAL_STUDENT[0])
 
-    def _admit(self, student: Student | None, name: str) -> None:
-        """Let the student in: their progress is kept, their first lesson gets built."""
+    def _admit(self, student: Student | None, name: str, lesson_id: str | None = None) -> None:
+        """Let the student in: their progress is kept, their first lesson (``lesson_id``
+        if offered here: where a returning student was) gets built."""
         self.display_name = name
         self.progress = ProgressRecorder(self.config.store, student, self._notify)
         self.admitted = True
-        self._on_admitted()
+        self._on_admitted(lesson_id if lesson_id in self.registry.entries else None)
 
     def _open_dashboard(self, roster: Callable[[], Sequence[Member]] | None) -> None:
         """This connection is the instructor's: show the dashboard instead of a lesson."""

@@ -27,6 +27,8 @@ from collections.abc import Sequence
 from pathlib import Path
 
 from jacobian_tutor.app.classroom import ClassConfig, new_code
+from jacobian_tutor.app.classroom.concept import DEFAULT_FILE as DEFAULT_CHECK
+from jacobian_tutor.app.classroom.concept import load_check
 from jacobian_tutor.app.classroom.config import check_code
 from jacobian_tutor.app.limits import quiet_repeats, raise_open_files
 from jacobian_tutor.app.progress import DB_ERRORS, BadDatabase, open_store
@@ -122,6 +124,15 @@ def parser() -> argparse.ArgumentParser:
         help=f"serve: websockets one address may hold (default {Budget().per_address}; "
         "raise it for a class behind one NAT address)",
     )
+    p.add_argument(
+        "--concept-check",
+        metavar="FILE",
+        nargs="?",
+        const=str(DEFAULT_CHECK),
+        default=None,
+        help="ask a concept check before and after the lessons (serve; FILE: your own items,"
+        " default the bundled app/classroom/concept_check.toml)",
+    )
     p.add_argument("-v", "--verbose", action="store_true", help="log more")
     return p
 
@@ -169,6 +180,11 @@ def class_config(args: argparse.Namespace, serve: bool) -> ClassConfig:
         "--instructor-code", args.instructor_code, args.instructor_code_file, INSTRUCTOR_CODE_ENV
     )
     classroom = serve or code is not None or args.no_code or bool(instructor_code)
+    concept = None
+    if args.concept_check is not None:  # checked before anything is opened
+        if not classroom:
+            raise InputError("--concept-check is for a class (serve)")
+        concept = load_check(args.concept_check)
     db = args.db or default_db()
     try:
         store = open_store(db)
@@ -192,7 +208,9 @@ def class_config(args: argparse.Namespace, serve: bool) -> ClassConfig:
         store.close()
         raise InputError("the class code and the instructor code must differ")
     budget = Budget(per_address=args.per_address)
-    return ClassConfig(store, class_code, instructor, ask_name=classroom, budget=budget)
+    return ClassConfig(
+        store, class_code, instructor, ask_name=classroom, budget=budget, concept=concept
+    )
 
 
 def list_lessons(registry: Registry) -> str:
@@ -304,6 +322,9 @@ def _print_class(config: ClassConfig) -> None:
         code = config.class_code or "none (--no-code)"
         print(f"{PROG}: class code: {code}   instructor code: {config.instructor_code}")
         print(f"{PROG}: progress in {config.store.where if config.store else '(not kept)'}")
+        if config.concept is not None:
+            check = config.concept
+            print(f"{PROG}: concept check: {len(check.items)} items from {check.path}")
 
 
 def _serve_workers(args: argparse.Namespace, config: ClassConfig, workers: int) -> int:
@@ -318,6 +339,7 @@ def _serve_workers(args: argparse.Namespace, config: ClassConfig, workers: int) 
         class_code=config.class_code,
         instructor_code=config.instructor_code,
         db=config.store.path,
+        concept=config.concept,
         verbose=args.verbose,
         urdf=_urdf_spec(args),
         public_names=tuple(args.public_name),

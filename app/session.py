@@ -91,9 +91,10 @@ class Session:
             self.notify,
         )
 
-    def _admitted(self) -> None:
-        """The student is in: build their first lesson."""
-        lesson_id, robot = self._start
+    def _admitted(self, lesson_id: str | None = None) -> None:
+        """The student is in: build their first lesson (``lesson_id``: where they were)."""
+        start, robot = self._start
+        lesson_id = lesson_id or start
         self.mailbox.post(RobotPicked(robot))
         self.mailbox.post(LessonPicked(lesson_id))
 

@@ -120,6 +120,7 @@ class WorkerSettings:
     urdf: tuple[str, str, tuple[str, ...], str | None] | None = None
     public_names: tuple[str, ...] = ()
     per_address: int = 16
+    concept: Any = None  # the class's ConceptCheck (app.classroom.concept), or None
 
 
 def worker_main(settings: WorkerSettings, index: int, ready: Any, parent: int) -> None:
@@ -150,6 +151,7 @@ def worker_main(settings: WorkerSettings, index: int, ready: Any, parent: int) -
     store = open_store(settings.db)
     config = ClassConfig(store, settings.class_code, settings.instructor_code, ask_name=True)
     config.budget = replace(config.budget, per_address=settings.per_address)
+    config.concept = settings.concept
     tutor = TutorServer(
         settings.host,
         settings.port,

@@ -14,12 +14,12 @@ from wsclient import TutorClient
 from jacobian_tutor.app.classroom import (
     ClassConfig,
     ClassSync,
-    Dashboard,
     ProgressRecorder,
     same_code,
 )
 from jacobian_tutor.app.cli import class_config, parser
 from jacobian_tutor.app.progress import ProgressStore, Student
+from jacobian_tutor.app.registry import Registry
 from jacobian_tutor.app.server import TutorServer
 from jacobian_tutor.lessons.errors import InputError
 
@@ -204,10 +204,15 @@ class FakeStudent:
     def __init__(self, student: Student, lesson_id: str) -> None:
         self.progress = ProgressRecorder(None, student)
         self.display_name, self.lesson_id, self.lesson = student.name, lesson_id, None
+        self.config, self.registry, self.client = ClassConfig(), Registry(), None
         self.sent: list[str] = []
+        self.notes: list[str] = []
 
     def pick_lesson(self, lesson_id: str) -> None:
         self.sent.append(lesson_id)
+
+    def notify(self, title: str, body: str, color: str) -> None:
+        self.notes.append(body)
 
 
 def test_class_sync_across_backends(tmp_path):
@@ -226,13 +231,12 @@ def test_class_sync_across_backends(tmp_path):
         ("Ada", "jacobian-2dof", a.backend),
         ("Bob", "manipulability", b.backend),
     ]
-    table = Dashboard.shared_table(present)
-    assert "on 2 backends" in table and "| backend |" in table and b.backend in table
-    assert "backend" not in Dashboard.shared_table(present[:1])
 
     a.send("nullspace")
     assert (a.beat(), b.beat()) == (1, 1)
     assert ada.sent == bob.sent == ["nullspace"]
+    title = Registry().get("nullspace").title
+    assert ada.notes == bob.notes == [f"Your instructor moved the class to {title}."]
     assert (a.beat(), b.beat()) == (0, 0)  # applied once
     restarted = ClassSync(ProgressStore(path), CODE, lambda: [bob])
     assert restarted.beat() == 0 and bob.sent == ["nullspace"]

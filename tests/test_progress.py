@@ -196,7 +196,7 @@ def test_resume_keys_hashed_expiring_per_class(tmp_path):
     ada = store.student("Ada", "C")
     key = store.new_resume(ada.token, "jacobian-2dof", ttl=100.0, now=1000.0)
     assert store.resume(key, "C", now=1050.0) == (ada, "jacobian-2dof")
-    store.keep_places({key: "nullspace"}, ttl=100.0, now=1090.0)
+    store.keep_places({ada.token: "nullspace"}, ttl=100.0, now=1090.0)
     assert store.resume(key, "C", now=1150.0) == (ada, "nullspace")  # slid to 1190
     assert store.last_place(ada.token) == "nullspace"
     assert store.resume(key, "C", now=1191.0) is None  # expired

@@ -16,8 +16,8 @@ import pytest
 from test_classroom import CODE, TEACHER, has_lesson, join, one_passed, start
 from wsclient import TutorClient
 
-from jacobian_tutor.app.classroom import ClassConfig, Dashboard
-from jacobian_tutor.app.progress import Present, ProgressStore
+from jacobian_tutor.app.classroom import ClassConfig
+from jacobian_tutor.app.progress import ProgressStore, Tried
 from jacobian_tutor.app.server import TutorServer
 
 clean_name = ProgressStore.clean_name  # the store's check is the boundary's
@@ -93,17 +93,29 @@ def _cells(table: str) -> list[str]:
 def test_the_dashboard_escapes_every_name():
     """Names stored before the rules (or from any backend) render as plain text: no tag,
     link, image or cell boundary survives in the dashboard's markdown."""
-    present = [
-        Present(f"b{k % 2}", f"t{k}", name, "jacobian-2dof", 3, 1, 1, 0.0)
+    from jacobian_tutor.app.classroom import stats, tables
+
+    recs = stats.records(
+        Tried(f"t{k}", name, "jacobian-2dof", name, False, float(k))
+        for k, name in enumerate(HOSTILE_NAMES)
+    )
+    rows_in = [
+        tables.Row(name, "jacobian-2dof", 1, 3, recs[f"t{k}"], f"1 wrong in a row on {name}")
         for k, name in enumerate(HOSTILE_NAMES)
     ]
-    table = Dashboard.shared_table(present)
-    rows = table.splitlines()[4:]
+    rows = tables.students_table(rows_in).splitlines()[4:]
     assert len(rows) == len(HOSTILE_NAMES)
     for row in rows:
-        assert row.count("|") == 6  # name, lesson, two counts, backend: no extra cell
-        shown = re.sub(r"&#\d+;", "", row.split("|")[1])
+        assert row.count("|") == 8  # seven cells: no extra cell boundary from a name
+        shown = re.sub(r"&#\d+;", "", row.split("|")[7].replace(tables.STUCK_MARK, ""))
         assert not MARKUP.search(shown), row
+    for line in [
+        *tables.detail_table(list(recs.values())).splitlines()[2:],
+        *tables.questions_table(stats.class_questions(recs.values())).splitlines()[2:],
+    ]:
+        assert line.count("|") == 7  # fmt: skip
+        shown = re.sub(r"&#\d+;", "", "".join(line.split("|")[1:3]))
+        assert not MARKUP.search(shown), line
     from jacobian_tutor.app.names import markdown_text
 
     for name in HOSTILE_NAMES:  # shown as typed (line breaks aside), just never as markup
@@ -184,7 +196,7 @@ def test_in_chromium_hostile_names_stay_text(tmp_path):
                 assert name in body
             assert page.evaluate("window.PWNED") is None
             assert page.locator("iframe, img[src='x'], a[href*='example']").count() == 0
-            assert page.get_by_text("Export progress (CSV)").is_visible()
+            assert page.get_by_text("Download progress (CSV)").is_visible()
             here = (f"http://127.0.0.1:{port}", f"blob:http://127.0.0.1:{port}")
             assert all(u.startswith(here) for u in urls), urls
             browser.close()
@@ -608,7 +620,8 @@ def test_two_live_sessions_with_one_name_are_both_listed(classroom):
         await two.wait_for(has_lesson, timeout=30)
         teacher = await join(classroom.port, TEACHER, "")
         await teacher.wait_for(lambda c: "2 student(s) connected" in c.markdown(), timeout=15)
-        assert sum(line.startswith("| Ada |") for line in teacher.markdown().splitlines()) == 2
+        rows = [line for line in teacher.markdown().splitlines() if line.startswith("| Ada")]
+        assert len(rows) == 2 and all(r.startswith("| Ada (open 2 times) |") for r in rows)
         for c in (one, two, teacher):
             await c.close()
 

@@ -125,6 +125,8 @@ class TutorClient:
         self.notifications: dict[str, dict[str, Any]] = {}
         self.all_notifications: list[dict[str, Any]] = []
         self.theme: dict[str, Any] = {}
+        self.scripts: list[str] = []  # RunJavascriptMessage sources, in order
+        self.downloads: dict[str, dict[str, Any]] = {}  # transfer uuid -> start + "content"
         self.stats = Stats()
         self.pose_updates: dict[str, int] = {}  # node name -> pose messages received
         self.closed = asyncio.Event()
@@ -341,6 +343,12 @@ class TutorClient:
         if node is not None:
             node.visible = bool(m["visible"])
 
+    def _download(self, m: dict[str, Any]) -> None:
+        if m["type"] == "FileTransferStartDownload":
+            self.downloads[m["transfer_uuid"]] = {**m, "content": b""}
+        elif m["transfer_uuid"] in self.downloads:
+            self.downloads[m["transfer_uuid"]]["content"] += bytes(m["content"])
+
     def _notification(self, m: dict[str, Any]) -> None:
         self.notifications[m["uuid"]] = dict(m["props"])
         self.all_notifications.append(dict(m["props"]))
@@ -358,4 +366,7 @@ _HANDLERS: dict[str, Callable[[TutorClient, dict[str, Any]], None]] = {
     "NotificationUpdateMessage": TutorClient._notification,
     "RemoveNotificationMessage": lambda c, m: c.notifications.pop(m["uuid"], None),  # type: ignore[dict-item]
     "ThemeConfigurationMessage": lambda c, m: c.theme.update(m),  # type: ignore[dict-item]
+    "RunJavascriptMessage": lambda c, m: c.scripts.append(m["source"]),  # type: ignore[dict-item]
+    "FileTransferStartDownload": TutorClient._download,
+    "FileTransferPart": TutorClient._download,
 }

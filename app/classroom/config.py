@@ -12,6 +12,7 @@ from jacobian_tutor.app.progress import StoreBase
 from jacobian_tutor.app.viser_internals.guard import Budget
 
 if TYPE_CHECKING:
+    from jacobian_tutor.app.classroom.concept import ConceptCheck
     from jacobian_tutor.app.classroom.sync import ClassSync
 
 CODE_ALPHABET = "ABCDEFGHJKLMNPQRSTUVWXYZ23456789"  # no 0/O, 1/I: easy to read aloud
@@ -67,6 +68,7 @@ class ClassConfig:
         throttle: Back-off for wrong codes and PINs (shared by every connection).
         sync: This process's presence/command job (set by the server of a class with a
             store; None: the dashboard sees only this process's students).
+        concept: The concept check asked before and after the lessons (None: none).
     """
 
     store: StoreBase | None = None
@@ -76,6 +78,7 @@ class ClassConfig:
     budget: Budget = field(default_factory=Budget)
     throttle: Throttle = field(default_factory=Throttle, repr=False, compare=False)
     sync: ClassSync | None = field(default=None, repr=False, compare=False)
+    concept: ConceptCheck | None = field(default=None, repr=False, compare=False)
 
     @property
     def class_key(self) -> str:

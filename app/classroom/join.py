@@ -9,16 +9,32 @@ from typing import Any
 
 import viser
 
+from jacobian_tutor.app.classroom.checkform import CheckForm, answered
+from jacobian_tutor.app.classroom.concept import POST, PRE
 from jacobian_tutor.app.classroom.config import ClassConfig, same_code
+from jacobian_tutor.app.classroom.page import (
+    PIN_LABEL,
+    RESUME_LABEL,
+    join_script,
+    keep_key_script,
+    run_script,
+)
 from jacobian_tutor.app.progress import DB_ERRORS, ProgressStore, Student, WrongPin
 
 log = logging.getLogger(__name__)
 
-PIN_LABEL = "PIN (4 to 8 digits)"
+__all__ = ["PIN_LABEL", "JoinForm"]
+OnStudent = Callable[[Student | None, str, str | None], None]  # student, name, lesson
 
 
 class JoinForm:
     """The first thing a classroom connection sees: class code and name, then "Join".
+
+    With a store, the tab's resume key (kept by the page script, :mod:`app.classroom.page`)
+    lets a reloaded page skip the form: the student returns to the lesson they were in. A
+    student who joins with name and PIN lands where they last were (or where the class was
+    last sent) and gets a new key. With a concept check, the student gets its form above
+    the lesson: before the lessons, or after them once the instructor has started that.
 
     Args:
         gui: The connection's own GUI (``client.gui``).
@@ -31,7 +47,7 @@ class JoinForm:
         self,
         gui: viser.GuiApi,
         config: ClassConfig,
-        on_student: Callable[[Student | None, str], None],
+        on_student: OnStudent,
         on_instructor: Callable[[], None],
         address: str | None = None,
     ) -> None:
@@ -58,7 +74,15 @@ class JoinForm:
             self.gui_pin = gui.add_text(PIN_LABEL, "") if config.store is not None else None
             self.gui_join = gui.add_button("Join")
             self.gui_status = gui.add_markdown("")
+            self.gui_resume = gui.add_text(RESUME_LABEL, "") if config.store is not None else None
+        self._gui = gui
         self._on_student, self._on_instructor = on_student, on_instructor
+        self.check_form: CheckForm | None = None
+        self.student: Student | None = None  # once joined
+        run_script(gui, join_script())  # masks the PIN, offers the tab's resume key
+
+        if self.gui_resume is not None:
+            self.gui_resume.on_update(self._on_resume)
 
         @self.gui_join.on_click
         def _(_: Any) -> None:
@@ -112,7 +136,76 @@ class JoinForm:
             return
         cfg.throttle.succeeded(keys[0])
         self._close()
-        self._on_student(student, name)
+        self._arrive(student, name, None)
+
+    def _on_resume(self, _: Any) -> None:
+        if self.gui_resume is not None:
+            self.resume(self.gui_resume.value)
+
+    def resume(self, key: object) -> bool:
+        """Join with the tab's resume key: the student and their lesson, no form (a wrong or
+        expired key counts as a wrong try and is forgotten by the tab)."""
+        cfg = self.config
+        if self.joined or cfg.store is None or not key:
+            return False
+        keys = (("connection", id(self)), ("address", self.address))
+        if cfg.throttle.wait(*keys) > 0:
+            return False
+        try:
+            found = cfg.store.resume(key, cfg.class_key)
+        except DB_ERRORS as exc:
+            log.warning("resume failed on the database: %s", exc)
+            return False
+        if found is None:
+            cfg.throttle.failed(*keys)
+            run_script(self._gui, keep_key_script(None))
+            return False
+        student, lesson = found
+        cfg.throttle.succeeded(keys[0])
+        self._close()
+        self.student = student
+        self._on_student(student, student.name, lesson or None)
+        self.offer_check()
+        return True
+
+    def _arrive(self, student: Student | None, name: str, lesson: str | None) -> None:
+        """After name and PIN: land where the student last was (or where the class was last
+        sent), keep a new resume key in the tab, offer the concept check if due."""
+        store = self.config.store
+        if store is not None and student is not None:
+            try:
+                lesson = store.last_place(student.token)
+                if lesson is None:
+                    sent = store.last_command(self.config.class_key, "goto")
+                    lesson = sent.lesson if sent is not None else None
+                key = store.new_resume(student.token, lesson or "")
+                run_script(self._gui, keep_key_script(key))
+            except DB_ERRORS as exc:  # no key this time: a reload shows the form again
+                log.warning("no resume key (database): %s", exc)
+        self.student = student
+        self._on_student(student, name, lesson)
+        self.offer_check()
+
+    def offer_check(self, final: bool = False) -> None:
+        """Show the concept check's form if the class has one and this student owes it:
+        the final one once the instructor started it (``final``: they just did), else the
+        one before the lessons. Nothing while a form is open."""
+        cfg, student = self.config, self.student
+        if cfg.concept is None or cfg.store is None or student is None:
+            return
+        if self.check_form is not None and not self.check_form.done:
+            if not final or self.check_form.phase == POST:
+                return
+            self.check_form.remove()  # the final check replaces an unanswered first one
+        try:
+            started = final or cfg.store.last_command(cfg.class_key, "check") is not None
+            phase = POST if started else PRE
+            if answered(cfg.store, student, phase):
+                return
+        except DB_ERRORS as exc:
+            log.warning("concept check not offered (database): %s", exc)
+            return
+        self.check_form = CheckForm(self._gui, cfg.concept, phase, cfg.store, student)
 
     def _close(self) -> None:
         self.joined = True

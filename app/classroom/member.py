@@ -6,6 +6,7 @@ from __future__ import annotations
 from typing import TYPE_CHECKING, Protocol
 
 if TYPE_CHECKING:
+    from jacobian_tutor.app.classroom.join import JoinForm
     from jacobian_tutor.app.classroom.recorder import ProgressRecorder
     from jacobian_tutor.lessons.framework import Lesson
 
@@ -21,6 +22,11 @@ class Member(Protocol):
     def lesson(self) -> Lesson | None: ...
     @property
     def progress(self) -> ProgressRecorder: ...
+    @property
+    def join_form(self) -> JoinForm | None: ...
 
     def pick_lesson(self, lesson_id: str) -> None:
         """Switch this student to a lesson (applied by their own worker)."""
+
+    def notify(self, title: str, body: str, color: str) -> None:
+        """Show this student a notification."""

@@ -11,6 +11,8 @@ from collections.abc import Callable, Sequence
 
 from jacobian_tutor.app.classroom.member import Member
 from jacobian_tutor.app.progress import Here, Present, StoreBase
+from jacobian_tutor.lessons.catalog import lesson_class
+from jacobian_tutor.lessons.errors import InputError
 
 SYNC_PERIOD = 2.0  # seconds between two presence writes / command polls of a backend
 STALE_AFTER = 3 * SYNC_PERIOD  # a presence row older than this: that student is gone
@@ -24,8 +26,11 @@ class ClassSync:
     One daemon thread per process runs :meth:`beat` every ``period`` seconds (and at once
     after :meth:`wake`): a single short transaction replaces this backend's ``presence``
     rows with its joined students, and returns the class's commands newer than the last
-    one applied, which are then applied to this backend's students. Commands queued before
-    the process started are never applied. :meth:`stop` removes this backend's rows.
+    one applied, which are then applied to this backend's students: "goto" moves them (and
+    tells them so), "check" opens the final concept check for those who owe it. Commands
+    queued before the process started are never applied. Each beat also records in the
+    students' resume keys where they are (a reload returns them there).
+    :meth:`stop` removes this backend's rows.
 
     Args:
         store: The shared progress database.
@@ -50,6 +55,7 @@ class ClassSync:
         self._stopping = threading.Event()
         self._thread: threading.Thread | None = None
         self._unlisten: Callable[[], None] = lambda: None
+        self._places: dict[str, str] = {}  # student token -> lesson last recorded
 
     def start(self) -> None:
         self._thread = threading.Thread(target=self._run, name="class-sync", daemon=True)
@@ -103,17 +109,52 @@ class ClassSync:
             if command.kind == "goto":
                 for s in sessions:
                     s.pick_lesson(command.lesson)
+                    s.notify("Your instructor moved the class", moved(s, command.lesson), "blue")
+            elif command.kind == "check":
+                self._open_final_check(sessions)
             else:
                 log.warning("unknown class command %r ignored", command.kind)
             self.last_command = max(self.last_command, command.id)
+        self._keep_places(here)
         return len(commands)
+
+    def _keep_places(self, here: Sequence[Here]) -> None:
+        """Write the lessons of students who moved since the last beat into their resume
+        keys (every few minutes for all, which slides the keys' expiry)."""
+        now = {h.token: h.lesson for h in here}
+        if self.beats % 60 == 1:  # about every 2 minutes: refresh every key's expiry
+            changed = now
+        else:
+            changed = {t: le for t, le in now.items() if self._places.get(t) != le}
+        if changed:
+            self.store.keep_places(changed)
+            self._places.update(changed)
+
+    def _open_final_check(self, sessions: Sequence[Member]) -> None:
+        """Open the final concept check for every student here who owes it (their join
+        form knows the class's check and the student)."""
+        for s in sessions:
+            form = s.join_form
+            if form is not None:
+                form.offer_check(final=True)
 
     def present(self) -> list[Present]:
         """The class's students on every backend (rows refreshed within :data:`STALE_AFTER`)."""
         return self.store.present(self.class_key, self.store.clock() - STALE_AFTER)
 
-    def send(self, lesson_id: str) -> int:
-        """Queue "go to ``lesson_id``" for every backend of the class; returns its id."""
-        command = self.store.send_command(self.class_key, "goto", lesson_id)
+    def send(self, lesson_id: str, kind: str = "goto") -> int:
+        """Queue "go to ``lesson_id``" (or another ``kind`` of command: "check" with
+        "post" opens the final concept check) for every backend of the class; returns its
+        id."""
+        command = self.store.send_command(self.class_key, kind, lesson_id)
         self.wake()
         return command
+
+
+def moved(member: Member, lesson_id: str) -> str:
+    """The note a moved student reads: "… moved the class to <lesson title>"."""
+    try:
+        title = lesson_class(lesson_id).title
+    except (InputError, KeyError, ImportError):  # not offered here (the student is told so)
+        title = lesson_id
+    return f"Your instructor moved the class to {title}."

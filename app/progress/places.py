@@ -95,15 +95,16 @@ class PlacesMixin:
     def keep_places(
         self, places: dict[str, str], ttl: float = RESUME_TTL, now: float | None = None
     ) -> None:
-        """Record where the holders of these resume keys are now (``{key: lesson}``) and
-        slide their expiry; one transaction."""
+        """Record where these connected students are now (``{student token: lesson}``) in
+        their unexpired resume keys and slide those keys' expiry; one transaction."""
         if not places:
             return
         now = time.time() if now is None else now
         with self._tx() as db:
             db.executemany(
-                "UPDATE resume SET lesson = ?, expires = ?, updated = ? WHERE key_hash = ?",
-                [(lesson, now + ttl, now, key_hash(k)) for k, lesson in places.items()],
+                "UPDATE resume SET lesson = ?, expires = ?, updated = ?"
+                " WHERE token = ? AND expires >= ?",
+                [(lesson, now + ttl, now, token, now) for token, lesson in places.items()],
             )
 
     def last_place(self, token: str) -> str | None:

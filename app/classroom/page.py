@@ -1,0 +1,94 @@
+"""The join form's page script: the PIN field masked, and the tab's resume key.
+
+viser 1.1.1's text input has no password mode (``GuiApi.add_text`` takes only ``multiline``,
+``disabled``, ``visible``, ``hint``; its client renders a plain Mantine ``TextInput``). So
+the page gets one small script (viser's ``RunJavascriptMessage``, as :mod:`app.keys` does):
+a ``MutationObserver`` finds the input labelled :data:`PIN_LABEL` and makes it
+``type="password"`` (dots, no autofill of a saved password), and finds the input labelled
+:data:`RESUME_LABEL`, hides its row and, once, types into it the resume key this tab keeps
+in ``sessionStorage`` (viser then sends it to the server like any typed value).
+
+The key is kept in ``sessionStorage``, not ``localStorage``: it survives a reload of the
+tab but not the tab or browser being closed, so on a shared lab computer the next person
+does not open the previous student's session. The key is never the PIN; the server stores
+only its hash, with an expiry (:mod:`app.progress.places`).
+"""
+
+from __future__ import annotations
+
+import json
+import logging
+from typing import Any
+
+from viser import _messages
+
+PIN_LABEL = "PIN (4 to 8 digits)"
+RESUME_LABEL = "Resume key"
+STORAGE_KEY = "jacobian-tutor-resume"
+
+log = logging.getLogger(__name__)
+
+JOIN_JS = """(() => {
+  const KEY = %(key)s, PIN = %(pin)s, RESUME = %(resume)s;
+  const inputFor = (label) => {
+    for (const el of document.querySelectorAll("label")) {
+      if (el.textContent !== label) continue;
+      const flex = el.closest("p") && el.closest("p").parentElement.parentElement;
+      const input = flex && flex.querySelector("input");
+      if (input) return [flex, input];
+    }
+    return [null, null];
+  };
+  let sent = false, seen = false;
+  const apply = () => {
+    const [, pin] = inputFor(PIN);
+    if (pin && pin.type !== "password") {
+      pin.type = "password";
+      pin.autocomplete = "new-password";
+      pin.inputMode = "numeric";
+    }
+    const [row, resume] = inputFor(RESUME);
+    if (row && row.parentElement.style.display !== "none") row.parentElement.style.display = "none";
+    if (resume && !sent) {
+      sent = true;
+      const key = window.sessionStorage.getItem(KEY);
+      if (key) {
+        const set = Object.getOwnPropertyDescriptor(HTMLInputElement.prototype, "value").set;
+        set.call(resume, key);
+        resume.dispatchEvent(new Event("input", { bubbles: true }));
+      }
+    }
+    seen = seen || Boolean(pin || resume);
+    if (seen && !pin && !resume) observer.disconnect();  // the form is gone
+  };
+  const observer = new MutationObserver(apply);
+  observer.observe(document.body, { childList: true, subtree: true });
+  apply();
+})();"""
+
+
+def join_script() -> str:
+    """The script that masks the PIN and offers the tab's resume key."""
+    return JOIN_JS % {
+        "key": json.dumps(STORAGE_KEY),
+        "pin": json.dumps(PIN_LABEL),
+        "resume": json.dumps(RESUME_LABEL),
+    }
+
+
+def keep_key_script(key: str | None) -> str:
+    """The script that keeps ``key`` in the tab (None: forgets it)."""
+    if key is None:
+        return f"window.sessionStorage.removeItem({json.dumps(STORAGE_KEY)});"
+    return f"window.sessionStorage.setItem({json.dumps(STORAGE_KEY)}, {json.dumps(key)});"
+
+
+def run_script(gui: Any, source: str) -> bool:
+    """Send ``source`` to run in the page of the connection that owns ``gui`` (a viser
+    ``GuiApi`` of a client); False if this is not a viser client's GUI (a test fake)."""
+    websock = getattr(gui, "_websock_interface", None)
+    queue = getattr(websock, "queue_message", None)
+    if queue is None:
+        return False
+    queue(_messages.RunJavascriptMessage(source=source))
+    return True
