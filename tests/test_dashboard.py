@@ -106,6 +106,7 @@ def test_tables_show_no_internal_ids_and_highlight_the_stuck():
         and "Bob &#60;b&#62; (open 2 times)" in md
     )
     assert "<b>" not in md and "tok-" not in md and "backend" not in md
+    assert "**2 student(s) connected on 3 backends**" in tables.students_table(rows, backends=3)
     assert "| 6 | 0 / 3 | 3 |" in md  # Bob: attempts, first try right / wrong, wrong in a row
     detail = tables.detail_table(list(recs.values()))
     assert detail.count("\n") == 2 + 3  # header, rule, Ada q1, Bob q1..q3 (one line each)

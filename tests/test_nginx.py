@@ -527,7 +527,10 @@ def test_dashboard_sees_and_sends_students_on_every_backend(classroom):
 
     teacher_source, name_a, table = asyncio.run(scenario())
     rows = [line for line in table.splitlines() if line.startswith(f"| {name_a} ")]
-    assert len(rows) == 1 and rows[0].count("|") == 6, table  # with the backend column
+    # seven cells (name, lesson, passed, attempts, first tries, wrong in a row, flags): the
+    # backends are counted in the heading, never shown by id
+    assert len(rows) == 1 and rows[0].count("|") == 8, table
+    assert "on 2 backends" in table and "backend |" not in table
     upstreams = {up for remote, _, up in nginx.access_log() if remote == teacher_source}
     print(f"the instructor's connection reached {upstreams}")
 

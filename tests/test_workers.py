@@ -23,6 +23,7 @@ from test_classroom import ONE_PASSED, pass_jacobian
 from wsclient import TutorClient
 
 from jacobian_tutor.app.progress import ProgressStore
+from jacobian_tutor.app.registry import Registry
 from jacobian_tutor.app.server import TutorServer
 from jacobian_tutor.app.workers import reserve_port
 from jacobian_tutor.lessons.catalog import lesson_class
@@ -184,7 +185,7 @@ async def _class_over_two_workers(port: int, db: Path) -> None:
         await teacher.close()
 
         # Progress follows a student to the other worker (through the shared file): a comes
-        # back (into the class's first lesson) until the kernel hands them to b's worker.
+        # back until the kernel hands them to b's worker.
         first = worker_of[a]
         for _ in range(16):
             await students.pop(a).close()
@@ -198,6 +199,11 @@ async def _class_over_two_workers(port: int, db: Path) -> None:
             if rows[0].backend != first:
                 break
         assert rows[0].backend != first, "16 reconnections all reached the same worker"
+        # The other worker lands a where they last were (GOTO, from the shared file's resume
+        # key); back in the first lesson, their pass from the first worker is there.
+        await students[a].wait_for(lambda c: title in c.markdown(), timeout=30)
+        label = next(e.label for e in Registry().entries.values() if e.id == "jacobian-2dof")
+        await students[a].set_value("Lesson", label)
         await students[a].wait_for(
             lambda c: ONE_PASSED.search(c.markdown()) is not None, timeout=30
         )

@@ -32,9 +32,11 @@ log = logging.getLogger(__name__)
 class Connected:
     """A connected student as the dashboard gathers them (merged over their tabs)."""
 
-    def __init__(self, token: str, name: str, lesson: str, checks: int, passed: int) -> None:
+    def __init__(
+        self, token: str, name: str, lesson: str, checks: int, passed: int, backend: str = ""
+    ) -> None:
         self.token, self.name, self.lesson, self.checks = token, name, lesson, checks
-        self.passed, self.tabs = passed, 1
+        self.passed, self.tabs, self.backend = passed, 1, backend
 
 
 class Dashboard:
@@ -157,7 +159,9 @@ class Dashboard:
         found: list[Connected] = []
         if self.config.sync is not None:
             for p in self.config.sync.present():
-                found.append(Connected(p.token, p.name, p.lesson, p.checks, p.passed_here))
+                found.append(
+                    Connected(p.token, p.name, p.lesson, p.checks, p.passed_here, p.backend)
+                )
         else:
             for i, s in enumerate(self.students()):
                 student = s.progress.student
@@ -226,7 +230,9 @@ class Dashboard:
         history = store.history(self.config.class_key) if store is not None else []
         recs = stats.records(history)
         out = {
-            "table": tables.students_table(self.rows(here, history)),
+            "table": tables.students_table(
+                self.rows(here, history), len({c.backend for c in here})
+            ),
             "questions": tables.questions_table(
                 stats.class_questions(recs.values(), self.gui_sort.value)
             ),

@@ -2,7 +2,8 @@
 
 viser 1.1.1's text input has no password mode (``GuiApi.add_text`` takes only ``multiline``,
 ``disabled``, ``visible``, ``hint``; its client renders a plain Mantine ``TextInput``). So
-the page gets one small script (viser's ``RunJavascriptMessage``, as :mod:`app.keys` does):
+the page gets one small script (viser's ``RunJavascriptMessage``, sent by
+:func:`app.viser_internals.keys.run_script`):
 a ``MutationObserver`` finds the input labelled :data:`PIN_LABEL` and makes it
 ``type="password"`` (dots, no autofill of a saved password), and finds the input labelled
 :data:`RESUME_LABEL`, hides its row and, once, types into it the resume key this tab keeps
@@ -17,16 +18,21 @@ only its hash, with an expiry (:mod:`app.progress.places`).
 from __future__ import annotations
 
 import json
-import logging
-from typing import Any
 
-from viser import _messages
+from jacobian_tutor.app.viser_internals.keys import run_script
 
 PIN_LABEL = "PIN (4 to 8 digits)"
 RESUME_LABEL = "Resume key"
 STORAGE_KEY = "jacobian-tutor-resume"
 
-log = logging.getLogger(__name__)
+__all__ = [
+    "PIN_LABEL",
+    "RESUME_LABEL",
+    "STORAGE_KEY",
+    "join_script",
+    "keep_key_script",
+    "run_script",
+]
 
 JOIN_JS = """(() => {
   const KEY = %(key)s, PIN = %(pin)s, RESUME = %(resume)s;
@@ -81,14 +87,3 @@ def keep_key_script(key: str | None) -> str:
     if key is None:
         return f"window.sessionStorage.removeItem({json.dumps(STORAGE_KEY)});"
     return f"window.sessionStorage.setItem({json.dumps(STORAGE_KEY)}, {json.dumps(key)});"
-
-
-def run_script(gui: Any, source: str) -> bool:
-    """Send ``source`` to run in the page of the connection that owns ``gui`` (a viser
-    ``GuiApi`` of a client); False if this is not a viser client's GUI (a test fake)."""
-    websock = getattr(gui, "_websock_interface", None)
-    queue = getattr(websock, "queue_message", None)
-    if queue is None:
-        return False
-    queue(_messages.RunJavascriptMessage(source=source))
-    return True

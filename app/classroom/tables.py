@@ -33,8 +33,9 @@ class Row:
     concept: str = ""  # "before ✓", "before ✓ after ✓", ...
 
 
-def students_table(rows: Sequence[Row]) -> str:
-    """Connected students, the stuck ones first: lesson, passes, attempts, first tries."""
+def students_table(rows: Sequence[Row], backends: int = 1) -> str:
+    """Connected students, the stuck ones first: lesson, passes, attempts, first tries
+    (with several backends, how many: a count, never their ids)."""
     if not rows:
         return "_no students connected_"
     ordered = sorted(rows, key=lambda r: (r.stuck is None, r.name.casefold()))
@@ -57,6 +58,8 @@ def students_table(rows: Sequence[Row]) -> str:
             f" {first} | {wrong} | {flag} |"
         )
     head = f"**{len(rows)} student(s) connected**"
+    if backends > 1:
+        head = f"**{len(rows)} student(s) connected on {backends} backends**"
     if stuck:
         head += f", **{stuck} stuck**"
     return head + "\n\n" + "\n".join(lines)

@@ -14,6 +14,8 @@ bubble up to ``document``. React's own handlers sit on the app's root element, b
 
 from __future__ import annotations
 
+from typing import Any
+
 import viser
 from viser import _messages
 
@@ -27,6 +29,18 @@ SLIDER_KEYS_JS = """(() => {
   document.body.addEventListener("keydown", stop);
   document.body.addEventListener("keyup", stop);
 })();"""
+
+
+def run_script(gui: Any, source: str) -> bool:
+    """Send ``source`` to run in the page of the connection that owns ``gui`` (a client's
+    ``GuiApi``; viser has no public call for it); False if ``gui`` is not a viser GUI (a
+    test fake). Used by :mod:`app.classroom.page` (the join form's script)."""
+    websock = getattr(gui, "_websock_interface", None)
+    queue = getattr(websock, "queue_message", None)
+    if queue is None:
+        return False
+    queue(_messages.RunJavascriptMessage(source=source))
+    return True
 
 
 def keep_slider_keys_off_the_camera(client: viser.ClientHandle) -> None:
