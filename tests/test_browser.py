@@ -209,7 +209,8 @@ def _join(browser, port: int, code: str, name: str):
     sent.fill(boxes.nth(0), code)
     if name:  # a student types a name and chooses a PIN at first join (not the instructor)
         sent.fill(boxes.nth(1), name)
-        sent.fill(boxes.nth(2), "2468")
+        # the PIN input is type=password (the page script masks it): no textbox role
+        sent.fill(page.locator("input[type=password]"), "2468")
     page.get_by_role("button", name="Join").click()
     return page
 

@@ -201,7 +201,11 @@ async def _class_over_two_workers(port: int, db: Path) -> None:
         assert rows[0].backend != first, "16 reconnections all reached the same worker"
         # The other worker lands a where they last were (GOTO, from the shared file's resume
         # key); back in the first lesson, their pass from the first worker is there.
-        await students[a].wait_for(lambda c: title in c.markdown(), timeout=30)
+        try:
+            await students[a].wait_for(lambda c: title in c.markdown(), timeout=30)
+        except TimeoutError:
+            places = store.history(CODE)
+            raise AssertionError(f"{a} not back in {GOTO}: {rows} {places[-3:]}") from None
         label = next(e.label for e in Registry().entries.values() if e.id == "jacobian-2dof")
         await students[a].set_value("Lesson", label)
         await students[a].wait_for(

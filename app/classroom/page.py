@@ -7,7 +7,9 @@ the page gets one small script (viser's ``RunJavascriptMessage``, sent by
 a ``MutationObserver`` finds the input labelled :data:`PIN_LABEL` and makes it
 ``type="password"`` (dots, no autofill of a saved password), and finds the input labelled
 :data:`RESUME_LABEL`, hides its row and, once, types into it the resume key this tab keeps
-in ``sessionStorage`` (viser then sends it to the server like any typed value).
+in ``sessionStorage`` (viser then sends it to the server like any typed value). It watches
+the page until the student has joined (the panel re-mounts its inputs while it renders,
+so it keeps applying both) and the form is gone.
 
 The key is kept in ``sessionStorage``, not ``localStorage``: it survives a reload of the
 tab but not the tab or browser being closed, so on a shared lab computer the next person
@@ -45,7 +47,7 @@ JOIN_JS = """(() => {
     }
     return [null, null];
   };
-  let sent = false, seen = false;
+  let sent = false;
   const apply = () => {
     const [, pin] = inputFor(PIN);
     if (pin && pin.type !== "password") {
@@ -64,8 +66,7 @@ JOIN_JS = """(() => {
         resume.dispatchEvent(new Event("input", { bubbles: true }));
       }
     }
-    seen = seen || Boolean(pin || resume);
-    if (seen && !pin && !resume) observer.disconnect();  // the form is gone
+    if (window.__jacobianTutorJoined && !pin && !resume) observer.disconnect();  // form gone
   };
   const observer = new MutationObserver(apply);
   observer.observe(document.body, { childList: true, subtree: true });
@@ -86,4 +87,7 @@ def keep_key_script(key: str | None) -> str:
     """The script that keeps ``key`` in the tab (None: forgets it)."""
     if key is None:
         return f"window.sessionStorage.removeItem({json.dumps(STORAGE_KEY)});"
-    return f"window.sessionStorage.setItem({json.dumps(STORAGE_KEY)}, {json.dumps(key)});"
+    return (
+        f"window.sessionStorage.setItem({json.dumps(STORAGE_KEY)}, {json.dumps(key)});"
+        " window.__jacobianTutorJoined = true;"
+    )
