@@ -94,6 +94,8 @@ class Session:
     def _admitted(self, lesson_id: str | None = None) -> None:
         """The student is in: build their first lesson (``lesson_id``: where they were)."""
         start, robot = self._start
+        if lesson_id and lesson_id != start:  # another lesson starts with its own robot
+            robot = None
         lesson_id = lesson_id or start
         self.mailbox.post(RobotPicked(robot))
         self.mailbox.post(LessonPicked(lesson_id))

@@ -19,8 +19,8 @@ from jacobian_tutor.app.classroom import (
 )
 from jacobian_tutor.app.cli import class_config, parser
 from jacobian_tutor.app.progress import ProgressStore, Student
-from jacobian_tutor.app.registry import Registry
 from jacobian_tutor.app.server import TutorServer
+from jacobian_tutor.lessons.catalog import Registry
 from jacobian_tutor.lessons.errors import InputError
 
 pytestmark = pytest.mark.timeout(120)

@@ -21,7 +21,7 @@ from jacobian_tutor.app.classroom.page import (
     keep_key_script,
 )
 from jacobian_tutor.app.progress import key_hash
-from jacobian_tutor.app.registry import Registry
+from jacobian_tutor.lessons.catalog import Registry
 
 pytestmark = pytest.mark.timeout(180)
 
@@ -41,6 +41,17 @@ async def reload_with(port: int, key: str) -> TutorClient:
     assert join_script() in client.scripts  # the page script came with the form
     await client.set_value(RESUME_LABEL, key)
     return client
+
+
+async def placed(server, name: str, lesson: str, timeout: float = 30.0) -> None:
+    """Wait until the store has ``name``'s place as ``lesson`` (a class-sync beat wrote it)."""
+    store = server.config.store
+    token = store.student(name, CODE, pin=PIN).token
+    loop = asyncio.get_running_loop()
+    deadline = loop.time() + timeout
+    while store.last_place(token) != lesson:
+        assert loop.time() < deadline, f"{name}'s place is {store.last_place(token)!r}"
+        await asyncio.sleep(0.2)
 
 
 def test_page_script_masks_the_pin_and_keeps_the_key_in_the_tab():
@@ -73,12 +84,12 @@ def test_reload_returns_to_the_lesson_where_the_student_was(tmp_path):
         await teacher.click("Send everyone to this lesson")
         note = f"Your instructor moved the class to {title}."
         await ada.wait_for(lambda c: any(n.get("body") == note for n in c.all_notifications))
-        await ada.wait_for(lambda c: "Singular values and the ellipse" in c.markdown(), timeout=30)
-        await asyncio.sleep(2.5)  # a class-sync beat records where Ada is
+        await ada.wait_for(lambda c: f"## {title}" in c.markdown(), timeout=30)
+        await placed(server, "Ada", "manipulability")  # a class-sync beat records it
         await ada.close()
 
         back = await reload_with(server.port, key)
-        await back.wait_for(lambda c: "Singular values and the ellipse" in c.markdown(), timeout=30)
+        await back.wait_for(lambda c: f"## {title}" in c.markdown(), timeout=30)
         assert back.find_gui("Join") is None and back.find_gui(PIN_LABEL) is None
         (session,) = [s for s in server.students() if s.display_name == "Ada"]
         assert session.lesson_id == "manipulability"
@@ -112,7 +123,7 @@ def test_a_returning_student_lands_where_they_last_were(tmp_path):
         await ada.wait_for(has_lesson, timeout=30)
         (session,) = server.students()
         session.pick_lesson("nullspace")
-        await asyncio.sleep(2.5)  # a beat records the place
+        await placed(server, "Ada", "nullspace")  # a beat records the place
         await ada.close()
         again = await join(server.port, CODE, "Ada")
         await again.wait_for(

@@ -23,10 +23,9 @@ from test_classroom import ONE_PASSED, pass_jacobian
 from wsclient import TutorClient
 
 from jacobian_tutor.app.progress import ProgressStore
-from jacobian_tutor.app.registry import Registry
 from jacobian_tutor.app.server import TutorServer
 from jacobian_tutor.app.workers import reserve_port
-from jacobian_tutor.lessons.catalog import lesson_class
+from jacobian_tutor.lessons.catalog import Registry, lesson_class
 
 pytestmark = pytest.mark.timeout(240)
 
