@@ -107,6 +107,7 @@ class Asked:
     answer: str
     answers: dict[str, str]
     prediction: Prediction
+    options: tuple[str, ...] = ()  # a choice's options in this lesson
 
     @property
     def revealed(self) -> bool:
@@ -125,8 +126,7 @@ class Asked:
     @property
     def chosen(self) -> bool:
         """Whether the answer can be committed: typed, or a choice past its placeholder."""
-        options = self.question.options
-        return not options or self.answer != options[0]
+        return not self.options or self.answer != self.options[0]
 
     def renew(self) -> None:
         """The next round: new numbers, hidden again, the answer cleared."""
@@ -143,7 +143,8 @@ class Question(Declared):
             round's numbers).
         check_label: The Check button's label.
         description: The check as listed with the lesson's checks.
-        choice: A multiple choice: the answer is one of its options, judged by it.
+        choice: A multiple choice: the answer is one of its options, judged by it (or a
+            function of the lesson giving it: a question that differs by robot).
         judge: ``judge(lesson) -> Verdict`` of a typed answer (``lesson.<attr>.answer``).
         placeholder: Shown in an empty answer field.
         group: The GUI folder of its controls.
@@ -167,7 +168,7 @@ class Question(Declared):
         check_label: str,
         description: str,
         *,
-        choice: MultipleChoice | None = None,
+        choice: MultipleChoice | Callable[[Any], MultipleChoice] | None = None,
         judge: Callable[[Any], Verdict] | None = None,
         placeholder: str = "",
         group: str = "exercises",
@@ -190,13 +191,18 @@ class Question(Declared):
         self.key, self.reveal, self.new_label = key, reveal, new_label
         self.parts, self.retry, self.seed = tuple(parts), retry, seed
         self.shown = shown or (ALREADY_SHOWN if new_label else ANSWERED)
-        self.options: tuple[str, ...] = choice.options if choice is not None else ()
         self.name, self.check, self.field, self.when = name, check, field, when
 
     def __set_name__(self, owner: type, attr: str) -> None:
         super().__set_name__(owner, attr)
         self.check = self.check or f"predict_{self.name}"
         self.field = self.field or self.check
+
+    def choice_of(self, lesson: Lesson) -> MultipleChoice | None:
+        """Its multiple choice in ``lesson`` (None: a typed answer)."""
+        if self.choice is None or isinstance(self.choice, MultipleChoice):
+            return self.choice
+        return self.choice(lesson)
 
     @property
     def button(self) -> str:
@@ -210,9 +216,12 @@ class Question(Declared):
         if asked is None:
             key = None if self.key is None else partial(self.key, lesson)
             prediction = Prediction(self.check, self.seed, key=key, shown=self.shown)
-            answer = self.options[0] if self.options else ""
+            choice = self.choice_of(lesson)
+            options = choice.options if choice is not None else ()
+            answer = options[0] if options else ""
             answers = dict.fromkeys((n for n, _ in self.parts), "")
-            asked = lesson.__dict__[self.attr] = Asked(self, answer, answers, prediction)
+            asked = Asked(self, answer, answers, prediction, options)
+            lesson.__dict__[self.attr] = asked
         return asked
 
     # -- what the lesson base asks of a declaration -----------------------------------------
@@ -225,9 +234,9 @@ class Question(Declared):
                 wire.TextField(n, label_of(lb, lesson), asked.answers[n], self.placeholder, group=g)
                 for n, lb in self.parts
             )
-        elif self.options:
+        elif asked.options:
             label = label_of(self.label, lesson)
-            fields = (wire.Choice(self.field, label, self.options, asked.answer, group=g),)
+            fields = (wire.Choice(self.field, label, asked.options, asked.answer, group=g),)
         else:
             label = label_of(self.label, lesson)
             fields = (wire.TextField(self.field, label, asked.answer, self.placeholder, group=g),)
@@ -261,8 +270,9 @@ class Question(Declared):
         """The Check button: judge the answer, commit the verdict (a prediction) and record
         it as the check's result."""
         asked: Asked = self.__get__(lesson)
-        if self.choice is not None:
-            verdict = self.choice.verdict(asked.answer)
+        choice = self.choice_of(lesson)
+        if choice is not None:
+            verdict = choice.verdict(asked.answer)
         else:
             assert self.judge is not None
             verdict = self.judge(lesson)

@@ -14,26 +14,31 @@ where ``J_s`` loses rank.
 
 from __future__ import annotations
 
-import time
-from collections.abc import Callable, Mapping
-
 import numpy as np
 
 from jacobian_tutor.lessons.analysis import analyze
-from jacobian_tutor.lessons.exercises import Mistake, check_numbers
+from jacobian_tutor.lessons.errors import InputError
+from jacobian_tutor.lessons.exercises import Mistake, MultipleChoice, Verdict, check_numbers
 from jacobian_tutor.lessons.expr import parse
-from jacobian_tutor.lessons.framework.controls import Button, Choice, Control
-from jacobian_tutor.lessons.framework.legacy import (
-    Judgement,
+from jacobian_tutor.lessons.framework import (
+    Arrow,
+    Button,
+    Choice,
     Lesson,
+    Message,
+    Panel,
+    Points,
+    Polyline,
     Question,
+    Readout,
     fmt,
     fmt_vector,
-    matrix_table,
-    short,
 )
-from jacobian_tutor.lessons.framework.view import Arrow, Message, Overlay, Points, Polyline, Readout
-from jacobian_tutor.lessons.types import Action, Array
+from jacobian_tutor.lessons.framework.base import Drawn, Read
+from jacobian_tutor.lessons.framework.formatting import matrix_table
+from jacobian_tutor.lessons.framework.panel import introduced
+from jacobian_tutor.lessons.framework.predict import short
+from jacobian_tutor.lessons.types import Array
 
 FRAMES = ("space J_s", "body J_b")
 PICK = "choose…"
@@ -116,6 +121,17 @@ def _table(J: Array, rows: tuple[str, ...], title: str, hide: int | None = None)
     return title + "\n\n" + matrix_table(J, "+.3f", rows=rows, cols=cols, hidden_col=hide)
 
 
+def quiz_choice(robot: str) -> MultipleChoice:
+    """The quiz of ``robot``: its options, "Right: …" for the answer, a hint for the rest."""
+    _, options, answer, why = QUIZ[robot]
+    wrong = "Not those. Go to the singular posture and look at the red axes: which are parallel?"
+    feedback = tuple(
+        "Choose an answer first." if o == PICK else f"Right: {why}" if o == answer else wrong
+        for o in options
+    )
+    return MultipleChoice(options, feedback, right=options.index(answer))
+
+
 class ScrewAxes(Lesson):
     """Each column of J_s drawn as the joint's axis; rank and σ_min as the axes align."""
 
@@ -148,56 +164,26 @@ do not: J_s = Ad_T J_b. The rank is the same; σ differ, because Ad_T mixes ω i
 Jacobian is J_s with its two 3-row blocks swapped. Compare the two tables.
 """
 
-    def __init__(self, robot: str | None = None, clock: Callable[[], float] = time.monotonic):
-        super().__init__(robot, clock)
-        self.frame = FRAMES[0]
-        self.quiz = Question(
-            "quiz", QUIZ[self.robot.name][0], "Check", "which axes align",
-            options=QUIZ[self.robot.name][1], check="quiz", answer_name="quiz", retry=True,
-            judge=self._check_quiz,
-        )  # fmt: skip
-        self.rank = Question(
-            "rank", "rank of J_s here?", "Check rank", "rank of J_s",
-            placeholder="an integer", check="rank", answer_name="rank_answer", retry=True,
-            judge=self._check_rank,
-        )  # fmt: skip
-        self.screw = Question.numbered(
-            "screw", lambda: f"S_{self.screw_joint()} at home = (ω; v), {self.screw_task()}",
-            "Check my prediction", "built a screw axis S_i = (ω; −ω × q) by hand",
-            placeholder="6 numbers: ω_x, ω_y, ω_z, v_x, v_y, v_z", group="Predict a screw axis",
-            new_label="New joint",
-            judge=self._check_screw, reveal=self._reveal_screw,
-        )  # fmt: skip
-
-    # -- declarations ---------------------------------------------------------------------
-    def controls(self) -> tuple[Control, ...]:
-        """Space/body choice, the singular-posture button, and the two exercises."""
-        return (
-            Choice("frame", "Jacobian", FRAMES, self.frame, store="frame"),
-            Button("singular", "go to a singular posture"),
-            *super().controls(),  # the quiz, the rank and the screw-axis prediction
-        )
-
-    def actions(self) -> Mapping[str, Action]:
-        """``singular``, ``check_quiz``, ``check_rank``."""
-        return {
-            "singular": lambda: self.set_joints(self.singular_posture()),
-            **super().actions(),
-        }
-
-    def check_names(self) -> tuple[tuple[str, str], ...]:
-        """Which axes align; the rank of J_s."""
-        return (*super().check_names(),)
-
-    # -- inputs ---------------------------------------------------------------------------
-    def _check_quiz(self) -> Judgement:
-        _, _, answer, why = QUIZ[self.robot.name]
-        if self.quiz.answer == PICK:
-            return False, "Choose an answer first."
-        if self.quiz.answer == answer:
-            return True, f"Right: {why}"
-        return False, ("Not those. Go to the singular posture and look at the red axes: which "
-                       "are parallel?")  # fmt: skip
+    frame = Choice("Jacobian", FRAMES)
+    singular = Button(
+        "go to a singular posture", then=lambda self: self.set_joints(self.singular_posture())
+    )
+    quiz = Question(
+        lambda self: QUIZ[self.robot.name][0], "Check", "which axes align",
+        choice=lambda self: quiz_choice(self.robot.name), check="quiz", field="quiz",
+        retry=True,
+    )  # fmt: skip
+    rank = Question(
+        "rank of J_s here?", "Check rank", "rank of J_s", placeholder="an integer",
+        check="rank", field="rank_answer", retry=True, judge=lambda self: self.judge_rank(),
+    )  # fmt: skip
+    screw = Question(
+        lambda self: f"S_{self.screw_joint()} at home = (ω; v), {self.screw_task()}",
+        "Check my prediction", "built a screw axis S_i = (ω; −ω × q) by hand",
+        placeholder="6 numbers: ω_x, ω_y, ω_z, v_x, v_y, v_z", group="Predict a screw axis",
+        new_label="New joint", check="screw", field="screw_answer",
+        judge=lambda self: self.judge_screw(), reveal=lambda self: self.reveal_screw(),
+    )  # fmt: skip
 
     def singular_posture(self) -> Array:
         """The current q moved to a singularity: UR5 q5 = 0 (wrist); Panda q3 = q5 = 0,
@@ -230,7 +216,7 @@ Jacobian is J_s with its two 3-row blocks swapped. Compare the two tables.
         w, q, _ = self.screw_case()
         return f"ω = {short(w)}, q = {short(q)} m"
 
-    def _check_screw(self) -> Judgement:
+    def judge_screw(self) -> Verdict:
         """The typed S_i against (ω; −ω × q)."""
         w, q, S_i = self.screw_case()
         mistakes = (
@@ -242,7 +228,7 @@ Jacobian is J_s with its two 3-row blocks swapped. Compare the two tables.
         )  # fmt: skip
         return check_numbers(self.screw.answer, S_i, atol=0.003, mistakes=mistakes)
 
-    def _reveal_screw(self) -> str:
+    def reveal_screw(self) -> str:
         """Committed: the arm goes home and the tables show column i of J_s."""
         self.set_joints(self.robot.neutral())
         return (
@@ -251,13 +237,12 @@ Jacobian is J_s with its two 3-row blocks swapped. Compare the two tables.
             "the rounding of ω and q)."
         )
 
-    def _check_rank(self) -> Judgement:
+    def judge_rank(self) -> Verdict:
         a = analyze(self.robot.space_jacobian(self.q))
-        value = self.read_answer(
-            "rank", lambda: float(parse(self.rank.answer, variables={}).evaluate({}))
-        )
-        if value is None:
-            return None
+        try:
+            value = float(parse(self.rank.answer, variables={}).evaluate({}))
+        except InputError as exc:
+            return Verdict("invalid", f"Could not read your answer: {exc}.")
         sigma = ", ".join(fmt(s) for s in a.singular_values)
         if value == a.rank:
             full = self.generic_rank()
@@ -272,7 +257,7 @@ Jacobian is J_s with its two 3-row blocks swapped. Compare the two tables.
         else:
             msg = (f"Not {value:g}. The singular values of J_s are {sigma}; count those above "
                    f"the tolerance {a.tol:.0e} (or the independent axes).")  # fmt: skip
-        return value == a.rank, msg
+        return Verdict("correct" if value == a.rank else "wrong", msg)
 
     def generic_rank(self) -> int:
         """The largest rank of J_s over postures (at seeded random ones): what this arm's
@@ -304,11 +289,12 @@ Jacobian is J_s with its two 3-row blocks swapped. Compare the two tables.
         v_min = np.abs(weakest_combination(self._selected()))
         return v_min / max(float(v_min.max()), 1e-12)
 
-    def overlays(self) -> tuple[Overlay, ...]:
-        """Per joint: the axis line and the ω arrow S_i; joint origins; the EE frame (body)."""
+    def draw(self) -> tuple[Drawn, ...]:
+        """Per joint: the axis line and the ω arrow S_i; joint origins; the EE frame (body);
+        the two Jacobian tables (MR's [ω; v], pinocchio's [v; ω]) as messages."""
         half = 1.0 if self.robot.planar else 1.2
         arrow = 0.3 if self.robot.planar else 0.15
-        out: list[Overlay] = []
+        out: list[Drawn] = []
         for i, (S, w) in enumerate(zip(self.screws_world().T, self.weights(), strict=True)):
             r0, w_hat = screw_axis_line(S)
             c = (1 - w) * BLUE + w * RED
@@ -323,9 +309,9 @@ Jacobian is J_s with its two 3-row blocks swapped. Compare the two tables.
             for k, axis in enumerate("xyz"):
                 rgb = (float(k == 0), float(k == 1), float(k == 2))
                 out.append(Arrow(f"ee_{axis}", T[:3, 3], 0.1 * T[:3, k], rgb, f"{axis}_ee"))
-        return tuple(out)
+        return (*out, *self.tables())
 
-    def readouts(self) -> tuple[Readout, ...]:
+    def readouts(self) -> tuple[Read, ...]:
         """Rank, σ_min and v_min of the chosen Jacobian, and the two conversion checks."""
         J = self._selected()
         sym = "J_s" if self.frame == FRAMES[0] else "J_b"
@@ -349,13 +335,13 @@ Jacobian is J_s with its two 3-row blocks swapped. Compare the two tables.
             Readout("lwa_check", "max |J_pin − [v_s + ω×p_ee; ω]|", lwa, f"{lwa:.1e}"),
         )
 
-    def introduced_quantities(self) -> tuple[str, ...]:
+    def panel(self) -> Panel:
         """The panel's rank readout would answer the rank exercise: it joins the panel once
         the student has found the rank (σ stay: counting those above the tolerance is how)."""
-        shown = super().introduced_quantities()
-        return tuple(x for x in shown if x != "rank" or self.passed.get("rank"))
+        shown = tuple(x for x in self.panel_shows if x != "rank" or self.passed.get("rank"))
+        return introduced(super().panel(), shown)
 
-    def current_messages(self) -> tuple[Message, ...]:
+    def tables(self) -> tuple[Message, ...]:
         """The two Jacobian tables (MR's [ω; v], pinocchio's [v; ω])."""
         mr = ("ω_x", "ω_y", "ω_z", "v_x", "v_y", "v_z")
         sym = "J_s (world)" if self.frame == FRAMES[0] else "J_b (end-effector frame)"
