@@ -23,6 +23,7 @@ from jacobian_tutor.app.viser_internals import serve
 from jacobian_tutor.app.viser_internals.guard import Drag, Guard
 from jacobian_tutor.app.viser_internals.handlers import restrict_client, restrict_server
 from jacobian_tutor.app.viser_internals.keys import keep_slider_keys_off_the_camera
+from jacobian_tutor.app.viser_internals.number_typing import hold_typed_numbers
 from jacobian_tutor.lessons.catalog import Registry
 from jacobian_tutor.lessons.errors import InputError
 
@@ -143,6 +144,7 @@ class TutorServer:
         assert self.shared is not None
         restrict_client(client)
         keep_slider_keys_off_the_camera(client)
+        hold_typed_numbers(client)
         session = Session(
             client,
             self.registry,

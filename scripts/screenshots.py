@@ -112,13 +112,18 @@ def settle(page: Any, timeout: float = SETTLE, pause: float = 0.25) -> bytes:
 
 
 def scene_canvas(page: Any) -> Any:
-    """The 3-D scene's canvas: the largest one (plots and widgets have small canvases)."""
-    largest = """() => { const cs = Array.from(document.querySelectorAll('canvas'));
+    """The 3-D scene's canvas: the largest one (plots and widgets have small canvases),
+    marked in the page so the locator stays on it while the panel adds or replaces plot
+    canvases (an index into all canvases could shift to a plot's between two calls)."""
+    mark = """() => { const cs = Array.from(document.querySelectorAll('canvas'));
         const area = (c) => c.getBoundingClientRect().width * c.getBoundingClientRect().height;
-        const i = cs.reduce((best, c, i) => area(c) > area(cs[best]) ? i : best, 0);
-        return cs.length && area(cs[i]) > 40000 ? i : -1; }"""
-    page.wait_for_function(f"({largest})() >= 0", timeout=60_000)
-    return page.locator("canvas").nth(page.evaluate(largest))
+        const big = cs.reduce((best, c) => (!best || area(c) > area(best) ? c : best), null);
+        if (!big || area(big) <= 40000) return false;
+        cs.forEach((c) => { if (c !== big) delete c.dataset.jtScene; });
+        big.dataset.jtScene = "1";
+        return true; }"""
+    page.wait_for_function(f"({mark})()", timeout=60_000)
+    return page.locator("canvas[data-jt-scene]").first
 
 
 def dismiss_notifications(page: Any) -> None:
