@@ -17,6 +17,7 @@ from jacobian_tutor.app.meshes import geometry_parts
 from jacobian_tutor.app.overlays import OverlayDrawer
 from jacobian_tutor.app.viser_internals import gizmo
 from jacobian_tutor.app.viser_internals.wire import set_position, set_wxyz
+from jacobian_tutor.lessons.framework.hand import hand_reach
 from jacobian_tutor.lessons.framework.view import ArmView, TargetSpec, View
 from jacobian_tutor.lessons.robots import Robot, from_geometry, load
 
@@ -26,10 +27,9 @@ TARGET = "/target"
 
 
 def robot_size(robot: Robot) -> float:
-    """A length scale of the robot (metres): its reach at the home posture, at least 0.3."""
-    if robot.planar and robot.link_lengths:
-        return float(sum(robot.link_lengths))
-    return max(0.3, float(np.linalg.norm(robot.fk(robot.neutral())[:3, 3])))
+    """A length scale of the robot (metres): the lessons' own,
+    :func:`lessons.framework.hand.hand_reach` (one idea, one minimum)."""
+    return hand_reach(robot)
 
 
 class TargetGizmo:

@@ -15,7 +15,7 @@ from numpy.typing import ArrayLike
 
 from jacobian_tutor.lessons import control
 from jacobian_tutor.lessons.errors import InputError
-from jacobian_tutor.lessons.framework.legacy import (
+from jacobian_tutor.lessons.framework import (
     Arrow,
     Button,
     History,
@@ -23,10 +23,11 @@ from jacobian_tutor.lessons.framework.legacy import (
     Points,
     Polyline,
     Slider,
-    TargetSpec,
+    Task,
     TextField,
     Toggle,
 )
+from jacobian_tutor.lessons.framework.controls import TargetSpec
 
 
 class FixtureLesson(Lesson):
@@ -38,29 +39,20 @@ class FixtureLesson(Lesson):
     text = "Drag the **target**. Change the gain. Type the rank of J at home."
     robots = ("planar2", "panda")
 
-    def __init__(self, robot: str | None = None, **kwargs: Any) -> None:
-        super().__init__(robot, **kwargs)
-        self.kp = 4.0
-        self.show_error = True
-        self.answer = ""
+    kp = Slider("gain Kp", 0.0, 10.0, 0.1, 4.0, "1/s", group="Controller")
+    show_error = Toggle("show error arrow", True, group="Controller")
+    to_home = Button("target to home", group="Controller", name="home", then=lambda s: s.go_home())
+    answer = TextField("rank of J at home", placeholder="a number")
+    check_rank = Button("Check my rank", check="rank", then=lambda self: self.judge_rank())
+    rank = Task("rank of J at home")
+
+    def setup(self) -> None:
         self.T_target = self.robot.fk(self.q)
         self.trail: deque[np.ndarray] = deque(maxlen=120)
         self.errors = History(["‖e‖"])
 
-    def controls(self):
-        return (
-            Slider("kp", "gain Kp", 0.0, 10.0, 0.1, self.kp, unit="1/s", group="Controller"),
-            Toggle("show_error", "show error arrow", self.show_error, group="Controller"),
-            Button("home", "target to home", group="Controller"),
-            TextField("answer", "rank of J at home", self.answer, placeholder="a number"),
-            Button("check_rank", "Check my rank", check="rank"),
-        )
-
     def target_spec(self) -> TargetSpec:
         return TargetSpec(planar=self.robot.planar, scale=0.3)
-
-    def check_names(self):
-        return (("rank", "rank of J at home"),)
 
     def set_target(self, T_world_target: ArrayLike) -> None:
         T = np.asarray(T_world_target, dtype=float)
@@ -68,26 +60,16 @@ class FixtureLesson(Lesson):
             raise InputError("target must be a finite 4x4 pose")
         self.T_target = T.copy()
 
-    def setters(self):
-        return {
-            "kp": self.assign("kp"),
-            "show_error": self.assign("show_error"),
-            "answer": self.assign("answer"),
-        }
-
-    def actions(self):
-        return {"home": self._home, "check_rank": self._check_rank}
-
-    def _check_rank(self) -> None:
+    def judge_rank(self) -> None:
         expected = np.linalg.matrix_rank(self.robot.task_jacobian(self.robot.neutral()))
         ok = self.answer.strip() == str(expected)
         self.pass_check("rank", ok, "correct" if ok else f"not {self.answer!r}")
 
-    def _home(self) -> None:
+    def go_home(self) -> None:
         self.T_target = self.robot.fk(self.robot.neutral())
 
-    def reset(self) -> None:
-        super().reset()
+    def home(self) -> None:
+        super().home()
         self.T_target = self.robot.fk(self.q)
 
     def error(self) -> float:
@@ -96,17 +78,16 @@ class FixtureLesson(Lesson):
     def animating(self) -> bool:
         return self.kp > 0 and self.error() > 1e-4
 
-    def tick(self, dt: float) -> bool:
+    def step(self, dt: float) -> bool:
         self.q = control.task_space_step(self.robot, self.q, self.T_target, self.kp, dt)
         self.trail.append(self.robot.task_point(self.q))
         self.errors.add(self.now(), {"‖e‖": self.error()})
-        self._record()
         return True
 
     def target(self) -> np.ndarray:
         return self.T_target
 
-    def overlays(self):
+    def draw(self) -> tuple[Any, ...]:
         ee = self.robot.task_point(self.q)
         joints = np.array([T[:3, 3] for T in self.robot.joint_poses(self.q)])
         out: list = [Points("joints", joints, (0.1, 0.1, 0.1), 0.04)]
@@ -116,7 +97,7 @@ class FixtureLesson(Lesson):
             out.append(Polyline("trail", np.array(self.trail), (0.3, 0.3, 0.8)))
         return tuple(out)
 
-    def plots(self):
+    def readouts(self) -> tuple[Any, ...]:
         return (self.errors.plot("error", "Position error", "t [s]"),)
 
 
@@ -127,10 +108,7 @@ class BrokenLesson(FixtureLesson):
     title = "Broken test lesson"
     goal = "Raises when its button is pressed."
 
-    def actions(self):
-        return {"home": self._bug}
-
-    def _bug(self) -> None:
+    def go_home(self) -> None:
         raise RuntimeError("bug in lesson code (home)")
 
 
@@ -141,7 +119,7 @@ class NanLesson(FixtureLesson):
     title = "NaN test lesson"
     goal = "Returns NaN overlays."
 
-    def overlays(self):
+    def draw(self) -> tuple[Any, ...]:
         nan = np.full(3, math.nan)
         return (
             Arrow("bad_arrow", nan, nan),
@@ -149,7 +127,7 @@ class NanLesson(FixtureLesson):
             Polyline(
                 "bad_line", np.array([[0.0, 0.0, 0.0], [math.nan, 1.0, 0.0], [1.0, 1.0, 0.0]])
             ),
-            *super().overlays(),
+            *super().draw(),
         )
 
 

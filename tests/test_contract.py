@@ -37,7 +37,7 @@ APP = pathlib.Path(__file__).resolve().parents[1] / "app"
 @pytest.mark.parametrize(("lesson_id", "robot"), CASES)
 def test_every_declared_control_has_a_handler(lesson_id: str, robot: str) -> None:
     """Each declared value control has a setter and each button an action; the base's
-    set_control and press are the ones every lesson uses (none overrides them)."""
+    set_control, press, tick and view are the ones every lesson uses (none overrides them)."""
     lesson = create(lesson_id, robot)
     setters, actions = lesson.setters(), lesson.actions()
     for c in lesson.controls():
@@ -45,7 +45,7 @@ def test_every_declared_control_has_a_handler(lesson_id: str, robot: str) -> Non
             assert callable(actions.get(c.name)), (lesson_id, c.name)
         else:
             assert callable(setters.get(c.name)), (lesson_id, c.name)
-    for method in ("set_control", "press"):
+    for method in ("set_control", "press", "tick", "view"):
         assert getattr(type(lesson), method) is getattr(Lesson, method), (lesson_id, method)
 
 

@@ -8,15 +8,15 @@ import numpy as np
 import pytest
 
 from jacobian_tutor.lessons.framework.declare import LENGTH_RANGE
-from jacobian_tutor.lessons.framework.legacy import (
+from jacobian_tutor.lessons.framework.formatting import (
     fmt,
     fmt_matrix,
     fmt_number,
     fmt_vector,
     jacobian_labels,
     matrix_table,
-    pad3,
 )
+from jacobian_tutor.lessons.framework.panel import pad3
 
 
 def test_fmt_fixed_scientific_and_special_values() -> None:

@@ -16,7 +16,7 @@ from jacobian_tutor.lessons.analysis import analyze
 from jacobian_tutor.lessons.control import inverse_rates
 from jacobian_tutor.lessons.errors import InputError, SingularJacobianError
 from jacobian_tutor.lessons.expr import parse_vector
-from jacobian_tutor.lessons.framework.legacy import Lesson
+from jacobian_tutor.lessons.framework import Lesson
 from jacobian_tutor.lessons.topics.nullspace.lesson import OBJECTIVES
 from jacobian_tutor.lessons.topics.nullspace.predictions import WHY
 from jacobian_tutor.lessons.topics.singularity_lock.heatmap import det_heat_map

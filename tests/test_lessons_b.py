@@ -13,7 +13,7 @@ from lesson_checks import assert_finite, make
 from jacobian_tutor.lessons.analysis import analyze
 from jacobian_tutor.lessons.control import simulated_factor
 from jacobian_tutor.lessons.errors import InputError
-from jacobian_tutor.lessons.framework.legacy import View
+from jacobian_tutor.lessons.framework.view import View
 from jacobian_tutor.lessons.topics.manipulability.lesson import JOINT_SCALE
 from jacobian_tutor.lessons.topics.manipulability.planar_extremes import planar_extremes
 from jacobian_tutor.lessons.topics.screw_axes import FRAMES, PICK, QUIZ, adjoint, screw_axis_line

@@ -23,7 +23,7 @@ from jacobian_tutor.lessons.exercises import (
     check_numbers,
     read_numbers,
 )
-from jacobian_tutor.lessons.framework.legacy import HIDDEN
+from jacobian_tutor.lessons.framework import HIDDEN
 
 
 def find(items: tuple[Any, ...], name: str) -> Any:
@@ -466,7 +466,7 @@ def test_screw_prediction_diagnoses(slip: str, words: str) -> None:
 def test_already_shown_says_what_starts_a_fresh_round() -> None:
     """The revealed-round feedback names what is shown, the state of the round, and how to
     leave it: "posture" is moving the arm, anything else is changing it."""
-    from jacobian_tutor.lessons.framework.predict import already_shown
+    from jacobian_tutor.lessons.framework.question import already_shown
 
     assert already_shown("τ", "posture", "F") == (
         "τ is already shown for this posture and F: move the arm or change F, then predict again."

@@ -141,7 +141,7 @@ def test_cached_step_and_readouts_equal_the_direct_ones(robot_name: str, objecti
     target and an objective; each view's readouts equal the direct J, n, N = I − J⁺J, ‖e‖."""
     from jacobian_tutor.lessons.catalog import create
     from jacobian_tutor.lessons.control import nullspace_projector
-    from jacobian_tutor.lessons.framework.legacy import fmt_vector
+    from jacobian_tutor.lessons.framework import fmt_vector
     from jacobian_tutor.lessons.topics.nullspace.lesson import OBJECTIVES
 
     cached, direct = create("nullspace", robot_name), create("nullspace", robot_name)

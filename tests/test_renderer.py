@@ -447,8 +447,8 @@ def test_a_view_without_readouts_leaves_the_panel_waiting(client, load, interval
     lesson = FixtureLesson("planar2")
     lesson.kp = 0.0
     calls = []
-    real = lesson.plots
-    lesson.plots = lambda: (calls.append(1), real())[1]  # type: ignore[method-assign]
+    real = lesson.readouts
+    lesson.readouts = lambda: (calls.append(1), real())[1]  # type: ignore[method-assign]
     renderer = Renderer(client, lesson, Sink())
     renderer.pace(load)
     readouts = renderer.panel.gui_readouts

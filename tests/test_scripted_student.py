@@ -352,7 +352,7 @@ def test_right_answers_after_the_reveal_pass_no_prediction(
 ) -> None:
     """With every round already revealed, the scripted student's right answers pass no
     prediction, and each is told its answer was already shown."""
-    from jacobian_tutor.lessons.framework.predict import Prediction
+    from jacobian_tutor.lessons.framework.question import Prediction
 
     monkeypatch.setattr(Prediction, "revealed", property(lambda self: True))
     lesson = make(lesson_id, robot)

@@ -9,9 +9,9 @@ import numpy as np
 import pytest
 
 from jacobian_tutor.lessons.errors import InputError
-from jacobian_tutor.lessons.exercises import read_numbers
+from jacobian_tutor.lessons.exercises import Mistake, read_numbers
+from jacobian_tutor.lessons.exercises.typed_number import check_number
 from jacobian_tutor.lessons.expr import MAX_LENGTH, numbers_text, parse_vector
-from jacobian_tutor.lessons.topics.typed_number import Slip, diagnose_number
 
 READERS: tuple[Callable[[str, int], np.ndarray], ...] = (parse_vector, read_numbers)
 
@@ -37,25 +37,32 @@ def test_both_readers_refuse_what_is_not_short_text(
         reader(bad, 2)  # type: ignore[arg-type]
 
 
-def test_diagnose_number_praises_the_right_value_within_its_tolerance() -> None:
-    """Within max(rtol·|right|, atol) of the right value: right, the praise, then verify."""
-    assert diagnose_number(0.51, 0.5, "Yes.", (), "No.", "See the plot.", 0.05) == (
-        True,
-        "Yes. See the plot.",
+def _check(text: str, mistakes: tuple[Mistake, ...] = ()) -> tuple[str, str]:
+    verdict = check_number(
+        text, 0.5, praise="Yes.", mistakes=mistakes, otherwise="No.", verify="See.", rtol=0.05
     )
+    return verdict.status, verdict.message
 
 
-def test_diagnose_number_names_the_first_mistake_it_matches() -> None:
+def test_check_number_praises_the_right_value_within_its_tolerance() -> None:
+    """Within max(rtol·|right|, atol) of the right value: right, the praise, then verify."""
+    assert _check("0.51") == ("correct", "Yes. See.")
+    assert _check("1/2") == ("correct", "Yes. See.")
+
+
+def test_check_number_names_the_first_mistake_it_matches() -> None:
     """A wrong value close to several usual mistakes is told the first one's reason."""
-    slips = (Slip(2.0, "Doubled."), Slip(2.01, "Also near."))
-    ok, text = diagnose_number(2.0, 0.5, "Yes.", slips, "No.", "See.", 0.05)
-    assert not ok and text == "Doubled. See."
+    mistakes = (Mistake(2.0, "Doubled."), Mistake(2.01, "Also near."))
+    assert _check("2.0", mistakes) == ("wrong", "Doubled. See.")
 
 
-def test_a_slip_may_carry_its_own_tolerance() -> None:
+def test_a_mistake_may_carry_its_own_tolerance() -> None:
     """A 0 mistake with atol catches small answers the question's relative tolerance cannot."""
-    slips = (Slip(0.0, "Not zero.", atol=1e-3),)
-    assert diagnose_number(5e-4, 0.5, "Yes.", slips, "No.", "See.", 0.05)[1] == "Not zero. See."
-    assert diagnose_number(5e-4, 0.5, "Yes.", (Slip(0.0, "Not zero."),), "No.", "See.", 0.05)[
-        1
-    ] == ("No. See.")
+    assert _check("5e-4", (Mistake(0.0, "Not zero.", atol=1e-3),))[1] == "Not zero. See."
+    assert _check("5e-4", (Mistake(0.0, "Not zero."),))[1] == "No. See."
+
+
+def test_an_unreadable_number_is_invalid_with_the_reason() -> None:
+    """Unreadable: "invalid" (nothing is committed), the reader's reason, never evaluated."""
+    assert _check("") == ("invalid", "type a number first.")
+    assert _check("__import__('os')")[0] == "invalid"

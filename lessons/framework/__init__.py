@@ -30,8 +30,7 @@ from jacobian_tutor.lessons.framework.declare import (
 from jacobian_tutor.lessons.framework.formatting import fmt, fmt_vector
 from jacobian_tutor.lessons.framework.history import History
 from jacobian_tutor.lessons.framework.panel import Panel, pad3
-from jacobian_tutor.lessons.framework.predict import already_shown
-from jacobian_tutor.lessons.framework.question import HIDDEN, Question
+from jacobian_tutor.lessons.framework.question import HIDDEN, Question, already_shown
 from jacobian_tutor.lessons.framework.view import (
     LIVE_T,
     RUN_T,

@@ -280,6 +280,7 @@ class Lesson(abc.ABC):
             action()
         self._changed()
 
+    @final
     def tick(self, dt: float) -> bool:
         """Advance time by ``dt`` seconds (:meth:`step`); return whether anything changed."""
         dt = as_float("dt", dt, 0.0, 10.0)
@@ -352,6 +353,7 @@ class Lesson(abc.ABC):
         """``analyze(robot.task_jacobian(q))`` at the current ``q`` (computed once per q)."""
         return self.robot.posture(self.q).analysis
 
+    @final
     def view(self, readouts: bool = True) -> View:
         """Everything to draw now: the panel, then the lesson's own.
 

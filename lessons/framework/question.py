@@ -41,6 +41,7 @@ from jacobian_tutor.lessons.exercises.choice import MultipleChoice
 from jacobian_tutor.lessons.exercises.predict import Verdict
 from jacobian_tutor.lessons.framework import controls as wire
 from jacobian_tutor.lessons.framework.declare import Declared, Label, When, label_of
+from jacobian_tutor.lessons.framework.formatting import fmt_vector
 
 if TYPE_CHECKING:
     from jacobian_tutor.lessons.framework.base import Lesson
@@ -48,6 +49,32 @@ if TYPE_CHECKING:
 HIDDEN = "hidden until you commit your prediction"
 ALREADY_SHOWN = "This round's answer is already shown: press New numbers and predict again."
 ANSWERED = "You have already committed this prediction: its answer is shown above."
+
+
+def already_shown(what: str, *state: str) -> str:
+    """The feedback on a Check pressed once a round keyed by the lesson's ``state`` is
+    revealed (:attr:`Question.shown`): what is shown, for which state, and what starts a
+    fresh round ("posture": moving the arm; anything else: changing it).
+
+    Example: ``already_shown("τ", "posture", "F")`` is "τ is already shown for this posture
+    and F: move the arm or change F, then predict again."
+    """
+    changes = [s for s in state if s != "posture"]
+    moves = ["move the arm"] if "posture" in state else []
+    if changes:
+        moves.append("change " + _listed(changes, "or"))
+    round_of = _listed(list(state), "and")
+    return f"{what} is already shown for this {round_of}: {' or '.join(moves)}, then predict again."
+
+
+def _listed(words: list[str], conjunction: str) -> str:
+    """``a``, ``a and b``, ``a, b and c``."""
+    return words[0] if len(words) == 1 else f"{', '.join(words[:-1])} {conjunction} {words[-1]}"
+
+
+def short(v: np.typing.ArrayLike) -> str:
+    """A revealed vector in a verdict: three significant digits, round-off shown as 0."""
+    return fmt_vector(np.round(np.asarray(v, dtype=float), 9), ".3g")
 
 
 @dataclass

@@ -37,7 +37,7 @@ from jacobian_tutor.lessons.framework import (
     pad3,
 )
 from jacobian_tutor.lessons.framework.base import Drawn, Read
-from jacobian_tutor.lessons.framework.predict import short
+from jacobian_tutor.lessons.framework.question import short
 from jacobian_tutor.lessons.types import Array
 
 FIELDS = ("j11", "j12", "j21", "j22")  # row-major: J[0, 0], J[0, 1], J[1, 0], J[1, 1]

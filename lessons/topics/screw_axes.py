@@ -37,7 +37,7 @@ from jacobian_tutor.lessons.framework import (
 from jacobian_tutor.lessons.framework.base import Drawn, Read
 from jacobian_tutor.lessons.framework.formatting import matrix_table
 from jacobian_tutor.lessons.framework.panel import introduced
-from jacobian_tutor.lessons.framework.predict import short
+from jacobian_tutor.lessons.framework.question import short
 from jacobian_tutor.lessons.types import Array
 
 FRAMES = ("space J_s", "body J_b")

@@ -15,7 +15,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from jacobian_tutor.lessons.exercises import Mistake, MultipleChoice, Verdict, check_null_vector
-from jacobian_tutor.lessons.framework.predict import short
+from jacobian_tutor.lessons.framework.question import short
 from jacobian_tutor.lessons.types import Array
 
 WHY = (

@@ -1,7 +1,7 @@
 """Verdicts on the three predictions of ``singularity-lock``: where det J vanishes (or
 peaks), θ̇ = J⁻¹v by hand, and the direction lost when the arm is stretched or folded.
 
-Each question's numbers come from its round (:class:`~lessons.framework.predict.Prediction`
+Each question's numbers come from its round (:class:`~lessons.framework.question.Prediction`
 counts them); the lesson commits the :class:`~lessons.exercises.Verdict` and shows what the
 prediction hid, explained by the ``*_revealed`` texts here.
 """
@@ -18,7 +18,7 @@ from jacobian_tutor.lessons.analysis import analyze
 from jacobian_tutor.lessons.exercises import Mistake, Verdict, check_direction, check_numbers
 from jacobian_tutor.lessons.exercises.angles import check_angle_answer
 from jacobian_tutor.lessons.exercises.predict import Status
-from jacobian_tutor.lessons.framework.predict import short
+from jacobian_tutor.lessons.framework.question import short
 from jacobian_tutor.lessons.types import Array
 
 # The det J question of each round: (question, θ2 answers in rad, the usual wrong answer
