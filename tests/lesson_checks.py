@@ -8,6 +8,7 @@ from collections.abc import Iterator
 from typing import Any
 
 import numpy as np
+from prediction_checks import GUARANTEES
 
 from jacobian_tutor.lessons import catalog
 from jacobian_tutor.lessons.framework.view import Button, Choice, Slider, TextField, Toggle, View
@@ -276,7 +277,7 @@ def revealed_predictions_grant_nothing(lesson_id: str, robot: str) -> None:
             lesson.press(b.name)
             (check,) = [c for c in lesson.view().checks if c.name == p.name]
             assert not check.passed and check.last is False, (lesson_id, p.name)
-            assert check.feedback == p.shown, (lesson_id, p.name, check.feedback)
+            assert check.feedback == p.over(), (lesson_id, p.name, check.feedback)
         assert_finite(lesson.view())
 
 
@@ -316,4 +317,5 @@ PROPERTIES = (
     bad_input_changes_nothing,
     arms_carry_the_robot,
     revealed_predictions_grant_nothing,
+    *GUARANTEES,
 )

@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import ast
 import pathlib
+from dataclasses import replace
 from typing import Any
 
 import pytest
@@ -338,7 +339,8 @@ def test_a_numbered_question_renews_its_round_and_reveals_once() -> None:
 
 def test_one_verdict_from_the_judge_to_the_panel() -> None:
     """The Verdict a judge returns is the one the lesson records and the panel's check
-    shows (its message and outcome), not a copy in another shape."""
+    shows (its message and outcome), not a copy in another shape; a wrong committed one
+    gets only the way on added (issue 19: no dead end)."""
     seen: list[Verdict] = []
 
     class Once(Rounds):
@@ -355,9 +357,11 @@ def test_one_verdict_from_the_judge_to_the_panel() -> None:
     lesson.set_control("predict_guess", "3")
     lesson.press("check_guess")
     (verdict,) = seen
-    assert lesson.verdicts["predict_guess"] is verdict and verdict.status == "wrong"
+    recorded = lesson.verdicts["predict_guess"]
+    assert verdict.status == "wrong" and recorded == replace(verdict, message=recorded.message)
+    assert recorded.message.startswith(verdict.message) and "«New numbers»" in recorded.message
     (check,) = lesson.view().checks
-    assert (check.passed, check.last, check.feedback) == (False, False, verdict.message)
+    assert (check.passed, check.last, check.feedback) == (False, False, recorded.message)
 
 
 def test_a_retry_question_is_an_exercise_not_a_prediction() -> None:

@@ -13,13 +13,18 @@ from hypothesis import strategies as st
 from lesson_checks import answer, make, readout
 
 from jacobian_tutor.lessons.analysis import analyze
+from jacobian_tutor.lessons.exercises.predict import vector_text
 from jacobian_tutor.lessons.robots import load
 from jacobian_tutor.lessons.topics.statics.duality import (
     force_ellipse_axes,
     joint_torques,
     zero_torque_direction,
 )
-from jacobian_tutor.lessons.topics.statics.predictions import ZERO_OPTIONS, check_torques
+from jacobian_tutor.lessons.topics.statics.predictions import (
+    ZERO_OPTIONS,
+    check_torques,
+    torque_tolerance,
+)
 
 ARM = load("planar2")
 angle = st.floats(-math.pi, math.pi, allow_nan=False)
@@ -110,10 +115,41 @@ def test_typical_wrong_torques_are_diagnosed(wrong: Any, diagnosis: str) -> None
 
 
 def test_torque_tolerance_boundary() -> None:
-    """Within 0.02 N·m of each τᵢ is right, beyond it is not."""
+    """Within torque_tolerance (0.02 N·m plus what the displayed roundings of J, F and τ
+    carry) of each τᵢ is right, beyond it is not."""
     J, F = np.eye(2), np.array([3.0, 4.0])
-    assert check_torques("3.0199, 3.9801", J, F).correct
-    assert not check_torques("3.0201, 4", J, F).correct
+    tol = torque_tolerance(J, F)
+    assert 0.02 < tol < 0.05
+    assert check_torques(f"{3 + 0.99 * tol}, {4 - 0.99 * tol}", J, F).correct
+    assert not check_torques(f"{3 + 1.01 * tol}, 4", J, F).correct
+
+
+def test_the_tutors_own_torques_typed_back_pass() -> None:
+    """Issue 19: the readout's "(-10.2, -12.3) N·m" typed back failed (0.02 N·m absolute on
+    torques of 10-36 N·m); τ as displayed passes over random postures and forces."""
+    rng = np.random.default_rng(19)
+    for _ in range(200):
+        lesson = make("statics")
+        lesson.set_joints(rng.uniform([-np.pi, -2.6], [np.pi, 2.6]))
+        lesson.set_control("f_angle", float(rng.integers(-180, 181)))
+        lesson.set_control("f_size", float(rng.integers(0, 41)) / 2)
+        shown = vector_text(lesson.torques())
+        assert check_torques(shown, lesson.jacobian(), lesson.force()).correct, shown
+
+
+def test_torques_from_the_displayed_j_and_f_pass() -> None:
+    """Issue 19: Jᵀ F computed from the panel's J (three decimals) and F (three significant
+    digits, e.g. (14.1, 14.1)) failed; it passes over random postures and forces."""
+    rng = np.random.default_rng(7)
+    for _ in range(200):
+        lesson = make("statics")
+        lesson.set_joints(rng.uniform([-np.pi, -2.6], [np.pi, 2.6]))
+        lesson.set_control("f_angle", float(rng.integers(-180, 181)))
+        lesson.set_control("f_size", float(rng.integers(1, 41)) / 2)
+        J_shown = np.round(lesson.jacobian(), 3)
+        F_shown = np.array([float(f"{f:.3g}") for f in lesson.force()])
+        tau = J_shown.T @ F_shown
+        assert check_torques(f"{tau[0]}, {tau[1]}", lesson.jacobian(), lesson.force()).correct
 
 
 @pytest.mark.parametrize("text", ["", "1", "1, 2, 3", "a, b", "os.system('x'), 1"])
@@ -168,3 +204,36 @@ def test_along_the_stretched_arm_the_torque_readout_is_zero() -> None:
     lesson.set_control("f_angle", math.degrees(lesson.q[0]))
     answer(lesson, "tau", "0, 0")
     assert lesson.passed["predict_tau"] and readout(lesson, "tau").value < 1e-9
+
+
+def test_a_wrong_choice_is_no_dead_end() -> None:
+    """Issue 19: "which F needs no torque?" answered wrong once could never be passed, and
+    a second Check said the answer was "shown above" where nothing showed it. Now the
+    verdict names the right option with its explanation, a second Check repeats it, and
+    New round (another stretched posture, the options in another order) can be passed."""
+    lesson = make("statics")
+    lesson.press("stretch")
+    ok, msg = answer(lesson, "zero", "across the arm")
+    assert ok is False and "The right answer: along the arm." in msg and "tension" in msg
+    ok, msg = answer(lesson, "zero", "along the arm")
+    assert ok is False and "The right answer: along the arm." in msg
+    q_before, options_before = lesson.q.copy(), lesson.zero.shown_options
+    lesson.press("new_zero")
+    assert lesson.feedback.get("predict_zero") is None and not lesson.zero.revealed
+    assert lesson.q[1] == 0.0 and lesson.q[0] != q_before[0]
+    assert lesson.zero.shown_options != options_before and set(lesson.zero.shown_options) == set(
+        options_before
+    )
+    ok, msg = answer(lesson, "zero", "along the arm")
+    assert ok is True and lesson.zero.prediction.history == [False, True]
+
+
+def test_a_new_torque_round_is_another_situation() -> None:
+    """New round of τ: another posture and force, τ hidden again, the old verdict gone."""
+    lesson = make("statics")
+    answer(lesson, "tau", "1, 1")
+    assert readout(lesson, "tau") is not None
+    before = lesson.settings()
+    lesson.press("new_tau")
+    assert lesson.settings() != before and readout(lesson, "tau") is None
+    assert "predict_tau" not in lesson.feedback

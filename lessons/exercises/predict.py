@@ -67,6 +67,19 @@ def vector_text(v: ArrayLike, digits: int = 3) -> str:
     return "(" + ", ".join(f"{float(a) + 0.0:.{digits}g}" for a in x) + ")"
 
 
+def half_unit(v: ArrayLike, digits: int = 3) -> Array:
+    """Half a unit in the last digit each value of ``v`` shows with ``digits`` significant
+    digits (as :func:`vector_text` shows it): how far the number on screen may be from the
+    one behind it (0 for a 0).
+
+    Example: ``half_unit([14.142, 0.0123])`` is ``(0.05, 0.00005)``.
+    """
+    x = np.abs(np.atleast_1d(np.asarray(v, dtype=float)))
+    with np.errstate(divide="ignore"):
+        exponent = np.floor(np.log10(np.where(x > 0, x, 1.0)))
+    return np.where(x > 0, 0.5 * 10.0 ** (exponent - (digits - 1)), 0.0)
+
+
 def read_numbers(text: str, n: int) -> Array:
     """Read ``n`` numbers from typed text, e.g. ``"0.5, -sqrt(3)/2"`` or ``"[1 2 3]"``.
 

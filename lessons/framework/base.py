@@ -27,6 +27,7 @@ degrees, and the lesson keeps the displayed value.
 from __future__ import annotations
 
 import abc
+import hashlib
 import time
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import replace
@@ -78,6 +79,14 @@ Drawn = ArmView | Overlay | Message
 Read = Readout | Plot
 
 
+def student_seed(student: int | str) -> int:
+    """A student's seed from their token or id: a 63-bit number (0 stays 0)."""
+    if student in (0, ""):
+        return 0
+    digest = hashlib.sha256(str(student).encode()).digest()
+    return int.from_bytes(digest[:8], "big") >> 1 or 1
+
+
 class Lesson(abc.ABC):
     """Base class of an interactive lesson: declare, then define :meth:`draw`."""
 
@@ -99,6 +108,7 @@ class Lesson(abc.ABC):
     #: The declarations, in declared order (base classes' first), found once per class.
     parts: ClassVar[tuple[Declared, ...]] = ()
     robot: Robot  # the student's arm: its model ...
+    student: int = 0  # the seed of the student's rounds (set_student)
     q: Array  # ... and its joint values (n,)
 
     def __init_subclass__(cls, **kwargs: Any) -> None:
@@ -195,6 +205,12 @@ class Lesson(abc.ABC):
         found = (p.prediction_of(self) for p in self._offered() if isinstance(p, Question))
         return tuple(p for p in found if p is not None)
 
+    def hidden(self) -> frozenset[str]:
+        """The names of what the view leaves out now: what each prediction declares gives
+        its answer away (``Question(hides=…)``), until its round is committed."""
+        questions = (p for p in self.parts if isinstance(p, Question))
+        return frozenset(n for q in questions for n in q.hidden_in(self))
+
     def target_spec(self) -> TargetSpec | None:
         """A draggable target, or None (the hand gizmo when ``hand`` is declared)."""
         return hand_spec(self.robot) if self.hand else None
@@ -275,7 +291,7 @@ class Lesson(abc.ABC):
             raise InputError(f"unknown button {name!r}")
         shown = [p for p in self.predictions() if p.name == button.check and p.revealed]
         if shown:
-            self.pass_check(shown[0].name, False, shown[0].shown)
+            self.pass_check(shown[0].name, False, shown[0].over())
         else:
             action()
         self._changed()
@@ -310,6 +326,19 @@ class Lesson(abc.ABC):
         self.verdicts[name] = verdict
         message = verdict.message
         self.feedback[name] = message if ok or not earlier else f"(Passed earlier.) {message}"
+
+    def set_student(self, student: int | str) -> None:
+        """Seed every prediction's rounds for one student (their token or client id: hashed,
+        so a string works): reproducible for them, different between students. Called by the
+        app once, before the student answers; 0 is no one in particular."""
+        self.student = student_seed(student)
+        for p in self.predictions():
+            p.student = self.student
+
+    def forget(self, name: str) -> None:
+        """Clear check ``name``'s last verdict (a new round starts); a pass is kept."""
+        for kept in (self.last_verdict, self.verdicts, self.feedback):
+            kept.pop(name, None)
 
     def pass_check(self, name: str, ok: bool, feedback: str) -> None:
         """Record a check the lesson grades itself: right or wrong, and why."""
@@ -362,11 +391,12 @@ class Lesson(abc.ABC):
                 (the lesson's :meth:`readouts` is not called).
         """
         panel = self.panel()
-        drawn = tuple(self.draw())
+        hidden = self.hidden()
+        drawn = tuple(d for d in self.draw() if getattr(d, "name", None) not in hidden)
         arms = [d for d in drawn if isinstance(d, ArmView)]
         if not any(a.name == "robot" for a in arms):
             arms.insert(0, ArmView("robot", self.q.copy()))
-        read = tuple(self.readouts()) if readouts else ()
+        read = tuple(r for r in self.readouts() if r.name not in hidden) if readouts else ()
         robot, lengths = self.robot.name, self.robot.link_lengths
         return View(
             arms=tuple(

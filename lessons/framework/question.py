@@ -22,10 +22,11 @@ Every judge returns one :class:`~lessons.exercises.predict.Verdict` (``"invalid"
 answer could not be read, nothing is committed), which the lesson base records as the
 check's result: the one verdict type from the judge to the panel.
 
-Kept for the next issue (predict-then-verify everywhere): everything a question knows is
-here, so what gives its answer away, per-field units, a new round after a wrong committed
-answer and per-student seeds are each a keyword of this class and a line of
-:meth:`Question.check`.
+The guarantees of issue 19 are keywords here: every prediction has a New-round button
+(no dead end: a wrong committed answer is told ``answer(lesson)`` or a choice's right
+option with its explanation, and ``situation(lesson)`` sets up the next round), ``unit=``
+and ``expected=`` (an answer in another unit is named, not counted), ``hides=`` (what the
+view leaves out until the round is committed).
 """
 
 from __future__ import annotations
@@ -39,6 +40,7 @@ import numpy as np
 
 from jacobian_tutor.lessons.exercises.choice import MultipleChoice
 from jacobian_tutor.lessons.exercises.predict import Verdict
+from jacobian_tutor.lessons.exercises.units import unit_slip
 from jacobian_tutor.lessons.framework import controls as wire
 from jacobian_tutor.lessons.framework.declare import Declared, Label, When, label_of
 from jacobian_tutor.lessons.framework.formatting import fmt_vector
@@ -48,7 +50,8 @@ if TYPE_CHECKING:
 
 HIDDEN = "hidden until you commit your prediction"
 ALREADY_SHOWN = "This round's answer is already shown: press New numbers and predict again."
-ANSWERED = "You have already committed this prediction: its answer is shown above."
+ANSWERED = "This round is over: press New round and predict again."
+NEW_ROUND = "New round"
 
 
 def already_shown(what: str, *state: str) -> str:
@@ -86,13 +89,18 @@ class Prediction:
     name: str
     seed: int = 0
     round: int = 0
+    student: int = 0  # the student's seed (Lesson.set_student): 0 for no one in particular
     history: list[bool] = field(default_factory=list)  # verdict of each committed round
     key: Callable[[], Hashable] | None = field(default=None, compare=False, repr=False)
     shown: str = ALREADY_SHOWN
     _shown_rounds: set[tuple[int, Hashable]] = field(default_factory=set, repr=False)
+    _ended: dict[tuple[int, Hashable], str] = field(default_factory=dict, repr=False)
 
     def rng(self) -> np.random.Generator:
-        """The generator of this round's numbers (the same numbers for the same round)."""
+        """The generator of this round's numbers: the same for the same student and round,
+        another for another student (with no student: from ``seed + round`` alone)."""
+        if self.student:
+            return np.random.default_rng((self.seed, self.student, self.round))
         return np.random.default_rng(self.seed + self.round)
 
     def current(self) -> tuple[int, Hashable]:
@@ -107,6 +115,17 @@ class Prediction:
     def reveal(self) -> None:
         """Mark this round's answer shown: no later commit of the round counts."""
         self._shown_rounds.add(self.current())
+
+    def end(self, text: str) -> None:
+        """Keep ``text`` (the right answer and why) as what a later Check of this round
+        repeats (:meth:`over`)."""
+        self._ended[self.current()] = text
+
+    def over(self) -> str:
+        """The feedback on a Check of a round already shown: the round's right answer (when
+        its question gave one, :meth:`end`), then :attr:`shown`."""
+        ended = self._ended.get(self.current(), "")
+        return f"{ended} {self.shown}".strip() if ended else self.shown
 
     def commit(self, verdict: Verdict) -> Verdict:
         """Commit a verdict and return what counts: ``"invalid"`` (nothing revealed or
@@ -151,6 +170,18 @@ class Asked:
         return self.prediction.rng()
 
     @property
+    def shown_options(self) -> tuple[str, ...]:
+        """A choice's options as this round shows them: the placeholder first, the others in
+        the declared order in round 0 and shuffled in each new round (another situation:
+        where the right one sits is not remembered)."""
+        options = self.options
+        if not options or self.round == 0:
+            return options
+        rest = list(options[1:])
+        order = np.random.default_rng((self.question.seed, self.round, 1)).permutation(len(rest))
+        return (options[0], *(rest[i] for i in order))
+
+    @property
     def chosen(self) -> bool:
         """Whether the answer can be committed: typed, or a choice past its placeholder."""
         return not self.options or self.answer != self.options[0]
@@ -158,7 +189,7 @@ class Asked:
     def renew(self) -> None:
         """The next round: new numbers, hidden again, the answer cleared."""
         self.prediction.renew()
-        self.answer = ""
+        self.answer = self.options[0] if self.options else ""
         self.answers.update(dict.fromkeys(self.answers, ""))
 
 
@@ -178,7 +209,8 @@ class Question(Declared):
         key: ``key(lesson)``: the state a round is set by (None: one round per number).
         shown: The verdict on a Check once the round is shown.
         reveal: ``reveal(lesson) -> str``: run when a commit reveals the round.
-        new_label: The New-numbers button's label ("": no numbered rounds).
+        new_label: The New-round button's label (default :data:`NEW_ROUND`); every
+            prediction has one, so a wrong committed answer is never a dead end.
         parts: ``(name, label)`` of each typed part (several fields, one Check).
         retry: An exercise: nothing hidden, every Check recorded.
         seed: Seeds the rounds' generator.
@@ -187,6 +219,17 @@ class Question(Declared):
         check: The check's name (default ``predict_<name>``).
         field: The answer field's name (default: the check's).
         when: ``when(lesson)``: whether the lesson asks it (None: always).
+        answer: ``answer(lesson) -> str``: this round's right answer as the tutor displays
+            it (a choice's is its right option). A wrong committed answer is told it, and
+            nothing in the view shows it before the commit.
+        unit: The unit a typed answer is asked in (:data:`~lessons.exercises.units.NO_UNIT`
+            for a pure number), shown in the field's label.
+        expected: ``expected(lesson)``: this round's right numbers in ``unit``; an answer that
+            is them in another unit (cm for m, a fraction for %) is told so, not counted.
+        hides: Names of readouts, plots, overlays and arms that give the answer away: the
+            view leaves them out until the round is committed.
+        situation: ``situation(lesson)``: sets up another situation (a posture, a force)
+            when the student asks for a new round.
     """
 
     def __init__(
@@ -210,15 +253,23 @@ class Question(Declared):
         check: str = "",
         field: str = "",
         when: When | None = None,
+        answer: Callable[[Any], str] | None = None,
+        unit: str | None = None,
+        expected: Callable[[Any], Any] | None = None,
+        hides: tuple[str, ...] = (),
+        situation: Callable[[Any], None] | None = None,
     ) -> None:
         if (choice is None) == (judge is None):
             raise TypeError("a Question takes either choice= or judge=")
         self.label, self.check_label, self.description = label, check_label, description
         self.choice, self.judge, self.placeholder, self.group = choice, judge, placeholder, group
-        self.key, self.reveal, self.new_label = key, reveal, new_label
+        self.key, self.reveal = key, reveal
+        self.new_label = "" if retry else new_label or NEW_ROUND
         self.parts, self.retry, self.seed = tuple(parts), retry, seed
         self.shown = shown or (ALREADY_SHOWN if new_label else ANSWERED)
         self.name, self.check, self.field, self.when = name, check, field, when
+        self.answer, self.unit, self.expected = answer, unit, expected
+        self.hides, self.situation = tuple(hides), situation
 
     def __set_name__(self, owner: type, attr: str) -> None:
         super().__set_name__(owner, attr)
@@ -236,6 +287,11 @@ class Question(Declared):
         """The Check button's name."""
         return f"check_{self.name}"
 
+    @property
+    def new_button(self) -> str:
+        """The New-round button's name ("" for an exercise)."""
+        return f"new_{self.name}" if self.new_label else ""
+
     def __get__(self, lesson: Any, owner: type | None = None) -> Any:
         if lesson is None:
             return self
@@ -246,10 +302,35 @@ class Question(Declared):
             choice = self.choice_of(lesson)
             options = choice.options if choice is not None else ()
             answer = options[0] if options else ""
+            prediction.student = getattr(lesson, "student", 0)
             answers = dict.fromkeys((n for n, _ in self.parts), "")
             asked = Asked(self, answer, answers, prediction, options)
             lesson.__dict__[self.attr] = asked
         return asked
+
+    # -- what the question knows of its answer ---------------------------------------------
+    def answer_of(self, lesson: Lesson) -> str | None:
+        """This round's right answer as displayed (None: the question does not say)."""
+        if self.answer is not None:
+            return self.answer(lesson)
+        choice = self.choice_of(lesson)
+        return None if choice is None else choice.options[choice.right]
+
+    def ended_text(self, lesson: Lesson) -> str:
+        """What a wrong committed answer is told after its own verdict: the right answer,
+        why (a choice's explanation), and how to go on."""
+        right = self.answer_of(lesson)
+        said = f"The right answer: {right}." if right is not None else ""
+        choice = self.choice_of(lesson)
+        if choice is not None:
+            said += f" {choice.feedback[choice.right]}"
+        return f"{said} Press «{self.new_label}» to predict in another situation.".strip()
+
+    def labelled(self, label: str) -> str:
+        """The field's label naming its unit (unless it already does)."""
+        if self.unit is None or self.unit in label:
+            return label
+        return f"{label} [{self.unit}]"
 
     # -- what the lesson base asks of a declaration -----------------------------------------
     def controls_of(self, lesson: Lesson) -> tuple[wire.Control, ...]:
@@ -258,17 +339,23 @@ class Question(Declared):
         fields: tuple[wire.Control, ...]
         if self.parts:
             fields = tuple(
-                wire.TextField(n, label_of(lb, lesson), asked.answers[n], self.placeholder, group=g)
+                wire.TextField(
+                    n,
+                    self.labelled(label_of(lb, lesson)),
+                    asked.answers[n],
+                    self.placeholder,
+                    group=g,
+                )  # fmt: skip
                 for n, lb in self.parts
             )
         elif asked.options:
             label = label_of(self.label, lesson)
-            fields = (wire.Choice(self.field, label, asked.options, asked.answer, group=g),)
+            fields = (wire.Choice(self.field, label, asked.shown_options, asked.answer, group=g),)
         else:
-            label = label_of(self.label, lesson)
+            label = self.labelled(label_of(self.label, lesson))
             fields = (wire.TextField(self.field, label, asked.answer, self.placeholder, group=g),)
         check = wire.Button(self.button, self.check_label, group=g, check=self.check)
-        new = (wire.Button(f"new_{self.name}", self.new_label, group=g),) if self.new_label else ()
+        new = (wire.Button(self.new_button, self.new_label, group=g),) if self.new_label else ()
         return (*fields, check, *new)
 
     def setters_of(self, lesson: Lesson) -> Mapping[str, Callable[[Any], None]]:
@@ -282,8 +369,7 @@ class Question(Declared):
         return {self.field: set_answer}
 
     def actions_of(self, lesson: Lesson) -> Mapping[str, Callable[[], None]]:
-        asked: Asked = self.__get__(lesson)
-        new = {f"new_{self.name}": asked.renew} if self.new_label else {}
+        new = {self.new_button: partial(self.new_round, lesson)} if self.new_label else {}
         return {self.button: partial(self.check_answer, lesson), **new}
 
     def checks_of(self, lesson: Lesson) -> tuple[tuple[str, str], ...]:
@@ -293,9 +379,23 @@ class Question(Declared):
         """Its rounds in ``lesson`` (None for an exercise: nothing to hide)."""
         return None if self.retry else self.__get__(lesson).prediction
 
+    def hidden_in(self, lesson: Lesson) -> tuple[str, ...]:
+        """The view's names it hides now (all of :attr:`hides` until the round is shown)."""
+        return () if self.retry or self.__get__(lesson).revealed else self.hides
+
+    def new_round(self, lesson: Lesson) -> None:
+        """The New-round button: the next round (another situation, when the question sets
+        one up), its answer hidden again and the old verdict cleared (a pass is kept)."""
+        asked: Asked = self.__get__(lesson)
+        asked.renew()
+        if self.situation is not None:
+            self.situation(lesson)
+        lesson.forget(self.check)
+
     def check_answer(self, lesson: Lesson) -> None:
         """The Check button: judge the answer, commit the verdict (a prediction) and record
-        it as the check's result."""
+        it as the check's result. An answer off by a unit factor is named as such and not
+        counted; a wrong committed one is told the right answer and how to go on."""
         asked: Asked = self.__get__(lesson)
         choice = self.choice_of(lesson)
         if choice is not None:
@@ -303,16 +403,28 @@ class Question(Declared):
         else:
             assert self.judge is not None
             verdict = self.judge(lesson)
+        verdict = self._unit_slip(lesson, verdict)
         if self.retry:
             lesson.record(self.check, verdict)
             return
         if verdict.status != "invalid" and not asked.chosen:
             verdict = replace(verdict, status="invalid")
         committed = asked.prediction.commit(verdict)
-        if self.reveal is not None:
-            revealed = committed is verdict and verdict.status != "invalid"
-            extra = self.reveal(lesson) if revealed else ""
-            message = (committed.message + extra).strip()
-            if message != committed.message:
-                committed = replace(committed, message=message)
+        counted = committed is verdict and verdict.status != "invalid"
+        extra = self.reveal(lesson) if self.reveal is not None and counted else ""
+        message = (committed.message + extra).strip()
+        if counted and not verdict.correct:
+            ended = self.ended_text(lesson)
+            asked.prediction.end(ended)
+            message = f"{message}\n\n{ended}".strip()
+        if message != committed.message:
+            committed = replace(committed, message=message)
         lesson.record(self.check, committed)
+
+    def _unit_slip(self, lesson: Lesson, verdict: Verdict) -> Verdict:
+        """``verdict``, or an uncounted one naming the unit when a wrong answer is the right
+        value in another unit."""
+        if verdict.status != "wrong" or verdict.given is None or self.expected is None:
+            return verdict
+        slip = unit_slip(verdict.given, self.expected(lesson), self.unit or "")
+        return verdict if slip is None else Verdict("invalid", slip, verdict.given)

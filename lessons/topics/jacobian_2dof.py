@@ -113,7 +113,9 @@ switch on **Play**.
         placeholder="two numbers, e.g. -0.12, 0.3", group="Predict ẋ, ẏ",
         new_label="New numbers", seed=PREDICT_SEED, name="predict_v", check="predict_v",
         field="predict_v_answer", judge=lambda self: self._check_prediction(),
-        reveal=lambda self: self._reveal_prediction(),
+        reveal=lambda self: self._reveal_prediction(), unit="m/s",
+        expected=lambda self: self.predict_answer()[2],
+        answer=lambda self: f"(ẋ, ẏ) = {short(self.predict_answer()[2])} m/s",
     )  # fmt: skip
 
     def setup(self) -> None:

@@ -77,10 +77,14 @@ the tutor shows it. Then **stretch the arm**: which force direction needs no tor
         "predict τ = (τ1, τ2)", "Check τ", "predicted τ = Jᵀ F", placeholder="in N·m",
         key=lambda self: self.settings(), shown=already_shown("τ", "posture", "F"),
         judge=lambda self: check_torques(self.tau.answer, self.jacobian(), self.force()),
+        unit="N·m", expected=lambda self: self.torques(), hides=("tau",),
+        answer=lambda self: f"τ = {vector_text(self.torques())} N·m",
+        situation=lambda self: self.new_situation(),
     )  # fmt: skip
     zero = Question(
         "stretched: which F needs no torque?", "Check the direction",
         "predicted the force that needs no torque", choice=ZERO_CHOICE,
+        situation=lambda self: self.set_joints([self.zero.rng().uniform(-math.pi, math.pi), 0]),
     )  # fmt: skip
 
     # -- the math -------------------------------------------------------------------------
@@ -92,6 +96,17 @@ the tutor shows it. Then **stretch the arm**: which force direction needs no tor
     def jacobian(self) -> Array:
         """J (2, 2): the hand's (vx, vy) rows."""
         return self.robot.task_jacobian(self.q)
+
+    def torques(self) -> Array:
+        """τ = Jᵀ F (2,) in N·m."""
+        return joint_torques(self.jacobian(), self.force())
+
+    def new_situation(self) -> None:
+        """A new round of τ: another posture and force, from the round's numbers."""
+        rng = self.tau.rng()
+        self.set_joints(rng.uniform([-math.pi, -2.6], [math.pi, 2.6]))
+        self.f_angle = float(rng.integers(-180, 181))
+        self.f_size = float(rng.integers(4, 41)) / 2
 
     def settings(self) -> tuple[float, ...]:
         """What τ depends on."""
@@ -128,10 +143,9 @@ the tutor shows it. Then **stretch the arm**: which force direction needs no tor
             Readout.matrix("J", "J", J, ".3f", rows=("vx", "vy"), cols=cols),
             Readout("F", "F", self.f_size, f"{vector_text(F)} N"),
         ]
-        if self.tau.revealed:
-            tau = joint_torques(J, F)
-            out.append(Readout("tau", "τ = Jᵀ F", float(np.linalg.norm(tau)),
-                               f"{vector_text(tau)} N·m"))  # fmt: skip
+        tau = self.torques()  # hidden until predicted (Question(hides=("tau",)))
+        out.append(Readout("tau", "τ = Jᵀ F", float(np.linalg.norm(tau)),
+                           f"{vector_text(tau)} N·m"))  # fmt: skip
         a = self.current_analysis()
         inv = ", ".join(fmt(1 / s) if s > a.tol else "∞" for s in a.singular_values)
         # The semi-axes of {F : ‖JᵀF‖ ≤ 1 N·m}, in N (short words: the panel column is narrow).

@@ -6,9 +6,16 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from jacobian_tutor.lessons.exercises import MultipleChoice
-from jacobian_tutor.lessons.exercises.predict import Mistake, Verdict, check_numbers, vector_text
+from jacobian_tutor.lessons.exercises.predict import (
+    Mistake,
+    Verdict,
+    check_numbers,
+    half_unit,
+    vector_text,
+)
 
-ATOL = 0.02  # N·m
+ATOL = 0.02  # N·m: the slack of a careful hand computation
+J_HALF_UNIT = 0.0005  # J is shown with three decimals (Readout.matrix ".3f")
 ZERO_OPTIONS = (
     "(choose one)",
     "along the arm",
@@ -30,9 +37,20 @@ _ZERO_FEEDBACK = (
 )
 
 
+def torque_tolerance(J: ArrayLike, F: ArrayLike) -> float:
+    """How far a τ computed from J and F *as displayed* (J to three decimals, F and τ to
+    three significant digits) may be from Jᵀ F, in N·m: :data:`ATOL` plus what the
+    displayed roundings carry through τ = Jᵀ F, plus τ's own rounding."""
+    J, F = np.asarray(J, dtype=float), np.asarray(F, dtype=float)
+    dF = half_unit(F)  # (2,)
+    carried = J_HALF_UNIT * np.abs(F).sum() + np.abs(J).T @ dF  # (2,) per τᵢ
+    return ATOL + float(np.max(carried + half_unit(J.T @ F)))
+
+
 def check_torques(text: str, J: ArrayLike, F: ArrayLike) -> Verdict:
-    """Typed τ (2 numbers) against Jᵀ F; usual mistakes J F (no transpose), −Jᵀ F (the
-    torque of the load instead of the push), and swapped joints."""
+    """Typed τ (2 numbers) against Jᵀ F within :func:`torque_tolerance` (the precision of
+    the numbers on screen); usual mistakes J F (no transpose), −Jᵀ F (the torque of the load
+    instead of the push), and swapped joints."""
     J, F = np.asarray(J, dtype=float), np.asarray(F, dtype=float)
     tau = J.T @ F
     mistakes = [
@@ -47,7 +65,7 @@ def check_torques(text: str, J: ArrayLike, F: ArrayLike) -> Verdict:
             "The joints are swapped: τ1 is the first row of Jᵀ F (column 1 of J dotted with F).",
         ),  # fmt: skip
     ]
-    verdict = check_numbers(text, tau, atol=ATOL, mistakes=mistakes)
+    verdict = check_numbers(text, tau, atol=torque_tolerance(J, F), mistakes=mistakes)
     if verdict.correct:
         return Verdict(
             "correct",

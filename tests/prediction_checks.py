@@ -1,0 +1,174 @@
+"""The predict-then-verify guarantees of issue 19, as generic properties of a lesson × robot.
+
+Each runs over every prediction a lesson declares (``Question`` without ``retry``), whatever
+its kind (a typed answer or a choice), through what a student does: set the answer field,
+press Check, press New round. A lesson still on the transition contract of issue 18
+(``LegacyLesson``) is reported as an expected failure (xfail) until it is ported.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import re
+from collections.abc import Iterator
+from typing import Any
+
+import numpy as np
+import pytest
+
+from jacobian_tutor.lessons import catalog
+from jacobian_tutor.lessons.exercises.units import other_units
+from jacobian_tutor.lessons.framework.legacy import LegacyLesson
+from jacobian_tutor.lessons.framework.question import Question
+
+ROUNDS = 3  # new rounds tried after the first, per question
+_NUMBER = re.compile(r"[-−]?\d+(?:\.\d+)?(?:e[-+]?\d+)?")
+
+
+def _lesson(lesson_id: str, robot: str) -> Any:
+    lesson = catalog.create(lesson_id, robot, clock=lambda: 0.0)
+    if isinstance(lesson, LegacyLesson):
+        pytest.xfail(f"{lesson_id} is not ported to the issue-18 contract yet")
+    return lesson
+
+
+def predictions(lesson: Any) -> tuple[Question, ...]:
+    """The prediction questions a lesson declares (its exercises excluded)."""
+    return tuple(p for p in type(lesson).parts if isinstance(p, Question) and not p.retry)
+
+
+def check_of(lesson: Any, q: Question) -> Any:
+    """The view's entry of the question's check."""
+    (check,) = [c for c in lesson.view().checks if c.name == q.check]
+    return check
+
+
+def shown_numbers(text: str) -> list[str]:
+    """The numbers of an answer as displayed (after its last "="), as a student reads them."""
+    return [n.replace("−", "-") for n in _NUMBER.findall(text.rsplit("=", 1)[-1])]
+
+
+def type_answer(lesson: Any, q: Question, wrong: bool) -> None:
+    """Set the question's field to its right answer as displayed, or to a readable wrong one
+    (another option; the displayed numbers changed)."""
+    choice = q.choice_of(lesson)
+    if choice is not None:
+        right = choice.options[choice.right]
+        other = next(o for o in choice.options[1:] if o != right)
+        lesson.set_control(q.field, other if wrong else right)
+        return
+    text = q.answer_of(lesson)
+    assert text is not None, f"{lesson.id}: {q.check} must declare answer= (the right answer)"
+    numbers = [float(n) for n in shown_numbers(text)]
+    assert numbers, f"{lesson.id}: {q.check}'s answer {text!r} shows no number"
+    if wrong:
+        numbers = [1.7 * x + 0.9 for x in numbers]
+    lesson.set_control(q.field, ", ".join(repr(x) for x in numbers))
+
+
+def no_dead_end(lesson_id: str, robot: str) -> None:
+    """After a wrong committed answer the student is told the right answer (a choice: with
+    its explanation), a later Check repeats it, and New round starts another round, hidden
+    again with the old verdict cleared, which the right answer as displayed passes; only
+    each round's first readable try is recorded (``Prediction.history``)."""
+    for q in predictions(_lesson(lesson_id, robot)):
+        lesson = _lesson(lesson_id, robot)
+        asked = getattr(lesson, q.attr)
+        assert q.new_button in {c.name for c in lesson.controls()}, (lesson_id, q.check)
+        type_answer(lesson, q, wrong=True)
+        right = q.answer_of(lesson)
+        lesson.press(q.button)
+        check = check_of(lesson, q)
+        assert asked.revealed and check.last is False and not check.passed, check
+        assert right is not None and right in check.feedback, (right, check.feedback)
+        choice = q.choice_of(lesson)
+        if choice is not None:
+            assert choice.feedback[choice.right] in check.feedback
+        assert q.new_label in check.feedback
+        type_answer(lesson, q, wrong=False)
+        lesson.press(q.button)  # the round is over: repeated, not passed
+        check = check_of(lesson, q)
+        assert not check.passed and right in check.feedback, check.feedback
+        for n in range(ROUNDS):
+            lesson.press(q.new_button)
+            check = check_of(lesson, q)
+            assert not asked.revealed and check.feedback == "" and check.last is None, check
+            type_answer(lesson, q, wrong=False)
+            lesson.press(q.button)
+            check = check_of(lesson, q)
+            assert check.passed and check.last is True, (lesson_id, q.check, n, check.feedback)
+        assert asked.prediction.history == [False] + [True] * ROUNDS
+
+
+def units_named(lesson_id: str, robot: str) -> None:
+    """Every typed prediction names its unit in the answer field's label, and an answer that
+    is the right value in another unit of it (cm for m, a fraction for %, deg for rad, ms for
+    s) is told "That is in X; the field asks Y" and is not counted."""
+    for q in predictions(_lesson(lesson_id, robot)):
+        lesson = _lesson(lesson_id, robot)
+        if q.choice_of(lesson) is not None:
+            continue
+        assert q.unit is not None, f"{lesson_id}: {q.check} must declare unit="
+        assert q.expected is not None, f"{lesson_id}: {q.check} must declare expected="
+        labels = {c.name: c.label for c in lesson.controls()}
+        fields = [n for n, _ in q.parts] or [q.field]
+        assert all(q.unit in labels[f] for f in fields), (lesson_id, [labels[f] for f in fields])
+        for other, factor in other_units(q.unit):
+            for _ in range(ROUNDS):  # a round whose answer is not 0 (every unit gives 0)
+                if np.max(np.abs(np.asarray(q.expected(lesson), dtype=float))) > 1e-6:
+                    break
+                lesson.press(q.new_button)
+            given = np.atleast_1d(np.asarray(q.expected(lesson), dtype=float)) * factor
+            lesson.set_control(q.field, ", ".join(repr(float(x)) for x in given))
+            lesson.press(q.button)
+            check = check_of(lesson, q)
+            assert f"That is in {other}; the field asks" in check.feedback, check.feedback
+            assert not getattr(lesson, q.attr).revealed, (lesson_id, q.check, other)
+
+
+def _strings(obj: Any) -> Iterator[str]:
+    """Every string inside a view, recursively."""
+    if isinstance(obj, str):
+        yield obj
+    elif dataclasses.is_dataclass(obj) and not isinstance(obj, type):
+        for f in dataclasses.fields(obj):
+            yield from _strings(getattr(obj, f.name))
+    elif isinstance(obj, list | tuple):
+        for x in obj:
+            yield from _strings(x)
+
+
+def _assert_hidden(lesson: Any, q: Question) -> None:
+    view = lesson.view()
+    names = {x.name for part in (view.readouts, view.plots, view.overlays, view.arms) for x in part}
+    assert not names & set(q.hides), (lesson.id, q.check, names & set(q.hides))
+    choice = q.choice_of(lesson)
+    if choice is not None:
+        secret = choice.feedback[choice.right]
+    else:
+        shown = q.answer_of(lesson)
+        assert shown is not None
+        secret = shown.rsplit("=", 1)[-1].strip()
+    labels = (c.label for c in lesson.controls())
+    leaks = [s for s in (*_strings(view), *labels) if secret in s]
+    assert not leaks, (lesson.id, q.check, secret, leaks)
+
+
+def hidden_by_declaration(lesson_id: str, robot: str) -> None:
+    """Before a round is committed the view holds nothing the question declares gives its
+    answer away (``hides``) and no string of it (readouts, messages, checks, labels) shows
+    the answer as displayed; a commit shows them; a new round hides them again."""
+    for q in predictions(_lesson(lesson_id, robot)):
+        lesson = _lesson(lesson_id, robot)
+        _assert_hidden(lesson, q)
+        type_answer(lesson, q, wrong=True)
+        lesson.press(q.button)
+        view = lesson.view()
+        names = {x.name for part in (view.readouts, view.plots, view.overlays) for x in part}
+        assert set(q.hides) <= names | {a.name for a in view.arms}, (q.hides, names)
+        for _ in range(ROUNDS):
+            lesson.press(q.new_button)
+            _assert_hidden(lesson, q)
+
+
+GUARANTEES = (no_dead_end, units_named, hidden_by_declaration)
