@@ -9,8 +9,9 @@ press Check, press New round. A lesson still on the transition contract of issue
 from __future__ import annotations
 
 import dataclasses
+import functools
 import re
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from typing import Any
 
 import numpy as np
@@ -22,6 +23,15 @@ from jacobian_tutor.lessons.framework.legacy import LegacyLesson
 from jacobian_tutor.lessons.framework.question import Question
 
 ROUNDS = 3  # new rounds tried after the first, per question
+
+#: Ported lessons whose predictions do not declare yet what the guarantees need (answer=,
+#: unit=, expected=, hides=; lessons/README.md "What every prediction guarantees"). Their
+#: guarantees are expected failures (xfail); one that passes fails, so the entry goes.
+UNDECLARED = {
+    "singularity-lock": "det_zero declares no answer=, unit=, expected=",
+    "velocity-control": "dls_peak declares no answer=, unit=, expected=",
+    "minimum-norm": "predict_norm declares no answer=, unit=, expected=",
+}
 _NUMBER = re.compile(r"[-−]?\d+(?:\.\d+)?(?:e[-+]?\d+)?")
 
 
@@ -34,7 +44,11 @@ def _lesson(lesson_id: str, robot: str) -> Any:
 
 def predictions(lesson: Any) -> tuple[Question, ...]:
     """The prediction questions a lesson declares (its exercises excluded)."""
-    return tuple(p for p in type(lesson).parts if isinstance(p, Question) and not p.retry)
+    return tuple(
+        p
+        for p in type(lesson).parts
+        if isinstance(p, Question) and not p.retry and p.offered(lesson)
+    )
 
 
 def check_of(lesson: Any, q: Question) -> Any:
@@ -165,10 +179,28 @@ def hidden_by_declaration(lesson_id: str, robot: str) -> None:
         lesson.press(q.button)
         view = lesson.view()
         names = {x.name for part in (view.readouts, view.plots, view.overlays) for x in part}
-        assert set(q.hides) <= names | {a.name for a in view.arms}, (q.hides, names)
+        shown = set(q.hides) - lesson.hidden()  # another open question may hide some too
+        assert shown <= names | {a.name for a in view.arms}, (q.hides, names)
         for _ in range(ROUNDS):
             lesson.press(q.new_button)
             _assert_hidden(lesson, q)
 
 
-GUARANTEES = (no_dead_end, units_named, hidden_by_declaration)
+def _guarantee(check: Callable[[str, str], None]) -> Callable[[str, str], None]:
+    """``check``, with the lessons of :data:`UNDECLARED` as strict expected failures."""
+
+    @functools.wraps(check)
+    def run(lesson_id: str, robot: str) -> None:
+        if lesson_id not in UNDECLARED:
+            check(lesson_id, robot)
+            return
+        try:
+            check(lesson_id, robot)
+        except AssertionError as exc:
+            pytest.xfail(f"{UNDECLARED[lesson_id]} ({exc})")
+        pytest.fail(f"{lesson_id} now keeps {check.__name__}: remove it from UNDECLARED")
+
+    return run
+
+
+GUARANTEES = tuple(_guarantee(c) for c in (no_dead_end, units_named, hidden_by_declaration))

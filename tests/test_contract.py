@@ -175,7 +175,7 @@ def test_a_declaration_with_when_exists_only_where_it_holds() -> None:
     its names where it does not hold."""
     two, three = PlanarOnly("planar2"), PlanarOnly("planar3")
     assert [c.name for c in two.controls()] == [
-        "both", "only", "press_me", "predict_asked", "check_asked"
+        "both", "only", "press_me", "predict_asked", "check_asked", "new_asked"
     ]  # fmt: skip
     assert [c.name for c in three.controls()] == ["both"]
     assert set(three.setters()) == {"both"} and not three.actions()

@@ -106,6 +106,8 @@ def test_every_control_keeps_the_view_finite_even_when_singular() -> None:
     lesson.set_joints([0.4, 0.0])
     exercise_every_control(lesson)
     assert_finite(lesson.view())
+    lesson.set_joints([0.4, 0.0])  # New round (issue 19) bends the elbow to another posture
+    assert_finite(lesson.view())
     assert "Singular" in lesson.view().messages[0].text
 
 
@@ -258,5 +260,5 @@ def test_a_right_direction_chosen_after_a_wrong_one_counts_for_nothing() -> None
     lesson.set_control("predict_direction", "along u_min")
     lesson.press("check_direction")
     c = next(c for c in lesson.view().checks if c.name == "predict_direction")
-    assert not c.passed and "already committed" in c.feedback
+    assert not c.passed and "This round is over. The right answer: along u_min." in c.feedback
     assert readout(lesson, "exact") is None and not lesson.view().plots[1:]

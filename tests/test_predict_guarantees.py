@@ -9,14 +9,14 @@ import numpy as np
 import pytest
 
 from jacobian_tutor.lessons.exercises.predict import half_unit
-from jacobian_tutor.lessons.exercises.units import NO_UNIT, other_units, unit_slip
+from jacobian_tutor.lessons.exercises.units import FRACTION, NO_UNIT, other_units, unit_slip
 
 
 @pytest.mark.parametrize(
     ("unit", "given", "expected", "other"),
     [
         ("%", 0.0431, 4.31, "a fraction"),  # issue 19: error-amplification's 0.0431 for 4.31 %
-        (NO_UNIT, 4.31, 0.0431, "%"),
+        (FRACTION, 4.31, 0.0431, "%"),
         ("m", 28.6, 0.286, "cm"),  # trajectory-tracking's lag typed in cm
         ("m", 286.0, 0.286, "mm"),
         ("rad", 90.0, math.pi / 2, "deg"),
@@ -39,6 +39,7 @@ def test_a_value_in_another_unit_is_named(unit: str, given, expected, other: str
         ("m", 0.0, 0.0),  # 0 is 0 in every unit
         ("m", (28.6, 1.0), (0.286, 0.5)),  # one part only
         ("N·m", 1000.0, 1.0),  # no other unit listed
+        (NO_UNIT, 431.0, 4.31),  # a ratio (κ, μ1) has no percent
     ],
 )
 def test_other_answers_are_no_unit_slip(unit: str, given, expected) -> None:
@@ -48,7 +49,7 @@ def test_other_answers_are_no_unit_slip(unit: str, given, expected) -> None:
 def test_every_listed_unit_round_trips() -> None:
     """A value typed in each listed other unit is named, for random right values."""
     rng = np.random.default_rng(0)
-    for unit in ("m", "cm", "m/s", "rad", "rad/s", "deg", "°", "deg/s", "s", "ms", "%", NO_UNIT):
+    for unit in ("m", "cm", "m/s", "rad", "rad/s", "deg", "°", "deg/s", "s", "ms", "%", FRACTION):
         for other, factor in other_units(unit):
             e = rng.uniform(-5, 5, size=2)
             assert other in (unit_slip(e * factor, e, unit) or ""), (unit, other)
@@ -80,3 +81,22 @@ def test_rounds_are_seeded_per_student() -> None:
         a = rounds(lesson_id, "token-a", what)
         assert a == rounds(lesson_id, "token-a", what), lesson_id
         assert a != rounds(lesson_id, "token-b", what), lesson_id
+
+
+def test_error_amplification_names_a_fraction_typed_for_percent() -> None:
+    """Issue 19: 0.0431 typed for 4.31 % got the concept hint "Which σ sets ‖θ̇‖…"; now it
+    is told the unit and nothing is counted, so 4.31 then passes; the field shows "%"."""
+    from lesson_checks import make
+
+    lesson = make("error-amplification")
+    right = lesson.kappa_eps()
+    lesson.set_control("predict_error", repr(right / 100))
+    lesson.press("check_error")
+    feedback = lesson.feedback["predict_error"]
+    assert "That is in a fraction; the field asks %" in feedback and "Which σ" not in feedback
+    assert not lesson.worst_error.revealed
+    lesson.set_control("predict_error", f"{right:.3g}")
+    lesson.press("check_error")
+    assert lesson.passed["predict_error"]
+    labels = {c.name: c.label for c in lesson.controls()}
+    assert "%" in labels["predict_error"]

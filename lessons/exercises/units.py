@@ -3,8 +3,8 @@
 A prediction field asks for a unit (``"m"``, ``"%"``, ``"rad/s"``, …). A typed value that
 is the right one in another unit of the same quantity (cm for m, a fraction for %, deg for
 rad, ms for s) is told "That is in cm; the field asks m." rather than a hint about the
-idea (:func:`unit_slip`). :data:`NO_UNIT` declares a pure number (a ratio, a gain times a
-step).
+idea (:func:`unit_slip`). :data:`NO_UNIT` declares a pure number (a ratio such as κ or μ1,
+a gain times a step), :data:`FRACTION` a share of a whole (often typed in %).
 """
 
 from __future__ import annotations
@@ -16,6 +16,8 @@ from numpy.typing import ArrayLike
 
 #: The unit of a pure number (a ratio): shown as such in the answer field.
 NO_UNIT = "no unit"
+#: A share of a whole (a speed scale, a relative error) asked as a fraction, not in %.
+FRACTION = "fraction"
 
 # The field's unit -> (another unit, factor): a value in the other unit is the value in
 # the field's unit times the factor.
@@ -31,7 +33,7 @@ _OTHER_UNITS: dict[str, tuple[tuple[str, float], ...]] = {
     "s": (("ms", 1000.0),),
     "ms": (("s", 0.001),),
     "%": (("a fraction", 0.01),),
-    NO_UNIT: (("%", 100.0),),
+    FRACTION: (("%", 100.0),),
 }
 
 SLIP_RTOL = 0.02  # how close, relatively, the value in the other unit must be
@@ -62,7 +64,7 @@ def unit_slip(given: ArrayLike, expected: ArrayLike, unit: str) -> str | None:
     for other, factor in other_units(unit):
         want = e * factor
         if np.all(np.abs(g - want) <= SLIP_RTOL * abs(factor) * scale):
-            asks = "a pure number" if unit == NO_UNIT else unit
+            asks = "a fraction" if unit == FRACTION else unit
             return (
                 f"That is in {other}; the field asks {asks}. Type the same value in {asks} "
                 "(nothing was counted)."

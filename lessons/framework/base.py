@@ -208,7 +208,7 @@ class Lesson(abc.ABC):
     def hidden(self) -> frozenset[str]:
         """The names of what the view leaves out now: what each prediction declares gives
         its answer away (``Question(hides=…)``), until its round is committed."""
-        questions = (p for p in self.parts if isinstance(p, Question))
+        questions = (p for p in self._offered() if isinstance(p, Question))
         return frozenset(n for q in questions for n in q.hidden_in(self))
 
     def target_spec(self) -> TargetSpec | None:

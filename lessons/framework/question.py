@@ -125,7 +125,10 @@ class Prediction:
         """The feedback on a Check of a round already shown: the round's right answer (when
         its question gave one, :meth:`end`), then :attr:`shown`."""
         ended = self._ended.get(self.current(), "")
-        return f"{ended} {self.shown}".strip() if ended else self.shown
+        if not ended:
+            return self.shown
+        keyed = "" if self.shown == ANSWERED else f" {self.shown}"  # what else starts a round
+        return f"This round is over. {ended}{keyed}"
 
     def commit(self, verdict: Verdict) -> Verdict:
         """Commit a verdict and return what counts: ``"invalid"`` (nothing revealed or

@@ -89,7 +89,9 @@ error no longer grows, because θ̇ itself is large there.
         "predicted the worst relative joint-rate error (κ·ε)",
         placeholder="in % (ν along u_max)", key=lambda self: self.settings(),
         shown=already_shown("The worst error", "posture", "ε"), name="error",
-        judge=lambda self: self.judge_error(),
+        judge=lambda self: self.judge_error(), unit="%", expected=lambda self: self.kappa_eps(),
+        answer=lambda self: f"κ·ε = {self.kappa_eps():.3g} %",
+        situation=lambda self: self.new_situation(),
     )  # fmt: skip
     harmful_direction = Question(
         "which δν hurts most?", "Check the direction",
@@ -130,6 +132,18 @@ error no longer grows, because θ̇ itself is large there.
         return self.current_analysis().rank < 2
 
     # -- the predictions ------------------------------------------------------------------
+    def kappa_eps(self) -> float:
+        """The worst relative joint-rate error κ·ε in % (∞ at a singularity)."""
+        kappa = self.current_analysis().condition_number
+        return float(kappa * self.noise_percent)
+
+    def new_situation(self) -> None:
+        """A new round of κ·ε: another bend of the elbow and another noise level."""
+        rng = self.worst_error.rng()
+        elbow = float(rng.uniform(0.3, 2.6)) * float(rng.choice([-1.0, 1.0]))
+        self.set_joints([float(rng.uniform(-np.pi, np.pi)), elbow])
+        self.noise_percent = float(rng.integers(1, 101)) / 10
+
     def judge_error(self) -> Verdict:
         if self.singular():
             return Verdict("invalid", "The arm is singular here (κ = ∞): bend the elbow first.")

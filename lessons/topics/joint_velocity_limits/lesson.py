@@ -14,6 +14,7 @@ import math
 import numpy as np
 
 from jacobian_tutor.lessons.control import pinv_rates
+from jacobian_tutor.lessons.exercises.units import FRACTION
 from jacobian_tutor.lessons.framework import (
     RUN_T,
     ArmView,
@@ -85,6 +86,8 @@ way, along the grey commanded line:
         placeholder="e.g. 0.5", key=lambda self: self.settings(),
         shown=already_shown("s", "posture", "ν", "the limits"),
         judge=lambda self: judge_scale(self.scale.answer, self.pinv_nu(), self.limits()),
+        unit=FRACTION, expected=lambda self: scale_factor(self.pinv_nu(), self.limits()),
+        answer=lambda self: f"s = {scale_factor(self.pinv_nu(), self.limits()):.3f}",
     )  # fmt: skip
     course = Question(
         "which leaves the line?", "Check the method",

@@ -11,6 +11,7 @@ from __future__ import annotations
 import numpy as np
 
 from jacobian_tutor.lessons.exercises import Verdict
+from jacobian_tutor.lessons.exercises.units import NO_UNIT
 from jacobian_tutor.lessons.framework import (
     Choice,
     Ellipsoid,
@@ -68,6 +69,8 @@ Then judge the syllabus's sentence: {SENTENCE}
         "predict μ1 (linear)", "Check μ1", "predicted μ1 of the linear ellipsoid",
         placeholder="a number ≥ 1", key=lambda self: tuple(self.q.tolist()),
         shown=already_shown("μ1", "posture"), judge=lambda self: self.judge_mu1(),
+        unit=NO_UNIT, expected=lambda self: self.mu1_right(),
+        answer=lambda self: f"μ1 = {fmt(self.mu1_right())}",
     )  # fmt: skip
     sentence = Question(
         "the sentence is…", "Check", "corrected the sentence about singular values",
@@ -75,6 +78,11 @@ Then judge the syllabus's sentence: {SENTENCE}
     )  # fmt: skip
 
     # -- the predictions ------------------------------------------------------------------
+    def mu1_right(self) -> float:
+        """μ1 = σmax/σmin of J_v (∞ where J_v is singular)."""
+        s = measures(split(self.robot.jacobian(self.q))[0]).sigma
+        return float(s[0] / s[-1]) if s[-1] >= 1e-9 else float("inf")
+
     def judge_mu1(self) -> Verdict:
         s = measures(split(self.robot.jacobian(self.q))[0]).sigma
         if s[-1] < 1e-9:
