@@ -92,7 +92,9 @@ def test_error_amplification_prediction(page):
     page.get_by_role("combobox").last.click()
     page.get_by_role("option", name="along u_min", exact=True).click()
     page.get_by_role("button", name="Check the direction").click()
-    page.get_by_text("This round is over. The right answer: along u_min.").first.wait_for(timeout=30_000)
+    page.get_by_text("This round is over. The right answer: along u_min.").first.wait_for(
+        timeout=30_000
+    )
     assert "0 of 2 checks passed" in page.inner_text("body")
     assert screenshot(page, "error-amplification").stat().st_size > 20_000
 
