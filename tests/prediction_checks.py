@@ -36,6 +36,7 @@ UNDECLARED = {
     "singularity-aware-path": "predict_peak declares no answer=, unit=, expected=",
     "task-space-control": "step_factor declares no answer=, unit=, expected=",
     "trajectory-tracking": "predict_lag declares no answer=, unit=, expected=",
+    "screw-axes": "screw declares no answer=, unit=, expected=",
 }
 _NUMBER = re.compile(r"[-−]?\d+(?:\.\d+)?(?:e[-+]?\d+)?")
 
