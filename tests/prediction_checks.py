@@ -2,8 +2,7 @@
 
 Each runs over every prediction a lesson declares (``Question`` without ``retry``), whatever
 its kind (a typed answer or a choice), through what a student does: set the answer field,
-press Check, press New round. A lesson still on the transition contract of issue 18
-(``LegacyLesson``) is reported as an expected failure (xfail) until it is ported.
+press Check, press New round.
 """
 
 from __future__ import annotations
@@ -19,7 +18,6 @@ import pytest
 
 from jacobian_tutor.lessons import catalog
 from jacobian_tutor.lessons.exercises.units import other_units
-from jacobian_tutor.lessons.framework.legacy import LegacyLesson
 from jacobian_tutor.lessons.framework.question import Question
 
 ROUNDS = 3  # new rounds tried after the first, per question
@@ -42,10 +40,7 @@ _NUMBER = re.compile(r"[-−]?\d+(?:\.\d+)?(?:e[-+]?\d+)?")
 
 
 def _lesson(lesson_id: str, robot: str) -> Any:
-    lesson = catalog.create(lesson_id, robot, clock=lambda: 0.0)
-    if isinstance(lesson, LegacyLesson):
-        pytest.xfail(f"{lesson_id} is not ported to the issue-18 contract yet")
-    return lesson
+    return catalog.create(lesson_id, robot, clock=lambda: 0.0)
 
 
 def predictions(lesson: Any) -> tuple[Question, ...]:
