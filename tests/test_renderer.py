@@ -354,11 +354,18 @@ def test_a_burst_of_inputs_is_one_step(client, shared):
 
 
 def test_idle_session_computes_nothing(client, shared, monkeypatch):
-    """A step without inputs (and not animating) never calls the lesson's view()."""
+    """Steps without inputs (and not animating) never call the lesson's view(), and the
+    session goes idle once what the first render left due (texts paced for reading) is sent."""
     session, scheduler = make_session(client, shared)
     calls = []
     monkeypatch.setattr(session.lesson, "view", lambda: calls.append(1))
-    assert scheduler.run(session) is None
+    due = scheduler.run(session)
+    for _ in range(20):  # a first render's paced texts may still be due a few ms later
+        if due is None:
+            break
+        time.sleep(max(0.0, due - time.monotonic()))
+        due = scheduler.run(session)
+    assert due is None
     assert calls == []
 
 
