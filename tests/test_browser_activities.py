@@ -79,7 +79,7 @@ def test_error_amplification_prediction(page):
     case and the plot against κ appear; κ·ε typed after that passes nothing; u_max chosen
     as the harmful direction is diagnosed, and u_min chosen after it passes nothing."""
     open_lesson(page, "error-amplification")
-    label = "predict the worst ‖δθ̇‖/‖θ̇‖"
+    label = "predict the worst ‖δθ̇‖/‖θ̇‖ [%]"
     assert "worst case, ν ∥ u_max" not in page.inner_text("body")
     body = submit(page, label, "1 %", "That is the noise itself")
     assert "worst case, ν ∥ u_max" in body and "relative joint-rate error vs κ" in body
@@ -104,7 +104,7 @@ def test_joint_velocity_limits_predictions(page):
     "clip each joint" as the method that leaves the line passes."""
     open_lesson(page, "joint-velocity-limits")
     assert "0.596" not in page.inner_text("body")
-    body = submit(page, "predict s (scale)", "0.335/0.2", "Inverted")
+    body = submit(page, "predict s (scale) [fraction]", "0.335/0.2", "Inverted")
     assert "0.596" in body  # s is shown once predicted
     page.get_by_role("combobox").last.click()
     page.get_by_role("option", name="clip each joint", exact=True).click()
@@ -132,7 +132,7 @@ def test_statics_predictions(page):
     arm" passes and the zero-torque direction is drawn."""
     open_lesson(page, "statics")
     assert "(8.98, -0.234) N·m" not in page.inner_text("body")
-    body = submit(page, "predict τ = (τ1, τ2)", "-8.0, -0.23", "That is J·F")
+    body = submit(page, "predict τ = (τ1, τ2) [N·m]", "-8.0, -0.23", "That is J·F")
     assert "(8.98, -0.234) N·m" in body
     page.get_by_role("button", name="stretch the arm (singular)").click()
     page.get_by_text("Stretched (singular)").first.wait_for(timeout=30_000)
@@ -148,7 +148,7 @@ def test_manipulability_measures_predictions(page):
     shown; the seed's sentence judged wrong passes."""
     open_lesson(page, "manipulability-measures")
     assert "μ2 = 5.874" not in page.inner_text("body")
-    body = submit(page, "predict μ1 (linear)", "(0.722/0.298)^2", "That is μ2")
+    body = submit(page, "predict μ1 (linear) [no unit]", "(0.722/0.298)^2", "That is μ2")
     assert "μ2 = 5.874" in body
     page.get_by_role("combobox").last.click()
     option = "wrong: σᵢ belongs to a combination of joints, vᵢ"
