@@ -252,6 +252,10 @@ class ControlWidgets:
         self.signature = signature(controls)
         self.handles: dict[str, Any] = {}
         self.declared: dict[str, Any] = {c.name: _value(c) for c in controls}
+        # The student's own value last applied to the lesson, per control: the lesson's
+        # value equal to it is that edit, never written back (a newer keystroke may have
+        # left the browser since, and writing the older one back mangles the typing).
+        self.applied: dict[str, Any] = {}
         self.folders: list[Any] = []
         self.verdicts: dict[str, Any] = {}  # check name -> markdown below its button
         self._verdict_text: dict[str, str] = {}
@@ -311,6 +315,8 @@ class ControlWidgets:
             value = _value(c)
             if c.name in skip or value == self.declared.get(c.name):
                 continue
+            if c.name in self.applied and value == self.applied[c.name]:
+                continue  # the student's own edit, perhaps older than what the field shows
             self.declared[c.name] = value
             handle = self.handles.get(c.name)
             if handle is None or value is None:
@@ -326,6 +332,11 @@ class ControlWidgets:
                 handle.value = bool(value)
             else:
                 handle.value = str(value)
+
+    def student_applied(self, name: str, value: Any) -> None:
+        """The student's ``value`` for control ``name`` was given to the lesson (on the
+        worker, between the inputs' arrival and :meth:`sync`)."""
+        self.applied[name] = value
 
     def show_verdicts(self, checks: Sequence[Check]) -> None:
         """Each placed check's verdict below its button (only what changed is sent)."""

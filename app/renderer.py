@@ -199,6 +199,11 @@ class Renderer:
         it grows, its plots from 4 Hz to 2 Hz (:meth:`app.gui.LessonPanel.pace`)."""
         self.panel.pace(load)
 
+    def student_applied(self, name: str, value: Any) -> None:
+        """The student's ``value`` for control ``name`` was given to the lesson: the lesson
+        echoing it is never written back over the field (see ``ControlWidgets.sync``)."""
+        self.panel.controls.student_applied(name, value)
+
     def wants_readouts(self, now: float) -> bool:
         """Whether a view rendered now should have readouts (the panel's texts are due)."""
         return self.panel.texts_due(now)

@@ -165,6 +165,9 @@ class TutorServer:
         with self._lock:
             session = self.sessions.pop(client.client_id, None)
         if session is not None:
+            sync, student = self.config.sync, session.progress.student
+            if sync is not None and student is not None and session.lesson is not None:
+                sync.left(student.token, session.lesson_id)  # where a return lands them
             session.close()
         log.info("student %d left (%d sessions)", client.client_id, len(self.sessions))
 

@@ -210,7 +210,7 @@ class Session:
             return removal
         if not switches:  # inputs posted before a switch belong to the old panel
             for event in events:
-                self._apply(lesson, event)
+                self._apply(lesson, event, renderer)
         ticked = pacing.tick(lesson, now)
         if self.closed:  # the browser left while the lesson computed
             return None
@@ -231,12 +231,15 @@ class Session:
         wanted = [t for t in (again, due, removal) if t is not None]
         return min(wanted) if wanted else None
 
-    def _apply(self, lesson: Lesson, event: Event) -> None:
+    def _apply(self, lesson: Lesson, event: Event, renderer: Renderer) -> None:
         """Give one input to the lesson; a rejected input is shown to the student."""
         try:
             event.apply(lesson)
         except InputError as exc:
             self.notify("Input rejected", str(exc), "yellow")
+        else:
+            if isinstance(event, ControlSet):
+                renderer.student_applied(event.name, event.value)
 
     def step_failed(self, exc: Exception) -> None:
         """Show a lesson's exception to this student (the scheduler has logged it)."""

@@ -254,6 +254,26 @@ def test_class_sync_across_backends(tmp_path):
     assert [p.name for p in b.present()] == ["Bob"]  # A left cleanly: its rows are gone
 
 
+def test_a_student_who_leaves_between_beats_returns_to_their_last_lesson(tmp_path):
+    """A student moved to another lesson and closed the page before the next beat (CI hit
+    it: a return on the other worker opened the old lesson): where they were when they
+    left is recorded at once, and is where their resume key and a name+PIN return land."""
+    store = ProgressStore(tmp_path / "p.sqlite3")
+    ada = FakeStudent(store.student("Ada", CODE), "jacobian-2dof")
+    token = ada.progress.student.token
+    store.new_resume(token, "jacobian-2dof")
+    here = [ada]
+    sync = ClassSync(store, CODE, lambda: list(here))
+    sync.beat()
+    assert store.last_place(token) == "jacobian-2dof"
+    ada.lesson_id = "manipulability"  # switched after that beat, then left
+    here.clear()
+    sync.left(token, "manipulability")
+    sync.beat()
+    assert store.last_place(token) == "manipulability"
+    store.close()
+
+
 def test_tests_use_a_temporary_data_directory():
     """Every store and server this test run starts defaults to a temporary data directory,
     in this process and in the subprocesses it spawns; the real one is never the default."""

@@ -87,6 +87,28 @@ def test_the_lesson_echo_of_a_typed_field_is_not_written_back(client):
     assert field.value == ""
 
 
+def test_an_older_keystroke_applied_late_is_not_written_back(client):
+    """The race a loaded machine hit in Chromium ("0.0000,089" for "0.0000, 0.0890"): the
+    worker applied "2" while the browser had sent "2 o" after the worker took its inputs,
+    so "2 o" is neither pending nor the lesson's; the lesson's "2" is the student's own
+    edit (the session reports it applied) and is not written back over the field."""
+    lesson = FixtureLesson("planar2")
+    renderer = Renderer(client, lesson, Sink())
+    field = renderer.panel.controls.handles["answer"]
+    for text in ("2", "2 o"):  # both keystrokes reached the server's callback
+        field._impl.value = text
+        fire(field, text)
+    lesson.set_control("answer", "2")  # the worker applied only the first
+    renderer.student_applied("answer", "2")
+    client.take()
+    render(renderer, lesson, now=1.0)
+    ids = {m.uuid for m in client.take() if type(m).__name__ == "GuiUpdateMessage"}
+    assert field._impl.uuid not in ids and field.value == "2 o"
+    lesson.answer = ""  # a new round clears the field: that is the lesson's, and is shown
+    render(renderer, lesson, now=2.0)
+    assert field.value == ""
+
+
 def _folder_children(client: FakeClient, folder_label: str) -> list[Any]:
     """GUI element messages whose container is the folder labelled ``folder_label``, in order."""
     made = [m for m in client.messages if hasattr(m, "uuid") and hasattr(m, "container_uuid")]

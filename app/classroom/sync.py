@@ -56,6 +56,8 @@ class ClassSync:
         self._thread: threading.Thread | None = None
         self._unlisten: Callable[[], None] = lambda: None
         self._places: dict[str, str] = {}  # student token -> lesson last recorded
+        self._left: dict[str, str] = {}  # students gone since the last beat -> their lesson
+        self._left_lock = threading.Lock()
 
     def start(self) -> None:
         self._thread = threading.Thread(target=self._run, name="class-sync", daemon=True)
@@ -74,6 +76,13 @@ class ClassSync:
             self.store.leave(self.backend)
         except Exception:  # the database is gone: the rows go stale on their own
             log.exception("could not remove this backend's presence rows")
+
+    def left(self, token: str, lesson: str) -> None:
+        """A student of this backend closed their page in ``lesson``: record it at once (a
+        beat), so a lesson they switched to since the last beat is where they return."""
+        with self._left_lock:
+            self._left[token] = lesson
+        self.wake()
 
     def wake(self) -> None:
         """Beat now (a command was just queued here)."""
@@ -119,9 +128,12 @@ class ClassSync:
         return len(commands)
 
     def _keep_places(self, here: Sequence[Here]) -> None:
-        """Write the lessons of students who moved since the last beat into their resume
-        keys (every few minutes for all, which slides the keys' expiry)."""
-        now = {h.token: h.lesson for h in here}
+        """Write the lessons of students who moved since the last beat (or left: where they
+        were when they left) into their resume keys (every few minutes for all, which slides
+        the keys' expiry)."""
+        with self._left_lock:
+            left, self._left = self._left, {}
+        now = {**left, **{h.token: h.lesson for h in here}}
         if self.beats % 60 == 1:  # about every 2 minutes: refresh every key's expiry
             changed = now
         else:
