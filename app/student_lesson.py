@@ -93,6 +93,8 @@ class StudentLesson:
         robot = self.registry.check_robot(lesson_id, robot)
         self._ensure_meshes(robot)
         lesson = self.registry.create(lesson_id, robot)
+        if progress.student is not None:  # each student's own round numbers (issue 19)
+            lesson.set_student(progress.student.token)
         progress.restore(lesson_id, lesson)
         if self.renderer is not None:
             later = self.renderer.remove()

@@ -642,3 +642,22 @@ def test_a_heat_map_shown_later_is_brought_into_the_planar_view(client, aspect):
         aspect,
     )
     assert np.all(np.abs(uv) <= 0.95), uv
+
+
+def test_a_students_lesson_is_seeded_with_their_token(client, shared):
+    """Numbers per student (issue 19): the lesson built for a joined student has its rounds
+    seeded by their token (another student's differ); with no student it stays 0."""
+    from jacobian_tutor.app.classroom import ProgressRecorder
+    from jacobian_tutor.app.mailbox import LessonPicked
+    from jacobian_tutor.app.progress.records import Student
+    from jacobian_tutor.lessons.framework.base import student_seed
+
+    session, scheduler = make_session(client, shared)
+    assert session.lesson.student == 0  # a local tutor: no one in particular
+    seeds = []
+    for token in ("tok-ada", "tok-bob"):
+        progress = ProgressRecorder(None, Student(token, token, "C1"))
+        assert session.state.switch([LessonPicked("app-fixture")], 1.0, progress, session.notify)
+        seeds.append(session.lesson.student)
+    assert seeds == [student_seed("tok-ada"), student_seed("tok-bob")]
+    assert seeds[0] != seeds[1] and 0 not in seeds
