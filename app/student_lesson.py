@@ -11,7 +11,7 @@ from collections.abc import Callable
 from typing import Any
 
 from jacobian_tutor.app.arms import SharedRobots
-from jacobian_tutor.app.classroom import ProgressRecorder
+from jacobian_tutor.app.classroom import LOCAL_STUDENT, ProgressRecorder
 from jacobian_tutor.app.controls import InputSink
 from jacobian_tutor.app.gui import LIVE_REMOVE_DELAY, Picker, remove_quietly
 from jacobian_tutor.app.mailbox import LessonPicked, RobotPicked, Switch
@@ -93,8 +93,11 @@ class StudentLesson:
         robot = self.registry.check_robot(lesson_id, robot)
         self._ensure_meshes(robot)
         lesson = self.registry.create(lesson_id, robot)
-        if progress.student is not None:  # each student's own round numbers (issue 19)
-            lesson.set_student(progress.student.token)
+        student = progress.student
+        if student is not None and student.class_code != LOCAL_STUDENT[1]:
+            # each student of a class gets their own rounds' numbers (issue 19); the one
+            # user of a local tutor keeps the unseeded rounds (the same as a headless lesson)
+            lesson.set_student(student.token)
         progress.restore(lesson_id, lesson)
         if self.renderer is not None:
             later = self.renderer.remove()

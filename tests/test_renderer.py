@@ -646,8 +646,9 @@ def test_a_heat_map_shown_later_is_brought_into_the_planar_view(client, aspect):
 
 def test_a_students_lesson_is_seeded_with_their_token(client, shared):
     """Numbers per student (issue 19): the lesson built for a joined student has its rounds
-    seeded by their token (another student's differ); with no student it stays 0."""
-    from jacobian_tutor.app.classroom import ProgressRecorder
+    seeded by their token (another student's differ); with no student, or the one user of a
+    local tutor, it stays 0."""
+    from jacobian_tutor.app.classroom import LOCAL_STUDENT, ProgressRecorder
     from jacobian_tutor.app.mailbox import LessonPicked
     from jacobian_tutor.app.progress.records import Student
     from jacobian_tutor.lessons.framework.base import student_seed
@@ -661,3 +662,6 @@ def test_a_students_lesson_is_seeded_with_their_token(client, shared):
         seeds.append(session.lesson.student)
     assert seeds == [student_seed("tok-ada"), student_seed("tok-bob")]
     assert seeds[0] != seeds[1] and 0 not in seeds
+    local = ProgressRecorder(None, Student("tok-you", *LOCAL_STUDENT))  # a local tutor's user
+    assert session.state.switch([LessonPicked("app-fixture")], 2.0, local, session.notify)
+    assert session.lesson.student == 0  # as a headless lesson (what the browser tests compute)
