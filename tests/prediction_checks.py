@@ -30,7 +30,6 @@ UNDECLARED = {
     "velocity-control": "dls_peak declares no answer=, unit=, expected=",
     "minimum-norm": "predict_norm declares no answer=, unit=, expected=",
     "nullspace": "null_direction declares no answer=, unit=, expected=",
-    "manipulability": "force_axis declares no answer=, unit=, expected=",
     "singularity-aware-path": "predict_peak declares no answer=, unit=, expected=",
     "task-space-control": "step_factor declares no answer=, unit=, expected=",
     "trajectory-tracking": "predict_lag declares no answer=, unit=, expected=",

@@ -386,13 +386,59 @@ def test_force_axis_prediction(robot: str) -> None:
     commit(lesson, "force_axis_answer", f"1/{sigma[-1]:.6f}", "check_force_axis")
     assert check(lesson, "force_axis").passed
     assert "force_ellipsoid" in {o.name for o in lesson.view().overlays}
-    lesson.press("new_force_axis")
+    seen = lesson.q.copy()
+    lesson.press("new_force_axis")  # another posture (Question(situation=))
+    assert not np.allclose(lesson.q, seen, atol=1e-3)
+    assert "force_ellipsoid" not in {o.name for o in lesson.view().overlays}
+    moved = lesson.q.copy()
+    lesson.set_joints(seen)  # dragged back where the answer was shown
     commit(lesson, "force_axis_answer", f"{sigma[0]:.6f}", "check_force_axis")
     assert "move the arm first" in check(lesson, "force_axis").feedback
-    lesson.set_joints(lesson.q + 0.2)
+    lesson.set_joints(moved)
     sigma = analyze(lesson.part_jacobian()).singular_values
     commit(lesson, "force_axis_answer", f"{sigma[0]:.6f}", "check_force_axis")
     assert "inverse" in check(lesson, "force_axis").feedback
+
+
+def _shown_sigma_min(lesson) -> float:
+    """σmin as the lesson's σ readout shows it (the number a student reads)."""
+    (readout,) = [r for r in lesson.view().readouts if r.name == "sigma_part"]
+    return float(readout.text.split(", ")[-1])
+
+
+def test_force_axis_from_the_sigma_as_displayed_passes() -> None:
+    """The screen is enough (issue 19): at θ2 = 1.5° the readout shows σmin = 0.011 (it is
+    0.01063), and 1/0.011 = 90.9 is 3.3 % off 1/σmin = 94.05: it was rejected (3 % rule)."""
+    lesson = make("manipulability", "planar2")
+    lesson.set_joints([0.3, math.radians(1.5)])
+    assert _shown_sigma_min(lesson) == 0.011
+    commit(lesson, "force_axis_answer", f"{1 / 0.011:.3g}", "check_force_axis")
+    assert check(lesson, "force_axis").passed, check(lesson, "force_axis").feedback
+
+
+@pytest.mark.parametrize("robot", ["planar2", "planar3", "panda", "ur5"])
+def test_force_axis_from_the_displayed_sigma_passes_every_round(robot: str) -> None:
+    """Over random new rounds and postures near a singularity, 1/σ of the displayed σmin
+    (rounded to 3 digits, as a student writes it) passes, and σmax never does."""
+    rng = np.random.default_rng(19)
+    for k in range(12):
+        lesson = make("manipulability", robot)
+        for _ in range(k % 4):
+            lesson.press("new_force_axis")
+        if k >= 6:  # near the stretched singularity (θ2 small), where the rounding matters
+            q = lesson.q.copy()
+            q[1] = rng.uniform(0.01, 0.05) * rng.choice([-1, 1])
+            lesson.set_joints(lesson.robot.clamp(q))
+        if analyze(lesson.part_jacobian()).singular_values[-1] < 2e-3:
+            continue
+        commit(
+            lesson, "force_axis_answer", f"{1 / _shown_sigma_min(lesson):.3g}", "check_force_axis"
+        )
+        assert check(lesson, "force_axis").passed, (robot, k, check(lesson, "force_axis").feedback)
+    lesson = make("manipulability", robot)
+    sigma = analyze(lesson.part_jacobian()).singular_values
+    commit(lesson, "force_axis_answer", f"{sigma[0]:.3g}", "check_force_axis")
+    assert not check(lesson, "force_axis").passed
 
 
 def test_force_axis_at_a_singularity_commits_nothing() -> None:

@@ -18,6 +18,7 @@ import numpy as np
 
 from jacobian_tutor.lessons.analysis import Analysis, analyze, ellipse_points, force_ellipsoid_axes
 from jacobian_tutor.lessons.exercises import Mistake, Verdict, check_numbers
+from jacobian_tutor.lessons.exercises.predict import half_unit
 from jacobian_tutor.lessons.framework import (
     LIVE_T,
     Arrow,
@@ -48,6 +49,8 @@ FORCE_FLOOR = 0.25  # the force ellipsoid's 1/σ is capped at 1/FORCE_FLOOR = 4
 KAPPA_CAP = 100.0  # κ above this is plotted at the cap
 SPATIAL_KAPPA_TARGET = 1.5  # for J_v of the Panda / UR5 (best reachable ≈ 1.12 / 1.08)
 MU_FRACTION = 0.98
+FORCE_UNIT = "N (N·m for J_ω) per N·m"  # the force ellipsoid: hand force per joint torque
+SIGMA_MIN_RANGE = (0.1, 2.0)  # a new round's posture: σmin in here (1/σmin from 0.5 to 10)
 # Start postures where an exercise is not already solved (Planar3's home is near μ_max).
 START = {"planar3": (0.4, 0.6, 0.4)}
 BLUE, ORANGE, GREEN, GREY = (0.2, 0.45, 0.9), (0.95, 0.5, 0.1), (0.1, 0.6, 0.3), (0.4, 0.4, 0.4)
@@ -64,6 +67,13 @@ def _spatial(lesson: Manipulability) -> bool:
 def _angles(q: Array) -> str:
     """``"θ2 = 90.0°, θ3 = …"``: the shape-setting angles of a planar posture."""
     return ", ".join(f"θ{i + 2} = {math.degrees(t):.1f}°" for i, t in enumerate(q[1:]))
+
+
+def force_tolerance(s_min: float) -> float:
+    """How far 1/σmin may be from 1/σ of σmin as the readout shows it (:func:`fmt`: three
+    decimals, three significant digits below 0.001), plus 0.005: the screen is enough."""
+    h = 0.0005 if s_min >= 1e-3 else float(half_unit(s_min)[0])
+    return 0.005 + h / (s_min * (s_min - h))
 
 
 class Manipulability(Lesson):
@@ -116,9 +126,12 @@ and κ depend on the length unit: compare the readouts with v in m/s and in mm/s
     force_axis = Question(
         "longest half-axis of the force ellipsoid here", "Check my prediction",
         "Predicted the force ellipsoid's longest half-axis",
-        placeholder="a number (N per unit joint torque)", group="Predict the force ellipse",
-        new_label="Predict again (after moving)", check="force_axis", field="force_axis_answer",
+        placeholder="a number", group="Predict the force ellipse",
+        new_label="Predict again (new posture)", check="force_axis", field="force_axis_answer",
         judge=lambda self: self._check_force(), reveal=lambda self: self._reveal_force(),
+        unit=FORCE_UNIT, expected=lambda self: 1 / self.sigma_min(),
+        answer=lambda self: f"1/σmin = {1 / self.sigma_min():.3g}",
+        hides=("force_ellipsoid",), situation=lambda self: self.new_posture(),
     )  # fmt: skip
 
     def setup(self) -> None:
@@ -152,10 +165,7 @@ and κ depend on the length unit: compare the readouts with v in m/s and in mm/s
     def part_jacobian(self) -> Array:
         """The Jacobian drawn: (2, n) for planar arms, else J_v = J[:3] or J_ω = J[3:] (3, n)
         of ``robot.jacobian`` (rows [v; ω], world axes)."""
-        J = self.robot.task_jacobian(self.q)
-        if self.robot.planar:
-            return J
-        return J[:3] if self.part == PARTS[0] else J[3:]
+        return self.robot_part_jacobian(self.q)
 
     def part_scale(self) -> float:
         """Metres drawn per m/s (J_v) or per rad/s (J_ω): a round scale that keeps the
@@ -190,17 +200,15 @@ and κ depend on the length unit: compare the readouts with v in m/s and in mm/s
             )
         self.pass_check("kappa", kappa < target, msg)
 
-    def _check_force(self) -> Verdict:
-        """The longest force half-axis 1/σ_min of the drawn J."""
+    def sigma_min(self) -> float:
+        """σmin of the drawn J (0 at a singularity)."""
+        return float(analyze(self.part_jacobian()).singular_values[-1])
+
+    def force_mistakes(self) -> tuple[Mistake, ...]:
+        """The usual wrong half-axes: σmax, σmin, 1/σmax of the drawn J."""
         sigma = analyze(self.part_jacobian()).singular_values
         s_min, s_max = float(sigma[-1]), float(sigma[0])
-        moved = self.force_q is None or not np.allclose(self.force_q, self.q, atol=1e-3)
-        if not moved:
-            return Verdict("invalid", "You saw the answer at this posture: move the arm first.")
-        if s_min < 1e-6:
-            return Verdict("invalid", "At a singularity σmin = 0: the force ellipsoid is "
-                           "infinitely long along u_min. Move off it first.")  # fmt: skip
-        mistakes = (
+        return (
             Mistake(s_max, "σmax is the velocity ellipse's longest half-axis; the force "
                     "ellipsoid's half-axes are uᵢ/σᵢ: the inverse."),
             Mistake(s_min, "σmin is the velocity ellipse's shortest half-axis; the force "
@@ -208,8 +216,46 @@ and κ depend on the length unit: compare the readouts with v in m/s and in mm/s
             Mistake(1 / s_max, "1/σmax is the force ellipsoid's shortest half-axis (along "
                     "u_max, where the arm moves fast)."),
         )  # fmt: skip
-        answer = self.force_axis.answer
-        return check_numbers(answer, 1 / s_min, atol=0.005, rtol=0.03, mistakes=mistakes)
+
+    def _check_force(self) -> Verdict:
+        """The longest force half-axis 1/σ_min of the drawn J, within what 1/σ of the σ as
+        the readout shows it (:func:`force_tolerance`) gives."""
+        s_min = self.sigma_min()
+        moved = self.force_q is None or not np.allclose(self.force_q, self.q, atol=1e-3)
+        if not moved:
+            return Verdict("invalid", "You saw the answer at this posture: move the arm first.")
+        if s_min < 1e-6:
+            return Verdict("invalid", "At a singularity σmin = 0: the force ellipsoid is "
+                           "infinitely long along u_min. Move off it first.")  # fmt: skip
+        answer, atol = self.force_axis.answer, force_tolerance(s_min)
+        mistakes = self.force_mistakes()
+        return check_numbers(answer, 1 / s_min, atol=atol, rtol=0.03, mistakes=mistakes)
+
+    def new_posture(self) -> None:
+        """A new round's posture: random, σmin of the drawn J in :data:`SIGMA_MIN_RANGE` and
+        1/σmin told apart from each usual mistake (three times the tolerance away)."""
+        rng = self.force_axis.rng()
+        lo, hi = SIGMA_MIN_RANGE
+        for _ in range(200):
+            q = self.robot.random_configuration(rng)
+            if self.force_q is not None and np.allclose(q, self.force_q, atol=1e-3):
+                continue
+            sigma = analyze(self.robot_part_jacobian(q)).singular_values
+            s_min = float(sigma[-1])
+            if not lo <= s_min <= hi:
+                continue
+            tol = force_tolerance(s_min) + 0.03 / s_min
+            if all(abs(m - 1 / s_min) > 3 * tol for m in (sigma[0], s_min, 1 / sigma[0])):
+                self.set_joints(q)
+                return
+        self.set_joints(self.robot.clamp(self.q + 0.3))  # not reached in practice
+
+    def robot_part_jacobian(self, q: Array) -> Array:
+        """:meth:`part_jacobian` at posture ``q``."""
+        J = self.robot.task_jacobian(q)
+        if self.robot.planar:
+            return J
+        return J[:3] if self.part == PARTS[0] else J[3:]
 
     def _reveal_force(self) -> str:
         """Committed: the force ellipsoid is drawn, and predicting again needs a new posture."""
@@ -218,7 +264,7 @@ and κ depend on the length unit: compare the readouts with v in m/s and in mm/s
         return (
             f" 1/σmin = 1/{s_min:.3g} = {1 / s_min:.3g}, along u_min: the force ellipsoid "
             "is now drawn (orange). ‖Jᵀf‖ = 1 on it: a force along u_min needs the least "
-            "torque. Move the arm and press Predict again."
+            "torque. Press «Predict again (new posture)» to predict at another posture."
         )
 
     def _check_mu(self) -> None:
