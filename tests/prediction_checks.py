@@ -31,7 +31,6 @@ UNDECLARED = {
     "minimum-norm": "predict_norm declares no answer=, unit=, expected=",
     "nullspace": "null_direction declares no answer=, unit=, expected=",
     "singularity-aware-path": "predict_peak declares no answer=, unit=, expected=",
-    "task-space-control": "step_factor declares no answer=, unit=, expected=",
     "trajectory-tracking": "predict_lag declares no answer=, unit=, expected=",
     "screw-axes": "screw declares no answer=, unit=, expected=",
 }
@@ -152,6 +151,16 @@ def _strings(obj: Any) -> Iterator[str]:
             yield from _strings(x)
 
 
+def _shows(text: str, secret: str) -> bool:
+    """Whether ``text`` shows ``secret``: as a substring, and for an answer that begins or
+    ends with a digit, not inside a longer number (0.2 is not shown by 0.225; 0.20 shows
+    it)."""
+    if not secret[:1].isdigit() and not secret[-1:].isdigit():
+        return secret in text
+    tail = r"0*(?!\d)" if "." in secret else r"(?![\d.])"
+    return re.search(r"(?<![\d.])" + re.escape(secret) + tail, text) is not None
+
+
 def _assert_hidden(lesson: Any, q: Question) -> None:
     view = lesson.view()
     names = {x.name for part in (view.readouts, view.plots, view.overlays, view.arms) for x in part}
@@ -164,7 +173,7 @@ def _assert_hidden(lesson: Any, q: Question) -> None:
         assert shown is not None
         secret = shown.rsplit("=", 1)[-1].strip()
     labels = (c.label for c in lesson.controls())
-    leaks = [s for s in (*_strings(view), *labels) if secret in s]
+    leaks = [s for s in (*_strings(view), *labels) if _shows(s, secret)]
     assert not leaks, (lesson.id, q.check, secret, leaks)
 
 

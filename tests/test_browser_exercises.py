@@ -166,13 +166,17 @@ def test_singularity_lock_angles_typed(page):
 
 
 def test_task_space_largest_stable_kp_typed(page):
-    """Kp = 44 (factor 1.20) is "Too large"; 2/dt is right."""
+    """Kp = 44 (factor 1.20) is "Too large"; 2/dt is the edge (the error keeps its size);
+    0.99*2/dt is right."""
     open_lesson(page, "task-space-control")
     type_into(page, "largest stable Kp", "44")
     button = press_check(page, "Check")
     text = verdict_below(page, button, "Too large")
     assert "1.200" in text
     type_into(page, "largest stable Kp", "2/dt")
+    button = press_check(page, "Check")
+    text = verdict_below(page, button, "That is the edge")
+    type_into(page, "largest stable Kp", "0.99*2/dt")
     button = press_check(page, "Check")
     text = verdict_below(page, button, "Right")
     assert "near the goal" in text

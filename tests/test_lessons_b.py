@@ -321,15 +321,17 @@ def test_nullspace_term_keeps_hand_and_nears_home() -> None:
 
 @pytest.mark.parametrize(
     ("answer", "ok"),
-    [("40", True), ("2/dt", True), ("2/0.05", True), ("40 1/s", True), ("39.5", True),
+    [("40", False), ("2/dt", False), ("2/0.05", False), ("40 1/s", False), ("39.5", True),
+     ("39.9 1/s", True), ("0.99*2/dt", True), ("39.2", True),
      ("44", False), ("41", False), ("40.5", False), ("37", False), ("36", False),
      ("20", False), ("50", False), ("45", False), ("-40", False), ("abc", False),
      ("", False), ("__import__('os')", False), ("1e400", False)],
 )  # fmt: skip
 def test_largest_stable_kp_exercise(answer: str, ok: bool) -> None:
-    """Right only from 2 % below 2/Δt up to 2/Δt: Kp = 44 (factor 1.20) was marked Right
-    inside a ±10 % window while its own message said the factor was 1.20; 36 is stable but
-    not the largest. Typing alone gives no verdict; the Check button does."""
+    """Right only from 2 % below 2/Δt up to, not including, 2/Δt: Kp = 44 (factor 1.20) was
+    marked Right inside a ±10 % window while its own message said the factor was 1.20; 36
+    is stable but not the largest; 2/Δt itself (issue 19: accepted before) is the edge,
+    where the error keeps its size. Typing alone gives no verdict; the Check button does."""
     lesson = make("task-space-control", "panda")
     lesson.set_control("kp_answer", answer)
     assert not check(lesson.view(), "kp_max").feedback  # no verdict while typing
@@ -343,6 +345,8 @@ def test_largest_stable_kp_exercise(answer: str, ok: bool) -> None:
         assert f"|1 − Kp·Δt| = {factor:.3f}" in c.feedback
     if answer in ("36", "37", "20"):
         assert "not the largest" in c.feedback
+    if answer in ("40", "2/dt", "2/0.05", "40 1/s"):
+        assert "That is the edge" in c.feedback and "keeps its size" in c.feedback
 
 
 def test_kp_dt_2_is_not_called_oscillating_down() -> None:
@@ -361,7 +365,7 @@ def test_the_suggested_kp_experiment_does_what_the_feedback_says(robot: str) -> 
     analysis holds near the goal only. The feedback now says so and suggests a target a few
     cm away, where 0.9·2/Δt settles and 1.1·2/Δt diverges (simulated here)."""
     lesson = make("task-space-control", robot)
-    lesson.set_control("kp_answer", "40")
+    lesson.set_control("kp_answer", "39.5")
     lesson.press("check_kp")
     fb = check(lesson.view(), "kp_max").feedback
     assert "near the goal" in fb and "Kp = 36 settles, 44 diverges" in fb

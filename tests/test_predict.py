@@ -455,8 +455,9 @@ def test_force_axis_at_a_singularity_commits_nothing() -> None:
 
 @pytest.mark.parametrize(
     ("round_", "answer", "ok", "words"),
-    [(0, "0.5", True, "shrinks monotonically"), (0, "1 - 10*0.05", True, ""),
-     (0, "-0.5", False, "keeps its sign"), (0, "0.6065", False, "continuous"),
+    [(0, "0.6", True, "shrinks monotonically"), (0, "1 - 8*0.05", True, ""),
+     (0, "-0.6", False, "keeps its sign"), (0, "0.6703", False, "continuous"),
+     (0, "0.4", False, "what is left"),
      (1, "-0.5", True, "flips sign"), (1, "0.5", False, "overshoots"), (1, "2.5", False, "e ← e"),
      (2, "-1.5", True, "diverges"), (2, "2.5", False, "what is left")],
 )  # fmt: skip
@@ -466,12 +467,34 @@ def test_step_factor_prediction(round_: int, answer: str, ok: bool, words: str) 
     lesson = make("task-space-control", "ur5")
     for _ in range(round_):
         lesson.press("new_step_factor")
-    assert find(lesson.view().readouts, "factor").text == HIDDEN
+    assert "factor" not in {r.name for r in lesson.view().readouts}  # hides=("factor",)
     commit(lesson, "step_factor_answer", answer, "check_step_factor")
     c = check(lesson, "step_factor")
     assert c.passed is ok and words in c.feedback, c.feedback
     assert (lesson.kp, lesson.dt_sim) == lesson.factor_case()
     assert find(lesson.view().readouts, "factor").text != HIDDEN
+
+
+def test_every_step_factor_round_tells_the_mistakes_apart() -> None:
+    """Rounds tell mistakes apart (issue 19): the first round (Kp = 10, Δt = 0.05) had
+    1 − Kp·Δt = Kp·Δt = 0.5, and at Kp = 5, Δt = 0.02 e^(−Kp·Δt) = 0.905 passed for 0.9.
+    Now no round's answer is within twice the tolerance of a mistake that differs from it,
+    and each of those mistakes typed is not passed."""
+    from jacobian_tutor.lessons.topics.task_space_control import FACTOR_ATOL, FACTOR_CASES
+
+    for round_ in range(len(FACTOR_CASES)):
+        lesson = make("task-space-control", "panda")
+        for _ in range(round_):
+            lesson.press("new_step_factor")
+        factor = 1 - math.prod(lesson.factor_case())
+        wrong = [m.value for m in lesson.factor_mistakes() if abs(m.value - factor) > 1e-9]
+        assert min(abs(w - factor) for w in wrong) > 2 * FACTOR_ATOL, (round_, factor, wrong)
+        for w in wrong:
+            trial = make("task-space-control", "panda")
+            for _ in range(round_):
+                trial.press("new_step_factor")
+            commit(trial, "step_factor_answer", f"{w:.4f}", "check_step_factor")
+            assert not check(trial, "step_factor").passed, (round_, w)
 
 
 # -- screw-axes: S_i at home ------------------------------------------------------------

@@ -158,7 +158,7 @@ def manipulability(lesson: Any) -> None:
 
 
 def task_space_control(lesson: Any) -> None:
-    lesson.set_control("kp_answer", "2/dt")
+    lesson.set_control("kp_answer", "0.99*2/dt")
     lesson.press("check_kp")
     kp, dt = lesson.factor_case()
     predict(lesson, "step_factor", f"1 - {kp}*{dt}")

@@ -23,6 +23,7 @@ import pinocchio as pin
 from jacobian_tutor.lessons.control import Method, pose_error, simulated_factor, task_space_step
 from jacobian_tutor.lessons.errors import InputError
 from jacobian_tutor.lessons.exercises import Mistake, Verdict, check_numbers
+from jacobian_tutor.lessons.exercises.units import NO_UNIT
 from jacobian_tutor.lessons.expr import parse
 from jacobian_tutor.lessons.framework import (
     HIDDEN,
@@ -51,7 +52,10 @@ MAX_STEPS_PER_TICK = 8
 DIVERGED = 2.0  # diverged when ‖e‖ > DIVERGED·‖e₀‖ + 0.05
 DT_EXERCISE = 0.05  # s: the Δt of the "largest stable Kp" exercise (answer 2/Δt = 40 1/s)
 KP_BELOW = 0.02  # a Kp up to 2 % below 2/Δt is accepted (rounded reading); above it is not
-FACTOR_CASES = ((10.0, 0.05), (30.0, 0.05), (50.0, 0.05), (5.0, 0.02), (60.0, 0.02))  # Kp, Δt
+# (Kp, Δt) of each round: the answer 1 − Kp·Δt is at least 0.07 from every usual mistake
+# (at Kp·Δt = 0.5, 1 − Kp·Δt = Kp·Δt; at Kp·Δt = 0.1, e^(−Kp·Δt) is within 0.005 of it).
+FACTOR_CASES = ((8.0, 0.05), (30.0, 0.05), (50.0, 0.05), (35.0, 0.02), (60.0, 0.02))
+FACTOR_ATOL = 0.01
 _UNIT = re.compile(r"\s*(1/s|/s|s\^-1|s\*\*-1|s-1|s⁻¹|hz)\s*$", re.IGNORECASE)
 
 
@@ -80,9 +84,12 @@ can run it.
 
 **Notice:** the plot of ‖e‖ against simulated time follows the ideal e^(−Kp t)·‖e₀‖ when
 Kp·Δt is small. When each step overshoots the goal the error flips sign; when the factor's
-size exceeds 1 the loop diverges (joint limits stop the arm). DLS (damping λ) and the
-null-space term (Panda only: the UR5's 6×6 J has no null space) pull joints toward home
-without moving the hand. Exercise: the largest stable Kp for Δt = {DT_EXERCISE:g} s.
+size exceeds 1 the loop diverges (joint limits stop the arm). DLS and the
+null-space term differ: DLS (damping λ) trades accuracy for smaller joint rates near a
+singularity; only the null-space term N(−k(q − q_home)) pulls the joints toward home
+(Panda only: the UR5's 6×6 J has no null space), and it keeps the hand still only to first
+order. Exercise: the largest stable Kp for Δt = {DT_EXERCISE:g} s (stable means the error
+shrinks: 0 < Kp·Δt < 2; at Kp·Δt = 2 it only keeps its size).
 """
 
     kp = Slider("Kp", 0.1, 60.0, 0.1, 5.0, "1/s", then=_restart)
@@ -104,7 +111,9 @@ without moving the hand. Exercise: the largest stable Kp for Δt = {DT_EXERCISE:
         placeholder="one number, with its sign", group="Predict one step",
         new_label="New numbers", name="step_factor", check="step_factor",
         field="step_factor_answer", judge=lambda self: self.judge_factor(),
-        reveal=lambda self: self.reveal_factor(),
+        reveal=lambda self: self.reveal_factor(), unit=NO_UNIT, hides=("factor",),
+        expected=lambda self: 1 - math.prod(self.factor_case()),
+        answer=lambda self: f"1 − Kp·Δt = {1 - math.prod(self.factor_case()):.3g}",
     )  # fmt: skip
 
     def setup(self) -> None:
@@ -195,8 +204,9 @@ without moving the hand. Exercise: the largest stable Kp for Δt = {DT_EXERCISE:
         kp, dt = self.factor_case()
         return f"Kp = {kp:g} 1/s, Δt = {dt:g} s"
 
-    def judge_factor(self) -> Verdict:
-        """The signed factor 1 − Kp·Δt of this round's Kp, Δt."""
+    def factor_mistakes(self) -> tuple[Mistake, ...]:
+        """The usual wrong factors of this round: −(1 − Kp·Δt), |1 − Kp·Δt|, e^(−Kp·Δt),
+        Kp·Δt, 1 + Kp·Δt."""
         kp, dt = self.factor_case()
         factor = 1 - kp * dt
         sign = (
@@ -204,7 +214,7 @@ without moving the hand. Exercise: the largest stable Kp for Δt = {DT_EXERCISE:
             "sign." if factor > 0 else "Mind the sign: 1 − Kp·Δt < 0 here, so each step "
             "overshoots the goal and the error flips sign."
         )  # fmt: skip
-        mistakes = (
+        return (
             Mistake(-factor, sign),
             Mistake(abs(factor), "Mind the sign: 1 − Kp·Δt < 0 here, so each step overshoots "
                     "the goal and the error flips sign."),
@@ -214,7 +224,12 @@ without moving the hand. Exercise: the largest stable Kp for Δt = {DT_EXERCISE:
                     "is e − Kp·Δt·e = (1 − Kp·Δt)·e."),
             Mistake(1 + kp * dt, "The step goes toward the goal: e ← e − Kp·Δt·e."),
         )  # fmt: skip
-        return check_numbers(self.factor_prediction.answer, factor, atol=0.01, mistakes=mistakes)
+
+    def judge_factor(self) -> Verdict:
+        """The signed factor 1 − Kp·Δt of this round's Kp, Δt."""
+        factor, mistakes = 1 - math.prod(self.factor_case()), self.factor_mistakes()
+        answer = self.factor_prediction.answer
+        return check_numbers(answer, factor, atol=FACTOR_ATOL, mistakes=mistakes)
 
     def reveal_factor(self) -> str:
         """Committed: Kp and Δt are set to this round's, and the factor is simulated."""
@@ -234,8 +249,9 @@ without moving the hand. Exercise: the largest stable Kp for Δt = {DT_EXERCISE:
         )
 
     def judge_kp(self) -> Verdict:
-        """Check the typed Kp: right from 2 % below 2/Δt up to 2/Δt itself (the bound; any
-        larger Kp makes |1 − Kp·Δt| > 1), explained with a simulation near the goal."""
+        """Check the typed Kp: right from 2 % below 2/Δt up to, not including, 2/Δt (there
+        |1 − Kp·Δt| = 1: the error keeps its size; any larger Kp makes it grow), explained
+        with a simulation near the goal."""
         text = _UNIT.sub("", self.kp_max.answer).strip()
         answer = 2.0 / DT_EXERCISE
         try:
@@ -245,7 +261,8 @@ without moving the hand. Exercise: the largest stable Kp for Δt = {DT_EXERCISE:
         if not (math.isfinite(kp) and 0 < kp <= 1e4):
             return Verdict("wrong", "Kp must be a positive number (in 1/s).")
         kdt = kp * DT_EXERCISE
-        ok = (1 - KP_BELOW) * answer <= kp <= answer * (1 + 1e-9)
+        edge = abs(kp - answer) <= 1e-9 * answer
+        ok = (1 - KP_BELOW) * answer <= kp < answer and not edge
         factor = abs(1 - kdt)
         measured = simulated_factor(self.robot, self.robot.neutral(), kp, DT_EXERCISE)
         why = (
@@ -259,6 +276,12 @@ without moving the hand. Exercise: the largest stable Kp for Δt = {DT_EXERCISE:
                 "the goal; far from it one step is not small and a smaller Kp can diverge. "
                 f"Try it with the target a few cm from the hand, Δt = {DT_EXERCISE:g} s: "
                 f"Kp = {0.9 * answer:g} settles, {1.1 * answer:g} diverges."
+            )
+        elif edge:
+            msg = (
+                f"That is the edge, not a stable Kp: {why}, so the error flips sign every "
+                "step and keeps its size: it never converges. The loop is stable for "
+                f"0 < Kp < 2/Δt = {answer:g} 1/s: type a Kp just below the edge."
             )
         elif kp > answer:
             msg = (
