@@ -58,7 +58,7 @@ def test_minimum_norm_prediction_and_tries(page):
     answer typed after that passes nothing; three typed null-space tries pass the activity;
     stretched, the least-squares error |u_minᵀν| typed as arithmetic passes."""
     open_lesson(page, "minimum-norm")
-    label = "predict ‖J⁺ν + 0.5·n‖"
+    label = "predict ‖J⁺ν + 0.5·n‖ [rad/s]"
     body = submit(page, label, "0.693", "You added the lengths")
     assert "0 of 3 checks passed" in body
     body = submit(page, label, "sqrt(0.19348^2 + 0.5^2)", "is already shown for this posture")
@@ -68,7 +68,7 @@ def test_minimum_norm_prediction_and_tries(page):
                       "none shorter than J⁺ν: it is the minimum-norm")  # fmt: skip
     assert "1 of 3 checks passed" in body
     page.get_by_role("button", name="stretch the arm (singular)").click()  # before the check
-    label = "stretched: smallest ‖Jθ̇ − ν‖"
+    label = "stretched: smallest ‖Jθ̇ − ν‖ [m/s]"
     body = submit(page, label, "0.3*cos(0.4) + 0.1*sin(0.4)", "the part of ν along the arm")
     assert "2 of 3 checks passed" in body and "smallest ‖Jθ̇ − ν‖ of any θ̇" in body
     assert screenshot(page, "minimum-norm").stat().st_size > 20_000

@@ -218,11 +218,35 @@ def test_unreadable_norm_predictions_are_refused(text: str) -> None:
 # -- prediction 2: the least-squares error when stretched --------------------------------
 
 
-def test_residual_prediction_needs_a_singular_posture() -> None:
-    """At a regular posture the tutor asks to stretch the arm first (every ν is reachable)."""
+def test_residual_prediction_is_for_the_arm_stretched_at_this_theta1() -> None:
+    """At a regular posture the prediction is for the arm stretched at this θ1 (it was
+    refused there: a dead end for the no-dead-end guarantee): 0 is the range-of-J mistake,
+    |u_minᵀν| with u_min along the arm passes, and 'stretch the arm' then shows it."""
     lesson = make("minimum-norm")
     ok, msg = predict(lesson, "predict_residual", "0")
-    assert not ok and "stretch the arm" in msg
+    assert not ok and "range of J" in msg and "stretch the arm" in msg
+    lesson = make("minimum-norm")
+    t1 = lesson.q[0]
+    lost = abs(math.cos(t1) * lesson.vx + math.sin(t1) * lesson.vy)
+    ok, msg = predict(lesson, "predict_residual", f"{lost:.4f}")
+    assert ok, msg
+    lesson.press("stretch")
+    best = readout(lesson, "best_error")
+    assert best is not None and math.isclose(best.value, lost, rel_tol=1e-9)
+
+
+def test_the_same_try_three_times_is_one_try() -> None:
+    """minimum-norm's "three tries" passed with the same θ̇₀ typed three times (issue 19):
+    a repeated θ̇ counts once, and is told so."""
+    lesson = make("minimum-norm")
+    for _ in range(3):
+        try_rates(lesson, "1, 0, 0")
+    assert not lesson.passed["tries"], lesson.feedback["tries"]
+    assert "1 of 3 tries" in lesson.feedback["tries"]
+    assert "counts once" in lesson.feedback["tries"]
+    try_rates(lesson, "0, 1, 0")
+    try_rates(lesson, "0, 0, 1")
+    assert lesson.passed["tries"], lesson.feedback["tries"]
 
 
 @pytest.mark.parametrize(

@@ -10,8 +10,11 @@ error :math:`\lVert(I - JJ^{+})\nu\rVert`.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
+from jacobian_tutor.lessons.analysis import analyze
 from jacobian_tutor.lessons.control import pinv_rates
 from jacobian_tutor.lessons.errors import InputError
 from jacobian_tutor.lessons.exercises import Verdict
@@ -96,24 +99,31 @@ joint more than the tip's (x, y) needs, so infinitely many joint rates give the 
         "Try these rates", group="try", check="tries", then=lambda self: self.try_rates()
     )
     tries_check = Task("tried three null-space motions: none shorter than J⁺ν", name="tries")
-    # A round of each prediction is a posture and ν: the answer depends on both.
+    # A round is a posture and ν (the stretched error: θ1 and ν), what the answer depends on.
     shifted_norm = Question(
         f"predict ‖J⁺ν + {S_PREDICT:g}·n‖", "Check the norm", f"predicted ‖J⁺ν + {S_PREDICT:g}·n‖",
         placeholder="rad/s", key=lambda self: self.settings(), name="norm",
         shown=already_shown(f"‖J⁺ν + {S_PREDICT:g}·n‖", "posture", "ν"),
-        judge=lambda self: self.judge_norm(),
+        judge=lambda self: self.judge_norm(), unit="rad/s",
+        expected=lambda self: self.shifted(), hides=("qdot", "qdot_norm", "tip_error", "family"),
+        answer=lambda self: f"‖J⁺ν + {S_PREDICT:g}·n‖ = {fmt(self.shifted())} rad/s",
+        situation=lambda self: self.new_nu(self.shifted_norm.rng()),
     )  # fmt: skip
     least_error = Question(
         "stretched: smallest ‖Jθ̇ − ν‖", "Check the error",
         "predicted the least-squares error when stretched", placeholder="m/s",
-        key=lambda self: self.settings(), name="residual",
-        shown=already_shown("The smallest error", "posture", "ν"),
-        judge=lambda self: self.judge_residual(),
+        key=lambda self: (float(self.q[0]), *self.nu.tolist()), name="residual",
+        shown=already_shown("The smallest error", "θ1", "ν"),
+        judge=lambda self: self.judge_residual(), unit="m/s",
+        expected=lambda self: self.lost_part(), hides=("best_error",),
+        answer=lambda self: f"smallest ‖Jθ̇ − ν‖ = {fmt(self.lost_part())} m/s",
+        situation=lambda self: self.new_stretched(),
     )  # fmt: skip
 
     def setup(self) -> None:
         self.tries: list[tuple[float, float, float, float]] = []  # ‖θ̇‖, ‖J⁺ν‖, err, best err
         self.last_try: Array | None = None  # (3,) θ̇ of the last try
+        self.counted: list[Array] = []  # the distinct θ̇ of tries that hit ν, longer than J⁺ν
 
     @property
     def nu(self) -> Array:
@@ -167,7 +177,11 @@ joint more than the tip's (x, y) needs, so infinitely many joint rates give the 
                 f"Your θ̇ hits ν as well as J⁺ν does (error {_small(err)}), and ‖θ̇‖ = {fmt(norm)} "
                 f"≥ ‖J⁺ν‖ = {fmt(norm_pinv)}: the difference is null-space motion."
             )
-        shown = [t for t in self.tries if t[0] > t[1] * (1 + 1e-6) and t[2] <= t[3] + 1e-9]
+        longer = norm > norm_pinv * (1 + 1e-6) and err <= best + 1e-9
+        repeated = any(np.allclose(qdot, c, atol=1e-6) for c in self.counted)
+        if longer and not repeated:
+            self.counted.append(qdot)
+        shown = self.counted
         ok = len(shown) >= 3
         if ok:
             verdict += (
@@ -175,8 +189,44 @@ joint more than the tip's (x, y) needs, so infinitely many joint rates give the 
                 "it is the minimum-norm solution."
             )
         else:
-            verdict += f" ({len(shown)} of 3 tries that hit ν and differ from J⁺ν so far.)"
+            again = ", the same θ̇ again counts once" if longer and repeated else ""
+            verdict += f" ({len(shown)} of 3 tries that hit ν and differ from J⁺ν so far{again}.)"
         self.pass_check("tries", ok, verdict)
+
+    def shifted(self) -> float:
+        """‖J⁺ν + s·n‖ for s = S_PREDICT: √(‖J⁺ν‖² + s²)."""
+        return math.hypot(float(np.linalg.norm(pinv_rates(self.jacobian(), self.nu))), S_PREDICT)
+
+    def stretched_split(self) -> tuple[float, float]:
+        """``(lost, kept)`` of ν for the arm stretched at this θ1: its part along the arm
+        (|u_minᵀν|, no θ̇ makes it) and the size of the rest."""
+        a = analyze(self.robot.task_jacobian(np.array([self.q[0], 0.0, 0.0])))
+        u_lost = a.lost_directions[:, 0]  # (2,) along the arm
+        along = float(u_lost @ self.nu)
+        return abs(along), float(np.linalg.norm(self.nu - along * u_lost))
+
+    def lost_part(self) -> float:
+        """The smallest ‖Jθ̇ − ν‖ stretched at this θ1 (the prediction's answer)."""
+        return self.stretched_split()[0]
+
+    def new_nu(self, rng: np.random.Generator) -> None:
+        """Another ν for a new round: sliders' steps, ‖ν‖ ≥ 0.15 m/s."""
+        while True:
+            vx, vy = np.round(rng.uniform(-0.5, 0.5, 2), 2)
+            if math.hypot(vx, vy) >= 0.15:
+                break
+        self.vx, self.vy = float(vx), float(vy)
+
+    def new_stretched(self) -> None:
+        """A new round of the stretched prediction: another ν (its part along the arm at
+        least 0.05 m/s and 0.05 from the usual mistakes), the arm stretched where it is."""
+        rng = self.least_error.rng()
+        self.set_joints([self.q[0], 0.0, 0.0])
+        for _ in range(100):
+            self.new_nu(rng)
+            lost, kept = self.stretched_split()
+            if lost >= 0.05 and min(abs(lost - kept), math.hypot(lost, kept) - lost) >= 0.05:
+                return
 
     def judge_norm(self) -> Verdict:
         """The prediction ‖J⁺ν + s·n‖ for s = S_PREDICT (:func:`.predictions.judge_norm`)."""
@@ -184,18 +234,9 @@ joint more than the tip's (x, y) needs, so infinitely many joint rates give the 
         return judge_norm(self.shifted_norm.answer, a, S_PREDICT)
 
     def judge_residual(self) -> Verdict:
-        """The prediction min ‖Jθ̇ − ν‖ at a singular posture (:func:`.judge_residual`)."""
-        J = self.jacobian()
-        a = self.current_analysis()
-        if a.rank == J.shape[0]:
-            text = (
-                "Press 'stretch the arm' first: here J has full rank, every ν is reachable "
-                "and the smallest error is 0."
-            )
-            return Verdict("invalid", text)
-        u_lost = a.lost_directions[:, 0]  # (2,) along the arm
-        lost = abs(float(u_lost @ self.nu))
-        kept = float(np.linalg.norm(self.nu - (u_lost @ self.nu) * u_lost))
+        """The prediction min ‖Jθ̇ − ν‖ with the arm stretched at this θ1 (wherever the arm
+        is now: 'stretch the arm' then shows it; :func:`.judge_residual`)."""
+        lost, kept = self.stretched_split()
         return judge_residual(self.least_error.answer, lost, kept)
 
     # -- output ---------------------------------------------------------------------------

@@ -63,8 +63,9 @@ def judge_residual(text: str, lost: float, kept: float) -> Verdict:
     Usual mistakes: 0 (J⁺ always reaches ν), ‖ν‖ (all of ν is lost), ``kept`` (swapped).
     """
     verify = (
-        f"Verify: the readout 'smallest ‖Jθ̇ − ν‖' is {fmt(lost)} m/s; try θ̇ itself (any 3 "
-        "numbers) and see that none gets closer."
+        f"Verify: stretched (press 'stretch the arm' if it is not), the readout 'smallest "
+        f"‖Jθ̇ − ν‖ of any θ̇' is {fmt(lost)} m/s; try θ̇ itself (any 3 numbers) and see that "
+        "none gets closer."
     )
     praise = (
         f"{fmt(lost)} m/s: the part of ν along the arm (|u_minᵀν|), which no joint "
