@@ -28,7 +28,6 @@ ROUNDS = 3  # new rounds tried after the first, per question
 UNDECLARED = {
     "singularity-lock": "det_zero declares no answer=, unit=, expected=",
     "velocity-control": "dls_peak declares no answer=, unit=, expected=",
-    "nullspace": "null_direction declares no answer=, unit=, expected=",
     "singularity-aware-path": "predict_peak declares no answer=, unit=, expected=",
     "trajectory-tracking": "predict_lag declares no answer=, unit=, expected=",
     "screw-axes": "screw declares no answer=, unit=, expected=",

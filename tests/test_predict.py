@@ -349,7 +349,7 @@ def test_null_direction_every_round(round_: int) -> None:
         lesson.press("new_null_direction")
     J = lesson.null_case()
     n = np.cross(J[0], J[1])
-    assert find(lesson.view().readouts, "ex_null").text == HIDDEN
+    assert "ex_null" not in {r.name for r in lesson.view().readouts}  # hides=("ex_null",)
     commit(lesson, "null_direction_answer", vec(-3 * n), "check_null_direction")
     assert check(lesson, "null_direction").passed
     assert find(lesson.view().readouts, "ex_null").text != HIDDEN

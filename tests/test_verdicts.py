@@ -47,6 +47,22 @@ def test_hold_still_right_in_any_multiple(round_: int) -> None:
     assert np.allclose(lesson.q, q) and "hidden" not in find_readout(lesson, "still_n")
 
 
+def test_the_live_null_direction_is_hidden_until_the_hold_still_commit() -> None:
+    """Issue 19: at the named pose the live "null direction n" readout showed the answer
+    before the prediction, and copying it passed. It is hidden until the round is committed,
+    and again in a new round."""
+    lesson = make("nullspace")
+    lesson.set_joints(still_pose(0))  # the student puts the arm in the named pose
+    names = {r.name for r in lesson.view().readouts}
+    assert "null_direction" not in names and "still_n" not in names
+    n = np.cross(*columns_from_points(lesson.still_points()))
+    c = submit(lesson, vec(n))
+    assert c.passed
+    assert "null_direction" in {r.name for r in lesson.view().readouts}
+    lesson.press("new_hold_still")
+    assert "null_direction" not in {r.name for r in lesson.view().readouts}
+
+
 @pytest.mark.parametrize(
     ("slip", "words"),
     [("joint 1", "sits at the base"), ("sign", "middle component"), ("row x", "x row of J"),

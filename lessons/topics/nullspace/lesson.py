@@ -17,6 +17,7 @@ from numpy.typing import ArrayLike
 from jacobian_tutor.lessons.analysis import analyze
 from jacobian_tutor.lessons.control import pinv_of, pose_error
 from jacobian_tutor.lessons.exercises import Verdict
+from jacobian_tutor.lessons.exercises.units import NO_UNIT
 from jacobian_tutor.lessons.framework import (
     HIDDEN,
     SIM_T,
@@ -35,6 +36,7 @@ from jacobian_tutor.lessons.framework import (
 )
 from jacobian_tutor.lessons.framework.base import Drawn, Read
 from jacobian_tutor.lessons.framework.inputs import as_transform
+from jacobian_tutor.lessons.framework.question import short
 from jacobian_tutor.lessons.framework.view import TargetSpec
 from jacobian_tutor.lessons.robots import Posture, planar_pose
 from jacobian_tutor.lessons.topics.nullspace.predictions import (
@@ -64,6 +66,8 @@ from jacobian_tutor.lessons.topics.nullspace.redundancy import (
     task_jacobian_at,
 )
 from jacobian_tutor.lessons.types import Array
+
+ANY_MULTIPLE = "rad/s, any multiple"  # rates that hold the hand still: any scale of them does
 
 OBJECTIVES = (
     "none",
@@ -160,6 +164,8 @@ make; committing puts the arm in that pose, where the jog moves it along your n.
         placeholder="3 numbers", group="Predict the null direction", new_label="New numbers",
         check="null_direction", field="null_direction_answer",
         judge=lambda self: self._check_null(), reveal=lambda self: self._reveal_null(),
+        unit=NO_UNIT, expected=lambda self: np.cross(*self.null_case()), hides=("ex_null",),
+        answer=lambda self: f"n ∥ r1 × r2 = {short(np.cross(*self.null_case()))}",
     )  # fmt: skip
     # On the 3-link arm: the rates that hold the hand still at a named pose (J not given).
     hold_still = Question(
@@ -168,6 +174,10 @@ make; committing puts the arm in that pose, where the jog moves it along your n.
         placeholder="3 numbers, rad/s", group="Predict: hold the hand still",
         new_label="New pose", check="hold_still", field="hold_still_answer", when=_planar,
         judge=lambda self: self._check_still(), reveal=lambda self: self._reveal_still(),
+        unit=ANY_MULTIPLE, expected=lambda self: self.still_n(),
+        answer=lambda self: f"θ̇ ∥ r1 × r2 = {short(self.still_n())}",
+        # the live n of the arm gives it away once the arm is put in the named pose
+        hides=("still_n", "still_J", "null_direction"),
     )  # fmt: skip
 
     def setup(self) -> None:
@@ -199,6 +209,11 @@ make; committing puts the arm in that pose, where the jog moves it along your n.
     def still_text(self) -> str:
         """``joint 1 (0, 0), …, hand (1.6, 0.8)``."""
         return points_text(self.still_points())
+
+    def still_n(self) -> Array:
+        """r1 × r2 (3,) of J at this round's named pose: the rates that hold the hand still."""
+        J = columns_from_points(self.still_points())
+        return np.asarray(np.round(np.cross(J[0], J[1]), 9) + 0.0, dtype=float)
 
     def _check_still(self) -> Verdict:
         """Rates with J θ̇ = 0 at the named pose; when wrong, J·(rates): the hand's velocity."""
