@@ -35,6 +35,9 @@ class Admission:
         admitted: Called once the student is in, with the lesson to start in (None: the
             server's; a returning student's last lesson, if offered here).
         notify: Shows the student a notification (progress notices).
+        entered: Called once the connection is let in (a student, or the instructor's
+            dashboard), before anything is built for it: the server then sends it the
+            shared scene (:class:`~app.viser_internals.scene_gate.SceneGate`).
     """
 
     def __init__(
@@ -46,6 +49,7 @@ class Admission:
         roster: Callable[[], Sequence[Member]] | None,
         admitted: Callable[[str | None], None],
         notify: Callable[[str, str, str], None],
+        entered: Callable[[], None] | None = None,
     ) -> None:
         self.client, self.registry, self.config, self.scheduler = (
             client,
@@ -54,6 +58,7 @@ class Admission:
             scheduler,
         )
         self._on_admitted, self._notify = admitted, notify
+        self._entered = entered
         self.display_name = LOCAL_STUDENT[0]
         self.progress = ProgressRecorder(None, None)
         self.dashboard: Dashboard | None = None
@@ -73,10 +78,14 @@ class Admission:
         self.display_name = name
         self.progress = ProgressRecorder(self.config.store, student, self._notify)
         self.admitted = True
+        if self._entered is not None:
+            self._entered()
         self._on_admitted(lesson_id if lesson_id in self.registry.entries else None)
 
     def _open_dashboard(self, roster: Callable[[], Sequence[Member]] | None) -> None:
         """This connection is the instructor's: show the dashboard instead of a lesson."""
+        if self._entered is not None:
+            self._entered()
         self.dashboard = Dashboard(self.client, self.registry, self.config, roster or (lambda: ()))
         self.scheduler.wake(self.dashboard)
 

@@ -2,7 +2,9 @@
 
 Shared (``server.scene``): the floor grid and every robot's meshes (loaded once). Per client
 (``client.scene`` / ``client.gui``): that student's joint poses, overlays, target and panel.
-The share-link tunnel is off: its button is hidden and its request handlers removed.
+In a class the shared scene reaches a connection only once its code is accepted
+(:class:`~app.viser_internals.scene_gate.SceneGate`): before that it has the join form
+only. The share-link tunnel is off: its button is hidden and its request handlers removed.
 """
 
 from __future__ import annotations
@@ -24,17 +26,19 @@ from jacobian_tutor.app.viser_internals.guard import Drag, Guard
 from jacobian_tutor.app.viser_internals.handlers import restrict_client, restrict_server
 from jacobian_tutor.app.viser_internals.keys import keep_slider_keys_off_the_camera
 from jacobian_tutor.app.viser_internals.number_typing import hold_typed_numbers
+from jacobian_tutor.app.viser_internals.scene_gate import SceneGate
 from jacobian_tutor.lessons.catalog import Registry
 from jacobian_tutor.lessons.errors import InputError
 
 log = logging.getLogger(__name__)
 
 
-def disable_share_tunnel(server: viser.ViserServer) -> None:
-    """Hide the share button; its requests (and every other message the tutor does not
-    use) lose their handlers in :func:`restrict_server`."""
-    server.gui.configure_theme(show_share_button=False, control_width="large")
-    server.gui.main_panel.dock_right()
+def disable_share_tunnel(gui: viser.GuiApi) -> None:
+    """Hide the share button (the server's ``gui``, or one client's: a connection waiting
+    at the join form has none of the server's); its requests (and every other message the
+    tutor does not use) lose their handlers in :func:`restrict_server`."""
+    gui.configure_theme(show_share_button=False, control_width="large")
+    gui.main_panel.dock_right()
 
 
 class TutorServer:
@@ -89,6 +93,7 @@ class TutorServer:
         self.server: viser.ViserServer | None = None
         self.shared: SharedRobots | None = None
         self.guard: Guard | None = None
+        self.gate: SceneGate | None = None
 
     @property
     def port(self) -> int:
@@ -120,7 +125,9 @@ class TutorServer:
             raise OSError(f"port {self._port} is already in use")
         guard.check(server)  # viser started its websockets through the patch point
         self.server = server
-        disable_share_tunnel(server)
+        disable_share_tunnel(server.gui)
+        if self.config.ask_name:  # a class: the shared scene only after the code passed
+            self.gate = SceneGate(server, self._admitted)
         restrict_server(server)  # only the messages the tutor uses
         server.scene.add_grid(
             "/grid", width=6.0, height=6.0, cell_size=0.1, section_size=0.5, plane="xy"
@@ -145,6 +152,10 @@ class TutorServer:
         restrict_client(client)
         keep_slider_keys_off_the_camera(client)
         hold_typed_numbers(client)
+        gate, entered = self.gate, None
+        if gate is not None:  # the join form's page: the theme the others get shared
+            disable_share_tunnel(client.gui)
+            entered = lambda: gate.open(client.client_id)  # noqa: E731
         session = Session(
             client,
             self.registry,
@@ -154,6 +165,7 @@ class TutorServer:
             self.robot,
             config=self.config,
             roster=self.students,
+            entered=entered,
         )
         if session.join_form is not None and self.guard is not None:  # for the code back-off
             session.join_form.address = self.guard.address(client.client_id)
@@ -164,6 +176,8 @@ class TutorServer:
     async def _disconnect(self, client: viser.ClientHandle) -> None:
         with self._lock:
             session = self.sessions.pop(client.client_id, None)
+        if self.gate is not None:
+            self.gate.forget(client.client_id)
         if session is not None:
             sync, student = self.config.sync, session.progress.student
             if sync is not None and student is not None and session.lesson is not None:

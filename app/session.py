@@ -59,6 +59,7 @@ class Session:
         robot: Robot to start with (None: the lesson's default).
         config: The class (codes, store), or a local tutor for one person.
         roster: The joined students (the instructor's dashboard lists them).
+        entered: Called when the connection is let in (see :class:`~app.admission.Admission`).
     """
 
     def __init__(
@@ -71,6 +72,7 @@ class Session:
         robot: str | None = None,
         config: ClassConfig | None = None,
         roster: Callable[[], Sequence[Session]] | None = None,
+        entered: Callable[[], None] | None = None,
     ) -> None:
         self.client = client
         self.scheduler = scheduler
@@ -89,6 +91,7 @@ class Session:
             roster,
             self._admitted,
             self.notify,
+            entered,
         )
 
     def _admitted(self, lesson_id: str | None = None) -> None:

@@ -9,6 +9,8 @@ on). Every other module of :mod:`jacobian_tutor.app` uses viser's public API onl
   ``SO_REUSEPORT``), applied once;
 - :mod:`.guard`: the frame limit, Origin check, budget before joining and drag fast path;
 - :mod:`.handlers`: only the inbound messages the tutor uses keep a handler;
+- :mod:`.scene_gate`: in a class, the shared scene (viser's broadcast buffer) reaches a
+  connection only once it is admitted;
 - :mod:`.gizmo`: what the fast path does for a drag in place of viser's handler;
 - :mod:`.keys`: the page's key script (slider keys never turn the camera), and
   :func:`~.keys.run_script` for the join form's script (:mod:`app.classroom.page`).
