@@ -162,6 +162,25 @@ def test_a_new_database_file_and_its_journal_are_its_owners_alone(tmp_path):
     assert journal.exists() and stat.S_IMODE(journal.stat().st_mode) == 0o600
 
 
+def test_an_existing_database_readable_by_others_is_made_its_owners_alone(tmp_path, caplog):
+    """Issue 20: a database (and its journal) made before files were created 0600, or
+    copied in with mode 0644, is made 0600 when the store opens it; its content stays."""
+    path = tmp_path / "progress.sqlite3"
+    store = open_store(str(path))
+    token = store.student("Ada", "C", pin="2468").token
+    store.close()
+    journal = path.with_name(path.name + "-journal")
+    for name in (path, journal):
+        os.chmod(name, 0o644)
+    with caplog.at_level("INFO", logger="jacobian_tutor.app.progress.store"):
+        store = open_store(str(path))
+    assert stat.S_IMODE(path.stat().st_mode) == 0o600
+    assert stat.S_IMODE(journal.stat().st_mode) == 0o600
+    assert "now 0600" in caplog.text
+    assert store.student("Ada", "C", pin="2468").token == token
+    store.close()
+
+
 def test_a_file_of_version_1_migrates_without_loss(tmp_path):
     """A file from before this version (no schema version, no pin_reset, no kept codes):
     its students and PINs still work, and the new tables are there."""

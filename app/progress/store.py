@@ -9,6 +9,7 @@ attempts are written by :mod:`app.progress.writer`; the tables are in
 from __future__ import annotations
 
 import contextlib
+import logging
 import os
 import sqlite3
 import threading
@@ -19,10 +20,29 @@ from jacobian_tutor.app.progress.queries import Db, StoreBase
 from jacobian_tutor.app.progress.schema import migrate_sqlite
 from jacobian_tutor.app.progress.writer import ProgressWriter
 
+log = logging.getLogger(__name__)
+
 BUSY_TIMEOUT = 5.0  # seconds a write waits for another process's lock, then fails
 READ_TIMEOUT = 0.25  # seconds a query waits (queries run on students' workers)
 JOURNAL_MODE = "TRUNCATE"  # a rollback journal: no -wal/-shm files (see ProgressStore)
 FILE_MODE = 0o600  # a new database file is its owner's alone (names, PIN hashes, codes)
+
+
+def _keep_private(path: str) -> None:
+    """Make an existing file ``path`` its owner's alone (mode 0600); a file this process
+    may not change (another user's) is logged, not fatal: the class still runs."""
+    try:
+        mode = os.stat(path).st_mode & 0o777
+    except FileNotFoundError:
+        return
+    if mode & ~FILE_MODE == 0:
+        return
+    try:
+        os.chmod(path, FILE_MODE)
+    except PermissionError as exc:
+        log.warning("%s is mode %o and cannot be made 0600: %s", path, mode, exc)
+        return
+    log.info("%s was mode %o: now 0600 (names, PIN hashes, codes)", path, mode)
 
 
 class ProgressStore(StoreBase):
@@ -34,7 +54,8 @@ class ProgressStore(StoreBase):
     WAL: WAL maps a ``-shm`` file into memory, and a truncated ``-shm`` kills the process
     with SIGBUS; a rollback journal has no mapping, and a lost or unwritable journal only
     fails a write, which the writer retries. A new file is created mode 0600 (SQLite
-    gives its journal the file's mode).
+    gives its journal the file's mode); an existing file and journal readable by others
+    (made before issue 20, or copied in) are made 0600 when the store opens them.
     """
 
     def __init__(self, path: str | Path, timeout: float = BUSY_TIMEOUT) -> None:
@@ -47,8 +68,11 @@ class ProgressStore(StoreBase):
             threading.RLock() if self.path == ":memory:" else contextlib.nullcontext()
         )
         self._shared: sqlite3.Connection | None = None
-        if self.path != ":memory:" and not os.path.exists(self.path):
-            os.close(os.open(self.path, os.O_WRONLY | os.O_CREAT, FILE_MODE))
+        if self.path != ":memory:":
+            if not os.path.exists(self.path):
+                os.close(os.open(self.path, os.O_WRONLY | os.O_CREAT, FILE_MODE))
+            for name in (self.path, f"{self.path}-journal"):
+                _keep_private(name)
         db = self._connection()
         db.execute(f"PRAGMA journal_mode={JOURNAL_MODE}")
         db.execute("BEGIN IMMEDIATE")  # workers starting at once migrate one after another
