@@ -9,12 +9,13 @@ import io
 import re
 
 import pytest
-from test_classroom import CODE, TEACHER, has_lesson, join, pass_jacobian
+from test_classroom import CODE, TEACHER, has_lesson, join, one_passed, pass_jacobian
 from wsclient import TutorClient
 
 from jacobian_tutor.app.classroom import ClassConfig, stats, tables
 from jacobian_tutor.app.classroom.export import class_csv
-from jacobian_tutor.app.progress import ProgressStore, Tried
+from jacobian_tutor.app.progress import ProgressStore, Tried, WrongPin
+from jacobian_tutor.app.progress.pins import NAME_FREE_TRIES
 from jacobian_tutor.app.server import TutorServer
 
 pytestmark = pytest.mark.timeout(180)
@@ -202,5 +203,67 @@ def test_dashboard_live_stuck_first_tries_download_and_no_ids(tmp_path):
 
     try:
         asyncio.run(scenario())
+    finally:
+        server.stop()
+
+
+async def join_with_pin(port: int, name: str, pin: str) -> TutorClient:
+    """A student's join with their own PIN (``join`` types every test student's PIN)."""
+    client = await TutorClient.connect(port)
+    await client.wait_for(lambda c: c.find_gui("Join") is not None, timeout=30)
+    await client.set_value("Class code", CODE)
+    await client.set_value("Your name", name)
+    await client.set_value("PIN (4 to 8 digits)", pin)
+    await client.click("Join")
+    return client
+
+
+def test_the_instructor_resets_a_forgotten_pin(tmp_path):
+    """Ada forgets her PIN: a wrong one is refused; the instructor picks her on the
+    dashboard and presses Reset PIN; her next join's PIN becomes hers, with her progress;
+    the old PIN no longer opens it, and only the class's names are offered. Her name,
+    locked by wrong PINs, is listed on the dashboard until the reset clears the wait."""
+    server = start(tmp_path)
+    store = server.config.store
+    assert store is not None
+    store.student("Zed", "OTHER-CLASS", pin="1111")  # another class's name is not offered
+
+    async def scenario() -> None:
+        ada = await join(server.port, CODE, "Ada")  # PIN 2468
+        await pass_jacobian(ada)
+        await ada.close()
+        again = await join_with_pin(server.port, "Ada", "1357")  # forgotten
+        await again.wait_for(lambda c: "that name is taken" in c.markdown(), timeout=15)
+        assert not has_lesson(again)
+        await again.close()
+        for guess in range(NAME_FREE_TRIES):  # she keeps guessing: the name is locked
+            with pytest.raises(WrongPin):
+                store.student("Ada", CODE, pin=f"{3000 + guess}")
+
+        teacher = await join(server.port, TEACHER, "")
+        await teacher.wait_for(
+            lambda c: "Ada" in getattr(c.find_gui("Student"), "props", {}).get("options", ()), 15
+        )
+        assert teacher.gui_by_label("Student").props["options"] == ["(choose a student)", "Ada"]
+        await teacher.click("Reset PIN")  # nobody picked: nothing happens
+        await teacher.wait_for(lambda c: "Choose a student first." in c.markdown(), timeout=10)
+        await teacher.set_value("Student", "Ada")
+        locked = f"Ada ({NAME_FREE_TRIES + 1} wrong PINs"
+        assert "**Locked names**" in teacher.markdown() and locked in teacher.markdown()
+        await teacher.click("Reset PIN")
+        await teacher.wait_for(lambda c: "Ada's PIN is reset" in c.markdown(), timeout=10)
+        await teacher.wait_for(lambda c: "Locked names" not in c.markdown(), timeout=10)
+
+        back = await join_with_pin(server.port, "Ada", "1357")
+        await back.wait_for(has_lesson, timeout=30)
+        await back.wait_for(one_passed, timeout=15)  # her pass is still hers
+        await back.close()
+        await teacher.close()
+
+    try:
+        asyncio.run(scenario())
+        assert store.student("Ada", CODE, pin="1357").name == "Ada"
+        with pytest.raises(WrongPin):
+            store.student("Ada", CODE, pin="2468")  # the old PIN opens it no more
     finally:
         server.stop()

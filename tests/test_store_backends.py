@@ -258,3 +258,14 @@ def test_the_dashboard_lists_the_locked_names(db):
     text = Dashboard.locked(panel)  # type: ignore[arg-type]
     assert "**Locked names**" in text and f"Ada ({NAME_FREE_TRIES + 1} wrong PINs" in text
     store.close()
+
+
+def test_the_names_of_a_class_for_the_pin_reset(db):
+    """The dashboard's PIN reset offers every student kept in the class (connected or
+    not), by name, and no other class's."""
+    store = open_store(db)
+    assert store.names("C") == []
+    for name, class_code in (("Bob", "C"), ("Ada", "C"), ("Eve", "OTHER")):
+        store.student(name, class_code, pin="2468")
+    assert store.names("C") == ["Ada", "Bob"]
+    store.close()

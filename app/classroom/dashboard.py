@@ -1,5 +1,6 @@
 """The instructor's panel: who is where and who is stuck, which questions failed, the
-concept check's gain, "send everyone to a lesson", and the CSV download.
+concept check's gain, "send everyone to a lesson", the CSV download and a student's PIN
+reset (:mod:`app.classroom.pin_reset`).
 
 Everything shown is derived from what is stored (:mod:`app.classroom.stats`): the attempts
 give attempts, first tries and wrong answers in a row; presence gives each connected
@@ -19,6 +20,7 @@ from jacobian_tutor.app.classroom.concept import POST, PRE, gains
 from jacobian_tutor.app.classroom.config import ClassConfig
 from jacobian_tutor.app.classroom.export import class_csv
 from jacobian_tutor.app.classroom.member import Member
+from jacobian_tutor.app.classroom.pin_reset import PinReset
 from jacobian_tutor.app.names import markdown_text as text
 from jacobian_tutor.app.progress import DB_ERRORS, Tried
 from jacobian_tutor.lessons.catalog import Registry
@@ -85,6 +87,8 @@ class Dashboard:
             @self.gui_check.on_click
             def _(_: Any) -> None:
                 self.start_final_check()
+
+        self.pin_reset = PinReset(gui, config) if config.store is not None else None
 
         @self.gui_send.on_click
         def _(_: Any) -> None:
@@ -230,9 +234,8 @@ class Dashboard:
         history = store.history(self.config.class_key) if store is not None else []
         recs = stats.records(history)
         out = {
-            "table": tables.students_table(
-                self.rows(here, history), len({c.backend for c in here})
-            ),
+            "table": tables.students_table(self.rows(here, history), len({c.backend for c in here}))
+            + self.locked(),
             "questions": tables.questions_table(
                 stats.class_questions(recs.values(), self.gui_sort.value)
             ),
@@ -252,6 +255,11 @@ class Dashboard:
             log.warning("dashboard refresh failed: %s", exc)
             self.gui_status.content = BUSY + " The tables refresh when it answers."
             return
+        if self.pin_reset is not None:
+            try:
+                self.pin_reset.refresh()
+            except DB_ERRORS as exc:
+                log.warning("dashboard refresh failed: %s", exc)  # the names stay as they were
         if self.gui_status.content.startswith(BUSY):
             self.gui_status.content = ""
         for name, content in texts.items():

@@ -150,6 +150,14 @@ class StudentsMixin:
             )
         return changed > 0
 
+    def names(self, class_code: str) -> list[str]:
+        """Every student name kept in the class, by name (the dashboard's PIN reset)."""
+        with self._read() as db:
+            rows = db.execute(
+                "SELECT name FROM students WHERE class_code = ? ORDER BY name", (class_code,)
+            ).fetchall()
+        return [str(n) for (n,) in rows]
+
     def locked_names(
         self, class_code: str, now: float | None = None
     ) -> list[tuple[str, int, float]]:
