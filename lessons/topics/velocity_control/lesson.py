@@ -118,6 +118,8 @@ least 30 cm inside, ending within 1 cm. Too little λ is too fast; too much is t
         placeholder="σ, gain (two numbers)", group="Predict the DLS peak",
         new_label="New numbers", check="dls_peak", field="dls_peak_answer",
         judge=lambda self: self._check_peak(), reveal=lambda self: self._reveal_peak(),
+        unit="m, 1/m", hides=("gain",), expected=lambda self: self.dls_peak_values(),
+        answer=lambda self: "(σ, gain) = ({:g}, {:.3g})".format(*self.dls_peak_values()),
     )  # fmt: skip
 
     def setup(self) -> None:
@@ -154,6 +156,11 @@ least 30 cm inside, ending within 1 cm. Too little λ is too fast; too much is t
     def peak_lambda(self) -> float:
         """This round's λ (m)."""
         return PEAK_LAMBDAS[self.dls_peak.round % len(PEAK_LAMBDAS)]
+
+    def dls_peak_values(self) -> tuple[float, float]:
+        """This round's (σ, gain) of the DLS gain's peak: (λ, 1/(2λ))."""
+        lam = self.peak_lambda()
+        return lam, 1 / (2 * lam)
 
     def _check_peak(self) -> Verdict:
         r"""The peak of σ/(σ² + λ²): at σ = λ, gain 1/(2λ)."""
