@@ -287,3 +287,23 @@ def test_dragging_the_gizmo_moves_the_path_and_the_time() -> None:
     with pytest.raises(ValueError):
         lesson.set_target(np.full((4, 4), np.nan))
     assert lesson.d == 0.05
+
+
+def test_the_verify_text_follows_where_the_needed_rate_peaks() -> None:
+    """Issue 19: at d = 0.8, v = 0.4 the verify text said the plot of the needed rates
+    "peaks … just where the path passes the base" while its peak lies off the base. It now
+    says where the peak is (the plot's own); near the base it still peaks at x = 0."""
+    lesson = make("singularity-aware-path")
+    lesson.set_control("d", 0.8)
+    lesson.set_control("speed", 0.4)
+    x, peak = lesson.rate_peak()
+    assert abs(x) > 0.1 and peak > 0.4 / 0.8 + 1e-3  # the plot's peak is off the base
+    lesson.set_control("predict_peak", "0.4/0.8")
+    lesson.press("check_peak")
+    c = check(lesson, "predict_peak")
+    assert c.passed and "just where the path passes the base" not in c.feedback, c.feedback
+    assert f"x = {x:+.2f} m" in c.feedback
+    (series,) = [s for s in plot(lesson, "rates").series if s.label == "|θ̇1|"]
+    assert float(np.max(series.y)) == pytest.approx(peak)
+    near = make("singularity-aware-path")  # d = 0.15: the peak is at the base
+    assert abs(near.rate_peak()[0]) < 0.02

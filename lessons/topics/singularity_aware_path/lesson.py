@@ -100,7 +100,10 @@ the needed rate grows without bound — "no matter how fast the joints move".
         "at the base (x = 0): |θ̇1| needed at speed v", "Check the rate",
         "predicted the joint rate the path needs at the base", placeholder="in rad/s",
         key=lambda self: (self.d, self.speed), shown=already_shown("The needed rate", "d", "v"),
-        name="peak", judge=lambda self: self.judge_peak(),
+        name="peak", judge=lambda self: self.judge_peak(), unit="rad/s",
+        expected=lambda self: self.speed / self.d, hides=("peak", "rates"),
+        answer=lambda self: f"|θ̇1| = v/d = {fmt(self.speed / self.d)} rad/s",
+        situation=lambda self: self.new_path(self.peak_rate.rng(), "speed"),
     )  # fmt: skip
     safe_speed = Question(
         "at the base: fastest v within ω_max", "Check the speed",
@@ -108,6 +111,9 @@ the needed rate grows without bound — "no matter how fast the joints move".
         key=lambda self: (self.d, self.limit),
         shown=already_shown("The allowed speed", "d", "ω_max"), name="speed",
         judge=lambda self: judge_speed(self.safe_speed.answer, self.speed, self.d, self.limit),
+        unit="m/s", expected=lambda self: self.limit * self.d, hides=("plan", "speed"),
+        answer=lambda self: f"v_max = ω_max·d = {fmt(self.limit * self.d)} m/s",
+        situation=lambda self: self.new_path(self.safe_speed.rng(), "limit"),
     )  # fmt: skip
 
     def setup(self) -> None:
@@ -199,7 +205,23 @@ the needed rate grows without bound — "no matter how fast the joints move".
     # -- the predictions ------------------------------------------------------------------
     def judge_peak(self) -> Verdict:
         l1, l2 = self.robot.link_lengths[0], self.robot.link_lengths[1]
-        return judge_peak(self.peak_rate.answer, self.speed, self.d, l1, l2)
+        return judge_peak(self.peak_rate.answer, self.speed, self.d, l1, l2, self.rate_peak())
+
+    def rate_peak(self) -> tuple[float, float]:
+        """``(x, |θ̇1|)`` of the largest |θ̇1| the path needs at speed v (the plot's peak)."""
+        rates = np.abs(self.path().rates_per_speed(XS)[:, 0]) * self.speed
+        i = int(np.argmax(rates))
+        return float(XS[i]), float(rates[i])
+
+    def new_path(self, rng: np.random.Generator, slider: str) -> None:
+        """A new round: another d (0.10–0.50 m) and another v or ω_max (``slider``), on the
+        sliders' steps."""
+        self.d = round(float(rng.uniform(0.10, 0.50)), 2)
+        if slider == "speed":
+            self.speed = round(float(rng.uniform(0.2, 1.0)), 2)
+        else:
+            self.limit = round(float(rng.uniform(0.5, 3.0)), 1)
+        self.show()
 
     # -- output ---------------------------------------------------------------------------
     def draw(self) -> tuple[Drawn, ...]:

@@ -13,17 +13,32 @@ from jacobian_tutor.lessons.framework import fmt
 RTOL, ATOL = 0.02, 0.01
 
 
-def judge_peak(text: str, v: float, d: float, l1: float, l2: float) -> Verdict:
+PEAK_AT_BASE = 0.02  # m: a peak of |θ̇1| this close to x = 0 is "where the path passes the base"
+
+
+def judge_peak(
+    text: str, v: float, d: float, l1: float, l2: float, peak: tuple[float, float] | None = None
+) -> Verdict:
     """the typed answer (rad/s) against |θ̇1| = v/d where the path passes the base.
+
+    ``peak`` is ``(x, |θ̇1|)`` of the path's largest needed |θ̇1| (the plot's), when known:
+    for a wide path it lies off the base, and the verify text says so.
 
     Usual mistakes: v·d, d/v, deg/s, v/l1 or v/(l1 + l2) (a fixed radius instead of the
     hand's distance d), and 0 (the elbow rate, which is 0 there, for joint 1's).
     """
     right = v / d
-    verify = (
-        f"Verify: the plot 'required |θ̇ᵢ| along the path' peaks at {fmt(right)} rad/s "
-        "(joint 1) just where the path passes the base."
-    )
+    if peak is None or abs(peak[0]) < PEAK_AT_BASE:
+        verify = (
+            f"Verify: the plot 'required |θ̇ᵢ| along the path' peaks at {fmt(right)} rad/s "
+            "(joint 1) just where the path passes the base."
+        )
+    else:
+        verify = (
+            f"Verify: the plot 'required |θ̇ᵢ| along the path' shows |θ̇1| = {fmt(right)} "
+            f"rad/s at x = 0; for a path this far from the base its peak, {fmt(peak[1])} "
+            f"rad/s, lies off the base, at x = {peak[0]:+.2f} m."
+        )
     praise = (
         f"v/d = {fmt(v)}/{fmt(d)} = {fmt(right)} rad/s. Passing the base at distance d, "
         "the hand's bearing turns at v/d and its distance from the base stops changing, "
