@@ -118,7 +118,7 @@ def test_trajectory_tracking_predictions(page):
     taking the lag to zero passes."""
     open_lesson(page, "trajectory-tracking")
     assert "settled lag" not in page.inner_text("body")
-    body = submit(page, "predict the lag, feedback only", "0", "needs an error")
+    body = submit(page, "predict the lag, feedback only [m]", "0", "needs an error")
     assert "settled lag" in body
     page.get_by_role("combobox").last.click()
     page.get_by_role("option", name="goes to zero (up to the step size)", exact=True).click()

@@ -212,3 +212,29 @@ def test_feedforward_verdicts(option: str, ok: bool, diagnosis: str) -> None:
     """With feedforward the lag goes to zero; each other option is told why not."""
     passed, feedback = answer(make("trajectory-tracking"), "ff", option)
     assert passed is ok and diagnosis in feedback
+
+
+def test_the_lag_in_cm_is_named_and_the_errors_wait_for_both_predictions() -> None:
+    """Issue 19: the lag typed in cm got a concept hint ("How large must e be…"); it is now
+    told it is in cm and not counted. The errors now and their curves (they settle at the
+    lag, and show what feedforward does) are left out until both predictions are committed."""
+    from jacobian_tutor.lessons.topics.trajectory_tracking.predictions import FEEDFORWARD_OPTIONS
+
+    lesson = make("trajectory-tracking")
+    plots = {"err_fb", "err_ff", "position_error", "orientation_error"}
+
+    def shown() -> set[str]:
+        view = lesson.view()
+        return {r.name for r in view.readouts} | {p.name for p in view.plots}
+
+    assert not plots & shown()
+    lesson.set_control("predict_lag", repr(100 * lesson._lag()))
+    lesson.press("check_lag")
+    c = next(c for c in lesson.view().checks if c.name == "predict_lag")
+    assert "That is in cm; the field asks m" in c.feedback and not lesson.lag.revealed
+    lesson.set_control("predict_lag", repr(lesson._lag()))
+    lesson.press("check_lag")
+    assert lesson.lag.revealed and "lag" in shown() and not plots & shown()
+    lesson.set_control("predict_ff", FEEDFORWARD_OPTIONS[1])
+    lesson.press("check_ff")
+    assert plots <= shown()

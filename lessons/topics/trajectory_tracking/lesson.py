@@ -90,10 +90,17 @@ period and k_p in the panel? And what does feedforward do to that lag?
         "predict the lag, feedback only", "Check the lag", "predicted the lag of feedback alone",
         placeholder="in m", key=lambda self: (self.radius, self.period, self.kp),
         shown=already_shown("The lag", "r", "period", "k_p"), judge=lambda self: self.judge_lag(),
+        unit="m", expected=lambda self: self._lag(),
+        answer=lambda self: f"lag = rω/√(k_p² + ω²) = {fmt(self._lag())} m",
+        # the feedback-only error now and its curve settle at the lag
+        hides=("lag", "err_fb", "position_error"),
+        situation=lambda self: self.new_gain(),
     )  # fmt: skip
     ff = Question(
         "with feedforward the lag…", "Check", "predicted what feedforward does to it",
         choice=FEEDFORWARD_CHOICE,
+        # the errors now and their curves show what feedforward does
+        hides=("err_ff", "err_fb", "position_error", "orientation_error"),
     )  # fmt: skip
 
     def setup(self) -> None:
@@ -167,6 +174,13 @@ period and k_p in the panel? And what does feedforward do to that lag?
     # -- the predictions ------------------------------------------------------------------
     def _lag(self) -> float:
         return steady_lag(self.radius, 2 * math.pi / self.period, self.kp)
+
+    def new_gain(self) -> None:
+        """A new round of the lag prediction: another k_p (2–10 1/s, in steps of 0.5)."""
+        rng, old = self.lag.rng(), self.kp
+        while self.kp == old:
+            self.kp = float(rng.integers(4, 21)) / 2
+        self.show()
 
     def judge_lag(self) -> Verdict:
         errs = self.runs()[False][2]
