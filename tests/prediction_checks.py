@@ -27,7 +27,6 @@ ROUNDS = 3  # new rounds tried after the first, per question
 #: guarantees are expected failures (xfail); one that passes fails, so the entry goes.
 UNDECLARED = {
     "singularity-lock": "det_zero declares no answer=, unit=, expected=",
-    "screw-axes": "screw declares no answer=, unit=, expected=",
 }
 _NUMBER = re.compile(r"[-−]?\d+(?:\.\d+)?(?:e[-+]?\d+)?")
 

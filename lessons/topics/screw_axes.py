@@ -183,6 +183,8 @@ Jacobian is J_s with its two 3-row blocks swapped. Compare the two tables.
         placeholder="6 numbers: ω_x, ω_y, ω_z, v_x, v_y, v_z", group="Predict a screw axis",
         new_label="New joint", check="screw", field="screw_answer",
         judge=lambda self: self.judge_screw(), reveal=lambda self: self.reveal_screw(),
+        unit="ω rad/s; v m/s, per rad/s", expected=lambda self: self.screw_case()[2],
+        answer=lambda self: f"S_{self.screw_joint()} = {short(self.screw_case()[2])}",
     )  # fmt: skip
 
     def singular_posture(self) -> Array:
