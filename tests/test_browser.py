@@ -215,6 +215,7 @@ def _join(browser, port: int, code: str, name: str):
     return page
 
 
+@pytest.mark.timeout(480)  # a class server started for this test, three pages
 def test_access_code_and_instructor_dashboard(browser, tmp_path):
     """In Chromium: a wrong code is refused, the right one opens the lesson, and the
     instructor code shows a dashboard listing the student."""
@@ -230,11 +231,13 @@ def test_access_code_and_instructor_dashboard(browser, tmp_path):
         teacher.get_by_text("Instructor dashboard").first.wait_for()
         teacher.get_by_text("Ada Lovelace").first.wait_for()
         assert "1 student(s) connected" in teacher.inner_text("body")
+        # The student's page closes first: two pages of software WebGL at once made the
+        # teacher's screenshots take minutes on CI's loaded machine (the test timed out).
+        student.close()
         shot = tmp_path / "dashboard.png"
         shots.settle(teacher)  # the grid drawn (a loaded renderer is seconds behind)
         teacher.screenshot(path=str(shot))
         assert shot.stat().st_size > 20_000
-        student.close()
         teacher.close()
     finally:
         shots.stop_server(proc)

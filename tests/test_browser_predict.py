@@ -57,8 +57,10 @@ def next_lesson(page: Any, here: str) -> str:
     assert step.next is not None
     (link,) = step.controls()
     button = page.get_by_role("button", name=link.label, exact=True).first
-    button.scroll_into_view_if_needed()
-    button.click()
+    # The panel may still be laying out the lesson's last texts (seconds on a loaded
+    # machine: "waiting for element to be stable" timed out after 10 s): wait longer.
+    button.scroll_into_view_if_needed(timeout=60_000)
+    button.click(timeout=60_000)
     page.get_by_role("heading", name=step.next.title).first.wait_for(timeout=30_000)
     shots.dismiss_notifications(page)
     return step.next.id
