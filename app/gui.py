@@ -7,7 +7,7 @@ from __future__ import annotations
 
 import contextlib
 import math
-from collections.abc import Container, Sequence
+from collections.abc import Container, Mapping, Sequence
 from typing import Any
 
 import viser
@@ -85,10 +85,12 @@ def messages_markdown(messages: Sequence[Message]) -> str:
     return "\n\n".join(f"{_ICONS.get(m.level, '•')} {m.text}" for m in messages)
 
 
-def catalog_markdown(registry: Registry) -> str:
-    """Every lesson offered, numbered in the guided path's order: id, title, one-line goal."""
+def catalog_markdown(registry: Registry, marks: Mapping[str, str] | None = None) -> str:
+    """Every lesson offered, numbered in the guided path's order: its progress mark (``✓
+    2/3``, :mod:`app.marks`) if the student passed a check there, id, title, one-line goal."""
+    marks = marks or {}
     lines = [  # in the guided path's order
-        f"{k}. **{e.id}** — {e.title}: {e.goal}"
+        f"{k}. {f'**{marks[e.id]}** ' if e.id in marks else ''}**{e.id}** — {e.title}: {e.goal}"
         for k, e in enumerate(registry.entries.values(), start=1)
     ]
     if registry.broken:
@@ -111,7 +113,8 @@ class Picker:
             )
             self.gui_robot = gui.add_dropdown("Robot", ["—"])
             with gui.add_folder("All lessons", expand_by_default=False):
-                self.gui_catalog = gui.add_markdown(catalog_markdown(registry))
+                self.catalog = catalog_markdown(registry)
+                self.gui_catalog = gui.add_markdown(self.catalog)
             self.gui_export = gui.add_button(
                 "Save view (PNG) + data (CSV)",
                 hint="For a lab report: the 3-D view as a picture, the plots' data as CSV",
@@ -126,6 +129,12 @@ class Picker:
             sink.pick_lesson(self.id_from_label.get(label, label))
 
         return on_lesson
+
+    def show_marks(self, marks: Mapping[str, str]) -> None:
+        """Mark the catalog's lessons with the student's progress (sent only if changed)."""
+        text = catalog_markdown(self.registry, marks)
+        if text != self.catalog:
+            self.catalog = self.gui_catalog.content = text
 
     def show(self, lesson_id: str, robot: str) -> None:
         """Show the current lesson and robot (server writes: no input loop)."""

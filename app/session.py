@@ -33,10 +33,14 @@ from jacobian_tutor.app.mailbox import (
     Switch,
     TargetDragged,
 )
+from jacobian_tutor.app.marks import LessonMarks
 from jacobian_tutor.app.pacing import TICK_INTERVAL, Pacing
+from jacobian_tutor.app.place import LocalPlace
 from jacobian_tutor.app.renderer import ClientLike, Renderer
 from jacobian_tutor.app.scene import TargetGizmo
 from jacobian_tutor.app.student_lesson import StudentLesson
+from jacobian_tutor.app.viser_internals.keys import run_script
+from jacobian_tutor.app.viser_internals.navigation import top_script
 from jacobian_tutor.lessons.catalog import Registry
 from jacobian_tutor.lessons.errors import InputError
 from jacobian_tutor.lessons.framework import Lesson
@@ -83,10 +87,15 @@ class Session:
         self.state = StudentLesson(client, registry, shared, self, lesson_id, robot)
         self._notified: dict[tuple[str, str], float] = {}
         self._start = (lesson_id, robot)
+        self.marks = LessonMarks()
+        self._stored: set[tuple[str, str]] = set()  # the store's passes, read at each switch
+        cfg = config if config is not None else ClassConfig()
+        # A local tutor's page offers the place it kept (a reload); a class's join form does.
+        self.place = None if cfg.ask_name else LocalPlace(client.gui, registry, self._go_back)
         self.admission = Admission(
             client,
             registry,
-            config if config is not None else ClassConfig(),
+            cfg,
             scheduler,
             roster,
             self._admitted,
@@ -102,6 +111,12 @@ class Session:
         lesson_id = lesson_id or start
         self.mailbox.post(RobotPicked(robot))
         self.mailbox.post(LessonPicked(lesson_id))
+
+    def _go_back(self, lesson_id: str, robot: str) -> None:
+        """The page offered the place it kept (a reload of a local tutor's page): go there."""
+        if (lesson_id, robot) != (self.state.lesson_id, self.state.robot_name):
+            self.mailbox.post(RobotPicked(robot))
+            self.mailbox.post(LessonPicked(lesson_id))
 
     # -- what the server, the classroom and tests read ---------------------------------
     @property
@@ -205,8 +220,10 @@ class Session:
         self.steps += 1
         state, pacing = self.state, self.pacing
         switches = [e for e in events if isinstance(e, Switch)]
+        before = state.lesson_id if state.lesson is not None else None
         if switches and state.switch(switches, now, self.progress, self.notify):
             pacing.restart()
+            self._switched(before)
         removal = state.remove_due(now)
         lesson, renderer = state.lesson, state.renderer
         if lesson is None or renderer is None:
@@ -228,11 +245,28 @@ class Session:
             waiting = self.mailbox.waiting()
             due = renderer.render(view, lesson.controls(), now, waiting, readouts=full)
             self.progress.record(state.lesson_id, view)
+            if self.marks.record(state.lesson_id, view):  # a check newly passed
+                state.show_marks(self.marks.marks(self._stored))
         else:
             due = renderer.flush(now, self.mailbox.waiting())
         again = now + TICK_INTERVAL if lesson.animating() else None
         wanted = [t for t in (again, due, removal) if t is not None]
         return min(wanted) if wanted else None
+
+    def _switched(self, before: str | None) -> None:
+        """After a lesson or robot was built: a new lesson opens at its top (``before``: the
+        lesson left, None for the first), the page keeps the place (a local tutor), the
+        picker's marks follow the student's progress."""
+        state, lesson = self.state, self.state.lesson
+        if lesson is None or state.robot_name is None:
+            return
+        if before is not None and before != state.lesson_id:
+            run_script(self.client.gui, top_script(lesson.title))
+        if self.place is not None:
+            self.place.keep(state.lesson_id, state.robot_name)
+        self.marks.learn(state.lesson_id, lesson)
+        self._stored = self.progress.passed()
+        state.show_marks(self.marks.marks(self._stored))
 
     def _apply(self, lesson: Lesson, event: Event, renderer: Renderer) -> None:
         """Give one input to the lesson; a rejected input is shown to the student."""

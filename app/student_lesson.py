@@ -7,7 +7,7 @@ step that is due then: no thread per switch).
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from typing import Any
 
 from jacobian_tutor.app.arms import SharedRobots
@@ -75,6 +75,11 @@ class StudentLesson:
         finally:
             self.show_picker()
         return True
+
+    def show_marks(self, marks: Mapping[str, str]) -> None:
+        """Mark the picker's catalog with the student's progress (:mod:`app.marks`)."""
+        if self.picker is not None:
+            self.picker.show_marks(marks)
 
     def show_picker(self) -> None:
         """Show the picker at the current lesson and robot (after a switch or an error)."""
