@@ -36,8 +36,9 @@ class Admission:
             server's; a returning student's last lesson, if offered here).
         notify: Shows the student a notification (progress notices).
         entered: Called once the connection is let in (a student, or the instructor's
-            dashboard), before anything is built for it: the server then sends it the
-            shared scene (:class:`~app.viser_internals.scene_gate.SceneGate`).
+            dashboard), with what to run once the server has sent it the shared scene
+            (:class:`~app.viser_internals.scene_gate.SceneGate`): building the student's
+            lesson (None: the dashboard, which needs no scene first).
     """
 
     def __init__(
@@ -49,7 +50,7 @@ class Admission:
         roster: Callable[[], Sequence[Member]] | None,
         admitted: Callable[[str | None], None],
         notify: Callable[[str, str, str], None],
-        entered: Callable[[], None] | None = None,
+        entered: Callable[[Callable[[], None] | None], None] | None = None,
     ) -> None:
         self.client, self.registry, self.config, self.scheduler = (
             client,
@@ -78,14 +79,16 @@ class Admission:
         self.display_name = name
         self.progress = ProgressRecorder(self.config.store, student, self._notify)
         self.admitted = True
-        if self._entered is not None:
-            self._entered()
-        self._on_admitted(lesson_id if lesson_id in self.registry.entries else None)
+        start = lesson_id if lesson_id in self.registry.entries else None
+        if self._entered is None:
+            self._on_admitted(start)
+        else:  # the lesson is built once the shared scene is on its way
+            self._entered(lambda: self._on_admitted(start))
 
     def _open_dashboard(self, roster: Callable[[], Sequence[Member]] | None) -> None:
         """This connection is the instructor's: show the dashboard instead of a lesson."""
         if self._entered is not None:
-            self._entered()
+            self._entered(None)
         self.dashboard = Dashboard(self.client, self.registry, self.config, roster or (lambda: ()))
         self.scheduler.wake(self.dashboard)
 

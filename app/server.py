@@ -155,7 +155,7 @@ class TutorServer:
         gate, entered = self.gate, None
         if gate is not None:  # the join form's page: the theme the others get shared
             disable_share_tunnel(client.gui)
-            entered = lambda: gate.open(client.client_id)  # noqa: E731
+            entered = lambda then: gate.open(client.client_id, then)  # noqa: E731
         session = Session(
             client,
             self.registry,

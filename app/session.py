@@ -76,7 +76,7 @@ class Session:
         robot: str | None = None,
         config: ClassConfig | None = None,
         roster: Callable[[], Sequence[Session]] | None = None,
-        entered: Callable[[], None] | None = None,
+        entered: Callable[[Callable[[], None] | None], None] | None = None,
     ) -> None:
         self.client = client
         self.scheduler = scheduler

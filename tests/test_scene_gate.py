@@ -9,6 +9,8 @@ Panda and UR5 loaded) and the server held that for every such socket.
 from __future__ import annotations
 
 import asyncio
+import contextlib
+from types import SimpleNamespace
 
 import pytest
 from test_classroom import CODE, TEACHER, has_lesson, join
@@ -17,6 +19,7 @@ from wsclient import TutorClient
 from jacobian_tutor.app.classroom import ClassConfig
 from jacobian_tutor.app.progress import ProgressStore
 from jacobian_tutor.app.server import TutorServer
+from jacobian_tutor.app.viser_internals.scene_gate import SceneGate
 
 pytestmark = pytest.mark.timeout(240)
 SCENE_TYPES = ("MeshMessage", "GridMessage", "FrameMessage")  # what server.scene holds
@@ -37,17 +40,22 @@ def classroom(tmp_path):
     server = TutorServer("127.0.0.1", 0, "jacobian-2dof", "planar2", config=config)
     server.start()
     assert server.shared is not None
-    server.shared.ensure("planar2")  # in the broadcast buffer before anyone connects
+    for robot in ("planar2", "panda"):  # in the broadcast buffer before anyone connects
+        server.shared.ensure(robot)  # (the Panda's meshes: a replay that takes a while)
     yield server
     server.stop()
 
 
 def test_a_stranger_gets_the_join_form_and_no_scene(classroom):
     """A raw client that never joins gets the join form, the theme and no scene message;
-    once it joins it gets the robot's shared meshes (and its own arm); so does the
-    instructor's dashboard; a closed stranger leaves nothing waiting."""
+    once it joins it gets the robot's shared meshes before its lesson (and its own arm);
+    so does the instructor's dashboard; a closed stranger leaves nothing waiting."""
 
     buffer = classroom.server._websock_server._broadcast_buffer  # viser's, read only
+    panda_meshes = sum(
+        type(m).__name__ == "MeshMessage" and m.name.startswith("/robots/panda/")
+        for m in list(buffer.message_from_id.values())
+    )
 
     async def scenario():
         stranger = await TutorClient.connect(classroom.port)
@@ -60,7 +68,12 @@ def test_a_stranger_gets_the_join_form_and_no_scene(classroom):
 
         ada = await join(classroom.port, CODE, "Ada")
         await ada.wait_for(has_lesson, timeout=60)
-        await ada.wait_for(lambda c: len(shared_meshes(c, "planar2")) >= 4, timeout=30)
+        # The whole scene came first (the lesson is built once its replay is out), as it
+        # did when the scene came at connect; the Panda's meshes are the replay's last.
+        # (On loopback the replay is quick either way: the order itself is pinned by
+        # test_the_lesson_is_built_after_the_replay_is_sent.)
+        assert len(shared_meshes(ada, "planar2")) == 4
+        assert len(shared_meshes(ada, "panda")) == panda_meshes > 0
         assert ada.nodes[("", "/grid")].type == "GridMessage"
         own = [n for (owner, name), n in ada.nodes.items() if owner and name == "/robots/planar2"]
         assert own and own[0].visible  # the student's own arm, over the hidden shared root
@@ -99,3 +112,49 @@ def test_a_local_tutor_is_not_gated(tmp_path):
         asyncio.run(scenario())
     finally:
         server.stop()
+
+
+class _Buffer:
+    """viser's broadcast buffer as the gate sees it: a backlog of two windows, the
+    end-of-replay marker after it, then nothing live."""
+
+    def window_generator(self, client_id: int, backlog_done_message=None):
+        async def windows():
+            yield ["grid"]
+            yield ["mesh", backlog_done_message]
+            await asyncio.Event().wait()  # live: nothing more comes
+
+        return windows()
+
+
+def test_the_lesson_is_built_after_the_replay_is_sent():
+    """A waiting client gets only the marker; once opened, the replay; what the admission
+    builds (``then``) runs only after the replay's last window went to the socket (viser
+    asks for the next window after sending one), never before, and once."""
+    marker = object()
+
+    async def scenario() -> None:
+        buffer = _Buffer()
+        websock = SimpleNamespace(
+            _broadcast_buffer=buffer, _background_event_loop=asyncio.get_running_loop()
+        )
+        gate = SceneGate(SimpleNamespace(_websock_server=websock), lambda client_id: False)
+        windows = buffer.window_generator(7, backlog_done_message=marker)
+        assert await windows.__anext__() == [marker]  # the form's page ends its reconnect
+        built: list[str] = []
+        nothing = asyncio.ensure_future(windows.__anext__())
+        await asyncio.sleep(0.05)
+        assert not nothing.done() and gate.waiting == 1  # no scene before admission
+        gate.open(7, lambda: built.append("lesson"))
+        assert await asyncio.wait_for(nothing, 5) == ["grid"]
+        assert await windows.__anext__() == ["mesh", marker]
+        assert built == []  # handed to viser, not yet sent
+        live = asyncio.ensure_future(windows.__anext__())  # viser sent it: asks for more
+        await asyncio.sleep(0.05)
+        assert built == ["lesson"] and gate.waiting == 0
+        live.cancel()
+        with contextlib.suppress(asyncio.CancelledError):
+            await live
+        await windows.aclose()
+
+    asyncio.run(scenario())
