@@ -15,6 +15,7 @@ import pytest
 from lesson_checks import make
 
 from jacobian_tutor.lessons.topics.nullspace.predictions import columns_from_points, still_pose
+from jacobian_tutor.lessons.topics.singularity_lock.lesson import DIRECTIONS
 
 
 def check(lesson: Any, name: str) -> Any:
@@ -283,12 +284,36 @@ def test_drive_again_at_the_lock_says_why_nothing_moves_and_earns_nothing() -> N
     lesson.tick(0.05)
     assert np.allclose(lesson.q, q) and not lesson.drive
     texts = [m.text for m in lesson.view().messages]
-    assert any(t.startswith("Still locked") and "another tip direction" in t for t in texts)
+    assert any(t.startswith("Still locked") and "starts here" in t for t in texts), texts
     fresh = make("singularity-lock")  # a drive that cannot start is no "drove into"
     fresh.set_joints(q)
     fresh.set_control("drive", True)
     fresh.tick(0.05)
     assert not check(fresh, "locked").passed
+
+
+@pytest.mark.parametrize("theta1", [0.0, 0.3, 0.92, -1.2])
+def test_the_advice_at_the_lock_is_what_starts_the_drive(theta1: float) -> None:
+    """Issue 19: "Pick another tip direction (e.g. straight in)" after a lock, though straight
+    in lies along the arm, the same lost direction, and stays locked. The advice now names
+    only directions whose drive starts there, and each does; straight in is never one."""
+    lesson = make("singularity-lock")
+    lesson.set_joints([theta1, 0.6])
+    drive_to_lock(lesson)
+    q = lesson.q.copy()
+    lesson.set_control("drive", True)
+    lesson.tick(0.05)
+    (text,) = [m.text for m in lesson.view().messages if m.text.startswith("Still locked")]
+    assert "straight in (toward" not in text.split("). ", 1)[1], text
+    named = [d for d in DIRECTIONS if f"{d} starts here" in text or f"{d} or " in text]
+    assert named, text
+    for d in named:
+        trial = make("singularity-lock")
+        trial.set_joints(q)
+        trial.set_control("direction", d)
+        trial.set_control("drive", True)
+        trial.tick(0.05)
+        assert trial.drive_steps > 0 and not np.allclose(trial.q, q), (d, text)
 
 
 def test_reset_clears_the_rate_readout() -> None:

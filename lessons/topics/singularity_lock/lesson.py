@@ -250,15 +250,17 @@ around the arm are the workspace boundary: radius l1 + l2 (stretched) and |l1 �
         return self.drive
 
     # -- the drive ------------------------------------------------------------------------
-    def command(self, q: Array) -> Array | None:
-        """The commanded tip velocity v (2,) m/s at ``q``; None if undefined (tip at base)."""
-        if self.direction in ("+x", "+y"):
-            return self.speed * np.array([1.0, 0.0] if self.direction == "+x" else [0.0, 1.0])
+    def command(self, q: Array, direction: str | None = None) -> Array | None:
+        """The commanded tip velocity v (2,) m/s at ``q`` for ``direction`` (default: the
+        chosen one); None if undefined (tip at base)."""
+        direction = self.direction if direction is None else direction
+        if direction in ("+x", "+y"):
+            return self.speed * np.array([1.0, 0.0] if direction == "+x" else [0.0, 1.0])
         p = planar2.fk(q, self.l1, self.l2)  # (2,)
         r = float(np.linalg.norm(p))
         if r < 1e-3:
             return None
-        sign = 1.0 if self.direction == DIRECTIONS[0] else -1.0
+        sign = 1.0 if direction == DIRECTIONS[0] else -1.0
         return sign * self.speed * p / r
 
     def step(self, dt: float) -> bool:
@@ -309,8 +311,7 @@ around the arm are the workspace boundary: radius l1 + l2 (stretched) and |l1 �
         if self.drive_steps == 0:  # Drive switched on at the lock: nothing moved
             text = (
                 f"Still locked: the drive cannot start here, {reason} at "
-                f"θ2 = {math.degrees(q[1]):.2f}° (det J = {fmt(det)}). Pick another tip "
-                "direction (e.g. straight in), move θ2 with its slider, or press Reset."
+                f"θ2 = {math.degrees(q[1]):.2f}° (det J = {fmt(det)}). {self._way_out(q)}"
             )
             self.messages = [Message("warning", text)]
             return
@@ -321,6 +322,29 @@ around the arm are the workspace boundary: radius l1 + l2 (stretched) and |l1 �
             "u_min, no joint rates move the tip along it; green: u_max, still possible."
         )
         self.messages = [Message("error", text)]
+
+    def _way_out(self, q: Array) -> str:
+        """What starts the drive again at the lock ``q``: the directions whose first step
+        J⁻¹v stays within the limits there (straight in is as lost as straight out: both
+        lie along the arm), else moving θ2 or Reset."""
+        J = planar2.jacobian(q, self.l1, self.l2)
+        starts = []
+        for d in DIRECTIONS:
+            v = self.command(q, d)
+            if d == self.direction or v is None:
+                continue
+            try:
+                rate = float(np.linalg.norm(inverse_rates(J, v, min_sigma=SIGMA_STOP)))
+            except SingularJacobianError:
+                continue
+            if rate <= RATE_LIMIT:
+                starts.append(d)
+        if not starts:
+            return (
+                "No tip direction offered starts here: each has a part along the arm, the "
+                "lost direction, straight in included. Move θ2 with its slider, or press Reset."
+            )
+        return f"{' or '.join(starts)} starts here; or move θ2 with its slider, or press Reset."
 
     def _sample(self) -> None:
         """Add the drive's rates, det J and σ_min to their plots and the trail (the base
