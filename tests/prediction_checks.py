@@ -25,9 +25,7 @@ ROUNDS = 3  # new rounds tried after the first, per question
 #: Ported lessons whose predictions do not declare yet what the guarantees need (answer=,
 #: unit=, expected=, hides=; lessons/README.md "What every prediction guarantees"). Their
 #: guarantees are expected failures (xfail); one that passes fails, so the entry goes.
-UNDECLARED = {
-    "singularity-lock": "det_zero declares no answer=, unit=, expected=",
-}
+UNDECLARED = {}
 _NUMBER = re.compile(r"[-−]?\d+(?:\.\d+)?(?:e[-+]?\d+)?")
 
 
@@ -68,9 +66,21 @@ def type_answer(lesson: Any, q: Question, wrong: bool) -> None:
     assert text is not None, f"{lesson.id}: {q.check} must declare answer= (the right answer)"
     numbers = [float(n) for n in shown_numbers(text)]
     assert numbers, f"{lesson.id}: {q.check}'s answer {text!r} shows no number"
-    if wrong:
-        numbers = [1.7 * x + 0.9 for x in numbers]
-    lesson.set_control(q.field, ", ".join(repr(x) for x in numbers))
+    if wrong:  # not a multiple of the right numbers either (a direction's answer)
+        numbers = [1.7 * x + 0.9 * (k + 1) for k, x in enumerate(numbers)]
+    set_numbers(lesson, q, numbers)
+
+
+def set_numbers(lesson: Any, q: Question, numbers: Any) -> None:
+    """Type ``numbers`` into the question's field, or split evenly over its parts' fields."""
+    values = [float(x) for x in np.ravel(numbers)]
+    if not q.parts:
+        lesson.set_control(q.field, ", ".join(repr(x) for x in values))
+        return
+    k = len(values) // len(q.parts)
+    assert k * len(q.parts) == len(values), (lesson.id, q.check, values)
+    for i, (name, _) in enumerate(q.parts):
+        lesson.set_control(name, ", ".join(repr(x) for x in values[i * k : (i + 1) * k]))
 
 
 def no_dead_end(lesson_id: str, robot: str) -> None:
@@ -126,7 +136,7 @@ def units_named(lesson_id: str, robot: str) -> None:
                     break
                 lesson.press(q.new_button)
             given = np.atleast_1d(np.asarray(q.expected(lesson), dtype=float)) * factor
-            lesson.set_control(q.field, ", ".join(repr(float(x)) for x in given))
+            set_numbers(lesson, q, given)
             lesson.press(q.button)
             check = check_of(lesson, q)
             assert f"That is in {other}; the field asks" in check.feedback, check.feedback

@@ -155,11 +155,11 @@ def test_singularity_lock_angles_typed(page):
     """det J = 0: a half answer ("0") is told it is not yet; the next round's question
     (|det J| largest) answered "90°, -90°" passes."""
     open_lesson(page, "singularity-lock")
-    type_into(page, "For which θ2 is det J = 0?", "0")
+    type_into(page, "For which θ2 is det J = 0? [deg or rad]", "0")
     button = press_check(page, "Check the angles")
     verdict_below(page, button, "Not yet")
     page.get_by_role("button", name="New question", exact=True).first.click()  # a new round
-    type_into(page, "For which θ2 is |det J| largest?", "90°, -90°")
+    type_into(page, "For which θ2 is |det J| largest? [deg or rad]", "90°, -90°")
     button = press_check(page, "Check the angles")
     verdict_below(page, button, "Right")
     page.screenshot(path=str(SHOTS / "singularity-lock.png"))

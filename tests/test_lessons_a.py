@@ -170,7 +170,8 @@ def test_heat_map_shows_det_sign_and_zero_lines() -> None:
 def test_cursor_sits_on_the_map_at_the_configuration() -> None:
     """The cursor dot is at the heat-map pixel of (θ1, θ2) (column θ1, row θ2, top = +π)."""
     lesson = make("singularity-lock")
-    lesson.map_shown = True  # shown once the det J prediction is committed
+    lesson.set_control("det_zero_answer", "0, 180")  # the map is shown once committed
+    lesson.press("check_det_zero")
     lesson.set_joints([1.0, -2.0])
     view = lesson.view()
     image, cursor = find(view.overlays, "det_map"), find(view.overlays, "cursor").points[0]

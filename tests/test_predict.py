@@ -190,7 +190,7 @@ def test_det_prediction_hides_the_map_until_committed() -> None:
     lesson = make("singularity-lock")
     view = lesson.view()
     assert "det_map" not in {o.name for o in view.overlays}
-    assert find(view.readouts, "det_formula").text == HIDDEN
+    assert "det_formula" not in {r.name for r in view.readouts}  # hides=
     assert "sin θ2" not in lesson.text.split("**The map**")[0]  # the formula is not given
     commit(lesson, "det_zero_answer", "±90°", "check_det_zero")
     c = check(lesson, "det_zero")

@@ -433,3 +433,25 @@ def test_the_rank_readouts_do_not_answer_the_rank_exercise(robot: str) -> None:
     lesson.press("check_rank")
     names = {r.name for r in lesson.view().readouts}
     assert "rank_sel" in names
+
+
+def test_each_det_question_is_predicted_before_seeing_the_map() -> None:
+    """Issue 19: after the first det J question the map stayed on screen, and the next
+    ("|det J| largest", "det J = l1·l2/2") was credited "predicted before seeing the map"
+    with the map in view. Each new question now hides the map and the formula again."""
+    lesson = make("singularity-lock")
+
+    def drawn() -> set[str]:
+        view = lesson.view()
+        return {o.name for o in view.overlays} | {r.name for r in view.readouts}
+
+    assert not {"det_map", "det_formula"} & drawn()
+    lesson.set_control("det_zero_answer", "0, 180")
+    lesson.press("check_det_zero")
+    assert {"det_map", "det_formula"} <= drawn()
+    for _ in range(2):
+        lesson.press("new_det_zero")
+        assert not {"det_map", "det_formula"} & drawn()
+        lesson.set_control("det_zero_answer", "1")  # readable and wrong: commits
+        lesson.press("check_det_zero")
+        assert {"det_map", "det_formula"} <= drawn()

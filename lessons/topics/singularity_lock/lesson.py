@@ -19,6 +19,7 @@ from jacobian_tutor.lessons.analysis import analyze
 from jacobian_tutor.lessons.control import inverse_rates
 from jacobian_tutor.lessons.errors import SingularJacobianError
 from jacobian_tutor.lessons.exercises import Verdict
+from jacobian_tutor.lessons.exercises.units import NO_UNIT
 from jacobian_tutor.lessons.framework import (
     HIDDEN,
     SIM_T,
@@ -43,6 +44,7 @@ from jacobian_tutor.lessons.framework import (
 )
 from jacobian_tutor.lessons.framework.base import Drawn, Read
 from jacobian_tutor.lessons.framework.panel import introduced
+from jacobian_tutor.lessons.framework.question import short
 from jacobian_tutor.lessons.topics.singularity_lock.heatmap import det_heat_map
 from jacobian_tutor.lessons.topics.singularity_lock.predictions import (
     DET_REVEALED,
@@ -67,6 +69,7 @@ MAX_JOINT_STEP = 0.005  # rad per integration substep (small steps near the sing
 MAX_SUBSTEPS = 4000
 L = "The lost direction"
 STRETCHED, FOLDED = "stretched (θ2 = 0)", "folded (θ2 = 180°)"
+ANGLES = "deg or rad"  # θ2 typed either way (check_angle_answer reads both)
 
 
 @dataclass(frozen=True)
@@ -131,13 +134,20 @@ around the arm are the workspace boundary: radius l1 + l2 (stretched) and |l1 �
         "Predicted the θ2 asked about before seeing the map", placeholder="e.g. 45°, pi/4",
         group=Q, new_label="New question", check="det_zero", field="det_zero_answer",
         judge=lambda self: check_det(self.det_zero.answer, self.det_zero.round),
-        reveal=lambda self: self._show_map(),
+        reveal=lambda self: self._show_map(), unit=ANGLES,
+        expected=lambda self: np.degrees(det_question(self.det_zero.round)[1]),
+        answer=lambda self: "θ2 = " + ", ".join(
+            f"{math.degrees(a):g}°" for a in det_question(self.det_zero.round)[1]),
+        # each round is predicted before seeing the map: the map and the formula hide again
+        hides=("det_map", "cursor", "det_formula"),
     )  # fmt: skip
     rates = Question(
         lambda self: f"θ̇ = J⁻¹v [rad/s] at {self.rate_task()}", "Check θ̇",
         "Predicted θ̇ = J⁻¹v by hand", placeholder="θ̇1, θ̇2", group="θ̇ = J⁻¹v by hand",
         new_label="New numbers", check="rates", field="rates_answer",
         judge=lambda self: self._check_rates(), reveal=lambda self: self._reveal_rates(),
+        unit="rad/s", expected=lambda self: self.round_rates(),
+        answer=lambda self: f"θ̇ = {short(self.round_rates())} rad/s",
     )  # fmt: skip
     lost = Question(
         "", "Check both directions", "Predicted the lost direction, stretched and folded",
@@ -145,6 +155,8 @@ around the arm are the workspace boundary: radius l1 + l2 (stretched) and |l1 �
         judge=lambda self: self._check_lost(), reveal=lambda self: self._reveal_lost(),
         parts=(("lost_stretched", lambda self: self.lost_label(STRETCHED)),
                ("lost_folded", lambda self: self.lost_label(FOLDED))),
+        unit=NO_UNIT, expected=lambda self: np.tile(self.along_arm(), 2),
+        answer=lambda self: "u_min = ±{0}, ±{0}".format(short(self.along_arm())),
     )  # fmt: skip
 
     def setup(self) -> None:
@@ -192,6 +204,15 @@ around the arm are the workspace boundary: radius l1 + l2 (stretched) and |l1 �
             f"θ = ({t1:g}°, {t2:g}°), v = ({RATE_V[0]:g}, {RATE_V[1]:g}) m/s, "
             f"l1 = {self.l1:g}, l2 = {self.l2:g}"
         )
+
+    def round_rates(self) -> Array:
+        """θ̇ = J⁻¹v (2,) rad/s at this round's pose."""
+        return rates(np.radians(self.rate_case()), self.l1, self.l2)
+
+    def along_arm(self) -> Array:
+        """The lost direction (2,) stretched or folded at this round's θ1: along the arm."""
+        t1 = math.radians(self.lost_theta1())
+        return np.array([math.cos(t1), math.sin(t1)])
 
     def _check_rates(self) -> Verdict:
         """θ̇ = J⁻¹v at this round's pose."""
