@@ -25,7 +25,7 @@ ROUNDS = 3  # new rounds tried after the first, per question
 #: Ported lessons whose predictions do not declare yet what the guarantees need (answer=,
 #: unit=, expected=, hides=; lessons/README.md "What every prediction guarantees"). Their
 #: guarantees are expected failures (xfail); one that passes fails, so the entry goes.
-UNDECLARED = {}
+UNDECLARED: dict[str, str] = {}  # none left (issue 19: all ported)
 _NUMBER = re.compile(r"[-−]?\d+(?:\.\d+)?(?:e[-+]?\d+)?")
 
 
