@@ -269,3 +269,20 @@ def test_the_names_of_a_class_for_the_pin_reset(db):
         store.student(name, class_code, pin="2468")
     assert store.names("C") == ["Ada", "Bob"]
     store.close()
+
+
+def test_a_return_by_name_lands_where_the_class_was_sent_while_away(db):
+    """A student who left before the instructor sent the class elsewhere returns (name and
+    PIN) to where the class is; one who moved on after the send returns where they were;
+    with no place and no send, nowhere in particular (the class's first lesson)."""
+    store = open_store(db)
+    ada = store.student("Ada", "C", pin="2468")
+    assert store.arrival(ada.token, "C") is None
+    store.new_resume(ada.token, "jacobian-2dof", now=time.time() - 60)  # left a minute ago
+    assert store.arrival(ada.token, "C") == "jacobian-2dof"
+    store.send_command("C", "goto", "manipulability")  # sent while Ada was away
+    store.send_command("OTHER", "goto", "nullspace")  # another class's send is not hers
+    assert store.arrival(ada.token, "C") == "manipulability"
+    store.keep_places({ada.token: "screw-axes"}, now=time.time() + 5)  # back, moved on
+    assert store.arrival(ada.token, "C") == "screw-axes"
+    store.close()

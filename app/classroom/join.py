@@ -174,10 +174,7 @@ class JoinForm:
         store = self.config.store
         if store is not None and student is not None:
             try:
-                lesson = store.last_place(student.token)
-                if lesson is None:
-                    sent = store.last_command(self.config.class_key, "goto")
-                    lesson = sent.lesson if sent is not None else None
+                lesson = store.arrival(student.token, self.config.class_key)
                 key = store.new_resume(student.token, lesson or "")
                 run_script(self._gui, keep_key_script(key))
             except DB_ERRORS as exc:  # no key this time: a reload shows the form again

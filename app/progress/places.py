@@ -53,11 +53,11 @@ class PlacesMixin:
         """The class's newest command of this kind (None: there is none)."""
         with self._read() as db:
             row = db.execute(
-                "SELECT id, kind, lesson FROM commands WHERE class_code = ? AND kind = ?"
+                "SELECT id, kind, lesson, time FROM commands WHERE class_code = ? AND kind = ?"
                 " ORDER BY id DESC LIMIT 1",
                 (class_code, kind),
             ).fetchone()
-        return Command(int(row[0]), str(row[1]), str(row[2])) if row else None
+        return Command(int(row[0]), str(row[1]), str(row[2]), float(row[3])) if row else None
 
     def new_resume(
         self, token: str, lesson: str, ttl: float = RESUME_TTL, now: float | None = None
@@ -109,12 +109,26 @@ class PlacesMixin:
 
     def last_place(self, token: str) -> str | None:
         """The lesson this student was last in (their most recently updated resume key)."""
+        place = self._place(token)
+        return place[0] if place else None
+
+    def _place(self, token: str) -> tuple[str, float] | None:
         with self._read() as db:
             row = db.execute(
-                "SELECT lesson FROM resume WHERE token = ? ORDER BY updated DESC LIMIT 1",
+                "SELECT lesson, updated FROM resume WHERE token = ? ORDER BY updated DESC LIMIT 1",
                 (token,),
             ).fetchone()
-        return str(row[0]) if row else None
+        return (str(row[0]), float(row[1])) if row else None
+
+    def arrival(self, token: str, class_code: str) -> str | None:
+        """The lesson a student returning by name and PIN opens: where the instructor last
+        sent the class, if that was after the student was last seen (they were away), else
+        where they last were; None if neither is known."""
+        place = self._place(token)
+        sent = self.last_command(class_code, "goto")
+        if sent is not None and (place is None or sent.time > place[1]):
+            return sent.lesson
+        return place[0] if place and place[0] else None
 
     def forget_resume(self, key: str) -> None:
         """Delete one resume key (the student left on purpose)."""

@@ -46,6 +46,7 @@ class Command(NamedTuple):
     id: int
     kind: str
     lesson: str
+    time: float = 0.0  # when the instructor sent it (seconds since the epoch)
 
 
 class Attempt(NamedTuple):
