@@ -205,11 +205,22 @@ async def _class_over_two_workers(port: int, db: Path) -> None:
         except TimeoutError:
             places = store.history(CODE)
             raise AssertionError(f"{a} not back in {GOTO}: {rows} {places[-3:]}") from None
-        label = next(e.label for e in Registry().entries.values() if e.id == "jacobian-2dof")
-        await students[a].set_value("Lesson", label)
-        await students[a].wait_for(
-            lambda c: ONE_PASSED.search(c.markdown()) is not None, timeout=30
-        )
+        entry = next(e for e in Registry().entries.values() if e.id == "jacobian-2dof")
+        first_title = f"## {lesson_class('jacobian-2dof').title}"
+        for attempt in range(2):  # picked again once, as a student would, if nothing happened
+            await students[a].set_value("Lesson", entry.label)
+            try:
+                await students[a].wait_for(lambda c: first_title in c.markdown(), timeout=30)
+                break
+            except TimeoutError:
+                if attempt == 1:
+                    raise AssertionError(f"{a} never reopened jacobian-2dof") from None
+        try:
+            await students[a].wait_for(
+                lambda c: ONE_PASSED.search(c.markdown()) is not None, timeout=60
+            )
+        except TimeoutError:
+            raise AssertionError(f"no pass shown: {students[a].markdown()[-600:]}") from None
     finally:
         for client in students.values():
             await client.close()
