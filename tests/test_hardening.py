@@ -283,6 +283,7 @@ def children(pid: int) -> set[int]:
     return found
 
 
+@pytest.mark.slow  # two server processes
 @pytest.mark.parametrize("workers", ["1", "2"])
 def test_serve_refuses_a_port_another_server_shares(tmp_path, workers):
     """A port a listener holds with SO_REUSEPORT (as another ``serve --workers`` does) is

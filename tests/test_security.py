@@ -144,6 +144,8 @@ def test_csv_export_neutralises_formulas(tmp_path):
     assert all(r["lesson"] == "jacobian-2dof" for r in rows)
 
 
+@pytest.mark.browser
+@pytest.mark.timeout(300)
 def test_in_chromium_hostile_names_stay_text(tmp_path):
     """Attack 1 in a real browser: presence rows with script, style, image and link names
     (as another backend or an older version could write) render as literal text in the

@@ -27,7 +27,7 @@ from jacobian_tutor.app.server import TutorServer
 from jacobian_tutor.app.workers import reserve_port
 from jacobian_tutor.lessons.catalog import Registry, lesson_class
 
-pytestmark = pytest.mark.timeout(240)
+pytestmark = [pytest.mark.slow, pytest.mark.timeout(240)]  # several server processes
 
 ROOT = Path(__file__).resolve().parents[1]
 CODE, TEACHER = "W0RKRS", "TEACHW2"
