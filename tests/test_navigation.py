@@ -143,6 +143,15 @@ def test_a_place_the_server_does_not_offer_is_ignored(client, registry, shared, 
     assert handle.visible is False and session.place.offered is None
 
 
+def test_the_offer_reads_the_kept_place_before_the_first_lesson_keeps_its_own():
+    """The first lesson's keep-place script runs right after the offer script: the offer
+    must read ``sessionStorage`` when it runs, not when the hidden input shows (measured in
+    Chromium: read late, a reload typed "jacobian-2dof planar2" and stayed in lesson 1)."""
+    script = offer_place_script()
+    assert script.index("sessionStorage.getItem") < script.index("new MutationObserver")
+    assert script.count("sessionStorage.getItem") == 1
+
+
 def test_parse_place_checks_lesson_and_robot(registry):
     assert parse_place(f"{OTHER} planar2", registry) == (OTHER, "planar2")
     assert parse_place(f"  {OTHER}   planar2 ", registry) == (OTHER, "planar2")

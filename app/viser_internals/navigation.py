@@ -10,7 +10,9 @@ mounted a few frames after the message arrives) and scrolls the panel to its top
 A reload is a new viser client: nothing of the old page is left on the server. For a local
 single-user tutor (no class, no join form) the page keeps the place in ``sessionStorage``
 (:func:`keep_place_script`, sent after each switch) and, on the next load, types it into a
-hidden text input (:func:`offer_place_script`; viser sends it like any typed value), as the
+hidden text input (:func:`offer_place_script`; viser sends it like any typed value; the
+script reads the kept place as soon as it runs, before the first lesson's own keep-place
+script, which follows it in the page's message stream, replaces it), as the
 class join form offers its resume key (:mod:`app.classroom.page`). ``sessionStorage``
 survives a reload of the tab, not the tab being closed. The place is never trusted: the
 server checks the lesson and robot against what it offers (:mod:`app.place`).
@@ -29,6 +31,9 @@ OFFER_JS = """(() => {
   const KEY = %(key)s, LABEL = %(label)s, NONE = %(none)s;
   if (window.__jacobianTutorPlace) return;
   window.__jacobianTutorPlace = true;
+  // Read now: the first lesson's own keep-place script follows this one and would
+  // overwrite the kept place before the input is shown (a reload then stayed in lesson 1).
+  const kept = window.sessionStorage.getItem(KEY) || NONE;
   const inputFor = () => {
     for (const el of document.querySelectorAll("label")) {
       if (el.textContent !== LABEL) continue;
@@ -45,7 +50,7 @@ OFFER_JS = """(() => {
     if (input && !sent) {
       sent = true;
       const set = Object.getOwnPropertyDescriptor(HTMLInputElement.prototype, "value").set;
-      set.call(input, window.sessionStorage.getItem(KEY) || NONE);
+      set.call(input, kept);
       input.dispatchEvent(new Event("input", { bubbles: true }));
     }
     if (sent && !input) observer.disconnect();  // the server removed it: done
