@@ -145,7 +145,7 @@ def test_progress_survives_restart(tmp_path):
     }.items() <= rows[-1].items()
     server = start(db)  # a new process would open the same file the same way
     try:
-        assert "passed on an earlier visit" in asyncio.run(second(server.port))
+        assert "On an earlier visit." in asyncio.run(second(server.port))
     finally:
         server.stop()
 

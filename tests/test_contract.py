@@ -243,7 +243,7 @@ def test_restore_passed_is_the_way_in_for_stored_results() -> None:
     lesson = create("jacobian-2dof")
     lesson.restore_passed("match")
     check = {c.name: c for c in lesson.view().checks}["match"]
-    assert check.passed and check.feedback == "passed on an earlier visit"
+    assert check.passed and check.feedback == "On an earlier visit."
     with pytest.raises(InputError):
         lesson.restore_passed("no-such-check")
 

@@ -153,7 +153,7 @@ def test_right_error_in_equivalent_spellings(spelling: str) -> None:
         (lambda k, s0, s1: 1.0 / k, "Inverted"),
         (lambda k, s0, s1: 1.0 / s1, "absolute error"),
         (lambda k, s0, s1: k * k, "normal equations"),
-        (lambda k, s0, s1: 50.0, "Not quite"),
+        (lambda k, s0, s1: 50.0, "You gave"),
     ],
 )
 def test_typical_wrong_errors_are_diagnosed(wrong: Any, diagnosis: str) -> None:

@@ -161,7 +161,7 @@ def test_right_scale_in_equivalent_spellings(spelling: str) -> None:
         (lambda q, lim: float(np.max(lim / np.abs(q))), "largest ratio"),
         (lambda q, lim: abs(q[0]) / lim[0], "Inverted"),
         (lambda q, lim: lim[0] / np.linalg.norm(q), "per joint"),
-        (lambda q, lim: 0.9, "Not quite"),
+        (lambda q, lim: 0.9, "You gave"),
     ],
 )
 def test_typical_wrong_scales_are_diagnosed(wrong: Any, diagnosis: str) -> None:

@@ -94,7 +94,7 @@ def test_right_mu1_in_equivalent_spellings(robot: str, form: str) -> None:
         (lambda a, b: b / a, "Inverted"),
         (lambda a, b: math.sqrt(a / b), "The square root"),
         (lambda a, b: a * b, "A product"),
-        (lambda a, b: 9.0, "Not quite"),
+        (lambda a, b: 9.0, "You gave"),
     ],
 )
 def test_typical_wrong_mu1_are_diagnosed(wrong: Any, diagnosis: str) -> None:
@@ -138,7 +138,7 @@ def test_unreadable_mu1_is_refused(text: str) -> None:
         (SENTENCE_OPTIONS[0], False, "Pick"),
         (SENTENCE_OPTIONS[1], True, "Σ σᵢ uᵢ vᵢᵀ"),
         (SENTENCE_OPTIONS[2], False, "cannot be one per joint"),
-        (SENTENCE_OPTIONS[3], False, "on every arm"),
+        (SENTENCE_OPTIONS[3], False, "On every arm"),
     ],
 )
 def test_sentence_verdicts(option: str, ok: bool, diagnosis: str) -> None:

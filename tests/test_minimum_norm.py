@@ -185,7 +185,7 @@ def test_right_norm_in_equivalent_spellings(spelling: str) -> None:
         (lambda a: a, "the joints do move"),
         (lambda a: abs(a - 0.5), "cannot shorten"),
         (lambda a: math.sqrt(a * a + 0.5), "Square s"),
-        (lambda a: 3.0, "Not quite"),
+        (lambda a: 3.0, "You gave"),
     ],
 )
 def test_typical_wrong_norms_are_diagnosed(wrong: Any, diagnosis: str) -> None:
@@ -258,7 +258,7 @@ def test_the_same_try_three_times_is_one_try() -> None:
         ("0", False, "range of J"),
         ("sqrt(0.3^2+0.1^2)", False, "Not all of ν"),
         ("0.1", False, "can still produce"),
-        ("0.25", False, "Not quite"),
+        ("0.25", False, "You gave"),
     ],
 )
 def test_stretched_residual_verdicts(text: str, ok: bool, diagnosis: str) -> None:

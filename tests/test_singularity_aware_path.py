@@ -161,7 +161,7 @@ def test_peak_right_in_equivalent_spellings(text: str) -> None:
     ("value", "words"),
     [(0.4 * 0.15, "speed divided by a distance"), (0.15 / 0.4, "is a time"),
      (math.degrees(0.4 / 0.15), "deg/s"), (0.4, "fixed radius"), (0.2, "fixed radius"),
-     (0.0, "elbow"), (5.0, "Not quite")],
+     (0.0, "elbow"), (5.0, "You gave")],
 )  # fmt: skip
 def test_peak_mistakes_are_diagnosed(value: float, words: str) -> None:
     """v·d, d/v, deg/s, v/l1 and v/(l1 + l2), and 0 are each told what went wrong."""
@@ -180,7 +180,7 @@ def test_peak_tolerance_boundary() -> None:
 @pytest.mark.parametrize(
     ("value", "ok", "words"),
     [(0.225, True, "slows the hand"), (1.5 / 0.15, False, "Inverted"), (0.4, False, "slow down"),
-     (1.5, False, "rad/s"), (0.4 * 0.15 / 1.5, False, "Solve"), (0.5, False, "Not quite")],
+     (1.5, False, "rad/s"), (0.4 * 0.15 / 1.5, False, "Solve"), (0.5, False, "You gave")],
 )  # fmt: skip
 def test_speed_verdicts(value: float, ok: bool, words: str) -> None:
     """ω_max·d is right; ω_max/d, v, ω_max and v·d/ω_max are each diagnosed."""

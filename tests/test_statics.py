@@ -103,7 +103,7 @@ def test_right_torques_in_equivalent_spellings(form: str) -> None:
         (lambda J, F: J @ F, "That is J·F"),
         (lambda J, F: -(J.T @ F), "The sign"),
         (lambda J, F: (J.T @ F)[::-1], "swapped"),
-        (lambda J, F: np.array([1.0, 1.0]), "Not that"),
+        (lambda J, F: np.array([1.0, 1.0]), "Off by"),
     ],
 )
 def test_typical_wrong_torques_are_diagnosed(wrong: Any, diagnosis: str) -> None:

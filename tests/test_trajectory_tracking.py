@@ -157,7 +157,7 @@ def test_right_lag_in_equivalent_spellings(text: str) -> None:
         ("0.471", "the speed"),
         ("0.3", "the radius"),
         ("0.3*(2*pi/4)/25", "k_p once"),
-        ("0.2", "Not quite"),
+        ("0.2", "You gave"),
     ],
 )
 def test_typical_wrong_lags_are_diagnosed(text: str, diagnosis: str) -> None:
@@ -205,7 +205,7 @@ def test_unreadable_lags_are_refused(text: str) -> None:
         (FEEDFORWARD_OPTIONS[1], True, "e^(−Kp t)"),
         (FEEDFORWARD_OPTIONS[2], False, "not to half"),
         (FEEDFORWARD_OPTIONS[3], False, "without one"),
-        (FEEDFORWARD_OPTIONS[4], False, "the two terms add"),
+        (FEEDFORWARD_OPTIONS[4], False, "The two terms add"),
     ],
 )
 def test_feedforward_verdicts(option: str, ok: bool, diagnosis: str) -> None:

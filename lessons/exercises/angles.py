@@ -20,6 +20,7 @@ class AnswerFeedback:
 
     correct: bool
     message: str
+    readable: bool = True  # False: not a list of angles (nothing to judge)
 
 
 _SPLIT = re.compile(r",|;|\band\b|\bor\b", re.IGNORECASE)
@@ -79,15 +80,19 @@ def check_angle_answer(
     """
     usage = "Write the angles separated by commas, e.g. 0, 90° or 0, pi/2."
     if not isinstance(text, str):
-        return AnswerFeedback(False, f"The answer must be text. {usage}")
+        return AnswerFeedback(False, f"The answer must be text. {usage}", readable=False)
     if len(text) > MAX_LENGTH:
-        return AnswerFeedback(False, f"The answer is too long (over {MAX_LENGTH} characters).")
+        return AnswerFeedback(
+            False, f"The answer is too long (over {MAX_LENGTH} characters).", readable=False
+        )
     try:
         values = _read_angles(text)
     except ExpressionError as err:
-        return AnswerFeedback(False, f"{str(err)[0].upper()}{str(err)[1:]}. {usage}")
+        return AnswerFeedback(
+            False, f"{str(err)[0].upper()}{str(err)[1:]}. {usage}", readable=False
+        )
     if not values:
-        return AnswerFeedback(False, f"Please enter at least one angle. {usage}")
+        return AnswerFeedback(False, f"Please enter at least one angle. {usage}", readable=False)
     tol = math.radians(tol_deg)
     expected = [float(e) for e in expected_rad]
     # Unmarked numbers: try both units; the first one is used to explain a wrong answer.
@@ -109,10 +114,10 @@ def check_angle_answer(
                 f"{math.degrees(math.remainder(r, 2 * math.pi)):g}°" for r in _unique(rad, tol)
             ]
             listed = " and ".join([", ".join(shown[:-1]), shown[-1]] if len(shown) > 1 else shown)
-            return AnswerFeedback(True, f"Correct: {listed} (angles count modulo 360°).")
+            return AnswerFeedback(True, f"Right: {listed} (angles count modulo 360°).")
         reports.append((extra, missing))
     extra, missing = reports[0]
-    parts = ["Not quite."]
+    parts: list[str] = []  # the panel says "Not yet." (issue 23)
     if extra:
         listed = ", ".join(
             f"{v:g}{'°' if (u or guesses[0]) == 'deg' else ' rad'}" for v, u in extra

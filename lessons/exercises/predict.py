@@ -193,7 +193,7 @@ def check_values(
         if w.shape == e.shape and np.all(np.isfinite(w)) and not near(w, e) and near(g, w):
             return Verdict("wrong", m.message, g)
     gap = float(np.max(np.abs(g - e)))
-    return Verdict("wrong", f"Not that: off by up to {gap:.3g}.", g)
+    return Verdict("wrong", f"Off by up to {gap:.3g}.", g)
 
 
 def _angle_deg(a: Array, b: Array) -> float:
@@ -232,13 +232,15 @@ def check_direction(
         return Verdict("invalid", "The zero vector has no direction: type a nonzero vector.", g)
     angle = _angle_deg(g, e)
     if angle <= tol_deg:
-        return Verdict("correct", f"Within {angle:.1f}° of the right direction.", g)
+        if angle < 0.05:  # "Within 0.0°" reads as a rounding slip
+            return Verdict("correct", "Right: the right direction (within 0.1°).", g)
+        return Verdict("correct", f"Right: within {angle:.1f}° of the right direction.", g)
     for m in mistakes:
         w = np.atleast_1d(np.asarray(m.value, dtype=float))
         ok = w.shape == e.shape and float(np.linalg.norm(w)) > 0
         if ok and _angle_deg(w, e) > tol_deg and _angle_deg(g, w) <= tol_deg:
             return Verdict("wrong", m.message, g)
-    return Verdict("wrong", f"Not that direction: {angle:.0f}° off.", g)
+    return Verdict("wrong", f"That direction is {angle:.0f}° off.", g)
 
 
 def check_null_vector(

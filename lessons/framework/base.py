@@ -344,7 +344,7 @@ class Lesson(abc.ABC):
         """Record a check the lesson grades itself: right or wrong, and why."""
         self.record(name, Verdict("correct" if ok else "wrong", feedback))
 
-    def restore_passed(self, name: str, feedback: str = "passed on an earlier visit") -> None:
+    def restore_passed(self, name: str, feedback: str = "On an earlier visit.") -> None:
         """Mark check ``name`` passed from a stored result (the app's progress store).
         Raises :class:`InputError` for a check it does not have."""
         if name not in {n for n, _ in self.check_names()}:

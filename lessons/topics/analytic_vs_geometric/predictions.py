@@ -33,9 +33,9 @@ _LOCK_FEEDBACK = (
     "ω = E(r, p, y)·(ṙ, ṗ, ẏ) with det E = cos p: at p = ±90° roll and yaw turn about the same "
     "axis (gimbal lock) and E cannot be inverted. J_a = E⁻¹J_ω blows up there even where "
     "J_ω is fine: a singularity of the angles, not of the arm.",
-    "No: J_a = E⁻¹J_ω fails also where E does, at p = ±90° (det E = cos p), whatever the arm's "
+    "J_a = E⁻¹J_ω fails also where E does, at p = ±90° (det E = cos p), whatever the arm's "
     "own J is. Verify: the readout det E.",
-    "No: E's columns are the three rotation axes (x̂ turned twice, ŷ turned once, ẑ); they "
+    "E's columns are the three rotation axes (x̂ turned twice, ŷ turned once, ẑ); they "
     "are not orthogonal, and at p = ±90° two of them coincide (det E = cos p = 0).",
 )
 

@@ -22,9 +22,9 @@ _DIRECTION_FEEDBACK = (
     "J⁺δν = Σ (u_iᵀδν / σ_i) v_i divides each part of δν by its σ_i, so the part "
     "along u_min, divided by the smallest σ, grows the most. Verify: the red cloud is "
     "longest along v_min, the joint motion that makes u_min.",
-    "No: along u_max J⁺ divides by the largest σ, the gentlest direction. Verify: the red "
+    "Along u_max J⁺ divides by the largest σ, the gentlest direction. Verify: the red "
     "cloud is short across v_min.",
-    "No: ‖J⁺δν‖ does not depend on ν at all, only on how δν lines up with the u_i. Verify: "
+    "‖J⁺δν‖ does not depend on ν at all, only on how δν lines up with the u_i. Verify: "
     "switch ν between u_max and u_min; the cloud keeps its shape.",
     "Only for κ = 1 (a round ellipse). Verify: fold the elbow, and the red cloud becomes a "
     "long ellipse.",
@@ -57,7 +57,7 @@ def judge_error(text: str, eps: float, s_max: float, s_min: float) -> Verdict:
     )  # fmt: skip
 
     def otherwise(value: float) -> str:
-        return f"Not quite ({value:.3g} %). Which σ sets ‖θ̇‖, and which sets ‖δθ̇‖?"
+        return f"You gave {value:.3g} %. Which σ sets ‖θ̇‖, and which sets ‖δθ̇‖?"
 
     return check_number(
         text,

@@ -14,12 +14,12 @@ RTOL, ATOL = 0.01, 0.002
 COURSE_OPTIONS = ("(choose one)", "scale the whole θ̇", "clip each joint", "the QP (DAQP)")
 _COURSE_FEEDBACK = (
     "Pick an answer first.",
-    "No: scaling multiplies every joint by the same s ≤ 1, so Jθ̇ = s·ν points along ν: the "
+    "Scaling multiplies every joint by the same s ≤ 1, so Jθ̇ = s·ν points along ν: the "
     "blue hand stays on the line, only slower (see 'progress along ν').",
     "Clipping changes the joints by different factors, so they no longer move in the ratio "
     "J⁺ν needs, and Jθ̇ points off ν: the red hand leaves the line (see 'distance from the "
     "commanded line'). This is why a controller must not clip the pseudoinverse's output.",
-    "No: the QP minimises ‖Jθ̇ − ν‖ within the limits; when some θ̇ inside them gives ν "
+    "The QP minimises ‖Jθ̇ − ν‖ within the limits; when some θ̇ inside them gives ν "
     "exactly (here the third joint makes up for joint 1), it finds it: the green hand stays "
     "on the line at full speed. Only when no θ̇ within the box reaches ν does it fall short.",
 )
@@ -58,7 +58,7 @@ def judge_scale(text: str, qdot: ArrayLike, limits: ArrayLike) -> Verdict:
     )  # fmt: skip
 
     def otherwise(value: float) -> str:
-        return f"Not quite ({value:.3g}). Which joint runs out of speed first?"
+        return f"You gave {value:.3g}. Which joint runs out of speed first?"
 
     return check_number(
         text,

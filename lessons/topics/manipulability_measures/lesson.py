@@ -23,6 +23,7 @@ from jacobian_tutor.lessons.framework import (
 )
 from jacobian_tutor.lessons.framework.base import Drawn, Read
 from jacobian_tutor.lessons.framework.colors import BLUE, PURPLE
+from jacobian_tutor.lessons.framework.formatting import fmt_number
 from jacobian_tutor.lessons.topics.manipulability_measures.measures import (
     ellipsoid_axes,
     measures,
@@ -61,7 +62,7 @@ long and thin), and **μ3 = √det A** (proportional to its volume). Drag the ha
 the elbow and wrist: the two ellipsoids change differently.
 
 **Predict, then verify.** From σ of J_v in the panel, predict μ1 of the linear ellipsoid.
-Then judge the syllabus's sentence: {SENTENCE}
+Then judge this sentence, often read in notes on σ: {SENTENCE}
 """
 
     show = Choice("ellipsoid", SHOW, SHOW[2], group="ellipsoids")
@@ -118,7 +119,8 @@ Then judge the syllabus's sentence: {SENTENCE}
                 out.append(Readout(f"mu_{name}", f"measures, {name}", m.mu1, text))
         s_min, v_min = weakest_combination(parts["linear"])
         moving = int(np.sum(np.abs(v_min) > 0.1))
-        text = ", ".join(f"{x:+.2f}" for x in v_min) + f" ({moving} joints move)"
+        shown = ", ".join(fmt_number(x, "+.2f") for x in v_min)  # never "-0.00"
+        text = f"{shown} ({moving} joints move)"
         out.append(Readout("v_min", "v_min of J_v (the weakest joint motion)", s_min, text))
         return tuple(out)
 

@@ -10,8 +10,7 @@ from jacobian_tutor.lessons.framework import fmt
 
 RTOL = 0.01
 SENTENCE = (
-    "“Each singular value is a measure of how strongly the corresponding joint motion "
-    "contributes.” (syllabus, seed 001 §7)"
+    "“Each singular value is a measure of how strongly the corresponding joint motion contributes.”"
 )
 SENTENCE_OPTIONS = (
     "(choose one)",
@@ -25,10 +24,10 @@ _SENTENCE_FEEDBACK = (
     "vᵢ, a column of V that in general moves several joints at once. There are only m "
     "singular values (3 here) for n joints (6 or 7), and none is 'joint i's'. Verify: the "
     "readout v_min lists how much each joint takes part in the weakest motion.",
-    "No: there are 3 singular values of J_v for 6 or 7 joints, so they cannot be one per "
+    "There are 3 singular values of J_v for 6 or 7 joints, so they cannot be one per "
     "joint; each belongs to a joint combination vᵢ (see the readout v_min: several joints "
     "move). A joint's own contribution is its column of J, Jᵢ.",
-    "No: on every arm σᵢ belongs to vᵢ, a combination of joints (the readout v_min on the "
+    "On every arm σᵢ belongs to vᵢ, a combination of joints (the readout v_min on the "
     "UR5 moves several joints too).",
 )
 
@@ -55,7 +54,7 @@ def judge_mu1(text: str, s_max: float, s_min: float) -> Verdict:
     )  # fmt: skip
 
     def otherwise(value: float) -> str:
-        return f"Not quite ({fmt(value)}). λᵢ of A = J_v J_vᵀ are σᵢ²."
+        return f"You gave {fmt(value)}. λᵢ of A = J_v J_vᵀ are σᵢ²."
 
     return check_number(
         text, right, praise=praise, mistakes=mistakes, otherwise=otherwise, verify=verify, rtol=RTOL

@@ -41,7 +41,7 @@ def judge_norm(text: str, a: float, s: float) -> Verdict:
     )  # fmt: skip
 
     def otherwise(value: float) -> str:
-        return f"Not quite ({fmt(value)} rad/s). Is n orthogonal to J⁺ν?"
+        return f"You gave {fmt(value)} rad/s. Is n orthogonal to J⁺ν?"
 
     return check_number(
         text,
@@ -81,7 +81,7 @@ def judge_residual(text: str, lost: float, kept: float) -> Verdict:
     )  # fmt: skip
 
     def otherwise(value: float) -> str:
-        return f"Not quite ({fmt(value)} m/s). Which part of ν can a stretched arm not make?"
+        return f"You gave {fmt(value)} m/s. Which part of ν can a stretched arm not make?"
 
     return check_number(
         text,

@@ -28,9 +28,9 @@ WHY = (
 WHY_FEEDBACK = (
     "Pick an answer first.",
     "Right: N = I − J⁺J maps any θ̇₀ into the null space, and JN = J − JJ⁺J = 0.",
-    "No: nothing is limited; ‖J N θ̇₀‖ stays ~1e-16 whatever the jog speed.",
-    "No: J is not square and J⁺J ≠ I; were it I, N would be 0 and nothing would move.",
-    "No: the objective keeps changing (see its plot), and the jog needs no objective.",
+    "Nothing is limited; ‖J N θ̇₀‖ stays ~1e-16 whatever the jog speed.",
+    "J is not square and J⁺J ≠ I; were it I, N would be 0 and nothing would move.",
+    "The objective keeps changing (see its plot), and the jog needs no objective.",
 )
 WHY_CHOICE = MultipleChoice(WHY, WHY_FEEDBACK, right=1)  # "projected onto the null space"
 # The 2×3 Jacobians of the null-direction prediction (rows r1, r2; n ∥ r1 × r2).

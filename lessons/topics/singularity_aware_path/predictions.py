@@ -62,9 +62,7 @@ def judge_peak(
     )  # fmt: skip
 
     def otherwise(value: float) -> str:
-        return (
-            f"Not quite ({fmt(value)} rad/s). How fast does the hand's bearing from the base turn?"
-        )
+        return f"You gave {fmt(value)} rad/s. How fast does the hand's bearing from the base turn?"
 
     return check_number(
         text,
@@ -111,7 +109,7 @@ def judge_speed(text: str, v: float, d: float, limit: float) -> Verdict:
     )  # fmt: skip
 
     def otherwise(value: float) -> str:
-        return f"Not quite ({fmt(value)} m/s). Joint 1 turns at v/d there: what v keeps it ≤ ω_max?"
+        return f"You gave {fmt(value)} m/s. Joint 1 turns at v/d there: what v keeps it ≤ ω_max?"
 
     return check_number(
         text,

@@ -54,7 +54,7 @@ def check_det(answer: str, round_: int) -> Verdict:
     1°); a wrong answer made only of the usual mistake's angles is told what they mean."""
     _, expected, usual, why = det_question(round_)
     fb = check_angle_answer(answer, expected, tol_deg=1.0)
-    wrong = fb.message.startswith("Not quite")  # else unreadable: nothing committed
+    wrong = not fb.correct and fb.readable  # else unreadable: nothing committed
     status: Status = "correct" if fb.correct else "wrong" if wrong else "invalid"
     message = fb.message
     near = check_angle_answer(answer, usual, tol_deg=1.0)  # only usual-mistake angles?

@@ -148,8 +148,9 @@ the tutor shows it. Then **stretch the arm**: which force direction needs no tor
                            f"{vector_text(tau)} N·m"))  # fmt: skip
         a = self.current_analysis()
         inv = ", ".join(fmt(1 / s) if s > a.tol else "∞" for s in a.singular_values)
-        # The semi-axes of {F : ‖JᵀF‖ ≤ 1 N·m}, in N (short words: the panel column is narrow).
-        out.append(Readout("force_axes", "1/σᵢ: force axes", float(a.rank), f"{inv} N"))
+        # The semi-axes of {F : ‖JᵀF‖ ≤ 1 N·m}: newtons of hand force per N·m of torque
+        # (short words: the panel column is narrow).
+        out.append(Readout("force_axes", "1/σᵢ: force axes", float(a.rank), f"{inv} N per N·m"))
         return tuple(out)
 
 

@@ -29,11 +29,11 @@ _ZERO_FEEDBACK = (
     "across it: a force along the arm gives τ = Jᵀ F = 0. The links carry it in tension or "
     "compression, like a rope or a pillar. Verify: point F along the arm (the readout of τ "
     "drops to 0).",
-    "No: across the arm every joint has a lever arm (l1 + l2, then l2): that is the direction "
+    "Across the arm every joint has a lever arm (l1 + l2, then l2): that is the direction "
     "that needs the most torque. Verify: point F across the arm.",
     "Not at a singularity: there Jᵀ has a null space, the lost direction u_min, and a force "
     "along it needs no torque. Verify: point F along the stretched arm.",
-    "No: Jᵀ still has rank 1 stretched; only one direction is free.",
+    "Jᵀ still has rank 1 stretched; only one direction is free.",
 )
 
 

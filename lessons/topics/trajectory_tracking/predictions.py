@@ -22,11 +22,11 @@ _FF_FEEDBACK = (
     "With ν = ν_d + Kp·e the error obeys ė = −Kp·e: nothing drives it, so it decays as "
     "e^(−Kp t) and only the step size leaves a trace. Verify: the green curve in the plots "
     "stays near zero, the red one settles at the lag.",
-    "No: feedforward supplies exactly the velocity the target moves with; what is left for "
+    "Feedforward supplies exactly the velocity the target moves with; what is left for "
     "feedback is only the error, which then decays to zero, not to half.",
-    "No: feedback alone needs an error to command any velocity; feedforward commands ν_d "
+    "Feedback alone needs an error to command any velocity; feedforward commands ν_d "
     "without one. Verify: the green error stays near zero.",
-    "No: the two terms add: ν_d moves the hand with the target, Kp·e removes what is left. "
+    "The two terms add: ν_d moves the hand with the target, Kp·e removes what is left. "
     "Verify: the green error is the smaller one throughout.",
 )
 
@@ -60,7 +60,7 @@ def judge_lag(text: str, radius: float, omega: float, kp: float, settled: float)
     )  # fmt: skip
 
     def otherwise(value: float) -> str:
-        return f"Not quite ({fmt(value)} m). How large must e be for k_p·e to equal rω?"
+        return f"You gave {fmt(value)} m. How large must e be for k_p·e to equal rω?"
 
     return check_number(
         text,

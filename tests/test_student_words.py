@@ -1,0 +1,117 @@
+"""What a student reads, over every catalog lesson × robot (issue 23, "Numbers and words").
+
+The lesson's text, goal, control labels and hints, the view's strings and the verdicts under
+the Check buttons (as the panel renders them, after a wrong and a right answer) name no
+syllabus file or seed and never double a verdict word ("Not yet. Not quite."); readouts show
+no negative zero and no run of digits past the number policy, at a few poses.
+"""
+
+from __future__ import annotations
+
+import math
+import re
+from collections.abc import Iterator
+from typing import Any
+
+import numpy as np
+import pytest
+from lesson_checks import catalog_pairs, make
+from prediction_checks import _strings, check_of, predictions, type_answer
+
+from jacobian_tutor.app.controls import decimals, slider_numbers, verdict_markdown
+from jacobian_tutor.lessons.framework.view import Slider, Toggle
+
+PAIRS = catalog_pairs()
+
+SOURCE_REFERENCE = re.compile(r"syllab|seed\s*0|§\s*\d", re.IGNORECASE)
+_FIRST = r"(?:not yet|not quite|not|no|wrong|failed|right|yes|correct|passed)\b"
+_AGAIN = r"(?:not (?:yet|quite|that)\b|no[.:;,!]|wrong\b|right[.:;,!]|yes\b|correct\b|passed\b)"
+DOUBLED = re.compile(rf"^[✓✗○]?\s*(?:\*\*)?{_FIRST}[^\n]{{0,3}}?\s*(?:\*\*)?\s*{_AGAIN}", re.I)
+NEGATIVE_ZERO = re.compile(r"[-−]0(?:\.0+)?(?![.\d])")
+LONG_DIGITS = re.compile(r"\d\.\d{5,}")  # 38.2869…: more digits than any readout needs
+
+
+def lesson_strings(lesson: Any) -> Iterator[str]:
+    """The lesson's own text and every string its controls and view show."""
+    yield from (lesson.title, lesson.goal, lesson.text)
+    for c in lesson.controls():
+        yield from _strings(c)
+    yield from _strings(lesson.view())
+
+
+def verdicts(lesson_id: str, robot: str) -> Iterator[str]:
+    """Each prediction's rendered verdict after a wrong answer, then (new round) a right one."""
+    for q in predictions(make(lesson_id, robot)):
+        lesson = make(lesson_id, robot)
+        type_answer(lesson, q, wrong=True)
+        lesson.press(q.button)
+        yield verdict_markdown(check_of(lesson, q))
+        lesson.press(q.new_button)
+        type_answer(lesson, q, wrong=False)
+        lesson.press(q.button)
+        yield verdict_markdown(check_of(lesson, q))
+
+
+@pytest.mark.parametrize(("lesson_id", "robot"), PAIRS)
+def test_student_text_names_no_source_and_doubles_no_verdict(lesson_id: str, robot: str) -> None:
+    lesson = make(lesson_id, robot)
+    for text in [*lesson_strings(lesson), *verdicts(lesson_id, robot)]:
+        assert not SOURCE_REFERENCE.search(text), (lesson_id, text)
+        assert not DOUBLED.search(text), (lesson_id, text)
+        assert "Within 0.0°" not in text, (lesson_id, text)
+
+
+def test_a_check_passed_on_an_earlier_visit_says_passed_once() -> None:
+    lesson = make("jacobian-2dof", "planar2")
+    name = lesson.view().checks[0].name
+    lesson.restore_passed(name)
+    (check,) = [c for c in lesson.view().checks if c.name == name]
+    shown = verdict_markdown(check)
+    assert shown.startswith("✓ **Passed.**") and shown.lower().count("passed") == 1, shown
+
+
+def test_a_direction_on_the_nose_is_not_within_zero_degrees() -> None:
+    from jacobian_tutor.lessons.exercises.predict import check_direction
+
+    verdict = check_direction("1, 0", [2.0, 0.0], tol_deg=5.0)
+    assert verdict.status == "correct" and "0.0°" not in verdict.message, verdict.message
+
+
+def poses(lesson: Any) -> Iterator[None]:
+    """The lesson at its start, at the joint limits' middle and ends, and after a run."""
+    yield
+    r = lesson.robot
+    for q in (0.5 * (r.lower + r.upper), r.lower, r.upper):
+        lesson.set_joints(np.clip(q, -3.0, 3.0))
+        yield
+    for c in lesson.controls():
+        if isinstance(c, Toggle):
+            lesson.set_control(c.name, True)
+    for _ in range(40):
+        lesson.tick(1 / 30)
+    yield
+
+
+@pytest.mark.parametrize(("lesson_id", "robot"), PAIRS)
+def test_readouts_show_no_negative_zero_nor_long_digits(lesson_id: str, robot: str) -> None:
+    now = [0.0]
+    from jacobian_tutor.lessons import catalog
+
+    lesson = catalog.create(lesson_id, robot, clock=lambda: now[0])
+    for _ in poses(lesson):
+        now[0] += 1.37
+        for r in lesson.view().readouts:
+            for text in (r.text, r.table):
+                assert not NEGATIVE_ZERO.search(text), (lesson_id, r.name, text)
+                assert not LONG_DIGITS.search(text), (lesson_id, r.name, text)
+        for c in lesson.controls():  # a slider's box, as the panel builds it (38.2869… %)
+            if isinstance(c, Slider):
+                shown = slider_numbers(c.min, c.max, c.step, c.value)[2]
+                assert decimals(shown) <= max(decimals(c.step), decimals(c.min)), (c.name, shown)
+                assert not (shown == 0.0 and math.copysign(1.0, shown) < 0), (c.name, shown)
+
+
+def test_the_force_ellipsoid_axes_are_in_newtons_per_newton_metre() -> None:
+    lesson = make("statics", "planar2")
+    (r,) = [r for r in lesson.view().readouts if r.name == "force_axes"]
+    assert "N/(N·m)" in r.text or "N per N·m" in r.text, r.text
