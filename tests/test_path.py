@@ -104,13 +104,19 @@ def test_the_first_lesson_shows_no_svd_quantity() -> None:
 
 
 def test_det_joins_the_panel_once_predicted() -> None:
-    """singularity-lock shows σ, κ and rank at once, det J only after the det prediction."""
+    """singularity-lock shows σ, κ and rank at once, det J only after the det prediction,
+    once: the lesson's readout with its formula (the standard panel's det J left out)."""
+    from jacobian_tutor.lessons.framework import HIDDEN
+
     lesson = make("singularity-lock")
-    names = {r.name for r in lesson.view().readouts}
-    assert {"sigma", "kappa", "rank"} <= names and "det" not in names and "mu" not in names
+    readouts = {r.name: r for r in lesson.view().readouts}
+    assert {"sigma", "kappa", "rank"} <= set(readouts) and not {"det", "mu"} & set(readouts)
+    assert "det_formula" not in readouts or readouts["det_formula"].text == HIDDEN
     lesson.set_control("det_zero_answer", "0, 180")
     lesson.press("check_det_zero")
-    assert "det" in {r.name for r in lesson.view().readouts}
+    readouts = {r.name: r for r in lesson.view().readouts}
+    assert "det" not in readouts and readouts["det_formula"].text != HIDDEN
+    assert readouts["det_formula"].label.startswith("det J = ")
 
 
 def test_later_lessons_show_the_whole_panel() -> None:

@@ -115,3 +115,24 @@ def test_the_force_ellipsoid_axes_are_in_newtons_per_newton_metre() -> None:
     lesson = make("statics", "planar2")
     (r,) = [r for r in lesson.view().readouts if r.name == "force_axes"]
     assert "N/(N·m)" in r.text or "N per N·m" in r.text, r.text
+
+
+def shown_quantities(lesson: Any) -> list[str]:
+    """The quantity each shown readout names (its label before any " = " formula)."""
+    from jacobian_tutor.lessons.framework import HIDDEN
+
+    return [r.label.split(" = ")[0] for r in lesson.view().readouts if r.text != HIDDEN]
+
+
+@pytest.mark.parametrize(("lesson_id", "robot"), PAIRS)
+def test_the_panel_names_each_quantity_once(lesson_id: str, robot: str) -> None:
+    """At the start and once every prediction is answered (det J twice in singularity-lock:
+    the panel's and the lesson's with its formula)."""
+    lesson = make(lesson_id, robot)
+    for step in range(2):
+        if step:
+            for q in predictions(lesson):
+                type_answer(lesson, q, wrong=False)
+                lesson.press(q.button)
+        names = shown_quantities(lesson)
+        assert len(names) == len(set(names)), (lesson_id, step, names)

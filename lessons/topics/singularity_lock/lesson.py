@@ -261,11 +261,9 @@ around the arm are the workspace boundary: radius l1 + l2 (stretched) and |l1 âˆ
         self.qdot = np.zeros(2)  # no drive: no commanded rates (the readout says 0)
 
     def panel(self) -> Panel:
-        """det J joins the panel once the student has predicted where it vanishes."""
-        panel = super().panel()
-        if self.map_shown:
-            return panel
-        return introduced(panel, tuple(x for x in self.panel_shows if x != "det"))
+        """The standard panel without its det J: the lesson's own det J readout (hidden until
+        the student has predicted where it vanishes, then with its formula) shows it once."""
+        return introduced(super().panel(), tuple(x for x in self.panel_shows if x != "det"))
 
     def animating(self) -> bool:
         return self.drive
