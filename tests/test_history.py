@@ -37,11 +37,12 @@ def test_a_span_keeps_only_the_samples_of_its_last_seconds() -> None:
 
 
 def test_the_standard_sigma_history_of_a_lesson_forgets_the_idle_minute() -> None:
-    """The σ/μ plot after a minute of reading and a drag shows the drag, not 0-62 s."""
+    """The σ/μ plot (over seconds since the lesson opened) after a minute of reading and a
+    drag shows the drag, not 0-62 s."""
     from jacobian_tutor.lessons import catalog
 
     now = [0.0]
-    lesson = catalog.create("singularity-lock", "planar2", clock=lambda: now[0])
+    lesson = catalog.create("error-amplification", "planar2", clock=lambda: now[0])
     for t in (60.0, 61.0, 62.0):
         now[0] = t
         lesson.set_joint(0, 10.0 * t % 90.0)

@@ -136,3 +136,41 @@ def test_the_panel_names_each_quantity_once(lesson_id: str, robot: str) -> None:
                 lesson.press(q.button)
         names = shown_quantities(lesson)
         assert len(names) == len(set(names)), (lesson_id, step, names)
+
+
+def running(lesson_id: str, robot: str) -> Any:
+    """The lesson a minute after it opened, every toggle on (Play, Run, Drive…), 3 s on."""
+    from jacobian_tutor.lessons import catalog
+
+    now = [0.0]
+    lesson = catalog.create(lesson_id, robot, clock=lambda: now[0])
+    now[0] = 95.0  # "Singular values" at t = 95–110 s beside runs at 0–6 s (issue 23)
+    for c in lesson.controls():
+        if isinstance(c, Toggle):
+            lesson.set_control(c.name, True)
+    for _ in range(90):
+        now[0] += 1 / 30
+        lesson.tick(1 / 30)
+    return lesson
+
+
+@pytest.mark.parametrize(("lesson_id", "robot"), PAIRS)
+def test_one_clock_per_lesson(lesson_id: str, robot: str) -> None:
+    """The time plots of a lesson are over one clock: a replayed run's (its own RUN_T) aside,
+    the σ/μ history is drawn over the lesson's simulated time where its other plots are."""
+    from jacobian_tutor.lessons.framework import RUN_T
+
+    lesson = running(lesson_id, robot)
+    clocks = {p.x_label for p in lesson.view().plots if p.x_label.endswith("[s]")} - {RUN_T}
+    assert len(clocks) <= 1, (lesson_id, clocks)
+
+
+def test_the_sigma_history_runs_on_the_simulated_clock() -> None:
+    """singularity-lock's σ plot: x within the drive's simulated time, not 95 s and on."""
+    from jacobian_tutor.lessons.framework import SIM_T
+
+    lesson = running("singularity-lock", "planar2")
+    (plot,) = [p for p in lesson.view().plots if p.name == "sigma"]
+    x = np.asarray(plot.x)
+    assert lesson.t_sim > 1.0 and plot.x_label == SIM_T, (lesson.t_sim, plot.x_label)
+    assert x.size and 0.0 <= x.min() and x.max() <= lesson.t_sim + 1e-9, (x.min(), x.max())

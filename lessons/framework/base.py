@@ -58,6 +58,7 @@ from jacobian_tutor.lessons.framework.panel import (
 from jacobian_tutor.lessons.framework.question import Prediction, Question
 from jacobian_tutor.lessons.framework.view import (
     LIVE_T,
+    SIM_T,
     ArmView,
     Button,
     Check,
@@ -100,6 +101,9 @@ class Lesson(abc.ABC):
     #: The standard-panel quantities shown (names from ``PANEL_QUANTITIES``).
     panel_shows: ClassVar[tuple[str, ...]] = PANEL_QUANTITIES
     hand: ClassVar[bool] = False  # pose the arm by dragging its hand
+    #: The one clock of the lesson's time plots, the σ/μ history's too: ``LIVE_T`` (seconds
+    #: since the lesson opened) or ``SIM_T`` (its simulated time, kept in ``self.t_sim``).
+    plot_clock: ClassVar[str] = LIVE_T
     #: Checks whose question is the same on every robot: kept once per lesson.
     shared_checks: ClassVar[frozenset[str]] = frozenset()
     #: A lesson offering a spatial arm (ur5/panda) offers the instructor's own (--urdf)
@@ -174,7 +178,7 @@ class Lesson(abc.ABC):
         """The standard panel (velocity ellipse(oid), det J, μ, κ, σ, rank, the σ/μ plot),
         limited to :attr:`panel_shows`; override to change or drop parts."""
         ellipsoid, readouts = standard_panel(self.robot, self.q, self.current_analysis())
-        plot = self.sigma_history.plot("sigma", "Singular values and μ", LIVE_T)
+        plot = self.sigma_history.plot("sigma", "Singular values and μ", self.plot_clock)
         panel = Panel(overlays=(ellipsoid,), readouts=readouts, plots=(plot,))
         return introduced(panel, self.panel_shows)
 
@@ -378,6 +382,13 @@ class Lesson(abc.ABC):
         """Seconds since the lesson started, from its clock."""
         return self.clock() - self.t0
 
+    def plot_time(self) -> float:
+        """Now on :attr:`plot_clock`: :meth:`now`, or for ``SIM_T`` the lesson's simulated
+        time ``t_sim`` (0 before its setup has set it)."""
+        if self.plot_clock == SIM_T:
+            return float(self.__dict__.get("t_sim", 0.0))
+        return self.now()
+
     def current_analysis(self) -> Analysis:
         """``analyze(robot.task_jacobian(q))`` at the current ``q`` (computed once per q)."""
         return self.robot.posture(self.q).analysis
@@ -422,8 +433,11 @@ class Lesson(abc.ABC):
         self._recorded = (self.robot, self.q.copy())
         a = self.current_analysis()
         sigma = a.singular_values
+        t = self.plot_time()
+        if self.sigma_history.x and t < self.sigma_history.x[-1]:  # the simulation restarted
+            self.sigma_history.clear()
         self.sigma_history.add(
-            self.now(),
+            t,
             {"σ_min": a.sigma_min, "σ_max": float(sigma[0]), "μ": a.manipulability},
         )
 

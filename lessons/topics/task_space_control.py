@@ -69,6 +69,7 @@ class TaskSpaceControl(Lesson):
     id = "task-space-control"
     title = "Closed-loop control to a pose"
     goal = "Drive the hand to a target pose with ν = Kp·e, θ̇ = J⁺ν, and see when it diverges."
+    plot_clock = SIM_T  # the σ/μ history too: one clock beside the run's plots
     robots = ("panda", "ur5")
     prerequisites = ("velocity-control", "nullspace")
     shared_checks = frozenset({"kp_max"})  # 2/Δt whatever the arm

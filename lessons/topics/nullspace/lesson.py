@@ -112,6 +112,7 @@ class Nullspace(Lesson):
     robots = ("planar3", "panda")
     own_arm = False  # its obstacle is set per robot, and it needs a redundant arm
     prerequisites = ("velocity-control",)
+    plot_clock = SIM_T  # the σ/μ history too: one clock beside the run's plots
     panel_shows = ("ellipse", "sigma", "kappa", "rank", "mu")  # μ: defined in its text
     shared_checks = frozenset({"why"})  # the reason is the same on both arms
     text = r"""

@@ -89,6 +89,7 @@ class SingularityLock(Lesson):
     goal = "Find the configurations with det J = 0 and watch J⁻¹ demand infinite joint rates there."
     robots = ("planar2",)
     prerequisites = ("jacobian-2dof",)
+    plot_clock = SIM_T  # the σ/μ history too: one clock beside the run's plots
     panel_shows = ("ellipse", "det", "sigma", "kappa", "rank")  # σ, κ: its SVD paragraph
     hand = True  # pose the arm by dragging its hand
     text = r"""

@@ -74,6 +74,7 @@ class VelocityControl(Lesson):
     goal = "See J⁻¹ and J⁺ blow up near a singularity while damped least squares stays bounded."
     robots = ("planar2", "planar3")
     prerequisites = ("jacobian-2dof", "singularity-lock")
+    plot_clock = SIM_T  # the σ/μ history too: one clock beside the run's plots
     panel_shows = ("ellipse", "det", "sigma", "kappa", "rank")
     shared_checks = frozenset({"test"})  # the test always runs the 2-link arm
     text = r"""
