@@ -174,3 +174,45 @@ def test_the_sigma_history_runs_on_the_simulated_clock() -> None:
     x = np.asarray(plot.x)
     assert lesson.t_sim > 1.0 and plot.x_label == SIM_T, (lesson.t_sim, plot.x_label)
     assert x.size and 0.0 <= x.min() and x.max() <= lesson.t_sim + 1e-9, (x.min(), x.max())
+
+
+def radii(lesson: Any) -> dict[str, float]:
+    """Each drawn workspace circle's radius about the base (every point at it, z = 0)."""
+    out = {}
+    for o in lesson.view().overlays:
+        if o.name in ("reach_outer", "reach_inner"):
+            pts = np.asarray(o.points)
+            r = np.linalg.norm(pts[:, :2], axis=1)
+            assert np.allclose(pts[:, 2], 0.0) and np.ptp(r) < 1e-9, o.name
+            assert np.allclose(pts[0], pts[-1]), o.name  # closed
+            out[o.name] = float(r[0])
+    return out
+
+
+def test_velocity_control_draws_the_reachable_circle_its_text_names() -> None:
+    """ "Drag the target … out of the reachable circle": the circle of radius l1 + l2 and the
+    inner one of radius |l1 − l2| are drawn, also with a ghost shown and the target out."""
+    lesson = make("velocity-control", "planar2")
+    assert "reachable circle" in lesson.text
+    l1, l2 = lesson.robot.link_lengths
+    assert l1 != l2
+    assert radii(lesson) == pytest.approx({"reach_outer": l1 + l2, "reach_inner": abs(l1 - l2)})
+    T = np.eye(4)
+    T[:2, 3] = 1.5 * (l1 + l2), 0.0
+    lesson.set_target(T)
+    for _ in range(10):
+        lesson.tick(1 / 30)
+    assert radii(lesson) == pytest.approx({"reach_outer": l1 + l2, "reach_inner": abs(l1 - l2)})
+
+
+@pytest.mark.parametrize(("l1", "l2"), [(1.0, 0.8), (0.6, 0.6), (0.5, 1.2)])
+def test_the_workspace_circles_follow_the_link_lengths(l1: float, l2: float) -> None:
+    from jacobian_tutor.lessons.framework.panel import workspace_circles
+
+    drawn = {p.name: float(np.linalg.norm(p.points[0])) for p in workspace_circles((l1, l2))}
+    expected = {"reach_outer": l1 + l2} | ({"reach_inner": abs(l1 - l2)} if l1 != l2 else {})
+    assert drawn == pytest.approx(expected)
+    lesson = make("singularity-lock", "planar2")  # its sliders set the links
+    lesson.set_control("l1", l1)
+    lesson.set_control("l2", l2)
+    assert radii(lesson) == pytest.approx(expected)

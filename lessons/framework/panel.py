@@ -125,6 +125,22 @@ def standard_panel(
     return ellipsoid, tuple(readouts)
 
 
+REACH_COLOR: Color = (0.4, 0.4, 0.4)
+
+
+def workspace_circles(lengths: tuple[float, ...]) -> tuple[Polyline, ...]:
+    """A planar arm's workspace boundary about the base: the circle of radius Σ lᵢ
+    (``reach_outer``) and, for two links of unequal length, the inner one of radius
+    |l1 − l2| (``reach_inner``; the hole the folded arm cannot reach), at z = 0."""
+    t = np.linspace(0.0, 2 * np.pi, 97)
+    circle = np.column_stack([np.cos(t), np.sin(t), np.zeros_like(t)])
+    out = [Polyline("reach_outer", float(sum(lengths)) * circle, REACH_COLOR, 1.5)]
+    if len(lengths) == 2 and abs(lengths[0] - lengths[1]) > 1e-9:
+        inner = abs(lengths[0] - lengths[1]) * circle
+        out.append(Polyline("reach_inner", inner, REACH_COLOR))
+    return tuple(out)
+
+
 def ellipse_polyline(name: str, axes: Array, center: Array, color: Color) -> Polyline:
     """An ellipse outline as a polyline (for 2-D ellipses drawn as curves)."""
     return Polyline(name, ellipse_points(axes, center), color)

@@ -43,7 +43,7 @@ from jacobian_tutor.lessons.framework import (
     pad3,
 )
 from jacobian_tutor.lessons.framework.base import Drawn, Read
-from jacobian_tutor.lessons.framework.panel import introduced
+from jacobian_tutor.lessons.framework.panel import introduced, workspace_circles
 from jacobian_tutor.lessons.framework.question import short
 from jacobian_tutor.lessons.topics.singularity_lock.heatmap import det_heat_map
 from jacobian_tutor.lessons.topics.singularity_lock.predictions import (
@@ -394,18 +394,12 @@ around the arm are the workspace boundary: radius l1 + l2 (stretched) and |l1 âˆ
         """The workspace circles; once det J is predicted, the heat map with its cursor and
         trail; after a stop, u_min and u_max; and the drive's message."""
         center, size = self.map_frame()
-        t = np.linspace(0.0, 2 * np.pi, 97)
-        circle = np.column_stack([np.cos(t), np.sin(t), np.zeros_like(t)])
-        out: list[Drawn] = [
-            Polyline("reach_outer", (self.l1 + self.l2) * circle, (0.4, 0.4, 0.4), 1.5),
-        ]
+        out: list[Drawn] = list(workspace_circles((self.l1, self.l2)))
         if self.map_shown:
             out += [
                 Image("det_map", det_heat_map(self.l1, self.l2), center, (size, size)),
                 Points("cursor", self.on_map(self.q[None, :]), (1.0, 0.85, 0.0), 0.06),
             ]
-        if abs(self.l1 - self.l2) > 1e-9:
-            out.append(Polyline("reach_inner", abs(self.l1 - self.l2) * circle, (0.4, 0.4, 0.4)))
         if len(self.trail) > 1 and self.map_shown:
             out.append(Polyline("trail", self.on_map(np.array(self.trail)), (1.0, 0.85, 0.0)))
         if self.stop is not None:

@@ -38,6 +38,7 @@ from jacobian_tutor.lessons.framework import (
     fmt,
 )
 from jacobian_tutor.lessons.framework.base import Drawn, Read
+from jacobian_tutor.lessons.framework.panel import workspace_circles
 from jacobian_tutor.lessons.framework.view import TargetSpec
 from jacobian_tutor.lessons.robots import planar_pose
 from jacobian_tutor.lessons.topics.velocity_control.dls_trial import (
@@ -314,10 +315,11 @@ least 30 cm inside, ending within 1 cm. Too little λ is too fast; too much is t
 
     # -- output ---------------------------------------------------------------------------
     def draw(self) -> tuple[Drawn, ...]:
-        """The shown ghosts and the notes (frozen ghosts, a target out of reach)."""
+        """The reachable circle the text names (the workspace boundary), the shown ghosts
+        and the notes (frozen ghosts, a target out of reach)."""
         shown = [m for m in self.methods[1:] if self.shown(m)]
         ghosts = [ArmView(m, self.qs[m].copy(), COLORS[m], 0.5) for m in shown]
-        return (*ghosts, *self.messages)
+        return (*workspace_circles(self.robot.link_lengths), *ghosts, *self.messages)
 
     def readouts(self) -> tuple[Read, ...]:
         """The gain on u_min now, each arm's commanded ‖θ̇‖ and error; the plots."""
