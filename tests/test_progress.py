@@ -184,7 +184,9 @@ def test_last_command_of_a_kind(db):
     newest = store.send_command("C", "goto", "statics")
     store.send_command("D", "goto", "other-class")
     store.send_command("C", "check", "post")
-    assert store.last_command("C", "goto") == Command(newest, "goto", "statics")
+    last = store.last_command("C", "goto")
+    assert last is not None and last[:3] == Command(newest, "goto", "statics")[:3]
+    assert abs(last.time - time.time()) < 60  # when it was sent (a return compares it)
 
 
 def test_resume_keys_hashed_expiring_per_class(tmp_path):

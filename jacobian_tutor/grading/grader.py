@@ -19,7 +19,7 @@ import numpy as np
 from jacobian_tutor.grading.assignment import Case, Test, tests
 from jacobian_tutor.grading.sandbox import Limits, Run, run_calls
 from jacobian_tutor.lessons.exercises import Mistake, check_values
-from jacobian_tutor.lessons.exercises.predict import vector_text
+from jacobian_tutor.lessons.exercises.predict import OFF_BY, vector_text
 
 
 @dataclass(frozen=True)
@@ -101,7 +101,7 @@ def judge(case: Case, entry: dict[str, Any], test: Test) -> str | None:
     if verdict.correct:
         return None
     got, want = vector_text(given.ravel(), 4), vector_text(expected.ravel(), 4)
-    named = verdict.message if not verdict.message.startswith("Not that") else ""
+    named = verdict.message if not verdict.message.startswith(OFF_BY) else ""
     if not named and case.singular:
         named = SINGULAR_HINT
     return f"At {case.where}: expected {want}, got {got}." + (f" {named}" if named else "")

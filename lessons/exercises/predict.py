@@ -60,6 +60,9 @@ class Verdict:
         return self.status == "correct"
 
 
+OFF_BY = "Off by up to"  # check_values' verdict when no listed mistake matches
+
+
 def vector_text(v: ArrayLike, digits: int = 3) -> str:
     """``(0.5, -0.866)``: a vector for a person, no ``-0``."""
     x = np.atleast_1d(np.asarray(v, dtype=float))
@@ -193,7 +196,7 @@ def check_values(
         if w.shape == e.shape and np.all(np.isfinite(w)) and not near(w, e) and near(g, w):
             return Verdict("wrong", m.message, g)
     gap = float(np.max(np.abs(g - e)))
-    return Verdict("wrong", f"Off by up to {gap:.3g}.", g)
+    return Verdict("wrong", f"{OFF_BY} {gap:.3g}.", g)
 
 
 def _angle_deg(a: Array, b: Array) -> float:
