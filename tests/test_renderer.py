@@ -623,7 +623,8 @@ def test_a_heat_map_shown_later_is_brought_into_the_planar_view(client, aspect):
     renderer = Renderer(client, lesson, Sink())
     assert not [o for o in lesson.view().overlays if isinstance(o, Image)]
     first = np.asarray(client.camera.position).copy()
-    lesson._show_map()
+    lesson.set_control("det_zero_answer", "0, 180")  # the prediction commits, the map shows
+    lesson.press("check_det_zero")
     view = lesson.view()
     (image,) = [o for o in view.overlays if isinstance(o, Image)]
     renderer.render(view, lesson.controls(), now=0.0)
