@@ -93,6 +93,10 @@ def test_a_client_that_stops_reading_does_not_slow_the_others(server):
             await other.set_slider("q1 [°]", float(-60 + 5 * k))
             await asyncio.sleep(0.05)
         await other.wait_for(lambda c: c.stats.frames > start, timeout=5)
+        try:  # frames still on their way count (a loaded CI machine delivered 8 in time)
+            await other.wait_for(lambda c: c.stats.frames - start >= 10, timeout=3)
+        except TimeoutError:
+            pass  # the assertion below says how many arrived
         received = other.stats.frames - start
         j1 = other.pose(f"{ARM}/j1")
         await other.set_slider("q1 [°]", 45.0)
