@@ -392,6 +392,67 @@ def test_dragged_target_is_tracked(robot: str) -> None:
     assert lesson.task_error() < 1e-4
 
 
+def test_held_check_follows_the_task_error_the_panel_shows() -> None:
+    """Issue 23: the Panda jogged into its joint limits (q2, q7) ends 0.145 off its target;
+    the "held" check said "tip still" beside the panel's task error 0.145. Now its verdict
+    names the error as the panel shows it, held or not, and joint motion off the target
+    does not count toward a pass."""
+    lesson = make("nullspace", "panda")
+    lesson.set_control("jog", 1.0)
+    run(lesson, 1.5)  # held: ~1.5 rad moved, the target kept
+    shown = find(lesson.view().readouts, "task_error").text
+    assert passed(lesson, "held") and shown == "0.000"
+    assert f"task error ‖e‖ {shown}" in feedback(lesson, "held")
+    run(lesson, 8.5)  # into the limits: the clamp cuts the null step, the hand leaves
+    shown = find(lesson.view().readouts, "task_error").text
+    assert lesson.at_limit and float(shown) > 0.1, shown
+    c = feedback(lesson, "held")
+    assert f"task error ‖e‖ {shown}" in c and "off its target" in c and "still" not in c, c
+    assert lesson.moved == 0.0  # motion while off the target counts for nothing
+    fresh = make("nullspace", "panda")  # never held: the same run never passes
+    fresh.set_control("jog", 1.0)
+    fresh.q = lesson.q.copy()
+    fresh.T_target = lesson.T_target.copy()
+    run(fresh, 3.0)
+    assert not passed(fresh, "held") and feedback(fresh, "held") == ""
+
+
+@pytest.mark.parametrize("round_", range(4))
+def test_the_panda_predicts_the_size_of_its_null_space(round_: int) -> None:
+    """Issue 23: the Panda no longer repeats the planar 2×3 null-vector question; it asks how
+    many independent joint motions keep a task of its 6×7 J (round 0: the lesson's own task,
+    the whole pose: 1); the right option is 7 − rank of the task's rows (numpy's
+    matrix_rank here), the joint and row counts are named, and the whole-pose round's
+    reveal shows the one n the jog moves along (the panel's readout)."""
+    from jacobian_tutor.lessons.topics.nullspace.predictions import NULL_SIZES, panda_task
+
+    lesson = make("nullspace", "panda")
+    names = {c.name for c in lesson.controls()}
+    assert "null_direction_answer" not in names and "null_size_answer" in names
+    assert "null_J" not in {r.name for r in lesson.view().readouts}
+    for _ in range(round_):
+        lesson.press("new_null_size")
+    words, rows = panda_task(round_)
+    J = lesson.robot.posture(lesson.q).local_jacobian
+    dim = 7 - int(np.linalg.matrix_rank(J[list(rows)]))
+    assert dim == (1, 4, 2, 5)[round_]
+    label = next(c.label for c in lesson.controls() if c.name == "null_size_answer")
+    assert words.removeprefix("its ") in label
+    for k, slip in ((7, "counts the joints"), (len(rows), "number of rows")):
+        trial = make("nullspace", "panda")
+        for _ in range(round_):
+            trial.press("new_null_size")
+        trial.set_control("null_size_answer", NULL_SIZES[1 + k])
+        trial.press("check_null_size")
+        assert not passed(trial, "null_size") and slip in feedback(trial, "null_size")
+    lesson.set_control("null_size_answer", NULL_SIZES[1 + dim])
+    lesson.press("check_null_size")
+    text = feedback(lesson, "null_size")
+    assert passed(lesson, "null_size") and f"7 − {7 - dim} = {dim}" in text, text
+    if round_ == 0:
+        assert find(lesson.view().readouts, "null_direction").text in text
+
+
 @pytest.mark.parametrize("answer", WHY)
 def test_why_exercise(answer: str) -> None:
     """Only 'projected onto the null space, so J(I−J⁺J)θ̇₀ = 0' passes the why question."""

@@ -71,7 +71,7 @@ def test_a_shared_question_is_kept_once_per_lesson(store):
     panda = create("nullspace", "panda")
     ProgressRecorder(store, student).restore("nullspace", panda)
     assert check(panda, "why").passed
-    assert not check(panda, "null_direction").passed
+    assert not check(panda, "null_size").passed  # the Panda's own question, per robot
 
 
 def test_every_multi_robot_check_has_a_robot_key():

@@ -16,7 +16,7 @@ from numpy.typing import ArrayLike
 
 from jacobian_tutor.lessons.analysis import analyze
 from jacobian_tutor.lessons.control import pinv_of, pose_error
-from jacobian_tutor.lessons.exercises import Verdict
+from jacobian_tutor.lessons.exercises import MultipleChoice, Verdict
 from jacobian_tutor.lessons.exercises.units import NO_UNIT
 from jacobian_tutor.lessons.framework import (
     HIDDEN,
@@ -48,6 +48,9 @@ from jacobian_tutor.lessons.topics.nullspace.predictions import (
     matrix_text,
     null_case,
     null_revealed,
+    null_size,
+    null_size_choice,
+    panda_task,
     points_text,
     still_pose,
     still_revealed,
@@ -85,6 +88,7 @@ OBJECTIVE_LABELS = (
 OBSTACLE = {"planar3": (1.1, 0.1, 0.0), "panda": (-0.2, 0.15, 0.7)}  # default, m (off symmetry)
 SUBSTEP = 0.01  # s
 MAX_SECONDARY = 2.0  # rad/s: ‖θ̇₀‖ is clipped to this
+HOLD = 1e-6  # m (the Panda: m and rad): ‖e‖ and drift below it, the end effector holds
 G, O = "Null space", "Obstacle"  # control groups
 
 
@@ -133,8 +137,8 @@ A finite step bends off the curved set of postures that hold the target (J N = 0
 first order), so after each step the tutor re-projects with a Newton step
 q ← q + J⁺e; the drift readout stays below 1e-6.
 
-**Predict first.** Under **Predict the null direction** a 2×3 J is given (the planar
-arm's tip J has this shape). Find a joint-rate direction n that moves no tip coordinate,
+**Predict first** (3-link arm). Under **Predict the null direction** a 2×3 J is given
+(the planar arm's tip J has this shape). Find a joint-rate direction n that moves no tip coordinate,
 J n = 0, and type it (any nonzero multiple counts): n is perpendicular to both rows of J.
 The tutor says what J·(your answer) is, then shows the exercise's null direction.
 
@@ -143,6 +147,11 @@ asks for joint rates that keep the hand still there, without giving J: column i 
 ẑ × (p_hand − p_i) = (−(y_hand − y_i), x_hand − x_i), the hand's velocity when joint i alone
 turns at 1 rad/s. Rates that are wrong are told J·(your rates), the hand velocity they would
 make; committing puts the arm in that pose, where the jog moves it along your n.
+
+**Predict, on the Panda.** Its J is 6×7. How many independent joint motions keep the
+hand's whole pose still, J θ̇ = 0? (New rounds ask for other tasks: the position only, the
+direction the gripper points.) Committing shows the singular values of the task's rows of
+J and, for the whole pose, the one direction n the jog moves along.
 """
 
     jog = Slider("Null-space jog (rate along n)", -1.0, 1.0, 0.01, 0.0, "rad/s", group=G)
@@ -163,7 +172,7 @@ make; committing puts the arm in that pose, where the jog moves it along your n.
         lambda self: f"a direction n with J n = 0, J = {self.null_case_text()}",
         "Check my prediction", "Predicted the null-space direction of a 2×3 J",
         placeholder="3 numbers", group="Predict the null direction", new_label="New numbers",
-        check="null_direction", field="null_direction_answer",
+        check="null_direction", field="null_direction_answer", when=_planar,
         judge=lambda self: self._check_null(), reveal=lambda self: self._reveal_null(),
         unit=NO_UNIT, expected=lambda self: np.cross(*self.null_case()), hides=("ex_null",),
         answer=lambda self: f"n ∥ r1 × r2 = {short(np.cross(*self.null_case()))}",
@@ -179,6 +188,15 @@ make; committing puts the arm in that pose, where the jog moves it along your n.
         answer=lambda self: f"θ̇ ∥ r1 × r2 = {short(self.still_n())}",
         # the live n of the arm gives it away once the arm is put in the named pose
         hides=("still_n", "still_J", "null_direction"),
+    )  # fmt: skip
+
+    # On the Panda: how many independent joint motions keep a task (J 6×7: the pose, 1).
+    null_size = Question(
+        lambda self: f"How many independent joint motions keep the hand's {self.size_task()}?",
+        "Check my prediction", "Predicted the size of the Panda's null space for a task",
+        group="Predict: the null space's size", check="null_size", field="null_size_answer",
+        when=_spatial, choice=lambda self: self.size_choice(),
+        reveal=lambda self: self._reveal_size(),
     )  # fmt: skip
 
     def setup(self) -> None:
@@ -233,6 +251,38 @@ make; committing puts the arm in that pose, where the jog moves it along your n.
     def null_case_text(self) -> str:
         """``[1 0 1; 0 1 1]``."""
         return matrix_text(self.null_case())
+
+    def size_round(self) -> int:
+        """The null-size question's round (0 while its state is being made: its options
+        come from :meth:`size_choice`)."""
+        asked = self.__dict__.get(type(self).null_size.attr)
+        return 0 if asked is None else int(asked.round)
+
+    def size_task(self) -> str:
+        """This round's task of the null-size question, in words."""
+        return panda_task(self.size_round())[0].removeprefix("its ")
+
+    def size_choice(self) -> MultipleChoice:
+        """The null-size question at the arm's pose (the local J's rows the task holds)."""
+        J = task_jacobian_at(self.robot.posture(self.q))
+        return null_size_choice(J, self.size_round())
+
+    def _reveal_size(self) -> str:
+        """Committed: how to see it (the whole pose: the jog moves along the one n)."""
+        p = self.robot.posture(self.q)
+        words, rows = panda_task(self.size_round())
+        dim, _ = null_size(task_jacobian_at(p), rows)
+        if len(rows) < 6:
+            return (
+                f" This lesson holds the whole pose (one free direction: the jog); with only "
+                f"{words.split(' (')[0]} held, {dim} directions would be free."
+            )
+        n = null_direction_of(task_analysis(p), self.n_prev)
+        return (
+            f" See it: the null-space jog moves the arm along that one direction, n = "
+            f"{fmt_vector(n, '.3f')} now (the null direction n readout), and the task error "
+            f"stays {fmt(self.task_error())}."
+        )
 
     def _check_null(self) -> Verdict:
         """A typed n with J n = 0; when wrong the tutor says what J·n is."""
@@ -318,9 +368,34 @@ make; committing puts the arm in that pose, where the jog moves it along your n.
         warning = self.limit_warning()
         self.messages = [Message("warning", warning)] if warning else []
         self.history.add(self.t_sim, {self.label: self.objective_value(q)})
-        if self.moved > 0.3 and self.drift < 1e-6:
-            self.pass_check("held", True, f"Joints moved {self.moved:.2f} rad, tip still.")
+        self.grade_hold()
         return True
+
+    def grade_hold(self) -> None:
+        """The "held" check from the measured task error the panel shows: joint motion
+        counts only while the end effector is on its target (‖e‖ and the last step's drift
+        below ``HOLD``); off it, the count starts over and a verdict already shown says
+        the error now, as the panel does."""
+        err = self.task_error()
+        if err < HOLD and self.drift < HOLD:
+            if self.moved > 0.3:
+                text = (
+                    f"Joints moved {self.moved:.2f} rad with the end effector on its target: "
+                    f"task error ‖e‖ {fmt(err)}, drift {fmt(self.drift)} in the last step."
+                )
+                self.pass_check("held", True, text)
+            return
+        self.moved = 0.0
+        if not self.feedback.get("held"):
+            return
+        why = (
+            "a joint at its limit cut the null-space step (see the warning)"
+            if self.at_limit
+            else "the task part J⁺ν is bringing it back"
+        )
+        text = f"The end effector is off its target now: task error ‖e‖ {fmt(err)} — {why}."
+        if self.verdicts.get("held") != Verdict("wrong", text):
+            self.pass_check("held", False, text)
 
     def joints_at_limit(self, q: Array) -> list[int]:
         """Joints (0-based) within 1e-6 of a limit: there the clamp cuts the step."""
@@ -376,8 +451,6 @@ make; committing puts the arm in that pose, where the jog moves it along your n.
         tip = float(np.linalg.norm(J @ N @ qdot0))
         null_rate, phi = float(np.linalg.norm(N @ qdot0)), self.objective_value(self.q)
         err = self.task_error()
-        n_case = np.cross(*self.null_case())
-        n_text = fmt_vector(n_case) if self.null_direction.revealed else HIDDEN
         out: tuple[Read, ...] = (
             Readout("null_direction", "null direction n", 0.0, fmt_vector(n, ".3f")),
             Readout("qdot0", "θ̇₀ [rad/s]", float(np.linalg.norm(qdot0)), fmt_vector(qdot0, ".3f")),
@@ -386,12 +459,16 @@ make; committing puts the arm in that pose, where the jog moves it along your n.
             Readout("objective", self.label, phi, fmt(phi)),
             Readout("drift", "end-effector drift, last step", self.drift, fmt(self.drift)),
             Readout("task_error", "task error ‖e‖", err, fmt(err)),
-            Readout.matrix("null_J", "prediction J", self.null_case(), "g", 0.0),
-            Readout("ex_null", "prediction: n ∥ r1 × r2", 0.0, n_text),
         )
         plot = self.history.plot("objective", f"Secondary objective: {self.label}", SIM_T)
         if not self.robot.planar:
             return (*out, plot)
+        n_case = np.cross(*self.null_case())
+        n_text = fmt_vector(n_case) if self.null_direction.revealed else HIDDEN
+        out += (
+            Readout.matrix("null_J", "prediction J", self.null_case(), "g", 0.0),
+            Readout("ex_null", "prediction: n ∥ r1 × r2", 0.0, n_text),
+        )
         J_still = np.round(columns_from_points(self.still_points()), 9) + 0.0  # (2, 3)
         shown = self.hold_still.revealed
         still = fmt_vector(np.cross(J_still[0], J_still[1])) if shown else HIDDEN

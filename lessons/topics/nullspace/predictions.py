@@ -1,7 +1,10 @@
 """Verdicts on the predictions of ``nullspace``: why the tip does not move under the
 null-space jog (a choice), a null direction n of a given 2×3 J (typed, J n = 0), and, on
 the 3-link arm, the joint rates that hold the hand still at a pose the student sees
-(:func:`check_still`: J is not given, its columns come from the joint positions).
+(:func:`check_still`: J is not given, its columns come from the joint positions); on the
+Panda, how many independent joint motions keep a task of its 6×7 J (:func:`null_size_choice`:
+the whole pose, 1; the position, 4; position and pointing direction, 2; the pointing
+direction, 5).
 
 Each typed question's numbers come from its round
 (:class:`~lessons.framework.question.Prediction` counts them); the lesson's
@@ -14,6 +17,7 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import ArrayLike
 
+from jacobian_tutor.lessons.analysis import analyze
 from jacobian_tutor.lessons.exercises import Mistake, MultipleChoice, Verdict, check_null_vector
 from jacobian_tutor.lessons.framework.question import short
 from jacobian_tutor.lessons.types import Array
@@ -145,3 +149,65 @@ def still_revealed(points: ArrayLike) -> str:
         f"n ∥ r1 × r2 = {short(n)}. The arm is now in that pose: move the null-space jog "
         "and the hand stays where it is."
     )
+
+
+# The Panda's prediction: how many independent joint motions keep what the hand must keep.
+# Each round names a task by the rows of the Panda's local J [v; ω] (end-effector frame) it
+# constrains; round 0 is the lesson's own task, the whole pose (6 rows: one direction).
+PANDA_TASKS = (
+    ("its whole pose, position and orientation (the task this lesson runs)", (0, 1, 2, 3, 4, 5)),
+    ("its position only (it may turn freely)", (0, 1, 2)),
+    ("its position and the direction its gripper points (it may roll about that axis)",
+     (0, 1, 2, 3, 4)),
+    ("only the direction its gripper points (it may move and roll)", (3, 4)),
+)  # fmt: skip
+ROW_NAMES = ("vx", "vy", "vz", "ωx", "ωy", "ωz")
+NULL_SIZES = (
+    "(choose one)",
+    "none: only θ̇ = 0 keeps it",
+    "1 direction (n and its multiples)",
+    *(f"{k} independent directions" for k in range(2, 7)),
+    "7: every joint motion keeps it",
+)  # option 1 + k is k directions
+
+
+def panda_task(round_: int) -> tuple[str, tuple[int, ...]]:
+    """Round ``round_``'s task of the null-size prediction: its words and its rows of J."""
+    return PANDA_TASKS[round_ % len(PANDA_TASKS)]
+
+
+def null_size(J: ArrayLike, rows: tuple[int, ...]) -> tuple[int, Array]:
+    """``(dim null, σ)``: the size of the null space of ``J``'s ``rows`` (n − rank, rank by
+    :func:`lessons.analysis.analyze`'s tolerance) and their singular values."""
+    a = analyze(np.asarray(J, dtype=float)[list(rows)])
+    return np.asarray(J).shape[1] - a.rank, a.singular_values
+
+
+def null_size_choice(J: ArrayLike, round_: int) -> MultipleChoice:
+    """The null-size question on the Panda's local J (6, 7) at its pose: right is
+    7 − rank of the round's rows; the joint count, the row count and "none" are named."""
+    words, rows = panda_task(round_)
+    n, m = np.asarray(J).shape[1], len(rows)
+    dim, s = null_size(J, rows)
+    rank = n - dim
+    names = ", ".join(ROW_NAMES[i] for i in rows)
+    right = (
+        f"Right: keeping {words} holds {m} rows of J ({names}) at zero; at this pose they are "
+        f"independent down to σmin = {s[-1]:.3g} (rank {rank}), so {n} − {rank} = {dim} "
+        f"independent joint motion{'s' if dim != 1 else ''} keep{'s' if dim == 1 else ''} it."
+    )
+    said = {
+        n: f"That counts the joints: each independent row of J that must stay zero removes "
+        f"one direction, so the count is {n} − rank J.",
+        m: f"That is the number of rows the task holds ({m}); the null space is what they "
+        f"leave of the {n} joint motions: {n} − rank J.",
+        0: f"J here is {m}×{n}: more columns than rows, so J θ̇ = 0 has solutions θ̇ ≠ 0 "
+        "(the null-space jog is one).",
+        dim: right,  # last: the right one wins
+    }
+    other = (
+        f"Not that many: an {m}×{n} J of rank r leaves {n} − r independent joint motions "
+        "that J sends to zero."
+    )
+    feedback = ("Pick an answer first.", *(said.get(k, other) for k in range(n + 1)))
+    return MultipleChoice(NULL_SIZES, feedback, right=1 + dim)
