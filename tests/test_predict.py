@@ -230,7 +230,27 @@ def test_rates_prediction_right_grows_as_det_shrinks(round_: int) -> None:
     c = check(lesson, "rates")
     assert c.passed and "1/sin θ2" in c.feedback
     assert np.allclose(lesson.q, np.radians(lesson.rate_case()))
-    assert find(lesson.view().readouts, "qdot_norm").value == pytest.approx(np.linalg.norm(qdot))
+    assert f"‖θ̇‖ = {np.linalg.norm(qdot):.3g}" in c.feedback
+
+
+@pytest.mark.parametrize(("direction", "speed"), [("straight out (radial)", 0.2), ("+y", 0.35)])
+def test_a_rates_round_leaves_the_drive_settings_alone(direction: str, speed: float) -> None:
+    """Issue 23: committing the J⁻¹v round silently set the Drive to +x at 0.1 m/s (from
+    radial at 0.2). Now the student's direction and speed stay, the controls and the
+    commanded-v readout show them, and the verdict says how to drive the round's v."""
+    lesson = make("singularity-lock")
+    lesson.set_control("direction", direction)
+    lesson.set_control("speed", speed)
+    commit(lesson, "rates_answer", vec(rate_expected(lesson)), "check_rates")
+    values = {c.name: getattr(c, "value", None) for c in lesson.controls()}
+    assert (values["direction"], values["speed"]) == (direction, speed)
+    assert (lesson.direction, lesson.speed) == (direction, speed)
+    c = check(lesson, "rates")
+    assert f"Drive keeps your settings ({direction}, {speed:g} m/s)" in c.feedback
+    assert "choose +x at 0.1 m/s" in c.feedback
+    v = lesson.command(lesson.q)
+    assert find(lesson.view().readouts, "command").value == speed
+    assert np.linalg.norm(v) == pytest.approx(speed)
 
 
 def test_rates_grow_like_one_over_sin() -> None:

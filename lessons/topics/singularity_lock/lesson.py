@@ -221,13 +221,19 @@ around the arm are the workspace boundary: radius l1 + l2 (stretched) and |l1 �
         return check_rates(self.rates.answer, q, self.l1, self.l2)
 
     def _reveal_rates(self) -> str:
-        """Committed: the arm goes to the pose, driving +x at v, and θ̇ is shown."""
+        """Committed: θ̇ is shown and the arm goes to the pose; the Drive keeps the
+        student's settings (a round never changes them), and the text says how to drive
+        the round's v from there."""
         q = np.radians(self.rate_case())
         text = rates_revealed(q, self.l1, self.l2)
         self.set_joints(q)  # forgets the last stop (posed)
-        self.direction, self.speed = "+x", float(RATE_V[0])
-        self.qdot = rates(q, self.l1, self.l2)
-        return text
+        v = f"({RATE_V[0]:g}, {RATE_V[1]:g}) m/s"
+        if self.direction == "+x" and self.speed == float(RATE_V[0]):
+            return f"{text} Drive is set to this v ({self.direction}, {self.speed:g} m/s)."
+        return (
+            f"{text} Drive keeps your settings ({self.direction}, {self.speed:g} m/s); to "
+            f"drive this round's v = {v}, choose +x at {RATE_V[0]:g} m/s."
+        )
 
     def lost_theta1(self) -> float:
         """This round's θ1 (deg) of the lost-direction question."""
