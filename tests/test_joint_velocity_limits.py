@@ -127,10 +127,13 @@ def test_every_control_keeps_the_view_finite() -> None:
 
 
 def test_the_three_ghosts_end_where_their_runs_end() -> None:
-    """Each ghost arm's tip is the last point of its drawn path."""
-    view = make("joint-velocity-limits").view()
+    """Each ghost arm's tip is the last point of its drawn path (shown once the method is
+    predicted)."""
+    lesson = make("joint-velocity-limits")
+    answer(lesson, "course", "clip each joint")
+    view = lesson.view()
     for m in ("scale", "clip", "qp"):
-        q = next(a.q for a in view.arms if a.name == m)
+        q = next(a.q for a in view.arms if a.name == f"ghost_{m}")
         path = next(o for o in view.overlays if o.name == f"path_{m}").points
         assert np.allclose(ARM.task_point(q), path[-1], atol=1e-12)
 
@@ -230,3 +233,31 @@ def test_course_verdicts(option: str, ok: bool, diagnosis: str) -> None:
     """Clipping is the method that leaves the line; each other option is told why not."""
     passed, feedback = answer(make("joint-velocity-limits"), "course", option)
     assert passed is ok and diagnosis in feedback
+
+
+def test_the_runs_are_hidden_until_the_method_is_predicted() -> None:
+    """Issue 19: the lesson opened with the three ghost runs drawn and "clip each joint …
+    0.127 m off the line" shown before "which method leaves the line?", and its text said
+    the red hand leaves the line. Now the ghosts, paths, their ends and the plots appear
+    once the method is committed; the blue run's progress (s·‖ν‖t) once s is; a new round
+    hides them again; the text tells what each method does, not where its hand goes."""
+    lesson = make("joint-velocity-limits")
+    lesson_text = type(lesson).text
+    assert "leaves the line" not in lesson_text and "on the line" not in lesson_text
+    assert "points elsewhere" not in lesson_text and "slows down" not in lesson_text
+
+    def shown(lesson: Any) -> set[str]:
+        view = lesson.view()
+        parts = (view.arms, view.overlays, view.readouts, view.plots)
+        return {x.name for part in parts for x in part}
+
+    runs = {f"{k}_{m}" for k in ("ghost", "path", "end") for m in ("scale", "clip", "qp")}
+    runs |= {"off_course", "progress"}
+    assert not shown(lesson) & runs
+    assert not any("off the line" in r.text for r in lesson.view().readouts)
+    answer(lesson, "course", "clip each joint")
+    assert shown(lesson) >= runs - {"end_scale", "progress"}  # s is not predicted yet
+    answer(lesson, "scale", "0.9")
+    assert shown(lesson) >= runs
+    lesson.press("new_course")
+    assert not shown(lesson) & (runs - {"end_scale", "progress"})

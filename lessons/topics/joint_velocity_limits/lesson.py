@@ -46,6 +46,11 @@ from jacobian_tutor.lessons.types import Array
 DURATION, DT = 1.5, 0.02  # s: each run, and its step
 COLORS = {"scale": (0.2, 0.45, 0.85), "clip": RED, "qp": GREEN}
 LABELS = {"scale": "scale θ̇", "clip": "clip each joint", "qp": "QP (DAQP)"}
+#: What shows the three runs (which hand leaves the line): ghosts, paths, ends and plots.
+RUNS_SHOWN = tuple(f"{kind}_{m}" for kind in ("ghost", "path", "end") for m in METHODS) + (
+    "off_course",
+    "progress",
+)
 
 
 class JointVelocityLimits(Lesson):
@@ -63,17 +68,16 @@ The tip is commanded ν (angle and speed); J⁺ν asks joint 1 for more than its
 the arm's posture three ghosts run for {DURATION:g} s, each respecting the limits its own
 way, along the grey commanded line:
 
-- **scale** (blue): θ̇ = s·J⁺ν, s = min over the joints of limit/|θ̇ᵢ| (≤ 1). Jθ̇ = s·ν: the
-  hand keeps its direction and slows down.
-- **clip** (red): each joint clipped on its own. The joints no longer move in the ratio
-  J⁺ν needs: Jθ̇ points elsewhere, and the hand leaves the line.
+- **scale** (blue): θ̇ = s·J⁺ν, s = min over the joints of limit/|θ̇ᵢ| (≤ 1): every joint is
+  slowed by the same factor.
+- **clip** (red): each joint clipped on its own to its limit.
 - **QP** (green): min ‖Jθ̇ − ν‖² (+10⁻⁶‖θ̇‖²) subject to |θ̇ᵢ| ≤ limitᵢ, solved by DAQP.
-  The arm has one joint more than the task: within the limits another θ̇ gives ν exactly,
-  and the QP finds it (full speed, on the line). Tighten every limit and even the QP
-  cannot reach ν: it gives the closest tip velocity the box allows.
+  The arm has one joint more than the task.
 
 **Predict, then verify.** Before the tutor shows it: the factor s that *scale* applies
-(from J⁺ν and the limits in the panel), and which method leaves the commanded line.
+(from J⁺ν and the limits in the panel), and which method leaves the commanded line. The
+three runs (ghosts, paths, their ends and plots) are shown once you commit the second
+answer; the blue run's progress once you commit s.
 """
 
     angle = Slider("ν direction", -180, 180, 1, -45.0, "deg", group="ν")
@@ -88,10 +92,12 @@ way, along the grey commanded line:
         judge=lambda self: judge_scale(self.scale.answer, self.pinv_nu(), self.limits()),
         unit=FRACTION, expected=lambda self: scale_factor(self.pinv_nu(), self.limits()),
         answer=lambda self: f"s = {scale_factor(self.pinv_nu(), self.limits()):.3f}",
+        hides=("end_scale", "progress"),  # the blue run's progress is s·‖ν‖t
     )  # fmt: skip
     course = Question(
         "which leaves the line?", "Check the method",
         "predicted which method leaves the commanded line", choice=COURSE_CHOICE,
+        hides=RUNS_SHOWN,  # the runs show which hand leaves the line
     )  # fmt: skip
 
     def setup(self) -> None:
@@ -131,7 +137,9 @@ way, along the grey commanded line:
     def draw(self) -> tuple[Drawn, ...]:
         """Where each run ends (ghosts), the commanded line and the three tip paths; a note
         when J⁺ν fits within the limits (then the three agree)."""
-        ends = [ArmView(m, q.copy(), COLORS[m], 0.45) for m, (_, _, q) in self.runs().items()]
+        ends = [
+            ArmView(f"ghost_{m}", q.copy(), COLORS[m], 0.45) for m, (_, _, q) in self.runs().items()
+        ]
         p0 = self.robot.task_point(self.q)
         line = np.array([p0, p0 + DURATION * np.array([*self.nu(), 0.0])])
         out: list[Drawn] = [ArmView("robot", self.q.copy()), *ends]
