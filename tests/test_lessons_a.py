@@ -183,6 +183,21 @@ def test_cursor_sits_on_the_map_at_the_configuration() -> None:
     assert w == pytest.approx(1.8) and image.center[0] - w / 2 > 1.8  # beside the workspace
 
 
+def predicted(lesson: Lesson) -> Lesson:
+    """``lesson`` (singularity-lock) with θ̇ = J⁻¹v and the lost direction committed (each
+    hides its plot or arrows until then), back at its start with the default speed."""
+    q0, speed = lesson.q.copy(), lesson.speed
+    lesson.set_control("rates_answer", "1, 1")
+    lesson.press("check_rates")
+    lesson.set_control("lost_stretched", "1, 0")
+    lesson.set_control("lost_folded", "1, 0")
+    lesson.press("check_lost")
+    assert lesson.rates.revealed and lesson.lost.revealed
+    lesson.set_joints(q0)
+    lesson.set_control("speed", speed)
+    return lesson
+
+
 def drive(lesson: Lesson, direction: str, max_seconds: float = 30.0) -> None:
     lesson.set_control("direction", direction)
     lesson.set_control("drive", True)
@@ -195,7 +210,7 @@ def drive(lesson: Lesson, direction: str, max_seconds: float = 30.0) -> None:
 
 def test_driving_straight_out_stops_at_the_singularity() -> None:
     """Driving straight out stops near θ2 = 0: 'singular', rates past the limit, u_min along the arm."""
-    lesson = make("singularity-lock")
+    lesson = predicted(make("singularity-lock"))
     drive(lesson, DIRECTIONS[0])
     view = lesson.view()
     assert abs(lesson.q[1]) < math.radians(2.0)
@@ -217,7 +232,7 @@ def test_driving_straight_out_stops_at_the_singularity() -> None:
 
 def test_driving_straight_in_stops_folded() -> None:
     """Driving radially in stops with the arm folded (|θ2| near 180°)."""
-    lesson = make("singularity-lock")
+    lesson = predicted(make("singularity-lock"))
     drive(lesson, DIRECTIONS[1])
     assert abs(abs(lesson.q[1]) - math.pi) < math.radians(2.0)
     assert find(lesson.view().overlays, "lost_direction")
@@ -245,6 +260,30 @@ def test_det_zero_angles_exercise(answer: str, ok: bool) -> None:
     lesson.press("check_det_zero")
     assert passed(lesson, "det_zero") is ok
     assert feedback(lesson, "det_zero")
+
+
+def test_rates_and_stop_arrows_hidden_until_predicted() -> None:
+    """Issue 19: driving +x at the θ̇ round's pose plotted θ̇ = J⁻¹v (the answer), and a
+    stop drew u_min, before either was predicted. Now the rate plot and ‖θ̇‖ wait for the
+    θ̇ prediction, the arrows for the lost direction's (the stop's message says so); a new
+    round hides them again."""
+    lesson = make("singularity-lock")
+    lesson.set_joints(np.radians(lesson.rate_case()))
+    lesson.set_control("speed", 0.1)
+    lesson.set_control("direction", "+x")
+    lesson.set_control("drive", True)
+    lesson.tick(1 / 30)
+    view = lesson.view()
+    assert "rates" not in {p.name for p in view.plots}
+    assert "qdot_norm" not in {r.name for r in view.readouts}
+    drive(lesson, DIRECTIONS[0])
+    names = {o.name for o in lesson.view().overlays}
+    assert not names & {"lost_direction", "kept_direction"}
+    assert any("Predict it" in m.text for m in lesson.view().messages)
+    predicted(lesson)
+    assert "rates" in {p.name for p in lesson.view().plots}
+    lesson.press("new_rates")
+    assert "rates" not in {p.name for p in lesson.view().plots}
 
 
 def test_the_stretched_range_of_j_is_tangential() -> None:

@@ -317,8 +317,12 @@ def test_the_advice_at_the_lock_is_what_starts_the_drive(theta1: float) -> None:
 
 
 def test_reset_clears_the_rate_readout() -> None:
-    """Reset left the old ‖θ̇‖ readout of the locked drive."""
+    """Reset left the old ‖θ̇‖ readout of the locked drive (shown once θ̇ is predicted)."""
     lesson = make("singularity-lock")
+    q0 = lesson.q.copy()
+    lesson.set_control("rates_answer", "1, 1")
+    lesson.press("check_rates")  # ‖θ̇‖ is hidden until θ̇ = J⁻¹v is predicted
+    lesson.set_joints(q0)
     drive_to_lock(lesson)
     rate = next(r for r in lesson.view().readouts if r.name == "qdot_norm")
     assert rate.value > 1.0

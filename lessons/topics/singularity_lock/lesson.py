@@ -115,10 +115,12 @@ around the arm are the workspace boundary: radius l1 + l2 (stretched) and |l1 �
 
 **Do.**
 1. Choose a direction and switch on **Drive**: the tip is commanded a constant velocity
-   v and the joints get θ̇ = J⁻¹ v. Watch the plots as the arm approaches the boundary:
-   ‖θ̇‖ grows without bound while det J → 0 (the condition number κ = σmax/σmin in the
-   panel explodes too). The tutor stops when ‖θ̇‖ would exceed 50 rad/s or σmin < 0.001
-   and draws the **lost direction** u_min (red) and the one still possible (green).
+   v and the joints get θ̇ = J⁻¹ v. Watch the plots (the joint rates once you have
+   predicted θ̇ = J⁻¹v) as the arm approaches the boundary: ‖θ̇‖ grows without bound
+   while det J → 0 (the condition number κ = σmax/σmin in the panel explodes too). The
+   tutor stops when ‖θ̇‖ would exceed 50 rad/s or σmin < 0.001 and, once you have
+   predicted it, draws the **lost direction** u_min (red) and the one still possible
+   (green).
 2. Move θ2 with its slider: the dot crosses the black lines exactly where the arm is
    straight or folded, whatever θ1 and the lengths are.
 
@@ -149,6 +151,7 @@ around the arm are the workspace boundary: radius l1 + l2 (stretched) and |l1 �
         judge=lambda self: self._check_rates(), reveal=lambda self: self._reveal_rates(),
         unit="rad/s", expected=lambda self: self.round_rates(),
         answer=lambda self: f"θ̇ = {short(self.round_rates())} rad/s",
+        hides=("rates", "qdot_norm"),  # driving +x at the round's pose shows θ̇
     )  # fmt: skip
     lost = Question(
         "", "Check both directions", "Predicted the lost direction, stretched and folded",
@@ -158,6 +161,7 @@ around the arm are the workspace boundary: radius l1 + l2 (stretched) and |l1 �
                ("lost_folded", lambda self: self.lost_label(FOLDED))),
         unit=NO_UNIT, expected=lambda self: np.tile(self.along_arm(), 2),
         answer=lambda self: "u_min = ±{0}, ±{0}".format(short(self.along_arm())),
+        hides=("lost_direction", "kept_direction"),  # a stop's arrows draw u_min
     )  # fmt: skip
 
     def setup(self) -> None:
@@ -344,8 +348,14 @@ around the arm are the workspace boundary: radius l1 + l2 (stretched) and |l1 �
         self.pass_check("locked", True, f"Stopped: {reason}.")
         text = (
             f"Singular: this direction is lost. Stopped because {reason} at "
-            f"θ2 = {math.degrees(q[1]):.2f}° (det J = {fmt(det)}). Red: the lost direction "
-            "u_min, no joint rates move the tip along it; green: u_max, still possible."
+            f"θ2 = {math.degrees(q[1]):.2f}° (det J = {fmt(det)}). "
+            + (
+                "Red: the lost direction u_min, no joint rates move the tip along it; green: "
+                "u_max, still possible."
+                if self.lost.revealed
+                else "Which direction is lost? Predict it under its question: the arrows "
+                "(u_min lost, u_max still possible) are drawn once you commit."
+            )
         )
         self.messages = [Message("error", text)]
 
