@@ -165,9 +165,15 @@ def _shows(text: str, secret: str) -> bool:
     return re.search(r"(?<![\d.])" + re.escape(secret) + tail, text) is not None
 
 
+def _names(view: Any) -> set[str]:
+    """The names of what a view shows: readouts, plots, overlays, arms and named messages."""
+    parts = (view.readouts, view.plots, view.overlays, view.arms, view.messages)
+    return {x.name for part in parts for x in part} - {""}
+
+
 def _assert_hidden(lesson: Any, q: Question) -> None:
     view = lesson.view()
-    names = {x.name for part in (view.readouts, view.plots, view.overlays, view.arms) for x in part}
+    names = _names(view)
     assert not names & set(q.hides), (lesson.id, q.check, names & set(q.hides))
     choice = q.choice_of(lesson)
     if choice is not None:
@@ -190,10 +196,9 @@ def hidden_by_declaration(lesson_id: str, robot: str) -> None:
         _assert_hidden(lesson, q)
         type_answer(lesson, q, wrong=True)
         lesson.press(q.button)
-        view = lesson.view()
-        names = {x.name for part in (view.readouts, view.plots, view.overlays) for x in part}
+        names = _names(lesson.view())
         shown = set(q.hides) - lesson.hidden()  # another open question may hide some too
-        assert shown <= names | {a.name for a in view.arms}, (q.hides, names)
+        assert shown <= names, (q.hides, names)
         for _ in range(ROUNDS):
             lesson.press(q.new_button)
             _assert_hidden(lesson, q)

@@ -234,6 +234,8 @@ def test_messages_come_from_draw() -> None:
     screw = create("screw-axes")
     assert len(screw.view().messages) == 2 and "Modern Robotics" in screw.view().messages[0].text
     task = create("task-space-control")
+    task.set_control("step_factor_answer", "0.5")
+    task.press("check_step_factor")  # its regime note is hidden until then (issue 19)
     task.set_control("kp", 60.0)
     task.set_control("dt", 0.05)  # Kp·Δt = 3
     assert any("> 2" in m.text for m in task.view().messages)

@@ -250,10 +250,45 @@ def test_converges_for_small_gain() -> None:
     assert any(m.level == "success" for m in view.messages)
 
 
+def factor_predicted(lesson: Any) -> Any:
+    """``lesson`` (task-space-control) with this round's step factor committed: its regime
+    note and factor readout are hidden until then."""
+    lesson.set_control("step_factor_answer", "0.123")
+    lesson.press("check_step_factor")
+    assert lesson.factor_prediction.revealed
+    return lesson
+
+
+def test_the_regime_note_waits_for_the_step_factor_prediction() -> None:
+    """Issue 19: with the sliders set to the round's Kp and Δt, the regime note stated
+    |1 − Kp·Δt| before "e_(k+1) = (?)·e_k" was committed. Now it is named "regime" and
+    hidden by declaration until the round is committed, in every round; it is back after."""
+    lesson = make("task-space-control", "panda")
+
+    def at_round_numbers() -> str:
+        kp, dt = lesson.factor_case()
+        lesson.set_control("dt", dt)
+        lesson.set_control("kp", kp)
+        return f"{abs(1 - kp * dt):.3f}"
+
+    for _ in range(5):  # every round, uncommitted
+        magnitude = at_round_numbers()
+        view = lesson.view()
+        texts = [m.text for m in view.messages] + [r.text for r in view.readouts]
+        assert not any(magnitude in t for t in texts), (lesson.factor_case(), texts)
+        lesson.press("new_step_factor")
+    for _ in range(5):  # committed: the note is back, in the sliders' numbers
+        magnitude = at_round_numbers()
+        factor_predicted(lesson)
+        notes = [m for m in lesson.view().messages if m.name == "regime"]
+        assert len(notes) == 1 and magnitude in notes[0].text, notes
+        lesson.press("new_step_factor")
+
+
 def test_diverges_for_large_gain() -> None:
     """Kp·Δt = 2.5: a warning says each step overshoots; the plotted ‖e‖ grows and the run
     stops as diverged."""
-    lesson = make("task-space-control", "panda")
+    lesson = factor_predicted(make("task-space-control", "panda"))
     lesson.set_control("dt", 0.05)
     lesson.set_control("kp", 50.0)
     lesson.set_target(offset_target(lesson, 0.01))
@@ -351,7 +386,7 @@ def test_largest_stable_kp_exercise(answer: str, ok: bool) -> None:
 
 def test_kp_dt_2_is_not_called_oscillating_down() -> None:
     """At Kp·Δt = 2 the note said "|1 − Kp·Δt| = 1.00 < 1: it oscillates down"."""
-    lesson = make("task-space-control", "panda")
+    lesson = factor_predicted(make("task-space-control", "panda"))
     lesson.set_control("dt", 0.05)
     lesson.set_control("kp", 40.0)
     texts = [m.text for m in lesson.view().messages]

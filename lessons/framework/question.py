@@ -229,8 +229,8 @@ class Question(Declared):
             for a pure number), shown in the field's label.
         expected: ``expected(lesson)``: this round's right numbers in ``unit``; an answer that
             is them in another unit (cm for m, a fraction for %) is told so, not counted.
-        hides: Names of readouts, plots, overlays and arms that give the answer away: the
-            view leaves them out until the round is committed.
+        hides: Names of readouts, plots, overlays, arms and named messages that give the
+            answer away: the view leaves them out until the round is committed.
         situation: ``situation(lesson)``: sets up another situation (a posture, a force)
             when the student asks for a new round.
     """

@@ -181,10 +181,12 @@ class Plot:
 
 @dataclass(frozen=True)
 class Message:
-    """A note for the student: ``level`` is info, success, warning or error."""
+    """A note for the student: ``level`` is info, success, warning or error; ``name``
+    (optional) lets a question hide it until committed (``Question(hides=…)``)."""
 
     level: Literal["info", "success", "warning", "error"]
     text: str
+    name: str = ""
 
 
 @dataclass(frozen=True)

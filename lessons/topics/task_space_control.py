@@ -80,8 +80,8 @@ the hand frame), commands ν = Kp·e and θ̇ = J⁺ν, and integrates θ += θ�
 
 **Predict first:** near the goal, one step of θ += J⁺(Kp·e)Δt multiplies the error e by a
 fixed number. Under **Predict one step**, for the Kp and Δt given, type that number (with
-its sign) and commit: the tutor then sets Kp and Δt, shows the per-step factor, and you
-can run it.
+its sign) and commit: the tutor then sets Kp and Δt, shows the per-step factor and the
+note on the regime of Kp·Δt, and you can run it.
 
 **Notice:** the plot of ‖e‖ against simulated time follows the ideal e^(−Kp t)·‖e₀‖ when
 Kp·Δt is small. When each step overshoots the goal the error flips sign; when the factor's
@@ -112,7 +112,8 @@ shrinks: 0 < Kp·Δt < 2; at Kp·Δt = 2 it only keeps its size).
         placeholder="one number, with its sign", group="Predict one step",
         new_label="New numbers", name="step_factor", check="step_factor",
         field="step_factor_answer", judge=lambda self: self.judge_factor(),
-        reveal=lambda self: self.reveal_factor(), unit=NO_UNIT, hides=("factor",),
+        reveal=lambda self: self.reveal_factor(), unit=NO_UNIT,
+        hides=("factor", "regime"),  # the regime note states |1 − Kp·Δt| of the sliders
         expected=lambda self: 1 - math.prod(self.factor_case()),
         answer=lambda self: f"1 − Kp·Δt = {1 - math.prod(self.factor_case()):.3g}",
     )  # fmt: skip
@@ -331,7 +332,11 @@ shrinks: 0 < Kp·Δt < 2; at Kp·Δt = 2 it only keeps its size).
         """The Kp·Δt regime, the run's outcome, and the UR5's empty null space."""
         kdt, e0, e, k = self.kp * self.dt_sim, fmt(self.e0), fmt(self.e_norm), self.steps
         notes: list[tuple[Level, str]] = []
-        if abs(kdt - 2) <= 1e-9:
+        if kdt <= 1:
+            notes.append(("info", f"Kp·Δt = {kdt:.3f} ≤ 1: each step stops short of the goal: "
+                          f"near it the error keeps its sign and shrinks to |1 − Kp·Δt| = "
+                          f"{1 - kdt:.3f} of itself per step."))  # fmt: skip
+        elif abs(kdt - 2) <= 1e-9:
             notes.append(("warning", "Kp·Δt = 2: |1 − Kp·Δt| = 1: near the goal the error "
                           "flips sign every step and keeps its size (the stability edge); "
                           "away from the goal the nonlinear terms make it grow."))  # fmt: skip
@@ -350,6 +355,8 @@ shrinks: 0 < Kp·Δt < 2; at Kp·Δt = 2 it only keeps its size).
             "stuck": ("warning", "no progress: a joint limit, an unreachable target, or "
                       "Kp·Δt = 2 (the error flips sign and keeps its size)."),
         }  # fmt: skip
+        named = [Message(level, text, "regime") for level, text in notes]  # one regime note
+        notes = []
         if self.status:
             notes.append(outcome[self.status])
         at_home = float(np.linalg.norm(self.q - self.q_home)) < 1e-6
@@ -361,7 +368,7 @@ shrinks: 0 < Kp·Δt < 2; at Kp·Δt = 2 it only keeps its size).
         if self.nullspace and self.robot.nq <= 6:
             notes.append(("info", f"{self.robot.name}: J is 6×{self.robot.nq}, its null space "
                           "is empty, so the null-space term does nothing."))  # fmt: skip
-        return tuple(Message(level, text) for level, text in notes)
+        return (*named, *(Message(level, text) for level, text in notes))
 
 
 LESSON = TaskSpaceControl
