@@ -381,7 +381,8 @@ class Job:
     join: bool
     switch: bool
     offset: int  # index of its first student in the class (names)
-    sources: bool = False  # each student from its own 127.x address
+    sources: bool = False  # each student from its own 127.x address (the guard admits
+    # at most 16 websockets per address, and nginx routes by client address)
 
 
 def worker(conn: Any, job: Job) -> None:
@@ -572,7 +573,7 @@ def _measure(
         )
         join = a.workers > 0 or a.nginx > 0
         drag, mixed = mode == "drag", case == "mixed"
-        job = Job(port, cases, i == 0, a.batch, drag, join, mixed, offset, a.nginx > 0)
+        job = Job(port, cases, i == 0, a.batch, drag, join, mixed, offset, True)
         offset += n
         w = ctx.Process(target=worker, args=(theirs, job))
         w.start()
