@@ -27,7 +27,7 @@ import numpy as np
 import viser
 
 from jacobian_tutor.app.meshes import MeshPart, geometry_parts, joint_paths, robot_parts
-from jacobian_tutor.app.sanitize import rgb8, unit_interval, wxyz
+from jacobian_tutor.app.sanitize import rgb8, unit_interval, wxyz, wxyz_rows
 from jacobian_tutor.app.viser_internals.wire import keep_shared, set_position, set_wxyz
 from jacobian_tutor.lessons.robots import Robot, load
 
@@ -161,7 +161,8 @@ class ArmDrawer:
         self._drawn_q = key
         sent = 0
         for i, T in enumerate(poses):
-            quat, position = tuple(wxyz(T[:3, :3]).tolist()), tuple(T[:3, 3].tolist())
+            rows = T.tolist()
+            quat, position = wxyz_rows(rows), (rows[0][3], rows[1][3], rows[2][3])
             last = self.sent[i]
             if last is None or not _near(last[0], quat):
                 set_wxyz(self.frames[i], quat)

@@ -7,6 +7,7 @@ arrays (float32 points, uint8 colours, unit quaternions) or ``None`` meaning "hi
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from typing import Any
 
 import numpy as np
@@ -19,10 +20,54 @@ RGB8 = tuple[int, int, int]
 
 
 def wxyz(R: NDArray[np.float64]) -> NDArray[np.float64]:
-    """The unit quaternion ``(w, x, y, z)`` of a rotation matrix (pinocchio, ~1 µs)."""
-    x, y, z, w = pin.Quaternion(np.asarray(R, dtype=float)).coeffs()
+    """The unit quaternion ``(w, x, y, z)`` of a (3, 3) rotation matrix (:func:`wxyz_rows`,
+    pinocchio's conversion: ``tests/test_sanitize.py`` compares them)."""
+    return np.array(wxyz_rows(np.asarray(R, dtype=float).tolist()))
+
+
+def wxyz_rows(R: Sequence[Sequence[float]]) -> tuple[float, float, float, float]:
+    """:func:`wxyz` of a rotation matrix given as rows of plain floats (``M.tolist()``; a
+    (4, 4) pose's rows do too, its first three columns are read), in plain Python: Eigen's
+    conversion (the one pinocchio's ``Quaternion`` runs: the trace branch, else the largest
+    diagonal element's), then scaled to unit length. The same quaternion as :func:`wxyz` to
+    rounding, at a fraction of its cost (the arm's joints, every frame)."""
+    (m00, m01, m02), (m10, m11, m12), (m20, m21, m22) = R[0][:3], R[1][:3], R[2][:3]
+    t = m00 + m11 + m22
+    if t > 0.0:
+        t = math.sqrt(t + 1.0)
+        w = 0.5 * t
+        t = 0.5 / t
+        x, y, z = (m21 - m12) * t, (m02 - m20) * t, (m10 - m01) * t
+    else:
+        m = ((m00, m01, m02), (m10, m11, m12), (m20, m21, m22))
+        i = 1 if m11 > m00 else 0
+        if m22 > m[i][i]:
+            i = 2
+        j, k = (i + 1) % 3, (i + 2) % 3
+        t = m[i][i] - m[j][j] - m[k][k] + 1.0
+        if not t > 0.0:  # not a rotation (a lesson's junk, NaN): pinocchio's answer
+            return _pin_wxyz(m)
+        t = math.sqrt(t)
+        v = [0.0, 0.0, 0.0]
+        v[i] = 0.5 * t
+        t = 0.5 / t
+        w = (m[k][j] - m[j][k]) * t
+        v[j] = (m[j][i] + m[i][j]) * t
+        v[k] = (m[k][i] + m[i][k]) * t
+        x, y, z = v
+    n = math.sqrt(w * w + x * x + y * y + z * z)
+    if not 0.0 < n < math.inf:
+        return _pin_wxyz(R)
+    return (w / n, x / n, y / n, z / n)
+
+
+def _pin_wxyz(R: Sequence[Sequence[float]]) -> tuple[float, float, float, float]:
+    """pinocchio's quaternion of the (3, 3) part of ``R``, scaled to unit length."""
+    M = np.array([list(r[:3]) for r in R[:3]], dtype=float)
+    x, y, z, w = pin.Quaternion(M).coeffs()
     q = np.array([w, x, y, z])
-    return q / np.linalg.norm(q)
+    q = q / np.linalg.norm(q)
+    return (float(q[0]), float(q[1]), float(q[2]), float(q[3]))
 
 
 def rgb8(color: Any, default: RGB8 = (128, 128, 128)) -> RGB8:

@@ -24,6 +24,12 @@ ATOL = 1e-9
 _EPS = float(np.finfo(float).eps)
 
 
+def norm(v: Array) -> float:
+    """‖v‖ of a 1-D float array: ``np.linalg.norm(v)``'s own formula, ``sqrt(v · v)`` (the
+    same number), without its wrapper's cost (a lesson's inner loop asks many times)."""
+    return math.sqrt(float(v @ v))
+
+
 @dataclass(frozen=True)
 class Analysis:
     """The SVD of a Jacobian, read as motion.

@@ -169,8 +169,14 @@ def pose_error(T: ArrayLike, T_desired: ArrayLike) -> Array:
     for name, M in (("T", T_arr), ("T_desired", Td_arr)):
         if M.shape != (4, 4) or not np.isfinite(M).all():
             raise ValueError(f"{name} must be a finite (4, 4) homogeneous matrix")
-    M_err = pin.SE3(T_arr).actInv(pin.SE3(Td_arr))
-    return np.array(pin.log6(M_err).vector)
+    return pose_error_of(T_arr, Td_arr)
+
+
+def pose_error_of(T: Array, T_desired: Array) -> Array:
+    """:func:`pose_error` of two poses already known to be finite (4, 4) float arrays (a
+    :class:`~lessons.robots.Posture`'s ``T``, a validated target): the same numbers, without
+    checking them again (a lesson's inner loop asks several times per frame)."""
+    return np.array(pin.log6(pin.SE3(T).actInv(pin.SE3(T_desired))).vector)
 
 
 def task_space_rates(

@@ -14,8 +14,8 @@ import math
 import numpy as np
 from numpy.typing import ArrayLike
 
-from jacobian_tutor.lessons.analysis import analyze
-from jacobian_tutor.lessons.control import pinv_of, pose_error
+from jacobian_tutor.lessons.analysis import analyze, norm
+from jacobian_tutor.lessons.control import pinv_of, pose_error_of
 from jacobian_tutor.lessons.exercises import MultipleChoice, Verdict
 from jacobian_tutor.lessons.exercises.units import NO_UNIT
 from jacobian_tutor.lessons.framework import (
@@ -314,7 +314,7 @@ J and, for the whole pose, the one direction n the jog moves along.
         """‖e‖ of the task toward the target (m; on the Panda a twist, m and rad mixed)."""
         p, T = self.robot.posture(self.q), self.T_target
         key = ("task_error", T.tobytes())
-        return float(p.memo(key, lambda: np.linalg.norm(task_error_at(p, T))))
+        return float(p.memo(key, lambda: norm(task_error_at(p, T))))
 
     @property
     def label(self) -> str:
@@ -345,7 +345,7 @@ J and, for the whole pose, the one direction n the jog moves along.
             grad = self.gradient(p)
             sign = -1.0 if self.objective == OBJECTIVES[1] else 1.0  # lower cost, else higher
             qdot0 = qdot0 + sign * self.gain * grad
-        size = float(np.linalg.norm(qdot0))
+        size = norm(qdot0)
         return qdot0 * (MAX_SECONDARY / size) if size > MAX_SECONDARY else qdot0
 
     def step(self, dt: float) -> bool:
@@ -357,12 +357,12 @@ J and, for the whole pose, the one direction n the jog moves along.
         n_sub = max(1, math.ceil(dt / SUBSTEP - 1e-9))
         for _ in range(n_sub):
             q = self.jog_step(q, dt / n_sub)
-        self.moved += float(np.linalg.norm(q - self.q))
+        self.moved += norm(q - self.q)
         self.q = q
         T_after = self.robot.posture(q).T
-        self.drift = float(np.linalg.norm(T_after[:3, 3] - T_before[:3, 3]))
+        self.drift = norm(T_after[:3, 3] - T_before[:3, 3])
         if not self.robot.planar:  # plus the turn (rad): the Panda's task is the whole pose
-            self.drift += float(np.linalg.norm(pose_error(T_before, T_after)[3:]))
+            self.drift += norm(pose_error_of(T_before, T_after)[3:])
         self.t_sim += dt
         self.at_limit = self.joints_at_limit(q)
         warning = self.limit_warning()

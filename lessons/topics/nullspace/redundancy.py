@@ -15,8 +15,8 @@ from collections.abc import Callable
 import numpy as np
 import pinocchio as pin
 
-from jacobian_tutor.lessons.analysis import Analysis
-from jacobian_tutor.lessons.control import pinv_of, pose_error
+from jacobian_tutor.lessons.analysis import Analysis, norm
+from jacobian_tutor.lessons.control import pinv_of, pose_error, pose_error_of
 from jacobian_tutor.lessons.robots import Posture, Robot, planar_pose
 from jacobian_tutor.lessons.types import Array
 
@@ -38,7 +38,9 @@ def task(robot: Robot, q: Array, T_goal: Array) -> tuple[Array, Array]:
     ``[v; ω]`` in the end-effector frame, and e = ``pose_error`` (6,).
     """
     p = robot.posture(q)
-    return task_jacobian_at(p), task_error_at(p, T_goal)
+    if robot.planar:
+        return task_jacobian_at(p), task_error_at(p, T_goal)
+    return task_jacobian_at(p), pose_error(p.T, T_goal)  # T_goal checked here
 
 
 def task_jacobian_at(p: Posture) -> Array:
@@ -47,10 +49,11 @@ def task_jacobian_at(p: Posture) -> Array:
 
 
 def task_error_at(p: Posture, T_goal: Array) -> Array:
-    """:func:`task`'s e (2,) or (6,) from posture ``p`` toward ``T_goal``."""
+    """:func:`task`'s e (2,) or (6,) from posture ``p`` toward ``T_goal``, a finite (4, 4)
+    pose the caller has checked (the lesson's validated target, a pose it computed)."""
     if p.robot.planar:
         return T_goal[:2, 3] - p.T[:2, 3]
-    return pose_error(p.T, T_goal)
+    return pose_error_of(p.T, np.asarray(T_goal, dtype=float))
 
 
 def task_analysis(p: Posture) -> Analysis:
@@ -100,7 +103,7 @@ def step_on_task(robot: Robot, q: Array, J: Array, qdot: Array, h: float) -> Arr
     for _ in range(POLISH_ITERS):
         p = robot.posture(q)  # kept: the next step (or the readouts) may start here
         e = task_error_at(p, T_goal)
-        size = float(np.linalg.norm(e))
+        size = norm(e)
         if size > POLISH_RADIUS or size < 1e-14:
             break
         q = robot.clamp(robot.integrate(q, pinv_of(task_analysis(p)) @ e, 1.0))
