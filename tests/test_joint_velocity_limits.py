@@ -261,3 +261,34 @@ def test_the_runs_are_hidden_until_the_method_is_predicted() -> None:
     assert shown(lesson) >= runs
     lesson.press("new_course")
     assert not shown(lesson) & (runs - {"end_scale", "progress"})
+
+
+def test_qp_feedback_follows_its_own_run() -> None:
+    """Issue 19: the QP's feedback said "stays on the line at full speed" while its own run
+    was 0.095 m off under tight limits (0.05 each). Now each option's feedback states its
+    run's distance from the line as the readout shows it, and the QP's says it leaves the
+    line when no θ̇ in the box gives ν."""
+    lesson = make("joint-velocity-limits")
+    qp = lesson.course.question.choice_of(lesson).feedback[3]
+    assert "stays on the line" in qp
+    for name in ("limit1", "limit2", "limit3"):
+        lesson.set_control(name, 0.05)
+    off = lesson.off_line()["qp"]
+    assert off > 0.05
+    answer(lesson, "course", "clip each joint")
+    qp = lesson.course.question.choice_of(lesson).feedback[3]
+    assert "stays on the line" not in qp and "leaves the line as well" in qp
+    end = readout(lesson, "end_qp").text
+    shown = end.split(", ")[1].split(" m off")[0]
+    assert f"{shown} m off" in qp, (qp, end)
+
+
+def test_scale_verify_states_the_blue_runs_progress() -> None:
+    """Issue 19: the verify text said "progress 0.596 of the commanded" (s) while the blue
+    run gives 0.614 (open loop: J changes along the way). Now it states the run's ratio."""
+    lesson = make("joint-velocity-limits")
+    _, s = qdot_and_s(lesson)
+    ratio = lesson.scale_progress()
+    assert f"{s:.3f}" == "0.596" and f"{ratio:.3f}" == "0.614"
+    _, msg = answer(lesson, "scale", "0.9")
+    assert "progress is 0.614 of the commanded" in msg and "0.596 of the commanded" not in msg

@@ -38,7 +38,7 @@ from jacobian_tutor.lessons.topics.joint_velocity_limits.limits import (
     scale_factor,
 )
 from jacobian_tutor.lessons.topics.joint_velocity_limits.predictions import (
-    COURSE_CHOICE,
+    course_choice,
     judge_scale,
 )
 from jacobian_tutor.lessons.types import Array
@@ -89,14 +89,17 @@ answer; the blue run's progress once you commit s.
         "predict s (scale)", "Check s", "predicted the factor s of scaling",
         placeholder="e.g. 0.5", key=lambda self: self.settings(),
         shown=already_shown("s", "posture", "ν", "the limits"),
-        judge=lambda self: judge_scale(self.scale.answer, self.pinv_nu(), self.limits()),
+        judge=lambda self: judge_scale(
+            self.scale.answer, self.pinv_nu(), self.limits(), self.scale_progress()
+        ),
         unit=FRACTION, expected=lambda self: scale_factor(self.pinv_nu(), self.limits()),
         answer=lambda self: f"s = {scale_factor(self.pinv_nu(), self.limits()):.3f}",
         hides=("end_scale", "progress"),  # the blue run's progress is s·‖ν‖t
     )  # fmt: skip
     course = Question(
         "which leaves the line?", "Check the method",
-        "predicted which method leaves the commanded line", choice=COURSE_CHOICE,
+        "predicted which method leaves the commanded line",
+        choice=lambda self: course_choice(self.off_line()),
         hides=RUNS_SHOWN,  # the runs show which hand leaves the line
     )  # fmt: skip
 
@@ -132,6 +135,17 @@ answer; the blue run's progress once you commit s.
             }
             self._runs_key = key
         return self._runs
+
+    def off_line(self) -> dict[str, float]:
+        """``{method: largest distance (m) of its run from the commanded line}``."""
+        p0, nu = self.robot.task_point(self.q)[:2], self.nu()
+        return {m: float(off_course(tips, p0, nu).max()) for m, (_, tips, _) in self.runs().items()}
+
+    def scale_progress(self) -> float:
+        """The blue run's progress along ν over the commanded ‖ν‖·t at its end."""
+        p0, nu = self.robot.task_point(self.q)[:2], self.nu()
+        tips = self.runs()["scale"][1]
+        return float((tips[-1] - p0) @ nu / np.linalg.norm(nu)) / (self.speed * DURATION)
 
     # -- output ---------------------------------------------------------------------------
     def draw(self) -> tuple[Drawn, ...]:

@@ -3,30 +3,56 @@ mistakes. Each returns a :class:`~lessons.exercises.Verdict`."""
 
 from __future__ import annotations
 
+from collections.abc import Mapping
+
 import numpy as np
 from numpy.typing import ArrayLike
 
 from jacobian_tutor.lessons.exercises import Mistake, MultipleChoice, Verdict
 from jacobian_tutor.lessons.exercises.typed_number import check_number
+from jacobian_tutor.lessons.framework.formatting import fmt
 from jacobian_tutor.lessons.topics.joint_velocity_limits.limits import scale_factor
 
 RTOL, ATOL = 0.01, 0.002
 COURSE_OPTIONS = ("(choose one)", "scale the whole θ̇", "clip each joint", "the QP (DAQP)")
-_COURSE_FEEDBACK = (
-    "Pick an answer first.",
-    "Scaling multiplies every joint by the same s ≤ 1, so Jθ̇ = s·ν points along ν: the "
-    "blue hand stays on the line, only slower (see 'progress along ν').",
-    "Clipping changes the joints by different factors, so they no longer move in the ratio "
-    "J⁺ν needs, and Jθ̇ points off ν: the red hand leaves the line (see 'distance from the "
-    "commanded line'). This is why a controller must not clip the pseudoinverse's output.",
-    "The QP minimises ‖Jθ̇ − ν‖ within the limits; when some θ̇ inside them gives ν "
-    "exactly (here the third joint makes up for joint 1), it finds it: the green hand stays "
-    "on the line at full speed. Only when no θ̇ within the box reaches ν does it fall short.",
-)
+ON_LINE = 0.005  # m: a run this close to the commanded line stays on it
 
 
-def judge_scale(text: str, qdot: ArrayLike, limits: ArrayLike) -> Verdict:
-    """the typed answer against s = min(1, minᵢ limitᵢ/|θ̇ᵢ|) for θ̇ = J⁺ν.
+def course_choice(off: Mapping[str, float]) -> MultipleChoice:
+    """ "Which method leaves the line?" with feedback that states each run's largest distance
+    from the commanded line (``off``: method → m), as its readout shows it."""
+    at = {m: f"{fmt(d)} m" for m, d in off.items()}
+    if off["qp"] <= ON_LINE:
+        qp = (
+            "The QP minimises ‖Jθ̇ − ν‖ within the limits; here some θ̇ inside them gives ν "
+            "exactly (the third joint makes up for joint 1), and it finds it: the green hand "
+            f"stays on the line at full speed (at most {at['qp']} off)."
+        )
+    else:
+        qp = (
+            "The QP minimises ‖Jθ̇ − ν‖ within the limits, but here no θ̇ inside them gives "
+            "ν: it gives the closest tip velocity the box allows, which points off ν too, so "
+            f"the green hand leaves the line as well ({at['qp']} off; clip: {at['clip']})."
+        )
+    feedback = (
+        "Pick an answer first.",
+        "Scaling multiplies every joint by the same s ≤ 1, so Jθ̇ = s·ν points along ν: the "
+        f"blue hand stays on the line, only slower (at most {at['scale']} off; see 'progress "
+        "along ν').",
+        "Clipping changes the joints by different factors, so they no longer move in the "
+        "ratio J⁺ν needs, and Jθ̇ points off ν: the red hand leaves the line "
+        f"({at['clip']} off; see 'distance from the commanded line'). This is why a "
+        "controller must not clip the pseudoinverse's output.",
+        qp,
+    )
+    return MultipleChoice(COURSE_OPTIONS, feedback, right=2)  # "clip each joint"
+
+
+def judge_scale(
+    text: str, qdot: ArrayLike, limits: ArrayLike, progress: float | None = None
+) -> Verdict:
+    """the typed answer against s = min(1, minᵢ limitᵢ/|θ̇ᵢ|) for θ̇ = J⁺ν; ``progress``: the
+    blue run's progress over the commanded (its verify text states it as measured).
 
     Usual mistakes: the largest ratio (max instead of min), the inverse ratio |θ̇ᵢ|/limitᵢ,
     a limit over ‖θ̇‖ (the norm instead of each joint), and a ratio above 1 (no cap).
@@ -35,10 +61,14 @@ def judge_scale(text: str, qdot: ArrayLike, limits: ArrayLike) -> Verdict:
     ratios = lim / np.maximum(q, 1e-12)
     i = int(np.argmin(ratios))
     right = scale_factor(q, lim)
-    verify = (
-        f"Verify: the readout s (scale) is {right:.3f} and the blue run's progress is "
-        f"{right:.3f} of the commanded."
-    )
+    verify = f"Verify: the readout s (scale) is {right:.3f}"
+    if progress is None or f"{progress:.3f}" == f"{right:.3f}":
+        verify += f" and the blue run's progress is {right:.3f} of the commanded."
+    else:  # open loop: J, hence J⁺ν and s, change along the run
+        verify += (
+            f"; the blue run's progress is {progress:.3f} of the commanded, not exactly s: "
+            "s is J⁺ν's at the start, and J changes as the arm moves."
+        )
     praise = (
         "s = 1: J⁺ν is within every limit, nothing to slow down."
         if right >= 1.0
@@ -70,6 +100,3 @@ def judge_scale(text: str, qdot: ArrayLike, limits: ArrayLike) -> Verdict:
         rtol=RTOL,
         atol=ATOL,
     )
-
-
-COURSE_CHOICE = MultipleChoice(COURSE_OPTIONS, _COURSE_FEEDBACK, right=2)  # "clip each joint"
