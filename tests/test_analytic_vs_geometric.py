@@ -130,3 +130,25 @@ def test_prediction_verdicts(
     lesson.set_control(field, option)
     lesson.press(button)
     assert lesson.passed[field] is ok and diagnosis in lesson.feedback[field]
+
+
+def test_nothing_states_the_answers_before_the_predictions() -> None:
+    """Issue 19: the text stated "not zero but about δ²·(ω_a × ω_b)" and "det E = cos p",
+    and the det E readout was labelled cos(pitch), before either prediction. Now the text
+    asks; the loop's readouts wait for the loop prediction and det E for the lock's."""
+    lesson = make("analytic-vs-geometric")
+    text = type(lesson).text
+    assert "δ²" not in text and "cos p" not in text and "**not** zero" not in text
+    assert "ω_a × ω_b for J_ω" not in text
+
+    def names() -> set[str]:
+        return {r.name for r in lesson.view().readouts}
+
+    assert not names() & {"det_e", "loop", "guess", "curl_w", "curl_a"}
+    assert not any("cos" in r.label for r in lesson.view().readouts)
+    lesson.set_control("predict_lock", LOCK_OPTIONS[2])
+    lesson.press("check_lock")
+    assert "det_e" in names() and "loop" not in names()
+    lesson.set_control("predict_loop", LOOP_OPTIONS[1])
+    lesson.press("check_loop")
+    assert {"loop", "guess", "curl_w"} <= names()

@@ -43,11 +43,12 @@ They are not, for any angles.
 **Do.** Pick two joints a and b and a loop size δ: the loop turns joint a by +δ, then b by
 +δ, then a by −δ, then b by −δ. The arm ends exactly where it started, and so do its
 roll-pitch-yaw angles. Integrate J_ω dθ along the way, as you would integrate the
-derivative of an angle: the result is **not** zero but about δ²·(ω_a × ω_b) (the readouts,
-once you predict). No function α(θ) can have J_ω as its Jacobian, since ∮ dα = 0.
+derivative of an angle: would any function α(θ) with J_ω as its Jacobian give ∮ dα = 0?
+The loop's readouts appear once you predict.
 
 Real angles have the **analytic Jacobian** J_a = ∂(r, p, y)/∂θ = E⁻¹J_ω, with ω = E·(ṙ, ṗ,
-ẏ) and det E = cos p. Check the "curl" readouts: zero for J_a, ω_a × ω_b for J_ω.
+ẏ): E maps the angles' rates to ω. Once you have predicted the loop, compare the "curl"
+readouts of J_a and J_ω; det E is shown once you predict where J_a blows up.
 
 **Predict, then verify.** What is ∮ J_ω dθ round the loop? Where does J_a blow up?
 """
@@ -58,10 +59,11 @@ Real angles have the **analytic Jacobian** J_a = ∂(r, p, y)/∂θ = E⁻¹J_ω
     loop = Question(
         "∮ J_ω dθ round the loop is…", "Check the loop",
         "predicted ∮ J_ω dθ round a closed loop", choice=LOOP_CHOICE,
+        hides=("loop", "guess", "rpy_change", "curl_w", "curl_a"),
     )  # fmt: skip
     lock = Question(
         "J_a = E⁻¹J_ω blows up…", "Check", "predicted where the analytic Jacobian blows up",
-        choice=LOCK_CHOICE,
+        choice=LOCK_CHOICE, hides=("det_e",),  # its label and value: det E = cos p
     )  # fmt: skip
 
     # -- the math -------------------------------------------------------------------------
@@ -84,7 +86,8 @@ Real angles have the **analytic Jacobian** J_a = ∂(r, p, y)/∂θ = E⁻¹J_ω
         return arrows
 
     def readouts(self) -> tuple[Readout, ...]:
-        """The hand's (r, p, y) and det E; once predicted, the loop and the two curls."""
+        """The hand's (r, p, y) and det E (once the lock is predicted); the loop and the two
+        curls (once the loop is)."""
         angles = rpy(self.robot, self.q)
         det_e = float(np.linalg.det(rate_map(angles)))
         deg = ", ".join(f"{round(math.degrees(x), 1) + 0.0:.1f}" for x in angles)  # no -0.0
@@ -93,7 +96,7 @@ Real angles have the **analytic Jacobian** J_a = ∂(r, p, y)/∂θ = E⁻¹J_ω
             Readout("det_e", "det E = cos(pitch)", det_e, f"{det_e:.3f}"),
         ]
         a, b = self.joints()
-        if not self.loop.revealed or a == b:
+        if a == b:  # no loop (the loop's readouts are hidden until predicted: hides=)
             return tuple(out)
         d = math.radians(self.delta)
         J_w = angular_jacobian(self.robot, self.q)
