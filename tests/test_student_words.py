@@ -165,6 +165,26 @@ def test_one_clock_per_lesson(lesson_id: str, robot: str) -> None:
     assert len(clocks) <= 1, (lesson_id, clocks)
 
 
+@pytest.mark.parametrize(("lesson_id", "robot"), PAIRS)
+def test_every_time_axis_is_a_named_clock(lesson_id: str, robot: str) -> None:
+    """Issue 23: one clock per plot, named. With every action button pressed (a test run, a
+    replay, a step) and a second run, each time axis is LIVE_T, RUN_T or SIM_T (before,
+    velocity-control's "Last test run" had its own "t in the test [s]"), and beside the
+    replays (RUN_T) the lesson's plots share one clock."""
+    from jacobian_tutor.lessons.framework import LIVE_T, RUN_T, SIM_T
+    from jacobian_tutor.lessons.framework.view import Button
+
+    lesson = running(lesson_id, robot)
+    for c in lesson.controls():
+        if isinstance(c, Button) and not c.name.startswith(("check_", "new_")):
+            lesson.press(c.name)
+    for _ in range(30):
+        lesson.tick(1 / 30)
+    clocks = {p.x_label for p in lesson.view().plots if p.x_label.endswith("[s]")}
+    assert clocks <= {LIVE_T, RUN_T, SIM_T}, (lesson_id, clocks)
+    assert len(clocks - {RUN_T}) <= 1, (lesson_id, clocks)
+
+
 def test_the_sigma_history_runs_on_the_simulated_clock() -> None:
     """singularity-lock's σ plot: x within the drive's simulated time, not 95 s and on."""
     from jacobian_tutor.lessons.framework import SIM_T

@@ -22,6 +22,7 @@ from jacobian_tutor.lessons.control import (
 from jacobian_tutor.lessons.errors import SingularJacobianError
 from jacobian_tutor.lessons.exercises import Mistake, Verdict, check_numbers
 from jacobian_tutor.lessons.framework import (
+    RUN_T,
     SIM_T,
     ArmView,
     Button,
@@ -348,7 +349,7 @@ least 30 cm inside, ending within 1 cm. Too little λ is too fast; too much is t
                 ),
                 Series("error [cm]", 100 * tr.error[k], (0.2, 0.4, 0.8)),
             )
-            out.append(Plot("test", "Last test run", "t in the test [s]", tr.t[k], series))
+            out.append(Plot("test", "Last test run", RUN_T, tr.t[k], series))
         return tuple(out)
 
     def _filtered(self, hist: History, name: str, title: str) -> Plot:
