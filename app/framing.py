@@ -14,7 +14,15 @@ import math
 
 import numpy as np
 
-from jacobian_tutor.lessons.framework.view import Arrow, Ellipsoid, Image, Points, Polyline, View
+from jacobian_tutor.lessons.framework.view import (
+    Arrow,
+    Ellipsoid,
+    Image,
+    Points,
+    Polyline,
+    Text,
+    View,
+)
 from jacobian_tutor.lessons.robots import Robot, from_geometry
 
 PLANAR_DIRECTION = np.array([0.0, 0.12, -1.0])  # camera → scene: from above, a little tilted
@@ -48,6 +56,8 @@ def view_points(view: View, robot: Robot, gizmo: float = 0.0) -> np.ndarray:
             pts += [c + s * A[:, i] for i in range(3) for s in (-1.0, 1.0)]
         elif isinstance(o, Polyline | Points):
             pts += list(np.asarray(o.points, dtype=float).reshape(-1, 3))
+        elif isinstance(o, Text):  # a tick value beside a map: where it is anchored
+            pts.append(np.asarray(o.position, dtype=float).reshape(-1))
         elif isinstance(o, Image):
             c = np.asarray(o.center, dtype=float)
             w, h = (float(v) / 2.0 for v in o.size)

@@ -19,7 +19,15 @@ import viser
 from jacobian_tutor.app import sanitize
 from jacobian_tutor.app.meshes import unit_sphere
 from jacobian_tutor.app.viser_internals.wire import keep_shared, set_position, set_prop, set_wxyz
-from jacobian_tutor.lessons.framework.view import Arrow, Ellipsoid, Image, Overlay, Points, Polyline
+from jacobian_tutor.lessons.framework.view import (
+    Arrow,
+    Ellipsoid,
+    Image,
+    Overlay,
+    Points,
+    Polyline,
+    Text,
+)
 
 log = logging.getLogger(__name__)
 
@@ -112,6 +120,7 @@ class OverlayDrawer:
             Polyline: self.draw_polyline,
             Points: self.draw_points,
             Image: self.draw_image,
+            Text: self.draw_text,
         }
 
     def label_positions(
@@ -399,6 +408,25 @@ class OverlayDrawer:
             self._update(drawn, render_width=float(size[0]), render_height=float(size[1]))
             self._pose(drawn, None, center)
         drawn.handle.visible = bool(ok)
+
+    def draw_text(self, path: str, text: Text) -> None:
+        """A text in the scene (a tick value): a screen-sized label whose ``anchor`` point
+        sits at its position; hidden while the position is not finite."""
+        position = sanitize.vector(text.position, 3)
+        drawn = self.drawn.get(path)
+        if drawn is None:
+            if position is None:
+                return
+            handle = self.scene.add_label(
+                path, str(text.text), position=position, anchor=text.anchor
+            )
+            sent = {"text": str(text.text), "position": position, "anchor": text.anchor}
+            self.drawn[path] = _Drawn(Text, handle, sent)
+            return
+        if position is not None:
+            self._update(drawn, text=str(text.text), anchor=text.anchor)
+            self._pose(drawn, None, position)
+        drawn.handle.visible = position is not None
 
     # -- diffing helpers ------------------------------------------------------------------
     @staticmethod

@@ -26,7 +26,7 @@ from jacobian_tutor.app.mailbox import ControlSet, Event, JointSet, TargetDragge
 from jacobian_tutor.app.scene import SceneRenderer, robot_size
 from jacobian_tutor.lessons.catalog import PathStep
 from jacobian_tutor.lessons.framework import Lesson
-from jacobian_tutor.lessons.framework.view import Ellipsoid, Image, Points, Polyline, View
+from jacobian_tutor.lessons.framework.view import Ellipsoid, Image, Points, Polyline, Text, View
 
 REMOVE_DELAY = 0.05  # s: about three browser frames between the last update and a removal
 SETTLE_TIME = 3.0  # s: the first view is refitted to the canvas size only this long
@@ -89,8 +89,9 @@ def planar_frame(lesson: Lesson, view: View | None = None) -> tuple[np.ndarray, 
             reach = np.abs(A[:2]).sum(axis=1) if A.shape == (3, 3) else np.zeros(2)
             if np.isfinite(c).all() and np.isfinite(reach).all():
                 lo, hi = np.minimum(lo, c[:2] - reach), np.maximum(hi, c[:2] + reach)
-        elif isinstance(overlay, Polyline | Points):
-            xy = np.asarray(overlay.points, dtype=float).reshape(-1, 3)[:, :2]
+        elif isinstance(overlay, Polyline | Points | Text):  # a map's axes and tick values
+            pts = overlay.position if isinstance(overlay, Text) else overlay.points
+            xy = np.asarray(pts, dtype=float).reshape(-1, 3)[:, :2]
             xy = xy[np.isfinite(xy).all(axis=1)]
             if len(xy):
                 lo, hi = np.minimum(lo, xy.min(axis=0)), np.maximum(hi, xy.max(axis=0))

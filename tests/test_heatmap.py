@@ -48,3 +48,82 @@ def test_heat_map_is_cached_and_read_only() -> None:
     assert det_heat_map(1.0, 0.8) is rgb
     with pytest.raises(ValueError):
         rgb[0, 0, 0] = 1
+
+
+# -- the map's axes (issue 23: at 1920×1080 the map had no axes or ticks) ------------------
+
+
+def _shown_map(l1: float = 1.0, l2: float = 0.8):
+    """singularity-lock with its det J prediction committed (the map shown) and l1, l2 set."""
+    from lesson_checks import make
+
+    lesson = make("singularity-lock")
+    lesson.set_control("det_zero_answer", "0, 180")
+    lesson.press("check_det_zero")
+    lesson.set_control("l1", l1)
+    lesson.set_control("l2", l2)
+    return lesson
+
+
+def _overlays(lesson) -> dict:
+    return {o.name: o for o in lesson.view().overlays}
+
+
+@pytest.mark.parametrize(("l1", "l2"), [(1.0, 0.8), (0.6, 0.6)])
+def test_the_map_has_axes_with_ticks_and_units_where_its_angles_are(l1: float, l2: float):
+    """θ1 along the bottom and θ2 up the left edge, in degrees: a tick at −180, −90, 0, 90,
+    180 each, placed where the map puts that angle (the cursor's own mapping, on_map), a
+    tick line out of the map at each, the values outside the map (below it; left of it),
+    and both axis names with their unit; the first view frames all of it."""
+    from jacobian_tutor.app.renderer import planar_frame
+    from jacobian_tutor.lessons.framework.axes import TICK
+    from jacobian_tutor.lessons.framework.view import Polyline, Text
+
+    lesson = _shown_map(l1, l2)
+    drawn = _overlays(lesson)
+    heat = drawn["det_map"]
+    c, (w, h) = np.asarray(heat.center), heat.size
+    left, bottom, right, top = c[0] - w / 2, c[1] - h / 2, c[0] + w / 2, c[1] + h / 2
+    texts = {o.text: o for o in drawn.values() if isinstance(o, Text)}
+    assert {"θ1 [deg]", "θ2 [deg]"} <= set(texts)
+    x_ticks = [o for n, o in drawn.items() if n.startswith("det_map_x") and n[-1].isdigit()]
+    y_ticks = [o for n, o in drawn.items() if n.startswith("det_map_y") and n[-1].isdigit()]
+    assert (
+        [t.text for t in x_ticks] == [t.text for t in y_ticks] == ["−180", "−90", "0", "90", "180"]
+    )
+    path = drawn["det_map_axes"].points
+    assert isinstance(drawn["det_map_axes"], Polyline)
+    tick = TICK * max(w, h)
+    for t in x_ticks:
+        value = float(t.text.replace("−", "-"))
+        x = lesson.on_map(np.radians([[value, 0.0]]))[0, 0]
+        assert t.position[0] == pytest.approx(x) and t.position[1] < bottom  # below the map
+        assert t.anchor == "top-center"
+        out = np.array([x, bottom - tick])  # the tick's outer end, on the path
+        assert np.min(np.linalg.norm(path[:, :2] - out, axis=1)) < 1e-9
+    for t in y_ticks:
+        value = float(t.text.replace("−", "-"))
+        y = lesson.on_map(np.radians([[0.0, value]]))[0, 1]
+        assert t.position[1] == pytest.approx(y) and t.position[0] < left  # left of the map
+        assert t.anchor == "center-right"
+        out = np.array([left - tick, y])
+        assert np.min(np.linalg.norm(path[:, :2] - out, axis=1)) < 1e-9
+    assert path[:, 0].min() >= left - tick - 1e-9 and path[:, 0].max() <= right + 1e-9
+    assert path[:, 1].min() >= bottom - tick - 1e-9 and path[:, 1].max() <= top + 1e-9
+    assert texts["θ1 [deg]"].position[1] < min(t.position[1] for t in x_ticks)
+    assert texts["θ2 [deg]"].position[1] > top
+    lo, hi = planar_frame(lesson)  # the first view frames the axes and their values
+    for t in texts.values():
+        assert np.all(lo - 1e-9 <= t.position[:2]) and np.all(t.position[:2] <= hi + 1e-9)
+
+
+def test_the_axes_go_with_the_map() -> None:
+    """No axes before the map is shown, and none while a new det question hides it again."""
+    from lesson_checks import make
+
+    lesson = make("singularity-lock")
+    assert not any(n.startswith("det_map") for n in _overlays(lesson))
+    lesson = _shown_map()
+    assert "det_map_axes" in _overlays(lesson)
+    lesson.press("new_det_zero")
+    assert not any(n.startswith("det_map") for n in _overlays(lesson))

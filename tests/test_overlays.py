@@ -114,3 +114,25 @@ def test_an_arrow_on_another_is_drawn_thinner_and_above_it(client):
     b = drawer.drawn[node_name("v_meas")].handle
     assert b.shaft_radius == pytest.approx(a.shaft_radius)
     assert np.allclose(np.asarray(b.points)[0, :, 2], 0.0)
+
+
+def test_a_text_is_a_label_anchored_at_its_position(client):
+    """A Text (a map's tick value) becomes one scene label with its anchor at its position;
+    moving it sends the position only; a non-finite position hides it (nothing removed)."""
+    from jacobian_tutor.lessons.framework.view import Text
+
+    drawer = OverlayDrawer(client.scene, size=1.0, planar=True)
+    drawer.draw([Text("tick", np.array([1.0, -0.5, 0.01]), "−90", "center-right")])
+    assert kinds(client.take()).count("LabelMessage") == 1
+    drawn = drawer.drawn[node_name("tick")]
+    assert drawn.sent["anchor"] == "center-right" and drawn.sent["text"] == "−90"
+    np.testing.assert_allclose(drawn.handle.position, [1.0, -0.5, 0.01])
+    drawer.draw([Text("tick", np.array([1.2, -0.5, 0.01]), "−90", "center-right")])
+    sent = client.take()
+    assert "LabelMessage" not in kinds(sent)
+    np.testing.assert_allclose(drawn.handle.position, [1.2, -0.5, 0.01])
+    assert set(_props(sent, node_name("tick"))) <= {"position"}
+    drawer.draw([Text("tick", np.array([math.nan, 0.0, 0.0]), "−90", "center-right")])
+    assert not drawn.handle.visible and node_name("tick") in drawer.drawn
+    drawer.draw([])
+    assert not drawer.drawn

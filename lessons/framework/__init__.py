@@ -45,6 +45,7 @@ from jacobian_tutor.lessons.framework.view import (
     Polyline,
     Readout,
     Series,
+    Text,
 )
 
 __all__ = [
@@ -71,6 +72,7 @@ __all__ = [
     "Series",
     "Slider",
     "Task",
+    "Text",
     "TextField",
     "Toggle",
     "already_shown",

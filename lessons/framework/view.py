@@ -108,7 +108,22 @@ class Image:
     size: tuple[float, float]
 
 
-Overlay = Arrow | Ellipsoid | Polyline | Points | Image
+Anchor = Literal["top-center", "center-right", "center-left", "bottom-center"]
+
+
+@dataclass(frozen=True)
+class Text:
+    """A short text in the scene at ``position`` (3,), e.g. an axis's tick value. The point
+    ``anchor`` names sits at ``position``: "top-center" hangs the text below it,
+    "center-right" puts it left of it."""
+
+    name: str
+    position: Array
+    text: str
+    anchor: Anchor = "top-center"
+
+
+Overlay = Arrow | Ellipsoid | Polyline | Points | Image | Text
 
 
 @dataclass(frozen=True)

@@ -42,6 +42,7 @@ from jacobian_tutor.lessons.framework import (
     fmt_vector,
     pad3,
 )
+from jacobian_tutor.lessons.framework.axes import Axis, image_axes
 from jacobian_tutor.lessons.framework.base import Drawn, Read
 from jacobian_tutor.lessons.framework.panel import introduced, workspace_circles
 from jacobian_tutor.lessons.framework.question import short
@@ -70,6 +71,8 @@ MAX_SUBSTEPS = 4000
 L = "The lost direction"
 STRETCHED, FOLDED = "stretched (θ2 = 0)", "folded (θ2 = 180°)"
 ANGLES = "deg or rad"  # θ2 typed either way (check_angle_answer reads both)
+MAP_TICKS = (-180.0, -90.0, 0.0, 90.0, 180.0)  # deg, on both axes of the heat map
+MAP_AXES = (Axis("θ1 [deg]", -180.0, 180.0, MAP_TICKS), Axis("θ2 [deg]", -180.0, 180.0, MAP_TICKS))
 
 
 @dataclass(frozen=True)
@@ -108,7 +111,7 @@ is (1 for a circle, ∞ flat), and **rank J** counts the σ that are not zero (2
 singularity). The panel shows det J once you have answered the first question.
 
 **The map** (shown once you answer the first question) is det J over joint space: θ1
-runs left → right and θ2 bottom → top, each from −180° to 180°; red is det J > 0, blue
+runs left → right and θ2 bottom → top, each from −180° to 180° (ticks every 90°); red is det J > 0, blue
 < 0, black lines are det J = 0. The dot is the arm's configuration now. The circles
 around the arm are the workspace boundary: radius l1 + l2 (stretched) and |l1 − l2|
 (folded).
@@ -412,8 +415,11 @@ around the arm are the workspace boundary: radius l1 + l2 (stretched) and |l1 �
         center, size = self.map_frame()
         out: list[Drawn] = list(workspace_circles((self.l1, self.l2)))
         if self.map_shown:
+            heat = Image("det_map", det_heat_map(self.l1, self.l2), center, (size, size))
+            axes = () if "det_map" in self.hidden() else image_axes(heat, *MAP_AXES)  # with it
             out += [
-                Image("det_map", det_heat_map(self.l1, self.l2), center, (size, size)),
+                heat,
+                *axes,
                 Points("cursor", self.on_map(self.q[None, :]), (1.0, 0.85, 0.0), 0.06),
             ]
         if len(self.trail) > 1 and self.map_shown:
