@@ -79,7 +79,7 @@ def test_error_amplification_prediction(page):
     case and the plot against κ appear; κ·ε typed after that passes nothing; u_max chosen
     as the harmful direction is diagnosed, and u_min chosen after it passes nothing."""
     open_lesson(page, "error-amplification")
-    label = "predict the worst ‖δθ̇‖/‖θ̇‖ [%]"
+    label = "predict the worst ‖δθ̇‖/‖θ̇‖ (ν along u_max) [%]"
     assert "worst case, ν ∥ u_max" not in page.inner_text("body")
     body = submit(page, label, "1 %", "That is the noise itself")
     assert "worst case, ν ∥ u_max" in body and "relative joint-rate error vs κ" in body

@@ -262,3 +262,25 @@ def test_a_right_direction_chosen_after_a_wrong_one_counts_for_nothing() -> None
     c = next(c for c in lesson.view().checks if c.name == "predict_direction")
     assert not c.passed and "This round is over. The right answer: along u_min." in c.feedback
     assert readout(lesson, "exact") is None and not lesson.view().plots[1:]
+
+
+def test_the_worst_error_follows_nus_direction() -> None:
+    """Issue 19: the judge ignored the lesson's own ν-direction control (κ·ε was "right"
+    with ν along u_min, where the worst relative error is ε). Now the question names ν's
+    direction, its answer and the 'worst case' readout follow it, and κ·ε along u_min is
+    told it is the u_max case."""
+    lesson = make("error-amplification")
+    lesson.set_control("direction", DIRECTIONS[1])
+    labels = {c.name: c.label for c in lesson.controls()}
+    assert "ν along u_min" in labels["predict_error"]
+    eps, k = lesson.noise_percent, kappa(lesson)
+    ok, msg = answer(lesson, "error", f"{k * eps:.4g}")
+    assert not ok and "worst case with ν along u_max" in msg, msg
+    assert math.isclose(readout(lesson, "exact").value, eps, rel_tol=1e-6)
+    lesson.press("new_error")
+    lesson.set_control("direction", DIRECTIONS[1])
+    ok, msg = answer(lesson, "error", f"{lesson.noise_percent:.4g}")
+    assert ok, msg
+    lesson.set_control("direction", DIRECTIONS[0])  # a new round: κ·ε again
+    ok, msg = answer(lesson, "error", f"{kappa(lesson) * lesson.noise_percent:.4g}")
+    assert ok, msg

@@ -74,8 +74,8 @@ red cloud stretches along v_min as κ grows.
 **Predict, then verify.** Before the tutor shows the numbers: with ν along u_max and noise
 ε, what is the worst relative joint-rate error ‖δθ̇‖/‖θ̇‖? And which noise direction
 does the most harm? The plot (after you predict) shows the worst of the noisy commands
-against κ for every elbow angle, under the line κ·ε. Switch ν to u_min: the *relative*
-error no longer grows, because θ̇ itself is large there.
+against κ for every elbow angle, under the line κ·ε. Then switch ν to u_min and predict
+the worst relative error again: the question follows ν's direction.
 """
 
     direction = Choice("ν", DIRECTIONS, DIRECTIONS[0], group="command")
@@ -85,12 +85,12 @@ error no longer grows, because θ̇ itself is large there.
     # κ·ε depends on the posture and ε: each (q, ε) is a round. The harmful direction has
     # one answer: one round.
     worst_error = Question(
-        "predict the worst ‖δθ̇‖/‖θ̇‖", "Check the error",
+        lambda self: f"predict the worst ‖δθ̇‖/‖θ̇‖ (ν along {self.along()})", "Check the error",
         "predicted the worst relative joint-rate error (κ·ε)",
-        placeholder="in % (ν along u_max)", key=lambda self: self.settings(),
-        shown=already_shown("The worst error", "posture", "ε"), name="error",
-        judge=lambda self: self.judge_error(), unit="%", expected=lambda self: self.kappa_eps(),
-        answer=lambda self: f"κ·ε = {self.kappa_eps():.3g} %",
+        placeholder="in %", key=lambda self: self.settings(),
+        shown=already_shown("The worst error", "posture", "ε", "ν"), name="error",
+        judge=lambda self: self.judge_error(), unit="%", expected=lambda self: self.worst(),
+        answer=lambda self: f"{self.worst_name()} = {self.worst():.3g} %",
         situation=lambda self: self.new_situation(),
     )  # fmt: skip
     harmful_direction = Question(
@@ -110,8 +110,12 @@ error no longer grows, because θ̇ itself is large there.
         self.seed += 1
 
     def settings(self) -> tuple[float, ...]:
-        """What κ·ε depends on: the posture and ε."""
-        return (*self.q.tolist(), self.noise_percent)
+        """What the worst error depends on: the posture, ε and ν's direction."""
+        return (*self.q.tolist(), self.noise_percent, float(self.along() == "u_max"))
+
+    def along(self) -> str:
+        """ν's direction: "u_max" or "u_min"."""
+        return "u_max" if self.direction == DIRECTIONS[0] else "u_min"
 
     # -- the math at the current posture --------------------------------------------------
     def level(self) -> float:
@@ -137,6 +141,15 @@ error no longer grows, because θ̇ itself is large there.
         kappa = self.current_analysis().condition_number
         return float(kappa * self.noise_percent)
 
+    def worst(self) -> float:
+        """The worst relative joint-rate error (%) for ν's direction: κ·ε along u_max, ε
+        along u_min (∞ at a singularity along u_max)."""
+        return self.kappa_eps() if self.along() == "u_max" else float(self.noise_percent)
+
+    def worst_name(self) -> str:
+        """How the worst error is written: "κ·ε" or "ε"."""
+        return "κ·ε" if self.along() == "u_max" else "ε"
+
     def new_situation(self) -> None:
         """A new round of κ·ε: another bend of the elbow and another noise level."""
         rng = self.worst_error.rng()
@@ -149,7 +162,8 @@ error no longer grows, because θ̇ itself is large there.
             return Verdict("invalid", "The arm is singular here (κ = ∞): bend the elbow first.")
         sigma = self.current_analysis().singular_values
         text = self.worst_error.answer
-        return judge_error(text, self.noise_percent, float(sigma[0]), float(sigma[-1]))
+        eps, s_max, s_min = self.noise_percent, float(sigma[0]), float(sigma[-1])
+        return judge_error(text, eps, s_max, s_min, self.along())
 
     # -- output ---------------------------------------------------------------------------
     def draw(self) -> tuple[Drawn, ...]:
@@ -201,12 +215,18 @@ error no longer grows, because θ̇ itself is large there.
         J = self.robot.task_jacobian(self.q)
         rel = 100.0 * relative_errors(J, self.nu(), self.noise())
         kappa = self.current_analysis().condition_number
-        exact = worst_case(J, self.level())[2] * self.noise_percent
+        if self.along() == "u_max":
+            exact = worst_case(J, self.level())[2] * self.noise_percent
+            how = f"κ·ε = {fmt(kappa)}·{self.noise_percent:.3g} %"
+        else:  # ‖δθ̇‖ ≤ ‖δν‖/σmin over ‖θ̇‖ = ‖ν‖/σmin
+            dnu = self.level() * self.speed * self.current_analysis().U[:, -1]
+            exact = 100.0 * float(relative_errors(J, self.nu(), dnu[None, :])[0])
+            how = "ε (‖θ̇‖ = ‖ν‖/σmin)"
         out += [
             Readout("worst", "worst ‖δθ̇‖/‖θ̇‖ of the draws", float(rel.max()),
                     f"{rel.max():.3g} %"),
-            Readout("exact", "worst case, ν ∥ u_max, δν ∥ u_min", exact,
-                    f"{exact:.3g} % = κ·ε = {fmt(kappa)}·{self.noise_percent:.3g} %"),
+            Readout("exact", f"worst case, ν ∥ {self.along()}, δν ∥ u_min", exact,
+                    f"{exact:.3g} % = {how}"),
         ]  # fmt: skip
         return (*out, self.error_plot())
 

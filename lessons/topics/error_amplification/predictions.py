@@ -31,30 +31,46 @@ _DIRECTION_FEEDBACK = (
 )
 
 
-def judge_error(text: str, eps: float, s_max: float, s_min: float) -> Verdict:
-    """the typed answer (%) against the worst relative joint-rate error κ·ε (%), ν along u_max.
+def judge_error(text: str, eps: float, s_max: float, s_min: float, along: str = "u_max") -> Verdict:
+    """the typed answer (%) against the worst relative joint-rate error for ν ``along``
+    "u_max" (κ·ε) or "u_min" (ε: ‖θ̇‖ = ‖ν‖/σmin is as large as the error's gain).
 
     Usual mistakes: ε (no amplification), ε/κ (inverted), ε/σ_min (the absolute gain), κ²·ε
-    (the condition number of JᵀJ).
+    (the condition number of JᵀJ); along u_min, κ·ε (the worst case of ν along u_max).
     """
     kappa = s_max / s_min
-    right = kappa * eps
+    right = kappa * eps if along == "u_max" else eps
     verify = (
         f"Verify: the readout 'worst case' is {right:.3g} %, and the worst of the random "
         "draws comes close below it."
     )
-    praise = (
-        f"κ·ε = {fmt(kappa)}·{eps:.3g} % = {right:.3g} %. ‖θ̇‖ = ‖ν‖/σmax "
-        f"(ν along u_max) while ‖δθ̇‖ can reach ‖δν‖/σmin: the ratio is σmax/σmin = κ."
-    )
-    mistakes = (
-        Mistake(eps, "That is the noise itself: J⁻¹ passes it through unchanged only when κ = 1."),
-        Mistake(eps / kappa, "Inverted: κ ≥ 1 multiplies the relative error; it never shrinks it."),
-        Mistake(eps / s_min, "1/σmin is the gain of the absolute error, ‖δθ̇‖/‖δν‖. The relative "
-             "error also divides by ‖θ̇‖ = ‖ν‖/σmax, which brings in σmax: σmax/σmin = κ."),
-        Mistake(kappa * kappa * eps, "κ² is the condition number of JᵀJ (the normal equations); "
-             "J⁻¹ itself gives κ."),
-    )  # fmt: skip
+    gain = "1/σmin is the gain of the absolute error, ‖δθ̇‖/‖δν‖. The relative error also "
+    if along == "u_max":
+        praise = (
+            f"κ·ε = {fmt(kappa)}·{eps:.3g} % = {right:.3g} %. ‖θ̇‖ = ‖ν‖/σmax "
+            f"(ν along u_max) while ‖δθ̇‖ can reach ‖δν‖/σmin: the ratio is σmax/σmin = κ."
+        )
+        mistakes = (
+            Mistake(eps, "That is the noise itself: with ν along u_max, J⁻¹ passes it through "
+                    "unchanged only when κ = 1."),
+            Mistake(eps / kappa, "Inverted: κ ≥ 1 multiplies the relative error; it never "
+                    "shrinks it."),
+            Mistake(eps / s_min, gain + "divides by ‖θ̇‖ = ‖ν‖/σmax, which brings in σmax: "
+                    "σmax/σmin = κ."),
+            Mistake(kappa * kappa * eps, "κ² is the condition number of JᵀJ (the normal "
+                    "equations); J⁻¹ itself gives κ."),
+        )  # fmt: skip
+    else:
+        praise = (
+            f"ε = {eps:.3g} %. With ν along u_min, ‖θ̇‖ = ‖ν‖/σmin is itself large, and "
+            "‖δθ̇‖ reaches at most ‖δν‖/σmin: the ratio stays ε. The relative error is "
+            "amplified only when ν lies along the strong direction."
+        )
+        mistakes = (
+            Mistake(kappa * eps, "κ·ε is the worst case with ν along u_max. Here ν is along "
+                    "u_min: ‖θ̇‖ = ‖ν‖/σmin, the same 1/σmin that sets ‖δθ̇‖."),
+            Mistake(eps / s_min, gain + "divides by ‖θ̇‖ = ‖ν‖/σmin: the two cancel."),
+        )  # fmt: skip
 
     def otherwise(value: float) -> str:
         return f"You gave {value:.3g} %. Which σ sets ‖θ̇‖, and which sets ‖δθ̇‖?"
