@@ -45,6 +45,7 @@ def judge_error(text: str, eps: float, s_max: float, s_min: float, along: str = 
         "draws comes close below it."
     )
     gain = "1/σmin is the gain of the absolute error, ‖δθ̇‖/‖δν‖. The relative error also "
+    mistakes: tuple[Mistake, ...]
     if along == "u_max":
         praise = (
             f"κ·ε = {fmt(kappa)}·{eps:.3g} % = {right:.3g} %. ‖θ̇‖ = ‖ν‖/σmax "
