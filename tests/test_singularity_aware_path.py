@@ -307,3 +307,28 @@ def test_the_verify_text_follows_where_the_needed_rate_peaks() -> None:
     assert float(np.max(series.y)) == pytest.approx(peak)
     near = make("singularity-aware-path")  # d = 0.15: the peak is at the base
     assert abs(near.rate_peak()[0]) < 0.02
+
+
+def test_the_speed_feedback_follows_the_plans_slowest_point() -> None:
+    """Issue 19: at d = 0.8, v = 0.4, ω_max = 0.5 the plan's slowest point is 0.382 m/s at
+    x ≈ −0.18 m, off the base, and the feedback said the plan "need not slow down". It now
+    states the plan's own slowest speed and where it is."""
+    lesson = make("singularity-aware-path")
+    for name, value in (("d", 0.8), ("speed", 0.4), ("limit", 0.5)):
+        lesson.set_control(name, value)
+    x, v_dip = lesson.slowest()
+    assert abs(x) > 0.1 and v_dip < 0.4 - 0.01  # the plan slows down, off the base
+    lesson.set_control("predict_speed", "0.5*0.8")
+    lesson.press("check_speed")
+    c = check(lesson, "predict_speed")
+    assert c.passed and "need not slow down" not in c.feedback, c.feedback
+    assert f"x = {x:+.3f} m" in c.feedback and "0.38" in c.feedback, c.feedback
+
+
+def test_typing_v_is_not_told_v_over_d_is_over_the_limit_when_it_is_not() -> None:
+    """Issue 19: the hint "joint 1 would need v/d … over its limit" was shown for v typed
+    when v/d = 0.4 < ω_max = 1.5; there it would be false, so it is not given."""
+    verdict = judge_speed("0.4", 0.4, 1.0, 1.5)
+    assert not verdict.correct and "over its limit" not in verdict.message, verdict.message
+    over = judge_speed("0.4", 0.4, 0.15, 1.5)  # v/d = 2.7 > 1.5: the hint holds
+    assert not over.correct and "over" in over.message

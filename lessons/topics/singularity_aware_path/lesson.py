@@ -110,7 +110,9 @@ the needed rate grows without bound — "no matter how fast the joints move".
         "predicted how slow the hand must go there", placeholder="in m/s",
         key=lambda self: (self.d, self.limit),
         shown=already_shown("The allowed speed", "d", "ω_max"), name="speed",
-        judge=lambda self: judge_speed(self.safe_speed.answer, self.speed, self.d, self.limit),
+        judge=lambda self: judge_speed(
+            self.safe_speed.answer, self.speed, self.d, self.limit, self.slowest()
+        ),
         unit="m/s", expected=lambda self: self.limit * self.d, hides=("plan", "speed"),
         answer=lambda self: f"v_max = ω_max·d = {fmt(self.limit * self.d)} m/s",
         situation=lambda self: self.new_path(self.safe_speed.rng(), "limit"),
@@ -212,6 +214,12 @@ the needed rate grows without bound — "no matter how fast the joints move".
         rates = np.abs(self.path().rates_per_speed(XS)[:, 0]) * self.speed
         i = int(np.argmax(rates))
         return float(XS[i]), float(rates[i])
+
+    def slowest(self) -> tuple[float, float]:
+        """``(x, speed)`` of the time-scaled plan's slowest point (its readout's)."""
+        speed, _ = time_scaled(self.path(), XS, self.speed, self.limit)
+        j = int(np.argmin(speed))
+        return float(XS[j]), float(speed[j])
 
     def new_path(self, rng: np.random.Generator, slider: str) -> None:
         """A new round: another d (0.10–0.50 m) and another v or ω_max (``slider``), on the

@@ -77,21 +77,31 @@ def judge_peak(
     )
 
 
-def judge_speed(text: str, v: float, d: float, limit: float) -> Verdict:
+def judge_speed(
+    text: str, v: float, d: float, limit: float, slowest: tuple[float, float] | None = None
+) -> Verdict:
     """the typed answer (m/s) against the fastest hand speed within the limits at the base, ω_max·d.
 
-    Usual mistakes: ω_max/d (inverted), v (no slowing down), ω_max itself (a rate for a
-    speed), and v·d/ω_max.
+    ``slowest`` is ``(x, speed)`` of the time-scaled plan's slowest point (its readout's),
+    when known: its verify and praise state it (for a wide path it lies off the base, and
+    the plan may slow down even where ω_max·d ≥ v).
+
+    Usual mistakes: ω_max/d (inverted), v (no slowing down, when v/d is over ω_max), ω_max
+    itself (a rate for a speed), and v·d/ω_max.
     """
     right = limit * d
-    verify = (
-        f"Verify: the plot 'hand speed along the path' dips to {fmt(min(right, v))} m/s where "
-        "the path passes the base."
+    x_dip, v_dip = (0.0, min(right, v)) if slowest is None else slowest
+    where = (
+        "where the path passes the base"
+        if abs(x_dip) < PEAK_AT_BASE
+        else f"at x = {x_dip:+.3f} m, off the base (for a path this far from it the slowest "
+        "point lies off the base)"
     )
+    verify = f"Verify: the plot 'hand speed along the path' dips to {fmt(v_dip)} m/s {where}."
     slow = (
-        f"The plan slows the hand from {fmt(v)} to {fmt(right)} m/s there and keeps "
-        "every joint within its limit: it stays on the path, and arrives a little later."
-        if right < v
+        f"The plan slows the hand from {fmt(v)} to {fmt(v_dip)} m/s {where} and keeps every "
+        "joint within its limit: it stays on the path, and arrives a little later."
+        if fmt(v_dip) != fmt(v)
         else f"Here v = {fmt(v)} m/s is already slow enough: the plan need not slow down."
     )
     praise = (
@@ -101,8 +111,9 @@ def judge_speed(text: str, v: float, d: float, limit: float) -> Verdict:
     mistakes = (
         Mistake(limit / d, "Inverted: |θ̇1| = v/d ≤ ω_max gives v ≤ ω_max·d (a speed: rad/s "
              "times m)."),
-        Mistake(v, f"At {fmt(v)} m/s joint 1 would need v/d = {fmt(v / d)} rad/s, over its "
-             f"limit {fmt(limit)}: the hand must slow down where the path passes the base."),
+        *([Mistake(v, f"At {fmt(v)} m/s joint 1 would need v/d = {fmt(v / d)} rad/s, over "
+             f"its limit {fmt(limit)}: the hand must slow down where the path passes the "
+             "base.")] if v / d > limit else []),
         Mistake(limit, "ω_max is in rad/s; the hand's speed is ω_max times its distance from the "
              "base."),
         Mistake(v * d / limit, "Solve v/d ≤ ω_max for v: v ≤ ω_max·d."),
