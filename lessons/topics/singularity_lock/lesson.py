@@ -111,10 +111,10 @@ is (1 for a circle, ∞ flat), and **rank J** counts the σ that are not zero (2
 singularity). The panel shows det J once you have answered the first question.
 
 **The map** (shown once you answer the first question) is det J over joint space: θ1
-runs left → right and θ2 bottom → top, each from −180° to 180° (ticks every 90°); red is det J > 0, blue
-< 0, black lines are det J = 0. The dot is the arm's configuration now. The circles
-around the arm are the workspace boundary: radius l1 + l2 (stretched) and |l1 − l2|
-(folded).
+runs left → right and θ2 bottom → top, each from −180° to 180° (ticks every 90°); red
+is det J > 0, blue < 0, black lines are det J = 0. The dot is the arm's configuration
+now. The circles around the arm are the workspace boundary: radius l1 + l2 (stretched)
+and |l1 − l2| (folded).
 
 **Do.**
 1. Choose a direction and switch on **Drive**: the tip is commanded a constant velocity
