@@ -154,3 +154,19 @@ def test_catalog_lessons_have_their_id_and_text() -> None:
     for lesson_id in catalog.lesson_ids():
         cls = catalog.lesson_class(lesson_id)
         assert cls.id == lesson_id and cls.title and cls.goal and len(cls.text) > 200
+
+
+@pytest.mark.parametrize(("lesson_id", "robot"), PAIRS)
+def test_a_view_without_readouts_draws_what_the_full_view_draws(lesson_id: str, robot: str) -> None:
+    """``view(readouts=False)`` (a frame whose panel texts are not due; the framework's
+    panel then builds its ellipsoid only) has exactly the arms, overlays, messages, checks
+    and target of the full view, and no readouts or plots — before and after ticking."""
+    from lesson_checks import make, same
+
+    lesson = make(lesson_id, robot)
+    for _ in range(3):
+        full, partial = lesson.view(), lesson.view(readouts=False)
+        assert partial.readouts == () and partial.plots == ()
+        for part in ("arms", "overlays", "messages", "checks", "target"):
+            assert same(getattr(full, part), getattr(partial, part)), part
+        lesson.tick(0.05)

@@ -177,9 +177,17 @@ class Lesson(abc.ABC):
     def panel(self) -> Panel:
         """The standard panel (velocity ellipse(oid), det J, μ, κ, σ, rank, the σ/μ plot),
         limited to :attr:`panel_shows`; override to change or drop parts."""
-        ellipsoid, readouts = standard_panel(self.robot, self.q, self.current_analysis())
-        plot = self.sigma_history.plot("sigma", "Singular values and μ", self.plot_clock)
-        panel = Panel(overlays=(ellipsoid,), readouts=readouts, plots=(plot,))
+        return self._standard_panel(readouts=True)
+
+    def _standard_panel(self, readouts: bool) -> Panel:
+        """:meth:`panel` of the framework; ``readouts=False``: its scene part only (the
+        ellipsoid), for a view without readouts and plots (their texts are not built)."""
+        ellipsoid, read = standard_panel(self.robot, self.q, self.current_analysis(), readouts)
+        clock = self.plot_clock
+        plots = (
+            (self.sigma_history.plot("sigma", "Singular values and μ", clock),) if readouts else ()
+        )
+        panel = Panel(overlays=(ellipsoid,), readouts=read, plots=plots)
         return introduced(panel, self.panel_shows)
 
     # -- what the app reads -----------------------------------------------------------------
@@ -401,7 +409,8 @@ class Lesson(abc.ABC):
             readouts: False for a frame between two panel updates: no readouts or plots
                 (the lesson's :meth:`readouts` is not called).
         """
-        panel = self.panel()
+        own = type(self).panel is not Lesson.panel  # a lesson's own panel: always whole
+        panel = self.panel() if readouts or own else self._standard_panel(readouts=False)
         hidden = self.hidden()
         drawn = tuple(d for d in self.draw() if getattr(d, "name", None) not in hidden)
         arms = [d for d in drawn if isinstance(d, ArmView)]

@@ -87,10 +87,13 @@ _SCALES: dict[tuple[str, tuple[float, ...]], float] = {}  # ellipsoid_scale per 
 
 
 def standard_panel(
-    robot: Robot, q: Array, a: Analysis | None = None
+    robot: Robot, q: Array, a: Analysis | None = None, readouts: bool = True
 ) -> tuple[Ellipsoid, tuple[Readout, ...]]:
     """The panel every lesson shows: the velocity ellipse/ellipsoid at the end effector (of
     the translational Jacobian) and readouts of det J, μ, κ, σ and rank.
+
+    Args:
+        readouts: False: the ellipsoid only (a frame whose panel texts are not due).
 
     Returns:
         ``(ellipsoid, readouts)``.
@@ -104,14 +107,16 @@ def standard_panel(
         a_v = p.memo("velocity_analysis", lambda: analyze(J[:3]))
     scale = ellipsoid_scale(robot)
     ellipsoid = Ellipsoid("ellipsoid", p.T[:3, 3].copy(), pad33(scale * a_v.ellipsoid_axes))
-    readouts = []
+    if not readouts:
+        return ellipsoid, ()
+    read = []
     if scale != 1.0:
         text = f"1 m/s drawn as {scale:g} m"
-        readouts.append(Readout("ellipsoid_scale", "ellipsoid scale", scale, text))
+        read.append(Readout("ellipsoid_scale", "ellipsoid scale", scale, text))
     if J.shape[0] == J.shape[1]:
         det = float(np.linalg.det(J))
-        readouts.append(Readout("det", "det J", det, fmt(det)))
-    readouts += [
+        read.append(Readout("det", "det J", det, fmt(det)))
+    read += [
         Readout("mu", "μ = √det(JJᵀ)", a_full.manipulability, fmt(a_full.manipulability)),
         Readout("kappa", "κ = σmax/σmin", a_full.condition_number, fmt(a_full.condition_number)),
         Readout(
@@ -122,7 +127,7 @@ def standard_panel(
         ),
         Readout("rank", "rank J", float(a_full.rank), f"{a_full.rank} of {J.shape[0]}"),
     ]
-    return ellipsoid, tuple(readouts)
+    return ellipsoid, tuple(read)
 
 
 REACH_COLOR: Color = (0.4, 0.4, 0.4)

@@ -312,9 +312,19 @@ J and, for the whole pose, the one direction n the jog moves along.
     # -- the computation ------------------------------------------------------------------
     def task_error(self) -> float:
         """‖e‖ of the task toward the target (m; on the Panda a twist, m and rad mixed)."""
-        p, T = self.robot.posture(self.q), self.T_target
-        key = ("task_error", T.tobytes())
-        return float(p.memo(key, lambda: norm(task_error_at(p, T))))
+        return norm(self.task_e(self.robot.posture(self.q)))
+
+    def task_e(self, p: Posture) -> Array:
+        """The task's e (2,) or (6,) at posture ``p`` toward the target (read-only), kept
+        with the posture: the step's rates and :meth:`task_error` start from the same one."""
+        T = self.T_target
+
+        def compute() -> Array:
+            e = task_error_at(p, T)
+            e.flags.writeable = False
+            return e
+
+        return p.memo(("task_e", T.tobytes()), compute)  # type: ignore[no-any-return]
 
     @property
     def label(self) -> str:
@@ -421,7 +431,7 @@ J and, for the whole pose, the one direction n the jog moves along.
         re-projection onto the task (:func:`lessons.topics.nullspace.redundancy.step_on_task`)."""
         p = self.robot.posture(q)  # J, its SVD and J⁺ once, for n, the rates and the step
         J, a = task_jacobian_at(p), task_analysis(p)
-        e = task_error_at(p, self.T_target)
+        e = self.task_e(p)
         self.n_prev = null_direction_of(a, self.n_prev)
         qdot0 = self.secondary(p, self.n_prev)
         # ν = Kp e: planar, Kp (p_target − p) in world x, y; Panda, Kp log(T⁻¹ T_target)
