@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import json
 
+from jacobian_tutor.app.viser_internals.dom import INPUT_JS
 from jacobian_tutor.app.viser_internals.keys import run_script
 
 PIN_LABEL = "PIN (4 to 8 digits)"
@@ -38,16 +39,7 @@ __all__ = [
 
 JOIN_JS = """(() => {
   const KEY = %(key)s, PIN = %(pin)s, RESUME = %(resume)s;
-  const inputFor = (label) => {
-    for (const el of document.querySelectorAll("label")) {
-      if (el.textContent !== label) continue;
-      const flex = el.closest("p") && el.closest("p").parentElement.parentElement;
-      const input = flex && flex.querySelector("input");
-      if (input) return [flex, input];
-    }
-    return [null, null];
-  };
-  let sent = false;
+%(input_js)s  let sent = false;
   const apply = () => {
     const [, pin] = inputFor(PIN);
     if (pin && pin.type !== "password") {
@@ -61,9 +53,7 @@ JOIN_JS = """(() => {
       sent = true;
       const key = window.sessionStorage.getItem(KEY);
       if (key) {
-        const set = Object.getOwnPropertyDescriptor(HTMLInputElement.prototype, "value").set;
-        set.call(resume, key);
-        resume.dispatchEvent(new Event("input", { bubbles: true }));
+        typeInto(resume, key);
       }
     }
     if (window.__jacobianTutorJoined && !pin && !resume) observer.disconnect();  // form gone
@@ -80,6 +70,7 @@ def join_script() -> str:
         "key": json.dumps(STORAGE_KEY),
         "pin": json.dumps(PIN_LABEL),
         "resume": json.dumps(RESUME_LABEL),
+        "input_js": INPUT_JS,
     }
 
 

@@ -22,6 +22,8 @@ from __future__ import annotations
 
 import json
 
+from jacobian_tutor.app.viser_internals.dom import INPUT_JS
+
 PLACE_LABEL = "Where you were"
 PLACE_KEY = "jacobian-tutor-place"
 NO_PLACE = "-"  # what the page types when it kept no place (the input can go)
@@ -34,24 +36,13 @@ OFFER_JS = """(() => {
   // Read now: the first lesson's own keep-place script follows this one and would
   // overwrite the kept place before the input is shown (a reload then stayed in lesson 1).
   const kept = window.sessionStorage.getItem(KEY) || NONE;
-  const inputFor = () => {
-    for (const el of document.querySelectorAll("label")) {
-      if (el.textContent !== LABEL) continue;
-      const flex = el.closest("p") && el.closest("p").parentElement.parentElement;
-      const input = flex && flex.querySelector("input");
-      if (input) return [flex, input];
-    }
-    return [null, null];
-  };
-  let sent = false;
+%(input_js)s  let sent = false;
   const apply = () => {
-    const [row, input] = inputFor();
+    const [row, input] = inputFor(LABEL);
     if (row && row.parentElement.style.display !== "none") row.parentElement.style.display = "none";
     if (input && !sent) {
       sent = true;
-      const set = Object.getOwnPropertyDescriptor(HTMLInputElement.prototype, "value").set;
-      set.call(input, kept);
-      input.dispatchEvent(new Event("input", { bubbles: true }));
+      typeInto(input, kept);
     }
     if (sent && !input) observer.disconnect();  // the server removed it: done
   };
@@ -96,6 +87,7 @@ def offer_place_script() -> str:
         "key": json.dumps(PLACE_KEY),
         "label": json.dumps(PLACE_LABEL),
         "none": json.dumps(NO_PLACE),
+        "input_js": INPUT_JS,
     }
 
 
