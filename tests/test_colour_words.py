@@ -5,9 +5,9 @@ For every catalog lesson: each colour word of its text (the panel markdown, the 
 labels and hints) must be the nearest named colour of something the lesson draws in the
 3-D scene (an overlay, a ghost arm, a pixel of a heat map) in one of the states a student
 reaches: the first view of each robot, each toggle switched on and each choice option,
-each button pressed (with 0 typed into every answer field, so a prediction is
-committed and revealed), and a few seconds of ticks after each (a drive into a singularity, a
-run of the controllers). Plot colours do not count: the texts name scene objects.
+each button pressed (with 0 typed into every answer field and each choice at its last
+option, so a prediction is committed and revealed), and a few seconds of ticks after each (a
+drive into a singularity, a run of the controllers). Plot colours do not count: the texts name scene objects.
 """
 
 from __future__ import annotations
@@ -18,10 +18,11 @@ from collections.abc import Iterator
 import numpy as np
 import pytest
 from lesson_checks import make
+from prediction_checks import predictions, type_answer
 
 from jacobian_tutor.lessons import catalog
 from jacobian_tutor.lessons.framework.controls import Button, Choice, TextField, Toggle
-from jacobian_tutor.lessons.framework.view import Image, View
+from jacobian_tutor.lessons.framework.view import Image, Text, View
 
 COLOUR_WORD = re.compile(
     r"\b(red|orange|yellow|green|blue|purple|violet|pink|grey|gray|black|white)\b", re.I
@@ -52,6 +53,8 @@ def drawn_names(view: View) -> set[str]:
     """The named colours of everything ``view`` draws in the scene."""
     out: set[str] = set()
     for o in view.overlays:
+        if isinstance(o, Text):  # a label (an axis's ticks): no colour of its own
+            continue
         if isinstance(o, Image):
             px = np.asarray(o.rgb, dtype=float).reshape(-1, 3) / 255.0
             out |= {nearest_name(c) for c in px[:: max(1, len(px) // 4000)]}
@@ -68,8 +71,27 @@ def text_words(lesson) -> set[str]:
     return {ALIAS.get(w.lower(), w.lower()) for t in texts for w in COLOUR_WORD.findall(t)}
 
 
+def type_answers(lesson, fields: list[str], choices: list[Choice]) -> None:
+    """0 in every answer field, each choice at its last option (the first may be a
+    placeholder), so a check commits a prediction."""
+    for field in fields:
+        lesson.setters()[field]("0")
+    for choice in choices:
+        lesson.setters()[choice.name](choice.options[-1])
+
+
+def commit_every_prediction(lesson) -> None:
+    """Every prediction committed with its right answer as displayed (what it reveals is
+    then drawn whenever the lesson draws it)."""
+    for q in predictions(lesson):
+        type_answer(lesson, q, wrong=False)
+        lesson.press(q.button)
+
+
 def states(lesson_id: str, robot: str) -> Iterator[View]:
-    """Views a student reaches: first view, and each toggle/choice/button then ticks."""
+    """Views a student reaches: first view, and each toggle/choice/button then ticks; last,
+    every check pressed (each prediction committed) and then every toggle switched on (what a
+    lesson draws only once predicted, e.g. a drive's stop arrows)."""
     yield make(lesson_id, robot).view()
     inputs: list[tuple[str, object]] = []
     for c in make(lesson_id, robot).controls():
@@ -79,13 +101,19 @@ def states(lesson_id: str, robot: str) -> Iterator[View]:
             inputs += [(c.name, option) for option in c.options]
         elif isinstance(c, Button):
             inputs.append((c.name, None))
+    inputs.append(("", "everything"))
     fields = [c.name for c in make(lesson_id, robot).controls() if isinstance(c, TextField)]
+    choices = [c for c in make(lesson_id, robot).controls() if isinstance(c, Choice)]
     for name, value in inputs:
         lesson = make(lesson_id, robot)
         if value is None:  # a button: a check commits what is typed (a prediction reveals)
-            for field in fields:
-                lesson.setters()[field]("0")
+            type_answers(lesson, fields, choices)
             lesson.actions()[name]()
+        elif value == "everything":
+            commit_every_prediction(lesson)
+            for c in lesson.controls():
+                if isinstance(c, Toggle):
+                    lesson.setters()[c.name](True)
         else:
             lesson.setters()[name](value)
         yield lesson.view()

@@ -113,8 +113,17 @@ def nullspace(lesson: Any) -> None:
 
         J_still = columns_from_points(lesson.still_points())
         predict(lesson, "hold_still", vec(np.cross(J_still[0], J_still[1])))
-    J = lesson.null_case()
-    predict(lesson, "null_direction", vec(np.cross(J[0], J[1])))
+        J = lesson.null_case()
+        predict(lesson, "null_direction", vec(np.cross(J[0], J[1])))
+    else:  # the Panda: the size of the null space of its task (7 − rank of the task's rows)
+        from jacobian_tutor.lessons.topics.nullspace.predictions import panda_task
+
+        _, rows = panda_task(0)
+        J6 = lesson.robot.posture(lesson.q).local_jacobian
+        dim = 7 - int(np.linalg.matrix_rank(J6[list(rows)]))
+        (options,) = [c.options for c in lesson.controls() if c.name == "null_size_answer"]
+        choose(lesson, "null_size_answer", next(o for o in options if o.startswith(f"{dim} ")))
+        lesson.press("check_null_size")
     lesson.set_control("jog", 0.3)
     run(lesson, 4.0, until=lambda: check(lesson, "held").passed)
 
