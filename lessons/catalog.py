@@ -31,18 +31,18 @@ log = logging.getLogger(__name__)
 _MODULES: dict[str, str] = {
     "jacobian-2dof": "jacobian_tutor.lessons.topics.jacobian_2dof",
     "singularity-lock": "jacobian_tutor.lessons.topics.singularity_lock",
+    "manipulability": "jacobian_tutor.lessons.topics.manipulability",
+    "screw-axes": "jacobian_tutor.lessons.topics.screw_axes",
     "velocity-control": "jacobian_tutor.lessons.topics.velocity_control",
     "nullspace": "jacobian_tutor.lessons.topics.nullspace",
     "minimum-norm": "jacobian_tutor.lessons.topics.minimum_norm",
     "joint-velocity-limits": "jacobian_tutor.lessons.topics.joint_velocity_limits",
     "singularity-aware-path": "jacobian_tutor.lessons.topics.singularity_aware_path",
-    "manipulability": "jacobian_tutor.lessons.topics.manipulability",
     "error-amplification": "jacobian_tutor.lessons.topics.error_amplification",
     "statics": "jacobian_tutor.lessons.topics.statics",
     "manipulability-measures": "jacobian_tutor.lessons.topics.manipulability_measures",
     "task-space-control": "jacobian_tutor.lessons.topics.task_space_control",
     "trajectory-tracking": "jacobian_tutor.lessons.topics.trajectory_tracking",
-    "screw-axes": "jacobian_tutor.lessons.topics.screw_axes",
     "analytic-vs-geometric": "jacobian_tutor.lessons.topics.analytic_vs_geometric",
 }
 

@@ -104,33 +104,33 @@ def test_walk_the_path_and_predict_in_every_lesson(page):
     text = verdict_below(page, press_check(page, "Check both directions"), "Right")
     assert "along the arm" in text
     page.screenshot(path=str(SHOTS / "singularity-lock-predict.png"))
-    here = walk_to(page, here, "velocity-control")
-    # 3. the DLS peak: 1/λ instead of 1/(2λ)
-    text = predict(page, here, "dls_peak", "0.1, 10", "Check my prediction", "Not yet")
-    assert "half" in text
-    here = walk_to(page, here, "nullspace")
-    # 4. a wrong null direction is told J·(answer)
-    text = predict(page, here, "null_direction", "1, 1, 1", "Check my prediction", "Not yet")
-    assert "J·(1, 1, 1) = (2, 2)" in text
-    page.screenshot(path=str(SHOTS / "nullspace-predict.png"))
     here = walk_to(page, here, "manipulability")
-    # 5. the force ellipsoid's long half-axis, 1/σmin, right
+    # 3. the force ellipsoid's long half-axis, 1/σmin, right
     s_min = float(analyze(make(here).part_jacobian()).singular_values[-1])
     text = predict(page, here, "force_axis", f"1/{s_min:.5f}", "Check my prediction", "Right")
     assert "1/σmin" in text
-    here = walk_to(page, here, "task-space-control")
-    # 6. the per-step factor, its sign lost
-    kp, dt = make(here).factor_case()
-    answer = f"{abs(1 - kp * dt):g}" if kp * dt > 1 else f"{-(1 - kp * dt):g}"
-    text = predict(page, here, "step_factor", answer, "Check my prediction", "Not yet")
-    assert "sign" in text
     here = walk_to(page, here, "screw-axes")
-    # 7. a screw axis with v = ω × q: the sign is named
+    # 4. a screw axis with v = ω × q: the sign is named
     w, q, _ = make(here).screw_case()
     slip = ", ".join(f"{x:.4f}" for x in np.concatenate([w, np.cross(w, q)]))
     text = predict(page, here, "screw", slip, "Check my prediction", "Not yet")
     assert "sign of v" in text
     page.screenshot(path=str(SHOTS / "screw-axes-predict.png"))
+    here = walk_to(page, here, "velocity-control")
+    # 5. the DLS peak: 1/λ instead of 1/(2λ)
+    text = predict(page, here, "dls_peak", "0.1, 10", "Check my prediction", "Not yet")
+    assert "half" in text
+    here = walk_to(page, here, "nullspace")
+    # 6. a wrong null direction is told J·(answer)
+    text = predict(page, here, "null_direction", "1, 1, 1", "Check my prediction", "Not yet")
+    assert "J·(1, 1, 1) = (2, 2)" in text
+    page.screenshot(path=str(SHOTS / "nullspace-predict.png"))
+    here = walk_to(page, here, "task-space-control")
+    # 7. the per-step factor, its sign lost
+    kp, dt = make(here).factor_case()
+    answer = f"{abs(1 - kp * dt):g}" if kp * dt > 1 else f"{-(1 - kp * dt):g}"
+    text = predict(page, here, "step_factor", answer, "Check my prediction", "Not yet")
+    assert "sign" in text
     while Registry().path(here).next is not None:  # on to the end of the path
         here = next_lesson(page, here)
     assert page.get_by_role("button", name=re.compile(r"^Next lesson: ")).count() == 0

@@ -4,12 +4,15 @@ the path has introduced by then."""
 
 from __future__ import annotations
 
+import re
+
 import pytest
 from lesson_checks import make
 
 from jacobian_tutor.lessons.catalog import Registry, lesson_class, lesson_ids
 from jacobian_tutor.lessons.framework.controls import LessonLink
 from jacobian_tutor.lessons.framework.panel import PANEL_QUANTITIES
+from jacobian_tutor.lessons.robots import SPATIAL
 
 # Where each standard-panel quantity is introduced, and words of its definition there.
 INTRODUCED = {
@@ -18,7 +21,7 @@ INTRODUCED = {
     "kappa": ("singularity-lock", "κ = σmax/σmin"),
     "det": ("singularity-lock", "det J"),
     "rank": ("singularity-lock", "rank"),
-    "mu": ("nullspace", "μ = √det(JJᵀ)"),
+    "mu": ("manipulability", "μ = √det(JJᵀ)"),
 }
 READOUT = {"det": "det", "mu": "mu", "kappa": "kappa", "sigma": "sigma", "rank": "rank"}
 
@@ -58,11 +61,69 @@ def test_next_lesson_step_leads_along_the_path() -> None:
     assert seen == registry.ids()
 
 
+SVD_LESSON = "manipulability"  # J = UΣVᵀ taken apart: σ, u, v, μ, κ
+SCREW_LESSON = "screw-axes"  # the columns of J as screw axes, space and body Jacobians
+SVD_WORDS = re.compile(r"σ|κ|singular value")
+
+
+def _needs(lesson_id: str) -> set[str]:
+    """Every lesson ``lesson_id`` builds on, directly or through its prerequisites."""
+    registry, seen, todo = Registry(), set(), [lesson_id]
+    while todo:
+        for entry in registry.path(todo.pop()).prerequisites:
+            if entry.id not in seen:
+                seen.add(entry.id)
+                todo.append(entry.id)
+    return seen
+
+
+def test_svd_lesson_comes_before_every_lesson_relying_on_sigma() -> None:
+    """The lesson that takes the SVD apart comes before every lesson whose text or standard
+    panel uses σ, κ or μ, and each of those builds on it; the one exception is
+    singularity-lock, whose one paragraph introduces σ and κ (and points to the SVD lesson)."""
+    ids = lesson_ids()
+    svd = ids.index(SVD_LESSON)
+    assert "UΣVᵀ" in lesson_class(SVD_LESSON).text
+    assert SVD_LESSON in lesson_class("singularity-lock").text  # "the lesson on manipulability"
+    relying = [
+        lesson_id
+        for lesson_id in ids
+        if lesson_id not in (SVD_LESSON, "singularity-lock")
+        and (
+            SVD_WORDS.search(lesson_class(lesson_id).text)
+            or {"sigma", "kappa", "mu"} & set(lesson_class(lesson_id).panel_shows)
+        )
+    ]
+    assert "velocity-control" in relying and "nullspace" in relying  # the rule bites
+    for lesson_id in relying:
+        assert ids.index(lesson_id) > svd, lesson_id
+        assert SVD_LESSON in _needs(lesson_id), lesson_id
+
+
+def test_screw_axes_come_before_every_spatial_arm_lesson() -> None:
+    """Screw axes and the space/body Jacobians come before every lesson that offers a
+    spatial arm (the Panda, the UR5), except the lessons screw-axes itself builds on (the SVD
+    lesson: its spatial arms are an option, and screw-axes reads σ and v_min from it); a
+    lesson whose default arm is spatial builds on screw-axes."""
+    ids = lesson_ids()
+    screw = ids.index(SCREW_LESSON)
+    exempt = _needs(SCREW_LESSON)
+    assert exempt == {SVD_LESSON, "singularity-lock", "jacobian-2dof"}
+    for lesson_id in ids:
+        offered = lesson_class(lesson_id).robots
+        if lesson_id == SCREW_LESSON or not set(offered) & set(SPATIAL):
+            continue
+        if lesson_id not in exempt:
+            assert ids.index(lesson_id) > screw, lesson_id
+        if offered[0] in SPATIAL:
+            assert SCREW_LESSON in _needs(lesson_id), lesson_id
+
+
 def test_prerequisites_are_named_in_the_note() -> None:
     """The page's note names each prerequisite by title and id."""
     registry = Registry()
     step = registry.path("velocity-control")
-    assert "lesson 3 of" in step.note
+    assert "lesson 5 of" in step.note
     for entry in step.prerequisites:
         assert entry.title in step.note and f"`{entry.id}`" in step.note
 
@@ -120,10 +181,11 @@ def test_det_joins_the_panel_once_predicted() -> None:
 
 
 def test_later_lessons_show_the_whole_panel() -> None:
-    """From manipulability on, every quantity is introduced: the full panel."""
-    view = make("task-space-control").view()
-    names = {r.name for r in view.readouts}
-    assert {"mu", "kappa", "sigma", "rank"} <= names
+    """From manipulability on, every quantity is introduced: the full panel (velocity-control,
+    once before μ was defined, shows it too)."""
+    for lesson_id in ("task-space-control", "velocity-control"):
+        names = {r.name for r in make(lesson_id).view().readouts}
+        assert {"mu", "kappa", "sigma", "rank"} <= names, lesson_id
     assert set(lesson_class("screw-axes").panel_shows) == set(PANEL_QUANTITIES)
 
 

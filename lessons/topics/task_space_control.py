@@ -71,7 +71,7 @@ class TaskSpaceControl(Lesson):
     goal = "Drive the hand to a target pose with ν = Kp·e, θ̇ = J⁺ν, and see when it diverges."
     plot_clock = SIM_T  # the σ/μ history too: one clock beside the run's plots
     robots = ("panda", "ur5")
-    prerequisites = ("velocity-control", "nullspace")
+    prerequisites = ("screw-axes", "velocity-control", "nullspace")  # e: a body twist
     shared_checks = frozenset({"kp_max"})  # 2/Δt whatever the arm
     text = f"""
 **Do:** drag the target (position and orientation) and switch on **Run**. Every simulated

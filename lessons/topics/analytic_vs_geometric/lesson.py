@@ -33,6 +33,7 @@ class AnalyticVsGeometric(Lesson):
     title = "Geometric vs analytic Jacobian"
     goal = "See why the ω rows of J are not the derivative of any angles, and what J_a is."
     robots = ("ur5", "panda")
+    prerequisites = ("screw-axes",)  # the ω rows of the space/body Jacobians
     panel_shows = ("rank",)
     hand = True  # drag the hand to pose the arm: the loop starts there
     text = r"""

@@ -47,7 +47,7 @@ class ManipulabilityMeasures(Lesson):
     title = "μ1, μ2, μ3: linear and angular"
     goal = "Read three manipulability measures off two ellipsoids, and see what σᵢ belongs to."
     robots = ("ur5", "panda")
-    prerequisites = ("manipulability",)
+    prerequisites = ("manipulability", "screw-axes")  # a spatial J's v and ω rows
     panel_shows = ("rank",)  # the lesson shows σ, μ and κ per part itself
     hand = True  # drag the hand to pose the arm: both ellipsoids follow
     text = rf"""

@@ -117,7 +117,7 @@ class Nullspace(Lesson):
     own_arm = False  # its obstacle is set per robot, and it needs a redundant arm
     prerequisites = ("velocity-control",)
     plot_clock = SIM_T  # the σ/μ history too: one clock beside the run's plots
-    panel_shows = ("ellipse", "sigma", "kappa", "rank", "mu")  # μ: defined in its text
+    panel_shows = ("ellipse", "sigma", "kappa", "rank", "mu")  # no det J: J is not square
     shared_checks = frozenset({"why"})  # the reason is the same on both arms
     text = r"""
 The arm has more joints than its task needs (3 joints for the tip's x, y; the Panda has 7

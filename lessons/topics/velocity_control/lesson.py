@@ -75,9 +75,8 @@ class VelocityControl(Lesson):
     title = "Inverse vs pseudoinverse vs damped least squares"
     goal = "See J⁻¹ and J⁺ blow up near a singularity while damped least squares stays bounded."
     robots = ("planar2", "planar3")
-    prerequisites = ("jacobian-2dof", "singularity-lock")
+    prerequisites = ("jacobian-2dof", "singularity-lock", "manipulability")  # σ: the SVD
     plot_clock = SIM_T  # the σ/μ history too: one clock beside the run's plots
-    panel_shows = ("ellipse", "det", "sigma", "kappa", "rank")
     shared_checks = frozenset({"test"})  # the test always runs the 2-link arm
     text = r"""
 Every arm runs the same closed loop toward the target: **ν = Kp (p_target − p)** and
