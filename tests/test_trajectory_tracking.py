@@ -5,6 +5,7 @@ verdicts on the two predictions."""
 from __future__ import annotations
 
 import math
+import re
 
 import numpy as np
 import pytest
@@ -12,6 +13,7 @@ from jacobian_check import assert_jacobian_close, numerical_jacobian
 from lesson_checks import answer, make, planar_target
 
 from jacobian_tutor.lessons.errors import InputError
+from jacobian_tutor.lessons.framework import fmt
 from jacobian_tutor.lessons.robots import load
 from jacobian_tutor.lessons.topics.trajectory_tracking.predictions import (
     FEEDFORWARD_OPTIONS,
@@ -238,3 +240,35 @@ def test_the_lag_in_cm_is_named_and_the_errors_wait_for_both_predictions() -> No
     lesson.set_control("predict_ff", FEEDFORWARD_OPTIONS[1])
     lesson.press("check_ff")
     assert plots <= shown()
+
+
+@pytest.mark.parametrize(("kp", "period"), [(1.0, 2.0), (0.5, 2.0), (0.5, 8.0), (5.0, 4.0)])
+def test_the_verify_figure_is_the_settled_lag_its_own_run_shows(kp: float, period: float) -> None:
+    """Issue 19: at k_p = 1, 2 s period one lap had not settled (the red curve ended near
+    0.256 m) while the verify text called that the settled lag, next to the formula's
+    0.286 m. The run now lasts until feedback alone has settled (two laps more read the
+    same to 1 %); the figure the verify text states is the mean
+    of the plotted red curve there; and where it differs from rω/√(k_p² + ω²) by more than
+    1 % the text says so and why (the time step), and it never differs by more than 6 %."""
+    lesson = make("trajectory-tracking")
+    lesson.set_control("kp", kp)
+    lesson.set_control("period", period)
+    lag = lesson._lag()
+    ok, msg = answer(lesson, "lag", repr(lag))
+    assert ok, msg
+    stated = float(re.search(r"settles at ([0-9.]+) m", msg).group(1))
+    plot = next(p for p in lesson.error_plots() if p.name == "position_error")
+    red = np.asarray(next(s for s in plot.series if s.label == "fb only").y)
+    t = np.asarray(plot.x)
+    window = red[t >= t[-1] - period / 4 - 1e-9]
+    settled = lesson.settled_lag()
+    assert fmt(float(window.mean())) == fmt(stated) == fmt(settled), (window.mean(), stated)
+    c = lesson.circle()  # two laps more read the same: settled
+    q0 = solve_start(lesson.robot, c.pose(0.0), lesson.q_seed)
+    longer = 2 * period + float(t[-1])
+    t2, _, e2 = run(lesson.robot, c, q0, (kp, kp, lesson.k_phi), False, longer, 0.02)
+    later = np.linalg.norm(e2[t2 >= t2[-1] - period / 4 - 1e-9, :2], axis=1).mean()
+    assert math.isclose(later, settled, rel_tol=0.01), (later, settled)
+    gap = abs(settled - lag) / lag
+    assert gap < 0.06, (settled, lag)
+    assert (gap > 0.01) == ("off the formula: it advances in steps of Δt = 0.02 s" in msg), msg

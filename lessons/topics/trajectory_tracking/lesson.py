@@ -3,9 +3,9 @@ r"""Lesson ``trajectory-tracking``: the hand follows a moving pose T_d(t) around
 Seed 001 §8: with a moving desired pose, the commanded twist is the desired one plus a
 correction, :math:`\nu = \nu_d + K_p e`, and :math:`K_p` is a gain *matrix*. Two arms start on
 the trajectory: one with feedforward + feedback, a ghost with feedback alone; the plots show
-their tracking errors over one lap, position and orientation separately (their gains are
-separate sliders: :math:`K_p = \mathrm{diag}(k_p, k_p, k_\varphi)`). :mod:`.tracking` holds the
-math.
+their tracking errors over the run (one lap, or more until feedback alone has settled),
+position and orientation separately (their gains are separate sliders:
+:math:`K_p = \mathrm{diag}(k_p, k_p, k_\varphi)`). :mod:`.tracking` holds the math.
 """
 
 from __future__ import annotations
@@ -47,7 +47,8 @@ from jacobian_tutor.lessons.topics.trajectory_tracking.tracking import (
 from jacobian_tutor.lessons.types import Array
 
 DT = 0.02  # s: simulation step
-LAP_T = "t in the lap [s]"  # the runs' own time (the σ/μ history's "t [s]" is another clock)
+LAP_T = "t in the run [s]"  # the runs' own time (the σ/μ history's "t [s]" is another clock)
+SETTLE = math.log(100.0)  # k_p·t: feedback alone's start-up transient down to 1 % of the lag
 
 
 def _show(lesson: TrajectoryTracking) -> None:
@@ -73,8 +74,9 @@ Two arms start on it and run **θ̇ = J⁻¹ν** (J is 3×3 here; damped least s
 - **feedback only** (red ghost): ν = Kp·e, e = T_d − T,
 
 with the gain *matrix* Kp = diag(k_p, k_p, k_φ): position and orientation have their own
-gains. **Play** runs the lap; drag the circle's centre (the gizmo) or change r, the period
-and the gains. The plots show ‖position error‖ and |orientation error| over the lap.
+gains. **Play** runs it; drag the circle's centre (the gizmo) or change r, the period
+and the gains. The plots show ‖position error‖ and |orientation error| over the run: one lap,
+or as many as feedback alone needs to settle (its start-up error fades as e^(−k_p t)).
 
 **Predict, then verify.** Feedback alone corrects only an error that is already there, so
 the hand lags behind the moving target. How far behind, once it settles, for the radius,
@@ -85,7 +87,7 @@ period and k_p in the panel? And what does feedforward do to that lag?
     period = Slider("period (one lap)", 2.0, 8.0, 0.1, 4.0, "s", group="T_d(t)", then=_show)
     kp = Slider("k_p (position)", 0.5, 20.0, 0.1, 5.0, "1/s", group="Kp", then=_show)
     k_phi = Slider("k_φ (orientation)", 0.5, 20.0, 0.1, 5.0, "1/s", group="Kp", then=_show)
-    lap = Replay("time in the lap", name="phase", duration=lambda self: self.period, then=_show)
+    lap = Replay("time in the run", name="phase", duration=lambda self: self.duration(), then=_show)
     lag = Question(
         "predict the lag, feedback only", "Check the lag", "predicted the lag of feedback alone",
         placeholder="in m", key=lambda self: (self.radius, self.period, self.kp),
@@ -128,7 +130,7 @@ period and k_p in the panel? And what does feedforward do to that lag?
         self.show()
 
     def home(self) -> None:
-        """Home posture, the lap from its start."""
+        """Home posture, the run from its start."""
         self.lap.t = 0.0
         self.set_joints(self.robot.neutral())
 
@@ -137,7 +139,7 @@ period and k_p in the panel? And what does feedforward do to that lag?
         return bool(self.lap.playing)
 
     def step(self, dt: float) -> bool:
-        """Play: the shown time advances, looping over the lap."""
+        """Play: the shown time advances, looping over the run."""
         return self.lap.advance(dt)
 
     # -- the runs -------------------------------------------------------------------------
@@ -151,14 +153,23 @@ period and k_p in the panel? And what does feedforward do to that lag?
         return (*self.center.tolist(), self.radius, self.period, self.kp, self.k_phi,
                 *self.q_seed.tolist())  # fmt: skip
 
+    def laps(self) -> int:
+        """Laps run: enough for feedback alone's start-up transient (e^(−k_p t)) to fall
+        below 1 % of the lag before the last quarter lap, where the settled lag is read."""
+        return max(1, math.ceil((SETTLE / self.kp + self.period / 4) / self.period - 1e-9))
+
+    def duration(self) -> float:
+        """The runs' length (s): :meth:`laps` periods."""
+        return self.laps() * self.period
+
     def runs(self) -> dict[bool, tuple[Array, Array, Array]]:
-        """``{feedforward: (t, qs, errors)}`` over one lap (cached per settings)."""
+        """``{feedforward: (t, qs, errors)}`` over :meth:`duration` (cached per settings)."""
         key = self.settings()
         if key != self._key:
             c = self.circle()
             q0 = solve_start(self.robot, c.pose(0.0), self.q_seed)
             gains = (self.kp, self.kp, self.k_phi)
-            self._runs = {ff: run(self.robot, c, q0, gains, ff, self.period, DT)
+            self._runs = {ff: run(self.robot, c, q0, gains, ff, self.duration(), DT)
                           for ff in (True, False)}  # fmt: skip
             self._key = key
         return self._runs
@@ -182,11 +193,17 @@ period and k_p in the panel? And what does feedforward do to that lag?
             self.kp = float(rng.integers(4, 21)) / 2
         self.show()
 
+    def settled_lag(self) -> float:
+        """Feedback alone's position error averaged over the run's last quarter lap (the red
+        curve there: settled, see :meth:`laps`)."""
+        t, _, errs = self.runs()[False]
+        last = errs[t >= t[-1] - self.period / 4 - 1e-9, :2]
+        return float(np.linalg.norm(last, axis=1).mean())
+
     def judge_lag(self) -> Verdict:
-        errs = self.runs()[False][2]
-        settled = float(np.linalg.norm(errs[-len(errs) // 4 :, :2], axis=1).mean())
+        settled = self.settled_lag()
         omega = 2 * math.pi / self.period
-        return judge_lag(self.lag.answer, self.radius, omega, self.kp, settled)
+        return judge_lag(self.lag.answer, self.radius, omega, self.kp, settled, DT)
 
     # -- output ---------------------------------------------------------------------------
 
@@ -223,7 +240,7 @@ period and k_p in the panel? And what does feedforward do to that lag?
 
     def readouts(self) -> tuple[Read, ...]:
         """Kp, the speed on the circle, the errors now, (once predicted) the lag, and the
-        position and orientation errors over the lap for both laws."""
+        position and orientation errors over the run for both laws."""
         i = self._index()
         v = self.radius * 2 * math.pi / self.period
         out: list[Read] = [
@@ -244,7 +261,7 @@ period and k_p in the panel? And what does feedforward do to that lag?
         return (*out, *self.error_plots())
 
     def error_plots(self) -> tuple[Plot, ...]:
-        """Position and orientation errors over the lap, for both laws."""
+        """Position and orientation errors over the run, for both laws."""
         t = self.runs()[True][0]
         pos = tuple(
             Series(label, np.linalg.norm(self.runs()[ff][2][:, :2], axis=1), color)

@@ -31,9 +31,12 @@ _FF_FEEDBACK = (
 )
 
 
-def judge_lag(text: str, radius: float, omega: float, kp: float, settled: float) -> Verdict:
+def judge_lag(
+    text: str, radius: float, omega: float, kp: float, settled: float, dt: float = 0.02
+) -> Verdict:
     """The typed answer (m) against the settled lag rω/√(k_p² + ω²) of feedback alone;
-    ``settled`` is what the simulation measured.
+    ``settled`` is what the simulation (steps of ``dt`` s) measured once settled: the verify
+    text states both and, when they differ by more than 1 %, why.
 
     Usual mistakes: 0 (feedback removes every error), rω (the speed, not the lag), r (the
     radius), rω/k_p² (squared gain).
@@ -43,6 +46,13 @@ def judge_lag(text: str, radius: float, omega: float, kp: float, settled: float)
         f"Verify: the red curve settles at {fmt(settled)} m (the readout shows "
         f"rω/√(k_p² + ω²) = {fmt(right)} m)."
     )
+    gap = abs(settled - right) / right
+    if gap > 0.01:
+        verify += (
+            f" The run is {fmt(100 * gap, 1)} % off the formula: it advances in steps of "
+            f"Δt = {fmt(dt, 2)} s, each a straight step of the joints, while the formula is the "
+            "continuous-time limit (the gap shrinks with Δt)."
+        )
     praise = (
         f"The hand must move at rω = {fmt(radius * omega)} m/s, and feedback alone "
         f"commands k_p·e: it needs an error of about rω/k_p (exactly rω/√(k_p² + ω²) = "
