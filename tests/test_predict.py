@@ -473,48 +473,109 @@ def test_force_axis_at_a_singularity_commits_nothing() -> None:
 # -- task-space-control: the per-step factor -------------------------------------------
 
 
+# What each answer of the per-step factor question is, from the round's (Kp, Δt).
+FACTOR_ANSWERS = {
+    "right": lambda kp, dt: f"{1 - kp * dt:.4g}",
+    "spelled": lambda kp, dt: f"1 - {kp:g}*{dt:g}",
+    "negated": lambda kp, dt: f"{-(1 - kp * dt):.4g}",
+    "exp": lambda kp, dt: f"{math.exp(-kp * dt):.4f}",
+    "kp_dt": lambda kp, dt: f"{kp * dt:.4g}",
+    "plus": lambda kp, dt: f"{1 + kp * dt:.4g}",
+}
+
+
 @pytest.mark.parametrize(
     ("round_", "answer", "ok", "words"),
-    [(0, "0.6", True, "shrinks monotonically"), (0, "1 - 8*0.05", True, ""),
-     (0, "-0.6", False, "keeps its sign"), (0, "0.6703", False, "continuous"),
-     (0, "0.4", False, "what is left"),
-     (1, "-0.5", True, "flips sign"), (1, "0.5", False, "overshoots"), (1, "2.5", False, "e ← e"),
-     (2, "-1.5", True, "diverges"), (2, "2.5", False, "what is left")],
+    [(0, "right", True, "shrinks monotonically"), (0, "spelled", True, ""),
+     (0, "negated", False, "keeps its sign"), (0, "exp", False, "continuous"),
+     (0, "kp_dt", False, "what is left"),
+     (1, "right", True, "flips sign"), (1, "negated", False, "overshoots"),
+     (1, "plus", False, "e ← e"),
+     (2, "right", True, "diverges"), (2, "kp_dt", False, "what is left"),
+     (3, "right", True, "shrinks monotonically"), (5, "right", True, "diverges")],
 )  # fmt: skip
-def test_step_factor_prediction(round_: int, answer: str, ok: bool, words: str) -> None:
-    """1 − Kp·Δt with its sign passes; |…|, e^(−KpΔt), Kp·Δt, 1 + Kp·Δt are diagnosed;
-    committing sets Kp and Δt and shows the factor readout."""
+@pytest.mark.parametrize("student", ["", "token-a"])
+def test_step_factor_prediction(round_: int, answer: str, ok: bool, words: str, student: str):
+    """1 − Kp·Δt with its sign passes; −(…), e^(−KpΔt), Kp·Δt, 1 + Kp·Δt are diagnosed;
+    committing sets Kp and Δt and shows the factor readout. The regimes come in turn: the
+    error shrinks (rounds 0, 3, …), flips sign and shrinks (1, 4, …), diverges (2, 5, …)."""
     lesson = make("task-space-control", "ur5")
+    if student:
+        lesson.set_student(student)
     for _ in range(round_):
         lesson.press("new_step_factor")
+    kp, dt = lesson.factor_case()
+    lo, hi = ((0.0, 1.0), (1.0, 2.0), (2.0, 3.1))[round_ % 3]
+    assert lo < kp * dt < hi, (round_, kp, dt)
     assert "factor" not in {r.name for r in lesson.view().readouts}  # hides=("factor",)
-    commit(lesson, "step_factor_answer", answer, "check_step_factor")
+    commit(lesson, "step_factor_answer", FACTOR_ANSWERS[answer](kp, dt), "check_step_factor")
     c = check(lesson, "step_factor")
     assert c.passed is ok and words in c.feedback, c.feedback
-    assert (lesson.kp, lesson.dt_sim) == lesson.factor_case()
+    assert (lesson.kp, lesson.dt_sim) == (kp, dt)
     assert find(lesson.view().readouts, "factor").text != HIDDEN
+
+
+def factor_rounds(student: str, rounds: int = 6) -> list[tuple[float, float]]:
+    """The (Kp, Δt) of ``student``'s first ``rounds`` rounds of the per-step factor."""
+    lesson = make("task-space-control", "panda")
+    lesson.set_student(student)
+    out = []
+    for _ in range(rounds):
+        out.append(lesson.factor_case())
+        lesson.press("new_step_factor")
+    return out
+
+
+def test_step_factor_rounds_are_seeded_per_student() -> None:
+    """Issue 19: every student met the same fixed (Kp, Δt) cycle, so answers were shared.
+    Now a student's rounds repeat for that student (a new lesson, the same token) and
+    differ between two students, the first round included."""
+    a = factor_rounds("token-a")
+    assert a == factor_rounds("token-a")
+    others = [factor_rounds(f"token-{k}") for k in "bcd"]
+    assert all(o != a for o in others)
+    assert len({o[0] for o in [a, *others]}) > 1  # the first round too
 
 
 def test_every_step_factor_round_tells_the_mistakes_apart() -> None:
     """Rounds tell mistakes apart (issue 19): the first round (Kp = 10, Δt = 0.05) had
     1 − Kp·Δt = Kp·Δt = 0.5, and at Kp = 5, Δt = 0.02 e^(−Kp·Δt) = 0.905 passed for 0.9.
-    Now no round's answer is within twice the tolerance of a mistake that differs from it,
-    and each of those mistakes typed is not passed."""
-    from jacobian_tutor.lessons.topics.task_space_control import FACTOR_ATOL, FACTOR_CASES
+    Now every case a round may draw is at least 0.07 from each mistake that differs from it
+    (all of them: the generator's whole range), every regime has cases, and in drawn rounds
+    of several students each of those mistakes typed is not passed."""
+    from jacobian_tutor.lessons.topics.task_space_control import (
+        FACTOR_ATOL,
+        FACTOR_REGIMES,
+        factor_cases,
+        factor_mistake_values,
+    )
 
-    for round_ in range(len(FACTOR_CASES)):
-        lesson = make("task-space-control", "panda")
-        for _ in range(round_):
-            lesson.press("new_step_factor")
-        factor = 1 - math.prod(lesson.factor_case())
-        wrong = [m.value for m in lesson.factor_mistakes() if abs(m.value - factor) > 1e-9]
-        assert min(abs(w - factor) for w in wrong) > 2 * FACTOR_ATOL, (round_, factor, wrong)
-        for w in wrong:
-            trial = make("task-space-control", "panda")
+    for regime in range(len(FACTOR_REGIMES)):
+        cases = factor_cases(regime)
+        assert len(cases) >= 5, regime
+        for kp, dt in cases:
+            assert kp <= 60 and dt in (0.02, 0.05)
+            factor = 1 - kp * dt
+            values = [v for v in factor_mistake_values(kp, dt) if abs(v - factor) > 1e-9]
+            assert min(abs(w - factor) for w in values) >= 0.07 - 1e-12, (kp, dt, values)
+    for student in ("", "token-a", "token-b"):
+        for round_ in range(6):
+            lesson = make("task-space-control", "panda")
+            if student:
+                lesson.set_student(student)
             for _ in range(round_):
-                trial.press("new_step_factor")
-            commit(trial, "step_factor_answer", f"{w:.4f}", "check_step_factor")
-            assert not check(trial, "step_factor").passed, (round_, w)
+                lesson.press("new_step_factor")
+            factor = 1 - math.prod(lesson.factor_case())
+            wrong = [m.value for m in lesson.factor_mistakes() if abs(m.value - factor) > 1e-9]
+            assert min(abs(w - factor) for w in wrong) > 2 * FACTOR_ATOL, (round_, factor, wrong)
+            for w in wrong:
+                trial = make("task-space-control", "panda")
+                if student:
+                    trial.set_student(student)
+                for _ in range(round_):
+                    trial.press("new_step_factor")
+                commit(trial, "step_factor_answer", f"{w:.4f}", "check_step_factor")
+                assert not check(trial, "step_factor").passed, (round_, w)
 
 
 # -- screw-axes: S_i at home ------------------------------------------------------------

@@ -13,6 +13,7 @@ converges like :math:`e^{-K_p t}` for small :math:`K_p\Delta t` and diverges iff
 
 from __future__ import annotations
 
+import functools
 import math
 import re
 from typing import Any, Literal
@@ -52,11 +53,52 @@ MAX_STEPS_PER_TICK = 8
 DIVERGED = 2.0  # diverged when ‖e‖ > DIVERGED·‖e₀‖ + 0.05
 DT_EXERCISE = 0.05  # s: the Δt of the "largest stable Kp" exercise (answer 2/Δt = 40 1/s)
 KP_BELOW = 0.02  # a Kp up to 2 % below 2/Δt is accepted (rounded reading); above it is not
-# (Kp, Δt) of each round: the answer 1 − Kp·Δt is at least 0.07 from every usual mistake
-# (at Kp·Δt = 0.5, 1 − Kp·Δt = Kp·Δt; at Kp·Δt = 0.1, e^(−Kp·Δt) is within 0.005 of it).
-FACTOR_CASES = ((8.0, 0.05), (30.0, 0.05), (50.0, 0.05), (35.0, 0.02), (60.0, 0.02))
+# The per-step factor's rounds cycle through three regimes of Kp·Δt (round 0: the error
+# shrinks; 1: it flips sign and shrinks; 2: the loop diverges); each round draws its Kp (a
+# whole number up to the slider's 60 1/s) and Δt from the student's generator, among the
+# cases whose answer 1 − Kp·Δt is at least FACTOR_APART from every usual mistake (at
+# Kp·Δt = 0.5, 1 − Kp·Δt = Kp·Δt; at Kp·Δt = 0.1, e^(−Kp·Δt) is within 0.005 of it).
+FACTOR_REGIMES = ((0.55, 0.9), (1.1, 1.9), (2.2, 3.0))  # Kp·Δt of each regime
+FACTOR_DTS = (0.02, 0.05)  # s
+FACTOR_KP_MAX = 60  # 1/s: the Kp slider's top
+FACTOR_APART = 0.07
 FACTOR_ATOL = 0.01
 _UNIT = re.compile(r"\s*(1/s|/s|s\^-1|s\*\*-1|s-1|s⁻¹|hz)\s*$", re.IGNORECASE)
+
+
+def factor_mistake_values(kp: float, dt: float) -> tuple[float, ...]:
+    """What the usual wrong factors give at ``(kp, dt)``: −(1 − Kp·Δt), |1 − Kp·Δt|,
+    e^(−Kp·Δt), Kp·Δt, 1 + Kp·Δt (the order of :meth:`TaskSpaceControl.factor_mistakes`)."""
+    x = kp * dt
+    return (-(1 - x), abs(1 - x), math.exp(-x), x, 1 + x)
+
+
+def factor_apart(kp: float, dt: float) -> float:
+    """How far the answer 1 − Kp·Δt is from the nearest usual mistake that differs from it."""
+    factor = 1 - kp * dt
+    wrong = [abs(m - factor) for m in factor_mistake_values(kp, dt) if abs(m - factor) > 1e-9]
+    return min(wrong)
+
+
+@functools.cache
+def factor_cases(regime: int) -> tuple[tuple[float, float], ...]:
+    """Every ``(Kp, Δt)`` a round of ``regime`` (an index of :data:`FACTOR_REGIMES`) may
+    draw: Kp whole 1/s up to :data:`FACTOR_KP_MAX`, Δt in :data:`FACTOR_DTS`, Kp·Δt in the
+    regime's range and the answer :data:`FACTOR_APART` from every mistake."""
+    lo, hi = FACTOR_REGIMES[regime]
+    return tuple(
+        (float(kp), dt)
+        for dt in FACTOR_DTS
+        for kp in range(1, FACTOR_KP_MAX + 1)
+        if lo <= kp * dt <= hi and factor_apart(kp, dt) >= FACTOR_APART
+    )
+
+
+def draw_factor_case(rng: np.random.Generator, round_: int) -> tuple[float, float]:
+    """Round ``round_``'s ``(Kp, Δt)``: its regime by the round number (the three in turn),
+    the case drawn from ``rng`` (the student's generator of that round)."""
+    cases = factor_cases(round_ % len(FACTOR_REGIMES))
+    return cases[int(rng.integers(len(cases)))]
 
 
 def _restart(lesson: TaskSpaceControl) -> None:
@@ -198,8 +240,9 @@ shrinks: 0 < Kp·Δt < 2; at Kp·Δt = 2 it only keeps its size).
         return n > 0
 
     def factor_case(self) -> tuple[float, float]:
-        """This round's ``(Kp, Δt)``."""
-        return FACTOR_CASES[self.factor_prediction.round % len(FACTOR_CASES)]
+        """This round's ``(Kp, Δt)``: drawn per student and round (:func:`draw_factor_case`)."""
+        asked = self.factor_prediction
+        return draw_factor_case(asked.rng(), asked.round)
 
     def factor_task(self) -> str:
         """``Kp = 30 1/s, Δt = 0.05 s``."""
@@ -211,21 +254,23 @@ shrinks: 0 < Kp·Δt < 2; at Kp·Δt = 2 it only keeps its size).
         Kp·Δt, 1 + Kp·Δt."""
         kp, dt = self.factor_case()
         factor = 1 - kp * dt
+        values = factor_mistake_values(kp, dt)
         sign = (
             "Mind the sign: Kp·Δt < 1 here, so the step stops short of the goal and e keeps its "
             "sign." if factor > 0 else "Mind the sign: 1 − Kp·Δt < 0 here, so each step "
             "overshoots the goal and the error flips sign."
         )  # fmt: skip
-        return (
-            Mistake(-factor, sign),
-            Mistake(abs(factor), "Mind the sign: 1 − Kp·Δt < 0 here, so each step overshoots "
-                    "the goal and the error flips sign."),
-            Mistake(math.exp(-kp * dt), "e^(−Kp·Δt) is the continuous loop's decay over Δt; "
-                    "the sampled step e ← e − Kp·e·Δt multiplies e by 1 − Kp·Δt."),
-            Mistake(kp * dt, "Kp·Δt is how much of the error one step removes; what is left "
-                    "is e − Kp·Δt·e = (1 − Kp·Δt)·e."),
-            Mistake(1 + kp * dt, "The step goes toward the goal: e ← e − Kp·Δt·e."),
-        )  # fmt: skip
+        texts = (
+            sign,
+            "Mind the sign: 1 − Kp·Δt < 0 here, so each step overshoots the goal and the "
+            "error flips sign.",
+            "e^(−Kp·Δt) is the continuous loop's decay over Δt; the sampled step "
+            "e ← e − Kp·e·Δt multiplies e by 1 − Kp·Δt.",
+            "Kp·Δt is how much of the error one step removes; what is left is "
+            "e − Kp·Δt·e = (1 − Kp·Δt)·e.",
+            "The step goes toward the goal: e ← e − Kp·Δt·e.",
+        )
+        return tuple(Mistake(v, t) for v, t in zip(values, texts, strict=True))
 
     def judge_factor(self) -> Verdict:
         """The signed factor 1 − Kp·Δt of this round's Kp, Δt."""
