@@ -94,7 +94,9 @@ def test_walk_the_path_and_predict_in_every_lesson(page):
     assert "Builds on" in page.inner_text("body")
     text = predict(page, here, "det_zero", "90, -90", "Check the angles", "Not yet")
     assert "largest" in text
-    text = predict(page, here, "rates", "0, -0.125", "Check θ̇", "Right")
+    qdot = make(here).round_rates()  # this round's θ̇ = J⁻¹v (the local tutor's rounds)
+    rates = ", ".join(f"{x:.4f}" for x in qdot)
+    text = predict(page, here, "rates", rates, "Check θ̇", "Right")
     assert "1/sin θ2" in text
     lost = make(here)  # the lost direction: along the arm, typed in both fields
     t1 = np.radians(lost.lost_theta1())

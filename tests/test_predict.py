@@ -198,20 +198,65 @@ def test_det_prediction_hides_the_map_until_committed() -> None:
     assert "det_map" in {o.name for o in lesson.view().overlays}
 
 
+def _det_answer(kind: str, question: tuple) -> str:
+    """An answer of ``kind`` to a drawn det J = k·l1·l2 question (θ2 in degrees or rad)."""
+    _, right, usual, _ = question
+    if kind == "right":
+        return ", ".join(f"{math.degrees(a):.4g}" for a in right)
+    if kind == "rad":
+        return ", ".join(f"{a:.6f}" for a in right)
+    if kind == "usual":
+        return ", ".join(f"{math.degrees(a):.4g}" for a in usual)
+    return f"{math.degrees(right[0]):.4g}"  # one of the two
+
+
 @pytest.mark.parametrize(
     ("round_", "answer", "ok", "words"),
     [(1, "90, -90", True, ""), (1, "pi/2, -pi/2", True, ""), (1, "0, 180", False, "largest"),
-     (2, "30, 150", True, ""), (2, "pi/6, 5*pi/6", True, ""), (2, "60, -60", False, "sin θ2 = 1/2"),
-     (2, "30", False, "2 solutions")],
+     (2, "right", True, ""), (2, "rad", True, ""), (2, "usual", False, "you need sin θ2 = "),
+     (2, "one", False, "2 solutions"), (3, "right", True, ""), (3, "usual", False, "cos θ2 = "),
+     (4, "right", True, "")],
 )  # fmt: skip
-def test_det_question_rounds(round_: int, answer: str, ok: bool, words: str) -> None:
-    """Later rounds ask where |det J| is largest and where det J = l1 l2 / 2."""
+@pytest.mark.parametrize("student", ["", "token-a", "token-b"])
+def test_det_question_rounds(round_: int, answer: str, ok: bool, words: str, student: str):
+    """Round 1 asks where |det J| is largest; from round 2 on, where det J = k·l1·l2 for a k
+    drawn per student (±1/2, ±√3/2; the usual wrong answer solves cos θ2 = k)."""
     lesson = make("singularity-lock")
+    if student:
+        lesson.set_student(student)
     for _ in range(round_):
         lesson.press("new_det_zero")
-    commit(lesson, "det_zero_answer", answer, "check_det_zero")
+    question = lesson.det_case()
+    text = answer if round_ < 2 else _det_answer(answer, question)
+    commit(lesson, "det_zero_answer", text, "check_det_zero")
     c = check(lesson, "det_zero")
-    assert c.passed is ok and words in c.feedback, c.feedback
+    assert c.passed is ok and words in c.feedback, (text, c.feedback)
+
+
+def sing_rounds(student: str, rounds: int = 5) -> list[tuple]:
+    """The numbers of ``student``'s first rounds of singularity-lock's three questions."""
+    out = []
+    for new, what in (("new_det_zero", "det_case"), ("new_rates", "rate_case"),
+                      ("new_lost", "lost_theta1")):  # fmt: skip
+        lesson = make("singularity-lock")
+        lesson.set_student(student)
+        for _ in range(rounds):
+            out.append(getattr(lesson, what)())
+            lesson.press(new)
+    return out
+
+
+def test_singularity_lock_rounds_are_seeded_per_student() -> None:
+    """Issue 19: the θ̇ = J⁻¹v poses, the lost-direction θ1 and the later det J questions
+    cycled fixed cases by round number, the same for every student. Now a student's rounds
+    repeat for that student and differ between students; consecutive rounds differ."""
+    a = sing_rounds("token-a")
+    assert a == sing_rounds("token-a")
+    assert all(sing_rounds(f"token-{k}") != a for k in "bcd")
+    for student in ("", "token-a", "token-b"):
+        rounds = sing_rounds(student, 8)
+        for part in (rounds[:8], rounds[8:16], rounds[16:]):
+            assert all(x != y for x, y in zip(part, part[1:], strict=False)), part
 
 
 def rate_expected(lesson: Any) -> np.ndarray:
@@ -219,12 +264,18 @@ def rate_expected(lesson: Any) -> np.ndarray:
     return np.linalg.solve(planar2.jacobian(q, lesson.l1, lesson.l2), [0.1, 0.0])
 
 
-@pytest.mark.parametrize("round_", [0, 1, 2, 3])
-def test_rates_prediction_right_grows_as_det_shrinks(round_: int) -> None:
-    """θ̇ = J⁻¹v passes each round (θ2 = 90°, 30°, 10°, 5°) and the arm goes there."""
+@pytest.mark.parametrize("round_", [0, 1, 2, 3, 4])
+@pytest.mark.parametrize("student", ["", "token-a"])
+def test_rates_prediction_right_grows_as_det_shrinks(round_: int, student: str) -> None:
+    """θ̇ = J⁻¹v passes each round (|θ2| in 60–90°, 20–40°, 10–15°, 4–6°, then again) and
+    the arm goes there."""
     lesson = make("singularity-lock")
+    if student:
+        lesson.set_student(student)
     for _ in range(round_):
         lesson.press("new_rates")
+    low, high = ((60, 90), (20, 40), (10, 15), (4, 6))[round_ % 4]
+    assert lesson.rate_case()[0] == 0.0 and low <= abs(lesson.rate_case()[1]) <= high
     qdot = rate_expected(lesson)
     commit(lesson, "rates_answer", vec(qdot), "check_rates")
     c = check(lesson, "rates")
@@ -263,7 +314,7 @@ def test_rates_grow_like_one_over_sin() -> None:
         norms.append(float(np.linalg.norm(np.linalg.solve(J, [0.1, 0.0]))))
         assert 0.5 < norms[-1] * math.sin(math.radians(t2)) / norms[0] < 2.0
     assert norms[-1] > 10 * norms[0]
-    assert lesson.rate_case() == (0.0, 90.0)
+    assert lesson.rate_case()[0] == 0.0 and abs(lesson.rate_case()[1]) >= 60.0
 
 
 @pytest.mark.parametrize(
@@ -273,7 +324,7 @@ def test_rates_grow_like_one_over_sin() -> None:
 def test_rates_prediction_diagnoses(slip: str, words: str) -> None:
     """J·v, forgetting 1/det J, Jᵀ/det J and deg/s are each named."""
     lesson = make("singularity-lock")
-    lesson.press("new_rates")  # θ2 = 30°: the slips differ from the answer
+    lesson.press("new_rates")  # |θ2| in 20–40°: the slips differ from the answer
     q = np.radians(lesson.rate_case())
     J = planar2.jacobian(q, lesson.l1, lesson.l2)
     det = float(np.linalg.det(J))
@@ -290,7 +341,7 @@ def test_lost_direction_prediction() -> None:
     """Along the arm (either sign, any length) passes stretched and folded; tangential is
     diagnosed as the direction still possible; the arrows appear only on commit."""
     lesson = make("singularity-lock")
-    lesson.press("new_lost")  # θ1 = 30°
+    lesson.press("new_lost")  # θ1 drawn in −45…45°
     t1 = math.radians(lesson.lost_theta1())
     radial, tangential = (math.cos(t1), math.sin(t1)), (-math.sin(t1), math.cos(t1))
     assert "lost_direction" not in {o.name for o in lesson.view().overlays}

@@ -50,6 +50,7 @@ from jacobian_tutor.lessons.topics.singularity_lock.heatmap import det_heat_map
 from jacobian_tutor.lessons.topics.singularity_lock.predictions import (
     DET_REVEALED,
     RATE_V,
+    DetQuestion,
     check_det,
     check_lost,
     check_rates,
@@ -136,14 +137,14 @@ and |l1 − l2| (folded).
     drive = Toggle("Drive (θ̇ = J⁻¹ v)", group=D, then=lambda self: self._drive_switched())
     locked = Task("Drove into a singularity and saw J⁻¹ fail")
     det_zero = Question(
-        lambda self: det_question(self.det_zero.round)[0], "Check the angles",
+        lambda self: self.det_case()[0], "Check the angles",
         "Predicted the θ2 asked about before seeing the map", placeholder="e.g. 45°, pi/4",
         group=Q, new_label="New question", check="det_zero", field="det_zero_answer",
-        judge=lambda self: check_det(self.det_zero.answer, self.det_zero.round),
+        judge=lambda self: check_det(self.det_zero.answer, self.det_case()),
         reveal=lambda self: self._show_map(), unit=ANGLES,
-        expected=lambda self: np.degrees(det_question(self.det_zero.round)[1]),
+        expected=lambda self: np.degrees(self.det_case()[1]),
         answer=lambda self: "θ2 = " + ", ".join(
-            f"{math.degrees(a):g}°" for a in det_question(self.det_zero.round)[1]),
+            f"{math.degrees(a):g}°" for a in self.det_case()[1]),
         # each round is predicted before seeing the map: the map and the formula hide again
         hides=("det_map", "cursor", "det_formula"),
     )  # fmt: skip
@@ -201,9 +202,13 @@ and |l1 − l2| (folded).
         self.map_shown = True
         return DET_REVEALED
 
+    def det_case(self) -> DetQuestion:
+        """This round's det J question (:func:`det_question`, drawn per student)."""
+        return det_question(self.det_zero.round, self.det_zero.rng())
+
     def rate_case(self) -> tuple[float, float]:
-        """This round's pose ``(θ1, θ2)`` in degrees (θ1 = 0)."""
-        return rate_case(self.rates.round)
+        """This round's pose ``(θ1, θ2)`` in degrees (θ1 = 0), drawn per student."""
+        return rate_case(self.rates.round, self.rates.rng())
 
     def rate_task(self) -> str:
         """The question's numbers."""
@@ -243,8 +248,8 @@ and |l1 − l2| (folded).
         )
 
     def lost_theta1(self) -> float:
-        """This round's θ1 (deg) of the lost-direction question."""
-        return lost_theta1(self.lost.round)
+        """This round's θ1 (deg) of the lost-direction question, drawn per student."""
+        return lost_theta1(self.lost.round, self.lost.rng())
 
     def lost_label(self, how: str) -> str:
         """The label of one part of the lost-direction question, with this round's θ1."""

@@ -2,8 +2,11 @@
 peaks), θ̇ = J⁻¹v by hand, and the direction lost when the arm is stretched or folded.
 
 Each question's numbers come from its round (:class:`~lessons.framework.question.Prediction`
-counts them); the lesson commits the :class:`~lessons.exercises.Verdict` and shows what the
-prediction hid, explained by the ``*_revealed`` texts here.
+counts them), drawn from the student's generator of that round (``rng``): reproducible for
+one student, different between students; consecutive rounds draw from disjoint sets, so a
+new round is always another situation. The lesson commits the
+:class:`~lessons.exercises.Verdict` and shows what the prediction hid, explained by the
+``*_revealed`` texts here.
 """
 
 from __future__ import annotations
@@ -30,29 +33,62 @@ DET_QUESTIONS: tuple[tuple[str, tuple[float, ...], tuple[float, ...], str], ...]
      "l1 l2 sin θ2 vanishes where sin θ2 = 0."),
     ("For which θ2 is |det J| largest?", (math.pi / 2, -math.pi / 2), (0.0, math.pi),
      f"{SIN_ZERO} |det J| = l1 l2 |sin θ2| is largest where |sin θ2| = 1."),
-    ("For which θ2 is det J = l1·l2/2?", (math.pi / 6, 5 * math.pi / 6),
-     (math.pi / 3, -math.pi / 3), "Those make cos θ2 = 1/2: det J = l1 l2 sin θ2, so you "
-     "need sin θ2 = 1/2 (two angles)."),
 )  # fmt: skip
+# From round 2 on: det J = k·l1·l2, k drawn (alternating between the two sets, so a new
+# round asks another k); its usual wrong answer solves cos θ2 = k. Written as shown.
+DET_VALUES = (
+    (("1/2", 0.5), ("−√3/2", -math.sqrt(3) / 2)),
+    (("−1/2", -0.5), ("√3/2", math.sqrt(3) / 2)),
+)
 DET_REVEALED = (
     " det J = l1 l2 sin θ2: the map beside the arm is now shown, its black lines "
     "are det J = 0 (θ2 = 0 and ±180°, for every θ1)."
 )
-RATE_CASES = (90.0, 30.0, 10.0, 5.0)  # θ2 (deg) of the θ̇ = J⁻¹v rounds, θ1 = 0
+# |θ2| (deg) of the θ̇ = J⁻¹v rounds, θ1 = 0: round r draws from band r % 4, closer to the
+# singularity each round (then again from the first); the sign of θ2 is drawn too.
+RATE_BANDS = ((60.0, 75.0, 90.0), (20.0, 25.0, 30.0, 35.0, 40.0), (10.0, 15.0), (4.0, 5.0, 6.0))
 RATE_V = np.array([0.1, 0.0])  # m/s, the commanded tip velocity of those rounds
-LOST_THETA1 = (0.0, 30.0, 45.0, 60.0, 120.0, -45.0)  # deg
+# θ1 (deg) of the lost-direction rounds: round r draws a multiple of 15° from band r % 3.
+LOST_BANDS = (
+    tuple(float(a) for a in range(-165, -59, 15)),
+    tuple(float(a) for a in range(-45, 46, 15)),
+    tuple(float(a) for a in range(60, 181, 15)),
+)
 LOST_FIELDS = (("lost_stretched", 0.0), ("lost_folded", math.pi))  # answer field, θ2
 
 
-def det_question(round_: int) -> tuple[str, tuple[float, ...], tuple[float, ...], str]:
-    """The det J question of round ``round_`` (the questions repeat)."""
-    return DET_QUESTIONS[round_ % len(DET_QUESTIONS)]
+DetQuestion = tuple[str, tuple[float, ...], tuple[float, ...], str]
 
 
-def check_det(answer: str, round_: int) -> Verdict:
-    """The typed θ2 angles against this round's answers (every solution, none extra, within
-    1°); a wrong answer made only of the usual mistake's angles is told what they mean."""
-    _, expected, usual, why = det_question(round_)
+def _wrapped(a: float) -> float:
+    """``a`` (rad) in (−π, π]."""
+    return -((-a + math.pi) % (2 * math.pi) - math.pi)
+
+
+def det_question(round_: int, rng: np.random.Generator | None = None) -> DetQuestion:
+    """The det J question of round ``round_``: det J = 0 (round 0), |det J| largest
+    (round 1), then det J = k·l1·l2 with k drawn from ``rng`` (the student's generator of
+    the round; None: the first k of the round's set)."""
+    if round_ < len(DET_QUESTIONS):
+        return DET_QUESTIONS[round_]
+    values = DET_VALUES[round_ % 2]
+    shown, k = values[0 if rng is None else int(rng.integers(len(values)))]
+    s = math.asin(k)
+    expected = (s, _wrapped(math.pi - s))
+    c = math.acos(k)
+    usual = (c, -c)
+    why = (
+        f"Those make cos θ2 = {shown}: det J = l1 l2 sin θ2, so you need sin θ2 = {shown} "
+        "(two angles)."
+    )
+    return f"For which θ2 is det J = {shown}·l1·l2?", expected, usual, why
+
+
+def check_det(answer: str, question: DetQuestion) -> Verdict:
+    """The typed θ2 angles against the round's ``question`` (:func:`det_question`): every
+    solution, none extra, within 1°; a wrong answer made only of the usual mistake's angles
+    is told what they mean."""
+    _, expected, usual, why = question
     fb = check_angle_answer(answer, expected, tol_deg=1.0)
     wrong = not fb.correct and fb.readable  # else unreadable: nothing committed
     status: Status = "correct" if fb.correct else "wrong" if wrong else "invalid"
@@ -63,9 +99,12 @@ def check_det(answer: str, round_: int) -> Verdict:
     return Verdict(status, message)
 
 
-def rate_case(round_: int) -> tuple[float, float]:
-    """Round ``round_``'s pose ``(θ1, θ2)`` in degrees (θ1 = 0) of the θ̇ = J⁻¹v question."""
-    return 0.0, RATE_CASES[round_ % len(RATE_CASES)]
+def rate_case(round_: int, rng: np.random.Generator) -> tuple[float, float]:
+    """Round ``round_``'s pose ``(θ1, θ2)`` in degrees (θ1 = 0) of the θ̇ = J⁻¹v question:
+    |θ2| from band ``round_ % 4`` of :data:`RATE_BANDS`, its sign too, drawn from ``rng``."""
+    band = RATE_BANDS[round_ % len(RATE_BANDS)]
+    t2 = band[int(rng.integers(len(band)))] * (1.0 if rng.integers(2) else -1.0)
+    return 0.0, t2
 
 
 def _adjugate(J: Array) -> Array:
@@ -113,9 +152,11 @@ def rates_revealed(q: ArrayLike, l1: float, l2: float) -> str:
     )
 
 
-def lost_theta1(round_: int) -> float:
-    """Round ``round_``'s θ1 (deg) of the lost-direction question."""
-    return LOST_THETA1[round_ % len(LOST_THETA1)]
+def lost_theta1(round_: int, rng: np.random.Generator) -> float:
+    """Round ``round_``'s θ1 (deg) of the lost-direction question, drawn from ``rng`` in band
+    ``round_ % 3`` of :data:`LOST_BANDS`."""
+    band = LOST_BANDS[round_ % len(LOST_BANDS)]
+    return band[int(rng.integers(len(band)))]
 
 
 def check_lost(answers: dict[str, str], theta1: float, l1: float, l2: float) -> Verdict:
