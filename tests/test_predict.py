@@ -431,6 +431,57 @@ def test_null_direction_every_round(round_: int) -> None:
     assert "J·(" in c.feedback and "row 1" in c.feedback
 
 
+def nullspace_rounds(student: str, rounds: int = 6) -> list[list]:
+    """``student``'s first rounds of nullspace's two typed questions: J and the pose."""
+    out = []
+    for new, what in (("new_null_direction", "null_case"), ("new_hold_still", "still_q")):
+        lesson = make("nullspace")
+        lesson.set_student(student)
+        part = []
+        for _ in range(rounds):
+            part.append(getattr(lesson, what)().tolist())
+            lesson.press(new)
+        out.append(part)
+    return out
+
+
+def test_nullspace_rounds_are_seeded_per_student() -> None:
+    """Issue 19: the 2×3 J of the null direction and the named pose of hold-the-hand-still
+    cycled fixed cases by round number, the same for every student. Now a student's rounds
+    repeat for that student, differ between students (the first round too), consecutive
+    rounds differ, and every case a round may draw tells the diagnosed mistakes apart."""
+    from jacobian_tutor.lessons.topics.nullspace.predictions import (
+        columns_from_points,
+        joint_points,
+        null_cases,
+        still_poses,
+        tells_apart,
+    )
+
+    a = nullspace_rounds("token-a")
+    assert a == nullspace_rounds("token-a")
+    others = [nullspace_rounds(f"token-{k}") for k in "bcd"]
+    for part in range(2):
+        assert all(o[part] != a[part] for o in others)
+        assert len({str(r[part][0]) for r in [a, *others]}) > 1  # the first round too
+    for student in ("", "token-a", "token-b"):
+        for part in nullspace_rounds(student, 10):
+            assert all(x != y for x, y in zip(part, part[1:], strict=False)), part
+    cases = null_cases()
+    assert len(cases) > 100 and all(
+        abs(x) <= 2 and x == int(x) for J in cases for r in J for x in r
+    )
+    for J in cases[::50]:
+        J = np.array(J)
+        assert tells_apart(J, (J[0], J[1]))
+    lengths = make("nullspace").robot.link_lengths
+    poses = still_poses(tuple(lengths))
+    assert len(poses) >= 8
+    for pose in poses:
+        J = columns_from_points(joint_points(lengths, np.radians(pose)))
+        assert tells_apart(J, ((1.0, 0.0, 0.0), J[0], J[1])), pose
+
+
 def test_null_direction_sign_slip_and_zero() -> None:
     """The middle component's sign slip is named; the zero vector commits nothing."""
     lesson = make("nullspace")

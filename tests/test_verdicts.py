@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 from lesson_checks import make
 
-from jacobian_tutor.lessons.topics.nullspace.predictions import columns_from_points, still_pose
+from jacobian_tutor.lessons.topics.nullspace.predictions import columns_from_points
 from jacobian_tutor.lessons.topics.singularity_lock.lesson import DIRECTIONS
 
 
@@ -39,7 +39,7 @@ def test_hold_still_right_in_any_multiple(round_: int) -> None:
         lesson.press("new_hold_still")
     points = lesson.still_points()
     J = columns_from_points(points)
-    q = still_pose(round_)
+    q = lesson.still_q()
     assert np.allclose(J, lesson.robot.task_jacobian(q), atol=1e-12)
     assert np.allclose(points[-1], lesson.robot.task_point(q)[:2], atol=1e-12)
     n = np.cross(J[0], J[1])
@@ -53,7 +53,7 @@ def test_the_live_null_direction_is_hidden_until_the_hold_still_commit() -> None
     before the prediction, and copying it passed. It is hidden until the round is committed,
     and again in a new round."""
     lesson = make("nullspace")
-    lesson.set_joints(still_pose(0))  # the student puts the arm in the named pose
+    lesson.set_joints(lesson.still_q())  # the student puts the arm in the named pose
     names = {r.name for r in lesson.view().readouts}
     assert "null_direction" not in names and "still_n" not in names
     n = np.cross(*columns_from_points(lesson.still_points()))

@@ -223,7 +223,12 @@ J and, for the whole pose, the one direction n the jog moves along.
 
     def still_points(self) -> Array:
         """This round's pose of the hold-the-hand prediction: joint and hand positions (4, 2)."""
-        return joint_points(self.robot.link_lengths, still_pose(self.hold_still.round))
+        return joint_points(self.robot.link_lengths, self.still_q())
+
+    def still_q(self) -> Array:
+        """This round's named pose (3,) in radians, drawn per student."""
+        asked = self.hold_still
+        return still_pose(asked.round, asked.rng(), tuple(self.robot.link_lengths))
 
     def still_text(self) -> str:
         """``joint 1 (0, 0), …, hand (1.6, 0.8)``."""
@@ -241,12 +246,13 @@ J and, for the whole pose, the one direction n the jog moves along.
     def _reveal_still(self) -> str:
         """Committed: the arm goes to the named pose; the tutor shows J and its n there."""
         text = still_revealed(self.still_points())
-        self.set_joints(still_pose(self.hold_still.round))
+        self.set_joints(self.still_q())
         return text
 
     def null_case(self) -> Array:
         """This round's 2×3 J of the null-direction prediction."""
-        return null_case(self.null_direction.round)  # (2, 3)
+        asked = self.null_direction
+        return null_case(asked.round, asked.rng())  # (2, 3), drawn per student
 
     def null_case_text(self) -> str:
         """``[1 0 1; 0 1 1]``."""

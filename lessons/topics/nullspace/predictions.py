@@ -7,12 +7,19 @@ the whole pose, 1; the position, 4; position and pointing direction, 2; the poin
 direction, 5).
 
 Each typed question's numbers come from its round
-(:class:`~lessons.framework.question.Prediction` counts them); the lesson's
+(:class:`~lessons.framework.question.Prediction` counts them), drawn from the student's
+generator of that round: reproducible for one student, different between students;
+consecutive rounds draw from disjoint halves of the cases, so a new round is always another
+one. Every case tells the diagnosed mistakes apart from the answer. The lesson's
 :class:`~lessons.framework.question.Question` commits the :class:`~lessons.exercises.Verdict`
 and its reveal shows what was hidden (:func:`null_revealed`).
 """
 
 from __future__ import annotations
+
+import functools
+import itertools
+from typing import TypeVar
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -21,6 +28,8 @@ from jacobian_tutor.lessons.analysis import analyze
 from jacobian_tutor.lessons.exercises import Mistake, MultipleChoice, Verdict, check_null_vector
 from jacobian_tutor.lessons.framework.question import short
 from jacobian_tutor.lessons.types import Array
+
+T = TypeVar("T")
 
 WHY = (
     "(choose one)",
@@ -37,19 +46,59 @@ WHY_FEEDBACK = (
     "The objective keeps changing (see its plot), and the jog needs no objective.",
 )
 WHY_CHOICE = MultipleChoice(WHY, WHY_FEEDBACK, right=1)  # "projected onto the null space"
-# The 2×3 Jacobians of the null-direction prediction (rows r1, r2; n ∥ r1 × r2).
-NULL_CASES = (
-    ((1.0, 0.0, 1.0), (0.0, 1.0, 1.0)),
-    ((1.0, 2.0, 1.0), (0.0, 1.0, 1.0)),
-    ((2.0, 1.0, 0.0), (1.0, 1.0, 1.0)),
-    ((1.0, 1.0, 0.0), (0.0, 1.0, 2.0)),
-    ((-1.0, 2.0, 1.0), (1.0, 0.0, 1.0)),
-)
+NULL_ENTRIES = (-2, -1, 0, 1, 2)  # the entries of the null-direction prediction's J
 
 
-def null_case(round_: int) -> Array:
-    """Round ``round_``'s 2×3 J (2, 3) of the null-direction prediction (the cases repeat)."""
-    return np.array(NULL_CASES[round_ % len(NULL_CASES)])
+def _parallel(a: Array, b: Array) -> bool:
+    """Whether two 3-vectors are parallel (either sign; a zero vector counts)."""
+    return bool(np.linalg.norm(np.cross(a, b)) < 1e-9)
+
+
+def tells_apart(J: ArrayLike, wrong: tuple[ArrayLike, ...]) -> bool:
+    """Whether J (2, 3) has rank 2 and every ``wrong`` answer and the middle component's sign
+    slip of n = r1 × r2 is told apart from n (not a multiple of it, not in the null space)."""
+    J = np.asarray(J, dtype=float)
+    n = np.cross(J[0], J[1])
+    if np.linalg.norm(n) < 1e-9:
+        return False
+    slip = n * np.array([1.0, -1.0, 1.0])
+    vectors = [np.asarray(w, dtype=float) for w in wrong] + [slip]
+    return all(not _parallel(w, n) and np.linalg.norm(J @ w) > 1e-9 for w in vectors)
+
+
+def _whole_case(a: tuple[int, ...], b: tuple[int, ...]) -> bool:
+    """:func:`tells_apart` for rows of whole numbers with the rows as the mistakes, in exact
+    arithmetic: n = a × b ≠ 0 with its middle and an outer component nonzero (a row is never
+    a multiple of n nor in the null space: it is perpendicular to n, and J·a = (|a|², a·b))."""
+    n = (a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0])
+    return n[1] != 0 and (n[0] != 0 or n[2] != 0)
+
+
+@functools.cache
+def null_cases() -> tuple[tuple[tuple[float, ...], ...], ...]:
+    """Every 2×3 J of small whole numbers (:data:`NULL_ENTRIES`) the null-direction rounds
+    may draw: rank 2, each row with at least two nonzero entries, the diagnosed mistakes
+    (a row, the sign slip) told apart from the answer."""
+    rows = [r for r in itertools.product(NULL_ENTRIES, repeat=3) if sum(x != 0 for x in r) >= 2]
+    return tuple(
+        (tuple(map(float, a)), tuple(map(float, b)))
+        for a in rows
+        for b in rows
+        if _whole_case(a, b)
+    )
+
+
+def draw_half(cases: tuple[T, ...], round_: int, rng: np.random.Generator) -> T:
+    """A case for round ``round_`` drawn from ``rng`` among ``cases[round_ % 2 :: 2]``: two
+    consecutive rounds draw from disjoint halves, so they differ."""
+    half = cases[round_ % 2 :: 2]
+    return half[int(rng.integers(len(half)))]
+
+
+def null_case(round_: int, rng: np.random.Generator) -> Array:
+    """Round ``round_``'s 2×3 J (2, 3) of the null-direction prediction, drawn from ``rng``
+    (the student's generator of the round) among :func:`null_cases`."""
+    return np.array(draw_half(null_cases(), round_, rng))
 
 
 def matrix_text(J: ArrayLike) -> str:
@@ -81,13 +130,28 @@ def null_revealed(J: ArrayLike) -> str:
     )
 
 
-# Poses (degrees) of the 3-link arm (1.0, 0.8, 0.6 m) whose joints sit at round coordinates.
-STILL_POSES = ((0.0, 90.0, -90.0), (90.0, -90.0, 0.0), (0.0, 0.0, 90.0), (0.0, 90.0, 90.0))
+# Joint angles (deg) of the hold-the-hand poses: multiples of 90°, so the joints of the
+# 3-link arm (1.0, 0.8, 0.6 m) sit at round coordinates.
+STILL_ANGLES = ((-90.0, 0.0, 90.0, 180.0), (-90.0, 0.0, 90.0), (-90.0, 0.0, 90.0))
 
 
-def still_pose(round_: int) -> Array:
-    """Round ``round_``'s pose (3,) in radians of the hold-the-hand prediction (repeating)."""
-    return np.radians(STILL_POSES[round_ % len(STILL_POSES)])
+@functools.cache
+def still_poses(lengths: tuple[float, ...]) -> tuple[tuple[float, ...], ...]:
+    """Every pose (deg) the hold-the-hand rounds may draw for an arm of ``lengths``: its J
+    from the joint positions has rank 2 and tells the diagnosed mistakes (joint 1 alone, a
+    row of J, the sign slip) apart from the answer."""
+    out = []
+    for pose in itertools.product(*STILL_ANGLES):
+        J = columns_from_points(joint_points(lengths, np.radians(pose)))
+        if tells_apart(J, ((1.0, 0.0, 0.0), J[0], J[1])):
+            out.append(tuple(float(a) for a in pose))
+    return tuple(out)
+
+
+def still_pose(round_: int, rng: np.random.Generator, lengths: tuple[float, ...]) -> Array:
+    """Round ``round_``'s pose (3,) in radians of the hold-the-hand prediction, drawn from
+    ``rng`` (the student's generator of the round) among :func:`still_poses`."""
+    return np.radians(draw_half(still_poses(tuple(lengths)), round_, rng))
 
 
 def joint_points(lengths: ArrayLike, q: ArrayLike) -> Array:
