@@ -125,7 +125,8 @@ def test_walk_the_path_and_predict_in_every_lesson(page):
     here = walk_to(page, here, "nullspace")
     # 6. a wrong null direction is told J·(answer)
     text = predict(page, here, "null_direction", "1, 1, 1", "Check my prediction", "Not yet")
-    assert "J·(1, 1, 1) = (2, 2)" in text
+    J = make(here).null_case()  # this round's J (the local tutor's rounds)
+    assert f"J·(1, 1, 1) = ({', '.join(f'{x:g}' for x in J.sum(axis=1))})" in text
     page.screenshot(path=str(SHOTS / "nullspace-predict.png"))
     here = walk_to(page, here, "task-space-control")
     # 7. the per-step factor, its sign lost
