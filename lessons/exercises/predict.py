@@ -17,7 +17,7 @@ from __future__ import annotations
 import math
 import re
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field, replace
 from typing import Literal
 
 import numpy as np
@@ -46,13 +46,16 @@ class Mistake:
 class Verdict:
     """The verdict on one answer, the one type from a judge to the panel: ``status``
     (``"invalid"``: unreadable, or not counted), the ``message`` the student reads,
-    ``given`` (the answer as read, None if unreadable) and ``details`` (one line per part
-    of a several-part answer, e.g. each entry of a typed Jacobian)."""
+    ``given`` (the answer as read, None if unreadable), ``details`` (one line per part
+    of a several-part answer, e.g. each entry of a typed Jacobian) and ``mistakes`` (the
+    usual mistakes the judge knew for this round, whatever the answer: what tells a round's
+    mistakes apart from its right answer, ``tests/prediction_checks.py``)."""
 
     status: Status
     message: str
     given: Array | None = None
     details: tuple[str, ...] = ()
+    mistakes: tuple[Mistake, ...] = field(default=(), compare=False, repr=False)
 
     @property
     def correct(self) -> bool:
@@ -156,7 +159,7 @@ def check_numbers(
     g, bad = _read(text, e.size)
     if g is None:
         assert bad is not None
-        return bad
+        return replace(bad, mistakes=tuple(mistakes))
     return check_values(g, e, atol=atol, rtol=rtol, mistakes=mistakes)
 
 
@@ -183,20 +186,38 @@ def check_values(
     """
     g = np.atleast_1d(np.asarray(given, dtype=float))
     e = np.atleast_1d(np.asarray(expected, dtype=float))
+    known = tuple(mistakes)
     if g.shape != e.shape:
-        return Verdict("invalid", f"Expected {e.size} numbers, got {g.size}.", g)
+        return Verdict("invalid", f"Expected {e.size} numbers, got {g.size}.", g, mistakes=known)
 
     def near(a: Array, b: Array) -> bool:
         return bool(np.all(np.abs(a - b) <= atol + rtol * np.abs(b)))
 
     if near(g, e):
-        return Verdict("correct", "", g)  # the caller says what it shows
-    for m in mistakes:
+        return Verdict("correct", "", g, mistakes=known)  # the caller says what it shows
+    for m in known:
         w = np.atleast_1d(np.asarray(m.value, dtype=float))
         if w.shape == e.shape and np.all(np.isfinite(w)) and not near(w, e) and near(g, w):
-            return Verdict("wrong", m.message, g)
+            return Verdict("wrong", m.message, g, mistakes=known)
     gap = float(np.max(np.abs(g - e)))
-    return Verdict("wrong", f"{OFF_BY} {gap:.3g}.", g)
+    return Verdict("wrong", f"{OFF_BY} {gap:.3g}.", g, mistakes=known)
+
+
+def told_apart(
+    expected: ArrayLike, mistakes: Sequence[Mistake], *, atol: float, rtol: float = 0.0
+) -> bool:
+    r"""Whether no usual mistake gives ``expected`` within :func:`check_values`' tolerance,
+    :math:`|w_i - e_i| \le atol + rtol\,|e_i|`: a round generator draws again when one does
+    (then typing that mistake would pass, and the right answer would be told it).
+
+    Example: ``told_apart(0.5, [Mistake(0.5, "Kp·Δt")], atol=0.01)`` is False.
+    """
+    e = np.atleast_1d(np.asarray(expected, dtype=float))
+    for m in mistakes:
+        w = np.atleast_1d(np.asarray(m.value, dtype=float))
+        if w.shape == e.shape and np.all(np.abs(w - e) <= atol + rtol * np.abs(e)):
+            return False
+    return True
 
 
 def _angle_deg(a: Array, b: Array) -> float:
@@ -227,23 +248,26 @@ def check_direction(
     e = np.atleast_1d(np.asarray(expected, dtype=float))
     if float(np.linalg.norm(e)) == 0.0:
         raise ValueError("expected direction must be nonzero")
+    known = tuple(mistakes)
     g, bad = _read(text, e.size)
     if g is None:
         assert bad is not None
-        return bad
+        return replace(bad, mistakes=known)
     if float(np.linalg.norm(g)) < 1e-12:
-        return Verdict("invalid", "The zero vector has no direction: type a nonzero vector.", g)
+        zero = "The zero vector has no direction: type a nonzero vector."
+        return Verdict("invalid", zero, g, mistakes=known)
     angle = _angle_deg(g, e)
     if angle <= tol_deg:
+        right = f"Right: within {angle:.1f}° of the right direction."
         if angle < 0.05:  # "Within 0.0°" reads as a rounding slip
-            return Verdict("correct", "Right: the right direction (within 0.1°).", g)
-        return Verdict("correct", f"Right: within {angle:.1f}° of the right direction.", g)
-    for m in mistakes:
+            right = "Right: the right direction (within 0.1°)."
+        return Verdict("correct", right, g, mistakes=known)
+    for m in known:
         w = np.atleast_1d(np.asarray(m.value, dtype=float))
         ok = w.shape == e.shape and float(np.linalg.norm(w)) > 0
         if ok and _angle_deg(w, e) > tol_deg and _angle_deg(g, w) <= tol_deg:
-            return Verdict("wrong", m.message, g)
-    return Verdict("wrong", f"That direction is {angle:.0f}° off.", g)
+            return Verdict("wrong", m.message, g, mistakes=known)
+    return Verdict("wrong", f"That direction is {angle:.0f}° off.", g, mistakes=known)
 
 
 def check_null_vector(
@@ -264,21 +288,21 @@ def check_null_vector(
         The :class:`Verdict`.
     """
     J = np.asarray(J, dtype=float)  # (m, n)
+    known = tuple(mistakes)
     g, bad = _read(text, J.shape[1])
     if g is None:
         assert bad is not None
-        return bad
+        return replace(bad, mistakes=known)
     size = float(np.linalg.norm(g))
     if size < 1e-12:
-        return Verdict(
-            "invalid", "J·0 = 0, but the zero vector moves no joint: type a nonzero vector.", g
-        )
+        zero = "J·0 = 0, but the zero vector moves no joint: type a nonzero vector."
+        return Verdict("invalid", zero, g, mistakes=known)
     Jx = J @ g  # (m,)
     if float(np.linalg.norm(Jx)) <= rtol * float(np.linalg.norm(J, 2)) * size:
-        return Verdict("correct", f"J·{vector_text(g)} = {vector_text(Jx)} ≈ 0.", g)
+        return Verdict("correct", f"J·{vector_text(g)} = {vector_text(Jx)} ≈ 0.", g, mistakes=known)
     said = f"J·{vector_text(g)} = {vector_text(Jx)}, not 0"
-    for m in mistakes:
+    for m in known:
         w = np.atleast_1d(np.asarray(m.value, dtype=float))
         if w.shape == g.shape and float(np.linalg.norm(w)) > 0 and _angle_deg(g, w) <= 2.0:
-            return Verdict("wrong", f"{said}. {m.message}", g)
-    return Verdict("wrong", f"{said}: the tip would move.", g)
+            return Verdict("wrong", f"{said}. {m.message}", g, mistakes=known)
+    return Verdict("wrong", f"{said}: the tip would move.", g, mistakes=known)

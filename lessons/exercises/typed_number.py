@@ -77,15 +77,16 @@ def check_number(
     ``atol``), else ``otherwise`` (or what it gives for the value read). ``verify`` (where
     the tutor shows the answer) ends every readable verdict.
     """
+    known = tuple(mistakes)
     try:
         value = read_number(text, units)
     except InputError as exc:
-        return Verdict("invalid", f"{exc}.")
+        return Verdict("invalid", f"{exc}.", mistakes=known)
     given = np.array([value])  # the answer as read
     if close(value, right, rtol, atol):
-        return Verdict("correct", f"{praise} {verify}", given)
-    for m in mistakes:
+        return Verdict("correct", f"{praise} {verify}", given, mistakes=known)
+    for m in known:
         if close(value, float(m.value), rtol, atol if m.atol is None else m.atol):  # type: ignore[arg-type]
-            return Verdict("wrong", f"{m.message} {verify}", given)
+            return Verdict("wrong", f"{m.message} {verify}", given, mistakes=known)
     other = otherwise(value) if callable(otherwise) else otherwise
-    return Verdict("wrong", f"{other} {verify}", given)
+    return Verdict("wrong", f"{other} {verify}", given, mistakes=known)

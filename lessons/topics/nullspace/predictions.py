@@ -200,7 +200,8 @@ def check_still(answer: str, points: ArrayLike) -> Verdict:
     if verdict.status == "wrong":
         speed = float(np.linalg.norm(J @ verdict.given)) if verdict.given is not None else 0.0
         return Verdict("wrong", f"{verdict.message} The hand would move at {speed:.3g} m/s "
-                       "for those rates (rad/s).", verdict.given)  # fmt: skip
+                       "for those rates (rad/s).", verdict.given,
+                       mistakes=verdict.mistakes)  # fmt: skip
     return verdict
 
 

@@ -96,7 +96,7 @@ def check_det(answer: str, question: DetQuestion) -> Verdict:
     near = check_angle_answer(answer, usual, tol_deg=1.0)  # only usual-mistake angles?
     if status == "wrong" and (near.correct or "not a solution" not in near.message):
         message = f"{fb.message} {why}"
-    return Verdict(status, message)
+    return Verdict(status, message, mistakes=(Mistake(np.degrees(usual), why),))
 
 
 def rate_case(round_: int, rng: np.random.Generator) -> tuple[float, float]:
@@ -181,7 +181,10 @@ def check_lost(answers: dict[str, str], theta1: float, l1: float, l2: float) -> 
         return Verdict("invalid", f"{which[bad]}: {verdicts[bad].message}")
     status: Status = "correct" if all(v.correct for v in verdicts) else "wrong"
     text = " ".join(f"{w}: {v.message}" for w, v in zip(which, verdicts, strict=True))
-    return Verdict(status, text)
+    both = (  # the usual mistake in both fields (u_max stretched, u_max folded)
+        Mistake(np.concatenate([np.ravel(v.mistakes[0].value) for v in verdicts]), "u_max"),
+    )
+    return Verdict(status, text, mistakes=both)
 
 
 def lost_revealed(theta1: float) -> str:
