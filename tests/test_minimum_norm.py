@@ -264,6 +264,8 @@ def test_the_same_try_three_times_is_one_try() -> None:
 def test_stretched_residual_verdicts(text: str, ok: bool, diagnosis: str) -> None:
     """Stretched along x with ν = (0.3, 0.1): the smallest ‖Jθ̇ − ν‖ is 0.3 (the x part)."""
     lesson = make("minimum-norm")
+    lesson.set_control("vx", 0.3)
+    lesson.set_control("vy", 0.1)
     lesson.set_joints([0.0, 0.0, 0.0])
     got, msg = predict(lesson, "predict_residual", text)
     assert got is ok and diagnosis in msg, msg
@@ -318,7 +320,7 @@ def test_a_right_residual_typed_after_the_reveal_counts_for_nothing() -> None:
     lesson.press("check_residual")
     c = next(c for c in lesson.view().checks if c.name == "predict_residual")
     assert not c.passed and "already shown" in c.feedback
-    lesson.set_control("vx", 0.2)  # another ν: a new round
+    lesson.set_control("vx", lesson.vx + 0.1)  # another ν: a new round
     J = lesson.jacobian()
     right = float(np.linalg.norm(J @ np.linalg.pinv(J) @ lesson.nu - lesson.nu))
     lesson.set_control("predict_residual", f"{right:.5f}")

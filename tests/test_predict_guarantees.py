@@ -100,3 +100,73 @@ def test_error_amplification_names_a_fraction_typed_for_percent() -> None:
     assert lesson.passed["predict_error"]
     labels = {c.name: c.label for c in lesson.controls()}
     assert "%" in labels["predict_error"]
+
+
+def _passes(lesson, attr: str, value) -> bool:
+    """Whether ``value`` typed into the question ``attr`` and checked passes."""
+    q = getattr(type(lesson), attr)
+    lesson.set_control(q.field, ", ".join(repr(float(x)) for x in np.ravel(value)))
+    lesson.press(q.button)
+    return bool(lesson.passed.get(q.check))
+
+
+def _new_rounds(lesson, attr: str, n: int):
+    for _ in range(n):
+        lesson.press(getattr(type(lesson), attr).new_button)
+    return lesson
+
+
+def _swapped_rates(lesson):
+    (_, rates), (_, J, _) = lesson.predict_case(), lesson.predict_answer()
+    return J @ np.radians(rates[::-1])
+
+
+def _all_of_nu(lesson):
+    return math.hypot(lesson.vx, lesson.vy)
+
+
+def _j_f(lesson):
+    return lesson.jacobian() @ lesson.force()
+
+
+def _absolute_gain(lesson):
+    return lesson.noise_percent / float(lesson.current_analysis().singular_values[-1])
+
+
+@pytest.mark.parametrize(
+    ("lesson_id", "attr", "rounds", "mistake"),
+    [
+        # θ = (30°, 90°), θ̇ = (10, 10) deg/s: θ̇1 paired with column 2 gave J·θ̇ itself
+        ("jacobian-2dof", "prediction", 0, _swapped_rates),
+        # home, ν = (0.3, 0.1): ‖ν‖ = 0.316 passed for the smallest error 0.315
+        ("minimum-norm", "least_error", 0, _all_of_nu),
+        # J·F = (-7.81, 6.59) passed for τ = Jᵀ F = (-7.86, 6.58)
+        ("statics", "tau", 10, _j_f),
+        # ε/σmin = 8.80 % passed for κ·ε = 8.79 % (σmax ≈ 1)
+        ("error-amplification", "worst_error", 21, _absolute_gain),
+        # v = 0.4 m/s ("no slowing down") passed for ω_max·d = 0.396 m/s
+        ("singularity-aware-path", "safe_speed", 17, lambda lesson: lesson.speed),
+    ],
+)
+def test_a_round_tells_its_usual_mistake_apart(lesson_id, attr, rounds, mistake) -> None:
+    """Rounds tell mistakes apart (issue 19): the round that made a usual mistake's value
+    pass now judges it wrong (the generator draws again)."""
+    from lesson_checks import make
+
+    lesson = _new_rounds(make(lesson_id), attr, rounds)
+    assert not _passes(lesson, attr, mistake(lesson))
+
+
+def test_task_space_control_lists_no_mistake_equal_to_the_factor() -> None:
+    """|1 − Kp·Δt| is a usual mistake only when the factor is negative: for a positive one
+    (Kp·Δt = 0.4) it was listed though it is the right 0.6."""
+    from lesson_checks import make
+
+    lesson = make("task-space-control")
+    positive = 0
+    for _ in range(6):
+        factor = 1 - math.prod(lesson.factor_case())
+        positive += factor > 0
+        assert all(not math.isclose(float(m.value), factor) for m in lesson.factor_mistakes())
+        lesson.press("new_step_factor")
+    assert positive

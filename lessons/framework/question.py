@@ -26,7 +26,8 @@ The guarantees of issue 19 are keywords here: every prediction has a New-round b
 (no dead end: a wrong committed answer is told ``answer(lesson)`` or a choice's right
 option with its explanation, and ``situation(lesson)`` sets up the next round), ``unit=``
 and ``expected=`` (an answer in another unit is named, not counted), ``hides=`` (what the
-view leaves out until the round is committed).
+view leaves out until the round is committed), ``inputs=`` and ``formula=`` (the readouts
+the answer is computed from, and how: numbers as displayed give a passing answer).
 """
 
 from __future__ import annotations
@@ -233,6 +234,11 @@ class Question(Declared):
             answer away: the view leaves them out until the round is committed.
         situation: ``situation(lesson)``: sets up another situation (a posture, a force)
             when the student asks for a new round.
+        inputs: Names of the readouts whose numbers, as displayed before the commit, the
+            answer is computed from (e.g. ``("sigma",)`` for 1/σmin).
+        formula: ``formula(lesson, *numbers)``: the right answer from those readouts'
+            numbers (one array per name, as the readout's text shows them): the judge
+            must pass it, as computed and typed to three significant digits.
     """
 
     def __init__(
@@ -261,6 +267,8 @@ class Question(Declared):
         expected: Callable[[Any], Any] | None = None,
         hides: tuple[str, ...] = (),
         situation: Callable[[Any], None] | None = None,
+        inputs: tuple[str, ...] = (),
+        formula: Callable[..., Any] | None = None,
     ) -> None:
         if (choice is None) == (judge is None):
             raise TypeError("a Question takes either choice= or judge=")
@@ -273,6 +281,9 @@ class Question(Declared):
         self.name, self.check, self.field, self.when = name, check, field, when
         self.answer, self.unit, self.expected = answer, unit, expected
         self.hides, self.situation = tuple(hides), situation
+        if bool(inputs) != (formula is not None):
+            raise TypeError("a Question's inputs= and formula= come together")
+        self.inputs, self.formula = tuple(inputs), formula
 
     def __set_name__(self, owner: type, attr: str) -> None:
         super().__set_name__(owner, attr)

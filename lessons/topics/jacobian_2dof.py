@@ -17,6 +17,7 @@ import numpy as np
 
 from jacobian_tutor.lessons import planar2
 from jacobian_tutor.lessons.exercises import Mistake, Verdict, check_jacobian_answer, check_numbers
+from jacobian_tutor.lessons.exercises.predict import told_apart
 from jacobian_tutor.lessons.expr import Expression, parse
 from jacobian_tutor.lessons.framework import (
     HIDDEN,
@@ -157,11 +158,19 @@ switch on **Play**.
 
     # -- predict, then verify -------------------------------------------------------------
     def predict_case(self) -> tuple[Array, Array]:
-        """This round's ``(θ, θ̇)``: angles (2,) in degrees and rates (2,) in deg/s."""
+        """This round's ``(θ, θ̇)``: angles (2,) in degrees and rates (2,) in deg/s, drawn
+        again while a usual mistake (:meth:`predict_mistakes`) gives the answer within the
+        judge's tolerance (e.g. θ̇1 = θ̇2: pairing θ̇1 with column 2 changes nothing)."""
         rng = self.prediction.rng()
-        theta = np.array([rng.choice([-45, -30, 0, 30, 45, 60]), rng.choice([30, 45, 60, 90])])
-        rates = rng.choice([-30, -20, -10, 10, 20, 30], size=2)
-        return theta.astype(float), rates.astype(float)
+        for _ in range(100):
+            theta = np.array([rng.choice([-45, -30, 0, 30, 45, 60]), rng.choice([30, 45, 60, 90])])
+            rates = rng.choice([-30, -20, -10, 10, 20, 30], size=2).astype(float)
+            J = planar2.jacobian(np.radians(theta), self.l1, self.l2)
+            v = J @ np.radians(rates)
+            mistakes = self.predict_mistakes(J, rates)
+            if told_apart(v, mistakes, atol=PREDICT_ATOL, rtol=PREDICT_RTOL):
+                break
+        return theta.astype(float), rates
 
     def predict_task(self) -> str:
         """The question: ``θ = (30°, 60°), θ̇ = (20, -10) deg/s, l1 = 1 m, l2 = 0.8 m``."""

@@ -250,8 +250,8 @@ shrinks: 0 < Kp·Δt < 2; at Kp·Δt = 2 it only keeps its size).
         return f"Kp = {kp:g} 1/s, Δt = {dt:g} s"
 
     def factor_mistakes(self) -> tuple[Mistake, ...]:
-        """The usual wrong factors of this round: −(1 − Kp·Δt), |1 − Kp·Δt|, e^(−Kp·Δt),
-        Kp·Δt, 1 + Kp·Δt."""
+        """The usual wrong factors of this round: −(1 − Kp·Δt), |1 − Kp·Δt| (when negative),
+        e^(−Kp·Δt), Kp·Δt, 1 + Kp·Δt."""
         kp, dt = self.factor_case()
         factor = 1 - kp * dt
         values = factor_mistake_values(kp, dt)
@@ -270,7 +270,9 @@ shrinks: 0 < Kp·Δt < 2; at Kp·Δt = 2 it only keeps its size).
             "e − Kp·Δt·e = (1 − Kp·Δt)·e.",
             "The step goes toward the goal: e ← e − Kp·Δt·e.",
         )
-        return tuple(Mistake(v, t) for v, t in zip(values, texts, strict=True))
+        return tuple(  # one that gives the answer (|1 − Kp·Δt| for a positive factor) is none
+            Mistake(v, t) for v, t in zip(values, texts, strict=True) if abs(v - factor) > 1e-9
+        )
 
     def judge_factor(self) -> Verdict:
         """The signed factor 1 − Kp·Δt of this round's Kp, Δt."""

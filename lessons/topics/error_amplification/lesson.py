@@ -15,6 +15,7 @@ import numpy as np
 from jacobian_tutor.lessons.analysis import ellipse_points
 from jacobian_tutor.lessons.control import pinv_rates
 from jacobian_tutor.lessons.exercises import Verdict
+from jacobian_tutor.lessons.exercises.predict import told_apart
 from jacobian_tutor.lessons.framework import (
     Arrow,
     Button,
@@ -41,6 +42,7 @@ from jacobian_tutor.lessons.topics.error_amplification.amplification import (
 )
 from jacobian_tutor.lessons.topics.error_amplification.predictions import (
     DIRECTION_CHOICE,
+    RTOL,
     judge_error,
 )
 from jacobian_tutor.lessons.types import Array
@@ -92,6 +94,8 @@ the worst relative error again: the question follows ν's direction.
         judge=lambda self: self.judge_error(), unit="%", expected=lambda self: self.worst(),
         answer=lambda self: f"{self.worst_name()} = {self.worst():.3g} %",
         situation=lambda self: self.new_situation(),
+        inputs=("kappa", "noise"),
+        formula=lambda self, kappa, eps: kappa[0] * eps[0] if self.along() == "u_max" else eps[0],
     )  # fmt: skip
     harmful_direction = Question(
         "which δν hurts most?", "Check the direction",
@@ -151,11 +155,19 @@ the worst relative error again: the question follows ν's direction.
         return "κ·ε" if self.along() == "u_max" else "ε"
 
     def new_situation(self) -> None:
-        """A new round of κ·ε: another bend of the elbow and another noise level."""
+        """A new round of κ·ε: another bend of the elbow and another noise level, drawn
+        again while a usual mistake gives the answer within the judge's tolerance (e.g.
+        ε/σmin = 8.80 % for κ·ε = 8.79 % where σmax ≈ 1)."""
         rng = self.worst_error.rng()
-        elbow = float(rng.uniform(0.3, 2.6)) * float(rng.choice([-1.0, 1.0]))
-        self.set_joints([float(rng.uniform(-np.pi, np.pi)), elbow])
-        self.noise_percent = float(rng.integers(1, 101)) / 10
+        for _ in range(100):
+            elbow = float(rng.uniform(0.3, 2.6)) * float(rng.choice([-1.0, 1.0]))
+            self.set_joints([float(rng.uniform(-np.pi, np.pi)), elbow])
+            self.noise_percent = float(rng.integers(1, 101)) / 10
+            sigma = self.current_analysis().singular_values
+            eps, s_max, s_min = self.noise_percent, float(sigma[0]), float(sigma[-1])
+            verdict = judge_error(repr(self.worst()), eps, s_max, s_min, self.along())
+            if told_apart(self.worst(), verdict.mistakes, atol=0.0, rtol=RTOL):
+                break
 
     def judge_error(self) -> Verdict:
         if self.singular():

@@ -95,6 +95,7 @@ answer; the blue run's progress once you commit s.
         unit=FRACTION, expected=lambda self: scale_factor(self.pinv_nu(), self.limits()),
         answer=lambda self: f"s = {scale_factor(self.pinv_nu(), self.limits()):.3f}",
         hides=("end_scale", "progress"),  # the blue run's progress is s·‖ν‖t
+        inputs=("pinv",), formula=lambda self, qdot: scale_factor(qdot, self.limits()),
     )  # fmt: skip
     course = Question(
         "which leaves the line?", "Check the method",

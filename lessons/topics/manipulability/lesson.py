@@ -132,6 +132,7 @@ and κ depend on the length unit: compare the readouts with v in m/s and in mm/s
         unit=FORCE_UNIT, expected=lambda self: 1 / self.sigma_min(),
         answer=lambda self: f"1/σmin = {1 / self.sigma_min():.3g}",
         hides=("force_ellipsoid",), situation=lambda self: self.new_posture(),
+        inputs=("sigma_part",), formula=lambda self, sigma: 1 / sigma.min(),
     )  # fmt: skip
 
     def setup(self) -> None:

@@ -72,6 +72,7 @@ Then judge this sentence, often read in notes on σ: {SENTENCE}
         shown=already_shown("μ1", "posture"), judge=lambda self: self.judge_mu1(),
         unit=NO_UNIT, expected=lambda self: self.mu1_right(),
         answer=lambda self: f"μ1 = {fmt(self.mu1_right())}",
+        inputs=("sigma_linear",), formula=lambda self, sigma: sigma.max() / sigma.min(),
     )  # fmt: skip
     sentence = Question(
         "the sentence is…", "Check", "corrected the sentence about singular values",

@@ -84,8 +84,8 @@ joint more than the tip's (x, y) needs, so infinitely many joint rates give the 
 ‖J⁺ν + 0.5·n‖ be? Stretched: what is the smallest tip-velocity error any θ̇ can reach?
 """
 
-    vx = Slider("ν_x", -0.5, 0.5, 0.01, 0.3, "m/s", group="command ν")
-    vy = Slider("ν_y", -0.5, 0.5, 0.01, 0.1, "m/s", group="command ν")
+    vx = Slider("ν_x", -0.5, 0.5, 0.01, 0.2, "m/s", group="command ν")
+    vy = Slider("ν_y", -0.5, 0.5, 0.01, 0.3, "m/s", group="command ν")
     s = Slider("s: θ̇ = J⁺ν + s·n", -1.0, 1.0, 0.01, 0.0, "rad/s", group="command ν")
     stretch = Button(
         "stretch the arm (singular)", group="command ν",
@@ -108,6 +108,7 @@ joint more than the tip's (x, y) needs, so infinitely many joint rates give the 
         expected=lambda self: self.shifted(), hides=("qdot", "qdot_norm", "tip_error", "family"),
         answer=lambda self: f"‖J⁺ν + {S_PREDICT:g}·n‖ = {fmt(self.shifted())} rad/s",
         situation=lambda self: self.new_nu(self.shifted_norm.rng()),
+        inputs=("pinv_norm",), formula=lambda self, a: math.hypot(a[0], S_PREDICT),
     )  # fmt: skip
     least_error = Question(
         "stretched: smallest ‖Jθ̇ − ν‖", "Check the error",

@@ -14,6 +14,7 @@ from __future__ import annotations
 import numpy as np
 
 from jacobian_tutor.lessons.exercises import Verdict
+from jacobian_tutor.lessons.exercises.predict import told_apart
 from jacobian_tutor.lessons.framework import (
     RUN_T,
     ArmView,
@@ -46,6 +47,8 @@ from jacobian_tutor.lessons.topics.singularity_aware_path.path import (
     time_scaled,
 )
 from jacobian_tutor.lessons.topics.singularity_aware_path.predictions import (
+    ATOL,
+    RTOL,
     judge_peak,
     judge_speed,
 )
@@ -223,12 +226,21 @@ the needed rate grows without bound — "no matter how fast the joints move".
 
     def new_path(self, rng: np.random.Generator, slider: str) -> None:
         """A new round: another d (0.10–0.50 m) and another v or ω_max (``slider``), on the
-        sliders' steps."""
-        self.d = round(float(rng.uniform(0.10, 0.50)), 2)
-        if slider == "speed":
-            self.speed = round(float(rng.uniform(0.2, 1.0)), 2)
-        else:
-            self.limit = round(float(rng.uniform(0.5, 3.0)), 1)
+        sliders' steps, drawn again while one of the question's usual mistakes gives its
+        answer within the judge's tolerance (e.g. v = 0.4 m/s for ω_max·d = 0.396 m/s)."""
+        l1, l2 = self.robot.link_lengths[0], self.robot.link_lengths[1]
+        for _ in range(100):
+            self.d = round(float(rng.uniform(0.10, 0.50)), 2)
+            if slider == "speed":
+                self.speed = round(float(rng.uniform(0.2, 1.0)), 2)
+                right = self.speed / self.d
+                verdict = judge_peak(repr(right), self.speed, self.d, l1, l2)
+            else:
+                self.limit = round(float(rng.uniform(0.5, 3.0)), 1)
+                right = self.limit * self.d
+                verdict = judge_speed(repr(right), self.speed, self.d, self.limit)
+            if told_apart(right, verdict.mistakes, atol=ATOL, rtol=RTOL):
+                break
         self.show()
 
     # -- output ---------------------------------------------------------------------------

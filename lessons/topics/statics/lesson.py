@@ -35,7 +35,11 @@ from jacobian_tutor.lessons.topics.statics.duality import (
     joint_torques,
     zero_torque_direction,
 )
-from jacobian_tutor.lessons.topics.statics.predictions import ZERO_CHOICE, check_torques
+from jacobian_tutor.lessons.topics.statics.predictions import (
+    ZERO_CHOICE,
+    check_torques,
+    distinct_torques,
+)
 from jacobian_tutor.lessons.types import Array
 
 FORCE_DRAW = 0.03  # m drawn per N (the force arrow)
@@ -80,6 +84,7 @@ the tutor shows it. Then **stretch the arm**: which force direction needs no tor
         unit="N·m", expected=lambda self: self.torques(), hides=("tau",),
         answer=lambda self: f"τ = {vector_text(self.torques())} N·m",
         situation=lambda self: self.new_situation(),
+        inputs=("J", "F"), formula=lambda self, J, F: J.reshape(2, 2).T @ F,
     )  # fmt: skip
     zero = Question(
         "stretched: which F needs no torque?", "Check the direction",
@@ -102,11 +107,15 @@ the tutor shows it. Then **stretch the arm**: which force direction needs no tor
         return joint_torques(self.jacobian(), self.force())
 
     def new_situation(self) -> None:
-        """A new round of τ: another posture and force, from the round's numbers."""
+        """A new round of τ: another posture and force, from the round's numbers, drawn
+        again while a usual mistake gives τ within the tolerance (:func:`distinct_torques`)."""
         rng = self.tau.rng()
-        self.set_joints(rng.uniform([-math.pi, -2.6], [math.pi, 2.6]))
-        self.f_angle = float(rng.integers(-180, 181))
-        self.f_size = float(rng.integers(4, 41)) / 2
+        for _ in range(100):
+            self.set_joints(rng.uniform([-math.pi, -2.6], [math.pi, 2.6]))
+            self.f_angle = float(rng.integers(-180, 181))
+            self.f_size = float(rng.integers(4, 41)) / 2
+            if distinct_torques(self.jacobian(), self.force()):
+                return
 
     def settings(self) -> tuple[float, ...]:
         """What τ depends on."""

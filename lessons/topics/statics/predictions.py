@@ -11,6 +11,7 @@ from jacobian_tutor.lessons.exercises.predict import (
     Verdict,
     check_numbers,
     half_unit,
+    told_apart,
     vector_text,
 )
 
@@ -47,13 +48,12 @@ def torque_tolerance(J: ArrayLike, F: ArrayLike) -> float:
     return ATOL + float(np.max(carried + half_unit(J.T @ F)))
 
 
-def check_torques(text: str, J: ArrayLike, F: ArrayLike) -> Verdict:
-    """Typed τ (2 numbers) against Jᵀ F within :func:`torque_tolerance` (the precision of
-    the numbers on screen); usual mistakes J F (no transpose), −Jᵀ F (the torque of the load
+def torque_mistakes(J: ArrayLike, F: ArrayLike) -> tuple[Mistake, ...]:
+    """The usual mistakes of τ = Jᵀ F: J F (no transpose), −Jᵀ F (the torque of the load
     instead of the push), and swapped joints."""
     J, F = np.asarray(J, dtype=float), np.asarray(F, dtype=float)
     tau = J.T @ F
-    mistakes = [
+    return (
         Mistake(J @ F, "That is J·F: torques come from Jᵀ (τ = Jᵀ F), the dual of v = Jθ̇."),
         Mistake(
             -tau,
@@ -64,14 +64,29 @@ def check_torques(text: str, J: ArrayLike, F: ArrayLike) -> Verdict:
             tau[::-1],
             "The joints are swapped: τ1 is the first row of Jᵀ F (column 1 of J dotted with F).",
         ),  # fmt: skip
-    ]
-    verdict = check_numbers(text, tau, atol=torque_tolerance(J, F), mistakes=mistakes)
+    )
+
+
+def distinct_torques(J: ArrayLike, F: ArrayLike) -> bool:
+    """Whether τ = Jᵀ F is told apart from every usual mistake (:func:`torque_mistakes`)
+    within :func:`torque_tolerance`: what a new round is drawn to meet."""
+    tau = np.asarray(J, dtype=float).T @ np.asarray(F, dtype=float)
+    return told_apart(tau, torque_mistakes(J, F), atol=torque_tolerance(J, F))
+
+
+def check_torques(text: str, J: ArrayLike, F: ArrayLike) -> Verdict:
+    """Typed τ (2 numbers) against Jᵀ F within :func:`torque_tolerance` (the precision of
+    the numbers on screen), diagnosing :func:`torque_mistakes`."""
+    J, F = np.asarray(J, dtype=float), np.asarray(F, dtype=float)
+    tau = J.T @ F
+    verdict = check_numbers(text, tau, atol=torque_tolerance(J, F), mistakes=torque_mistakes(J, F))
     if verdict.correct:
         return Verdict(
             "correct",
             f"τ = Jᵀ F = {vector_text(tau)} N·m: each τᵢ is column i of J (the hand's "
             "velocity from joint i) dotted with F, the power balance τᵀθ̇ = Fᵀv.",
             verdict.given,
+            mistakes=verdict.mistakes,
         )
     return verdict
 
