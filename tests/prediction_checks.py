@@ -2,7 +2,8 @@
 
 Each runs over every prediction a lesson declares (``Question`` without ``retry``), whatever
 its kind (a typed answer or a choice), through what a student does: set the answer field,
-press Check, press New round.
+press Check, press New round. ``screen_is_enough`` and ``mistakes_told_apart`` ask the judge
+itself (nothing committed), over many rounds of typed predictions.
 """
 
 from __future__ import annotations
@@ -21,11 +22,34 @@ from jacobian_tutor.lessons.exercises.units import other_units
 from jacobian_tutor.lessons.framework.question import Question
 
 ROUNDS = 3  # new rounds tried after the first, per question
+SCREEN_ROUNDS = 40  # rounds whose displayed numbers are typed back (screen_is_enough)
+MISTAKE_ROUNDS = 40  # rounds the generator makes, per question (mistakes_told_apart)
 
 #: Ported lessons whose predictions do not declare yet what the guarantees need (answer=,
 #: unit=, expected=, hides=; lessons/README.md "What every prediction guarantees"). Their
 #: guarantees are expected failures (xfail); one that passes fails, so the entry goes.
 UNDECLARED: dict[str, str] = {}  # none left (issue 19: all ported)
+#: Typed predictions whose answer follows from no readout: from numbers shown exactly
+#: (integers or a slider's value in the question's label or controls, or numbers already
+#: rounded as shown before the answer is computed), so the answer's own digits are all the
+#: screen rounds; they declare no ``inputs=`` (``screen_is_enough``). Every other typed
+#: prediction declares them.
+SHOWN_EXACTLY: dict[tuple[str, str], str] = {
+    ("jacobian-2dof", "predict_v"): "θ (deg), θ̇ (deg/s), l1, l2 in the label, integers",
+    ("singularity-lock", "det_zero"): "no input: the angles where sin θ2 = 0",
+    ("singularity-lock", "rates"): "θ, v, l1, l2 in the label, exact",
+    ("singularity-lock", "lost"): "a direction at the labelled θ1 (integer degrees)",
+    ("velocity-control", "dls_peak"): "λ in the label",
+    ("nullspace", "null_direction"): "J in the label, integers",
+    ("nullspace", "hold_still"): "the joint and hand points in the label, as used",
+    ("minimum-norm", "predict_residual"): "ν and θ1 from the sliders, at their steps",
+    ("singularity-aware-path", "predict_peak"): "v, d from the sliders",
+    ("singularity-aware-path", "predict_speed"): "ω_max, d from the sliders",
+    ("task-space-control", "step_factor"): "Kp, Δt in the label",
+    ("trajectory-tracking", "predict_lag"): "r, the period and k_p from the sliders",
+    ("screw-axes", "screw"): "ω and q in the label, rounded as the answer uses them",
+    ("joint-one", "predict_v"): "lessons/README.md's toy: θ̇1 from its slider, the arm drawn",
+}
 _NUMBER = re.compile(r"[-−]?\d+(?:\.\d+)?(?:e[-+]?\d+)?")
 
 
@@ -204,6 +228,84 @@ def hidden_by_declaration(lesson_id: str, robot: str) -> None:
             _assert_hidden(lesson, q)
 
 
+def typed(lesson: Any) -> Iterator[Question]:
+    """The typed (numeric) predictions of a lesson."""
+    return (q for q in predictions(lesson) if q.choice_of(lesson) is None)
+
+
+def judged(lesson: Any, q: Question, numbers: Any) -> Any:
+    """The judge's verdict on ``numbers`` typed into the question's field (not committed)."""
+    set_numbers(lesson, q, numbers)
+    assert q.judge is not None
+    return q.judge(lesson)
+
+
+def three_digits(values: Any) -> np.ndarray:
+    """``values`` rounded to three significant digits, as a student types a result."""
+    x = np.atleast_1d(np.asarray(values, dtype=float))
+    return np.array([float(f"{v:.3g}") for v in x])
+
+
+def _readout_numbers(lesson: Any, name: str) -> np.ndarray:
+    """The numbers of the readout ``name`` as the view shows it now."""
+    texts = [x.text for x in lesson.view().readouts if x.name == name and hasattr(x, "text")]
+    assert len(texts) == 1, f"{lesson.id}: no readout {name!r} shown before the commit"
+    numbers = _NUMBER.findall(texts[0])
+    assert numbers, (lesson.id, name, texts[0])
+    return np.array([float(n.replace("−", "-")) for n in numbers])
+
+
+def screen_is_enough(lesson_id: str, robot: str) -> None:
+    """Every typed prediction's answer computed from the numbers as displayed passes, over
+    many rounds: the answer as displayed (``answer=``), and the answer ``formula=`` gives
+    from the numbers its ``inputs=`` readouts show before the commit, as computed and
+    typed to three significant digits (a question without inputs is listed in
+    :data:`SHOWN_EXACTLY`)."""
+    for q in typed(_lesson(lesson_id, robot)):
+        lesson = _lesson(lesson_id, robot)
+        exact = (lesson_id, q.check) in SHOWN_EXACTLY
+        assert bool(q.inputs) != exact, f"{lesson_id}: {q.check} must declare inputs="
+        for n in range(SCREEN_ROUNDS):
+            if n:
+                lesson.press(q.new_button)
+            text = q.answer_of(lesson)
+            assert text is not None, (lesson_id, q.check)
+            verdict = judged(lesson, q, [float(x) for x in shown_numbers(text)])
+            assert verdict.correct, (lesson_id, q.check, n, text, verdict.message)
+            if not q.inputs:
+                continue
+            assert q.formula is not None
+            shown = [_readout_numbers(lesson, name) for name in q.inputs]
+            computed = np.atleast_1d(np.asarray(q.formula(lesson, *shown), dtype=float))
+            for given in (computed, three_digits(computed)):
+                verdict = judged(lesson, q, given)
+                said = (lesson_id, q.check, n, text, [list(x) for x in shown], list(given))
+                assert verdict.correct, (*said, verdict.message)
+
+
+def mistakes_told_apart(lesson_id: str, robot: str) -> None:
+    """No round the generator makes has its right answer within the judge's tolerance of one
+    of the judge's usual mistakes (``Verdict.mistakes``): over many rounds, each mistake's
+    value typed is not judged right."""
+    for q in typed(_lesson(lesson_id, robot)):
+        lesson = _lesson(lesson_id, robot)
+        for n in range(MISTAKE_ROUNDS):
+            if n:
+                lesson.press(q.new_button)
+            type_answer(lesson, q, wrong=False)
+            assert q.judge is not None
+            right = q.judge(lesson)
+            assert right.correct, (lesson_id, q.check, n, right.message)
+            size = np.size(q.expected(lesson)) if q.expected is not None else None
+            for m in right.mistakes:
+                value = np.ravel(np.asarray(m.value, dtype=float))
+                if not np.all(np.isfinite(value)) or (q.parts and value.size != size):
+                    continue
+                verdict = judged(lesson, q, value)
+                said = (lesson_id, q.check, n, q.answer_of(lesson), list(value), m.message)
+                assert not verdict.correct, said
+
+
 def _guarantee(check: Callable[[str, str], None]) -> Callable[[str, str], None]:
     """``check``, with the lessons of :data:`UNDECLARED` as strict expected failures."""
 
@@ -221,4 +323,13 @@ def _guarantee(check: Callable[[str, str], None]) -> Callable[[str, str], None]:
     return run
 
 
-GUARANTEES = tuple(_guarantee(c) for c in (no_dead_end, units_named, hidden_by_declaration))
+GUARANTEES = tuple(
+    _guarantee(c)
+    for c in (
+        no_dead_end,
+        units_named,
+        hidden_by_declaration,
+        screen_is_enough,
+        mistakes_told_apart,
+    )
+)
