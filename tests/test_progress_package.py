@@ -133,3 +133,38 @@ def test_writer_stores_into_any_sink():
     assert stored == a._replace(uid=stored.uid) and stored.uid and w.stored == 1
     assert w.pending() == []
     assert w.stop() == []
+
+
+def test_a_waiting_student_is_told_saving_is_delayed_on_time_between_tries():
+    """ "Saving is delayed" reaches a student when their attempt has waited LAG_NOTICE, even
+    when that falls between two backed-off tries: with tries at 0, 0.05, 0.15, 0.35, 0.75,
+    1.55 and 3.15 s the notice came only at 3.15 s (CI: a 3 s PostgreSQL restart on a fast
+    machine told no student at all). Then "saved" once it is stored."""
+    import threading
+    import time
+
+    import pytest
+
+    down_until = time.monotonic() + 3.4
+    told: list[tuple[bool, float]] = []
+    saved = threading.Event()
+
+    class Sink:
+        def record_many(self, attempts):
+            if time.monotonic() < down_until:
+                raise OSError("the database is away")
+
+    def notice(ok: bool) -> None:
+        told.append((ok, time.monotonic()))
+        if ok:
+            saved.set()
+
+    w = writer.ProgressWriter(Sink())
+    t0 = time.monotonic()
+    w.submit(records.Attempt("tok", "jacobian-2dof", "J", True, time.time(), notice))
+    assert saved.wait(15.0)
+    (late, when_late), (ok, when_saved) = told
+    assert not late and ok
+    assert when_late - t0 == pytest.approx(writer.LAG_NOTICE, abs=0.5), told
+    assert when_saved >= down_until and w.stored == 1
+    assert w.stop() == []

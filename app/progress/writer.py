@@ -118,12 +118,8 @@ class ProgressWriter:
                     log.warning("cannot store progress yet (will retry): %s", exc)
                 self.last_error = f"{type(exc).__name__}: {exc}"
                 self._tell_lagging()
-                with self._cv:  # new attempts do not cut the back-off short
-                    deadline = time.monotonic() + delay
-                    while not self._stopping and (left := deadline - time.monotonic()) > 0:
-                        self._cv.wait(left)
-                    if self._stopping:
-                        return
+                if not self._back_off(delay):
+                    return
                 delay = min(delay * 2, RETRY_MAX)
                 continue
             if self.last_error is not None:
@@ -138,6 +134,32 @@ class ProgressWriter:
                 self._cv.notify_all()
             for a in told:
                 _call(a.notice, True)
+
+    def _back_off(self, delay: float) -> bool:
+        """Wait ``delay`` seconds before the next try (new attempts do not cut it short),
+        telling each queued attempt that reaches :data:`LAG_NOTICE` meanwhile when it does,
+        not at the next failed try (that can be seconds later: a student waited 3 s untold
+        while the tries backed off). False when the writer is stopping."""
+        deadline = time.monotonic() + delay
+        while True:
+            with self._cv:
+                if self._stopping:
+                    return False
+                left = deadline - time.monotonic()
+                if left <= 0:
+                    return True
+                due = self._next_lag_due()
+                self._cv.wait(left if due is None else min(left, max(due, 0.0)))
+                if self._stopping:
+                    return False
+            self._tell_lagging()
+
+    def _next_lag_due(self) -> float | None:
+        """Seconds until the oldest attempt not yet told reaches :data:`LAG_NOTICE` (call
+        with the lock held), or None."""
+        now = time.time()
+        waits = [a.time + LAG_NOTICE - now for a in self._queue if id(a) not in self._lagging]
+        return min(waits) if waits else None
 
     def _tell_lagging(self) -> None:
         now = time.time()
