@@ -10,6 +10,7 @@ from __future__ import annotations
 import time
 from pathlib import Path
 
+import numpy as np
 import pytest
 from browser_support import retype, shots
 
@@ -57,11 +58,15 @@ def test_minimum_norm_prediction_and_tries(page):
     """minimum-norm: a parallel-lengths guess is diagnosed (and the answer shown); the right
     answer typed after that passes nothing; three typed null-space tries pass the activity;
     stretched, the least-squares error |u_minᵀν| typed as arithmetic passes."""
+    from lesson_checks import make
+
     open_lesson(page, "minimum-norm")
+    lesson = make("minimum-norm")  # the page's first round (a local tutor is not seeded)
+    a = float(np.linalg.norm(np.linalg.pinv(lesson.jacobian()) @ lesson.nu))  # ‖J⁺ν‖
     label = "predict ‖J⁺ν + 0.5·n‖ [rad/s]"
-    body = submit(page, label, "0.693", "You added the lengths")
+    body = submit(page, label, f"{a + 0.5:.3f}", "You added the lengths")
     assert "0 of 3 checks passed" in body
-    body = submit(page, label, "sqrt(0.19348^2 + 0.5^2)", "is already shown for this posture")
+    body = submit(page, label, f"sqrt({a:.5f}^2 + 0.5^2)", "is already shown for this posture")
     assert "0 of 3 checks passed" in body
     for k, rates in enumerate(["1, 0, 0", "0.2 -0.4 0.3", "-1, 2, 0.5"]):
         body = submit(page, "try joint rates", rates, f"{k + 1} of 3 tries" if k < 2 else
@@ -69,7 +74,9 @@ def test_minimum_norm_prediction_and_tries(page):
     assert "1 of 3 checks passed" in body
     page.get_by_role("button", name="stretch the arm (singular)").click()  # before the check
     label = "stretched: smallest ‖Jθ̇ − ν‖ [m/s]"
-    body = submit(page, label, "0.3*cos(0.4) + 0.1*sin(0.4)", "the part of ν along the arm")
+    th1 = float(lesson.q[0])  # stretched at this θ1: the part of ν along the arm is lost
+    along = f"{lesson.vx:g}*cos({th1:g}) + {lesson.vy:g}*sin({th1:g})"
+    body = submit(page, label, along, "the part of ν along the arm")
     assert "2 of 3 checks passed" in body and "smallest ‖Jθ̇ − ν‖ of any θ̇" in body
     assert screenshot(page, "minimum-norm").stat().st_size > 20_000
 

@@ -192,12 +192,15 @@ def test_nullspace_hold_still_typed(page):
     from jacobian_tutor.lessons.topics.nullspace.predictions import columns_from_points
 
     open_lesson(page, "nullspace")
-    lesson = make("nullspace")
+    lesson = make("nullspace")  # the page's first round (a local tutor is not seeded)
     label = next(c.label for c in lesson.controls() if c.name == "hold_still_answer")
+    J0 = columns_from_points(lesson.still_points())
     type_into(page, label, "1, 0, 0")
     button = press_check(page, "Check the rates")
     text = verdict_below(page, button, "Not yet")
-    assert "J·(1, 0, 0) = (-0.8, 1.6)" in text and "sits at the base" in text
+    assert "J·(1, 0, 0) = (" in text and "sits at the base" in text, text
+    shown = text.split("J·(1, 0, 0) = (", 1)[1].split(")", 1)[0]  # J's first column
+    assert np.allclose([float(x) for x in shown.split(",")], J0[:, 0], atol=0.06), shown
     page.screenshot(path=str(SHOTS / "nullspace-hold-still-wrong.png"))
     lesson.press("new_hold_still")  # the next round's pose, as New pose gives on the page
     page.get_by_role("button", name="New pose", exact=True).first.click()
