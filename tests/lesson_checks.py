@@ -59,6 +59,24 @@ def readout(lesson: Any, name: str) -> Any:
     return next((r for r in lesson.view().readouts if r.name == name), None)
 
 
+def choose_option(lesson: Any, attr: str, right: bool = True) -> str:
+    """Commit the choice question ``attr`` with its right option (or another one) as shown;
+    returns the option chosen."""
+    q = getattr(type(lesson), attr)
+    choice = q.choice_of(lesson)
+    good = choice.options[choice.right]
+    option = good if right else next(o for o in choice.options[1:] if o != good)
+    lesson.set_control(q.field, option)
+    lesson.press(q.button)
+    return str(option)
+
+
+def predict_near(lesson: Any) -> None:
+    """velocity-control: commit "near the singularity" rightly (its rates, notes and the
+    "bounded" verdict wait for it)."""
+    choose_option(lesson, "near" if lesson.robot.nq == 2 else "near_pinv")
+
+
 def answer(lesson: Any, name: str, value: Any) -> tuple[bool | None, str]:
     """Give prediction ``name`` the answer ``value`` (its field ``predict_<name>``) and press
     ``check_<name>``: its verdict (None: not judged) and its feedback."""

@@ -65,19 +65,19 @@ def test_minimum_norm_prediction_and_tries(page):
     a = float(np.linalg.norm(np.linalg.pinv(lesson.jacobian()) @ lesson.nu))  # ‖J⁺ν‖
     label = "predict ‖J⁺ν + 0.5·n‖ [rad/s]"
     body = submit(page, label, f"{a + 0.5:.3f}", "You added the lengths")
-    assert "0 of 3 checks passed" in body
+    assert "0 of 4 checks passed" in body
     body = submit(page, label, f"sqrt({a:.5f}^2 + 0.5^2)", "is already shown for this posture")
-    assert "0 of 3 checks passed" in body
+    assert "0 of 4 checks passed" in body
     for k, rates in enumerate(["1, 0, 0", "0.2 -0.4 0.3", "-1, 2, 0.5"]):
         body = submit(page, "try joint rates", rates, f"{k + 1} of 3 tries" if k < 2 else
                       "none shorter than J⁺ν: it is the minimum-norm")  # fmt: skip
-    assert "1 of 3 checks passed" in body
+    assert "1 of 4 checks passed" in body
     page.get_by_role("button", name="stretch the arm (singular)").click()  # before the check
     label = "stretched: smallest ‖Jθ̇ − ν‖ [m/s]"
     th1 = float(lesson.q[0])  # stretched at this θ1: the part of ν along the arm is lost
     along = f"{lesson.vx:g}*cos({th1:g}) + {lesson.vy:g}*sin({th1:g})"
     body = submit(page, label, along, "the part of ν along the arm")
-    assert "2 of 3 checks passed" in body and "smallest ‖Jθ̇ − ν‖ of any θ̇" in body
+    assert "2 of 4 checks passed" in body and "smallest ‖Jθ̇ − ν‖ of any θ̇" in body
     assert screenshot(page, "minimum-norm").stat().st_size > 20_000
 
 

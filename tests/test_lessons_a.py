@@ -9,7 +9,7 @@ from typing import Any
 
 import numpy as np
 import pytest
-from lesson_checks import make
+from lesson_checks import make, predict_near
 
 from jacobian_tutor.lessons import planar2
 from jacobian_tutor.lessons.analysis import analyze
@@ -300,6 +300,7 @@ def test_the_stretched_range_of_j_is_tangential() -> None:
 def test_inverse_freezes_where_dls_stays_bounded() -> None:
     """Target out of reach: the inverse ghost raises SingularJacobianError, DLS stays ≤ ‖ν‖/(2λ)."""
     lesson = make("velocity-control")
+    predict_near(lesson)  # the rates and the ghosts' notes wait for it
     lesson.set_control("damping", 0.1)
     lesson.set_target(planar_target(2.3, 1.0))
     bound = lesson.kp * (np.hypot(2.3, 1.0) + 1.8) / (2 * 0.1)  # Kp‖e‖max / (2λ)
@@ -321,6 +322,7 @@ def test_inverse_freezes_where_dls_stays_bounded() -> None:
 def test_saturation_clips_motion_not_the_plotted_rate() -> None:
     """Saturate clips the motion to the speed limit, not the plotted commanded ‖θ̇‖."""
     lesson = make("velocity-control")
+    predict_near(lesson)  # the ‖θ̇‖ plot waits for it
     lesson.set_control("qdot_max", 1.0)
     lesson.set_target(planar_target(0.3, 0.3))
     before = lesson.qs["pinv"].copy()

@@ -8,7 +8,7 @@ from typing import Any
 
 import numpy as np
 import pytest
-from lesson_checks import assert_finite, make
+from lesson_checks import assert_finite, choose_option, make
 
 from jacobian_tutor.lessons.analysis import analyze
 from jacobian_tutor.lessons.control import simulated_factor
@@ -58,6 +58,7 @@ def test_force_ellipsoid_axes_are_u_over_sigma() -> None:
     long where the velocity ellipse is short."""
     lesson = make("manipulability", "planar2")
     lesson.set_control("force", True)
+    choose_option(lesson, "force_shape")  # the ellipsoid waits for both predictions
     assert "force_ellipsoid" not in {o.name for o in lesson.view().overlays}  # not predicted
     lesson.set_control("force_axis_answer", "1")
     lesson.press("check_force_axis")  # commits (wrong), which shows the ellipsoid

@@ -11,7 +11,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from jacobian_check import assert_jacobian_close, numerical_jacobian
-from lesson_checks import assert_finite, exercise_every_control, make, readout
+from lesson_checks import assert_finite, choose_option, exercise_every_control, make, readout
 
 from jacobian_tutor.lessons.robots import load
 from jacobian_tutor.lessons.topics.minimum_norm.least_squares import (
@@ -157,11 +157,14 @@ def predict(lesson: Any, field: str, text: str) -> tuple[bool, str]:
 
 
 def test_norm_readouts_are_hidden_until_predicted() -> None:
-    """Before a prediction the ‖θ̇‖ readout and the family plot are hidden; after, shown."""
+    """Before both predictions (the shape over s, the norm at s = 0.5) the ‖θ̇‖ readout and
+    the family plot are hidden; after, shown."""
     lesson = make("minimum-norm")
     assert readout(lesson, "qdot_norm") is None
     assert not [p for p in lesson.view().plots if p.name == "family"]
     predict(lesson, "predict_norm", "1")
+    assert readout(lesson, "qdot_norm") is None  # the shape is not predicted yet
+    choose_option(lesson, "shape")
     lesson.set_control("s", S_PREDICT)
     shown = readout(lesson, "qdot_norm")
     assert shown is not None and math.isclose(shown.value, math.hypot(pinv_norm(lesson), 0.5))
@@ -288,6 +291,7 @@ def test_a_right_norm_typed_after_the_reveal_counts_for_nothing() -> None:
     """Regression: a wrong ‖J⁺ν + 0.5·n‖ reveals the answer; typing it then passes nothing
     (the feedback says it was shown); a new posture is a new round, where it counts."""
     lesson = make("minimum-norm")
+    choose_option(lesson, "shape")  # the ‖θ̇‖ readout waits for the shape prediction too
     lesson.set_control("predict_norm", "9")
     lesson.press("check_norm")
     assert lesson.shifted_norm.revealed and readout(lesson, "qdot_norm") is not None

@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 from hypothesis import given
 from hypothesis import strategies as st
-from lesson_checks import make
+from lesson_checks import choose_option, make
 
 from jacobian_tutor.lessons import planar2
 from jacobian_tutor.lessons.analysis import analyze
@@ -503,6 +503,7 @@ def test_force_axis_prediction(robot: str) -> None:
     commit; predicting again needs a new posture."""
     lesson = make("manipulability", robot)
     lesson.set_control("force", True)
+    choose_option(lesson, "force_shape")  # the ellipsoid waits for both predictions
     assert "force_ellipsoid" not in {o.name for o in lesson.view().overlays}
     sigma = analyze(lesson.part_jacobian()).singular_values
     commit(lesson, "force_axis_answer", f"1/{sigma[-1]:.6f}", "check_force_axis")

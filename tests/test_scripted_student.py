@@ -93,6 +93,12 @@ def singularity_lock(lesson: Any) -> None:
 
 
 def velocity_control(lesson: Any) -> None:
+    from jacobian_tutor.lessons.topics.velocity_control.predictions import near_options
+
+    square = lesson.robot.nq == 2  # J⁻¹/J⁺ grow without bound, DLS stays bounded
+    name = "near" if square else "near_pinv"
+    choose(lesson, f"predict_{name}", near_options("J⁻¹ and J⁺" if square else "J⁺")[1])
+    lesson.press(f"check_{name}")
     lam = lesson.peak_lambda()
     predict(lesson, "dls_peak", f"{lam}, 1/(2*{lam})")  # the peak of σ/(σ² + λ²)
     lesson.set_control("damping", 0.2)
@@ -154,6 +160,10 @@ def descend_kappa(lesson: Any, target: float) -> np.ndarray:
 
 
 def manipulability(lesson: Any) -> None:
+    from jacobian_tutor.lessons.topics.manipulability.lesson import SHAPE_OPTIONS
+
+    choose(lesson, "predict_force_shape", SHAPE_OPTIONS[1])  # long along u_min
+    lesson.press("check_force_shape")
     sigma = analyze(lesson.part_jacobian()).singular_values
     predict(lesson, "force_axis", f"1/{sigma[-1]:.6f}")  # the force ellipsoid's long axis
     if lesson.robot.planar:
@@ -190,6 +200,10 @@ def minimum_norm(lesson: Any) -> None:
         lesson.set_control("try", rates)
         lesson.press("check_try")
     from jacobian_tutor.lessons.topics.minimum_norm.lesson import S_PREDICT
+    from jacobian_tutor.lessons.topics.minimum_norm.predictions import SHAPE_OPTIONS
+
+    choose(lesson, "predict_shape", SHAPE_OPTIONS[1])  # smallest at s = 0, symmetric
+    lesson.press("check_shape")
 
     a = float(np.linalg.norm(np.linalg.pinv(lesson.jacobian()) @ lesson.nu))
     lesson.set_control("predict_norm", f"{math.hypot(a, S_PREDICT):.5f}")

@@ -12,7 +12,7 @@ from typing import Any
 
 import numpy as np
 import pytest
-from lesson_checks import make
+from lesson_checks import make, predict_near
 
 from jacobian_tutor.lessons.topics.nullspace.predictions import columns_from_points
 from jacobian_tutor.lessons.topics.singularity_lock.lesson import DIRECTIONS
@@ -136,6 +136,8 @@ def drive_out(lesson: Any, damping: float, ticks: int = 200) -> None:
     """λ, then one jump of the target to 1.3× the reach, then run."""
     from jacobian_tutor.lessons.robots import planar_pose
 
+    if not lesson.near_seen():
+        predict_near(lesson)  # "bounded" waits for the prediction
     lesson.set_control("damping", damping)
     reach = sum(lesson.robot.link_lengths)
     lesson.set_target(planar_pose(np.array([1.3 * reach, 0.3])))

@@ -17,7 +17,7 @@ from dataclasses import replace
 import numpy as np
 
 from jacobian_tutor.lessons.analysis import Analysis, analyze, ellipse_points, force_ellipsoid_axes
-from jacobian_tutor.lessons.exercises import Mistake, Verdict, check_numbers
+from jacobian_tutor.lessons.exercises import Mistake, MultipleChoice, Verdict, check_numbers
 from jacobian_tutor.lessons.exercises.predict import half_unit
 from jacobian_tutor.lessons.framework import (
     LIVE_T,
@@ -54,6 +54,25 @@ SIGMA_MIN_RANGE = (0.1, 2.0)  # a new round's posture: σmin in here (1/σmin fr
 # Start postures where an exercise is not already solved (Planar3's home is near μ_max).
 START = {"planar3": (0.4, 0.6, 0.4)}
 BLUE, ORANGE, GREEN, GREY = (0.2, 0.45, 0.9), (0.95, 0.5, 0.1), (0.1, 0.6, 0.3), (0.4, 0.4, 0.4)
+SHAPE_OPTIONS = (
+    "(choose one)",
+    "long along u_min, where the velocity ellipse is short",
+    "long along u_max, like the velocity ellipse",
+    "round, whatever the posture",
+)
+SHAPE_FEEDBACK = (
+    "Pick an answer first.",
+    "Right: its semi-axes are uᵢ/σᵢ, the velocity ellipse's directions with the lengths "
+    "inverted: 1/σmin along u_min, where the hand moves slowest, and 1/σmax along u_max. "
+    "Where the arm moves slowly it resists large forces; near a singularity it holds a load "
+    "along u_min with almost no torque.",
+    "Forces are dual to velocities, not alike: the force ellipsoid {f : ‖Jᵀf‖ ≤ 1} has "
+    "semi-axes uᵢ/σᵢ, so it is short along u_max (1/σmax) and long along u_min (1/σmin).",
+    "The joint torques are a unit ball, the same in every direction, but the hand force they "
+    "hold, f with ‖Jᵀf‖ ≤ 1, goes through J: semi-axes uᵢ/σᵢ, long along u_min (1/σmin).",
+)
+#: "How does the force ellipsoid compare with the velocity ellipsoid?" (one answer).
+SHAPE_CHOICE = MultipleChoice(SHAPE_OPTIONS, SHAPE_FEEDBACK, right=1)
 
 
 def _planar(lesson: Manipulability) -> bool:
@@ -98,11 +117,10 @@ volume); κ = σmax/σmin is how stretched it is, 1 for a circle and ∞ when it
 a segment at a singularity.
 
 **Predict first:** the **force ellipsoid** is the set of hand forces f the joints hold with
-‖Jᵀf‖ ≤ 1 (unit joint torque). From the σ readout, predict the length of its longest
-half-axis at the posture you are in, and commit (under **Predict the force ellipse**);
-then the toggle shows it (semi-axes uᵢ/σᵢ, capped at 4): long exactly where the velocity
-ellipse is short — where the arm moves slowly it resists large forces. The exercises:
-make κ small, then μ maximal.
+‖Jᵀf‖ ≤ 1 (unit joint torque). Under **Predict the force ellipse**: along which direction
+is it long, compared with the velocity ellipse here? And from the σ readout, how long is
+its longest half-axis at the posture you are in? Commit both; then the toggle shows it
+(capped at 4). The exercises: make κ small, then μ maximal.
 
 **Spatial arms:** choose the translational part J_v = J[:3] (m/s) or the rotational part
 J_ω = J[3:] (rad/s); the readout "ellipsoid scale" says how many metres are drawn per
@@ -123,6 +141,12 @@ and κ depend on the length unit: compare the readouts with v in m/s and in mm/s
         lambda self: f"{'κ' if self.robot.planar else 'κ of J_v'} < {self.kappa_target:.2f}"
     )
     mu = Task(f"μ at its maximum (≥ {MU_FRACTION:.0%})", when=_planar)
+    force_shape = Question(
+        "beside the velocity ellipse, the force ellipse is…", "Check the shape",
+        "Predicted where the force ellipsoid is long", group="Predict the force ellipse",
+        choice=SHAPE_CHOICE, hides=("force_ellipsoid",),
+        reveal=lambda self: self._reveal_shape(),
+    )  # fmt: skip
     force_axis = Question(
         "longest half-axis of the force ellipsoid here", "Check my prediction",
         "Predicted the force ellipsoid's longest half-axis",
@@ -261,11 +285,27 @@ and κ depend on the length unit: compare the readouts with v in m/s and in mm/s
     def _reveal_force(self) -> str:
         """Committed: the force ellipsoid is drawn, and predicting again needs a new posture."""
         s_min = float(analyze(self.part_jacobian()).singular_values[-1])
-        self.force, self.force_q = True, self.q.copy()
+        self.force_q = self.q.copy()
+        drawn = self._draw_force()
         return (
-            f" 1/σmin = 1/{s_min:.3g} = {1 / s_min:.3g}, along u_min: the force ellipsoid "
-            "is now drawn (orange). ‖Jᵀf‖ = 1 on it: a force along u_min needs the least "
-            "torque. Press «Predict again (new posture)» to predict at another posture."
+            f" 1/σmin = 1/{s_min:.3g} = {1 / s_min:.3g}: the force ellipsoid's longest "
+            f"half-axis{drawn} Press «Predict again (new posture)» to predict at another "
+            "posture."
+        )
+
+    def _reveal_shape(self) -> str:
+        """Committed: the force ellipsoid is drawn once its half-axis is predicted too."""
+        return self._draw_force()
+
+    def _draw_force(self) -> str:
+        """Switch the force ellipsoid on once both its predictions are committed; say so."""
+        if not (self.force_axis.revealed and self.force_shape.revealed):
+            which = "its shape" if self.force_axis.revealed else "its longest half-axis"
+            return f". Predict {which} too and the force ellipsoid is drawn (orange)."
+        self.force = True
+        return (
+            ". The force ellipsoid is now drawn (orange); ‖Jᵀf‖ = 1 on it: a force along "
+            "u_min needs the least torque."
         )
 
     def _check_mu(self) -> None:
@@ -295,7 +335,7 @@ and κ depend on the length unit: compare the readouts with v in m/s and in mm/s
         for i in range(m):
             axis, k = s * pad3(a.ellipsoid_axes[:, i]), i + 1
             out.append(Arrow(f"sigma{k}_u{k}", p, axis, BLUE, f"σ{k}u{k}"))
-        if self.force and self.force_axis.revealed:
+        if self.force and self.force_axis.revealed and self.force_shape.revealed:
             F = s * force_ellipsoid_axes(a, FORCE_FLOOR)  # (m, m), columns uᵢ/σᵢ
             out.append(Ellipsoid("force_ellipsoid", p, pad33(F), ORANGE, 0.3))
             if self.robot.planar:

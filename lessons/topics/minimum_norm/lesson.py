@@ -44,7 +44,11 @@ from jacobian_tutor.lessons.topics.minimum_norm.least_squares import (
     projected_rates,
     residual,
 )
-from jacobian_tutor.lessons.topics.minimum_norm.predictions import judge_norm, judge_residual
+from jacobian_tutor.lessons.topics.minimum_norm.predictions import (
+    SHAPE_CHOICE,
+    judge_norm,
+    judge_residual,
+)
 from jacobian_tutor.lessons.types import Array
 
 S_PREDICT = 0.5  # rad/s: the null-space amount whose ‖θ̇‖ the student predicts
@@ -71,7 +75,8 @@ joint more than the tip's (x, y) needs, so infinitely many joint rates give the 
 
 **Do.**
 1. Move **s**: θ̇ = J⁺ν + s·n (n the unit null direction of J). The orange arrow stays on
-   the green one; ‖θ̇‖ (readout, and the curve in the plot) is smallest at s = 0.
+   the green one. How does ‖θ̇‖ change with s? Predict it first (below); then the ‖θ̇‖
+   readout and its curve over s show it.
 2. Type a θ̇₀ of your own (3 numbers, rad/s) and submit it (**Check: try joint rates**):
    the tutor builds J⁺ν + Nθ̇₀ and compares its length with ‖J⁺ν‖. Try at least three.
    Can you beat J⁺ν?
@@ -80,7 +85,8 @@ joint more than the tip's (x, y) needs, so infinitely many joint rates give the 
    No θ̇ reaches ν any more; J⁺ν still gives the *least-squares* best,
    the smallest ‖Jθ̇ − ν‖.
 
-**Predict, then verify.** Before you move s: with ‖J⁺ν‖ from the panel, what will
+**Predict, then verify.** Before you move s: is ‖θ̇‖ smallest, largest or the same at
+s = 0, and how does it change either side? With ‖J⁺ν‖ from the panel, what will
 ‖J⁺ν + 0.5·n‖ be? Stretched: what is the smallest tip-velocity error any θ̇ can reach?
 """
 
@@ -99,6 +105,11 @@ joint more than the tip's (x, y) needs, so infinitely many joint rates give the 
         "Try these rates", group="try", check="tries", then=lambda self: self.try_rates()
     )
     tries_check = Task("tried three null-space motions: none shorter than J⁺ν", name="tries")
+    shape = Question(
+        "as s goes from −1 to 1 rad/s, ‖θ̇‖ = ‖J⁺ν + s·n‖…", "Check the shape",
+        "predicted how ‖θ̇‖ changes along the null direction", choice=SHAPE_CHOICE,
+        hides=("qdot", "qdot_norm", "family"),  # ‖θ̇‖ at each s, and its curve over s
+    )  # fmt: skip
     # A round is a posture and ν (the stretched error: θ1 and ν), what the answer depends on.
     shifted_norm = Question(
         f"predict ‖J⁺ν + {S_PREDICT:g}·n‖", "Check the norm", f"predicted ‖J⁺ν + {S_PREDICT:g}·n‖",
@@ -255,10 +266,10 @@ joint more than the tip's (x, y) needs, so infinitely many joint rates give the 
         if self.last_try is not None:
             v = ARROW_SCALE * np.array([*(J @ self.last_try), 0.0])
             out.append(Arrow("j_try", tip, v, (0.55, 0.3, 0.75), "J·(your try)"))
-        if not self.shifted_norm.revealed:
+        if not (self.shape.revealed and self.shifted_norm.revealed):
             text = (
-                f"Predict ‖J⁺ν + {S_PREDICT:g}·n‖ first (exercises): the ‖θ̇‖ readout and its "
-                "plot appear once you have."
+                f"Predict how ‖θ̇‖ changes with s and ‖J⁺ν + {S_PREDICT:g}·n‖ first "
+                "(exercises): the ‖θ̇‖ readout and its plot appear once you have."
             )
             out.append(Message("info", text))
         elif not self.least_error.revealed and self.current_analysis().rank < 2:

@@ -8,11 +8,32 @@ from __future__ import annotations
 
 import math
 
-from jacobian_tutor.lessons.exercises import Mistake, Verdict
+from jacobian_tutor.lessons.exercises import Mistake, MultipleChoice, Verdict
 from jacobian_tutor.lessons.exercises.typed_number import check_number
 from jacobian_tutor.lessons.framework import fmt
 
 UNITS = r"rad/s|m/s"  # what a typed answer may end with
+SHAPE_OPTIONS = (
+    "(choose one)",
+    "is smallest at s = 0 and grows the same way on both sides",
+    "stays the same for every s: the tip velocity does not change",
+    "grows steadily from s = −1 to s = 1",
+    "is largest at s = 0",
+)
+SHAPE_FEEDBACK = (
+    "Pick an answer first.",
+    "Right: J⁺ν = Jᵀ(JJᵀ)⁻¹ν lies in the row space of J and n in its null space, so they "
+    "are orthogonal and ‖J⁺ν + s·n‖ = √(‖J⁺ν‖² + s²): a curve symmetric in s with its "
+    "minimum ‖J⁺ν‖ at s = 0. Move s and watch the ‖θ̇‖ readout and the plot over s.",
+    "The tip velocity Jθ̇ stays ν, but the joints move more: the null part s·n adds to θ̇ "
+    "itself. J⁺ν and n are orthogonal, so ‖θ̇‖ = √(‖J⁺ν‖² + s²), smallest at s = 0.",
+    "That would be true if n pointed along J⁺ν. It is orthogonal to it (n is in the null "
+    "space of J, J⁺ν in its row space), so ±s add the same: √(‖J⁺ν‖² + s²), least at s = 0.",
+    "Upside down: ‖J⁺ν + s·n‖ = √(‖J⁺ν‖² + s²) is least at s = 0. That is the "
+    "pseudoinverse's promise: J⁺ν is the shortest θ̇ giving ν.",
+)
+#: "How does ‖θ̇‖ change with s?" (one answer: J⁺ν ⟂ n).
+SHAPE_CHOICE = MultipleChoice(SHAPE_OPTIONS, SHAPE_FEEDBACK, right=1)
 RTOL, ATOL = 0.01, 0.002
 
 
@@ -27,7 +48,7 @@ def judge_norm(text: str, a: float, s: float) -> Verdict:
     praise = (
         f"√({fmt(a)}² + {s:g}²) = {fmt(right)}. J⁺ν = Jᵀ(JJᵀ)⁻¹ν lies in the row "
         "space of J, n in its null space: they are orthogonal, so the lengths add like the "
-        "sides of a right triangle, and s = 0 is the shortest."
+        "sides of a right triangle."
     )
     mistakes = (
         Mistake(a + s, "You added the lengths, as if J⁺ν and n pointed the same way. They are "

@@ -48,6 +48,7 @@ from jacobian_tutor.lessons.topics.velocity_control.dls_trial import (
     dls_trial,
     trial_feedback,
 )
+from jacobian_tutor.lessons.topics.velocity_control.predictions import near_choice
 from jacobian_tutor.lessons.types import Array
 
 COLORS = {
@@ -64,6 +65,11 @@ PEAK_LAMBDAS = (0.1, 0.25, 0.05, 0.5, 0.2)  # λ (m) of the rounds of the DLS-pe
 _UNBOUNDED = ("inf", "∞", "infinite", "infinity", "unbounded")
 
 
+#: What shows the commanded ‖θ̇‖ near the singularity: each arm's rate, their plot and the
+#: gain on u_min now (the frozen ghosts' and the out-of-reach notes, drawn only at times,
+#: wait for a commit in ``_notes``).
+NEAR_SHOWN = (*(f"rate_{m}" for m in METHODS), "rates", "gain_now")
+NEAR_SHOWN_NO_INVERSE = tuple(n for n in NEAR_SHOWN if n != "rate_inverse")  # J not square
 PINV_BLOWUP = 10.0  # J⁺ "fails" (no inverse ghost) when it asks for 10× the speed limit
 C, G = "Control", "Ghosts"  # control groups
 
@@ -73,7 +79,7 @@ class VelocityControl(Lesson):
 
     id = "velocity-control"
     title = "Inverse vs pseudoinverse vs damped least squares"
-    goal = "See J⁻¹ and J⁺ blow up near a singularity while damped least squares stays bounded."
+    goal = "Predict what J⁻¹, J⁺ and damped least squares ask of the joints near a singularity."
     robots = ("planar2", "planar3")
     prerequisites = ("jacobian-2dof", "singularity-lock", "manipulability")  # σ: the SVD
     plot_clock = SIM_T  # the σ/μ history too: one clock beside the run's plots
@@ -83,15 +89,19 @@ Every arm runs the same closed loop toward the target: **ν = Kp (p_target − p
 **θ̇ = J# ν**, with J# = J⁻¹ (red ghost, square J only), J⁺ = Jᵀ(JJᵀ)⁻¹ (purple), Jᵀ
 (grey) or damped least squares **Jᵀ(JJᵀ + λ²I)⁻¹** (your arm).
 
-**Do.** Drag the target around, then out of the reachable circle. Watch the ‖θ̇‖ plot:
-the inverse and the pseudoinverse ask for huge rates as the arm stretches (the red ghost
-gives up, frozen, when σmin < 0.02); DLS stays bounded by ‖ν‖/(2λ) and stops at the rim.
+**Predict first.** Dragged out of the reachable circle, the arms stretch toward the
+target and σmin → 0. What will the commanded ‖θ̇‖ of the undamped ghosts and of your DLS
+arm do then? Answer under **Predict near the singularity** before you drag: the ‖θ̇‖
+plot and readouts, the gain on u_min and the ghosts' notes appear once you commit.
+
+**Do.** Drag the target around, then out of the reachable circle, and compare the ‖θ̇‖
+plot with your prediction (the red ghost gives up, frozen, when σmin < 0.02).
 The plots show the *commanded* ‖θ̇‖ (never clipped). With **Saturate** on, each arm is moved
 at most at the speed limit, as real actuators are: the direction of θ̇ is kept, its size
 clipped, so a saturated arm falls behind instead of moving wildly.
 
-**Predict first.** Along a direction of singular value σ the inverse applies 1/σ (huge
-as σ → 0); DLS applies σ/(σ² + λ²). Under **Predict the DLS peak**: for the λ given, at
+**Predict the peak.** Along a direction of singular value σ the inverse applies 1/σ;
+DLS applies σ/(σ² + λ²). Under **Predict the DLS peak**: for the λ given, at
 which σ is the DLS gain largest, and how large is it (rad/s per m/s)? Commit, and the gain
 plot appears: 1/σ for the inverse, σ/(σ²+λ²) for DLS; the spike is your arm's σmin now.
 
@@ -114,6 +124,19 @@ least 30 cm inside, ending within 1 cm. Too little λ is too fast; too much is t
     run_test = Button("Run the test", group="Test", check="test", then=lambda s: s._run_test())
     bounded = Task("Saw DLS stay bounded where the inverse (or J⁺) failed")
     test = Task("Chose a λ that passes the test")
+    # What ‖θ̇‖ does near the singularity; the arm without an inverse ghost asks of J⁺ alone.
+    near = Question(
+        "Stretched toward a target out of reach (σmin → 0), the commanded ‖θ̇‖ of…",
+        "Check my prediction", "Predicted what ‖θ̇‖ does near the singularity, J⁻¹/J⁺ vs DLS",
+        group="Predict near the singularity", choice=near_choice(square=True),
+        hides=NEAR_SHOWN, when=lambda self: self.robot.nq == 2,
+    )  # fmt: skip
+    near_pinv = Question(
+        "Stretched toward a target out of reach (σmin → 0), the commanded ‖θ̇‖ of…",
+        "Check my prediction", "Predicted what ‖θ̇‖ does near the singularity, J⁺ vs DLS",
+        group="Predict near the singularity", choice=near_choice(square=False),
+        hides=NEAR_SHOWN_NO_INVERSE, when=lambda self: self.robot.nq != 2,
+    )  # fmt: skip
     dls_peak = Question(
         lambda self: f"λ = {self.peak_lambda():g} m: σ of the largest DLS gain, and that gain",
         "Check my prediction", "Predicted where DLS's gain peaks, and its size",
@@ -259,15 +282,28 @@ least 30 cm inside, ending within 1 cm. Too little λ is too fast; too much is t
         self._notes()
         return True
 
+    def near_seen(self) -> bool:
+        """Whether the student has committed what ‖θ̇‖ does near the singularity (in any
+        round): the notes and the "bounded" verdict, which tell it, wait for that."""
+        asked = self.near if self.robot.nq == 2 else self.near_pinv
+        return asked.revealed or bool(asked.prediction.history)
+
     def _notes(self) -> None:
-        """Messages and the "bounded" check, from the state."""
+        """Messages and the "bounded" check, from the state (after the prediction)."""
+        self.messages = []
+        if not self.near_seen():
+            return
         self.messages = [
-            Message("warning", f"{m} ghost frozen: {why}. Move the target or press Reset.")
+            Message(
+                "warning",
+                f"{m} ghost frozen: {why}. Move the target or press Reset.",
+                f"frozen_{m}",
+            )
             for m, why in self.frozen.items()
         ]
         if float(np.linalg.norm(self.p_target)) > sum(self.robot.link_lengths):
             text = "The target is outside the workspace: DLS stops at the rim, rates bounded."
-            self.messages.append(Message("info", text))
+            self.messages.append(Message("info", text, "out_of_reach"))
         # "Failed": the inverse ghost froze; without an inverse (J not square) the
         # pseudoinverse asked for more than PINV_BLOWUP times the speed limit.
         if "inverse" in self.methods:

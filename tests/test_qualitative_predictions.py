@@ -1,0 +1,226 @@
+"""The qualitative predictions of issue 19 deliverable 5: a direction, a shape or a trend
+chosen before the lesson shows it, in lessons whose only predictions were arithmetic on
+panel numbers (velocity-control, minimum-norm, manipulability, …).
+
+For each: the question is a choice the lesson offers; its right option passes at the first
+try; a wrong one is told the right option with its explanation, and a new round can pass;
+what the question declares it hides is absent before the commit, in the state where the
+lesson would show it, and present after; and the lesson's own numbers agree with the
+right option (the answer is the physics the screen then shows, not a label).
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+import pytest
+from lesson_checks import choose_option, make, readout
+
+from jacobian_tutor.lessons.analysis import analyze
+from jacobian_tutor.lessons.framework.view import Choice
+from jacobian_tutor.lessons.robots import planar_pose
+
+#: (lesson, robot, the question's attribute)
+QUESTIONS = [
+    ("velocity-control", "planar2", "near"),
+    ("velocity-control", "planar3", "near_pinv"),
+    ("minimum-norm", "planar3", "shape"),
+    ("manipulability", "planar2", "force_shape"),
+    ("manipulability", "planar3", "force_shape"),
+    ("manipulability", "panda", "force_shape"),
+    ("manipulability", "ur5", "force_shape"),
+]
+
+
+def question(lesson: Any, attr: str) -> Any:
+    return getattr(type(lesson), attr)
+
+
+def check_of(lesson: Any, attr: str) -> Any:
+    name = question(lesson, attr).check
+    return next(c for c in lesson.view().checks if c.name == name)
+
+
+def names(lesson: Any) -> set[str]:
+    """What the view shows by name: readouts, plots, overlays, arms and messages."""
+    view = lesson.view()
+    parts = (view.readouts, view.plots, view.overlays, view.arms, view.messages)
+    return {x.name for part in parts for x in part} - {""}
+
+
+@pytest.mark.parametrize(("lesson_id", "robot", "attr"), QUESTIONS)
+def test_the_question_is_a_choice_the_lesson_offers(lesson_id: str, robot: str, attr: str):
+    """The qualitative question is a multiple choice in the lesson's controls, a
+    prediction (not an exercise) with a New-round button."""
+    lesson = make(lesson_id, robot)
+    q = question(lesson, attr)
+    assert not q.retry and q.choice_of(lesson) is not None
+    controls = {c.name: c for c in lesson.controls()}
+    field = controls[q.field]
+    assert isinstance(field, Choice) and len(field.options) >= 4, field
+    assert q.button in controls and q.new_button in controls
+    assert q.check in {p.name for p in lesson.predictions()}
+
+
+@pytest.mark.parametrize(("lesson_id", "robot", "attr"), QUESTIONS)
+def test_the_right_option_passes_at_the_first_try(lesson_id: str, robot: str, attr: str):
+    """The right option, chosen first, passes and is told why."""
+    lesson = make(lesson_id, robot)
+    choice = question(lesson, attr).choice_of(lesson)
+    choose_option(lesson, attr)
+    c = check_of(lesson, attr)
+    assert c.passed and c.last is True, c.feedback
+    assert c.feedback.startswith(choice.feedback[choice.right]), c.feedback
+    assert getattr(lesson, attr).prediction.history == [True]
+
+
+@pytest.mark.parametrize(("lesson_id", "robot", "attr"), QUESTIONS)
+def test_a_wrong_option_is_told_the_answer_and_a_new_round_passes(lesson_id, robot, attr):
+    """Each wrong option is told its own feedback, then the right option and its
+    explanation; the right option chosen then passes nothing; a new round can pass."""
+    probe = make(lesson_id, robot)
+    choice = question(probe, attr).choice_of(probe)
+    right = choice.options[choice.right]
+    for k, option in enumerate(choice.options[1:], start=1):
+        if k == choice.right:
+            continue
+        lesson = make(lesson_id, robot)
+        q = question(lesson, attr)
+        lesson.set_control(q.field, option)
+        lesson.press(q.button)
+        c = check_of(lesson, attr)
+        assert not c.passed and c.last is False, c.feedback
+        assert choice.feedback[k] in c.feedback
+        assert f"The right answer: {right}." in c.feedback
+        assert choice.feedback[choice.right] in c.feedback
+        choose_option(lesson, attr)  # the round is over
+        assert not check_of(lesson, attr).passed
+        lesson.press(q.new_button)
+        assert check_of(lesson, attr).feedback == "" and not getattr(lesson, attr).revealed
+        choose_option(lesson, attr)
+        assert check_of(lesson, attr).passed
+        assert getattr(lesson, attr).prediction.history == [False, True]
+
+
+# -- velocity-control: ‖θ̇‖ near the singularity, J⁻¹/J⁺ against DLS --------------------
+
+
+def drive_out(lesson: Any, ticks: int = 120) -> None:
+    """The target jumps to 1.3× the reach; the controllers run."""
+    reach = sum(lesson.robot.link_lengths)
+    lesson.set_target(planar_pose(np.array([1.3 * reach, 0.3])))
+    for _ in range(ticks):
+        lesson.tick(0.05)
+
+
+@pytest.mark.parametrize(("robot", "attr"), [("planar2", "near"), ("planar3", "near_pinv")])
+def test_velocity_control_hides_the_rates_and_notes_until_committed(robot: str, attr: str):
+    """Driven out of reach before the commit, the view shows no commanded ‖θ̇‖ (readouts,
+    plot, the gain on u_min), no frozen-ghost or out-of-reach note, and "bounded" says
+    nothing; once committed they all appear, and "bounded" is judged."""
+    lesson = make("velocity-control", robot)
+    lesson.set_control("damping", 0.6)  # DLS within the limit: "bounded" can pass
+    drive_out(lesson)
+    hides = set(question(lesson, attr).hides)
+    assert {"rate_dls", "rate_pinv", "rates", "gain_now"} <= hides
+    assert not names(lesson) & hides
+    assert not lesson.view().messages, lesson.view().messages
+    c = next(c for c in lesson.view().checks if c.name == "bounded")
+    assert c.feedback == "" and not c.passed
+    choose_option(lesson, attr)
+    assert hides <= names(lesson), hides - names(lesson)
+    drive_out(lesson)  # moved out again: the ghosts restart, and fail again
+    texts = " ".join(m.text for m in lesson.view().messages)
+    assert "outside the workspace" in texts
+    if robot == "planar2":
+        assert "inverse ghost frozen" in texts
+    c = next(c for c in lesson.view().checks if c.name == "bounded")
+    assert c.passed, c.feedback
+
+
+@pytest.mark.parametrize("robot", ["planar2", "planar3"])
+def test_velocity_control_right_option_is_what_the_run_shows(robot: str):
+    """The right option holds in the lesson's own run out of reach: the undamped ghosts'
+    commanded ‖θ̇‖ grows past 10× DLS's peak (or J⁻¹ freezes at σmin < 0.02), while
+    DLS's stays within ‖ν‖/(2λ)."""
+    lesson = make("velocity-control", robot)
+    lesson.set_control("damping", 0.3)
+    drive_out(lesson, 200)
+    reach = sum(lesson.robot.link_lengths)
+    bound = lesson.kp * (np.hypot(1.3 * reach, 0.3) + reach) / (2 * 0.3)  # Kp‖e‖max/(2λ)
+    assert lesson.peak["dls"] <= bound
+    assert lesson.peak["pinv"] > 10 * lesson.peak["dls"], lesson.peak
+    if robot == "planar2":
+        assert "inverse" in lesson.frozen
+
+
+# -- minimum-norm: ‖J⁺ν + s·n‖ over s --------------------------------------------------
+
+
+def test_minimum_norm_hides_the_norm_over_s_until_committed():
+    """With s moved and the norm predicted, the ‖θ̇‖ readouts and the plot over s stay
+    hidden until the shape is committed."""
+    lesson = make("minimum-norm")
+    lesson.set_control("s", 0.7)
+    lesson.set_control("predict_norm", "1")
+    lesson.press("check_norm")  # the other prediction: its own hides are shown
+    assert not names(lesson) & {"qdot", "qdot_norm", "family"}
+    assert readout(lesson, "qdot_norm") is None
+    choose_option(lesson, "shape", right=False)
+    assert {"qdot", "qdot_norm", "family"} <= names(lesson)
+
+
+def test_minimum_norm_right_option_is_the_plotted_curve():
+    """The plot shown after the commit is symmetric in s with its minimum ‖J⁺ν‖ at s = 0,
+    as the right option says."""
+    lesson = make("minimum-norm")
+    choose_option(lesson, "shape")
+    lesson.set_control("predict_norm", "1")
+    lesson.press("check_norm")
+    family = next(p for p in lesson.view().plots if p.name == "family")
+    s, norm = family.x, family.series[0].y
+    assert np.allclose(norm, norm[::-1]) and np.allclose(s, -s[::-1])
+    assert s[int(np.argmin(norm))] == pytest.approx(0.0, abs=1e-12)
+    assert norm.min() == pytest.approx(float(readout(lesson, "pinv_norm").value))
+
+
+# -- manipulability: where the force ellipsoid is long ----------------------------------
+
+
+@pytest.mark.parametrize("robot", ["planar2", "panda"])
+def test_manipulability_hides_the_force_ellipsoid_until_both_are_committed(robot: str):
+    """Toggled on with the half-axis predicted, the force ellipse (and its outline) stays
+    hidden until its shape is committed too; the verdicts say what is still to predict."""
+    lesson = make("manipulability", robot)
+    lesson.set_control("force", True)
+    lesson.set_control("force_axis_answer", "1")
+    lesson.press("check_force_axis")
+    assert not {n for n in names(lesson) if n.startswith("force")}
+    feedback = next(c for c in lesson.view().checks if c.name == "force_axis").feedback
+    assert "Predict its shape too" in feedback, feedback
+    choose_option(lesson, "force_shape")
+    assert "force_ellipsoid" in names(lesson)
+    assert "now drawn" in check_of(lesson, "force_shape").feedback
+
+
+@pytest.mark.parametrize("robot", ["planar2", "planar3", "panda", "ur5"])
+def test_manipulability_right_option_is_the_drawn_ellipsoid(robot: str):
+    """The drawn force ellipsoid is long along u_min, the velocity ellipsoid's shortest
+    axis: its longest semi-axis is parallel to u_min (rounds at four postures)."""
+    lesson = make("manipulability", robot)
+    lesson.set_control("force", True)
+    for k in range(4):
+        if k:
+            lesson.press("new_force_axis")
+        choose_option(lesson, "force_shape")  # committed once: later rounds keep it shown
+        lesson.set_control("force_axis_answer", "1")
+        lesson.press("check_force_axis")
+        a = analyze(lesson.part_jacobian())
+        overlay = next(o for o in lesson.view().overlays if o.name == "force_ellipsoid")
+        m = a.U.shape[0]
+        F = overlay.axes[:m, :m]  # columns uᵢ/σᵢ (capped), in the order of σ
+        lengths = np.linalg.norm(F, axis=0)
+        assert lengths[-1] >= lengths.max() - 1e-12, (robot, k, lengths)  # the longest…
+        cosine = abs(F[:, -1] @ a.U[:, -1]) / lengths[-1]
+        assert cosine == pytest.approx(1.0, abs=1e-9), (robot, k, cosine)  # …along u_min
