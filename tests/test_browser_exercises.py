@@ -120,7 +120,7 @@ def test_jacobian_typed_entry_by_entry_reaches_the_one_check(page):
     text = verdict_below(page, button, "Right")
     assert "All 4 entries are right" in text
     page.screenshot(path=str(SHOTS / "jacobian-right.png"))
-    assert "1 of 4 checks passed" in page.inner_text("body")
+    assert "1 of 5 checks passed" in page.inner_text("body")
 
 
 def test_screenshots_are_kept(page):

@@ -128,15 +128,15 @@ def test_next_lesson_opens_the_new_lesson_at_its_top(page):
 
 
 def test_all_lessons_marks_the_passed_check(page):
-    """ "All lessons" in the picker: the lesson whose Jacobian check passed reads "✓ 1/4"
-    (jacobian-2dof has four checks), the lessons not tried have no mark."""
+    """ "All lessons" in the picker: the lesson whose Jacobian check passed reads "✓ 1/5"
+    (jacobian-2dof has five checks), the lessons not tried have no mark."""
     folder = page.get_by_text("All lessons", exact=True).first
     folder.scroll_into_view_if_needed()
     folder.click()
     line = page.locator("li", has_text=FIRST).first
     line.wait_for(timeout=30_000)
     deadline = time.monotonic() + 30
-    while "✓ 1/4" not in line.inner_text():
+    while "✓ 1/5" not in line.inner_text():
         assert time.monotonic() < deadline, line.inner_text()
         page.wait_for_timeout(200)
     assert "✓" not in page.locator("li", has_text="velocity-control").first.inner_text()

@@ -179,4 +179,4 @@ def test_summary_shows_feedback_of_checks_without_a_button():
     """Checks that are passed by doing (no Check button) keep their feedback in the summary."""
     lesson = create("jacobian-2dof")
     text = checks_markdown(lesson.view(), placed=("jacobian",))
-    assert "0 of 4 checks passed" in text
+    assert "0 of 5 checks passed" in text

@@ -9,7 +9,7 @@ from typing import Any
 
 import numpy as np
 import pytest
-from lesson_checks import make, predict_near
+from lesson_checks import choose_option, make, predict_near
 
 from jacobian_tutor.lessons import planar2
 from jacobian_tutor.lessons.analysis import analyze
@@ -71,6 +71,7 @@ def type_answer(lesson: Lesson, answer: dict[str, str]) -> None:
 def test_right_jacobian_passes_and_drives_the_prediction() -> None:
     """The right J (any spelling) passes with four 'right' verdicts, and J·θ̇ then uses it."""
     lesson = make("jacobian-2dof")
+    choose_option(lesson, "column")  # the column arrows wait for it
     type_answer(lesson, {**RIGHT_J, "j11": "-(l1*sin(t1) + l2*sin(t1 + t2))"})
     view = lesson.view()
     assert find(view.checks, "jacobian").passed
@@ -147,6 +148,7 @@ def test_no_match_without_motion() -> None:
 def test_scaled_columns_add_up_to_j_qdot() -> None:
     """In the 'θ̇ⱼ × column' mode the two column arrows, tip to tail, end where J·θ̇ ends."""
     lesson = make("jacobian-2dof")
+    choose_option(lesson, "column")  # the column arrows wait for it
     lesson.set_control("columns", "θ̇ⱼ × column j (they add up to J·θ̇)")
     view = lesson.view()
     col1, col2, pred = (find(view.overlays, n) for n in ("col1", "col2", "v_pred"))

@@ -23,6 +23,7 @@ from jacobian_tutor.lessons.robots import planar_pose
 
 #: (lesson, robot, the question's attribute)
 QUESTIONS = [
+    ("jacobian-2dof", "planar2", "column"),
     ("velocity-control", "planar2", "near"),
     ("velocity-control", "planar3", "near_pinv"),
     ("minimum-norm", "planar3", "shape"),
@@ -101,6 +102,41 @@ def test_a_wrong_option_is_told_the_answer_and_a_new_round_passes(lesson_id, rob
         choose_option(lesson, attr)
         assert check_of(lesson, attr).passed
         assert getattr(lesson, attr).prediction.history == [False, True]
+
+
+# -- jacobian-2dof: which way column 1 points -------------------------------------------
+
+
+def test_jacobian_2dof_hides_the_column_arrows_until_committed():
+    """In both column modes the arrows ∂p/∂θj are absent before the commit and drawn
+    after; the other arrows (J·θ̇, measured v) stay."""
+    lesson = make("jacobian-2dof")
+    modes = [c.options for c in lesson.controls() if c.name == "columns"][0][1:]
+    for mode in modes:
+        lesson.set_control("columns", mode)
+        assert not names(lesson) & {"col1", "col2"}
+        assert {"v_pred", "v_meas"} <= names(lesson)
+    choose_option(lesson, "column", right=False)
+    for mode in modes:
+        lesson.set_control("columns", mode)
+        assert {"col1", "col2"} <= names(lesson)
+
+
+def test_jacobian_2dof_right_option_is_the_drawn_column():
+    """The drawn column 1 is perpendicular to the line from the base to the tip (and as
+    long), and not to the first link unless the arm is straight: over random postures."""
+    lesson = make("jacobian-2dof")
+    choose_option(lesson, "column")
+    rng = np.random.default_rng(3)
+    for _ in range(10):
+        q = np.array([rng.uniform(-3, 3), rng.uniform(0.5, 2.5)])
+        lesson.set_joints(q)
+        col1 = next(o for o in lesson.view().overlays if o.name == "col1").vector[:2]
+        tip = lesson.robot.task_point(lesson.q)[:2]
+        link1 = lesson.l1 * np.array([np.cos(lesson.q[0]), np.sin(lesson.q[0])])
+        assert col1 @ tip == pytest.approx(0.0, abs=1e-9)
+        assert np.linalg.norm(col1) == pytest.approx(np.linalg.norm(tip))
+        assert abs(col1 @ link1) > 0.05
 
 
 # -- velocity-control: ‖θ̇‖ near the singularity, J⁻¹/J⁺ against DLS --------------------

@@ -57,6 +57,10 @@ def predict(lesson: Any, name: str, text: str) -> None:
 
 def jacobian_2dof(lesson: Any) -> None:
     from jacobian_tutor.lessons import planar2
+    from jacobian_tutor.lessons.topics.jacobian_2dof import COLUMN_OPTIONS
+
+    choose(lesson, "predict_column", COLUMN_OPTIONS[1])  # across the base–tip line
+    lesson.press("check_column")
 
     theta, rates = lesson.predict_case()  # ẋ, ẏ = J(θ)·θ̇ by hand, θ̇ in rad/s
     v = planar2.jacobian(np.radians(theta), *lesson.robot.link_lengths) @ np.radians(rates)

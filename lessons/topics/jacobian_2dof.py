@@ -16,7 +16,13 @@ import math
 import numpy as np
 
 from jacobian_tutor.lessons import planar2
-from jacobian_tutor.lessons.exercises import Mistake, Verdict, check_jacobian_answer, check_numbers
+from jacobian_tutor.lessons.exercises import (
+    Mistake,
+    MultipleChoice,
+    Verdict,
+    check_jacobian_answer,
+    check_numbers,
+)
 from jacobian_tutor.lessons.exercises.predict import told_apart
 from jacobian_tutor.lessons.expr import Expression, parse
 from jacobian_tutor.lessons.framework import (
@@ -51,6 +57,28 @@ PREDICT_SEED = 110
 PREDICT_ATOL, PREDICT_RTOL = 0.005, 0.02  # m/s, and relative to each of ẋ, ẏ
 RATE, RATES, YOURS = RATE_MAX_DEG, "Joint rates", "Your J"
 ENTRY = "an expression in θ1, θ2, l1, l2"
+COLUMN_OPTIONS = (
+    "(choose one)",
+    "across the line from the base to the tip (perpendicular to it)",
+    "across the first link (perpendicular to it)",
+    "along the line from the base to the tip",
+    "along the second link",
+)
+COLUMN_FEEDBACK = (
+    "Pick an answer first.",
+    "Right: joint 1 alone turns the whole arm rigidly about the base, so the tip moves on a "
+    "circle about the base: ∂p/∂θ1 = ẑ × (p_tip − p_base), across the base–tip line and as "
+    "long as it (per rad/s). Column 2 likewise is ẑ × (p_tip − p_elbow), across link 2. "
+    "The column arrows at the tip show both.",
+    "That is how the elbow moves under joint 1 (ẑ × the first link). The tip is carried "
+    "along rigidly about the base, so it moves across the line from the base to the tip.",
+    "A rotation about the base cannot change the tip's distance from it: the tip moves on a "
+    "circle about the base, across the base–tip line, not along it.",
+    "Joint 1 turns both links together, so the tip moves on a circle about the base, across "
+    "the base–tip line. Column 2 (joint 2, at the elbow) is the one across link 2.",
+)
+#: "Which way does column 1 of J point?" (one answer: ẑ × (p_tip − p_base)).
+COLUMN_CHOICE = MultipleChoice(COLUMN_OPTIONS, COLUMN_FEEDBACK, right=1)
 
 
 def _forget(lesson: Jacobian2Dof) -> None:
@@ -83,9 +111,10 @@ J = ∂(x, y)/∂(θ1, θ2): row 1 is x, row 2 is y; column j is θj (write `sin
 switch on **Play**.
 
 **Notice.**
-- *J = ∂f/∂θ, one column per joint.* The column arrows at the tip are ∂p/∂θ1 and ∂p/∂θ2:
-  the tip velocity from that joint alone at 1 rad/s. Each is perpendicular to the line
-  from its joint to the tip. Set one rate to 0 and the tip moves along the other column.
+- *J = ∂f/∂θ, one column per joint.* Column j is ∂p/∂θj: the tip velocity from joint j
+  alone at 1 rad/s. **Predict** (under **Predict a column**) which way column 1 points,
+  before the tutor draws the column arrows at the tip. Then set one rate to 0: the tip
+  moves along the other column.
 - *v = J·θ̇.* The green arrow is J·θ̇ (the reference J, or yours once it is right); the
   orange one is the velocity measured by differencing the arm's forward kinematics over
   the last frame (while paused: a central difference at θ ± θ̇·h). They coincide: the
@@ -108,6 +137,12 @@ switch on **Play**.
     jacobian_check = Task("Jacobian entries correct", name="jacobian")
     match = Task("Saw J·θ̇ match the measured velocity")
     saw_columns = Task("Saw each column of J as the velocity of one joint alone", name="columns")
+    column = Question(
+        "Column 1 of J, ∂p/∂θ1 (the tip's velocity from joint 1 alone), points…",
+        "Check the direction", "Predicted which way column 1 of J points",
+        group="Predict a column", choice=COLUMN_CHOICE,
+        hides=("col1", "col2"),  # the column arrows at the tip
+    )  # fmt: skip
     prediction = Question(
         lambda self: f"(ẋ, ẏ) in m/s at {self.predict_task()}", "Check my prediction",
         "Predicted ẋ, ẏ from J and θ̇ before seeing them",
