@@ -192,7 +192,7 @@ def test_singularity_aware_path_predictions(page):
     body = submit(page, label, "0.4*0.15", "a speed divided by a distance")
     assert "needed |θ̇1|, peak" in body and "2.670 rad/s at x = -0.005 m" in body
     body = submit(page, label, "0.4/0.15", "already shown for this d and v")
-    assert "0 of 2 checks passed" in body
+    assert "0 of 3 checks passed" in body
     body = submit(page, "at the base: fastest v within ω_max [m/s]", "1.5*0.15", "ω_max·d = 1.500")
-    assert "1 of 2 checks passed" in body and "hand speed along the path" in body
+    assert "1 of 3 checks passed" in body and "hand speed along the path" in body
     assert screenshot(page, "singularity-aware-path").stat().st_size > 20_000

@@ -31,6 +31,7 @@ QUESTIONS = [
     ("manipulability", "planar3", "force_shape"),
     ("manipulability", "panda", "force_shape"),
     ("manipulability", "ur5", "force_shape"),
+    ("singularity-aware-path", "planar2", "ghost"),
 ]
 
 
@@ -260,3 +261,54 @@ def test_manipulability_right_option_is_the_drawn_ellipsoid(robot: str):
         assert lengths[-1] >= lengths.max() - 1e-12, (robot, k, lengths)  # the longest…
         cosine = abs(F[:, -1] @ a.U[:, -1]) / lengths[-1]
         assert cosine == pytest.approx(1.0, abs=1e-9), (robot, k, cosine)  # …along u_min
+
+
+# -- singularity-aware-path: what clipping does to the hand near the base ---------------
+
+GHOST_SHOWN = {"constant_speed", "path_clipped", "off_line", "clipped"}
+
+
+def test_singularity_aware_path_hides_the_clipped_run_until_committed():
+    """Before the commit neither the red ghost, its path, the distance plot nor its readout
+    is shown, nor (far from the base) the note that the joints never reach ω_max; after,
+    all are; other settings are another round, hidden again."""
+    lesson = make("singularity-aware-path")
+    for pct in (0.0, 50.0, 100.0):
+        lesson.set_control("time", pct)
+        assert not names(lesson) & GHOST_SHOWN
+    choose_option(lesson, "ghost")
+    assert GHOST_SHOWN <= names(lesson)
+    lesson.set_control("d", 0.8)
+    assert not names(lesson) & GHOST_SHOWN
+    assert not any("never reach" in m.text for m in lesson.view().messages)
+    choose_option(lesson, "ghost")
+    assert any("never reach" in m.text for m in lesson.view().messages)
+
+
+def test_singularity_aware_path_right_option_is_what_the_run_shows():
+    """At the lesson's start the clipped hand falls behind and off the line (by 1 cm or
+    more); far from the base it keeps up; every new round draws a clear case (off the line
+    by ≥ 2 cm, or within 5 mm of the schedule), and its right option is the run's."""
+    from jacobian_tutor.lessons.topics.singularity_aware_path.predictions import GHOST_OPTIONS
+
+    lesson = make("singularity-aware-path")
+    choice = question(lesson, "ghost").choice_of(lesson)
+    behind, off = lesson.clipped_measures()
+    assert choice.right == 1 and off >= 0.01 and behind > off
+    lesson.set_control("d", 0.8)
+    assert question(lesson, "ghost").choice_of(lesson).right == GHOST_OPTIONS.index(
+        "keeps up, on the line (within 1 cm)"
+    )
+    kinds = set()
+    for _ in range(8):
+        lesson.press("new_ghost")
+        behind, off = lesson.clipped_measures()
+        assert off >= 0.02 or behind <= 0.005, (lesson.d, lesson.speed, lesson.limit)
+        right = question(lesson, "ghost").choice_of(lesson).right
+        assert right == (1 if off >= 0.02 else 3)
+        kinds.add(right)
+        choose_option(lesson, "ghost")
+        assert check_of(lesson, "ghost").passed
+        shown = next(r for r in lesson.view().readouts if r.name == "clipped")
+        assert shown.value == pytest.approx(behind)
+    assert kinds == {1, 3}, kinds  # both kinds of round occur

@@ -280,6 +280,14 @@ def analytic_vs_geometric(lesson: Any) -> None:
 
 
 def singularity_aware_path(lesson: Any) -> None:
+    from jacobian_tutor.lessons.topics.singularity_aware_path.predictions import (
+        GHOST_OPTIONS,
+        ghost_right,
+    )
+
+    behind, off = lesson.clipped_measures()  # what the clipped run does (its readout, later)
+    choose(lesson, "predict_ghost", GHOST_OPTIONS[ghost_right(behind, off)])
+    lesson.press("check_ghost")
     lesson.set_control("predict_peak", f"{lesson.speed}/{lesson.d}")  # v/d at the base
     lesson.press("check_peak")
     lesson.set_control("predict_speed", f"{lesson.limit}*{lesson.d}")  # ω_max·d

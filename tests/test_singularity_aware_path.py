@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
-from lesson_checks import assert_finite, make
+from lesson_checks import assert_finite, choose_option, make
 
 from jacobian_tutor.lessons import planar2
 from jacobian_tutor.lessons.robots import load
@@ -226,6 +226,7 @@ def test_the_arm_follows_the_plan_on_the_path_and_the_ghost_the_clipped_run() ->
     """At every shown time the student's arm has its hand on the line (the plan), the ghost
     is the clipped run; the elbow branch follows the sign of θ2 from the joint sliders."""
     lesson = make("singularity-aware-path")
+    choose_option(lesson, "ghost")  # the ghost waits for the prediction
     arm = load("planar2")
     assert lesson.robot.link_lengths == (1.0, 1.0) and arm.name == lesson.robot.name
     for pct in (0.0, 30.0, 50.0, 70.0, 100.0):
@@ -255,10 +256,14 @@ def test_play_advances_and_loops() -> None:
 
 def test_the_clipped_readout_and_the_info_when_nothing_is_limited() -> None:
     """The clipped run's error is read out; with the path far from the base the lesson says
-    the joints never reach the limit."""
+    the joints never reach the limit (each once the ghost is predicted for those settings)."""
     lesson = make("singularity-aware-path")
+    choose_option(lesson, "ghost")
     assert readout(lesson, "clipped").value > 0.05
     lesson.set_control("d", 0.8)
+    assert readout(lesson, "clipped") is None  # another path: another round
+    assert not any("never reach" in m.text for m in lesson.view().messages)
+    choose_option(lesson, "ghost")
     assert readout(lesson, "clipped").value < 0.01
     assert any("never reach" in m.text for m in lesson.view().messages)
 

@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from jacobian_tutor.lessons.exercises import Verdict
+from jacobian_tutor.lessons.exercises import MultipleChoice, Verdict
 from jacobian_tutor.lessons.exercises.predict import told_apart
 from jacobian_tutor.lessons.framework import (
     RUN_T,
@@ -48,7 +48,9 @@ from jacobian_tutor.lessons.topics.singularity_aware_path.path import (
 )
 from jacobian_tutor.lessons.topics.singularity_aware_path.predictions import (
     ATOL,
+    ON_LINE,
     RTOL,
+    ghost_choice,
     judge_peak,
     judge_speed,
 )
@@ -61,6 +63,11 @@ DRAG_HINT = (
     "Drag the hand: along the path it moves the time, across it it sets d (how close to "
     "the base the path passes)."
 )
+
+
+#: What shows the clipped run: its ghost, its hand's path, the plot of both runs' distance
+#: from where the hand should be, and its readout.
+GHOST_SHOWN = ("constant_speed", "path_clipped", "off_line", "clipped")
 
 
 def _show(lesson: SingularityAwarePath) -> None:
@@ -84,21 +91,29 @@ the hand's motion there points along the links — the direction a folded arm ca
 
 Two arms run it (Play, or move the time; it opens as the planned hand passes the base):
 - **constant speed, joints clipped** (red ghost): resolved-rate control θ̇ = J⁺(v + Kp·e),
-  each joint clipped at ω_max. Near the base the joints run out of speed: the hand falls
-  behind the black dot (where it should be) and off the line.
+  each joint clipped at ω_max, chasing the black dot (where the hand should be).
 - **time-scaled plan** (your arm, green path): the same line, the hand slowed to
   min(v, v_max(x)), v_max(x) the fastest speed at which every |θ̇ᵢ| ≤ ω_max. It stays on the
   line and arrives a little later.
 
-**Predict, then verify.** Where the path passes the base, which joint rate does the
-constant speed v need? Then: how fast may the hand go there within ω_max? Move d toward 0:
-the needed rate grows without bound — "no matter how fast the joints move".
+**Predict, then verify.** First: what does the red ghost's hand do near the base? Its run
+(the ghost, its path, the distance plot and readout) is shown once you commit. Where the
+path passes the base, which joint rate does the constant speed v need? Then: how fast may
+the hand go there within ω_max? Move d toward 0 and watch the needed rate.
 """
 
     d = Slider("path passes the base at d", D_MIN, D_MAX, 0.01, 0.15, "m", group="path", then=_show)
     speed = Slider("hand speed v", 0.1, 1.0, 0.01, 0.4, "m/s", group="path", then=_show)
     limit = Slider("joint speed limit ω_max", 0.5, 5.0, 0.1, 1.5, "rad/s", group="path", then=_show)
     run = Replay("time", duration=lambda self: self.duration(), then=_show)
+    ghost = Question(
+        "at constant speed, joints clipped: near the base the red ghost's hand…",
+        "Check the ghost", "predicted what clipping the joints does to the hand's path",
+        key=lambda self: (self.d, self.speed, self.limit, self.elbow),
+        shown=already_shown("The clipped run", "d", "v", "ω_max"),
+        choice=lambda self: self.ghost_question(),
+        hides=GHOST_SHOWN, situation=lambda self: self.new_ghost_path(),
+    )  # fmt: skip
     peak_rate = Question(
         "at the base (x = 0): |θ̇1| needed at speed v", "Check the rate",
         "predicted the joint rate the path needs at the base", placeholder="in rad/s",
@@ -212,6 +227,36 @@ the needed rate grows without bound — "no matter how fast the joints move".
         l1, l2 = self.robot.link_lengths[0], self.robot.link_lengths[1]
         return judge_peak(self.peak_rate.answer, self.speed, self.d, l1, l2, self.rate_peak())
 
+    def clipped_measures(self) -> tuple[float, float]:
+        """``(behind, off)`` of the clipped run (m): its hand's largest distance from where
+        the schedule wants it, and from the line."""
+        clipped = self.runs()[0]
+        behind = float(np.linalg.norm(clipped.tips - clipped.goal, axis=1).max())
+        return behind, float(off_path(clipped.tips, self.d).max())
+
+    def ghost_question(self) -> MultipleChoice:
+        """The ghost question, right as the clipped run at these settings shows it."""
+        behind, off = self.clipped_measures()
+        return ghost_choice(behind, off, self.needed(), self.limit)
+
+    def needed(self) -> float:
+        """The largest joint rate (rad/s) the path needs at constant speed v."""
+        return float(np.abs(self.path().rates_per_speed(XS)).max()) * self.speed
+
+    def new_ghost_path(self) -> None:
+        """A new round of the ghost question: another d, v and ω_max (on the sliders' steps)
+        whose clipped run is clearly one option: off the line by 2 cm or more, or within
+        half a centimetre of the schedule all along."""
+        rng = self.ghost.rng()
+        for _ in range(100):
+            self.d = round(float(rng.uniform(0.05, 0.5)), 2)
+            self.speed = round(float(rng.uniform(0.2, 1.0)), 2)
+            self.limit = round(float(rng.uniform(0.5, 3.0)), 1)
+            behind, off = self.clipped_measures()
+            if off >= 2 * ON_LINE or behind <= ON_LINE / 2:
+                break
+        self.show()
+
     def rate_peak(self) -> tuple[float, float]:
         """``(x, |θ̇1|)`` of the largest |θ̇1| the path needs at speed v (the plot's peak)."""
         rates = np.abs(self.path().rates_per_speed(XS)[:, 0]) * self.speed
@@ -320,8 +365,8 @@ the needed rate grows without bound — "no matter how fast the joints move".
 
     def notes(self) -> tuple[Message, ...]:
         """What to predict next; whether the limit is reached at all."""
-        needed = float(np.abs(self.path().rates_per_speed(XS)).max()) * self.speed
-        if needed <= self.limit:
+        needed = self.needed()
+        if needed <= self.limit and self.ghost.revealed:  # else: it answers the ghost question
             text = (
                 "At this v the joints never reach ω_max: both arms stay on the line. Bring "
                 "the path closer to the base or speed up."

@@ -6,7 +6,7 @@ from __future__ import annotations
 
 import math
 
-from jacobian_tutor.lessons.exercises import Mistake, Verdict
+from jacobian_tutor.lessons.exercises import Mistake, MultipleChoice, Verdict
 from jacobian_tutor.lessons.exercises.typed_number import check_number
 from jacobian_tutor.lessons.framework import fmt
 
@@ -133,3 +133,54 @@ def judge_speed(
         atol=ATOL,
         units="m/s",
     )
+
+
+GHOST_OPTIONS = (
+    "(choose one)",
+    "falls behind where it should be and leaves the line (by 1 cm or more)",
+    "falls behind but stays on the line (within 1 cm)",
+    "keeps up, on the line (within 1 cm)",
+    "runs ahead of where it should be",
+)
+ON_LINE = 0.01  # m: "on the line" and "keeps up" within this (the options say 1 cm)
+
+
+def ghost_right(behind: float, off: float) -> int:
+    """The option the clipped run's measures make right: ``behind`` (m, its largest distance
+    from where the schedule wants the hand) and ``off`` (m, from the line)."""
+    if behind < ON_LINE:
+        return 3
+    return 1 if off >= ON_LINE else 2
+
+
+def ghost_choice(behind: float, off: float, needed: float, limit: float) -> MultipleChoice:
+    """ "At constant speed with clipped joints, near the base the red ghost's hand…": right
+    as the clipped run shows it (:func:`ghost_right`); ``needed`` (rad/s) is the largest
+    joint rate the path needs at constant speed, ``limit`` ω_max."""
+    run = f"here it is up to {fmt(behind)} m from where it should be and {fmt(off)} m off the line"
+    over = f"the path needs up to {fmt(needed)} rad/s of a joint, against ω_max = {fmt(limit)}"
+    why = {
+        1: f"near the base {over}, so the clipped joints cannot keep up and the hand falls "
+        "behind; and clipping slows each joint by its own factor, so the joints no longer "
+        f"turn in the ratio J⁺ν needs and the hand's velocity points off the path: {run}. "
+        "The time-scaled plan slows down instead and stays on the line.",
+        2: f"near the base {over}: the clipped joints fall behind, but the feedback keeps the "
+        f"hand near the line: {run}.",
+        3: f"{over}: "
+        + ("nothing is clipped" if needed <= limit else "the clipping is brief")
+        + f", and the hand follows the schedule: {run}.",
+    }
+    wrong = {
+        1: "Not at these settings:",
+        2: "Clipping changes the joints' ratio, not only their speed:",
+        3: "The joints cannot turn as fast as the path asks:",
+        4: "A clipped joint only turns slower than asked, never faster: the hand can lag, "
+        "not run ahead;",
+    }
+    right = ghost_right(behind, off)
+    if right == 3:
+        wrong[2] = "It does not fall behind here:"
+    feedback = tuple(
+        f"Right: {why[right]}" if k == right else f"{wrong[k]} {why[right]}" for k in (1, 2, 3, 4)
+    )
+    return MultipleChoice(GHOST_OPTIONS, ("Pick an answer first.", *feedback), right=right)
