@@ -289,22 +289,22 @@ and κ depend on the length unit: compare the readouts with v in m/s and in mm/s
         drawn = self._draw_force()
         return (
             f" 1/σmin = 1/{s_min:.3g} = {1 / s_min:.3g}: the force ellipsoid's longest "
-            f"half-axis{drawn} Press «Predict again (new posture)» to predict at another "
+            f"half-axis. {drawn} Press «Predict again (new posture)» to predict at another "
             "posture."
         )
 
     def _reveal_shape(self) -> str:
         """Committed: the force ellipsoid is drawn once its half-axis is predicted too."""
-        return self._draw_force()
+        return f" {self._draw_force()}"
 
     def _draw_force(self) -> str:
         """Switch the force ellipsoid on once both its predictions are committed; say so."""
         if not (self.force_axis.revealed and self.force_shape.revealed):
             which = "its shape" if self.force_axis.revealed else "its longest half-axis"
-            return f". Predict {which} too and the force ellipsoid is drawn (orange)."
+            return f"Predict {which} too and the force ellipsoid is drawn (orange)."
         self.force = True
         return (
-            ". The force ellipsoid is now drawn (orange); ‖Jᵀf‖ = 1 on it: a force along "
+            "The force ellipsoid is now drawn (orange); ‖Jᵀf‖ = 1 on it: a force along "
             "u_min needs the least torque."
         )
 

@@ -26,6 +26,7 @@ def near_choice(square: bool) -> MultipleChoice:
     """ "Near the singularity, what does the commanded ‖θ̇‖ do?" (``square``: the arm has
     an inverse ghost, J⁻¹, besides J⁺)."""
     inverse = "J⁻¹ and J⁺" if square else "J⁺"
+    apply = "apply" if square else "applies"
     frozen = " (the red ghost freezes once σmin < 0.02)" if square else ""
     bounded = (
         "DLS applies σ/(σ² + λ²), at most 1/(2λ) (at σ = λ) and going to 0 as σ → 0, so its "
@@ -33,13 +34,14 @@ def near_choice(square: bool) -> MultipleChoice:
     )
     feedback = (
         "Pick an answer first.",
-        f"Right: along u_min {inverse} apply 1/σmin, and stretched toward a target out of "
+        f"Right: along u_min {inverse} {apply} 1/σmin, and stretched toward a target out of "
         f"reach σmin → 0 while ν = Kp·e stays finite, so their ‖θ̇‖ grows without "
         f"bound{frozen}. {bounded}. See the ‖θ̇‖ plot.",
-        f"Only the undamped ones do: {inverse} apply 1/σmin, unbounded as σmin → 0. {bounded}.",
-        f"{inverse} apply 1/σmin along u_min, and stretched σmin → 0 while the target keeps "
+        f"Only the undamped {'ones do' if square else 'one does'}: {inverse} {apply} 1/σmin, "
+        f"unbounded as σmin → 0. {bounded}.",
+        f"{inverse} {apply} 1/σmin along u_min, and stretched σmin → 0 while the target keeps "
         f"pulling (ν = Kp·e stays finite): their commanded ‖θ̇‖ grows without bound{frozen}. "
         "Only damping bounds it.",
-        f"Reversed. {inverse} apply 1/σmin along u_min, unbounded as σmin → 0; {bounded}.",
+        f"Reversed. {inverse} {apply} 1/σmin along u_min, unbounded as σmin → 0; {bounded}.",
     )
     return MultipleChoice(near_options(inverse), feedback, right=1)
