@@ -236,6 +236,8 @@ def test_messages_come_from_draw() -> None:
     task = create("task-space-control")
     task.set_control("step_factor_answer", "0.5")
     task.press("check_step_factor")  # its regime note is hidden until then (issue 19)
+    task.set_control("predict_trend", task.trend.options[1])  # and until the trend is
+    task.press("check_trend")
     task.set_control("kp", 60.0)
     task.set_control("dt", 0.05)  # Kp·Δt = 3
     assert any("> 2" in m.text for m in task.view().messages)

@@ -252,8 +252,10 @@ def test_converges_for_small_gain() -> None:
 
 
 def factor_predicted(lesson: Any) -> Any:
-    """``lesson`` (task-space-control) with this round's step factor committed: its regime
-    note and factor readout are hidden until then."""
+    """``lesson`` (task-space-control) with this round's step factor and the trend committed:
+    its regime note and factor readout are hidden until then."""
+    if not lesson.trend.revealed:
+        choose_option(lesson, "trend")
     lesson.set_control("step_factor_answer", "0.123")
     lesson.press("check_step_factor")
     assert lesson.factor_prediction.revealed

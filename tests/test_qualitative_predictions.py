@@ -32,6 +32,8 @@ QUESTIONS = [
     ("manipulability", "panda", "force_shape"),
     ("manipulability", "ur5", "force_shape"),
     ("singularity-aware-path", "planar2", "ghost"),
+    ("task-space-control", "panda", "trend"),
+    ("task-space-control", "ur5", "trend"),
 ]
 
 
@@ -312,3 +314,56 @@ def test_singularity_aware_path_right_option_is_what_the_run_shows():
         shown = next(r for r in lesson.view().readouts if r.name == "clipped")
         assert shown.value == pytest.approx(behind)
     assert kinds == {1, 3}, kinds  # both kinds of round occur
+
+
+# -- task-space-control: the error's trend from step to step ---------------------------
+
+
+def test_task_space_control_hides_the_regime_note_until_the_trend_is_committed():
+    """With the step factor committed (its readout shown), the note on the regime of
+    Kp·Δt, which states the trend, still waits for the trend; committed, it is there and
+    the sliders hold the trend question's Kp and Δt."""
+    lesson = make("task-space-control", "panda")
+    lesson.set_control("step_factor_answer", "0.5")
+    lesson.press("check_step_factor")
+    assert "factor" in names(lesson) and "regime" not in names(lesson)
+    choose_option(lesson, "trend", right=False)
+    assert "regime" in names(lesson)
+    assert (lesson.kp, lesson.dt_sim) == lesson.trend_case()
+
+
+@pytest.mark.parametrize("robot", ["panda", "ur5"])
+def test_task_space_control_right_option_is_what_the_steps_do(robot: str):
+    """The rounds take the four regimes in turn, and each round's right option is what
+    the lesson's own steps do near the goal at its Kp and Δt (set on the commit): the error
+    e_(k+1) against e_k keeps its sign and shrinks, flips and shrinks, flips and keeps its
+    size, or grows."""
+    import pinocchio as pin
+
+    from jacobian_tutor.lessons.control import pose_error, task_space_step
+    from jacobian_tutor.lessons.topics.task_space_control import TREND_OPTIONS
+
+    lesson = make("task-space-control", robot)
+    seen = []
+    for k in range(8):
+        if k:
+            lesson.press("new_trend")
+        choice = question(lesson, "trend").choice_of(lesson)
+        seen.append(choice.right)
+        choose_option(lesson, "trend")
+        assert check_of(lesson, "trend").passed
+        kp, dt = lesson.kp, lesson.dt_sim
+        q = lesson.robot.neutral()
+        twist = pin.Motion(np.full(6, 1e-4 / np.sqrt(6)))
+        T_target = lesson.robot.fk(q) @ pin.exp6(twist).homogeneous
+        e0 = pose_error(lesson.robot.fk(q), T_target)
+        q = task_space_step(lesson.robot, q, T_target, kp, dt, "pinv")
+        e1 = pose_error(lesson.robot.fk(q), T_target)
+        ratio = float(e1 @ e0 / (e0 @ e0))  # e_(k+1) = ratio·e_k near the goal
+        assert {
+            "shrinks, keeping its sign": 0 <= ratio < 1,
+            "shrinks, flipping its sign every step": -1 < ratio < 0,
+            "keeps its size, flipping its sign every step": abs(ratio + 1) < 1e-3,
+            "grows: the loop diverges": ratio < -1,
+        }[TREND_OPTIONS[choice.right]], (k, kp, dt, ratio, TREND_OPTIONS[choice.right])
+    assert seen == [1, 2, 3, 4, 1, 2, 3, 4]

@@ -181,6 +181,14 @@ def manipulability(lesson: Any) -> None:
 
 
 def task_space_control(lesson: Any) -> None:
+    from jacobian_tutor.lessons.topics.task_space_control import TREND_OPTIONS
+
+    kp, dt = lesson.trend_case()  # the factor 1 − Kp·Δt: its sign and size say the trend
+    x = kp * dt
+    choose(
+        lesson, "predict_trend", TREND_OPTIONS[1 if x < 1 else 2 if x < 2 else 3 if x == 2 else 4]
+    )
+    lesson.press("check_trend")
     lesson.set_control("kp_answer", "0.99*2/dt")
     lesson.press("check_kp")
     kp, dt = lesson.factor_case()

@@ -23,7 +23,7 @@ import pinocchio as pin
 
 from jacobian_tutor.lessons.control import Method, pose_error, simulated_factor, task_space_step
 from jacobian_tutor.lessons.errors import InputError
-from jacobian_tutor.lessons.exercises import Mistake, Verdict, check_numbers
+from jacobian_tutor.lessons.exercises import Mistake, MultipleChoice, Verdict, check_numbers
 from jacobian_tutor.lessons.exercises.units import NO_UNIT
 from jacobian_tutor.lessons.expr import parse
 from jacobian_tutor.lessons.framework import (
@@ -44,6 +44,7 @@ from jacobian_tutor.lessons.framework import (
 from jacobian_tutor.lessons.framework.base import Drawn, Read
 from jacobian_tutor.lessons.framework.controls import TargetSpec
 from jacobian_tutor.lessons.framework.inputs import as_transform
+from jacobian_tutor.lessons.framework.question import Prediction
 from jacobian_tutor.lessons.types import Array
 
 Level = Literal["info", "success", "warning", "error"]
@@ -63,6 +64,17 @@ FACTOR_DTS = (0.02, 0.05)  # s
 FACTOR_KP_MAX = 60  # 1/s: the Kp slider's top
 FACTOR_APART = 0.07
 FACTOR_ATOL = 0.01
+# The trend question's rounds take four regimes of Kp·Δt in turn: the error shrinks keeping
+# its sign, shrinks flipping it, keeps its size (the edge, Kp·Δt = 2), grows.
+TREND_REGIMES = ((0.3, 0.9), (1.1, 1.9), (2.0, 2.0), (2.2, 3.0))
+TREND_DTS = (0.02, 0.04, 0.05)  # s: Kp·Δt = 2 needs a whole Kp ≤ 60 (50 at 0.04, 40 at 0.05)
+TREND_OPTIONS = (
+    "(choose one)",
+    "shrinks, keeping its sign",
+    "shrinks, flipping its sign every step",
+    "keeps its size, flipping its sign every step",
+    "grows: the loop diverges",
+)
 _UNIT = re.compile(r"\s*(1/s|/s|s\^-1|s\*\*-1|s-1|s⁻¹|hz)\s*$", re.IGNORECASE)
 
 
@@ -101,6 +113,51 @@ def draw_factor_case(rng: np.random.Generator, round_: int) -> tuple[float, floa
     return cases[int(rng.integers(len(cases)))]
 
 
+@functools.cache
+def trend_cases(regime: int) -> tuple[tuple[float, float], ...]:
+    """Every ``(Kp, Δt)`` a round of the trend question's ``regime`` (an index of
+    :data:`TREND_REGIMES`) may draw: Kp whole 1/s up to :data:`FACTOR_KP_MAX`, Δt in
+    :data:`TREND_DTS`."""
+    lo, hi = TREND_REGIMES[regime]
+    return tuple(
+        (float(kp), dt)
+        for dt in TREND_DTS
+        for kp in range(1, FACTOR_KP_MAX + 1)
+        if lo - 1e-9 <= kp * dt <= hi + 1e-9
+    )
+
+
+def trend_choice(kp: float, dt: float) -> MultipleChoice:
+    """ "Near the goal, the error from step to step…" at ``(kp, dt)``: right by the factor
+    1 − Kp·Δt (positive: shrinks keeping its sign; in (−1, 0): shrinks flipping it; −1:
+    keeps its size; below −1: grows)."""
+    x = kp * dt
+    factor = 1 - x
+    right = 1 if x < 1 else 2 if x < 2 - 1e-9 else 3 if x <= 2 + 1e-9 else 4
+    step = f"One step e ← e − Kp·Δt·e multiplies e by 1 − Kp·Δt = 1 − {x:.3g} = {factor:.3g}"
+    fate = {
+        1: "positive and below 1: each step stops short of the goal, so e keeps its sign "
+        "and shrinks to that fraction of itself",
+        2: "between −1 and 0: each step overshoots the goal, so e flips its sign, but its "
+        "size shrinks",
+        3: "exactly −1: each step overshoots by as much as the error was, so e flips its "
+        "sign and keeps its size: the edge of stability, never converging",
+        4: "below −1: each step overshoots by more than the error was, so e flips its sign "
+        "and grows: the loop diverges (the joint limits stop the arm)",
+    }
+    why = f"{step}, {fate[right]}."
+    wrong = {
+        1: "Not here: Kp·Δt > 1, so a step goes past the goal.",
+        2: "The sign flips only when Kp·Δt > 1, and the size shrinks only when Kp·Δt < 2."
+        if right != 1
+        else "Kp·Δt < 1: a step stops short of the goal, so nothing flips.",
+        3: "The size stays only at Kp·Δt = 2 exactly.",
+        4: "The loop diverges only when Kp·Δt > 2.",
+    }
+    feedback = tuple(f"Right: {why}" if k == right else f"{wrong[k]} {why}" for k in (1, 2, 3, 4))
+    return MultipleChoice(TREND_OPTIONS, ("Pick an answer first.", *feedback), right=right)
+
+
 def _restart(lesson: TaskSpaceControl) -> None:
     lesson._restart()
 
@@ -122,17 +179,21 @@ the hand frame), commands ν = Kp·e and θ̇ = J⁺ν, and integrates θ += θ�
 
 **Predict first:** near the goal, one step of θ += J⁺(Kp·e)Δt multiplies the error e by a
 fixed number. Under **Predict one step**, for the Kp and Δt given, type that number (with
-its sign) and commit: the tutor then sets Kp and Δt, shows the per-step factor and the
-note on the regime of Kp·Δt, and you can run it.
+its sign) and commit: the tutor then sets Kp and Δt, shows the per-step factor (and the
+note on the regime of Kp·Δt once the trend is predicted too), and you can run it.
+
+**Predict the trend:** for the Kp and Δt given under **Predict the trend**, what does the
+error do from one step to the next near the goal? Commit, and the tutor sets them, shows
+the note on the regime of Kp·Δt (once this and the factor are both predicted), and you can
+run it.
 
 **Notice:** the plot of ‖e‖ against simulated time follows the ideal e^(−Kp t)·‖e₀‖ when
-Kp·Δt is small. When each step overshoots the goal the error flips sign; when the factor's
-size exceeds 1 the loop diverges (joint limits stop the arm). DLS and the
+Kp·Δt is small; compare it with your predictions when Kp·Δt is not. DLS and the
 null-space term differ: DLS (damping λ) trades accuracy for smaller joint rates near a
 singularity; only the null-space term N(−k(q − q_home)) pulls the joints toward home
 (Panda only: the UR5's 6×6 J has no null space), and it keeps the hand still only to first
 order. Exercise: the largest stable Kp for Δt = {DT_EXERCISE:g} s (stable means the error
-shrinks: 0 < Kp·Δt < 2; at Kp·Δt = 2 it only keeps its size).
+shrinks; a Kp at which it only keeps its size is the edge, not stable).
 """
 
     kp = Slider("Kp", 0.1, 60.0, 0.1, 5.0, "1/s", then=_restart)
@@ -147,6 +208,14 @@ shrinks: 0 < Kp·Δt < 2; at Kp·Δt = 2 it only keeps its size).
         "largest stable Kp", "Check", f"largest stable Kp for Δt = {DT_EXERCISE:g} s",
         placeholder="in 1/s", name="kp", check="kp_max", field="kp_answer", retry=True,
         judge=lambda self: self.judge_kp(),
+    )  # fmt: skip
+    trend = Question(
+        lambda self: f"At {self.trend_task()}, near the goal the error from step to step…",
+        "Check the trend", "Predicted what the error does from step to step, near the goal",
+        group="Predict the trend",
+        choice=lambda self: trend_choice(*self.trend_case()),
+        reveal=lambda self: self.reveal_trend(), new_label="New numbers",
+        hides=("regime",),  # the regime note states the trend of the sliders' Kp·Δt
     )  # fmt: skip
     factor_prediction = Question(
         lambda self: f"e_(k+1) = (?)·e_k at {self.factor_task()}", "Check my prediction",
@@ -243,6 +312,28 @@ shrinks: 0 < Kp·Δt < 2; at Kp·Δt = 2 it only keeps its size).
         """This round's ``(Kp, Δt)``: drawn per student and round (:func:`draw_factor_case`)."""
         asked = self.factor_prediction
         return draw_factor_case(asked.rng(), asked.round)
+
+    def trend_case(self) -> tuple[float, float]:
+        """The trend question's ``(Kp, Δt)``: its round's regime (the four in turn), the
+        case drawn from the student's generator of that round (:func:`trend_cases`)."""
+        q = type(self).trend
+        asked = self.__dict__.get(q.attr)
+        if asked is None:  # its state is being made (it asks for the choice): round 0's
+            rng = Prediction(q.check, q.seed, student=getattr(self, "student", 0)).rng()
+            return trend_cases(0)[int(rng.integers(len(trend_cases(0))))]
+        cases = trend_cases(asked.round % len(TREND_REGIMES))
+        return cases[int(asked.rng().integers(len(cases)))]
+
+    def trend_task(self) -> str:
+        """``Kp = 30 1/s, Δt = 0.05 s`` of the trend question."""
+        kp, dt = self.trend_case()
+        return f"Kp = {kp:g} 1/s, Δt = {dt:g} s (Kp·Δt = {kp * dt:.3g})"
+
+    def reveal_trend(self) -> str:
+        """Committed: Kp and Δt are set to the trend question's, ready to run."""
+        self.kp, self.dt_sim = self.trend_case()
+        self._restart()
+        return " Kp and Δt are set: press Run (near the goal) to watch it."
 
     def factor_task(self) -> str:
         """``Kp = 30 1/s, Δt = 0.05 s``."""
