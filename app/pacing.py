@@ -10,6 +10,7 @@ stalling every student's frames.
 
 from __future__ import annotations
 
+import math
 import time
 from typing import Any
 
@@ -31,6 +32,17 @@ MIN_SIM_DT = 1.0 / 120.0  # a tick always advances a lesson by at least this (or
 # at most HOLD_MAX since it was first held, then runs anyway.
 HOLD_POLL = 0.004
 HOLD_MAX = 0.1
+
+
+def whole_substeps(limit: float, substep: float | None) -> float:
+    """``limit`` (seconds of simulation a tick may advance) rounded down to whole
+    ``substep`` s when it is more than one (a lesson's :attr:`Lesson.substep
+    <lessons.framework.base.Lesson.substep>`; None: as it is). A tick of 1.25 substeps
+    integrates two shorter ones: it costs what two do for the motion of 1.25, where one
+    whole substep costs half that for 80 % of the motion."""
+    if substep is None or not substep > 0.0 or limit <= substep:
+        return limit
+    return substep * math.floor(limit / substep + 1e-9)
 
 
 class Pacing:
@@ -78,7 +90,9 @@ class Pacing:
         last = self.last_tick
         dt = TICK_INTERVAL if last is None else min(max(now - last, 0.0), MAX_DT)
         self.last_tick = now
-        dt = min(dt, self.sim_dt_limit())
+        limit = self.sim_dt_limit()
+        if dt > limit:  # the budget binds: in whole substeps when the lesson has them
+            dt = whole_substeps(limit, getattr(lesson, "substep", None))
         t0 = time.thread_time()
         ticked = bool(lesson.tick(dt))
         if dt > 0:

@@ -123,3 +123,39 @@ def test_a_loaded_tick_advances_by_the_budget_not_the_wall_time(session):
     s.pacing.last_tick, s.pacing.sim_cost = 200.0, 0.02
     s.step(200.02)  # unloaded: the wall time, as before
     assert lesson.dts[-1] == pytest.approx(0.02)
+
+
+def test_a_loaded_tick_of_a_lesson_with_substeps_gets_whole_substeps(session, monkeypatch):
+    """A limit of 1.5 substeps would integrate two shorter substeps (the CPU of two for the
+    motion of 1.5): a lesson declaring ``substep`` is given one whole substep instead; when
+    the budget does not bind, or buys less than one substep, nothing changes."""
+    s, scheduler = session
+    lesson = s.lesson
+    monkeypatch.setattr(type(lesson), "substep", 0.01)
+    lesson.set_target(lesson.robot.fk(np.array([0.9, 0.4])))  # far: it animates
+    scheduler.load = 1.0
+    s.pacing.last_tick, s.pacing.sim_cost = 100.0, 0.02  # 0.3 ms buys 15 ms: 1.5 substeps
+    s.step(100.1)
+    assert lesson.dts[-1] == pytest.approx(0.01)
+    s.pacing.last_tick, s.pacing.sim_cost = 200.0, 0.01  # buys 30 ms: three whole substeps
+    s.step(200.1)
+    assert lesson.dts[-1] == pytest.approx(0.03)
+    s.pacing.last_tick, s.pacing.sim_cost = 300.0, 0.035  # buys 8.6 ms: under one substep
+    s.step(300.1)
+    assert lesson.dts[-1] == pytest.approx(SIM_BUDGET[1] / 0.035)
+    scheduler.load = 0.0
+    s.pacing.last_tick, s.pacing.sim_cost = 400.0, 0.02
+    s.step(400.015)  # unloaded: the wall time (1.5 substeps), as before
+    assert lesson.dts[-1] == pytest.approx(0.015)
+
+
+def test_the_lessons_that_integrate_in_substeps_declare_them():
+    """nullspace and velocity-control integrate in substeps of their SUBSTEP (the ones the
+    pacing rounds to); a lesson without substeps declares none."""
+    from jacobian_tutor.lessons.framework.base import Lesson
+    from jacobian_tutor.lessons.topics.nullspace import lesson as nullspace
+    from jacobian_tutor.lessons.topics.velocity_control import lesson as velocity
+
+    assert nullspace.Nullspace.substep == nullspace.SUBSTEP
+    assert velocity.VelocityControl.substep == velocity.SUBSTEP
+    assert Lesson.substep is None

@@ -104,6 +104,11 @@ class Lesson(abc.ABC):
     #: The one clock of the lesson's time plots, the σ/μ history's too: ``LIVE_T`` (seconds
     #: since the lesson opened) or ``SIM_T`` (its simulated time, kept in ``self.t_sim``).
     plot_clock: ClassVar[str] = LIVE_T
+    #: The longest step :meth:`step` integrates at once (seconds; a tick of ``dt`` runs
+    #: ``ceil(dt / substep)`` of them), or None. When a full class limits the simulated
+    #: time per frame, the app then gives whole substeps (a tick of 1.25 substeps costs
+    #: two, for a quarter more motion).
+    substep: ClassVar[float | None] = None
     #: Checks whose question is the same on every robot: kept once per lesson.
     shared_checks: ClassVar[frozenset[str]] = frozenset()
     #: A lesson offering a spatial arm (ur5/panda) offers the instructor's own (--urdf)

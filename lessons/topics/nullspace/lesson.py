@@ -117,6 +117,7 @@ class Nullspace(Lesson):
     own_arm = False  # its obstacle is set per robot, and it needs a redundant arm
     prerequisites = ("velocity-control",)
     plot_clock = SIM_T  # the σ/μ history too: one clock beside the run's plots
+    substep = SUBSTEP  # a loaded server gives whole substeps (app.pacing)
     panel_shows = ("ellipse", "sigma", "kappa", "rank", "mu")  # no det J: J is not square
     shared_checks = frozenset({"why"})  # the reason is the same on both arms
     text = r"""

@@ -83,6 +83,7 @@ class VelocityControl(Lesson):
     robots = ("planar2", "planar3")
     prerequisites = ("jacobian-2dof", "singularity-lock", "manipulability")  # σ: the SVD
     plot_clock = SIM_T  # the σ/μ history too: one clock beside the run's plots
+    substep = SUBSTEP  # a loaded server gives whole substeps (app.pacing)
     shared_checks = frozenset({"test"})  # the test always runs the 2-link arm
     text = r"""
 Every arm runs the same closed loop toward the target: **ν = Kp (p_target − p)** and
