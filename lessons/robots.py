@@ -243,6 +243,12 @@ class Robot:
         """The :class:`Posture` at ``q``: its kinematics, each computed once when first
         asked, shared by whoever asks at the same ``q`` (the last ``POSTURES_KEPT``
         postures are remembered; ``q`` is validated here, once)."""
+        if type(q) is np.ndarray and q.dtype == np.float64 and q.shape == (self.nq,):
+            # A kept posture's q was validated when it was made: the same bytes at the same
+            # dtype and shape are the same finite q (no finiteness check on a hit).
+            found = self._postures.get(q.tobytes())
+            if found is not None:
+                return found
         q_arr = self.check_q(q)
         key = q_arr.tobytes()
         found = self._postures.get(key)

@@ -102,3 +102,46 @@ def test_control_value_rejects_bad_values_and_unknown_names(name: object, value:
     """A value that does not fit its control, a button, or an undeclared name raises InputError."""
     with pytest.raises(InputError):
         control_value(CONTROLS, name, value)
+
+
+def test_as_transform_accepts_and_rejects_as_the_numpy_checks_do() -> None:
+    """The checks in plain floats decide as ``np.allclose`` / ``det`` / ``norm`` on the
+    same matrix: random rotations, perturbed by 1e-7 … 1e-5 (across the 1e-6 tolerance),
+    mirrored, moved past the distance; an accepted one is R = U Vᵀ of its SVD."""
+    rng = np.random.default_rng(7)
+    seen = {True: 0, False: 0}
+    for k in range(400):
+        q = rng.normal(size=4)
+        w, x, y, z = q / np.linalg.norm(q)
+        R = np.array(
+            [
+                [1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
+                [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
+                [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)],
+            ]
+        )
+        R = R + rng.normal(size=(3, 3)) * 10 ** rng.uniform(-7, -5)
+        if k % 7 == 0:
+            R[:, 0] *= -1.0  # a reflection
+        T = np.eye(4)
+        T[:3, :3], T[:3, 3] = R, rng.normal(size=3) * 0.8
+        if k % 11 == 0:
+            T[3, :3] = rng.normal(size=3) * 1e-8
+        expected = (
+            np.allclose(T[3], [0, 0, 0, 1], rtol=1e-5, atol=1e-8)
+            and np.allclose(R.T @ R, np.eye(3), rtol=1e-5, atol=1e-6)
+            and np.linalg.det(R) >= 0
+            and np.linalg.norm(T[:3, 3]) <= 2.0
+        )
+        try:
+            out = as_transform("target", T, 2.0)
+        except InputError:
+            got = False
+        else:
+            got = True
+            U, _, Vt = np.linalg.svd(R)
+            np.testing.assert_array_equal(out[:3, :3], U @ Vt)
+            np.testing.assert_array_equal(out[:3, 3], T[:3, 3])
+        assert got == expected, (k, T)
+        seen[got] += 1
+    assert min(seen.values()) > 50  # both sides of every check were exercised

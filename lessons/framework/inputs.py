@@ -33,12 +33,12 @@ def as_float(name: str, value: Any, lo: float, hi: float) -> float:
     return v
 
 
-_LAST_ROW, _EYE3 = np.array([0.0, 0.0, 0.0, 1.0]), np.eye(3)
+_LAST_ROW_FLOATS = (0.0, 0.0, 0.0, 1.0)
 
 
-def _close(a: NDArray[np.float64], b: NDArray[np.float64], atol: float) -> bool:
-    """``np.allclose(a, b, atol=atol)`` for finite arrays (rtol 1e-5), without its overhead."""
-    return bool((np.abs(a - b) <= atol + 1e-5 * np.abs(b)).all())
+def _near_row(a: Sequence[float], b: Sequence[float], atol: float) -> bool:
+    """``np.allclose(a, b, atol=atol)`` for finite floats (rtol 1e-5), without numpy."""
+    return all(abs(u - v) <= atol + 1e-5 * abs(v) for u, v in zip(a, b, strict=True))
 
 
 def as_transform(name: str, value: Any, max_distance: float) -> NDArray[np.float64]:
@@ -57,15 +57,25 @@ def as_transform(name: str, value: Any, max_distance: float) -> NDArray[np.float
         T = np.array(value, dtype=float)
     except (TypeError, ValueError) as exc:
         raise InputError(f"{name}: expected a 4×4 matrix of numbers ({exc})") from exc
-    if T.shape != (4, 4) or not np.all(np.isfinite(T)):
+    if T.shape != (4, 4) or not np.isfinite(T).all():
         raise InputError(f"{name}: expected a finite 4×4 matrix, got shape {T.shape}")
-    R = T[:3, :3]
-    if not _close(T[3], _LAST_ROW, 1e-8) or not _close(R.T @ R, _EYE3, 1e-6):
+    # The checks in plain floats (a drag per frame: numpy's per-call cost on 3×3 and 4-vectors
+    # was most of this function); the same tolerances as np.allclose (rtol 1e-5).
+    (a, b, c, x), (d, e, f, y), (g, h, i, z), last = T.tolist()
+    columns = ((a, d, g), (b, e, h), (c, f, i))
+    gram_ok = all(
+        abs(sum(u * v for u, v in zip(cu, cv, strict=True)) - float(j == k))
+        <= 1e-6 + 1e-5 * float(j == k)
+        for j, cu in enumerate(columns)
+        for k, cv in enumerate(columns)
+    )
+    if not _near_row(last, _LAST_ROW_FLOATS, 1e-8) or not gram_ok:
         raise InputError(f"{name}: not a rigid transform (orthonormal R, last row 0 0 0 1)")
-    if np.linalg.det(R) < 0:
+    if a * (e * i - f * h) - b * (d * i - f * g) + c * (d * h - e * g) < 0:
         raise InputError(f"{name}: the rotation is a reflection (det R < 0)")
-    if not float(np.linalg.norm(T[:3, 3])) <= max_distance:
+    if not math.sqrt(x * x + y * y + z * z) <= max_distance:
         raise InputError(f"{name}: more than {max_distance:g} m from the base")
+    R = T[:3, :3]
     U, _, Vt = np.linalg.svd(R)
     T[:3, :3] = U @ Vt
     return T
