@@ -34,10 +34,19 @@ def label(lesson_id: str, name: str) -> str:
     return next(c.label for c in make(lesson_id).controls() if c.name == name)
 
 
-def press_check(page: Any, name: str) -> Any:
-    """Click the exercise's Check button, first scrolled to the middle of the panel so the
-    verdict that appears below it is in view; return its locator."""
-    button = page.get_by_role("button", name=name, exact=True).first
+def press_check(page: Any, name: str, after: str | None = None) -> Any:
+    """Click the exercise's Check button (the first one named ``name`` after the field
+    labelled ``after``, when given: several questions may share "Check my prediction"),
+    first scrolled to the middle of the panel so the verdict that appears below it is in
+    view; return its locator."""
+    if after is None:
+        button = page.get_by_role("button", name=name, exact=True).first
+    else:
+        xpath = (
+            f'//label[normalize-space(.)="{after}"]'
+            f'/following::button[normalize-space(.)="{name}"][1]'
+        )
+        button = page.locator(f"xpath={xpath}").first
     button.evaluate("b => b.scrollIntoView({block: 'center'})")
     page.wait_for_timeout(200)
     button.click()
@@ -46,8 +55,9 @@ def press_check(page: Any, name: str) -> Any:
 
 def predict(page: Any, lesson_id: str, name: str, text: str, check: str, expect: str) -> str:
     """Type ``text`` into prediction ``name``, press ``check``, return the verdict below it."""
-    type_into(page, label(lesson_id, f"{name}_answer"), text)
-    button = press_check(page, check)
+    field_label = label(lesson_id, f"{name}_answer")
+    type_into(page, field_label, text)
+    button = press_check(page, check, after=field_label)
     return verdict_below(page, button, expect)
 
 
