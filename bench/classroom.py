@@ -11,6 +11,11 @@ name, no code)::
 
     python -m jacobian_tutor serve --workers N --no-code --host 127.0.0.1 --port 0 --lesson ...
 
+or, with ``--machines N``, N such ``serve`` groups on 127.0.0.2, 127.0.0.3, … (N "machines"
+on one, ``--workers`` each) sharing a throwaway PostgreSQL cluster (tests/postgres_support.py),
+nginx in front (``deploy/``, sticky per student address), as docs/classroom.md deploys a class
+over several machines;
+
 and K students (``tests/wsclient.py``, no browser) connect, staggered, each waiting until it
 has its own robot's joint poses and its target gizmo. In ``mixed`` student i picks the
 i-th of the single cases (round robin) with the Lesson and Robot dropdowns first. In
@@ -155,22 +160,31 @@ def free_port() -> int:
 
 
 def start_nginx_class(
-    lesson: str, robot: str, tmp: Path, backends: int
+    lesson: str,
+    robot: str,
+    tmp: Path,
+    backends: int,
+    hosts: tuple[str, ...] = (),
+    workers: int = 1,
+    db: str = "",
 ) -> tuple[list[subprocess.Popen], int, subprocess.Popen]:
-    """``backends`` × ``serve --workers 1`` on one database, nginx in front (the tested
-    ``deploy/`` template, sticky by client address); returns (backends, port, nginx)."""
+    """``backends`` × ``serve --workers WORKERS`` on one database (an SQLite file in ``tmp``,
+    or ``db``), backend i on ``hosts[i]`` (default 127.0.0.1: "machines" are loopback
+    addresses), nginx in front (the tested ``deploy/`` template, sticky by client address);
+    returns (backends, port, nginx)."""
     sys.path.insert(0, str(ROOT / "deploy"))
     import render_nginx_conf  # noqa: PLC0415
 
     procs, ports = [], []
+    hosts = hosts or ("127.0.0.1",) * backends
     for i in range(backends):
         log = tmp / f"backend-{i}.log"
         out = log.open("w")
         procs.append(
             subprocess.Popen(
-                [PYTHON, "-m", "jacobian_tutor", "serve", "--workers", "1", "--no-code"]
-                + ["--host", "127.0.0.1", "--port", "0", "--lesson", lesson, "--robot", robot]
-                + ["--db", str(tmp / "progress.sqlite3")],
+                [PYTHON, "-m", "jacobian_tutor", "serve", "--workers", str(workers), "--no-code"]
+                + ["--host", hosts[i], "--port", "0", "--lesson", lesson, "--robot", robot]
+                + ["--db", db or str(tmp / "progress.sqlite3")],
                 cwd=ROOT,
                 stdout=out,
                 stderr=subprocess.STDOUT,
@@ -178,16 +192,16 @@ def start_nginx_class(
             )
         )
         deadline = time.monotonic() + 120
-        while not (m := re.search(r"serving at http://127\.0\.0\.1:(\d+)/", log.read_text())):
+        served = rf"serving at http://{re.escape(hosts[i])}:(\d+)/"
+        while not (m := re.search(served, log.read_text())):
             if time.monotonic() > deadline or procs[-1].poll() is not None:
                 raise RuntimeError(f"backend {i} did not start:\n{log.read_text()[-2000:]}")
             time.sleep(0.05)
         ports.append(int(m.group(1)))
     port = free_port()
     conf = tmp / "nginx.conf"
-    conf.write_text(
-        render_nginx_conf.render(f"127.0.0.1:{port}", [f"127.0.0.1:{p}" for p in ports])
-    )
+    upstreams = [f"{h}:{p}" for h, p in zip(hosts, ports, strict=True)]
+    conf.write_text(render_nginx_conf.render(f"127.0.0.1:{port}", upstreams))
     nginx = shutil.which("nginx") or "/usr/sbin/nginx"
     proxy = subprocess.Popen(
         [nginx, "-c", str(conf), "-p", f"{tmp}/", "-e", str(tmp / "error.log")]
@@ -505,6 +519,17 @@ def run(case: str, k: int, mode: str, args: argparse.Namespace) -> Row:
     first = CASES[0] if case == "mixed" else case
     lesson, robot = first.split(":")
     with tempfile.TemporaryDirectory() as tmp:
+        if args.machines:  # two "machines" (loopback addresses), one PostgreSQL, nginx
+            hosts = tuple(f"127.0.0.{2 + i}" for i in range(args.machines))
+            workers = max(1, args.workers)
+            procs, port, proxy = start_nginx_class(
+                lesson, robot, Path(tmp), args.machines, hosts, workers, args.pg.new_database()
+            )
+            try:
+                return _measure(procs, port, case, k, mode, args, proxy)
+            finally:
+                for p in [proxy, *procs]:
+                    stop_server(p)
         if args.nginx:
             procs, port, proxy = start_nginx_class(lesson, robot, Path(tmp), args.nginx)
             try:
@@ -571,7 +596,7 @@ def _measure(
         cases = tuple(
             CASES[(offset + j) % len(CASES)] if case == "mixed" else case for j in range(n)
         )
-        join = a.workers > 0 or a.nginx > 0
+        join = a.workers > 0 or a.nginx > 0 or a.machines > 0
         drag, mixed = mode == "drag", case == "mixed"
         job = Job(port, cases, i == 0, a.batch, drag, join, mixed, offset, True)
         offset += n
@@ -670,6 +695,11 @@ def table(rows: list[Row], args: argparse.Namespace) -> str:
     served = f"`serve --workers {args.workers}`" if args.workers else "one process"
     if args.nginx:
         served = f"nginx in front of {args.nginx} × `serve --workers 1`"
+    if args.machines:
+        served = (
+            f"{args.machines} machines (127.0.0.2…, each `serve --workers "
+            f"{max(1, args.workers)}`) sharing one PostgreSQL, nginx in front"
+        )
     lines = [
         f"{time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())}; server: {served}; "
         f"drags at {RATE:g} Hz for {args.seconds:g} s "
@@ -724,6 +754,13 @@ def main() -> int:
     p.add_argument(
         "--nginx", type=int, default=0, help="N: nginx (deploy/) in front of N serve backends"
     )
+    p.add_argument(
+        "--machines",
+        type=int,
+        default=0,
+        help="N: N serve groups on 127.0.0.2, .3, … (--workers each) sharing a throwaway "
+        "PostgreSQL cluster, nginx in front (issue 22's several machines, simulated)",
+    )
     p.add_argument("--seconds", type=float, default=9.0, help="length of each run")
     p.add_argument("--warmup", type=float, default=1.0, help="first seconds not counted")
     p.add_argument("--settle", type=float, default=2.0, help="pause after connecting")
@@ -739,6 +776,22 @@ def main() -> int:
     for c in cases:
         if c != "mixed" and c not in CASES:
             p.error(f"unknown case {c!r}; choose from {', '.join(CASES)}, mixed")
+    args.pg = None
+    if args.machines:
+        from postgres_support import Cluster, find_bindir  # noqa: PLC0415 (tests/)
+
+        bindir = find_bindir()
+        if bindir is None:
+            p.error("--machines needs PostgreSQL (apt-get install postgresql)")
+        args.pg = Cluster(bindir)
+    try:
+        return _run_all(args, cases)
+    finally:
+        if args.pg is not None:
+            args.pg.destroy()
+
+
+def _run_all(args: argparse.Namespace, cases: list[str]) -> int:
     rows = []
     for case in cases:
         for k in [int(x) for x in args.ks.split(",") if x.strip()]:
