@@ -35,14 +35,15 @@ HOLD_MAX = 0.1
 
 
 def whole_substeps(limit: float, substep: float | None) -> float:
-    """``limit`` (seconds of simulation a tick may advance) rounded down to whole
+    """``limit`` (seconds of simulation a tick may advance) as the nearest whole number of
     ``substep`` s when it is more than one (a lesson's :attr:`Lesson.substep
-    <lessons.framework.base.Lesson.substep>`; None: as it is). A tick of 1.25 substeps
-    integrates two shorter ones: it costs what two do for the motion of 1.25, where one
-    whole substep costs half that for 80 % of the motion."""
+    <lessons.framework.base.Lesson.substep>`; None: as it is). The lesson integrates
+    ``ceil(dt / substep)`` substeps: a limit of 1.03 substeps ran two shorter ones (twice the
+    CPU of one whole substep for 3 % more motion), 1.9 ran two for 5 % less motion than two
+    whole ones give. Rounded, a tick never runs more substeps than before."""
     if substep is None or not substep > 0.0 or limit <= substep:
         return limit
-    return substep * math.floor(limit / substep + 1e-9)
+    return substep * math.floor(limit / substep + 0.5)
 
 
 class Pacing:
@@ -92,7 +93,7 @@ class Pacing:
         self.last_tick = now
         limit = self.sim_dt_limit()
         if dt > limit:  # the budget binds: in whole substeps when the lesson has them
-            dt = whole_substeps(limit, getattr(lesson, "substep", None))
+            dt = min(dt, whole_substeps(limit, getattr(lesson, "substep", None)))
         t0 = time.thread_time()
         ticked = bool(lesson.tick(dt))
         if dt > 0:

@@ -126,27 +126,29 @@ def test_a_loaded_tick_advances_by_the_budget_not_the_wall_time(session):
 
 
 def test_a_loaded_tick_of_a_lesson_with_substeps_gets_whole_substeps(session, monkeypatch):
-    """A limit of 1.5 substeps would integrate two shorter substeps (the CPU of two for the
-    motion of 1.5): a lesson declaring ``substep`` is given one whole substep instead; when
-    the budget does not bind, or buys less than one substep, nothing changes."""
+    """A lesson integrating ``ceil(dt / substep)`` substeps, given a limit of 1.25 of them,
+    ran two shorter ones (the CPU of two for the motion of 1.25): a lesson declaring
+    ``substep`` is given the nearest whole number of substeps instead (one; 1.75 → two, never
+    more than the wall time); when the budget does not bind, or buys less than one substep,
+    nothing changes."""
     s, scheduler = session
     lesson = s.lesson
     monkeypatch.setattr(type(lesson), "substep", 0.01)
     lesson.set_target(lesson.robot.fk(np.array([0.9, 0.4])))  # far: it animates
     scheduler.load = 1.0
-    s.pacing.last_tick, s.pacing.sim_cost = 100.0, 0.02  # 0.3 ms buys 15 ms: 1.5 substeps
-    s.step(100.1)
-    assert lesson.dts[-1] == pytest.approx(0.01)
-    s.pacing.last_tick, s.pacing.sim_cost = 200.0, 0.01  # buys 30 ms: three whole substeps
-    s.step(200.1)
-    assert lesson.dts[-1] == pytest.approx(0.03)
-    s.pacing.last_tick, s.pacing.sim_cost = 300.0, 0.035  # buys 8.6 ms: under one substep
-    s.step(300.1)
-    assert lesson.dts[-1] == pytest.approx(SIM_BUDGET[1] / 0.035)
+
+    def tick(at: float, cost: float, wall: float = 0.1) -> float:
+        s.pacing.last_tick, s.pacing.sim_cost = at, cost
+        s.step(at + wall)
+        return lesson.dts[-1]
+
+    assert tick(100.0, SIM_BUDGET[1] / 0.0125) == pytest.approx(0.01)  # 1.25 substeps: one
+    assert tick(200.0, SIM_BUDGET[1] / 0.0175) == pytest.approx(0.02)  # 1.75: two
+    assert tick(300.0, SIM_BUDGET[1] / 0.03) == pytest.approx(0.03)  # three whole ones
+    assert tick(400.0, SIM_BUDGET[1] / 0.0175, wall=0.018) == pytest.approx(0.018)  # the wall
+    assert tick(500.0, 0.035) == pytest.approx(SIM_BUDGET[1] / 0.035)  # 8.6 ms: under one
     scheduler.load = 0.0
-    s.pacing.last_tick, s.pacing.sim_cost = 400.0, 0.02
-    s.step(400.015)  # unloaded: the wall time (1.5 substeps), as before
-    assert lesson.dts[-1] == pytest.approx(0.015)
+    assert tick(600.0, 0.02, wall=0.015) == pytest.approx(0.015)  # unloaded: the wall time
 
 
 def test_the_lessons_that_integrate_in_substeps_declare_them():
