@@ -10,9 +10,9 @@ Axes are fitted here, not left to uPlot's autoscale: :func:`axis_range` picks "n
 or a one-tick axis), a log scale where the positive values span more than two decades, and
 only the series with ``fit`` (reference curves may leave the chart). The y ticks are sent
 with their labels in real values ("0.0001", "10⁻⁵": uPlot's own keep three decimals), and a
-series below a log axis' floor is drawn on it, dashed, its label saying so. The plots of one panel
-that share an x label (time) share one x window. Bounds only change when the data leaves
-them, so the chart options are resent rarely.
+series mostly below a log axis' floor is drawn on it, dashed, its label saying so. The plots
+of one panel that share an x label (time) share one x window. Bounds only change when the
+data leaves them, so the chart options are resent rarely.
 """
 
 from __future__ import annotations
@@ -153,9 +153,14 @@ def on_scale(data: tuple[np.ndarray, ...], scales: Scales) -> tuple[np.ndarray, 
     return (data[0], *ys)
 
 
+FLOOR_SHARE = 0.5  # a series with at least this share of its samples below a log floor sits on it
+
+
 def at_floor(plot: Plot, scales: Scales) -> list[bool]:
-    """Per series: whether a log axis' floor holds it up (some sample below the floor: it is
-    drawn on the floor, dashed, and its label says so)."""
+    """Per series: whether a log axis' floor holds it up — at least :data:`FLOOR_SHARE` of its
+    samples below the floor (drawn on it, dashed, and its label says so). A series that only
+    starts there (a distance or progress from 0 at t = 0) is not: its curve rises off the
+    floor in sight, and calling it "at the floor" would say the opposite of the picture."""
     (_, _), (y0, _), log = scales
     if not log:
         return [False] * len(plot.series)
@@ -163,7 +168,7 @@ def at_floor(plot: Plot, scales: Scales) -> list[bool]:
     for s in plot.series:
         y = np.asarray(s.y, dtype=float).ravel()
         y = y[np.isfinite(y)]
-        out.append(bool(y.size) and bool(np.any(y < y0 * (1 - 1e-9))))
+        out.append(bool(y.size) and float(np.mean(y < y0 * (1 - 1e-9))) >= FLOOR_SHARE)
     return out
 
 

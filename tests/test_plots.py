@@ -256,13 +256,32 @@ def test_fmt_never_shows_a_negative_zero(x):
 def test_labels_at_the_same_tip_are_stacked_not_drawn_over_each_other():
     """J·θ̇ and the measured v coincide: their labels are placed apart; every pair of
     labels of a lesson's arrows is at least size/15 apart."""
+    from prediction_checks import predictions, type_answer
+
     from jacobian_tutor.app.overlays import OverlayDrawer
 
     drawer = OverlayDrawer(None, 1.8, True)  # label placement needs no scene
     lesson = create("jacobian-2dof")
+    for q in predictions(lesson):  # the column arrows wait for the column prediction
+        type_answer(lesson, q, wrong=False)
+        lesson.press(q.button)
     spots = drawer.label_positions(lesson.view().overlays)
     assert len(spots) >= 3
     pts = list(spots.values())
     for i in range(len(pts)):
         for j in range(i):
             assert np.linalg.norm(pts[i] - pts[j]) >= 1.8 / 15 - 1e-9
+
+
+def test_a_series_that_only_starts_at_zero_is_not_called_at_the_floor():
+    """joint-velocity-limits' "progress along ν" labelled all four series "at the floor"
+    (each is 0 at t = 0, then rises to 0.1–1 m): only a series that mostly sits below the
+    floor is dashed and labelled; one that starts there and rises is drawn as it is."""
+    t = np.linspace(0.0, 1.5, 31)
+    rising = Series("progress", 0.4 * t)  # 0 at t = 0 only
+    flat = Series("scale", np.where(t < 1.2, 0.0, 1e-3))  # on the floor most of the run
+    plot = Plot("progress", "progress along ν [m]", "t [s]", t, (rising, flat))
+    scales = ((0.0, 1.5), (1e-4, 1.0), True)
+    assert at_floor(plot, scales) == [False, True]
+    series = plot_series(plot, at_floor(plot, scales), 1e-4)
+    assert "floor" not in series[1]["label"] and "dash" not in series[1]
