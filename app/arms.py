@@ -144,6 +144,14 @@ class ArmDrawer:
         self.meshes = []
         self._add_meshes(meshes, None, 1.0)
 
+    def adopt(self, robot: Robot) -> None:
+        """Draw this arm with ``robot`` (the next lesson's, same joint tree and lengths)
+        from now on; the poses the browser has are kept, only changes are sent."""
+        if robot.model.njoints != len(self.paths):
+            raise ValueError(f"{robot!r} does not fit the joint tree of {self.robot!r}")
+        self.robot = robot
+        self._drawn_q = None
+
     def draw(self, q: np.ndarray) -> int:
         """Pose the arm at ``q``; send only the joint poses that changed.
 

@@ -14,6 +14,7 @@ from typing import Any, Protocol
 
 import numpy as np
 
+from jacobian_tutor.app.arms import ArmDrawer
 from jacobian_tutor.app.controls import InputSink
 from jacobian_tutor.app.framing import (
     PLANAR_DIRECTION,
@@ -28,7 +29,6 @@ from jacobian_tutor.lessons.catalog import PathStep
 from jacobian_tutor.lessons.framework import Lesson
 from jacobian_tutor.lessons.framework.view import Ellipsoid, Image, Points, Polyline, Text, View
 
-REMOVE_DELAY = 0.05  # s: about three browser frames between the last update and a removal
 SETTLE_TIME = 3.0  # s: the first view is refitted to the canvas size only this long
 
 
@@ -128,6 +128,8 @@ class Renderer:
         sink: Where the new GUI elements and the gizmo deliver inputs.
         set_camera: Move the client's camera to the lesson's first view.
         path: The lesson's place on the guided path (its note and "Next lesson" step).
+        arm: The student's arm drawn by the previous renderer, kept by :meth:`remove`
+            (``keep_arm``) when the robot stays: drawn on, not built again.
     """
 
     def __init__(
@@ -137,12 +139,15 @@ class Renderer:
         sink: InputSink,
         set_camera: bool = True,
         path: PathStep | None = None,
+        arm: ArmDrawer | None = None,
     ) -> None:
         self.client = client
         with client.atomic():
             self.panel = LessonPanel(client.gui, lesson, sink, path)
             spec, robot = lesson.target_spec(), lesson.robot
-            self.scene = SceneRenderer(client.scene, robot.name, spec, sink.target_moved, robot)
+            self.scene = SceneRenderer(
+                client.scene, robot.name, spec, sink.target_moved, robot, arm=arm
+            )
             # What the first view must show, kept to refit when the canvas changes size
             # (the panels dock after the first camera message) until the student moves it.
             self._frame: tuple[np.ndarray, Any, tuple[Any, float]] | None = None
@@ -257,21 +262,24 @@ class Renderer:
         with self.client.atomic():
             return self.panel.flush(now, skip_joints=pending_joints(pending))
 
-    def remove(self) -> tuple[Any, ...]:
-        """Remove this lesson's GUI and scene nodes from the client.
+    def remove(self, keep_arm: bool = False) -> tuple[Any, ...]:
+        """Remove this lesson's scene nodes from the client and hide its GUI, in the same
+        batch as whatever the caller sends next (the new lesson): the browser draws the
+        switch once, and nothing waits. (viser drops a removed node's queued updates; a GUI
+        element's last update could still meet its removal in one browser frame, "Tried to
+        update non-existent component" (DESIGN.md), so the GUI is hidden now and removed
+        later.)
 
-        Updates already queued for them are sent first, and the removals a few frames later:
-        viser's browser client applies updates at the end of a frame but removals at once,
-        so an update and a removal of one element in the same frame log "Tried to update
-        non-existent component" (DESIGN.md).
+        Args:
+            keep_arm: Keep the student's arm (its joint tree, and the shared meshes hanging
+                from it): the next lesson is on the same robot and draws on it
+                (``Renderer(..., arm=renderer.scene.arm)``).
 
         Returns:
             GUI elements hidden now, for the caller to remove
             :data:`app.gui.LIVE_REMOVE_DELAY` seconds later (the live readouts and plots).
         """
         self._frame = None
-        self.client.flush()
-        time.sleep(REMOVE_DELAY)
         with self.client.atomic():
-            self.scene.remove()
+            self.scene.remove(keep_arm=keep_arm)
             return self.panel.remove()

@@ -217,6 +217,7 @@ class SceneRenderer:
         target_spec: TargetSpec | None,
         on_target: Callable[[TargetGizmo], None],
         robot: Robot | None = None,
+        arm: ArmDrawer | None = None,
     ) -> None:
         self.scene = scene
         # The kinematics scratch (pinocchio Data, ~80 kB for the Panda): the lesson's robot
@@ -226,7 +227,11 @@ class SceneRenderer:
         fits = robot is not None and (robot.name, robot.link_lengths) == self.geometry
         self.robot = robot if robot is not None and fits else load(robot_name)
         self.size = robot_size(self.robot)
-        self.arm = ArmDrawer(scene, self.robot, robot_root(robot_name))
+        if arm is not None and arm.paths[0] == robot_root(robot_name):
+            arm.adopt(self.robot)  # the previous lesson's arm of this robot: drawn on
+            self.arm = arm
+        else:
+            self.arm = ArmDrawer(scene, self.robot, robot_root(robot_name))
         self.ghosts: dict[str, tuple[tuple, ArmDrawer]] = {}  # name -> (look, drawer)
         self.overlays = OverlayDrawer(scene, self.size, self.robot.planar)
         self.target = TargetGizmo(scene, target_spec, on_target, self.size) if target_spec else None
@@ -295,9 +300,13 @@ class SceneRenderer:
         for name in [n for n in self.ghosts if n not in seen]:
             self.ghosts.pop(name)[1].remove()
 
-    def remove(self) -> None:
-        """Remove this client's arm variant, ghosts, overlays and target."""
-        self.arm.remove()
+    def remove(self, keep_arm: bool = False) -> None:
+        """Remove this client's arm variant (unless ``keep_arm``: back at the robot's own
+        lengths, for the next lesson on this robot), ghosts, overlays and target."""
+        if not keep_arm:
+            self.arm.remove()
+        elif self.geometry != own_geometry(self.geometry[0]):
+            self.arm.reshape(load(self.geometry[0]), None)
         for _, drawer in self.ghosts.values():
             drawer.remove()
         self.ghosts.clear()

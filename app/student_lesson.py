@@ -104,16 +104,27 @@ class StudentLesson:
             # user of a local tutor keeps the unseeded rounds (the same as a headless lesson)
             lesson.set_student(student.token)
         progress.restore(lesson_id, lesson)
-        if self.renderer is not None:
-            later = self.renderer.remove()
-            self._removals += [(now + LIVE_REMOVE_DELAY, handle) for handle in later]
-            self.renderer = None
-        # A new robot or lesson gets its own first view (a lesson may lay a map beside the arm).
-        new_view = robot != self.robot_name or lesson_id != self.lesson_id or self.lesson is None
-        self.lesson, self.lesson_id, self.robot_name = lesson, lesson_id, robot
-        path = self.registry.path(lesson_id)
-        self.renderer = Renderer(self.client, lesson, self.sink, set_camera=new_view, path=path)
-        self.renderer.render(lesson.view(), lesson.controls(), now)
+        # One batch: the old lesson's scene removed and its panel hidden, the new one built
+        # and drawn (the browser draws the switch once). The robot staying, its arm stays.
+        with self.client.atomic():
+            kept = None
+            if self.renderer is not None:
+                same = robot == self.robot_name
+                later = self.renderer.remove(keep_arm=same)
+                kept = self.renderer.scene.arm if same else None
+                self._removals += [(now + LIVE_REMOVE_DELAY, handle) for handle in later]
+                self.renderer = None
+            # A new robot or lesson gets its own first view (a lesson may lay a map beside
+            # the arm).
+            new_view = (
+                robot != self.robot_name or lesson_id != self.lesson_id or self.lesson is None
+            )
+            self.lesson, self.lesson_id, self.robot_name = lesson, lesson_id, robot
+            path = self.registry.path(lesson_id)
+            self.renderer = Renderer(
+                self.client, lesson, self.sink, set_camera=new_view, path=path, arm=kept
+            )
+            self.renderer.render(lesson.view(), lesson.controls(), now)
 
     def remove_due(self, now: float) -> float | None:
         """Remove the old panels' elements whose delay has passed; return when the next

@@ -171,6 +171,22 @@ def test_student_arm_gets_own_meshes_and_back(scene):
     assert renderer.arm.meshes == [] and renderer.arm.sent[1][1] == pytest.approx((1, 0, 0))
 
 
+def test_an_arm_kept_for_the_next_lesson_is_back_at_the_robots_own_lengths(scene):
+    """The arm kept across a lesson switch (the robot stays) drops its per-client meshes of
+    another length, and the next lesson draws it with the robot's own kinematics."""
+    renderer = SceneRenderer(scene, "planar2", None, lambda T: None)
+    q = np.array([0.4, 1.2])
+    renderer.draw(View(arms=(ArmView("robot", q, robot="planar2", link_lengths=(1.5, 0.8)),)))
+    arm = renderer.arm
+    assert arm.meshes != []
+    renderer.remove(keep_arm=True)
+    assert arm.meshes == [] and not arm.root._impl.removed
+    after = SceneRenderer(scene, "planar2", None, lambda T: None, arm=arm)
+    assert after.arm is arm and after.geometry == ("planar2", (1.0, 0.8))
+    after.draw(View(arms=(ArmView("robot", q),)))
+    assert arm.sent[1][1] == pytest.approx((1.0, 0.0, 0.0))  # joint 2 at the own l1
+
+
 def test_bad_or_foreign_geometry_changes_nothing(scene, caplog):
     """A lesson bug (NaN length, another robot's name) is logged; the arm stays as drawn."""
     renderer = SceneRenderer(scene, "planar2", None, lambda T: None)

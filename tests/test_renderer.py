@@ -551,6 +551,43 @@ def test_a_switch_removes_the_old_panel_later_from_a_step(client, shared):
     assert session.renderer.panel.gui_header.visible  # the new panel is untouched
 
 
+def test_a_switch_never_sleeps_on_the_worker(client, shared, monkeypatch):
+    """A lesson or robot switch waits on no fixed delay on the scheduler's worker (every
+    other student's step would wait behind it): the old scene's removals go out with the
+    new lesson, in one batch."""
+    slept: list[float] = []
+    session, scheduler = make_session(client, shared)
+    monkeypatch.setattr(time, "sleep", lambda s: slept.append(s))
+    session.pick_lesson("manipulability")
+    scheduler.run(session)
+    session.pick_robot("planar3")
+    scheduler.run(session)
+    assert (session.lesson_id, session.robot_name) == ("manipulability", "planar3")
+    assert slept == []
+
+
+def test_a_switch_keeps_the_arm_of_a_robot_that_stays(client, shared):
+    """A lesson switch on the same robot keeps the student's arm (the same drawer: its
+    joint tree is neither removed nor added again; only changed poses are sent); a switch
+    to another robot removes the old arm."""
+    session, scheduler = make_session(client, shared)
+    arm = session.renderer.scene.arm
+    client.take()
+    session.pick_lesson("manipulability")  # planar2 too
+    scheduler.run(session)
+    sent = [(kind(m), getattr(m, "name", "")) for m in client.take()]
+    assert (session.lesson_id, session.robot_name) == ("manipulability", "planar2")
+    assert session.renderer.scene.arm is arm
+    poses = {"SetOrientationMessage", "SetPositionMessage"}
+    assert [(k, n) for k, n in sent if n.startswith("/robots/") and k not in poses] == []
+    session.pick_robot("planar3")
+    scheduler.run(session)
+    sent = [(kind(m), getattr(m, "name", "")) for m in client.take()]
+    assert session.robot_name == "planar3"
+    assert ("RemoveSceneNodeMessage", "/robots/planar2") in sent
+    assert session.renderer.scene.arm is not arm
+
+
 def test_the_session_asks_for_readouts_only_when_the_panel_is_due(client, shared):
     """Dragging at 15 Hz: the lesson's readouts and plots are computed only for the frames
     whose panel texts are sent (every 0.1 s, every 0.25 s under load); every frame moves

@@ -13,10 +13,12 @@ import urllib.request
 import weakref
 from pathlib import Path
 
+import numpy as np
 import pytest
 from app_fixtures import FixtureLesson
 from wsclient import TutorClient
 
+from jacobian_tutor.app.meshes import joint_paths
 from jacobian_tutor.app.server import TutorServer
 from jacobian_tutor.lessons.catalog import Registry
 
@@ -447,3 +449,41 @@ def test_drag_message_parts():
         "TransformControlsUpdateMessage",
     ):
         assert drag_message(bad) is None
+
+
+def test_next_lesson_on_the_same_robot_keeps_the_arm_and_sends_no_mesh():
+    """ "Next lesson" from jacobian-2dof to singularity-lock (both on planar2): the student's
+    arm is kept, not removed and added again (no removal or new frame of its joint tree, no
+    mesh of the robot re-sent), the new lesson's panel arrives, and the arm still shows
+    the student's own variant at the new lesson's pose."""
+    tutor = TutorServer("127.0.0.1", 0, "jacobian-2dof", "planar2")
+    tutor.start()
+
+    async def scenario():
+        a = await ready(tutor.port)
+        await settle(0.5)
+        seen: list[dict] = []
+        apply = a._apply
+        a._apply = lambda m: (seen.append(m), apply(m))  # type: ignore[method-assign]
+        nxt = next(e for e in a.gui.values() if str(e.label or "").startswith("Next lesson"))
+        await a.click(str(nxt.label))
+        await a.wait_for(lambda c: "## Where does the arm lock?" in c.markdown(), timeout=30)
+        await settle(0.5)
+        (session,) = tutor.sessions.values()
+        assert session.lesson_id == "singularity-lock"
+        arm = [m for m in seen if str(m.get("name", "")).startswith(ARM)]
+        assert [m["type"] for m in arm if m["type"] == "MeshMessage"] == []
+        assert [m["name"] for m in arm if m["type"] == "RemoveSceneNodeMessage"] == []
+        assert [m["name"] for m in arm if m["type"] == "FrameMessage"] == []
+        assert a.node(f"{ARM}/j1").owner != ""  # still the student's own arm
+        robot = session.lesson.robot
+        paths = joint_paths(robot, ARM)[1:]
+        want = [T[:3, 3] for T in robot.joint_local_poses(session.lesson.q)]
+        for path, position in zip(paths, want, strict=True):  # the new lesson's pose
+            assert np.allclose(a.pose(path)[0], position, atol=1e-6), path
+        await a.close()
+
+    try:
+        run(scenario())
+    finally:
+        tutor.stop()
