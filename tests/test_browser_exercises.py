@@ -214,8 +214,19 @@ def test_nullspace_hold_still_typed(page):
 
 
 def test_screw_axes_rank_typed(page):
-    """The rank of J_s at the UR5's wrist singularity: 6 is wrong there, 5 is right."""
+    """The rank of J_s at the UR5's wrist singularity: 6 is wrong there, 5 is right (once
+    the axes prediction, which it would answer, is committed)."""
+    from jacobian_tutor.lessons.topics.screw_axes import ALIGN_OPTIONS, align_choice
+
     open_lesson(page, "screw-axes")
+    boxes = page.get_by_role("combobox")  # the axes prediction: the one showing its placeholder
+    box = next(
+        boxes.nth(i) for i in range(boxes.count()) if boxes.nth(i).input_value() == ALIGN_OPTIONS[0]
+    )
+    box.click()
+    page.get_by_role("option", name=align_choice(6).options[1], exact=True).click()
+    box.locator("xpath=following::button[normalize-space(.)='Check my prediction'][1]").click()
+    page.get_by_text("Right: at the singular posture").first.wait_for(timeout=30_000)
     page.get_by_role("button", name="go to a singular posture").first.click()
     page.wait_for_timeout(500)
     type_into(page, "rank of J_s here?", "6")

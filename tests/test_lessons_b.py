@@ -517,6 +517,8 @@ def test_singular_posture_rank_and_highlight(robot: str, dependent: set[int]) ->
     lesson = make("screw-axes", robot)
     lesson.restore_passed("rank")  # the rank readout shows once the rank was found
     assert readout(lesson.view(), "rank_sel").value == 6
+    choose_option(lesson, "align")  # σ_min waits for the axes prediction (it goes there)
+    lesson.set_joints(lesson.robot.neutral())
     lesson.press("singular")
     view = lesson.view()
     J_s = lesson.robot.space_jacobian(lesson.q)
@@ -563,8 +565,10 @@ def test_quiz(robot: str) -> None:
 @pytest.mark.parametrize("robot", ["ur5", "panda", "planar3"])
 def test_rank_exercise(robot: str) -> None:
     """The typed rank of J_s is checked against analyze() at the current posture, at home and
-    at the singular posture."""
+    at the singular posture (once the axes prediction is committed: it waits for that)."""
     lesson = make("screw-axes", robot)
+    choose_option(lesson, "align")  # committing goes to the singular posture: back home
+    lesson.set_joints(lesson.robot.neutral())
     for press_singular in (False, True):
         if press_singular:
             lesson.press("singular")

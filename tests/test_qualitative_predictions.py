@@ -34,6 +34,9 @@ QUESTIONS = [
     ("singularity-aware-path", "planar2", "ghost"),
     ("task-space-control", "panda", "trend"),
     ("task-space-control", "ur5", "trend"),
+    ("screw-axes", "ur5", "align"),
+    ("screw-axes", "panda", "align"),
+    ("screw-axes", "planar3", "align"),
 ]
 
 
@@ -367,3 +370,62 @@ def test_task_space_control_right_option_is_what_the_steps_do(robot: str):
             "grows: the loop diverges": ratio < -1,
         }[TREND_OPTIONS[choice.right]], (k, kp, dt, ratio, TREND_OPTIONS[choice.right])
     assert seen == [1, 2, 3, 4, 1, 2, 3, 4]
+
+
+# -- screw-axes: what the joint axes do at the singular posture -------------------------
+
+SCREW_ROBOTS = ["ur5", "panda", "planar3"]
+
+
+@pytest.mark.parametrize("robot", SCREW_ROBOTS)
+def test_screw_axes_hides_sigma_and_the_quiz_until_the_axes_are_committed(robot: str):
+    """At the singular posture (the button pressed first) the view shows no σ readout or
+    plot, no det, κ, μ, ellipsoid or σ_min(J_s), the quiz does not name the parallel axes
+    and the rank exercise waits; committed (even wrongly), all are there, the quiz asks
+    its question and the rank passes; a new round hides them again, the arm home."""
+    from jacobian_tutor.lessons.topics.screw_axes import QUIZ, RANK_LATER
+
+    lesson = make("screw-axes", robot)
+    lesson.press("singular")
+    hides = set(question(lesson, "align").hides)
+    shown = {"sigma", "sigma_min_sel", "kappa", "mu", "ellipsoid"}
+    assert shown <= hides
+    shown |= {"det"} if robot == "ur5" else set()  # det J (a square J only) goes with σ
+    assert not names(lesson) & hides, names(lesson) & hides
+    assert readout(lesson, "sigma_min_sel") is None
+    quiz = next(c for c in lesson.controls() if c.name == "quiz")
+    assert QUIZ[robot][0] not in quiz.label and "parallel" not in quiz.label, quiz.label
+    rank = int(np.linalg.matrix_rank(lesson.robot.space_jacobian(lesson.q)))
+    lesson.set_control("rank_answer", str(rank))  # its verdict would answer it too
+    lesson.press("check_rank")
+    c = next(c for c in lesson.view().checks if c.name == "rank")
+    assert not c.passed and c.feedback == RANK_LATER and str(rank) not in c.feedback
+    choose_option(lesson, "align", right=False)
+    assert shown <= names(lesson), shown - names(lesson)
+    assert "sigma" in {p.name for p in lesson.view().plots}
+    quiz = next(c for c in lesson.controls() if c.name == "quiz")
+    assert quiz.label == QUIZ[robot][0]
+    lesson.press("check_rank")
+    assert next(c for c in lesson.view().checks if c.name == "rank").passed
+    lesson.press("new_align")  # a new round: hidden again, the arm home (full rank)
+    assert not names(lesson) & hides
+    assert np.array_equal(lesson.q, lesson.robot.neutral())
+
+
+@pytest.mark.parametrize("robot", SCREW_ROBOTS)
+def test_screw_axes_right_option_is_the_rank_at_the_singular_posture(robot: str):
+    """Committing takes the arm to the button's singular posture, where numpy's
+    matrix_rank of J_s is one less than at home (6 → 5, 3 → 2), as the right option says,
+    σ_min(J_s) as shown is 0 to rounding, and no column of J_s is zero."""
+    lesson = make("screw-axes", robot)
+    full = int(np.linalg.matrix_rank(lesson.robot.space_jacobian(lesson.robot.neutral())))
+    assert full == (3 if robot == "planar3" else 6)
+    choice = question(lesson, "align").choice_of(lesson)
+    right = choice.options[choice.right]
+    assert right.startswith("some axes line up") and f"from {full} to {full - 1}" in right
+    choose_option(lesson, "align")
+    J_s = lesson.robot.space_jacobian(lesson.q)
+    assert np.array_equal(lesson.q, lesson.singular_posture())
+    assert int(np.linalg.matrix_rank(J_s)) == full - 1
+    assert float(readout(lesson, "sigma_min_sel").value) < 1e-9
+    assert np.linalg.norm(J_s[:3], axis=0) == pytest.approx(1.0)  # unit ω: none zero

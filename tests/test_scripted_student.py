@@ -198,6 +198,9 @@ def task_space_control(lesson: Any) -> None:
 def screw_axes(lesson: Any) -> None:
     from jacobian_tutor.lessons.topics.screw_axes import QUIZ
 
+    options = next(c for c in lesson.controls() if c.name == "predict_align").options
+    choose(lesson, "predict_align", next(o for o in options if o.startswith("some axes line")))
+    lesson.press("check_align")  # committing goes to the singular posture
     lesson.press("singular")
     choose(lesson, "quiz", QUIZ[lesson.robot.name][2])
     lesson.press("check_quiz")

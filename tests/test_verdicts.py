@@ -12,7 +12,7 @@ from typing import Any
 
 import numpy as np
 import pytest
-from lesson_checks import make, predict_near
+from lesson_checks import choose_option, make, predict_near
 
 from jacobian_tutor.lessons.topics.nullspace.predictions import columns_from_points
 from jacobian_tutor.lessons.topics.singularity_lock.lesson import DIRECTIONS
@@ -342,6 +342,7 @@ def test_planar3_rank_feedback_counts_lost_directions_against_what_the_arm_can_s
     from jacobian_tutor.lessons.analysis import analyze
 
     lesson = make("screw-axes", "planar3")
+    choose_option(lesson, "align")  # the rank exercise waits for it (it goes there too)
     lesson.press("singular")
     rank = analyze(lesson.robot.space_jacobian(lesson.q)).rank
     assert rank == 2
@@ -431,6 +432,7 @@ def test_the_rank_readouts_do_not_answer_the_rank_exercise(robot: str) -> None:
     from jacobian_tutor.lessons.analysis import analyze
 
     lesson = make("screw-axes", robot)
+    choose_option(lesson, "align")  # the σ wait for the axes prediction
     lesson.press("singular")
     names = {r.name for r in lesson.view().readouts}
     assert "rank" not in names and "rank_sel" not in names, names

@@ -42,6 +42,11 @@ from jacobian_tutor.lessons.types import Array
 
 FRAMES = ("space J_s", "body J_b")
 PICK = "choose…"
+QUIZ_LATER = "Which joints' axes, at the singular posture? (Predict above first.)"
+RANK_LATER = (
+    "Predict first what happens to the axes (under Predict the singular posture): the "
+    "singular values the rank is counted from are shown once you commit."
+)
 PANDA_ELBOW_Q4 = -0.46700242365301164  # q4 where Panda's joints 2, 4, 6 lie in one line
 SCREW_JOINTS = {"ur5": (2, 4, 5, 6, 3), "panda": (2, 4, 5, 7, 3), "planar3": (2, 3)}  # 1-based
 BLUE, RED, BLACK = np.array([0.2, 0.45, 0.9]), np.array([0.9, 0.1, 0.1]), (0.1, 0.1, 0.1)
@@ -71,6 +76,36 @@ QUIZ: dict[str, tuple[str, tuple[str, ...], str, str]] = {
         "that leaves).",
     ),
 }
+
+
+#: What happens to the axes at the posture "go to a singular posture" reaches (the choice's
+#: options; {full} is the rank of J_s away from singularities, 6 or 3 for the planar arm).
+ALIGN_OPTIONS = (
+    "(choose one)",
+    "some axes line up and become linearly dependent: rank J_s drops from {full} to "
+    "{lost}, σ_min → 0",
+    "the axes stay independent: rank J_s stays {full}, σ_min only gets smaller",
+    "every axis parallel to another stops counting: the rank drops by one for each of them",
+    "one column of J_s becomes zero: that joint no longer moves the hand",
+)
+ALIGN_FEEDBACK = (
+    "Pick an answer first.",
+    "Right: at the singular posture one axis becomes a combination of others (the red "
+    "ones, weighted by v_min): the columns span one twist direction fewer, rank J_s = "
+    "{lost}, and the smallest singular value is 0 (to rounding).",
+    "A singular posture is exactly where they stop being independent: one axis there is a "
+    "combination of the others, so the rank drops by one, to {lost}, and σ_min reaches 0 "
+    "(not just smaller).",
+    "Parallel is not dependent: parallel axes through different points are different "
+    "screws (the same ω, different v = −ω × r). Only one new dependence appears: the rank "
+    "drops by one, to {lost}.",
+    "No column of J_s can be zero for a revolute joint: its ω is a unit vector. The "
+    "columns stay, but one becomes a combination of the others: the rank drops by one, "
+    "to {lost}.",
+)
+#: What shows σ_min → 0 (the panel's σ readout and plot, κ, μ, the flattened ellipsoid; the
+#: UR5's det J, the product of its σ, goes with σ: see ScrewAxes.panel).
+ALIGN_HIDES = ("sigma", "sigma_min_sel", "kappa", "mu", "ellipsoid")
 
 
 def adjoint(T: Array) -> Array:
@@ -132,18 +167,31 @@ def quiz_choice(robot: str) -> MultipleChoice:
     return MultipleChoice(options, feedback, right=options.index(answer))
 
 
+def align_choice(full: int) -> MultipleChoice:
+    """The axes prediction for an arm whose J_s has rank ``full`` away from singularities."""
+
+    def fill(text: str) -> str:
+        return text.format(full=full, lost=full - 1)
+
+    return MultipleChoice(
+        tuple(map(fill, ALIGN_OPTIONS)), tuple(map(fill, ALIGN_FEEDBACK)), right=1
+    )
+
+
 class ScrewAxes(Lesson):
     """Each column of J_s drawn as the joint's axis; rank and σ_min as the axes align."""
 
     id = "screw-axes"
     title = "The columns of J are screw axes"
-    goal = "See each Jacobian column as a joint axis in space, and rank loss as aligned axes."
+    goal = "See each Jacobian column as a joint axis, and what a singular posture does to them."
     robots = ("ur5", "panda", "planar3")
     own_arm = False  # its quiz (which axes align) is written per robot
     prerequisites = ("manipulability",)
     hand = True  # pose the arm by dragging its hand
     text = """
-**Predict first:** under **Predict a screw axis** the tutor names a joint at the home
+**Predict first:** under **Predict the singular posture**, choose what happens to the
+joint axes at the posture **go to a singular posture** reaches (committing takes the arm
+there). Under **Predict a screw axis** the tutor names a joint at the home
 posture, its axis direction ω and a point q on the axis. Build its screw axis
 S_i = (ω; v) with v = −ω × q and type the six numbers (Modern Robotics' order, ω first).
 Column i of the Jacobian tables shows `?` until you commit; then the arm goes home and
@@ -154,10 +202,11 @@ line through r = ω × v / ‖ω‖² along ω (arrow **S_i**): it runs through 
 along its axis. Press **go to a singular posture**.
 
 **Notice:** the axes are coloured by their weight in v_min, the joint-rate combination of
-the smallest singular value: red axes are the ones that become linearly dependent, and
-σ_min and the rank drop. Switch to the **body** Jacobian J_b: its numbers change (they are
-the axes seen from the end-effector frame, drawn back in world with T_world_ee), the lines
-do not: J_s = Ad_T J_b. The rank is the same; σ differ, because Ad_T mixes ω into v.
+the smallest singular value: red axes carry most of it. Watch σ_min and the rank at the
+singular posture, and which axes are red there. Switch to the **body** Jacobian J_b: its
+numbers change (they are the axes seen from the end-effector frame, drawn back in world
+with T_world_ee), the lines do not: J_s = Ad_T J_b. The rank is the same; σ differ,
+because Ad_T mixes ω into v.
 
 **Row order:** J_s here is Modern Robotics' [ω; v]. Pinocchio's `robot.jacobian` is
 [v; ω] (LOCAL_WORLD_ALIGNED, at the end effector: v = v_s + ω × p_ee); pinocchio's WORLD
@@ -168,8 +217,17 @@ Jacobian is J_s with its two 3-row blocks swapped. Compare the two tables.
     singular = Button(
         "go to a singular posture", then=lambda self: self.set_joints(self.singular_posture())
     )
+    align = Question(
+        "At the posture 'go to a singular posture' reaches, the joint screw axes (the "
+        "columns of J_s)…",
+        "Check my prediction", "predicted what happens to the axes at a singular posture",
+        group="Predict the singular posture", choice=lambda self: self.align_choice(),
+        hides=ALIGN_HIDES, reveal=lambda self: self.reveal_align(),
+        situation=lambda self: self.set_joints(self.robot.neutral()),  # home: full rank
+    )  # fmt: skip
     quiz = Question(
-        lambda self: QUIZ[self.robot.name][0], "Check", "which axes align",
+        lambda self: QUIZ[self.robot.name][0] if self.align.revealed else QUIZ_LATER,
+        "Check", "named the joints of the singular posture",
         choice=lambda self: quiz_choice(self.robot.name), check="quiz", field="quiz",
         retry=True,
     )  # fmt: skip
@@ -186,6 +244,15 @@ Jacobian is J_s with its two 3-row blocks swapped. Compare the two tables.
         unit="ω rad/s; v m/s, per rad/s", expected=lambda self: self.screw_case()[2],
         answer=lambda self: f"S_{self.screw_joint()} = {short(self.screw_case()[2])}",
     )  # fmt: skip
+
+    def align_choice(self) -> MultipleChoice:
+        """The axes prediction for this arm (J_s of rank 6, or 3 for the planar arm)."""
+        return align_choice(self.generic_rank())
+
+    def reveal_align(self) -> str:
+        """Committed: the arm goes to the singular posture; the σ readouts are shown."""
+        self.set_joints(self.singular_posture())
+        return " The arm is at the singular posture now and σ_min is shown."
 
     def singular_posture(self) -> Array:
         """The current q moved to a singularity: UR5 q5 = 0 (wrist); Panda q3 = q5 = 0,
@@ -240,6 +307,10 @@ Jacobian is J_s with its two 3-row blocks swapped. Compare the two tables.
         )
 
     def judge_rank(self) -> Verdict:
+        """The typed rank of J_s here; asked once the axes prediction is committed (its
+        verdict, like the σ it is counted from, would answer that prediction)."""
+        if not self.align.revealed:
+            return Verdict("invalid", RANK_LATER)
         a = analyze(self.robot.space_jacobian(self.q))
         try:
             value = float(parse(self.rank.answer, variables={}).evaluate({}))
@@ -339,8 +410,18 @@ Jacobian is J_s with its two 3-row blocks swapped. Compare the two tables.
 
     def panel(self) -> Panel:
         """The panel's rank readout would answer the rank exercise: it joins the panel once
-        the student has found the rank (σ stay: counting those above the tolerance is how)."""
-        shown = tuple(x for x in self.panel_shows if x != "rank" or self.passed.get("rank"))
+        the student has found the rank (σ stay: counting those above the tolerance is how);
+        σ, κ, μ, det and the ellipsoid wait for the axes prediction (they show σ_min → 0
+        there)."""
+        hidden = self.hidden()  # the σ readouts wait for the axes prediction
+        shown = tuple(
+            x
+            for x in self.panel_shows
+            if (x != "rank" or self.passed.get("rank"))
+            and x not in hidden
+            and (x != "ellipse" or "ellipsoid" not in hidden)
+            and (x != "det" or "sigma" not in hidden)
+        )
         return introduced(super().panel(), shown)
 
     def tables(self) -> tuple[Message, ...]:
