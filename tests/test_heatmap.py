@@ -127,3 +127,28 @@ def test_the_axes_go_with_the_map() -> None:
     assert "det_map_axes" in _overlays(lesson)
     lesson.press("new_det_zero")
     assert not any(n.startswith("det_map") for n in _overlays(lesson))
+
+
+@pytest.mark.parametrize("theta2", [68.8, 5.0, 120.0, -150.0])
+def test_the_velocity_ellipse_passes_under_the_map(theta2: float) -> None:
+    """Issue 23: singularity-lock's velocity ellipse at the tip reaches past the workspace
+    circle and was drawn over the map's corner at 1366×768. The map lies above the arm's
+    plane, higher than the ellipse's top at any pose, so the map covers the ellipse (seen
+    from +z), and its cursor and tick labels lie above the map."""
+    from jacobian_tutor.lessons.framework.view import Ellipsoid, Image, Points, Text
+
+    lesson = _shown_map()
+    lesson.set_joints(np.radians([30.0, theta2]))
+    overlays = lesson.view().overlays
+    (heat,) = [o for o in overlays if isinstance(o, Image)]
+    ellipses = [o for o in overlays if isinstance(o, Ellipsoid)]
+    assert ellipses
+    for e in ellipses:  # top of the ellipsoid: center z + the z extent of its axes
+        top = float(np.asarray(e.center)[2] + np.abs(np.asarray(e.axes)[2]).sum())
+        assert top < float(heat.center[2]), (top, heat.center)
+    above = [o for o in overlays if isinstance(o, (Points, Text))]
+    assert above and all(
+        np.min(np.asarray(getattr(o, "points", getattr(o, "position", None)))[..., 2])
+        > heat.center[2]
+        for o in above
+    )

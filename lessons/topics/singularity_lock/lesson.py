@@ -73,6 +73,7 @@ L = "The lost direction"
 STRETCHED, FOLDED = "stretched (θ2 = 0)", "folded (θ2 = 180°)"
 ANGLES = "deg or rad"  # θ2 typed either way (check_angle_answer reads both)
 MAP_TICKS = (-180.0, -90.0, 0.0, 90.0, 180.0)  # deg, on both axes of the heat map
+MAP_LIFT = 0.02  # m: the map lies this far above the arm's plane (the ellipse passes under)
 MAP_AXES = (Axis("θ1 [deg]", -180.0, 180.0, MAP_TICKS), Axis("θ2 [deg]", -180.0, 180.0, MAP_TICKS))
 
 
@@ -404,15 +405,17 @@ and |l1 − l2| (folded).
 
     # -- output ---------------------------------------------------------------------------
     def map_frame(self) -> tuple[Array, float]:
-        """``(center (3,), size)`` of the heat map: a square beside the workspace."""
+        """``(center (3,), size)`` of the heat map: a square beside the workspace, lifted
+        :data:`MAP_LIFT` above the arm's plane so the velocity ellipse at the tip, which can
+        reach past the workspace circle, passes under the map instead of over it."""
         reach = self.l1 + self.l2
-        return np.array([1.5 * reach + 0.3, 0.0, 0.0]), reach
+        return np.array([1.5 * reach + 0.3, 0.0, MAP_LIFT]), reach
 
     def on_map(self, theta: Array) -> Array:
         """Scene points (k, 3) of joint-space points ``theta`` (k, 2), just above the map."""
         center, size = self.map_frame()
         xy = center[:2] + np.asarray(theta, dtype=float) / (2 * np.pi) * size
-        return np.column_stack([xy, np.full(len(xy), 0.01)])
+        return np.column_stack([xy, np.full(len(xy), center[2] + 0.01)])
 
     def draw(self) -> tuple[Drawn, ...]:
         """The workspace circles; once det J is predicted, the heat map with its cursor and
