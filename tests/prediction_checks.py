@@ -323,6 +323,45 @@ def _guarantee(check: Callable[[str, str], None]) -> Callable[[str, str], None]:
     return run
 
 
+#: Predictions whose rounds follow the round number, not the student's generator, and why.
+SAME_FOR_EVERYONE: dict[tuple[str, str, str], str] = {  # (lesson, check, robot): why
+    ("nullspace", "null_size", "panda"): "the Panda's four tasks (pose, position, …) in "
+    "turn: a choice of task, no numbers to draw",
+    ("screw-axes", "screw", "planar3"): "two joints to ask, in turn (the spatial arms draw "
+    "theirs per student)",
+}
+ROUNDS_SEEN = 6  # rounds compared per student (drawn rounds of two students rarely all agree)
+
+
+def _rounds_seen(lesson_id: str, robot: str, student: str) -> dict[str, list[Any]]:
+    """Per prediction, what a student is shown over :data:`ROUNDS_SEEN` rounds: its label and
+    its right answer as displayed, round after round (New round between)."""
+    lesson = _lesson(lesson_id, robot)
+    lesson.set_student(student)
+    seen: dict[str, list[Any]] = {}
+    for q in predictions(lesson):
+        shown = []
+        for _ in range(ROUNDS_SEEN):
+            label = next((c.label for c in lesson.controls() if c.name == q.field), None)
+            shown.append((label, q.answer_of(lesson)))
+            lesson.press(q.new_button)
+        seen[q.check] = shown
+    return seen
+
+
+def numbers_per_student(lesson_id: str, robot: str) -> None:
+    """Rounds are seeded per student: one student's rounds repeat exactly, and a prediction
+    whose rounds change from round to round changes them differently for another student
+    (not by the round number alone), unless it is listed in :data:`SAME_FOR_EVERYONE`."""
+    a = _rounds_seen(lesson_id, robot, "student-a")
+    assert a == _rounds_seen(lesson_id, robot, "student-a"), lesson_id  # reproducible
+    b = _rounds_seen(lesson_id, robot, "student-b")
+    for check, rounds in a.items():
+        varies = len({repr(r) for r in rounds}) > 1
+        if varies and (lesson_id, check, robot) not in SAME_FOR_EVERYONE:
+            assert rounds != b[check], (lesson_id, robot, check, rounds)
+
+
 GUARANTEES = tuple(
     _guarantee(c)
     for c in (
@@ -331,5 +370,6 @@ GUARANTEES = tuple(
         hidden_by_declaration,
         screen_is_enough,
         mistakes_told_apart,
+        numbers_per_student,
     )
 )

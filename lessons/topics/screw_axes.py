@@ -48,7 +48,10 @@ RANK_LATER = (
     "singular values the rank is counted from are shown once you commit."
 )
 PANDA_ELBOW_Q4 = -0.46700242365301164  # q4 where Panda's joints 2, 4, 6 lie in one line
-SCREW_JOINTS = {"ur5": (2, 4, 5, 6, 3), "panda": (2, 4, 5, 7, 3), "planar3": (2, 3)}  # 1-based
+# 1-based joints of the screw-axis prediction: round 0 the first; later rounds drawn per student
+# from the round's generator, odd rounds from the second half, even from the first (a new round
+# never asks the same joint again); planar3 has two joints to ask, in turn
+SCREW_JOINTS = {"ur5": (2, 4, 5, 6, 3), "panda": (2, 4, 5, 7, 3), "planar3": (2, 3)}
 BLUE, RED, BLACK = np.array([0.2, 0.45, 0.9]), np.array([0.9, 0.1, 0.1]), (0.1, 0.1, 0.1)
 # robot: (question, options, answer, why)
 QUIZ: dict[str, tuple[str, tuple[str, ...], str, str]] = {
@@ -267,9 +270,16 @@ Jacobian is J_s with its two 3-row blocks swapped. Compare the two tables.
         return q
 
     def screw_joint(self) -> int:
-        """This round's joint (1-based)."""
+        """This round's joint (1-based): :data:`SCREW_JOINTS`' first in round 0, then drawn
+        per student from the round's generator, odd rounds from the list's second half and
+        even ones from its first (with two joints: in turn)."""
         joints = SCREW_JOINTS[self.robot.name]
-        return joints[self.screw.round % len(joints)]
+        r = self.screw.round
+        if r == 0 or len(joints) <= 2:
+            return joints[r % len(joints)]
+        cut = len(joints) // 2
+        half = joints[cut:] if r % 2 else joints[:cut]
+        return int(half[int(self.screw.rng().integers(len(half)))])
 
     def screw_case(self) -> tuple[Array, Array, Array]:
         """``(ω, q, S)`` of this round's joint at home: ω (3,) and q (3,) rounded as shown,

@@ -61,7 +61,9 @@ METHODS = ("dls", "inverse", "pinv", "transpose")  # "dls" is the student's arm
 FREEZE_SIGMA = 0.02  # the inverse ghost gives up (SingularJacobianError) below this σ_min
 SUBSTEP = 0.01  # s: integration step inside one tick
 SIGMA_GRID = np.linspace(0.05, 2.0, 120)  # x axis of the gain plot
-PEAK_LAMBDAS = (0.1, 0.25, 0.05, 0.5, 0.2)  # λ (m) of the rounds of the DLS-peak prediction
+# λ (m) of the DLS-peak prediction: round 0 the first; later rounds drawn from the student's
+# generator, odd rounds from the high half, even ones from the low (a new round never repeats λ)
+PEAK_LAMBDAS = (0.1, (0.05, 0.1, 0.15, 0.2), (0.25, 0.3, 0.4, 0.5))
 _UNBOUNDED = ("inf", "∞", "infinite", "infinity", "unbounded")
 
 
@@ -180,8 +182,14 @@ least 30 cm inside, ending within 1 cm. Too little λ is too fast; too much is t
         self.pass_check("test", ok, trial_feedback(self.trial, self.damping))
 
     def peak_lambda(self) -> float:
-        """This round's λ (m)."""
-        return PEAK_LAMBDAS[self.dls_peak.round % len(PEAK_LAMBDAS)]
+        """This round's λ (m): :data:`PEAK_LAMBDAS`' first in round 0, then drawn per student
+        from the round's generator, alternating between its low and high halves."""
+        first, low, high = PEAK_LAMBDAS
+        r = self.dls_peak.round
+        if r == 0:
+            return first
+        half = high if r % 2 else low
+        return float(half[int(self.dls_peak.rng().integers(len(half)))])
 
     def dls_peak_values(self) -> tuple[float, float]:
         """This round's (σ, gain) of the DLS gain's peak: (λ, 1/(2λ))."""
