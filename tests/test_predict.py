@@ -646,7 +646,7 @@ def test_every_step_factor_round_tells_the_mistakes_apart() -> None:
     Now every case a round may draw is at least 0.07 from each mistake that differs from it
     (all of them: the generator's whole range), every regime has cases, and in drawn rounds
     of several students each of those mistakes typed is not passed."""
-    from jacobian_tutor.lessons.topics.task_space_control import (
+    from jacobian_tutor.lessons.topics.task_space_rounds import (
         FACTOR_ATOL,
         FACTOR_REGIMES,
         factor_cases,

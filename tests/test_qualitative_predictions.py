@@ -344,7 +344,7 @@ def test_task_space_control_right_option_is_what_the_steps_do(robot: str):
     import pinocchio as pin
 
     from jacobian_tutor.lessons.control import pose_error, task_space_step
-    from jacobian_tutor.lessons.topics.task_space_control import TREND_OPTIONS
+    from jacobian_tutor.lessons.topics.task_space_rounds import TREND_OPTIONS
 
     lesson = make("task-space-control", robot)
     seen = []

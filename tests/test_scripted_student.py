@@ -181,7 +181,7 @@ def manipulability(lesson: Any) -> None:
 
 
 def task_space_control(lesson: Any) -> None:
-    from jacobian_tutor.lessons.topics.task_space_control import TREND_OPTIONS
+    from jacobian_tutor.lessons.topics.task_space_rounds import TREND_OPTIONS
 
     kp, dt = lesson.trend_case()  # the factor 1 − Kp·Δt: its sign and size say the trend
     x = kp * dt
