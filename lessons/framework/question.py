@@ -313,13 +313,14 @@ class Question(Declared):
         if asked is None:
             key = None if self.key is None else partial(self.key, lesson)
             prediction = Prediction(self.check, self.seed, key=key, shown=self.shown)
-            choice = self.choice_of(lesson)
-            options = choice.options if choice is not None else ()
-            answer = options[0] if options else ""
             prediction.student = getattr(lesson, "student", 0)
             answers = dict.fromkeys((n for n, _ in self.parts), "")
-            asked = Asked(self, answer, answers, prediction, options)
+            asked = Asked(self, "", answers, prediction)
+            # kept before the choice is made: a choice may read its own round and generator
             lesson.__dict__[self.attr] = asked
+            choice = self.choice_of(lesson)
+            if choice is not None and choice.options:
+                asked.options, asked.answer = choice.options, choice.options[0]
         return asked
 
     # -- what the question knows of its answer ---------------------------------------------

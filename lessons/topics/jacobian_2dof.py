@@ -195,7 +195,13 @@ switch on **Play**.
     def predict_case(self) -> tuple[Array, Array]:
         """This round's ``(θ, θ̇)``: angles (2,) in degrees and rates (2,) in deg/s, drawn
         again while a usual mistake (:meth:`predict_mistakes`) gives the answer within the
-        judge's tolerance (e.g. θ̇1 = θ̇2: pairing θ̇1 with column 2 changes nothing)."""
+        judge's tolerance (e.g. θ̇1 = θ̇2: pairing θ̇1 with column 2 changes nothing). Kept
+        per round, student and link lengths: the label asks for it on every controls rebuild."""
+        asked = self.prediction
+        key = (asked.round, asked.prediction.student, self.l1, self.l2)  # what rng() follows
+        kept = self.__dict__.get("_predict_case")
+        if kept is not None and kept[0] == key:
+            return kept[1]
         rng = self.prediction.rng()
         for _ in range(100):
             theta = np.array([rng.choice([-45, -30, 0, 30, 45, 60]), rng.choice([30, 45, 60, 90])])
@@ -205,7 +211,11 @@ switch on **Play**.
             mistakes = self.predict_mistakes(J, rates)
             if told_apart(v, mistakes, atol=PREDICT_ATOL, rtol=PREDICT_RTOL):
                 break
-        return theta.astype(float), rates
+        case = theta.astype(float), rates
+        for a in case:
+            a.flags.writeable = False
+        self.__dict__["_predict_case"] = (key, case)
+        return case
 
     def predict_task(self) -> str:
         """The question: ``θ = (30°, 60°), θ̇ = (20, -10) deg/s, l1 = 1 m, l2 = 0.8 m``."""

@@ -43,7 +43,6 @@ from jacobian_tutor.lessons.framework import (
 from jacobian_tutor.lessons.framework.base import Drawn, Read
 from jacobian_tutor.lessons.framework.controls import TargetSpec
 from jacobian_tutor.lessons.framework.inputs import as_transform
-from jacobian_tutor.lessons.framework.question import Prediction
 from jacobian_tutor.lessons.topics.task_space_rounds import (
     FACTOR_ATOL,
     TREND_REGIMES,
@@ -222,13 +221,8 @@ shrinks; a Kp at which it only keeps its size is the edge, not stable).
     def trend_case(self) -> tuple[float, float]:
         """The trend question's ``(Kp, Δt)``: its round's regime (the four in turn), the
         case drawn from the student's generator of that round (:func:`trend_cases`)."""
-        q = type(self).trend
-        asked = self.__dict__.get(q.attr)
-        if asked is None:  # its state is being made (it asks for the choice): round 0's
-            rng = Prediction(q.check, q.seed, student=getattr(self, "student", 0)).rng()
-            return trend_cases(0)[int(rng.integers(len(trend_cases(0))))]
-        cases = trend_cases(asked.round % len(TREND_REGIMES))
-        return cases[int(asked.rng().integers(len(cases)))]
+        cases = trend_cases(self.trend.round % len(TREND_REGIMES))
+        return cases[int(self.trend.rng().integers(len(cases)))]
 
     def trend_task(self) -> str:
         """``Kp = 30 1/s, Δt = 0.05 s`` of the trend question."""

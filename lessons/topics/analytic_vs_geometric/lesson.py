@@ -97,7 +97,7 @@ readouts of J_a and J_ω; det E is shown once you predict where J_a blows up.
             Readout("det_e", "det E = cos(pitch)", det_e, f"{det_e:.3f}"),
         ]
         a, b = self.joints()
-        if a == b:  # no loop (the loop's readouts are hidden until predicted: hides=)
+        if a == b or not self.loop.revealed:  # no loop, or hidden (hides=): not computed
             return tuple(out)
         d = math.radians(self.delta)
         J_w = angular_jacobian(self.robot, self.q)

@@ -260,10 +260,8 @@ J and, for the whole pose, the one direction n the jog moves along.
         return matrix_text(self.null_case())
 
     def size_round(self) -> int:
-        """The null-size question's round (0 while its state is being made: its options
-        come from :meth:`size_choice`)."""
-        asked = self.__dict__.get(type(self).null_size.attr)
-        return 0 if asked is None else int(asked.round)
+        """The null-size question's round."""
+        return int(self.null_size.round)
 
     def size_task(self) -> str:
         """This round's task of the null-size question, in words."""
@@ -480,10 +478,10 @@ J and, for the whole pose, the one direction n the jog moves along.
         plot = self.history.plot("objective", f"Secondary objective: {self.label}", SIM_T)
         if not self.robot.planar:
             return (*out, plot)
-        n_case = np.cross(*self.null_case())
-        n_text = fmt_vector(n_case) if self.null_direction.revealed else HIDDEN
+        J_case = self.null_case()
+        n_text = fmt_vector(np.cross(*J_case)) if self.null_direction.revealed else HIDDEN
         out += (
-            Readout.matrix("null_J", "prediction J", self.null_case(), "g", 0.0),
+            Readout.matrix("null_J", "prediction J", J_case, "g", 0.0),
             Readout("ex_null", "prediction: n ∥ r1 × r2", 0.0, n_text),
         )
         J_still = np.round(columns_from_points(self.still_points()), 9) + 0.0  # (2, 3)

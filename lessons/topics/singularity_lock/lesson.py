@@ -424,7 +424,7 @@ and |l1 − l2| (folded).
         out: list[Drawn] = list(workspace_circles((self.l1, self.l2)))
         if self.map_shown:
             heat = Image("det_map", det_heat_map(self.l1, self.l2), center, (size, size))
-            axes = () if "det_map" in self.hidden() else image_axes(heat, *MAP_AXES)  # with it
+            axes = image_axes(heat, *MAP_AXES) if self.det_zero.revealed else ()  # with it
             out += [
                 heat,
                 *axes,
