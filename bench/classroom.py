@@ -519,19 +519,15 @@ def run(case: str, k: int, mode: str, args: argparse.Namespace) -> Row:
     first = CASES[0] if case == "mixed" else case
     lesson, robot = first.split(":")
     with tempfile.TemporaryDirectory() as tmp:
-        if args.machines:  # two "machines" (loopback addresses), one PostgreSQL, nginx
-            hosts = tuple(f"127.0.0.{2 + i}" for i in range(args.machines))
-            workers = max(1, args.workers)
-            procs, port, proxy = start_nginx_class(
-                lesson, robot, Path(tmp), args.machines, hosts, workers, args.pg.new_database()
-            )
-            try:
-                return _measure(procs, port, case, k, mode, args, proxy)
-            finally:
-                for p in [proxy, *procs]:
-                    stop_server(p)
-        if args.nginx:
-            procs, port, proxy = start_nginx_class(lesson, robot, Path(tmp), args.nginx)
+        if args.machines or args.nginx:
+            if args.machines:  # "machines" on loopback addresses, one PostgreSQL, nginx
+                hosts = tuple(f"127.0.0.{2 + i}" for i in range(args.machines))
+                procs, port, proxy = start_nginx_class(
+                    lesson, robot, Path(tmp), args.machines, hosts, max(1, args.workers),
+                    args.pg.new_database(),
+                )  # fmt: skip
+            else:
+                procs, port, proxy = start_nginx_class(lesson, robot, Path(tmp), args.nginx)
             try:
                 return _measure(procs, port, case, k, mode, args, proxy)
             finally:

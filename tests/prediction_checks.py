@@ -95,6 +95,15 @@ def type_answer(lesson: Any, q: Question, wrong: bool) -> None:
     set_numbers(lesson, q, numbers)
 
 
+def commit_predictions(lesson: Any) -> None:
+    """Commit every open prediction with its right answer as displayed (what each hides is
+    then shown); already revealed ones are left as they are."""
+    for q in predictions(lesson):
+        if not getattr(lesson, q.attr).revealed:
+            type_answer(lesson, q, wrong=False)
+            lesson.press(q.button)
+
+
 def set_numbers(lesson: Any, q: Question, numbers: Any) -> None:
     """Type ``numbers`` into the question's field, or split evenly over its parts' fields."""
     values = [float(x) for x in np.ravel(numbers)]

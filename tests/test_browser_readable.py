@@ -44,11 +44,12 @@ from typing import Any
 import numpy as np
 import pytest
 from browser_support import only_session, record_console_errors, shots
-from prediction_checks import predictions, type_answer
+from prediction_checks import commit_predictions, predictions
 
 from jacobian_tutor.app.framing import project
 from jacobian_tutor.app.mailbox import Event
 from jacobian_tutor.app.plots import tick_label, y_ticks
+from jacobian_tutor.app.scene import pose_matrix
 from jacobian_tutor.lessons.framework.view import Arrow, Image, Text
 
 pytestmark = [pytest.mark.browser, pytest.mark.timeout(900)]
@@ -105,10 +106,7 @@ class CommitPredictions(Event):
     """Type each open prediction's answer as displayed and press its Check (in the step)."""
 
     def apply(self, lesson: Any) -> None:
-        for q in predictions(lesson):
-            if not getattr(lesson, q.attr).revealed:
-                type_answer(lesson, q, wrong=False)
-                lesson.press(q.button)
+        commit_predictions(lesson)
 
 
 @pytest.fixture(scope="module")
@@ -271,14 +269,7 @@ def _gizmo_triangles(session: Any, canvas: list[float]) -> list[np.ndarray]:
     if target is None:
         return []
     p = np.asarray(target.handle.position, dtype=float)
-    w, x, y, z = np.asarray(target.handle.wxyz, dtype=float)
-    R = np.array(
-        [
-            [1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
-            [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
-            [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)],
-        ]
-    )
+    R = pose_matrix(target.handle.wxyz, p)[:3, :3]
     axes = 2 if target.planar else 3
     ends = _to_pixels(session, canvas, np.vstack([p, p + target.scale * R[:, :axes].T]))
     pairs = itertools.combinations(range(axes), 2)

@@ -18,7 +18,7 @@ from collections.abc import Iterator
 import numpy as np
 import pytest
 from lesson_checks import make
-from prediction_checks import predictions, type_answer
+from prediction_checks import commit_predictions
 
 from jacobian_tutor.lessons import catalog
 from jacobian_tutor.lessons.framework.controls import Button, Choice, TextField, Toggle
@@ -80,14 +80,6 @@ def type_answers(lesson, fields: list[str], choices: list[Choice]) -> None:
         lesson.setters()[choice.name](choice.options[-1])
 
 
-def commit_every_prediction(lesson) -> None:
-    """Every prediction committed with its right answer as displayed (what it reveals is
-    then drawn whenever the lesson draws it)."""
-    for q in predictions(lesson):
-        type_answer(lesson, q, wrong=False)
-        lesson.press(q.button)
-
-
 def states(lesson_id: str, robot: str) -> Iterator[View]:
     """Views a student reaches: first view, and each toggle/choice/button then ticks; last,
     every check pressed (each prediction committed) and then every toggle switched on (what a
@@ -110,7 +102,7 @@ def states(lesson_id: str, robot: str) -> Iterator[View]:
             type_answers(lesson, fields, choices)
             lesson.actions()[name]()
         elif value == "everything":
-            commit_every_prediction(lesson)
+            commit_predictions(lesson)  # what each hides is then drawn
             for c in lesson.controls():
                 if isinstance(c, Toggle):
                     lesson.setters()[c.name](True)

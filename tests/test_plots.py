@@ -256,15 +256,13 @@ def test_fmt_never_shows_a_negative_zero(x):
 def test_labels_at_the_same_tip_are_stacked_not_drawn_over_each_other():
     """J·θ̇ and the measured v coincide: their labels are placed apart; every pair of
     labels of a lesson's arrows is at least size/15 apart."""
-    from prediction_checks import predictions, type_answer
+    from prediction_checks import commit_predictions
 
     from jacobian_tutor.app.overlays import OverlayDrawer
 
     drawer = OverlayDrawer(None, 1.8, True)  # label placement needs no scene
     lesson = create("jacobian-2dof")
-    for q in predictions(lesson):  # the column arrows wait for the column prediction
-        type_answer(lesson, q, wrong=False)
-        lesson.press(q.button)
+    commit_predictions(lesson)  # the column arrows wait for the column prediction
     spots = drawer.label_positions(lesson.view().overlays)
     assert len(spots) >= 3
     pts = list(spots.values())
